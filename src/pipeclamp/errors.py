@@ -1,0 +1,24 @@
+"""Error types of pipeclamp.
+
+Every error carries a one-line message that names the offending field and, where
+there is one, the valid range. The CLI prints the message alone and exits with a
+non-zero status; it never shows a traceback for these.
+"""
+
+from __future__ import annotations
+
+
+class PipeclampError(ValueError):
+    """Base class: a one-line, user-facing message."""
+
+
+class DesignError(PipeclampError):
+    """A design file (or a loop description in it) is invalid."""
+
+
+class InputError(PipeclampError):
+    """A run-time input (piston coordinate, speed, moment, ...) is invalid."""
+
+
+class GeneratedCodeError(PipeclampError):
+    """The generated functions are missing, stale, or could not be produced."""

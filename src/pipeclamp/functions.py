@@ -1,0 +1,105 @@
+"""Loading the generated CasADi functions of a loop type.
+
+The functions of the built-in loop types ship in ``pipeclamp.generated`` (the
+repository's ``generated/``). A loop type that a design file defines itself is
+derived on first use into a cache folder (``$PIPECLAMP_CACHE``, else
+``$XDG_CACHE_HOME/pipeclamp`` or ``~/.cache/pipeclamp``), in a separate Python
+process, so that the runtime never imports SymPy; later uses load the cache.
+Each loop is identified by the digest of its vectors, so an edited loop is
+derived again and a stale generated tree is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import casadi as ca
+
+from .errors import GeneratedCodeError
+from .loop import LoopSpec
+
+
+@dataclass(frozen=True)
+class LoopFunctions:
+    """A loop type's compiled state function and the description of its inputs."""
+
+    name: str
+    state: ca.Function
+    params: tuple[str, ...]
+    outputs: tuple[str, ...]
+    entry: dict
+
+
+def packaged_dir() -> Path:
+    return Path(str(resources.files("pipeclamp.generated")))
+
+
+def cache_dir() -> Path:
+    env = os.environ.get("PIPECLAMP_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "pipeclamp"
+
+
+def _read_manifest(folder: Path) -> dict | None:
+    try:
+        return json.loads((folder / "manifest.json").read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _load(folder: Path, entry: dict, name: str) -> LoopFunctions:
+    try:
+        fn = ca.Function.deserialize((folder / entry["file"]).read_text())
+    except Exception as exc:  # noqa: BLE001 - CasADi raises RuntimeError with long text
+        raise GeneratedCodeError(f"generated function for loop '{name}' cannot be loaded: {str(exc).splitlines()[0]}") from None
+    return LoopFunctions(
+        name, fn, tuple(p["name"] for p in entry["params"]), tuple(o["name"] for o in entry["outputs"]), entry
+    )
+
+
+@lru_cache(maxsize=None)
+def _functions(name: str, digest: str, source: str) -> LoopFunctions:
+    packaged = _read_manifest(packaged_dir())
+    if packaged and name in packaged.get("loops", {}):
+        entry = packaged["loops"][name]
+        if entry["digest"] == digest:
+            return _load(packaged_dir(), entry, name)
+        if name in ("eq1", "eq3"):
+            raise GeneratedCodeError(
+                f"generated functions of loop '{name}' are stale (digest {entry['digest']} != {digest}): "
+                "run `pipeclamp derive` in the source tree"
+            )
+    folder = cache_dir() / f"{name}-{digest}"
+    manifest = _read_manifest(folder)
+    if not (manifest and name in manifest.get("loops", {})):
+        _derive_into(folder, name, source)
+        manifest = _read_manifest(folder)
+        if not (manifest and name in manifest.get("loops", {})):
+            raise GeneratedCodeError(f"deriving loop '{name}' wrote no functions into {folder}")
+    return _load(folder, manifest["loops"][name], name)
+
+
+def _derive_into(folder: Path, name: str, source: str) -> None:
+    print(f"pipeclamp: deriving loop '{name}' (first use; cached in {folder})", file=sys.stderr)
+    cmd = [sys.executable, "-m", "pipeclamp_derive", "loop", "--name", name, "--out", str(folder)]
+    try:
+        proc = subprocess.run(cmd, input=source, text=True, capture_output=True, timeout=600)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise GeneratedCodeError(f"deriving loop '{name}' failed: {exc}") from None
+    if proc.returncode != 0:
+        last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
+        raise GeneratedCodeError(f"deriving loop '{name}' failed: {last}")
+
+
+def loop_functions(spec: LoopSpec) -> LoopFunctions:
+    """The generated functions of ``spec`` (packaged, cached, or derived now)."""
+    return _functions(spec.name, spec.digest, spec.source)
