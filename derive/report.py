@@ -1,2 +1,60 @@
-def write_reports(design, out):
-    pass
+"""The equation report: ``generated/equations.json`` and ``generated/equations.md``.
+
+The JSON is what ``pipeclamp equations --json`` prints; the Markdown (with
+LaTeX) is rendered from ``templates/equations.md.j2``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import jinja2
+import sympy as sp
+
+from pipeclamp.table1 import check_design
+
+from . import DERIVE_VERSION
+from .checks import DPS
+from .paper_check import check_all
+
+TEMPLATES = Path(__file__).parent / "templates"
+
+
+def build_report(design) -> dict:
+    """The report as a JSON-ready dict: every equation's verdict, and the Table 1 check."""
+    findings = check_all(design)
+    equations = []
+    for f in findings:
+        d = f.as_dict()
+        d["anchor"] = "eq-" + f.key
+        equations.append(d)
+    return {
+        "generator": f"pipeclamp_derive {DERIVE_VERSION}",
+        "sympy": sp.__version__,
+        "design": {"source": os.path.basename(design.source), "digest": design.digest},
+        "paper": "Yan, Wang, Gong: Kinematic and Dynamic Analysis of Clamping Manipulator for Drill Pipe Racking System",
+        "dps": DPS,
+        "equations": equations,
+        "table1": [c.as_dict() for c in check_design(design)],
+    }
+
+
+def render_markdown(report: dict) -> str:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    return env.get_template("equations.md.j2").render(**report)
+
+
+def write_reports(design, out: Path) -> dict:
+    from .generate import _write_if_changed
+
+    report = build_report(design)
+    _write_if_changed(Path(out) / "equations.json", (json.dumps(report, indent=2) + "\n").encode())
+    _write_if_changed(Path(out) / "equations.md", render_markdown(report).encode())
+    return report

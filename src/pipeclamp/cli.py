@@ -1,0 +1,186 @@
+"""The ``pipeclamp`` command line.
+
+Commands:
+
+* ``pipeclamp hands``: the hands of a design, their loops, strokes and swings;
+* ``pipeclamp eval HAND --s S ...``: kinematics and cylinder force at one point;
+* ``pipeclamp equations``: the paper's equations checked (the generated report);
+* ``pipeclamp derive``: regenerate the generated tree (runs the SymPy derivation
+  in a separate process; this runtime never imports SymPy).
+
+Errors in the input print one line on standard error and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+
+from .design import load_design
+from .errors import PipeclampError
+from .state import STATE_FIELDS
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, no usage dump
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _design_arg(p):
+    p.add_argument("--design", metavar="FILE", help="design file (TOML); default: the embedded reference design")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = _Parser(prog="pipeclamp", description="Kinematics and dynamics of the clamping manipulator of a drill-pipe racking robot.")
+    ap.add_argument("--version", action="version", version=f"pipeclamp {_version()}")
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    h = sub.add_parser("hands", help="list the hands of a design: loop, stroke (m), start angles (deg), swing (deg)")
+    _design_arg(h)
+    h.add_argument("--json", action="store_true", help="print one JSON object")
+
+    e = sub.add_parser("eval", help="kinematics and cylinder force of one hand at one piston state")
+    e.add_argument("hand", help="hand name: master, positioning, adjusting, or another hand of the design")
+    e.add_argument("--s", type=float, required=True, metavar="S", help="piston-rod coordinate s, m (within the hand's stroke)")
+    e.add_argument("--sdot", type=float, default=0.0, metavar="V", help="piston-rod speed ds/dt, m/s (default 0)")
+    e.add_argument("--sddot", type=float, default=0.0, metavar="A", help="piston-rod acceleration, m/s^2 (default 0)")
+    e.add_argument(
+        "--moment", type=float, default=0.0, metavar="M",
+        help="resisting moment on each arm, N*m: generalized force -M on phi1, as in Eq. 9 (default 0)",
+    )
+    _design_arg(e)
+    e.add_argument("--json", action="store_true", help="print one JSON object (SI units, angles in rad)")
+
+    q = sub.add_parser("equations", help="the paper's equations checked against the derivation")
+    q.add_argument("--json", action="store_true", help="print the whole report as JSON")
+    _design_arg(q)
+
+    d = sub.add_parser("derive", help="regenerate CasADi functions and reports from a design (needs SymPy)")
+    _design_arg(d)
+    d.add_argument("--out", metavar="DIR", default="generated", help="output folder (default: ./generated)")
+    return ap
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return {"hands": cmd_hands, "eval": cmd_eval, "equations": cmd_equations, "derive": cmd_derive}[args.command](args)
+    except PipeclampError as exc:
+        print(f"pipeclamp: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+
+
+# --------------------------------------------------------------------------------------
+def cmd_hands(args) -> int:
+    design = load_design(args.design)
+    rows = []
+    for h in design:
+        sol = h.solve_loop(np.array(h.stroke))
+        r = h.solve_loop(np.linspace(*h.stroke, 201)).dp1_ds
+        rows.append({
+            "hand": h.name,
+            "loop": h.loop.name,
+            "stroke_m": list(h.stroke),
+            "phi1_deg": [math.degrees(float(x)) for x in sol.p1],
+            "phi2_deg": [math.degrees(float(x)) for x in sol.p2],
+            "swing_deg": abs(math.degrees(float(sol.p1[1] - sol.p1[0]))),
+            "dphi1_ds_rad_per_m": [float(r.min()), float(r.max())],
+            "branch": h.branch,
+        })
+    if args.json:
+        print(json.dumps({"design": design.source, "hands": rows}, indent=2))
+        return 0
+    print(f"design: {design.source}")
+    print(f"{'hand':<12} {'loop':<6} {'stroke (m)':<18} {'phi1 (deg)':<18} {'swing (deg)':>11}  {'dphi1/ds (rad/m)':<18}")
+    for r in rows:
+        print(
+            f"{r['hand']:<12} {r['loop']:<6} {r['stroke_m'][0]:.4f} .. {r['stroke_m'][1]:<8.4f} "
+            f"{r['phi1_deg'][0]:7.3f} .. {r['phi1_deg'][1]:<7.3f} {r['swing_deg']:11.3f}  "
+            f"{r['dphi1_ds_rad_per_m'][0]:.3f} .. {r['dphi1_ds_rad_per_m'][1]:.3f}"
+        )
+    return 0
+
+
+def cmd_eval(args) -> int:
+    design = load_design(args.design)
+    hand = design.hand(args.hand)
+    st = hand.state(args.s, sdot=args.sdot, sddot=args.sddot, moment=args.moment)
+    out = st.as_dict()
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    meaning = {
+        "s": "piston-rod coordinate",
+        "sdot": "piston-rod speed",
+        "sddot": "piston-rod acceleration",
+        "moment": "resisting moment per arm",
+        "phi1": "arm angle",
+        "phi2": "coupler angle",
+        "dphi1": "arm angular velocity",
+        "dphi2": "coupler angular velocity",
+        "ddphi1": "arm angular acceleration",
+        "ddphi2": "coupler angular acceleration",
+        "force": "cylinder force, whole hand",
+        "force_paper": "paper's unilateral F (Eq. 9)",
+    }
+    print(f"hand {hand.name} (loop {hand.loop.name}), design {design.source}")
+    for name, unit in STATE_FIELDS.items():
+        v = out[name]
+        extra = f"  ({math.degrees(v):.4f} deg)" if unit == "rad" else ""
+        print(f"  {name:<12} {v:>16.9g} {unit:<8} {meaning[name]}{extra}")
+    return 0
+
+
+def cmd_equations(args) -> int:
+    from importlib import resources
+
+    report = json.loads(resources.files("pipeclamp.generated").joinpath("equations.json").read_text())
+    if args.design:
+        from .table1 import check_design
+
+        design = load_design(args.design)
+        report["table1"] = [c.as_dict() for c in check_design(design)]
+        report["table1_design"] = design.source
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    print(f"The paper's equations, checked ({report['generator']}); full report: generated/equations.md")
+    width = max(len(e["equation"]) for e in report["equations"])
+    for e in report["equations"]:
+        print(f"  {e['equation']:<{width}}  {e['verdict']:<31} {e['method']}")
+        if e["verdict"] == "differs":
+            for d in e["differences"]:
+                print(f"      - {_plain(d)}")
+    print("Table 1 (extend against retract stroke):")
+    for t in report["table1"]:
+        print(f"  {t['hand']:<12} {t['statement']}")
+    return 0
+
+
+def _plain(text: str) -> str:
+    """Strip the LaTeX dollar signs for the terminal."""
+    return text.replace("$", "")
+
+
+def cmd_derive(args) -> int:
+    cmd = [sys.executable, "-m", "pipeclamp_derive", "all", "--out", args.out]
+    if args.design:
+        cmd += ["--design", args.design]
+    return subprocess.call(cmd)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
