@@ -1,0 +1,108 @@
+"""The command line: JSON and table output, exit codes, one-line errors without traceback."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from pipeclamp.cli import main
+
+KEYS = ["hand", "s", "sdot", "sddot", "moment", "phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper"]
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "pipeclamp.cli", *args], capture_output=True, text=True)
+
+
+def test_eval_json_keys_and_values(design):
+    p = run("eval", "master", "--s", "0.22", "--sdot", "0.013", "--sddot", "0.1", "--moment", "5", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert list(out) == KEYS
+    st = design.hand("master").state(0.22, sdot=0.013, sddot=0.1, moment=5.0)
+    for k in KEYS[1:]:
+        assert out[k] == pytest.approx(getattr(st, k), rel=1e-15)
+
+
+def test_eval_table(capsys):
+    assert main(["eval", "adjusting", "--s", "0.08", "--sdot", "0.063"]) == 0
+    text = capsys.readouterr().out
+    assert "hand adjusting (loop eq3)" in text
+    for unit in ("rad/s^2", "N*m", "m/s"):
+        assert unit in text
+
+
+def test_eval_design_file(tmp_path):
+    from conftest import replace_in_reference
+
+    f = tmp_path / "d.toml"
+    f.write_text(replace_in_reference("m_rod = 5.0", "m_rod = 6.0"))
+    a = json.loads(run("eval", "master", "--s", "0.21", "--sddot", "1", "--json").stdout)
+    b = json.loads(run("eval", "master", "--s", "0.21", "--sddot", "1", "--json", "--design", str(f)).stdout)
+    assert b["force"] - a["force"] == pytest.approx(1.0, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        (["eval", "master", "--s", "0.3"], "outside the stroke of hand 'master': valid range [0.2, 0.2416] m"),
+        (["eval", "master", "--s", "0.1999"], "valid range [0.2, 0.2416] m"),
+        (["eval", "master", "--s", "nan"], "s: must be a finite number in m"),
+        (["eval", "master", "--s", "0.21", "--sdot", "inf"], "sdot: must be a finite number"),
+        (["eval", "master", "--s", "0.21", "--moment=-inf"], "moment: must be a finite number"),
+        (["eval", "master", "--s", "abc"], "invalid float value"),
+        (["eval", "master"], "required: --s"),
+        (["eval", "thumb", "--s", "0.2"], "hand 'thumb' is not in the design"),
+        (["eval", "master", "--s", "0.2", "--design", "/nonexistent.toml"], "cannot be read"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_errors_are_one_line_exit_2(args, pattern):
+    p = run(*args)
+    assert p.returncode == 2
+    assert p.stdout == ""
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1, p.stderr
+    assert pattern in lines[0]
+    assert "Traceback" not in p.stderr
+
+
+def test_bad_design_file_is_one_line(tmp_path):
+    from conftest import replace_in_reference
+
+    f = tmp_path / "d.toml"
+    f.write_text(replace_in_reference("l2 = 0.200\n", "l2 = -0.2\n"))
+    p = run("eval", "master", "--s", "0.21", "--design", str(f))
+    assert p.returncode == 2 and p.stderr.strip() == "pipeclamp: error: hands.master.l2: must be > 0 m, got -0.2 m"
+
+
+def test_equations_json():
+    p = run("equations", "--json")
+    assert p.returncode == 0
+    rep = json.loads(p.stdout)
+    assert [e["verdict"] for e in rep["equations"]][-1] == "differs"
+    assert len(rep["table1"]) == 3
+
+
+def test_equations_text(capsys):
+    assert main(["equations"]) == 0
+    out = capsys.readouterr().out
+    assert "Kinetic equation after Eq. 14" in out and "differs" in out and "positioning" in out
+
+
+def test_hands(capsys):
+    assert main(["hands", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["hands"]
+    assert [r["hand"] for r in rows] == ["master", "positioning", "adjusting"]
+    assert rows[0]["phi1_deg"][0] == pytest.approx(85.649, abs=1e-3)
+
+
+def test_console_script_installed():
+    import shutil
+
+    exe = shutil.which("pipeclamp")
+    if exe is None:
+        pytest.skip("package not installed with its entry point")
+    p = subprocess.run([exe, "eval", "positioning", "--s", "0.22", "--json"], capture_output=True, text=True)
+    assert p.returncode == 0 and json.loads(p.stdout)["hand"] == "positioning"

@@ -1,0 +1,56 @@
+"""The committed generated/ tree is exactly what the derivation writes, and the runtime needs no SymPy."""
+
+import filecmp
+import subprocess
+import sys
+
+from conftest import ROOT
+
+
+def _files(root):
+    return sorted(p.relative_to(root) for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
+
+
+def test_regenerating_changes_nothing(tmp_path):
+    out = tmp_path / "generated"
+    p = subprocess.run([sys.executable, "-m", "pipeclamp_derive", "all", "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    committed = ROOT / "generated"
+    assert _files(out) == _files(committed)
+    drift = [str(f) for f in _files(out) if not filecmp.cmp(out / f, committed / f, shallow=False)]
+    assert drift == [], f"generated/ is stale, run `pipeclamp derive`: {drift}"
+
+
+def test_generation_is_deterministic(tmp_path):
+    from pipeclamp.design import BUILTIN_LOOPS
+    from pipeclamp_derive.generate import write_loops
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    write_loops([BUILTIN_LOOPS["eq3"]], a)
+    write_loops([BUILTIN_LOOPS["eq3"]], b)
+    assert (a / "casadi/eq3_state.casadi").read_bytes() == (b / "casadi/eq3_state.casadi").read_bytes()
+    assert (a / "manifest.json").read_bytes() == (b / "manifest.json").read_bytes()
+
+
+def test_runtime_never_imports_sympy():
+    code = (
+        "import sys, pipeclamp, numpy as np\n"
+        "d = pipeclamp.load_design()\n"
+        "[h.state(np.linspace(*h.stroke, 5), sdot=0.01) for h in d]\n"
+        "from pipeclamp import cli, table1\n"
+        "assert 'sympy' not in sys.modules, 'sympy imported'\n"
+        "assert 'pipeclamp_derive' not in sys.modules\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+
+
+def test_manifest_documents_every_input(design):
+    import json
+
+    m = json.loads((ROOT / "generated" / "manifest.json").read_text())
+    entry = m["loops"]["eq1"]
+    assert [i["name"] for i in entry["inputs"]] == ["s", "sdot", "sddot", "moment", "params"]
+    assert [p["name"] for p in entry["params"]] == ["l1", "l2", "l3", "branch", "phi1_ref", "phi2_ref", "J1", "m_rod"]
+    assert all(p["unit"] for p in entry["params"] if p["name"] != "branch")
+    assert entry["digest"] == design.hand("master").loop.digest
