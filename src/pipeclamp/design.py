@@ -424,7 +424,8 @@ def _table(t, key: str, where: str, optional: bool = False) -> dict:
         raise DesignError(f"{where}: missing field '{key}'")
     v = t[key]
     if not isinstance(v, dict):
-        raise DesignError(f"{where if where != 'design' else ''}{'.' if where != 'design' else ''}{key}: expected a table, got {v!r}")
+        name = key if where == "design" else f"{where}.{key}"
+        raise DesignError(f"{name}: expected a table, got {v!r}")
     return v
 
 

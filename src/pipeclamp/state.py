@@ -58,7 +58,8 @@ class HandState:
         out: dict = {"hand": self.hand}
         for name in STATE_FIELDS:
             v = getattr(self, name)
-            out[name] = v.tolist() if isinstance(v, np.ndarray) else float(v)
+            # + 0.0 turns a negative zero (a zero rate times a negative ratio) into 0.0
+            out[name] = (v + 0.0).tolist() if isinstance(v, np.ndarray) else float(v) + 0.0
         return out
 
     def field_names(self) -> list[str]:
