@@ -107,13 +107,18 @@ class SymbolicLoop:
         return clean(phi), clean(phi.diff(t)), clean(phi.diff(t, 2)), sym
 
     # ---- the program ------------------------------------------------------------------
-    def kinematics_program(self, name: str | None = None) -> Program:
+    def kinematics_program(self, name: str | None = None, angle=None) -> Program:
         """Position, velocity ratios and time rates as a straight-line program.
 
         Inputs: s (m), sdot (m/s), sddot (m/s^2), moment (N*m, used by the
         dynamics). Parameters: the loop's constants, then ``branch`` (+1/-1),
         ``phi1_ref``, ``phi2_ref`` (rad: the angles are returned within pi of
         these, normally the start angles).
+
+        ``angle(prog, r, sin_d, cos_d, ref)`` builds angle r (0: phi1, 1: phi2)
+        from the sine and cosine of its offset d from ``ref``; the default is
+        ``ref + atan2(sin_d, cos_d)``. (Specialized code passes a polynomial
+        arctangent valid on the stroke, see :mod:`.specialize`.)
         """
         spec = self.spec
         prog = Program(name or f"{spec.name}_state")
@@ -159,7 +164,8 @@ class SymbolicLoop:
         # a*uA + b*uB = d: law of cosines, one square root
         dd = prog.let("dd", dx**2 + dy**2)
         e = prog.let("e", a**2 - b**2 + dd)
-        root = prog.let("root", branch * sp.sqrt(4 * a**2 * dd - e**2))
+        closure = prog.let("closure", 4 * a**2 * dd - e**2)  # >= 0 where the loop closes
+        root = prog.let("root", branch * sp.sqrt(closure))
         inv2dd = prog.let("inv2dd", 1 / (2 * dd))
         ax = prog.let("ax", (e * dx - root * dy) * inv2dd)
         ay = prog.let("ay", (e * dy + root * dx) * inv2dd)
@@ -177,7 +183,8 @@ class SymbolicLoop:
             arg = sum(t[r][j] * (psi[j] - offsets[j]) for j in range(2)) - ref[r]
             c = sp.expand_trig(sp.cos(sp.expand(arg))).subs(trig)
             si = sp.expand_trig(sp.sin(sp.expand(arg))).subs(trig)
-            prog.output(label, ref[r] + sp.atan2(si, c), "rad", _ANGLE_MEANING[r])
+            value = ref[r] + sp.atan2(si, c) if angle is None else angle(prog, r, si, c, ref[r])
+            prog.output(label, value, "rad", _ANGLE_MEANING[r])
 
         # velocity ratios: Phi(psi, s) = a(s) u(psiA) + b(s) u(psiB) + K(s) = 0
         phi_psi = self._link_residual(psi, s)
@@ -212,6 +219,9 @@ class SymbolicLoop:
         prog.output("d2phi1_ds2", ratio2[0], "rad/m^2", "derivative of the velocity ratio, d2(phi1)/ds2")
         prog.output("dphi2_ds", ratio[1], "rad/m", "velocity ratio d(phi2)/ds")
         prog.output("d2phi2_ds2", ratio2[1], "rad/m^2", "d2(phi2)/ds2")
+        prog.output(
+            "closure", closure, "m^4", "closure margin: 16*area^2 of the triangle of the two unknown links, < 0 where the loop cannot close"
+        )
         return prog
 
     def _link_residual(self, psi, s) -> sp.Matrix:

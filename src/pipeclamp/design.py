@@ -21,9 +21,12 @@ lives in :mod:`pipeclamp.model`, results in :mod:`pipeclamp.state`.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
@@ -57,6 +60,7 @@ _TABLE1_KEYS = ("extend_speed", "extend_time", "retract_speed", "retract_time")
 _HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1"}
 _HAND_OPTIONAL = {"table1"}
 _TOP_KEYS = {"hydraulics", "friction", "hands", "loops"}
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 def _load_builtin_loops() -> dict[str, LoopSpec]:
@@ -160,6 +164,36 @@ class Hand:
     table1: Table1Motion | None = None
     claws: int = CLAWS
 
+    @cached_property
+    def digest(self) -> str:
+        """Digest of everything that derived and compiled code of this hand depends on."""
+        table = self.to_table()
+        payload = {
+            "name": self.name,
+            "loop": self.loop.digest,
+            "table": {k: _hex_floats(v) for k, v in table.items() if k != "loop"},
+            "branch": self.branch,
+            "claws": self.claws,
+        }
+        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+    def to_table(self) -> dict:
+        """The hand as a design-file table (``[hands.NAME]``), plain numbers and strings."""
+        t: dict = {"loop": self.loop.name, **dict(self.geometry)}
+        t["stroke"] = list(self.stroke)
+        t["p1_start"], t["p2_start"] = self.p1_start_deg, self.p2_start_deg
+        for k in _MECHANICS:
+            t[k] = getattr(self, k)
+        t["pin_radius"] = {k: getattr(self.pin_radius, k) for k in _PIN_KEYS}
+        t["cylinder"] = {"bore": self.cylinder.bore, "rod": self.cylinder.rod}
+        if self.table1 is not None:
+            t["table1"] = {k: getattr(self.table1, k) for k in _TABLE1_KEYS}
+        return t
+
+    def to_json(self) -> str:
+        """The hand and its loop type as JSON: what :func:`hand_from_json` reads back."""
+        return json.dumps({"name": self.name, "hand": self.to_table(), "loop": json.loads(self.loop.source)})
+
     @property
     def start_angles(self) -> tuple[float, float]:
         """(p1, p2) at ``s = stroke[0]`` as given in the design file, rad."""
@@ -168,12 +202,6 @@ class Hand:
     def solve_loop(self, s):
         """Plain numpy loop solution on this hand's branch (see :meth:`LoopSpec.solve`)."""
         return self.loop.solve(s, self.geometry, self.branch, self.start_angles)
-
-    def check_s(self, s, name: str = "s"):
-        """Return ``s`` as a float array, or raise InputError if not finite or outside the stroke."""
-        from .model import check_stroke
-
-        return check_stroke(self, s, name)
 
     def state(self, s, sdot=0.0, sddot=0.0, moment=0.0):
         """Kinematics and equivalent-model cylinder force at piston coordinate(s) ``s``.
@@ -184,9 +212,7 @@ class Hand:
         or numpy arrays (broadcast together). Returns a
         :class:`~pipeclamp.state.HandState`.
         """
-        from .model import evaluate_state
-
-        return evaluate_state(self, s, sdot, sddot, moment)
+        return _evaluate_state(self, s, sdot, sddot, moment)
 
 
 @dataclass(frozen=True)
@@ -209,6 +235,26 @@ class Design:
 
     def __iter__(self):
         return iter(self.hands.values())
+
+
+def hand_from_json(text: str) -> Hand:
+    """Rebuild (and validate again) a hand written by :meth:`Hand.to_json`."""
+    d = json.loads(text)
+    name, loop_name = d["name"], d["hand"]["loop"]
+    loops = dict(BUILTIN_LOOPS)
+    if loop_name not in loops:
+        loops[loop_name] = parse_loop(loop_name, d["loop"])
+    return _parse_hand(name, d["hand"], loops)
+
+
+def _hex_floats(v):
+    if isinstance(v, float):
+        return v.hex()
+    if isinstance(v, dict):
+        return {k: _hex_floats(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_hex_floats(x) for x in v]
+    return v
 
 
 # --------------------------------------------------------------------------------------
@@ -270,6 +316,13 @@ def parse_design(text: str, source: str = "<string>") -> Design:
     hands_table = _table(data, "hands", "design")
     if not hands_table:
         raise DesignError("hands: the design has no hand")
+    for section, names in (("hands", hands_table), ("loops", loops)):
+        for name in names:
+            if not _IDENT.match(name):
+                raise DesignError(
+                    f"{section}.{name}: the name must be a C identifier (letters, digits and _, not starting "
+                    "with a digit), as it names generated functions"
+                )
     hands = {name: _parse_hand(name, table, loops) for name, table in hands_table.items()}
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     return Design(MappingProxyType(hands), hydraulics, friction, MappingProxyType(loops), source, digest)
@@ -433,3 +486,12 @@ def _no_unknown(t, allowed, where: str) -> None:
     bad = sorted(set(t) - set(allowed))
     if bad:
         raise DesignError(f"{where}: unknown field '{bad[0]}' (valid: {', '.join(sorted(allowed))})")
+
+
+def _evaluate_state(hand, s, sdot, sddot, moment):
+    # bound on first use: pipeclamp.model imports this module
+    global _evaluate_state
+    from .model import evaluate_state
+
+    _evaluate_state = evaluate_state
+    return evaluate_state(hand, s, sdot, sddot, moment)

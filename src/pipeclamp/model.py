@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from .errors import InputError
+from .compiled import compiled_hand
 from .functions import loop_functions
 from .state import HandState
 
@@ -52,35 +53,86 @@ def check_stroke(hand, s, name: str = "s") -> np.ndarray:
     return np.clip(a, s0, s1)
 
 
+_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "dphi1_ds", "d2phi1_ds2")
+_INPUTS = (("s", "m"), ("sdot", "m/s"), ("sddot", "m/s^2"), ("moment", "N*m"))
+_NUMBER = (float, int)
+_UNSET = object()
+_compiled_by_digest: dict = {}
+
+
+def _compiled(hand):
+    c = _compiled_by_digest.get(hand.digest, _UNSET)
+    if c is _UNSET:
+        c = _compiled_by_digest[hand.digest] = compiled_hand(hand)
+    return c
+
+
+def reset_backends() -> None:
+    """Forget which backend each hand uses (after changing ``PIPECLAMP_BACKEND``)."""
+    _compiled_by_digest.clear()
+
+
+def _validated(hand, s, sdot, sddot, moment):
+    """The inputs as float arrays, s clipped onto the stroke; InputError naming the first bad one."""
+    return (check_stroke(hand, s), _finite("sdot", sdot, "m/s"), _finite("sddot", sddot, "m/s^2"),
+            _finite("moment", moment, "N*m"))
+
+
 def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
-    """Evaluate kinematics and the equivalent model; see :meth:`pipeclamp.design.Hand.state`."""
-    sa = check_stroke(hand, s)
-    va = _finite("sdot", sdot, "m/s")
-    aa = _finite("sddot", sddot, "m/s^2")
-    ma = _finite("moment", moment, "N*m")
+    """Evaluate kinematics and the equivalent model; see :meth:`pipeclamp.design.Hand.state`.
+
+    Runs the hand's compiled C library where one can be built (see
+    :mod:`pipeclamp.compiled`), else the generated CasADi function. The C code
+    checks its inputs itself; only when it refuses them does Python look closer,
+    to name the bad input (or to clip an s within rounding of the stroke).
+    """
+    compiled = _compiled(hand)
+    if compiled is not None and type(s) in _NUMBER and type(sdot) in _NUMBER and type(sddot) in _NUMBER \
+            and type(moment) in _NUMBER:
+        # the single-point path of control loops: no numpy
+        vals = compiled.point(s, sdot, sddot, moment)
+        if vals is None:
+            s_ok = float(_validated(hand, s, sdot, sddot, moment)[0])
+            vals = compiled.point(s_ok, sdot, sddot, moment)
+        return HandState(hand.name, float(s), float(sdot), float(sddot), float(moment), *vals)
+
+    arrays = [_as_array(x, name, unit) for x, (name, unit) in zip((s, sdot, sddot, moment), _INPUTS)]
     try:
-        shape = np.broadcast_shapes(sa.shape, va.shape, aa.shape, ma.shape)
+        shape = np.broadcast_shapes(*(a.shape for a in arrays))
     except ValueError:
         raise InputError(
-            f"s, sdot, sddot, moment: shapes {sa.shape}, {va.shape}, {aa.shape}, {ma.shape} do not broadcast"
+            "s, sdot, sddot, moment: shapes " + ", ".join(str(a.shape) for a in arrays) + " do not broadcast"
         ) from None
-    fns = loop_functions(hand.loop)
-    params = parameter_vector(hand, fns.params)
     n = math.prod(shape)
-    inputs = {
-        k: np.broadcast_to(v, shape).reshape(1, n)
-        for k, v in (("s", sa), ("sdot", va), ("sddot", aa), ("moment", ma))
-    }
+    res = None
     if n == 0:
-        res = {k: np.zeros((1, 0)) for k in fns.outputs}
+        arrays = list(_validated(hand, *arrays))
+        res = {k: np.zeros(0) for k in _OUTPUTS}
+    elif compiled is not None:
+        flat = [a.reshape(-1) if a.size == 1 or a.shape == shape else np.broadcast_to(a, shape).reshape(-1)
+                for a in arrays]
+        flat = [np.ascontiguousarray(a) for a in flat]
+        out = compiled.arrays(flat, n)
+        if out is None:
+            arrays = list(_validated(hand, *arrays))
+            flat[0] = np.ascontiguousarray(np.broadcast_to(arrays[0], shape).reshape(-1))
+            out = compiled.arrays(flat, n)
+        res = dict(zip(_OUTPUTS, out))
     else:
-        res = {k: np.asarray(v) for k, v in fns.state(params=params, **inputs).items()}
-    scalar = shape == ()
+        arrays = list(_validated(hand, *arrays))
+        fns = loop_functions(hand.loop)
+        params = parameter_vector(hand, fns.params)
+        rows = {k: np.broadcast_to(v, shape).reshape(1, n) for k, v in zip(("s", "sdot", "sddot", "moment"), arrays)}
+        res = {k: np.asarray(v) for k, v in fns.state(params=params, **rows).items()}
+    if shape == ():
+        values = [float(a) for a in arrays] + [float(res[k].reshape(())) for k in _OUTPUTS]
+        return HandState(hand.name, *values)
+    values = [np.broadcast_to(a, shape) for a in arrays] + [np.asarray(res[k]).reshape(shape) for k in _OUTPUTS]
+    return HandState(hand.name, *values)
 
-    def shaped(v):
-        v = np.asarray(v, dtype=float).reshape(shape)
-        return float(v) if scalar else v
 
-    values = {k: shaped(inputs[k]) for k in inputs}
-    values.update({k: shaped(res[k]) for k in ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "dphi1_ds", "d2phi1_ds2")})
-    return HandState(hand=hand.name, **values)
+def _as_array(x, name: str, unit: str) -> np.ndarray:
+    try:
+        return np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected a number in {unit}, got {x!r}") from None

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from typing import NamedTuple
 
 import numpy as np
 
@@ -23,8 +23,7 @@ STATE_FIELDS: dict[str, str] = {
 }
 
 
-@dataclass(frozen=True)
-class HandState:
+class HandState(NamedTuple):
     """Kinematics and equivalent-model force of one hand (floats, or arrays of one shape).
 
     Attributes (SI): ``s`` piston coordinate (m), ``sdot`` (m/s), ``sddot``
@@ -61,6 +60,3 @@ class HandState:
             # + 0.0 turns a negative zero (a zero rate times a negative ratio) into 0.0
             out[name] = (v + 0.0).tolist() if isinstance(v, np.ndarray) else float(v) + 0.0
         return out
-
-    def field_names(self) -> list[str]:
-        return [f.name for f in fields(self)]

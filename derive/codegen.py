@@ -1,0 +1,214 @@
+"""C code for control code: CasADi kernels behind a documented C API.
+
+``write_c(design, out)`` writes, into one folder:
+
+* ``pipeclamp_kernels.c``/``.h``: CasADi's code generator output for every
+  hand's specialized kernels (``pipeclamp_kernel_<hand>_eval``/``_full``) and
+  every loop type's parametric kernel (``pipeclamp_kernel_<loop>_parametric``);
+* ``pipeclamp.h``, ``pipeclamp.c``: the C API, rendered from
+  ``templates/pipeclamp.h.j2`` and ``templates/pipeclamp.c.j2``;
+* ``Makefile``, ``CMakeLists.txt``: static and shared library and the example;
+* ``example.c``: a control loop calling ``pipeclamp_<hand>_eval``;
+* ``manifest.json``: what produced the folder, and each hand's digest.
+
+Everything is a pure function of the design and the derive version: no time
+stamps, no absolute paths, so regenerating gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import jinja2
+import sympy as sp
+
+from pipeclamp.model import parameter_vector
+
+from . import DERIVE_VERSION
+from .casadi_export import program_to_function
+from .generate import _write_if_changed, loop_program
+from .specialize import FULL_OUT, STATE_OUT, hand_functions
+
+TEMPLATES = Path(__file__).parent / "templates"
+KERNELS = "pipeclamp_kernels"
+#: The files rendered from templates, ``X.j2`` -> ``X``.
+RENDERED = ("pipeclamp.h", "pipeclamp.c", "Makefile", "CMakeLists.txt", "example.c")
+
+_UNITS = {
+    "phi1": "rad", "phi2": "rad", "dphi1": "rad/s", "dphi2": "rad/s", "ddphi1": "rad/s^2", "ddphi2": "rad/s^2",
+    "force": "N", "force_paper": "N", "dphi1_ds": "rad/m", "d2phi1_ds2": "rad/m^2",
+}
+_MEANING = {
+    "phi1": "arm angle",
+    "phi2": "coupler angle",
+    "dphi1": "arm angular velocity",
+    "dphi2": "coupler angular velocity",
+    "ddphi1": "arm angular acceleration",
+    "ddphi2": "coupler angular acceleration",
+    "force": "cylinder force of the whole hand (2 claws), > 0 pushing toward increasing s",
+    "force_paper": "the paper's unilateral driving force F (Eq. 9-11)",
+    "dphi1_ds": "velocity ratio dphi1/ds",
+    "d2phi1_ds2": "derivative of the velocity ratio, d2phi1/ds2",
+}
+
+
+def _quiet_unused(code: str) -> str:
+    """Mark the work-array and memory arguments of CasADi's entry points as used.
+
+    CasADi's entry points share one signature, ``(arg, res, iw, w, mem)``;
+    scalar kernels leave some of it unused, which -Wextra reports. A cast to
+    void says that on purpose, so the code compiles cleanly with -Werror.
+    """
+    sig = r"(\(const casadi_real\*\* arg, casadi_real\*\* res, casadi_int\* iw, casadi_real\* w, int mem\)\s*\{\n)"
+    code = re.sub(sig, r"\1  (void)arg; (void)res; (void)iw; (void)w; (void)mem;\n", code)
+    return re.sub(r"(_release\(int mem\)\s*\{\n)", r"\1  (void)mem;\n", code)
+
+
+@dataclass
+class _Kernel:
+    name: str
+    sz_arg: int
+    sz_res: int
+    sz_iw: int
+    sz_w: int
+
+    @classmethod
+    def of(cls, f: ca.Function) -> "_Kernel":
+        return cls(f.name(), max(1, f.sz_arg()), max(1, f.sz_res()), max(1, f.sz_iw()), max(1, f.sz_w()))
+
+
+def _c_double(x: float) -> str:
+    return f"{float(x):.17g}"
+
+
+def _loop_entry(spec) -> dict:
+    prog = loop_program(spec)
+    fn = program_to_function(prog)
+    ins = [ca.SX.sym(n) for n in ("s", "sdot", "sddot", "moment")]
+    p = ca.SX.sym("params", len(prog.params))
+    res = fn(*ins, p)
+    names = [n for n, _, _, _ in prog.outputs]
+    kernels = {}
+    for suffix, outs in (("", STATE_OUT), ("_full", FULL_OUT)):
+        out = ca.vertcat(*[res[names.index(o)] for o in outs])
+        kernels[suffix] = ca.Function(
+            f"pipeclamp_kernel_{spec.name}_parametric{suffix}", [*ins, p], [out, res[names.index("closure")]],
+            ["s", "sdot", "sddot", "moment", "params"], ["out", "closure"],
+        )
+    return {
+        "name": spec.name,
+        "digest": spec.digest,
+        "description": spec.description,
+        "functions": list(kernels.values()),
+        "kernel": _Kernel.of(kernels[""]),
+        "kernel_full": _Kernel.of(kernels["_full"]),
+        "params": [{"name": str(s), "unit": u, "meaning": m} for s, u, m in prog.params],
+        "n_params": len(prog.params),
+    }
+
+
+def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[dict, list[ca.Function]]:
+    """Template context and the CasADi functions to generate for the hands ``hands_in``."""
+    functions = []
+    loops = {}
+    for spec in extra_loops:
+        loops[spec.name] = _loop_entry(spec)
+        functions += loops[spec.name]["functions"]
+    for h in hands_in:
+        if h.loop.name not in loops:
+            loops[h.loop.name] = _loop_entry(h.loop)
+            functions += loops[h.loop.name]["functions"]
+    hands = []
+    for h in hands_in:
+        hf = hand_functions(h)
+        functions += [hf.eval, hf.full]
+        loop = loops[h.loop.name]
+        values = parameter_vector(h, [p["name"] for p in loop["params"]])
+        hands.append({
+            "name": h.name,
+            "upper": h.name.upper(),
+            "loop": h.loop.name,
+            "digest": h.digest,
+            "s_min": _c_double(h.stroke[0]),
+            "s_max": _c_double(h.stroke[1]),
+            "eval": _Kernel.of(hf.eval),
+            "full": _Kernel.of(hf.full),
+            "params": [{**p, "value": _c_double(v)} for p, v in zip(loop["params"], values)],
+            "ranges": [
+                {"angle": a, "mid": _c_double(r.mid), "half": f"{r.half:.6g}", "degree": len(r.poly.coefficients) - 1}
+                for a, r in zip(("phi1", "phi2"), hf.ranges)
+            ],
+        })
+    outputs = [{"name": n, "unit": _UNITS[n], "meaning": _MEANING[n]} for n in FULL_OUT]
+    ctx = {
+        "generator": f"pipeclamp_derive {DERIVE_VERSION}",
+        "casadi": ca.__version__,
+        "sympy": sp.__version__,
+        "design_source": source,
+        "design_digest": digest,
+        "hands": hands,
+        "loops": list(loops.values()),
+        "state_outputs": outputs[: len(STATE_OUT)],
+        "full_outputs": outputs,
+        "n_state": len(STATE_OUT),
+        "n_full": len(FULL_OUT),
+        "kernels_header": f"{KERNELS}.h",
+    }
+    return ctx, functions
+
+
+def _kernels_code(functions) -> dict[str, str]:
+    cg = ca.CodeGenerator(f"{KERNELS}.c", {"with_header": True, "with_export": False, "casadi_int": "int", "verbose": False})
+    for f in functions:
+        cg.add(f)
+    with tempfile.TemporaryDirectory() as tmp:
+        cg.generate(tmp + os.sep)
+        c = (Path(tmp) / f"{KERNELS}.c").read_text()
+        h = (Path(tmp) / f"{KERNELS}.h").read_text()
+    banner = "/* Generated by CasADi's code generator for pipeclamp (`pipeclamp codegen`); do not edit. */\n"
+    guard = f"#ifndef PIPECLAMP_KERNELS_H\n#define PIPECLAMP_KERNELS_H\n"
+    return {f"{KERNELS}.c": banner + _quiet_unused(c), f"{KERNELS}.h": banner + guard + h + "#endif\n"}
+
+
+def render(ctx: dict) -> dict[str, str]:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        autoescape=False,
+    )
+    names = [n for n in RENDERED if ctx["hands"] or n != "example.c"]
+    return {name: env.get_template(name + ".j2").render(**ctx) for name in names}
+
+
+def write_c(design, out: Path) -> list[Path]:
+    """Write the C library sources for ``design`` into ``out``; return the files."""
+    return write_c_hands(list(design), out, os.path.basename(design.source), design.digest)
+
+
+def write_c_hands(hands, out: Path, source: str, digest: str, loops=()) -> list[Path]:
+    """Write the C library sources for ``hands`` (and the loop types ``loops``) into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ctx, functions = build_context(hands, source, digest, loops)
+    files = {**_kernels_code(functions), **render(ctx)}
+    manifest = {
+        "generator": ctx["generator"],
+        "casadi": ctx["casadi"],
+        "design": {"source": ctx["design_source"], "digest": ctx["design_digest"]},
+        "hands": {h["name"]: h["digest"] for h in ctx["hands"]},
+        "loops": {lp["name"]: {"digest": lp["digest"], "params": [p["name"] for p in lp["params"]]} for lp in ctx["loops"]},
+        "sources": ["pipeclamp.c", f"{KERNELS}.c"],
+    }
+    files["manifest.json"] = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
+    for name, text in files.items():
+        _write_if_changed(out / name, text.encode())
+    return [out / n for n in sorted(files)]

@@ -1,0 +1,183 @@
+"""Specialized functions: one hand's geometry and masses baked in as constants.
+
+For compiled code the angle outputs are the one place where the loop's algebra
+leaves a transcendental function: phi = ref + atan2(sin d, cos d). A libm
+atan2 costs about as much as the rest of the evaluation together, so the
+specialized function writes it as ``phi = mid + t * P(t**2)`` with
+``t = sin d / cos d``, ``mid`` the middle of the angle's range over the stroke
+and P a polynomial fitted here (Chebyshev interpolation of atan(sqrt z)/sqrt z
+at 40 digits) to the half-range that the stroke needs, with the degree chosen so
+that the approximation error stays below 2**-56 relative: far below double
+rounding. Inputs outside the stroke are rejected by the C wrappers before the
+polynomial sees them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import mpmath
+import numpy as np
+import sympy as sp
+
+from pipeclamp.model import parameter_vector
+
+from . import DERIVE_VERSION
+from .casadi_export import program_to_function
+from .equivalent_model import add_equivalent_model
+from .program import Program
+from .symbolic_loop import SymbolicLoop
+
+#: Relative error bound of the polynomial arctangent (below half an ulp of a double).
+ATAN_TOLERANCE = 2.0**-56
+#: Margin added to the angle half-range over the stroke, rad.
+RANGE_MARGIN = 0.02
+
+STATE_OUT = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force")
+FULL_OUT = STATE_OUT + ("force_paper", "dphi1_ds", "d2phi1_ds2")
+
+
+@dataclass(frozen=True)
+class AtanPolynomial:
+    """atan(t) ~ t * sum(c[k] * t**(2k)) for |t| <= t_max."""
+
+    t_max: float
+    coefficients: tuple[float, ...]
+    max_rel_error: float
+
+
+def atan_polynomial(t_max: float, tol: float = ATAN_TOLERANCE, max_degree: int = 30) -> AtanPolynomial:
+    """Fit the polynomial arctangent on |t| <= t_max, degree as low as ``tol`` allows."""
+    with mpmath.workdps(40):
+        zmax = mpmath.mpf(t_max) ** 2
+
+        def g(z):
+            if z == 0:
+                return mpmath.mpf(1)
+            r = mpmath.sqrt(z)
+            return mpmath.atan(r) / r
+
+        check = [mpmath.mpf(t_max) * k / 400 for k in range(1, 401)]
+        for n in range(1, max_degree + 1):
+            # Chebyshev nodes on [0, zmax], interpolate g, convert to monomials in z
+            nodes = [zmax / 2 * (1 - mpmath.cos(mpmath.pi * (j + mpmath.mpf(1) / 2) / (n + 1))) for j in range(n + 1)]
+            V = mpmath.matrix([[x**k for k in range(n + 1)] for x in nodes])
+            coef = mpmath.lu_solve(V, mpmath.matrix([g(x) for x in nodes]))
+            c = [float(coef[k]) for k in range(n + 1)]
+            worst = mpmath.mpf(0)
+            for t in check:
+                z = t * t
+                p = mpmath.mpf(0)
+                for ck in reversed(c):
+                    p = p * z + mpmath.mpf(ck)
+                worst = max(worst, abs(t * p - mpmath.atan(t)) / mpmath.atan(t))
+            if worst <= tol:
+                return AtanPolynomial(float(t_max), tuple(c), float(worst))
+    raise ValueError(f"no polynomial arctangent of degree <= {max_degree} reaches {tol:g} on |t| <= {t_max:g}")
+
+
+@dataclass(frozen=True)
+class AngleRange:
+    mid: float  # rad
+    half: float  # rad, including the margin
+    poly: AtanPolynomial
+
+
+def angle_ranges(hand) -> tuple[AngleRange, AngleRange]:
+    """The range of phi1 and phi2 over the hand's stroke (plain numpy solution) and their arctangents."""
+    s = np.linspace(hand.stroke[0], hand.stroke[1], 2001)
+    sol = hand.solve_loop(s)
+    out = []
+    for p in (sol.p1, sol.p2):
+        lo, hi = float(np.min(p)), float(np.max(p))
+        half = 0.5 * (hi - lo) + RANGE_MARGIN
+        if half >= 1.2:
+            raise ValueError(f"hand {hand.name}: an angle swings {math.degrees(hi - lo):.1f} deg, too far for the polynomial arctangent")
+        out.append(AngleRange(0.5 * (lo + hi), half, atan_polynomial(math.tan(half))))
+    return tuple(out)
+
+
+def _poly_angle(ranges):
+    def angle(prog: Program, r, si, c, ref):
+        t = prog.let(f"t{r + 1}", si * (1 / c))
+        z = prog.let(f"z{r + 1}", t * t)
+        coeffs = ranges[r].poly.coefficients
+        acc = sp.Float(coeffs[-1], 17)
+        for ck in reversed(coeffs[:-1]):
+            acc = sp.Float(ck, 17) + z * acc
+        return ref + t * acc
+
+    return angle
+
+
+def specialized_program(hand, ranges) -> Program:
+    """The state program of ``hand`` with the polynomial arctangent (parameters still symbolic)."""
+    sl = SymbolicLoop(hand.loop)
+    prog = sl.kinematics_program(f"{hand.name}_state", angle=_poly_angle(ranges))
+    return add_equivalent_model(prog, hand.claws)
+
+
+def _bake(prog: Program, fn: ca.Function, params: np.ndarray, name: str, outputs) -> ca.Function:
+    ins = [ca.SX.sym(n) for n in ("s", "sdot", "sddot", "moment")]
+    res = fn(*ins, ca.DM(params))
+    names = [n for n, _, _, _ in prog.outputs]
+    out = ca.vertcat(*[res[names.index(o)] for o in outputs])
+    return ca.Function(name, ins, [out, res[names.index("closure")]], ["s", "sdot", "sddot", "moment"], ["out", "closure"])
+
+
+@dataclass(frozen=True)
+class HandFunctions:
+    """CasADi functions of one hand, constants baked in.
+
+    ``eval``: (s, sdot, sddot, moment) -> (out[7] = STATE_OUT, closure);
+    ``full``: the same with out[10] = FULL_OUT.
+    """
+
+    hand: str
+    eval: ca.Function
+    full: ca.Function
+    ranges: tuple
+    params: tuple[str, ...]
+    values: tuple[float, ...]
+
+
+_CACHE: dict = {}
+
+
+def hand_functions(hand, prefix: str = "pipeclamp_kernel_") -> HandFunctions:
+    """The specialized functions of ``hand`` (cached by the hand's digest)."""
+    key = (hand_digest(hand), hand.name, prefix)
+    if key not in _CACHE:
+        _CACHE[key] = _hand_functions(hand, prefix)
+    return _CACHE[key]
+
+
+def _rename(f: ca.Function, name: str) -> ca.Function:
+    ins = f.sx_in()
+    return ca.Function(name, ins, f.call(ins), f.name_in(), f.name_out())
+
+
+def _hand_functions(hand, prefix: str) -> HandFunctions:
+    base = (hand_digest(hand), hand.name, "")
+    if prefix and base in _CACHE:
+        b = _CACHE[base]
+        return HandFunctions(hand.name, _rename(b.eval, prefix + b.eval.name()), _rename(b.full, prefix + b.full.name()),
+                             b.ranges, b.params, b.values)
+    ranges = angle_ranges(hand)
+    prog = specialized_program(hand, ranges)
+    fn = program_to_function(prog)
+    names = [str(s) for s, _, _ in prog.params]
+    values = parameter_vector(hand, names)
+    # the angles' reference: the middle of their range (the polynomial is centred there)
+    values[names.index("phi1_ref")] = ranges[0].mid
+    values[names.index("phi2_ref")] = ranges[1].mid
+    ev = _bake(prog, fn, values, f"{prefix}{hand.name}_eval", STATE_OUT)
+    full = _bake(prog, fn, values, f"{prefix}{hand.name}_full", FULL_OUT)
+    return HandFunctions(hand.name, ev, full, ranges, tuple(names), tuple(float(v) for v in values))
+
+
+def hand_digest(hand) -> str:
+    """The hand's digest with the versions that shape its code."""
+    return f"{hand.digest}-{DERIVE_VERSION}-{ca.__version__}"

@@ -1,0 +1,30 @@
+# Makefile for the pipeclamp C library (pipeclamp_derive 0.1.0, design "<reference design>").
+# Generated from derive/templates/Makefile.j2; do not edit.
+#   make            static library libpipeclamp.a, shared library libpipeclamp.so, example
+#   make check      build and run the example
+CC ?= cc
+CFLAGS ?= -std=c99 -O2 -Wall -Wextra
+AR ?= ar
+OBJS = pipeclamp.o pipeclamp_kernels.o
+
+all: libpipeclamp.a libpipeclamp.so example
+
+%.o: %.c pipeclamp.h pipeclamp_kernels.h
+	$(CC) $(CFLAGS) -fPIC -c $< -o $@
+
+libpipeclamp.a: $(OBJS)
+	$(AR) rcs $@ $(OBJS)
+
+libpipeclamp.so: $(OBJS)
+	$(CC) -shared -o $@ $(OBJS) -lm
+
+example: example.c libpipeclamp.a
+	$(CC) $(CFLAGS) -o $@ example.c libpipeclamp.a -lm
+
+check: example
+	./example
+
+clean:
+	rm -f $(OBJS) libpipeclamp.a libpipeclamp.so example
+
+.PHONY: all check clean
