@@ -50,7 +50,7 @@ class AtanPolynomial:
 
 def atan_polynomial(t_max: float, tol: float = ATAN_TOLERANCE, max_degree: int = 30) -> AtanPolynomial:
     """Fit the polynomial arctangent on |t| <= t_max, degree as low as ``tol`` allows."""
-    with mpmath.workdps(40):
+    with mpmath.workdps(32):
         zmax = mpmath.mpf(t_max) ** 2
 
         def g(z):
@@ -59,8 +59,11 @@ def atan_polynomial(t_max: float, tol: float = ATAN_TOLERANCE, max_degree: int =
             r = mpmath.sqrt(z)
             return mpmath.atan(r) / r
 
-        check = [mpmath.mpf(t_max) * k / 400 for k in range(1, 401)]
-        for n in range(1, max_degree + 1):
+        check = [mpmath.mpf(t_max) * k / 200 for k in range(1, 201)]
+        # the error of degree n falls roughly like (zmax/4)**(n+1): start just below that estimate
+        ratio = max(float(zmax) / 4.0, 1e-300)
+        start = max(1, int(math.log(tol) / math.log(ratio)) - 2) if ratio < 1 else 1
+        for n in range(start, max_degree + 1):
             # Chebyshev nodes on [0, zmax], interpolate g, convert to monomials in z
             nodes = [zmax / 2 * (1 - mpmath.cos(mpmath.pi * (j + mpmath.mpf(1) / 2) / (n + 1))) for j in range(n + 1)]
             V = mpmath.matrix([[x**k for k in range(n + 1)] for x in nodes])

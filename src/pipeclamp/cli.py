@@ -5,6 +5,7 @@ Commands:
 * ``pipeclamp hands``: the hands of a design, their loops, strokes and swings;
 * ``pipeclamp eval HAND --s S ...``: kinematics and cylinder force at one point;
 * ``pipeclamp equations``: the paper's equations checked (the generated report);
+* ``pipeclamp codegen --out DIR [--build]``: the C library of a design;
 * ``pipeclamp derive``: regenerate the generated tree (runs the SymPy derivation
   in a separate process; this runtime never imports SymPy).
 
@@ -60,6 +61,13 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--json", action="store_true", help="print the whole report as JSON")
     _design_arg(q)
 
+    c = sub.add_parser("codegen", help="write the C library of a design: sources, header, Makefile, CMakeLists.txt, example")
+    _design_arg(c)
+    c.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    c.add_argument("--build", action="store_true",
+                   help="also compile it (libpipeclamp.a, libpipeclamp.so, example; $CC, -std=c99 -Wall -Wextra -Werror -O2) "
+                        "and check it against the CasADi functions (relative difference at most 1e-12)")
+
     d = sub.add_parser("derive", help="regenerate CasADi functions and reports from a design (needs SymPy)")
     _design_arg(d)
     d.add_argument("--out", metavar="DIR", default="generated", help="output folder (default: ./generated)")
@@ -75,7 +83,9 @@ def _version() -> str:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return {"hands": cmd_hands, "eval": cmd_eval, "equations": cmd_equations, "derive": cmd_derive}[args.command](args)
+        commands = {"hands": cmd_hands, "eval": cmd_eval, "equations": cmd_equations, "codegen": cmd_codegen,
+                    "derive": cmd_derive}
+        return commands[args.command](args)
     except PipeclampError as exc:
         print(f"pipeclamp: error: {exc}", file=sys.stderr)
         return 2
@@ -173,6 +183,30 @@ def cmd_equations(args) -> int:
 def _plain(text: str) -> str:
     """Strip the LaTeX dollar signs for the terminal."""
     return text.replace("$", "")
+
+
+def cmd_codegen(args) -> int:
+    design = load_design(args.design)  # validate before anything is written
+    cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen", "--out", args.out]
+    if args.design:
+        cmd += ["--design", args.design]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "pipeclamp: error: codegen failed", file=sys.stderr)
+        return proc.returncode
+    print(proc.stdout, end="")
+    if args.build:
+        from .compiled import build_folder, check_folder
+
+        for p in build_folder(args.out):
+            print(p)
+        worst = check_folder(design, args.out)
+        for name, err in worst.items():
+            print(f"check {name}: largest relative difference from the CasADi functions {err:.2e}")
+        if max(worst.values()) > 1e-12:
+            print("pipeclamp: error: the compiled library differs from the CasADi functions by more than 1e-12", file=sys.stderr)
+            return 1
+    return 0
 
 
 def cmd_derive(args) -> int:

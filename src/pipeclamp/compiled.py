@@ -223,3 +223,64 @@ def compiled_hand(hand) -> CompiledHand | None:
             result = None
         _hands[key] = result
         return result
+
+
+# --------------------------------------------------------------------------------------
+# Building and checking a generated C folder (pipeclamp codegen --build)
+# --------------------------------------------------------------------------------------
+STRICT_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror")
+
+
+def build_folder(folder: Path) -> list[Path]:
+    """Compile a generated C folder in place: libpipeclamp.a, libpipeclamp.so and the example.
+
+    Uses ``$CC`` (default ``cc``) with -std=c99 -O2 -Wall -Wextra -Werror.
+    """
+    cc = os.environ.get("CC", "cc")
+    if shutil.which(cc) is None:
+        raise GeneratedCodeError(f"no C compiler '{cc}' on this machine (set CC)")
+    folder = Path(folder)
+
+    def run(cmd):
+        proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
+        if proc.returncode != 0:
+            msg = (proc.stderr.strip().splitlines() or ["?"])[0]
+            raise GeneratedCodeError(f"building {folder} failed: {msg}")
+
+    objs = []
+    for src in ("pipeclamp.c", "pipeclamp_kernels.c"):
+        obj = src.replace(".c", ".o")
+        run([cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])
+        objs.append(obj)
+    run(["ar", "rcs", "libpipeclamp.a", *objs])
+    run([cc, "-shared", "-o", "libpipeclamp.so", *objs, "-lm"])
+    built = [folder / "libpipeclamp.a", folder / "libpipeclamp.so"]
+    if (folder / "example.c").exists():
+        run([cc, *STRICT_FLAGS, "-o", "example", "example.c", "libpipeclamp.a", "-lm"])
+        built.append(folder / "example")
+    return built
+
+
+def check_folder(design, folder: Path, points: int = 101) -> dict[str, float]:
+    """Compare a built library's hands with CasADi's evaluation; largest relative difference per hand."""
+    from .functions import loop_functions
+    from .model import parameter_vector
+
+    lib = ctypes.CDLL(str(Path(folder).resolve() / "libpipeclamp.so"))
+    worst = {}
+    for hand in design:
+        ch = CompiledHand(lib, hand, Path(folder))
+        s = np.linspace(hand.stroke[0], hand.stroke[1], points)
+        v, a, m = 0.05 * np.cos(7 * s), 0.5 * np.sin(11 * s), 3.0 * np.cos(5 * s)
+        got = ch.arrays([np.ascontiguousarray(x) for x in (s, v, a, m)], points)
+        if got is None:
+            raise GeneratedCodeError(f"hand '{hand.name}': the library refused points inside the stroke")
+        fns = loop_functions(hand.loop)
+        ref = fns.state(s=s[None], sdot=v[None], sddot=a[None], moment=m[None], params=parameter_vector(hand, fns.params))
+        err = 0.0
+        for k, name in enumerate(FULL_OUTPUTS):
+            r = np.asarray(ref[name]).ravel()
+            scale = max(float(np.max(np.abs(r))), 1e-300)
+            err = max(err, float(np.max(np.abs(got[k] - r))) / scale)
+        worst[hand.name] = err
+    return worst
