@@ -29,6 +29,7 @@ import jinja2
 import sympy as sp
 
 from pipeclamp.model import parameter_vector
+from pipeclamp.state import FIELDS
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
@@ -39,24 +40,6 @@ TEMPLATES = Path(__file__).parent / "templates"
 KERNELS = "pipeclamp_kernels"
 #: The files rendered from templates, ``X.j2`` -> ``X``.
 RENDERED = ("pipeclamp.h", "pipeclamp.c", "Makefile", "CMakeLists.txt", "example.c")
-
-_UNITS = {
-    "phi1": "rad", "phi2": "rad", "dphi1": "rad/s", "dphi2": "rad/s", "ddphi1": "rad/s^2", "ddphi2": "rad/s^2",
-    "force": "N", "force_paper": "N", "dphi1_ds": "rad/m", "d2phi1_ds2": "rad/m^2",
-}
-_MEANING = {
-    "phi1": "arm angle",
-    "phi2": "coupler angle",
-    "dphi1": "arm angular velocity",
-    "dphi2": "coupler angular velocity",
-    "ddphi1": "arm angular acceleration",
-    "ddphi2": "coupler angular acceleration",
-    "force": "cylinder force of the whole hand (2 claws), > 0 pushing toward increasing s",
-    "force_paper": "the paper's unilateral driving force F (Eq. 9-11)",
-    "dphi1_ds": "velocity ratio dphi1/ds",
-    "d2phi1_ds2": "derivative of the velocity ratio, d2phi1/ds2",
-}
-
 
 def _quiet_unused(code: str) -> str:
     """Mark the work-array and memory arguments of CasADi's entry points as used.
@@ -145,7 +128,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
                 for a, r in zip(("phi1", "phi2"), hf.ranges)
             ],
         })
-    outputs = [{"name": n, "unit": _UNITS[n], "meaning": _MEANING[n]} for n in FULL_OUT]
+    outputs = [{"name": n, "unit": FIELDS[n][0], "meaning": FIELDS[n][1]} for n in FULL_OUT]
     ctx = {
         "generator": f"pipeclamp_derive {DERIVE_VERSION}",
         "casadi": ca.__version__,

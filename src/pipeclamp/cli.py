@@ -24,7 +24,7 @@ import numpy as np
 
 from .design import load_design
 from .errors import PipeclampError
-from .state import STATE_FIELDS
+from .state import FIELDS, STATE_FIELDS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -132,25 +132,11 @@ def cmd_eval(args) -> int:
     if args.json:
         print(json.dumps(out))
         return 0
-    meaning = {
-        "s": "piston-rod coordinate",
-        "sdot": "piston-rod speed",
-        "sddot": "piston-rod acceleration",
-        "moment": "resisting moment per arm",
-        "phi1": "arm angle",
-        "phi2": "coupler angle",
-        "dphi1": "arm angular velocity",
-        "dphi2": "coupler angular velocity",
-        "ddphi1": "arm angular acceleration",
-        "ddphi2": "coupler angular acceleration",
-        "force": "cylinder force, whole hand",
-        "force_paper": "paper's unilateral F (Eq. 9)",
-    }
     print(f"hand {hand.name} (loop {hand.loop.name}), design {design.source}")
     for name, unit in STATE_FIELDS.items():
         v = out[name]
         extra = f"  ({math.degrees(v):.4f} deg)" if unit == "rad" else ""
-        print(f"  {name:<12} {v:>16.9g} {unit:<8} {meaning[name]}{extra}")
+        print(f"  {name:<12} {v:>16.9g} {unit:<8} {FIELDS[name][1]}{extra}")
     return 0
 
 

@@ -6,21 +6,25 @@ from typing import NamedTuple
 
 import numpy as np
 
-#: Output fields with their units, in the order of ``pipeclamp eval --json``.
-STATE_FIELDS: dict[str, str] = {
-    "s": "m",
-    "sdot": "m/s",
-    "sddot": "m/s^2",
-    "moment": "N*m",
-    "phi1": "rad",
-    "phi2": "rad",
-    "dphi1": "rad/s",
-    "dphi2": "rad/s",
-    "ddphi1": "rad/s^2",
-    "ddphi2": "rad/s^2",
-    "force": "N",
-    "force_paper": "N",
+#: Every field of a HandState after ``hand``: (unit, meaning), in order.
+FIELDS: dict[str, tuple[str, str]] = {
+    "s": ("m", "piston-rod coordinate"),
+    "sdot": ("m/s", "piston-rod speed"),
+    "sddot": ("m/s^2", "piston-rod acceleration"),
+    "moment": ("N*m", "resisting moment per arm"),
+    "phi1": ("rad", "arm angle"),
+    "phi2": ("rad", "coupler angle"),
+    "dphi1": ("rad/s", "arm angular velocity"),
+    "dphi2": ("rad/s", "coupler angular velocity"),
+    "ddphi1": ("rad/s^2", "arm angular acceleration"),
+    "ddphi2": ("rad/s^2", "coupler angular acceleration"),
+    "force": ("N", "cylinder force of the whole hand (2 claws), > 0 pushing toward increasing s"),
+    "force_paper": ("N", "the paper's unilateral driving force F (Eq. 9-11)"),
+    "dphi1_ds": ("rad/m", "velocity ratio dphi1/ds"),
+    "d2phi1_ds2": ("rad/m^2", "derivative of the velocity ratio, d2phi1/ds2"),
 }
+#: The fields of ``pipeclamp eval --json`` (after ``hand``) with their units, in order.
+STATE_FIELDS: dict[str, str] = {k: FIELDS[k][0] for k in list(FIELDS)[:12]}
 
 
 class HandState(NamedTuple):
