@@ -54,3 +54,50 @@ def test_manifest_documents_every_input(design):
     assert [p["name"] for p in entry["params"]] == ["l1", "l2", "l3", "branch", "phi1_ref", "phi2_ref", "J1", "m_rod"]
     assert all(p["unit"] for p in entry["params"] if p["name"] != "branch")
     assert entry["digest"] == design.hand("master").loop.digest
+
+
+def test_role_functions_agree_with_state(design):
+    import numpy as np
+
+    from pipeclamp.functions import loop_functions
+    from pipeclamp.model import parameter_vector
+
+    h = design.hand("adjusting")
+    fns = loop_functions(h.loop)
+    p = parameter_vector(h, fns.params)
+    s = np.linspace(*h.stroke, 9).reshape(1, -1)
+    full = fns.state(s=s, sdot=0.05, sddot=-0.2, moment=1.0, params=p)
+    pos = fns.role("position")(s=s, params=p)
+    vel = fns.role("velocity")(s=s, sdot=0.05, params=p)
+    acc = fns.role("acceleration")(s=s, sdot=0.05, sddot=-0.2, params=p)
+    ratio = fns.role("ratio")(s=s, params=p)
+    force = fns.role("force")(s=s, sdot=0.05, sddot=-0.2, moment=1.0, params=p)
+    for part in (pos, vel, acc, ratio, force):
+        for k, v in part.items():
+            np.testing.assert_array_equal(np.asarray(v), np.asarray(full[k]), err_msg=k)
+    import pytest
+
+    from pipeclamp.errors import GeneratedCodeError
+
+    with pytest.raises(GeneratedCodeError, match="no generated function 'jerk'"):
+        fns.role("jerk")
+
+
+def test_arrays_equal_the_sympy_path(design):
+    """hand.state on arrays against the SymPy derivation evaluated with numpy, to 1e-12 relative."""
+    import numpy as np
+
+    from pipeclamp.functions import loop_functions
+    from pipeclamp.model import parameter_vector
+    from pipeclamp_derive.generate import loop_program
+
+    for h in design:
+        prog = loop_program(h.loop)
+        run = prog.evaluator()
+        s = np.linspace(*h.stroke, 1001)
+        v, a, m = 0.04 * np.sin(9 * s), 0.3 * np.cos(5 * s), 2.0 + 0 * s
+        ref = run(s, v, a, m, *parameter_vector(h, loop_functions(h.loop).params))
+        st = h.state(s, v, a, m)
+        for name in ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper"):
+            r = np.asarray(ref[name])
+            np.testing.assert_allclose(getattr(st, name), r, rtol=1e-12, atol=1e-12 * np.max(np.abs(r)), err_msg=name)

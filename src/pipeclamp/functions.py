@@ -28,13 +28,22 @@ from .loop import LoopSpec
 
 @dataclass(frozen=True)
 class LoopFunctions:
-    """A loop type's compiled state function and the description of its inputs."""
+    """A loop type's generated state function, the description of its inputs, and its role functions."""
 
     name: str
     state: ca.Function
     params: tuple[str, ...]
     outputs: tuple[str, ...]
     entry: dict
+    folder: Path
+
+    def role(self, role: str) -> ca.Function:
+        """The loop's function of one role: ``position`` (s -> phi1, phi2), ``velocity``,
+        ``acceleration``, ``ratio``, ``force`` or ``state``; named inputs (..., params), named outputs."""
+        roles = self.entry.get("roles", {})
+        if role not in roles:
+            raise GeneratedCodeError(f"loop '{self.name}' has no generated function '{role}' (roles: {', '.join(roles)})")
+        return _deserialize(self.folder / roles[role]["file"], self.name)
 
 
 def packaged_dir() -> Path:
@@ -56,13 +65,17 @@ def _read_manifest(folder: Path) -> dict | None:
         return None
 
 
-def _load(folder: Path, entry: dict, name: str) -> LoopFunctions:
+def _deserialize(path: Path, name: str) -> ca.Function:
     try:
-        fn = ca.Function.deserialize((folder / entry["file"]).read_text())
+        return ca.Function.deserialize(path.read_text())
     except Exception as exc:  # noqa: BLE001 - CasADi raises RuntimeError with long text
         raise GeneratedCodeError(f"generated function for loop '{name}' cannot be loaded: {str(exc).splitlines()[0]}") from None
+
+
+def _load(folder: Path, entry: dict, name: str) -> LoopFunctions:
+    fn = _deserialize(folder / entry["file"], name)
     return LoopFunctions(
-        name, fn, tuple(p["name"] for p in entry["params"]), tuple(o["name"] for o in entry["outputs"]), entry
+        name, fn, tuple(p["name"] for p in entry["params"]), tuple(o["name"] for o in entry["outputs"]), entry, folder
     )
 
 
