@@ -1,0 +1,167 @@
+"""Forward dynamics of the equivalent model: the piston motion under a given cylinder force.
+
+The equivalent one-degree-of-freedom model (paper Eq. 9-11, whole hand), with s as coordinate:
+
+    (claws*J1*g**2 + m_rod) * sddot + claws*J1*g*g' * sdot**2 + claws*M*g = F(t),
+
+g = dphi1/ds and g' = d2phi1/ds2 from the loop's generated ``ratio`` function. It is integrated
+with a CasADi integrator (CVODES) from rest at the stroke start, on a time grid; when the rod
+reaches an end of its stroke the run stops there, the instant found by Newton's method on the
+length of the last step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError
+from .functions import loop_functions
+from .model import parameter_vector
+
+#: Relative and absolute tolerances of the integrator.
+RTOL, ATOL = 1e-12, 1e-14
+
+
+@dataclass(frozen=True)
+class ForwardResult:
+    """t (s), s (m), sdot (m/s), sddot (m/s^2), force (N) on the grid, up to where the run stopped.
+
+    ``end``: "stroke end" / "stroke start" where the rod reached that end of its stroke (at
+    ``t[-1]``), else "duration".
+    """
+
+    hand: str
+    t: np.ndarray
+    s: np.ndarray
+    sdot: np.ndarray
+    sddot: np.ndarray
+    force: np.ndarray
+    end: str
+
+    @property
+    def end_time(self) -> float:
+        return float(self.t[-1])
+
+
+def force_table(t, force) -> tuple[np.ndarray, np.ndarray]:
+    """Validate a force time series (t in s, increasing; force in N, finite)."""
+    t = np.asarray(t, dtype=float)
+    f = np.asarray(force, dtype=float)
+    if t.ndim != 1 or t.shape != f.shape or len(t) < 2:
+        raise InputError("force table: needs matching t and force columns with at least 2 samples")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
+        raise InputError("force table: every t and force must be a finite number")
+    if np.any(np.diff(t) <= 0) or t[0] < 0:
+        raise InputError("force table: t must start at 0 s or later and increase strictly")
+    return t, f
+
+
+def read_force_csv(path) -> tuple[np.ndarray, np.ndarray]:
+    """A force time series from a CSV file with the columns t (s) and force (N)."""
+    import csv
+
+    p = Path(path)
+    try:
+        with p.open(newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except OSError as exc:
+        raise InputError(f"force file {str(p)!r}: cannot be read ({exc.strerror or exc})") from None
+    if not rows or not {"t", "force"} <= set(rows[0]):
+        raise InputError(f"force file {str(p)!r}: needs a header with the columns t, force")
+    try:
+        return force_table([float(r["t"]) for r in rows], [float(r["force"]) for r in rows])
+    except ValueError:
+        raise InputError(f"force file {str(p)!r}: a value is not a number") from None
+
+
+def _step_function(hand, force, claws: int):
+    """CasADi Function (x0, t0, h, moment) -> x(t0 + h) for x = (s, sdot), and the ODE's right side."""
+    fns = loop_functions(hand.loop)
+    ratio = fns.role("ratio")
+    p = ca.DM(parameter_vector(hand, fns.params))
+    x = ca.MX.sym("x", 2)
+    tau = ca.MX.sym("tau")
+    t0, h, moment = ca.MX.sym("t0"), ca.MX.sym("h"), ca.MX.sym("moment")
+    t = t0 + h * tau
+    if isinstance(force, tuple):
+        tt, ff = force
+        # a cubic spline through the samples, held at the end values beyond them
+        F = ca.interpolant("force", "bspline", [tt],
+                           ff)(ca.fmin(ca.fmax(t, tt[0]), tt[-1]))
+    else:
+        F = ca.MX(float(force))
+    r = ratio(s=x[0], params=p)
+    g, g1 = r["dphi1_ds"], r["d2phi1_ds2"]
+    sddot = (F - claws * hand.J1 * g * g1 * x[1] ** 2 - claws * moment * g) / (claws * hand.J1 * g * g + hand.m_rod)
+    ode = ca.vertcat(x[1], sddot) * h
+    dae = {"x": x, "t": tau, "p": ca.vertcat(t0, h, moment), "ode": ode}
+    integ = ca.integrator("forward", "cvodes", dae, 0.0, 1.0, {"reltol": RTOL, "abstol": ATOL})
+    acc = ca.Function("acc", [x, tau, t0, h, moment], [sddot, F])
+    return integ, acc
+
+
+def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3) -> ForwardResult:
+    """Integrate the equivalent model from rest at the stroke start.
+
+    ``force``: a constant cylinder force (N, positive extending) or a table ``(t, force)`` (s, N),
+    interpolated by a cubic spline through its samples and held at its end values beyond them;
+    ``duration`` (s); ``moment`` (N*m per arm); ``dt`` (s) the output grid.
+    """
+    for name, x, unit in (("duration", duration, "s"), ("dt", dt, "s")):
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0:
+            raise InputError(f"{name}: must be a finite number > 0 {unit}, got {x!r}")
+    if isinstance(moment, bool) or not isinstance(moment, (int, float)) or not math.isfinite(moment):
+        raise InputError(f"moment: must be a finite number in N*m, got {moment!r}")
+    if isinstance(force, tuple):
+        force = force_table(*force)
+    elif isinstance(force, bool) or not isinstance(force, (int, float)) or not math.isfinite(force):
+        raise InputError(f"force: must be a finite number in N, got {force!r}")
+    integ, acc = _step_function(hand, force, hand.claws)
+    s0, s1 = hand.stroke
+    n = max(1, int(math.ceil(duration / dt - 1e-9)))
+    h = duration / n
+    ts, xs = [0.0], [np.array([s0, 0.0])]
+    end = "duration"
+    for k in range(n):
+        x0 = xs[-1]
+        xf = np.asarray(integ(x0=x0, p=[ts[-1], h, moment])["xf"]).ravel()
+        if not (s0 <= xf[0] <= s1):
+            target = s1 if xf[0] > s1 else s0
+            end = "stroke end" if target == s1 else "stroke start"
+            hk = _time_to_reach(integ, x0, ts[-1], h, moment, target)
+            xf = np.asarray(integ(x0=x0, p=[ts[-1], hk, moment])["xf"]).ravel()
+            xf[0] = target
+            ts.append(ts[-1] + hk)
+            xs.append(xf)
+            break
+        ts.append((k + 1) * h)
+        xs.append(xf)
+    t = np.array(ts)
+    X = np.array(xs)
+    a, F = (np.asarray(v).ravel() for v in acc.map(len(t))(X.T, 0.0, t, 1.0, moment))
+    return ForwardResult(hand.name, t, X[:, 0], X[:, 1], a, F, end)
+
+
+def _time_to_reach(integ, x0, t0, h, moment, target) -> float:
+    """The step length (<= h) after which s reaches ``target``: Newton on s(hk) - target."""
+    lo, hi = 0.0, h
+    hk = h
+    for _ in range(60):
+        x = np.asarray(integ(x0=x0, p=[t0, hk, moment])["xf"]).ravel()
+        err = x[0] - target
+        if abs(err) <= 1e-14:
+            break
+        # keep a bracket so that a poor Newton step cannot leave it
+        if (err > 0) == (target > x0[0]):
+            hi = hk
+        else:
+            lo = hk
+        step = err / x[1] if x[1] != 0 else float("inf")
+        nxt = hk - step
+        hk = nxt if lo < nxt < hi else 0.5 * (lo + hi)
+    return hk
