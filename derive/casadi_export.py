@@ -85,6 +85,16 @@ class _Translator:
             return b ** self(ex)
         if isinstance(e, sp.atan2):
             return ca.atan2(self(e.args[0]), self(e.args[1]))
+        if isinstance(e, sp.Piecewise):
+            out = None
+            for expr, cond in reversed(e.args):
+                val = self(expr)
+                out = val if (cond is sp.true or out is None) else ca.if_else(self(cond), val, out)
+            return out
+        if isinstance(e, sp.core.relational.Relational):
+            a, b = self(e.lhs), self(e.rhs)
+            ops = {"<": ca.lt, "<=": ca.le, ">": ca.gt, ">=": ca.ge}
+            return ops[e.rel_op](a, b)
         for f, g in _UNARY.items():
             if isinstance(e, f):
                 return g(self(e.args[0]))

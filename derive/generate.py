@@ -83,9 +83,28 @@ def write_loop_functions(spec: LoopSpec, out: Path) -> dict:
             "inputs": [fn.name_in(i) for i in range(fn.n_in())],
             "outputs": [fn.name_out(i) for i in range(fn.n_out())],
         }
+    entry_mb = None
+    try:
+        from .multibody import MultibodyError, multibody_program
+
+        mb = multibody_program(spec)
+    except MultibodyError as exc:
+        entry_mb = {"unavailable": str(exc)}
+    else:
+        fn = program_to_function(mb)
+        rel = f"casadi/{fn.name()}.casadi"
+        _write_if_changed(out / rel, fn.serialize().encode())
+        entry_mb = {
+            "function": fn.name(),
+            "file": rel,
+            "inputs": [fn.name_in(i) for i in range(fn.n_in())],
+            "params": _io(mb.params),
+            "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in mb.outputs],
+        }
     return {
         "digest": spec.digest,
         "description": spec.description,
+        "multibody": entry_mb,
         "function": roles["state"]["function"],
         "file": roles["state"]["file"],
         "roles": roles,

@@ -54,6 +54,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--moment", type=float, default=0.0, metavar="M",
         help="resisting moment on each arm, N*m: generalized force -M on phi1, as in Eq. 9 (default 0)",
     )
+    e.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent",
+                   help="dynamic model: the paper's equivalent model (default) or the multibody model with joint "
+                        "reactions (N, per claw) and friction power (W)")
+    e.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     _design_arg(e)
     e.add_argument("--json", action="store_true", help="print one JSON object (SI units, angles in rad)")
 
@@ -127,7 +131,8 @@ def cmd_hands(args) -> int:
 def cmd_eval(args) -> int:
     design = load_design(args.design)
     hand = design.hand(args.hand)
-    st = hand.state(args.s, sdot=args.sdot, sddot=args.sddot, moment=args.moment)
+    st = hand.state(args.s, sdot=args.sdot, sddot=args.sddot, moment=args.moment, model=args.model,
+                    friction=not args.no_friction)
     out = st.as_dict()
     if args.json:
         print(json.dumps(out))
@@ -137,6 +142,11 @@ def cmd_eval(args) -> int:
         v = out[name]
         extra = f"  ({math.degrees(v):.4f} deg)" if unit == "rad" else ""
         print(f"  {name:<12} {v:>16.9g} {unit:<8} {FIELDS[name][1]}{extra}")
+    if "reactions" in out:
+        print(f"  reactions per claw, N ({'with' if not args.no_friction else 'without'} joint friction):")
+        for k, v in out["reactions"].items():
+            print(f"    {k:<12} {v:>14.9g} N")
+        print(f"  {'friction_power':<12} {out['friction_power']:>16.9g} W        power of the joint friction, whole hand")
     return 0
 
 

@@ -25,7 +25,7 @@ import json
 import math
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
@@ -34,7 +34,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .errors import DesignError
+from .errors import DesignError, InputError
 from .loop import LoopSpec, parse_loop
 
 #: Tolerance on the start angles when matching an assembly branch, deg.
@@ -163,6 +163,8 @@ class Hand:
     cylinder: Cylinder
     table1: Table1Motion | None = None
     claws: int = CLAWS
+    #: the design's joint friction (it applies to every hand's joints)
+    friction: "Friction | None" = None
 
     @cached_property
     def digest(self) -> str:
@@ -203,16 +205,25 @@ class Hand:
         """Plain numpy loop solution on this hand's branch (see :meth:`LoopSpec.solve`)."""
         return self.loop.solve(s, self.geometry, self.branch, self.start_angles)
 
-    def state(self, s, sdot=0.0, sddot=0.0, moment=0.0):
-        """Kinematics and equivalent-model cylinder force at piston coordinate(s) ``s``.
+    def state(self, s, sdot=0.0, sddot=0.0, moment=0.0, model: str = "equivalent", friction: bool = True):
+        """Kinematics and cylinder force at piston coordinate(s) ``s``.
 
         Parameters (SI): ``s`` piston coordinate (m), ``sdot`` piston speed (m/s),
         ``sddot`` piston acceleration (m/s^2), ``moment`` resisting moment on
         each arm (N*m, generalized force -moment on phi1, as in Eq. 9). Scalars
-        or numpy arrays (broadcast together). Returns a
-        :class:`~pipeclamp.state.HandState`.
+        or numpy arrays (broadcast together). ``model="equivalent"`` (the
+        paper's equivalent model) returns a :class:`~pipeclamp.state.HandState`;
+        ``model="multibody"`` (every link's mass and inertia, joint reactions,
+        joint friction unless ``friction=False``) a
+        :class:`~pipeclamp.state.MultibodyState`.
         """
-        return _evaluate_state(self, s, sdot, sddot, moment)
+        if model == "equivalent":
+            return _evaluate_state(self, s, sdot, sddot, moment)
+        if model == "multibody":
+            from .model import evaluate_multibody
+
+            return evaluate_multibody(self, s, sdot, sddot, moment, friction)
+        raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
 
 
 @dataclass(frozen=True)
@@ -323,7 +334,7 @@ def parse_design(text: str, source: str = "<string>") -> Design:
                     f"{section}.{name}: the name must be a C identifier (letters, digits and _, not starting "
                     "with a digit), as it names generated functions"
                 )
-    hands = {name: _parse_hand(name, table, loops) for name, table in hands_table.items()}
+    hands = {name: replace(_parse_hand(name, table, loops), friction=friction) for name, table in hands_table.items()}
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     return Design(MappingProxyType(hands), hydraulics, friction, MappingProxyType(loops), source, digest)
 

@@ -116,3 +116,17 @@ def _derive_into(folder: Path, name: str, source: str) -> None:
 def loop_functions(spec: LoopSpec) -> LoopFunctions:
     """The generated functions of ``spec`` (packaged, cached, or derived now)."""
     return _functions(spec.name, spec.digest, spec.source)
+
+
+@lru_cache(maxsize=None)
+def _multibody(name: str, digest: str, source: str):
+    fns = _functions(name, digest, source)
+    entry = fns.entry.get("multibody") or {}
+    if "file" not in entry:
+        raise GeneratedCodeError(f"loop '{name}' has no multibody model: {entry.get('unavailable', 'not generated')}")
+    return _deserialize(fns.folder / entry["file"], name), [p["name"] for p in entry["params"]]
+
+
+def multibody_function(spec: LoopSpec):
+    """(CasADi Function, parameter names) of the loop's multibody model."""
+    return _multibody(spec.name, spec.digest, spec.source)

@@ -9,16 +9,26 @@ import numpy as np
 from .errors import InputError
 from .compiled import compiled_hand
 from .functions import loop_functions
-from .state import HandState
+from .state import HandState, MultibodyState, Reactions
 
 #: Tolerance on the stroke ends, m (rounding in a caller's arithmetic).
 STROKE_TOLERANCE = 1e-12
+
+
+_PIN = {"r_pivot": "pivot", "r_arm_coupler": "arm_coupler", "r_coupler_rod": "coupler_rod"}
+_FRICTION = {"mu_static": "static", "mu_dynamic": "dynamic", "v_stiction": "stiction_velocity"}
 
 
 def parameter_value(hand, name: str) -> float:
     """Value of a generated function's parameter ``name`` for ``hand``."""
     if name in hand.geometry:
         return float(hand.geometry[name])
+    if name in _PIN:
+        return float(getattr(hand.pin_radius, _PIN[name]))
+    if name in _FRICTION:
+        if hand.friction is None:
+            raise InputError(f"hand '{hand.name}' has no friction data (it comes from the design's [friction])")
+        return float(getattr(hand.friction, _FRICTION[name]))
     if name == "branch":
         return float(hand.branch)
     if name == "phi1_ref":
@@ -136,3 +146,34 @@ def _as_array(x, name: str, unit: str) -> np.ndarray:
         return np.asarray(x, dtype=float)
     except (TypeError, ValueError):
         raise InputError(f"{name}: expected a number in {unit}, got {x!r}") from None
+
+
+def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool = True) -> MultibodyState:
+    """The multibody model (see :meth:`pipeclamp.design.Hand.state`), through CasADi's virtual machine."""
+    from .functions import multibody_function
+
+    fn, names = multibody_function(hand.loop)
+    arrays = list(_validated(hand, *[_as_array(x, n, u) for x, (n, u) in zip((s, sdot, sddot, moment), _INPUTS)]))
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    except ValueError:
+        raise InputError("s, sdot, sddot, moment: shapes do not broadcast") from None
+    n = math.prod(shape)
+    p = parameter_vector(hand, names)
+    if not friction:
+        for k in ("mu_static", "mu_dynamic"):
+            p[names.index(k)] = 0.0
+    rows = {k: np.broadcast_to(v, shape).reshape(1, n) for k, v in zip(("s", "sdot", "sddot", "moment"), arrays)}
+    res = {k: np.asarray(v) for k, v in fn(params=p, **rows).items()} if n else None
+
+    def get(k):
+        if res is None:
+            return np.zeros(shape)
+        v = res[k].reshape(shape)
+        return float(v) if shape == () else v
+
+    ins = [float(a) if shape == () else np.broadcast_to(a, shape) for a in arrays]
+    kin = [get(k) for k in ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2")]
+    reactions = Reactions(*(get(f"reaction_{k}") for k in Reactions._fields))
+    return MultibodyState(hand.name, *ins, *kin, get("force_multibody"), get("force_paper"), get("dphi1_ds"),
+                          get("d2phi1_ds2"), reactions, get("friction_power"), get("force"), get("residual"))

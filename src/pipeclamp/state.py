@@ -64,3 +64,50 @@ class HandState(NamedTuple):
             # + 0.0 turns a negative zero (a zero rate times a negative ratio) into 0.0
             out[name] = (v + 0.0).tolist() if isinstance(v, np.ndarray) else float(v) + 0.0
         return out
+
+
+class Reactions(NamedTuple):
+    """Joint reaction forces per claw, magnitudes in N (floats or arrays)."""
+
+    pivot: object
+    arm_coupler: object
+    coupler_rod: object
+    rod_guide: object
+
+
+class MultibodyState(NamedTuple):
+    """The state of the multibody model: the HandState fields (``force`` from the multibody model)
+    plus ``reactions`` (per claw, N), ``friction_power`` (W, whole hand, never positive),
+    ``force_equivalent`` (N, the equivalent model's force for comparison) and ``residual`` (N*m,
+    how well the friction equations were solved)."""
+
+    hand: str
+    s: object
+    sdot: object
+    sddot: object
+    moment: object
+    phi1: object
+    phi2: object
+    dphi1: object
+    dphi2: object
+    ddphi1: object
+    ddphi2: object
+    force: object
+    force_paper: object
+    dphi1_ds: object
+    d2phi1_ds2: object
+    reactions: Reactions
+    friction_power: object
+    force_equivalent: object
+    residual: object
+
+    def as_dict(self) -> dict:
+        """JSON-ready: the keys of HandState.as_dict, then ``reactions`` (N) and ``friction_power`` (W)."""
+        out = HandState.as_dict(self)  # type: ignore[arg-type]
+
+        def plain(v):
+            return (v + 0.0).tolist() if isinstance(v, np.ndarray) else float(v) + 0.0
+
+        out["reactions"] = {k: plain(getattr(self.reactions, k)) for k in Reactions._fields}
+        out["friction_power"] = plain(self.friction_power)
+        return out
