@@ -90,9 +90,9 @@ def _step_function(hand, force, claws: int):
     t = t0 + h * tau
     if isinstance(force, tuple):
         tt, ff = force
-        # a cubic spline through the samples, held at the end values beyond them
-        F = ca.interpolant("force", "bspline", [tt],
-                           ff)(ca.fmin(ca.fmax(t, tt[0]), tt[-1]))
+        # a cubic spline through the samples (straight lines for fewer than 8), held at the end values beyond them
+        kind = "bspline" if len(tt) >= 8 else "linear"
+        F = ca.interpolant("force", kind, [tt], ff)(ca.fmin(ca.fmax(t, tt[0]), tt[-1]))
     else:
         F = ca.MX(float(force))
     r = ratio(s=x[0], params=p)
@@ -109,7 +109,8 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3)
     """Integrate the equivalent model from rest at the stroke start.
 
     ``force``: a constant cylinder force (N, positive extending) or a table ``(t, force)`` (s, N),
-    interpolated by a cubic spline through its samples and held at its end values beyond them;
+    interpolated by a cubic spline through its samples (linearly if there are fewer than 8) and
+    held at its end values beyond them;
     ``duration`` (s); ``moment`` (N*m per arm); ``dt`` (s) the output grid.
     """
     for name, x, unit in (("duration", duration, "s"), ("dt", dt, "s")):

@@ -1,0 +1,87 @@
+"""Figures after the paper's (matplotlib, written to a PNG file).
+
+For each hand of a run, a row of panels: piston displacement and velocity against time (the
+paper's Figs. 7, 9, 11; the velocity is the piston speed of Fig. 14), the arm's angular velocity
+and acceleration against time (Figs. 8a, 10a, 12a; the angular rates of Fig. 16) and against the
+piston displacement (Figs. 8b, 10b, 12b), the driving force (Fig. 15) and, for the multibody
+model, the joint reactions (Fig. 17). Axes carry their units.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .errors import InputError
+
+
+def _pyplot():
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise InputError("--plot needs matplotlib: pip install 'pipeclamp[plot]'") from None
+    return plt
+
+
+def plot_runs(runs, path) -> Path:
+    """Write the figure of ``runs`` (Simulation objects) to ``path`` (PNG); return the path."""
+    plt = _pyplot()
+    multibody = any("friction_power" in r.columns() for r in runs)
+    ncol = 5 if multibody else 4
+    fig, axes = plt.subplots(len(runs), ncol, figsize=(4.2 * ncol, 3.2 * len(runs)), squeeze=False)
+    for row, r in zip(axes, runs):
+        c = r.columns()
+        t = c["t"]
+        ax = row[0]
+        ax.plot(t, c["s"] * 1e3, color="C0", label="displacement s")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("piston displacement s (mm)", color="C0")
+        ax2 = ax.twinx()
+        ax2.plot(t, c["sdot"] * 1e3, color="C1", label="velocity")
+        ax2.set_ylabel("piston velocity (mm/s)", color="C1")
+        ax.set_title(f"{r.hand}: piston")
+        ax = row[1]
+        ax.plot(t, c["dphi1"], label="arm dphi1/dt (rad/s)")
+        ax.plot(t, c["dphi2"], label="coupler dphi2/dt (rad/s)", linestyle="--")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("angular velocity (rad/s)")
+        ax2 = ax.twinx()
+        ax2.plot(t, c["ddphi1"], color="C3", alpha=0.6, label="arm d2phi1/dt2 (rad/s^2)")
+        ax2.set_ylabel("arm angular acceleration (rad/s^2)", color="C3")
+        ax.legend(loc="best", fontsize=7)
+        ax.set_title(f"{r.hand}: angular rates")
+        ax = row[2]
+        ax.plot(c["s"] * 1e3, c["ddphi1"], label="arm angular acceleration")
+        ax.plot(c["s"] * 1e3, c["dphi1"], label="arm angular velocity (rad/s)", linestyle="--")
+        ax.set_xlabel("piston displacement s (mm)")
+        ax.set_ylabel("rad/s^2 ; rad/s")
+        ax.legend(loc="best", fontsize=7)
+        ax.set_title(f"{r.hand}: against displacement")
+        ax = row[3]
+        ax.plot(t, c["force"], label=f"cylinder force ({r.model})")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("driving force (N)")
+        ax.legend(loc="best", fontsize=7)
+        ax.set_title(f"{r.hand}: driving force")
+        if multibody:
+            ax = row[4]
+            for k in ("pivot", "arm_coupler", "coupler_rod", "rod_guide"):
+                if f"reaction_{k}" in c:
+                    ax.plot(t, c[f"reaction_{k}"], label=k)
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("joint reaction per claw (N)")
+            ax.legend(loc="best", fontsize=7)
+            ax.set_title(f"{r.hand}: joint reactions")
+        for ax in row:
+            ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    p = Path(path)
+    try:
+        fig.savefig(p, dpi=90)
+    except OSError as exc:
+        raise InputError(f"--plot {str(p)!r}: cannot be written ({exc.strerror or exc})") from None
+    finally:
+        plt.close(fig)
+    return p

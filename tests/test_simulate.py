@@ -1,0 +1,128 @@
+"""Work-cycle simulation: arrays and summary, the cycle of three hands, energy over the cycle,
+time-step convergence, figures, the CLI."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pipeclamp import profiles as P
+from pipeclamp.simulate import PAPER_ORDER, make_profile, peak_force_convergence, simulate, simulate_cycle, simulate_forward
+
+
+def test_columns_and_summary(design):
+    h = design.hand("positioning")
+    run = simulate(h, P.table1(h))
+    cols = run.columns()
+    n = len(run.t)
+    assert all(len(v) == n for v in cols.values())
+    sm = run.summary()
+    assert sm["stroke_reached_m"] == pytest.approx(0.04, abs=1e-12)
+    assert sm["returns_to_start"] is False and sm["end_offset_m"] == pytest.approx(0.04 - 0.133 * 0.28, abs=1e-12)
+    assert sm["peak_force_N"] == pytest.approx(np.max(np.abs(cols["force"])))
+    assert any("impulse" in note for note in sm["notes"])
+
+
+def test_cycle_in_the_papers_order(design):
+    runs = simulate_cycle(design, "table1-smooth")
+    assert [r.hand for r in runs] == list(PAPER_ORDER)
+    for a, b in zip(runs, runs[1:]):
+        assert b.t[0] == pytest.approx(a.t[-1])
+    assert runs[1].summary()["returns_to_start"] and runs[2].summary()["returns_to_start"] is False
+
+
+@pytest.mark.parametrize("friction", [False, True])
+def test_energy_over_the_cycle(hand, friction):
+    """At rest at both ends: work of the cylinder = work against the moments + friction loss."""
+    M = 1.0
+    pr = P.table1_smooth(hand, kind="step5", dt=1e-4)
+    run = simulate(hand, pr, "multibody", friction, moment=M)
+    c = run.columns()
+    work = np.sum(0.5 * (c["force"][1:] * c["sdot"][1:] + c["force"][:-1] * c["sdot"][:-1]) * np.diff(c["t"]))
+    moments = hand.claws * M * (c["phi1"][-1] - c["phi1"][0])
+    loss = -np.sum(0.5 * (c["friction_power"][1:] + c["friction_power"][:-1]) * np.diff(c["t"]))
+    scale = np.sum(np.abs(c["force"] * c["sdot"]) * np.gradient(c["t"]))
+    assert abs(work - (moments + loss)) <= 1e-6 * scale
+    assert (loss > 0) == friction and loss >= 0
+
+
+@pytest.mark.parametrize("profile", ["table1", "table1-smooth"])
+def test_default_time_step_converged(design, profile):
+    for h in design:
+        assert peak_force_convergence(h, profile, "multibody") < 1e-3
+
+
+def test_forward_summary(design):
+    run = simulate_forward(design.hand("adjusting"), 15.0, 2.0)
+    sm = run.summary()
+    assert sm["end"] == "stroke end" and sm["stroke_reached_m"] == pytest.approx(0.06, abs=1e-12)
+    assert sm["energy_used_J"] == pytest.approx(15.0 * 0.06, rel=1e-3)
+
+
+def test_figures_written(design, tmp_path):
+    from pipeclamp.plots import plot_runs
+
+    runs = simulate_cycle(design, "table1-smooth", "multibody")
+    p = plot_runs(runs, tmp_path / "cycle.png")
+    data = p.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "pipeclamp.cli", "simulate", *args], capture_output=True, text=True)
+
+
+def test_cli_json_and_csv(tmp_path):
+    p = _cli("master", "--profile", "table1-smooth", "--model", "multibody", "--json", "--csv", str(tmp_path / "m.csv"))
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    n = len(out["t"])
+    for k in ("s", "sdot", "sddot", "phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "reaction_pivot",
+              "reaction_rod_guide", "friction_power"):
+        assert len(out[k]) == n, k
+    assert out["summary"]["peak_reactions_N"]["pivot"] > 0
+    lines = (tmp_path / "m.csv").read_text().splitlines()
+    assert lines[0].startswith("hand,t (s),s (m)") and len(lines) == n + 1
+
+
+def test_cli_all_and_plot(tmp_path):
+    p = _cli("--all", "--json", "--plot", str(tmp_path / "f.png"))
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["hand"][0] == "positioning" and out["hand"][-1] == "master"
+    assert [h["hand"] for h in out["summary"]["hands"]] == list(PAPER_ORDER)
+    assert (tmp_path / "f.png").stat().st_size > 10_000
+
+
+def test_cli_forward(tmp_path):
+    f = tmp_path / "force.csv"
+    f.write_text("t,force\n0,20\n1,20\n")
+    for args in (("--force", "20"), ("--force-csv", str(f))):
+        p = _cli("master", "--drive", "force", *args, "--duration", "3", "--json")
+        assert p.returncode == 0, p.stderr
+        sm = json.loads(p.stdout)["summary"]
+        assert sm["end"] == "stroke end"
+    a = json.loads(_cli("master", "--drive", "force", "--force", "20", "--duration", "3", "--json").stdout)
+    b = json.loads(_cli("master", "--drive", "force", "--force-csv", str(f), "--duration", "3", "--json").stdout)
+    assert a["summary"]["end_time_s"] == pytest.approx(b["summary"]["end_time_s"], rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        ((), "give one HAND or --all"),
+        (("master", "--all"), "give one HAND or --all"),
+        (("master", "--dt", "-1"), "dt: must be a finite number > 0 s"),
+        (("master", "--profile", "table1-smooth", "--ramp", "9"), "ramp: must not exceed"),
+        (("master", "--drive", "force", "--duration", "1"), "give --force N or --force-csv FILE"),
+        (("master", "--drive", "force", "--force", "10"), "give --duration S"),
+        (("master", "--drive", "force", "--force", "10", "--duration", "-2"), "duration: must be a finite number > 0 s"),
+        (("thumb",), "hand 'thumb' is not in the design"),
+    ],
+)
+def test_cli_errors(args, pattern):
+    p = _cli(*args)
+    assert p.returncode == 2 and pattern in p.stderr and "Traceback" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
