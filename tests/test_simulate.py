@@ -79,18 +79,20 @@ def test_cli_json_and_csv(tmp_path):
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
     n = len(out["t"])
-    for k in ("s", "sdot", "sddot", "phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "reaction_pivot",
-              "reaction_rod_guide", "friction_power"):
+    for k in ("s", "sdot", "sddot", "phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "friction_power"):
         assert len(out[k]) == n, k
+    assert set(out["reactions"]) == {"pivot", "arm_coupler", "coupler_rod", "rod_guide"}
+    assert all(len(v) == n for v in out["reactions"].values())
     assert out["summary"]["peak_reactions_N"]["pivot"] > 0
     lines = (tmp_path / "m.csv").read_text().splitlines()
     assert lines[0].startswith("hand,t (s),s (m)") and len(lines) == n + 1
 
 
 def test_cli_all_and_plot(tmp_path):
-    p = _cli("--all", "--json", "--plot", str(tmp_path / "f.png"))
+    p = _cli("--all", "--json", "--plot", str(tmp_path / "f.png"), "--model", "multibody")
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
+    assert len(out["reactions"]["pivot"]) == len(out["t"]) == len(out["hand"])
     assert out["hand"][0] == "positioning" and out["hand"][-1] == "master"
     assert [h["hand"] for h in out["summary"]["hands"]] == list(PAPER_ORDER)
     assert (tmp_path / "f.png").stat().st_size > 10_000

@@ -211,10 +211,13 @@ def cmd_simulate(args) -> int:
         else:
             cols: dict = {"hand": []}
             for r in runs:
-                c = r.columns()
                 cols["hand"] += [r.hand] * len(r.t)
-                for k, v in c.items():
-                    cols.setdefault(k, []).extend(v.tolist())
+                for k, v in r.as_dict(summary=False).items():
+                    if isinstance(v, dict):
+                        for joint, arr in v.items():
+                            cols.setdefault(k, {}).setdefault(joint, []).extend(arr)
+                    else:
+                        cols.setdefault(k, []).extend(v)
             cols["summary"] = {"hands": [r.summary() for r in runs], "cycle_time_s": float(runs[-1].t[-1])}
             print(json.dumps(cols))
         return 0

@@ -95,9 +95,17 @@ class Simulation:
             out["end_time_s"] = float(self.t[-1])
         return out
 
-    def as_dict(self) -> dict:
-        out = {k: v.tolist() for k, v in self.columns().items()}
-        out["summary"] = self.summary()
+    def as_dict(self, summary: bool = True) -> dict:
+        """JSON-ready: equal-length arrays under their names, the multibody model's reactions as an
+        object of arrays per joint (N), and the ``summary``."""
+        out: dict = {}
+        for k, v in self.columns().items():
+            if k.startswith("reaction_"):
+                out.setdefault("reactions", {})[k[len("reaction_"):]] = v.tolist()
+            else:
+                out[k] = v.tolist()
+        if summary:
+            out["summary"] = self.summary()
         return out
 
 
