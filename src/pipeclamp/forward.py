@@ -14,11 +14,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from .csvio import read_columns
 from .errors import InputError
 from .functions import loop_functions
 from .model import parameter_vector
@@ -63,20 +63,8 @@ def force_table(t, force) -> tuple[np.ndarray, np.ndarray]:
 
 def read_force_csv(path) -> tuple[np.ndarray, np.ndarray]:
     """A force time series from a CSV file with the columns t (s) and force (N)."""
-    import csv
-
-    p = Path(path)
-    try:
-        with p.open(newline="") as fh:
-            rows = list(csv.DictReader(fh))
-    except OSError as exc:
-        raise InputError(f"force file {str(p)!r}: cannot be read ({exc.strerror or exc})") from None
-    if not rows or not {"t", "force"} <= set(rows[0]):
-        raise InputError(f"force file {str(p)!r}: needs a header with the columns t, force")
-    try:
-        return force_table([float(r["t"]) for r in rows], [float(r["force"]) for r in rows])
-    except ValueError:
-        raise InputError(f"force file {str(p)!r}: a value is not a number") from None
+    cols = read_columns(path, ("t", "force"), (), "force file")
+    return force_table(cols["t"], cols["force"])
 
 
 def _step_function(hand, force, claws: int):

@@ -21,13 +21,13 @@ one-line message.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .csvio import read_columns
 from .errors import InputError
 from .table1 import SPEED_ROUNDING, TIME_ROUNDING
 
@@ -289,23 +289,7 @@ def from_csv(hand, path: str | Path) -> Profile:
     """A profile from a CSV file with a header naming the columns t (s), s (m) and, optionally,
     sdot (m/s) and sddot (m/s^2); missing rates are second-order finite differences of s."""
     p = Path(path)
-    try:
-        with p.open(newline="") as f:
-            rows = list(csv.DictReader(f))
-    except OSError as exc:
-        raise InputError(f"profile file {str(p)!r}: cannot be read ({exc.strerror or exc})") from None
-    if not rows or not {"t", "s"} <= set(rows[0]):
-        raise InputError(f"profile file {str(p)!r}: needs a header with the columns t, s (and optionally sdot, sddot)")
-    cols = {}
-    for name in ("t", "s", "sdot", "sddot"):
-        if name not in rows[0]:
-            continue
-        try:
-            cols[name] = np.array([float(r[name]) for r in rows])
-        except (TypeError, ValueError):
-            raise InputError(f"profile file {str(p)!r}: column {name} holds a value that is not a number") from None
-        if not np.all(np.isfinite(cols[name])):
-            raise InputError(f"profile file {str(p)!r}: column {name} holds a value that is not finite")
+    cols = read_columns(p, ("t", "s"), ("sdot", "sddot"), "profile file")
     t, s = cols["t"], cols["s"]
     if len(t) < 3:
         raise InputError(f"profile file {str(p)!r}: needs at least 3 samples, got {len(t)}")

@@ -1,0 +1,39 @@
+"""Reading numeric columns from CSV files with a header, with one-line errors."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+
+
+def read_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = (), what: str = "file") -> dict:
+    """{column: float array} of the ``required`` and present ``optional`` columns of a CSV file.
+
+    Raises InputError (naming ``what`` and the file) when the file cannot be read, a required
+    column is missing, or a value is not a finite number.
+    """
+    p = Path(path)
+    where = f"{what} {str(p)!r}"
+    try:
+        with p.open(newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as exc:
+        raise InputError(f"{where}: cannot be read ({exc.strerror or exc})") from None
+    if not rows or not set(required) <= set(rows[0]):
+        extra = f" (and optionally {', '.join(optional)})" if optional else ""
+        raise InputError(f"{where}: needs a header with the columns {', '.join(required)}{extra}")
+    cols = {}
+    for name in required + optional:
+        if name not in rows[0]:
+            continue
+        try:
+            cols[name] = np.array([float(r[name]) for r in rows])
+        except (TypeError, ValueError):
+            raise InputError(f"{where}: column {name} holds a value that is not a number") from None
+        if not np.all(np.isfinite(cols[name])):
+            raise InputError(f"{where}: column {name} holds a value that is not finite")
+    return cols
