@@ -68,3 +68,28 @@ def test_inverse_then_forward_gives_back_the_profile(design, name):
 def test_bad_input(design, kwargs, pattern):
     with pytest.raises(InputError, match=pattern):
         forward(design.hand("master"), **kwargs)
+
+
+@pytest.mark.parametrize("kind", ["step", "step5"])
+def test_driving_with_the_profile_force_gives_back_the_profile(hand, kind):
+    """The force of a closed-form profile as a function of time: the profile comes back to 1e-9 m."""
+    from pipeclamp.forward import profile_force
+
+    pr = P.table1_smooth(hand, kind=kind)
+    r = forward(hand, profile_force(hand, pr, moment=0.7), pr.duration, moment=0.7)
+    n = len(r.t)
+    assert n >= len(pr.t) - 3
+    assert np.max(np.abs(r.s - pr.s[:n])) <= 1e-9
+    # and the sampled force of the same profile is what the function gives on the grid
+    from pipeclamp.forward import profile_force as pf
+
+    F = np.asarray(pf(hand, pr, 0.7).map(len(pr.t))(pr.t)).ravel()
+    np.testing.assert_allclose(F, hand.state(pr.s, pr.sdot, pr.sddot, 0.7).force, rtol=1e-10, atol=1e-10)
+
+
+def test_profile_force_needs_a_closed_form(design):
+    from pipeclamp.forward import profile_force
+
+    h = design.hand("master")
+    with pytest.raises(InputError, match="has no closed form"):
+        profile_force(h, P.trapezoid(h, 0.2, 0.22, 0.01, 0.1))

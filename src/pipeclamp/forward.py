@@ -27,6 +27,38 @@ from .model import parameter_vector
 RTOL, ATOL = 1e-12, 1e-14
 
 
+class CASADI_OPS:
+    """``where``/``clip`` on CasADi expressions, for closed-form profiles of symbolic time."""
+
+    @staticmethod
+    def where(c, a, b):
+        return ca.if_else(c, a, b)
+
+    @staticmethod
+    def clip(x, lo, hi):
+        return ca.fmin(ca.fmax(x, lo), hi)
+
+
+def profile_force(hand, profile, moment: float = 0.0) -> ca.Function:
+    """The equivalent model's cylinder force along a closed-form profile, as a function of time.
+
+    ``F(t)`` (N) of t (s), exact between the samples: driving :func:`forward` with it gives the
+    profile back to the integrator's tolerance.
+    """
+    if profile.motion is None:
+        raise InputError(f"profile {profile.name}: has no closed form; drive with its sampled force instead")
+    fns = loop_functions(hand.loop)
+    ratio = fns.role("ratio")
+    p = ca.DM(parameter_vector(hand, fns.params))
+    t = ca.MX.sym("t")
+    s, v, a = profile.motion(t, CASADI_OPS)
+    r = ratio(s=ca.fmin(ca.fmax(s, hand.stroke[0]), hand.stroke[1]), params=p)
+    g, g1 = r["dphi1_ds"], r["d2phi1_ds2"]
+    c = hand.claws
+    F = (c * hand.J1 * g * g + hand.m_rod) * a + c * hand.J1 * g * g1 * v * v + c * moment * g
+    return ca.Function("profile_force", [t], [F], ["t"], ["force"])
+
+
 @dataclass(frozen=True)
 class ForwardResult:
     """t (s), s (m), sdot (m/s), sddot (m/s^2), force (N) on the grid, up to where the run stopped.
@@ -76,7 +108,9 @@ def _step_function(hand, force, claws: int):
     tau = ca.MX.sym("tau")
     t0, h, moment = ca.MX.sym("t0"), ca.MX.sym("h"), ca.MX.sym("moment")
     t = t0 + h * tau
-    if isinstance(force, tuple):
+    if isinstance(force, ca.Function):
+        F = force(t)
+    elif isinstance(force, tuple):
         tt, ff = force
         # a cubic spline through the samples (straight lines for fewer than 8), held at the end values beyond them
         kind = "bspline" if len(tt) >= 8 else "linear"
@@ -96,7 +130,8 @@ def _step_function(hand, force, claws: int):
 def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3) -> ForwardResult:
     """Integrate the equivalent model from rest at the stroke start.
 
-    ``force``: a constant cylinder force (N, positive extending) or a table ``(t, force)`` (s, N),
+    ``force``: a constant cylinder force (N, positive extending), a CasADi Function of time (for
+    example :func:`profile_force`), or a table ``(t, force)`` (s, N),
     interpolated by a cubic spline through its samples (linearly if there are fewer than 8) and
     held at its end values beyond them;
     ``duration`` (s); ``moment`` (N*m per arm); ``dt`` (s) the output grid.
@@ -108,6 +143,8 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3)
         raise InputError(f"moment: must be a finite number in N*m, got {moment!r}")
     if isinstance(force, tuple):
         force = force_table(*force)
+    elif isinstance(force, ca.Function):
+        pass
     elif isinstance(force, bool) or not isinstance(force, (int, float)) or not math.isfinite(force):
         raise InputError(f"force: must be a finite number in N, got {force!r}")
     integ, acc = _step_function(hand, force, hand.claws)

@@ -54,6 +54,9 @@ class Profile:
     sddot: np.ndarray
     events: tuple[float, ...] = ()
     notes: tuple[str, ...] = field(default=())
+    #: the motion as a function of time where the profile has a closed form: motion(t, ops) ->
+    #: (s, sdot, sddot), ``ops`` numpy or casadi (for exact forward runs, see pipeclamp.forward)
+    motion: object = field(default=None, compare=False, repr=False)
 
     @property
     def duration(self) -> float:
@@ -142,25 +145,28 @@ _STEPS = {
 }
 
 
-def smooth_speed_changes(t, changes, ramp: float, kind: str = "step"):
+class _NumpyOps:
+    where = staticmethod(np.where)
+    clip = staticmethod(np.clip)
+
+
+def smooth_speed_changes(t, changes, ramp: float, kind: str = "step", ops=_NumpyOps):
     """s - s(0), sdot, sddot of a speed that changes by dv at t_k, each change a ramp centred on t_k.
 
     ``changes``: [(t_k, dv_k)]; the distance travelled equals that of the instant changes once
-    each ramp is over (the ramps are symmetric).
+    each ramp is over (the ramps are symmetric). ``ops`` gives ``where`` and ``clip`` (numpy by
+    default; :data:`pipeclamp.forward.CASADI_OPS` for symbolic time).
     """
     if kind not in _STEPS:
         raise InputError(f"ramp kind: must be one of {', '.join(_STEPS)}, got {kind!r}")
     H, dH, G = _STEPS[kind]
-    ds = np.zeros_like(t)
-    v = np.zeros_like(t)
-    a = np.zeros_like(t)
+    ds = v = a = 0.0 * t
     for tk, dv in changes:
         x = (t - tk) / ramp + 0.5
-        inside = (x > 0) & (x < 1)
-        xi = np.clip(x, 0.0, 1.0)
-        v += dv * np.where(x >= 1, 1.0, np.where(inside, H(xi), 0.0))
-        a += dv / ramp * np.where(inside, dH(xi), 0.0)
-        ds += dv * ramp * np.where(x >= 1, x - 0.5, np.where(inside, G(xi), 0.0))
+        xi = ops.clip(x, 0.0, 1.0)
+        v = v + dv * ops.where(x >= 1, 1.0, ops.where(x > 0, H(xi), 0.0))
+        a = a + dv / ramp * ops.where(x >= 1, 0.0, ops.where(x > 0, dH(xi), 0.0))
+        ds = ds + dv * ramp * ops.where(x >= 1, x - 0.5, ops.where(x > 0, G(xi), 0.0))
     return ds, v, a
 
 
@@ -178,9 +184,16 @@ def table1_smooth(hand, ramp: float = DEFAULT_RAMP, kind: str = "step", dt: floa
     shift = 0.5 * ramp
     total = te + tr + ramp
     t = _grid(total, dt)
-    ds, v, a = smooth_speed_changes(t, [(shift, ve), (shift + te, -ve - vr), (shift + te + tr, vr)], ramp, kind)
+    changes = [(shift, ve), (shift + te, -ve - vr), (shift + te + tr, vr)]
+    s0 = hand.stroke[0]
+
+    def motion(tt, ops=_NumpyOps):
+        ds, v, a = smooth_speed_changes(tt, changes, ramp, kind, ops)
+        return s0 + ds, v, a
+
+    ds, v, a = smooth_speed_changes(t, changes, ramp, kind)
     name = "table1-smooth" if kind == "step" else f"table1-smooth-{kind}"
-    return Profile(name, t, hand.stroke[0] + ds, v, a, notes=notes).check_stroke(hand)
+    return Profile(name, t, s0 + ds, v, a, notes=notes, motion=motion).check_stroke(hand)
 
 
 # --------------------------------------------------------------------------------------
