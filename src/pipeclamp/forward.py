@@ -8,6 +8,11 @@ g = dphi1/ds and g' = d2phi1/ds2 from the loop's generated ``ratio`` function. I
 with a CasADi integrator (CVODES) from rest at the stroke start, on a time grid; when the rod
 reaches an end of its stroke the run stops there, the instant found by Newton's method on the
 length of the last step.
+
+A force given as samples carries the sampling's error into the motion: the force of a Table 1
+profile with cubic STEP ramps (whose acceleration has kinks) sampled every 1 ms brings the profile
+back to about 1e-5 m, every 0.25 ms to about 1e-6 m. :func:`profile_force` gives the force of a
+closed-form profile as a function of time, which brings it back to the integrator's tolerance.
 """
 
 from __future__ import annotations
