@@ -81,6 +81,24 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--json", action="store_true", help="print the arrays and the summary as one JSON object")
     _design_arg(m)
 
+    o = sub.add_parser("optimize", help="an optimal piston move of one hand under force, flow and motion limits")
+    o.add_argument("hand", help="hand name")
+    o.add_argument("--objective", choices=("time",), default="time", help="what to minimize: time (the move's duration)")
+    o.add_argument("--from", dest="s_from", type=float, metavar="S0", help="start, m (default: the stroke start)")
+    o.add_argument("--to", dest="s_to", type=float, metavar="S1", help="end, m (default: the stroke end)")
+    o.add_argument("--force-max", type=float, metavar="N", help="extending force limit, N (default: supply pressure x bore area)")
+    o.add_argument("--force-min", type=float, metavar="N",
+                   help="retracting force limit, N, negative (default: -supply pressure x annulus area)")
+    o.add_argument("--speed-max", type=float, metavar="M_S", help="extending speed limit, m/s (default: pump flow / bore area)")
+    o.add_argument("--speed-min", type=float, metavar="M_S",
+                   help="retracting speed limit, m/s, negative (default: -pump flow / annulus area)")
+    o.add_argument("--accel-max", type=float, metavar="M_S2", help="acceleration limit, m/s^2 (default: none)")
+    o.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
+    o.add_argument("--intervals", type=int, default=100, metavar="N", help="intervals over the stroke (default 100)")
+    o.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    o.add_argument("--plot", metavar="FILE.png", help="write the move's figures (simulated on a 10x finer grid)")
+    _design_arg(o)
+
     q = sub.add_parser("equations", help="the paper's equations checked against the derivation")
     q.add_argument("--json", action="store_true", help="print the whole report as JSON")
     _design_arg(q)
@@ -107,8 +125,8 @@ def _version() -> str:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        commands = {"hands": cmd_hands, "eval": cmd_eval, "simulate": cmd_simulate, "equations": cmd_equations,
-                    "codegen": cmd_codegen, "derive": cmd_derive}
+        commands = {"hands": cmd_hands, "eval": cmd_eval, "simulate": cmd_simulate, "optimize": cmd_optimize,
+                    "equations": cmd_equations, "codegen": cmd_codegen, "derive": cmd_derive}
         return commands[args.command](args)
     except PipeclampError as exc:
         print(f"pipeclamp: error: {exc}", file=sys.stderr)
@@ -236,6 +254,31 @@ def cmd_simulate(args) -> int:
         for n in sm["notes"]:
             print(f"  note: {n}")
     return 0
+
+
+def cmd_optimize(args) -> int:
+    design = load_design(args.design)
+    hand = design.hand(args.hand)
+    overrides = {k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
+    res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
+                        **{k: v for k, v in overrides.items() if v is not None})
+    if args.plot and res.status != "infeasible":
+        from .plots import plot_runs
+
+        plot_runs([res.simulate()], args.plot)
+    if args.json:
+        print(json.dumps(res.as_dict()))
+    elif res.status == "infeasible":
+        print(f"pipeclamp: infeasible: {res.message}", file=sys.stderr)
+    else:
+        print(f"{hand.name}: minimum-time move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
+              f"{res.duration:.6g} s (solved in {res.solve_time * 1e3:.1f} ms)")
+        print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
+        print("  largest relative violation on a 10x finer grid: "
+              + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
+        if res.status != "optimal":
+            print(f"  {res.message}")
+    return {"optimal": 0, "infeasible": 3}.get(res.status, 4)
 
 
 def cmd_equations(args) -> int:

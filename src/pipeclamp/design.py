@@ -57,8 +57,8 @@ _MECHANICS = {
 _PIN_KEYS = ("pivot", "arm_coupler", "coupler_rod")
 _CYLINDER_KEYS = ("bore", "rod")
 _TABLE1_KEYS = ("extend_speed", "extend_time", "retract_speed", "retract_time")
-_HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1"}
-_HAND_OPTIONAL = {"table1"}
+_HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1", "pump_flow"}
+_HAND_OPTIONAL = {"table1", "pump_flow"}
 _TOP_KEYS = {"hydraulics", "friction", "hands", "loops"}
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -165,6 +165,27 @@ class Hand:
     claws: int = CLAWS
     #: the design's joint friction (it applies to every hand's joints)
     friction: "Friction | None" = None
+    #: pump flow to this hand's cylinder, m^3/s (None: the flow that Table 1's extend speed implies)
+    pump_flow: float | None = None
+    #: the design's hydraulic supply (it feeds every hand's cylinder)
+    hydraulics: "Hydraulics | None" = None
+
+    def optimize(self, objective: str = "time", **options):
+        """An optimal move of this hand; see :func:`pipeclamp.optimize.minimum_time` for the options
+        (``s_from``, ``s_to`` in m; ``limits``; ``moment`` in N*m; ``intervals``) and the result."""
+        from .optimize import optimize
+
+        return optimize(self, objective, **options)
+
+    @property
+    def flow(self) -> float | None:
+        """Pump flow to the cylinder, m^3/s: the design's ``pump_flow``, else Table 1's extend
+        speed times the bore area, else None."""
+        if self.pump_flow is not None:
+            return self.pump_flow
+        if self.table1 is not None:
+            return self.table1.extend_speed * self.cylinder.bore_area
+        return None
 
     @cached_property
     def digest(self) -> str:
@@ -190,6 +211,8 @@ class Hand:
         t["cylinder"] = {"bore": self.cylinder.bore, "rod": self.cylinder.rod}
         if self.table1 is not None:
             t["table1"] = {k: getattr(self.table1, k) for k in _TABLE1_KEYS}
+        if self.pump_flow is not None:
+            t["pump_flow"] = self.pump_flow
         return t
 
     def to_json(self) -> str:
@@ -334,7 +357,10 @@ def parse_design(text: str, source: str = "<string>") -> Design:
                     f"{section}.{name}: the name must be a C identifier (letters, digits and _, not starting "
                     "with a digit), as it names generated functions"
                 )
-    hands = {name: replace(_parse_hand(name, table, loops), friction=friction) for name, table in hands_table.items()}
+    hands = {
+        name: replace(_parse_hand(name, table, loops), friction=friction, hydraulics=hydraulics)
+        for name, table in hands_table.items()
+    }
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     return Design(MappingProxyType(hands), hydraulics, friction, MappingProxyType(loops), source, digest)
 
@@ -388,8 +414,10 @@ def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
         units = {"extend_speed": "m/s", "extend_time": "s", "retract_speed": "m/s", "retract_time": "s"}
         table1 = Table1Motion(*(_number(tt, k, f"{w}.table1", units[k], low=0.0) for k in _TABLE1_KEYS))
 
+    pump_flow = _number(t, "pump_flow", w, "m^3/s", low=0.0) if "pump_flow" in t else None
     branch = _check_assembly(w, loop, geometry, (s0, s1), (p1s, p2s))
     return Hand(
+        pump_flow=pump_flow,
         name=name,
         loop=loop,
         geometry=MappingProxyType(geometry),

@@ -1,0 +1,390 @@
+"""Optimal cylinder motion: the minimum-time point-to-point move of one hand.
+
+The move goes from s0 to s1 (m), at rest at both ends, under the limits :class:`Limits`: the
+cylinder force within [force_min, force_max] (N; by default the supply pressure on the bore, or
+on the annulus when retracting, less the return pressure on the other side), the piston speed
+within the pump-flow limits (flow / bore area extending, flow / annulus area retracting), an
+optional acceleration limit, the stroke, and a constant resisting moment on the arms.
+
+Formulation, and why. The move is monotone, so it is posed over the stroke instead of over time
+(:func:`minimum_time`): with w = |sdot| and x = w**2 as the unknown function of the distance
+travelled xi, the equivalent model's force is linear in x and dx/dxi,
+
+    F = sigma * m_eq(s) * x'/2 + c(s) * x + claws * M * g(s),   s = s0 + sigma * xi,
+
+with m_eq = claws*J1*g**2 + m_rod, c = claws*J1*g*g', g = dphi1/ds (known numbers at each node,
+since s is the independent variable), and the time is T = integral dxi / sqrt(x). On N intervals
+(nodes clustered toward both ends, where the speed changes fastest) with x linear in xi (constant
+acceleration in each interval) the time of an interval is exactly
+2*dxi / (sqrt(x_i) + sqrt(x_i+1)): convex in x, under linear constraints, so IPOPT (through
+CasADi's Opti) finds the global optimum. It is solved in b = sqrt(x) (b >= 0), which keeps the
+objective smooth at the rest ends, warm-started from a trapezoidal profile.
+
+Every result is checked by the simulator on a grid ten times finer (``violation``: the largest
+relative violation of each limit); one that violates a limit by more than 0.5 % is not
+``optimal``. :func:`phase_plane_minimum_time` is an independent time-optimal method (maximum
+acceleration forward from the start, maximum deceleration backward from the end, the lower
+envelope of the two and of the speed limit) against which the tests compare.
+
+Not yet here (see the project's issue): energy and jerk objectives, jerk limits, a moment table
+against phi1, the end-speed bound, the multibody model, and the clamping sequence.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import asdict, dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError
+
+#: A result violating a limit by more than this (relative) is not optimal.
+VIOLATION_TOLERANCE = 5e-3
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Limits of a move, SI: force_max (N, > 0, extending), force_min (N, < 0, retracting),
+    speed_max (m/s, > 0), speed_min (m/s, < 0), accel_max (m/s^2, > 0, or None)."""
+
+    force_max: float
+    force_min: float
+    speed_max: float
+    speed_min: float
+    accel_max: float | None = None
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        units = {"force_max": "N", "force_min": "N", "speed_max": "m/s", "speed_min": "m/s", "accel_max": "m/s^2"}
+        return {k: {"value": v, "unit": units[k]} for k, v in d.items()}
+
+
+def default_limits(hand, design_hydraulics) -> Limits:
+    """Force limits from the supply and return pressures and the cylinder's areas; speed limits from
+    the pump flow."""
+    ps, pr = design_hydraulics.supply_pressure, design_hydraulics.return_pressure
+    cyl = hand.cylinder
+    fmax = ps * cyl.bore_area - pr * cyl.annulus_area
+    fmin = -(ps * cyl.annulus_area - pr * cyl.bore_area)
+    q = hand.flow
+    if q is None:
+        raise InputError(f"hands.{hand.name}: no pump_flow and no table1 to infer it from; give pump_flow (m^3/s)")
+    return Limits(fmax, fmin, q / cyl.bore_area, -q / cyl.annulus_area)
+
+
+def limits_with(base: Limits, **overrides) -> Limits:
+    """``base`` with the given fields replaced; each checked for sign and finiteness."""
+    vals = asdict(base)
+    for k, v in overrides.items():
+        if v is not None:
+            vals[k] = float(v)
+    checks = {"force_max": 1, "force_min": -1, "speed_max": 1, "speed_min": -1, "accel_max": 1}
+    units = {"force_max": "N", "force_min": "N", "speed_max": "m/s", "speed_min": "m/s", "accel_max": "m/s^2"}
+    for k, sign in checks.items():
+        v = vals[k]
+        if v is None:
+            continue
+        if not math.isfinite(v) or v * sign <= 0:
+            rel = "> 0" if sign > 0 else "< 0"
+            raise InputError(f"{k}: must be a finite number {rel} {units[k]}, got {v:g}")
+    return Limits(**vals)
+
+
+@dataclass(frozen=True)
+class OptimalMove:
+    """The result of an optimal-motion problem (SI units; arrays on the solution's nodes)."""
+
+    hand: str
+    objective: str
+    status: str  # "optimal", "infeasible", "failed"
+    message: str
+    duration: float  # s
+    objective_value: float
+    t: np.ndarray
+    s: np.ndarray
+    sdot: np.ndarray
+    sddot: np.ndarray
+    force: np.ndarray
+    solve_time: float  # s
+    limits: Limits
+    violation: dict = field(default_factory=dict)
+    _hand_obj: object = field(default=None, repr=False, compare=False)
+    _moment: float = 0.0
+
+    def sample(self, refine: int = 10):
+        """(t, s, sdot, sddot) on a grid ``refine`` times finer, exact for constant acceleration per interval."""
+        ts, ss, vs, as_ = [], [], [], []
+        for i in range(len(self.t) - 1):
+            tau = np.linspace(0.0, self.t[i + 1] - self.t[i], refine, endpoint=False)
+            a = self.sddot[i]
+            ts.append(self.t[i] + tau)
+            ss.append(self.s[i] + self.sdot[i] * tau + 0.5 * a * tau**2)
+            vs.append(self.sdot[i] + a * tau)
+            as_.append(np.full_like(tau, a))
+        ts.append([self.t[-1]])
+        ss.append([self.s[-1]])
+        vs.append([self.sdot[-1]])
+        as_.append([self.sddot[-1]])
+        return tuple(np.concatenate(x) for x in (ts, ss, vs, as_))
+
+    def simulate(self, refine: int = 10):
+        """The move through the simulator (inverse dynamics) on a grid ``refine`` times finer."""
+        from .profiles import Profile
+        from .simulate import simulate
+
+        t, s, v, a = self.sample(refine)
+        h = self._hand_obj
+        s = np.clip(s, *h.stroke)
+        return simulate(h, Profile(f"optimal-{self.objective}", t, s, v, a), moment=self._moment)
+
+    def as_dict(self) -> dict:
+        def num(x):
+            return None if not math.isfinite(x) else x
+
+        return {
+            "hand": self.hand,
+            "status": self.status,
+            "message": self.message,
+            "objective_name": self.objective,
+            "objective": num(self.objective_value),
+            "duration": num(self.duration),
+            "t": self.t.tolist(),
+            "s": self.s.tolist(),
+            "sdot": self.sdot.tolist(),
+            "sddot": self.sddot.tolist(),
+            "force": self.force.tolist(),
+            "solve_time": self.solve_time,
+            "limits": self.limits.as_dict(),
+            "violation": self.violation,
+        }
+
+
+def _coefficients(hand, s, moment):
+    """m_eq, c, moment term at piston coordinates s (the equivalent model: F = m_eq*sddot + c*sdot^2 + d)."""
+    st = hand.state(s)
+    g, g1 = st.dphi1_ds, st.d2phi1_ds2
+    return hand.claws * hand.J1 * g * g + hand.m_rod, hand.claws * hand.J1 * g * g1, hand.claws * moment * g
+
+
+def _move_geometry(hand, s_from, s_to):
+    s0, s1 = hand.stroke
+    s_from = s0 if s_from is None else s_from
+    s_to = s1 if s_to is None else s_to
+    for label, x in (("from", s_from), ("to", s_to)):
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            raise InputError(f"{label}: must be a finite number in m, got {x!r}")
+        if not (s0 <= x <= s1):
+            raise InputError(f"{label}: {x:g} m is outside the stroke of hand '{hand.name}': valid range [{s0:g}, {s1:g}] m")
+    if s_to == s_from:
+        raise InputError(f"from and to are the same point ({s_from:g} m): nothing to move")
+    return float(s_from), float(s_to), (1.0 if s_to > s_from else -1.0)
+
+
+def _accel_bounds(limits: Limits, sigma: float, m, c, d, x):
+    """Bounds on the acceleration along the move (w'' = sigma*sddot) at speed^2 x, from the force limits."""
+    lo_f, hi_f = limits.force_min, limits.force_max
+    a1 = sigma * (hi_f - c * x - d) / m
+    a2 = sigma * (lo_f - c * x - d) / m
+    up, down = np.maximum(a1, a2), np.minimum(a1, a2)
+    if limits.accel_max is not None:
+        up = np.minimum(up, limits.accel_max)
+        down = np.maximum(down, -limits.accel_max)
+    return up, down
+
+
+def phase_plane_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment: float = 0.0,
+                             points: int = 20001):
+    """Independent minimum time (s) of a rest-to-rest move by the phase-plane method.
+
+    Returns (duration, s, speed) on ``points`` nodes: x = speed^2 is the lower envelope of the
+    maximum-acceleration curve from the start, the maximum-deceleration curve from the end
+    (RK4 in the distance travelled) and the speed limit.
+    """
+    s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
+    limits = limits or default_limits(hand, hand.hydraulics)
+    D = abs(s_to - s_from)
+    xi = np.linspace(0.0, D, points)
+    s = s_from + sigma * xi
+    m, c, d = (np.asarray(v) for v in _coefficients(hand, s, moment))
+    cap = (limits.speed_max if sigma > 0 else -limits.speed_min) ** 2
+    mid = s_from + sigma * 0.5 * (xi[1:] + xi[:-1])
+    mm, cm, dm = (np.asarray(v) for v in _coefficients(hand, mid, moment))
+    h = xi[1] - xi[0]
+
+    def up(k, x, half=False):
+        if half:
+            return 2 * _accel_bounds(limits, sigma, mm[k], cm[k], dm[k], x)[0]
+        return 2 * _accel_bounds(limits, sigma, m[k], c[k], d[k], x)[0]
+
+    def down(k, x, half=False):
+        if half:
+            return 2 * _accel_bounds(limits, sigma, mm[k], cm[k], dm[k], x)[1]
+        return 2 * _accel_bounds(limits, sigma, m[k], c[k], d[k], x)[1]
+
+    xf = np.zeros(points)
+    for k in range(points - 1):  # forward, maximum acceleration
+        x = xf[k]
+        k1 = up(k, x)
+        k2 = up(k, x + 0.5 * h * k1, True)
+        k3 = up(k, x + 0.5 * h * k2, True)
+        k4 = up(k + 1, x + h * k3)
+        xf[k + 1] = min(cap, max(0.0, x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)))
+    xb = np.zeros(points)
+    for k in range(points - 1, 0, -1):  # backward from the end, maximum deceleration
+        x = xb[k]
+        k1 = down(k, x)
+        k2 = down(k - 1, x - 0.5 * h * k1, True)
+        k3 = down(k - 1, x - 0.5 * h * k2, True)
+        k4 = down(k - 1, x - h * k3)
+        xb[k - 1] = min(cap, max(0.0, x - h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)))
+    x = np.minimum(xf, xb)
+    w = np.sqrt(x)
+    with np.errstate(divide="ignore"):
+        dt = 2 * h / (w[1:] + w[:-1])
+    return float(np.sum(dt)), s, sigma * w
+
+
+OBJECTIVES = ("time",)
+
+
+def optimize(hand, objective: str = "time", **options) -> OptimalMove:
+    """Dispatch on the objective; only ``time`` is available so far."""
+    if objective not in OBJECTIVES:
+        raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    return minimum_time(hand, **options)
+
+
+def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment: float = 0.0,
+                 intervals: int = 100, **limit_overrides) -> OptimalMove:
+    """The minimum-time rest-to-rest move (see the module docstring for the formulation).
+
+    ``s_from``, ``s_to``: m (default: the stroke's start and end); ``limits``: a :class:`Limits`
+    (default: from the design's hydraulics and the hand's pump flow), and any of its fields given
+    by name (``force_max=...``) override it; ``moment``: N*m per arm; ``intervals``: the number
+    of intervals over the stroke.
+    """
+    if limits is None:
+        if hand.hydraulics is None:
+            raise InputError(f"hand '{hand.name}': no hydraulics for the default limits; give limits")
+        limits = default_limits(hand, hand.hydraulics)
+    unknown = set(limit_overrides) - {"force_max", "force_min", "speed_max", "speed_min", "accel_max"}
+    if unknown:
+        raise InputError(f"unknown option '{sorted(unknown)[0]}'")
+    limits = limits_with(limits, **limit_overrides)
+    if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 2:
+        raise InputError(f"intervals: must be a whole number >= 2, got {intervals!r}")
+    if isinstance(moment, bool) or not isinstance(moment, (int, float)) or not math.isfinite(moment):
+        raise InputError(f"moment: must be a finite number in N*m, got {moment!r}")
+    s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
+    D = abs(s_to - s_from)
+    N = intervals
+    # nodes clustered toward both ends (cosine spacing), where the speed changes fastest
+    xi = 0.5 * D * (1.0 - np.cos(np.pi * np.arange(N + 1) / N))
+    dxi = np.diff(xi)
+    mid = s_from + sigma * 0.5 * (xi[1:] + xi[:-1])
+    m, c, d = (np.asarray(v) for v in _coefficients(hand, mid, moment))
+    cap = (limits.speed_max if sigma > 0 else -limits.speed_min) ** 2
+
+    infeasible = _check_feasible(hand, limits, sigma, m, c, d, mid)
+    t0 = _time.perf_counter()
+    if infeasible:
+        return _failed(hand, "infeasible", infeasible, limits, t0, moment)
+
+    opti = ca.Opti()
+    b = opti.variable(N + 1)  # b = speed along the move = sqrt(x)
+    x = b**2
+    opti.subject_to(b[0] == 0)
+    opti.subject_to(b[N] == 0)
+    opti.subject_to(opti.bounded(0, b, math.sqrt(cap)))
+    acc = (x[1:] - x[:-1]) / (2 * ca.DM(dxi))  # along the move
+    xm = 0.5 * (x[1:] + x[:-1])
+    force = sigma * ca.DM(m) * acc + ca.DM(c) * xm + ca.DM(d)
+    opti.subject_to(opti.bounded(limits.force_min, force, limits.force_max))
+    # the force also at both ends of each interval (the acceleration is constant inside it)
+    mn, cn, dn = (np.asarray(v) for v in _coefficients(hand, s_from + sigma * xi, moment))
+    for lo_hi in ((slice(0, N), slice(0, N)), (slice(1, N + 1), slice(1, N + 1))):
+        node, xs = lo_hi
+        f_end = sigma * ca.DM(mn[node]) * acc + ca.DM(cn[node]) * x[xs] + ca.DM(dn[node])
+        opti.subject_to(opti.bounded(limits.force_min, f_end, limits.force_max))
+    if limits.accel_max is not None:
+        opti.subject_to(opti.bounded(-limits.accel_max, acc, limits.accel_max))
+    T = ca.sum1(2 * ca.DM(dxi) / (b[1:] + b[:-1] + 1e-300))
+    opti.minimize(T)
+    # warm start: a trapezoid at half the speed limit and a modest acceleration
+    vcap = math.sqrt(cap)
+    a0 = min(limits.accel_max or math.inf, 0.25 * min(limits.force_max, -limits.force_min) / float(np.max(m)))
+    vpk = min(0.5 * vcap, math.sqrt(a0 * D))
+    guess = np.minimum(vpk, np.sqrt(2 * a0 * np.minimum(xi, D - xi)))
+    guess[1:-1] = np.maximum(guess[1:-1], 1e-3 * vpk)
+    opti.set_initial(b, guess)
+    opti.solver("ipopt", {"expand": True, "print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-12,
+                                                                  "max_iter": 3000})
+    try:
+        sol = opti.solve()
+        bv = np.asarray(sol.value(b)).ravel()
+        status = "optimal"
+        message = "solved"
+    except RuntimeError as exc:
+        bv = np.asarray(opti.debug.value(b)).ravel()
+        status = "failed"
+        message = f"IPOPT: {str(exc).splitlines()[-1][:200]}"
+    solve_time = _time.perf_counter() - t0
+    xv = bv**2
+    with np.errstate(divide="ignore"):
+        dts = 2 * dxi / (bv[1:] + bv[:-1])
+    t = np.concatenate([[0.0], np.cumsum(dts)])
+    accv = (xv[1:] - xv[:-1]) / (2 * dxi)
+    s = s_from + sigma * xi
+    sdot = sigma * bv
+    sddot = sigma * np.concatenate([accv, [accv[-1]]])
+    fv = sigma * m * accv + c * 0.5 * (xv[1:] + xv[:-1]) + d
+    move = OptimalMove(hand.name, "time", status, message, float(t[-1]), float(t[-1]), t, s, sdot, sddot,
+                       np.concatenate([fv, [fv[-1]]]), solve_time, limits, {}, hand, float(moment))
+    return _with_violations(move)
+
+
+def _check_feasible(hand, limits, sigma, m, c, d, mid) -> str:
+    """Where even the limits' extreme force cannot start (or stop) the move: a one-line reason."""
+    up0, _ = _accel_bounds(limits, sigma, m, c, d, 0.0)
+    _, down0 = _accel_bounds(limits, sigma, m, c, d, 0.0)
+    if np.any(up0 <= 0):
+        k = int(np.argmax(up0 <= 0))
+        which = "force_max" if sigma > 0 else "force_min"
+        return (f"{which} = {getattr(limits, which):g} N cannot overcome the moment at s = {mid[k]:.6g} m "
+                f"(it would need {abs(d[k]):.4g} N there)")
+    if np.any(down0 >= 0):
+        k = int(np.argmax(down0 >= 0))
+        which = "force_min" if sigma > 0 else "force_max"
+        return (f"{which} = {getattr(limits, which):g} N cannot stop the rod against the moment at s = {mid[k]:.6g} m "
+                f"(it would need {abs(d[k]):.4g} N there)")
+    return ""
+
+
+def _failed(hand, status, message, limits, t0, moment) -> OptimalMove:
+    e = np.zeros(0)
+    return OptimalMove(hand.name, "time", status, message, math.nan, math.nan, e, e, e, e, e,
+                       _time.perf_counter() - t0, limits, {}, hand, float(moment))
+
+
+def _with_violations(move: OptimalMove) -> OptimalMove:
+    """Re-evaluate on a grid ten times finer; record the largest relative violation of each limit."""
+    run = move.simulate(10)
+    c = run.columns()
+    lim = move.limits
+    v = {
+        "force_max": max(0.0, float(np.max(c["force"]) - lim.force_max) / abs(lim.force_max)),
+        "force_min": max(0.0, float(lim.force_min - np.min(c["force"])) / abs(lim.force_min)),
+        "speed_max": max(0.0, float(np.max(c["sdot"]) - lim.speed_max) / abs(lim.speed_max)),
+        "speed_min": max(0.0, float(lim.speed_min - np.min(c["sdot"])) / abs(lim.speed_min)),
+    }
+    if lim.accel_max is not None:
+        v["accel_max"] = max(0.0, float(np.max(np.abs(c["sddot"])) - lim.accel_max) / lim.accel_max)
+    status, message = move.status, move.message
+    worst = max(v, key=v.get)
+    if status == "optimal" and v[worst] > VIOLATION_TOLERANCE:
+        status = "failed"
+        message = f"the solution violates {worst} by {100 * v[worst]:.2f} % on the fine grid"
+    return OptimalMove(**{**move.__dict__, "violation": v, "status": status, "message": message})

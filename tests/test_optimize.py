@@ -1,0 +1,104 @@
+"""Minimum-time moves: agreement with the phase-plane method, each limit binding, infeasibility, the CLI."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pipeclamp.errors import InputError
+from pipeclamp.optimize import default_limits, limits_with, minimum_time, phase_plane_minimum_time
+
+
+def _limits(hand, **kw):
+    return limits_with(default_limits(hand, hand.hydraulics), **kw)
+
+
+CASES = [
+    dict(),  # the hydraulic defaults: the speed limit binds
+    dict(force_max=20.0, force_min=-20.0),  # the force limits bind
+    dict(force_max=60.0, force_min=-30.0, accel_max=0.05),  # the acceleration limit binds
+]
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
+@pytest.mark.parametrize("direction", ["extend", "retract"])
+def test_agrees_with_phase_plane(hand, case, direction):
+    lim = _limits(hand, **CASES[case])
+    a, b = (None, None) if direction == "extend" else (hand.stroke[1], hand.stroke[0])
+    for moment in (0.0, 0.5):
+        r = minimum_time(hand, a, b, lim, moment, intervals=100)
+        pp, _, _ = phase_plane_minimum_time(hand, a, b, lim, moment)
+        assert r.status == "optimal", r.message
+        assert abs(r.duration / pp - 1) <= 2e-3
+        assert max(r.violation.values()) <= 5e-3
+
+
+def test_each_limit_binds(design):
+    h = design.hand("master")
+    r = minimum_time(h, limits=_limits(h))
+    assert np.max(r.sdot) == pytest.approx(r.limits.speed_max, rel=1e-6)
+    r = minimum_time(h, limits=_limits(h, force_max=20.0, force_min=-20.0))
+    assert np.max(r.force) == pytest.approx(20.0, rel=1e-4) and np.min(r.force) == pytest.approx(-20.0, rel=1e-4)
+    r = minimum_time(h, limits=_limits(h, accel_max=0.05))
+    assert np.max(np.abs(r.sddot)) == pytest.approx(0.05, rel=1e-4)
+    sim = r.simulate().columns()
+    assert np.max(np.abs(sim["sddot"])) <= 0.05 * (1 + 5e-3)
+    assert sim["s"][0] == pytest.approx(h.stroke[0]) and sim["s"][-1] == pytest.approx(h.stroke[1])
+
+
+def test_a_shorter_move_between_points(design):
+    h = design.hand("positioning")
+    r = h.optimize("time", s_from=0.23, s_to=0.21, force_max=30.0, force_min=-30.0)
+    assert r.status == "optimal" and r.s[0] == 0.23 and r.s[-1] == pytest.approx(0.21)
+    assert np.all(r.sdot <= 1e-12) and np.all(np.diff(r.t) > 0)
+
+
+def test_infeasible_moment(design):
+    h = design.hand("positioning")
+    r = minimum_time(h, limits=_limits(h, force_max=20.0, force_min=-20.0), moment=1.0)
+    assert r.status == "infeasible"
+    assert "force_min = -20 N cannot stop the rod against the moment at s = " in r.message
+
+
+def test_bad_options(design):
+    h = design.hand("master")
+    with pytest.raises(InputError, match="force_max: must be a finite number > 0 N"):
+        h.optimize(force_max=-1.0)
+    with pytest.raises(InputError, match="speed_min: must be a finite number < 0 m/s"):
+        h.optimize(speed_min=0.1)
+    with pytest.raises(InputError, match="intervals: must be a whole number >= 2"):
+        h.optimize(intervals=1)
+    with pytest.raises(InputError, match="to: 0.3 m is outside the stroke"):
+        h.optimize(s_to=0.3)
+    with pytest.raises(InputError, match="objective: must be one of time"):
+        h.optimize("energy")
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "pipeclamp.cli", "optimize", *args], capture_output=True, text=True)
+
+
+def test_cli_json():
+    p = _cli("master", "--force-max", "20", "--force-min", "-20", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    for k in ("status", "duration", "objective", "t", "s", "sdot", "sddot", "force", "solve_time", "limits", "violation"):
+        assert k in out, k
+    assert out["status"] == "optimal" and out["objective"] == out["duration"]
+    assert out["limits"]["force_max"] == {"value": 20.0, "unit": "N"}
+
+
+def test_cli_infeasible_exit_3():
+    p = _cli("adjusting", "--force-max", "20", "--force-min", "-20", "--moment", "1")
+    assert p.returncode == 3
+    assert p.stderr.count("\n") == 1 and "infeasible" in p.stderr and "Traceback" not in p.stderr
+    p = _cli("adjusting", "--force-max", "20", "--force-min", "-20", "--moment", "1", "--json")
+    assert p.returncode == 3 and json.loads(p.stdout)["status"] == "infeasible"
+
+
+def test_cli_plot(tmp_path):
+    p = _cli("positioning", "--force-max", "40", "--force-min", "-40", "--plot", str(tmp_path / "o.png"))
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "o.png").stat().st_size > 10_000
