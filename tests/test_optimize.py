@@ -72,8 +72,8 @@ def test_bad_options(design):
         h.optimize(intervals=1)
     with pytest.raises(InputError, match="to: 0.3 m is outside the stroke"):
         h.optimize(s_to=0.3)
-    with pytest.raises(InputError, match="objective: must be one of time"):
-        h.optimize("energy")
+    with pytest.raises(InputError, match="objective: must be one of time, energy, jerk"):
+        h.optimize("power")
 
 
 def _cli(*args):
@@ -102,3 +102,60 @@ def test_cli_plot(tmp_path):
     p = _cli("positioning", "--force-max", "40", "--force-min", "-40", "--plot", str(tmp_path / "o.png"))
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "o.png").stat().st_size > 10_000
+
+
+def test_jerk_optimal_is_the_quintic(design):
+    """With limits far away, the minimum of the integral of jerk^2 is the quintic: 720 D^2 / T^5."""
+    h = design.hand("positioning")
+    D, T = 0.03, 1.0
+    r = h.optimize("jerk", s_from=0.205, s_to=0.205 + D, duration=T, intervals=200)
+    assert r.status == "optimal"
+    assert r.objective_value == pytest.approx(720 * D**2 / T**5, rel=2e-3)
+    tau = r.t / T
+    quintic = 0.205 + D * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+    assert np.max(np.abs(r.s - quintic)) < 1e-3 * D
+
+
+def test_jerk_limit_binds_and_slows_the_move(design):
+    h = design.hand("master")
+    fast = h.optimize("time", force_max=20.0, force_min=-20.0)
+    slow = h.optimize("time", force_max=20.0, force_min=-20.0, jerk_max=0.05)
+    assert slow.status == "optimal" and slow.duration > fast.duration
+    assert slow.violation["jerk_max"] <= 5e-3
+    assert np.max(np.abs(slow.jerk)) == pytest.approx(0.05, rel=1e-3)
+
+
+def test_energy_optimal(design):
+    """At a given duration, the energy-optimal move uses no more hydraulic energy than a cosine move
+    of the same duration, and at least the kinetic energy of the slowest possible cruise."""
+    h = design.hand("master")
+    T = 4.0
+    r = h.optimize("energy", duration=T, force_max=20.0, force_min=-20.0)
+    assert r.status == "optimal" and r.duration == T
+    from pipeclamp.profiles import Profile
+    from pipeclamp.simulate import simulate
+
+    t = np.linspace(0, T, 2001)
+    D = h.stroke[1] - h.stroke[0]
+    w = np.pi / T
+    cos = Profile("cos", t, h.stroke[0] + D * (1 - np.cos(w * t)) / 2, D * w * np.sin(w * t) / 2, D * w**2 * np.cos(w * t) / 2)
+    c = simulate(h, cos).columns()
+    e_cos = np.sum(np.maximum(c["force"] * c["sdot"], 0)[:-1] * np.diff(t))
+    assert r.objective_value <= e_cos
+    m_min = min(h.claws * h.J1 * h.state(x).dphi1_ds ** 2 + h.m_rod for x in np.linspace(*h.stroke, 50))
+    assert r.objective_value >= 0.5 * m_min * (D / T) ** 2 * 0.99
+
+
+def test_energy_needs_a_long_enough_duration(design):
+    h = design.hand("master")
+    r = h.optimize("energy", duration=1.0, force_max=20.0, force_min=-20.0)
+    assert r.status == "infeasible" and "shorter than the minimum time" in r.message
+    with pytest.raises(InputError, match="the energy objective needs a duration"):
+        h.optimize("energy")
+
+
+def test_cli_jerk():
+    p = _cli("adjusting", "--objective", "jerk", "--duration", "2", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["objective_name"] == "jerk" and out["duration"] == 2.0

@@ -83,7 +83,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     o = sub.add_parser("optimize", help="an optimal piston move of one hand under force, flow and motion limits")
     o.add_argument("hand", help="hand name")
-    o.add_argument("--objective", choices=("time",), default="time", help="what to minimize: time (the move's duration)")
+    o.add_argument("--objective", choices=("time", "energy", "jerk"), default="time",
+                   help="what to minimize: time (the move's duration), energy (the hydraulic energy, integral of "
+                        "F*sdot where positive, J) or jerk (integral of jerk^2, m^2/s^5); energy and jerk need --duration")
+    o.add_argument("--duration", type=float, metavar="S", help="duration of the move for energy and jerk, s")
+    o.add_argument("--jerk-max", type=float, metavar="M_S3", help="jerk limit, m/s^3 (default: none)")
     o.add_argument("--from", dest="s_from", type=float, metavar="S0", help="start, m (default: the stroke start)")
     o.add_argument("--to", dest="s_to", type=float, metavar="S1", help="end, m (default: the stroke end)")
     o.add_argument("--force-max", type=float, metavar="N", help="extending force limit, N (default: supply pressure x bore area)")
@@ -260,8 +264,9 @@ def cmd_optimize(args) -> int:
     design = load_design(args.design)
     hand = design.hand(args.hand)
     overrides = {k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
+    extra = {"duration": args.duration, "jerk_max": args.jerk_max} if args.objective != "time" or args.jerk_max else {}
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
-                        **{k: v for k, v in overrides.items() if v is not None})
+                        **extra, **{k: v for k, v in overrides.items() if v is not None})
     if args.plot and res.status != "infeasible":
         from .plots import plot_runs
 
@@ -271,8 +276,9 @@ def cmd_optimize(args) -> int:
     elif res.status == "infeasible":
         print(f"pipeclamp: infeasible: {res.message}", file=sys.stderr)
     else:
-        print(f"{hand.name}: minimum-time move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
-              f"{res.duration:.6g} s (solved in {res.solve_time * 1e3:.1f} ms)")
+        unit = {"time": "s", "energy": "J", "jerk": "m^2/s^5"}[res.objective]
+        print(f"{hand.name}: {res.objective}-optimal move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
+              f"{res.duration:.6g} s, objective {res.objective_value:.6g} {unit} (solved in {res.solve_time * 1e3:.1f} ms)")
         print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
         print("  largest relative violation on a 10x finer grid: "
               + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))

@@ -26,8 +26,16 @@ relative violation of each limit); one that violates a limit by more than 0.5 % 
 acceleration forward from the start, maximum deceleration backward from the end, the lower
 envelope of the two and of the speed limit) against which the tests compare.
 
-Not yet here (see the project's issue): energy and jerk objectives, jerk limits, a moment table
-against phi1, the end-speed bound, the multibody model, and the clamping sequence.
+The energy and jerk objectives, and any move with a jerk limit, are posed over time instead
+(:func:`time_domain`): N intervals of constant jerk, exact integration of s, sdot, sddot across
+each, the force at every node from the generated velocity ratio, the duration fixed (energy, jerk)
+or free (time). The energy is the hydraulic energy the pump delivers, the integral of F*sdot where
+it is positive: a cylinder does not give energy back to the supply when the load drives it (the
+valve throttles it), so the negative part is lost, not credited; a small jerk term (relative weight
+1e-6) makes the otherwise flat optimum unique.
+
+Not yet here (see the project's issue): a moment table against phi1, the end-speed bound, the
+multibody model, and the clamping sequence.
 """
 
 from __future__ import annotations
@@ -113,6 +121,9 @@ class OptimalMove:
     violation: dict = field(default_factory=dict)
     _hand_obj: object = field(default=None, repr=False, compare=False)
     _moment: float = 0.0
+    #: jerk in each interval (m/s^3) for time-domain solutions; None where the acceleration is
+    #: constant in each interval (the over-the-stroke minimum-time solution)
+    jerk: np.ndarray | None = None
 
     def sample(self, refine: int = 10):
         """(t, s, sdot, sddot) on a grid ``refine`` times finer, exact for constant acceleration per interval."""
@@ -120,10 +131,11 @@ class OptimalMove:
         for i in range(len(self.t) - 1):
             tau = np.linspace(0.0, self.t[i + 1] - self.t[i], refine, endpoint=False)
             a = self.sddot[i]
+            j = 0.0 if self.jerk is None else self.jerk[i]
             ts.append(self.t[i] + tau)
-            ss.append(self.s[i] + self.sdot[i] * tau + 0.5 * a * tau**2)
-            vs.append(self.sdot[i] + a * tau)
-            as_.append(np.full_like(tau, a))
+            ss.append(self.s[i] + self.sdot[i] * tau + 0.5 * a * tau**2 + j * tau**3 / 6)
+            vs.append(self.sdot[i] + a * tau + 0.5 * j * tau**2)
+            as_.append(a + j * tau)
         ts.append([self.t[-1]])
         ss.append([self.s[-1]])
         vs.append([self.sdot[-1]])
@@ -247,14 +259,20 @@ def phase_plane_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None
     return float(np.sum(dt)), s, sigma * w
 
 
-OBJECTIVES = ("time",)
+OBJECTIVES = ("time", "energy", "jerk")
 
 
 def optimize(hand, objective: str = "time", **options) -> OptimalMove:
-    """Dispatch on the objective; only ``time`` is available so far."""
+    """An optimal move: ``time`` (minimum duration), ``energy`` (minimum hydraulic energy, the
+    integral of F*sdot where positive, at a given ``duration``), ``jerk`` (minimum integral of
+    jerk^2 at a given ``duration``). ``jerk_max`` (m/s^3) limits the jerk of any objective."""
     if objective not in OBJECTIVES:
         raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
-    return minimum_time(hand, **options)
+    if objective == "time" and options.get("jerk_max") is None:
+        options.pop("jerk_max", None)
+        options.pop("duration", None)
+        return minimum_time(hand, **options)
+    return time_domain(hand, objective, **options)
 
 
 def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment: float = 0.0,
@@ -363,13 +381,13 @@ def _check_feasible(hand, limits, sigma, m, c, d, mid) -> str:
     return ""
 
 
-def _failed(hand, status, message, limits, t0, moment) -> OptimalMove:
+def _failed(hand, status, message, limits, t0, moment, objective: str = "time") -> OptimalMove:
     e = np.zeros(0)
-    return OptimalMove(hand.name, "time", status, message, math.nan, math.nan, e, e, e, e, e,
+    return OptimalMove(hand.name, objective, status, message, math.nan, math.nan, e, e, e, e, e,
                        _time.perf_counter() - t0, limits, {}, hand, float(moment))
 
 
-def _with_violations(move: OptimalMove) -> OptimalMove:
+def _with_violations(move: OptimalMove, jerk_max: float | None = None) -> OptimalMove:
     """Re-evaluate on a grid ten times finer; record the largest relative violation of each limit."""
     run = move.simulate(10)
     c = run.columns()
@@ -382,9 +400,137 @@ def _with_violations(move: OptimalMove) -> OptimalMove:
     }
     if lim.accel_max is not None:
         v["accel_max"] = max(0.0, float(np.max(np.abs(c["sddot"])) - lim.accel_max) / lim.accel_max)
+    if jerk_max is not None and move.jerk is not None:
+        v["jerk_max"] = max(0.0, float(np.max(np.abs(move.jerk)) - jerk_max) / jerk_max)
     status, message = move.status, move.message
     worst = max(v, key=v.get)
     if status == "optimal" and v[worst] > VIOLATION_TOLERANCE:
         status = "failed"
         message = f"the solution violates {worst} by {100 * v[worst]:.2f} % on the fine grid"
     return OptimalMove(**{**move.__dict__, "violation": v, "status": status, "message": message})
+
+
+#: Relative weight of the jerk regularization in the energy objective.
+ENERGY_JERK_WEIGHT = 1e-6
+
+
+def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment: float = 0.0,
+                intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
+                **limit_overrides) -> OptimalMove:
+    """A rest-to-rest move (sdot = sddot = 0 at both ends) posed over time, constant jerk per interval.
+
+    ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required).
+    """
+    if limits is None:
+        if hand.hydraulics is None:
+            raise InputError(f"hand '{hand.name}': no hydraulics for the default limits; give limits")
+        limits = default_limits(hand, hand.hydraulics)
+    limits = limits_with(limits, **limit_overrides)
+    if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 2:
+        raise InputError(f"intervals: must be a whole number >= 2, got {intervals!r}")
+    if jerk_max is not None and (not math.isfinite(jerk_max) or jerk_max <= 0):
+        raise InputError(f"jerk_max: must be a finite number > 0 m/s^3, got {jerk_max:g}")
+    s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
+    t0 = _time.perf_counter()
+    # the minimum time without a jerk limit: the reference, a warm start, and a feasibility test
+    base = minimum_time(hand, s_from, s_to, limits, moment, max(intervals, 50))
+    if base.status == "infeasible":
+        return OptimalMove(**{**base.__dict__, "objective": objective})
+    if objective != "time":
+        if duration is None or not math.isfinite(duration) or duration <= 0:
+            raise InputError(f"duration: the {objective} objective needs a duration > 0 s, got {duration!r}")
+        if duration < base.duration * (1 - 1e-9):
+            return _failed(hand, "infeasible",
+                           f"duration {duration:g} s is shorter than the minimum time {base.duration:.6g} s under these limits",
+                           limits, t0, moment, objective)
+    N = intervals
+    fns = _loop_functions(hand)
+    ratio, p = fns
+    opti = ca.Opti()
+    X = opti.variable(3, N + 1)  # s, sdot, sddot at the nodes
+    J = opti.variable(N)
+    T = opti.variable() if objective == "time" else duration
+    h = T / N
+    for k in range(N):
+        sk, vk, ak = X[0, k], X[1, k], X[2, k]
+        opti.subject_to(X[0, k + 1] == sk + vk * h + ak * h**2 / 2 + J[k] * h**3 / 6)
+        opti.subject_to(X[1, k + 1] == vk + ak * h + J[k] * h**2 / 2)
+        opti.subject_to(X[2, k + 1] == ak + J[k] * h)
+    opti.subject_to(X[:, 0] == ca.vertcat(s_from, 0, 0))
+    opti.subject_to(X[:, N] == ca.vertcat(s_to, 0, 0))
+    opti.subject_to(opti.bounded(hand.stroke[0], X[0, :], hand.stroke[1]))
+    opti.subject_to(opti.bounded(limits.speed_min, X[1, :], limits.speed_max))
+    if limits.accel_max is not None:
+        opti.subject_to(opti.bounded(-limits.accel_max, X[2, :], limits.accel_max))
+    if jerk_max is not None:
+        opti.subject_to(opti.bounded(-jerk_max, J, jerk_max))
+    r = ratio(s=X[0, :], params=p)
+    g, g1 = r["dphi1_ds"], r["d2phi1_ds2"]
+    c = hand.claws
+    F = (c * hand.J1 * g**2 + hand.m_rod) * X[2, :] + c * hand.J1 * g * g1 * X[1, :] ** 2 + c * moment * g
+    opti.subject_to(opti.bounded(limits.force_min, F, limits.force_max))
+    jerk_cost = ca.sumsqr(J) * h
+    if objective == "time":
+        opti.subject_to(opti.bounded(0.2 * base.duration, T, 50 * base.duration))
+        opti.minimize(T)
+        opti.set_initial(T, 1.2 * base.duration)
+        T_guess = 1.2 * base.duration
+    elif objective == "jerk":
+        opti.minimize(jerk_cost)
+        T_guess = duration
+    else:
+        e = opti.variable(N + 1)  # e >= F*sdot, e >= 0: the hydraulic power
+        opti.subject_to(e >= 0)
+        opti.subject_to(e >= F.T * X[1, :].T)
+        w = np.full(N + 1, 1.0)
+        w[0] = w[-1] = 0.5
+        energy = ca.dot(ca.DM(w), e) * h
+        scale = max(1e-9, abs(float(np.sum(np.abs(base.force * base.sdot) * np.gradient(base.t)))))
+        opti.minimize(energy / scale + ENERGY_JERK_WEIGHT * jerk_cost / max(1e-12, _jerk_scale(s_from, s_to, duration)))
+        T_guess = duration
+    # warm start: a smooth cosine move over the guessed duration
+    tg = np.linspace(0, T_guess, N + 1)
+    D = s_to - s_from
+    w_ = math.pi / T_guess
+    opti.set_initial(X[0, :], s_from + D * (1 - np.cos(w_ * tg)) / 2)
+    opti.set_initial(X[1, :], D * w_ * np.sin(w_ * tg) / 2)
+    opti.set_initial(X[2, :], D * w_**2 * np.cos(w_ * tg) / 2)
+    opti.solver("ipopt", {"expand": True, "print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-10,
+                                                                  "max_iter": 5000})
+    try:
+        sol = opti.solve()
+        val = sol.value
+        status, message = "optimal", "solved"
+    except RuntimeError as exc:
+        val = opti.debug.value
+        status, message = "failed", f"IPOPT: {str(exc).splitlines()[-1][:200]}"
+    solve_time = _time.perf_counter() - t0
+    Xv = np.asarray(val(X))
+    Jv = np.asarray(val(J)).ravel()
+    Tv = float(val(T)) if objective == "time" else float(duration)
+    Fv = np.asarray(val(F)).ravel()
+    t = np.linspace(0.0, Tv, N + 1)
+    if objective == "time":
+        obj = Tv
+    elif objective == "jerk":
+        obj = float(np.sum(Jv**2) * Tv / N)
+    else:
+        pw = np.maximum(Fv * Xv[1], 0.0)
+        obj = float(np.sum(0.5 * (pw[1:] + pw[:-1])) * Tv / N)
+    move = OptimalMove(hand.name, objective, status, message, Tv, obj, t, Xv[0], Xv[1], Xv[2], Fv, solve_time,
+                       limits, {}, hand, float(moment), Jv)
+    return _with_violations(move, jerk_max)
+
+
+def _jerk_scale(s_from, s_to, duration) -> float:
+    """The jerk cost of a cosine move of the same length and duration (to scale the regularization)."""
+    D = abs(s_to - s_from)
+    return (D / 2) ** 2 * (math.pi / duration) ** 6 * duration / 2
+
+
+def _loop_functions(hand):
+    from .functions import loop_functions
+    from .model import parameter_vector
+
+    fns = loop_functions(hand.loop)
+    return fns.role("ratio"), ca.DM(parameter_vector(hand, fns.params))
