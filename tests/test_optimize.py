@@ -159,3 +159,49 @@ def test_cli_jerk():
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
     assert out["objective_name"] == "jerk" and out["duration"] == 2.0
+
+
+def test_moment_table_against_phase_plane(design):
+    h = design.hand("adjusting")
+    st = h.state(np.array(h.stroke))
+    phi = np.sort(st.phi1)
+    table = (np.array([phi[0] - 0.1, phi[1] + 0.1]), np.array([0.3, -0.2]))
+    lim = _limits(h, force_max=25.0, force_min=-25.0)
+    r = h.optimize("time", limits=lim, moment=table)
+    pp, _, _ = phase_plane_minimum_time(h, limits=lim, moment=table)
+    assert r.status == "optimal" and abs(r.duration / pp - 1) <= 2e-3
+    with pytest.raises(InputError, match="phi1 must increase strictly"):
+        h.optimize("time", moment=(np.array([1.0, 1.0]), np.array([0.0, 1.0])))
+
+
+def test_sequence(design):
+    from pipeclamp.optimize import sequence
+
+    seq = sequence(design)
+    alone = sum(design.hand(n).optimize("time").duration for n in ("positioning", "adjusting", "master"))
+    assert seq.status == "optimal" and seq.cycle_time <= alone * (1 + 1e-9)
+    faster = sequence(design, overlap=0.1)
+    assert faster.cycle_time == pytest.approx(seq.cycle_time - 0.2, rel=1e-9)
+    assert [m.hand for m in seq.moves] == ["positioning", "adjusting", "master"]
+    with pytest.raises(InputError, match="overlap: must be a finite number >= 0 s"):
+        sequence(design, overlap=-1.0)
+
+
+def test_cli_sequence():
+    p = _cli("--sequence", "--overlap", "0.05", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert [h["hand"] for h in out["hands"]] == ["positioning", "adjusting", "master"]
+    assert out["hands"][1]["start"] == pytest.approx(out["hands"][0]["duration"] - 0.05)
+
+
+def test_multibody_model_massless_coupler_matches_equivalent(design):
+    """The time-domain multibody formulation, with the multibody model reduced to the equivalent one."""
+    import dataclasses
+
+    h = dataclasses.replace(design.hand("positioning"), m2=0.0, J2=0.0)
+    lim = _limits(h, force_max=30.0, force_min=-30.0)
+    eq = minimum_time(h, limits=lim)
+    mb = h.optimize("time", limits=lim, model="multibody", friction=False, intervals=60)
+    assert mb.status == "optimal"
+    assert abs(mb.duration / eq.duration - 1) <= 5e-3

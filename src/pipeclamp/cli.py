@@ -82,7 +82,14 @@ def build_parser() -> argparse.ArgumentParser:
     _design_arg(m)
 
     o = sub.add_parser("optimize", help="an optimal piston move of one hand under force, flow and motion limits")
-    o.add_argument("hand", help="hand name")
+    o.add_argument("hand", nargs="?", help="hand name (or --sequence)")
+    o.add_argument("--sequence", action="store_true",
+                   help="the clamping sequence: positioning, adjusting, master, each closing in its minimum time")
+    o.add_argument("--overlap", type=float, default=0.0, metavar="S",
+                   help="with --sequence: how long each hand may start before the one before finishes, s (default 0)")
+    o.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent",
+                   help="dynamic model of the force limits (multibody: with joint friction)")
+    o.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     o.add_argument("--objective", choices=("time", "energy", "jerk"), default="time",
                    help="what to minimize: time (the move's duration), energy (the hydraulic energy, integral of "
                         "F*sdot where positive, J) or jerk (integral of jerk^2, m^2/s^5); energy and jerk need --duration")
@@ -261,12 +268,34 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_optimize(args) -> int:
+    from .errors import InputError
+
     design = load_design(args.design)
-    hand = design.hand(args.hand)
     overrides = {k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    if args.sequence == bool(args.hand):
+        raise InputError("optimize: give one HAND or --sequence")
+    if args.sequence:
+        from .optimize import sequence
+
+        if args.objective != "time":
+            raise InputError("--sequence: minimizes the cycle time (--objective time)")
+        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals, **overrides)
+        if args.json:
+            print(json.dumps(seq.as_dict()))
+        elif seq.status == "infeasible":
+            print(f"pipeclamp: infeasible: {seq.message}", file=sys.stderr)
+        else:
+            for m, st in zip(seq.moves, seq.starts):
+                print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status})")
+            print(f"cycle time {seq.cycle_time:.6g} s (overlap {seq.overlap:g} s)")
+        return {"optimal": 0, "infeasible": 3}.get(seq.status, 4)
+    hand = design.hand(args.hand)
     extra = {"duration": args.duration, "jerk_max": args.jerk_max} if args.objective != "time" or args.jerk_max else {}
+    if args.model != "equivalent":
+        extra.update(model=args.model, friction=not args.no_friction, duration=args.duration, jerk_max=args.jerk_max)
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
-                        **extra, **{k: v for k, v in overrides.items() if v is not None})
+                        **extra, **overrides)
     if args.plot and res.status != "infeasible":
         from .plots import plot_runs
 

@@ -26,16 +26,18 @@ relative violation of each limit); one that violates a limit by more than 0.5 % 
 acceleration forward from the start, maximum deceleration backward from the end, the lower
 envelope of the two and of the speed limit) against which the tests compare.
 
-The energy and jerk objectives, and any move with a jerk limit, are posed over time instead
-(:func:`time_domain`): N intervals of constant jerk, exact integration of s, sdot, sddot across
+The energy and jerk objectives, any move with a jerk limit and the multibody model are posed over
+time instead (:func:`time_domain`): N intervals of constant jerk (their lengths clustered toward
+both ends), exact integration of s, sdot, sddot across
 each, the force at every node from the generated velocity ratio, the duration fixed (energy, jerk)
 or free (time). The energy is the hydraulic energy the pump delivers, the integral of F*sdot where
 it is positive: a cylinder does not give energy back to the supply when the load drives it (the
 valve throttles it), so the negative part is lost, not credited; a small jerk term (relative weight
 1e-6) makes the otherwise flat optimum unique.
 
-Not yet here (see the project's issue): a moment table against phi1, the end-speed bound, the
-multibody model, and the clamping sequence.
+The moment may be a constant or a table against phi1. :func:`sequence` composes the three hands'
+minimum-time moves into the clamping sequence. Not yet here: the bound on the arm's angular speed
+at the end of the move.
 """
 
 from __future__ import annotations
@@ -120,7 +122,9 @@ class OptimalMove:
     limits: Limits
     violation: dict = field(default_factory=dict)
     _hand_obj: object = field(default=None, repr=False, compare=False)
-    _moment: float = 0.0
+    _moment: object = 0.0
+    model: str = "equivalent"
+    friction: bool = True
     #: jerk in each interval (m/s^3) for time-domain solutions; None where the acceleration is
     #: constant in each interval (the over-the-stroke minimum-time solution)
     jerk: np.ndarray | None = None
@@ -150,7 +154,8 @@ class OptimalMove:
         t, s, v, a = self.sample(refine)
         h = self._hand_obj
         s = np.clip(s, *h.stroke)
-        return simulate(h, Profile(f"optimal-{self.objective}", t, s, v, a), moment=self._moment)
+        return simulate(h, Profile(f"optimal-{self.objective}", t, s, v, a), model=self.model,
+                        friction=self.friction, moment=moment_values(h, self._moment, s))
 
     def as_dict(self) -> dict:
         def num(x):
@@ -174,11 +179,37 @@ class OptimalMove:
         }
 
 
+def check_moment(moment):
+    """A constant moment (N*m) or a table (phi1 values in rad, increasing; moments in N*m)."""
+    if isinstance(moment, tuple):
+        phi, m = (np.asarray(x, dtype=float) for x in moment)
+        if phi.ndim != 1 or phi.shape != m.shape or len(phi) < 2:
+            raise InputError("moment table: needs matching phi1 (rad) and moment (N*m) columns with at least 2 rows")
+        if not (np.all(np.isfinite(phi)) and np.all(np.isfinite(m))):
+            raise InputError("moment table: every phi1 and moment must be a finite number")
+        if np.any(np.diff(phi) <= 0):
+            raise InputError("moment table: phi1 must increase strictly from row to row")
+        return (phi, m)
+    if isinstance(moment, bool) or not isinstance(moment, (int, float)) or not math.isfinite(moment):
+        raise InputError(f"moment: must be a finite number in N*m, got {moment!r}")
+    return float(moment)
+
+
+def moment_values(hand, moment, s):
+    """The moment (N*m per arm) at piston coordinates s: constant, or the table interpolated at phi1(s)
+    (linearly, held at its end values beyond it)."""
+    if isinstance(moment, tuple):
+        phi, m = moment
+        return np.interp(hand.state(np.asarray(s, dtype=float)).phi1, phi, m)
+    return np.full(np.shape(s), float(moment))
+
+
 def _coefficients(hand, s, moment):
     """m_eq, c, moment term at piston coordinates s (the equivalent model: F = m_eq*sddot + c*sdot^2 + d)."""
     st = hand.state(s)
     g, g1 = st.dphi1_ds, st.d2phi1_ds2
-    return hand.claws * hand.J1 * g * g + hand.m_rod, hand.claws * hand.J1 * g * g1, hand.claws * moment * g
+    M = moment_values(hand, moment, s)
+    return hand.claws * hand.J1 * g * g + hand.m_rod, hand.claws * hand.J1 * g * g1, hand.claws * M * g
 
 
 def _move_geometry(hand, s_from, s_to):
@@ -207,7 +238,7 @@ def _accel_bounds(limits: Limits, sigma: float, m, c, d, x):
     return up, down
 
 
-def phase_plane_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment: float = 0.0,
+def phase_plane_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
                              points: int = 20001):
     """Independent minimum time (s) of a rest-to-rest move by the phase-plane method.
 
@@ -268,9 +299,9 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
     jerk^2 at a given ``duration``). ``jerk_max`` (m/s^3) limits the jerk of any objective."""
     if objective not in OBJECTIVES:
         raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
-    if objective == "time" and options.get("jerk_max") is None:
-        options.pop("jerk_max", None)
-        options.pop("duration", None)
+    if objective == "time" and options.get("jerk_max") is None and options.get("model", "equivalent") == "equivalent":
+        for k in ("jerk_max", "duration", "model", "friction"):
+            options.pop(k, None)
         return minimum_time(hand, **options)
     return time_domain(hand, objective, **options)
 
@@ -294,8 +325,7 @@ def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, mom
     limits = limits_with(limits, **limit_overrides)
     if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 2:
         raise InputError(f"intervals: must be a whole number >= 2, got {intervals!r}")
-    if isinstance(moment, bool) or not isinstance(moment, (int, float)) or not math.isfinite(moment):
-        raise InputError(f"moment: must be a finite number in N*m, got {moment!r}")
+    moment = check_moment(moment)
     s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
     D = abs(s_to - s_from)
     N = intervals
@@ -360,7 +390,7 @@ def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, mom
     sddot = sigma * np.concatenate([accv, [accv[-1]]])
     fv = sigma * m * accv + c * 0.5 * (xv[1:] + xv[:-1]) + d
     move = OptimalMove(hand.name, "time", status, message, float(t[-1]), float(t[-1]), t, s, sdot, sddot,
-                       np.concatenate([fv, [fv[-1]]]), solve_time, limits, {}, hand, float(moment))
+                       np.concatenate([fv, [fv[-1]]]), solve_time, limits, {}, hand, moment)
     return _with_violations(move)
 
 
@@ -384,7 +414,7 @@ def _check_feasible(hand, limits, sigma, m, c, d, mid) -> str:
 def _failed(hand, status, message, limits, t0, moment, objective: str = "time") -> OptimalMove:
     e = np.zeros(0)
     return OptimalMove(hand.name, objective, status, message, math.nan, math.nan, e, e, e, e, e,
-                       _time.perf_counter() - t0, limits, {}, hand, float(moment))
+                       _time.perf_counter() - t0, limits, {}, hand, moment)
 
 
 def _with_violations(move: OptimalMove, jerk_max: float | None = None) -> OptimalMove:
@@ -410,17 +440,22 @@ def _with_violations(move: OptimalMove, jerk_max: float | None = None) -> Optima
     return OptimalMove(**{**move.__dict__, "violation": v, "status": status, "message": message})
 
 
-#: Relative weight of the jerk regularization in the energy objective.
+#: Relative weights of the jerk regularization in the energy and time objectives.
 ENERGY_JERK_WEIGHT = 1e-6
+TIME_JERK_WEIGHT = 1e-10
 
 
-def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment: float = 0.0,
+def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
                 intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
-                **limit_overrides) -> OptimalMove:
+                model: str = "equivalent", friction: bool = True, **limit_overrides) -> OptimalMove:
     """A rest-to-rest move (sdot = sddot = 0 at both ends) posed over time, constant jerk per interval.
 
-    ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required).
+    ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required);
+    ``model``: ``equivalent`` or ``multibody`` (with joint friction unless ``friction=False``).
     """
+    moment = check_moment(moment)
+    if model not in ("equivalent", "multibody"):
+        raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
     if limits is None:
         if hand.hydraulics is None:
             raise InputError(f"hand '{hand.name}': no hydraulics for the default limits; give limits")
@@ -450,29 +485,59 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     X = opti.variable(3, N + 1)  # s, sdot, sddot at the nodes
     J = opti.variable(N)
     T = opti.variable() if objective == "time" else duration
-    h = T / N
+    # interval lengths clustered toward both ends (cosine spacing), where the motion changes fastest
+    frac = np.diff(0.5 * (1.0 - np.cos(np.pi * np.arange(N + 1) / N)))
+    h = T * ca.DM(frac)
     for k in range(N):
-        sk, vk, ak = X[0, k], X[1, k], X[2, k]
-        opti.subject_to(X[0, k + 1] == sk + vk * h + ak * h**2 / 2 + J[k] * h**3 / 6)
-        opti.subject_to(X[1, k + 1] == vk + ak * h + J[k] * h**2 / 2)
-        opti.subject_to(X[2, k + 1] == ak + J[k] * h)
+        sk, vk, ak, hk = X[0, k], X[1, k], X[2, k], h[k]
+        opti.subject_to(X[0, k + 1] == sk + vk * hk + ak * hk**2 / 2 + J[k] * hk**3 / 6)
+        opti.subject_to(X[1, k + 1] == vk + ak * hk + J[k] * hk**2 / 2)
+        opti.subject_to(X[2, k + 1] == ak + J[k] * hk)
     opti.subject_to(X[:, 0] == ca.vertcat(s_from, 0, 0))
     opti.subject_to(X[:, N] == ca.vertcat(s_to, 0, 0))
     opti.subject_to(opti.bounded(hand.stroke[0], X[0, :], hand.stroke[1]))
     opti.subject_to(opti.bounded(limits.speed_min, X[1, :], limits.speed_max))
+    # the speed also mid-interval (it is quadratic in time inside an interval)
+    v_mid = X[1, :-1] + X[2, :-1] * (h.T / 2) + J.T * (h.T**2 / 8)
+    opti.subject_to(opti.bounded(limits.speed_min, v_mid, limits.speed_max))
     if limits.accel_max is not None:
         opti.subject_to(opti.bounded(-limits.accel_max, X[2, :], limits.accel_max))
     if jerk_max is not None:
         opti.subject_to(opti.bounded(-jerk_max, J, jerk_max))
-    r = ratio(s=X[0, :], params=p)
-    g, g1 = r["dphi1_ds"], r["d2phi1_ds2"]
-    c = hand.claws
-    F = (c * hand.J1 * g**2 + hand.m_rod) * X[2, :] + c * hand.J1 * g * g1 * X[1, :] ** 2 + c * moment * g
+    if model == "multibody":
+        from .functions import multibody_function
+        from .model import parameter_vector
+
+        mb, names = multibody_function(hand.loop)
+        pm = parameter_vector(hand, names)
+        if not friction:
+            for k in ("mu_static", "mu_dynamic"):
+                pm[names.index(k)] = 0.0
+    grid = np.linspace(hand.stroke[0], hand.stroke[1], 401)
+    moment_of_s = (ca.interpolant("moment", "linear", [grid], moment_values(hand, moment, grid))
+                   if isinstance(moment, tuple) else None)
+
+    def force_at(sv, vv, av):
+        Mexpr = moment_of_s(sv) if moment_of_s is not None else moment
+        if model == "multibody":
+            return mb(s=sv, sdot=vv, sddot=av, moment=Mexpr, params=ca.DM(pm))["force_multibody"]
+        r = ratio(s=sv, params=p)
+        g, g1 = r["dphi1_ds"], r["d2phi1_ds2"]
+        c = hand.claws
+        return (c * hand.J1 * g**2 + hand.m_rod) * av + c * hand.J1 * g * g1 * vv**2 + c * Mexpr * g
+
+    F = force_at(X[0, :], X[1, :], X[2, :])
     opti.subject_to(opti.bounded(limits.force_min, F, limits.force_max))
-    jerk_cost = ca.sumsqr(J) * h
+    # the force also mid-interval
+    hT = h.T
+    s_mid = X[0, :-1] + X[1, :-1] * hT / 2 + X[2, :-1] * hT**2 / 8 + J.T * hT**3 / 48
+    a_mid = X[2, :-1] + J.T * hT / 2
+    opti.subject_to(opti.bounded(limits.force_min, force_at(s_mid, v_mid, a_mid), limits.force_max))
+    jerk_cost = ca.dot(J**2, h)
     if objective == "time":
         opti.subject_to(opti.bounded(0.2 * base.duration, T, 50 * base.duration))
-        opti.minimize(T)
+        # a jerk term far below the time's scale keeps the jerk from chattering where no limit binds it
+        opti.minimize(T / base.duration + TIME_JERK_WEIGHT * jerk_cost / _jerk_scale(s_from, s_to, base.duration))
         opti.set_initial(T, 1.2 * base.duration)
         T_guess = 1.2 * base.duration
     elif objective == "jerk":
@@ -482,14 +547,15 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
         e = opti.variable(N + 1)  # e >= F*sdot, e >= 0: the hydraulic power
         opti.subject_to(e >= 0)
         opti.subject_to(e >= F.T * X[1, :].T)
-        w = np.full(N + 1, 1.0)
-        w[0] = w[-1] = 0.5
-        energy = ca.dot(ca.DM(w), e) * h
+        w = np.zeros(N + 1)  # trapezoidal weights on the nodes, times T
+        w[:-1] += 0.5 * frac
+        w[1:] += 0.5 * frac
+        energy = ca.dot(ca.DM(w), e) * T
         scale = max(1e-9, abs(float(np.sum(np.abs(base.force * base.sdot) * np.gradient(base.t)))))
         opti.minimize(energy / scale + ENERGY_JERK_WEIGHT * jerk_cost / max(1e-12, _jerk_scale(s_from, s_to, duration)))
         T_guess = duration
     # warm start: a smooth cosine move over the guessed duration
-    tg = np.linspace(0, T_guess, N + 1)
+    tg = T_guess * 0.5 * (1.0 - np.cos(np.pi * np.arange(N + 1) / N))
     D = s_to - s_from
     w_ = math.pi / T_guess
     opti.set_initial(X[0, :], s_from + D * (1 - np.cos(w_ * tg)) / 2)
@@ -509,16 +575,16 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     Jv = np.asarray(val(J)).ravel()
     Tv = float(val(T)) if objective == "time" else float(duration)
     Fv = np.asarray(val(F)).ravel()
-    t = np.linspace(0.0, Tv, N + 1)
+    t = Tv * 0.5 * (1.0 - np.cos(np.pi * np.arange(N + 1) / N))
     if objective == "time":
         obj = Tv
     elif objective == "jerk":
-        obj = float(np.sum(Jv**2) * Tv / N)
+        obj = float(np.sum(Jv**2 * np.diff(t)))
     else:
         pw = np.maximum(Fv * Xv[1], 0.0)
-        obj = float(np.sum(0.5 * (pw[1:] + pw[:-1])) * Tv / N)
+        obj = float(np.sum(0.5 * (pw[1:] + pw[:-1]) * np.diff(t)))
     move = OptimalMove(hand.name, objective, status, message, Tv, obj, t, Xv[0], Xv[1], Xv[2], Fv, solve_time,
-                       limits, {}, hand, float(moment), Jv)
+                       limits, {}, hand, moment, model, bool(friction), Jv)
     return _with_violations(move, jerk_max)
 
 
@@ -534,3 +600,54 @@ def _loop_functions(hand):
 
     fns = loop_functions(hand.loop)
     return fns.role("ratio"), ca.DM(parameter_vector(hand, fns.params))
+
+
+@dataclass(frozen=True)
+class SequenceResult:
+    """The clamping sequence: each hand's move, its start time (s) and the total cycle time (s)."""
+
+    moves: tuple[OptimalMove, ...]
+    starts: tuple[float, ...]
+    overlap: float
+    cycle_time: float
+    status: str
+    message: str
+
+    def as_dict(self) -> dict:
+        return {
+            "status": self.status,
+            "message": self.message,
+            "overlap": self.overlap,
+            "cycle_time": self.cycle_time if math.isfinite(self.cycle_time) else None,
+            "hands": [{**m.as_dict(), "start": st} for m, st in zip(self.moves, self.starts)],
+        }
+
+
+def sequence(design, overlap: float = 0.0, order=("positioning", "adjusting", "master"), **options) -> SequenceResult:
+    """The clamping sequence in the paper's order: each hand closes (extends over its stroke) in its
+    minimum time, starting when the one before has finished, or ``overlap`` s (>= 0) before.
+
+    Each hand has its own cylinder and pump flow, so their limits do not couple: the cycle is
+    shortest when every hand makes its own minimum-time move, and the sequence composes them.
+    ``options`` go to every hand's :func:`optimize` (limits by name, ``intervals``, ``moment``).
+    """
+    if isinstance(overlap, bool) or not isinstance(overlap, (int, float)) or not math.isfinite(overlap) or overlap < 0:
+        raise InputError(f"overlap: must be a finite number >= 0 s, got {overlap!r}")
+    missing = [n for n in order if n not in design.hands]
+    if missing:
+        raise InputError(f"the sequence needs the hands {', '.join(order)}; the design lacks {', '.join(missing)}")
+    moves, starts, t = [], [], 0.0
+    for k, name in enumerate(order):
+        m = optimize(design.hand(name), "time", **options)
+        moves.append(m)
+        if m.status != "optimal":
+            return SequenceResult(tuple(moves), tuple(starts + [t]), float(overlap), math.nan, m.status,
+                                  f"{name}: {m.message}")
+        if k > 0:
+            prev = moves[k - 1]
+            if overlap >= min(prev.duration, m.duration):
+                raise InputError(f"overlap: must be shorter than the moves it overlaps ({min(prev.duration, m.duration):.6g} s)")
+            t = starts[-1] + prev.duration - overlap
+        starts.append(t)
+    cycle = starts[-1] + moves[-1].duration
+    return SequenceResult(tuple(moves), tuple(starts), float(overlap), cycle, "optimal", "solved")
