@@ -1,4 +1,5 @@
-"""Solve time of a minimum-time move of the master hand with 100, 300 and 1000 intervals.
+"""Solve times: a minimum-time move of the master hand with 100, 300 and 1000 intervals (how
+solve time grows with them), an energy- and a jerk-optimal move, and the clamping sequence.
 
 Force limits of 20 N each way (so that the acceleration phases matter), the hydraulic speed
 limits; best of 5 solves each, beside the phase-plane reference's time and the agreement.
@@ -26,6 +27,16 @@ def main() -> int:
         r = minimum_time(hand, limits=lim, intervals=n)
         print(f"{n:5d} intervals: solve {best * 1e3:7.1f} ms, duration {r.duration:.6f} s "
               f"({(r.duration / ref - 1) * 100:+.3f} % from the phase plane), {r.status}")
+    for objective in ("energy", "jerk"):
+        r = min((hand.optimize(objective, duration=4.0, limits=lim) for _ in range(3)), key=lambda x: x.solve_time)
+        print(f"{objective}-optimal move, 4 s, 100 intervals: solve {r.solve_time * 1e3:7.1f} ms, {r.status}")
+    from pipeclamp.optimize import sequence
+
+    design = pipeclamp.load_design()
+    t0 = time.perf_counter()
+    seq = sequence(design, overlap=0.1)
+    print(f"clamping sequence (3 minimum-time moves): {(time.perf_counter() - t0) * 1e3:.1f} ms, "
+          f"cycle {seq.cycle_time:.4f} s")
     return 0
 
 

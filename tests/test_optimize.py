@@ -205,3 +205,19 @@ def test_multibody_model_massless_coupler_matches_equivalent(design):
     mb = h.optimize("time", limits=lim, model="multibody", friction=False, intervals=60)
     assert mb.status == "optimal"
     assert abs(mb.duration / eq.duration - 1) <= 5e-3
+
+
+def test_end_arm_speed(design):
+    h = design.hand("master")
+    lim = _limits(h, force_max=20.0, force_min=-20.0)
+    rest = minimum_time(h, limits=lim)
+    gentle = minimum_time(h, limits=lim, end_arm_speed=0.05)
+    pp, _, _ = phase_plane_minimum_time(h, limits=lim, end_arm_speed=0.05)
+    assert gentle.status == "optimal" and gentle.duration < rest.duration
+    assert abs(gentle.duration / pp - 1) <= 2e-3
+    end_arm = abs(h.state(float(gentle.s[-1]), float(gentle.sdot[-1])).dphi1)
+    assert 0 < end_arm <= 0.05 * (1 + 1e-5)
+    td = h.optimize("jerk", duration=5.0, end_arm_speed=0.05)
+    assert td.status == "optimal" and abs(h.state(float(td.s[-1]), float(td.sdot[-1])).dphi1) <= 0.05 * (1 + 1e-5)
+    with pytest.raises(InputError, match="end_arm_speed: must be a finite number >= 0 rad/s"):
+        minimum_time(h, end_arm_speed=-1.0)

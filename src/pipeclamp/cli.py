@@ -105,6 +105,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="retracting speed limit, m/s, negative (default: -pump flow / annulus area)")
     o.add_argument("--accel-max", type=float, metavar="M_S2", help="acceleration limit, m/s^2 (default: none)")
     o.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
+    o.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
+                   help="end the move with the arm turning at most this fast, rad/s (a gentle contact), instead of at rest")
     o.add_argument("--intervals", type=int, default=100, metavar="N", help="intervals over the stroke (default 100)")
     o.add_argument("--json", action="store_true", help="print the result as one JSON object")
     o.add_argument("--plot", metavar="FILE.png", help="write the move's figures (simulated on a 10x finer grid)")
@@ -295,7 +297,7 @@ def cmd_optimize(args) -> int:
     if args.model != "equivalent":
         extra.update(model=args.model, friction=not args.no_friction, duration=args.duration, jerk_max=args.jerk_max)
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
-                        **extra, **overrides)
+                        end_arm_speed=args.end_arm_speed, **extra, **overrides)
     if args.plot and res.status != "infeasible":
         from .plots import plot_runs
 

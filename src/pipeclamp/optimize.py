@@ -36,8 +36,8 @@ valve throttles it), so the negative part is lost, not credited; a small jerk te
 1e-6) makes the otherwise flat optimum unique.
 
 The moment may be a constant or a table against phi1. :func:`sequence` composes the three hands'
-minimum-time moves into the clamping sequence. Not yet here: the bound on the arm's angular speed
-at the end of the move.
+minimum-time moves into the clamping sequence. ``end_arm_speed`` bounds the arm's angular speed at
+the end of a move (a gentle contact with the pipe) instead of bringing it to rest.
 """
 
 from __future__ import annotations
@@ -212,6 +212,16 @@ def _coefficients(hand, s, moment):
     return hand.claws * hand.J1 * g * g + hand.m_rod, hand.claws * hand.J1 * g * g1, hand.claws * M * g
 
 
+def _end_speed(hand, s_to, end_arm_speed) -> float:
+    """The piston speed (m/s, >= 0) at which the arm turns at ``end_arm_speed`` (rad/s) at s_to; 0 if None."""
+    if end_arm_speed is None:
+        return 0.0
+    if isinstance(end_arm_speed, bool) or not isinstance(end_arm_speed, (int, float)) or not math.isfinite(end_arm_speed) \
+            or end_arm_speed < 0:
+        raise InputError(f"end_arm_speed: must be a finite number >= 0 rad/s, got {end_arm_speed!r}")
+    return float(end_arm_speed) / abs(float(hand.state(float(s_to)).dphi1_ds))
+
+
 def _move_geometry(hand, s_from, s_to):
     s0, s1 = hand.stroke
     s_from = s0 if s_from is None else s_from
@@ -239,12 +249,13 @@ def _accel_bounds(limits: Limits, sigma: float, m, c, d, x):
 
 
 def phase_plane_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
-                             points: int = 20001):
+                             points: int = 20001, end_arm_speed: float | None = None):
     """Independent minimum time (s) of a rest-to-rest move by the phase-plane method.
 
     Returns (duration, s, speed) on ``points`` nodes: x = speed^2 is the lower envelope of the
     maximum-acceleration curve from the start, the maximum-deceleration curve from the end
-    (RK4 in the distance travelled) and the speed limit.
+    (RK4 in the distance travelled) and the speed limit. ``end_arm_speed`` (rad/s): the end speed
+    may be up to the piston speed that turns the arm that fast (else the move ends at rest).
     """
     s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
     limits = limits or default_limits(hand, hand.hydraulics)
@@ -276,6 +287,7 @@ def phase_plane_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None
         k4 = up(k + 1, x + h * k3)
         xf[k + 1] = min(cap, max(0.0, x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)))
     xb = np.zeros(points)
+    xb[-1] = min(cap, _end_speed(hand, s_to, end_arm_speed) ** 2)
     for k in range(points - 1, 0, -1):  # backward from the end, maximum deceleration
         x = xb[k]
         k1 = down(k, x)
@@ -307,13 +319,14 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
 
 
 def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment: float = 0.0,
-                 intervals: int = 100, **limit_overrides) -> OptimalMove:
+                 intervals: int = 100, end_arm_speed: float | None = None, **limit_overrides) -> OptimalMove:
     """The minimum-time rest-to-rest move (see the module docstring for the formulation).
 
     ``s_from``, ``s_to``: m (default: the stroke's start and end); ``limits``: a :class:`Limits`
     (default: from the design's hydraulics and the hand's pump flow), and any of its fields given
     by name (``force_max=...``) override it; ``moment``: N*m per arm; ``intervals``: the number
-    of intervals over the stroke.
+    of intervals over the stroke; ``end_arm_speed`` (rad/s): a bound on the arm's angular speed at
+    the end of the move (a gentle contact with the pipe) instead of arriving at rest.
     """
     if limits is None:
         if hand.hydraulics is None:
@@ -345,7 +358,11 @@ def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, mom
     b = opti.variable(N + 1)  # b = speed along the move = sqrt(x)
     x = b**2
     opti.subject_to(b[0] == 0)
-    opti.subject_to(b[N] == 0)
+    v_end = _end_speed(hand, s_to, end_arm_speed)
+    if v_end > 0:
+        opti.subject_to(opti.bounded(0, b[N], min(v_end, math.sqrt(cap))))
+    else:
+        opti.subject_to(b[N] == 0)
     opti.subject_to(opti.bounded(0, b, math.sqrt(cap)))
     acc = (x[1:] - x[:-1]) / (2 * ca.DM(dxi))  # along the move
     xm = 0.5 * (x[1:] + x[:-1])
@@ -447,7 +464,8 @@ TIME_JERK_WEIGHT = 1e-10
 
 def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
                 intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
-                model: str = "equivalent", friction: bool = True, **limit_overrides) -> OptimalMove:
+                model: str = "equivalent", friction: bool = True, end_arm_speed: float | None = None,
+                **limit_overrides) -> OptimalMove:
     """A rest-to-rest move (sdot = sddot = 0 at both ends) posed over time, constant jerk per interval.
 
     ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required);
@@ -468,7 +486,7 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
     t0 = _time.perf_counter()
     # the minimum time without a jerk limit: the reference, a warm start, and a feasibility test
-    base = minimum_time(hand, s_from, s_to, limits, moment, max(intervals, 50))
+    base = minimum_time(hand, s_from, s_to, limits, moment, max(intervals, 50), end_arm_speed)
     if base.status == "infeasible":
         return OptimalMove(**{**base.__dict__, "objective": objective})
     if objective != "time":
@@ -494,7 +512,12 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
         opti.subject_to(X[1, k + 1] == vk + ak * hk + J[k] * hk**2 / 2)
         opti.subject_to(X[2, k + 1] == ak + J[k] * hk)
     opti.subject_to(X[:, 0] == ca.vertcat(s_from, 0, 0))
-    opti.subject_to(X[:, N] == ca.vertcat(s_to, 0, 0))
+    v_end = _end_speed(hand, s_to, end_arm_speed)
+    if v_end > 0:
+        opti.subject_to(X[0, N] == s_to)
+        opti.subject_to(opti.bounded(-v_end, X[1, N], v_end))
+    else:
+        opti.subject_to(X[:, N] == ca.vertcat(s_to, 0, 0))
     opti.subject_to(opti.bounded(hand.stroke[0], X[0, :], hand.stroke[1]))
     opti.subject_to(opti.bounded(limits.speed_min, X[1, :], limits.speed_max))
     # the speed also mid-interval (it is quadratic in time inside an interval)
