@@ -221,3 +221,21 @@ def test_end_arm_speed(design):
     assert td.status == "optimal" and abs(h.state(float(td.s[-1]), float(td.sdot[-1])).dphi1) <= 0.05 * (1 + 1e-5)
     with pytest.raises(InputError, match="end_arm_speed: must be a finite number >= 0 rad/s"):
         minimum_time(h, end_arm_speed=-1.0)
+
+
+def test_weighted_mix(design):
+    h = design.hand("master")
+    lim = _limits(h, force_max=20.0, force_min=-20.0)
+    runs = [h.optimize("mix", weights={"time": 1.0, "jerk": w}, limits=lim) for w in (1e-4, 1e-2, 1.0)]
+    assert all(r.status == "optimal" for r in runs)
+    durations = [r.duration for r in runs]
+    jerks = [float(np.sum(r.jerk**2 * np.diff(r.t))) for r in runs]
+    assert durations == sorted(durations) and jerks == sorted(jerks, reverse=True)
+    assert runs[0].duration >= minimum_time(h, limits=lim).duration * (1 - 2e-3)
+    with pytest.raises(InputError, match="weights: unknown term 'speed'"):
+        h.optimize("mix", weights={"speed": 1.0})
+    with pytest.raises(InputError, match="not with an objective that weighs the time"):
+        h.optimize("mix", weights={"time": 1.0}, duration=3.0)
+    p = _cli("master", "--objective", "mix", "--weights", "time=1,jerk=0.01", "--force-max", "20", "--force-min", "-20", "--json")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["status"] == "optimal"

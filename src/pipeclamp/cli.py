@@ -90,9 +90,13 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent",
                    help="dynamic model of the force limits (multibody: with joint friction)")
     o.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
-    o.add_argument("--objective", choices=("time", "energy", "jerk"), default="time",
+    o.add_argument("--objective", choices=("time", "energy", "jerk", "mix"), default="time",
                    help="what to minimize: time (the move's duration), energy (the hydraulic energy, integral of "
-                        "F*sdot where positive, J) or jerk (integral of jerk^2, m^2/s^5); energy and jerk need --duration")
+                        "F*sdot where positive, J), jerk (integral of jerk^2, m^2/s^5), or mix (--weights); energy and "
+                        "jerk need --duration")
+    o.add_argument("--weights", metavar="TERM=W,...",
+                   help="with --objective mix: weights of the terms time, energy, jerk, each scaled by its size on the "
+                        "minimum-time move, e.g. time=1,jerk=0.01")
     o.add_argument("--duration", type=float, metavar="S", help="duration of the move for energy and jerk, s")
     o.add_argument("--jerk-max", type=float, metavar="M_S3", help="jerk limit, m/s^3 (default: none)")
     o.add_argument("--from", dest="s_from", type=float, metavar="S0", help="start, m (default: the stroke start)")
@@ -294,6 +298,8 @@ def cmd_optimize(args) -> int:
         return {"optimal": 0, "infeasible": 3}.get(seq.status, 4)
     hand = design.hand(args.hand)
     extra = {"duration": args.duration, "jerk_max": args.jerk_max} if args.objective != "time" or args.jerk_max else {}
+    if args.objective == "mix":
+        extra["weights"] = _parse_weights(args.weights)
     if args.model != "equivalent":
         extra.update(model=args.model, friction=not args.no_friction, duration=args.duration, jerk_max=args.jerk_max)
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
@@ -307,7 +313,7 @@ def cmd_optimize(args) -> int:
     elif res.status == "infeasible":
         print(f"pipeclamp: infeasible: {res.message}", file=sys.stderr)
     else:
-        unit = {"time": "s", "energy": "J", "jerk": "m^2/s^5"}[res.objective]
+        unit = {"time": "s", "energy": "J", "jerk": "m^2/s^5", "mix": "(scaled)"}[res.objective]
         print(f"{hand.name}: {res.objective}-optimal move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
               f"{res.duration:.6g} s, objective {res.objective_value:.6g} {unit} (solved in {res.solve_time * 1e3:.1f} ms)")
         print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
@@ -316,6 +322,21 @@ def cmd_optimize(args) -> int:
         if res.status != "optimal":
             print(f"  {res.message}")
     return {"optimal": 0, "infeasible": 3}.get(res.status, 4)
+
+
+def _parse_weights(text):
+    from .errors import InputError
+
+    if not text:
+        raise InputError("--weights: the mix objective needs weights, e.g. time=1,jerk=0.01")
+    out = {}
+    for part in text.split(","):
+        key, _, val = part.partition("=")
+        try:
+            out[key.strip()] = float(val)
+        except ValueError:
+            raise InputError(f"--weights: expected TERM=NUMBER, got {part!r}") from None
+    return out
 
 
 def cmd_equations(args) -> int:

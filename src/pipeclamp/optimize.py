@@ -302,13 +302,16 @@ def phase_plane_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None
     return float(np.sum(dt)), s, sigma * w
 
 
-OBJECTIVES = ("time", "energy", "jerk")
+OBJECTIVES = ("time", "energy", "jerk", "mix")
 
 
 def optimize(hand, objective: str = "time", **options) -> OptimalMove:
     """An optimal move: ``time`` (minimum duration), ``energy`` (minimum hydraulic energy, the
     integral of F*sdot where positive, at a given ``duration``), ``jerk`` (minimum integral of
-    jerk^2 at a given ``duration``). ``jerk_max`` (m/s^3) limits the jerk of any objective."""
+    jerk^2 at a given ``duration``), or ``mix`` with ``weights={"time": ..., "energy": ...,
+    "jerk": ...}`` (each term scaled by its size on the minimum-time move, so that weights of one
+    order compare like with like; a time weight frees the duration). ``jerk_max`` (m/s^3) limits
+    the jerk of any objective."""
     if objective not in OBJECTIVES:
         raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
     if objective == "time" and options.get("jerk_max") is None and options.get("model", "equivalent") == "equivalent":
@@ -462,10 +465,31 @@ ENERGY_JERK_WEIGHT = 1e-6
 TIME_JERK_WEIGHT = 1e-10
 
 
+def _objective_weights(objective: str, weights: dict | None) -> dict:
+    """The weights of the time, energy and jerk terms (each scaled by its size on a reference move)."""
+    if objective == "mix":
+        if not isinstance(weights, dict) or not weights:
+            raise InputError("weights: the mix objective needs weights, e.g. {'time': 1, 'energy': 0.5, 'jerk': 0.1}")
+        bad = set(weights) - {"time", "energy", "jerk"}
+        if bad:
+            raise InputError(f"weights: unknown term '{sorted(bad)[0]}' (terms: time, energy, jerk)")
+        out = {k: float(weights.get(k, 0.0)) for k in ("time", "energy", "jerk")}
+        if any(not math.isfinite(v) or v < 0 for v in out.values()) or not any(out.values()):
+            raise InputError("weights: must be finite, >= 0 and not all 0")
+        return out
+    if weights is not None:
+        raise InputError(f"weights: only with the mix objective, not {objective!r}")
+    return {
+        "time": {"time": 1.0, "energy": 0.0, "jerk": TIME_JERK_WEIGHT},
+        "energy": {"time": 0.0, "energy": 1.0, "jerk": ENERGY_JERK_WEIGHT},
+        "jerk": {"time": 0.0, "energy": 0.0, "jerk": 1.0},
+    }[objective]
+
+
 def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
                 intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
                 model: str = "equivalent", friction: bool = True, end_arm_speed: float | None = None,
-                **limit_overrides) -> OptimalMove:
+                weights: dict | None = None, **limit_overrides) -> OptimalMove:
     """A rest-to-rest move (sdot = sddot = 0 at both ends) posed over time, constant jerk per interval.
 
     ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required);
@@ -489,7 +513,10 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     base = minimum_time(hand, s_from, s_to, limits, moment, max(intervals, 50), end_arm_speed)
     if base.status == "infeasible":
         return OptimalMove(**{**base.__dict__, "objective": objective})
-    if objective != "time":
+    weights = _objective_weights(objective, weights)
+    if weights["time"] > 0 and duration is not None:
+        raise InputError("duration: not with an objective that weighs the time (the duration is what it minimizes)")
+    if weights["time"] == 0:
         if duration is None or not math.isfinite(duration) or duration <= 0:
             raise InputError(f"duration: the {objective} objective needs a duration > 0 s, got {duration!r}")
         if duration < base.duration * (1 - 1e-9):
@@ -499,10 +526,11 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     N = intervals
     fns = _loop_functions(hand)
     ratio, p = fns
+    free_time = weights["time"] > 0
     opti = ca.Opti()
     X = opti.variable(3, N + 1)  # s, sdot, sddot at the nodes
     J = opti.variable(N)
-    T = opti.variable() if objective == "time" else duration
+    T = opti.variable() if free_time else duration
     # interval lengths clustered toward both ends (cosine spacing), where the motion changes fastest
     frac = np.diff(0.5 * (1.0 - np.cos(np.pi * np.arange(N + 1) / N)))
     h = T * ca.DM(frac)
@@ -557,25 +585,23 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     a_mid = X[2, :-1] + J.T * hT / 2
     opti.subject_to(opti.bounded(limits.force_min, force_at(s_mid, v_mid, a_mid), limits.force_max))
     jerk_cost = ca.dot(J**2, h)
-    if objective == "time":
+    e = opti.variable(N + 1)  # e >= F*sdot, e >= 0: the hydraulic power
+    opti.subject_to(e >= 0)
+    opti.subject_to(e >= F.T * X[1, :].T)
+    wq = np.zeros(N + 1)  # trapezoidal weights on the nodes, times T
+    wq[:-1] += 0.5 * frac
+    wq[1:] += 0.5 * frac
+    energy = ca.dot(ca.DM(wq), e) * T
+    # each term scaled by its size on a reference move, so that the weights compare like with like
+    t_ref = base.duration if free_time else duration
+    e_ref = max(1e-9, abs(float(np.sum(np.abs(base.force * base.sdot) * np.gradient(base.t)))))
+    j_ref = max(1e-300, _jerk_scale(s_from, s_to, t_ref))
+    opti.minimize(weights["time"] * T / t_ref + weights["energy"] * energy / e_ref + weights["jerk"] * jerk_cost / j_ref)
+    if free_time:
         opti.subject_to(opti.bounded(0.2 * base.duration, T, 50 * base.duration))
-        # a jerk term far below the time's scale keeps the jerk from chattering where no limit binds it
-        opti.minimize(T / base.duration + TIME_JERK_WEIGHT * jerk_cost / _jerk_scale(s_from, s_to, base.duration))
         opti.set_initial(T, 1.2 * base.duration)
         T_guess = 1.2 * base.duration
-    elif objective == "jerk":
-        opti.minimize(jerk_cost)
-        T_guess = duration
     else:
-        e = opti.variable(N + 1)  # e >= F*sdot, e >= 0: the hydraulic power
-        opti.subject_to(e >= 0)
-        opti.subject_to(e >= F.T * X[1, :].T)
-        w = np.zeros(N + 1)  # trapezoidal weights on the nodes, times T
-        w[:-1] += 0.5 * frac
-        w[1:] += 0.5 * frac
-        energy = ca.dot(ca.DM(w), e) * T
-        scale = max(1e-9, abs(float(np.sum(np.abs(base.force * base.sdot) * np.gradient(base.t)))))
-        opti.minimize(energy / scale + ENERGY_JERK_WEIGHT * jerk_cost / max(1e-12, _jerk_scale(s_from, s_to, duration)))
         T_guess = duration
     # warm start: a smooth cosine move over the guessed duration
     tg = T_guess * 0.5 * (1.0 - np.cos(np.pi * np.arange(N + 1) / N))
@@ -596,16 +622,17 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     solve_time = _time.perf_counter() - t0
     Xv = np.asarray(val(X))
     Jv = np.asarray(val(J)).ravel()
-    Tv = float(val(T)) if objective == "time" else float(duration)
+    Tv = float(val(T)) if free_time else float(duration)
     Fv = np.asarray(val(F)).ravel()
     t = Tv * 0.5 * (1.0 - np.cos(np.pi * np.arange(N + 1) / N))
-    if objective == "time":
-        obj = Tv
-    elif objective == "jerk":
-        obj = float(np.sum(Jv**2 * np.diff(t)))
+    pw = np.maximum(Fv * Xv[1], 0.0)
+    terms = {"time": Tv, "energy": float(np.sum(0.5 * (pw[1:] + pw[:-1]) * np.diff(t))),
+             "jerk": float(np.sum(Jv**2 * np.diff(t)))}
+    if objective == "mix":
+        obj = weights["time"] * terms["time"] / t_ref + weights["energy"] * terms["energy"] / e_ref \
+            + weights["jerk"] * terms["jerk"] / j_ref
     else:
-        pw = np.maximum(Fv * Xv[1], 0.0)
-        obj = float(np.sum(0.5 * (pw[1:] + pw[:-1]) * np.diff(t)))
+        obj = terms[objective]
     move = OptimalMove(hand.name, objective, status, message, Tv, obj, t, Xv[0], Xv[1], Xv[2], Fv, solve_time,
                        limits, {}, hand, moment, model, bool(friction), Jv)
     return _with_violations(move, jerk_max)
