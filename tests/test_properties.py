@@ -54,10 +54,10 @@ def test_closure_and_rates(g):
     rx, ry = h.loop.residual(stt.phi1, stt.phi2, s, h.geometry)
     assert np.max(np.hypot(rx, ry)) < 1e-12
     inner = s[1:-1]
-    d = 1e-7 * (h.stroke[1] - h.stroke[0])
+    d = 1e-6  # m: truncation error ~ d**2 * phi1''' / 6, rounding ~ 1e-16 / d: both far below the tolerance
     fd = (h.state(inner + d).phi1 - h.state(inner - d).phi1) / (2 * d)
     ref = h.state(inner, sdot=1.0).dphi1
-    assert np.allclose(ref, fd, rtol=1e-5, atol=1e-6 * np.max(np.abs(fd)))
+    assert np.allclose(ref, fd, rtol=1e-5, atol=1e-7)
 
 
 @SETTINGS

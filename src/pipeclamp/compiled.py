@@ -126,9 +126,10 @@ _pools: dict[int, ThreadPoolExecutor] = {}
 
 
 def _pool(workers: int) -> ThreadPoolExecutor:
-    if workers not in _pools:
-        _pools[workers] = ThreadPoolExecutor(workers, thread_name_prefix="pipeclamp")
-    return _pools[workers]
+    with _lock:
+        if workers not in _pools:
+            _pools[workers] = ThreadPoolExecutor(workers, thread_name_prefix="pipeclamp")
+        return _pools[workers]
 
 
 def _manifest(folder: Path) -> dict:

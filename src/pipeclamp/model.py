@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ctypes
 import math
 
 import numpy as np
@@ -45,7 +46,7 @@ def parameter_vector(hand, names) -> np.ndarray:
 def _finite(name: str, x, unit: str) -> np.ndarray:
     try:
         a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name}: expected a number in {unit}, got {x!r}") from None
     if not np.all(np.isfinite(a)):
         bad = a[~np.isfinite(a)].flat[0]
@@ -59,7 +60,7 @@ def check_stroke(hand, s, name: str = "s") -> np.ndarray:
     out = (a < s0 - STROKE_TOLERANCE) | (a > s1 + STROKE_TOLERANCE)
     if np.any(out):
         bad = float(a[out].flat[0])
-        raise InputError(f"{name}: {bad:g} m is outside the stroke of hand '{hand.name}': valid range [{s0:g}, {s1:g}] m")
+        raise InputError(f"{name}: {float(bad)!r} m is outside the stroke of hand '{hand.name}': valid range [{s0:g}, {s1:g}] m")
     return np.clip(a, s0, s1)
 
 
@@ -100,10 +101,15 @@ def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
     if compiled is not None and type(s) in _NUMBER and type(sdot) in _NUMBER and type(sddot) in _NUMBER \
             and type(moment) in _NUMBER:
         # the single-point path of control loops: no numpy
-        vals = compiled.point(s, sdot, sddot, moment)
+        try:
+            vals = compiled.point(s, sdot, sddot, moment)
+        except (ctypes.ArgumentError, OverflowError):  # an int too large for a double
+            vals = None
         if vals is None:
-            s_ok = float(_validated(hand, s, sdot, sddot, moment)[0])
-            vals = compiled.point(s_ok, sdot, sddot, moment)
+            s = float(_validated(hand, s, sdot, sddot, moment)[0])  # names the bad input, or clips s
+            vals = compiled.point(s, sdot, sddot, moment)
+            if vals is None:
+                raise InputError(f"hand '{hand.name}': the loop cannot be evaluated at s = {s:.10g} m")
         return HandState(hand.name, float(s), float(sdot), float(sddot), float(moment), *vals)
 
     arrays = [_as_array(x, name, unit) for x, (name, unit) in zip((s, sdot, sddot, moment), _INPUTS)]
@@ -124,9 +130,11 @@ def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
         flat = [np.ascontiguousarray(a) for a in flat]
         out = compiled.arrays(flat, n)
         if out is None:
-            arrays = list(_validated(hand, *arrays))
+            arrays = list(_validated(hand, *arrays))  # names the bad input, or clips s
             flat[0] = np.ascontiguousarray(np.broadcast_to(arrays[0], shape).reshape(-1))
             out = compiled.arrays(flat, n)
+            if out is None:
+                raise InputError(f"hand '{hand.name}': the compiled code refuses some points inside the stroke")
         res = dict(zip(_OUTPUTS, out))
     else:
         arrays = list(_validated(hand, *arrays))
@@ -144,7 +152,7 @@ def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
 def _as_array(x, name: str, unit: str) -> np.ndarray:
     try:
         return np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name}: expected a number in {unit}, got {x!r}") from None
 
 

@@ -43,6 +43,7 @@ the end of a move (a gentle contact with the pipe) instead of bringing it to res
 from __future__ import annotations
 
 import math
+import numbers
 import time as _time
 from dataclasses import asdict, dataclass, field
 
@@ -90,6 +91,8 @@ def limits_with(base: Limits, **overrides) -> Limits:
     vals = asdict(base)
     for k, v in overrides.items():
         if v is not None:
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
+                raise InputError(f"{k}: must be a number, got {v!r}")
             vals[k] = float(v)
     checks = {"force_max": 1, "force_min": -1, "speed_max": 1, "speed_min": -1, "accel_max": 1}
     units = {"force_max": "N", "force_min": "N", "speed_max": "m/s", "speed_min": "m/s", "accel_max": "m/s^2"}
@@ -190,7 +193,7 @@ def check_moment(moment):
         if np.any(np.diff(phi) <= 0):
             raise InputError("moment table: phi1 must increase strictly from row to row")
         return (phi, m)
-    if isinstance(moment, bool) or not isinstance(moment, (int, float)) or not math.isfinite(moment):
+    if isinstance(moment, bool) or not isinstance(moment, numbers.Real) or not math.isfinite(moment):
         raise InputError(f"moment: must be a finite number in N*m, got {moment!r}")
     return float(moment)
 
@@ -216,7 +219,7 @@ def _end_speed(hand, s_to, end_arm_speed) -> float:
     """The piston speed (m/s, >= 0) at which the arm turns at ``end_arm_speed`` (rad/s) at s_to; 0 if None."""
     if end_arm_speed is None:
         return 0.0
-    if isinstance(end_arm_speed, bool) or not isinstance(end_arm_speed, (int, float)) or not math.isfinite(end_arm_speed) \
+    if isinstance(end_arm_speed, bool) or not isinstance(end_arm_speed, numbers.Real) or not math.isfinite(end_arm_speed) \
             or end_arm_speed < 0:
         raise InputError(f"end_arm_speed: must be a finite number >= 0 rad/s, got {end_arm_speed!r}")
     return float(end_arm_speed) / abs(float(hand.state(float(s_to)).dphi1_ds))
@@ -227,10 +230,11 @@ def _move_geometry(hand, s_from, s_to):
     s_from = s0 if s_from is None else s_from
     s_to = s1 if s_to is None else s_to
     for label, x in (("from", s_from), ("to", s_to)):
-        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x):
             raise InputError(f"{label}: must be a finite number in m, got {x!r}")
-        if not (s0 <= x <= s1):
-            raise InputError(f"{label}: {x:g} m is outside the stroke of hand '{hand.name}': valid range [{s0:g}, {s1:g}] m")
+        if not (s0 - 1e-12 <= x <= s1 + 1e-12):
+            raise InputError(f"{label}: {float(x)!r} m is outside the stroke of hand '{hand.name}': valid range [{s0:g}, {s1:g}] m")
+    s_from, s_to = min(max(s_from, s0), s1), min(max(s_to, s0), s1)
     if s_to == s_from:
         raise InputError(f"from and to are the same point ({s_from:g} m): nothing to move")
     return float(s_from), float(s_to), (1.0 if s_to > s_from else -1.0)
@@ -258,7 +262,10 @@ def phase_plane_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None
     may be up to the piston speed that turns the arm that fast (else the move ends at rest).
     """
     s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
-    limits = limits or default_limits(hand, hand.hydraulics)
+    if limits is None:
+        if hand.hydraulics is None:
+            raise InputError(f"hand '{hand.name}': no hydraulics for the default limits; give limits")
+        limits = default_limits(hand, hand.hydraulics)
     D = abs(s_to - s_from)
     xi = np.linspace(0.0, D, points)
     s = s_from + sigma * xi
@@ -339,8 +346,9 @@ def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, mom
     if unknown:
         raise InputError(f"unknown option '{sorted(unknown)[0]}'")
     limits = limits_with(limits, **limit_overrides)
-    if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 2:
+    if isinstance(intervals, bool) or not isinstance(intervals, numbers.Integral) or intervals < 2:
         raise InputError(f"intervals: must be a whole number >= 2, got {intervals!r}")
+    intervals = int(intervals)
     moment = check_moment(moment)
     s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
     D = abs(s_to - s_from)
@@ -503,8 +511,9 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
             raise InputError(f"hand '{hand.name}': no hydraulics for the default limits; give limits")
         limits = default_limits(hand, hand.hydraulics)
     limits = limits_with(limits, **limit_overrides)
-    if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 2:
+    if isinstance(intervals, bool) or not isinstance(intervals, numbers.Integral) or intervals < 2:
         raise InputError(f"intervals: must be a whole number >= 2, got {intervals!r}")
+    intervals = int(intervals)
     if jerk_max is not None and (not math.isfinite(jerk_max) or jerk_max <= 0):
         raise InputError(f"jerk_max: must be a finite number > 0 m/s^3, got {jerk_max:g}")
     s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
@@ -517,7 +526,8 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     if weights["time"] > 0 and duration is not None:
         raise InputError("duration: not with an objective that weighs the time (the duration is what it minimizes)")
     if weights["time"] == 0:
-        if duration is None or not math.isfinite(duration) or duration <= 0:
+        if isinstance(duration, bool) or not isinstance(duration, numbers.Real) or not math.isfinite(duration) \
+                or duration <= 0:
             raise InputError(f"duration: the {objective} objective needs a duration > 0 s, got {duration!r}")
         if duration < base.duration * (1 - 1e-9):
             return _failed(hand, "infeasible",

@@ -22,6 +22,7 @@ one-line message.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -76,7 +77,7 @@ class Profile:
 
 
 def _positive(name: str, x: float, unit: str) -> float:
-    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0:
+    if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x) or x <= 0:
         raise InputError(f"{name}: must be a finite number > 0 {unit}, got {x!r}")
     return float(x)
 
@@ -223,7 +224,7 @@ def _sample_jerk_segments(t, segments, s0: float):
 def _move(hand, s_from, s_to, name):
     s0, s1 = hand.stroke
     for label, x in (("from", s_from), ("to", s_to)):
-        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x):
             raise InputError(f"{label}: must be a finite number in m, got {x!r}")
         if not (s0 - STROKE_TOLERANCE <= x <= s1 + STROKE_TOLERANCE):
             raise InputError(f"{label}: {x:g} m is outside the stroke of hand '{hand.name}': valid range [{s0:g}, {s1:g}] m")
