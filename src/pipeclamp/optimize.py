@@ -18,7 +18,9 @@ since s is the independent variable), and the time is T = integral dxi / sqrt(x)
 acceleration in each interval) the time of an interval is exactly
 2*dxi / (sqrt(x_i) + sqrt(x_i+1)): convex in x, under linear constraints, so IPOPT (through
 CasADi's Opti) finds the global optimum. It is solved in b = sqrt(x) (b >= 0), which keeps the
-objective smooth at the rest ends, warm-started from a trapezoidal profile.
+objective smooth at the rest ends, warm-started from a trapezoidal profile; the problem is built
+once per number of intervals as a CasADi Function with the model's coefficients as parameters
+(``expand=True``) and reused, so repeated solves (a sequence, a sweep) pay only the solve.
 
 Every result is checked by the simulator on a grid ten times finer (``violation``: the largest
 relative violation of each limit); one that violates a limit by more than 0.5 % is not
@@ -365,48 +367,20 @@ def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, mom
     if infeasible:
         return _failed(hand, "infeasible", infeasible, limits, t0, moment)
 
-    opti = ca.Opti()
-    b = opti.variable(N + 1)  # b = speed along the move = sqrt(x)
-    x = b**2
-    opti.subject_to(b[0] == 0)
-    v_end = _end_speed(hand, s_to, end_arm_speed)
-    if v_end > 0:
-        opti.subject_to(opti.bounded(0, b[N], min(v_end, math.sqrt(cap))))
-    else:
-        opti.subject_to(b[N] == 0)
-    opti.subject_to(opti.bounded(0, b, math.sqrt(cap)))
-    acc = (x[1:] - x[:-1]) / (2 * ca.DM(dxi))  # along the move
-    xm = 0.5 * (x[1:] + x[:-1])
-    force = sigma * ca.DM(m) * acc + ca.DM(c) * xm + ca.DM(d)
-    opti.subject_to(opti.bounded(limits.force_min, force, limits.force_max))
-    # the force also at both ends of each interval (the acceleration is constant inside it)
     mn, cn, dn = (np.asarray(v) for v in _coefficients(hand, s_from + sigma * xi, moment))
-    for lo_hi in ((slice(0, N), slice(0, N)), (slice(1, N + 1), slice(1, N + 1))):
-        node, xs = lo_hi
-        f_end = sigma * ca.DM(mn[node]) * acc + ca.DM(cn[node]) * x[xs] + ca.DM(dn[node])
-        opti.subject_to(opti.bounded(limits.force_min, f_end, limits.force_max))
-    if limits.accel_max is not None:
-        opti.subject_to(opti.bounded(-limits.accel_max, acc, limits.accel_max))
-    T = ca.sum1(2 * ca.DM(dxi) / (b[1:] + b[:-1] + 1e-300))
-    opti.minimize(T)
+    v_end = min(_end_speed(hand, s_to, end_arm_speed), math.sqrt(cap))
     # warm start: a trapezoid at half the speed limit and a modest acceleration
     vcap = math.sqrt(cap)
     a0 = min(limits.accel_max or math.inf, 0.25 * min(limits.force_max, -limits.force_min) / float(np.max(m)))
     vpk = min(0.5 * vcap, math.sqrt(a0 * D))
     guess = np.minimum(vpk, np.sqrt(2 * a0 * np.minimum(xi, D - xi)))
     guess[1:-1] = np.maximum(guess[1:-1], 1e-3 * vpk)
-    opti.set_initial(b, guess)
-    opti.solver("ipopt", {"expand": True, "print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-12,
-                                                                  "max_iter": 3000})
-    try:
-        sol = opti.solve()
-        bv = np.asarray(sol.value(b)).ravel()
-        status = "optimal"
-        message = "solved"
-    except RuntimeError as exc:
-        bv = np.asarray(opti.debug.value(b)).ravel()
-        status = "failed"
-        message = f"IPOPT: {str(exc).splitlines()[-1][:200]}"
+    amax = limits.accel_max if limits.accel_max is not None else math.inf
+    solver = _minimum_time_solver(N)
+    bv = np.asarray(solver(guess, dxi, m, c, d, mn, cn, dn, sigma, limits.force_min, limits.force_max,
+                           min(amax, 1e300), vcap, v_end)).ravel()
+    ok = solver.stats().get("success", False)
+    status, message = ("optimal", "solved") if ok else ("failed", f"IPOPT: {solver.stats().get('return_status', '?')}")
     solve_time = _time.perf_counter() - t0
     xv = bv**2
     with np.errstate(divide="ignore"):
@@ -420,6 +394,45 @@ def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, mom
     move = OptimalMove(hand.name, "time", status, message, float(t[-1]), float(t[-1]), t, s, sdot, sddot,
                        np.concatenate([fv, [fv[-1]]]), solve_time, limits, {}, hand, moment)
     return _with_violations(move)
+
+
+_SOLVERS: dict = {}
+
+
+def _minimum_time_solver(N: int) -> ca.Function:
+    """The minimum-time NLP over N intervals as one reusable CasADi Function (built once per N).
+
+    Inputs: b0 (warm start), dxi, the model's coefficients m, c, d at the midpoints and mn, cn, dn
+    at the nodes, sigma, force_min, force_max, accel_max, the speed limit and the end speed;
+    output: the speed b at the nodes.
+    """
+    if N in _SOLVERS:
+        return _SOLVERS[N]
+    opti = ca.Opti()
+    b = opti.variable(N + 1)  # b = speed along the move = sqrt(x)
+    P = {k: opti.parameter(n) for k, n in (("dxi", N), ("m", N), ("c", N), ("d", N), ("mn", N + 1),
+                                             ("cn", N + 1), ("dn", N + 1), ("sigma", 1), ("fmin", 1),
+                                             ("fmax", 1), ("amax", 1), ("vcap", 1), ("vend", 1))}
+    x = b**2
+    opti.subject_to(b[0] == 0)
+    opti.subject_to(opti.bounded(0, b[N], P["vend"]))
+    opti.subject_to(opti.bounded(0, b, P["vcap"]))
+    acc = (x[1:] - x[:-1]) / (2 * P["dxi"])  # along the move
+    xm = 0.5 * (x[1:] + x[:-1])
+    force = P["sigma"] * P["m"] * acc + P["c"] * xm + P["d"]
+    opti.subject_to(opti.bounded(P["fmin"], force, P["fmax"]))
+    # the force also at both ends of each interval (the acceleration is constant inside it)
+    for sl in (slice(0, N), slice(1, N + 1)):
+        f_end = P["sigma"] * P["mn"][sl] * acc + P["cn"][sl] * x[sl] + P["dn"][sl]
+        opti.subject_to(opti.bounded(P["fmin"], f_end, P["fmax"]))
+    opti.subject_to(opti.bounded(-P["amax"], acc, P["amax"]))
+    opti.minimize(ca.sum1(2 * P["dxi"] / (b[1:] + b[:-1] + 1e-300)))
+    opti.solver("ipopt", {"expand": True, "print_time": False, "error_on_fail": False},
+                {"print_level": 0, "sb": "yes", "tol": 1e-12, "max_iter": 3000})
+    order = ("dxi", "m", "c", "d", "mn", "cn", "dn", "sigma", "fmin", "fmax", "amax", "vcap", "vend")
+    f = opti.to_function(f"minimum_time_{N}", [b] + [P[k] for k in order], [b], ["b0", *order], ["b"])
+    _SOLVERS[N] = f
+    return f
 
 
 def _check_feasible(hand, limits, sigma, m, c, d, mid) -> str:
