@@ -184,8 +184,11 @@ def cmd_hands(args) -> int:
 
 
 def cmd_eval(args) -> int:
+    from .model import check_inputs
+
     design = load_design(args.design)
     hand = design.hand(args.hand)
+    check_inputs(hand, args.s, args.sdot, args.sddot, args.moment)  # before any code is compiled or derived
     st = hand.state(args.s, sdot=args.sdot, sddot=args.sddot, moment=args.moment, model=args.model,
                     friction=not args.no_friction)
     out = st.as_dict()

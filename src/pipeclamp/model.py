@@ -83,6 +83,11 @@ def reset_backends() -> None:
     _compiled_by_digest.clear()
 
 
+def check_inputs(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> None:
+    """Raise InputError for an input that is not finite or an s outside the stroke (within 1e-12 m)."""
+    _validated(hand, *[_as_array(x, n, u) for x, (n, u) in zip((s, sdot, sddot, moment), _INPUTS)])
+
+
 def _validated(hand, s, sdot, sddot, moment):
     """The inputs as float arrays, s clipped onto the stroke; InputError naming the first bad one."""
     return (check_stroke(hand, s), _finite("sdot", sdot, "m/s"), _finite("sddot", sddot, "m/s^2"),
