@@ -1,18 +1,15 @@
 """The generated C library: strict compilation, the C API contract, agreement with the Python runtime."""
 
-import ctypes
-import json
 import os
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import pipeclamp
-from pipeclamp.compiled import STRICT_FLAGS, CompiledHand, build_folder, check_folder
+from pipeclamp.compiled import STRICT_FLAGS, build_folder, check_folder
 from pipeclamp.design import parse_design
 from pipeclamp.model import reset_backends
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pipeclamp import profiles as P
-from pipeclamp.simulate import PAPER_ORDER, make_profile, peak_force_convergence, simulate, simulate_cycle, simulate_forward
+from pipeclamp.simulate import PAPER_ORDER, peak_force_convergence, simulate, simulate_cycle, simulate_forward
 
 
 def test_columns_and_summary(design):
