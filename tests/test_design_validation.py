@@ -178,3 +178,25 @@ def test_hand_of_custom_loop_needs_its_parameters():
 def test_start_angles_property(design):
     h = design.hand("master")
     assert h.start_angles == pytest.approx((math.radians(85.649), math.radians(-17.354)))
+
+
+def test_pump_flow(design):
+    h = design.hand("master")
+    assert h.pump_flow is None and h.flow == pytest.approx(0.013 * math.pi / 4 * 0.1**2)
+    text = replace_in_reference("m_rod = 5.0", "m_rod = 5.0\npump_flow = 2.0e-4")
+    assert parse_design(text).hand("master").flow == 2.0e-4
+    assert re.search(r"hands\.master\.pump_flow: must be > 0 m\^3/s", _error(replace_in_reference("m_rod = 5.0", "m_rod = 5.0\npump_flow = 0.0")))
+
+
+def test_hand_round_trips_through_json(design):
+    from pipeclamp.design import hand_from_json
+
+    for h in design:
+        back = hand_from_json(h.to_json())
+        assert back.digest == h.digest and back.branch == h.branch
+        assert back.state(h.stroke[0] + 0.01, 0.02).force == pytest.approx(h.state(h.stroke[0] + 0.01, 0.02).force, rel=1e-15)
+
+
+def test_hand_names_must_be_identifiers():
+    text = REFERENCE_TEXT.replace("[hands.master]", '[hands."master-hand"]')
+    assert "hands.master-hand: the name must be a C identifier" in _error(text)
