@@ -124,7 +124,8 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
             "full": _Kernel.of(hf.full),
             "params": [{**p, "value": _c_double(v)} for p, v in zip(loop["params"], values)],
             "ranges": [
-                {"angle": a, "mid": _c_double(r.mid), "half": f"{r.half:.6g}", "degree": len(r.poly.coefficients) - 1}
+                {"angle": a, "mid": _c_double(r.mid), "half": f"{r.half:.6g}",
+                 "degree": len(r.poly.coefficients) - 1 if r.poly else None}
                 for a, r in zip(("phi1", "phi2"), hf.ranges)
             ],
         })

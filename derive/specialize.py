@@ -85,7 +85,7 @@ def atan_polynomial(t_max: float, tol: float = ATAN_TOLERANCE, max_degree: int =
 class AngleRange:
     mid: float  # rad
     half: float  # rad, including the margin
-    poly: AtanPolynomial
+    poly: AtanPolynomial | None  # None: atan2
 
 
 def angle_ranges(hand) -> tuple[AngleRange, AngleRange]:
@@ -96,14 +96,16 @@ def angle_ranges(hand) -> tuple[AngleRange, AngleRange]:
     for p in (sol.p1, sol.p2):
         lo, hi = float(np.min(p)), float(np.max(p))
         half = 0.5 * (hi - lo) + RANGE_MARGIN
-        if half >= 1.2:
-            raise ValueError(f"hand {hand.name}: an angle swings {math.degrees(hi - lo):.1f} deg, too far for the polynomial arctangent")
-        out.append(AngleRange(0.5 * (lo + hi), half, atan_polynomial(math.tan(half))))
+        # beyond about 70 deg either side the polynomial would be long: libm's atan2 then
+        poly = atan_polynomial(math.tan(half)) if half < 1.2 else None
+        out.append(AngleRange(0.5 * (lo + hi), half, poly))
     return tuple(out)
 
 
 def _poly_angle(ranges):
     def angle(prog: Program, r, si, c, ref):
+        if ranges[r].poly is None:
+            return ref + sp.atan2(si, c)
         t = prog.let(f"t{r + 1}", si * (1 / c))
         z = prog.let(f"z{r + 1}", t * t)
         coeffs = ranges[r].poly.coefficients

@@ -140,3 +140,18 @@ def test_runtime_c_equals_casadi(which, design):
         c, v = _both(h, *args)
         for name in c._fields[1:]:
             np.testing.assert_allclose(getattr(c, name), getattr(v, name), rtol=1e-12, atol=1e-14, err_msg=name)
+
+
+def test_wide_swings_fall_back_to_atan2(design):
+    """An angle range too wide for the fitted arctangent is computed with atan2 instead."""
+    import sympy as sp
+
+    from pipeclamp_derive.program import Program
+    from pipeclamp_derive.specialize import AngleRange, _poly_angle, angle_ranges
+
+    narrow = angle_ranges(design.hand("master"))
+    assert all(r.poly is not None for r in narrow)
+    wide = (AngleRange(0.0, 1.3, None), narrow[1])
+    si, c, ref = sp.symbols("si c ref")
+    expr = _poly_angle(wide)(Program("x"), 0, si, c, ref)
+    assert expr == ref + sp.atan2(si, c)
