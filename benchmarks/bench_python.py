@@ -18,7 +18,8 @@ import numpy as np
 
 import pipeclamp
 from pipeclamp.functions import loop_functions
-from pipeclamp.model import _compiled, parameter_vector
+from pipeclamp.compiled import compiled_hand
+from pipeclamp.model import parameter_vector
 
 N = 1_000_000
 
@@ -29,7 +30,7 @@ def best(fn, number: int, repeat: int = 7) -> float:
 
 def main() -> int:
     hand = pipeclamp.load_design().hand("master")
-    if _compiled(hand) is None:
+    if compiled_hand(hand) is None:
         print("compiled C unavailable: hand.state runs on CasADi's virtual machine", file=sys.stderr)
     s = np.linspace(hand.stroke[0], hand.stroke[1], N)
     v, a, m = 0.013, 0.1, 2.0

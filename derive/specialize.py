@@ -22,6 +22,7 @@ import mpmath
 import numpy as np
 import sympy as sp
 
+from pipeclamp.compiled import FULL_OUTPUTS
 from pipeclamp.model import parameter_vector
 
 from . import DERIVE_VERSION
@@ -35,8 +36,9 @@ ATAN_TOLERANCE = 2.0**-56
 #: Margin added to the angle half-range over the stroke, rad.
 RANGE_MARGIN = 0.02
 
-STATE_OUT = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force")
-FULL_OUT = STATE_OUT + ("force_paper", "dphi1_ds", "d2phi1_ds2")
+#: Outputs of the C API's eval (the first 7) and eval_full (all), as the runtime reads them.
+FULL_OUT = FULL_OUTPUTS
+STATE_OUT = FULL_OUT[:7]
 
 
 @dataclass(frozen=True)

@@ -131,10 +131,10 @@ def test_runtime_c_equals_casadi(which, design):
         h = parse_design(replace_in_reference("m_rod = 5.0", "m_rod = 5.5")).hand("master")
     else:
         h = pipeclamp.load_design(ROOT / "examples" / "swing_cylinder.toml").hand("swing")
-    from pipeclamp.model import _compiled
+    from pipeclamp.compiled import compiled_hand
 
-    assert _compiled(h) is not None
-    assert _compiled(h).parametric == (which != "reference")
+    assert compiled_hand(h) is not None
+    assert compiled_hand(h).parametric == (which != "reference")
     s = np.linspace(*h.stroke, 257)
     for args in ((s, 0.03, -0.4, 1.5), (float(s[100]), 0.03, -0.4, 1.5), (s.reshape(-1, 1)[:5], np.array([0.0, 0.1]), 0.0, 0.0)):
         c, v = _both(h, *args)

@@ -202,28 +202,39 @@ def _load(path: Path) -> ctypes.CDLL:
     return _libraries[key]
 
 
+_UNSET = object()
+
+
 def compiled_hand(hand) -> CompiledHand | None:
-    """The compiled C of ``hand``, or None where the backend is CasADi or no compiler works."""
-    global _warned
-    if os.environ.get("PIPECLAMP_BACKEND", "c").lower() == "casadi":
-        return None
-    key = f"{hand.name}-{hand.digest}"
-    if key in _hands:
-        return _hands[key]
-    with _lock:
-        if key in _hands:
-            return _hands[key]
-        try:
-            src, params = _sources(hand)
-            path = build_library(src)
-            result = CompiledHand(_load(path), hand, path, params)
-        except (GeneratedCodeError, OSError, subprocess.SubprocessError, AttributeError) as exc:
-            if not _warned:
-                print(f"pipeclamp: compiled C unavailable ({exc}); using CasADi's virtual machine", file=sys.stderr)
-                _warned = True
-            result = None
-        _hands[key] = result
+    """The compiled C of ``hand``, or None where the backend is CasADi or no compiler works.
+
+    The choice is made once per hand (by its digest) and kept: :func:`reset_backends` forgets it.
+    """
+    result = _hands.get(hand.digest, _UNSET)
+    if result is not _UNSET:
         return result
+    global _warned
+    with _lock:
+        if hand.digest in _hands:
+            return _hands[hand.digest]
+        result = None
+        if os.environ.get("PIPECLAMP_BACKEND", "c").lower() != "casadi":
+            try:
+                src, params = _sources(hand)
+                path = build_library(src)
+                result = CompiledHand(_load(path), hand, path, params)
+            except (GeneratedCodeError, OSError, subprocess.SubprocessError, AttributeError) as exc:
+                if not _warned:
+                    print(f"pipeclamp: compiled C unavailable ({exc}); using CasADi's virtual machine", file=sys.stderr)
+                    _warned = True
+        _hands[hand.digest] = result
+        return result
+
+
+def reset_backends() -> None:
+    """Forget which backend each hand uses (after changing ``PIPECLAMP_BACKEND``)."""
+    with _lock:
+        _hands.clear()
 
 
 # --------------------------------------------------------------------------------------

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from .errors import InputError
-from .compiled import compiled_hand
+from .compiled import FULL_OUTPUTS, compiled_hand, reset_backends  # noqa: F401 (re-exported)
 from .functions import loop_functions
 from .state import HandState, MultibodyState, Reactions
 
@@ -64,23 +64,21 @@ def check_stroke(hand, s, name: str = "s") -> np.ndarray:
     return np.clip(a, s0, s1)
 
 
-_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "dphi1_ds", "d2phi1_ds2")
+_OUTPUTS = FULL_OUTPUTS
 _INPUTS = (("s", "m"), ("sdot", "m/s"), ("sddot", "m/s^2"), ("moment", "N*m"))
 _NUMBER = (float, int)
-_UNSET = object()
-_compiled_by_digest: dict = {}
 
 
-def _compiled(hand):
-    c = _compiled_by_digest.get(hand.digest, _UNSET)
-    if c is _UNSET:
-        c = _compiled_by_digest[hand.digest] = compiled_hand(hand)
-    return c
-
-
-def reset_backends() -> None:
-    """Forget which backend each hand uses (after changing ``PIPECLAMP_BACKEND``)."""
-    _compiled_by_digest.clear()
+def _input_arrays(s, sdot, sddot, moment):
+    """The four inputs as float arrays and their common shape; InputError if they do not broadcast."""
+    arrays = [_as_array(x, name, unit) for x, (name, unit) in zip((s, sdot, sddot, moment), _INPUTS)]
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    except ValueError:
+        raise InputError(
+            "s, sdot, sddot, moment: shapes " + ", ".join(str(a.shape) for a in arrays) + " do not broadcast"
+        ) from None
+    return arrays, shape
 
 
 def check_inputs(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> None:
@@ -102,7 +100,7 @@ def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
     checks its inputs itself; only when it refuses them does Python look closer,
     to name the bad input (or to clip an s within rounding of the stroke).
     """
-    compiled = _compiled(hand)
+    compiled = compiled_hand(hand)
     if compiled is not None and type(s) in _NUMBER and type(sdot) in _NUMBER and type(sddot) in _NUMBER \
             and type(moment) in _NUMBER:
         # the single-point path of control loops: no numpy
@@ -117,13 +115,7 @@ def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
                 raise InputError(f"hand '{hand.name}': the loop cannot be evaluated at s = {s:.10g} m")
         return HandState(hand.name, float(s), float(sdot), float(sddot), float(moment), *vals)
 
-    arrays = [_as_array(x, name, unit) for x, (name, unit) in zip((s, sdot, sddot, moment), _INPUTS)]
-    try:
-        shape = np.broadcast_shapes(*(a.shape for a in arrays))
-    except ValueError:
-        raise InputError(
-            "s, sdot, sddot, moment: shapes " + ", ".join(str(a.shape) for a in arrays) + " do not broadcast"
-        ) from None
+    arrays, shape = _input_arrays(s, sdot, sddot, moment)
     n = math.prod(shape)
     res = None
     if n == 0:
@@ -166,11 +158,8 @@ def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool 
     from .functions import multibody_function
 
     fn, names = multibody_function(hand.loop)
-    arrays = list(_validated(hand, *[_as_array(x, n, u) for x, (n, u) in zip((s, sdot, sddot, moment), _INPUTS)]))
-    try:
-        shape = np.broadcast_shapes(*(a.shape for a in arrays))
-    except ValueError:
-        raise InputError("s, sdot, sddot, moment: shapes do not broadcast") from None
+    arrays, shape = _input_arrays(s, sdot, sddot, moment)
+    arrays = list(_validated(hand, *arrays))
     n = math.prod(shape)
     p = parameter_vector(hand, names)
     if not friction:
