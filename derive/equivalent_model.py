@@ -32,8 +32,8 @@ SDOT, SDDOT = sp.symbols("sdot sddot", real=True)
 PHI1, PHI1D, PHI1DD = sp.symbols("phi1 phi1d phi1dd", real=True)
 
 
-def _lagrange(T, q, qd, qdd, t, Q):
-    """Solve d/dt(dT/dqd) - dT/dq = Q (all SymPy, q a function of t)."""
+def _lagrange(T, q, t, Q):
+    """The residual d/dt(dT/dqdot) - dT/dq - Q (all SymPy, q a function of t)."""
     v = sp.Symbol("_v", real=True)
     dT_dqd = T.subs(q.diff(t), v).diff(v).subs(v, q.diff(t))
     x = sp.Symbol("_x", real=True)
@@ -49,7 +49,7 @@ def whole_hand_force(claws: int = 2) -> sp.Expr:
     phi1dot = g(s) * s.diff(t)
     T = claws * J1 * phi1dot**2 / 2 + M_ROD * s.diff(t) ** 2 / 2
     Q = FORCE - claws * MOMENT * g(s)  # virtual work F ds - claws M dphi1 = (F - claws M g) ds
-    eom = _lagrange(T, s, s.diff(t), s.diff(t, 2), t, Q)
+    eom = _lagrange(T, s, t, Q)
     eom = _to_ratio_symbols(eom, s, t, g)
     return sp.expand(sp.solve(eom, FORCE)[0])
 
@@ -87,7 +87,7 @@ def unilateral_model() -> UnilateralModel:
     sdot = S(phi).diff(t)  # = S'(phi1) * phi1dot
     T = J1 * phi.diff(t) ** 2 / 2 + M3 * sdot**2 / 2
     virtual_work_coef = -MOMENT + FORCE * sp.Derivative(S(phi), phi).doit()  # dW = (-M + F S') dphi1
-    lhs = _lagrange(T, phi, phi.diff(t), phi.diff(t, 2), t, 0)
+    lhs = _lagrange(T, phi, t, 0)
     S1, S2 = sp.symbols("S1 S2", real=True)
     x = sp.Symbol("_x", real=True)
 

@@ -104,8 +104,10 @@ def read_force_csv(path) -> tuple[np.ndarray, np.ndarray]:
     return force_table(cols["t"], cols["force"])
 
 
-def _step_function(hand, force, claws: int):
-    """CasADi Function (x0, t0, h, moment) -> x(t0 + h) for x = (s, sdot), and the ODE's right side."""
+def _step_function(hand, force):
+    """The integrator over one step, (x0, p = (t0, h, moment)) -> x(t0 + h) for x = (s, sdot), and the
+    model's acceleration and force as a Function of (x, tau, t0, h, moment)."""
+    claws = hand.claws
     fns = loop_functions(hand.loop)
     ratio = fns.role("ratio")
     p = ca.DM(parameter_vector(hand, fns.params))
@@ -152,7 +154,7 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3)
         pass
     elif isinstance(force, bool) or not isinstance(force, (int, float)) or not math.isfinite(force):
         raise InputError(f"force: must be a finite number in N, got {force!r}")
-    integ, acc = _step_function(hand, force, hand.claws)
+    integ, acc = _step_function(hand, force)
     s0, s1 = hand.stroke
     n = max(1, int(math.ceil(duration / dt - 1e-9)))
     h = duration / n
