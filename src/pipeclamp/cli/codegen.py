@@ -1,0 +1,44 @@
+"""``pipeclamp codegen``: the C library of a design (runs the derivation in a separate process)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from ..design import load_design
+from .common import design_arg
+
+NAME = "codegen"
+
+
+def add_parser(sub) -> None:
+    c = sub.add_parser(NAME, help="write the C library of a design: sources, header, Makefile, CMakeLists.txt, example")
+    design_arg(c)
+    c.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    c.add_argument("--build", action="store_true",
+                   help="also compile it (libpipeclamp.a, libpipeclamp.so, example; $CC, -std=c99 -Wall -Wextra -Werror -O2) "
+                        "and check it against the CasADi functions (relative difference at most 1e-12)")
+
+
+def run(args) -> int:
+    design = load_design(args.design)  # validate before anything is written
+    cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen", "--out", args.out]
+    if args.design:
+        cmd += ["--design", args.design]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "pipeclamp: error: codegen failed", file=sys.stderr)
+        return proc.returncode
+    print(proc.stdout, end="")
+    if args.build:
+        from ..compiled import build_folder, check_folder
+
+        for p in build_folder(args.out):
+            print(p)
+        worst = check_folder(design, args.out)
+        for name, err in worst.items():
+            print(f"check {name}: largest relative difference from the CasADi functions {err:.2e}")
+        if max(worst.values()) > 1e-12:
+            print("pipeclamp: error: the compiled library differs from the CasADi functions by more than 1e-12", file=sys.stderr)
+            return 1
+    return 0

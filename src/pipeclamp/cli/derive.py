@@ -1,0 +1,23 @@
+"""``pipeclamp derive``: regenerate the generated tree (SymPy, in a separate process)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from .common import design_arg
+
+NAME = "derive"
+
+
+def add_parser(sub) -> None:
+    d = sub.add_parser(NAME, help="regenerate CasADi functions and reports from a design (needs SymPy)")
+    design_arg(d)
+    d.add_argument("--out", metavar="DIR", default="generated", help="output folder (default: ./generated)")
+
+
+def run(args) -> int:
+    cmd = [sys.executable, "-m", "pipeclamp_derive", "all", "--out", args.out]
+    if args.design:
+        cmd += ["--design", args.design]
+    return subprocess.call(cmd)

@@ -1,0 +1,55 @@
+"""``pipeclamp eval``: kinematics and cylinder force of one hand at one piston state."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from ..design import load_design
+from ..state import FIELDS, STATE_FIELDS
+from .common import design_arg
+
+NAME = "eval"
+
+
+def add_parser(sub) -> None:
+    e = sub.add_parser(NAME, help="kinematics and cylinder force of one hand at one piston state")
+    e.add_argument("hand", help="hand name: master, positioning, adjusting, or another hand of the design")
+    e.add_argument("--s", type=float, required=True, metavar="S", help="piston-rod coordinate s, m (within the hand's stroke)")
+    e.add_argument("--sdot", type=float, default=0.0, metavar="V", help="piston-rod speed ds/dt, m/s (default 0)")
+    e.add_argument("--sddot", type=float, default=0.0, metavar="A", help="piston-rod acceleration, m/s^2 (default 0)")
+    e.add_argument(
+        "--moment", type=float, default=0.0, metavar="M",
+        help="resisting moment on each arm, N*m: generalized force -M on phi1, as in Eq. 9 (default 0)",
+    )
+    e.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent",
+                   help="dynamic model: the paper's equivalent model (default) or the multibody model with joint "
+                        "reactions (N, per claw) and friction power (W)")
+    e.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
+    design_arg(e)
+    e.add_argument("--json", action="store_true", help="print one JSON object (SI units, angles in rad)")
+
+
+def run(args) -> int:
+    from ..model import check_inputs
+
+    design = load_design(args.design)
+    hand = design.hand(args.hand)
+    check_inputs(hand, args.s, args.sdot, args.sddot, args.moment)  # before any code is compiled or derived
+    st = hand.state(args.s, sdot=args.sdot, sddot=args.sddot, moment=args.moment, model=args.model,
+                    friction=not args.no_friction)
+    out = st.as_dict()
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"hand {hand.name} (loop {hand.loop.name}), design {design.source}")
+    for name, unit in STATE_FIELDS.items():
+        v = out[name]
+        extra = f"  ({math.degrees(v):.4f} deg)" if unit == "rad" else ""
+        print(f"  {name:<12} {v:>16.9g} {unit:<8} {FIELDS[name][1]}{extra}")
+    if "reactions" in out:
+        print(f"  reactions per claw, N ({'with' if not args.no_friction else 'without'} joint friction):")
+        for k, v in out["reactions"].items():
+            print(f"    {k:<12} {v:>14.9g} N")
+        print(f"  {'friction_power':<12} {out['friction_power']:>16.9g} W        power of the joint friction, whole hand")
+    return 0

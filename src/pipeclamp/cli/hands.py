@@ -1,0 +1,49 @@
+"""``pipeclamp hands``: the hands of a design, their loops, strokes, start angles and swings."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from ..design import load_design
+from .common import design_arg
+
+NAME = "hands"
+
+
+def add_parser(sub) -> None:
+    h = sub.add_parser(NAME, help="list the hands of a design: loop, stroke (m), start angles (deg), swing (deg)")
+    design_arg(h)
+    h.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def run(args) -> int:
+    design = load_design(args.design)
+    rows = []
+    for h in design:
+        sol = h.solve_loop(np.array(h.stroke))
+        r = h.solve_loop(np.linspace(*h.stroke, 201)).dp1_ds
+        rows.append({
+            "hand": h.name,
+            "loop": h.loop.name,
+            "stroke_m": list(h.stroke),
+            "phi1_deg": [math.degrees(float(x)) for x in sol.p1],
+            "phi2_deg": [math.degrees(float(x)) for x in sol.p2],
+            "swing_deg": abs(math.degrees(float(sol.p1[1] - sol.p1[0]))),
+            "dphi1_ds_rad_per_m": [float(r.min()), float(r.max())],
+            "branch": h.branch,
+        })
+    if args.json:
+        print(json.dumps({"design": design.source, "hands": rows}, indent=2))
+        return 0
+    print(f"design: {design.source}")
+    print(f"{'hand':<12} {'loop':<6} {'stroke (m)':<18} {'phi1 (deg)':<18} {'swing (deg)':>11}  {'dphi1/ds (rad/m)':<18}")
+    for r in rows:
+        print(
+            f"{r['hand']:<12} {r['loop']:<6} {r['stroke_m'][0]:.4f} .. {r['stroke_m'][1]:<8.4f} "
+            f"{r['phi1_deg'][0]:7.3f} .. {r['phi1_deg'][1]:<7.3f} {r['swing_deg']:11.3f}  "
+            f"{r['dphi1_ds_rad_per_m'][0]:.3f} .. {r['dphi1_ds_rad_per_m'][1]:.3f}"
+        )
+    return 0

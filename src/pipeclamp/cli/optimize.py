@@ -1,0 +1,118 @@
+"""``pipeclamp optimize``: an optimal piston move of one hand, or the clamping sequence."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+
+from ..design import load_design
+from ..errors import InputError
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, design_arg
+
+NAME = "optimize"
+
+
+def add_parser(sub) -> None:
+    o = sub.add_parser(NAME, help="an optimal piston move of one hand under force, flow and motion limits")
+    o.add_argument("hand", nargs="?", help="hand name (or --sequence)")
+    o.add_argument("--sequence", action="store_true",
+                   help="the clamping sequence: positioning, adjusting, master, each closing in its minimum time")
+    o.add_argument("--overlap", type=float, default=0.0, metavar="S",
+                   help="with --sequence: how long each hand may start before the one before finishes, s (default 0)")
+    o.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent",
+                   help="dynamic model of the force limits (multibody: with joint friction)")
+    o.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
+    o.add_argument("--objective", choices=("time", "energy", "jerk", "mix"), default="time",
+                   help="what to minimize: time (the move's duration), energy (the hydraulic energy, integral of "
+                        "F*sdot where positive, J), jerk (integral of jerk^2, m^2/s^5), or mix (--weights); energy and "
+                        "jerk need --duration")
+    o.add_argument("--weights", metavar="TERM=W,...",
+                   help="with --objective mix: weights of the terms time, energy, jerk, each scaled by its size on the "
+                        "minimum-time move, e.g. time=1,jerk=0.01")
+    o.add_argument("--duration", type=float, metavar="S", help="duration of the move for energy and jerk, s")
+    o.add_argument("--jerk-max", type=float, metavar="M_S3", help="jerk limit, m/s^3 (default: none)")
+    o.add_argument("--from", dest="s_from", type=float, metavar="S0", help="start, m (default: the stroke start)")
+    o.add_argument("--to", dest="s_to", type=float, metavar="S1", help="end, m (default: the stroke end)")
+    o.add_argument("--force-max", type=float, metavar="N", help="extending force limit, N (default: supply pressure x bore area)")
+    o.add_argument("--force-min", type=float, metavar="N",
+                   help="retracting force limit, N, negative (default: -supply pressure x annulus area)")
+    o.add_argument("--speed-max", type=float, metavar="M_S", help="extending speed limit, m/s (default: pump flow / bore area)")
+    o.add_argument("--speed-min", type=float, metavar="M_S",
+                   help="retracting speed limit, m/s, negative (default: -pump flow / annulus area)")
+    o.add_argument("--accel-max", type=float, metavar="M_S2", help="acceleration limit, m/s^2 (default: none)")
+    o.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
+    o.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
+                   help="end the move with the arm turning at most this fast, rad/s (a gentle contact), instead of at rest")
+    o.add_argument("--intervals", type=int, default=100, metavar="N", help="intervals over the stroke (default 100)")
+    o.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    o.add_argument("--plot", metavar="FILE.png", help="write the move's figures (simulated on a 10x finer grid)")
+    design_arg(o)
+
+
+def _status_code(status: str) -> int:
+    return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(status, EXIT_SOLVER)
+
+
+def run(args) -> int:
+    design = load_design(args.design)
+    overrides = {k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    if args.sequence == bool(args.hand):
+        raise InputError("optimize: give one HAND or --sequence")
+    if args.sequence:
+        from ..optimize import sequence
+
+        if args.objective != "time":
+            raise InputError("--sequence: minimizes the cycle time (--objective time)")
+        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals, **overrides)
+        if args.json:
+            print(json.dumps(seq.as_dict()))
+        elif seq.status == "infeasible":
+            print(f"pipeclamp: infeasible: {seq.message}", file=sys.stderr)
+        else:
+            for m, st in zip(seq.moves, seq.starts):
+                print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status})")
+            print(f"cycle time {seq.cycle_time:.6g} s (overlap {seq.overlap:g} s)")
+        return _status_code(seq.status)
+    hand = design.hand(args.hand)
+    extra = {"duration": args.duration, "jerk_max": args.jerk_max} if args.objective != "time" or args.jerk_max else {}
+    if args.objective == "mix":
+        extra["weights"] = parse_weights(args.weights)
+    if args.model != "equivalent":
+        extra.update(model=args.model, friction=not args.no_friction, duration=args.duration, jerk_max=args.jerk_max)
+    res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
+                        end_arm_speed=args.end_arm_speed, **extra, **overrides)
+    if args.plot and res.status != "infeasible":
+        from ..plots import plot_runs
+
+        plot_runs([res.simulate()], args.plot)
+    if args.json:
+        print(json.dumps(res.as_dict()))
+    elif res.status == "infeasible":
+        print(f"pipeclamp: infeasible: {res.message}", file=sys.stderr)
+    else:
+        unit = {"time": "s", "energy": "J", "jerk": "m^2/s^5", "mix": "(scaled)"}[res.objective]
+        print(f"{hand.name}: {res.objective}-optimal move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
+              f"{res.duration:.6g} s, objective {res.objective_value:.6g} {unit} (solved in {res.solve_time * 1e3:.1f} ms)")
+        print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
+        print("  largest relative violation on a 10x finer grid: "
+              + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
+        if res.status != "optimal":
+            print(f"  {res.message}")
+    return _status_code(res.status)
+
+
+def parse_weights(text):
+    """``time=1,jerk=0.01`` -> {"time": 1.0, "jerk": 0.01}; InputError naming --weights otherwise."""
+    if not text:
+        raise InputError("--weights: the mix objective needs weights, e.g. time=1,jerk=0.01")
+    out = {}
+    for part in text.split(","):
+        key, _, val = part.partition("=")
+        try:
+            out[key.strip()] = float(val)
+        except ValueError:
+            raise InputError(f"--weights: expected TERM=NUMBER, got {part!r}") from None
+    return out

@@ -1,0 +1,100 @@
+"""``pipeclamp simulate``: a work cycle through a dynamic model, or forward dynamics under a force."""
+
+from __future__ import annotations
+
+import json
+
+from ..design import load_design
+from ..errors import InputError
+from .common import design_arg
+
+NAME = "simulate"
+
+
+def add_parser(sub) -> None:
+    m = sub.add_parser(NAME, help="a work cycle: a motion profile through a dynamic model, or forward dynamics under a force")
+    m.add_argument("hand", nargs="?", help="hand name (or --all)")
+    m.add_argument("--all", action="store_true", help="the three hands on one time axis: positioning, adjusting, master")
+    m.add_argument("--profile", default="table1", choices=("table1", "table1-smooth", "table1-smooth5"),
+                   help="the paper's Table 1 motion as published (default), or with STEP (cubic) / STEP5 ramps")
+    m.add_argument("--ramp", type=float, default=0.05, metavar="S", help="duration of each speed ramp, s (default 0.05)")
+    m.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent", help="dynamic model")
+    m.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
+    m.add_argument("--dt", type=float, default=1e-3, metavar="S", help="time step, s (default 0.001)")
+    m.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
+    m.add_argument("--drive", choices=("profile", "force"), default="profile",
+                   help="follow a profile (inverse dynamics, default) or integrate under a given force")
+    m.add_argument("--force", type=float, metavar="N", help="with --drive force: constant cylinder force, N")
+    m.add_argument("--force-csv", metavar="FILE", help="with --drive force: force time series, CSV columns t (s), force (N)")
+    m.add_argument("--duration", type=float, metavar="S", help="with --drive force: how long to integrate, s")
+    m.add_argument("--csv", metavar="FILE", help="write every time step to a CSV file (units in the header)")
+    m.add_argument("--plot", metavar="FILE.png", help="write the figures after the paper's to a PNG file")
+    m.add_argument("--json", action="store_true", help="print the arrays and the summary as one JSON object")
+    design_arg(m)
+
+
+def run(args) -> int:
+    from ..simulate import make_profile, simulate, simulate_cycle, simulate_forward, write_csv
+
+    design = load_design(args.design)
+    friction = not args.no_friction
+    if args.all == bool(args.hand):
+        raise InputError("simulate: give one HAND or --all")
+    if args.drive == "force":
+        if args.all:
+            raise InputError("--drive force: give one HAND, not --all")
+        if (args.force is None) == (args.force_csv is None):
+            raise InputError("--drive force: give --force N or --force-csv FILE")
+        if args.duration is None:
+            raise InputError("--drive force: give --duration S (s)")
+        if args.model != "equivalent":
+            raise InputError("--drive force: forward dynamics uses the equivalent model")
+        if args.force_csv:
+            from ..forward import read_force_csv
+
+            force = read_force_csv(args.force_csv)
+        else:
+            force = args.force
+        runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt)]
+    elif args.all:
+        runs = simulate_cycle(design, args.profile, args.model, friction, args.dt, args.ramp, args.moment)
+    else:
+        h = design.hand(args.hand)
+        runs = [simulate(h, make_profile(h, args.profile, args.dt, args.ramp), args.model, friction, args.moment)]
+    if args.csv:
+        write_csv(runs, args.csv)
+    if args.plot:
+        from ..plots import plot_runs
+
+        plot_runs(runs, args.plot)
+    if args.json:
+        if len(runs) == 1:
+            print(json.dumps(runs[0].as_dict()))
+        else:
+            cols: dict = {"hand": []}
+            for r in runs:
+                cols["hand"] += [r.hand] * len(r.t)
+                for k, v in r.as_dict(summary=False).items():
+                    if isinstance(v, dict):
+                        for joint, arr in v.items():
+                            cols.setdefault(k, {}).setdefault(joint, []).extend(arr)
+                    else:
+                        cols.setdefault(k, []).extend(v)
+            cols["summary"] = {"hands": [r.summary() for r in runs], "cycle_time_s": float(runs[-1].t[-1])}
+            print(json.dumps(cols))
+        return 0
+    for r in runs:
+        sm = r.summary()
+        print(f"{r.hand}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
+        print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm; "
+              f"returns to start: {'yes' if sm['returns_to_start'] else 'no (%+.3f mm)' % (sm['end_offset_m'] * 1e3)}")
+        print(f"  peak |force| {sm['peak_force_N']:.4g} N at t = {sm['peak_force_time_s']:.4g} s; "
+              f"energy used {sm['energy_used_J']:.4g} J")
+        if "peak_reactions_N" in sm:
+            print("  peak reactions per claw: " + ", ".join(f"{k} {v:.4g} N" for k, v in sm["peak_reactions_N"].items())
+                  + f"; friction loss {sm['friction_loss_J']:.4g} J")
+        if "end" in sm:
+            print(f"  stopped: {sm['end']} at t = {sm['end_time_s']:.6g} s")
+        for n in sm["notes"]:
+            print(f"  note: {n}")
+    return 0
