@@ -19,7 +19,7 @@ import numpy as np
 import pipeclamp
 from pipeclamp.functions import loop_functions
 from pipeclamp.compiled import compiled_hand
-from pipeclamp.model import parameter_vector
+from pipeclamp.params import parameter_vector
 
 N = 1_000_000
 

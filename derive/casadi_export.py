@@ -5,7 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import sympy as sp
 
-from .program import Program
+from .program import Program, check_own_name
 
 _UNARY = {
     sp.sin: ca.sin,
@@ -103,6 +103,8 @@ class _Translator:
 
 def program_to_function(prog: Program, name: str | None = None, params_name: str = "params") -> ca.Function:
     """CasADi SX Function of ``prog``: inputs = the program's inputs, then one vector of parameters."""
+    for sym, _, _ in prog.inputs:
+        check_own_name(str(sym))
     env: dict = {}
     ins = []
     in_names = []

@@ -28,12 +28,13 @@ import casadi as ca
 import jinja2
 import sympy as sp
 
-from pipeclamp.model import parameter_vector
+from pipeclamp.params import parameter_keys, parameter_vector
 from pipeclamp.state import FIELDS
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
 from .generate import _write_if_changed, loop_program
+from .program import parameter_entry
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
 
 TEMPLATES = Path(__file__).parent / "templates"
@@ -91,7 +92,7 @@ def _loop_entry(spec) -> dict:
         "functions": list(kernels.values()),
         "kernel": _Kernel.of(kernels[""]),
         "kernel_full": _Kernel.of(kernels["_full"]),
-        "params": [{"name": str(s), "unit": u, "meaning": m} for s, u, m in prog.params],
+        "params": [parameter_entry(*q) for q in prog.params],
         "n_params": len(prog.params),
     }
 
@@ -112,7 +113,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         hf = hand_functions(h)
         functions += [hf.eval, hf.full]
         loop = loops[h.loop.name]
-        values = parameter_vector(h, [p["name"] for p in loop["params"]])
+        values = parameter_vector(h, parameter_keys(loop["params"]))
         hands.append({
             "name": h.name,
             "upper": h.name.upper(),
@@ -189,7 +190,7 @@ def write_c_hands(hands, out: Path, source: str, digest: str, loops=()) -> list[
         "casadi": ctx["casadi"],
         "design": {"source": ctx["design_source"], "digest": ctx["design_digest"]},
         "hands": {h["name"]: h["digest"] for h in ctx["hands"]},
-        "loops": {lp["name"]: {"digest": lp["digest"], "params": [p["name"] for p in lp["params"]]} for lp in ctx["loops"]},
+        "loops": {lp["name"]: {"digest": lp["digest"], "params": lp["params"]} for lp in ctx["loops"]},
         "sources": ["pipeclamp.c", f"{KERNELS}.c"],
     }
     files["manifest.json"] = json.dumps(manifest, indent=2, sort_keys=True) + "\n"

@@ -27,7 +27,7 @@ from pipeclamp.loop import LoopSpec
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
 from .equivalent_model import add_equivalent_model
-from .program import Program
+from .program import Program, parameter_entry
 from .symbolic_loop import SymbolicLoop
 
 MANIFEST = "manifest.json"
@@ -98,7 +98,7 @@ def write_loop_functions(spec: LoopSpec, out: Path) -> dict:
             "function": fn.name(),
             "file": rel,
             "inputs": [fn.name_in(i) for i in range(fn.n_in())],
-            "params": _io(mb.params),
+            "params": [parameter_entry(*p) for p in mb.params],
             "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in mb.outputs],
         }
     return {
@@ -109,7 +109,7 @@ def write_loop_functions(spec: LoopSpec, out: Path) -> dict:
         "file": roles["state"]["file"],
         "roles": roles,
         "inputs": _io(prog.inputs) + [{"name": "params", "unit": "", "meaning": "parameter vector, order below"}],
-        "params": _io(prog.params),
+        "params": [parameter_entry(*p) for p in prog.params],
         "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in prog.outputs],
         "loop": json.loads(spec.source) if spec.source else {},
     }

@@ -12,6 +12,32 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
+#: Prefix of the SymPy names of the parameters a design file names (a loop's lengths and angles).
+#: No symbol of the derivation's own (inputs, steps, the hand's masses, ...) starts with it, so a
+#: design may name its parameters anything the loop grammar allows without meeting one of ours.
+DESIGN_NAMESPACE = "design__"
+
+
+def design_symbol(name: str, length: bool) -> sp.Symbol:
+    """The SymPy symbol of the design parameter ``name``: positive for a length, real for an angle."""
+    return sp.Symbol(DESIGN_NAMESPACE + name, **({"positive": True} if length else {"real": True}))
+
+
+def parameter_entry(sym: sp.Symbol, unit: str, meaning: str) -> dict:
+    """How a generated function's parameter is described to the runtime: its name, and where the
+    runtime takes its value from (``geometry``: the hand's loop parameter of that name; ``hand``:
+    one of the hand's fixed fields, see :func:`pipeclamp.model.parameter_value`)."""
+    name = str(sym)
+    if name.startswith(DESIGN_NAMESPACE):
+        return {"name": name[len(DESIGN_NAMESPACE):], "source": "geometry", "unit": unit, "meaning": meaning}
+    return {"name": name, "source": "hand", "unit": unit, "meaning": meaning}
+
+
+def check_own_name(name: str) -> None:
+    """Refuse a name of the derivation's own that would enter the design's namespace."""
+    if name.startswith(DESIGN_NAMESPACE):
+        raise ValueError(f"{name}: the prefix {DESIGN_NAMESPACE} is reserved for design parameters")
+
 
 @dataclass
 class Program:
@@ -30,6 +56,7 @@ class Program:
 
     def let(self, name: str, expr) -> sp.Symbol:
         """Append the step ``name = expr`` and return its symbol."""
+        check_own_name(name)
         sym = sp.Symbol(name, real=True)
         if any(s == sym for s, _ in self.steps):
             raise ValueError(f"step {name} assigned twice")

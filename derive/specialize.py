@@ -23,12 +23,12 @@ import numpy as np
 import sympy as sp
 
 from pipeclamp.compiled import FULL_OUTPUTS
-from pipeclamp.model import parameter_vector
+from pipeclamp.params import parameter_keys, parameter_vector
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
 from .equivalent_model import add_equivalent_model
-from .program import Program
+from .program import Program, parameter_entry
 from .symbolic_loop import SymbolicLoop
 
 #: Relative error bound of the polynomial arctangent (below half an ulp of a double).
@@ -175,11 +175,12 @@ def _hand_functions(hand, prefix: str) -> HandFunctions:
     ranges = angle_ranges(hand)
     prog = specialized_program(hand, ranges)
     fn = program_to_function(prog)
-    names = [str(s) for s, _, _ in prog.params]
-    values = parameter_vector(hand, names)
+    keys = parameter_keys([parameter_entry(*q) for q in prog.params])
+    values = parameter_vector(hand, keys)
     # the angles' reference: the middle of their range (the polynomial is centred there)
-    values[names.index("phi1_ref")] = ranges[0].mid
-    values[names.index("phi2_ref")] = ranges[1].mid
+    values[keys.index(("hand", "phi1_ref"))] = ranges[0].mid
+    values[keys.index(("hand", "phi2_ref"))] = ranges[1].mid
+    names = [name for _, name in keys]
     ev = _bake(prog, fn, values, f"{prefix}{hand.name}_eval", STATE_OUT)
     full = _bake(prog, fn, values, f"{prefix}{hand.name}_full", FULL_OUT)
     return HandFunctions(hand.name, ev, full, ranges, tuple(names), tuple(float(v) for v in values))

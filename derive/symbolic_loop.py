@@ -22,7 +22,7 @@ import sympy as sp
 
 from pipeclamp.loop import DRIVE, UNKNOWNS, LinearExpr, LoopSpec
 
-from .program import Program
+from .program import Program, design_symbol
 
 
 def exact_number(x: float) -> sp.Expr:
@@ -46,10 +46,10 @@ class SymbolicLoop:
         self.spec = spec
         self.s = sp.Symbol("s", real=True)
         self.phi = (sp.Symbol("phi1", real=True), sp.Symbol("phi2", real=True))
-        self.params = {}
-        for name in spec.parameters:
-            in_length = any(name in v.length.coef for v in spec.vectors)
-            self.params[name] = sp.Symbol(name, positive=True) if in_length else sp.Symbol(name, real=True)
+        #: design name -> symbol, in the design's own namespace (see :data:`.program.DESIGN_NAMESPACE`)
+        self.params = {
+            name: design_symbol(name, any(name in v.length.coef for v in spec.vectors)) for name in spec.parameters
+        }
 
     # ---- expressions ------------------------------------------------------------------
     def linear(self, expr: LinearExpr, values: dict) -> sp.Expr:

@@ -60,7 +60,7 @@ def test_role_functions_agree_with_state(design):
     import numpy as np
 
     from pipeclamp.functions import loop_functions
-    from pipeclamp.model import parameter_vector
+    from pipeclamp.params import parameter_vector
 
     h = design.hand("adjusting")
     fns = loop_functions(h.loop)
@@ -88,7 +88,7 @@ def test_arrays_equal_the_sympy_path(design):
     import numpy as np
 
     from pipeclamp.functions import loop_functions
-    from pipeclamp.model import parameter_vector
+    from pipeclamp.params import parameter_vector
     from pipeclamp_derive.generate import loop_program
 
     for h in design:

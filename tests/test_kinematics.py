@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pipeclamp.functions import loop_functions
-from pipeclamp.model import parameter_vector
+from pipeclamp.params import parameter_vector
 
 
 def test_loop_residual_below_1e12_over_stroke(hand):

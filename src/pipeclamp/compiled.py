@@ -38,6 +38,7 @@ import numpy as np
 
 from .errors import GeneratedCodeError
 from .functions import cache_dir, packaged_dir
+from .params import parameter_keys, parameter_vector
 
 #: The outputs of ``pipeclamp_<hand>_eval_full``, in order.
 FULL_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "dphi1_ds", "d2phi1_ds2")
@@ -60,7 +61,7 @@ class CompiledHand:
     they are called.
     """
 
-    def __init__(self, lib: ctypes.CDLL, hand, path: Path, params: list[str] | None = None):
+    def __init__(self, lib: ctypes.CDLL, hand, path: Path, params: list[dict] | None = None):
         self.name = hand.name
         self.path = path
         self.parametric = params is not None
@@ -69,10 +70,8 @@ class CompiledHand:
             prefix, lead = f"pipeclamp_{hand.name}_eval", []
             self._lead = ()
         else:
-            from .model import parameter_vector
-
             prefix, lead = f"pipeclamp_{hand.loop.name}_eval_parametric", [_pdbl]
-            self._params = (_dbl * len(params))(*parameter_vector(hand, params))
+            self._params = (_dbl * len(params))(*parameter_vector(hand, parameter_keys(params)))
             self._lead = (self._params,)
         self._full = getattr(lib, f"{prefix}_full")
         self._full.argtypes = lead + [_dbl, _dbl, _dbl, _dbl, _pdbl]
@@ -276,7 +275,6 @@ def build_folder(folder: Path) -> list[Path]:
 def check_folder(design, folder: Path, points: int = 101) -> dict[str, float]:
     """Compare a built library's hands with CasADi's evaluation; largest relative difference per hand."""
     from .functions import loop_functions
-    from .model import parameter_vector
 
     lib = ctypes.CDLL(str(Path(folder).resolve() / "libpipeclamp.so"))
     worst = {}

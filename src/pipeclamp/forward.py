@@ -26,7 +26,7 @@ import numpy as np
 from .csvio import read_columns
 from .errors import InputError
 from .functions import loop_functions
-from .model import parameter_vector
+from .params import parameter_vector
 
 #: Relative and absolute tolerances of the integrator.
 RTOL, ATOL = 1e-12, 1e-14

@@ -24,6 +24,7 @@ import casadi as ca
 
 from .errors import GeneratedCodeError
 from .loop import LoopSpec
+from .params import parameter_keys
 
 
 @dataclass(frozen=True)
@@ -32,7 +33,8 @@ class LoopFunctions:
 
     name: str
     state: ca.Function
-    params: tuple[str, ...]
+    #: (source, name) of each parameter, in order (see :func:`pipeclamp.model.parameter_value`)
+    params: tuple[tuple[str, str], ...]
     outputs: tuple[str, ...]
     entry: dict
     folder: Path
@@ -75,7 +77,7 @@ def _deserialize(path: Path, name: str) -> ca.Function:
 def _load(folder: Path, entry: dict, name: str) -> LoopFunctions:
     fn = _deserialize(folder / entry["file"], name)
     return LoopFunctions(
-        name, fn, tuple(p["name"] for p in entry["params"]), tuple(o["name"] for o in entry["outputs"]), entry, folder
+        name, fn, parameter_keys(entry["params"]), tuple(o["name"] for o in entry["outputs"]), entry, folder
     )
 
 
@@ -124,7 +126,7 @@ def _multibody(name: str, digest: str, source: str):
     entry = fns.entry.get("multibody") or {}
     if "file" not in entry:
         raise GeneratedCodeError(f"loop '{name}' has no multibody model: {entry.get('unavailable', 'not generated')}")
-    return _deserialize(fns.folder / entry["file"], name), [p["name"] for p in entry["params"]]
+    return _deserialize(fns.folder / entry["file"], name), list(parameter_keys(entry["params"]))
 
 
 def multibody_function(spec: LoopSpec):

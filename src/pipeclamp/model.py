@@ -10,37 +10,11 @@ import numpy as np
 from .errors import InputError
 from .compiled import FULL_OUTPUTS, compiled_hand, reset_backends  # noqa: F401 (re-exported)
 from .functions import loop_functions
+from .params import parameter_vector
 from .state import HandState, MultibodyState, Reactions
 
 #: Tolerance on the stroke ends, m (rounding in a caller's arithmetic).
 STROKE_TOLERANCE = 1e-12
-
-
-_PIN = {"r_pivot": "pivot", "r_arm_coupler": "arm_coupler", "r_coupler_rod": "coupler_rod"}
-_FRICTION = {"mu_static": "static", "mu_dynamic": "dynamic", "v_stiction": "stiction_velocity"}
-
-
-def parameter_value(hand, name: str) -> float:
-    """Value of a generated function's parameter ``name`` for ``hand``."""
-    if name in hand.geometry:
-        return float(hand.geometry[name])
-    if name in _PIN:
-        return float(getattr(hand.pin_radius, _PIN[name]))
-    if name in _FRICTION:
-        if hand.friction is None:
-            raise InputError(f"hand '{hand.name}' has no friction data (it comes from the design's [friction])")
-        return float(getattr(hand.friction, _FRICTION[name]))
-    if name == "branch":
-        return float(hand.branch)
-    if name == "phi1_ref":
-        return hand.start_angles[0]
-    if name == "phi2_ref":
-        return hand.start_angles[1]
-    return float(getattr(hand, name))
-
-
-def parameter_vector(hand, names) -> np.ndarray:
-    return np.array([parameter_value(hand, n) for n in names], dtype=float)
 
 
 def _finite(name: str, x, unit: str) -> np.ndarray:
@@ -164,7 +138,7 @@ def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool 
     p = parameter_vector(hand, names)
     if not friction:
         for k in ("mu_static", "mu_dynamic"):
-            p[names.index(k)] = 0.0
+            p[names.index(("hand", k))] = 0.0
     rows = {k: np.broadcast_to(v, shape).reshape(1, n) for k, v in zip(("s", "sdot", "sddot", "moment"), arrays)}
     res = {k: np.asarray(v) for k, v in fn(params=p, **rows).items()} if n else None
 

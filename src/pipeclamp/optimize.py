@@ -580,13 +580,13 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
         opti.subject_to(opti.bounded(-jerk_max, J, jerk_max))
     if model == "multibody":
         from .functions import multibody_function
-        from .model import parameter_vector
+        from .params import parameter_vector
 
         mb, names = multibody_function(hand.loop)
         pm = parameter_vector(hand, names)
         if not friction:
             for k in ("mu_static", "mu_dynamic"):
-                pm[names.index(k)] = 0.0
+                pm[names.index(("hand", k))] = 0.0
     grid = np.linspace(hand.stroke[0], hand.stroke[1], 401)
     moment_of_s = (ca.interpolant("moment", "linear", [grid], moment_values(hand, moment, grid))
                    if isinstance(moment, tuple) else None)
@@ -669,7 +669,7 @@ def _jerk_scale(s_from, s_to, duration) -> float:
 
 def _loop_functions(hand):
     from .functions import loop_functions
-    from .model import parameter_vector
+    from .params import parameter_vector
 
     fns = loop_functions(hand.loop)
     return fns.role("ratio"), ca.DM(parameter_vector(hand, fns.params))
