@@ -74,7 +74,7 @@ def test_bad_design_file_is_one_line(tmp_path):
     f = tmp_path / "d.toml"
     f.write_text(replace_in_reference("l2 = 0.200\n", "l2 = -0.2\n"))
     p = run("eval", "master", "--s", "0.21", "--design", str(f))
-    assert p.returncode == 2 and p.stderr.strip() == "pipeclamp: error: hands.master.l2: must be > 0 m, got -0.2 m"
+    assert p.returncode == 2 and p.stderr.strip() == "pipeclamp: error: hands.master.l2: must be >= 1e-06 m and <= 1000 m, got -0.2 m"
 
 
 def test_equations_json():

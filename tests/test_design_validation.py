@@ -64,11 +64,11 @@ def test_not_toml():
         ("l2 = 0.200\n", "", r"hands\.master: missing field 'l2'"),
         ("m1 = 8.0\n", "", r"hands\.master: missing field 'm1'"),
         ("m1 = 8.0\n", "m1 = 8.0\nmass = 3\n", r"hands\.master: unknown field 'mass'"),
-        ("l1 = 0.120", "l1 = 0.0", r"hands\.master\.l1: must be > 0 m, got 0"),
-        ("l3 = 0.060", "l3 = -0.06", r"hands\.master\.l3: must be > 0 m"),
-        ("m1 = 8.0", "m1 = -8.0", r"hands\.master\.m1: must be > 0 kg"),
-        ("J2 = 0.0055", "J2 = 0.0", r"hands\.master\.J2: must be > 0 kg\*m\^2"),
-        ("m_rod = 5.0", "m_rod = 0", r"hands\.master\.m_rod: must be > 0 kg"),
+        ("l1 = 0.120", "l1 = 0.0", r"hands\.master\.l1: must be >= 1e-06 m and <= 1000 m, got 0 m"),
+        ("l3 = 0.060", "l3 = -0.06", r"hands\.master\.l3: must be >= 1e-06 m and <= 1000 m, got -0.06 m"),
+        ("m1 = 8.0", "m1 = -8.0", r"hands\.master\.m1: must be > 0 kg and <= 1e\+06 kg, got -8 kg"),
+        ("J2 = 0.0055", "J2 = 0.0", r"hands\.master\.J2: must be > 0 kg\*m\^2 and <= 1e\+06 kg\*m\^2, got 0"),
+        ("m_rod = 5.0", "m_rod = 0", r"hands\.master\.m_rod: must be > 0 kg and <= 1e\+06 kg, got 0 kg"),
         ("J1 = 0.120", "J1 = 0.05", r"hands\.master\.J1: .*at least m1\*c1\^2 = 0.08"),
         ("l1 = 0.120", 'l1 = "long"', r"hands\.master\.l1: expected a finite number in m"),
         ("l1 = 0.120", "l1 = nan", r"hands\.master\.l1: expected a finite number in m"),
@@ -76,12 +76,12 @@ def test_not_toml():
         ("stroke = [0.2000, 0.2416]", "stroke = [0.2]", r"hands\.master\.stroke: expected \[s_min, s_max\]"),
         ('loop = "eq1"\nl1 = 0.120', 'loop = "eq9"\nl1 = 0.120', r"hands\.master\.loop: unknown loop type 'eq9'"),
         ("cylinder = { bore = 0.100, rod = 0.045 }", "cylinder = { bore = 0.040, rod = 0.045 }", r"hands\.master\.cylinder\.rod: must be smaller than the bore"),
-        ("pin_radius = { pivot = 0.015,", "pin_radius = { pivot = -0.015,", r"hands\.master\.pin_radius\.pivot: must be > 0 m"),
+        ("pin_radius = { pivot = 0.015,", "pin_radius = { pivot = -0.015,", r"hands\.master\.pin_radius\.pivot: must be > 0 m and <= 1 m, got -0.015 m"),
         ("static = 0.5", "static = 0.2", r"friction\.dynamic: must not exceed friction\.static"),
-        ("stiction_velocity = 1.0e-3", "stiction_velocity = 0.0", r"friction\.stiction_velocity: must be > 0"),
-        ("supply_pressure = 16.0e6", "supply_pressure = -1.0", r"hydraulics\.supply_pressure: must be > 0 Pa"),
+        ("stiction_velocity = 1.0e-3", "stiction_velocity = 0.0", r"friction\.stiction_velocity: must be > 0 rad/s and <= 100 rad/s"),
+        ("supply_pressure = 16.0e6", "supply_pressure = -1.0", r"hydraulics\.supply_pressure: must be > 0 Pa and <= 1e\+10 Pa, got -1 Pa"),
         ("[friction]", "[frictions]", r"design: unknown field 'frictions'"),
-        ("extend_time = 3.20,", "extend_time = -3.20,", r"hands\.master\.table1\.extend_time: must be > 0 s"),
+        ("extend_time = 3.20,", "extend_time = -3.20,", r"hands\.master\.table1\.extend_time: must be > 0 s and <= 100000 s, got -3.2 s"),
     ],
 )
 def test_bad_fields(old, new, pattern):
@@ -126,8 +126,8 @@ def test_dead_point_velocity_ratio_zero():
 
 
 def test_dead_point_singular_at_full_extension():
-    # l3 = 0: the arm and the coupler align at s = l1 + l2, the end of this stroke
-    geometry = {"l1": 0.12, "l2": 0.2, "l3": 1e-9}
+    # l3 nearly 0: the arm and the coupler align near s = l1 + l2, the end of this stroke
+    geometry = {"l1": 0.12, "l2": 0.2, "l3": 1e-6}
     msg = _error(single_hand_design(geometry=geometry, stroke=(0.25, 0.32), start=(10.0, 5.0)))
     assert "hands.h:" in msg and ("dead point" in msg or "does not close" in msg)
 
@@ -185,7 +185,7 @@ def test_pump_flow(design):
     assert h.pump_flow is None and h.flow == pytest.approx(0.013 * math.pi / 4 * 0.1**2)
     text = replace_in_reference("m_rod = 5.0", "m_rod = 5.0\npump_flow = 2.0e-4")
     assert parse_design(text).hand("master").flow == 2.0e-4
-    assert re.search(r"hands\.master\.pump_flow: must be > 0 m\^3/s", _error(replace_in_reference("m_rod = 5.0", "m_rod = 5.0\npump_flow = 0.0")))
+    assert re.search(r"hands\.master\.pump_flow: must be > 0 m\^3/s and <= 10 m\^3/s, got 0 m\^3/s", _error(replace_in_reference("m_rod = 5.0", "m_rod = 5.0\npump_flow = 0.0")))
 
 
 def test_hand_round_trips_through_json(design):
@@ -199,4 +199,4 @@ def test_hand_round_trips_through_json(design):
 
 def test_hand_names_must_be_identifiers():
     text = REFERENCE_TEXT.replace("[hands.master]", '[hands."master-hand"]')
-    assert "hands.master-hand: the name must be a C identifier" in _error(text)
+    assert "hands: the name 'master-hand' must be a C identifier" in _error(text)

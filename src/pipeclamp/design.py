@@ -34,8 +34,8 @@ from typing import Mapping
 
 import numpy as np
 
-from .errors import DesignError, InputError
-from .loop import LoopSpec, parse_loop
+from .errors import DesignError, InputError, shown
+from .loop import LoopSpec, check_name, check_text, parse_loop
 
 #: Tolerance on the start angles when matching an assembly branch, deg.
 BRANCH_TOLERANCE_DEG = 0.05
@@ -60,7 +60,35 @@ _TABLE1_KEYS = ("extend_speed", "extend_time", "retract_speed", "retract_time")
 _HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1", "pump_flow"}
 _HAND_OPTIONAL = {"table1", "pump_flow"}
 _TOP_KEYS = {"hydraulics", "friction", "hands", "loops"}
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+#: Largest design file read, bytes.
+MAX_DESIGN_BYTES = 1 << 20
+#: Most hands, and most loop types of its own, that a design may have.
+MAX_HANDS = 32
+MAX_LOOPS = 32
+
+#: The valid range of every number of a design, SI units: (low, high, low included).
+#: Wide enough for any hand of this kind of machine, narrow enough that no evaluation overflows.
+RANGES = {
+    "length": (1e-6, 1e3, True),  # m: loop lengths
+    "angle": (-2 * math.pi, 2 * math.pi, True),  # rad: loop angle parameters
+    "start_angle": (-360.0, 360.0, True),  # deg
+    "position": (-1e3, 1e3, True),  # m: stroke ends
+    "mass": (0.0, 1e6, False),  # kg
+    "inertia": (0.0, 1e6, False),  # kg*m^2
+    "centre": (0.0, 1e3, False),  # m: c1
+    "pin": (0.0, 1.0, False),  # m: pin radii
+    "diameter": (0.0, 10.0, False),  # m: bore, rod
+    "speed": (0.0, 100.0, False),  # m/s: Table 1 speeds
+    "time": (0.0, 1e5, False),  # s: Table 1 times
+    "flow": (0.0, 10.0, False),  # m^3/s
+    "pressure": (0.0, 1e10, False),  # Pa: supply
+    "return_pressure": (0.0, 1e10, True),  # Pa
+    "coefficient": (0.0, 10.0, True),  # 1: friction coefficients
+    "stiction": (0.0, 100.0, False),  # rad/s or m/s
+}
+#: Shortest stroke, m.
+MIN_STROKE = 1e-6
 
 
 def _load_builtin_loops() -> dict[str, LoopSpec]:
@@ -305,20 +333,35 @@ def load_design(path: str | Path | None = None) -> Design:
         text, source = reference_design_text(), "<reference design>"
     else:
         p = Path(path)
+        where = f"design file {shown(str(p), 200)}"
         try:
-            text = p.read_text()
+            if p.is_dir():
+                raise DesignError(f"{where}: is a folder, not a file")
+            with p.open("rb") as f:
+                data = f.read(MAX_DESIGN_BYTES + 1)
         except OSError as exc:
-            raise DesignError(f"design file {str(p)!r}: cannot be read ({exc.strerror or exc})") from None
+            raise DesignError(f"{where}: cannot be read ({exc.strerror or exc})") from None
+        if len(data) > MAX_DESIGN_BYTES:
+            raise DesignError(f"{where}: larger than {MAX_DESIGN_BYTES} bytes, the most a design file may be")
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise DesignError(f"{where}: not valid UTF-8 (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
         source = str(p)
     return parse_design(text, source)
 
 
 def parse_design(text: str, source: str = "<string>") -> Design:
     """Parse and validate a design from TOML text."""
+    where = source if source.startswith("<") else shown(source, 200)
+    if len(text) > MAX_DESIGN_BYTES:
+        raise DesignError(f"{where}: larger than {MAX_DESIGN_BYTES} characters, the most a design may be")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise DesignError(f"{source}: not valid TOML ({exc})") from None
+        raise DesignError(f"{where}: not valid TOML ({str(exc).splitlines()[0]})") from None
+    except RecursionError:
+        raise DesignError(f"{where}: not a design (arrays or tables nested too deeply)") from None
     _no_unknown(data, _TOP_KEYS, "design")
     for key in ("hydraulics", "friction", "hands"):
         if key not in data:
@@ -326,23 +369,27 @@ def parse_design(text: str, source: str = "<string>") -> Design:
 
     hyd = _table(data, "hydraulics", "design")
     _no_unknown(hyd, {"supply_pressure", "return_pressure"}, "hydraulics")
-    supply = _number(hyd, "supply_pressure", "hydraulics", "Pa", low=0.0)
-    ret = _number(hyd, "return_pressure", "hydraulics", "Pa", low=0.0, inclusive=True)
+    supply = _number(hyd, "supply_pressure", "hydraulics", "Pa", "pressure")
+    ret = _number(hyd, "return_pressure", "hydraulics", "Pa", "return_pressure")
     if ret >= supply:
         raise DesignError(f"hydraulics.return_pressure: must be below supply_pressure = {supply:g} Pa, got {ret:g} Pa")
     hydraulics = Hydraulics(supply, ret)
 
     fr = _table(data, "friction", "design")
     _no_unknown(fr, {"static", "dynamic", "stiction_velocity"}, "friction")
-    mu_s = _number(fr, "static", "friction", "", low=0.0, inclusive=True)
-    mu_d = _number(fr, "dynamic", "friction", "", low=0.0, inclusive=True)
+    mu_s = _number(fr, "static", "friction", "", "coefficient")
+    mu_d = _number(fr, "dynamic", "friction", "", "coefficient")
     if mu_d > mu_s:
         raise DesignError(f"friction.dynamic: must not exceed friction.static = {mu_s:g}, got {mu_d:g}")
-    v_s = _number(fr, "stiction_velocity", "friction", "rad/s", low=0.0)
+    v_s = _number(fr, "stiction_velocity", "friction", "rad/s", "stiction")
     friction = Friction(mu_s, mu_d, v_s)
 
     loops = dict(BUILTIN_LOOPS)
-    for name, table in _table(data, "loops", "design", optional=True).items():
+    own_loops = _table(data, "loops", "design", optional=True)
+    if len(own_loops) > MAX_LOOPS:
+        raise DesignError(f"loops: {len(own_loops)} loop types, more than the {MAX_LOOPS} a design may declare")
+    for name, table in own_loops.items():
+        check_name(name, "loops")
         if name in BUILTIN_LOOPS:
             raise DesignError(f"loops.{name}: '{name}' is a built-in loop type; give your loop another name")
         loops[name] = parse_loop(name, table)
@@ -350,13 +397,13 @@ def parse_design(text: str, source: str = "<string>") -> Design:
     hands_table = _table(data, "hands", "design")
     if not hands_table:
         raise DesignError("hands: the design has no hand")
-    for section, names in (("hands", hands_table), ("loops", loops)):
-        for name in names:
-            if not _IDENT.match(name):
-                raise DesignError(
-                    f"{section}.{name}: the name must be a C identifier (letters, digits and _, not starting "
-                    "with a digit), as it names generated functions"
-                )
+    if len(hands_table) > MAX_HANDS:
+        raise DesignError(f"hands: {len(hands_table)} hands, more than the {MAX_HANDS} a design may have")
+    for name in hands_table:
+        check_name(name, "hands")
+    from .cnames import check_clashes
+
+    check_clashes(hands_table, loops)
     hands = {
         name: replace(_parse_hand(name, table, loops), friction=friction, hydraulics=hydraulics)
         for name, table in hands_table.items()
@@ -372,9 +419,15 @@ def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
     if "loop" not in t:
         raise DesignError(f"{w}: missing field 'loop'")
     loop_name = t["loop"]
-    if loop_name not in loops:
-        raise DesignError(f"{w}.loop: unknown loop type {loop_name!r} (known: {', '.join(loops)})")
+    if not isinstance(loop_name, str) or loop_name not in loops:
+        raise DesignError(f"{w}.loop: unknown loop type {shown(loop_name)} (known: {', '.join(loops)})")
     loop = loops[loop_name]
+    for p in loop.parameters:
+        if p in _HAND_FIXED:
+            raise DesignError(
+                f"{w}.loop: the parameter '{p}' of loop type '{loop_name}' has the name of a hand field; "
+                "rename the parameter in the loop"
+            )
     allowed = _HAND_FIXED | set(loop.parameters)
     _no_unknown(t, allowed, w)
     for key in sorted(allowed - _HAND_OPTIONAL, key=lambda k: (k not in loop.parameters, k)):
@@ -384,16 +437,20 @@ def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
     geometry = {}
     for p in loop.parameters:
         angle_only = all(p not in v.length.coef for v in loop.vectors)
-        geometry[p] = _number(t, p, w, "rad" if angle_only else "m", low=None if angle_only else 0.0)
+        geometry[p] = _number(t, p, w, "rad" if angle_only else "m", "angle" if angle_only else "length")
     stroke = t["stroke"]
     if not (isinstance(stroke, list) and len(stroke) == 2 and all(_is_number(x) for x in stroke)):
-        raise DesignError(f"{w}.stroke: expected [s_min, s_max] in m, got {stroke!r}")
-    s0, s1 = (float(x) for x in stroke)
-    if not (math.isfinite(s0) and math.isfinite(s1) and s1 > s0):
-        raise DesignError(f"{w}.stroke: expected finite [s_min, s_max] in m with s_max > s_min, got {stroke!r}")
-    p1s = _number(t, "p1_start", w, "deg", low=None)
-    p2s = _number(t, "p2_start", w, "deg", low=None)
-    mech = {k: _number(t, k, w, unit, low=0.0) for k, (unit, _) in _MECHANICS.items()}
+        raise DesignError(f"{w}.stroke: expected [s_min, s_max] in m, got {shown(stroke)}")
+    s0, s1 = (_number({"stroke": x}, "stroke", w, "m", "position") for x in stroke)
+    if not s1 >= s0 + MIN_STROKE:
+        raise DesignError(
+            f"{w}.stroke: expected finite [s_min, s_max] in m with s_max > s_min (by at least {MIN_STROKE:g} m), "
+            f"got {shown(stroke)}"
+        )
+    p1s = _number(t, "p1_start", w, "deg", "start_angle")
+    p2s = _number(t, "p2_start", w, "deg", "start_angle")
+    kinds = {"m1": "mass", "c1": "centre", "J1": "inertia", "m2": "mass", "J2": "inertia", "m_rod": "mass"}
+    mech = {k: _number(t, k, w, unit, kinds[k]) for k, (unit, _) in _MECHANICS.items()}
     if mech["J1"] < mech["m1"] * mech["c1"] ** 2 * (1.0 - 1e-12):
         raise DesignError(
             f"{w}.J1: the arm inertia about its pivot must be at least m1*c1^2 = "
@@ -401,10 +458,10 @@ def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
         )
     pins = _table(t, "pin_radius", w)
     _no_unknown(pins, set(_PIN_KEYS), f"{w}.pin_radius")
-    pin_radius = PinRadii(*(_number(pins, k, f"{w}.pin_radius", "m", low=0.0) for k in _PIN_KEYS))
+    pin_radius = PinRadii(*(_number(pins, k, f"{w}.pin_radius", "m", "pin") for k in _PIN_KEYS))
     cyl = _table(t, "cylinder", w)
     _no_unknown(cyl, set(_CYLINDER_KEYS), f"{w}.cylinder")
-    bore, rod = (_number(cyl, k, f"{w}.cylinder", "m", low=0.0) for k in _CYLINDER_KEYS)
+    bore, rod = (_number(cyl, k, f"{w}.cylinder", "m", "diameter") for k in _CYLINDER_KEYS)
     if rod >= bore:
         raise DesignError(f"{w}.cylinder.rod: must be smaller than the bore {bore:g} m, got {rod:g} m")
     table1 = None
@@ -412,9 +469,10 @@ def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
         tt = _table(t, "table1", w)
         _no_unknown(tt, set(_TABLE1_KEYS), f"{w}.table1")
         units = {"extend_speed": "m/s", "extend_time": "s", "retract_speed": "m/s", "retract_time": "s"}
-        table1 = Table1Motion(*(_number(tt, k, f"{w}.table1", units[k], low=0.0) for k in _TABLE1_KEYS))
+        table1 = Table1Motion(*(_number(tt, k, f"{w}.table1", units[k], "speed" if units[k] == "m/s" else "time")
+                                for k in _TABLE1_KEYS))
 
-    pump_flow = _number(t, "pump_flow", w, "m^3/s", low=0.0) if "pump_flow" in t else None
+    pump_flow = _number(t, "pump_flow", w, "m^3/s", "flow") if "pump_flow" in t else None
     branch = _check_assembly(w, loop, geometry, (s0, s1), (p1s, p2s))
     return Hand(
         pump_flow=pump_flow,
@@ -495,16 +553,18 @@ def _is_number(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
-def _number(t, key: str, where: str, unit: str, low: float | None, inclusive: bool = False) -> float:
+def _number(t, key: str, where: str, unit: str, kind: str) -> float:
+    """The number ``t[key]``, checked against :data:`RANGES` ``[kind]``; DesignError naming the field and the range."""
     if key not in t:
         raise DesignError(f"{where}: missing field '{key}'")
     x = t[key]
     u = f" {unit}" if unit else ""
     if not _is_number(x) or not math.isfinite(float(x)):
-        raise DesignError(f"{where}.{key}: expected a finite number{' in ' + unit if unit else ''}, got {x!r}")
+        raise DesignError(f"{where}.{key}: expected a finite number{' in ' + unit if unit else ''}, got {shown(x)}")
     x = float(x)
-    if low is not None and (x < low or (x == low and not inclusive)):
-        rng = f">= {low:g}{u}" if inclusive else f"> {low:g}{u}"
+    low, high, low_in = RANGES[kind]
+    if x < low or (x == low and not low_in) or x > high:
+        rng = f"{'>=' if low_in else '>'} {low:g}{u} and <= {high:g}{u}"
         raise DesignError(f"{where}.{key}: must be {rng}, got {x:g}{u}")
     return x
 
@@ -517,14 +577,14 @@ def _table(t, key: str, where: str, optional: bool = False) -> dict:
     v = t[key]
     if not isinstance(v, dict):
         name = key if where == "design" else f"{where}.{key}"
-        raise DesignError(f"{name}: expected a table, got {v!r}")
+        raise DesignError(f"{name}: expected a table, got {shown(v)}")
     return v
 
 
 def _no_unknown(t, allowed, where: str) -> None:
     bad = sorted(set(t) - set(allowed))
     if bad:
-        raise DesignError(f"{where}: unknown field '{bad[0]}' (valid: {', '.join(sorted(allowed))})")
+        raise DesignError(f"{where}: unknown field {shown(bad[0])} (valid: {', '.join(sorted(allowed))})")
 
 
 def _evaluate_state(hand, s, sdot, sddot, moment):

@@ -22,3 +22,9 @@ class InputError(PipeclampError):
 
 class GeneratedCodeError(PipeclampError):
     """The generated functions are missing, stale, or could not be produced."""
+
+
+def shown(value, limit: int = 60) -> str:
+    """``repr(value)`` for a one-line message: control characters escaped, at most ``limit`` characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 5] + "...." + text[-1]

@@ -38,13 +38,48 @@ from typing import Mapping
 
 import numpy as np
 
-from .errors import DesignError
+from .errors import DesignError, shown
 
 #: Names with a fixed meaning inside loop expressions.
 DRIVE = "s"
 UNKNOWNS = ("p1", "p2")
 _RESERVED = {DRIVE, *UNKNOWNS, "pi"}
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+#: Longest name (of a hand, loop type, loop vector or parameter), characters.
+MAX_NAME = 40
+#: Longest line of prose (a loop's description or equation), and longest expression, characters.
+MAX_TEXT = 200
+#: Most vectors in a loop.
+MAX_VECTORS = 12
+
+
+def check_name(name, section: str) -> str:
+    """A hand or loop-type name: it names generated C functions (``pipeclamp_<name>_eval``), so it is
+    an identifier of ASCII letters, digits and single underscores, at most :data:`MAX_NAME` long,
+    neither starting nor ending with ``_`` (C++ reserves identifiers with ``__``)."""
+    where = f"{section}.{name}" if isinstance(name, str) and _NAME.match(name) else section
+    if not isinstance(name, str) or not _NAME.match(name) or name.startswith("_") or name.endswith("_") or "__" in name:
+        raise DesignError(
+            f"{where}: the name {shown(name)} must be a C identifier (ASCII letters, digits and single _, not starting "
+            "with a digit or _, not ending with _), as it names generated functions"
+        )
+    if len(name) > MAX_NAME:
+        raise DesignError(f"{section}: the name {shown(name)} is longer than {MAX_NAME} characters")
+    return name
+
+
+def check_text(value, where: str, default: str = "") -> str:
+    """One line of prose from a design file: a string of printable characters, at most :data:`MAX_TEXT` long."""
+    if value is None:
+        return default
+    if not isinstance(value, str):
+        raise DesignError(f"{where}: expected a string, got {shown(value)}")
+    if len(value) > MAX_TEXT:
+        raise DesignError(f"{where}: longer than {MAX_TEXT} characters")
+    if not value.isprintable():
+        bad = next(c for c in value if not c.isprintable())
+        raise DesignError(f"{where}: holds the control or format character U+{ord(bad):04X}; one line of plain text is expected")
+    return value
 
 
 # --------------------------------------------------------------------------------------
@@ -79,7 +114,7 @@ def _exact(x: float) -> str:
     return float(x).hex()
 
 
-_TOKEN = re.compile(r"\s*(?:(\d+(?:\.\d*)?(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|([A-Za-z_][A-Za-z0-9_]*)|(.))")
+_TOKEN = re.compile(r"[ \t]*(?:([0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?|\.[0-9]+(?:[eE][-+]?[0-9]+)?)|([A-Za-z_][A-Za-z0-9_]*)|(.))", re.S)
 
 
 def parse_linear(text: str, where: str) -> LinearExpr:
@@ -90,22 +125,29 @@ def parse_linear(text: str, where: str) -> LinearExpr:
     messages.
     """
     if isinstance(text, bool) or not isinstance(text, (str, int, float)):
-        raise DesignError(f"{where}: expected a linear expression (string or number), got {text!r}")
-    src = str(text)
+        raise DesignError(f"{where}: expected a linear expression (string or number), got {shown(text)}")
+    if isinstance(text, float) and not math.isfinite(text):
+        raise DesignError(f"{where}: expected a finite number, got {text!r}")
+    src = check_text(str(text), where)
 
     def fail(msg: str):
-        raise DesignError(f"{where}: {msg} in {src!r} (expected a linear expression such as 2*l1, -p1, pi/2)")
+        raise DesignError(f"{where}: {msg} in {shown(src)} (expected a linear expression such as 2*l1, -p1, pi/2)")
 
     tokens: list[tuple[str, object]] = []
     for m in _TOKEN.finditer(src):
         num, name, other = m.groups()
         if num is not None:
-            tokens.append(("num", float(num)))
+            value = float(num)
+            if not math.isfinite(value):
+                fail(f"the number {num[:20]} is too large")
+            tokens.append(("num", value))
         elif name is not None:
+            if len(name) > MAX_NAME:
+                fail(f"the name {name[:20]}... is longer than {MAX_NAME} characters")
             tokens.append(("num", math.pi) if name == "pi" else ("name", name))
         elif other is not None and other.strip():
             if other not in "+-*/":
-                fail(f"unexpected character {other!r}")
+                fail(f"unexpected character {shown(other)}")
             tokens.append(("op", other))
     if not tokens:
         fail("empty expression")
@@ -162,6 +204,8 @@ def parse_linear(text: str, where: str) -> LinearExpr:
             fail("missing operator between terms")
         if pos == len(tokens) - 1:
             fail("expression ends with an operator")
+    if not (math.isfinite(const) and all(math.isfinite(c) for c in coef.values())):
+        fail("a coefficient is not finite")
     items = tuple((n, c) for n, c in coef.items() if c != 0.0)
     return LinearExpr(items, const)
 
@@ -350,12 +394,16 @@ def parse_loop(name: str, table: Mapping, where: str | None = None) -> LoopSpec:
         raise DesignError(f"{where}: expected a table with 'vectors'")
     unknown = set(table) - _LOOP_KEYS
     if unknown:
-        raise DesignError(f"{where}: unknown field '{sorted(unknown)[0]}' (valid: {', '.join(sorted(_LOOP_KEYS))})")
+        raise DesignError(f"{where}: unknown field {shown(sorted(unknown)[0])} (valid: {', '.join(sorted(_LOOP_KEYS))})")
     if "vectors" not in table:
         raise DesignError(f"{where}: missing field 'vectors'")
     raw = table["vectors"]
     if not isinstance(raw, list) or len(raw) < 3:
-        raise DesignError(f"{where}.vectors: expected a list of at least 3 vectors, got {raw!r}")
+        raise DesignError(f"{where}.vectors: expected a list of at least 3 vectors, got {shown(raw)}")
+    if len(raw) > MAX_VECTORS:
+        raise DesignError(f"{where}.vectors: {len(raw)} vectors, more than the {MAX_VECTORS} a loop may have")
+    description = check_text(table.get("description"), f"{where}.description")
+    equation = check_text(table.get("equation"), f"{where}.equation")
     vectors = []
     params: list[str] = []
     for i, item in enumerate(raw):
@@ -364,13 +412,19 @@ def parse_loop(name: str, table: Mapping, where: str | None = None) -> LoopSpec:
             raise DesignError(f"{w}: expected a table {{length, angle, sign}}")
         bad = set(item) - _VECTOR_KEYS
         if bad:
-            raise DesignError(f"{w}: unknown field '{sorted(bad)[0]}' (valid: {', '.join(sorted(_VECTOR_KEYS))})")
+            raise DesignError(f"{w}: unknown field {shown(sorted(bad)[0])} (valid: {', '.join(sorted(_VECTOR_KEYS))})")
         for key in ("length", "angle"):
             if key not in item:
                 raise DesignError(f"{w}: missing field '{key}'")
         sign = item.get("sign", 1)
-        if sign not in (1, -1) or isinstance(sign, bool):
-            raise DesignError(f"{w}.sign: must be 1 or -1, got {sign!r}")
+        if isinstance(sign, bool) or not isinstance(sign, int) or sign not in (1, -1):
+            raise DesignError(f"{w}.sign: must be 1 or -1, got {shown(sign)}")
+        vname = item.get("name", f"v{i}")
+        if not isinstance(vname, str) or not _NAME.match(vname) or len(vname) > MAX_NAME:
+            raise DesignError(
+                f"{w}.name: expected an identifier (ASCII letters, digits, _) of at most {MAX_NAME} characters, "
+                f"got {shown(vname)}"
+            )
         length = parse_linear(item["length"], f"{w}.length")
         angle = parse_linear(item["angle"], f"{w}.angle")
         if any(u in length.coef for u in UNKNOWNS):
@@ -380,17 +434,8 @@ def parse_loop(name: str, table: Mapping, where: str | None = None) -> LoopSpec:
         for n in length.names() + angle.names():
             if n not in _RESERVED and n not in params:
                 params.append(n)
-        vectors.append(
-            LoopVector(str(item.get("name", f"v{i}")), length, angle, int(sign), str(item["length"]), str(item["angle"]))
-        )
-    spec = LoopSpec(
-        name,
-        str(table.get("description", "")),
-        tuple(vectors),
-        tuple(params),
-        str(table.get("equation", "")),
-        json.dumps(dict(table), sort_keys=True),
-    )
+        vectors.append(LoopVector(vname, length, angle, int(sign), str(item["length"]), str(item["angle"])))
+    spec = LoopSpec(name, description, tuple(vectors), tuple(params), equation, json.dumps(dict(table), sort_keys=True))
     carriers = [i for i, v in enumerate(vectors) if any(v.angle.coef.get(u, 0.0) for u in UNKNOWNS)]
     if len(carriers) != 2:
         raise DesignError(

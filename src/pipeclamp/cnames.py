@@ -1,0 +1,91 @@
+"""The C identifiers that the generated library defines for each hand and loop type.
+
+The generated C names its functions and macros after the design's hands and loop types
+(``pipeclamp_<hand>_eval``, ``PIPECLAMP_<HAND>_S_MIN``, ``pipeclamp_<loop>_eval_parametric``,
+the CasADi kernels ``pipeclamp_kernel_<hand>_eval`` and their helpers, ...). Two names of a
+design that would give one identifier, in any letter case (macros are upper case), would make one
+hand call another's code or use another's stroke. :func:`check_clashes` refuses such a design when
+it is loaded, naming both. This module is the one list of those identifiers; a test checks it
+against every symbol of a built library and every macro of its header.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+
+from .errors import DesignError
+
+#: The functions CasADi's code generator defines beside each kernel ``<kernel>``, as ``<kernel>_<suffix>``.
+CASADI_SUFFIXES = (
+    "alloc_mem", "init_mem", "free_mem", "checkout", "release", "incref", "decref", "n_in", "n_out",
+    "default_in", "name_in", "name_out", "sparsity_in", "sparsity_out", "work",
+)
+#: Identifiers of the library that depend on no name of the design.
+FIXED = (
+    "PIPECLAMP_H", "PIPECLAMP_KERNELS_H", "PIPECLAMP_OK", "PIPECLAMP_E_NOT_FINITE", "PIPECLAMP_E_STROKE",
+    "PIPECLAMP_E_NO_CLOSURE", "PIPECLAMP_E_PARAM", "PIPECLAMP_E_RANGE", "PIPECLAMP_EVAL_N", "PIPECLAMP_FULL_N",
+    "pipeclamp_finite4", "pipeclamp_all_finite",
+)
+#: The outputs of the eval functions, each with a macro ``PIPECLAMP_OUT_<NAME>``.
+OUTPUT_MACROS = ("PHI1", "PHI2", "DPHI1", "DPHI2", "DDPHI1", "DDPHI2", "FORCE", "FORCE_PAPER", "DPHI1_DS", "D2PHI1_DS2")
+
+
+def _kernel(name: str) -> list[str]:
+    return [name] + [f"{name}_{s}" for s in CASADI_SUFFIXES]
+
+
+def hand_identifiers(hand: str) -> list[str]:
+    """Every identifier the library defines for the hand ``hand``."""
+    up = hand.upper()
+    return [
+        f"pipeclamp_{hand}_eval", f"pipeclamp_{hand}_eval_full", f"pipeclamp_{hand}_eval_n", f"pipeclamp_{hand}_params",
+        f"PIPECLAMP_{up}_S_MIN", f"PIPECLAMP_{up}_S_MAX",
+        *_kernel(f"pipeclamp_kernel_{hand}_eval"), *_kernel(f"pipeclamp_kernel_{hand}_full"),
+    ]
+
+
+def loop_identifiers(loop: str) -> list[str]:
+    """Every identifier the library defines for the loop type ``loop`` (its parametric code)."""
+    up = loop.upper()
+    return [
+        f"pipeclamp_{loop}_eval_parametric", f"pipeclamp_{loop}_eval_parametric_full",
+        f"pipeclamp_{loop}_eval_parametric_n", f"pipeclamp_{loop}_check", f"PIPECLAMP_{up}_N_PARAMS",
+        *_kernel(f"pipeclamp_kernel_{loop}_parametric"), *_kernel(f"pipeclamp_kernel_{loop}_parametric_full"),
+    ]
+
+
+def fixed_identifiers() -> list[str]:
+    return [*FIXED, *(f"PIPECLAMP_OUT_{o}" for o in OUTPUT_MACROS)]
+
+
+def check_clashes(hands: Iterable[str], loops: Iterable[str]) -> None:
+    """Raise DesignError if two of the names ``hands`` and ``loops`` (hand and loop-type names) are the
+    same but for letter case, or would give one C identifier (case-insensitively), or one of them
+    gives an identifier of the library's own."""
+    owners: dict[str, str] = {}
+    for ident in fixed_identifiers():
+        owners[ident.upper()] = "the library"
+    named: dict[str, str] = {}
+    entities = [(f"hand '{h}'", h, hand_identifiers(h)) for h in hands]
+    entities += [(f"loop type '{lp}'", lp, loop_identifiers(lp)) for lp in loops]
+    for label, name, idents in entities:
+        other = named.get(name.upper())
+        if other is not None:
+            raise DesignError(f"{label} and {other}: names that differ in letter case only name the same C functions and macros")
+        named[name.upper()] = label
+    for label, _, idents in entities:
+        for ident in idents:
+            other = owners.get(ident.upper())
+            if other is not None and other != label:
+                raise DesignError(f"{label} and {other}: both would define the C identifier {ident}; rename one")
+            owners[ident.upper()] = label
+
+
+def design_identifiers(hands: Mapping[str, object], loops: Iterable[str]) -> set[str]:
+    """Every identifier of a library for these hands and loop types (for the tests)."""
+    out = set(fixed_identifiers())
+    for h in hands:
+        out.update(hand_identifiers(h))
+    for lp in loops:
+        out.update(loop_identifiers(lp))
+    return out
