@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
-import jinja2
 import sympy as sp
 
 from pipeclamp.params import parameter_keys, parameter_vector
@@ -36,8 +35,8 @@ from .casadi_export import program_to_function
 from .generate import _write_if_changed, loop_program
 from .program import parameter_entry
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
+from .writers import DesignText, environment
 
-TEMPLATES = Path(__file__).parent / "templates"
 KERNELS = "pipeclamp_kernels"
 #: The files rendered from templates, ``X.j2`` -> ``X``.
 RENDERED = ("pipeclamp.h", "pipeclamp.c", "Makefile", "CMakeLists.txt", "example.c")
@@ -88,13 +87,20 @@ def _loop_entry(spec) -> dict:
     return {
         "name": spec.name,
         "digest": spec.digest,
-        "description": spec.description,
+        "description": DesignText(spec.description),
         "functions": list(kernels.values()),
         "kernel": _Kernel.of(kernels[""]),
         "kernel_full": _Kernel.of(kernels["_full"]),
-        "params": [parameter_entry(*q) for q in prog.params],
+        "params": [_template_param(parameter_entry(*q)) for q in prog.params],
         "n_params": len(prog.params),
     }
+
+
+def _template_param(entry: dict) -> dict:
+    """A parameter entry for the templates: a design parameter's name and meaning are design text."""
+    if entry["source"] == "geometry":
+        return {**entry, "name": DesignText(entry["name"]), "meaning": DesignText(entry["meaning"])}
+    return entry
 
 
 def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[dict, list[ca.Function]]:
@@ -135,7 +141,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         "generator": f"pipeclamp_derive {DERIVE_VERSION}",
         "casadi": ca.__version__,
         "sympy": sp.__version__,
-        "design_source": source,
+        "design_source": DesignText(source),
         "design_digest": digest,
         "hands": hands,
         "loops": list(loops.values()),
@@ -144,6 +150,8 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         "n_state": len(STATE_OUT),
         "n_full": len(FULL_OUT),
         "kernels_header": f"{KERNELS}.h",
+        "kernels_source": f"{KERNELS}.c",
+        "kernels_object": f"{KERNELS}.o",
     }
     return ctx, functions
 
@@ -162,14 +170,8 @@ def _kernels_code(functions) -> dict[str, str]:
 
 
 def render(ctx: dict) -> dict[str, str]:
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        trim_blocks=True,
-        lstrip_blocks=True,
-        autoescape=False,
-    )
+    """The C, Makefile and CMake files rendered from their templates (every value through its writer)."""
+    env = environment(strict=True)
     names = [n for n in RENDERED if ctx["hands"] or n != "example.c"]
     return {name: env.get_template(name + ".j2").render(**ctx) for name in names}
 

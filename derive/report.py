@@ -10,7 +10,6 @@ import json
 import os
 from pathlib import Path
 
-import jinja2
 import sympy as sp
 
 from pipeclamp.table1 import check_design
@@ -18,8 +17,7 @@ from pipeclamp.table1 import check_design
 from . import DERIVE_VERSION
 from .checks import DPS
 from .paper_check import check_all
-
-TEMPLATES = Path(__file__).parent / "templates"
+from .writers import DesignText, environment
 
 
 def build_report(design) -> dict:
@@ -42,13 +40,10 @@ def build_report(design) -> dict:
 
 
 def render_markdown(report: dict) -> str:
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
-    return env.get_template("equations.md.j2").render(**report)
+    """The Markdown report; the design's name goes through the Markdown writer."""
+    env = environment(strict=False, trim=False)
+    design = {**report["design"], "source": DesignText(report["design"]["source"])}
+    return env.get_template("equations.md.j2").render(**{**report, "design": design})
 
 
 def write_reports(design, out: Path) -> dict:

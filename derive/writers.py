@@ -1,0 +1,182 @@
+"""Writers: design-file text made harmless for each language that generated files are written in.
+
+A design file is untrusted input. Whatever of its text reaches a generated file (a loop's
+description, names, the design file's own name) goes through exactly one writer per target
+language, which escapes everything it is given:
+
+* :func:`c_comment` (inside ``/* ... */``), :func:`c_string` (inside ``"..."``);
+* :func:`make_comment` (a Makefile ``#`` comment), :func:`cmake_comment` (a CMake ``#`` comment);
+* :func:`markdown` (Markdown text, HTML included);
+* :func:`xml_text` (XML character data and attribute values).
+
+JSON is written by :func:`json.dumps`, which escapes by itself.
+
+The templates cannot forget a writer: :func:`environment` builds the jinja2 environment in which
+every ``{{ ... }}`` is checked as it is rendered. A :class:`DesignText` (how design text enters a
+template context) is refused outright, and in code templates (``strict=True``) so is any string
+that no writer produced unless it is a plain token (an identifier, a number, a digest, a version).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import jinja2
+
+TEMPLATES = Path(__file__).parent / "templates"
+
+#: Strings that may be rendered in code templates without a writer: identifiers, numbers, digests, versions.
+PLAIN_TOKEN = re.compile(r"[A-Za-z0-9_.+\-]*\Z")
+
+
+class DesignText(str):
+    """Text from a design file. Rendered only through a writer (a template refuses it otherwise)."""
+
+
+class Written(str):
+    """Text a writer produced for its target language."""
+
+
+def _printable_ascii(text: str, extra_bad: str = "") -> str:
+    """Printable ASCII kept (less ``extra_bad``); every other character as ``<U+XXXX>``."""
+    out = []
+    for ch in str(text):
+        if " " <= ch <= "~" and ch not in extra_bad:
+            out.append(ch)
+        else:
+            out.append(f"<U+{ord(ch):04X}>")
+    return "".join(out)
+
+
+def c_comment(text) -> Written:
+    """Text for the inside of a C block comment, on one line.
+
+    Printable ASCII only (no newline, no backslash: a backslash before a line end would splice the
+    next line into the comment); ``*/`` and ``/*`` broken by a space, and ``??`` too (C99 trigraphs,
+    ``??/`` is a backslash).
+    """
+    out: list[str] = []
+    for ch in _printable_ascii(text, "\\"):
+        prev = out[-1] if out else ""
+        if (prev, ch) in (("*", "/"), ("/", "*"), ("?", "?")):
+            out.append(" ")
+        out.append(ch)
+    return Written("".join(out))
+
+
+def c_string(text) -> Written:
+    """Text for the inside of a C string literal: ``\\``, ``"`` and ``?`` escaped, every byte outside
+    printable ASCII written as a three-digit octal escape of its UTF-8 encoding."""
+    out = []
+    for b in str(text).encode("utf-8"):
+        ch = chr(b)
+        if ch in '\\"?':
+            out.append("\\" + ch)
+        elif 0x20 <= b <= 0x7E:
+            out.append(ch)
+        else:
+            out.append(f"\\{b:03o}")
+    return Written("".join(out))
+
+
+def make_comment(text) -> Written:
+    """Text for a Makefile comment line: printable ASCII, no backslash (it would continue the
+    comment onto the next line), no newline."""
+    return Written(_printable_ascii(text, "\\"))
+
+
+def cmake_comment(text) -> Written:
+    """Text for a CMake line comment: printable ASCII, no backslash, no newline, and no ``[`` (a
+    bracket right after ``#`` would open a bracket comment)."""
+    return Written(_printable_ascii(text, "\\["))
+
+
+_MD_SPECIAL = set("\\`*_{}[]()#+-.!|~")
+_MD_ENTITY = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;"}
+
+
+def markdown(text) -> Written:
+    """Text for Markdown, inline: every character Markdown or HTML gives a meaning escaped, control
+    characters written as ``<U+XXXX>`` (escaped too)."""
+    out = []
+    for ch in str(text):
+        if ch in _MD_ENTITY:
+            out.append(_MD_ENTITY[ch])
+        elif ch in _MD_SPECIAL:
+            out.append("\\" + ch)
+        elif ch.isprintable():
+            out.append(ch)
+        else:
+            out.append(f"&lt;U+{ord(ch):04X}&gt;")
+    return Written("".join(out))
+
+
+_XML_ENTITY = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&apos;"}
+
+
+def xml_text(text) -> Written:
+    """Text for XML character data or a quoted attribute value: markup characters as entities,
+    characters XML 1.0 cannot hold (control characters) as ``<U+XXXX>`` (escaped)."""
+    out = []
+    for ch in str(text):
+        if ch in _XML_ENTITY:
+            out.append(_XML_ENTITY[ch])
+        elif ch in "\t" or (ch >= " " and ch.isprintable()):
+            out.append(ch)
+        else:
+            out.append(f"&lt;U+{ord(ch):04X}&gt;")
+    return Written("".join(out))
+
+
+def c_identifier(text) -> Written:
+    """A name used as (part of) a C identifier: it must already be one (the loader makes sure)."""
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", str(text)):
+        raise ValueError(f"not a C identifier: {text!r}")
+    return Written(str(text))
+
+
+WRITERS = {
+    "c_comment": c_comment, "c_string": c_string, "make_comment": make_comment, "cmake_comment": cmake_comment,
+    "markdown": markdown, "xml_text": xml_text, "c_identifier": c_identifier,
+}
+
+
+class UnescapedText(ValueError):
+    """A template rendered text without a writer."""
+
+
+def environment(strict: bool, folder: Path = TEMPLATES, trim: bool = True) -> jinja2.Environment:
+    """The jinja2 environment of the templates in ``folder``.
+
+    Every rendered value is checked: a :class:`DesignText` must go through a writer; with
+    ``strict`` (code: C, Makefile, CMake, XML) any other string must too, unless it is a plain
+    token (:data:`PLAIN_TOKEN`). The ``ljust`` filter pads while keeping what a writer produced.
+    ``trim``: jinja2's trim_blocks and lstrip_blocks.
+    """
+
+    def finalize(value):
+        if isinstance(value, Written) or isinstance(value, (bool, int, float)) or value is None:
+            return value
+        if isinstance(value, DesignText):
+            raise UnescapedText(f"design text {value[:40]!r} rendered without a writer")
+        if strict and isinstance(value, str) and not PLAIN_TOKEN.match(value):
+            raise UnescapedText(f"text {value[:40]!r} rendered without a writer in a code template")
+        return value
+
+    def ljust(value, width: int):
+        padded = str(value).ljust(width)
+        return Written(padded) if isinstance(value, Written) or PLAIN_TOKEN.match(str(value)) else padded
+
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(folder),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        trim_blocks=trim,
+        lstrip_blocks=trim,
+        autoescape=False,
+        finalize=finalize,
+    )
+    env.filters.update(WRITERS)
+    env.filters["ljust"] = ljust
+    return env
