@@ -8,11 +8,11 @@
   geometry, as a design sweep wants);
 * the parametric C of a loop type that a design defines itself is generated on
   first use by ``python -m pipeclamp_derive codegen-loop`` in a separate process
-  (this runtime never imports SymPy) into the cache folder (see
-  :func:`pipeclamp.functions.cache_dir`);
+  (this runtime never imports SymPy) into a cache entry (:mod:`pipeclamp.cache`)
+  whose key covers the loop's whole description and the derivation's sources;
 * they are compiled once with the system compiler (``$CC``, default ``cc``,
-  ``-std=c99 -O2``) into a shared library kept in the cache, keyed by a hash of
-  the sources;
+  ``-std=c99 -O2``) into a shared library kept in a cache entry keyed by every
+  source byte, the compiler and the flags, and verified before it is loaded;
 * ctypes releases the GIL during a call, so long arrays are split over the
   machine's cores.
 
@@ -23,21 +23,23 @@ machine without a C compiler, with one warning).
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import json
 import os
+import shlex
 import shutil
 import subprocess
 import sys
-import tempfile
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
-from .errors import GeneratedCodeError
-from .functions import cache_dir, packaged_dir
+from .cache import derive_fingerprint, key_of, warn
+from .cache import entry as cache_entry
+from .errors import GeneratedCodeError, InputError, shown
+from .functions import packaged_dir
 from .params import parameter_keys, parameter_vector
 
 #: The outputs of ``pipeclamp_<hand>_eval_full``, in order.
@@ -51,7 +53,6 @@ _size = ctypes.c_size_t
 _lock = threading.Lock()
 _libraries: dict[str, ctypes.CDLL] = {}
 _hands: dict[str, "CompiledHand | None"] = {}
-_warned = False
 
 
 class CompiledHand:
@@ -133,65 +134,91 @@ def _pool(workers: int) -> ThreadPoolExecutor:
 
 def _manifest(folder: Path) -> dict:
     try:
-        return json.loads((folder / "manifest.json").read_text())
+        data = json.loads((folder / "manifest.json").read_text())
     except (OSError, ValueError):
         return {}
+    return data if isinstance(data, dict) else {}
 
 
-def _sources(hand) -> tuple[Path, list[str] | None]:
-    """C sources for ``hand`` and, for parametric use, its loop's parameter names.
+def _loop_params(manifest: dict, loop: str, where: Path) -> list[dict]:
+    try:
+        params = manifest["loops"][loop]["params"]
+        parameter_keys(params)
+        return params
+    except (TypeError, KeyError, GeneratedCodeError):
+        raise GeneratedCodeError(f"the generated C of loop '{loop}' in {where} lists no valid parameters") from None
 
-    The hand's own specialized code where the packaged sources have it, else its
-    loop type's parametric code: packaged, or generated once per loop type.
+
+def _sources(hand) -> tuple[Path, list[dict] | None]:
+    """C sources for ``hand`` and, for parametric use, its loop's parameter entries.
+
+    The hand's own specialized code where the packaged sources have it, else its loop type's
+    parametric code: packaged, or generated once per loop type into a verified cache entry whose
+    key covers the loop's whole description (its prose goes into the sources) and the derivation.
     """
-    from . import __version__
-
     packaged = packaged_dir() / "c"
     manifest = _manifest(packaged)
     if manifest.get("hands", {}).get(hand.name) == hand.digest:
         return packaged, None
     entry = manifest.get("loops", {}).get(hand.loop.name)
-    if entry and entry["digest"] == hand.loop.digest:
-        return packaged, entry["params"]
-    folder = cache_dir() / "c-src" / f"loop-{hand.loop.name}-{hand.loop.digest}-{__version__}"
-    if not (folder / "manifest.json").exists():
-        folder.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=".tmp-"))
-        cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen-loop", "--name", hand.loop.name, "--out", str(tmp)]
-        proc = subprocess.run(cmd, input=hand.loop.source, text=True, capture_output=True, timeout=600)
+    if entry and entry.get("digest") == hand.loop.digest:
+        return packaged, _loop_params(manifest, hand.loop.name, packaged)
+    name, source = hand.loop.name, hand.loop.source
+
+    def generate(tmp: Path) -> None:
+        cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen-loop", "--name", name, "--out", str(tmp)]
+        proc = subprocess.run(cmd, input=source, text=True, capture_output=True, timeout=600)
         if proc.returncode != 0:
-            shutil.rmtree(tmp, ignore_errors=True)
             last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
-            raise GeneratedCodeError(f"generating C for loop '{hand.loop.name}' failed: {last}")
-        try:
-            tmp.rename(folder)
-        except OSError:  # another process was first
-            shutil.rmtree(tmp, ignore_errors=True)
-    return folder, _manifest(folder)["loops"][hand.loop.name]["params"]
+            raise GeneratedCodeError(f"generating C for loop '{name}' failed: {last}")
+
+    key = key_of("c-src", name, source, derive_fingerprint(), ca.__version__)
+    folder = cache_entry("c-src", name, key, generate)
+    return folder, _loop_params(_manifest(folder), name, folder)
+
+
+#: Flags of the library the runtime compiles for itself.
+LIBRARY_FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
+
+
+def compiler() -> tuple[list[str], str]:
+    """The C compiler (``$CC``, default ``cc``, split like a shell command) and a fingerprint of it
+    (its resolved path, size and modification time), for cache keys."""
+    try:
+        argv = shlex.split(os.environ.get("CC", "cc"))
+    except ValueError:
+        raise GeneratedCodeError("CC: not a valid command line") from None
+    exe = shutil.which(argv[0]) if argv else None
+    if exe is None:
+        raise GeneratedCodeError(f"no C compiler {shlex.join(argv) or repr('')} on this machine (set CC)")
+    real = os.path.realpath(exe)
+    st = os.stat(real)
+    return [exe, *argv[1:]], f"{shlex.join(argv)}|{real}|{st.st_size}|{st.st_mtime_ns}"
 
 
 def build_library(src: Path) -> Path:
-    """Compile the sources in ``src`` into a cached shared library; return its path."""
-    sources = sorted(p for p in src.glob("*.[ch]") if p.name != "example.c")
-    h = hashlib.sha256()
-    for p in sources:
-        h.update(p.name.encode() + b"\0" + p.read_bytes())
-    cc = os.environ.get("CC", "cc")
-    h.update(cc.encode())
-    lib = cache_dir() / "c-lib" / h.hexdigest()[:16] / "libpipeclamp.so"
-    if lib.exists():
-        return lib
-    if shutil.which(cc) is None:
-        raise GeneratedCodeError(f"no C compiler '{cc}' on this machine (set CC)")
-    lib.parent.mkdir(parents=True, exist_ok=True)
-    tmp = lib.with_name(f".tmp-{os.getpid()}-{threading.get_ident()}.so")
-    cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", "-o", str(tmp)]
-    cmd += [str(src / n) for n in ("pipeclamp.c", "pipeclamp_kernels.c")] + ["-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise GeneratedCodeError(f"compiling {src} failed: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
-    tmp.replace(lib)
-    return lib
+    """Compile the sources in ``src`` into a shared library in a verified cache entry; return its path.
+
+    The entry's key covers every source byte, the compiler and the flags; an entry that fails
+    verification (a corrupt or foreign library) is rebuilt with one warning.
+    """
+    names = ("pipeclamp.c", "pipeclamp_kernels.c", "pipeclamp.h", "pipeclamp_kernels.h")
+    try:
+        sources = {n: (src / n).read_bytes() for n in names}
+    except OSError as exc:
+        raise GeneratedCodeError(f"C sources in {src} cannot be read ({exc.strerror or exc})") from None
+    cc, identity = compiler()
+    key = key_of("c-lib", *[x for n in names for x in (n, sources[n])], identity, *LIBRARY_FLAGS)
+
+    def compile_into(tmp: Path) -> None:
+        for n, data in sources.items():
+            (tmp / n).write_bytes(data)
+        cmd = [*cc, *LIBRARY_FLAGS, "-o", "libpipeclamp.so", "pipeclamp.c", "pipeclamp_kernels.c", "-lm"]
+        proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise GeneratedCodeError(f"compiling {src} failed: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
+
+    return cache_entry("c-lib", "libpipeclamp", key, compile_into) / "libpipeclamp.so"
 
 
 def _load(path: Path) -> ctypes.CDLL:
@@ -202,6 +229,15 @@ def _load(path: Path) -> ctypes.CDLL:
 
 
 _UNSET = object()
+BACKENDS = ("c", "casadi")
+
+
+def backend() -> str:
+    """The evaluation backend: ``$PIPECLAMP_BACKEND``, ``c`` (default) or ``casadi``."""
+    value = os.environ.get("PIPECLAMP_BACKEND", "c")
+    if value.lower() not in BACKENDS:
+        raise InputError(f"PIPECLAMP_BACKEND: must be 'c' or 'casadi', got {shown(value)}")
+    return value.lower()
 
 
 def compiled_hand(hand) -> CompiledHand | None:
@@ -212,20 +248,19 @@ def compiled_hand(hand) -> CompiledHand | None:
     result = _hands.get(hand.digest, _UNSET)
     if result is not _UNSET:
         return result
-    global _warned
+    use_c = backend() == "c"
     with _lock:
         if hand.digest in _hands:
             return _hands[hand.digest]
         result = None
-        if os.environ.get("PIPECLAMP_BACKEND", "c").lower() != "casadi":
+        if use_c:
             try:
                 src, params = _sources(hand)
                 path = build_library(src)
                 result = CompiledHand(_load(path), hand, path, params)
             except (GeneratedCodeError, OSError, subprocess.SubprocessError, AttributeError) as exc:
-                if not _warned:
-                    print(f"pipeclamp: compiled C unavailable ({exc}); using CasADi's virtual machine", file=sys.stderr)
-                    _warned = True
+                warn(f"compiled C unavailable ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}); "
+                     "using CasADi's virtual machine")
         _hands[hand.digest] = result
         return result
 
@@ -247,9 +282,7 @@ def build_folder(folder: Path) -> list[Path]:
 
     Uses ``$CC`` (default ``cc``) with -std=c99 -O2 -Wall -Wextra -Werror.
     """
-    cc = os.environ.get("CC", "cc")
-    if shutil.which(cc) is None:
-        raise GeneratedCodeError(f"no C compiler '{cc}' on this machine (set CC)")
+    cc, _ = compiler()
     folder = Path(folder)
 
     def run(cmd):
@@ -261,13 +294,13 @@ def build_folder(folder: Path) -> list[Path]:
     objs = []
     for src in ("pipeclamp.c", "pipeclamp_kernels.c"):
         obj = src.replace(".c", ".o")
-        run([cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])
+        run([*cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])
         objs.append(obj)
     run(["ar", "rcs", "libpipeclamp.a", *objs])
-    run([cc, "-shared", "-o", "libpipeclamp.so", *objs, "-lm"])
+    run([*cc, "-shared", "-o", "libpipeclamp.so", *objs, "-lm"])
     built = [folder / "libpipeclamp.a", folder / "libpipeclamp.so"]
     if (folder / "example.c").exists():
-        run([cc, *STRICT_FLAGS, "-o", "example", "example.c", "libpipeclamp.a", "-lm"])
+        run([*cc, *STRICT_FLAGS, "-o", "example", "example.c", "libpipeclamp.a", "-lm"])
         built.append(folder / "example")
     return built
 

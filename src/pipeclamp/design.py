@@ -222,6 +222,8 @@ class Hand:
         payload = {
             "name": self.name,
             "loop": self.loop.digest,
+            "loop_name": self.loop.name,
+            "loop_source": hashlib.sha256(self.loop.source.encode()).hexdigest(),
             "table": {k: _hex_floats(v) for k, v in table.items() if k != "loop"},
             "branch": self.branch,
             "claws": self.claws,

@@ -2,17 +2,15 @@
 
 The functions of the built-in loop types ship in ``pipeclamp.generated`` (the
 repository's ``generated/``). A loop type that a design file defines itself is
-derived on first use into a cache folder (``$PIPECLAMP_CACHE``, else
-``$XDG_CACHE_HOME/pipeclamp`` or ``~/.cache/pipeclamp``), in a separate Python
-process, so that the runtime never imports SymPy; later uses load the cache.
-Each loop is identified by the digest of its vectors, so an edited loop is
-derived again and a stale generated tree is refused.
+derived on first use into the cache (:mod:`pipeclamp.cache`), in a separate
+Python process, so that the runtime never imports SymPy; later uses load the
+verified cache entry, whose key covers the loop's whole description and the
+derivation's sources. A stale generated tree is refused.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -22,6 +20,8 @@ from pathlib import Path
 
 import casadi as ca
 
+from .cache import cache_dir, derive_fingerprint, key_of
+from .cache import entry as cache_entry
 from .errors import GeneratedCodeError
 from .loop import LoopSpec
 from .params import parameter_keys
@@ -52,14 +52,6 @@ def packaged_dir() -> Path:
     return Path(str(resources.files("pipeclamp.generated")))
 
 
-def cache_dir() -> Path:
-    env = os.environ.get("PIPECLAMP_CACHE")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "pipeclamp"
-
-
 def _read_manifest(folder: Path) -> dict | None:
     try:
         return json.loads((folder / "manifest.json").read_text())
@@ -81,6 +73,16 @@ def _load(folder: Path, entry: dict, name: str) -> LoopFunctions:
     )
 
 
+def _loop_entry(manifest: dict | None, name: str, where: Path) -> dict:
+    try:
+        entry = manifest["loops"][name]
+        if not isinstance(entry, dict) or not isinstance(entry["file"], str) or not isinstance(entry["params"], list):
+            raise TypeError
+        return entry
+    except (TypeError, KeyError):
+        raise GeneratedCodeError(f"the generated functions of loop '{name}' in {where} are incomplete") from None
+
+
 @lru_cache(maxsize=None)
 def _functions(name: str, digest: str, source: str) -> LoopFunctions:
     packaged = _read_manifest(packaged_dir())
@@ -93,18 +95,13 @@ def _functions(name: str, digest: str, source: str) -> LoopFunctions:
                 f"generated functions of loop '{name}' are stale (digest {entry['digest']} != {digest}): "
                 "run `pipeclamp derive` in the source tree"
             )
-    folder = cache_dir() / f"{name}-{digest}"
-    manifest = _read_manifest(folder)
-    if not (manifest and name in manifest.get("loops", {})):
-        _derive_into(folder, name, source)
-        manifest = _read_manifest(folder)
-        if not (manifest and name in manifest.get("loops", {})):
-            raise GeneratedCodeError(f"deriving loop '{name}' wrote no functions into {folder}")
-    return _load(folder, manifest["loops"][name], name)
+    key = key_of("loop-functions", name, source, derive_fingerprint(), ca.__version__)
+    folder = cache_entry("loops", name, key, lambda tmp: _derive_into(tmp, name, source))
+    return _load(folder, _loop_entry(_read_manifest(folder), name, folder), name)
 
 
 def _derive_into(folder: Path, name: str, source: str) -> None:
-    print(f"pipeclamp: deriving loop '{name}' (first use; cached in {folder})", file=sys.stderr)
+    print(f"pipeclamp: deriving loop '{name}' (first use; cached in {cache_dir()})", file=sys.stderr)
     cmd = [sys.executable, "-m", "pipeclamp_derive", "loop", "--name", name, "--out", str(folder)]
     try:
         proc = subprocess.run(cmd, input=source, text=True, capture_output=True, timeout=600)
