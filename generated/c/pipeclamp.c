@@ -14,6 +14,14 @@ static int pipeclamp_finite4(double a, double b, double c, double d) {
   return isfinite(a) && isfinite(b) && isfinite(c) && isfinite(d);
 }
 
+static int pipeclamp_all_finite(const double *x, int n) {
+  int i;
+  for (i = 0; i < n; ++i) {
+    if (!isfinite(x[i])) return 0;
+  }
+  return 1;
+}
+
 /* ---- hand "master" ---- */
 /* angle ranges over the stroke: phi1 1.3272892047111404 +- 0.18757 rad (arctangent of degree 7 in t^2); phi2 -0.27778797690018409 +- 0.0450926 rad (arctangent of degree 4 in t^2) */
 
@@ -28,6 +36,7 @@ int pipeclamp_master_eval(double s, double sdot, double sddot, double moment, do
   if (!(s >= PIPECLAMP_MASTER_S_MIN && s <= PIPECLAMP_MASTER_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_master_eval(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -43,6 +52,7 @@ int pipeclamp_master_eval_full(double s, double sdot, double sddot, double momen
   if (!(s >= PIPECLAMP_MASTER_S_MIN && s <= PIPECLAMP_MASTER_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_master_full(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -89,6 +99,7 @@ int pipeclamp_positioning_eval(double s, double sdot, double sddot, double momen
   if (!(s >= PIPECLAMP_POSITIONING_S_MIN && s <= PIPECLAMP_POSITIONING_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_positioning_eval(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -104,6 +115,7 @@ int pipeclamp_positioning_eval_full(double s, double sdot, double sddot, double 
   if (!(s >= PIPECLAMP_POSITIONING_S_MIN && s <= PIPECLAMP_POSITIONING_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_positioning_full(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -150,6 +162,7 @@ int pipeclamp_adjusting_eval(double s, double sdot, double sddot, double moment,
   if (!(s >= PIPECLAMP_ADJUSTING_S_MIN && s <= PIPECLAMP_ADJUSTING_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_adjusting_eval(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -165,6 +178,7 @@ int pipeclamp_adjusting_eval_full(double s, double sdot, double sddot, double mo
   if (!(s >= PIPECLAMP_ADJUSTING_S_MIN && s <= PIPECLAMP_ADJUSTING_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_adjusting_full(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -226,6 +240,7 @@ int pipeclamp_eq1_eval_parametric(const double params[PIPECLAMP_EQ1_N_PARAMS], d
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_kernel_eq1_parametric(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -244,6 +259,7 @@ int pipeclamp_eq1_eval_parametric_full(const double params[PIPECLAMP_EQ1_N_PARAM
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_kernel_eq1_parametric_full(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -295,6 +311,7 @@ int pipeclamp_eq3_eval_parametric(const double params[PIPECLAMP_EQ3_N_PARAMS], d
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_kernel_eq3_parametric(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -313,6 +330,7 @@ int pipeclamp_eq3_eval_parametric_full(const double params[PIPECLAMP_EQ3_N_PARAM
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_kernel_eq3_parametric_full(arg, res, iw, w, 0);
   if (!(closure >= 0.0)) return PIPECLAMP_E_NO_CLOSURE;
+  if (!pipeclamp_all_finite(buf, (int)(sizeof buf / sizeof buf[0]))) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }

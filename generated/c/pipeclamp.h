@@ -52,6 +52,8 @@ extern "C" {
 #define PIPECLAMP_E_NO_CLOSURE (-3)
 /* a parameter is invalid: branch not +1 or -1, or a length not positive */
 #define PIPECLAMP_E_PARAM (-4)
+/* the inputs are finite but a result is not (an overflow: an input far too large) */
+#define PIPECLAMP_E_RANGE (-5)
 
 #define PIPECLAMP_EVAL_N 7
 #define PIPECLAMP_FULL_N 10

@@ -44,6 +44,8 @@ from .params import parameter_keys, parameter_vector
 
 #: The outputs of ``pipeclamp_<hand>_eval_full``, in order.
 FULL_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "dphi1_ds", "d2phi1_ds2")
+#: The return codes of the C API (pipeclamp.h).
+E_NOT_FINITE, E_STROKE, E_NO_CLOSURE, E_PARAM, E_RANGE = -1, -2, -3, -4, -5
 #: Arrays at least this long are split over the cores.
 PARALLEL_MIN = 200_000
 
@@ -83,24 +85,24 @@ class CompiledHand:
         self._n.restype = ctypes.c_int
         self._workers = max(1, min(4, os.cpu_count() or 1))
 
-    def point(self, s: float, sdot: float, sddot: float, moment: float) -> tuple | None:
-        """The 10 outputs at one point, or None where the inputs are refused."""
+    def point(self, s: float, sdot: float, sddot: float, moment: float) -> tuple[int, tuple | None]:
+        """(0, the 10 outputs) at one point, or (a negative PIPECLAMP_E_* code, None) where it is refused."""
         if self.parametric and not (self._stroke[0] <= s <= self._stroke[1]):
-            return None
+            return E_STROKE, None
         buf = (_dbl * 10)()
-        if self._full(*self._lead, s, sdot, sddot, moment, buf):
-            return None
-        return tuple(buf)
+        rc = self._full(*self._lead, s, sdot, sddot, moment, buf)
+        return (rc, None) if rc else (0, tuple(buf))
 
-    def arrays(self, inputs: list[np.ndarray], n: int) -> np.ndarray | None:
-        """Evaluate n points, or None where an input is refused.
+    def arrays(self, inputs: list[np.ndarray], n: int) -> tuple[int, int, np.ndarray | None]:
+        """Evaluate n points: (0, 0, outputs), or (the first PIPECLAMP_E_* code met, its point, None).
 
         Each input is a contiguous float array of n values, or of 1 (repeated).
         """
         if self.parametric:
             s = inputs[0]
-            if not (np.all(s >= self._stroke[0]) and np.all(s <= self._stroke[1])):
-                return None
+            outside = (s < self._stroke[0]) | (s > self._stroke[1])
+            if np.any(outside):
+                return E_STROKE, int(np.argmax(outside)), None
         out = np.empty((10, n))
         chunks = self._workers if n >= PARALLEL_MIN else 1
         bounds = [n * k // chunks for k in range(chunks + 1)]
@@ -119,7 +121,10 @@ class CompiledHand:
             codes = [run(0, n)]
         else:
             codes = list(_pool(chunks).map(lambda k: run(bounds[k], bounds[k + 1]), range(chunks)))
-        return None if any(rc for rc, _ in codes) else out
+        for rc, at in codes:
+            if rc:
+                return rc, at, None
+        return 0, 0, out
 
 
 _pools: dict[int, ThreadPoolExecutor] = {}
@@ -315,7 +320,7 @@ def check_folder(design, folder: Path, points: int = 101) -> dict[str, float]:
         ch = CompiledHand(lib, hand, Path(folder))
         s = np.linspace(hand.stroke[0], hand.stroke[1], points)
         v, a, m = 0.05 * np.cos(7 * s), 0.5 * np.sin(11 * s), 3.0 * np.cos(5 * s)
-        got = ch.arrays([np.ascontiguousarray(x) for x in (s, v, a, m)], points)
+        _, _, got = ch.arrays([np.ascontiguousarray(x) for x in (s, v, a, m)], points)
         if got is None:
             raise GeneratedCodeError(f"hand '{hand.name}': the library refused points inside the stroke")
         fns = loop_functions(hand.loop)

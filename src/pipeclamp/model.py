@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 
-from .errors import InputError
-from .compiled import FULL_OUTPUTS, compiled_hand, reset_backends  # noqa: F401 (re-exported)
+from .errors import InputError, shown
+from .compiled import E_NO_CLOSURE, E_RANGE, FULL_OUTPUTS, compiled_hand, reset_backends  # noqa: F401 (re-exported)
 from .functions import loop_functions
 from .params import parameter_vector
 from .state import HandState, MultibodyState, Reactions
@@ -17,14 +17,23 @@ from .state import HandState, MultibodyState, Reactions
 STROKE_TOLERANCE = 1e-12
 
 
+def _at(a: np.ndarray, bad: np.ndarray) -> str:
+    """Where the first bad value of an array input is: `` at index i (k of n values)``; '' for a scalar."""
+    if a.ndim == 0:
+        return ""
+    i = tuple(int(x) for x in np.unravel_index(int(np.argmax(bad)), a.shape))
+    where = i[0] if len(i) == 1 else i
+    return f" at index {where} ({int(np.count_nonzero(bad))} of {a.size} values)"
+
+
 def _finite(name: str, x, unit: str) -> np.ndarray:
     try:
         a = np.asarray(x, dtype=float)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name}: expected a number in {unit}, got {x!r}") from None
-    if not np.all(np.isfinite(a)):
-        bad = a[~np.isfinite(a)].flat[0]
-        raise InputError(f"{name}: must be a finite number in {unit}, got {bad}")
+        raise InputError(f"{name}: expected a number in {unit}, got {shown(x)}") from None
+    bad = ~np.isfinite(a)
+    if np.any(bad):
+        raise InputError(f"{name}: must be a finite number in {unit}, got {a[bad].flat[0]}{_at(a, bad)}")
     return a
 
 
@@ -34,7 +43,8 @@ def check_stroke(hand, s, name: str = "s") -> np.ndarray:
     out = (a < s0 - STROKE_TOLERANCE) | (a > s1 + STROKE_TOLERANCE)
     if np.any(out):
         bad = float(a[out].flat[0])
-        raise InputError(f"{name}: {float(bad)!r} m is outside the stroke of hand '{hand.name}': valid range [{s0:g}, {s1:g}] m")
+        raise InputError(f"{name}: {bad!r} m{_at(a, out)} is outside the stroke of hand '{hand.name}': "
+                         f"valid range [{s0:g}, {s1:g}] m")
     return np.clip(a, s0, s1)
 
 
@@ -79,14 +89,14 @@ def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
             and type(moment) in _NUMBER:
         # the single-point path of control loops: no numpy
         try:
-            vals = compiled.point(s, sdot, sddot, moment)
+            rc, vals = compiled.point(s, sdot, sddot, moment)
         except (ctypes.ArgumentError, OverflowError):  # an int too large for a double
-            vals = None
+            rc, vals = E_RANGE, None
         if vals is None:
-            s = float(_validated(hand, s, sdot, sddot, moment)[0])  # names the bad input, or clips s
-            vals = compiled.point(s, sdot, sddot, moment)
+            s, sdot, sddot, moment = (float(x) for x in _validated(hand, s, sdot, sddot, moment))  # names a bad input
+            rc, vals = compiled.point(s, sdot, sddot, moment)
             if vals is None:
-                raise InputError(f"hand '{hand.name}': the loop cannot be evaluated at s = {s:.10g} m")
+                _refused(hand, rc, (s, sdot, sddot, moment))
         return HandState(hand.name, float(s), float(sdot), float(sddot), float(moment), *vals)
 
     arrays, shape = _input_arrays(s, sdot, sddot, moment)
@@ -99,20 +109,22 @@ def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
         flat = [a.reshape(-1) if a.size == 1 or a.shape == shape else np.broadcast_to(a, shape).reshape(-1)
                 for a in arrays]
         flat = [np.ascontiguousarray(a) for a in flat]
-        out = compiled.arrays(flat, n)
+        rc, at, out = compiled.arrays(flat, n)
         if out is None:
             arrays = list(_validated(hand, *arrays))  # names the bad input, or clips s
             flat[0] = np.ascontiguousarray(np.broadcast_to(arrays[0], shape).reshape(-1))
-            out = compiled.arrays(flat, n)
+            rc, at, out = compiled.arrays(flat, n)
             if out is None:
-                raise InputError(f"hand '{hand.name}': the compiled code refuses some points inside the stroke")
+                _refused(hand, rc, [float(a[at if a.size > 1 else 0]) for a in flat], (at, n))
         res = dict(zip(_OUTPUTS, out))
     else:
         arrays = list(_validated(hand, *arrays))
         fns = loop_functions(hand.loop)
         params = parameter_vector(hand, fns.params)
         rows = {k: np.broadcast_to(v, shape).reshape(1, n) for k, v in zip(("s", "sdot", "sddot", "moment"), arrays)}
-        res = {k: np.asarray(v) for k, v in fns.state(params=params, **rows).items()}
+        with np.errstate(all="ignore"):
+            res = {k: np.asarray(v) for k, v in fns.state(params=params, **rows).items()}
+        check_results(hand, {k: res[k] for k in _OUTPUTS}, rows)
     if shape == ():
         values = [float(a) for a in arrays] + [float(res[k].reshape(())) for k in _OUTPUTS]
         return HandState(hand.name, *values)
@@ -120,11 +132,36 @@ def evaluate_state(hand, s, sdot=0.0, sddot=0.0, moment=0.0) -> HandState:
     return HandState(hand.name, *values)
 
 
+def _refused(hand, rc: int, point, index: tuple[int, int] | None = None):
+    """Raise the InputError for a point the C code refused although its inputs are valid."""
+    s, sdot, sddot, moment = point
+    at = f" (point {index[0]} of {index[1]})" if index else ""
+    state = f"s = {s:.10g} m, sdot = {sdot:.6g} m/s, sddot = {sddot:.6g} m/s^2, moment = {moment:.6g} N*m{at}"
+    if rc == E_RANGE:
+        raise InputError(f"hand '{hand.name}': the result is not finite at {state}: the inputs are too large")
+    if rc == E_NO_CLOSURE:
+        raise InputError(f"hand '{hand.name}': the loop cannot close at {state}")
+    raise InputError(f"hand '{hand.name}': the compiled code refuses {state} (code {rc})")
+
+
+def check_results(hand, results: dict, inputs: dict) -> None:
+    """InputError naming the first point where a result is not finite (an overflow from inputs too large)."""
+    bad = None
+    for v in results.values():
+        b = ~np.isfinite(np.asarray(v, dtype=float).reshape(-1))
+        bad = b if bad is None else bad | b
+    if bad is not None and np.any(bad):
+        i = int(np.argmax(bad))
+        vals = [float(np.asarray(inputs[k]).reshape(-1)[i if np.size(inputs[k]) > 1 else 0])
+                for k in ("s", "sdot", "sddot", "moment")]
+        _refused(hand, E_RANGE, vals, (i, bad.size) if bad.size > 1 else None)
+
+
 def _as_array(x, name: str, unit: str) -> np.ndarray:
     try:
         return np.asarray(x, dtype=float)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name}: expected a number in {unit}, got {x!r}") from None
+        raise InputError(f"{name}: expected a number in {unit}, got {shown(x)}") from None
 
 
 def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool = True) -> MultibodyState:
@@ -140,7 +177,10 @@ def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool 
         for k in ("mu_static", "mu_dynamic"):
             p[names.index(("hand", k))] = 0.0
     rows = {k: np.broadcast_to(v, shape).reshape(1, n) for k, v in zip(("s", "sdot", "sddot", "moment"), arrays)}
-    res = {k: np.asarray(v) for k, v in fn(params=p, **rows).items()} if n else None
+    with np.errstate(all="ignore"):
+        res = {k: np.asarray(v) for k, v in fn(params=p, **rows).items()} if n else None
+    if res is not None:
+        check_results(hand, res, rows)
 
     def get(k):
         if res is None:

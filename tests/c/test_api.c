@@ -59,6 +59,11 @@ int main(void) {
   check(pipeclamp_adjusting_eval(0.0, 0, 0, 0, out) == PIPECLAMP_E_STROKE, "adjusting before its stroke");
   fill(full, PIPECLAMP_FULL_N);
   check(pipeclamp_positioning_eval_full(1.0, 0, 0, 0, full) == PIPECLAMP_E_STROKE && untouched(full, PIPECLAMP_FULL_N), "eval_full beyond");
+  fill(out, PIPECLAMP_EVAL_N);
+  check(pipeclamp_master_eval(0.22, 1e200, 0, 0, out) == PIPECLAMP_E_RANGE && untouched(out, PIPECLAMP_EVAL_N), "overflowing sdot");
+  check(pipeclamp_master_eval(0.22, 0, 0, 1e308, out) == PIPECLAMP_E_RANGE && untouched(out, PIPECLAMP_EVAL_N), "overflowing moment");
+  fill(full, PIPECLAMP_FULL_N);
+  check(pipeclamp_master_eval_full(0.22, 0, 1e308, 1e308, full) == PIPECLAMP_E_RANGE && untouched(full, PIPECLAMP_FULL_N), "overflowing eval_full");
 
   /* arrays: increments, layout, the failing index */
   rc = pipeclamp_master_eval_n(3, s, 1, &zero, 0, &zero, 0, &zero, 0, many, 3, &where);
@@ -91,6 +96,8 @@ int main(void) {
   check(pipeclamp_eq1_eval_parametric(params, 0.22, 0, 0, 0, out) == PIPECLAMP_E_NOT_FINITE, "NaN parameter");
   pipeclamp_master_params(params);
   check(pipeclamp_eq1_eval_parametric(params, NAN, 0, 0, 0, out) == PIPECLAMP_E_NOT_FINITE, "parametric NaN s");
+  fill(out, PIPECLAMP_EVAL_N);
+  check(pipeclamp_eq1_eval_parametric(params, 0.22, 1e200, 0, 0, out) == PIPECLAMP_E_RANGE && untouched(out, PIPECLAMP_EVAL_N), "parametric overflow");
 
   printf("%d passed, %d failed\n", passed, failed);
   return failed != 0;
