@@ -41,7 +41,7 @@ def main() -> int:
     f = fns.state
     fmap = f.map(N)
     row = s.reshape(1, -1)
-    from pipeclamp_derive.generate import loop_program
+    from pipeclamp_derive.state_program import loop_program
 
     prog = loop_program(hand.loop)
     inl = prog.inline_outputs()

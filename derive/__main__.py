@@ -1,11 +1,14 @@
 """Command line of the derivation: ``python -m pipeclamp_derive``.
 
-* ``all [--design FILE] [--out DIR]``: regenerate the whole generated tree;
-* ``codegen [--design FILE] --out DIR``: the C library sources of a design;
+* ``all [--design FILE] [--out DIR] [--force]``: regenerate the whole generated tree;
+* ``codegen [--design FILE] --out DIR [--force]``: the C library sources of a design;
 * ``codegen-hand --out DIR``: the same for one hand given as JSON on standard input;
 * ``codegen-loop --name NAME --out DIR``: the parametric C of one loop type (table as JSON on stdin);
 * ``loop --name NAME --out DIR``: derive one loop type whose table (JSON) is on
   standard input; the runtime calls this to derive a design's own loop type.
+
+Every output folder is an :class:`pipeclamp.outdir.OutputFolder`: files pipeclamp did not write
+are refused (``--force``: left alone). Errors print one line and exit with status 2.
 """
 
 from __future__ import annotations
@@ -13,9 +16,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from pipeclamp.errors import PipeclampError
+
+
+def _out(p, default=None, help_text="output folder"):
+    p.add_argument("--out", default=default, required=default is None, help=help_text)
+    p.add_argument("--force", action="store_true", help="write beside files pipeclamp did not write (never over them)")
 
 
 def main(argv=None) -> int:
@@ -23,57 +30,65 @@ def main(argv=None) -> int:
     sub = ap.add_subparsers(dest="cmd", required=True)
     a = sub.add_parser("all", help="regenerate the whole generated tree")
     a.add_argument("--design", help="design file (TOML); default: the embedded reference design")
-    a.add_argument("--out", default="generated", help="output folder (default: ./generated)")
+    _out(a, "generated", "output folder (default: ./generated)")
     cg = sub.add_parser("codegen", help="write the C library sources of a design")
     cg.add_argument("--design", help="design file (TOML); default: the embedded reference design")
-    cg.add_argument("--out", required=True, help="output folder")
+    _out(cg)
     ch = sub.add_parser("codegen-hand", help="write the C library sources of one hand (Hand.to_json() on stdin)")
-    ch.add_argument("--out", required=True, help="output folder")
+    _out(ch)
     cl = sub.add_parser("codegen-loop", help="write the parametric C of one loop type (its table as JSON on stdin)")
     cl.add_argument("--name", required=True)
-    cl.add_argument("--out", required=True, help="output folder")
+    _out(cl)
     lp = sub.add_parser("loop", help="derive one loop type (its table as JSON on stdin)")
     lp.add_argument("--name", required=True)
-    lp.add_argument("--out", required=True)
+    _out(lp)
     args = ap.parse_args(argv)
     try:
-        if args.cmd == "all":
+        from pipeclamp.outdir import OutputFolder
+
+        if args.cmd in ("all", "codegen"):
             from pipeclamp.design import load_design
 
-            from .generate import generate
+            design = load_design(args.design)  # before the folder is touched
+        with OutputFolder(args.out, force=args.force) as out:
+            if args.cmd == "all":
+                from .build import generate
 
-            for p in generate(load_design(args.design), Path(args.out)):
-                print(p)
-        elif args.cmd == "codegen":
-            from pipeclamp.design import load_design
+                files = generate(design, out)
+            elif args.cmd == "codegen":
+                from .codegen import write_c
 
-            from .codegen import write_c
+                files = write_c(design, out)
+            elif args.cmd == "codegen-hand":
+                from pipeclamp.design import hand_from_json
 
-            for p in write_c(load_design(args.design), Path(args.out)):
-                print(p)
-        elif args.cmd == "codegen-hand":
-            from pipeclamp.design import hand_from_json
+                from .codegen import write_c_hands
 
-            from .codegen import write_c_hands
+                files = write_c_hands([hand_from_json(sys.stdin.read())], out, "<hand>", "")
+            elif args.cmd == "codegen-loop":
+                from pipeclamp.loop import check_name, parse_loop
 
-            write_c_hands([hand_from_json(sys.stdin.read())], Path(args.out), "<hand>", "")
-        elif args.cmd == "codegen-loop":
-            from pipeclamp.loop import parse_loop
+                from .codegen import write_c_hands
 
-            from .codegen import write_c_hands
+                spec = parse_loop(check_name(args.name, "loops"), json.loads(sys.stdin.read()))
+                files = write_c_hands([], out, f"<loop {spec.name}>", spec.digest, loops=[spec])
+            else:
+                from pipeclamp.loop import check_name, parse_loop
 
-            spec = parse_loop(args.name, json.loads(sys.stdin.read()))
-            write_c_hands([], Path(args.out), f"<loop {spec.name}>", spec.digest, loops=[spec])
-        else:
-            from pipeclamp.loop import parse_loop
+                from .generate import write_casadi
 
-            from .generate import write_loops
-
-            spec = parse_loop(args.name, json.loads(sys.stdin.read()))
-            write_loops([spec], Path(args.out))
+                spec = parse_loop(check_name(args.name, "loops"), json.loads(sys.stdin.read()))
+                write_casadi([spec], out)
+                files = sorted(out.written)
+        if args.cmd in ("all", "codegen"):
+            for f in files:
+                print(out.path / f)
     except PipeclampError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"pipeclamp: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("pipeclamp: interrupted", file=sys.stderr)
+        return 130
     return 0
 
 

@@ -24,6 +24,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from pipeclamp.outdir import OutputFolder
+
 import casadi as ca
 import sympy as sp
 
@@ -32,9 +34,9 @@ from pipeclamp.state import FIELDS
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
-from .generate import _write_if_changed, loop_program
 from .program import parameter_entry
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
+from .state_program import loop_program
 from .writers import DesignText, environment
 
 KERNELS = "pipeclamp_kernels"
@@ -176,26 +178,24 @@ def render(ctx: dict) -> dict[str, str]:
     return {name: env.get_template(name + ".j2").render(**ctx) for name in names}
 
 
-def write_c(design, out: Path) -> list[Path]:
-    """Write the C library sources for ``design`` into ``out``; return the files."""
-    return write_c_hands(list(design), out, os.path.basename(design.source), design.digest)
+def write_c(design, out: OutputFolder, prefix: str = "") -> list[str]:
+    """Write the C library sources for ``design`` into the folder ``out`` (under ``prefix``); return the files."""
+    return write_c_hands(list(design), out, os.path.basename(design.source), design.digest, prefix=prefix)
 
 
-def write_c_hands(hands, out: Path, source: str, digest: str, loops=()) -> list[Path]:
-    """Write the C library sources for ``hands`` (and the loop types ``loops``) into ``out``."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+def write_c_hands(hands, out: OutputFolder, source: str, digest: str, loops=(), prefix: str = "") -> list[str]:
+    """Write the C library sources for ``hands`` (and the loop types ``loops``) into the folder ``out``."""
     ctx, functions = build_context(hands, source, digest, loops)
     files = {**_kernels_code(functions), **render(ctx)}
     manifest = {
         "generator": ctx["generator"],
         "casadi": ctx["casadi"],
-        "design": {"source": ctx["design_source"], "digest": ctx["design_digest"]},
+        "design": {"source": str(ctx["design_source"]), "digest": ctx["design_digest"]},
         "hands": {h["name"]: h["digest"] for h in ctx["hands"]},
         "loops": {lp["name"]: {"digest": lp["digest"], "params": lp["params"]} for lp in ctx["loops"]},
         "sources": ["pipeclamp.c", f"{KERNELS}.c"],
     }
     files["manifest.json"] = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
     for name, text in files.items():
-        _write_if_changed(out / name, text.encode())
-    return [out / n for n in sorted(files)]
+        out.write(prefix + name, text.encode())
+    return sorted(prefix + n for n in files)

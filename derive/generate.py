@@ -1,41 +1,34 @@
-"""Write the generated tree: CasADi functions, the manifest and the equation reports.
+"""The generated CasADi functions and their manifest.
 
-Layout of ``generated/`` (every file says what produced it; nothing in it is
-edited by hand, and a test regenerates it and compares byte for byte):
+Into an output folder (:class:`pipeclamp.outdir.OutputFolder`):
 
 * ``manifest.json``: derive version, SymPy/CasADi versions, the design's digest,
-  and for every loop type its digest, the function file, and the order, unit
-  and meaning of every input, parameter and output;
-* ``casadi/<loop>_state.casadi``: serialized CasADi Function ``<loop>_state``
-  (inputs s, sdot, sddot, moment, params; outputs phi1 ... force_paper);
-* ``equations.md`` / ``equations.json``: the paper's equations checked;
-* ``__init__.py``: marks the tree as the package ``pipeclamp.generated``.
+  and for every loop type its digest, the function files, and the order, unit
+  and meaning (and, for parameters, the source) of every input, parameter and output;
+* ``casadi/<loop>_<role>.casadi``: serialized CasADi Functions ``<loop>_state``
+  (inputs s, sdot, sddot, moment, params; outputs phi1 ... force_paper) and its
+  roles (position, velocity, ...), the multibody model, and each hand's specialized
+  function ``<hand>_full``.
 """
 
 from __future__ import annotations
 
 import json
 import os
-from pathlib import Path
 
 import casadi as ca
 import sympy as sp
 
 from pipeclamp.design import Design
 from pipeclamp.loop import LoopSpec
+from pipeclamp.outdir import OutputFolder
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
-from .equivalent_model import add_equivalent_model
 from .program import Program, parameter_entry
-from .symbolic_loop import SymbolicLoop
+from .state_program import loop_program
 
 MANIFEST = "manifest.json"
-
-
-def loop_program(spec: LoopSpec, claws: int = 2) -> Program:
-    """The full state program of a loop type: kinematics and the equivalent model."""
-    return add_equivalent_model(SymbolicLoop(spec).kinematics_program(f"{spec.name}_state"), claws)
 
 
 def _io(entries) -> list[dict]:
@@ -66,8 +59,8 @@ def role_function(full: ca.Function, prog: Program, role: str, name: str) -> ca.
                        list(inputs) + ["params"], list(outputs))
 
 
-def write_loop_functions(spec: LoopSpec, out: Path) -> dict:
-    """Derive ``spec``, write its CasADi functions under ``out/casadi`` and return its manifest entry."""
+def write_loop_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") -> dict:
+    """Derive ``spec``, write its CasADi functions under ``<prefix>casadi/`` and return its manifest entry."""
     prog = loop_program(spec)
     full = program_to_function(prog)
     units = {str(sym): (unit, meaning) for sym, unit, meaning in prog.inputs}
@@ -76,7 +69,7 @@ def write_loop_functions(spec: LoopSpec, out: Path) -> dict:
     for role in ROLES:
         fn = full if role == "state" else role_function(full, prog, role, f"{spec.name}_{role}")
         rel = f"casadi/{fn.name()}.casadi"
-        _write_if_changed(out / rel, fn.serialize().encode())
+        out.write(prefix + rel, fn.serialize().encode())
         roles[role] = {
             "function": fn.name(),
             "file": rel,
@@ -93,7 +86,7 @@ def write_loop_functions(spec: LoopSpec, out: Path) -> dict:
     else:
         fn = program_to_function(mb)
         rel = f"casadi/{fn.name()}.casadi"
-        _write_if_changed(out / rel, fn.serialize().encode())
+        out.write(prefix + rel, fn.serialize().encode())
         entry_mb = {
             "function": fn.name(),
             "file": rel,
@@ -125,35 +118,18 @@ def manifest_header(design: Design | None) -> dict:
     }
 
 
-def write_loops(specs, out: Path, design: Design | None = None) -> dict:
-    """Derive and write the functions of ``specs``; write and return the manifest."""
-    out.mkdir(parents=True, exist_ok=True)
+def write_casadi(specs, out: OutputFolder, design: Design | None = None, prefix: str = "") -> dict:
+    """Derive and write the functions of the loop types ``specs`` (and, given a design, its hands'
+    specialized functions), and the manifest; return the manifest."""
     manifest = manifest_header(design)
-    manifest["loops"] = {spec.name: write_loop_functions(spec, out) for spec in specs}
-    _write_if_changed(out / MANIFEST, (json.dumps(manifest, indent=2, sort_keys=True) + "\n").encode())
+    manifest["loops"] = {spec.name: write_loop_functions(spec, out, prefix) for spec in specs}
+    if design is not None:
+        manifest["hands"] = write_hand_functions(design, out, prefix)
+    out.write(prefix + MANIFEST, (json.dumps(manifest, indent=2, sort_keys=True) + "\n").encode())
     return manifest
 
 
-def generate(design: Design, out: Path) -> list[Path]:
-    """Regenerate the whole tree for ``design`` into ``out``; return the files written."""
-    from .codegen import write_c
-    from .report import write_reports
-
-    out = Path(out)
-    used = {h.loop.name: h.loop for h in design}
-    specs = [design.loops[n] for n in sorted(set(used) | {"eq1", "eq3"})]
-    write_loops(specs, out, design)
-    write_hand_functions(design, out)
-    write_c(design, out / "c")
-    _write_if_changed(
-        out / "__init__.py",
-        f'"""Generated by pipeclamp_derive {DERIVE_VERSION} (`pipeclamp derive`); do not edit."""\n'.encode(),
-    )
-    write_reports(design, out)
-    return sorted(p for p in out.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
-
-
-def write_hand_functions(design: Design, out: Path) -> dict:
+def write_hand_functions(design: Design, out: OutputFolder, prefix: str = "") -> dict:
     """Specialized CasADi functions of every hand (constants baked in): ``casadi/<hand>_full.casadi``."""
     from .specialize import FULL_OUT, hand_functions
 
@@ -161,20 +137,7 @@ def write_hand_functions(design: Design, out: Path) -> dict:
     for h in design:
         hf = hand_functions(h, prefix="")
         rel = f"casadi/{hf.full.name()}.casadi"
-        _write_if_changed(out / rel, hf.full.serialize().encode())
+        out.write(prefix + rel, hf.full.serialize().encode())
         entries[h.name] = {"function": hf.full.name(), "file": rel, "inputs": ["s", "sdot", "sddot", "moment"],
                            "outputs": {"out": list(FULL_OUT), "closure": "closure margin (>= 0 where the loop closes)"}}
-    path = out / MANIFEST
-    manifest = json.loads(path.read_text())
-    manifest["hands"] = entries
-    _write_if_changed(path, (json.dumps(manifest, indent=2, sort_keys=True) + "\n").encode())
     return entries
-
-
-def _write_if_changed(path: Path, data: bytes) -> None:
-    if path.exists() and path.read_bytes() == data:
-        return
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_bytes(data)
-    tmp.replace(path)

@@ -524,7 +524,7 @@ def _common_factor(cp, cd, Xa):
 
 def _cross_frame_check(design, frame: Frame, derived_full) -> str:
     """The corrected kinetic equation in the paper's frame against pipeclamp's force_paper (eq1 frame)."""
-    from .generate import loop_program
+    from .state_program import loop_program
 
     r = sp.expand(residual(derived_full))
     F_expr = -r.subs(P.F, 0) / r.diff(P.F)  # the equation is linear in F

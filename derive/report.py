@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import json
 import os
-from pathlib import Path
 
 import sympy as sp
 
+from pipeclamp.outdir import OutputFolder
 from pipeclamp.table1 import check_design
 
 from . import DERIVE_VERSION
@@ -46,10 +46,9 @@ def render_markdown(report: dict) -> str:
     return env.get_template("equations.md.j2").render(**{**report, "design": design})
 
 
-def write_reports(design, out: Path) -> dict:
-    from .generate import _write_if_changed
-
+def write_reports(design, out: OutputFolder) -> dict:
+    """Write ``equations.json`` and ``equations.md`` into the folder ``out``; return the report."""
     report = build_report(design)
-    _write_if_changed(Path(out) / "equations.json", (json.dumps(report, indent=2) + "\n").encode())
-    _write_if_changed(Path(out) / "equations.md", render_markdown(report).encode())
+    out.write("equations.json", (json.dumps(report, indent=2) + "\n").encode())
+    out.write("equations.md", render_markdown(report).encode())
     return report

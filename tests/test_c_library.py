@@ -12,6 +12,7 @@ import pipeclamp
 from pipeclamp.compiled import STRICT_FLAGS, build_folder, check_folder
 from pipeclamp.design import parse_design
 from pipeclamp.model import reset_backends
+from pipeclamp.outdir import OutputFolder
 
 from conftest import ROOT, replace_in_reference
 
@@ -25,7 +26,7 @@ def built(tmp_path_factory):
     folder = tmp_path_factory.mktemp("c")
     for f in GENERATED_C.iterdir():
         shutil.copy(f, folder / f.name)
-    build_folder(folder)
+    build_folder(folder, force=True)  # the copies are not files pipeclamp wrote there
     return folder
 
 
@@ -73,8 +74,9 @@ def test_generation_is_byte_identical(tmp_path):
     text = replace_in_reference("J1 = 0.120", "J1 = 0.125")
     d = parse_design(text, "mine.toml")
     a, b = tmp_path / "a", tmp_path / "b"
-    write_c(d, a)
-    write_c(parse_design(text, "mine.toml"), b)
+    with OutputFolder(a) as fa, OutputFolder(b) as fb:
+        write_c(d, fa)
+        write_c(parse_design(text, "mine.toml"), fb)
     for f in sorted(a.iterdir()):
         assert f.read_bytes() == (b / f.name).read_bytes(), f.name
     assert (a / "pipeclamp.c").read_bytes() != (GENERATED_C / "pipeclamp.c").read_bytes()

@@ -23,11 +23,13 @@ def test_regenerating_changes_nothing(tmp_path):
 
 def test_generation_is_deterministic(tmp_path):
     from pipeclamp.design import BUILTIN_LOOPS
-    from pipeclamp_derive.generate import write_loops
+    from pipeclamp.outdir import OutputFolder
+    from pipeclamp_derive.generate import write_casadi
 
     a, b = tmp_path / "a", tmp_path / "b"
-    write_loops([BUILTIN_LOOPS["eq3"]], a)
-    write_loops([BUILTIN_LOOPS["eq3"]], b)
+    with OutputFolder(a) as fa, OutputFolder(b) as fb:
+        write_casadi([BUILTIN_LOOPS["eq3"]], fa)
+        write_casadi([BUILTIN_LOOPS["eq3"]], fb)
     assert (a / "casadi/eq3_state.casadi").read_bytes() == (b / "casadi/eq3_state.casadi").read_bytes()
     assert (a / "manifest.json").read_bytes() == (b / "manifest.json").read_bytes()
 
@@ -89,7 +91,7 @@ def test_arrays_equal_the_sympy_path(design):
 
     from pipeclamp.functions import loop_functions
     from pipeclamp.params import parameter_vector
-    from pipeclamp_derive.generate import loop_program
+    from pipeclamp_derive.state_program import loop_program
 
     for h in design:
         prog = loop_program(h.loop)

@@ -82,7 +82,7 @@ def test_time_rates_along_a_trajectory(hand):
 
 def _mp_reference(h, s, sdot, sddot, moment):
     """The SymPy derivation evaluated step by step with mpmath at 50 digits."""
-    from pipeclamp_derive.generate import loop_program
+    from pipeclamp_derive.state_program import loop_program
 
     prog = loop_program(h.loop)
     run = prog.evaluator(modules="mpmath")

@@ -22,7 +22,7 @@ import tempfile
 import threading
 from collections.abc import Callable
 from functools import lru_cache
-from importlib import resources
+import importlib.util
 from pathlib import Path
 
 from .errors import GeneratedCodeError
@@ -56,7 +56,10 @@ def key_of(*parts) -> str:
 def derive_fingerprint() -> str:
     """SHA-256 of the derivation's sources and templates: what derives and generates code."""
     h = hashlib.sha256()
-    root = Path(str(resources.files("pipeclamp_derive")))
+    spec = importlib.util.find_spec("pipeclamp_derive")  # finds the package without importing it
+    if spec is None or not spec.submodule_search_locations:
+        raise GeneratedCodeError("the derivation (package pipeclamp_derive) is not installed")
+    root = Path(list(spec.submodule_search_locations)[0])
     for p in sorted(root.rglob("*")):
         if p.is_file() and p.suffix in (".py", ".j2") and "__pycache__" not in p.parts:
             h.update(p.relative_to(root).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")

@@ -282,13 +282,17 @@ def reset_backends() -> None:
 STRICT_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror")
 
 
-def build_folder(folder: Path) -> list[Path]:
+def build_folder(folder: Path, force: bool = False) -> list[Path]:
     """Compile a generated C folder in place: libpipeclamp.a, libpipeclamp.so and the example.
 
-    Uses ``$CC`` (default ``cc``) with -std=c99 -O2 -Wall -Wextra -Werror.
+    Uses ``$CC`` (default ``cc``) with -std=c99 -O2 -Wall -Wextra -Werror. The folder is an
+    :class:`~pipeclamp.outdir.OutputFolder`: the build writes no file pipeclamp did not write.
     """
+    from .outdir import OutputFolder
+
     cc, _ = compiler()
-    folder = Path(folder)
+    out = OutputFolder(folder, force=force)
+    folder = out.path
 
     def run(cmd):
         proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
@@ -299,14 +303,16 @@ def build_folder(folder: Path) -> list[Path]:
     objs = []
     for src in ("pipeclamp.c", "pipeclamp_kernels.c"):
         obj = src.replace(".c", ".o")
+        out.claim(obj)
         run([*cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])
         objs.append(obj)
+    built = [out.claim("libpipeclamp.a"), out.claim("libpipeclamp.so")]
     run(["ar", "rcs", "libpipeclamp.a", *objs])
     run([*cc, "-shared", "-o", "libpipeclamp.so", *objs, "-lm"])
-    built = [folder / "libpipeclamp.a", folder / "libpipeclamp.so"]
     if (folder / "example.c").exists():
+        built.append(out.claim("example"))
         run([*cc, *STRICT_FLAGS, "-o", "example", "example.c", "libpipeclamp.a", "-lm"])
-        built.append(folder / "example")
+    out.close()
     return built
 
 

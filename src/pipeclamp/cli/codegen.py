@@ -14,7 +14,10 @@ NAME = "codegen"
 def add_parser(sub) -> None:
     c = sub.add_parser(NAME, help="write the C library of a design: sources, header, Makefile, CMakeLists.txt, example")
     design_arg(c)
-    c.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    c.add_argument("--out", metavar="DIR", required=True,
+                   help="output folder: new, empty, or one pipeclamp wrote before (its files are replaced, no other)")
+    c.add_argument("--force", action="store_true",
+                   help="write into a folder that holds files pipeclamp did not write (they are left alone)")
     c.add_argument("--build", action="store_true",
                    help="also compile it (libpipeclamp.a, libpipeclamp.so, example; $CC, -std=c99 -Wall -Wextra -Werror -O2) "
                         "and check it against the CasADi functions (relative difference at most 1e-12)")
@@ -22,7 +25,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     design = load_design(args.design)  # validate before anything is written
-    cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen", "--out", args.out]
+    cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen", "--out", args.out] + (["--force"] if args.force else [])
     if args.design:
         cmd += ["--design", args.design]
     proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -33,7 +36,7 @@ def run(args) -> int:
     if args.build:
         from ..compiled import build_folder, check_folder
 
-        for p in build_folder(args.out):
+        for p in build_folder(args.out, force=args.force):
             print(p)
         worst = check_folder(design, args.out)
         for name, err in worst.items():

@@ -13,11 +13,14 @@ NAME = "derive"
 def add_parser(sub) -> None:
     d = sub.add_parser(NAME, help="regenerate CasADi functions and reports from a design (needs SymPy)")
     design_arg(d)
-    d.add_argument("--out", metavar="DIR", default="generated", help="output folder (default: ./generated)")
+    d.add_argument("--out", metavar="DIR", default="generated",
+                   help="output folder (default: ./generated): new, empty, or one pipeclamp wrote before")
+    d.add_argument("--force", action="store_true",
+                   help="write into a folder that holds files pipeclamp did not write (they are left alone)")
 
 
 def run(args) -> int:
-    cmd = [sys.executable, "-m", "pipeclamp_derive", "all", "--out", args.out]
+    cmd = [sys.executable, "-m", "pipeclamp_derive", "all", "--out", args.out] + (["--force"] if args.force else [])
     if args.design:
         cmd += ["--design", args.design]
     return subprocess.call(cmd)

@@ -1,0 +1,182 @@
+"""Folders that pipeclamp writes into (``codegen --out``, ``derive --out``): the user's, not ours.
+
+An :class:`OutputFolder` writes only files it owns. It keeps the list of the files it has written
+in ``.pipeclamp-owned.json`` inside the folder; a folder that holds anything else (a file, a folder
+or a link pipeclamp did not write, apart from Python's ``__pycache__``) is refused with one line,
+unless ``force`` is given, and then the foreign files are left alone: pipeclamp never overwrites
+or deletes a file it did not write. Every file is written to a temporary name in its folder and
+renamed into place, so an interrupted run leaves either the old file or the new one; a symbolic
+link planted in the folder is never followed (it is refused, or with ``force`` replaced as a link,
+its target untouched).
+
+Single files (``--plot``, ``--csv``) are written the same way by :func:`write_file`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path, PurePosixPath
+
+from .errors import InputError, shown
+
+OWNED = ".pipeclamp-owned.json"
+#: Entries of a folder that are nobody's files (Python's byte-code caches).
+TRANSIENT = ("__pycache__",)
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in its folder; never follows a link at ``path``."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)  # replaces a link at path itself, never its target
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def write_file(path, data: bytes, option: str) -> Path:
+    """Write one output file (``option`` names it in errors, e.g. ``--csv``) atomically."""
+    p = Path(path)
+    if str(path) == "":
+        raise InputError(f"{option}: give a file name, not an empty string")
+    if p.is_dir():
+        raise InputError(f"{option} {shown(str(p))}: is a folder, not a file")
+    if not p.parent.is_dir():
+        raise InputError(f"{option} {shown(str(p))}: the folder {shown(str(p.parent))} does not exist")
+    try:
+        _atomic_write(p, data)
+    except OSError as exc:
+        raise InputError(f"{option} {shown(str(p))}: cannot be written ({exc.strerror or exc})") from None
+    return p
+
+
+class OutputFolder:
+    """A folder pipeclamp writes generated files into; see the module docstring.
+
+    ``option`` names the folder's option in errors (``--out``). Use :meth:`write` for every file and
+    :meth:`close` at the end (it records what the folder owns).
+    """
+
+    def __init__(self, path, option: str = "--out", force: bool = False):
+        if path is None or str(path) == "":
+            raise InputError(f"{option}: give a folder, not an empty string")
+        self.path = Path(path)
+        self.option = option
+        self.force = force
+        where = f"{option} {shown(str(self.path))}"
+        if self.path.exists() and not self.path.is_dir():
+            raise InputError(f"{where}: is a file, not a folder")
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"{where}: cannot be created ({exc.strerror or exc})") from None
+        if not os.access(self.path, os.W_OK | os.X_OK):
+            raise InputError(f"{where}: is not writable")
+        self.owned = self._read_owned()
+        self.written: set[str] = set()
+        foreign = self.foreign()
+        if foreign and not force:
+            raise InputError(
+                f"{where}: holds {len(foreign)} file(s) pipeclamp did not write (such as {shown(foreign[0])}); "
+                "give an empty or new folder, or --force to write beside them"
+            )
+
+    def _read_owned(self) -> set[str]:
+        p = self.path / OWNED
+        if p.is_symlink() or not p.is_file():
+            return set()
+        try:
+            data = json.loads(p.read_text())
+        except (OSError, ValueError):
+            return set()
+        files = data.get("files") if isinstance(data, dict) else None
+        return {f for f in files if isinstance(f, str)} if isinstance(files, list) else set()
+
+    def foreign(self) -> list[str]:
+        """Paths (relative, POSIX) in the folder that it does not own."""
+        out = []
+        for dirpath, dirnames, filenames in os.walk(self.path):
+            rel_dir = Path(dirpath).relative_to(self.path)
+            dirnames[:] = [d for d in dirnames if d not in TRANSIENT]
+            for d in list(dirnames):
+                if os.path.islink(os.path.join(dirpath, d)):
+                    out.append((rel_dir / d).as_posix())
+                    dirnames.remove(d)
+            for f in filenames:
+                rel = (rel_dir / f).as_posix()
+                if rel == OWNED and rel_dir == Path("."):
+                    continue
+                full = os.path.join(dirpath, f)
+                if rel not in self.owned or os.path.islink(full):
+                    out.append(rel)
+        return sorted(out)
+
+    def _target(self, rel: str) -> Path:
+        parts = PurePosixPath(rel).parts
+        if not parts or rel.startswith("/") or any(p in ("..", ".", "") for p in parts):
+            raise ValueError(f"not a relative path inside the folder: {rel!r}")
+        cur = self.path
+        for part in parts[:-1]:
+            cur = cur / part
+            if cur.is_symlink() or (cur.exists() and not cur.is_dir()):
+                raise InputError(f"{self.option} {shown(str(self.path))}: {shown(str(cur))} is not a folder of ours")
+            cur.mkdir(exist_ok=True)
+        return cur / parts[-1]
+
+    def write(self, rel: str, data: bytes) -> Path:
+        """Write ``data`` to the folder's file ``rel`` (a relative POSIX path), atomically, unless it
+        already holds exactly these bytes. A file the folder does not own is never touched: that is
+        an error, also with ``force``."""
+        target = self._target(rel)
+        owned = rel in self.owned or rel in self.written
+        if (target.exists() or target.is_symlink()) and not owned:
+            raise InputError(f"{self.option} {shown(str(self.path))}: will not overwrite {shown(rel)}, which pipeclamp did not write")
+        self.written.add(rel)
+        if target.is_symlink():
+            if not self.force:
+                raise InputError(f"{self.option} {shown(str(self.path))}: {shown(rel)} is a symbolic link")
+        elif target.is_file() and target.read_bytes() == data:
+            return target
+        try:
+            _atomic_write(target, data)
+        except OSError as exc:
+            raise InputError(f"{self.option} {shown(str(self.path))}: cannot write {shown(rel)} ({exc.strerror or exc})") from None
+        return target
+
+    def claim(self, rel: str) -> Path:
+        """The path of a file some other program will write (a compiler's output), owned from now on;
+        refused like :meth:`write` if a file pipeclamp did not write is there."""
+        target = self._target(rel)
+        if (target.exists() or target.is_symlink()) and rel not in self.owned and rel not in self.written:
+            raise InputError(f"{self.option} {shown(str(self.path))}: will not overwrite {shown(rel)}, which pipeclamp did not write")
+        if target.is_symlink():
+            target.unlink()  # a link in a file of ours: remove the link, never write through it
+        self.written.add(rel)
+        return target
+
+    def close(self) -> None:
+        """Record the files the folder owns (those it owned before, and those written now)."""
+        files = sorted(self.owned | self.written)
+        data = json.dumps({"note": "files written by pipeclamp; it writes nothing else here", "files": files},
+                          indent=1) + "\n"
+        target = self.path / OWNED
+        if target.is_file() and not target.is_symlink() and target.read_text() == data:
+            return
+        try:
+            _atomic_write(target, data.encode())
+        except OSError as exc:
+            raise InputError(f"{self.option} {shown(str(self.path))}: cannot be written ({exc.strerror or exc})") from None
+
+    def __enter__(self) -> "OutputFolder":
+        return self
+
+    def __exit__(self, kind, value, tb) -> None:
+        if kind is None:
+            self.close()
