@@ -68,7 +68,7 @@ def test_bad_options(design):
         h.optimize(force_max=-1.0)
     with pytest.raises(InputError, match="speed_min: must be a finite number < 0 m/s"):
         h.optimize(speed_min=0.1)
-    with pytest.raises(InputError, match="intervals: must be a whole number >= 2"):
+    with pytest.raises(InputError, match="intervals: must be a whole number from 2 to 20000"):
         h.optimize(intervals=1)
     with pytest.raises(InputError, match="to: 0.3 m is outside the stroke"):
         h.optimize(s_to=0.3)

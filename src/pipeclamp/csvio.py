@@ -7,7 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, shown
+
+#: Largest CSV file read, bytes, and most rows.
+MAX_CSV_BYTES = 64 << 20
+MAX_CSV_ROWS = 1_000_000
 
 
 def read_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = (), what: str = "file") -> dict:
@@ -17,12 +21,24 @@ def read_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = ()
     column is missing, or a value is not a finite number.
     """
     p = Path(path)
-    where = f"{what} {str(p)!r}"
+    where = f"{what} {shown(str(p), 200)}"
     try:
-        with p.open(newline="") as f:
-            rows = list(csv.DictReader(f))
+        if p.is_dir():
+            raise InputError(f"{where}: is a folder, not a file")
+        if p.stat().st_size > MAX_CSV_BYTES:
+            raise InputError(f"{where}: larger than {MAX_CSV_BYTES} bytes, the most a CSV input may be")
+        with p.open(newline="", encoding="utf-8") as f:
+            rows = []
+            for row in csv.DictReader(f):
+                rows.append(row)
+                if len(rows) > MAX_CSV_ROWS:
+                    raise InputError(f"{where}: more than {MAX_CSV_ROWS} rows, the most a CSV input may have")
     except OSError as exc:
         raise InputError(f"{where}: cannot be read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{where}: not valid UTF-8 (at byte {exc.start})") from None
+    except csv.Error as exc:
+        raise InputError(f"{where}: not a valid CSV file ({exc})") from None
     if not rows or not set(required) <= set(rows[0]):
         extra = f" (and optionally {', '.join(optional)})" if optional else ""
         raise InputError(f"{where}: needs a header with the columns {', '.join(required)}{extra}")

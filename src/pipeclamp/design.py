@@ -334,6 +334,8 @@ def load_design(path: str | Path | None = None) -> Design:
     if path is None:
         text, source = reference_design_text(), "<reference design>"
     else:
+        if str(path) == "":
+            raise DesignError("design file: give a file name, not an empty string")
         p = Path(path)
         where = f"design file {shown(str(p), 200)}"
         try:

@@ -30,6 +30,8 @@ from .params import parameter_vector
 
 #: Relative and absolute tolerances of the integrator.
 RTOL, ATOL = 1e-12, 1e-14
+#: Most output steps of a forward run (each is one integrator call): its time budget.
+MAX_STEPS = 100_000
 
 
 class CASADI_OPS:
@@ -154,9 +156,15 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3)
         pass
     elif isinstance(force, bool) or not isinstance(force, (int, float)) or not math.isfinite(force):
         raise InputError(f"force: must be a finite number in N, got {force!r}")
+    steps = duration / dt
+    if not steps <= MAX_STEPS:
+        raise InputError(
+            f"duration: {duration:g} s in steps of dt = {dt:g} s is {steps:.3g} steps, more than the {MAX_STEPS} a "
+            f"forward run may have; shorten it or use dt >= {duration / MAX_STEPS:.3g} s"
+        )
     integ, acc = _step_function(hand, force)
     s0, s1 = hand.stroke
-    n = max(1, int(math.ceil(duration / dt - 1e-9)))
+    n = max(1, int(math.ceil(steps - 1e-9)))
     h = duration / n
     ts, xs = [0.0], [np.array([s0, 0.0])]
     end = "duration"

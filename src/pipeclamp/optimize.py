@@ -56,6 +56,16 @@ from .errors import InputError
 
 #: A result violating a limit by more than this (relative) is not optimal.
 VIOLATION_TOLERANCE = 5e-3
+#: Most intervals of a problem (its time and memory budget): over the stroke, over time, multibody.
+MAX_INTERVALS = {"stroke": 20_000, "time": 1_000, "multibody": 400}
+
+
+def _intervals(intervals, kind: str) -> int:
+    """``intervals`` checked: a whole number from 2 to the budget of the problem ``kind``."""
+    top = MAX_INTERVALS[kind]
+    if isinstance(intervals, bool) or not isinstance(intervals, numbers.Integral) or not 2 <= intervals <= top:
+        raise InputError(f"intervals: must be a whole number from 2 to {top} for this problem, got {intervals!r}")
+    return int(intervals)
 
 
 @dataclass(frozen=True)
@@ -348,9 +358,7 @@ def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, mom
     if unknown:
         raise InputError(f"unknown option '{sorted(unknown)[0]}'")
     limits = limits_with(limits, **limit_overrides)
-    if isinstance(intervals, bool) or not isinstance(intervals, numbers.Integral) or intervals < 2:
-        raise InputError(f"intervals: must be a whole number >= 2, got {intervals!r}")
-    intervals = int(intervals)
+    intervals = _intervals(intervals, "stroke")
     moment = check_moment(moment)
     s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)
     D = abs(s_to - s_from)
@@ -524,9 +532,7 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
             raise InputError(f"hand '{hand.name}': no hydraulics for the default limits; give limits")
         limits = default_limits(hand, hand.hydraulics)
     limits = limits_with(limits, **limit_overrides)
-    if isinstance(intervals, bool) or not isinstance(intervals, numbers.Integral) or intervals < 2:
-        raise InputError(f"intervals: must be a whole number >= 2, got {intervals!r}")
-    intervals = int(intervals)
+    intervals = _intervals(intervals, "multibody" if model == "multibody" else "time")
     if jerk_max is not None and (not math.isfinite(jerk_max) or jerk_max <= 0):
         raise InputError(f"jerk_max: must be a finite number > 0 m/s^3, got {jerk_max:g}")
     s_from, s_to, sigma = _move_geometry(hand, s_from, s_to)

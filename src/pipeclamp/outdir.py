@@ -17,11 +17,16 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path, PurePosixPath
 
 from .errors import InputError, shown
 
 OWNED = ".pipeclamp-owned.json"
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+#: Permissions of the files written: those of a plain new file under the process's umask.
+FILE_MODE = 0o666 & ~_UMASK
 #: Entries of a folder that are nobody's files (Python's byte-code caches).
 TRANSIENT = ("__pycache__",)
 
@@ -30,6 +35,7 @@ def _atomic_write(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in its folder; never follows a link at ``path``."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(fd, FILE_MODE)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
         os.replace(tmp, path)  # replaces a link at path itself, never its target
@@ -41,20 +47,56 @@ def _atomic_write(path: Path, data: bytes) -> None:
         raise
 
 
-def write_file(path, data: bytes, option: str) -> Path:
-    """Write one output file (``option`` names it in errors, e.g. ``--csv``) atomically."""
-    p = Path(path)
-    if str(path) == "":
+def check_file(path, option: str) -> Path:
+    """An output file's path, checked before any work: not empty, not a folder, in an existing folder."""
+    if path is None or str(path) == "":
         raise InputError(f"{option}: give a file name, not an empty string")
+    p = Path(path)
     if p.is_dir():
         raise InputError(f"{option} {shown(str(p))}: is a folder, not a file")
     if not p.parent.is_dir():
         raise InputError(f"{option} {shown(str(p))}: the folder {shown(str(p.parent))} does not exist")
+    if not os.access(p.parent, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {shown(str(p))}: the folder {shown(str(p.parent))} is not writable")
+    return p
+
+
+def write_file(path, data: bytes, option: str) -> Path:
+    """Write one output file (``option`` names it in errors, e.g. ``--plot``) atomically: exactly ``path``."""
+    p = check_file(path, option)
     try:
         _atomic_write(p, data)
     except OSError as exc:
         raise InputError(f"{option} {shown(str(p))}: cannot be written ({exc.strerror or exc})") from None
     return p
+
+
+@contextmanager
+def atomic_output(path, option: str, newline: str | None = None):
+    """A text file to write, which appears at ``path`` only when the block ends without an error."""
+    p = check_file(path, option)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise InputError(f"{option} {shown(str(p))}: cannot be written ({exc.strerror or exc})") from None
+    try:
+        os.fchmod(fd, FILE_MODE)
+        with os.fdopen(fd, "w", newline=newline, encoding="utf-8") as f:
+            yield f
+        os.replace(tmp, p)
+    except OSError as exc:
+        _unlink(tmp)
+        raise InputError(f"{option} {shown(str(p))}: cannot be written ({exc.strerror or exc})") from None
+    except BaseException:
+        _unlink(tmp)
+        raise
+
+
+def _unlink(path) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
 
 
 class OutputFolder:

@@ -9,9 +9,24 @@ model, the joint reactions (Fig. 17). Axes carry their units.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
-from .errors import InputError
+from .errors import InputError, shown
+
+#: Figure formats by file extension.
+FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+
+
+def check_plot_path(path, option: str = "--plot") -> Path:
+    """A figure's file name, checked before any work: a supported extension (.png, .pdf, .svg) in a
+    writable folder. The figure is written to exactly this path."""
+    from .outdir import check_file
+
+    p = check_file(path, option)
+    if p.suffix.lower() not in FORMATS:
+        raise InputError(f"{option} {shown(str(p))}: the extension must be one of {', '.join(FORMATS)}")
+    return p
 
 
 def _pyplot():
@@ -77,11 +92,17 @@ def plot_runs(runs, path) -> Path:
         for ax in row:
             ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    p = Path(path)
+    return save_figure(plt, fig, path)
+
+
+def save_figure(plt, fig, path, option: str = "--plot", dpi: int = 90) -> Path:
+    """Write ``fig`` to exactly ``path`` (format from its extension), atomically; close the figure."""
+    from .outdir import write_file
+
+    p = check_plot_path(path, option)
+    buf = io.BytesIO()
     try:
-        fig.savefig(p, dpi=90)
-    except OSError as exc:
-        raise InputError(f"--plot {str(p)!r}: cannot be written ({exc.strerror or exc})") from None
+        fig.savefig(buf, format=FORMATS[p.suffix.lower()], dpi=dpi)
     finally:
         plt.close(fig)
-    return p
+    return write_file(p, buf.getvalue(), option)

@@ -38,6 +38,8 @@ DEFAULT_DT = 1e-3
 DEFAULT_RAMP = 0.05
 #: Tolerance on the stroke ends for sampled profiles, m.
 STROKE_TOLERANCE = 1e-12
+#: Most time steps a sampled profile (and so a simulation) may have: its memory and time budget.
+MAX_SAMPLES = 500_000
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,13 @@ def _positive(name: str, x: float, unit: str) -> float:
 
 def _grid(duration: float, dt: float) -> np.ndarray:
     dt = _positive("dt", dt, "s")
-    n = max(2, int(math.ceil(duration / dt - 1e-9)) + 1)
+    steps = duration / dt
+    if not steps <= MAX_SAMPLES - 1:
+        raise InputError(
+            f"dt: {dt:g} s over {duration:.6g} s is {steps:.3g} time steps, more than the {MAX_SAMPLES} a run may "
+            f"have; use dt >= {duration / (MAX_SAMPLES - 1):.3g} s"
+        )
+    n = max(2, int(math.ceil(steps - 1e-9)) + 1)
     return np.linspace(0.0, duration, n)
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -155,21 +154,22 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
     return Simulation(hand.name, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end)
 
 
-def write_csv(runs, path) -> None:
-    """All runs into one CSV: a column ``hand``, then the columns of each run (units in the header)."""
+def write_csv(runs, path, option: str = "--csv") -> None:
+    """All runs into one CSV: a column ``hand``, then the columns of each run (units in the header).
+
+    Written to a temporary file beside ``path`` and renamed: ``path`` is whole or untouched."""
+    from .outdir import atomic_output
+
     cols = list(runs[0].columns())
     for r in runs[1:]:
         cols += [k for k in r.columns() if k not in cols]
-    try:
-        with Path(path).open("w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["hand"] + [f"{k} ({UNITS[k]})" for k in cols])
-            for r in runs:
-                c = r.columns()
-                for i in range(len(r.t)):
-                    w.writerow([r.hand] + [repr(float(c[k][i])) if k in c else "" for k in cols])
-    except OSError as exc:
-        raise InputError(f"--csv {str(path)!r}: cannot be written ({exc.strerror or exc})") from None
+    with atomic_output(path, option, newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["hand"] + [f"{k} ({UNITS[k]})" for k in cols])
+        for r in runs:
+            c = r.columns()
+            for i in range(len(r.t)):
+                w.writerow([r.hand] + [repr(float(c[k][i])) if k in c else "" for k in cols])
 
 
 def peak_force_convergence(hand, profile: str, model: str = "equivalent", dt: float = P.DEFAULT_DT) -> float:

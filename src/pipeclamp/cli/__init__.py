@@ -10,19 +10,27 @@
   separate process; this runtime never imports SymPy).
 
 Each command module has ``NAME``, ``add_parser(subparsers)`` and ``run(args) -> exit status``.
-Errors in the input print one line on standard error and exit with status 2.
+Every error prints one line on standard error: bad input exits with status 2, an infeasible
+move with 3, a solver failure with 4 (see :data:`.common.EXIT_HELP`).
 """
 
 from __future__ import annotations
 
+import os
+import re
 import sys
+import warnings
+
+import numpy as np
 
 from ..errors import PipeclampError
 from . import codegen, derive, equations, evaluate, hands, optimize, simulate
-from .common import EXIT_INPUT, Parser
+from .common import EXIT_INPUT, Parser, option
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
 COMMANDS = (hands, evaluate, simulate, optimize, equations, codegen, derive)
+#: The first word of a library message that names a parameter, and the option it is given by.
+_ALIASES = {"from": "s_from", "to": "s_to"}
 
 
 def _version() -> str:
@@ -40,13 +48,44 @@ def build_parser() -> Parser:
     return ap
 
 
+def _message(exc: BaseException, args) -> str:
+    """The one line for an error: a message that starts with a parameter's name names its option."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    m = re.match(r"([a-z][a-z0-9_]*)(?=[: ])", text)
+    if m and args is not None:
+        dest = _ALIASES.get(m.group(1), m.group(1))
+        if dest in vars(args) and dest not in ("hand", "command", "given", "design"):
+            text = option(dest) + text[m.end():]
+    return text
+
+
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
-    runners = {cmd.NAME: cmd.run for cmd in COMMANDS}
-    try:
-        return runners[args.command](args)
-    except PipeclampError as exc:
-        print(f"pipeclamp: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except BrokenPipeError:
-        return 0
+    parser = build_parser()
+    args = None
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")  # numbers are checked; no numpy warning reaches the terminal
+        try:
+            args = parser.parse_args(argv)
+            runners = {cmd.NAME: cmd.run for cmd in COMMANDS}
+            return runners[args.command](args)
+        except PipeclampError as exc:
+            print(f"pipeclamp: error: {_message(exc, args)}", file=sys.stderr)
+            return EXIT_INPUT
+        except BrokenPipeError:
+            return 0
+        except KeyboardInterrupt:
+            print("pipeclamp: interrupted", file=sys.stderr)
+            return 130
+        except (OverflowError, MemoryError, RecursionError) as exc:
+            print(f"pipeclamp: error: {_message(exc, args)} (an input too large?)", file=sys.stderr)
+            return EXIT_INPUT
+        except OSError as exc:
+            where = f" {exc.filename!r}" if exc.filename else ""
+            print(f"pipeclamp: error:{where} {exc.strerror or exc}", file=sys.stderr)
+            return EXIT_INPUT
+        except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
+            if os.environ.get("PIPECLAMP_DEBUG"):
+                raise
+            print(f"pipeclamp: internal error: {type(exc).__name__}: {_message(exc, None)} "
+                  "(please report it; PIPECLAMP_DEBUG=1 shows the traceback)", file=sys.stderr)
+            return 1

@@ -1,22 +1,77 @@
-"""What every command of the command line shares: the parser class, common options, exit statuses."""
+"""What every command of the command line shares: the parser, option rules, output, exit statuses."""
 
 from __future__ import annotations
 
 import argparse
+import json
+import re
+import sys
+
+from ..errors import InputError
 
 #: Exit statuses of every command (documented in the README and in ``pipeclamp --help``).
 EXIT_OK = 0
 EXIT_INPUT = 2
 EXIT_INFEASIBLE = 3
 EXIT_SOLVER = 4
+EXIT_HELP = (
+    "exit status: 0 done; 2 bad input (one line on standard error names the option or field and its valid "
+    "range); 3 infeasible (the limits cannot make the move: the line says which and where); 4 the solver "
+    "failed (the line says why and what to try)"
+)
+
+#: Numbers as option values, negative ones and those in scientific notation included (``-1e5``, ``-inf``).
+_NEGATIVE_NUMBER = re.compile(r"^-(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$|^-(?:inf|infinity|nan)$", re.I)
 
 
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line with exit status 2 (no usage dump)."""
+    """An argument parser whose errors are one line with exit status 2 (no usage dump).
+
+    Negative numbers are values, also in scientific notation (``--force-min -1e5``); options are
+    never abbreviated; the options given on the command line are recorded in ``args.given``.
+    """
+
+    def __init__(self, *a, **kw):
+        kw.setdefault("allow_abbrev", False)
+        kw.setdefault("epilog", EXIT_HELP)
+        super().__init__(*a, **kw)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
+    def parse_known_args(self, args=None, namespace=None):
+        args = list(sys.argv[1:] if args is None else args)
+        ns, extras = super().parse_known_args(args, namespace)
+        given = set(getattr(ns, "given", ()))
+        for action in self._actions:
+            for opt in action.option_strings:
+                if any(tok == opt or tok.startswith(opt + "=") for tok in args if isinstance(tok, str)):
+                    given.add(action.dest)
+        ns.given = given
+        return ns, extras
+
 
 def design_arg(p) -> None:
     p.add_argument("--design", metavar="FILE", help="design file (TOML); default: the embedded reference design")
+
+
+def option(dest: str) -> str:
+    """The command-line spelling of an option's ``dest`` (``force_min`` -> ``--force-min``)."""
+    return {"s_from": "--from", "s_to": "--to"}.get(dest, "--" + dest.replace("_", "-"))
+
+
+def check_rules(args, rules) -> None:
+    """Refuse an option given where it does nothing: ``rules`` are (dest, needs(args) -> bool, what it needs)."""
+    for dest, needs, what in rules:
+        if dest in args.given and not needs(args):
+            raise InputError(f"{option(dest)}: only with {what}")
+
+
+def print_json(obj) -> None:
+    """Print ``obj`` as JSON; never ``NaN`` or ``Infinity`` (not JSON): such a result is an error."""
+    try:
+        text = json.dumps(obj, allow_nan=False)
+    except ValueError:
+        raise InputError("the result holds a number that is not finite; check the inputs (an input far too large?)") from None
+    print(text)

@@ -19,7 +19,8 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from importlib import resources
 
-    report = json.loads(resources.files("pipeclamp.generated").joinpath("equations.json").read_text())
+    generated = resources.files("pipeclamp.generated")
+    report = json.loads(generated.joinpath("equations.json").read_text())
     if args.design:
         from ..table1 import check_design
 
@@ -29,7 +30,7 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
-    print(f"The paper's equations, checked ({report['generator']}); full report: generated/equations.md")
+    print(f"The paper's equations, checked ({report['generator']}); full report: {generated.joinpath('equations.md')}")
     width = max(len(e["equation"]) for e in report["equations"])
     for e in report["equations"]:
         print(f"  {e['equation']:<{width}}  {e['verdict']:<31} {e['method']}")

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 from ..design import load_design
 from ..state import FIELDS, STATE_FIELDS
-from .common import design_arg
+from .common import check_rules, design_arg, print_json
+
+#: Options that only some combinations use: (option, when it applies, what it needs).
+RULES = (("no_friction", lambda a: a.model == "multibody", "--model multibody"),)
 
 NAME = "eval"
 
@@ -33,6 +35,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..model import check_inputs
 
+    check_rules(args, RULES)
     design = load_design(args.design)
     hand = design.hand(args.hand)
     check_inputs(hand, args.s, args.sdot, args.sddot, args.moment)  # before any code is compiled or derived
@@ -40,7 +43,7 @@ def run(args) -> int:
                     friction=not args.no_friction)
     out = st.as_dict()
     if args.json:
-        print(json.dumps(out))
+        print_json(out)
         return 0
     print(f"hand {hand.name} (loop {hand.loop.name}), design {design.source}")
     for name, unit in STATE_FIELDS.items():

@@ -2,14 +2,25 @@
 
 from __future__ import annotations
 
-import json
+import dataclasses
 import sys
 
 import numpy as np
 
 from ..design import load_design
 from ..errors import InputError
-from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, design_arg
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, check_rules, design_arg, print_json
+
+_ONE = "one HAND (not --sequence)"
+#: Options that only some combinations use: (option, when it applies, what it needs).
+RULES = (
+    ("no_friction", lambda a: a.model == "multibody", "--model multibody"),
+    ("weights", lambda a: a.objective == "mix", "--objective mix"),
+    ("duration", lambda a: a.objective in ("energy", "jerk", "mix"), "--objective energy, jerk or mix"),
+    ("overlap", lambda a: a.sequence, "--sequence"),
+    ("s_from", lambda a: not a.sequence, _ONE),
+    ("s_to", lambda a: not a.sequence, _ONE),
+)
 
 NAME = "optimize"
 
@@ -56,9 +67,17 @@ def _status_code(status: str) -> int:
 
 
 def run(args) -> int:
+    check_rules(args, RULES)
+    if args.plot is not None:
+        from ..plots import check_plot_path
+
+        check_plot_path(args.plot)
     design = load_design(args.design)
     overrides = {k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
     overrides = {k: v for k, v in overrides.items() if v is not None}
+    model = {} if args.model == "equivalent" else {"model": args.model, "friction": not args.no_friction}
+    if args.jerk_max is not None:
+        model["jerk_max"] = args.jerk_max
     if args.sequence == bool(args.hand):
         raise InputError("optimize: give one HAND or --sequence")
     if args.sequence:
@@ -66,9 +85,15 @@ def run(args) -> int:
 
         if args.objective != "time":
             raise InputError("--sequence: minimizes the cycle time (--objective time)")
-        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals, **overrides)
+        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals,
+                       end_arm_speed=args.end_arm_speed, **model, **overrides)
+        if args.plot is not None and seq.status == "optimal":
+            from ..plots import plot_runs
+
+            runs = [m.simulate() for m in seq.moves]
+            plot_runs([dataclasses.replace(r, t=r.t + st) for r, st in zip(runs, seq.starts)], args.plot)
         if args.json:
-            print(json.dumps(seq.as_dict()))
+            print_json(seq.as_dict())
         elif seq.status == "infeasible":
             print(f"pipeclamp: infeasible: {seq.message}", file=sys.stderr)
         else:
@@ -77,19 +102,19 @@ def run(args) -> int:
             print(f"cycle time {seq.cycle_time:.6g} s (overlap {seq.overlap:g} s)")
         return _status_code(seq.status)
     hand = design.hand(args.hand)
-    extra = {"duration": args.duration, "jerk_max": args.jerk_max} if args.objective != "time" or args.jerk_max else {}
+    extra = dict(model)
+    if args.duration is not None:
+        extra["duration"] = args.duration
     if args.objective == "mix":
         extra["weights"] = parse_weights(args.weights)
-    if args.model != "equivalent":
-        extra.update(model=args.model, friction=not args.no_friction, duration=args.duration, jerk_max=args.jerk_max)
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
                         end_arm_speed=args.end_arm_speed, **extra, **overrides)
-    if args.plot and res.status != "infeasible":
+    if args.plot is not None and res.status != "infeasible":
         from ..plots import plot_runs
 
         plot_runs([res.simulate()], args.plot)
     if args.json:
-        print(json.dumps(res.as_dict()))
+        print_json(res.as_dict())
     elif res.status == "infeasible":
         print(f"pipeclamp: infeasible: {res.message}", file=sys.stderr)
     else:

@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
-import json
-
 from ..design import load_design
 from ..errors import InputError
-from .common import design_arg
+from .common import check_rules, design_arg, print_json
+
+_FORCE = "--drive force"
+#: Options that only some combinations use: (option, when it applies, what it needs).
+RULES = (
+    ("force", lambda a: a.drive == "force", _FORCE),
+    ("force_csv", lambda a: a.drive == "force", _FORCE),
+    ("duration", lambda a: a.drive == "force", _FORCE),
+    ("no_friction", lambda a: a.model == "multibody", "--model multibody"),
+    ("profile", lambda a: a.drive == "profile", "--drive profile (the default)"),
+    ("ramp", lambda a: a.drive == "profile" and a.profile != "table1", "--profile table1-smooth or table1-smooth5"),
+)
 
 NAME = "simulate"
 
@@ -36,6 +45,15 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..simulate import make_profile, simulate, simulate_cycle, simulate_forward, write_csv
 
+    check_rules(args, RULES)
+    if args.plot is not None:
+        from ..plots import check_plot_path
+
+        check_plot_path(args.plot)
+    if args.csv is not None:
+        from ..outdir import check_file
+
+        check_file(args.csv, "--csv")
     design = load_design(args.design)
     friction = not args.no_friction
     if args.all == bool(args.hand):
@@ -49,7 +67,7 @@ def run(args) -> int:
             raise InputError("--drive force: give --duration S (s)")
         if args.model != "equivalent":
             raise InputError("--drive force: forward dynamics uses the equivalent model")
-        if args.force_csv:
+        if args.force_csv is not None:
             from ..forward import read_force_csv
 
             force = read_force_csv(args.force_csv)
@@ -61,15 +79,15 @@ def run(args) -> int:
     else:
         h = design.hand(args.hand)
         runs = [simulate(h, make_profile(h, args.profile, args.dt, args.ramp), args.model, friction, args.moment)]
-    if args.csv:
+    if args.csv is not None:
         write_csv(runs, args.csv)
-    if args.plot:
+    if args.plot is not None:
         from ..plots import plot_runs
 
         plot_runs(runs, args.plot)
     if args.json:
         if len(runs) == 1:
-            print(json.dumps(runs[0].as_dict()))
+            print_json(runs[0].as_dict())
         else:
             cols: dict = {"hand": []}
             for r in runs:
@@ -81,7 +99,7 @@ def run(args) -> int:
                     else:
                         cols.setdefault(k, []).extend(v)
             cols["summary"] = {"hands": [r.summary() for r in runs], "cycle_time_s": float(runs[-1].t[-1])}
-            print(json.dumps(cols))
+            print_json(cols)
         return 0
     for r in runs:
         sm = r.summary()
