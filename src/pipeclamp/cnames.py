@@ -18,8 +18,12 @@ from .errors import DesignError
 #: The functions CasADi's code generator defines beside each kernel ``<kernel>``, as ``<kernel>_<suffix>``.
 CASADI_SUFFIXES = (
     "alloc_mem", "init_mem", "free_mem", "checkout", "release", "incref", "decref", "n_in", "n_out",
-    "default_in", "name_in", "name_out", "sparsity_in", "sparsity_out", "work",
+    "default_in", "name_in", "name_out", "sparsity_in", "sparsity_out", "work", "work_bytes",
+    "SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W",
 )
+#: Prefixes of the library's own identifiers: CasADi names its helpers after the kernels' file
+#: (``pipeclamp_kernels_sq``, ``pipeclamp_kernels_casadi_version``, ...).
+RESERVED_PREFIXES = ("pipeclamp_kernels_",)
 #: Identifiers of the library that depend on no name of the design.
 FIXED = (
     "PIPECLAMP_H", "PIPECLAMP_KERNELS_H", "PIPECLAMP_OK", "PIPECLAMP_E_NOT_FINITE", "PIPECLAMP_E_STROKE",
@@ -75,6 +79,9 @@ def check_clashes(hands: Iterable[str], loops: Iterable[str]) -> None:
         named[name.upper()] = label
     for label, _, idents in entities:
         for ident in idents:
+            if any(ident.upper().startswith(p.upper()) for p in RESERVED_PREFIXES):
+                raise DesignError(f"{label}: would define the C identifier {ident}, which the library keeps for its "
+                                  "own helpers; rename it")
             other = owners.get(ident.upper())
             if other is not None and other != label:
                 raise DesignError(f"{label} and {other}: both would define the C identifier {ident}; rename one")

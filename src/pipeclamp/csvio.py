@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, shown
+from .errors import InputError, shown_path
 
 #: Largest CSV file read, bytes, and most rows.
 MAX_CSV_BYTES = 64 << 20
@@ -21,7 +21,7 @@ def read_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = ()
     column is missing, or a value is not a finite number.
     """
     p = Path(path)
-    where = f"{what} {shown(str(p), 200)}"
+    where = f"{what} {shown_path(p)}"
     try:
         if p.is_dir():
             raise InputError(f"{where}: is a folder, not a file")

@@ -34,7 +34,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .errors import DesignError, InputError, shown
+from .errors import DesignError, InputError, shown, shown_path
 from .loop import LoopSpec, check_name, check_text, parse_loop
 
 #: Tolerance on the start angles when matching an assembly branch, deg.
@@ -337,7 +337,7 @@ def load_design(path: str | Path | None = None) -> Design:
         if str(path) == "":
             raise DesignError("design file: give a file name, not an empty string")
         p = Path(path)
-        where = f"design file {shown(str(p), 200)}"
+        where = f"design file {shown_path(p)}"
         try:
             if p.is_dir():
                 raise DesignError(f"{where}: is a folder, not a file")

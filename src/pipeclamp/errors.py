@@ -28,3 +28,8 @@ def shown(value, limit: int = 60) -> str:
     """``repr(value)`` for a one-line message: control characters escaped, at most ``limit`` characters."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 5] + "...." + text[-1]
+
+
+def shown_path(path) -> str:
+    """A file or folder name for a one-line message (quoted, control characters escaped, at most 200 characters)."""
+    return shown(str(path), 200)

@@ -131,7 +131,8 @@ def _step_function(hand, force):
     sddot = (F - claws * hand.J1 * g * g1 * x[1] ** 2 - claws * moment * g) / (claws * hand.J1 * g * g + hand.m_rod)
     ode = ca.vertcat(x[1], sddot) * h
     dae = {"x": x, "t": tau, "p": ca.vertcat(t0, h, moment), "ode": ode}
-    integ = ca.integrator("forward", "cvodes", dae, 0.0, 1.0, {"reltol": RTOL, "abstol": ATOL})
+    integ = ca.integrator("forward", "cvodes", dae, 0.0, 1.0,
+                          {"reltol": RTOL, "abstol": ATOL, "disable_internal_warnings": True})
     acc = ca.Function("acc", [x, tau, t0, h, moment], [sddot, F])
     return integ, acc
 

@@ -60,6 +60,34 @@ VIOLATION_TOLERANCE = 5e-3
 MAX_INTERVALS = {"stroke": 20_000, "time": 1_000, "multibody": 400}
 
 
+#: IPOPT's return statuses, in the user's words: what happened and what to try.
+_SOLVER_STATUS = {
+    "Infeasible_Problem_Detected": "the solver found no move within the limits on this grid; loosen a limit or give "
+                                   "more --intervals",
+    "Maximum_Iterations_Exceeded": "the solver did not converge within its iteration limit; try other --intervals "
+                                   "or looser limits",
+    "Restoration_Failed": "the solver lost feasibility; try other --intervals or looser limits",
+    "Search_Direction_Becomes_Too_Small": "the solver stalled; try other --intervals",
+    "Error_In_Step_Computation": "the solver stalled on a singular step; try other --intervals",
+    "Diverging_Iterates": "the solver diverged; check that the limits are consistent",
+    "Invalid_Number_Detected": "the model gave a number that is not finite along the way; check the limits and moment",
+}
+
+
+def solver_failure(status: str) -> str:
+    """One line for the user from IPOPT's return status: what happened and what to try."""
+    return _SOLVER_STATUS.get(status, f"the solver stopped without a solution ({status}); try other --intervals "
+                                      "or looser limits")
+
+
+def _return_status(exc: Exception) -> str:
+    text = str(exc)
+    marker = "return_status is '"
+    if marker in text:
+        return text.split(marker, 1)[1].split("'", 1)[0]
+    return "unknown"
+
+
 def _intervals(intervals, kind: str) -> int:
     """``intervals`` checked: a whole number from 2 to the budget of the problem ``kind``."""
     top = MAX_INTERVALS[kind]
@@ -388,7 +416,7 @@ def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, mom
     bv = np.asarray(solver(guess, dxi, m, c, d, mn, cn, dn, sigma, limits.force_min, limits.force_max,
                            min(amax, 1e300), vcap, v_end)).ravel()
     ok = solver.stats().get("success", False)
-    status, message = ("optimal", "solved") if ok else ("failed", f"IPOPT: {solver.stats().get('return_status', '?')}")
+    status, message = ("optimal", "solved") if ok else ("failed", solver_failure(solver.stats().get("return_status", "?")))
     solve_time = _time.perf_counter() - t0
     xv = bv**2
     with np.errstate(divide="ignore"):
@@ -647,7 +675,7 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
         status, message = "optimal", "solved"
     except RuntimeError as exc:
         val = opti.debug.value
-        status, message = "failed", f"IPOPT: {str(exc).splitlines()[-1][:200]}"
+        status, message = "failed", solver_failure(_return_status(exc))
     solve_time = _time.perf_counter() - t0
     Xv = np.asarray(val(X))
     Jv = np.asarray(val(J)).ravel()

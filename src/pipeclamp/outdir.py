@@ -20,7 +20,7 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path, PurePosixPath
 
-from .errors import InputError, shown
+from .errors import InputError, shown, shown_path
 
 OWNED = ".pipeclamp-owned.json"
 _UMASK = os.umask(0)
@@ -53,11 +53,11 @@ def check_file(path, option: str) -> Path:
         raise InputError(f"{option}: give a file name, not an empty string")
     p = Path(path)
     if p.is_dir():
-        raise InputError(f"{option} {shown(str(p))}: is a folder, not a file")
+        raise InputError(f"{option} {shown_path(p)}: is a folder, not a file")
     if not p.parent.is_dir():
-        raise InputError(f"{option} {shown(str(p))}: the folder {shown(str(p.parent))} does not exist")
+        raise InputError(f"{option} {shown_path(p)}: the folder {shown_path(p.parent)} does not exist")
     if not os.access(p.parent, os.W_OK | os.X_OK):
-        raise InputError(f"{option} {shown(str(p))}: the folder {shown(str(p.parent))} is not writable")
+        raise InputError(f"{option} {shown_path(p)}: the folder {shown_path(p.parent)} is not writable")
     return p
 
 
@@ -67,7 +67,7 @@ def write_file(path, data: bytes, option: str) -> Path:
     try:
         _atomic_write(p, data)
     except OSError as exc:
-        raise InputError(f"{option} {shown(str(p))}: cannot be written ({exc.strerror or exc})") from None
+        raise InputError(f"{option} {shown_path(p)}: cannot be written ({exc.strerror or exc})") from None
     return p
 
 
@@ -78,7 +78,7 @@ def atomic_output(path, option: str, newline: str | None = None):
     try:
         fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     except OSError as exc:
-        raise InputError(f"{option} {shown(str(p))}: cannot be written ({exc.strerror or exc})") from None
+        raise InputError(f"{option} {shown_path(p)}: cannot be written ({exc.strerror or exc})") from None
     try:
         os.fchmod(fd, FILE_MODE)
         with os.fdopen(fd, "w", newline=newline, encoding="utf-8") as f:
@@ -86,7 +86,7 @@ def atomic_output(path, option: str, newline: str | None = None):
         os.replace(tmp, p)
     except OSError as exc:
         _unlink(tmp)
-        raise InputError(f"{option} {shown(str(p))}: cannot be written ({exc.strerror or exc})") from None
+        raise InputError(f"{option} {shown_path(p)}: cannot be written ({exc.strerror or exc})") from None
     except BaseException:
         _unlink(tmp)
         raise
@@ -112,7 +112,7 @@ class OutputFolder:
         self.path = Path(path)
         self.option = option
         self.force = force
-        where = f"{option} {shown(str(self.path))}"
+        where = f"{option} {shown_path(self.path)}"
         if self.path.exists() and not self.path.is_dir():
             raise InputError(f"{where}: is a file, not a folder")
         try:
@@ -168,7 +168,7 @@ class OutputFolder:
         for part in parts[:-1]:
             cur = cur / part
             if cur.is_symlink() or (cur.exists() and not cur.is_dir()):
-                raise InputError(f"{self.option} {shown(str(self.path))}: {shown(str(cur))} is not a folder of ours")
+                raise InputError(f"{self.option} {shown_path(self.path)}: {shown_path(cur)} is not a folder of ours")
             cur.mkdir(exist_ok=True)
         return cur / parts[-1]
 
@@ -179,17 +179,17 @@ class OutputFolder:
         target = self._target(rel)
         owned = rel in self.owned or rel in self.written
         if (target.exists() or target.is_symlink()) and not owned:
-            raise InputError(f"{self.option} {shown(str(self.path))}: will not overwrite {shown(rel)}, which pipeclamp did not write")
+            raise InputError(f"{self.option} {shown_path(self.path)}: will not overwrite {shown(rel)}, which pipeclamp did not write")
         self.written.add(rel)
         if target.is_symlink():
             if not self.force:
-                raise InputError(f"{self.option} {shown(str(self.path))}: {shown(rel)} is a symbolic link")
+                raise InputError(f"{self.option} {shown_path(self.path)}: {shown(rel)} is a symbolic link")
         elif target.is_file() and target.read_bytes() == data:
             return target
         try:
             _atomic_write(target, data)
         except OSError as exc:
-            raise InputError(f"{self.option} {shown(str(self.path))}: cannot write {shown(rel)} ({exc.strerror or exc})") from None
+            raise InputError(f"{self.option} {shown_path(self.path)}: cannot write {shown(rel)} ({exc.strerror or exc})") from None
         return target
 
     def claim(self, rel: str) -> Path:
@@ -197,7 +197,7 @@ class OutputFolder:
         refused like :meth:`write` if a file pipeclamp did not write is there."""
         target = self._target(rel)
         if (target.exists() or target.is_symlink()) and rel not in self.owned and rel not in self.written:
-            raise InputError(f"{self.option} {shown(str(self.path))}: will not overwrite {shown(rel)}, which pipeclamp did not write")
+            raise InputError(f"{self.option} {shown_path(self.path)}: will not overwrite {shown(rel)}, which pipeclamp did not write")
         if target.is_symlink():
             target.unlink()  # a link in a file of ours: remove the link, never write through it
         self.written.add(rel)
@@ -214,7 +214,7 @@ class OutputFolder:
         try:
             _atomic_write(target, data.encode())
         except OSError as exc:
-            raise InputError(f"{self.option} {shown(str(self.path))}: cannot be written ({exc.strerror or exc})") from None
+            raise InputError(f"{self.option} {shown_path(self.path)}: cannot be written ({exc.strerror or exc})") from None
 
     def __enter__(self) -> "OutputFolder":
         return self

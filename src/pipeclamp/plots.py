@@ -12,7 +12,7 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
-from .errors import InputError, shown
+from .errors import InputError, shown_path
 
 #: Figure formats by file extension.
 FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
@@ -25,7 +25,7 @@ def check_plot_path(path, option: str = "--plot") -> Path:
 
     p = check_file(path, option)
     if p.suffix.lower() not in FORMATS:
-        raise InputError(f"{option} {shown(str(p))}: the extension must be one of {', '.join(FORMATS)}")
+        raise InputError(f"{option} {shown_path(p)}: the extension must be one of {', '.join(FORMATS)}")
     return p
 
 

@@ -23,4 +23,9 @@ def run(args) -> int:
     cmd = [sys.executable, "-m", "pipeclamp_derive", "all", "--out", args.out] + (["--force"] if args.force else [])
     if args.design:
         cmd += ["--design", args.design]
-    return subprocess.call(cmd)
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    print(proc.stdout, end="")
+    if proc.returncode != 0:
+        lines = proc.stderr.strip().splitlines()
+        print(lines[-1] if lines else "pipeclamp: error: derive failed", file=sys.stderr)
+    return proc.returncode

@@ -94,8 +94,9 @@ def run(args) -> int:
             plot_runs([dataclasses.replace(r, t=r.t + st) for r, st in zip(runs, seq.starts)], args.plot)
         if args.json:
             print_json(seq.as_dict())
-        elif seq.status == "infeasible":
-            print(f"pipeclamp: infeasible: {seq.message}", file=sys.stderr)
+        elif seq.status in ("infeasible", "failed"):
+            print(f"pipeclamp: {'infeasible' if seq.status == 'infeasible' else 'solver failed'}: {seq.message}",
+                  file=sys.stderr)
         else:
             for m, st in zip(seq.moves, seq.starts):
                 print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status})")
@@ -109,7 +110,7 @@ def run(args) -> int:
         extra["weights"] = parse_weights(args.weights)
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
                         end_arm_speed=args.end_arm_speed, **extra, **overrides)
-    if args.plot is not None and res.status != "infeasible":
+    if args.plot is not None and res.status != "infeasible" and len(res.t) > 1:
         from ..plots import plot_runs
 
         plot_runs([res.simulate()], args.plot)
@@ -124,8 +125,8 @@ def run(args) -> int:
         print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
         print("  largest relative violation on a 10x finer grid: "
               + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
-        if res.status != "optimal":
-            print(f"  {res.message}")
+    if res.status == "failed":
+        print(f"pipeclamp: solver failed: {res.message}", file=sys.stderr)
     return _status_code(res.status)
 
 
