@@ -5,4 +5,4 @@ never imports this package or SymPy.
 """
 
 #: Version of the derivation; written into every generated file.
-DERIVE_VERSION = "0.1.0"
+DERIVE_VERSION = "0.2.0"

@@ -1,4 +1,4 @@
-# CMake build of the pipeclamp C library (pipeclamp_derive 0.1.0, design "<reference design>").
+# CMake build of the pipeclamp C library (pipeclamp_derive 0.2.0, design "<reference design>").
 # Generated from derive/templates/CMakeLists.txt.j2; do not edit.
 cmake_minimum_required(VERSION 3.10)
 project(pipeclamp C)

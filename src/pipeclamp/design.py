@@ -295,7 +295,7 @@ class Design:
         try:
             return self.hands[name]
         except KeyError:
-            raise DesignError(f"hand '{name}' is not in the design (hands: {', '.join(self.hands)})") from None
+            raise DesignError(f"hand {shown(name)} is not in the design (hands: {', '.join(self.hands)})") from None
 
     def __iter__(self):
         return iter(self.hands.values())

@@ -84,6 +84,9 @@ def test_command_line_case(case, tmp_path, files, monkeypatch):
     assert "Traceback" not in err and not marker.exists()
     if code != 0:
         assert sorted(os.listdir(tmp_path)) == before  # a refused command writes nothing
+    for a in args:
+        if a.startswith(str(tmp_path)) and a.endswith((".png", ".csv")) and code == 0:
+            assert os.path.getsize(a) > 0  # the file asked for, at exactly its path
     if "--json" in args and code == 0:
         json.loads(out)  # valid JSON: no NaN, no Infinity
         assert "NaN" not in out and "Infinity" not in out
