@@ -563,10 +563,13 @@ def _number(t, key: str, where: str, unit: str, kind: str) -> float:
         raise DesignError(f"{where}: missing field '{key}'")
     x = t[key]
     u = f" {unit}" if unit else ""
+    low, high, low_in = RANGES[kind]
+    if isinstance(x, int) and not isinstance(x, bool) and abs(x) > 1e300:
+        rng = f"{'>=' if low_in else '>'} {low:g}{u} and <= {high:g}{u}"
+        raise DesignError(f"{where}.{key}: must be {rng}, got an integer of {len(str(abs(x)))} digits")
     if not _is_number(x) or not math.isfinite(float(x)):
         raise DesignError(f"{where}.{key}: expected a finite number{' in ' + unit if unit else ''}, got {shown(x)}")
     x = float(x)
-    low, high, low_in = RANGES[kind]
     if x < low or (x == low and not low_in) or x > high:
         rng = f"{'>=' if low_in else '>'} {low:g}{u} and <= {high:g}{u}"
         raise DesignError(f"{where}.{key}: must be {rng}, got {x:g}{u}")

@@ -33,3 +33,9 @@ def shown(value, limit: int = 60) -> str:
 def shown_path(path) -> str:
     """A file or folder name for a one-line message (quoted, control characters escaped, at most 200 characters)."""
     return shown(str(path), 200)
+
+
+def printable(text) -> str:
+    """``text`` for the terminal: characters that are not printable (controls, escapes) written as Python escapes."""
+    s = str(text)
+    return s if s.isprintable() else repr(s)[1:-1]

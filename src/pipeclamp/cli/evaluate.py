@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from ..design import load_design
+from ..errors import printable
 from ..state import FIELDS, STATE_FIELDS
 from .common import check_rules, design_arg, print_json
 
@@ -45,7 +46,7 @@ def run(args) -> int:
     if args.json:
         print_json(out)
         return 0
-    print(f"hand {hand.name} (loop {hand.loop.name}), design {design.source}")
+    print(f"hand {hand.name} (loop {hand.loop.name}), design {printable(design.source)}")
     for name, unit in STATE_FIELDS.items():
         v = out[name]
         extra = f"  ({math.degrees(v):.4f} deg)" if unit == "rad" else ""

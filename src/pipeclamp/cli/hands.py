@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from ..design import load_design
+from ..errors import printable
 from .common import design_arg
 
 NAME = "hands"
@@ -38,7 +39,7 @@ def run(args) -> int:
     if args.json:
         print(json.dumps({"design": design.source, "hands": rows}, indent=2))
         return 0
-    print(f"design: {design.source}")
+    print(f"design: {printable(design.source)}")
     print(f"{'hand':<12} {'loop':<6} {'stroke (m)':<18} {'phi1 (deg)':<18} {'swing (deg)':>11}  {'dphi1/ds (rad/m)':<18}")
     for r in rows:
         print(
