@@ -25,7 +25,7 @@ import json
 import math
 import re
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
@@ -245,6 +245,11 @@ class Hand:
             t["pump_flow"] = self.pump_flow
         return t
 
+    def __repr__(self) -> str:
+        unit = {k: " m" if any(k in v.length.coef for v in self.loop.vectors) else " rad" for k in self.geometry}
+        geo = ", ".join(f"{k}={v:g}{unit[k]}" for k, v in self.geometry.items())
+        return f"Hand({self.name!r}, loop {self.loop.name}, stroke [{self.stroke[0]:g}, {self.stroke[1]:g}] m, {geo})"
+
     def to_json(self) -> str:
         """The hand and its loop type as JSON: what :func:`hand_from_json` reads back."""
         return json.dumps({"name": self.name, "hand": self.to_table(), "loop": json.loads(self.loop.source)})
@@ -299,6 +304,98 @@ class Design:
 
     def __iter__(self):
         return iter(self.hands.values())
+
+    def __repr__(self) -> str:
+        own = [n for n in self.loops if n not in BUILTIN_LOOPS]
+        return (f"Design({self.source!r}, hands: {', '.join(self.hands)}"
+                + (f"; loop types of its own: {', '.join(own)}" if own else "") + ")")
+
+    def to_toml(self) -> str:
+        """The design as a design file (TOML): what :func:`parse_design` reads back to the same hands.
+
+        Comments are not kept; numbers are written in their shortest exact form.
+        """
+        data: dict = {
+            "hydraulics": {k: v for k, v in asdict(self.hydraulics).items() if v is not None},
+            "friction": {k: v for k, v in asdict(self.friction).items() if v is not None},
+        }
+        own = {n: json.loads(spec.source) for n, spec in self.loops.items() if n not in BUILTIN_LOOPS}
+        if own:
+            data["loops"] = own
+        data["hands"] = {h.name: h.to_table() for h in self}
+        return write_toml(data)
+
+    def with_hand(self, name: str, **changes) -> "Design":
+        """A new design with the fields ``changes`` of hand ``name`` replaced, validated as a design file is.
+
+        Any field of the hand's table may be given (``l1=0.125``, ``stroke=(0.2, 0.25)``, ``m_rod=6.0``);
+        a table field (``cylinder``, ``pin_radius``, ``table1``, ...) as a dict of the entries to change.
+        Unless ``p1_start``/``p2_start`` are given, the start angles are solved again at the new stroke
+        start on the hand's assembly branch, so that the hand stays assembled the same way.
+        """
+        hand = self.hand(name)
+        table = hand.to_table()
+        for key, value in changes.items():
+            if isinstance(value, Mapping) and isinstance(table.get(key), dict):
+                table[key] = {**table[key], **value}
+            else:
+                table[key] = list(value) if isinstance(value, tuple) else value
+        if not {"p1_start", "p2_start"} & set(changes):
+            geometry = {p: table.get(p, hand.geometry.get(p)) for p in hand.loop.parameters}
+            try:
+                s0 = float(table["stroke"][0])
+                sol = hand.loop.solve(np.array([s0]), geometry, hand.branch, hand.start_angles)
+                p1, p2 = math.degrees(float(sol.p1[0])), math.degrees(float(sol.p2[0]))
+            except (TypeError, ValueError, KeyError, IndexError):
+                p1 = p2 = math.nan
+            if not (math.isfinite(p1) and math.isfinite(p2)):
+                raise DesignError(f"hands.{name}: with these changes the loop does not close at the stroke start")
+            table["p1_start"], table["p2_start"] = p1, p2
+        new = replace(_parse_hand(name, table, self.loops), friction=self.friction, hydraulics=self.hydraulics)
+        hands = dict(self.hands)
+        hands[name] = new
+        text = ", ".join(f"{k}={v!r}" for k, v in changes.items())
+        design = replace(self, hands=MappingProxyType(hands), source=f"{self.source} with {name}: {text}")
+        return replace(design, digest=hashlib.sha256(design.to_toml().encode()).hexdigest()[:16])
+
+
+def write_toml(data: Mapping) -> str:
+    """A TOML text of ``data`` (tables of tables of values): each second-level table a section."""
+
+    def value(v) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, int):
+            return str(v)
+        if isinstance(v, float):
+            return repr(v) if math.isfinite(v) else ("nan" if math.isnan(v) else ("inf" if v > 0 else "-inf"))
+        if isinstance(v, str):
+            out = []
+            for c in v:
+                if c in '"\\':
+                    out.append("\\" + c)
+                elif c.isprintable() and c != "\x7f":
+                    out.append(c)
+                else:
+                    out.append(f"\\u{ord(c):04X}" if ord(c) < 0x10000 else f"\\U{ord(c):08X}")
+            return '"' + "".join(out) + '"'
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        if isinstance(v, Mapping):
+            return "{ " + ", ".join(f"{key(k)} = {value(x)}" for k, x in v.items()) + " }"
+        raise TypeError(f"no TOML form for {type(v).__name__}")
+
+    def key(k: str) -> str:
+        return k if k and all(c.isascii() and (c.isalnum() or c in "_-") for c in k) else value(k)
+
+    lines: list[str] = []
+    for section, body in data.items():
+        if all(isinstance(x, Mapping) for x in body.values()) and body:
+            for name, table in body.items():
+                lines += ["", f"[{key(section)}.{key(name)}]"] + [f"{key(k)} = {value(v)}" for k, v in table.items()]
+        else:
+            lines += ["", f"[{key(section)}]"] + [f"{key(k)} = {value(v)}" for k, v in body.items()]
+    return "\n".join(lines).lstrip("\n") + "\n"
 
 
 def hand_from_json(text: str) -> Hand:

@@ -245,6 +245,9 @@ class LoopSpec:
     #: The loop's table as written (JSON text), so that it can be handed to derive.
     source: str = ""
 
+    def __repr__(self) -> str:
+        return f"LoopSpec({self.name!r}: {len(self.vectors)} vectors, parameters {', '.join(self.parameters)})"
+
     # ---- structure ---------------------------------------------------------------
     @property
     def unknown_vectors(self) -> tuple[int, int]:

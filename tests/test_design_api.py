@@ -1,0 +1,66 @@
+"""The design as a Python object: written back as a design file, derived into new designs, shown at the prompt."""
+
+import math
+
+import numpy as np
+import pytest
+
+import pipeclamp
+from pipeclamp.design import BUILTIN_LOOPS, parse_design
+from pipeclamp.errors import DesignError
+
+from conftest import ROOT
+
+
+@pytest.mark.parametrize("path", [None, ROOT / "examples" / "swing_cylinder.toml"])
+def test_to_toml_reads_back_to_the_same_hands(path):
+    d = pipeclamp.load_design(path)
+    back = parse_design(d.to_toml(), "back.toml")
+    assert list(back.hands) == list(d.hands)
+    for h in d:
+        assert back.hand(h.name).digest == h.digest
+        assert back.hand(h.name).to_table() == h.to_table()
+    assert back.hydraulics == d.hydraulics and back.friction == d.friction
+    assert parse_design(back.to_toml()).to_toml() == back.to_toml()
+
+
+def test_with_hand_changes_one_field_and_solves_the_start_angles_again(design):
+    new = design.with_hand("master", l1=0.125)
+    h, old = new.hand("master"), design.hand("master")
+    assert h.geometry["l1"] == 0.125 and h.geometry["l2"] == old.geometry["l2"]
+    assert h.branch == old.branch
+    # the start angles close the loop at the stroke start (an independent check of the residual)
+    rx, ry = h.loop.residual(*h.start_angles, h.stroke[0], h.geometry)
+    assert abs(rx) < 1e-12 and abs(ry) < 1e-12
+    assert abs(h.p1_start_deg - old.p1_start_deg) > 0.1  # they did change
+    assert new.hand("positioning") is design.hand("positioning")
+    assert new.digest != design.digest and "l1=0.125" in new.source
+    s = np.linspace(*h.stroke, 5)
+    assert np.all(np.isfinite(h.state(s, sdot=0.01).force))
+
+
+def test_with_hand_tables_stroke_and_explicit_angles(design):
+    new = design.with_hand("positioning", cylinder={"bore": 0.07}, stroke=(0.2, 0.235))
+    h = new.hand("positioning")
+    assert h.cylinder.bore == 0.07 and h.cylinder.rod == design.hand("positioning").cylinder.rod
+    assert h.stroke == (0.2, 0.235)
+    same = design.with_hand("master", m_rod=6.0, p1_start=85.649, p2_start=-17.354)
+    assert same.hand("master").p1_start_deg == 85.649 and same.hand("master").m_rod == 6.0
+
+
+@pytest.mark.parametrize("changes, pattern", [
+    ({"l1": -0.1}, r"hands\.master\.l1: must be >= 1e-06 m"),
+    ({"mass": 3.0}, r"hands\.master: unknown field 'mass'"),
+    ({"l2": 0.01}, r"hands\.master: with these changes the loop does not close|does not close"),
+    ({"p1_start": 10.0, "p2_start": 0.0}, r"matches no assembly branch"),
+])
+def test_with_hand_validates_like_a_design_file(design, changes, pattern):
+    with pytest.raises(DesignError, match=pattern):
+        design.with_hand("master", **changes)
+
+
+def test_reprs_are_short(design):
+    assert repr(design) == "Design('<reference design>', hands: master, positioning, adjusting)"
+    assert repr(design.hand("master")) == "Hand('master', loop eq1, stroke [0.2, 0.2416] m, l1=0.12 m, l2=0.2 m, l3=0.06 m)"
+    assert len(repr(BUILTIN_LOOPS["eq3"])) < 80
+    assert all(math.isfinite(x) for x in design.hand("adjusting").start_angles)
