@@ -34,7 +34,6 @@ from pipeclamp.state import FIELDS
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
-from .program import parameter_entry
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
 from .state_program import loop_program
 from .writers import DesignText, environment
@@ -93,7 +92,7 @@ def _loop_entry(spec) -> dict:
         "functions": list(kernels.values()),
         "kernel": _Kernel.of(kernels[""]),
         "kernel_full": _Kernel.of(kernels["_full"]),
-        "params": [_template_param(parameter_entry(*q)) for q in prog.params],
+        "params": [_template_param(e) for e in prog.parameter_entries()],
         "n_params": len(prog.params),
     }
 

@@ -25,7 +25,7 @@ from pipeclamp.outdir import OutputFolder
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
-from .program import Program, parameter_entry
+from .program import Program
 from .state_program import loop_program
 
 MANIFEST = "manifest.json"
@@ -91,7 +91,7 @@ def write_loop_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") ->
             "function": fn.name(),
             "file": rel,
             "inputs": [fn.name_in(i) for i in range(fn.n_in())],
-            "params": [parameter_entry(*p) for p in mb.params],
+            "params": mb.parameter_entries(),
             "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in mb.outputs],
         }
     return {
@@ -102,7 +102,7 @@ def write_loop_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") ->
         "file": roles["state"]["file"],
         "roles": roles,
         "inputs": _io(prog.inputs) + [{"name": "params", "unit": "", "meaning": "parameter vector, order below"}],
-        "params": [parameter_entry(*p) for p in prog.params],
+        "params": prog.parameter_entries(),
         "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in prog.outputs],
         "loop": json.loads(spec.source) if spec.source else {},
     }

@@ -18,19 +18,11 @@ import sympy as sp
 DESIGN_NAMESPACE = "design__"
 
 
-def design_symbol(name: str, length: bool) -> sp.Symbol:
-    """The SymPy symbol of the design parameter ``name``: positive for a length, real for an angle."""
-    return sp.Symbol(DESIGN_NAMESPACE + name, **({"positive": True} if length else {"real": True}))
-
-
-def parameter_entry(sym: sp.Symbol, unit: str, meaning: str) -> dict:
-    """How a generated function's parameter is described to the runtime: its name, and where the
-    runtime takes its value from (``geometry``: the hand's loop parameter of that name; ``hand``:
-    one of the hand's fixed fields, see :func:`pipeclamp.model.parameter_value`)."""
-    name = str(sym)
-    if name.startswith(DESIGN_NAMESPACE):
-        return {"name": name[len(DESIGN_NAMESPACE):], "source": "geometry", "unit": unit, "meaning": meaning}
-    return {"name": name, "source": "hand", "unit": unit, "meaning": meaning}
+def design_symbol(index: int, length: bool) -> sp.Symbol:
+    """The SymPy symbol of the design's ``index``-th loop parameter (in order of first use): positive
+    for a length, real for an angle. It is named by its place, never by the design's name for it,
+    so that the derivation, down to the order of every sum, is the same whatever the names."""
+    return sp.Symbol(f"{DESIGN_NAMESPACE}{index}", **({"positive": True} if length else {"real": True}))
 
 
 def check_own_name(name: str) -> None:
@@ -53,6 +45,20 @@ class Program:
     params: list[tuple[sp.Symbol, str, str]] = field(default_factory=list)
     steps: list[tuple[sp.Symbol, sp.Expr]] = field(default_factory=list)
     outputs: list[tuple[str, sp.Expr, str, str]] = field(default_factory=list)
+    #: the design's name of each design-parameter symbol (see :func:`design_symbol`)
+    design_names: dict = field(default_factory=dict)
+
+    def parameter_entries(self) -> list[dict]:
+        """How each parameter is described to the runtime, in order: its name, unit, meaning and where
+        the runtime takes its value from (``geometry``: the hand's loop parameter of that name;
+        ``hand``: one of the hand's own fields, see :func:`pipeclamp.params.parameter_value`)."""
+        out = []
+        for sym, unit, meaning in self.params:
+            if sym in self.design_names:
+                out.append({"name": self.design_names[sym], "source": "geometry", "unit": unit, "meaning": meaning})
+            else:
+                out.append({"name": str(sym), "source": "hand", "unit": unit, "meaning": meaning})
+        return out
 
     def let(self, name: str, expr) -> sp.Symbol:
         """Append the step ``name = expr`` and return its symbol."""

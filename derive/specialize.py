@@ -28,7 +28,7 @@ from pipeclamp.params import parameter_keys, parameter_vector
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
 from .equivalent_model import add_equivalent_model
-from .program import Program, parameter_entry
+from .program import Program
 from .symbolic_loop import SymbolicLoop
 
 #: Relative error bound of the polynomial arctangent (below half an ulp of a double).
@@ -175,7 +175,7 @@ def _hand_functions(hand, prefix: str) -> HandFunctions:
     ranges = angle_ranges(hand)
     prog = specialized_program(hand, ranges)
     fn = program_to_function(prog)
-    keys = parameter_keys([parameter_entry(*q) for q in prog.params])
+    keys = parameter_keys(prog.parameter_entries())
     values = parameter_vector(hand, keys)
     # the angles' reference: the middle of their range (the polynomial is centred there)
     values[keys.index(("hand", "phi1_ref"))] = ranges[0].mid

@@ -46,10 +46,15 @@ class SymbolicLoop:
         self.spec = spec
         self.s = sp.Symbol("s", real=True)
         self.phi = (sp.Symbol("phi1", real=True), sp.Symbol("phi2", real=True))
-        #: design name -> symbol, in the design's own namespace (see :data:`.program.DESIGN_NAMESPACE`)
+        #: design name -> symbol, in the design's own namespace (see :func:`.program.design_symbol`)
         self.params = {
-            name: design_symbol(name, any(name in v.length.coef for v in spec.vectors)) for name in spec.parameters
+            name: design_symbol(i, any(name in v.length.coef for v in spec.vectors))
+            for i, name in enumerate(spec.parameters)
         }
+
+    def shown(self, expr):
+        """``expr`` with the design's parameters under the design's names, to read (not to compute)."""
+        return sp.sympify(expr).subs({sym: sp.Symbol(name, **sym.assumptions0) for name, sym in self.params.items()})
 
     # ---- expressions ------------------------------------------------------------------
     def linear(self, expr: LinearExpr, values: dict) -> sp.Expr:
@@ -133,6 +138,7 @@ class SymbolicLoop:
         for pname, psym in self.params.items():
             unit = "m" if psym.is_positive else "rad"
             prog.params.append((psym, unit, f"loop parameter {pname}"))
+            prog.design_names[psym] = pname
         branch = sp.Symbol("branch", real=True)
         ref = (sp.Symbol("phi1_ref", real=True), sp.Symbol("phi2_ref", real=True))
         prog.params += [

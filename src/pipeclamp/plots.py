@@ -1,4 +1,4 @@
-"""Figures after the paper's (matplotlib, written to a PNG file).
+"""Figures after the paper's (matplotlib figures: shown in a notebook, or written to a file).
 
 For each hand of a run, a row of panels: piston displacement and velocity against time (the
 paper's Figs. 7, 9, 11; the velocity is the piston speed of Fig. 14), the arm's angular velocity
@@ -29,23 +29,22 @@ def check_plot_path(path, option: str = "--plot") -> Path:
     return p
 
 
-def _pyplot():
+def new_figure(**kw):
+    """A matplotlib Figure of its own (no pyplot, no global backend: a notebook shows it inline)."""
     try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure
     except ImportError:
-        raise InputError("--plot needs matplotlib: pip install 'pipeclamp[plot]'") from None
-    return plt
+        raise InputError("figures need matplotlib: pip install matplotlib") from None
+    return Figure(**kw)
 
 
-def plot_runs(runs, path) -> Path:
-    """Write the figure of ``runs`` (Simulation objects) to ``path`` (PNG); return the path."""
-    plt = _pyplot()
+def plot_runs(runs, path=None):
+    """The figure of ``runs`` (Simulation objects): written to ``path`` (.png, .pdf, .svg) and the path
+    returned, or, without a path, the matplotlib Figure (a notebook shows it)."""
     multibody = any("friction_power" in r.columns() for r in runs)
     ncol = 5 if multibody else 4
-    fig, axes = plt.subplots(len(runs), ncol, figsize=(4.2 * ncol, 3.2 * len(runs)), squeeze=False)
+    fig = new_figure(figsize=(4.2 * ncol, 3.2 * len(runs)))
+    axes = fig.subplots(len(runs), ncol, squeeze=False)
     for row, r in zip(axes, runs):
         c = r.columns()
         t = c["t"]
@@ -92,17 +91,14 @@ def plot_runs(runs, path) -> Path:
         for ax in row:
             ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    return save_figure(plt, fig, path)
+    return fig if path is None else save_figure(fig, path)
 
 
-def save_figure(plt, fig, path, option: str = "--plot", dpi: int = 90) -> Path:
-    """Write ``fig`` to exactly ``path`` (format from its extension), atomically; close the figure."""
+def save_figure(fig, path, option: str = "--plot", dpi: int = 90) -> Path:
+    """Write ``fig`` to exactly ``path`` (format from its extension), atomically."""
     from .outdir import write_file
 
     p = check_plot_path(path, option)
     buf = io.BytesIO()
-    try:
-        fig.savefig(buf, format=FORMATS[p.suffix.lower()], dpi=dpi)
-    finally:
-        plt.close(fig)
+    fig.savefig(buf, format=FORMATS[p.suffix.lower()], dpi=dpi)
     return write_file(p, buf.getvalue(), option)

@@ -66,7 +66,6 @@ names = st.one_of(st.sampled_from(INTERNAL), ident).filter(lambda n: n not in ("
 def test_renaming_loop_parameters_changes_no_output_bit(four):
     """The derivation of the renamed loop gives every output bit for bit as the original names do."""
     from pipeclamp.params import parameter_keys, parameter_vector
-    from pipeclamp_derive.program import parameter_entry
     from pipeclamp_derive.state_program import loop_program
 
     try:
@@ -79,7 +78,7 @@ def test_renaming_loop_parameters_changes_no_output_bit(four):
     out = []
     for hand in (ref, h):
         prog = loop_program(hand.loop)
-        keys = parameter_keys([parameter_entry(*q) for q in prog.params])
+        keys = parameter_keys(prog.parameter_entries())
         out.append(_outputs(prog, parameter_vector(hand, keys)))
     assert np.array_equal(out[0], out[1])
 
