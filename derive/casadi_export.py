@@ -18,7 +18,9 @@ _UNARY = {
     sp.atan: ca.atan,
     sp.Abs: ca.fabs,
     sp.sign: ca.sign,
+    sp.tanh: ca.tanh,
 }
+_NARY = {sp.Max: ca.fmax, sp.Min: ca.fmin}
 
 
 class _Translator:
@@ -95,6 +97,13 @@ class _Translator:
             a, b = self(e.lhs), self(e.rhs)
             ops = {"<": ca.lt, "<=": ca.le, ">": ca.gt, ">=": ca.ge}
             return ops[e.rel_op](a, b)
+        for f, g in _NARY.items():
+            if isinstance(e, f):
+                args = [self(a) for a in e.args]
+                out = args[0]
+                for a in args[1:]:
+                    out = g(out, a)
+                return out
         for f, g in _UNARY.items():
             if isinstance(e, f):
                 return g(self(e.args[0]))

@@ -9,6 +9,9 @@
   ``templates/pipeclamp.h.j2`` and ``templates/pipeclamp.c.j2``;
 * ``Makefile``, ``CMakeLists.txt``: static and shared library and the example;
 * ``example.c``: a control loop calling ``pipeclamp_<hand>_eval``;
+* ``pipeclamp_drive.h``, ``pipeclamp_drive.c``: the hydraulic drive's plant (right-hand side,
+  Jacobian, implicit step, feedforward, omega_h), from ``templates/pipeclamp_drive.*.j2`` (see
+  :mod:`.codegen_drive`); ``example_drive.c``: a position controller closing the loop on it;
 * ``manifest.json``: what produced the folder, and each hand's digest.
 
 Everything is a pure function of the design and the derive version: no time
@@ -33,13 +36,15 @@ from pipeclamp.state import FIELDS
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
+from .codegen_drive import drive_common_context, drive_hand_context, drive_loop_context
 from .generate import _write_if_changed, loop_program
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
 
 TEMPLATES = Path(__file__).parent / "templates"
 KERNELS = "pipeclamp_kernels"
 #: The files rendered from templates, ``X.j2`` -> ``X``.
-RENDERED = ("pipeclamp.h", "pipeclamp.c", "Makefile", "CMakeLists.txt", "example.c")
+RENDERED = ("pipeclamp.h", "pipeclamp.c", "Makefile", "CMakeLists.txt", "example.c",
+            "pipeclamp_drive.h", "pipeclamp_drive.c", "example_drive.c")
 
 def _quiet_unused(code: str) -> str:
     """Mark the work-array and memory arguments of CasADi's entry points as used.
@@ -107,6 +112,10 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         if h.loop.name not in loops:
             loops[h.loop.name] = _loop_entry(h.loop)
             functions += loops[h.loop.name]["functions"]
+    for spec_name, entry in loops.items():  # the hydraulic drive of every loop type
+        spec = next(s for s in [*extra_loops, *(h.loop for h in hands_in)] if s.name == spec_name)
+        entry["drive"], kernels = drive_loop_context(spec, _Kernel.of)
+        functions += kernels
     hands = []
     for h in hands_in:
         hf = hand_functions(h)
@@ -128,6 +137,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
                  "degree": len(r.poly.coefficients) - 1 if r.poly else None}
                 for a, r in zip(("phi1", "phi2"), hf.ranges)
             ],
+            "drive": drive_hand_context(h, loop["drive"], _c_double),
         })
     outputs = [{"name": n, "unit": FIELDS[n][0], "meaning": FIELDS[n][1]} for n in FULL_OUT]
     ctx = {
@@ -143,6 +153,8 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         "n_state": len(STATE_OUT),
         "n_full": len(FULL_OUT),
         "kernels_header": f"{KERNELS}.h",
+        **drive_common_context(),
+        "drive_hand": next((h for h in hands if h["drive"]), None),
     }
     return ctx, functions
 
@@ -169,7 +181,7 @@ def render(ctx: dict) -> dict[str, str]:
         lstrip_blocks=True,
         autoescape=False,
     )
-    names = [n for n in RENDERED if ctx["hands"] or n != "example.c"]
+    names = [n for n in RENDERED if (ctx["hands"] or n != "example.c") and (ctx["drive_hand"] or n != "example_drive.c")]
     return {name: env.get_template(name + ".j2").render(**ctx) for name in names}
 
 
@@ -190,7 +202,7 @@ def write_c_hands(hands, out: Path, source: str, digest: str, loops=()) -> list[
         "design": {"source": ctx["design_source"], "digest": ctx["design_digest"]},
         "hands": {h["name"]: h["digest"] for h in ctx["hands"]},
         "loops": {lp["name"]: {"digest": lp["digest"], "params": [p["name"] for p in lp["params"]]} for lp in ctx["loops"]},
-        "sources": ["pipeclamp.c", f"{KERNELS}.c"],
+        "sources": ["pipeclamp.c", "pipeclamp_drive.c", f"{KERNELS}.c"],
     }
     files["manifest.json"] = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
     for name, text in files.items():

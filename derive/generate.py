@@ -8,6 +8,8 @@ edited by hand, and a test regenerates it and compares byte for byte):
   and meaning of every input, parameter and output;
 * ``casadi/<loop>_state.casadi``: serialized CasADi Function ``<loop>_state``
   (inputs s, sdot, sddot, moment, params; outputs phi1 ... force_paper);
+* ``casadi/<loop>_drive*.casadi``, ``casadi/<loop>_omega_h.casadi``: the hydraulic drive
+  (:mod:`.drive`): right-hand side, its Jacobian, the feedforward and omega_h(s);
 * ``equations.md`` / ``equations.json``: the paper's equations checked;
 * ``__init__.py``: marks the tree as the package ``pipeclamp.generated``.
 """
@@ -101,10 +103,12 @@ def write_loop_functions(spec: LoopSpec, out: Path) -> dict:
             "params": _io(mb.params),
             "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in mb.outputs],
         }
+    entry_drive = write_drive_functions(spec, out)
     return {
         "digest": spec.digest,
         "description": spec.description,
         "multibody": entry_mb,
+        "drive": entry_drive,
         "function": roles["state"]["function"],
         "file": roles["state"]["file"],
         "roles": roles,
@@ -113,6 +117,18 @@ def write_loop_functions(spec: LoopSpec, out: Path) -> dict:
         "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in prog.outputs],
         "loop": json.loads(spec.source) if spec.source else {},
     }
+
+
+def write_drive_functions(spec: LoopSpec, out: Path) -> dict:
+    """The hydraulic drive's functions of ``spec`` (:mod:`.drive`) under ``out/casadi``; their manifest entry."""
+    from .drive import drive_entry
+
+    def write(fn: ca.Function) -> str:
+        rel = f"casadi/{fn.name()}.casadi"
+        _write_if_changed(out / rel, fn.serialize().encode())
+        return rel
+
+    return drive_entry(spec, write)
 
 
 def manifest_header(design: Design | None) -> dict:

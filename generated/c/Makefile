@@ -1,15 +1,15 @@
 # Makefile for the pipeclamp C library (pipeclamp_derive 0.1.0, design "<reference design>").
 # Generated from derive/templates/Makefile.j2; do not edit.
-#   make            static library libpipeclamp.a, shared library libpipeclamp.so, example
-#   make check      build and run the example
+#   make            static library libpipeclamp.a, shared library libpipeclamp.so, the examples
+#   make check      build and run the examples
 CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra
 AR ?= ar
-OBJS = pipeclamp.o pipeclamp_kernels.o
+OBJS = pipeclamp.o pipeclamp_drive.o pipeclamp_kernels.o
 
-all: libpipeclamp.a libpipeclamp.so example
+all: libpipeclamp.a libpipeclamp.so example example_drive
 
-%.o: %.c pipeclamp.h pipeclamp_kernels.h
+%.o: %.c pipeclamp.h pipeclamp_drive.h pipeclamp_kernels.h
 	$(CC) $(CFLAGS) -fPIC -c $< -o $@
 
 libpipeclamp.a: $(OBJS)
@@ -21,10 +21,14 @@ libpipeclamp.so: $(OBJS)
 example: example.c libpipeclamp.a
 	$(CC) $(CFLAGS) -o $@ example.c libpipeclamp.a -lm
 
-check: example
+example_drive: example_drive.c libpipeclamp.a
+	$(CC) $(CFLAGS) -o $@ example_drive.c libpipeclamp.a -lm
+
+check: example example_drive
 	./example
+	./example_drive
 
 clean:
-	rm -f $(OBJS) libpipeclamp.a libpipeclamp.so example
+	rm -f $(OBJS) libpipeclamp.a libpipeclamp.so example example_drive
 
 .PHONY: all check clean

@@ -118,7 +118,7 @@ int pipeclamp_eq3_eval_parametric_n(const double params[PIPECLAMP_EQ3_N_PARAMS],
     size_t s_inc, const double *sdot, size_t sdot_inc, const double *sddot, size_t sddot_inc, const double *moment,
     size_t moment_inc, double *out, size_t ld, size_t *failed);
 
-/* ---- hand "master": loop eq1, stroke [0.20000000000000001, 0.24160000000000001] m, digest 97932c5d607fb76e ---- */
+/* ---- hand "master": loop eq1, stroke [0.20000000000000001, 0.24160000000000001] m, digest a294ce0508b186b6 ---- */
 #define PIPECLAMP_MASTER_S_MIN 0.20000000000000001
 #define PIPECLAMP_MASTER_S_MAX 0.24160000000000001
 
@@ -148,7 +148,7 @@ int pipeclamp_master_eval_n(size_t n, const double *s, size_t s_inc, const doubl
  */
 void pipeclamp_master_params(double params[PIPECLAMP_EQ1_N_PARAMS]);
 
-/* ---- hand "positioning": loop eq1, stroke [0.20000000000000001, 0.23999999999999999] m, digest 9876e3fa020fdf3f ---- */
+/* ---- hand "positioning": loop eq1, stroke [0.20000000000000001, 0.23999999999999999] m, digest 879f069ab0ddd169 ---- */
 #define PIPECLAMP_POSITIONING_S_MIN 0.20000000000000001
 #define PIPECLAMP_POSITIONING_S_MAX 0.23999999999999999
 
@@ -178,7 +178,7 @@ int pipeclamp_positioning_eval_n(size_t n, const double *s, size_t s_inc, const 
  */
 void pipeclamp_positioning_params(double params[PIPECLAMP_EQ1_N_PARAMS]);
 
-/* ---- hand "adjusting": loop eq3, stroke [0.050000000000000003, 0.11] m, digest 84c0ba77e15e59b6 ---- */
+/* ---- hand "adjusting": loop eq3, stroke [0.050000000000000003, 0.11] m, digest e6dda706558a0c23 ---- */
 #define PIPECLAMP_ADJUSTING_S_MIN 0.050000000000000003
 #define PIPECLAMP_ADJUSTING_S_MAX 0.11
 

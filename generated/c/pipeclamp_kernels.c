@@ -32,6 +32,14 @@ extern "C" {
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
 #define casadi_f1 CASADI_PREFIX(f1)
+#define casadi_f10 CASADI_PREFIX(f10)
+#define casadi_f11 CASADI_PREFIX(f11)
+#define casadi_f12 CASADI_PREFIX(f12)
+#define casadi_f13 CASADI_PREFIX(f13)
+#define casadi_f14 CASADI_PREFIX(f14)
+#define casadi_f15 CASADI_PREFIX(f15)
+#define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f17 CASADI_PREFIX(f17)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -40,13 +48,52 @@ extern "C" {
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
+#define casadi_fabs CASADI_PREFIX(fabs)
+#define casadi_fmax CASADI_PREFIX(fmax)
+#define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
+#define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
+#define casadi_s8 CASADI_PREFIX(s8)
+#define casadi_s9 CASADI_PREFIX(s9)
+#define casadi_sign CASADI_PREFIX(sign)
 #define casadi_sq CASADI_PREFIX(sq)
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
+
+casadi_real casadi_fmax(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>y ? x : y;
+#else
+  return fmax(x, y);
+#endif
+}
+
+casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x<y ? x : y;
+#else
+  return fmin(x, y);
+#endif
+}
+
+casadi_real casadi_fabs(casadi_real x) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>0 ? x : -x;
+#else
+  return fabs(x);
+#endif
+}
+
+casadi_real casadi_sign(casadi_real x) { return x<0 ? -1 : x>0 ? 1 : x;}
 
 /* Configuration this file was compiled with */
 void pipeclamp_kernels_casadi_version(int* major, int* minor, int* patch) {
@@ -61,6 +108,12 @@ static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {8, 1, 1};
 static const casadi_int casadi_s2[3] = {7, 1, 1};
 static const casadi_int casadi_s3[3] = {10, 1, 1};
+static const casadi_int casadi_s4[3] = {35, 1, 1};
+static const casadi_int casadi_s5[3] = {19, 1, 1};
+static const casadi_int casadi_s6[3] = {49, 1, 1};
+static const casadi_int casadi_s7[3] = {14, 1, 1};
+static const casadi_int casadi_s8[3] = {4, 1, 1};
+static const casadi_int casadi_s9[3] = {3, 1, 1};
 
 /* pipeclamp_kernel_eq1_parametric:(s,sdot,sddot,moment,params[8])->(out[7],closure) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -912,8 +965,3880 @@ int pipeclamp_kernel_eq3_parametric_full_work_bytes(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
-/* pipeclamp_kernel_master_eval:(s,sdot,sddot,moment)->(out[7],closure) */
+/* pipeclamp_kernel_eq1_drive_rhs:(x[7],u,moment,params[35])->(xdot[7],aux[19]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53;
+  a00=arg[0]? arg[0][1] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[3]? arg[3][8] : 0;
+  a02=arg[0]? arg[0][5] : 0;
+  a03=(a01*a02);
+  a04=arg[3]? arg[3][28] : 0;
+  a04=(a04*a00);
+  a05=arg[3]? arg[3][25] : 0;
+  a06=arg[3]? arg[3][26] : 0;
+  a06=(a06-a05);
+  a07=casadi_sq(a00);
+  a08=arg[3]? arg[3][27] : 0;
+  a09=casadi_sq(a08);
+  a09=(a07/a09);
+  a09=(-a09);
+  a09=exp(a09);
+  a06=(a06*a09);
+  a05=(a05+a06);
+  a06=10.;
+  a08=(a00/a08);
+  a06=(a06*a08);
+  a06=tanh(a06);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a05=(a03-a04);
+  a06=arg[3]? arg[3][9] : 0;
+  a08=arg[0]? arg[0][6] : 0;
+  a09=(a06*a08);
+  a05=(a05-a09);
+  a10=0.;
+  a11=arg[3]? arg[3][33] : 0;
+  a12=arg[3]? arg[3][10] : 0;
+  a13=arg[0]? arg[0][0] : 0;
+  a14=(a12-a13);
+  a14=casadi_fmax(a10,a14);
+  a14=(a11*a14);
+  a15=1.;
+  a16=arg[3]? arg[3][34] : 0;
+  a17=(a00/a16);
+  a17=(a15-a17);
+  a14=(a14*a17);
+  a14=casadi_fmax(a10,a14);
+  a17=arg[3]? arg[3][11] : 0;
+  a18=(a13-a17);
+  a18=casadi_fmax(a10,a18);
+  a11=(a11*a18);
+  a16=(a00/a16);
+  a16=(a15+a16);
+  a11=(a11*a16);
+  a11=casadi_fmax(a10,a11);
+  a14=(a14-a11);
+  a11=(a05+a14);
+  a16=-2.;
+  a18=casadi_fmax(a12,a13);
+  a18=casadi_fmin(a17,a18);
+  a19=5.0000000000000000e-01;
+  a20=casadi_sq(a18);
+  a21=arg[3]? arg[3][2] : 0;
+  a22=casadi_sq(a21);
+  a20=(a20+a22);
+  a22=(a19/a20);
+  a23=arg[3]? arg[3][0] : 0;
+  a23=casadi_sq(a23);
+  a24=(a20+a23);
+  a25=arg[3]? arg[3][1] : 0;
+  a25=casadi_sq(a25);
+  a24=(a24-a25);
+  a25=(a18*a24);
+  a26=arg[3]? arg[3][3] : 0;
+  a27=4.;
+  a20=(a20*a23);
+  a27=(a27*a20);
+  a20=casadi_sq(a24);
+  a27=(a27-a20);
+  a27=sqrt(a27);
+  a26=(a26*a27);
+  a27=(a21*a26);
+  a25=(a25-a27);
+  a25=(a22*a25);
+  a27=(a18-a25);
+  a18=(a18*a26);
+  a24=(a21*a24);
+  a18=(a18+a24);
+  a22=(a22*a18);
+  a21=(a21-a22);
+  a18=(a21*a25);
+  a24=(a22*a27);
+  a18=(a18-a24);
+  a24=(a27/a18);
+  a26=arg[2]? arg[2][0] : 0;
+  a20=(a24*a26);
+  a20=(a16*a20);
+  a11=(a11+a20);
+  a20=casadi_sq(a24);
+  a22=(a22*a20);
+  a23=(a25/a18);
+  a23=casadi_sq(a23);
+  a28=(a21*a23);
+  a22=(a22+a28);
+  a21=(a21*a22);
+  a25=(a25*a20);
+  a23=(a27*a23);
+  a25=(a25+a23);
+  a27=(a27*a25);
+  a21=(a21+a27);
+  a21=(a21/a18);
+  a21=(a21*a24);
+  a18=arg[3]? arg[3][6] : 0;
+  a21=(a21*a18);
+  a21=(a21*a07);
+  a21=(a16*a21);
+  a11=(a11+a21);
+  a21=arg[3]? arg[3][7] : 0;
+  a07=casadi_sq(a24);
+  a18=(a18*a07);
+  a18=(2.*a18);
+  a21=(a21+a18);
+  a11=(a11/a21);
+  if (res[0]!=0) res[0][1]=a11;
+  a18=arg[0]? arg[0][3] : 0;
+  if (res[0]!=0) res[0][2]=a18;
+  a07=6.2831853071795862e+00;
+  a27=arg[3]? arg[3][18] : 0;
+  a07=(a07*a27);
+  a27=casadi_sq(a07);
+  a25=-1.;
+  a23=arg[1]? arg[1][0] : 0;
+  a23=casadi_fmax(a25,a23);
+  a23=casadi_fmin(a15,a23);
+  a20=arg[0]? arg[0][2] : 0;
+  a23=(a23-a20);
+  a23=(a27*a23);
+  a22=400.;
+  a28=(a25+a20);
+  a28=casadi_fmax(a10,a28);
+  a28=(a28*a27);
+  a29=(a18/a07);
+  a29=(a15+a29);
+  a28=(a28*a29);
+  a28=(a22*a28);
+  a28=casadi_fmax(a10,a28);
+  a23=(a23-a28);
+  a28=(a18*a07);
+  a29=arg[3]? arg[3][19] : 0;
+  a28=(a28*a29);
+  a28=(a16*a28);
+  a23=(a23+a28);
+  a28=(a25-a20);
+  a28=casadi_fmax(a10,a28);
+  a28=(a28*a27);
+  a18=(a18/a07);
+  a18=(a15-a18);
+  a28=(a28*a18);
+  a22=(a22*a28);
+  a22=casadi_fmax(a10,a22);
+  a23=(a23+a22);
+  if (res[0]!=0) res[0][3]=a23;
+  a23=arg[3]? arg[3][29] : 0;
+  a22=(a10<a23);
+  a28=arg[3]? arg[3][14] : 0;
+  a18=arg[3]? arg[3][30] : 0;
+  a18=(a28/a18);
+  a07=100.;
+  a27=arg[3]? arg[3][15] : 0;
+  a29=arg[0]? arg[0][4] : 0;
+  a29=(a22?a29:0);
+  a30=(!a22);
+  a30=(a30?a27:0);
+  a29=(a29+a30);
+  a30=(a27-a29);
+  a30=(a30/a27);
+  a07=(a07*a30);
+  a07=casadi_fmax(a10,a07);
+  a07=casadi_fmin(a15,a07);
+  a23=(a23*a07);
+  a07=arg[3]? arg[3][23] : 0;
+  a30=(a29-a08);
+  a27=(a07*a30);
+  a31=arg[3]? arg[3][20] : 0;
+  a32=arg[3]? arg[3][21] : 0;
+  a32=sqrt(a32);
+  a31=(a31/a32);
+  a25=casadi_fmax(a25,a20);
+  a15=casadi_fmin(a15,a25);
+  a25=(-a15);
+  a25=casadi_fmax(a10,a25);
+  a20=(a31*a25);
+  a32=casadi_fabs(a30);
+  a33=arg[3]? arg[3][22] : 0;
+  a34=(a32<a33);
+  a35=2.5000000000000000e-01;
+  a36=sqrt(a33);
+  a37=5.;
+  a38=(a30/a33);
+  a38=(a37*a38);
+  a39=casadi_sq(a30);
+  a39=(a30*a39);
+  a40=casadi_sq(a33);
+  a40=(a33*a40);
+  a39=(a39/a40);
+  a38=(a38-a39);
+  a38=(a36*a38);
+  a38=(a35*a38);
+  a38=(a34?a38:0);
+  a34=(!a34);
+  a32=casadi_fmax(a33,a32);
+  a32=sqrt(a32);
+  a39=casadi_sign(a30);
+  a32=(a32*a39);
+  a34=(a34?a32:0);
+  a38=(a38+a34);
+  a20=(a20*a38);
+  a27=(a27+a20);
+  a20=(a29-a02);
+  a38=(a07*a20);
+  a15=casadi_fmax(a10,a15);
+  a34=(a31*a15);
+  a32=casadi_fabs(a20);
+  a39=(a32<a33);
+  a41=(a20/a33);
+  a41=(a37*a41);
+  a42=casadi_sq(a20);
+  a42=(a20*a42);
+  a42=(a42/a40);
+  a41=(a41-a42);
+  a41=(a36*a41);
+  a41=(a35*a41);
+  a41=(a39?a41:0);
+  a39=(!a39);
+  a32=casadi_fmax(a33,a32);
+  a32=sqrt(a32);
+  a42=casadi_sign(a20);
+  a32=(a32*a42);
+  a39=(a39?a32:0);
+  a41=(a41+a39);
+  a34=(a34*a41);
+  a38=(a38+a34);
+  a34=(a27+a38);
+  a23=(a23-a34);
+  a41=arg[3]? arg[3][17] : 0;
+  a39=(a29-a41);
+  a32=(a39<=a10);
+  a32=(!a32);
+  a42=arg[3]? arg[3][31] : 0;
+  a43=1.0000000000000000e-03;
+  a43=(a43*a41);
+  a44=(a39<a43);
+  a39=casadi_sq(a39);
+  a39=(a39/a43);
+  a39=(a19*a39);
+  a39=(a44?a39:0);
+  a44=(!a44);
+  a45=(a29-a41);
+  a46=-5.0000000000000001e-04;
+  a46=(a46*a41);
+  a45=(a45+a46);
+  a44=(a44?a45:0);
+  a39=(a39+a44);
+  a39=(a42*a39);
+  a32=(a32?a39:0);
+  a23=(a23-a32);
+  a18=(a18*a23);
+  a22=(a22?a18:0);
+  if (res[0]!=0) res[0][4]=a22;
+  a22=5.0000000000000003e-02;
+  a18=arg[3]? arg[3][12] : 0;
+  a23=(a22*a18);
+  a12=(a13-a12);
+  a12=(a01*a12);
+  a18=(a18+a12);
+  a23=casadi_fmax(a23,a18);
+  a18=(a28/a23);
+  a12=arg[3]? arg[3][16] : 0;
+  a32=(a02-a12);
+  a39=(a10<=a32);
+  a39=(!a39);
+  a44=arg[3]? arg[3][32] : 0;
+  a45=(a12-a02);
+  a47=(a45<a43);
+  a45=casadi_sq(a45);
+  a45=(a45/a43);
+  a45=(a19*a45);
+  a45=(a47?a45:0);
+  a47=(!a47);
+  a48=(a12-a02);
+  a48=(a48+a46);
+  a47=(a47?a48:0);
+  a45=(a45+a47);
+  a45=(a44*a45);
+  a39=(a39?a45:0);
+  a45=(a38+a39);
+  a47=(a07*a32);
+  a25=(a31*a25);
+  a48=casadi_fabs(a32);
+  a49=(a48<a33);
+  a50=(a32/a33);
+  a50=(a37*a50);
+  a51=casadi_sq(a32);
+  a51=(a32*a51);
+  a51=(a51/a40);
+  a50=(a50-a51);
+  a50=(a36*a50);
+  a50=(a35*a50);
+  a50=(a49?a50:0);
+  a49=(!a49);
+  a48=casadi_fmax(a33,a48);
+  a48=sqrt(a48);
+  a51=casadi_sign(a32);
+  a48=(a48*a51);
+  a49=(a49?a48:0);
+  a50=(a50+a49);
+  a25=(a25*a50);
+  a47=(a47+a25);
+  a45=(a45-a47);
+  a25=arg[3]? arg[3][24] : 0;
+  a50=(a02-a08);
+  a25=(a25*a50);
+  a45=(a45-a25);
+  a49=(a02-a41);
+  a48=(a49<=a10);
+  a48=(!a48);
+  a51=(a49<a43);
+  a49=casadi_sq(a49);
+  a49=(a49/a43);
+  a49=(a19*a49);
+  a49=(a51?a49:0);
+  a51=(!a51);
+  a52=(a02-a41);
+  a52=(a52+a46);
+  a51=(a51?a52:0);
+  a49=(a49+a51);
+  a49=(a42*a49);
+  a48=(a48?a49:0);
+  a45=(a45-a48);
+  a49=(a01*a00);
+  a49=(a45-a49);
+  a18=(a18*a49);
+  if (res[0]!=0) res[0][5]=a18;
+  a49=arg[3]? arg[3][13] : 0;
+  a22=(a22*a49);
+  a17=(a17-a13);
+  a17=(a06*a17);
+  a49=(a49+a17);
+  a22=casadi_fmax(a22,a49);
+  a49=(a28/a22);
+  a17=(a08-a12);
+  a13=(a10<=a17);
+  a13=(!a13);
+  a51=(a12-a08);
+  a52=(a51<a43);
+  a51=casadi_sq(a51);
+  a51=(a51/a43);
+  a51=(a19*a51);
+  a51=(a52?a51:0);
+  a52=(!a52);
+  a53=(a12-a08);
+  a53=(a53+a46);
+  a52=(a52?a53:0);
+  a51=(a51+a52);
+  a44=(a44*a51);
+  a13=(a13?a44:0);
+  a44=(a27+a13);
+  a44=(a44+a25);
+  a07=(a07*a17);
+  a31=(a31*a15);
+  a15=casadi_fabs(a17);
+  a51=(a15<a33);
+  a52=(a17/a33);
+  a37=(a37*a52);
+  a52=casadi_sq(a17);
+  a52=(a17*a52);
+  a52=(a52/a40);
+  a37=(a37-a52);
+  a36=(a36*a37);
+  a35=(a35*a36);
+  a35=(a51?a35:0);
+  a51=(!a51);
+  a33=casadi_fmax(a33,a15);
+  a33=sqrt(a33);
+  a15=casadi_sign(a17);
+  a33=(a33*a15);
+  a51=(a51?a33:0);
+  a35=(a35+a51);
+  a31=(a31*a35);
+  a07=(a07+a31);
+  a44=(a44-a07);
+  a31=(a08-a41);
+  a10=(a31<=a10);
+  a10=(!a10);
+  a35=(a31<a43);
+  a31=casadi_sq(a31);
+  a31=(a31/a43);
+  a19=(a19*a31);
+  a19=(a35?a19:0);
+  a35=(!a35);
+  a41=(a08-a41);
+  a41=(a41+a46);
+  a35=(a35?a41:0);
+  a19=(a19+a35);
+  a42=(a42*a19);
+  a10=(a10?a42:0);
+  a44=(a44-a10);
+  a42=(a06*a00);
+  a42=(a44+a42);
+  a49=(a49*a42);
+  if (res[0]!=0) res[0][6]=a49;
+  if (res[1]!=0) res[1][0]=a11;
+  if (res[1]!=0) res[1][1]=a05;
+  if (res[1]!=0) res[1][2]=a04;
+  if (res[1]!=0) res[1][3]=a14;
+  if (res[1]!=0) res[1][4]=a45;
+  if (res[1]!=0) res[1][5]=a44;
+  a44=(a23*a18);
+  a44=(a44/a28);
+  if (res[1]!=0) res[1][6]=a44;
+  a44=(a22*a49);
+  a44=(a44/a28);
+  if (res[1]!=0) res[1][7]=a44;
+  if (res[1]!=0) res[1][8]=a34;
+  a44=(a07+a47);
+  a44=(a44+a10);
+  a44=(a44+a48);
+  a44=(a44-a13);
+  a44=(a44-a39);
+  if (res[1]!=0) res[1][9]=a44;
+  a29=(a29*a34);
+  a12=(a12*a44);
+  a29=(a29-a12);
+  if (res[1]!=0) res[1][10]=a29;
+  a07=(a07*a17);
+  a47=(a47*a32);
+  a07=(a07+a47);
+  a27=(a27*a30);
+  a07=(a07+a27);
+  a38=(a38*a20);
+  a07=(a07+a38);
+  a25=(a25*a50);
+  a07=(a07+a25);
+  a10=(a10-a13);
+  a10=(a10*a17);
+  a07=(a07+a10);
+  a48=(a48-a39);
+  a48=(a48*a32);
+  a07=(a07+a48);
+  if (res[1]!=0) res[1][11]=a07;
+  a03=(a03-a09);
+  a03=(a00*a03);
+  if (res[1]!=0) res[1][12]=a03;
+  a04=(a04*a00);
+  if (res[1]!=0) res[1][13]=a04;
+  a49=(a22*a49);
+  a49=(a49*a08);
+  a49=(a49/a28);
+  a18=(a23*a18);
+  a18=(a18*a02);
+  a18=(a18/a28);
+  a49=(a49+a18);
+  if (res[1]!=0) res[1][14]=a49;
+  a14=(a14*a00);
+  if (res[1]!=0) res[1][15]=a14;
+  a24=(a24*a26);
+  a24=(a24*a00);
+  a16=(a16*a24);
+  if (res[1]!=0) res[1][16]=a16;
+  if (res[1]!=0) res[1][17]=a21;
+  a28=(a28/a21);
+  a06=casadi_sq(a06);
+  a06=(a06/a22);
+  a01=casadi_sq(a01);
+  a01=(a01/a23);
+  a06=(a06+a01);
+  a28=(a28*a06);
+  a28=sqrt(a28);
+  if (res[1]!=0) res[1][18]=a28;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f4(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq1_drive_rhs_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq1_drive_rhs_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq1_drive_rhs_incref(void) {
+}
+
+void pipeclamp_kernel_eq1_drive_rhs_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq1_drive_rhs_n_in(void) { return 4;}
+
+casadi_int pipeclamp_kernel_eq1_drive_rhs_n_out(void) { return 2;}
+
+casadi_real pipeclamp_kernel_eq1_drive_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_drive_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "u";
+    case 2: return "moment";
+    case 3: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_drive_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    case 1: return "aux";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_drive_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_drive_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s5;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq1_drive_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_drive_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq1_drive_jacobian:(x[7],u,moment,params[35])->(dxdot_dx[49],dxdot_din[14]) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][1]=a01;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  a02=-2.;
+  a03=arg[2]? arg[2][0] : 0;
+  a04=arg[3]? arg[3][10] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a06=casadi_fmax(a04,a05);
+  a07=arg[3]? arg[3][11] : 0;
+  a08=(a06<=a07);
+  a09=(a07<=a06);
+  a09=(a09+a08);
+  a08=(a08/a09);
+  a09=(a04<=a05);
+  a10=(a05<=a04);
+  a10=(a10+a09);
+  a09=(a09/a10);
+  a08=(a08*a09);
+  a09=5.0000000000000000e-01;
+  a06=casadi_fmin(a07,a06);
+  a10=casadi_sq(a06);
+  a11=arg[3]? arg[3][2] : 0;
+  a12=casadi_sq(a11);
+  a10=(a10+a12);
+  a12=(a09/a10);
+  a13=arg[3]? arg[3][0] : 0;
+  a13=casadi_sq(a13);
+  a14=(a10+a13);
+  a15=arg[3]? arg[3][1] : 0;
+  a15=casadi_sq(a15);
+  a14=(a14-a15);
+  a15=(a14*a08);
+  a16=(2.*a06);
+  a16=(a16*a08);
+  a17=(a06*a16);
+  a15=(a15+a17);
+  a17=arg[3]? arg[3][3] : 0;
+  a18=4.;
+  a19=(a13*a16);
+  a19=(a18*a19);
+  a20=(2.*a14);
+  a20=(a20*a16);
+  a19=(a19-a20);
+  a13=(a10*a13);
+  a18=(a18*a13);
+  a13=casadi_sq(a14);
+  a18=(a18-a13);
+  a18=sqrt(a18);
+  a13=(2.*a18);
+  a19=(a19/a13);
+  a19=(a17*a19);
+  a13=(a11*a19);
+  a15=(a15-a13);
+  a15=(a12*a15);
+  a13=(a06*a14);
+  a17=(a17*a18);
+  a18=(a11*a17);
+  a13=(a13-a18);
+  a10=(a12/a10);
+  a10=(a10*a16);
+  a18=(a13*a10);
+  a15=(a15-a18);
+  a18=(a08-a15);
+  a20=(a06*a17);
+  a14=(a11*a14);
+  a20=(a20+a14);
+  a14=(a12*a20);
+  a21=(a11-a14);
+  a13=(a12*a13);
+  a22=(a21*a13);
+  a23=(a06-a13);
+  a24=(a14*a23);
+  a22=(a22-a24);
+  a24=(a18/a22);
+  a25=(a23/a22);
+  a26=(a25/a22);
+  a27=(a21*a15);
+  a17=(a17*a08);
+  a06=(a06*a19);
+  a17=(a17+a06);
+  a11=(a11*a16);
+  a17=(a17+a11);
+  a12=(a12*a17);
+  a20=(a20*a10);
+  a12=(a12-a20);
+  a20=(a13*a12);
+  a27=(a27-a20);
+  a20=(a23*a12);
+  a10=(a14*a18);
+  a20=(a20+a10);
+  a27=(a27-a20);
+  a26=(a26*a27);
+  a24=(a24-a26);
+  a26=(a03*a24);
+  a26=(a02*a26);
+  a20=arg[3]? arg[3][33] : 0;
+  a10=(a04-a05);
+  a17=casadi_fmax(a00,a10);
+  a17=(a20*a17);
+  a11=arg[0]? arg[0][1] : 0;
+  a16=arg[3]? arg[3][34] : 0;
+  a06=(a11/a16);
+  a06=(a01-a06);
+  a19=(a17*a06);
+  a08=(a00<=a19);
+  a28=(a19<=a00);
+  a28=(a28+a08);
+  a08=(a08/a28);
+  a28=(a00<=a10);
+  a10=(a10<=a00);
+  a10=(a10+a28);
+  a28=(a28/a10);
+  a28=(a20*a28);
+  a06=(a06*a28);
+  a06=(a08*a06);
+  a28=(a05-a07);
+  a10=casadi_fmax(a00,a28);
+  a10=(a20*a10);
+  a29=(a11/a16);
+  a29=(a01+a29);
+  a30=(a10*a29);
+  a31=(a00<=a30);
+  a32=(a30<=a00);
+  a32=(a32+a31);
+  a31=(a31/a32);
+  a32=(a00<=a28);
+  a28=(a28<=a00);
+  a28=(a28+a32);
+  a32=(a32/a28);
+  a20=(a20*a32);
+  a29=(a29*a20);
+  a29=(a31*a29);
+  a06=(a06+a29);
+  a26=(a26-a06);
+  a06=casadi_sq(a11);
+  a29=arg[3]? arg[3][6] : 0;
+  a20=casadi_sq(a25);
+  a32=(a20*a12);
+  a28=(2.*a25);
+  a28=(a28*a24);
+  a33=(a14*a28);
+  a32=(a32+a33);
+  a33=(a13/a22);
+  a34=(2.*a33);
+  a35=(a15/a22);
+  a36=(a33/a22);
+  a36=(a36*a27);
+  a35=(a35-a36);
+  a34=(a34*a35);
+  a35=(a21*a34);
+  a33=casadi_sq(a33);
+  a36=(a33*a12);
+  a35=(a35-a36);
+  a32=(a32+a35);
+  a32=(a21*a32);
+  a14=(a14*a20);
+  a35=(a21*a33);
+  a14=(a14+a35);
+  a12=(a14*a12);
+  a32=(a32-a12);
+  a12=(a13*a20);
+  a35=(a23*a33);
+  a12=(a12+a35);
+  a35=(a12*a18);
+  a20=(a20*a15);
+  a13=(a13*a28);
+  a20=(a20+a13);
+  a33=(a33*a18);
+  a34=(a23*a34);
+  a33=(a33+a34);
+  a20=(a20+a33);
+  a20=(a23*a20);
+  a35=(a35+a20);
+  a32=(a32+a35);
+  a32=(a32/a22);
+  a21=(a21*a14);
+  a23=(a23*a12);
+  a21=(a21+a23);
+  a21=(a21/a22);
+  a22=(a21/a22);
+  a22=(a22*a27);
+  a32=(a32-a22);
+  a32=(a25*a32);
+  a22=(a21*a24);
+  a32=(a32+a22);
+  a32=(a29*a32);
+  a32=(a06*a32);
+  a32=(a02*a32);
+  a26=(a26+a32);
+  a32=arg[3]? arg[3][7] : 0;
+  a22=casadi_sq(a25);
+  a22=(a29*a22);
+  a22=(2.*a22);
+  a32=(a32+a22);
+  a26=(a26/a32);
+  a22=arg[3]? arg[3][8] : 0;
+  a27=arg[0]? arg[0][5] : 0;
+  a23=(a22*a27);
+  a12=arg[3]? arg[3][28] : 0;
+  a14=(a12*a11);
+  a35=arg[3]? arg[3][25] : 0;
+  a20=arg[3]? arg[3][26] : 0;
+  a20=(a20-a35);
+  a33=arg[3]? arg[3][27] : 0;
+  a34=casadi_sq(a33);
+  a18=(a06/a34);
+  a18=(-a18);
+  a18=exp(a18);
+  a13=(a20*a18);
+  a35=(a35+a13);
+  a13=10.;
+  a28=(a11/a33);
+  a28=(a13*a28);
+  a28=tanh(a28);
+  a15=(a35*a28);
+  a14=(a14+a15);
+  a23=(a23-a14);
+  a14=arg[3]? arg[3][9] : 0;
+  a15=arg[0]? arg[0][6] : 0;
+  a36=(a14*a15);
+  a23=(a23-a36);
+  a19=casadi_fmax(a00,a19);
+  a30=casadi_fmax(a00,a30);
+  a19=(a19-a30);
+  a23=(a23+a19);
+  a03=(a25*a03);
+  a03=(a02*a03);
+  a23=(a23+a03);
+  a21=(a21*a25);
+  a21=(a21*a29);
+  a06=(a21*a06);
+  a06=(a02*a06);
+  a23=(a23+a06);
+  a23=(a23/a32);
+  a23=(a23/a32);
+  a06=(2.*a25);
+  a06=(a06*a24);
+  a29=(a29*a06);
+  a29=(2.*a29);
+  a23=(a23*a29);
+  a26=(a26-a23);
+  if (res[0]!=0) res[0][7]=a26;
+  a26=(2.*a11);
+  a21=(a21*a26);
+  a21=(a02*a21);
+  a23=casadi_sq(a28);
+  a23=(a01-a23);
+  a13=(a13/a33);
+  a23=(a23*a13);
+  a35=(a35*a23);
+  a26=(a26/a34);
+  a18=(a18*a26);
+  a20=(a20*a18);
+  a28=(a28*a20);
+  a35=(a35-a28);
+  a12=(a12+a35);
+  a17=(a17/a16);
+  a08=(a08*a17);
+  a10=(a10/a16);
+  a31=(a31*a10);
+  a08=(a08+a31);
+  a12=(a12+a08);
+  a21=(a21-a12);
+  a21=(a21/a32);
+  if (res[0]!=0) res[0][8]=a21;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a21=(a22/a32);
+  if (res[0]!=0) res[0][12]=a21;
+  a21=(a14/a32);
+  a21=(-a21);
+  if (res[0]!=0) res[0][13]=a21;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  if (res[0]!=0) res[0][16]=a00;
+  if (res[0]!=0) res[0][17]=a01;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a00;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  if (res[0]!=0) res[0][22]=a00;
+  a21=6.2831853071795862e+00;
+  a12=arg[3]? arg[3][18] : 0;
+  a21=(a21*a12);
+  a12=casadi_sq(a21);
+  a08=400.;
+  a31=-1.;
+  a10=arg[0]? arg[0][2] : 0;
+  a16=(a31+a10);
+  a17=casadi_fmax(a00,a16);
+  a17=(a17*a12);
+  a35=arg[0]? arg[0][3] : 0;
+  a28=(a35/a21);
+  a28=(a01+a28);
+  a20=(a17*a28);
+  a20=(a08*a20);
+  a18=(a00<=a20);
+  a20=(a20<=a00);
+  a20=(a20+a18);
+  a18=(a18/a20);
+  a20=(a00<=a16);
+  a16=(a16<=a00);
+  a16=(a16+a20);
+  a20=(a20/a16);
+  a20=(a12*a20);
+  a28=(a28*a20);
+  a28=(a08*a28);
+  a28=(a18*a28);
+  a28=(a12+a28);
+  a20=(a31-a10);
+  a16=casadi_fmax(a00,a20);
+  a16=(a16*a12);
+  a35=(a35/a21);
+  a35=(a01-a35);
+  a26=(a16*a35);
+  a26=(a08*a26);
+  a34=(a00<=a26);
+  a26=(a26<=a00);
+  a26=(a26+a34);
+  a34=(a34/a26);
+  a26=(a00<=a20);
+  a20=(a20<=a00);
+  a20=(a20+a26);
+  a26=(a26/a20);
+  a26=(a12*a26);
+  a35=(a35*a26);
+  a35=(a08*a35);
+  a35=(a34*a35);
+  a28=(a28+a35);
+  a28=(-a28);
+  if (res[0]!=0) res[0][23]=a28;
+  a28=arg[3]? arg[3][19] : 0;
+  a28=(a28*a21);
+  a28=(a02*a28);
+  a17=(a17/a21);
+  a17=(a08*a17);
+  a18=(a18*a17);
+  a28=(a28-a18);
+  a16=(a16/a21);
+  a08=(a08*a16);
+  a34=(a34*a08);
+  a28=(a28-a34);
+  if (res[0]!=0) res[0][24]=a28;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a00;
+  if (res[0]!=0) res[0][27]=a00;
+  if (res[0]!=0) res[0][28]=a00;
+  if (res[0]!=0) res[0][29]=a00;
+  a28=arg[3]? arg[3][29] : 0;
+  a34=(a00<a28);
+  a08=arg[3]? arg[3][14] : 0;
+  a16=arg[3]? arg[3][30] : 0;
+  a16=(a08/a16);
+  a21=arg[0]? arg[0][4] : 0;
+  a21=(a34?a21:0);
+  a18=(!a34);
+  a17=arg[3]? arg[3][15] : 0;
+  a18=(a18?a17:0);
+  a21=(a21+a18);
+  a18=(a21-a27);
+  a35=casadi_fabs(a18);
+  a26=arg[3]? arg[3][22] : 0;
+  a20=(a35<a26);
+  a23=2.5000000000000000e-01;
+  a13=sqrt(a26);
+  a33=5.;
+  a29=(a18/a26);
+  a29=(a33*a29);
+  a06=casadi_sq(a18);
+  a24=(a18*a06);
+  a03=casadi_sq(a26);
+  a03=(a26*a03);
+  a24=(a24/a03);
+  a29=(a29-a24);
+  a29=(a13*a29);
+  a29=(a23*a29);
+  a29=(a20?a29:0);
+  a24=(!a20);
+  a19=casadi_fmax(a26,a35);
+  a19=sqrt(a19);
+  a30=casadi_sign(a18);
+  a36=(a19*a30);
+  a36=(a24?a36:0);
+  a29=(a29+a36);
+  a36=arg[3]? arg[3][20] : 0;
+  a37=arg[3]? arg[3][21] : 0;
+  a37=sqrt(a37);
+  a36=(a36/a37);
+  a37=casadi_fmax(a31,a10);
+  a38=casadi_fmin(a01,a37);
+  a39=(a00<=a38);
+  a40=(a38<=a00);
+  a40=(a40+a39);
+  a39=(a39/a40);
+  a40=(a37<=a01);
+  a37=(a01<=a37);
+  a37=(a37+a40);
+  a40=(a40/a37);
+  a37=(a31<=a10);
+  a10=(a10<=a31);
+  a10=(a10+a37);
+  a37=(a37/a10);
+  a40=(a40*a37);
+  a39=(a39*a40);
+  a37=(a36*a39);
+  a37=(a29*a37);
+  a10=(a21-a15);
+  a41=casadi_fabs(a10);
+  a42=(a41<a26);
+  a43=(a10/a26);
+  a43=(a33*a43);
+  a44=casadi_sq(a10);
+  a45=(a10*a44);
+  a45=(a45/a03);
+  a43=(a43-a45);
+  a43=(a13*a43);
+  a43=(a23*a43);
+  a43=(a42?a43:0);
+  a45=(!a42);
+  a46=casadi_fmax(a26,a41);
+  a46=sqrt(a46);
+  a47=casadi_sign(a10);
+  a48=(a46*a47);
+  a48=(a45?a48:0);
+  a43=(a43+a48);
+  a48=(-a38);
+  a49=(a00<=a48);
+  a50=(a48<=a00);
+  a50=(a50+a49);
+  a49=(a49/a50);
+  a49=(a49*a40);
+  a40=(a36*a49);
+  a40=(a43*a40);
+  a50=(a37-a40);
+  a50=(a16*a50);
+  a50=(-a50);
+  a50=(a34?a50:0);
+  if (res[0]!=0) res[0][30]=a50;
+  if (res[0]!=0) res[0][31]=a00;
+  a50=100.;
+  a51=(a17-a21);
+  a51=(a51/a17);
+  a51=(a50*a51);
+  a52=casadi_fmax(a00,a51);
+  a53=(a52<=a01);
+  a52=(a01<=a52);
+  a52=(a52+a53);
+  a53=(a53/a52);
+  a52=(a00<=a51);
+  a51=(a51<=a00);
+  a51=(a51+a52);
+  a52=(a52/a51);
+  a50=(a50/a17);
+  a52=(a52*a50);
+  a53=(a53*a52);
+  a28=(a28*a53);
+  a28=(-a28);
+  a28=(a34?a28:0);
+  a53=arg[3]? arg[3][23] : 0;
+  a52=(a34?a53:0);
+  a48=casadi_fmax(a00,a48);
+  a50=(a36*a48);
+  a17=(a33/a26);
+  a51=(2.*a10);
+  a54=(a10*a51);
+  a54=(a44+a54);
+  a54=(a54/a03);
+  a17=(a17-a54);
+  a17=(a13*a17);
+  a17=(a23*a17);
+  a17=(a34?a17:0);
+  a17=(a42?a17:0);
+  a54=(a26<=a41);
+  a41=(a41<=a26);
+  a41=(a41+a54);
+  a54=(a54/a41);
+  a41=casadi_sign(a10);
+  a55=(a54*a41);
+  a46=(2.*a46);
+  a55=(a55/a46);
+  a55=(a47*a55);
+  a55=(a34?a55:0);
+  a55=(a45?a55:0);
+  a17=(a17+a55);
+  a17=(a50*a17);
+  a52=(a52+a17);
+  a17=(a34?a53:0);
+  a38=casadi_fmax(a00,a38);
+  a55=(a36*a38);
+  a56=(a33/a26);
+  a57=(2.*a18);
+  a58=(a18*a57);
+  a58=(a06+a58);
+  a58=(a58/a03);
+  a56=(a56-a58);
+  a56=(a13*a56);
+  a56=(a23*a56);
+  a56=(a34?a56:0);
+  a56=(a20?a56:0);
+  a58=(a26<=a35);
+  a35=(a35<=a26);
+  a35=(a35+a58);
+  a58=(a58/a35);
+  a35=casadi_sign(a18);
+  a59=(a58*a35);
+  a19=(2.*a19);
+  a59=(a59/a19);
+  a59=(a30*a59);
+  a59=(a34?a59:0);
+  a59=(a24?a59:0);
+  a56=(a56+a59);
+  a56=(a55*a56);
+  a17=(a17+a56);
+  a56=(a52+a17);
+  a28=(a28-a56);
+  a56=arg[3]? arg[3][17] : 0;
+  a21=(a21-a56);
+  a59=(a21<=a00);
+  a59=(!a59);
+  a60=arg[3]? arg[3][31] : 0;
+  a61=1.0000000000000000e-03;
+  a61=(a61*a56);
+  a62=(a21<a61);
+  a21=(2.*a21);
+  a21=(a21/a61);
+  a21=(a09*a21);
+  a21=(a34?a21:0);
+  a21=(a62?a21:0);
+  a62=(!a62);
+  a63=(a34?a01:0);
+  a62=(a62?a63:0);
+  a21=(a21+a62);
+  a21=(a60*a21);
+  a21=(-a21);
+  a59=(a59?a21:0);
+  a28=(a28+a59);
+  a28=(a16*a28);
+  a28=(a34?a28:0);
+  if (res[0]!=0) res[0][32]=a28;
+  a57=(a18*a57);
+  a06=(a06+a57);
+  a06=(a06/a03);
+  a57=(a33/a26);
+  a06=(a06-a57);
+  a06=(a13*a06);
+  a06=(a23*a06);
+  a20=(a20?a06:0);
+  a58=(a58*a35);
+  a58=(a58/a19);
+  a30=(a30*a58);
+  a30=(-a30);
+  a24=(a24?a30:0);
+  a20=(a20+a24);
+  a20=(a55*a20);
+  a20=(a20-a53);
+  a24=(a16*a20);
+  a24=(-a24);
+  a24=(a34?a24:0);
+  if (res[0]!=0) res[0][33]=a24;
+  a51=(a10*a51);
+  a44=(a44+a51);
+  a44=(a44/a03);
+  a51=(a33/a26);
+  a44=(a44-a51);
+  a44=(a13*a44);
+  a44=(a23*a44);
+  a42=(a42?a44:0);
+  a54=(a54*a41);
+  a54=(a54/a46);
+  a47=(a47*a54);
+  a47=(-a47);
+  a45=(a45?a47:0);
+  a42=(a42+a45);
+  a42=(a50*a42);
+  a42=(a42-a53);
+  a16=(a16*a42);
+  a16=(-a16);
+  a34=(a34?a16:0);
+  if (res[0]!=0) res[0][34]=a34;
+  a18=(a53*a18);
+  a55=(a55*a29);
+  a18=(a18+a55);
+  a55=arg[3]? arg[3][16] : 0;
+  a29=(a27-a55);
+  a34=(a00<=a29);
+  a34=(!a34);
+  a16=arg[3]? arg[3][32] : 0;
+  a45=(a55-a27);
+  a47=(a45<a61);
+  a54=casadi_sq(a45);
+  a54=(a54/a61);
+  a54=(a09*a54);
+  a54=(a47?a54:0);
+  a46=(!a47);
+  a41=(a55-a27);
+  a44=-5.0000000000000001e-04;
+  a44=(a44*a56);
+  a41=(a41+a44);
+  a41=(a46?a41:0);
+  a54=(a54+a41);
+  a54=(a16*a54);
+  a54=(a34?a54:0);
+  a18=(a18+a54);
+  a54=(a53*a29);
+  a48=(a36*a48);
+  a41=casadi_fabs(a29);
+  a51=(a41<a26);
+  a24=(a29/a26);
+  a24=(a33*a24);
+  a30=casadi_sq(a29);
+  a58=(a29*a30);
+  a58=(a58/a03);
+  a24=(a24-a58);
+  a24=(a13*a24);
+  a24=(a23*a24);
+  a24=(a51?a24:0);
+  a58=(!a51);
+  a19=casadi_fmax(a26,a41);
+  a19=sqrt(a19);
+  a35=casadi_sign(a29);
+  a06=(a19*a35);
+  a06=(a58?a06:0);
+  a24=(a24+a06);
+  a06=(a48*a24);
+  a54=(a54+a06);
+  a18=(a18-a54);
+  a54=arg[3]? arg[3][24] : 0;
+  a06=(a27-a15);
+  a06=(a54*a06);
+  a18=(a18-a06);
+  a57=(a27-a56);
+  a28=(a57<=a00);
+  a28=(!a28);
+  a59=(a57<a61);
+  a21=casadi_sq(a57);
+  a21=(a21/a61);
+  a21=(a09*a21);
+  a21=(a59?a21:0);
+  a62=(!a59);
+  a27=(a27-a56);
+  a27=(a27+a44);
+  a27=(a62?a27:0);
+  a21=(a21+a27);
+  a21=(a60*a21);
+  a21=(a28?a21:0);
+  a18=(a18-a21);
+  a21=(a22*a11);
+  a18=(a18-a21);
+  a21=5.0000000000000003e-02;
+  a27=arg[3]? arg[3][12] : 0;
+  a63=(a21*a27);
+  a04=(a05-a04);
+  a04=(a22*a04);
+  a27=(a27+a04);
+  a04=casadi_fmax(a63,a27);
+  a64=(a08/a04);
+  a04=(a64/a04);
+  a65=(a63<=a27);
+  a27=(a27<=a63);
+  a27=(a27+a65);
+  a65=(a65/a27);
+  a65=(a65*a22);
+  a04=(a04*a65);
+  a18=(a18*a04);
+  a18=(-a18);
+  if (res[0]!=0) res[0][35]=a18;
+  a22=(a64*a22);
+  a22=(-a22);
+  if (res[0]!=0) res[0][36]=a22;
+  a49=(a36*a49);
+  a24=(a24*a49);
+  a37=(a37+a24);
+  a37=(a64*a37);
+  if (res[0]!=0) res[0][37]=a37;
+  if (res[0]!=0) res[0][38]=a00;
+  a17=(a64*a17);
+  if (res[0]!=0) res[0][39]=a17;
+  a45=(2.*a45);
+  a45=(a45/a61);
+  a45=(a09*a45);
+  a45=(-a45);
+  a47=(a47?a45:0);
+  a46=(a46?a31:0);
+  a47=(a47+a46);
+  a47=(a16*a47);
+  a34=(a34?a47:0);
+  a20=(a20+a34);
+  a34=(a33/a26);
+  a47=(2.*a29);
+  a47=(a29*a47);
+  a30=(a30+a47);
+  a30=(a30/a03);
+  a34=(a34-a30);
+  a34=(a13*a34);
+  a34=(a23*a34);
+  a51=(a51?a34:0);
+  a34=(a26<=a41);
+  a41=(a41<=a26);
+  a41=(a41+a34);
+  a34=(a34/a41);
+  a29=casadi_sign(a29);
+  a34=(a34*a29);
+  a19=(2.*a19);
+  a34=(a34/a19);
+  a35=(a35*a34);
+  a58=(a58?a35:0);
+  a51=(a51+a58);
+  a48=(a48*a51);
+  a48=(a53+a48);
+  a20=(a20-a48);
+  a20=(a20-a54);
+  a57=(2.*a57);
+  a57=(a57/a61);
+  a57=(a09*a57);
+  a59=(a59?a57:0);
+  a62=(a62?a01:0);
+  a59=(a59+a62);
+  a59=(a60*a59);
+  a59=(-a59);
+  a28=(a28?a59:0);
+  a20=(a20+a28);
+  a20=(a64*a20);
+  if (res[0]!=0) res[0][40]=a20;
+  a64=(a64*a54);
+  if (res[0]!=0) res[0][41]=a64;
+  a10=(a53*a10);
+  a50=(a50*a43);
+  a10=(a10+a50);
+  a50=(a15-a55);
+  a43=(a00<=a50);
+  a43=(!a43);
+  a64=(a55-a15);
+  a20=(a64<a61);
+  a28=casadi_sq(a64);
+  a28=(a28/a61);
+  a28=(a09*a28);
+  a28=(a20?a28:0);
+  a59=(!a20);
+  a55=(a55-a15);
+  a55=(a55+a44);
+  a55=(a59?a55:0);
+  a28=(a28+a55);
+  a28=(a16*a28);
+  a28=(a43?a28:0);
+  a10=(a10+a28);
+  a10=(a10+a06);
+  a06=(a53*a50);
+  a38=(a36*a38);
+  a28=casadi_fabs(a50);
+  a55=(a28<a26);
+  a62=(a50/a26);
+  a62=(a33*a62);
+  a57=casadi_sq(a50);
+  a48=(a50*a57);
+  a48=(a48/a03);
+  a62=(a62-a48);
+  a62=(a13*a62);
+  a62=(a23*a62);
+  a62=(a55?a62:0);
+  a48=(!a55);
+  a51=casadi_fmax(a26,a28);
+  a51=sqrt(a51);
+  a58=casadi_sign(a50);
+  a35=(a51*a58);
+  a35=(a48?a35:0);
+  a62=(a62+a35);
+  a35=(a38*a62);
+  a06=(a06+a35);
+  a10=(a10-a06);
+  a06=(a15-a56);
+  a35=(a06<=a00);
+  a35=(!a35);
+  a34=(a06<a61);
+  a19=casadi_sq(a06);
+  a19=(a19/a61);
+  a19=(a09*a19);
+  a19=(a34?a19:0);
+  a29=(!a34);
+  a15=(a15-a56);
+  a15=(a15+a44);
+  a15=(a29?a15:0);
+  a19=(a19+a15);
+  a19=(a60*a19);
+  a19=(a35?a19:0);
+  a10=(a10-a19);
+  a11=(a14*a11);
+  a10=(a10+a11);
+  a11=arg[3]? arg[3][13] : 0;
+  a21=(a21*a11);
+  a07=(a07-a05);
+  a07=(a14*a07);
+  a11=(a11+a07);
+  a07=casadi_fmax(a21,a11);
+  a08=(a08/a07);
+  a07=(a08/a07);
+  a05=(a21<=a11);
+  a11=(a11<=a21);
+  a11=(a11+a05);
+  a05=(a05/a11);
+  a05=(a05*a14);
+  a07=(a07*a05);
+  a10=(a10*a07);
+  if (res[0]!=0) res[0][42]=a10;
+  a14=(a08*a14);
+  if (res[0]!=0) res[0][43]=a14;
+  a36=(a36*a39);
+  a62=(a62*a36);
+  a40=(a40+a62);
+  a40=(a08*a40);
+  a40=(-a40);
+  if (res[0]!=0) res[0][44]=a40;
+  if (res[0]!=0) res[0][45]=a00;
+  a52=(a08*a52);
+  if (res[0]!=0) res[0][46]=a52;
+  a52=(a08*a54);
+  if (res[0]!=0) res[0][47]=a52;
+  a64=(2.*a64);
+  a64=(a64/a61);
+  a64=(a09*a64);
+  a64=(-a64);
+  a20=(a20?a64:0);
+  a59=(a59?a31:0);
+  a20=(a20+a59);
+  a16=(a16*a20);
+  a43=(a43?a16:0);
+  a42=(a42+a43);
+  a42=(a42-a54);
+  a33=(a33/a26);
+  a54=(2.*a50);
+  a54=(a50*a54);
+  a57=(a57+a54);
+  a57=(a57/a03);
+  a33=(a33-a57);
+  a13=(a13*a33);
+  a23=(a23*a13);
+  a55=(a55?a23:0);
+  a23=(a26<=a28);
+  a28=(a28<=a26);
+  a28=(a28+a23);
+  a23=(a23/a28);
+  a50=casadi_sign(a50);
+  a23=(a23*a50);
+  a51=(2.*a51);
+  a23=(a23/a51);
+  a58=(a58*a23);
+  a48=(a48?a58:0);
+  a55=(a55+a48);
+  a38=(a38*a55);
+  a53=(a53+a38);
+  a42=(a42-a53);
+  a06=(2.*a06);
+  a06=(a06/a61);
+  a09=(a09*a06);
+  a34=(a34?a09:0);
+  a29=(a29?a01:0);
+  a34=(a34+a29);
+  a60=(a60*a34);
+  a60=(-a60);
+  a35=(a35?a60:0);
+  a42=(a42+a35);
+  a08=(a08*a42);
+  if (res[0]!=0) res[0][48]=a08;
+  if (res[1]!=0) res[1][0]=a00;
+  if (res[1]!=0) res[1][1]=a00;
+  if (res[1]!=0) res[1][2]=a00;
+  a02=(a02*a25);
+  a02=(a02/a32);
+  if (res[1]!=0) res[1][3]=a02;
+  if (res[1]!=0) res[1][4]=a00;
+  if (res[1]!=0) res[1][5]=a00;
+  a02=arg[1]? arg[1][0] : 0;
+  a32=casadi_fmax(a31,a02);
+  a25=(a32<=a01);
+  a01=(a01<=a32);
+  a01=(a01+a25);
+  a25=(a25/a01);
+  a01=(a31<=a02);
+  a02=(a02<=a31);
+  a02=(a02+a01);
+  a01=(a01/a02);
+  a25=(a25*a01);
+  a12=(a12*a25);
+  if (res[1]!=0) res[1][6]=a12;
+  if (res[1]!=0) res[1][7]=a00;
+  if (res[1]!=0) res[1][8]=a00;
+  if (res[1]!=0) res[1][9]=a00;
+  if (res[1]!=0) res[1][10]=a00;
+  if (res[1]!=0) res[1][11]=a00;
+  if (res[1]!=0) res[1][12]=a00;
+  if (res[1]!=0) res[1][13]=a00;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_drive_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq1_drive_jacobian_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq1_drive_jacobian_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq1_drive_jacobian_incref(void) {
+}
+
+void pipeclamp_kernel_eq1_drive_jacobian_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq1_drive_jacobian_n_in(void) { return 4;}
+
+casadi_int pipeclamp_kernel_eq1_drive_jacobian_n_out(void) { return 2;}
+
+casadi_real pipeclamp_kernel_eq1_drive_jacobian_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_drive_jacobian_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "u";
+    case 2: return "moment";
+    case 3: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_drive_jacobian_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "dxdot_dx";
+    case 1: return "dxdot_din";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_drive_jacobian_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_drive_jacobian_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s7;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq1_drive_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_drive_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq1_drive_feedforward:(s,sdot,sddot,moment,params[35])->(out[4]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  a00=1.;
+  a01=-1.;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=arg[4]? arg[4][20] : 0;
+  a04=arg[4]? arg[4][21] : 0;
+  a04=sqrt(a04);
+  a03=(a03/a04);
+  a04=(a02/a03);
+  a05=0.;
+  a05=(a05<=a02);
+  a06=arg[4]? arg[4][8] : 0;
+  a07=arg[4]? arg[4][15] : 0;
+  a08=(a06*a07);
+  a09=arg[4]? arg[4][28] : 0;
+  a09=(a09*a02);
+  a10=arg[4]? arg[4][25] : 0;
+  a11=arg[4]? arg[4][26] : 0;
+  a11=(a11-a10);
+  a12=casadi_sq(a02);
+  a13=arg[4]? arg[4][27] : 0;
+  a14=casadi_sq(a13);
+  a14=(a12/a14);
+  a14=(-a14);
+  a14=exp(a14);
+  a11=(a11*a14);
+  a10=(a10+a11);
+  a11=10.;
+  a13=(a02/a13);
+  a11=(a11*a13);
+  a11=tanh(a11);
+  a10=(a10*a11);
+  a09=(a09+a10);
+  a10=arg[4]? arg[4][7] : 0;
+  a11=arg[4]? arg[4][6] : 0;
+  a13=arg[4]? arg[4][11] : 0;
+  a14=arg[4]? arg[4][10] : 0;
+  a15=arg[0]? arg[0][0] : 0;
+  a14=casadi_fmax(a14,a15);
+  a13=casadi_fmin(a13,a14);
+  a14=5.0000000000000000e-01;
+  a15=casadi_sq(a13);
+  a16=arg[4]? arg[4][2] : 0;
+  a17=casadi_sq(a16);
+  a15=(a15+a17);
+  a14=(a14/a15);
+  a17=arg[4]? arg[4][0] : 0;
+  a17=casadi_sq(a17);
+  a18=(a15+a17);
+  a19=arg[4]? arg[4][1] : 0;
+  a19=casadi_sq(a19);
+  a18=(a18-a19);
+  a19=(a13*a18);
+  a20=arg[4]? arg[4][3] : 0;
+  a21=4.;
+  a15=(a15*a17);
+  a21=(a21*a15);
+  a15=casadi_sq(a18);
+  a21=(a21-a15);
+  a21=sqrt(a21);
+  a20=(a20*a21);
+  a21=(a16*a20);
+  a19=(a19-a21);
+  a19=(a14*a19);
+  a21=(a13-a19);
+  a13=(a13*a20);
+  a18=(a16*a18);
+  a13=(a13+a18);
+  a14=(a14*a13);
+  a16=(a16-a14);
+  a13=(a16*a19);
+  a18=(a14*a21);
+  a13=(a13-a18);
+  a18=(a21/a13);
+  a20=casadi_sq(a18);
+  a20=(a11*a20);
+  a20=(2.*a20);
+  a10=(a10+a20);
+  a20=arg[2]? arg[2][0] : 0;
+  a10=(a10*a20);
+  a09=(a09+a10);
+  a10=arg[3]? arg[3][0] : 0;
+  a10=(a18*a10);
+  a10=(2.*a10);
+  a09=(a09+a10);
+  a10=casadi_sq(a18);
+  a14=(a14*a10);
+  a20=(a19/a13);
+  a20=casadi_sq(a20);
+  a15=(a16*a20);
+  a14=(a14+a15);
+  a16=(a16*a14);
+  a19=(a19*a10);
+  a20=(a21*a20);
+  a19=(a19+a20);
+  a21=(a21*a19);
+  a16=(a16+a21);
+  a16=(a16/a13);
+  a16=(a16*a18);
+  a16=(a16*a11);
+  a16=(a16*a12);
+  a16=(2.*a16);
+  a09=(a09+a16);
+  a08=(a08-a09);
+  a16=arg[4]? arg[4][9] : 0;
+  a11=arg[4]? arg[4][16] : 0;
+  a18=(a16*a11);
+  a08=(a08-a18);
+  a18=casadi_sq(a16);
+  a18=(a16*a18);
+  a13=casadi_sq(a06);
+  a13=(a06*a13);
+  a18=(a18+a13);
+  a08=(a08/a18);
+  a08=(a05?a08:0);
+  a05=(!a05);
+  a16=(a16*a07);
+  a16=(a09+a16);
+  a11=(a06*a11);
+  a16=(a16-a11);
+  a16=(a16/a18);
+  a05=(a05?a16:0);
+  a08=(a08+a05);
+  a08=casadi_fmax(a00,a08);
+  a03=casadi_sq(a03);
+  a12=(a12/a03);
+  a08=casadi_fmax(a08,a12);
+  a08=sqrt(a08);
+  a04=(a04/a08);
+  a01=casadi_fmax(a01,a04);
+  a00=casadi_fmin(a00,a01);
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a09;
+  a09=(a09/a06);
+  if (res[0]!=0) res[0][2]=a09;
+  a06=(a06*a02);
+  if (res[0]!=0) res[0][3]=a06;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_drive_feedforward(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f6(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq1_drive_feedforward_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq1_drive_feedforward_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq1_drive_feedforward_incref(void) {
+}
+
+void pipeclamp_kernel_eq1_drive_feedforward_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq1_drive_feedforward_n_in(void) { return 5;}
+
+casadi_int pipeclamp_kernel_eq1_drive_feedforward_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq1_drive_feedforward_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_drive_feedforward_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "sdot";
+    case 2: return "sddot";
+    case 3: return "moment";
+    case 4: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_drive_feedforward_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_drive_feedforward_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_drive_feedforward_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s8;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq1_drive_feedforward_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_drive_feedforward_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq1_drive_omega_h:(s,params[35])->(out[3]) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13;
+  a00=arg[1]? arg[1][14] : 0;
+  a01=arg[1]? arg[1][7] : 0;
+  a02=arg[1]? arg[1][6] : 0;
+  a03=arg[1]? arg[1][11] : 0;
+  a04=arg[1]? arg[1][10] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a05=casadi_fmax(a04,a05);
+  a05=casadi_fmin(a03,a05);
+  a06=5.0000000000000000e-01;
+  a07=casadi_sq(a05);
+  a08=arg[1]? arg[1][2] : 0;
+  a09=casadi_sq(a08);
+  a07=(a07+a09);
+  a06=(a06/a07);
+  a09=arg[1]? arg[1][0] : 0;
+  a09=casadi_sq(a09);
+  a10=(a07+a09);
+  a11=arg[1]? arg[1][1] : 0;
+  a11=casadi_sq(a11);
+  a10=(a10-a11);
+  a11=(a05*a10);
+  a12=arg[1]? arg[1][3] : 0;
+  a13=4.;
+  a07=(a07*a09);
+  a13=(a13*a07);
+  a07=casadi_sq(a10);
+  a13=(a13-a07);
+  a13=sqrt(a13);
+  a12=(a12*a13);
+  a13=(a08*a12);
+  a11=(a11-a13);
+  a11=(a06*a11);
+  a13=(a05-a11);
+  a12=(a05*a12);
+  a10=(a08*a10);
+  a12=(a12+a10);
+  a06=(a06*a12);
+  a08=(a08-a06);
+  a08=(a08*a11);
+  a06=(a06*a13);
+  a08=(a08-a06);
+  a13=(a13/a08);
+  a08=casadi_sq(a13);
+  a02=(a02*a08);
+  a02=(2.*a02);
+  a01=(a01+a02);
+  a00=(a00/a01);
+  a02=arg[1]? arg[1][9] : 0;
+  a08=casadi_sq(a02);
+  a06=5.0000000000000003e-02;
+  a11=arg[1]? arg[1][13] : 0;
+  a12=(a06*a11);
+  a03=(a03-a05);
+  a02=(a02*a03);
+  a11=(a11+a02);
+  a12=casadi_fmax(a12,a11);
+  a08=(a08/a12);
+  a12=arg[1]? arg[1][8] : 0;
+  a11=casadi_sq(a12);
+  a02=arg[1]? arg[1][12] : 0;
+  a06=(a06*a02);
+  a05=(a05-a04);
+  a12=(a12*a05);
+  a02=(a02+a12);
+  a06=casadi_fmax(a06,a02);
+  a11=(a11/a06);
+  a08=(a08+a11);
+  a00=(a00*a08);
+  a00=sqrt(a00);
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a01;
+  if (res[0]!=0) res[0][2]=a13;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_drive_omega_h(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq1_drive_omega_h_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq1_drive_omega_h_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq1_drive_omega_h_incref(void) {
+}
+
+void pipeclamp_kernel_eq1_drive_omega_h_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq1_drive_omega_h_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq1_drive_omega_h_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq1_drive_omega_h_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_drive_omega_h_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_drive_omega_h_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_drive_omega_h_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_drive_omega_h_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq1_drive_omega_h_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_drive_rhs:(x[7],u,moment,params[35])->(xdot[7],aux[19]) */
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53;
+  a00=arg[0]? arg[0][1] : 0;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=arg[3]? arg[3][8] : 0;
+  a02=arg[0]? arg[0][5] : 0;
+  a03=(a01*a02);
+  a04=arg[3]? arg[3][28] : 0;
+  a04=(a04*a00);
+  a05=arg[3]? arg[3][25] : 0;
+  a06=arg[3]? arg[3][26] : 0;
+  a06=(a06-a05);
+  a07=casadi_sq(a00);
+  a08=arg[3]? arg[3][27] : 0;
+  a09=casadi_sq(a08);
+  a09=(a07/a09);
+  a09=(-a09);
+  a09=exp(a09);
+  a06=(a06*a09);
+  a05=(a05+a06);
+  a06=10.;
+  a08=(a00/a08);
+  a06=(a06*a08);
+  a06=tanh(a06);
+  a05=(a05*a06);
+  a04=(a04+a05);
+  a05=(a03-a04);
+  a06=arg[3]? arg[3][9] : 0;
+  a08=arg[0]? arg[0][6] : 0;
+  a09=(a06*a08);
+  a05=(a05-a09);
+  a10=0.;
+  a11=arg[3]? arg[3][33] : 0;
+  a12=arg[3]? arg[3][10] : 0;
+  a13=arg[0]? arg[0][0] : 0;
+  a14=(a12-a13);
+  a14=casadi_fmax(a10,a14);
+  a14=(a11*a14);
+  a15=1.;
+  a16=arg[3]? arg[3][34] : 0;
+  a17=(a00/a16);
+  a17=(a15-a17);
+  a14=(a14*a17);
+  a14=casadi_fmax(a10,a14);
+  a17=arg[3]? arg[3][11] : 0;
+  a18=(a13-a17);
+  a18=casadi_fmax(a10,a18);
+  a11=(a11*a18);
+  a16=(a00/a16);
+  a16=(a15+a16);
+  a11=(a11*a16);
+  a11=casadi_fmax(a10,a11);
+  a14=(a14-a11);
+  a11=(a05+a14);
+  a16=-2.;
+  a18=casadi_fmax(a12,a13);
+  a18=casadi_fmin(a17,a18);
+  a19=5.0000000000000000e-01;
+  a20=casadi_sq(a18);
+  a21=arg[3]? arg[3][0] : 0;
+  a22=casadi_sq(a21);
+  a20=(a20+a22);
+  a22=(a19/a20);
+  a23=arg[3]? arg[3][1] : 0;
+  a23=casadi_sq(a23);
+  a24=(a20+a23);
+  a25=arg[3]? arg[3][2] : 0;
+  a25=casadi_sq(a25);
+  a24=(a24-a25);
+  a25=(a18*a24);
+  a26=arg[3]? arg[3][3] : 0;
+  a27=4.;
+  a20=(a20*a23);
+  a27=(a27*a20);
+  a20=casadi_sq(a24);
+  a27=(a27-a20);
+  a27=sqrt(a27);
+  a26=(a26*a27);
+  a27=(a21*a26);
+  a25=(a25+a27);
+  a25=(a22*a25);
+  a27=(a18-a25);
+  a18=(a18*a26);
+  a24=(a21*a24);
+  a18=(a18-a24);
+  a22=(a22*a18);
+  a18=(a22*a27);
+  a21=(a21+a22);
+  a24=(a21*a25);
+  a18=(a18+a24);
+  a24=(a27/a18);
+  a26=arg[2]? arg[2][0] : 0;
+  a20=(a24*a26);
+  a20=(a16*a20);
+  a11=(a11+a20);
+  a20=(a25/a18);
+  a20=casadi_sq(a20);
+  a23=(a21*a20);
+  a28=casadi_sq(a24);
+  a22=(a22*a28);
+  a23=(a23-a22);
+  a21=(a21*a23);
+  a20=(a27*a20);
+  a25=(a25*a28);
+  a20=(a20+a25);
+  a27=(a27*a20);
+  a21=(a21+a27);
+  a21=(a21/a18);
+  a21=(a21*a24);
+  a18=arg[3]? arg[3][6] : 0;
+  a21=(a21*a18);
+  a21=(a21*a07);
+  a21=(a16*a21);
+  a11=(a11+a21);
+  a21=arg[3]? arg[3][7] : 0;
+  a07=casadi_sq(a24);
+  a18=(a18*a07);
+  a18=(2.*a18);
+  a21=(a21+a18);
+  a11=(a11/a21);
+  if (res[0]!=0) res[0][1]=a11;
+  a18=arg[0]? arg[0][3] : 0;
+  if (res[0]!=0) res[0][2]=a18;
+  a07=6.2831853071795862e+00;
+  a27=arg[3]? arg[3][18] : 0;
+  a07=(a07*a27);
+  a27=casadi_sq(a07);
+  a20=-1.;
+  a25=arg[1]? arg[1][0] : 0;
+  a25=casadi_fmax(a20,a25);
+  a25=casadi_fmin(a15,a25);
+  a28=arg[0]? arg[0][2] : 0;
+  a25=(a25-a28);
+  a25=(a27*a25);
+  a23=400.;
+  a22=(a20+a28);
+  a22=casadi_fmax(a10,a22);
+  a22=(a22*a27);
+  a29=(a18/a07);
+  a29=(a15+a29);
+  a22=(a22*a29);
+  a22=(a23*a22);
+  a22=casadi_fmax(a10,a22);
+  a25=(a25-a22);
+  a22=(a18*a07);
+  a29=arg[3]? arg[3][19] : 0;
+  a22=(a22*a29);
+  a22=(a16*a22);
+  a25=(a25+a22);
+  a22=(a20-a28);
+  a22=casadi_fmax(a10,a22);
+  a22=(a22*a27);
+  a18=(a18/a07);
+  a18=(a15-a18);
+  a22=(a22*a18);
+  a23=(a23*a22);
+  a23=casadi_fmax(a10,a23);
+  a25=(a25+a23);
+  if (res[0]!=0) res[0][3]=a25;
+  a25=arg[3]? arg[3][29] : 0;
+  a23=(a10<a25);
+  a22=arg[3]? arg[3][14] : 0;
+  a18=arg[3]? arg[3][30] : 0;
+  a18=(a22/a18);
+  a07=100.;
+  a27=arg[3]? arg[3][15] : 0;
+  a29=arg[0]? arg[0][4] : 0;
+  a29=(a23?a29:0);
+  a30=(!a23);
+  a30=(a30?a27:0);
+  a29=(a29+a30);
+  a30=(a27-a29);
+  a30=(a30/a27);
+  a07=(a07*a30);
+  a07=casadi_fmax(a10,a07);
+  a07=casadi_fmin(a15,a07);
+  a25=(a25*a07);
+  a07=arg[3]? arg[3][23] : 0;
+  a30=(a29-a08);
+  a27=(a07*a30);
+  a31=arg[3]? arg[3][20] : 0;
+  a32=arg[3]? arg[3][21] : 0;
+  a32=sqrt(a32);
+  a31=(a31/a32);
+  a20=casadi_fmax(a20,a28);
+  a15=casadi_fmin(a15,a20);
+  a20=(-a15);
+  a20=casadi_fmax(a10,a20);
+  a28=(a31*a20);
+  a32=casadi_fabs(a30);
+  a33=arg[3]? arg[3][22] : 0;
+  a34=(a32<a33);
+  a35=2.5000000000000000e-01;
+  a36=sqrt(a33);
+  a37=5.;
+  a38=(a30/a33);
+  a38=(a37*a38);
+  a39=casadi_sq(a30);
+  a39=(a30*a39);
+  a40=casadi_sq(a33);
+  a40=(a33*a40);
+  a39=(a39/a40);
+  a38=(a38-a39);
+  a38=(a36*a38);
+  a38=(a35*a38);
+  a38=(a34?a38:0);
+  a34=(!a34);
+  a32=casadi_fmax(a33,a32);
+  a32=sqrt(a32);
+  a39=casadi_sign(a30);
+  a32=(a32*a39);
+  a34=(a34?a32:0);
+  a38=(a38+a34);
+  a28=(a28*a38);
+  a27=(a27+a28);
+  a28=(a29-a02);
+  a38=(a07*a28);
+  a15=casadi_fmax(a10,a15);
+  a34=(a31*a15);
+  a32=casadi_fabs(a28);
+  a39=(a32<a33);
+  a41=(a28/a33);
+  a41=(a37*a41);
+  a42=casadi_sq(a28);
+  a42=(a28*a42);
+  a42=(a42/a40);
+  a41=(a41-a42);
+  a41=(a36*a41);
+  a41=(a35*a41);
+  a41=(a39?a41:0);
+  a39=(!a39);
+  a32=casadi_fmax(a33,a32);
+  a32=sqrt(a32);
+  a42=casadi_sign(a28);
+  a32=(a32*a42);
+  a39=(a39?a32:0);
+  a41=(a41+a39);
+  a34=(a34*a41);
+  a38=(a38+a34);
+  a34=(a27+a38);
+  a25=(a25-a34);
+  a41=arg[3]? arg[3][17] : 0;
+  a39=(a29-a41);
+  a32=(a39<=a10);
+  a32=(!a32);
+  a42=arg[3]? arg[3][31] : 0;
+  a43=1.0000000000000000e-03;
+  a43=(a43*a41);
+  a44=(a39<a43);
+  a39=casadi_sq(a39);
+  a39=(a39/a43);
+  a39=(a19*a39);
+  a39=(a44?a39:0);
+  a44=(!a44);
+  a45=(a29-a41);
+  a46=-5.0000000000000001e-04;
+  a46=(a46*a41);
+  a45=(a45+a46);
+  a44=(a44?a45:0);
+  a39=(a39+a44);
+  a39=(a42*a39);
+  a32=(a32?a39:0);
+  a25=(a25-a32);
+  a18=(a18*a25);
+  a23=(a23?a18:0);
+  if (res[0]!=0) res[0][4]=a23;
+  a23=5.0000000000000003e-02;
+  a18=arg[3]? arg[3][12] : 0;
+  a25=(a23*a18);
+  a12=(a13-a12);
+  a12=(a01*a12);
+  a18=(a18+a12);
+  a25=casadi_fmax(a25,a18);
+  a18=(a22/a25);
+  a12=arg[3]? arg[3][16] : 0;
+  a32=(a02-a12);
+  a39=(a10<=a32);
+  a39=(!a39);
+  a44=arg[3]? arg[3][32] : 0;
+  a45=(a12-a02);
+  a47=(a45<a43);
+  a45=casadi_sq(a45);
+  a45=(a45/a43);
+  a45=(a19*a45);
+  a45=(a47?a45:0);
+  a47=(!a47);
+  a48=(a12-a02);
+  a48=(a48+a46);
+  a47=(a47?a48:0);
+  a45=(a45+a47);
+  a45=(a44*a45);
+  a39=(a39?a45:0);
+  a45=(a38+a39);
+  a47=(a07*a32);
+  a20=(a31*a20);
+  a48=casadi_fabs(a32);
+  a49=(a48<a33);
+  a50=(a32/a33);
+  a50=(a37*a50);
+  a51=casadi_sq(a32);
+  a51=(a32*a51);
+  a51=(a51/a40);
+  a50=(a50-a51);
+  a50=(a36*a50);
+  a50=(a35*a50);
+  a50=(a49?a50:0);
+  a49=(!a49);
+  a48=casadi_fmax(a33,a48);
+  a48=sqrt(a48);
+  a51=casadi_sign(a32);
+  a48=(a48*a51);
+  a49=(a49?a48:0);
+  a50=(a50+a49);
+  a20=(a20*a50);
+  a47=(a47+a20);
+  a45=(a45-a47);
+  a20=arg[3]? arg[3][24] : 0;
+  a50=(a02-a08);
+  a20=(a20*a50);
+  a45=(a45-a20);
+  a49=(a02-a41);
+  a48=(a49<=a10);
+  a48=(!a48);
+  a51=(a49<a43);
+  a49=casadi_sq(a49);
+  a49=(a49/a43);
+  a49=(a19*a49);
+  a49=(a51?a49:0);
+  a51=(!a51);
+  a52=(a02-a41);
+  a52=(a52+a46);
+  a51=(a51?a52:0);
+  a49=(a49+a51);
+  a49=(a42*a49);
+  a48=(a48?a49:0);
+  a45=(a45-a48);
+  a49=(a01*a00);
+  a49=(a45-a49);
+  a18=(a18*a49);
+  if (res[0]!=0) res[0][5]=a18;
+  a49=arg[3]? arg[3][13] : 0;
+  a23=(a23*a49);
+  a17=(a17-a13);
+  a17=(a06*a17);
+  a49=(a49+a17);
+  a23=casadi_fmax(a23,a49);
+  a49=(a22/a23);
+  a17=(a08-a12);
+  a13=(a10<=a17);
+  a13=(!a13);
+  a51=(a12-a08);
+  a52=(a51<a43);
+  a51=casadi_sq(a51);
+  a51=(a51/a43);
+  a51=(a19*a51);
+  a51=(a52?a51:0);
+  a52=(!a52);
+  a53=(a12-a08);
+  a53=(a53+a46);
+  a52=(a52?a53:0);
+  a51=(a51+a52);
+  a44=(a44*a51);
+  a13=(a13?a44:0);
+  a44=(a27+a13);
+  a44=(a44+a20);
+  a07=(a07*a17);
+  a31=(a31*a15);
+  a15=casadi_fabs(a17);
+  a51=(a15<a33);
+  a52=(a17/a33);
+  a37=(a37*a52);
+  a52=casadi_sq(a17);
+  a52=(a17*a52);
+  a52=(a52/a40);
+  a37=(a37-a52);
+  a36=(a36*a37);
+  a35=(a35*a36);
+  a35=(a51?a35:0);
+  a51=(!a51);
+  a33=casadi_fmax(a33,a15);
+  a33=sqrt(a33);
+  a15=casadi_sign(a17);
+  a33=(a33*a15);
+  a51=(a51?a33:0);
+  a35=(a35+a51);
+  a31=(a31*a35);
+  a07=(a07+a31);
+  a44=(a44-a07);
+  a31=(a08-a41);
+  a10=(a31<=a10);
+  a10=(!a10);
+  a35=(a31<a43);
+  a31=casadi_sq(a31);
+  a31=(a31/a43);
+  a19=(a19*a31);
+  a19=(a35?a19:0);
+  a35=(!a35);
+  a41=(a08-a41);
+  a41=(a41+a46);
+  a35=(a35?a41:0);
+  a19=(a19+a35);
+  a42=(a42*a19);
+  a10=(a10?a42:0);
+  a44=(a44-a10);
+  a42=(a06*a00);
+  a42=(a44+a42);
+  a49=(a49*a42);
+  if (res[0]!=0) res[0][6]=a49;
+  if (res[1]!=0) res[1][0]=a11;
+  if (res[1]!=0) res[1][1]=a05;
+  if (res[1]!=0) res[1][2]=a04;
+  if (res[1]!=0) res[1][3]=a14;
+  if (res[1]!=0) res[1][4]=a45;
+  if (res[1]!=0) res[1][5]=a44;
+  a44=(a25*a18);
+  a44=(a44/a22);
+  if (res[1]!=0) res[1][6]=a44;
+  a44=(a23*a49);
+  a44=(a44/a22);
+  if (res[1]!=0) res[1][7]=a44;
+  if (res[1]!=0) res[1][8]=a34;
+  a44=(a07+a47);
+  a44=(a44+a10);
+  a44=(a44+a48);
+  a44=(a44-a13);
+  a44=(a44-a39);
+  if (res[1]!=0) res[1][9]=a44;
+  a29=(a29*a34);
+  a12=(a12*a44);
+  a29=(a29-a12);
+  if (res[1]!=0) res[1][10]=a29;
+  a07=(a07*a17);
+  a47=(a47*a32);
+  a07=(a07+a47);
+  a27=(a27*a30);
+  a07=(a07+a27);
+  a38=(a38*a28);
+  a07=(a07+a38);
+  a20=(a20*a50);
+  a07=(a07+a20);
+  a10=(a10-a13);
+  a10=(a10*a17);
+  a07=(a07+a10);
+  a48=(a48-a39);
+  a48=(a48*a32);
+  a07=(a07+a48);
+  if (res[1]!=0) res[1][11]=a07;
+  a03=(a03-a09);
+  a03=(a00*a03);
+  if (res[1]!=0) res[1][12]=a03;
+  a04=(a04*a00);
+  if (res[1]!=0) res[1][13]=a04;
+  a49=(a23*a49);
+  a49=(a49*a08);
+  a49=(a49/a22);
+  a18=(a25*a18);
+  a18=(a18*a02);
+  a18=(a18/a22);
+  a49=(a49+a18);
+  if (res[1]!=0) res[1][14]=a49;
+  a14=(a14*a00);
+  if (res[1]!=0) res[1][15]=a14;
+  a24=(a24*a26);
+  a24=(a24*a00);
+  a16=(a16*a24);
+  if (res[1]!=0) res[1][16]=a16;
+  if (res[1]!=0) res[1][17]=a21;
+  a22=(a22/a21);
+  a06=casadi_sq(a06);
+  a06=(a06/a23);
+  a01=casadi_sq(a01);
+  a01=(a01/a25);
+  a06=(a06+a01);
+  a22=(a22*a06);
+  a22=sqrt(a22);
+  if (res[1]!=0) res[1][18]=a22;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f8(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_drive_rhs_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_drive_rhs_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_drive_rhs_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_drive_rhs_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_drive_rhs_n_in(void) { return 4;}
+
+casadi_int pipeclamp_kernel_eq3_drive_rhs_n_out(void) { return 2;}
+
+casadi_real pipeclamp_kernel_eq3_drive_rhs_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_drive_rhs_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "u";
+    case 2: return "moment";
+    case 3: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_drive_rhs_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "xdot";
+    case 1: return "aux";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_drive_rhs_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_drive_rhs_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s5;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_drive_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_drive_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_drive_jacobian:(x[7],u,moment,params[35])->(dxdot_dx[49],dxdot_din[14]) */
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65;
+  a00=0.;
+  if (res[0]!=0) res[0][0]=a00;
+  a01=1.;
+  if (res[0]!=0) res[0][1]=a01;
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a00;
+  if (res[0]!=0) res[0][4]=a00;
+  if (res[0]!=0) res[0][5]=a00;
+  if (res[0]!=0) res[0][6]=a00;
+  a02=-2.;
+  a03=arg[2]? arg[2][0] : 0;
+  a04=arg[3]? arg[3][10] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a06=casadi_fmax(a04,a05);
+  a07=arg[3]? arg[3][11] : 0;
+  a08=(a06<=a07);
+  a09=(a07<=a06);
+  a09=(a09+a08);
+  a08=(a08/a09);
+  a09=(a04<=a05);
+  a10=(a05<=a04);
+  a10=(a10+a09);
+  a09=(a09/a10);
+  a08=(a08*a09);
+  a09=5.0000000000000000e-01;
+  a06=casadi_fmin(a07,a06);
+  a10=casadi_sq(a06);
+  a11=arg[3]? arg[3][0] : 0;
+  a12=casadi_sq(a11);
+  a10=(a10+a12);
+  a12=(a09/a10);
+  a13=arg[3]? arg[3][1] : 0;
+  a13=casadi_sq(a13);
+  a14=(a10+a13);
+  a15=arg[3]? arg[3][2] : 0;
+  a15=casadi_sq(a15);
+  a14=(a14-a15);
+  a15=(a14*a08);
+  a16=(2.*a06);
+  a16=(a16*a08);
+  a17=(a06*a16);
+  a15=(a15+a17);
+  a17=arg[3]? arg[3][3] : 0;
+  a18=4.;
+  a19=(a13*a16);
+  a19=(a18*a19);
+  a20=(2.*a14);
+  a20=(a20*a16);
+  a19=(a19-a20);
+  a13=(a10*a13);
+  a18=(a18*a13);
+  a13=casadi_sq(a14);
+  a18=(a18-a13);
+  a18=sqrt(a18);
+  a13=(2.*a18);
+  a19=(a19/a13);
+  a19=(a17*a19);
+  a13=(a11*a19);
+  a15=(a15+a13);
+  a15=(a12*a15);
+  a13=(a06*a14);
+  a17=(a17*a18);
+  a18=(a11*a17);
+  a13=(a13+a18);
+  a10=(a12/a10);
+  a10=(a10*a16);
+  a18=(a13*a10);
+  a15=(a15-a18);
+  a18=(a08-a15);
+  a20=(a06*a17);
+  a14=(a11*a14);
+  a20=(a20-a14);
+  a14=(a12*a20);
+  a13=(a12*a13);
+  a21=(a06-a13);
+  a22=(a14*a21);
+  a23=(a11+a14);
+  a24=(a23*a13);
+  a22=(a22+a24);
+  a24=(a18/a22);
+  a25=(a21/a22);
+  a26=(a25/a22);
+  a17=(a17*a08);
+  a06=(a06*a19);
+  a17=(a17+a06);
+  a11=(a11*a16);
+  a17=(a17-a11);
+  a12=(a12*a17);
+  a20=(a20*a10);
+  a12=(a12-a20);
+  a20=(a21*a12);
+  a10=(a14*a18);
+  a20=(a20+a10);
+  a10=(a13*a12);
+  a17=(a23*a15);
+  a10=(a10+a17);
+  a20=(a20+a10);
+  a26=(a26*a20);
+  a24=(a24-a26);
+  a26=(a03*a24);
+  a26=(a02*a26);
+  a10=arg[3]? arg[3][33] : 0;
+  a17=(a04-a05);
+  a11=casadi_fmax(a00,a17);
+  a11=(a10*a11);
+  a16=arg[0]? arg[0][1] : 0;
+  a06=arg[3]? arg[3][34] : 0;
+  a19=(a16/a06);
+  a19=(a01-a19);
+  a08=(a11*a19);
+  a27=(a00<=a08);
+  a28=(a08<=a00);
+  a28=(a28+a27);
+  a27=(a27/a28);
+  a28=(a00<=a17);
+  a17=(a17<=a00);
+  a17=(a17+a28);
+  a28=(a28/a17);
+  a28=(a10*a28);
+  a19=(a19*a28);
+  a19=(a27*a19);
+  a28=(a05-a07);
+  a17=casadi_fmax(a00,a28);
+  a17=(a10*a17);
+  a29=(a16/a06);
+  a29=(a01+a29);
+  a30=(a17*a29);
+  a31=(a00<=a30);
+  a32=(a30<=a00);
+  a32=(a32+a31);
+  a31=(a31/a32);
+  a32=(a00<=a28);
+  a28=(a28<=a00);
+  a28=(a28+a32);
+  a32=(a32/a28);
+  a10=(a10*a32);
+  a29=(a29*a10);
+  a29=(a31*a29);
+  a19=(a19+a29);
+  a26=(a26-a19);
+  a19=casadi_sq(a16);
+  a29=arg[3]? arg[3][6] : 0;
+  a10=(a13/a22);
+  a32=casadi_sq(a10);
+  a28=(a23*a32);
+  a33=casadi_sq(a25);
+  a34=(a14*a33);
+  a28=(a28-a34);
+  a34=(a28*a12);
+  a35=(a32*a12);
+  a36=(2.*a10);
+  a37=(a15/a22);
+  a10=(a10/a22);
+  a10=(a10*a20);
+  a37=(a37-a10);
+  a36=(a36*a37);
+  a37=(a23*a36);
+  a35=(a35+a37);
+  a12=(a33*a12);
+  a37=(2.*a25);
+  a37=(a37*a24);
+  a14=(a14*a37);
+  a12=(a12+a14);
+  a35=(a35-a12);
+  a35=(a23*a35);
+  a34=(a34+a35);
+  a35=(a21*a32);
+  a12=(a13*a33);
+  a35=(a35+a12);
+  a12=(a35*a18);
+  a32=(a32*a18);
+  a36=(a21*a36);
+  a32=(a32+a36);
+  a33=(a33*a15);
+  a13=(a13*a37);
+  a33=(a33+a13);
+  a32=(a32+a33);
+  a32=(a21*a32);
+  a12=(a12+a32);
+  a34=(a34+a12);
+  a34=(a34/a22);
+  a23=(a23*a28);
+  a21=(a21*a35);
+  a23=(a23+a21);
+  a23=(a23/a22);
+  a22=(a23/a22);
+  a22=(a22*a20);
+  a34=(a34-a22);
+  a34=(a25*a34);
+  a22=(a23*a24);
+  a34=(a34+a22);
+  a34=(a29*a34);
+  a34=(a19*a34);
+  a34=(a02*a34);
+  a26=(a26+a34);
+  a34=arg[3]? arg[3][7] : 0;
+  a22=casadi_sq(a25);
+  a22=(a29*a22);
+  a22=(2.*a22);
+  a34=(a34+a22);
+  a26=(a26/a34);
+  a22=arg[3]? arg[3][8] : 0;
+  a20=arg[0]? arg[0][5] : 0;
+  a21=(a22*a20);
+  a35=arg[3]? arg[3][28] : 0;
+  a28=(a35*a16);
+  a12=arg[3]? arg[3][25] : 0;
+  a32=arg[3]? arg[3][26] : 0;
+  a32=(a32-a12);
+  a33=arg[3]? arg[3][27] : 0;
+  a13=casadi_sq(a33);
+  a37=(a19/a13);
+  a37=(-a37);
+  a37=exp(a37);
+  a15=(a32*a37);
+  a12=(a12+a15);
+  a15=10.;
+  a36=(a16/a33);
+  a36=(a15*a36);
+  a36=tanh(a36);
+  a18=(a12*a36);
+  a28=(a28+a18);
+  a21=(a21-a28);
+  a28=arg[3]? arg[3][9] : 0;
+  a18=arg[0]? arg[0][6] : 0;
+  a14=(a28*a18);
+  a21=(a21-a14);
+  a08=casadi_fmax(a00,a08);
+  a30=casadi_fmax(a00,a30);
+  a08=(a08-a30);
+  a21=(a21+a08);
+  a03=(a25*a03);
+  a03=(a02*a03);
+  a21=(a21+a03);
+  a23=(a23*a25);
+  a23=(a23*a29);
+  a19=(a23*a19);
+  a19=(a02*a19);
+  a21=(a21+a19);
+  a21=(a21/a34);
+  a21=(a21/a34);
+  a19=(2.*a25);
+  a19=(a19*a24);
+  a29=(a29*a19);
+  a29=(2.*a29);
+  a21=(a21*a29);
+  a26=(a26-a21);
+  if (res[0]!=0) res[0][7]=a26;
+  a26=(2.*a16);
+  a23=(a23*a26);
+  a23=(a02*a23);
+  a21=casadi_sq(a36);
+  a21=(a01-a21);
+  a15=(a15/a33);
+  a21=(a21*a15);
+  a12=(a12*a21);
+  a26=(a26/a13);
+  a37=(a37*a26);
+  a32=(a32*a37);
+  a36=(a36*a32);
+  a12=(a12-a36);
+  a35=(a35+a12);
+  a11=(a11/a06);
+  a27=(a27*a11);
+  a17=(a17/a06);
+  a31=(a31*a17);
+  a27=(a27+a31);
+  a35=(a35+a27);
+  a23=(a23-a35);
+  a23=(a23/a34);
+  if (res[0]!=0) res[0][8]=a23;
+  if (res[0]!=0) res[0][9]=a00;
+  if (res[0]!=0) res[0][10]=a00;
+  if (res[0]!=0) res[0][11]=a00;
+  a23=(a22/a34);
+  if (res[0]!=0) res[0][12]=a23;
+  a23=(a28/a34);
+  a23=(-a23);
+  if (res[0]!=0) res[0][13]=a23;
+  if (res[0]!=0) res[0][14]=a00;
+  if (res[0]!=0) res[0][15]=a00;
+  if (res[0]!=0) res[0][16]=a00;
+  if (res[0]!=0) res[0][17]=a01;
+  if (res[0]!=0) res[0][18]=a00;
+  if (res[0]!=0) res[0][19]=a00;
+  if (res[0]!=0) res[0][20]=a00;
+  if (res[0]!=0) res[0][21]=a00;
+  if (res[0]!=0) res[0][22]=a00;
+  a23=6.2831853071795862e+00;
+  a35=arg[3]? arg[3][18] : 0;
+  a23=(a23*a35);
+  a35=casadi_sq(a23);
+  a27=400.;
+  a31=-1.;
+  a17=arg[0]? arg[0][2] : 0;
+  a06=(a31+a17);
+  a11=casadi_fmax(a00,a06);
+  a11=(a11*a35);
+  a12=arg[0]? arg[0][3] : 0;
+  a36=(a12/a23);
+  a36=(a01+a36);
+  a32=(a11*a36);
+  a32=(a27*a32);
+  a37=(a00<=a32);
+  a32=(a32<=a00);
+  a32=(a32+a37);
+  a37=(a37/a32);
+  a32=(a00<=a06);
+  a06=(a06<=a00);
+  a06=(a06+a32);
+  a32=(a32/a06);
+  a32=(a35*a32);
+  a36=(a36*a32);
+  a36=(a27*a36);
+  a36=(a37*a36);
+  a36=(a35+a36);
+  a32=(a31-a17);
+  a06=casadi_fmax(a00,a32);
+  a06=(a06*a35);
+  a12=(a12/a23);
+  a12=(a01-a12);
+  a26=(a06*a12);
+  a26=(a27*a26);
+  a13=(a00<=a26);
+  a26=(a26<=a00);
+  a26=(a26+a13);
+  a13=(a13/a26);
+  a26=(a00<=a32);
+  a32=(a32<=a00);
+  a32=(a32+a26);
+  a26=(a26/a32);
+  a26=(a35*a26);
+  a12=(a12*a26);
+  a12=(a27*a12);
+  a12=(a13*a12);
+  a36=(a36+a12);
+  a36=(-a36);
+  if (res[0]!=0) res[0][23]=a36;
+  a36=arg[3]? arg[3][19] : 0;
+  a36=(a36*a23);
+  a36=(a02*a36);
+  a11=(a11/a23);
+  a11=(a27*a11);
+  a37=(a37*a11);
+  a36=(a36-a37);
+  a06=(a06/a23);
+  a27=(a27*a06);
+  a13=(a13*a27);
+  a36=(a36-a13);
+  if (res[0]!=0) res[0][24]=a36;
+  if (res[0]!=0) res[0][25]=a00;
+  if (res[0]!=0) res[0][26]=a00;
+  if (res[0]!=0) res[0][27]=a00;
+  if (res[0]!=0) res[0][28]=a00;
+  if (res[0]!=0) res[0][29]=a00;
+  a36=arg[3]? arg[3][29] : 0;
+  a13=(a00<a36);
+  a27=arg[3]? arg[3][14] : 0;
+  a06=arg[3]? arg[3][30] : 0;
+  a06=(a27/a06);
+  a23=arg[0]? arg[0][4] : 0;
+  a23=(a13?a23:0);
+  a37=(!a13);
+  a11=arg[3]? arg[3][15] : 0;
+  a37=(a37?a11:0);
+  a23=(a23+a37);
+  a37=(a23-a20);
+  a12=casadi_fabs(a37);
+  a26=arg[3]? arg[3][22] : 0;
+  a32=(a12<a26);
+  a21=2.5000000000000000e-01;
+  a15=sqrt(a26);
+  a33=5.;
+  a29=(a37/a26);
+  a29=(a33*a29);
+  a19=casadi_sq(a37);
+  a24=(a37*a19);
+  a03=casadi_sq(a26);
+  a03=(a26*a03);
+  a24=(a24/a03);
+  a29=(a29-a24);
+  a29=(a15*a29);
+  a29=(a21*a29);
+  a29=(a32?a29:0);
+  a24=(!a32);
+  a08=casadi_fmax(a26,a12);
+  a08=sqrt(a08);
+  a30=casadi_sign(a37);
+  a14=(a08*a30);
+  a14=(a24?a14:0);
+  a29=(a29+a14);
+  a14=arg[3]? arg[3][20] : 0;
+  a10=arg[3]? arg[3][21] : 0;
+  a10=sqrt(a10);
+  a14=(a14/a10);
+  a10=casadi_fmax(a31,a17);
+  a38=casadi_fmin(a01,a10);
+  a39=(a00<=a38);
+  a40=(a38<=a00);
+  a40=(a40+a39);
+  a39=(a39/a40);
+  a40=(a10<=a01);
+  a10=(a01<=a10);
+  a10=(a10+a40);
+  a40=(a40/a10);
+  a10=(a31<=a17);
+  a17=(a17<=a31);
+  a17=(a17+a10);
+  a10=(a10/a17);
+  a40=(a40*a10);
+  a39=(a39*a40);
+  a10=(a14*a39);
+  a10=(a29*a10);
+  a17=(a23-a18);
+  a41=casadi_fabs(a17);
+  a42=(a41<a26);
+  a43=(a17/a26);
+  a43=(a33*a43);
+  a44=casadi_sq(a17);
+  a45=(a17*a44);
+  a45=(a45/a03);
+  a43=(a43-a45);
+  a43=(a15*a43);
+  a43=(a21*a43);
+  a43=(a42?a43:0);
+  a45=(!a42);
+  a46=casadi_fmax(a26,a41);
+  a46=sqrt(a46);
+  a47=casadi_sign(a17);
+  a48=(a46*a47);
+  a48=(a45?a48:0);
+  a43=(a43+a48);
+  a48=(-a38);
+  a49=(a00<=a48);
+  a50=(a48<=a00);
+  a50=(a50+a49);
+  a49=(a49/a50);
+  a49=(a49*a40);
+  a40=(a14*a49);
+  a40=(a43*a40);
+  a50=(a10-a40);
+  a50=(a06*a50);
+  a50=(-a50);
+  a50=(a13?a50:0);
+  if (res[0]!=0) res[0][30]=a50;
+  if (res[0]!=0) res[0][31]=a00;
+  a50=100.;
+  a51=(a11-a23);
+  a51=(a51/a11);
+  a51=(a50*a51);
+  a52=casadi_fmax(a00,a51);
+  a53=(a52<=a01);
+  a52=(a01<=a52);
+  a52=(a52+a53);
+  a53=(a53/a52);
+  a52=(a00<=a51);
+  a51=(a51<=a00);
+  a51=(a51+a52);
+  a52=(a52/a51);
+  a50=(a50/a11);
+  a52=(a52*a50);
+  a53=(a53*a52);
+  a36=(a36*a53);
+  a36=(-a36);
+  a36=(a13?a36:0);
+  a53=arg[3]? arg[3][23] : 0;
+  a52=(a13?a53:0);
+  a48=casadi_fmax(a00,a48);
+  a50=(a14*a48);
+  a11=(a33/a26);
+  a51=(2.*a17);
+  a54=(a17*a51);
+  a54=(a44+a54);
+  a54=(a54/a03);
+  a11=(a11-a54);
+  a11=(a15*a11);
+  a11=(a21*a11);
+  a11=(a13?a11:0);
+  a11=(a42?a11:0);
+  a54=(a26<=a41);
+  a41=(a41<=a26);
+  a41=(a41+a54);
+  a54=(a54/a41);
+  a41=casadi_sign(a17);
+  a55=(a54*a41);
+  a46=(2.*a46);
+  a55=(a55/a46);
+  a55=(a47*a55);
+  a55=(a13?a55:0);
+  a55=(a45?a55:0);
+  a11=(a11+a55);
+  a11=(a50*a11);
+  a52=(a52+a11);
+  a11=(a13?a53:0);
+  a38=casadi_fmax(a00,a38);
+  a55=(a14*a38);
+  a56=(a33/a26);
+  a57=(2.*a37);
+  a58=(a37*a57);
+  a58=(a19+a58);
+  a58=(a58/a03);
+  a56=(a56-a58);
+  a56=(a15*a56);
+  a56=(a21*a56);
+  a56=(a13?a56:0);
+  a56=(a32?a56:0);
+  a58=(a26<=a12);
+  a12=(a12<=a26);
+  a12=(a12+a58);
+  a58=(a58/a12);
+  a12=casadi_sign(a37);
+  a59=(a58*a12);
+  a08=(2.*a08);
+  a59=(a59/a08);
+  a59=(a30*a59);
+  a59=(a13?a59:0);
+  a59=(a24?a59:0);
+  a56=(a56+a59);
+  a56=(a55*a56);
+  a11=(a11+a56);
+  a56=(a52+a11);
+  a36=(a36-a56);
+  a56=arg[3]? arg[3][17] : 0;
+  a23=(a23-a56);
+  a59=(a23<=a00);
+  a59=(!a59);
+  a60=arg[3]? arg[3][31] : 0;
+  a61=1.0000000000000000e-03;
+  a61=(a61*a56);
+  a62=(a23<a61);
+  a23=(2.*a23);
+  a23=(a23/a61);
+  a23=(a09*a23);
+  a23=(a13?a23:0);
+  a23=(a62?a23:0);
+  a62=(!a62);
+  a63=(a13?a01:0);
+  a62=(a62?a63:0);
+  a23=(a23+a62);
+  a23=(a60*a23);
+  a23=(-a23);
+  a59=(a59?a23:0);
+  a36=(a36+a59);
+  a36=(a06*a36);
+  a36=(a13?a36:0);
+  if (res[0]!=0) res[0][32]=a36;
+  a57=(a37*a57);
+  a19=(a19+a57);
+  a19=(a19/a03);
+  a57=(a33/a26);
+  a19=(a19-a57);
+  a19=(a15*a19);
+  a19=(a21*a19);
+  a32=(a32?a19:0);
+  a58=(a58*a12);
+  a58=(a58/a08);
+  a30=(a30*a58);
+  a30=(-a30);
+  a24=(a24?a30:0);
+  a32=(a32+a24);
+  a32=(a55*a32);
+  a32=(a32-a53);
+  a24=(a06*a32);
+  a24=(-a24);
+  a24=(a13?a24:0);
+  if (res[0]!=0) res[0][33]=a24;
+  a51=(a17*a51);
+  a44=(a44+a51);
+  a44=(a44/a03);
+  a51=(a33/a26);
+  a44=(a44-a51);
+  a44=(a15*a44);
+  a44=(a21*a44);
+  a42=(a42?a44:0);
+  a54=(a54*a41);
+  a54=(a54/a46);
+  a47=(a47*a54);
+  a47=(-a47);
+  a45=(a45?a47:0);
+  a42=(a42+a45);
+  a42=(a50*a42);
+  a42=(a42-a53);
+  a06=(a06*a42);
+  a06=(-a06);
+  a13=(a13?a06:0);
+  if (res[0]!=0) res[0][34]=a13;
+  a37=(a53*a37);
+  a55=(a55*a29);
+  a37=(a37+a55);
+  a55=arg[3]? arg[3][16] : 0;
+  a29=(a20-a55);
+  a13=(a00<=a29);
+  a13=(!a13);
+  a06=arg[3]? arg[3][32] : 0;
+  a45=(a55-a20);
+  a47=(a45<a61);
+  a54=casadi_sq(a45);
+  a54=(a54/a61);
+  a54=(a09*a54);
+  a54=(a47?a54:0);
+  a46=(!a47);
+  a41=(a55-a20);
+  a44=-5.0000000000000001e-04;
+  a44=(a44*a56);
+  a41=(a41+a44);
+  a41=(a46?a41:0);
+  a54=(a54+a41);
+  a54=(a06*a54);
+  a54=(a13?a54:0);
+  a37=(a37+a54);
+  a54=(a53*a29);
+  a48=(a14*a48);
+  a41=casadi_fabs(a29);
+  a51=(a41<a26);
+  a24=(a29/a26);
+  a24=(a33*a24);
+  a30=casadi_sq(a29);
+  a58=(a29*a30);
+  a58=(a58/a03);
+  a24=(a24-a58);
+  a24=(a15*a24);
+  a24=(a21*a24);
+  a24=(a51?a24:0);
+  a58=(!a51);
+  a08=casadi_fmax(a26,a41);
+  a08=sqrt(a08);
+  a12=casadi_sign(a29);
+  a19=(a08*a12);
+  a19=(a58?a19:0);
+  a24=(a24+a19);
+  a19=(a48*a24);
+  a54=(a54+a19);
+  a37=(a37-a54);
+  a54=arg[3]? arg[3][24] : 0;
+  a19=(a20-a18);
+  a19=(a54*a19);
+  a37=(a37-a19);
+  a57=(a20-a56);
+  a36=(a57<=a00);
+  a36=(!a36);
+  a59=(a57<a61);
+  a23=casadi_sq(a57);
+  a23=(a23/a61);
+  a23=(a09*a23);
+  a23=(a59?a23:0);
+  a62=(!a59);
+  a20=(a20-a56);
+  a20=(a20+a44);
+  a20=(a62?a20:0);
+  a23=(a23+a20);
+  a23=(a60*a23);
+  a23=(a36?a23:0);
+  a37=(a37-a23);
+  a23=(a22*a16);
+  a37=(a37-a23);
+  a23=5.0000000000000003e-02;
+  a20=arg[3]? arg[3][12] : 0;
+  a63=(a23*a20);
+  a04=(a05-a04);
+  a04=(a22*a04);
+  a20=(a20+a04);
+  a04=casadi_fmax(a63,a20);
+  a64=(a27/a04);
+  a04=(a64/a04);
+  a65=(a63<=a20);
+  a20=(a20<=a63);
+  a20=(a20+a65);
+  a65=(a65/a20);
+  a65=(a65*a22);
+  a04=(a04*a65);
+  a37=(a37*a04);
+  a37=(-a37);
+  if (res[0]!=0) res[0][35]=a37;
+  a22=(a64*a22);
+  a22=(-a22);
+  if (res[0]!=0) res[0][36]=a22;
+  a49=(a14*a49);
+  a24=(a24*a49);
+  a10=(a10+a24);
+  a10=(a64*a10);
+  if (res[0]!=0) res[0][37]=a10;
+  if (res[0]!=0) res[0][38]=a00;
+  a11=(a64*a11);
+  if (res[0]!=0) res[0][39]=a11;
+  a45=(2.*a45);
+  a45=(a45/a61);
+  a45=(a09*a45);
+  a45=(-a45);
+  a47=(a47?a45:0);
+  a46=(a46?a31:0);
+  a47=(a47+a46);
+  a47=(a06*a47);
+  a13=(a13?a47:0);
+  a32=(a32+a13);
+  a13=(a33/a26);
+  a47=(2.*a29);
+  a47=(a29*a47);
+  a30=(a30+a47);
+  a30=(a30/a03);
+  a13=(a13-a30);
+  a13=(a15*a13);
+  a13=(a21*a13);
+  a51=(a51?a13:0);
+  a13=(a26<=a41);
+  a41=(a41<=a26);
+  a41=(a41+a13);
+  a13=(a13/a41);
+  a29=casadi_sign(a29);
+  a13=(a13*a29);
+  a08=(2.*a08);
+  a13=(a13/a08);
+  a12=(a12*a13);
+  a58=(a58?a12:0);
+  a51=(a51+a58);
+  a48=(a48*a51);
+  a48=(a53+a48);
+  a32=(a32-a48);
+  a32=(a32-a54);
+  a57=(2.*a57);
+  a57=(a57/a61);
+  a57=(a09*a57);
+  a59=(a59?a57:0);
+  a62=(a62?a01:0);
+  a59=(a59+a62);
+  a59=(a60*a59);
+  a59=(-a59);
+  a36=(a36?a59:0);
+  a32=(a32+a36);
+  a32=(a64*a32);
+  if (res[0]!=0) res[0][40]=a32;
+  a64=(a64*a54);
+  if (res[0]!=0) res[0][41]=a64;
+  a17=(a53*a17);
+  a50=(a50*a43);
+  a17=(a17+a50);
+  a50=(a18-a55);
+  a43=(a00<=a50);
+  a43=(!a43);
+  a64=(a55-a18);
+  a32=(a64<a61);
+  a36=casadi_sq(a64);
+  a36=(a36/a61);
+  a36=(a09*a36);
+  a36=(a32?a36:0);
+  a59=(!a32);
+  a55=(a55-a18);
+  a55=(a55+a44);
+  a55=(a59?a55:0);
+  a36=(a36+a55);
+  a36=(a06*a36);
+  a36=(a43?a36:0);
+  a17=(a17+a36);
+  a17=(a17+a19);
+  a19=(a53*a50);
+  a38=(a14*a38);
+  a36=casadi_fabs(a50);
+  a55=(a36<a26);
+  a62=(a50/a26);
+  a62=(a33*a62);
+  a57=casadi_sq(a50);
+  a48=(a50*a57);
+  a48=(a48/a03);
+  a62=(a62-a48);
+  a62=(a15*a62);
+  a62=(a21*a62);
+  a62=(a55?a62:0);
+  a48=(!a55);
+  a51=casadi_fmax(a26,a36);
+  a51=sqrt(a51);
+  a58=casadi_sign(a50);
+  a12=(a51*a58);
+  a12=(a48?a12:0);
+  a62=(a62+a12);
+  a12=(a38*a62);
+  a19=(a19+a12);
+  a17=(a17-a19);
+  a19=(a18-a56);
+  a12=(a19<=a00);
+  a12=(!a12);
+  a13=(a19<a61);
+  a08=casadi_sq(a19);
+  a08=(a08/a61);
+  a08=(a09*a08);
+  a08=(a13?a08:0);
+  a29=(!a13);
+  a18=(a18-a56);
+  a18=(a18+a44);
+  a18=(a29?a18:0);
+  a08=(a08+a18);
+  a08=(a60*a08);
+  a08=(a12?a08:0);
+  a17=(a17-a08);
+  a16=(a28*a16);
+  a17=(a17+a16);
+  a16=arg[3]? arg[3][13] : 0;
+  a23=(a23*a16);
+  a07=(a07-a05);
+  a07=(a28*a07);
+  a16=(a16+a07);
+  a07=casadi_fmax(a23,a16);
+  a27=(a27/a07);
+  a07=(a27/a07);
+  a05=(a23<=a16);
+  a16=(a16<=a23);
+  a16=(a16+a05);
+  a05=(a05/a16);
+  a05=(a05*a28);
+  a07=(a07*a05);
+  a17=(a17*a07);
+  if (res[0]!=0) res[0][42]=a17;
+  a28=(a27*a28);
+  if (res[0]!=0) res[0][43]=a28;
+  a14=(a14*a39);
+  a62=(a62*a14);
+  a40=(a40+a62);
+  a40=(a27*a40);
+  a40=(-a40);
+  if (res[0]!=0) res[0][44]=a40;
+  if (res[0]!=0) res[0][45]=a00;
+  a52=(a27*a52);
+  if (res[0]!=0) res[0][46]=a52;
+  a52=(a27*a54);
+  if (res[0]!=0) res[0][47]=a52;
+  a64=(2.*a64);
+  a64=(a64/a61);
+  a64=(a09*a64);
+  a64=(-a64);
+  a32=(a32?a64:0);
+  a59=(a59?a31:0);
+  a32=(a32+a59);
+  a06=(a06*a32);
+  a43=(a43?a06:0);
+  a42=(a42+a43);
+  a42=(a42-a54);
+  a33=(a33/a26);
+  a54=(2.*a50);
+  a54=(a50*a54);
+  a57=(a57+a54);
+  a57=(a57/a03);
+  a33=(a33-a57);
+  a15=(a15*a33);
+  a21=(a21*a15);
+  a55=(a55?a21:0);
+  a21=(a26<=a36);
+  a36=(a36<=a26);
+  a36=(a36+a21);
+  a21=(a21/a36);
+  a50=casadi_sign(a50);
+  a21=(a21*a50);
+  a51=(2.*a51);
+  a21=(a21/a51);
+  a58=(a58*a21);
+  a48=(a48?a58:0);
+  a55=(a55+a48);
+  a38=(a38*a55);
+  a53=(a53+a38);
+  a42=(a42-a53);
+  a19=(2.*a19);
+  a19=(a19/a61);
+  a09=(a09*a19);
+  a13=(a13?a09:0);
+  a29=(a29?a01:0);
+  a13=(a13+a29);
+  a60=(a60*a13);
+  a60=(-a60);
+  a12=(a12?a60:0);
+  a42=(a42+a12);
+  a27=(a27*a42);
+  if (res[0]!=0) res[0][48]=a27;
+  if (res[1]!=0) res[1][0]=a00;
+  if (res[1]!=0) res[1][1]=a00;
+  if (res[1]!=0) res[1][2]=a00;
+  a02=(a02*a25);
+  a02=(a02/a34);
+  if (res[1]!=0) res[1][3]=a02;
+  if (res[1]!=0) res[1][4]=a00;
+  if (res[1]!=0) res[1][5]=a00;
+  a02=arg[1]? arg[1][0] : 0;
+  a34=casadi_fmax(a31,a02);
+  a25=(a34<=a01);
+  a01=(a01<=a34);
+  a01=(a01+a25);
+  a25=(a25/a01);
+  a01=(a31<=a02);
+  a02=(a02<=a31);
+  a02=(a02+a01);
+  a01=(a01/a02);
+  a25=(a25*a01);
+  a35=(a35*a25);
+  if (res[1]!=0) res[1][6]=a35;
+  if (res[1]!=0) res[1][7]=a00;
+  if (res[1]!=0) res[1][8]=a00;
+  if (res[1]!=0) res[1][9]=a00;
+  if (res[1]!=0) res[1][10]=a00;
+  if (res[1]!=0) res[1][11]=a00;
+  if (res[1]!=0) res[1][12]=a00;
+  if (res[1]!=0) res[1][13]=a00;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_drive_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f9(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_drive_jacobian_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_drive_jacobian_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_drive_jacobian_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_drive_jacobian_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_drive_jacobian_n_in(void) { return 4;}
+
+casadi_int pipeclamp_kernel_eq3_drive_jacobian_n_out(void) { return 2;}
+
+casadi_real pipeclamp_kernel_eq3_drive_jacobian_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_drive_jacobian_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "x";
+    case 1: return "u";
+    case 2: return "moment";
+    case 3: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_drive_jacobian_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "dxdot_dx";
+    case 1: return "dxdot_din";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_drive_jacobian_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_drive_jacobian_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s7;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_drive_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_drive_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_drive_feedforward:(s,sdot,sddot,moment,params[35])->(out[4]) */
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  a00=1.;
+  a01=-1.;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=arg[4]? arg[4][20] : 0;
+  a04=arg[4]? arg[4][21] : 0;
+  a04=sqrt(a04);
+  a03=(a03/a04);
+  a04=(a02/a03);
+  a05=0.;
+  a05=(a05<=a02);
+  a06=arg[4]? arg[4][8] : 0;
+  a07=arg[4]? arg[4][15] : 0;
+  a08=(a06*a07);
+  a09=arg[4]? arg[4][28] : 0;
+  a09=(a09*a02);
+  a10=arg[4]? arg[4][25] : 0;
+  a11=arg[4]? arg[4][26] : 0;
+  a11=(a11-a10);
+  a12=casadi_sq(a02);
+  a13=arg[4]? arg[4][27] : 0;
+  a14=casadi_sq(a13);
+  a14=(a12/a14);
+  a14=(-a14);
+  a14=exp(a14);
+  a11=(a11*a14);
+  a10=(a10+a11);
+  a11=10.;
+  a13=(a02/a13);
+  a11=(a11*a13);
+  a11=tanh(a11);
+  a10=(a10*a11);
+  a09=(a09+a10);
+  a10=arg[4]? arg[4][7] : 0;
+  a11=arg[4]? arg[4][6] : 0;
+  a13=arg[4]? arg[4][11] : 0;
+  a14=arg[4]? arg[4][10] : 0;
+  a15=arg[0]? arg[0][0] : 0;
+  a14=casadi_fmax(a14,a15);
+  a13=casadi_fmin(a13,a14);
+  a14=5.0000000000000000e-01;
+  a15=casadi_sq(a13);
+  a16=arg[4]? arg[4][0] : 0;
+  a17=casadi_sq(a16);
+  a15=(a15+a17);
+  a14=(a14/a15);
+  a17=arg[4]? arg[4][1] : 0;
+  a17=casadi_sq(a17);
+  a18=(a15+a17);
+  a19=arg[4]? arg[4][2] : 0;
+  a19=casadi_sq(a19);
+  a18=(a18-a19);
+  a19=(a13*a18);
+  a20=arg[4]? arg[4][3] : 0;
+  a21=4.;
+  a15=(a15*a17);
+  a21=(a21*a15);
+  a15=casadi_sq(a18);
+  a21=(a21-a15);
+  a21=sqrt(a21);
+  a20=(a20*a21);
+  a21=(a16*a20);
+  a19=(a19+a21);
+  a19=(a14*a19);
+  a21=(a13-a19);
+  a13=(a13*a20);
+  a18=(a16*a18);
+  a13=(a13-a18);
+  a14=(a14*a13);
+  a13=(a14*a21);
+  a16=(a16+a14);
+  a18=(a16*a19);
+  a13=(a13+a18);
+  a18=(a21/a13);
+  a20=casadi_sq(a18);
+  a20=(a11*a20);
+  a20=(2.*a20);
+  a10=(a10+a20);
+  a20=arg[2]? arg[2][0] : 0;
+  a10=(a10*a20);
+  a09=(a09+a10);
+  a10=arg[3]? arg[3][0] : 0;
+  a10=(a18*a10);
+  a10=(2.*a10);
+  a09=(a09+a10);
+  a10=(a19/a13);
+  a10=casadi_sq(a10);
+  a20=(a16*a10);
+  a15=casadi_sq(a18);
+  a14=(a14*a15);
+  a20=(a20-a14);
+  a16=(a16*a20);
+  a10=(a21*a10);
+  a19=(a19*a15);
+  a10=(a10+a19);
+  a21=(a21*a10);
+  a16=(a16+a21);
+  a16=(a16/a13);
+  a16=(a16*a18);
+  a16=(a16*a11);
+  a16=(a16*a12);
+  a16=(2.*a16);
+  a09=(a09+a16);
+  a08=(a08-a09);
+  a16=arg[4]? arg[4][9] : 0;
+  a11=arg[4]? arg[4][16] : 0;
+  a18=(a16*a11);
+  a08=(a08-a18);
+  a18=casadi_sq(a16);
+  a18=(a16*a18);
+  a13=casadi_sq(a06);
+  a13=(a06*a13);
+  a18=(a18+a13);
+  a08=(a08/a18);
+  a08=(a05?a08:0);
+  a05=(!a05);
+  a16=(a16*a07);
+  a16=(a09+a16);
+  a11=(a06*a11);
+  a16=(a16-a11);
+  a16=(a16/a18);
+  a05=(a05?a16:0);
+  a08=(a08+a05);
+  a08=casadi_fmax(a00,a08);
+  a03=casadi_sq(a03);
+  a12=(a12/a03);
+  a08=casadi_fmax(a08,a12);
+  a08=sqrt(a08);
+  a04=(a04/a08);
+  a01=casadi_fmax(a01,a04);
+  a00=casadi_fmin(a00,a01);
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a09;
+  a09=(a09/a06);
+  if (res[0]!=0) res[0][2]=a09;
+  a06=(a06*a02);
+  if (res[0]!=0) res[0][3]=a06;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_drive_feedforward(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_drive_feedforward_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_drive_feedforward_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_drive_feedforward_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_drive_feedforward_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_drive_feedforward_n_in(void) { return 5;}
+
+casadi_int pipeclamp_kernel_eq3_drive_feedforward_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq3_drive_feedforward_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_drive_feedforward_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "sdot";
+    case 2: return "sddot";
+    case 3: return "moment";
+    case 4: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_drive_feedforward_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_drive_feedforward_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_drive_feedforward_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s8;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_drive_feedforward_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_drive_feedforward_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_drive_omega_h:(s,params[35])->(out[3]) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13;
+  a00=arg[1]? arg[1][14] : 0;
+  a01=arg[1]? arg[1][7] : 0;
+  a02=arg[1]? arg[1][6] : 0;
+  a03=arg[1]? arg[1][11] : 0;
+  a04=arg[1]? arg[1][10] : 0;
+  a05=arg[0]? arg[0][0] : 0;
+  a05=casadi_fmax(a04,a05);
+  a05=casadi_fmin(a03,a05);
+  a06=5.0000000000000000e-01;
+  a07=casadi_sq(a05);
+  a08=arg[1]? arg[1][0] : 0;
+  a09=casadi_sq(a08);
+  a07=(a07+a09);
+  a06=(a06/a07);
+  a09=arg[1]? arg[1][1] : 0;
+  a09=casadi_sq(a09);
+  a10=(a07+a09);
+  a11=arg[1]? arg[1][2] : 0;
+  a11=casadi_sq(a11);
+  a10=(a10-a11);
+  a11=(a05*a10);
+  a12=arg[1]? arg[1][3] : 0;
+  a13=4.;
+  a07=(a07*a09);
+  a13=(a13*a07);
+  a07=casadi_sq(a10);
+  a13=(a13-a07);
+  a13=sqrt(a13);
+  a12=(a12*a13);
+  a13=(a08*a12);
+  a11=(a11+a13);
+  a11=(a06*a11);
+  a13=(a05-a11);
+  a12=(a05*a12);
+  a10=(a08*a10);
+  a12=(a12-a10);
+  a06=(a06*a12);
+  a12=(a06*a13);
+  a08=(a08+a06);
+  a08=(a08*a11);
+  a12=(a12+a08);
+  a13=(a13/a12);
+  a12=casadi_sq(a13);
+  a02=(a02*a12);
+  a02=(2.*a02);
+  a01=(a01+a02);
+  a00=(a00/a01);
+  a02=arg[1]? arg[1][9] : 0;
+  a12=casadi_sq(a02);
+  a08=5.0000000000000003e-02;
+  a11=arg[1]? arg[1][13] : 0;
+  a06=(a08*a11);
+  a03=(a03-a05);
+  a02=(a02*a03);
+  a11=(a11+a02);
+  a06=casadi_fmax(a06,a11);
+  a12=(a12/a06);
+  a06=arg[1]? arg[1][8] : 0;
+  a11=casadi_sq(a06);
+  a02=arg[1]? arg[1][12] : 0;
+  a08=(a08*a02);
+  a05=(a05-a04);
+  a06=(a06*a05);
+  a02=(a02+a06);
+  a08=casadi_fmax(a08,a02);
+  a11=(a11/a08);
+  a12=(a12+a11);
+  a00=(a00*a12);
+  a00=sqrt(a00);
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a01;
+  if (res[0]!=0) res[0][2]=a13;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_drive_omega_h(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f11(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_drive_omega_h_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_drive_omega_h_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_drive_omega_h_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_drive_omega_h_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_drive_omega_h_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq3_drive_omega_h_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq3_drive_omega_h_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_drive_omega_h_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_drive_omega_h_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_drive_omega_h_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_drive_omega_h_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_drive_omega_h_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_master_eval:(s,sdot,sddot,moment)->(out[7],closure) */
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -1072,7 +4997,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_master_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_master_eval_checkout(void) {
@@ -1152,7 +5077,7 @@ int pipeclamp_kernel_master_eval_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 }
 
 /* pipeclamp_kernel_master_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -1323,7 +5248,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_master_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_master_full_checkout(void) {
@@ -1403,7 +5328,7 @@ int pipeclamp_kernel_master_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 }
 
 /* pipeclamp_kernel_positioning_eval:(s,sdot,sddot,moment)->(out[7],closure) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -1569,7 +5494,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_positioning_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_positioning_eval_checkout(void) {
@@ -1649,7 +5574,7 @@ int pipeclamp_kernel_positioning_eval_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* pipeclamp_kernel_positioning_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -1827,7 +5752,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_positioning_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_positioning_full_checkout(void) {
@@ -1907,7 +5832,7 @@ int pipeclamp_kernel_positioning_full_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* pipeclamp_kernel_adjusting_eval:(s,sdot,sddot,moment)->(out[7],closure) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
@@ -2079,7 +6004,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_adjusting_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_adjusting_eval_checkout(void) {
@@ -2159,7 +6084,7 @@ int pipeclamp_kernel_adjusting_eval_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* pipeclamp_kernel_adjusting_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
@@ -2343,7 +6268,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_adjusting_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_adjusting_full_checkout(void) {

@@ -92,6 +92,150 @@ int pipeclamp_kernel_eq3_parametric_full_work_bytes(casadi_int *sz_arg, casadi_i
 #define pipeclamp_kernel_eq3_parametric_full_SZ_RES 2
 #define pipeclamp_kernel_eq3_parametric_full_SZ_IW 0
 #define pipeclamp_kernel_eq3_parametric_full_SZ_W 0
+int pipeclamp_kernel_eq1_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq1_drive_rhs_checkout(void);
+void pipeclamp_kernel_eq1_drive_rhs_release(int mem);
+void pipeclamp_kernel_eq1_drive_rhs_incref(void);
+void pipeclamp_kernel_eq1_drive_rhs_decref(void);
+casadi_int pipeclamp_kernel_eq1_drive_rhs_n_in(void);
+casadi_int pipeclamp_kernel_eq1_drive_rhs_n_out(void);
+casadi_real pipeclamp_kernel_eq1_drive_rhs_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_drive_rhs_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_drive_rhs_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_drive_rhs_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_drive_rhs_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq1_drive_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq1_drive_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq1_drive_rhs_SZ_ARG 4
+#define pipeclamp_kernel_eq1_drive_rhs_SZ_RES 2
+#define pipeclamp_kernel_eq1_drive_rhs_SZ_IW 0
+#define pipeclamp_kernel_eq1_drive_rhs_SZ_W 0
+int pipeclamp_kernel_eq1_drive_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq1_drive_jacobian_checkout(void);
+void pipeclamp_kernel_eq1_drive_jacobian_release(int mem);
+void pipeclamp_kernel_eq1_drive_jacobian_incref(void);
+void pipeclamp_kernel_eq1_drive_jacobian_decref(void);
+casadi_int pipeclamp_kernel_eq1_drive_jacobian_n_in(void);
+casadi_int pipeclamp_kernel_eq1_drive_jacobian_n_out(void);
+casadi_real pipeclamp_kernel_eq1_drive_jacobian_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_drive_jacobian_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_drive_jacobian_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_drive_jacobian_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_drive_jacobian_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq1_drive_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq1_drive_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq1_drive_jacobian_SZ_ARG 4
+#define pipeclamp_kernel_eq1_drive_jacobian_SZ_RES 2
+#define pipeclamp_kernel_eq1_drive_jacobian_SZ_IW 0
+#define pipeclamp_kernel_eq1_drive_jacobian_SZ_W 0
+int pipeclamp_kernel_eq1_drive_feedforward(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq1_drive_feedforward_checkout(void);
+void pipeclamp_kernel_eq1_drive_feedforward_release(int mem);
+void pipeclamp_kernel_eq1_drive_feedforward_incref(void);
+void pipeclamp_kernel_eq1_drive_feedforward_decref(void);
+casadi_int pipeclamp_kernel_eq1_drive_feedforward_n_in(void);
+casadi_int pipeclamp_kernel_eq1_drive_feedforward_n_out(void);
+casadi_real pipeclamp_kernel_eq1_drive_feedforward_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_drive_feedforward_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_drive_feedforward_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_drive_feedforward_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_drive_feedforward_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq1_drive_feedforward_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq1_drive_feedforward_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq1_drive_feedforward_SZ_ARG 5
+#define pipeclamp_kernel_eq1_drive_feedforward_SZ_RES 1
+#define pipeclamp_kernel_eq1_drive_feedforward_SZ_IW 0
+#define pipeclamp_kernel_eq1_drive_feedforward_SZ_W 0
+int pipeclamp_kernel_eq1_drive_omega_h(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq1_drive_omega_h_checkout(void);
+void pipeclamp_kernel_eq1_drive_omega_h_release(int mem);
+void pipeclamp_kernel_eq1_drive_omega_h_incref(void);
+void pipeclamp_kernel_eq1_drive_omega_h_decref(void);
+casadi_int pipeclamp_kernel_eq1_drive_omega_h_n_in(void);
+casadi_int pipeclamp_kernel_eq1_drive_omega_h_n_out(void);
+casadi_real pipeclamp_kernel_eq1_drive_omega_h_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_drive_omega_h_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_drive_omega_h_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_drive_omega_h_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_drive_omega_h_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq1_drive_omega_h_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq1_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq1_drive_omega_h_SZ_ARG 2
+#define pipeclamp_kernel_eq1_drive_omega_h_SZ_RES 1
+#define pipeclamp_kernel_eq1_drive_omega_h_SZ_IW 0
+#define pipeclamp_kernel_eq1_drive_omega_h_SZ_W 0
+int pipeclamp_kernel_eq3_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_drive_rhs_checkout(void);
+void pipeclamp_kernel_eq3_drive_rhs_release(int mem);
+void pipeclamp_kernel_eq3_drive_rhs_incref(void);
+void pipeclamp_kernel_eq3_drive_rhs_decref(void);
+casadi_int pipeclamp_kernel_eq3_drive_rhs_n_in(void);
+casadi_int pipeclamp_kernel_eq3_drive_rhs_n_out(void);
+casadi_real pipeclamp_kernel_eq3_drive_rhs_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_drive_rhs_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_drive_rhs_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_drive_rhs_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_drive_rhs_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_drive_rhs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_drive_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_drive_rhs_SZ_ARG 4
+#define pipeclamp_kernel_eq3_drive_rhs_SZ_RES 2
+#define pipeclamp_kernel_eq3_drive_rhs_SZ_IW 0
+#define pipeclamp_kernel_eq3_drive_rhs_SZ_W 0
+int pipeclamp_kernel_eq3_drive_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_drive_jacobian_checkout(void);
+void pipeclamp_kernel_eq3_drive_jacobian_release(int mem);
+void pipeclamp_kernel_eq3_drive_jacobian_incref(void);
+void pipeclamp_kernel_eq3_drive_jacobian_decref(void);
+casadi_int pipeclamp_kernel_eq3_drive_jacobian_n_in(void);
+casadi_int pipeclamp_kernel_eq3_drive_jacobian_n_out(void);
+casadi_real pipeclamp_kernel_eq3_drive_jacobian_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_drive_jacobian_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_drive_jacobian_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_drive_jacobian_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_drive_jacobian_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_drive_jacobian_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_drive_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_drive_jacobian_SZ_ARG 4
+#define pipeclamp_kernel_eq3_drive_jacobian_SZ_RES 2
+#define pipeclamp_kernel_eq3_drive_jacobian_SZ_IW 0
+#define pipeclamp_kernel_eq3_drive_jacobian_SZ_W 0
+int pipeclamp_kernel_eq3_drive_feedforward(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_drive_feedforward_checkout(void);
+void pipeclamp_kernel_eq3_drive_feedforward_release(int mem);
+void pipeclamp_kernel_eq3_drive_feedforward_incref(void);
+void pipeclamp_kernel_eq3_drive_feedforward_decref(void);
+casadi_int pipeclamp_kernel_eq3_drive_feedforward_n_in(void);
+casadi_int pipeclamp_kernel_eq3_drive_feedforward_n_out(void);
+casadi_real pipeclamp_kernel_eq3_drive_feedforward_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_drive_feedforward_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_drive_feedforward_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_drive_feedforward_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_drive_feedforward_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_drive_feedforward_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_drive_feedforward_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_drive_feedforward_SZ_ARG 5
+#define pipeclamp_kernel_eq3_drive_feedforward_SZ_RES 1
+#define pipeclamp_kernel_eq3_drive_feedforward_SZ_IW 0
+#define pipeclamp_kernel_eq3_drive_feedforward_SZ_W 0
+int pipeclamp_kernel_eq3_drive_omega_h(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_drive_omega_h_checkout(void);
+void pipeclamp_kernel_eq3_drive_omega_h_release(int mem);
+void pipeclamp_kernel_eq3_drive_omega_h_incref(void);
+void pipeclamp_kernel_eq3_drive_omega_h_decref(void);
+casadi_int pipeclamp_kernel_eq3_drive_omega_h_n_in(void);
+casadi_int pipeclamp_kernel_eq3_drive_omega_h_n_out(void);
+casadi_real pipeclamp_kernel_eq3_drive_omega_h_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_drive_omega_h_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_drive_omega_h_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_drive_omega_h_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_drive_omega_h_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_drive_omega_h_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_drive_omega_h_SZ_ARG 2
+#define pipeclamp_kernel_eq3_drive_omega_h_SZ_RES 1
+#define pipeclamp_kernel_eq3_drive_omega_h_SZ_IW 0
+#define pipeclamp_kernel_eq3_drive_omega_h_SZ_W 0
 int pipeclamp_kernel_master_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_master_eval_checkout(void);
 void pipeclamp_kernel_master_eval_release(int mem);

@@ -173,7 +173,7 @@ def _sources(hand) -> tuple[Path, list[str] | None]:
 
 def build_library(src: Path) -> Path:
     """Compile the sources in ``src`` into a cached shared library; return its path."""
-    sources = sorted(p for p in src.glob("*.[ch]") if p.name != "example.c")
+    sources = sorted(p for p in src.glob("*.[ch]") if not p.name.startswith("example"))
     h = hashlib.sha256()
     for p in sources:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
@@ -187,7 +187,8 @@ def build_library(src: Path) -> Path:
     lib.parent.mkdir(parents=True, exist_ok=True)
     tmp = lib.with_name(f".tmp-{os.getpid()}-{threading.get_ident()}.so")
     cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", "-o", str(tmp)]
-    cmd += [str(src / n) for n in ("pipeclamp.c", "pipeclamp_kernels.c")] + ["-lm"]
+    cmd += [str(src / n) for n in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_kernels.c") if (src / n).exists()]
+    cmd += ["-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise GeneratedCodeError(f"compiling {src} failed: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
@@ -244,7 +245,7 @@ STRICT_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror")
 
 
 def build_folder(folder: Path) -> list[Path]:
-    """Compile a generated C folder in place: libpipeclamp.a, libpipeclamp.so and the example.
+    """Compile a generated C folder in place: libpipeclamp.a, libpipeclamp.so and the examples.
 
     Uses ``$CC`` (default ``cc``) with -std=c99 -O2 -Wall -Wextra -Werror.
     """
@@ -260,16 +261,19 @@ def build_folder(folder: Path) -> list[Path]:
             raise GeneratedCodeError(f"building {folder} failed: {msg}")
 
     objs = []
-    for src in ("pipeclamp.c", "pipeclamp_kernels.c"):
+    for src in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_kernels.c"):
+        if not (folder / src).exists():
+            continue
         obj = src.replace(".c", ".o")
         run([cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])
         objs.append(obj)
     run(["ar", "rcs", "libpipeclamp.a", *objs])
     run([cc, "-shared", "-o", "libpipeclamp.so", *objs, "-lm"])
     built = [folder / "libpipeclamp.a", folder / "libpipeclamp.so"]
-    if (folder / "example.c").exists():
-        run([cc, *STRICT_FLAGS, "-o", "example", "example.c", "libpipeclamp.a", "-lm"])
-        built.append(folder / "example")
+    for example in ("example", "example_drive"):
+        if (folder / f"{example}.c").exists():
+            run([cc, *STRICT_FLAGS, "-o", example, f"{example}.c", "libpipeclamp.a", "-lm"])
+            built.append(folder / example)
     return built
 
 

@@ -56,9 +56,48 @@ _MECHANICS = {
 }
 _PIN_KEYS = ("pivot", "arm_coupler", "coupler_rod")
 _CYLINDER_KEYS = ("bore", "rod")
+#: The drive's fields of the cylinder table (issue 10), all optional: (unit, low, inclusive).
+_CYLINDER_DRIVE = {
+    "dead_volume_bore": ("m^3", 0.0, False),
+    "dead_volume_annulus": ("m^3", 0.0, False),
+    "leakage": ("m^3/(s*Pa)", 0.0, True),
+    "seal_coulomb": ("N", 0.0, True),
+    "seal_viscous": ("N*s/m", 0.0, True),
+    "seal_breakaway": ("N", 0.0, True),
+    "seal_stribeck_velocity": ("m/s", 0.0, False),
+}
+#: The fields of a hand's ``valve`` table, all optional: (unit, low, inclusive).
+_VALVE_KEYS = {
+    "bandwidth": ("Hz", 0.0, False),
+    "damping": ("", 0.0, False),
+    "rated_flow": ("m^3/s", 0.0, False),
+    "rated_pressure_drop": ("Pa", 0.0, False),
+    "laminar_pressure": ("Pa", 0.0, False),
+    "center_leakage": ("m^3/(s*Pa)", 0.0, True),
+}
+#: Defaults of the drive's fields, typical of the reference design's cylinders (bores of 50 to
+#: 100 mm at 16 MPa); where each comes from is in the reference design's comments.
+DRIVE_DEFAULTS = {
+    "bulk_modulus": 1.0e9,  # Pa, effective: oil (about 1.6 GPa) in series with hoses and walls
+    "oil_density": 870.0,  # kg/m^3, ISO VG 46 mineral oil at 40 C
+    "relief_factor": 1.1,  # relief_pressure = 1.1 * supply_pressure
+    "dead_volume": 1.0e-4,  # m^3 per chamber: 1 m of hose of 10 mm bore, valve channels, ports
+    "leakage": 1.0e-14,  # m^3/(s*Pa) across the piston seal
+    "seal_coulomb_per_m": 1000.0,  # N per m of seal circumference (piston seal on the bore, rod seal)
+    "seal_viscous_per_m": 5000.0,  # N*s/m per m of seal circumference
+    "breakaway_factor": 1.5,  # breakaway = 1.5 * Coulomb (the Stribeck rise)
+    "stribeck_velocity": 0.01,  # m/s
+    "bandwidth": 50.0,  # Hz, -90 deg frequency of a direct-operated proportional valve
+    "damping": 0.7,
+    "rated_speed": 0.1,  # m/s: rated_flow = 0.1 m/s * bore area
+    "rated_pressure_drop": 3.5e6,  # Pa per edge (catalogue convention: 7 MPa over two edges)
+    "laminar_pressure": 1.0e5,  # Pa
+    "center_leakage": 0.0,  # m^3/(s*Pa)
+}
 _TABLE1_KEYS = ("extend_speed", "extend_time", "retract_speed", "retract_time")
-_HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1", "pump_flow"}
-_HAND_OPTIONAL = {"table1", "pump_flow"}
+_HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1", "pump_flow",
+               "valve"}
+_HAND_OPTIONAL = {"table1", "pump_flow", "valve"}
 _TOP_KEYS = {"hydraulics", "friction", "hands", "loops"}
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -73,10 +112,41 @@ BUILTIN_LOOPS: Mapping[str, LoopSpec] = MappingProxyType(_load_builtin_loops())
 
 @dataclass(frozen=True)
 class Cylinder:
-    """Hydraulic cylinder: bore and rod diameters, m."""
+    """Hydraulic cylinder: bore and rod diameters (m) and what the drive model needs.
+
+    ``dead_volume_bore``/``dead_volume_annulus`` (m^3): oil volume of each side at its end of
+    the stroke, hoses included; ``leakage`` (m^3/(s*Pa)): across the piston, bore to annulus;
+    seal friction: ``seal_coulomb`` (N), ``seal_viscous`` (N*s/m), ``seal_breakaway`` (N, the
+    Stribeck rise at rest) and ``seal_stribeck_velocity`` (m/s). Left None, a field takes its
+    default (:data:`DRIVE_DEFAULTS`, scaled by the seal circumference where it says so).
+    """
 
     bore: float
     rod: float
+    dead_volume_bore: float | None = None
+    dead_volume_annulus: float | None = None
+    leakage: float | None = None
+    seal_coulomb: float | None = None
+    seal_viscous: float | None = None
+    seal_breakaway: float | None = None
+    seal_stribeck_velocity: float | None = None
+
+    def __post_init__(self):
+        d = DRIVE_DEFAULTS
+        circumference = math.pi * (self.bore + self.rod)
+        defaults = {
+            "dead_volume_bore": d["dead_volume"],
+            "dead_volume_annulus": d["dead_volume"],
+            "leakage": d["leakage"],
+            "seal_coulomb": d["seal_coulomb_per_m"] * circumference,
+            "seal_viscous": d["seal_viscous_per_m"] * circumference,
+            "seal_stribeck_velocity": d["stribeck_velocity"],
+        }
+        for k, v in defaults.items():
+            if getattr(self, k) is None:
+                object.__setattr__(self, k, v)
+        if self.seal_breakaway is None:
+            object.__setattr__(self, "seal_breakaway", d["breakaway_factor"] * self.seal_coulomb)
 
     @property
     def bore_area(self) -> float:
@@ -87,6 +157,29 @@ class Cylinder:
     def annulus_area(self) -> float:
         """Piston area on the rod side, m^2."""
         return math.pi / 4.0 * (self.bore**2 - self.rod**2)
+
+
+@dataclass(frozen=True)
+class Valve:
+    """A hand's critically centred 4/3 proportional valve (the drive model, issue 10).
+
+    ``bandwidth`` (Hz) and ``damping`` (1) of the spool's second-order response; ``rated_flow``
+    (m^3/s) through one open edge at ``rated_pressure_drop`` (Pa) across it; below
+    ``laminar_pressure`` (Pa) the edge's flow turns laminar; ``center_leakage`` (m^3/(s*Pa)),
+    laminar leakage across each edge.
+    """
+
+    bandwidth: float
+    damping: float
+    rated_flow: float
+    rated_pressure_drop: float
+    laminar_pressure: float
+    center_leakage: float = 0.0
+
+    @property
+    def flow_coefficient(self) -> float:
+        """K = rated_flow / sqrt(rated_pressure_drop), m^3/(s*Pa^0.5): Q = K * x * sqrt(dp)."""
+        return self.rated_flow / math.sqrt(self.rated_pressure_drop)
 
 
 @dataclass(frozen=True)
@@ -120,10 +213,19 @@ class Table1Motion:
 
 @dataclass(frozen=True)
 class Hydraulics:
-    """Supply and return pressures, Pa."""
+    """Supply and return pressures (Pa); the oil's effective ``bulk_modulus`` (Pa, oil, hoses and
+    walls in series), the chambers' ``relief_pressure`` (Pa, None: 1.1 times the supply pressure)
+    and the ``oil_density`` (kg/m^3)."""
 
     supply_pressure: float
     return_pressure: float
+    bulk_modulus: float = DRIVE_DEFAULTS["bulk_modulus"]
+    relief_pressure: float | None = None
+    oil_density: float = DRIVE_DEFAULTS["oil_density"]
+
+    def __post_init__(self):
+        if self.relief_pressure is None:
+            object.__setattr__(self, "relief_pressure", DRIVE_DEFAULTS["relief_factor"] * self.supply_pressure)
 
 
 @dataclass(frozen=True)
@@ -169,6 +271,26 @@ class Hand:
     pump_flow: float | None = None
     #: the design's hydraulic supply (it feeds every hand's cylinder)
     hydraulics: "Hydraulics | None" = None
+    #: the proportional valve of this hand's cylinder (None: the defaults for its cylinder)
+    valve: Valve | None = None
+
+    def __post_init__(self):
+        if self.valve is None:
+            object.__setattr__(self, "valve", default_valve(self.cylinder))
+
+    def natural_frequency(self, s):
+        """The hydraulic natural frequency omega_h(s), rad/s, at piston coordinate(s) ``s`` (m):
+        sqrt(beta * (A_bore^2 / V_bore + A_annulus^2 / V_annulus) / m_eq(s)), the oil columns of
+        both chambers as springs on the equivalent mass; see :mod:`pipeclamp.drive`."""
+        from .drive import natural_frequency
+
+        return natural_frequency(self, s)
+
+    def lowest_natural_frequency(self) -> tuple[float, float]:
+        """(omega_h, s): the lowest hydraulic natural frequency over the stroke (rad/s) and where (m)."""
+        from .drive import lowest_natural_frequency
+
+        return lowest_natural_frequency(self)
 
     def optimize(self, objective: str = "time", **options):
         """An optimal move of this hand; see :func:`pipeclamp.optimize.minimum_time` for the options
@@ -208,7 +330,8 @@ class Hand:
         for k in _MECHANICS:
             t[k] = getattr(self, k)
         t["pin_radius"] = {k: getattr(self.pin_radius, k) for k in _PIN_KEYS}
-        t["cylinder"] = {"bore": self.cylinder.bore, "rod": self.cylinder.rod}
+        t["cylinder"] = {k: getattr(self.cylinder, k) for k in (*_CYLINDER_KEYS, *_CYLINDER_DRIVE)}
+        t["valve"] = {k: getattr(self.valve, k) for k in _VALVE_KEYS}
         if self.table1 is not None:
             t["table1"] = {k: getattr(self.table1, k) for k in _TABLE1_KEYS}
         if self.pump_flow is not None:
@@ -325,12 +448,12 @@ def parse_design(text: str, source: str = "<string>") -> Design:
             raise DesignError(f"design: missing section [{key}]")
 
     hyd = _table(data, "hydraulics", "design")
-    _no_unknown(hyd, {"supply_pressure", "return_pressure"}, "hydraulics")
+    _no_unknown(hyd, {"supply_pressure", "return_pressure", "bulk_modulus", "relief_pressure", "oil_density"}, "hydraulics")
     supply = _number(hyd, "supply_pressure", "hydraulics", "Pa", low=0.0)
     ret = _number(hyd, "return_pressure", "hydraulics", "Pa", low=0.0, inclusive=True)
     if ret >= supply:
         raise DesignError(f"hydraulics.return_pressure: must be below supply_pressure = {supply:g} Pa, got {ret:g} Pa")
-    hydraulics = Hydraulics(supply, ret)
+    hydraulics = _parse_hydraulics_drive(hyd, supply, ret)
 
     fr = _table(data, "friction", "design")
     _no_unknown(fr, {"static", "dynamic", "stiction_velocity"}, "friction")
@@ -403,10 +526,12 @@ def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
     _no_unknown(pins, set(_PIN_KEYS), f"{w}.pin_radius")
     pin_radius = PinRadii(*(_number(pins, k, f"{w}.pin_radius", "m", low=0.0) for k in _PIN_KEYS))
     cyl = _table(t, "cylinder", w)
-    _no_unknown(cyl, set(_CYLINDER_KEYS), f"{w}.cylinder")
+    _no_unknown(cyl, {*_CYLINDER_KEYS, *_CYLINDER_DRIVE}, f"{w}.cylinder")
     bore, rod = (_number(cyl, k, f"{w}.cylinder", "m", low=0.0) for k in _CYLINDER_KEYS)
     if rod >= bore:
         raise DesignError(f"{w}.cylinder.rod: must be smaller than the bore {bore:g} m, got {rod:g} m")
+    cylinder = _parse_cylinder_drive(cyl, f"{w}.cylinder", bore, rod)
+    valve = _parse_valve(_table(t, "valve", w, optional=True), f"{w}.valve", cylinder)
     table1 = None
     if "table1" in t:
         tt = _table(t, "table1", w)
@@ -426,10 +551,63 @@ def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
         p2_start_deg=p2s,
         branch=branch,
         pin_radius=pin_radius,
-        cylinder=Cylinder(bore, rod),
+        cylinder=cylinder,
+        valve=valve,
         table1=table1,
         **mech,
     )
+
+
+def _optional_numbers(t, spec: dict, where: str) -> dict:
+    """The fields of ``spec`` (name -> (unit, low, inclusive)) that ``t`` gives, validated."""
+    return {k: _number(t, k, where, unit, low=low, inclusive=inc) for k, (unit, low, inc) in spec.items() if k in t}
+
+
+def _parse_hydraulics_drive(hyd, supply: float, ret: float) -> Hydraulics:
+    spec = {"bulk_modulus": ("Pa", 0.0, False), "relief_pressure": ("Pa", 0.0, False), "oil_density": ("kg/m^3", 0.0, False)}
+    vals = _optional_numbers(hyd, spec, "hydraulics")
+    relief = vals.get("relief_pressure")
+    if relief is not None and relief <= supply:
+        raise DesignError(f"hydraulics.relief_pressure: must be > supply_pressure = {supply:g} Pa, got {relief:g} Pa")
+    return Hydraulics(supply, ret, **vals)
+
+
+def _parse_cylinder_drive(cyl, where: str, bore: float, rod: float) -> Cylinder:
+    vals = _optional_numbers(cyl, _CYLINDER_DRIVE, where)
+    c = Cylinder(bore, rod, **vals)
+    if c.seal_breakaway < c.seal_coulomb:
+        raise DesignError(
+            f"{where}.seal_breakaway: must be >= seal_coulomb = {c.seal_coulomb:g} N (the Stribeck rise), "
+            f"got {c.seal_breakaway:g} N"
+        )
+    return c
+
+
+def default_valve(cylinder: Cylinder, **given) -> Valve:
+    """The valve of a cylinder: ``given`` fields, the rest from :data:`DRIVE_DEFAULTS` (the rated flow
+    is the bore area times 0.1 m/s)."""
+    d = DRIVE_DEFAULTS
+    vals = {
+        "bandwidth": d["bandwidth"],
+        "damping": d["damping"],
+        "rated_flow": d["rated_speed"] * cylinder.bore_area,
+        "rated_pressure_drop": d["rated_pressure_drop"],
+        "laminar_pressure": d["laminar_pressure"],
+        "center_leakage": d["center_leakage"],
+    }
+    vals.update(given)
+    return Valve(**vals)
+
+
+def _parse_valve(t, where: str, cylinder: Cylinder) -> Valve:
+    _no_unknown(t, set(_VALVE_KEYS), where)
+    v = default_valve(cylinder, **_optional_numbers(t, _VALVE_KEYS, where))
+    if v.laminar_pressure >= v.rated_pressure_drop:
+        raise DesignError(
+            f"{where}.laminar_pressure: must be below rated_pressure_drop = {v.rated_pressure_drop:g} Pa, "
+            f"got {v.laminar_pressure:g} Pa"
+        )
+    return v
 
 
 def _check_assembly(w: str, loop: LoopSpec, geometry, stroke, start_deg) -> int:

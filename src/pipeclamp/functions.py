@@ -130,3 +130,37 @@ def _multibody(name: str, digest: str, source: str):
 def multibody_function(spec: LoopSpec):
     """(CasADi Function, parameter names) of the loop's multibody model."""
     return _multibody(spec.name, spec.digest, spec.source)
+
+
+@dataclass(frozen=True)
+class DriveFunctions:
+    """A loop type's generated hydraulic drive (see :mod:`pipeclamp.drive`): the right-hand side
+    ``rhs``, its ``jacobian``, ``omega_h`` over the stroke and the ``feedforward`` (inverse)
+    model, with the names of their parameters and the manifest ``entry`` (units, meanings)."""
+
+    rhs: ca.Function
+    jacobian: ca.Function
+    omega_h: ca.Function
+    feedforward: ca.Function
+    params: tuple[str, ...]
+    entry: dict
+
+
+@lru_cache(maxsize=None)
+def _drive(name: str, digest: str, source: str) -> DriveFunctions:
+    fns = _functions(name, digest, source)
+    entry = fns.entry.get("drive")
+    if entry is None and fns.folder != packaged_dir():
+        # derived into the cache before the drive existed: derive again
+        _derive_into(fns.folder, name, source)
+        entry = ((_read_manifest(fns.folder) or {}).get("loops", {}).get(name) or {}).get("drive")
+    if entry is None:
+        raise GeneratedCodeError(f"loop '{name}' has no generated drive functions: run `pipeclamp derive`")
+    loaded = {role: _deserialize(fns.folder / entry[role]["file"], name)
+              for role in ("rhs", "jacobian", "omega_h", "feedforward")}
+    return DriveFunctions(**loaded, params=tuple(p["name"] for p in entry["params"]), entry=entry)
+
+
+def drive_functions(spec: LoopSpec) -> DriveFunctions:
+    """The generated hydraulic-drive functions of ``spec`` (packaged, cached, or derived now)."""
+    return _drive(spec.name, spec.digest, spec.source)

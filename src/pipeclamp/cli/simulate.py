@@ -1,8 +1,10 @@
-"""``pipeclamp simulate``: a work cycle through a dynamic model, or forward dynamics under a force."""
+"""``pipeclamp simulate``: a work cycle through a dynamic model, forward dynamics under a force, or the
+hydraulic drive under a valve command or a position controller (``--drive valve``)."""
 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 from ..design import load_design
 from ..errors import InputError
@@ -15,22 +17,66 @@ def add_parser(sub) -> None:
     m = sub.add_parser(NAME, help="a work cycle: a motion profile through a dynamic model, or forward dynamics under a force")
     m.add_argument("hand", nargs="?", help="hand name (or --all)")
     m.add_argument("--all", action="store_true", help="the three hands on one time axis: positioning, adjusting, master")
-    m.add_argument("--profile", default="table1", choices=("table1", "table1-smooth", "table1-smooth5"),
+    m.add_argument("--profile", choices=("table1", "table1-smooth", "table1-smooth5"),
                    help="the paper's Table 1 motion as published (default), or with STEP (cubic) / STEP5 ramps")
-    m.add_argument("--ramp", type=float, default=0.05, metavar="S", help="duration of each speed ramp, s (default 0.05)")
+    m.add_argument("--ramp", type=float, metavar="S",
+                   help="duration of each speed ramp of a table1-smooth profile, s (default 0.05)")
     m.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent", help="dynamic model")
     m.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
-    m.add_argument("--dt", type=float, default=1e-3, metavar="S", help="time step, s (default 0.001)")
+    m.add_argument("--dt", type=float, default=1e-3, metavar="S",
+                   help="time step, s (default 0.001); with --drive valve the output grid and the control period")
     m.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
-    m.add_argument("--drive", choices=("profile", "force"), default="profile",
-                   help="follow a profile (inverse dynamics, default) or integrate under a given force")
+    m.add_argument("--drive", choices=("profile", "force", "valve"), default="profile",
+                   help="follow a profile (inverse dynamics, default), integrate under a given force, or run the "
+                        "hydraulic drive (valve, oil, cylinder) under a valve command or a position controller")
     m.add_argument("--force", type=float, metavar="N", help="with --drive force: constant cylinder force, N")
     m.add_argument("--force-csv", metavar="FILE", help="with --drive force: force time series, CSV columns t (s), force (N)")
-    m.add_argument("--duration", type=float, metavar="S", help="with --drive force: how long to integrate, s")
+    m.add_argument("--valve", type=float, metavar="U",
+                   help="with --drive valve: constant valve command in [-1, 1] (1: fully open, extending)")
+    m.add_argument("--valve-csv", metavar="FILE",
+                   help="with --drive valve: valve command time series, CSV columns t (s), u (1, in [-1, 1])")
+    m.add_argument("--track", metavar="PROFILE",
+                   help="with --drive valve: follow a profile with the position controller and report the tracking "
+                        "error: table1, table1-smooth, table1-smooth5, optimal (the minimum-time move), or a .csv "
+                        "(t, s[, sdot, sddot]) or .json (`pipeclamp optimize --json`) file")
+    m.add_argument("--duration", type=float, metavar="S",
+                   help="with --drive force or --drive valve: how long to integrate, s (valve default: until well past "
+                        "the stroke end at the command's speed, or the command table's length)")
     m.add_argument("--csv", metavar="FILE", help="write every time step to a CSV file (units in the header)")
     m.add_argument("--plot", metavar="FILE.png", help="write the figures after the paper's to a PNG file")
     m.add_argument("--json", action="store_true", help="print the arrays and the summary as one JSON object")
     design_arg(m)
+
+
+def _check_combination(args) -> None:
+    """Options that do nothing in the combination given are an error saying what they need."""
+    given = {k for k in ("force", "force_csv", "valve", "valve_csv", "track", "duration", "profile", "ramp")
+             if getattr(args, k) is not None}
+    flag = {k: "--" + k.replace("_", "-") for k in given}
+    mode = args.drive
+    needs = {"force": "force", "force_csv": "force", "valve": "valve", "valve_csv": "valve", "track": "valve",
+             "profile": "profile"}
+    for k, m in needs.items():
+        if k in given and mode != m:
+            extra = " (with --drive valve, --track PROFILE follows a profile)" if k == "profile" else ""
+            raise InputError(f"{flag[k]}: needs --drive {m}{extra}")
+    if "duration" in given and mode == "profile":
+        raise InputError("--duration: needs --drive force or --drive valve (a profile sets its own duration)")
+    if args.no_friction and args.model != "multibody":
+        raise InputError("--no-friction: needs --model multibody")
+    ramped = mode == "profile" and (args.profile or "").startswith("table1-smooth")
+    ramped = ramped or (mode == "valve" and (args.track or "").startswith("table1-smooth"))
+    if "ramp" in given and not ramped:
+        raise InputError("--ramp: needs a table1-smooth or table1-smooth5 profile (--profile, or --track with --drive valve)")
+    if mode == "valve":
+        if args.all:
+            raise InputError("--drive valve: give one HAND, not --all")
+        if sum(k in given for k in ("valve", "valve_csv", "track")) != 1:
+            raise InputError("--drive valve: give one of --valve U, --valve-csv FILE or --track PROFILE")
+        if "track" in given and "duration" in given:
+            raise InputError("--duration: with --track the run lasts the profile's duration")
+        if args.model != "equivalent" and "track" in given:
+            raise InputError("--track: the position controller drives the equivalent model (omit --model)")
 
 
 def run(args) -> int:
@@ -40,6 +86,11 @@ def run(args) -> int:
     friction = not args.no_friction
     if args.all == bool(args.hand):
         raise InputError("simulate: give one HAND or --all")
+    _check_combination(args)
+    profile = args.profile or "table1"
+    ramp = 0.05 if args.ramp is None else args.ramp
+    if args.drive == "valve":
+        return _run_valve(args, design.hand(args.hand), ramp)
     if args.drive == "force":
         if args.all:
             raise InputError("--drive force: give one HAND, not --all")
@@ -57,10 +108,10 @@ def run(args) -> int:
             force = args.force
         runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt)]
     elif args.all:
-        runs = simulate_cycle(design, args.profile, args.model, friction, args.dt, args.ramp, args.moment)
+        runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment)
     else:
         h = design.hand(args.hand)
-        runs = [simulate(h, make_profile(h, args.profile, args.dt, args.ramp), args.model, friction, args.moment)]
+        runs = [simulate(h, make_profile(h, profile, args.dt, ramp), args.model, friction, args.moment)]
     if args.csv:
         write_csv(runs, args.csv)
     if args.plot:
@@ -97,4 +148,46 @@ def run(args) -> int:
             print(f"  stopped: {sm['end']} at t = {sm['end_time_s']:.6g} s")
         for n in sm["notes"]:
             print(f"  note: {n}")
+    return 0
+
+
+def _run_valve(args, hand, ramp: float) -> int:
+    from ..drive import simulate_valve, track
+    from ..drive.control import track_profile
+    from ..drive.plant import check_command
+    from ..drive.run import read_command_csv
+
+    if args.track is not None:
+        run = track(hand, track_profile(hand, args.track, args.dt, ramp), args.moment, args.dt)
+    else:
+        command = read_command_csv(args.valve_csv) if args.valve_csv else check_command(args.valve, "--valve")
+        source = f"csv:{Path(args.valve_csv).name}" if args.valve_csv else None
+        run = simulate_valve(hand, command, args.duration, args.moment, args.dt, model=args.model,
+                             source=source, friction=not args.no_friction)
+    if args.csv:
+        run.write_csv(args.csv)
+    if args.plot:
+        from ..drive.plots import plot_drive
+
+        plot_drive(run, args.plot)
+    if args.json:
+        print(json.dumps(run.as_dict()))
+        return 0
+    sm = run.summary()
+    print(f"{run.hand}: {sm['source']}, hydraulic drive, {sm['model']} model, {sm['duration_s']:.4g} s")
+    print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm"
+          + (f", the stroke end at t = {sm['time_to_reach_s']:.6g} s" if sm["reached_end"]
+             else f" at t = {sm['time_to_reach_s']:.6g} s"))
+    print(f"  peak pressures: bore {sm['peak_pressure_bore_Pa'] * 1e-6:.4g} MPa, annulus "
+          f"{sm['peak_pressure_annulus_Pa'] * 1e-6:.4g} MPa; peak speed {sm['peak_speed_m_s']:.4g} m/s; "
+          f"peak |force| {sm['peak_force_N']:.4g} N")
+    print(f"  energy from the supply {sm['supply_energy_J']:.6g} J: mechanical work {sm['mechanical_work_J']:.6g} J, "
+          f"throttling loss {sm['throttling_loss_J']:.6g} J, compression {sm['compression_energy_J']:.6g} J")
+    print(f"  lowest hydraulic natural frequency {sm['lowest_natural_frequency_Hz']:.4g} Hz")
+    if "tracking_error_max_m" in sm:
+        print(f"  tracking error: max {sm['tracking_error_max_m'] * 1e3:.4g} mm at t = "
+              f"{sm['tracking_error_max_time_s']:.4g} s, rms {sm['tracking_error_rms_m'] * 1e3:.4g} mm, at the end "
+              f"{sm['tracking_error_end_m'] * 1e3:.4g} mm")
+    for n in sm["notes"]:
+        print(f"  note: {n}")
     return 0

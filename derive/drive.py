@@ -1,0 +1,448 @@
+"""The hydraulic drive of a hand: proportional valve, oil and cylinder chambers (issue 10), derived.
+
+The equations are written once, here, for any loop type: the loop enters only through the
+equivalent model's velocity ratio g0 = dphi1/ds and its derivative g1 = d2phi1/ds2 (from the
+loop's kinematics program, :mod:`.symbolic_loop`), so every loop type, built in or a design's own,
+gets the same drive. Symbols (SI units):
+
+State x, in this order (:data:`STATES`): the rod's ``s`` (m) and ``sdot`` (m/s); the spool's
+position ``spool`` (1, +-1 fully open) and rate ``spool_rate`` (1/s); the pressures ``p_supply``
+at the valve's P port, ``p_bore`` and ``p_annulus`` in the chambers (Pa). Inputs: the valve
+command ``u`` (1, clipped to [-1, 1]) and the resisting ``moment`` on each arm (N*m, as in Eq. 9).
+
+* Spool: ``spool'' = w^2 (u - spool) - 2 zeta w spool' `` with w = 2 pi bandwidth, and an end stop
+  at +-1 (a stiff Hunt-Crossley contact, 400 w^2 per unit of overtravel), so the spool stays
+  within [-1, 1] up to a small overtravel; the flow sees the opening clipped to [-1, 1].
+* Valve (critically centred 4/3): u > 0 opens P->bore and annulus->tank, u < 0 P->annulus and
+  bore->tank. Each open edge passes ``Q = K x f(dp)`` with ``K = rated_flow / sqrt(rated_drop)``
+  and ``f(dp) = sign(dp) sqrt(|dp|)`` (the turbulent orifice law) for ``|dp| >= p_lam``; below it
+  the law turns laminar, ``f = sqrt(p_lam) (5 r - r^3) / 4`` with ``r = dp / p_lam``: linear at
+  dp = 0 and matching value and slope at |dp| = p_lam, so the flow is continuously differentiable
+  in dp. Centre leakage: a laminar conductance across each of the four edges at every opening.
+* Chambers: ``V_bore = V0_bore + A_bore (s - s_min)``, ``V_annulus = V0_annulus + A_annulus
+  (s_max - s)``; ``p' = beta / V (Q_in - dV/dt)`` where Q_in is the net flow in: valve edges,
+  internal leakage ``G_leak (p_bore - p_annulus)`` from bore to annulus, and the pressure limits.
+* Pressure limits: the pressures are kept within [tank, relief] as a valve block does it, by
+  flows and not by clipping a state: a relief valve from each chamber (and from the supply port)
+  to tank opening above ``p_relief`` (``G_relief * ramp(p - p_relief)``), and an anti-cavitation
+  check valve from tank into each chamber opening below the tank pressure (``G_check *
+  ramp(p_tank - p)``); ``ramp`` is the positive part with a quadratic onset over a small band, so
+  the flows are continuously differentiable. A chamber pressure exceeds relief (or falls below
+  tank) only by the override that the flow through these valves needs.
+* Supply: an ideal source at ``p_s`` when ``Q_pump`` is 0 (``p_supply`` then stays constant);
+  otherwise a pressure-compensated pump of ``Q_pump`` (m^3/s) into the supply line's volume
+  ``V_supply``: it delivers ``Q_pump * clip((p_s - p_supply) / (0.01 p_s), 0, 1)``, so the supply
+  pressure drops below p_s only when the valve asks for more than the pump gives.
+* Seal friction: ``F_seal = (F_c + (F_brk - F_c) exp(-(v / v_st)^2)) tanh(v / (0.1 v_st)) + b v``:
+  Coulomb with a Stribeck rise to the breakaway force at low speed, made smooth through v = 0,
+  plus viscous.
+* Rod: the cylinder force ``F = p_bore A_bore - p_annulus A_annulus - F_seal`` drives the
+  equivalent model (Eq. 9-11, whole hand): ``m_eq sddot + claws J1 g0 g1 sdot^2 + claws M g0 =
+  F + F_stop`` with ``m_eq = claws J1 g0^2 + m_rod``; the kinematics is evaluated at s clipped to
+  the stroke. ``F_stop``: an end stop at each end of the stroke, a Hunt-Crossley contact
+  ``k d (1 + d' / v_stop)`` (never pulling) on the overtravel d beyond s_min or s_max.
+
+Bookkeeping outputs (:data:`AUX`): the net flow into each chamber ``q_bore``/``q_annulus``, the
+compression flows ``V/beta p'``, the flows at the P and T ports, and the powers: supply
+``p_supply Q_P - p_tank Q_T``, throttling (every flow times its pressure drop: valve edges,
+leakages, relief and check valves; never negative), piston ``(p_bore A_bore - p_annulus
+A_annulus) sdot``, seal friction, compression ``sum p V / beta p'``. They satisfy, identically,
+supply = piston + throttling + compression, and q = A ds/dt + V/beta dp/dt per chamber.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import sympy as sp
+
+from pipeclamp.loop import LoopSpec
+
+from .equivalent_model import J1, M_ROD
+from .program import Program
+from .symbolic_loop import SymbolicLoop
+
+#: The state vector: (name, unit, meaning).
+STATES = (
+    ("s", "m", "piston-rod coordinate along the cylinder axis, increasing as the rod extends"),
+    ("sdot", "m/s", "piston-rod speed ds/dt"),
+    ("spool", "1", "spool position, +-1 fully open (u > 0: supply to bore, annulus to tank)"),
+    ("spool_rate", "1/s", "spool speed d(spool)/dt"),
+    ("p_supply", "Pa", "pressure at the valve's supply port (constant p_s without a pump flow limit)"),
+    ("p_bore", "Pa", "pressure in the bore (cap-side) chamber"),
+    ("p_annulus", "Pa", "pressure in the annulus (rod-side) chamber"),
+)
+#: The inputs besides the state: (name, unit, meaning).
+INPUTS = (
+    ("u", "1", "valve command, clipped to [-1, 1]; > 0 extends the rod"),
+    ("moment", "N*m", "resisting moment on each arm (generalized force -moment on phi1, Eq. 9)"),
+)
+#: The drive's parameters after the loop's and the equivalent model's: (name, unit, meaning).
+PARAMS = (
+    ("A_bore", "m^2", "piston area on the bore side"),
+    ("A_annulus", "m^2", "piston area on the annulus side"),
+    ("s_min", "m", "stroke start (end stop)"),
+    ("s_max", "m", "stroke end (end stop)"),
+    ("V0_bore", "m^3", "bore-side oil volume at s = s_min, hoses included"),
+    ("V0_annulus", "m^3", "annulus-side oil volume at s = s_max, hoses included"),
+    ("beta", "Pa", "effective bulk modulus of the oil (oil, hoses and walls in series)"),
+    ("p_s", "Pa", "supply pressure"),
+    ("p_t", "Pa", "tank (return) pressure"),
+    ("p_relief", "Pa", "relief pressure of the chambers and the supply port"),
+    ("bandwidth", "Hz", "spool natural frequency"),
+    ("zeta", "1", "spool damping ratio"),
+    ("Q_rated", "m^3/s", "rated flow of one open edge at dp_rated"),
+    ("dp_rated", "Pa", "rated pressure drop of one edge"),
+    ("p_lam", "Pa", "pressure drop below which an edge's flow turns laminar"),
+    ("G_center", "m^3/(s*Pa)", "laminar leakage conductance of each valve edge"),
+    ("G_leak", "m^3/(s*Pa)", "internal leakage conductance of the cylinder, bore to annulus"),
+    ("F_coulomb", "N", "seal friction, Coulomb level"),
+    ("F_breakaway", "N", "seal friction at rest (the Stribeck rise)"),
+    ("v_stribeck", "m/s", "Stribeck velocity of the seal friction"),
+    ("b_viscous", "N*s/m", "viscous seal friction"),
+    ("Q_pump", "m^3/s", "pump flow limit (0: an ideal supply at p_s)"),
+    ("V_supply", "m^3", "oil volume of the supply line (with a pump flow limit)"),
+    ("G_relief", "m^3/(s*Pa)", "conductance of an open relief valve"),
+    ("G_check", "m^3/(s*Pa)", "conductance of an open anti-cavitation check valve"),
+    ("k_stop", "N/m", "stiffness of the rod's end stops"),
+    ("v_stop", "m/s", "Hunt-Crossley damping velocity of the end stops"),
+)
+#: Bookkeeping outputs of the right-hand side besides the state derivative: (name, unit, meaning).
+AUX = (
+    ("sddot", "m/s^2", "piston-rod acceleration"),
+    ("force", "N", "cylinder force p_bore*A_bore - p_annulus*A_annulus - F_seal"),
+    ("seal_force", "N", "seal friction force, opposing the rod speed"),
+    ("stop_force", "N", "end-stop force on the rod, positive toward increasing s"),
+    ("q_bore", "m^3/s", "net oil flow into the bore chamber (valve, leakage, relief, check valve)"),
+    ("q_annulus", "m^3/s", "net oil flow into the annulus chamber"),
+    ("qc_bore", "m^3/s", "compression flow of the bore chamber, V_bore/beta * dp_bore/dt"),
+    ("qc_annulus", "m^3/s", "compression flow of the annulus chamber"),
+    ("q_supply", "m^3/s", "flow out of the valve's supply port"),
+    ("q_tank", "m^3/s", "flow into the tank"),
+    ("power_supply", "W", "hydraulic power from the supply, p_supply*q_supply - p_t*q_tank"),
+    ("power_throttling", "W", "power lost in every restriction: valve edges, leakages, relief and check valves"),
+    ("power_piston", "W", "power to the piston, (p_bore*A_bore - p_annulus*A_annulus)*sdot"),
+    ("power_seal", "W", "power lost in seal friction, F_seal*sdot"),
+    ("power_compression", "W", "power stored compressing the oil, sum of p*V/beta*dp/dt"),
+    ("power_stop", "W", "power of the end-stop force on the rod"),
+    ("power_moment", "W", "power of the moments on the arms, -claws*moment*dphi1/dt"),
+    ("m_eq", "kg", "equivalent mass at the rod, claws*J1*g0^2 + m_rod"),
+    ("omega_h", "rad/s", "hydraulic natural frequency sqrt(beta*(A_bore^2/V_bore + A_annulus^2/V_annulus)/m_eq)"),
+)
+#: Relative stiffness of the spool's end stop (times the spool's w^2 per unit overtravel).
+SPOOL_STOP = 400
+#: Band of the quadratic onset of the relief and check valves, as a fraction of p_relief.
+VALVE_ONSET = 1e-3
+#: Droop of the pump's pressure compensator, as a fraction of the supply pressure.
+COMPENSATOR_DROOP = 0.01
+#: Regularization of the seal friction's sign, as a fraction of the Stribeck velocity.
+SEAL_SMOOTHING = 0.1
+#: Smallest chamber volume, as a fraction of its dead volume (guards an end stop driven far in).
+MIN_VOLUME = 0.05
+
+
+#: Names the loop's own kinematics uses as inputs; every other symbol of the drive is prefixed
+#: ``drive.`` (not an identifier, so no name of a design's loop parameters can clash with it).
+_SHARED = {"s", "sdot", "sddot", "moment"}
+
+
+def _sym(name: str) -> sp.Symbol:
+    return sp.Symbol(name if name in _SHARED else f"drive.{name}", real=True)
+
+
+def prune(prog: Program) -> Program:
+    """Drop the steps that no output needs (the loop's angles, when only its ratios are used)."""
+    need = set()
+    for _, e, _, _ in prog.outputs:
+        need |= e.free_symbols
+    kept = []
+    for sym, e in reversed(prog.steps):
+        if sym in need:
+            kept.append((sym, e))
+            need |= e.free_symbols
+    prog.steps = kept[::-1]
+    return prog
+
+
+def orifice(dp, p_lam):
+    """f(dp): sign(dp)*sqrt(|dp|) beyond p_lam, the laminar cubic sqrt(p_lam)*(5r - r^3)/4 inside."""
+    r = dp / p_lam
+    laminar = sp.sqrt(p_lam) * (5 * r - r**3) / 4
+    turbulent = sp.sign(dp) * sp.sqrt(sp.Max(sp.Abs(dp), p_lam))
+    return sp.Piecewise((laminar, sp.Abs(dp) < p_lam), (turbulent, True))
+
+
+def ramp(z, band):
+    """The positive part of z with a quadratic onset over [0, band] (continuously differentiable)."""
+    return sp.Piecewise((0, z <= 0), (z**2 / (2 * band), z < band), (z - band / 2, True))
+
+
+def seal_friction(v, f_c, f_brk, v_st, b):
+    """Coulomb + Stribeck rise + viscous seal friction, smooth through v = 0."""
+    return (f_c + (f_brk - f_c) * sp.exp(-((v / v_st) ** 2))) * sp.tanh(v / (SEAL_SMOOTHING * v_st)) + b * v
+
+
+def _clip(x, lo, hi):
+    return sp.Min(sp.Max(x, lo), hi)
+
+
+class _Builder:
+    """The loop's kinematics program with the drive's parameters, inputs and shared quantities."""
+
+    def __init__(self, spec: LoopSpec, name: str, inputs, claws: int):
+        kin = SymbolicLoop(spec).kinematics_program(name)
+        self.claws = claws
+        self.prog = Program(name)
+        self.p = {n: _sym(n) for n, _, _ in PARAMS}
+        self.prog.params = list(kin.params) + [
+            (J1, "kg*m^2", "arm inertia about its pivot, one claw (the paper's J1)"),
+            (M_ROD, "kg", "piston and rod mass, whole cylinder (the paper's m3)"),
+        ] + [(self.p[n], u, m) for n, u, m in PARAMS]
+        self.x = {n: _sym(n) for n, _, _ in inputs}
+        self.prog.inputs = [(self.x[n], u, m) for n, u, m in inputs]
+        # the loop's steps, evaluated at s clipped onto the stroke (the end stops may push past it)
+        s_k = self.s_kin = self.let("s_kin", _clip(self.x["s"], self.p["s_min"], self.p["s_max"]))
+        s_loop = sp.Symbol("s", real=True)
+        for sym, e in kin.steps:
+            self.prog.steps.append((sym, e.subs(s_loop, s_k)))
+        step = {str(sym): sym for sym, _ in kin.steps}
+        self.g0, self.g1 = step["dphi1_ds"], step["d2phi1_ds2"]
+        self.m_eq = self.let("m_eq", claws * J1 * self.g0**2 + M_ROD)
+
+    def let(self, name: str, expr) -> sp.Symbol:
+        return self.prog.let(f"drive.{name}", expr)
+
+    def volumes(self, s):
+        p, let = self.p, self.let
+        v_b = let("V_bore", sp.Max(p["V0_bore"] + p["A_bore"] * (s - p["s_min"]), MIN_VOLUME * p["V0_bore"]))
+        v_a = let("V_annulus", sp.Max(p["V0_annulus"] + p["A_annulus"] * (p["s_max"] - s), MIN_VOLUME * p["V0_annulus"]))
+        return v_b, v_a
+
+    def omega_h(self, v_b, v_a):
+        p = self.p
+        return self.let(
+            "omega_h", sp.sqrt(p["beta"] * (p["A_bore"] ** 2 / v_b + p["A_annulus"] ** 2 / v_a) / self.m_eq)
+        )
+
+    def seal(self, v):
+        p = self.p
+        return self.let("F_seal", seal_friction(v, p["F_coulomb"], p["F_breakaway"], p["v_stribeck"], p["b_viscous"]))
+
+
+def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
+    """The drive's right-hand side: dx/dt (outputs ``d_<state>``) and the bookkeeping :data:`AUX`."""
+    b = _Builder(spec, f"{spec.name}_drive", STATES + INPUTS, claws)
+    prog, p, x = b.prog, b.p, b.x
+    let = b.let
+    s, v = x["s"], x["sdot"]
+    xv, wv = x["spool"], x["spool_rate"]
+    p_b, p_a = x["p_bore"], x["p_annulus"]
+    p_t, p_rel = p["p_t"], p["p_relief"]
+    pumped = sp.Gt(p["Q_pump"], 0)
+    p_P = let("p_P", sp.Piecewise((x["p_supply"], pumped), (p["p_s"], True)))
+
+    # spool: second order towards the clipped command, end stop at +-1
+    w = let("w_spool", 2 * sp.pi * p["bandwidth"])
+    u_c = let("u_clipped", _clip(x["u"], -1, 1))
+    over_hi = let("spool_over_hi", sp.Max(xv - 1, 0))
+    over_lo = let("spool_over_lo", sp.Max(-1 - xv, 0))
+    stop_hi = sp.Max(SPOOL_STOP * w**2 * over_hi * (1 + wv / w), 0)
+    stop_lo = sp.Max(SPOOL_STOP * w**2 * over_lo * (1 - wv / w), 0)
+    d_spool_rate = w**2 * (u_c - xv) - 2 * p["zeta"] * w * wv - stop_hi + stop_lo
+
+    # valve edges
+    K = let("K_valve", p["Q_rated"] / sp.sqrt(p["dp_rated"]))
+    xo = let("opening", _clip(xv, -1, 1))
+    xp = let("open_pos", sp.Max(xo, 0))
+    xn = let("open_neg", sp.Max(-xo, 0))
+    edges = {  # name: (opening, upstream, downstream)
+        "PB": (xp, p_P, p_b),
+        "BT": (xn, p_b, p_t),
+        "PA": (xn, p_P, p_a),
+        "AT": (xp, p_a, p_t),
+    }
+    q = {}
+    throttling = sp.Integer(0)
+    for name, (opening, up, down) in edges.items():
+        dp = let(f"dp_{name}", up - down)
+        q[name] = let(f"Q_{name}", K * opening * orifice(dp, p["p_lam"]) + p["G_center"] * dp)
+        throttling += q[name] * dp
+    # cylinder leakage, relief and anti-cavitation valves
+    band = let("onset_band", VALVE_ONSET * p_rel)
+    q_leak = let("Q_leak", p["G_leak"] * (p_b - p_a))
+    q_rb = let("Q_relief_bore", p["G_relief"] * ramp(p_b - p_rel, band))
+    q_ra = let("Q_relief_annulus", p["G_relief"] * ramp(p_a - p_rel, band))
+    q_cb = let("Q_check_bore", p["G_check"] * ramp(p_t - p_b, band))
+    q_ca = let("Q_check_annulus", p["G_check"] * ramp(p_t - p_a, band))
+    throttling += q_leak * (p_b - p_a) + (q_rb - q_cb) * (p_b - p_t) + (q_ra - q_ca) * (p_a - p_t)
+    q_b = let("q_bore", q["PB"] - q["BT"] - q_leak - q_rb + q_cb)
+    q_a = let("q_annulus", q["PA"] - q["AT"] + q_leak - q_ra + q_ca)
+    q_P = let("q_supply", q["PB"] + q["PA"])
+    q_T = let("q_tank", q["BT"] + q["AT"] + q_rb + q_ra - q_cb - q_ca)
+
+    # chambers
+    v_b, v_a = b.volumes(s)
+    beta = p["beta"]
+    dp_b = let("dp_bore_dt", beta / v_b * (q_b - p["A_bore"] * v))
+    dp_a = let("dp_annulus_dt", beta / v_a * (q_a + p["A_annulus"] * v))
+    # supply line (pump flow limit) or an ideal source
+    q_pump = p["Q_pump"] * _clip((p["p_s"] - p_P) / (COMPENSATOR_DROOP * p["p_s"]), 0, 1)
+    q_rs = p["G_relief"] * ramp(p_P - p_rel, band)
+    d_p_supply = sp.Piecewise((beta / p["V_supply"] * (q_pump - q_P - q_rs), pumped), (0, True))
+
+    # forces on the rod and the equivalent model
+    f_seal = b.seal(v)
+    f_cyl = let("F_cyl", p_b * p["A_bore"] - p_a * p["A_annulus"] - f_seal)
+    d_hi = let("stop_over_hi", sp.Max(s - p["s_max"], 0))
+    d_lo = let("stop_over_lo", sp.Max(p["s_min"] - s, 0))
+    f_stop = let(
+        "F_stop",
+        sp.Max(p["k_stop"] * d_lo * (1 - v / p["v_stop"]), 0) - sp.Max(p["k_stop"] * d_hi * (1 + v / p["v_stop"]), 0),
+    )
+    moment = x["moment"]
+    c = claws
+    sddot = let("sddot", (f_cyl + f_stop - c * J1 * b.g0 * b.g1 * v**2 - c * moment * b.g0) / b.m_eq)
+
+    derivatives = {
+        "s": v,
+        "sdot": sddot,
+        "spool": wv,
+        "spool_rate": d_spool_rate,
+        "p_supply": d_p_supply,
+        "p_bore": dp_b,
+        "p_annulus": dp_a,
+    }
+    for name, unit, meaning in STATES:
+        prog.output(f"d_{name}", derivatives[name], f"({unit})/s", f"time derivative of {name}")
+    qc_b = v_b / beta * dp_b
+    qc_a = v_a / beta * dp_a
+    aux = {
+        "sddot": sddot,
+        "force": f_cyl,
+        "seal_force": f_seal,
+        "stop_force": f_stop,
+        "q_bore": q_b,
+        "q_annulus": q_a,
+        "qc_bore": qc_b,
+        "qc_annulus": qc_a,
+        "q_supply": q_P,
+        "q_tank": q_T,
+        "power_supply": p_P * q_P - p_t * q_T,
+        "power_throttling": throttling,
+        "power_piston": (p_b * p["A_bore"] - p_a * p["A_annulus"]) * v,
+        "power_seal": f_seal * v,
+        "power_compression": p_b * qc_b + p_a * qc_a,
+        "power_stop": f_stop * v,
+        "power_moment": -c * moment * b.g0 * v,
+        "m_eq": b.m_eq,
+        "omega_h": b.omega_h(v_b, v_a),
+    }
+    for name, unit, meaning in AUX:
+        prog.output(name, aux[name], unit, meaning)
+    return prune(prog)
+
+
+def omega_h_program(spec: LoopSpec, claws: int = 2) -> Program:
+    """omega_h(s) (rad/s) and m_eq(s) (kg): the hydraulic natural frequency over the stroke (s clipped onto it)."""
+    b = _Builder(spec, f"{spec.name}_omega_h", (STATES[0],), claws)
+    v_b, v_a = b.volumes(b.s_kin)
+    b.prog.output("omega_h", b.omega_h(v_b, v_a), "rad/s", AUX[-1][2])
+    b.prog.output("m_eq", b.m_eq, "kg", AUX[-2][2])
+    b.prog.output("dphi1_ds", b.g0, "rad/m", "velocity ratio d(phi1)/ds")
+    return prune(b.prog)
+
+
+#: Inputs of the feedforward (inverse) model.
+FEEDFORWARD_INPUTS = (
+    ("s", "m", "reference piston-rod coordinate"),
+    ("sdot", "m/s", "reference piston-rod speed"),
+    ("sddot", "m/s^2", "reference piston-rod acceleration"),
+    ("moment", "N*m", "resisting moment on each arm"),
+)
+
+
+def feedforward_program(spec: LoopSpec, claws: int = 2) -> Program:
+    """The inverse model: the valve command that makes a reference motion in steady flow.
+
+    The force the motion needs (equivalent model plus seal friction) is the load; with the valve
+    open toward the motion, the flow through both active edges is ``A * sdot`` each side, so with
+    the turbulent orifice law ``p_s - p_in = (A_in sdot / (K x))^2`` and ``p_out - p_t = (A_out
+    sdot / (K x))^2``; the load pressure split by the area ratio gives ``y^2 = (sdot / (K x))^2 =
+    (p_s A_b - p_t A_a - F) / (A_b^3 + A_a^3)`` when extending and ``(F - p_t A_b + p_s A_a) /
+    (A_b^3 + A_a^3)`` when retracting, so ``x = sdot / (K y)``, clipped to [-1, 1] (a load beyond
+    the stall force asks for the full opening).
+    """
+    b = _Builder(spec, f"{spec.name}_drive_feedforward", FEEDFORWARD_INPUTS, claws)
+    prog, p, x = b.prog, b.p, b.x
+    let = b.let
+    v, a = x["sdot"], x["sddot"]
+    c = claws
+    f_seal = b.seal(v)
+    force = let("F_required", b.m_eq * a + c * J1 * b.g0 * b.g1 * v**2 + c * x["moment"] * b.g0 + f_seal)
+    A_b, A_a = p["A_bore"], p["A_annulus"]
+    cube = A_b**3 + A_a**3
+    y2 = let("y2", sp.Piecewise(((p["p_s"] * A_b - p["p_t"] * A_a - force) / cube, v >= 0),
+                                ((force - p["p_t"] * A_b + p["p_s"] * A_a) / cube, True)))
+    K = let("K_valve", p["Q_rated"] / sp.sqrt(p["dp_rated"]))
+    floor = let("y2_floor", (sp.Abs(v) / K) ** 2)  # at or below this the full opening is not enough
+    # (the 1 Pa/m^4 floor only keeps a standstill at a stall load finite: there x_ff = 0)
+    x_ff = let("x_ff", v / (K * sp.sqrt(sp.Max(y2, floor, 1))))
+    u = _clip(x_ff, -1, 1)
+    prog.output("u", u, "1", "valve command (feedforward) for the reference motion in steady flow")
+    prog.output("force", force, "N", "cylinder force the motion needs (equivalent model and seal friction)")
+    prog.output("p_load", force / A_b, "Pa", "load pressure, force over bore area")
+    prog.output("q_bore", A_b * v, "m^3/s", "flow the motion needs into the bore side")
+    return prune(prog)
+
+
+# --------------------------------------------------------------------------------------
+# CasADi functions
+# --------------------------------------------------------------------------------------
+def _io(entries) -> list[dict]:
+    return [{"name": n, "unit": u, "meaning": m} for n, u, m in entries]
+
+
+def drive_functions(spec: LoopSpec, claws: int = 2) -> dict:
+    """The drive's CasADi functions of a loop type (named inputs and outputs):
+
+    * ``<loop>_drive(x[7], u, moment, params) -> xdot[7], <each of AUX>``: the right-hand side;
+    * ``<loop>_drive_jacobian(x, u, moment, params) -> dxdot_dx[7x7], dxdot_din[7x2]`` (in = u, moment);
+    * ``<loop>_omega_h(s, params) -> omega_h, m_eq, dphi1_ds``;
+    * ``<loop>_drive_feedforward(s, sdot, sddot, moment, params) -> u, force, p_load, q_bore``.
+
+    ``params``: the loop's parameters and J1, m_rod (as the loop's state function), then
+    :data:`PARAMS`; the order is returned under ``params``.
+    """
+    from .casadi_export import program_to_function
+
+    prog = drive_program(spec, claws)
+    flat = program_to_function(prog, f"{spec.name}_drive_flat")
+    n = len(STATES)
+    x = ca.SX.sym("x", n)
+    u, moment = ca.SX.sym("u"), ca.SX.sym("moment")
+    par = ca.SX.sym("params", len(prog.params))
+    res = flat(*[x[i] for i in range(n)], u, moment, par)
+    xdot = ca.vertcat(*res[:n])
+    aux = res[n:]
+    names = [a[0] for a in AUX]
+    rhs = ca.Function(f"{spec.name}_drive", [x, u, moment, par], [xdot, *aux], ["x", "u", "moment", "params"],
+                      ["xdot", *names])
+    inp = ca.vertcat(u, moment)
+    jac = ca.Function(f"{spec.name}_drive_jacobian", [x, u, moment, par],
+                      [ca.jacobian(xdot, x), ca.jacobian(xdot, inp)], ["x", "u", "moment", "params"],
+                      ["dxdot_dx", "dxdot_din"])
+    om = program_to_function(omega_h_program(spec, claws), f"{spec.name}_omega_h")
+    ff = program_to_function(feedforward_program(spec, claws), f"{spec.name}_drive_feedforward")
+    params = [{"name": str(s).removeprefix("drive."), "unit": un, "meaning": m} for s, un, m in prog.params]
+    return {"rhs": rhs, "jacobian": jac, "omega_h": om, "feedforward": ff, "params": params}
+
+
+def drive_entry(spec: LoopSpec, write) -> dict:
+    """Write the drive's functions with ``write(function) -> relative path``; their manifest entry."""
+    fns = drive_functions(spec)
+    entry = {"params": fns["params"], "state": _io(STATES), "inputs": _io(INPUTS), "aux": _io(AUX)}
+    for role in ("rhs", "jacobian", "omega_h", "feedforward"):
+        f = fns[role]
+        entry[role] = {"function": f.name(), "file": write(f),
+                       "inputs": [f.name_in(i) for i in range(f.n_in())],
+                       "outputs": [f.name_out(i) for i in range(f.n_out())]}
+    return entry

@@ -1,0 +1,217 @@
+"""The drive plant of one hand: its generated functions, parameters, initial state and integrators.
+
+The state x (7, SI units) and the right-hand side are those of the generated ``<loop>_drive``
+function (derived in ``derive/drive.py``; its manifest entry documents every element):
+``s, sdot, spool, spool_rate, p_supply, p_bore, p_annulus``. The integrators here add, as extra
+states, the integrals of the bookkeeping outputs (energies, J; volumes, m^3), so that the energy
+and volume balances hold to the integrator's tolerance. Integration is CasADi's CVODES (BDF, a
+dense Newton matrix from the derivative of the generated right-hand side, which is the generated
+Jacobian ``<loop>_drive_jacobian``), on states scaled to order one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from ..errors import InputError
+from ..functions import drive_functions
+from .parameters import drive_parameter_vector
+
+#: The state vector's names (the generated function's order).
+STATE = ("s", "sdot", "spool", "spool_rate", "p_supply", "p_bore", "p_annulus")
+#: Bookkeeping outputs integrated as extra states, and the names of their integrals.
+INTEGRALS = {
+    "power_supply": "supply_energy",
+    "power_throttling": "throttling_loss",
+    "power_piston": "piston_work",
+    "power_seal": "seal_friction_loss",
+    "power_compression": "compression_energy",
+    "power_stop": "stop_work",
+    "power_moment": "moment_work",
+    "q_bore": "volume_bore",
+    "q_annulus": "volume_annulus",
+    "qc_bore": "compression_volume_bore",
+    "qc_annulus": "compression_volume_annulus",
+}
+#: Newton iterations per stage of the fixed-step implicit method.
+NEWTON_ITERATIONS = 4
+#: Tolerances of CVODES on the scaled states.
+RTOL, ATOL = 1e-10, 1e-11
+
+
+class Plant:
+    """One hand's drive: ``rhs``, ``jacobian``, ``omega_h`` and ``feedforward`` with the hand's parameters."""
+
+    def __init__(self, hand):
+        self.hand = hand
+        self.functions = drive_functions(hand.loop)
+        self.names = self.functions.params
+        self.params = drive_parameter_vector(hand, self.names)
+        self.aux_names = tuple(a["name"] for a in self.functions.entry["aux"])
+        self._p = ca.DM(self.params)
+        v = dict(zip(self.names, self.params))
+        self.values = v
+        length = hand.stroke[1] - hand.stroke[0]
+        v_ref = v["Q_rated"] / v["A_bore"]
+        self.state_scale = np.array([length, v_ref, 1.0, 2 * math.pi * v["bandwidth"], v["p_s"], v["p_s"], v["p_s"]])
+        energy = v["p_s"] * v["A_bore"] * length
+        volume = v["A_bore"] * length
+        self.integral_scale = np.array([energy if k.startswith("power") else volume for k in INTEGRALS])
+        self._integrators: dict = {}
+
+    # ---- the generated functions with this hand's parameters -----------------------------
+    def rhs(self, x, u: float, moment: float = 0.0) -> dict:
+        """dx/dt (``xdot``) and the bookkeeping outputs at one state, as numpy values."""
+        res = self.functions.rhs(x=ca.DM(x), u=u, moment=moment, params=self._p)
+        return {k: (np.asarray(val).ravel() if k == "xdot" else float(val)) for k, val in res.items()}
+
+    def outputs(self, X: np.ndarray, U: np.ndarray, moment: float) -> dict[str, np.ndarray]:
+        """The bookkeeping outputs along a trajectory: X (n, 7), U (n,)."""
+        n = X.shape[0]
+        f = self.functions.rhs.map(n)
+        res = f(x=X.T, u=np.asarray(U).reshape(1, n), moment=moment, params=ca.repmat(self._p, 1, n))
+        return {k: np.asarray(val) if k == "xdot" else np.asarray(val).ravel() for k, val in res.items()}
+
+    def jacobian(self, x, u: float, moment: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(d xdot / d x (7x7), d xdot / d (u, moment) (7x2)) at one state."""
+        res = self.functions.jacobian(x=ca.DM(x), u=u, moment=moment, params=self._p)
+        return np.asarray(res["dxdot_dx"]), np.asarray(res["dxdot_din"])
+
+    def omega_h(self, s) -> np.ndarray:
+        """omega_h(s), rad/s (arrays of any shape)."""
+        s = np.asarray(s, dtype=float)
+        out = self.functions.omega_h(s=s.reshape(1, -1), params=self._p)
+        return np.asarray(out["omega_h"]).reshape(s.shape)
+
+    def feedforward(self, s, sdot, sddot, moment=0.0) -> dict[str, np.ndarray]:
+        """The inverse model (valve command u, force N, load pressure Pa, bore flow m^3/s) for a motion."""
+        arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (s, sdot, sddot, moment)))
+        shape = arrays[0].shape
+        rows = {k: a.reshape(1, -1) for k, a in zip(("s", "sdot", "sddot", "moment"), arrays)}
+        n = rows["s"].shape[1]
+        res = self.functions.feedforward.map(max(n, 1))(params=ca.repmat(self._p, 1, max(n, 1)), **rows)
+        return {k: np.asarray(v).reshape(shape) for k, v in res.items()}
+
+    # ---- states ------------------------------------------------------------------------
+    def hold_pressures(self, s0: float, moment: float = 0.0) -> tuple[float, float]:
+        """Chamber pressures (Pa) that hold the rod at rest at ``s0`` under ``moment``, the lower at tank.
+
+        At a stroke end the stop takes a load that pushes the rod onto it.
+        """
+        v = self.values
+        # the force that holds the rod: minus m_eq times its acceleration without pressure (as the C API)
+        r = self.rhs([s0, 0.0, 0.0, 0.0, v["p_s"], 0.0, 0.0], 0.0, moment)
+        f = -r["m_eq"] * r["xdot"][1]
+        s_min, s_max = self.hand.stroke
+        if s0 <= s_min:
+            f = min(f, 0.0)
+        elif s0 >= s_max:
+            f = max(f, 0.0)
+        p_t, A_b, A_a = v["p_t"], v["A_bore"], v["A_annulus"]
+        if f >= p_t * (A_b - A_a):
+            p_b, p_a = (f + p_t * A_a) / A_b, p_t
+        else:
+            p_b, p_a = p_t, (p_t * A_b - f) / A_a
+        return min(p_b, v["p_relief"]), min(p_a, v["p_relief"])
+
+    def initial_state(self, s0: float | None = None, moment: float = 0.0) -> np.ndarray:
+        """At rest at ``s0`` (default the stroke start), spool centred, the supply at p_s, the chambers
+        at the pressures that hold the load (:meth:`hold_pressures`)."""
+        s0 = self.hand.stroke[0] if s0 is None else float(s0)
+        p_b, p_a = self.hold_pressures(s0, moment)
+        return np.array([s0, 0.0, 0.0, 0.0, self.values["p_s"], p_b, p_a])
+
+    # ---- integration -------------------------------------------------------------------
+    def _dae(self, command):
+        """The scaled, augmented DAE; ``command`` is None (u a parameter) or a CasADi Function of t."""
+        nx, ni = len(STATE), len(INTEGRALS)
+        z = ca.MX.sym("z", nx + ni)
+        t = ca.MX.sym("t")
+        p = ca.MX.sym("p", 2)  # u (used without a command function), moment
+        xs = ca.DM(self.state_scale)
+        u = p[0] if command is None else command(t)
+        res = self.functions.rhs(x=z[:nx] * xs, u=u, moment=p[1], params=self._p)
+        rates = ca.vertcat(*[res[k] for k in INTEGRALS]) / ca.DM(self.integral_scale)
+        return {"x": z, "t": t, "p": p, "ode": ca.vertcat(res["xdot"] / xs, rates)}
+
+    def integrator(self, tf, command=None, key=None):
+        """CVODES from t = 0 to the times ``tf`` (a float, or an increasing array: the output grid)."""
+        opts = {"reltol": RTOL, "abstol": ATOL, "max_num_steps": 1_000_000}
+        grid = np.atleast_1d(np.asarray(tf, dtype=float))
+        ck = None if key is None else (key, tuple(grid.tolist()))
+        if ck is not None and ck in self._integrators:
+            return self._integrators[ck]
+        integ = ca.integrator(f"drive_{self.hand.name}", "cvodes", self._dae(command), 0.0, grid.tolist(), opts)
+        if ck is not None:
+            self._integrators[ck] = integ
+        return integ
+
+    def implicit_step(self, h: float, substeps: int = 1, newton: int = NEWTON_ITERATIONS) -> ca.Function:
+        """One fixed step of length ``h`` (s) in ``substeps`` substeps of the two-stage, L-stable,
+        stiffly accurate SDIRK method of order 2 (Alexander 1977, gamma = 1 - 1/sqrt(2)), each stage
+        solved by ``newton`` Newton iterations with the generated Jacobian: the method of the C
+        library's ``pipeclamp_<hand>_drive_step``. Stiff switches inside a step (a check valve
+        opening, the rod meeting an end stop) stay implicit. The integrals (:data:`INTEGRALS`) take
+        the same stages.
+
+        Function (x[7], integrals[11], u, moment) -> (x_next, integrals_next), u held over the step.
+        """
+        key = ("sdirk2", h, substeps, newton)
+        if key in self._integrators:
+            return self._integrators[key]
+        nx = len(STATE)
+        x = ca.SX.sym("x", nx)
+        q = ca.SX.sym("integrals", len(INTEGRALS))
+        u, m = ca.SX.sym("u"), ca.SX.sym("moment")
+        p = ca.DM(self.params)
+        f, jac = self.functions.rhs, self.functions.jacobian
+        gamma = 1.0 - 1.0 / math.sqrt(2.0)
+        hs = h / substeps
+
+        def stage(c, guess):
+            """Y = c + hs*gamma*f(Y) by Newton's method from ``guess``; (Y, f(Y), integrands at Y)."""
+            y = guess
+            for _ in range(newton):
+                r = f(x=y, u=u, moment=m, params=p)
+                a = jac(x=y, u=u, moment=m, params=p)["dxdot_dx"]
+                y = y - ca.solve(ca.DM.eye(nx) - hs * gamma * a, y - c - hs * gamma * r["xdot"])
+            r = f(x=y, u=u, moment=m, params=p)
+            return r["xdot"], ca.vertcat(*[r[k] for k in INTEGRALS])
+
+        # one substep as a function, called substeps times (keeps the expression graph small)
+        xs, qs = ca.SX.sym("xs", nx), ca.SX.sym("qs", len(INTEGRALS))
+        f1, g1 = stage(xs, xs)
+        y1 = xs + hs * gamma * f1
+        c2 = xs + hs * (1 - gamma) * f1
+        f2, g2 = stage(c2, y1)
+        sub = ca.Function("sdirk2_substep", [xs, qs, u, m],
+                          [c2 + hs * gamma * f2, qs + hs * ((1 - gamma) * g1 + gamma * g2)])
+        xk, qk = x, q
+        for _ in range(substeps):
+            xk, qk = sub(xk, qk, u, m)
+        fn = ca.Function("sdirk2", [x, q, u, m], [xk, qk], ["x", "integrals", "u", "moment"], ["x_next", "integrals_next"])
+        self._integrators[key] = fn
+        return fn
+
+    def pack(self, x, integrals=None) -> np.ndarray:
+        """The integrator's scaled state from x (7) and the integrals (default zero)."""
+        i = np.zeros(len(INTEGRALS)) if integrals is None else np.asarray(integrals, dtype=float)
+        return np.concatenate([np.asarray(x, dtype=float) / self.state_scale, i / self.integral_scale])
+
+    def unpack(self, z) -> tuple[np.ndarray, np.ndarray]:
+        """(x (.., 7), integrals (.., 11)) from scaled integrator states (columns are time points)."""
+        z = np.asarray(z)
+        nx = len(STATE)
+        if z.ndim == 1:
+            return z[:nx] * self.state_scale, z[nx:] * self.integral_scale
+        return (z[:nx].T * self.state_scale), (z[nx:].T * self.integral_scale)
+
+
+def check_command(u, name: str = "--valve") -> float:
+    """A valve command: a finite number in [-1, 1]."""
+    if isinstance(u, bool) or not isinstance(u, (int, float)) or not math.isfinite(u) or not -1.0 <= u <= 1.0:
+        raise InputError(f"{name}: the valve command must be a number in [-1, 1], got {u!r}")
+    return float(u)

@@ -1,0 +1,350 @@
+"""Forward runs of the drive: a valve command in, the rod's motion, pressures and flows out.
+
+:func:`simulate_valve` integrates the plant (:mod:`.plant`) under a constant valve command, a
+command table (t, u) interpolated linearly, or a CasADi Function of time; the result is a
+:class:`DriveRun` with equal-length arrays (SI units) and a summary: stroke reached and when,
+peak pressures, the energy from the supply and where it went.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ..csvio import read_columns
+from ..errors import InputError
+from .plant import INTEGRALS, STATE, Plant, check_command
+
+#: The JSON arrays of a run, in order, with their units.
+COLUMNS = {
+    "t": "s", "s": "m", "sdot": "m/s", "sddot": "m/s^2", "phi1": "rad", "dphi1": "rad/s", "u": "1", "spool": "1",
+    "p_bore": "Pa", "p_annulus": "Pa", "q_bore": "m^3/s", "q_annulus": "m^3/s", "force": "N",
+}
+#: Extra arrays of a tracking run.
+TRACK_COLUMNS = {"s_ref": "m", "sdot_ref": "m/s", "tracking_error": "m"}
+#: Further columns in the CSV file.
+CSV_EXTRA = {"p_supply": "Pa", "seal_force": "N", "stop_force": "N", "q_supply": "m^3/s", "q_tank": "m^3/s"}
+#: The rod counts as at a stroke end within this distance of it, m.
+END_TOLERANCE = 1e-6
+#: Longest default duration of a constant-command run, s.
+MAX_DEFAULT_DURATION = 60.0
+
+
+@dataclass(frozen=True)
+class DriveRun:
+    """One run of a hand's drive (SI units): time grid ``t`` (n), states ``x`` (n, 7: s, sdot, spool,
+    spool_rate, p_supply, p_bore, p_annulus), command ``u`` (n), ``integrals`` (n, 11: the energies
+    in J and volumes in m^3 of :data:`~pipeclamp.drive.plant.INTEGRALS` from t = 0) and the
+    bookkeeping outputs ``aux`` (name -> n values)."""
+
+    hand: str
+    source: str
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    integrals: np.ndarray
+    aux: dict
+    phi1: np.ndarray
+    dphi1: np.ndarray
+    stroke: tuple[float, float]
+    moment: float
+    omega_h_min: float
+    reference: dict | None = None
+    notes: tuple[str, ...] = field(default=())
+    model: str = "equivalent"
+
+    def state(self, name: str) -> np.ndarray:
+        return self.x[:, STATE.index(name)]
+
+    def integral(self, name: str) -> np.ndarray:
+        """The integral ``name`` (a value of INTEGRALS, e.g. ``supply_energy``) against time."""
+        return self.integrals[:, list(INTEGRALS.values()).index(name)]
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The JSON arrays: :data:`COLUMNS`, and :data:`TRACK_COLUMNS` for a tracking run."""
+        c = {"t": self.t, "s": self.state("s"), "sdot": self.state("sdot"), "sddot": self.aux["sddot"],
+             "phi1": self.phi1, "dphi1": self.dphi1, "u": self.u, "spool": self.state("spool"),
+             "p_bore": self.state("p_bore"), "p_annulus": self.state("p_annulus"), "q_bore": self.aux["q_bore"],
+             "q_annulus": self.aux["q_annulus"], "force": self.aux["force"]}
+        if self.reference is not None:
+            c["s_ref"] = self.reference["s"]
+            c["sdot_ref"] = self.reference["sdot"]
+            c["tracking_error"] = self.reference["s"] - self.state("s")
+        return c
+
+    def summary(self) -> dict:
+        s = self.state("s")
+        s_min, s_max = self.stroke
+        start = float(s[0])
+        travel = s - start
+        direction = 1.0 if np.max(travel) >= -np.min(travel) else -1.0
+        reached = float(np.max(direction * travel))
+        far_end = s_max if direction > 0 else s_min
+        at_end = direction * (s - far_end) >= -END_TOLERANCE
+        reached_end = bool(np.any(at_end)) and abs(far_end - start) > END_TOLERANCE
+        if reached_end:
+            k = int(np.argmax(at_end))
+            t_reach = _crossing(self.t, s, k, far_end - direction * END_TOLERANCE)
+        else:
+            k = int(np.argmax(direction * travel >= reached - END_TOLERANCE))
+            t_reach = float(self.t[k])
+        e = {name: float(self.integral(name)[-1]) for name in INTEGRALS.values()}
+        balance = e["supply_energy"] - e["piston_work"] - e["throttling_loss"] - e["compression_energy"]
+        force = self.aux["force"]
+        i = int(np.argmax(np.abs(force)))
+        out = {
+            "hand": self.hand,
+            "model": self.model,
+            "drive": "valve",
+            "source": self.source,
+            "moment_Nm": self.moment,
+            "duration_s": float(self.t[-1] - self.t[0]),
+            "start_m": start,
+            "stroke_length_m": float(s_max - s_min),
+            "stroke_reached_m": reached,
+            "reached_end": reached_end,
+            "time_to_reach_s": t_reach,
+            "peak_speed_m_s": float(np.max(np.abs(self.state("sdot")))),
+            "peak_force_N": float(abs(force[i])),
+            "peak_force_time_s": float(self.t[i]),
+            "peak_pressure_bore_Pa": float(np.max(self.state("p_bore"))),
+            "peak_pressure_annulus_Pa": float(np.max(self.state("p_annulus"))),
+            "lowest_pressure_Pa": float(min(np.min(self.state("p_bore")), np.min(self.state("p_annulus")))),
+            "supply_energy_J": e["supply_energy"],
+            "throttling_loss_J": e["throttling_loss"],
+            "mechanical_work_J": e["piston_work"],
+            "seal_friction_loss_J": e["seal_friction_loss"],
+            "compression_energy_J": e["compression_energy"],
+            "energy_balance_residual_J": balance,
+            "end_stop_work_J": e["stop_work"],
+            "lowest_natural_frequency_Hz": self.omega_h_min / (2 * math.pi),
+            "notes": list(self.notes),
+        }
+        if self.reference is not None:
+            err = self.reference["s"] - s
+            j = int(np.argmax(np.abs(err)))
+            out.update({
+                "tracking_error_max_m": float(abs(err[j])),
+                "tracking_error_max_time_s": float(self.t[j]),
+                "tracking_error_rms_m": float(np.sqrt(np.mean(err**2))),
+                "tracking_error_end_m": float(err[-1]),
+                "command_saturated_fraction": float(np.mean(np.abs(self.u) >= 1.0 - 1e-12)),
+            })
+        return _finite(out)
+
+    def as_dict(self) -> dict:
+        """JSON-ready: the arrays of :meth:`columns` and the ``summary``."""
+        out = {k: v.tolist() for k, v in self.columns().items()}
+        out["summary"] = self.summary()
+        return out
+
+    def write_csv(self, path) -> None:
+        """Every time step to a CSV file, units in the header."""
+        cols = self.columns()
+        extra = {"p_supply": self.state("p_supply"), **{k: self.aux[k] for k in CSV_EXTRA if k in self.aux}}
+        cols.update(extra)
+        units = {**COLUMNS, **TRACK_COLUMNS, **CSV_EXTRA}
+        try:
+            with Path(path).open("w", newline="") as f:
+                w = csv.writer(f)
+                w.writerow([f"{k} ({units[k]})" for k in cols])
+                for i in range(len(self.t)):
+                    w.writerow([repr(float(cols[k][i])) for k in cols])
+        except OSError as exc:
+            raise InputError(f"--csv {str(path)!r}: cannot be written ({exc.strerror or exc})") from None
+
+
+def _crossing(t, s, k: int, level: float) -> float:
+    """The time where s crosses ``level`` between samples k-1 and k (linear interpolation)."""
+    if k == 0:
+        return float(t[0])
+    a, b = s[k - 1] - level, s[k] - level
+    return float(t[k - 1] + (t[k] - t[k - 1]) * a / (a - b)) if a != b else float(t[k])
+
+
+def _finite(d):
+    if isinstance(d, dict):
+        return {k: _finite(v) for k, v in d.items()}
+    if isinstance(d, list):
+        return [_finite(v) for v in d]
+    if isinstance(d, float) and not math.isfinite(d):
+        return None
+    return d
+
+
+def _positive(name: str, x, unit: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0:
+        raise InputError(f"{name}: must be a finite number > 0 {unit}, got {x!r}")
+    return float(x)
+
+
+def check_moment(moment) -> float:
+    if isinstance(moment, bool) or not isinstance(moment, (int, float)) or not math.isfinite(moment):
+        raise InputError(f"moment: must be a finite number in N*m, got {moment!r}")
+    return float(moment)
+
+
+def command_table(t, u) -> tuple[np.ndarray, np.ndarray]:
+    """Validate a valve command table: t (s) from 0 or later, increasing; u in [-1, 1]."""
+    t = np.asarray(t, dtype=float)
+    u = np.asarray(u, dtype=float)
+    if t.ndim != 1 or t.shape != u.shape or len(t) < 2:
+        raise InputError("valve command table: needs matching t and u columns with at least 2 samples")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(u))):
+        raise InputError("valve command table: every t and u must be a finite number")
+    if t[0] < 0 or np.any(np.diff(t) <= 0):
+        raise InputError("valve command table: t must start at 0 s or later and increase strictly")
+    if np.any(np.abs(u) > 1.0):
+        bad = float(u[np.abs(u) > 1.0][0])
+        raise InputError(f"valve command table: u must be in [-1, 1], got {bad:g}")
+    return t, u
+
+
+def read_command_csv(path) -> tuple[np.ndarray, np.ndarray]:
+    """A valve command table from a CSV file with the columns t (s) and u (1, in [-1, 1])."""
+    cols = read_columns(path, ("t", "u"), (), "valve command file")
+    return command_table(cols["t"], cols["u"])
+
+
+def no_load_speed(plant: Plant, u: float) -> float:
+    """Steady rod speed (m/s) at command ``u`` against the Coulomb seal friction alone (turbulent law)."""
+    v = plant.values
+    A_b, A_a, K = v["A_bore"], v["A_annulus"], v["Q_rated"] / math.sqrt(v["dp_rated"])
+    f = v["F_coulomb"] * (1 if u > 0 else -1)
+    if u > 0:
+        y2 = (v["p_s"] * A_b - v["p_t"] * A_a - f) / (A_b**3 + A_a**3)
+    else:
+        y2 = (f - v["p_t"] * A_b + v["p_s"] * A_a) / (A_b**3 + A_a**3)
+    return K * abs(u) * math.sqrt(max(y2, 0.0))
+
+
+def simulate_valve(hand, command, duration: float | None = None, moment: float = 0.0, dt: float = 1e-3,
+                   s0: float | None = None, model: str = "equivalent", source: str | None = None,
+                   friction: bool = True) -> DriveRun:
+    """Integrate the drive of ``hand`` under a valve command, from rest.
+
+    ``command``: a constant in [-1, 1]; a table ``(t, u)`` (s, 1), interpolated linearly and held
+    at its end values beyond; or a CasADi Function of t (s) -> u. ``duration`` (s): default, for a
+    constant command, 1.5 times the time to cross the stroke at the steady no-load speed plus 0.1 s
+    (1 s for a closed valve, at most 60 s), for a table its last time. ``moment`` (N*m per arm),
+    ``dt`` (s) the output grid. ``s0`` (m): the start, default the stroke start, or the stroke end
+    when the command first opens the valve toward retraction. ``model``: ``"equivalent"`` (CVODES)
+    or ``"multibody"`` (every link, joint friction unless ``friction=False``; a DAE for IDAS, see
+    :mod:`pipeclamp.drive.multibody`).
+    """
+    if model == "multibody":
+        from .multibody import simulate_valve_multibody
+
+        return simulate_valve_multibody(hand, command, duration, moment, dt, s0, source, friction)
+    if model != "equivalent":
+        raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
+    plant = Plant(hand)
+    moment = check_moment(moment)
+    dt = _positive("dt", dt, "s")
+    fn, label, first = _command(command, source)
+    if duration is None:
+        duration = _default_duration(plant, command)
+    duration = _positive("duration", duration, "s")
+    if s0 is None:
+        s0 = hand.stroke[1] if first < 0 else hand.stroke[0]
+    n = max(1, int(math.ceil(duration / dt - 1e-9)))
+    grid = np.linspace(0.0, duration, n + 1)
+    x0 = plant.initial_state(s0, moment)
+    integ = plant.integrator(grid[1:], command=fn)
+    u_const = float(command) if fn is None else 0.0
+    try:
+        res = integ(x0=plant.pack(x0), p=[u_const, moment])
+    except RuntimeError as exc:
+        raise InputError(f"hand '{hand.name}': the drive's integrator failed ({str(exc).splitlines()[0]})") from None
+    X, I = plant.unpack(res["xf"])
+    X = np.vstack([x0, X])
+    I = np.vstack([np.zeros(len(INTEGRALS)), I])
+    U = np.full(len(grid), u_const) if fn is None else np.asarray(fn.map(len(grid))(grid.reshape(1, -1))).ravel()
+    return finish_run(plant, label, grid, X, U, I, moment)
+
+
+def finish_run(plant: Plant, label: str, t, X, U, I, moment, reference=None, notes=(), model="equivalent") -> DriveRun:
+    """A :class:`DriveRun` from the integrated arrays: bookkeeping outputs and the arm's kinematics."""
+    hand = plant.hand
+    aux = plant.outputs(X, np.clip(U, -1.0, 1.0), moment)
+    aux.pop("xdot")
+    s_k = np.clip(X[:, 0], *hand.stroke)
+    st = hand.state(s_k, X[:, 1], 0.0, moment)
+    om = lowest_natural_frequency(hand, plant)[0]
+    return DriveRun(hand.name, label, np.asarray(t, dtype=float), X, np.asarray(U, dtype=float), I, aux,
+                    np.asarray(st.phi1), np.asarray(st.dphi1), hand.stroke, moment, om, reference, tuple(notes), model)
+
+
+def _command(command, source):
+    """(CasADi Function of t or None for a constant, label, first nonzero value)."""
+    if isinstance(command, ca.Function):
+        first = float(command(0.0))
+        return command, source or "valve command function", first
+    if isinstance(command, tuple):
+        t, u = command_table(*command)
+        kind = "linear"
+        f = ca.interpolant("valve_command", kind, [t], u)
+        tt = ca.MX.sym("t")
+        fn = ca.Function("command", [tt], [f(ca.fmin(ca.fmax(tt, t[0]), t[-1]))], ["t"], ["u"])
+        nz = u[u != 0]
+        return fn, source or "valve command table", float(nz[0]) if nz.size else 0.0
+    u = check_command(command, "command")
+    return None, source or f"valve u = {u:g}", u
+
+
+def _default_duration(plant: Plant, command) -> float:
+    if isinstance(command, ca.Function):
+        raise InputError("duration: give the duration (s) of a run under a command function")
+    if isinstance(command, tuple):
+        return float(np.asarray(command[0], dtype=float)[-1])
+    u = float(command)
+    v = no_load_speed(plant, u) if u != 0 else 0.0
+    length = plant.hand.stroke[1] - plant.hand.stroke[0]
+    if v <= 0:
+        return 1.0
+    return min(1.5 * length / v + 0.1, MAX_DEFAULT_DURATION)
+
+
+def natural_frequency(hand, s, plant: Plant | None = None):
+    """omega_h(s), rad/s: the hydraulic natural frequency (see :meth:`pipeclamp.design.Hand.natural_frequency`)."""
+    from ..model import check_stroke
+
+    s_arr = check_stroke(hand, s)
+    w = (plant or Plant(hand)).omega_h(s_arr)
+    return float(w) if np.ndim(s) == 0 else w
+
+
+_LOWEST: dict = {}
+
+
+def lowest_natural_frequency(hand, plant: Plant | None = None, points: int = 401) -> tuple[float, float]:
+    """(omega_h in rad/s, s in m): the lowest hydraulic natural frequency over the stroke and where,
+    from a grid of ``points`` refined by golden-section search around its smallest value."""
+    key = (hand.digest, hand.hydraulics)
+    if key in _LOWEST:
+        return _LOWEST[key]
+    p = plant or Plant(hand)
+    s = np.linspace(*hand.stroke, points)
+    w = p.omega_h(s)
+    k = int(np.argmin(w))
+    lo, hi = s[max(k - 1, 0)], s[min(k + 1, points - 1)]
+    g = (math.sqrt(5) - 1) / 2
+    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+    fa, fb = float(p.omega_h(a)), float(p.omega_h(b))
+    for _ in range(60):
+        if fa < fb:
+            hi, b, fb = b, a, fa
+            a = hi - g * (hi - lo)
+            fa = float(p.omega_h(a))
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + g * (hi - lo)
+            fb = float(p.omega_h(b))
+    cands = [(float(w[k]), float(s[k])), (fa, a), (fb, b)]
+    _LOWEST[key] = min(cands)
+    return _LOWEST[key]
