@@ -99,7 +99,10 @@ def test_codegen_cli_builds_a_custom_design(tmp_path):
                         "--out", str(out), "--build"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert "check swing: largest relative difference" in p.stdout
-    assert (out / "libpipeclamp.so").exists() and (out / "example").exists()
+    assert "check swing drive: largest relative difference" in p.stdout
+    assert (out / "libpipeclamp.so").exists() and (out / "example").exists() and (out / "example_drive").exists()
+    run = subprocess.run([str(out / "example_drive")], capture_output=True, text=True)
+    assert run.returncode == 0 and "max |tracking error|" in run.stdout
 
 
 def test_codegen_cli_rejects_a_bad_design(tmp_path):

@@ -12,11 +12,12 @@ NAME = "codegen"
 
 
 def add_parser(sub) -> None:
-    c = sub.add_parser(NAME, help="write the C library of a design: sources, header, Makefile, CMakeLists.txt, example")
+    c = sub.add_parser(NAME, help="write the C library of a design: sources, headers (kinematics and force, the hydraulic drive), "
+                                  "Makefile, CMakeLists.txt, examples")
     design_arg(c)
     c.add_argument("--out", metavar="DIR", required=True, help="output folder")
     c.add_argument("--build", action="store_true",
-                   help="also compile it (libpipeclamp.a, libpipeclamp.so, example; $CC, -std=c99 -Wall -Wextra -Werror -O2) "
+                   help="also compile it (libpipeclamp.a, libpipeclamp.so, example, example_drive; $CC, -std=c99 -Wall -Wextra -Werror -O2) "
                         "and check it against the CasADi functions (relative difference at most 1e-12)")
 
 
@@ -38,7 +39,12 @@ def run(args) -> int:
         worst = check_folder(design, args.out)
         for name, err in worst.items():
             print(f"check {name}: largest relative difference from the CasADi functions {err:.2e}")
-        if max(worst.values()) > 1e-12:
+        from ..drive.compiled import check_drive_folder
+
+        drive = check_drive_folder(design, args.out)
+        for name, err in drive.items():
+            print(f"check {name} drive: largest relative difference from the CasADi functions {err:.2e}")
+        if max(worst.values()) > 1e-12 or max(drive.values()) > 1e-12:
             print("pipeclamp: error: the compiled library differs from the CasADi functions by more than 1e-12", file=sys.stderr)
             return 1
     return 0

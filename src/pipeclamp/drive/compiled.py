@@ -64,3 +64,35 @@ def compiled_step(plant, h: float, substeps: int) -> CompiledStep | None:
         _steppers[key] = fn
     fn = _steppers[key]
     return None if fn is None else CompiledStep(fn, plant.params, h, substeps)
+
+
+def check_drive_folder(design, folder, points: int = 50) -> dict[str, float]:
+    """Compare a built library's drive right-hand sides with the CasADi functions at ``points`` states of
+    each hand (over its stroke, both directions, pressures up to relief); largest relative difference."""
+    from pathlib import Path
+
+    from .plant import Plant
+
+    lib = ctypes.CDLL(str(Path(folder).resolve() / "libpipeclamp.so"))
+    worst = {}
+    rng = np.random.default_rng(0)
+    for hand in design:
+        plant = Plant(hand)
+        fn = getattr(lib, f"pipeclamp_{hand.name}_drive_rhs")
+        fn.argtypes = [_pdbl] * 5
+        fn.restype = ctypes.c_int
+        params = np.ascontiguousarray(plant.params)
+        err = 0.0
+        for _ in range(points):
+            x = np.array([rng.uniform(*hand.stroke), rng.uniform(-0.2, 0.2), rng.uniform(-1, 1), rng.uniform(-100, 100),
+                          plant.values["p_s"], rng.uniform(0, plant.values["p_relief"]),
+                          rng.uniform(0, plant.values["p_relief"])])
+            inp = np.array([rng.uniform(-1, 1), rng.uniform(-10, 10)])
+            xdot = np.zeros(len(STATE))
+            rc = fn(*(a.ctypes.data_as(_pdbl) for a in (params, x, inp, xdot)), None)
+            if rc != 0:
+                raise GeneratedCodeError(f"hand '{hand.name}': the library's drive refused a state inside the stroke ({rc})")
+            ref = plant.rhs(x, inp[0], inp[1])["xdot"]
+            err = max(err, float(np.max(np.abs(xdot - ref) / (np.abs(ref) + 1e-300 + 1e-12 * np.abs(ref).max()))))
+        worst[hand.name] = err
+    return worst

@@ -177,7 +177,7 @@ class Plant:
             for _ in range(newton):
                 r = f(x=y, u=u, moment=m, params=p)
                 a = jac(x=y, u=u, moment=m, params=p)["dxdot_dx"]
-                y = y - ca.solve(ca.DM.eye(nx) - hs * gamma * a, y - c - hs * gamma * r["xdot"])
+                y = y - solve_pivoted(ca.DM.eye(nx) - hs * gamma * a, y - c - hs * gamma * r["xdot"])
             r = f(x=y, u=u, moment=m, params=p)
             return r["xdot"], ca.vertcat(*[r[k] for k in INTEGRALS])
 
@@ -208,6 +208,32 @@ class Plant:
         if z.ndim == 1:
             return z[:nx] * self.state_scale, z[nx:] * self.integral_scale
         return (z[:nx].T * self.state_scale), (z[nx:].T * self.integral_scale)
+
+
+def solve_pivoted(a, b):
+    """x with a x = b (SX, dense n x n): Gaussian elimination with partial pivoting, the pivot brought up
+    by compare-and-swap of rows (if_else), the operations in the order of the C library's solver."""
+    n = a.shape[0]
+    A = [[a[i, j] for j in range(n)] for i in range(n)]
+    B = [b[i] for i in range(n)]
+    for k in range(n):
+        for i in range(k + 1, n):
+            swap = ca.fabs(A[i][k]) > ca.fabs(A[k][k])
+            for j in range(k, n):
+                A[k][j], A[i][j] = ca.if_else(swap, A[i][j], A[k][j]), ca.if_else(swap, A[k][j], A[i][j])
+            B[k], B[i] = ca.if_else(swap, B[i], B[k]), ca.if_else(swap, B[k], B[i])
+        for i in range(k + 1, n):
+            m = A[i][k] / A[k][k]
+            for j in range(k + 1, n):
+                A[i][j] = A[i][j] - m * A[k][j]
+            B[i] = B[i] - m * B[k]
+    x = [None] * n
+    for k in range(n - 1, -1, -1):
+        s = B[k]
+        for j in range(k + 1, n):
+            s = s - A[k][j] * x[j]
+        x[k] = s / A[k][k]
+    return ca.vertcat(*x)
 
 
 def check_command(u, name: str = "--valve") -> float:
