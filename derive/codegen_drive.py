@@ -69,7 +69,7 @@ def drive_loop_context(spec, kernel_of) -> tuple[dict, list[ca.Function]]:
             check = "branch"
         elif q["unit"] in ("m", "kg", "kg*m^2"):
             check = "positive"
-        params.append({**q, "upper": q["name"].upper(), "index": i, "check": check})
+        params.append({**q, "upper": q["name"].upper(), "index": i, "check": check, "drive": i >= loop_params})
     ctx = {
         "params": params,
         "n_params": len(params),

@@ -175,14 +175,7 @@ extern "C" {
  *   params[34] v_stop      m/s        Hunt-Crossley damping velocity of the end stops
  */
 #define PIPECLAMP_EQ1_DRIVE_N_PARAMS 35
-#define PIPECLAMP_EQ1_DRIVE_P_L1 0
-#define PIPECLAMP_EQ1_DRIVE_P_L2 1
-#define PIPECLAMP_EQ1_DRIVE_P_L3 2
-#define PIPECLAMP_EQ1_DRIVE_P_BRANCH 3
-#define PIPECLAMP_EQ1_DRIVE_P_PHI1_REF 4
-#define PIPECLAMP_EQ1_DRIVE_P_PHI2_REF 5
-#define PIPECLAMP_EQ1_DRIVE_P_J1 6
-#define PIPECLAMP_EQ1_DRIVE_P_M_ROD 7
+/* the indices of the drive's own parameters */
 #define PIPECLAMP_EQ1_DRIVE_P_A_BORE 8
 #define PIPECLAMP_EQ1_DRIVE_P_A_ANNULUS 9
 #define PIPECLAMP_EQ1_DRIVE_P_S_MIN 10
@@ -289,14 +282,7 @@ int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], 
  *   params[34] v_stop      m/s        Hunt-Crossley damping velocity of the end stops
  */
 #define PIPECLAMP_EQ3_DRIVE_N_PARAMS 35
-#define PIPECLAMP_EQ3_DRIVE_P_L3 0
-#define PIPECLAMP_EQ3_DRIVE_P_L1 1
-#define PIPECLAMP_EQ3_DRIVE_P_L2 2
-#define PIPECLAMP_EQ3_DRIVE_P_BRANCH 3
-#define PIPECLAMP_EQ3_DRIVE_P_PHI1_REF 4
-#define PIPECLAMP_EQ3_DRIVE_P_PHI2_REF 5
-#define PIPECLAMP_EQ3_DRIVE_P_J1 6
-#define PIPECLAMP_EQ3_DRIVE_P_M_ROD 7
+/* the indices of the drive's own parameters */
 #define PIPECLAMP_EQ3_DRIVE_P_A_BORE 8
 #define PIPECLAMP_EQ3_DRIVE_P_A_ANNULUS 9
 #define PIPECLAMP_EQ3_DRIVE_P_S_MIN 10

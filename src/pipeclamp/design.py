@@ -12,7 +12,11 @@ later step relies on, so that an invalid design fails at once with a one-line
 * a dead point inside the stroke: the loop's Jacobian singular (the two unknown
   links aligned) or the velocity ratio dphi1/ds zero;
 * start angles ``p1_start``/``p2_start`` that match no assembly branch at
-  ``s = stroke[0]`` within 0.05 deg.
+  ``s = stroke[0]`` within 0.05 deg;
+* the hydraulic drive's optional fields (``[hydraulics]`` bulk_modulus, relief_pressure,
+  oil_density; a hand's ``valve`` table; the cylinder's dead volumes, leakage and seal
+  friction): each a finite number in its range, with its default (:data:`DRIVE_DEFAULTS`) when
+  absent; relief above supply, laminar below rated pressure drop, breakaway at least Coulomb.
 
 The objects here are immutable descriptions (like Pinocchio's Model); evaluation
 lives in :mod:`pipeclamp.model`, results in :mod:`pipeclamp.state`.
