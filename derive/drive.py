@@ -401,6 +401,9 @@ def _io(entries) -> list[dict]:
     return [{"name": n, "unit": u, "meaning": m} for n, u, m in entries]
 
 
+_FUNCTIONS: dict = {}
+
+
 def drive_functions(spec: LoopSpec, claws: int = 2) -> dict:
     """The drive's CasADi functions of a loop type (named inputs and outputs):
 
@@ -412,6 +415,13 @@ def drive_functions(spec: LoopSpec, claws: int = 2) -> dict:
     ``params``: the loop's parameters and J1, m_rod (as the loop's state function), then
     :data:`PARAMS`; the order is returned under ``params``.
     """
+    key = (spec.name, spec.digest, claws)
+    if key not in _FUNCTIONS:
+        _FUNCTIONS[key] = _drive_functions(spec, claws)
+    return _FUNCTIONS[key]
+
+
+def _drive_functions(spec: LoopSpec, claws: int) -> dict:
     from .casadi_export import program_to_function
 
     prog = drive_program(spec, claws)

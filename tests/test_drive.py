@@ -294,3 +294,41 @@ def test_drive_run_json_is_valid(design):
             "force", "summary"]
     assert list(json.loads(text)) == keys
     assert len({len(d[k]) for k in keys[:-1]}) == 1
+
+
+def test_orifice_law_is_smooth_and_turbulent_beyond_the_laminar_pressure():
+    """The edge law of the derivation: sign(dp) sqrt(|dp|) at and beyond p_lam, value and slope continuous
+    there, linear (finite slope) at dp = 0, odd, and increasing."""
+    import sympy as sp
+
+    from pipeclamp_derive.drive import orifice
+
+    dp = sp.Symbol("dp", real=True)
+    p = sp.Rational(3, 2)
+    f = orifice(dp, p)
+    lam, turb = f.args[0][0], sp.sign(dp) * sp.sqrt(sp.Abs(dp))
+    for x in (p, -p):
+        assert sp.simplify(lam.subs(dp, x) - turb.subs(dp, x)) == 0
+        assert sp.simplify(sp.diff(lam, dp).subs(dp, x) - sp.diff(sp.sqrt(dp), dp).subs(dp, p)) == 0
+    assert sp.diff(lam, dp).subs(dp, 0) == sp.Rational(5, 4) / sp.sqrt(p)
+    xs = np.linspace(-3, 3, 601)
+    vals = np.array([float(f.subs(dp, x)) for x in xs])
+    assert np.all(np.diff(vals) > 0) and np.allclose(vals, -vals[::-1])
+    far = np.abs(xs) >= 1.5
+    assert np.allclose(vals[far], np.sign(xs[far]) * np.sqrt(np.abs(xs[far])), rtol=1e-15)
+
+
+def test_a_designs_own_loop_type_gets_the_drive():
+    """The drive is derived for any loop type: the example's swing-cylinder loop, derived into the cache."""
+    from conftest import ROOT
+
+    h = pipeclamp.load_design(ROOT / "examples" / "swing_cylinder.toml").hand("swing")
+    r = simulate_valve(h, 0.6)
+    sm = r.summary()
+    assert sm["reached_end"] and abs(sm["energy_balance_residual_J"]) <= 1e-6 * sm["supply_energy_J"]
+    w, s = h.lowest_natural_frequency()
+    g = h.state(s).dphi1_ds
+    A_b, A_a = h.cylinder.bore_area, h.cylinder.annulus_area
+    V_b = h.cylinder.dead_volume_bore + A_b * (s - h.stroke[0])
+    V_a = h.cylinder.dead_volume_annulus + A_a * (h.stroke[1] - s)
+    assert w == pytest.approx(math.sqrt(1e9 * (A_b**2 / V_b + A_a**2 / V_a) / (2 * h.J1 * g**2 + h.m_rod)), rel=1e-12)
