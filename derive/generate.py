@@ -9,6 +9,8 @@ Into an output folder (:class:`pipeclamp.outdir.OutputFolder`):
   (inputs s, sdot, sddot, moment, params; outputs phi1 ... force_paper) and its
   roles (position, velocity, ...), the multibody model, and each hand's specialized
   function ``<hand>_full``.
+* ``casadi/<loop>_drive*.casadi``, ``casadi/<loop>_omega_h.casadi``: the hydraulic drive
+  (:mod:`.drive`): right-hand side, its Jacobian, the feedforward and omega_h(s).
 """
 
 from __future__ import annotations
@@ -94,10 +96,12 @@ def write_loop_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") ->
             "params": mb.parameter_entries(),
             "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in mb.outputs],
         }
+    entry_drive = write_drive_functions(spec, out, prefix)
     return {
         "digest": spec.digest,
         "description": spec.description,
         "multibody": entry_mb,
+        "drive": entry_drive,
         "function": roles["state"]["function"],
         "file": roles["state"]["file"],
         "roles": roles,
@@ -106,6 +110,18 @@ def write_loop_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") ->
         "outputs": [{"name": n, "unit": u, "meaning": m} for n, _, u, m in prog.outputs],
         "loop": json.loads(spec.source) if spec.source else {},
     }
+
+
+def write_drive_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") -> dict:
+    """The hydraulic drive's functions of ``spec`` (:mod:`.drive`) under ``<prefix>casadi/``; their manifest entry."""
+    from .drive import drive_entry
+
+    def write(fn: ca.Function) -> str:
+        rel = f"casadi/{fn.name()}.casadi"
+        out.write(prefix + rel, fn.serialize().encode())
+        return rel
+
+    return drive_entry(spec, write)
 
 
 def manifest_header(design: Design | None) -> dict:

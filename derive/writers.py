@@ -26,8 +26,9 @@ import jinja2
 
 TEMPLATES = Path(__file__).parent / "templates"
 
-#: Strings that may be rendered in code templates without a writer: identifiers, numbers, digests, versions.
-PLAIN_TOKEN = re.compile(r"[A-Za-z0-9_.+\-]*\Z")
+#: Strings that may be rendered in code templates without a writer: identifiers, numbers, digests,
+#: versions, lists of them (no quote, bracket, parenthesis, operator or comment delimiter).
+PLAIN_TOKEN = re.compile(r"[A-Za-z0-9_.+\-, ]*\Z")
 
 
 class DesignText(str):

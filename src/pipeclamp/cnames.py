@@ -22,13 +22,16 @@ CASADI_SUFFIXES = (
     "SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W",
 )
 #: Prefixes of the library's own identifiers: CasADi names its helpers after the kernels' file
-#: (``pipeclamp_kernels_sq``, ``pipeclamp_kernels_casadi_version``, ...).
-RESERVED_PREFIXES = ("pipeclamp_kernels_",)
+#: (``pipeclamp_kernels_sq``, ``pipeclamp_kernels_casadi_version``, ...); the drive's shared macros
+#: and helpers (``PIPECLAMP_DRIVE_X_S``, ``pipeclamp_drive_solve``, ...).
+RESERVED_PREFIXES = ("pipeclamp_kernels_", "pipeclamp_drive_")
+#: The functions of the drive's C API, per hand and per loop type: ``pipeclamp_<name>_drive_<role>``.
+DRIVE_ROLES = ("rhs", "jacobian", "step", "init", "feedforward", "omega_h")
 #: Identifiers of the library that depend on no name of the design.
 FIXED = (
     "PIPECLAMP_H", "PIPECLAMP_KERNELS_H", "PIPECLAMP_OK", "PIPECLAMP_E_NOT_FINITE", "PIPECLAMP_E_STROKE",
     "PIPECLAMP_E_NO_CLOSURE", "PIPECLAMP_E_PARAM", "PIPECLAMP_E_RANGE", "PIPECLAMP_EVAL_N", "PIPECLAMP_FULL_N",
-    "pipeclamp_finite4", "pipeclamp_all_finite",
+    "pipeclamp_finite4", "pipeclamp_all_finite", "PIPECLAMP_E_SOLVER",
 )
 #: The outputs of the eval functions, each with a macro ``PIPECLAMP_OUT_<NAME>``.
 OUTPUT_MACROS = ("PHI1", "PHI2", "DPHI1", "DPHI2", "DDPHI1", "DDPHI2", "FORCE", "FORCE_PAPER", "DPHI1_DS", "D2PHI1_DS2")
@@ -45,6 +48,7 @@ def hand_identifiers(hand: str) -> list[str]:
         f"pipeclamp_{hand}_eval", f"pipeclamp_{hand}_eval_full", f"pipeclamp_{hand}_eval_n", f"pipeclamp_{hand}_params",
         f"PIPECLAMP_{up}_S_MIN", f"PIPECLAMP_{up}_S_MAX",
         *_kernel(f"pipeclamp_kernel_{hand}_eval"), *_kernel(f"pipeclamp_kernel_{hand}_full"),
+        *(f"pipeclamp_{hand}_drive_{r}" for r in (*DRIVE_ROLES, "params")), f"PIPECLAMP_{up}_DRIVE_N_PARAMS",
     ]
 
 
@@ -55,7 +59,16 @@ def loop_identifiers(loop: str) -> list[str]:
         f"pipeclamp_{loop}_eval_parametric", f"pipeclamp_{loop}_eval_parametric_full",
         f"pipeclamp_{loop}_eval_parametric_n", f"pipeclamp_{loop}_check", f"PIPECLAMP_{up}_N_PARAMS",
         *_kernel(f"pipeclamp_kernel_{loop}_parametric"), *_kernel(f"pipeclamp_kernel_{loop}_parametric_full"),
+        *(f"pipeclamp_{loop}_drive_{r}" for r in (*DRIVE_ROLES, "check", "stage", "eval", "jac")),
+        f"PIPECLAMP_{up}_DRIVE_N_PARAMS",
+        *(x for r in ("rhs", "jacobian", "feedforward", "omega_h") for x in _kernel(f"pipeclamp_kernel_{loop}_drive_{r}")),
     ]
+
+
+def loop_prefixes(loop: str) -> list[str]:
+    """Families of identifiers the library defines for the loop type ``loop``, by prefix (the index
+    macros of the drive's parameters, ``PIPECLAMP_<LOOP>_DRIVE_P_<NAME>``)."""
+    return [f"PIPECLAMP_{loop.upper()}_DRIVE_P_"]
 
 
 def fixed_identifiers() -> list[str]:
@@ -70,8 +83,10 @@ def check_clashes(hands: Iterable[str], loops: Iterable[str]) -> None:
     for ident in fixed_identifiers():
         owners[ident.upper()] = "the library"
     named: dict[str, str] = {}
+    hands, loops = list(hands), list(loops)
     entities = [(f"hand '{h}'", h, hand_identifiers(h)) for h in hands]
     entities += [(f"loop type '{lp}'", lp, loop_identifiers(lp)) for lp in loops]
+    families = [(f"loop type '{lp}'", p.upper()) for lp in loops for p in loop_prefixes(lp)]
     for label, name, idents in entities:
         other = named.get(name.upper())
         if other is not None:
@@ -82,6 +97,9 @@ def check_clashes(hands: Iterable[str], loops: Iterable[str]) -> None:
             if any(ident.upper().startswith(p.upper()) for p in RESERVED_PREFIXES):
                 raise DesignError(f"{label}: would define the C identifier {ident}, which the library keeps for its "
                                   "own helpers; rename it")
+            for owner, prefix in families:
+                if owner != label and ident.upper().startswith(prefix):
+                    raise DesignError(f"{label} and {owner}: both would define the C identifier {ident}; rename one")
             other = owners.get(ident.upper())
             if other is not None and other != label:
                 raise DesignError(f"{label} and {other}: both would define the C identifier {ident}; rename one")

@@ -207,7 +207,8 @@ def build_library(src: Path) -> Path:
     The entry's key covers every source byte, the compiler and the flags; an entry that fails
     verification (a corrupt or foreign library) is rebuilt with one warning.
     """
-    names = ("pipeclamp.c", "pipeclamp_kernels.c", "pipeclamp.h", "pipeclamp_kernels.h")
+    names = [n for n in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_kernels.c", "pipeclamp.h", "pipeclamp_drive.h",
+                         "pipeclamp_kernels.h") if (src / n).exists()]
     try:
         sources = {n: (src / n).read_bytes() for n in names}
     except OSError as exc:
@@ -218,7 +219,7 @@ def build_library(src: Path) -> Path:
     def compile_into(tmp: Path) -> None:
         for n, data in sources.items():
             (tmp / n).write_bytes(data)
-        cmd = [*cc, *LIBRARY_FLAGS, "-o", "libpipeclamp.so", "pipeclamp.c", "pipeclamp_kernels.c", "-lm"]
+        cmd = [*cc, *LIBRARY_FLAGS, "-o", "libpipeclamp.so", *(n for n in names if n.endswith(".c")), "-lm"]
         proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
         if proc.returncode != 0:
             raise GeneratedCodeError(f"compiling {src} failed: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
@@ -283,7 +284,7 @@ STRICT_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror")
 
 
 def build_folder(folder: Path, force: bool = False) -> list[Path]:
-    """Compile a generated C folder in place: libpipeclamp.a, libpipeclamp.so and the example.
+    """Compile a generated C folder in place: libpipeclamp.a, libpipeclamp.so and the examples.
 
     Uses ``$CC`` (default ``cc``) with -std=c99 -O2 -Wall -Wextra -Werror. The folder is an
     :class:`~pipeclamp.outdir.OutputFolder`: the build writes no file pipeclamp did not write.
@@ -301,7 +302,9 @@ def build_folder(folder: Path, force: bool = False) -> list[Path]:
             raise GeneratedCodeError(f"building {folder} failed: {msg}")
 
     objs = []
-    for src in ("pipeclamp.c", "pipeclamp_kernels.c"):
+    for src in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_kernels.c"):
+        if not (folder / src).exists():
+            continue
         obj = src.replace(".c", ".o")
         out.claim(obj)
         run([*cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])
@@ -309,9 +312,10 @@ def build_folder(folder: Path, force: bool = False) -> list[Path]:
     built = [out.claim("libpipeclamp.a"), out.claim("libpipeclamp.so")]
     run(["ar", "rcs", "libpipeclamp.a", *objs])
     run([*cc, "-shared", "-o", "libpipeclamp.so", *objs, "-lm"])
-    if (folder / "example.c").exists():
-        built.append(out.claim("example"))
-        run([*cc, *STRICT_FLAGS, "-o", "example", "example.c", "libpipeclamp.a", "-lm"])
+    for example in ("example", "example_drive"):
+        if (folder / f"{example}.c").exists():
+            built.append(out.claim(example))
+            run([*cc, *STRICT_FLAGS, "-o", example, f"{example}.c", "libpipeclamp.a", "-lm"])
     out.close()
     return built
 

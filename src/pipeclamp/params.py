@@ -17,13 +17,18 @@ _FRICTION = {"mu_static": "static", "mu_dynamic": "dynamic", "v_stiction": "stic
 _MASSES = ("J1", "m_rod", "m1", "c1", "m2", "J2")
 
 
-def parameter_keys(entries) -> tuple[tuple[str, str], ...]:
+#: Where a parameter's value may come from: the loop's geometry, the hand's own fields; the drive's
+#: parameters (``drive``) come from :func:`pipeclamp.drive.parameters.drive_values`.
+SOURCES = ("geometry", "hand")
+
+
+def parameter_keys(entries, sources=SOURCES) -> tuple[tuple[str, str], ...]:
     """(source, name) of each parameter entry of a generated manifest (see :func:`parameter_value`)."""
     try:
         keys = tuple((str(e["source"]), str(e["name"])) for e in entries)
     except (TypeError, KeyError):
         raise GeneratedCodeError("generated parameter list without sources: regenerate (`pipeclamp derive`)") from None
-    if any(src not in ("geometry", "hand") for src, _ in keys):
+    if any(src not in sources for src, _ in keys):
         raise GeneratedCodeError("generated parameter list with an unknown source: regenerate (`pipeclamp derive`)")
     return keys
 

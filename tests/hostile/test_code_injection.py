@@ -145,7 +145,7 @@ def test_a_template_cannot_render_design_text_without_a_writer(tmp_path):
     with pytest.raises(UnescapedText):
         env.get_template("t.j2").render(x=DesignText("*/ int evil; /*"))
     with pytest.raises(UnescapedText):
-        env.get_template("t.j2").render(x="text with spaces")
+        env.get_template("t.j2").render(x="text (with parentheses)")
     assert env.get_template("t.j2").render(x="plain_token.1") == "/* plain_token.1 */\n"
     (tmp_path / "u.j2").write_text("/* {{ x|c_comment }} */\n")
     assert env.get_template("u.j2").render(x=DesignText("*/ int evil; /*")) == "/* * / int evil; / * */\n"

@@ -161,15 +161,20 @@ def test_the_name_list_covers_every_symbol_and_macro_of_the_library(tmp_path):
     build_folder(folder, force=True)
     nm = subprocess.run(["nm", "-g", "--defined-only", str(folder / "libpipeclamp.so")], capture_output=True, text=True)
     symbols = {line.split()[-1] for line in nm.stdout.splitlines() if line.strip()}
-    macros = set(re.findall(r"^#define (\w+)", (folder / "pipeclamp.h").read_text(), re.M))
-    macros |= set(re.findall(r"^#define (\w+)", (folder / "pipeclamp_kernels.h").read_text(), re.M))
+    macros = set()
+    for header in folder.glob("*.h"):
+        macros |= set(re.findall(r"^#define (\w+)", header.read_text(), re.M))
     d = load_design()
     known = design_identifiers(d.hands, BUILTIN_LOOPS)
-    statics = set(re.findall(r"^static int (pipeclamp_\w+)\(", (folder / "pipeclamp.c").read_text(), re.M))
-    from pipeclamp.cnames import RESERVED_PREFIXES
+    statics = set()
+    for source in folder.glob("pipeclamp*.c"):
+        statics |= set(re.findall(r"^static \w+ (pipeclamp_\w+)\(", source.read_text(), re.M))
+    from pipeclamp.cnames import RESERVED_PREFIXES, loop_prefixes
+
+    families = tuple(RESERVED_PREFIXES) + tuple(p for lp in BUILTIN_LOOPS for p in loop_prefixes(lp))
 
     def mine(ident):
-        return ident in known or ident.startswith(RESERVED_PREFIXES)
+        return ident in known or ident.upper().startswith(tuple(f.upper() for f in families))
 
     assert {x for x in symbols if not mine(x)} == set()
     assert {m for m in macros if not m.startswith("casadi_") and not mine(m)} == set()
