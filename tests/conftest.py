@@ -30,6 +30,18 @@ def replace_in_reference(old: str, new: str) -> str:
     return REFERENCE_TEXT.replace(old, new)
 
 
+def without_claw(text: str, hand: str) -> str:
+    """A design text without the claw table and pipe_center of ``hand`` (for loops in other frames)."""
+    out, section = [], None
+    for line in text.splitlines(keepends=True):
+        if line.startswith("["):
+            section = line.split("]")[0].strip("[")
+        if section == f"hands.{hand}.claw" or (section == f"hands.{hand}" and line.startswith("pipe_center")):
+            continue
+        out.append(line)
+    return "".join(out)
+
+
 def start_angles_deg(loop, geometry, s0, branch):
     """Start angles (deg) of a loop at s0 on a branch, from the plain numpy solution."""
     import math

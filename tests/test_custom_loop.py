@@ -8,7 +8,7 @@ import pytest
 import pipeclamp
 from pipeclamp.design import parse_design
 
-from conftest import REFERENCE_TEXT, ROOT
+from conftest import REFERENCE_TEXT, ROOT, without_claw
 
 EXAMPLE = ROOT / "examples" / "swing_cylinder.toml"
 
@@ -74,7 +74,8 @@ vectors = [
   { length = "l1", angle = "p1" },
 ]
 """
-    text = REFERENCE_TEXT.replace('[hands.master]\nloop = "eq1"', '[hands.master]\nloop = "my_eq1"') + loop
+    # (the claw's pipe_center is a point of the loop's frame, which this order of the vectors turns by 180 deg)
+    text = without_claw(REFERENCE_TEXT, "master").replace('[hands.master]\nloop = "eq1"', '[hands.master]\nloop = "my_eq1"') + loop
     mine = parse_design(text).hand("master")
     assert mine.loop.name == "my_eq1"
     ref = design.hand("master")
@@ -100,7 +101,7 @@ vectors = [
     ref = design.hand("master")
     p1 = 90.0 - ref.p1_start_deg
     p2 = p1 - (90.0 - ref.p2_start_deg)
-    text = REFERENCE_TEXT.replace('[hands.master]\nloop = "eq1"', '[hands.master]\nloop = "eq12"') + loop
+    text = without_claw(REFERENCE_TEXT, "master").replace('[hands.master]\nloop = "eq1"', '[hands.master]\nloop = "eq12"') + loop
     text = text.replace("p1_start = 85.649 ", f"p1_start = {p1!r} ").replace("p2_start = -17.354 ", f"p2_start = {p2!r} ")
     mine = parse_design(text).hand("master")
     s = np.linspace(*ref.stroke, 17)

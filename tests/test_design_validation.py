@@ -28,13 +28,22 @@ def test_reference_design_loads_with_three_hands(design):
     assert design.friction.static == 0.5 and design.friction.dynamic == 0.3
 
 
-def test_reference_design_is_the_shared_file_verbatim():
-    shared = pipeclamp.design.reference_design_text()
+def test_reference_design_is_the_shared_file_plus_the_claws():
+    """The shipped reference design is the shared file with the pipe's fields added (claws, pipe
+    centres, [contact]): every other value is the same."""
+    shipped = pipeclamp.load_design()
     from conftest import ROOT
 
     path = ROOT.parent / "shared" / "reference" / "design.toml"
     if path.exists():
-        assert path.read_text() == shared
+        shared = pipeclamp.load_design(path)
+        assert shipped.hydraulics == shared.hydraulics and shipped.friction == shared.friction
+        for name, h in shared.hands.items():
+            t = shipped.hand(name).to_table()
+            assert "claw" in t and "pipe_center" in t
+            del t["claw"], t["pipe_center"]
+            assert t == h.to_table()
+            assert shipped.hand(name).digest == h.digest
 
 
 def test_load_design_from_path(tmp_path):

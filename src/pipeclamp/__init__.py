@@ -12,8 +12,9 @@ Quick start::
 """
 
 from .design import Design, Hand, load_design
-from .errors import DesignError, GeneratedCodeError, InputError, PipeclampError
+from . import pipes
+from .errors import DesignError, GeneratedCodeError, InfeasibleError, InputError, PipeclampError
 
 __version__ = "0.1.0"
 
-__all__ = ["Design", "Hand", "load_design", "DesignError", "InputError", "GeneratedCodeError", "PipeclampError", "__version__"]
+__all__ = ["Design", "Hand", "load_design", "DesignError", "InputError", "InfeasibleError", "GeneratedCodeError", "PipeclampError", "pipes", "__version__"]

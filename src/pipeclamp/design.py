@@ -12,7 +12,11 @@ later step relies on, so that an invalid design fails at once with a one-line
 * a dead point inside the stroke: the loop's Jacobian singular (the two unknown
   links aligned) or the velocity ratio dphi1/ds zero;
 * start angles ``p1_start``/``p2_start`` that match no assembly branch at
-  ``s = stroke[0]`` within 0.05 deg.
+  ``s = stroke[0]`` within 0.05 deg;
+* a claw (``[hands.NAME.claw]``, optional) of an unknown kind or with fields out of range, without
+  ``pipe_center``, on a loop without an arm pivoted on the frame, a ``pipe_center`` off the hand's
+  symmetry line, or a claw that does not close on it as the rod extends; the ``[contact]``
+  section's coefficients out of range.
 
 The objects here are immutable descriptions (like Pinocchio's Model); evaluation
 lives in :mod:`pipeclamp.model`, results in :mod:`pipeclamp.state`.
@@ -35,6 +39,7 @@ from typing import Mapping
 import numpy as np
 
 from .errors import DesignError, InputError
+from .contact.claw import KINDS as CLAW_KINDS, Claw, ContactSettings
 from .loop import LoopSpec, parse_loop
 
 #: Tolerance on the start angles when matching an assembly branch, deg.
@@ -57,9 +62,12 @@ _MECHANICS = {
 _PIN_KEYS = ("pivot", "arm_coupler", "coupler_rod")
 _CYLINDER_KEYS = ("bore", "rod")
 _TABLE1_KEYS = ("extend_speed", "extend_time", "retract_speed", "retract_time")
-_HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1", "pump_flow"}
-_HAND_OPTIONAL = {"table1", "pump_flow"}
-_TOP_KEYS = {"hydraulics", "friction", "hands", "loops"}
+_HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1", "pump_flow",
+               "claw", "pipe_center"}
+_HAND_OPTIONAL = {"table1", "pump_flow", "claw", "pipe_center"}
+_TOP_KEYS = {"hydraulics", "friction", "hands", "loops", "contact"}
+#: A pipe_center this far (m) from the hand's symmetry line counts as on it.
+LINE_TOLERANCE = 1e-9
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
@@ -169,6 +177,32 @@ class Hand:
     pump_flow: float | None = None
     #: the design's hydraulic supply (it feeds every hand's cylinder)
     hydraulics: "Hydraulics | None" = None
+    #: the claw's contact feature (None: the hand has no contact features)
+    claw: Claw | None = None
+    #: the pipe's centre, m, loop frame, on the hand's symmetry line (with ``claw``)
+    pipe_center: tuple[float, float] | None = None
+    #: the design's contact settings (grip friction, contact stiffness and damping)
+    contact_settings: ContactSettings = field(default_factory=ContactSettings)
+
+    def contact(self, pipe):
+        """Where the claws first touch ``pipe`` (a catalogue name, an outside diameter in m or a
+        :class:`~pipeclamp.pipes.Pipe`) as the hand closes: see :func:`pipeclamp.contact.contact`."""
+        from .contact import contact
+
+        return contact(self, pipe)
+
+    def clamp(self, pipe, pressure: float | None = None, force: float | None = None, friction: bool = False):
+        """The static clamping force on ``pipe`` from a supply ``pressure`` (Pa, default the design's)
+        or a cylinder ``force`` (N): see :func:`pipeclamp.contact.clamp`."""
+        from .contact import clamp
+
+        return clamp(self, pipe, pressure=pressure, force=force, friction=friction)
+
+    def reach(self):
+        """The outside diameters (m) the claws can clamp within the stroke: see :func:`pipeclamp.contact.reach`."""
+        from .contact import reach
+
+        return reach(self)
 
     def optimize(self, objective: str = "time", **options):
         """An optimal move of this hand; see :func:`pipeclamp.optimize.minimum_time` for the options
@@ -194,7 +228,8 @@ class Hand:
         payload = {
             "name": self.name,
             "loop": self.loop.digest,
-            "table": {k: _hex_floats(v) for k, v in table.items() if k != "loop"},
+            # the claw does not enter derived or compiled code
+            "table": {k: _hex_floats(v) for k, v in table.items() if k not in ("loop", "claw", "pipe_center")},
             "branch": self.branch,
             "claws": self.claws,
         }
@@ -213,6 +248,9 @@ class Hand:
             t["table1"] = {k: getattr(self.table1, k) for k in _TABLE1_KEYS}
         if self.pump_flow is not None:
             t["pump_flow"] = self.pump_flow
+        if self.claw is not None:
+            t["claw"] = self.claw.to_table()
+            t["pipe_center"] = list(self.pipe_center)
         return t
 
     def to_json(self) -> str:
@@ -357,8 +395,10 @@ def parse_design(text: str, source: str = "<string>") -> Design:
                     f"{section}.{name}: the name must be a C identifier (letters, digits and _, not starting "
                     "with a digit), as it names generated functions"
                 )
+    contact = _parse_contact(_table(data, "contact", "design", optional=True))
     hands = {
-        name: replace(_parse_hand(name, table, loops), friction=friction, hydraulics=hydraulics)
+        name: replace(_parse_hand(name, table, loops), friction=friction, hydraulics=hydraulics,
+                      contact_settings=contact)
         for name, table in hands_table.items()
     }
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -416,7 +456,10 @@ def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
 
     pump_flow = _number(t, "pump_flow", w, "m^3/s", low=0.0) if "pump_flow" in t else None
     branch = _check_assembly(w, loop, geometry, (s0, s1), (p1s, p2s))
+    claw, center = _parse_claw(w, t, loop, geometry, (s0, s1), branch, (p1s, p2s))
     return Hand(
+        claw=claw,
+        pipe_center=center,
         pump_flow=pump_flow,
         name=name,
         loop=loop,
@@ -486,6 +529,93 @@ def _check_assembly(w: str, loop: LoopSpec, geometry, stroke, start_deg) -> int:
             f"(the velocity ratio dphi1/ds is zero there: the cylinder cannot drive the arm)"
         )
     return branch
+
+
+def _parse_contact(t) -> ContactSettings:
+    """The ``[contact]`` section: grip friction (1), contact stiffness (N/m) and damping (N*s/m)."""
+    _no_unknown(t, {"friction", "stiffness", "damping"}, "contact")
+    d = ContactSettings()
+    return ContactSettings(
+        _number(t, "friction", "contact", "", low=0.0) if "friction" in t else d.friction,
+        _number(t, "stiffness", "contact", "N/m", low=0.0) if "stiffness" in t else d.stiffness,
+        _number(t, "damping", "contact", "N*s/m", low=0.0, inclusive=True) if "damping" in t else d.damping,
+    )
+
+
+def _pair(t, key: str, where: str) -> tuple[float, float]:
+    v = t[key]
+    if not (isinstance(v, list) and len(v) == 2 and all(_is_number(x) and math.isfinite(float(x)) for x in v)):
+        raise DesignError(f"{where}.{key}: expected [x, y], two finite numbers in m, got {v!r}")
+    return float(v[0]), float(v[1])
+
+
+def _parse_claw(w: str, t, loop: LoopSpec, geometry, stroke, branch: int, start_deg):
+    """The claw's feature and the pipe's centre of a hand table, checked against its linkage."""
+    if "claw" not in t and "pipe_center" not in t:
+        return None, None
+    if "pipe_center" not in t:
+        raise DesignError(f"{w}: a claw needs pipe_center = [x, y] (m, loop frame, on the hand's symmetry line)")
+    if "claw" not in t:
+        raise DesignError(f"{w}.pipe_center: given without a claw; add [{w}.claw] or remove pipe_center")
+    c = _table(t, "claw", w)
+    wc = f"{w}.claw"
+    kind = c.get("kind")
+    if kind not in CLAW_KINDS:
+        raise DesignError(f"{wc}.kind: must be one of {', '.join(repr(k) for k in CLAW_KINDS)}, got {kind!r}")
+    allowed = {"kind", "point", "radius"} | ({"bisector", "half_angle"} if kind == "v_block" else set())
+    _no_unknown(c, allowed, wc)
+    if "point" not in c:
+        raise DesignError(f"{wc}: missing field 'point'")
+    point = _pair(c, "point", wc)
+    radius = _number(c, "radius", wc, "m", low=0.0, inclusive=True) if "radius" in c else 0.0
+    bisector = half = None
+    if kind == "roller" and radius <= 0.0:
+        raise DesignError(f"{wc}.radius: a roller needs a radius > 0 m, got {radius:g} m")
+    if kind == "v_block":
+        if radius != 0.0:
+            raise DesignError(f"{wc}.radius: must be 0 m for a v_block (its faces meet at a sharp apex), got {radius:g} m")
+        bisector = _number(c, "bisector", wc, "deg", low=None)
+        half = _number(c, "half_angle", wc, "deg", low=0.0)
+        if half >= 90.0:
+            raise DesignError(f"{wc}.half_angle: must be in (0, 90) deg, got {half:g} deg")
+    claw = Claw(kind, point, radius, bisector, half)
+    center = _pair(t, "pipe_center", w)
+
+    from .contact import features, linkage
+
+    try:
+        mount = linkage.mounting(loop)
+        ref = tuple(math.radians(a) for a in start_deg)
+
+        def solve(s):
+            sol = loop.solve(s, geometry, branch, ref)
+            return sol.p1, sol.p2
+
+        fr = linkage.frame(loop, mount, geometry, stroke, solve)
+    except linkage.LinkageError as exc:
+        raise DesignError(f"{wc}: {exc}") from None
+    off = fr.offset(center)
+    if abs(off) > LINE_TOLERANCE:
+        raise DesignError(
+            f"{w}.pipe_center: must lie on the hand's symmetry line, the rod pin's line ({fr.describe_line()}); "
+            f"[{center[0]:g}, {center[1]:g}] m is {abs(off):.6g} m off it"
+        )
+    ends = np.array(stroke)
+    p1, _ = solve(ends)
+    theta = linkage.arm_angle(loop, mount, geometry, p1)
+    gap = features.clearance(claw, fr.pivot, theta, center)
+    if kind == "v_block":
+        inside = features.inside_v(claw, fr.pivot, theta, center)
+        if inside[0] <= 0.0:
+            raise DesignError(f"{wc}: pipe_center must lie inside the V's opening at the stroke start (the open claws); "
+                              f"it is {-inside[0]:.6g} m behind a face")
+    if not gap[0] > 0.0:
+        raise DesignError(f"{wc}: at the stroke start (the open claws) the claw reaches past pipe_center "
+                          f"(clearance {gap[0]:.6g} m); it must be clear of it")
+    if not gap[1] < gap[0]:
+        raise DesignError(f"{wc}: the claw must close on pipe_center as the rod extends: its clearance is "
+                          f"{gap[0]:.6g} m at the stroke start and {gap[1]:.6g} m at the end")
+    return claw, center
 
 
 # --------------------------------------------------------------------------------------

@@ -22,3 +22,8 @@ class InputError(PipeclampError):
 
 class GeneratedCodeError(PipeclampError):
     """The generated functions are missing, stale, or could not be produced."""
+
+
+class InfeasibleError(PipeclampError):
+    """What was asked cannot be done with this design (a pipe the claws cannot reach, ...): the
+    command line exits with status 3."""

@@ -4,25 +4,28 @@
 * ``eval HAND --s S ...``: kinematics and cylinder force at one point;
 * ``simulate``: work cycles (inverse dynamics) and forward runs;
 * ``optimize``: optimal piston moves and the clamping sequence;
+* ``clamp HAND --pipe SIZE``: contact stroke and static clamping force on a pipe; ``--chart``;
+* ``sea-state``: slip margins of the grip as the vessel moves, and the pressure they need;
 * ``equations``: the paper's equations checked (the generated report);
 * ``codegen --out DIR [--build]``: the C library of a design;
 * ``derive``: regenerate the generated tree (runs the SymPy derivation in a
   separate process; this runtime never imports SymPy).
 
 Each command module has ``NAME``, ``add_parser(subparsers)`` and ``run(args) -> exit status``.
-Errors in the input print one line on standard error and exit with status 2.
+Errors in the input print one line on standard error and exit with status 2; what the design
+cannot do (a pipe out of reach, an infeasible move) exits with status 3.
 """
 
 from __future__ import annotations
 
 import sys
 
-from ..errors import PipeclampError
-from . import codegen, derive, equations, evaluate, hands, optimize, simulate
-from .common import EXIT_INPUT, Parser
+from ..errors import InfeasibleError, PipeclampError
+from . import clamp, codegen, derive, equations, evaluate, hands, optimize, sea_state, simulate
+from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, equations, codegen, derive)
+COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, equations, codegen, derive)
 
 
 def _version() -> str:
@@ -45,6 +48,9 @@ def main(argv=None) -> int:
     runners = {cmd.NAME: cmd.run for cmd in COMMANDS}
     try:
         return runners[args.command](args)
+    except InfeasibleError as exc:
+        print(f"pipeclamp: infeasible: {exc}", file=sys.stderr)
+        return EXIT_INFEASIBLE
     except PipeclampError as exc:
         print(f"pipeclamp: error: {exc}", file=sys.stderr)
         return EXIT_INPUT

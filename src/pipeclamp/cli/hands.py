@@ -1,4 +1,6 @@
-"""``pipeclamp hands``: the hands of a design, their loops, strokes, start angles and swings."""
+"""``pipeclamp hands``: the hands of a design, their loops, strokes, start angles and swings, and the
+mechanism's quality over the stroke (transmission angle, mechanical advantage, toggle distance) and
+the pipe sizes each hand's claws reach."""
 
 from __future__ import annotations
 
@@ -17,6 +19,8 @@ def add_parser(sub) -> None:
     h = sub.add_parser(NAME, help="list the hands of a design: loop, stroke (m), start angles (deg), swing (deg)")
     design_arg(h)
     h.add_argument("--json", action="store_true", help="print one JSON object")
+    h.add_argument("--plot", metavar="FILE.png",
+                   help="write the transmission angle, mechanical advantage and toggle distance over the stroke to a PNG")
 
 
 def run(args) -> int:
@@ -34,7 +38,12 @@ def run(args) -> int:
             "swing_deg": abs(math.degrees(float(sol.p1[1] - sol.p1[0]))),
             "dphi1_ds_rad_per_m": [float(r.min()), float(r.max())],
             "branch": h.branch,
+            **_quality_fields(h),
         })
+    if args.plot:
+        from ..contact.plots import quality_plot
+
+        quality_plot(list(design), args.plot)
     if args.json:
         print(json.dumps({"design": design.source, "hands": rows}, indent=2))
         return 0
@@ -46,4 +55,43 @@ def run(args) -> int:
             f"{r['phi1_deg'][0]:7.3f} .. {r['phi1_deg'][1]:<7.3f} {r['swing_deg']:11.3f}  "
             f"{r['dphi1_ds_rad_per_m'][0]:.3f} .. {r['dphi1_ds_rad_per_m'][1]:.3f}"
         )
+    print()
+    print("mechanism quality over the stroke (transmission angle: arm to coupler, 90 deg best; mechanical advantage:")
+    print("clamp force of both claws / cylinder force on the pipe touched at s; toggle: rod travel to the dead point)")
+    print(f"{'hand':<12} {'claw':<8} {'transmission (deg)':<19} {'mech. advantage':<16} {'toggle (mm)':<16} "
+          f"{'reach: outside diameter (m)':<28} pipes")
+    for r in rows:
+        ta = r["transmission_angle_deg_range"]
+        ma = r["mechanical_advantage_range"]
+        tg = r["toggle_distance_m_range"]
+        reach = r["reach"]
+        print(
+            f"{r['hand']:<12} {(r['claw'] or {}).get('kind', '-'):<8} {ta[0]:6.2f} .. {ta[1]:<9.2f} "
+            + (f"{ma[0]:.4f} .. {ma[1]:<6.4f} " if ma else f"{'-':<16} ")
+            + (f"{tg[0] * 1e3:6.2f} .. {tg[1] * 1e3:<6.2f} " if tg else f"{'-':<16} ")
+            + (f"{reach['od_min_m']:.4f} .. {reach['od_max_m']:<18.4f} {_span(reach['pipes'])}" if reach
+               else "no claw: no contact features")
+        )
     return 0
+
+
+def _span(names) -> str:
+    return f"{names[0]} .. {names[-1]}" if names else "none of the catalogue"
+
+
+def _quality_fields(h) -> dict:
+    from ..contact import quality
+
+    q = quality(h, 41).as_dict()
+    tg = [x for x in q["toggle_distance_m"] if x is not None]
+    out = {
+        "claw": None if h.claw is None else h.claw.to_table(),
+        "pipe_center_m": None if h.pipe_center is None else list(h.pipe_center),
+        "transmission_angle_deg_range": q["transmission_angle_range_deg"],
+        "mechanical_advantage_range": q["mechanical_advantage_range"],
+        "toggle_distance_m_range": [min(tg), max(tg)] if tg else None,
+        "toggle": q["toggle"],
+        "reach": None if h.claw is None else h.reach().as_dict(),
+        "quality": {k: q[k] for k in ("s", "transmission_angle_deg", "mechanical_advantage", "od_m", "toggle_distance_m")},
+    }
+    return out

@@ -1,0 +1,88 @@
+"""``pipeclamp clamp``: contact stroke and static clamping force of a hand on a pipe; ``--chart``."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from ..design import load_design
+from ..errors import InputError
+from .common import design_arg
+
+NAME = "clamp"
+
+
+def add_parser(sub) -> None:
+    c = sub.add_parser(NAME, help="where a hand's claws touch a pipe and the static clamping force there")
+    c.add_argument("hand", nargs="?", help="hand name (with --chart: only this hand)")
+    c.add_argument("--pipe", metavar="SIZE",
+                   help="pipe: a catalogue name (2-3/8in ... 6-5/8in, e.g. 5in, 3-1/2in) or an outside diameter in m")
+    g = c.add_mutually_exclusive_group()
+    g.add_argument("--pressure", type=float, metavar="PA",
+                   help="supply pressure on the bore, Pa (default: the design's supply pressure; the return pressure "
+                        "acts on the annulus)")
+    g.add_argument("--force", type=float, metavar="N", help="cylinder force, N, > 0 (the claws close as the rod extends)")
+    c.add_argument("--friction", action="store_true",
+                   help="with joint friction (the multibody model's law at the design's static coefficient, resisting "
+                        "the closing): reports how much of the clamping force it takes")
+    c.add_argument("--stand-length", type=float, default=28.0, metavar="M",
+                   help="length of the stand whose weight the grip holds, m (default 28: a triple stand)")
+    c.add_argument("--safety-factor", type=float, default=2.0, metavar="X",
+                   help="holding safety factor for the pressure it needs (default 2)")
+    c.add_argument("--chart", metavar="FILE.png",
+                   help="write the clamping force and contact stroke against pipe size for the hands to a PNG file")
+    c.add_argument("--json", action="store_true", help="print one JSON object (SI units; phi1 in rad, angles named _deg "
+                                                      "or transmission_angle in deg)")
+    design_arg(c)
+
+
+def run(args) -> int:
+    design = load_design(args.design)
+    if args.chart:
+        from ..contact.plots import clamp_chart
+
+        hands = [design.hand(args.hand)] if args.hand else [h for h in design if h.claw is not None]
+        if not hands:
+            raise InputError("--chart: no hand of the design has a claw: no contact features")
+        clamp_chart(hands, args.chart, pressure=args.pressure)
+        if args.pipe is None:
+            return 0
+    if not args.hand or args.pipe is None:
+        raise InputError("clamp: give HAND and --pipe SIZE (or --chart FILE.png)")
+    hand = design.hand(args.hand)
+    cl = hand.clamp(args.pipe, pressure=args.pressure, force=args.force, friction=args.friction)
+    hold = cl.holding(args.stand_length, args.safety_factor)
+    out = {**cl.as_dict(), **hold}
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    c = cl.contact
+    print(f"hand {hand.name} ({hand.claw.kind} claw), pipe {c.pipe.name} (outside diameter {c.pipe.od:.6g} m), "
+          f"design {design.source}")
+    tog = "" if cl.toggle_distance is None else f", {cl.toggle_distance * 1e3:.4g} mm of rod travel before the toggle point"
+    print(f"  contact at s = {c.s_contact:.6f} m (phi1 = {math.degrees(c.phi1_contact):.4f} deg), transmission angle "
+          f"{math.degrees(c.transmission_angle):.2f} deg{tog}")
+    if cl.pressure is not None:
+        ret = hand.hydraulics.return_pressure if hand.hydraulics else 0.0
+        print(f"  cylinder force {cl.force:.6g} N ({cl.pressure / 1e6:.6g} MPa on the bore, return {ret / 1e6:g} MPa "
+              "on the annulus)")
+    else:
+        print(f"  cylinder force {cl.force:.6g} N")
+    faces = []
+    for k, (n, f) in enumerate(zip(cl.normal_forces[0], c.faces)):
+        faces.append(f"face {k + 1} {n:.6g} N" if f["active"] else f"face {k + 1} not in contact (gap {f['gap'] * 1e3:.4g} mm)")
+    print(f"  normal force per claw: {', '.join(faces)}")
+    print(f"  clamping force {cl.clamp_force:.6g} N (both claws), mechanical advantage {cl.mechanical_advantage:.6g}"
+          + (f"; joint friction takes {100 * cl.friction_reduction:.2f} % of it" if cl.joint_friction else ""))
+    ne = out["clamp_force_newton_euler"]
+    print(f"  Newton-Euler check: {ne:.6g} N (relative difference {abs(ne - cl.clamp_force) / cl.clamp_force:.1e})")
+    print(f"  grip (friction {cl.grip_friction:g}): axial {cl.hold_axial:.6g} N, torsional {cl.hold_torque:.6g} N*m"
+          + (" (rollers roll: no torsional grip)" if not hand.claw.grips_torsion else ""))
+    if hold["pipe_weight"] is not None:
+        print(f"  against the weight of a {hold['stand_length']:g} m stand ({hold['pipe_weight']:.6g} N): margin "
+              f"{hold['holding_margin']:.4g}; safety factor {hold['safety_factor']:g} needs "
+              f"{hold['pressure_for_safety_factor'] / 1e6:.4g} MPa")
+    print("  joint reactions per claw: " + ", ".join(f"{k} {v:.6g} N" for k, v in cl.reactions.items()))
+    print(f"  the pipe's reaction on each arm: moment M = {cl.arm_moment:.6g} N*m (as in Eq. 9, a generalized force -M on "
+          "phi1)")
+    return 0

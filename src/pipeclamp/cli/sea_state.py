@@ -1,0 +1,85 @@
+"""``pipeclamp sea-state``: slip margins of a hand's grip as the vessel moves, per pipe size."""
+
+from __future__ import annotations
+
+import json
+
+from .. import pipes as _pipes
+from ..contact import vessel as V
+from ..design import load_design
+from ..errors import InputError
+from .common import EXIT_INFEASIBLE, EXIT_OK, design_arg
+
+NAME = "sea-state"
+
+
+def add_parser(sub) -> None:
+    s = sub.add_parser(NAME, help="slip margins of the grip as the vessel rolls, pitches and heaves, and the pressure "
+                                  "a margin needs, per pipe size")
+    s.add_argument("--hand", default="master", help="the hand that holds the pipe (default master)")
+    s.add_argument("--roll-deg", type=float, metavar="A", help="roll amplitude, deg (athwartships)")
+    s.add_argument("--roll-period", type=float, metavar="T", help="roll period, s")
+    s.add_argument("--pitch-deg", type=float, metavar="A", help="pitch amplitude, deg")
+    s.add_argument("--pitch-period", type=float, metavar="T", help="pitch period, s")
+    s.add_argument("--heave-m", type=float, metavar="A", help="heave amplitude, m")
+    s.add_argument("--heave-period", type=float, metavar="T", help="heave period, s")
+    s.add_argument("--motion-csv", metavar="FILE",
+                   help="the motion as a time series: CSV columns t (s) and any of roll_deg, pitch_deg, heave_m")
+    s.add_argument("--static-tilt-deg", type=float, default=V.STATIC_TILT_DEG, metavar="DEG",
+                   help=f"static heel of the static condition, deg (default {V.STATIC_TILT_DEG:g})")
+    s.add_argument("--height", type=float, default=V.DEFAULT_HEIGHT, metavar="M",
+                   help="height of the pipe's centre of mass above the vessel's roll and pitch axes, m "
+                        f"(default {V.DEFAULT_HEIGHT:g})")
+    s.add_argument("--stand-length", type=float, default=_pipes.STAND_LENGTH, metavar="M",
+                   help=f"stand length, m (default {_pipes.STAND_LENGTH:g}: a triple stand)")
+    s.add_argument("--pressure", type=float, metavar="PA", help="supply pressure, Pa (default: the design's)")
+    s.add_argument("--margin", type=float, default=V.DEFAULT_MARGIN, metavar="X",
+                   help=f"required slip margin for the pressure reported (default {V.DEFAULT_MARGIN:g})")
+    s.add_argument("--duration", type=float, metavar="S",
+                   help="time span of a harmonic motion, s (default: one period of the longest)")
+    s.add_argument("--friction", action="store_true", help="with joint friction in the clamp")
+    g = s.add_mutually_exclusive_group()
+    g.add_argument("--pipe", metavar="SIZE", help="one catalogue size, e.g. 5in (default: every catalogue size)")
+    g.add_argument("--all-pipes", action="store_true", help="every catalogue size (the default)")
+    s.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    design_arg(s)
+
+
+def run(args) -> int:
+    design = load_design(args.design)
+    hand = design.hand(args.hand)
+    harmonic = (args.roll_deg, args.roll_period, args.pitch_deg, args.pitch_period, args.heave_m, args.heave_period)
+    if args.motion_csv:
+        if any(x is not None for x in harmonic):
+            raise InputError("--motion-csv: not with --roll-*, --pitch-*, --heave-* (give one or the other)")
+        motion = V.VesselMotion.from_csv(args.motion_csv)
+    else:
+        motion = V.VesselMotion.harmonic(*harmonic)
+    pipes = [args.pipe] if args.pipe else _pipes.names()
+    res = V.slip_margins(hand, pipes, motion, args.pressure, args.height, args.stand_length, args.static_tilt_deg,
+                         args.margin, args.friction, args.duration)
+    ok = [r for r in res if r.reachable]
+    status = EXIT_OK if ok or not args.pipe else EXIT_INFEASIBLE
+    if args.json:
+        print(json.dumps({"hand": hand.name, "motion": motion.describe(), "static_tilt_deg": args.static_tilt_deg,
+                          "height": args.height, "stand_length": args.stand_length, "margin": args.margin,
+                          "pressure": args.pressure if args.pressure is not None else design.hydraulics.supply_pressure,
+                          "pipes": [r.as_dict() for r in res]}))
+        return status
+    sup = args.pressure if args.pressure is not None else design.hydraulics.supply_pressure
+    print(f"hand {hand.name} at {sup / 1e6:g} MPa; motion: {motion.describe()}; static heel {args.static_tilt_deg:g} deg")
+    print(f"stand {args.stand_length:g} m, centre of mass {args.height:g} m above the roll/pitch axes; friction carries "
+          "the pipe's whole load (axial and in the claws' plane)")
+    print(f"{'pipe':<9} {'weight (N)':>11} {'grip (N)':>10} {'static':>7} {'dynamic':>8} {'at t (s)':>9} "
+          f"{'peak load (N)':>14} {'p for margin %g (MPa)' % args.margin:>22}")
+    for r in res:
+        if not r.reachable:
+            print(f"{r.pipe.name:<9} out of reach: {r.message}")
+            continue
+        d = r.dynamic
+        flag = "" if r.within_supply else "  (above the supply)"
+        print(f"{r.pipe.name:<9} {r.static['demand']:11.6g} {r.capacity:10.6g} {r.static['margin']:7.3f} "
+              f"{d['min_margin']:8.3f} {d['time']:9.4g} {d['demand']:14.6g} {r.required_pressure / 1e6:22.4g}{flag}")
+    if status != EXIT_OK:
+        print(f"pipeclamp: infeasible: {res[0].message}", file=__import__("sys").stderr)
+    return status

@@ -1,0 +1,96 @@
+"""Figures of the contact: clamping force and contact stroke against pipe size; mechanism quality.
+
+* :func:`clamp_chart` (``pipeclamp clamp --chart``): for each hand with a claw, the clamping force
+  (kN, both claws, at the supply pressure) and the contact stroke (mm from the open position)
+  against the pipe's outside diameter over the hand's reach, the catalogue sizes marked;
+* :func:`quality_plot` (``pipeclamp hands --plot``): transmission angle, mechanical advantage and
+  distance to the toggle point over each hand's stroke.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .. import pipes as _pipes
+from ..errors import InputError
+from ..plots import _pyplot
+
+
+def _save(fig, plt, path) -> Path:
+    fig.tight_layout()
+    p = Path(path)
+    try:
+        fig.savefig(p, dpi=100)
+    except OSError as exc:
+        raise InputError(f"{str(p)!r}: cannot be written ({exc.strerror or exc})") from None
+    finally:
+        plt.close(fig)
+    return p
+
+
+def clamp_chart(hands, path, pressure: float | None = None, points: int = 41) -> Path:
+    """Write the clamping-force and contact-stroke chart of ``hands`` to ``path`` (PNG)."""
+    from .statics import clamp
+
+    plt = _pyplot()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.6))
+    for k, h in enumerate(hands):
+        r = h.reach()
+        lo, hi = max(r.od_min, 1e-4), r.od_max
+        od = np.linspace(lo + 1e-6 * (hi - lo), hi - 1e-6 * (hi - lo), points)
+        res = [clamp(h, float(d), pressure=pressure) for d in od]
+        color = f"C{k}"
+        ax1.plot(od * 1e3, [c.clamp_force / 1e3 for c in res], color=color, label=f"{h.name} ({h.claw.kind})")
+        ax2.plot(od * 1e3, [(c.contact.s_contact - h.stroke[0]) * 1e3 for c in res], color=color, label=h.name)
+        ax2.axhline((h.stroke[1] - h.stroke[0]) * 1e3, color=color, linestyle=":", alpha=0.6)
+        for name in r.pipes:
+            c = clamp(h, name, pressure=pressure)
+            ax1.plot(c.contact.pipe.od * 1e3, c.clamp_force / 1e3, "o", color=color, ms=4)
+            ax2.plot(c.contact.pipe.od * 1e3, (c.contact.s_contact - h.stroke[0]) * 1e3, "o", color=color, ms=4)
+    for p in _pipes.CATALOGUE:
+        for ax in (ax1, ax2):
+            ax.axvline(p.od * 1e3, color="0.85", lw=0.8, zorder=0)
+        ax2.annotate(p.name, (p.od * 1e3, 0.98), xycoords=("data", "axes fraction"), rotation=90, fontsize=7,
+                     ha="right", va="top", color="0.4")
+    where = "at the design's supply pressure" if pressure is None else f"at {pressure / 1e6:g} MPa"
+    ax1.set_xlabel("pipe outside diameter (mm)")
+    ax1.set_ylabel("clamping force, both claws (kN)")
+    ax1.set_title(f"clamping force {where}")
+    ax2.set_xlabel("pipe outside diameter (mm)")
+    ax2.set_ylabel("contact stroke from the open position (mm)")
+    ax2.set_title("contact stroke (dotted: the stroke's end)")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    return _save(fig, plt, path)
+
+
+def quality_plot(hands, path) -> Path:
+    """Write the transmission angle, mechanical advantage and toggle distance of ``hands`` to ``path``."""
+    from .mechanism import quality
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+    for k, h in enumerate(hands):
+        q = quality(h)
+        x = (q.s - h.stroke[0]) * 1e3
+        color = f"C{k}"
+        axes[0].plot(x, q.transmission_angle, color=color, label=h.name)
+        if np.any(np.isfinite(q.mechanical_advantage)):
+            axes[1].plot(x, q.mechanical_advantage, color=color, label=h.name)
+        if np.any(np.isfinite(q.toggle_distance)):
+            axes[2].plot(x, q.toggle_distance * 1e3, color=color, label=h.name)
+    axes[0].axhline(90, color="0.6", lw=0.8)
+    labels = ("transmission angle, arm to coupler (deg)", "mechanical advantage, clamp force / cylinder force",
+              "rod travel to the toggle point (mm)")
+    for ax, lab in zip(axes, labels):
+        ax.set_xlabel("rod travel from the stroke start (mm)")
+        ax.set_ylabel(lab)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    axes[0].set_title("transmission angle (90 deg best)")
+    axes[1].set_title("mechanical advantage on the pipe touched at s")
+    axes[2].set_title("distance to the toggle (dead) point")
+    return _save(fig, plt, path)

@@ -1,0 +1,169 @@
+"""The contact stroke: where the claws first touch a pipe as the hand closes, and the hand's reach.
+
+The claws are open at ``stroke[0]`` and close as the rod extends. The clearance c(s) (the largest
+pipe radius that fits, :meth:`~.kinematics.Configuration.clearance`) is evaluated on a grid over
+the stroke through the generated position and ratio functions; a pipe of radius r = D/2 first
+touches where c(s) falls to r. That crossing is bracketed on the grid and solved by Newton's
+method on c(s) - r with the exact derivative c'(s) (the active face's gap rate, from the contact
+point's Jacobian), kept inside the bracket by bisection, to 1e-14 m.
+
+A pipe reaches the claws if it fits the open claws (D/2 <= c(stroke[0])) and c falls to D/2
+within the stroke: the reachable outside diameters run from 2 * min c to 2 * c(stroke[0]).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import pipes as _pipes
+from ..errors import InfeasibleError
+from .kinematics import claw_kinematics
+
+#: Grid points over the stroke on which the first crossing is bracketed.
+GRID = 401
+#: Faces whose gap at the contact stroke is within this (m) of zero are in contact.
+ACTIVE_TOLERANCE = 1e-9
+#: Newton/bisection stops when the bracket is this narrow, m.
+S_TOLERANCE = 1e-14
+
+
+@dataclass(frozen=True)
+class Reach:
+    """The outside diameters (m) a hand clamps within its stroke: ``od_min`` (touching at the
+    clearance's minimum, usually the stroke end) to ``od_max`` (touching at the open position);
+    ``pipes`` the catalogue sizes in that range."""
+
+    hand: str
+    od_min: float
+    od_max: float
+    pipes: tuple[str, ...]
+
+    def describe(self) -> str:
+        return (f"it reaches outside diameters {self.od_min:.6g} to {self.od_max:.6g} m "
+                f"({self.od_min / 0.0254:.3f} to {self.od_max / 0.0254:.3f} in)")
+
+    def as_dict(self) -> dict:
+        return {"od_min_m": self.od_min, "od_max_m": self.od_max, "pipes": list(self.pipes)}
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Where a hand's claws first touch a pipe (SI; points in the loop frame, claw 1).
+
+    ``s_contact`` (m), ``phi1_contact`` (rad); ``faces``: per contact face of one claw, its
+    ``gap`` (m, 0 where it touches), ``active`` (in contact), ``point`` (m), ``normal`` (unit,
+    the direction in which the claw pushes the pipe) and ``rate`` (d gap/ds, m/m: negative as the
+    claws close); ``dtheta_ds`` the arm's turning rate (rad/m); ``transmission_angle`` (rad).
+    """
+
+    hand: str
+    pipe: _pipes.Pipe
+    s_contact: float
+    phi1_contact: float
+    faces: tuple[dict, ...]
+    dtheta_ds: float
+    transmission_angle: float
+    reach: Reach
+
+    @property
+    def arm_speed_ratio(self) -> float:
+        """|dphi1/ds| at contact, rad/m: the arm's speed per piston speed."""
+        return abs(self.dtheta_ds)
+
+    def as_dict(self) -> dict:
+        return {
+            "hand": self.hand,
+            "pipe": self.pipe.name,
+            "pipe_od": self.pipe.od,
+            "s_contact": self.s_contact,
+            "phi1_contact": self.phi1_contact,
+            "transmission_angle": math.degrees(self.transmission_angle),
+            "faces": [{"active": bool(f["active"]), "gap": f["gap"], "point": list(f["point"]),
+                       "normal": list(f["normal"]), "gap_rate": f["rate"]} for f in self.faces],
+        }
+
+
+def _grid(hand):
+    kin = claw_kinematics(hand)
+    s = np.linspace(hand.stroke[0], hand.stroke[1], GRID)
+    c, _ = kin.at(s).clearance(hand.claw, hand.pipe_center)
+    return kin, s, c
+
+
+def _clearance_at(kin, hand, s: float):
+    c, rate = kin.at(np.array([s])).clearance(hand.claw, hand.pipe_center)
+    return float(c[0]), float(rate[0])
+
+
+def _solve(f, a: float, b: float, fa: float, fb: float) -> float:
+    """A root of f (returning value, derivative) in [a, b] with f(a) > 0 >= f(b)."""
+    x = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+    for _ in range(200):
+        if not a < x < b:
+            x = 0.5 * (a + b)
+        v, d = f(x)
+        if v > 0:
+            a = x
+        else:
+            b = x
+        if v == 0 or b - a <= S_TOLERANCE:
+            return x if v == 0 else b
+        x = x - v / d if d != 0 and math.isfinite(d) else 0.5 * (a + b)
+    return b
+
+
+def reach(hand) -> Reach:
+    """The outside diameters ``hand`` clamps within its stroke (see the module docstring)."""
+    kin, s, c = _grid(hand)
+    k = int(np.argmin(c))
+    cmin = float(c[k])
+    if 0 < k < len(s) - 1:  # an interior minimum: golden-section search around the grid's
+        lo, hi = float(s[k - 1]), float(s[k + 1])
+        g = (math.sqrt(5) - 1) / 2
+        for _ in range(80):
+            x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+            if _clearance_at(kin, hand, x1)[0] < _clearance_at(kin, hand, x2)[0]:
+                hi = x2
+            else:
+                lo = x1
+        cmin = min(cmin, _clearance_at(kin, hand, 0.5 * (lo + hi))[0])
+    od_min, od_max = max(0.0, 2 * cmin), 2 * float(c[0])
+    names = tuple(p.name for p in _pipes.CATALOGUE if od_min <= p.od <= od_max)
+    return Reach(hand.name, od_min, od_max, names)
+
+
+def contact(hand, pipe) -> Contact:
+    """Where ``hand``'s claws first touch ``pipe`` as the hand closes (see the module docstring).
+
+    InfeasibleError (one line, with the hand's reach) where the pipe does not fit the open claws
+    or the claws do not reach it within the stroke.
+    """
+    pipe = _pipes.get(pipe)
+    kin, s, c = _grid(hand)
+    r = pipe.radius
+    below = np.nonzero(c <= r)[0]
+    if len(below) == 0 or below[0] == 0:
+        rc = reach(hand)
+        why = "does not fit the open claws" if len(below) and below[0] == 0 else "is too small for the claws to reach"
+        raise InfeasibleError(f"hand '{hand.name}': pipe {pipe.name} (outside diameter {pipe.od:.6g} m) {why}; "
+                              f"{rc.describe()}")
+    j = int(below[0])
+    if c[j] == r:
+        sc = float(s[j])
+    else:
+        sc = _solve(lambda x: (lambda v: (v[0] - r, v[1]))(_clearance_at(kin, hand, x)),
+                    float(s[j - 1]), float(s[j]), float(c[j - 1] - r), float(c[j] - r))
+    cfg = kin.at(np.array([sc]))
+    fs = cfg.faces(hand.claw, hand.pipe_center, r)
+    faces = tuple({
+        "gap": float(f["gap"][0]),
+        "active": bool(float(f["gap"][0]) <= ACTIVE_TOLERANCE),
+        "point": (float(f["point"][0][0]), float(f["point"][1][0])),
+        "normal": (float(f["normal"][0][0]), float(f["normal"][1][0])),
+        "rate": float(f["rate"][0]),
+    } for f in fs)
+    return Contact(hand.name, pipe, sc, float(cfg.phi1[0]), faces, float(cfg.dtheta_ds[0]),
+                   float(cfg.transmission_angle()[0]), reach(hand))

@@ -1,0 +1,256 @@
+"""The grip as the vessel moves: slip margins per pipe size and the supply pressure they need.
+
+Assumptions (SI units, angles in rad unless the name says deg):
+
+* The manipulator's frame moves with the vessel: roll phi about the vessel's longitudinal x axis
+  (athwartships inclination), pitch theta about its transverse y axis, heave z along the
+  vertical; its attitude is R = Rx(phi) Ry(theta). Each motion is a harmonic
+  ``amplitude * sin(2 pi t / period)`` (all starting at t = 0 in phase), or a time series from a
+  CSV file (columns ``t`` in s and any of ``roll_deg``, ``pitch_deg``, ``heave_m``; rates by
+  second-order central differences, so sample it finely).
+* The pipe stands along the vessel's z axis, held by the claws alone (a guide arm that shares the
+  sideways load would lower the demand: this is conservative), its centre of mass ``height`` m
+  above the roll and pitch axes. It is a stand of ``stand_length`` m (default a triple stand,
+  28 m) of the catalogue's nominal mass per length. Its rotational inertia about its own centre
+  (a moment, which a single grip cannot take by friction) is left to the racker's other arm.
+* The claws supply F = m (a - g) to the pipe, a its centre of mass's acceleration and g gravity;
+  in the vessel's frame F splits into an axial load (along the pipe) and a load in the claws'
+  plane (the tilt's gravity component and the inertia). Friction carries both: the grip holds
+  while |F| <= mu * clamp_force (the friction cone; conservative, as the claws' shape could carry
+  part of the in-plane load by their normal forces). The slip margin is mu * clamp_force / |F|.
+* Two conditions, after the inclination criteria commonly used for machinery on floating units:
+  a static heel (default 15 deg, constant, no inertia) and the dynamic motion (default a roll of
+  22.5 deg amplitude athwartships with a period of 10 s, a typical natural roll period; shorter
+  periods load more). Reported per pipe: the lowest margin over a cycle of the motion and the
+  supply pressure (Pa) that gives the required margin (default 2) in both conditions.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import pipes as _pipes
+from ..csvio import read_columns
+from ..errors import InfeasibleError, InputError
+
+STATIC_TILT_DEG = 15.0
+DYNAMIC_ROLL_DEG = 22.5
+DEFAULT_ROLL_PERIOD = 10.0
+#: Default height of the pipe's centre of mass above the vessel's roll and pitch axes, m.
+DEFAULT_HEIGHT = 30.0
+#: Default required slip margin.
+DEFAULT_MARGIN = 2.0
+#: Samples per shortest period of a harmonic motion.
+SAMPLES_PER_PERIOD = 720
+
+
+def _finite(name, x, unit, low=None, inclusive=False) -> float:
+    if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x):
+        raise InputError(f"{name}: must be a finite number{' in ' + unit if unit else ''}, got {x!r}")
+    if low is not None and (x < low or (x == low and not inclusive)):
+        raise InputError(f"{name}: must be {'>=' if inclusive else '>'} {low:g}{' ' + unit if unit else ''}, got {x!r}")
+    return float(x)
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """``amplitude * sin(2 pi t / period)``: amplitude in rad (roll, pitch) or m (heave), period in s."""
+
+    amplitude: float
+    period: float
+
+    def sample(self, t):
+        w = 2 * math.pi / self.period
+        return (self.amplitude * np.sin(w * t), self.amplitude * w * np.cos(w * t),
+                -self.amplitude * w * w * np.sin(w * t))
+
+
+@dataclass(frozen=True)
+class VesselMotion:
+    """Roll, pitch and heave of the vessel: harmonics, or a sampled series ``(t, roll, pitch, heave)``
+    (s, rad, rad, m)."""
+
+    roll: Harmonic | None = None
+    pitch: Harmonic | None = None
+    heave: Harmonic | None = None
+    series: tuple | None = None
+
+    @classmethod
+    def harmonic(cls, roll_deg=None, roll_period=None, pitch_deg=None, pitch_period=None, heave_m=None,
+                 heave_period=None) -> "VesselMotion":
+        """From amplitudes (deg, deg, m) and periods (s); with none given, the default dynamic roll."""
+        if all(x is None for x in (roll_deg, roll_period, pitch_deg, pitch_period, heave_m, heave_period)):
+            roll_deg, roll_period = DYNAMIC_ROLL_DEG, DEFAULT_ROLL_PERIOD
+        parts = {}
+        for name, amp, per, unit, conv in (("roll", roll_deg, roll_period, "deg", math.radians),
+                                           ("pitch", pitch_deg, pitch_period, "deg", math.radians),
+                                           ("heave", heave_m, heave_period, "m", float)):
+            if amp is None and per is None:
+                continue
+            if amp is None or per is None:
+                raise InputError(f"{name}: give both its amplitude ({unit}) and its period (s)")
+            a = _finite(f"{name} amplitude", amp, unit)
+            if unit == "deg" and abs(a) >= 90:
+                raise InputError(f"{name} amplitude: must be within (-90, 90) deg, got {a:g} deg")
+            parts[name] = Harmonic(conv(a), _finite(f"{name} period", per, "s", low=0.0))
+        return cls(**parts)
+
+    @classmethod
+    def from_csv(cls, path) -> "VesselMotion":
+        cols = read_columns(path, ("t",), ("roll_deg", "pitch_deg", "heave_m"), "motion file")
+        t = cols["t"]
+        if len(t) < 3 or np.any(np.diff(t) <= 0):
+            raise InputError(f"motion file {str(path)!r}: needs at least 3 rows with t (s) increasing strictly")
+        if not any(k in cols for k in ("roll_deg", "pitch_deg", "heave_m")):
+            raise InputError(f"motion file {str(path)!r}: needs at least one of the columns roll_deg, pitch_deg, heave_m")
+        z = np.zeros_like(t)
+        return cls(series=(t, np.radians(cols.get("roll_deg", z)), np.radians(cols.get("pitch_deg", z)),
+                           cols.get("heave_m", z)))
+
+    def describe(self) -> str:
+        if self.series is not None:
+            return f"a time series of {len(self.series[0])} samples over {self.series[0][-1] - self.series[0][0]:g} s"
+        parts = []
+        for name, h, unit in (("roll", self.roll, "deg"), ("pitch", self.pitch, "deg"), ("heave", self.heave, "m")):
+            if h is not None:
+                amp = math.degrees(h.amplitude) if unit == "deg" else h.amplitude
+                parts.append(f"{name} {amp:g} {unit}, period {h.period:g} s")
+        return "; ".join(parts) if parts else "no motion"
+
+    def sample(self, duration: float | None = None, dt: float | None = None) -> dict:
+        """t and each motion with its first and second time derivatives, on a time grid."""
+        if self.series is not None:
+            t, roll, pitch, heave = self.series
+
+            def d(x):
+                return np.gradient(x, t, edge_order=2)
+
+            out = {"t": t}
+            for k, x in (("roll", roll), ("pitch", pitch), ("heave", heave)):
+                v = d(x)
+                out[k], out[k + "_rate"], out[k + "_accel"] = x, v, d(v)
+            return out
+        periods = [h.period for h in (self.roll, self.pitch, self.heave) if h is not None]
+        if not periods:
+            periods = [1.0]
+        duration = max(periods) if duration is None else _finite("duration", duration, "s", low=0.0)
+        dt = min(periods) / SAMPLES_PER_PERIOD if dt is None else _finite("dt", dt, "s", low=0.0)
+        t = np.linspace(0.0, duration, max(2, int(math.ceil(duration / dt)) + 1))
+        out = {"t": t}
+        for k, h in (("roll", self.roll), ("pitch", self.pitch), ("heave", self.heave)):
+            x = h.sample(t) if h is not None else (0 * t, 0 * t, 0 * t)
+            out[k], out[k + "_rate"], out[k + "_accel"] = x
+        return out
+
+
+def _rx(a):
+    c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+    return (np.array([[o, z, z], [z, c, -s], [z, s, c]]), np.array([[z, z, z], [z, -s, -c], [z, c, -s]]),
+            np.array([[z, z, z], [z, -c, s], [z, -s, -c]]))
+
+
+def _ry(a):
+    c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+    return (np.array([[c, z, s], [z, o, z], [-s, z, c]]), np.array([[-s, z, c], [z, z, z], [-c, z, -s]]),
+            np.array([[-c, z, -s], [z, z, z], [s, z, -c]]))
+
+
+def pipe_loads(samples: dict, mass: float, height: float) -> dict:
+    """The load the claws supply to the pipe, N: ``axial`` (along the pipe, > 0 carrying its weight),
+    ``in_plane`` (in the claws' plane) and ``demand`` = |F| (module docstring), at each sample."""
+    g = _pipes.GRAVITY
+    X, X1, X2 = _rx(samples["roll"])
+    Y, Y1, Y2 = _ry(samples["pitch"])
+    w1, a1 = samples["roll_rate"], samples["roll_accel"]
+    w2, a2 = samples["pitch_rate"], samples["pitch_accel"]
+
+    def mm(A, B):
+        return np.einsum("ijt,jkt->ikt", A, B)
+
+    R = mm(X, Y)
+    R2 = mm(X2, Y) * w1**2 + mm(X1, Y) * a1 + 2 * mm(X1, Y1) * (w1 * w2) + mm(X, Y2) * w2**2 + mm(X, Y1) * a2
+    r = np.array([0.0, 0.0, height])
+    acc = np.einsum("ijt,j->it", R2, r)
+    acc[2] += samples["heave_accel"]
+    F = mass * (acc + np.array([0.0, 0.0, g])[:, None])
+    Fv = np.einsum("jit,jt->it", R, F)  # R^T F: in the vessel's frame
+    return {"axial": Fv[2], "in_plane": np.hypot(Fv[0], Fv[1]), "demand": np.sqrt(np.sum(F * F, axis=0))}
+
+
+@dataclass(frozen=True)
+class SlipResult:
+    """One pipe in one hand under the vessel's motion (SI; see :func:`slip_margins`)."""
+
+    pipe: _pipes.Pipe
+    reachable: bool
+    message: str
+    mass: float | None = None
+    clamp_force: float | None = None
+    capacity: float | None = None
+    static: dict | None = None
+    dynamic: dict | None = None
+    min_margin: float | None = None
+    required_pressure: float | None = None
+    within_supply: bool | None = None
+
+    def as_dict(self) -> dict:
+        return {"pipe": self.pipe.name, "pipe_od": self.pipe.od, "reachable": self.reachable, "message": self.message,
+                "mass": self.mass, "clamp_force": self.clamp_force, "capacity": self.capacity, "static": self.static,
+                "dynamic": self.dynamic, "min_margin": self.min_margin, "required_pressure": self.required_pressure,
+                "within_supply": self.within_supply}
+
+
+def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: float | None = None,
+                 height: float = DEFAULT_HEIGHT, stand_length: float = _pipes.STAND_LENGTH,
+                 static_tilt_deg: float = STATIC_TILT_DEG, margin: float = DEFAULT_MARGIN, friction: bool = False,
+                 duration: float | None = None, dt: float | None = None) -> list[SlipResult]:
+    """Slip margins of ``hand``'s grip on each of ``pipes`` (names, diameters or Pipe objects).
+
+    ``pressure``: supply pressure, Pa (default the design's); ``height``, ``stand_length`` in m;
+    ``static_tilt_deg``: the static heel, deg; ``margin``: the required slip margin; ``friction``:
+    joint friction in the clamp; ``duration``/``dt``: the time grid of a harmonic motion, s.
+    """
+    from .statics import clamp, pressure_for_force
+
+    motion = motion or VesselMotion.harmonic()
+    height = _finite("height", height, "m")
+    stand_length = _finite("stand_length", stand_length, "m", low=0.0)
+    tilt = _finite("static_tilt_deg", static_tilt_deg, "deg")
+    if abs(tilt) >= 90:
+        raise InputError(f"static_tilt_deg: must be within (-90, 90) deg, got {tilt:g} deg")
+    margin = _finite("margin", margin, "", low=0.0)
+    samples = motion.sample(duration, dt)
+    supply = pressure if pressure is not None else (hand.hydraulics.supply_pressure if hand.hydraulics else None)
+    out = []
+    for p in pipes:
+        pipe = _pipes.get(p)
+        if pipe.mass_per_length is None:
+            raise InputError(f"pipe: {pipe.name} is not in the catalogue, so its weight is unknown; give a catalogue size")
+        try:
+            cl = clamp(hand, pipe, pressure=pressure, friction=friction)
+        except InfeasibleError as exc:
+            out.append(SlipResult(pipe, False, str(exc)))
+            continue
+        mass = pipe.mass(stand_length)
+        cap = cl.grip_friction * cl.clamp_force
+        g = _pipes.GRAVITY
+        ts = math.radians(tilt)
+        static = {"tilt_deg": tilt, "axial": mass * g * math.cos(ts), "in_plane": mass * g * abs(math.sin(ts)),
+                  "demand": mass * g, "margin": cap / (mass * g)}
+        loads = pipe_loads(samples, mass, height)
+        k = int(np.argmax(loads["demand"]))
+        dyn = {"min_margin": cap / float(loads["demand"][k]), "time": float(samples["t"][k]),
+               "axial": float(loads["axial"][k]), "in_plane": float(loads["in_plane"][k]),
+               "demand": float(loads["demand"][k]), "roll_deg": math.degrees(float(samples["roll"][k])),
+               "pitch_deg": math.degrees(float(samples["pitch"][k])), "heave_accel": float(samples["heave_accel"][k])}
+        worst = max(static["demand"], dyn["demand"])
+        force = margin * worst / (cl.grip_friction * cl.mechanical_advantage)
+        req = pressure_for_force(hand, force)
+        out.append(SlipResult(pipe, True, "", mass, cl.clamp_force, cap, static, dyn,
+                              min(static["margin"], dyn["min_margin"]), req,
+                              None if supply is None else bool(req <= supply)))
+    return out
