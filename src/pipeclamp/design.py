@@ -532,13 +532,15 @@ def _check_assembly(w: str, loop: LoopSpec, geometry, stroke, start_deg) -> int:
 
 
 def _parse_contact(t) -> ContactSettings:
-    """The ``[contact]`` section: grip friction (1), contact stiffness (N/m) and damping (N*s/m)."""
-    _no_unknown(t, {"friction", "stiffness", "damping"}, "contact")
+    """The ``[contact]`` section: grip friction (1), contact stiffness (N/m), damping (N*s/m) and
+    damping depth (m)."""
+    _no_unknown(t, {"friction", "stiffness", "damping", "damping_depth"}, "contact")
     d = ContactSettings()
     return ContactSettings(
         _number(t, "friction", "contact", "", low=0.0) if "friction" in t else d.friction,
         _number(t, "stiffness", "contact", "N/m", low=0.0) if "stiffness" in t else d.stiffness,
         _number(t, "damping", "contact", "N*s/m", low=0.0, inclusive=True) if "damping" in t else d.damping,
+        _number(t, "damping_depth", "contact", "m", low=0.0) if "damping_depth" in t else d.damping_depth,
     )
 
 

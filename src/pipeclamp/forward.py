@@ -9,6 +9,11 @@ with a CasADi integrator (CVODES) from rest at the stroke start, on a time grid;
 reaches an end of its stroke the run stops there, the instant found by Newton's method on the
 length of the last step.
 
+With a pipe (``pipe=``), the claws touch it at the contact stroke and then press on it through a
+stiff, damped, unilateral contact (:mod:`pipeclamp.contact.dynamics`): its generalized force on s
+joins the equation of motion, and the cylinder's work, the contact's loss and the moment's work
+are integrated along (quadratures of the same integrator) for the energy balance.
+
 A force given as samples carries the sampling's error into the motion: the force of a Table 1
 profile with cubic STEP ramps (whose acceleration has kinks) sampled every 1 ms brings the profile
 back to about 1e-5 m, every 0.25 ms to about 1e-6 m. :func:`profile_force` gives the force of a
@@ -30,6 +35,8 @@ from .model import parameter_vector
 
 #: Relative and absolute tolerances of the integrator.
 RTOL, ATOL = 1e-12, 1e-14
+#: The same with a contact (stiff and only piecewise smooth).
+CONTACT_RTOL, CONTACT_ATOL = 1e-10, 1e-13
 
 
 class CASADI_OPS:
@@ -69,7 +76,12 @@ class ForwardResult:
     """t (s), s (m), sdot (m/s), sddot (m/s^2), force (N) on the grid, up to where the run stopped.
 
     ``end``: "stroke end" / "stroke start" where the rod reached that end of its stroke (at
-    ``t[-1]``), else "duration".
+    ``t[-1]``), else "duration". ``contact`` (with a pipe): arrays on the grid ``clamp_force`` (N,
+    both claws), ``contact_moment`` (N*m per arm, Eq. 9's M), ``normal_forces`` (N, per claw, one
+    row per face), ``gaps`` (m, per face), ``impulse`` (N*s, of the contact's generalized force
+    on s), ``cylinder_work``, ``kinetic_energy``,
+    ``contact_energy``, ``contact_loss``, ``moment_work`` (J), and the contact instant
+    ``t_contact`` (s, None if not reached), ``sdot_contact`` (m/s), ``s_contact`` (m), ``pipe``.
     """
 
     hand: str
@@ -79,6 +91,7 @@ class ForwardResult:
     sddot: np.ndarray
     force: np.ndarray
     end: str
+    contact: dict | None = None
 
     @property
     def end_time(self) -> float:
@@ -104,14 +117,15 @@ def read_force_csv(path) -> tuple[np.ndarray, np.ndarray]:
     return force_table(cols["t"], cols["force"])
 
 
-def _step_function(hand, force):
-    """The integrator over one step, (x0, p = (t0, h, moment)) -> x(t0 + h) for x = (s, sdot), and the
-    model's acceleration and force as a Function of (x, tau, t0, h, moment)."""
+def _step_function(hand, force, contact=None):
+    """The integrator over one step, (x0, p = (t0, h, moment)) -> x(t0 + h) for x = (s, sdot) (with a
+    contact model also the cylinder's work, the contact's loss and the moment's work, J), and the
+    model's acceleration and force (and the contact's outputs) as a Function of (x, tau, t0, h, moment)."""
     claws = hand.claws
     fns = loop_functions(hand.loop)
     ratio = fns.role("ratio")
     p = ca.DM(parameter_vector(hand, fns.params))
-    x = ca.MX.sym("x", 2)
+    x = ca.MX.sym("x", 2 if contact is None else 6)
     tau = ca.MX.sym("tau")
     t0, h, moment = ca.MX.sym("t0"), ca.MX.sym("h"), ca.MX.sym("moment")
     t = t0 + h * tau
@@ -126,22 +140,36 @@ def _step_function(hand, force):
         F = ca.MX(float(force))
     r = ratio(s=x[0], params=p)
     g, g1 = r["dphi1_ds"], r["d2phi1_ds2"]
-    sddot = (F - claws * hand.J1 * g * g1 * x[1] ** 2 - claws * moment * g) / (claws * hand.J1 * g * g + hand.m_rod)
-    ode = ca.vertcat(x[1], sddot) * h
+    Q = 0.0
+    if contact is not None:
+        ct = contact.terms(x[0], x[1])
+        Q = ct["Q"]
+    sddot = (F + Q - claws * hand.J1 * g * g1 * x[1] ** 2 - claws * moment * g) / (claws * hand.J1 * g * g + hand.m_rod)
+    rates = [x[1], sddot]
+    outs = [sddot, F]
+    if contact is not None:
+        rates += [F * x[1], ct["loss_rate"], -claws * moment * g * x[1], -Q]
+        outs += [Q, ct["moment"], ct["energy"], claws * hand.J1 * g * g + hand.m_rod, *ct["normal"], *ct["gap"]]
+    ode = ca.vertcat(*rates) * h
     dae = {"x": x, "t": tau, "p": ca.vertcat(t0, h, moment), "ode": ode}
-    integ = ca.integrator("forward", "cvodes", dae, 0.0, 1.0, {"reltol": RTOL, "abstol": ATOL})
-    acc = ca.Function("acc", [x, tau, t0, h, moment], [sddot, F])
+    opts = {"reltol": RTOL, "abstol": ATOL}
+    if contact is not None:  # a stiff, lightly damped contact: BDF of order <= 2 (A-stable), more steps per call
+        opts.update({"max_multistep_order": 2, "max_num_steps": 200000, "reltol": CONTACT_RTOL, "abstol": CONTACT_ATOL})
+    integ = ca.integrator("forward", "cvodes", dae, 0.0, 1.0, opts)
+    acc = ca.Function("acc", [x, tau, t0, h, moment], outs)
     return integ, acc
 
 
-def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3) -> ForwardResult:
+def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3, pipe=None) -> ForwardResult:
     """Integrate the equivalent model from rest at the stroke start.
 
     ``force``: a constant cylinder force (N, positive extending), a CasADi Function of time (for
     example :func:`profile_force`), or a table ``(t, force)`` (s, N),
     interpolated by a cubic spline through its samples (linearly if there are fewer than 8) and
     held at its end values beyond them;
-    ``duration`` (s); ``moment`` (N*m per arm); ``dt`` (s) the output grid.
+    ``duration`` (s); ``moment`` (N*m per arm, Eq. 9's M: a generalized force -M on phi1); ``dt`` (s)
+    the output grid; ``pipe`` (a catalogue name, an outside diameter in m, or a Pipe): the claws
+    press on it after contact (module docstring).
     """
     for name, x, unit in (("duration", duration, "s"), ("dt", dt, "s")):
         if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0:
@@ -154,15 +182,25 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3)
         pass
     elif isinstance(force, bool) or not isinstance(force, (int, float)) or not math.isfinite(force):
         raise InputError(f"force: must be a finite number in N, got {force!r}")
-    integ, acc = _step_function(hand, force)
+    model = s_contact = None
+    hit = None
+    if pipe is not None:
+        from .contact.dynamics import contact_model
+        from .contact.solve import contact as solve_contact
+
+        model = contact_model(hand, pipe)
+        s_contact = solve_contact(hand, model.pipe).s_contact
+    integ, acc = _step_function(hand, force, model)
     s0, s1 = hand.stroke
     n = max(1, int(math.ceil(duration / dt - 1e-9)))
     h = duration / n
-    ts, xs = [0.0], [np.array([s0, 0.0])]
+    ts, xs = [0.0], [np.array([s0, 0.0] + ([0.0] * 4 if model else []))]
     end = "duration"
     for k in range(n):
         x0 = xs[-1]
         xf = np.asarray(integ(x0=x0, p=[ts[-1], h, moment])["xf"]).ravel()
+        if model is not None and hit is None and (xf[0] >= s_contact or xf[5] > 0):
+            hit = _first_contact(integ, x0, ts[-1], h, moment, s_contact)
         if not (s0 <= xf[0] <= s1):
             target = s1 if xf[0] > s1 else s0
             end = "stroke end" if target == s1 else "stroke start"
@@ -176,8 +214,36 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3)
         xs.append(xf)
     t = np.array(ts)
     X = np.array(xs)
-    a, F = (np.asarray(v).ravel() for v in acc.map(len(t))(X.T, 0.0, t, 1.0, moment))
-    return ForwardResult(hand.name, t, X[:, 0], X[:, 1], a, F, end)
+    outs = [np.asarray(v) for v in acc.map(len(t))(X.T, 0.0, t, 1.0, moment)]
+    a, F = (v.ravel() for v in outs[:2])
+    info = None
+    if model is not None:
+        Q, Mc, Ec, meq = (v.ravel() for v in outs[2:6])
+        faces = hand.claw.faces
+        normal = np.array([v.ravel() for v in outs[6:6 + faces]])
+        gaps = np.array([v.ravel() for v in outs[6 + faces:6 + 2 * faces]])
+        info = {
+            "pipe": model.pipe, "s_contact": s_contact,
+            "t_contact": None if hit is None else hit[0], "sdot_contact": None if hit is None else hit[1],
+            "clamp_force": hand.claws * np.sum(normal, axis=0), "contact_moment": Mc, "generalized_force": Q,
+            "normal_forces": normal, "gaps": gaps, "cylinder_work": X[:, 2], "contact_loss": X[:, 3],
+            "moment_work": X[:, 4], "impulse": X[:, 5], "kinetic_energy": 0.5 * meq * X[:, 1] ** 2, "contact_energy": Ec,
+        }
+    return ForwardResult(hand.name, t, X[:, 0], X[:, 1], a, F, end, info)
+
+
+def _first_contact(integ, x0, t0, h, moment, s_contact, parts: int = 64) -> tuple[float, float]:
+    """(t, sdot) where s first reaches ``s_contact`` within the step from ``t0`` (the claws may strike
+    and rebound inside one output step): sub-steps of h/parts, then Newton inside the first that crosses."""
+    x, t, hs = np.asarray(x0, dtype=float), t0, h / parts
+    for _ in range(parts):
+        xn = np.asarray(integ(x0=x, p=[t, hs, moment])["xf"]).ravel()
+        if xn[0] >= s_contact:
+            hc = _time_to_reach(integ, x, t, hs, moment, s_contact)
+            xc = np.asarray(integ(x0=x, p=[t, hc, moment])["xf"]).ravel()
+            return t + hc, float(xc[1])
+        x, t = xn, t + hs
+    return t, float(x[1])  # a graze shorter than a sub-step
 
 
 def _time_to_reach(integ, x0, t0, h, moment, target) -> float:

@@ -39,7 +39,9 @@ valve throttles it), so the negative part is lost, not credited; a small jerk te
 
 The moment may be a constant or a table against phi1. :func:`sequence` composes the three hands'
 minimum-time moves into the clamping sequence. ``end_arm_speed`` bounds the arm's angular speed at
-the end of a move (a gentle contact with the pipe) instead of bringing it to rest.
+the end of a move (a gentle contact with the pipe) instead of bringing it to rest; ``pipe`` (a
+catalogue name or an outside diameter in m) ends the move where the claws touch that pipe (its
+contact stroke, :func:`pipeclamp.contact.contact`) and reports the arm's speed there.
 """
 
 from __future__ import annotations
@@ -133,6 +135,9 @@ class OptimalMove:
     #: jerk in each interval (m/s^3) for time-domain solutions; None where the acceleration is
     #: constant in each interval (the over-the-stroke minimum-time solution)
     jerk: np.ndarray | None = None
+    #: with a pipe: where the move meets it (pipe, pipe_od, s_contact in m, the arm's and the
+    #: piston's speed there in rad/s and m/s)
+    contact: dict | None = None
 
     def sample(self, refine: int = 10):
         """(t, s, sdot, sddot) on a grid ``refine`` times finer, exact for constant acceleration per interval."""
@@ -181,6 +186,7 @@ class OptimalMove:
             "solve_time": self.solve_time,
             "limits": self.limits.as_dict(),
             "violation": self.violation,
+            "contact": self.contact,
         }
 
 
@@ -323,11 +329,31 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
     the jerk of any objective."""
     if objective not in OBJECTIVES:
         raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    pipe = options.pop("pipe", None)
+    if pipe is not None:
+        return _to_contact(hand, objective, pipe, options)
     if objective == "time" and options.get("jerk_max") is None and options.get("model", "equivalent") == "equivalent":
         for k in ("jerk_max", "duration", "model", "friction"):
             options.pop(k, None)
         return minimum_time(hand, **options)
     return time_domain(hand, objective, **options)
+
+
+def _to_contact(hand, objective, pipe, options) -> OptimalMove:
+    """The move from ``s_from`` (default the stroke start) to where the claws touch ``pipe``."""
+    from .contact.solve import contact as solve_contact
+
+    if options.get("s_to") is not None:
+        raise InputError("to: not with a pipe (the move ends where the claws touch it)")
+    ct = solve_contact(hand, pipe)
+    move = optimize(hand, objective, **{**options, "s_to": ct.s_contact})
+    info = {"pipe": ct.pipe.name, "pipe_od": ct.pipe.od, "s_contact": ct.s_contact,
+            "arm_speed_at_contact_rad_s": None, "piston_speed_at_contact_m_s": None}
+    if move.sdot.size:
+        v = float(move.sdot[-1])
+        v = 0.0 if abs(v) <= 1e-12 * max(1.0, float(np.max(np.abs(move.sdot)))) else v  # at rest, to rounding
+        info.update(piston_speed_at_contact_m_s=v, arm_speed_at_contact_rad_s=abs(v * float(hand.state(ct.s_contact).dphi1_ds)))
+    return OptimalMove(**{**move.__dict__, "contact": info})
 
 
 def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment: float = 0.0,

@@ -7,6 +7,12 @@ other on one time axis, in the paper's order (positioning, adjusting, master);
 (:mod:`pipeclamp.forward`). Each result has equal-length arrays (:meth:`Simulation.columns`) and
 a :meth:`Simulation.summary`: stroke reached, whether the rod returns to its start, the peak force,
 the peak reaction at each joint, the energy used.
+
+With a pipe (``pipe=``, a catalogue name or an outside diameter in m), a profile's move ends where
+the claws touch it (the contact stroke of :func:`pipeclamp.contact.contact`; the arm's speed there
+is reported), and a forward run goes on after contact with the claws pressing on the pipe
+(:mod:`pipeclamp.contact.dynamics`): the clamping force, the pipe's moment on each arm and the
+energy balance join the columns and the summary.
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ UNITS = {
     "t": "s", "s": "m", "sdot": "m/s", "sddot": "m/s^2", "phi1": "rad", "phi2": "rad", "dphi1": "rad/s",
     "dphi2": "rad/s", "ddphi1": "rad/s^2", "ddphi2": "rad/s^2", "force": "N",
     "reaction_pivot": "N", "reaction_arm_coupler": "N", "reaction_coupler_rod": "N", "reaction_rod_guide": "N",
-    "friction_power": "W",
+    "friction_power": "W", "moment": "N*m", "clamp_force": "N", "contact_moment": "N*m",
 }
 #: Tolerance for "the rod returns to its start", m.
 RETURN_TOLERANCE = 1e-9
@@ -49,6 +55,10 @@ class Simulation:
     events: tuple[float, ...] = ()
     notes: tuple[str, ...] = field(default=())
     end: str = ""
+    #: further columns (name -> array on t), e.g. the clamping force of a run with a pipe
+    extra: dict = field(default_factory=dict)
+    #: what happened at the pipe (see :meth:`summary`), None without a pipe
+    contact: dict | None = None
 
     def columns(self) -> dict[str, np.ndarray]:
         st = self.state
@@ -59,6 +69,8 @@ class Simulation:
             for k in st.reactions._fields:
                 cols[f"reaction_{k}"] = np.asarray(getattr(st.reactions, k), dtype=float)
             cols["friction_power"] = np.asarray(st.friction_power, dtype=float)
+        for k, v in self.extra.items():
+            cols[k] = np.asarray(v, dtype=float)
         return cols
 
     def summary(self) -> dict:
@@ -93,6 +105,8 @@ class Simulation:
         if self.end:
             out["end"] = self.end
             out["end_time_s"] = float(self.t[-1])
+        if self.contact is not None:
+            out["contact"] = dict(self.contact)
         return out
 
     def as_dict(self, summary: bool = True) -> dict:
@@ -125,16 +139,75 @@ def make_profile(hand, name: str, dt: float = P.DEFAULT_DT, ramp: float = P.DEFA
 
 
 def simulate(hand, profile: P.Profile, model: str = "equivalent", friction: bool = True, moment: float = 0.0,
-             t_offset: float = 0.0) -> Simulation:
-    """Inverse dynamics along ``profile``: the force (and reactions) needed at every time step."""
+             t_offset: float = 0.0, pipe=None, end_arm_speed: float | None = None) -> Simulation:
+    """Inverse dynamics along ``profile``: the force (and reactions) needed at every time step.
+
+    ``moment``: N*m per arm, as in Eq. 9 a generalized force -moment on phi1 (in the reference hands
+    phi1 falls as s grows, so a positive moment assists the extension); ``pipe``: the move ends where
+    the claws touch it; ``end_arm_speed`` (rad/s): the summary says whether the arm reaches the pipe
+    at most this fast.
+    """
     profile.check_stroke(hand)
+    contact = None
+    if pipe is not None:
+        profile, contact = _until_contact(hand, profile, pipe, end_arm_speed)
     st = hand.state(profile.s, profile.sdot, profile.sddot, moment, model=model, friction=friction)
     return Simulation(hand.name, model, friction, profile.name, profile.t + t_offset, st, hand.stroke,
-                      tuple(e + t_offset for e in profile.events), profile.notes)
+                      tuple(e + t_offset for e in profile.events), profile.notes, contact=contact)
+
+
+def _until_contact(hand, profile: P.Profile, pipe, end_arm_speed):
+    """The profile up to where the claws touch ``pipe`` (found exactly on a closed-form profile, by
+    linear interpolation between samples otherwise), and what happened there."""
+    from .contact.solve import contact as solve_contact
+
+    ct = solve_contact(hand, pipe)
+    sc = ct.s_contact
+    info = {"pipe": ct.pipe.name, "pipe_od_m": ct.pipe.od, "s_contact_m": sc, "t_contact_s": None,
+            "piston_speed_at_contact_m_s": None, "arm_speed_at_contact_rad_s": None}
+    reached = np.nonzero(profile.s >= sc)[0]
+    if len(reached) == 0:
+        info["note"] = (f"the profile stops {1e3 * (sc - float(np.max(profile.s))):.4g} mm short of the pipe "
+                        f"({ct.pipe.name}, contact at s = {sc:.6g} m)")
+        return profile, info
+    i = int(reached[0])
+    if i == 0:
+        tc, (s_, v, a) = float(profile.t[0]), (profile.s[0], profile.sdot[0], profile.sddot[0])
+    else:
+        t0, t1 = float(profile.t[i - 1]), float(profile.t[i])
+        if profile.motion is not None:
+            lo, hi = t0, t1
+            for _ in range(200):
+                mid = 0.5 * (lo + hi)
+                if float(profile.motion(mid)[0]) >= sc:
+                    hi = mid
+                else:
+                    lo = mid
+                if hi - lo <= 1e-15 * max(1.0, hi):
+                    break
+            tc = hi
+            s_, v, a = (float(x) for x in profile.motion(tc))
+        else:
+            w = (sc - profile.s[i - 1]) / (profile.s[i] - profile.s[i - 1])
+            tc = t0 + w * (t1 - t0)
+            v = profile.sdot[i - 1] + w * (profile.sdot[i] - profile.sdot[i - 1])
+            a = profile.sddot[i - 1] + w * (profile.sddot[i] - profile.sddot[i - 1])
+        s_ = sc
+    cut = P.Profile(profile.name, np.append(profile.t[:i], tc), np.append(profile.s[:i], min(s_, sc)),
+                    np.append(profile.sdot[:i], v), np.append(profile.sddot[:i], a),
+                    tuple(e for e in profile.events if e <= tc), profile.notes + (f"the move ends at the contact with "
+                                                                                   f"{ct.pipe.name}",))
+    arm = abs(float(hand.state(sc).dphi1_ds) * float(v))
+    info.update(t_contact_s=float(tc), piston_speed_at_contact_m_s=float(v), arm_speed_at_contact_rad_s=arm)
+    if end_arm_speed is not None:
+        info["end_arm_speed_rad_s"] = float(end_arm_speed)
+        info["within_end_arm_speed"] = bool(arm <= end_arm_speed)
+    return cut, info
 
 
 def simulate_cycle(design, profile: str = "table1", model: str = "equivalent", friction: bool = True,
-                   dt: float = P.DEFAULT_DT, ramp: float = P.DEFAULT_RAMP, moment: float = 0.0) -> list[Simulation]:
+                   dt: float = P.DEFAULT_DT, ramp: float = P.DEFAULT_RAMP, moment: float = 0.0, pipe=None,
+                   end_arm_speed: float | None = None) -> list[Simulation]:
     """The three hands in the paper's order on one time axis, each starting when the one before ends."""
     missing = [n for n in PAPER_ORDER if n not in design.hands]
     if missing:
@@ -142,17 +215,43 @@ def simulate_cycle(design, profile: str = "table1", model: str = "equivalent", f
     runs, t0 = [], 0.0
     for name in PAPER_ORDER:
         h = design.hand(name)
-        run = simulate(h, make_profile(h, profile, dt, ramp), model, friction, moment, t_offset=t0)
+        run = simulate(h, make_profile(h, profile, dt, ramp), model, friction, moment, t_offset=t0, pipe=pipe,
+                       end_arm_speed=end_arm_speed)
         runs.append(run)
         t0 = float(run.t[-1])
     return runs
 
 
-def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: float = P.DEFAULT_DT) -> Simulation:
-    """Forward dynamics (equivalent model) from rest at the stroke start under ``force``."""
-    r = forward(hand, force, duration, moment, dt)
-    st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, moment)
-    return Simulation(hand.name, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end)
+def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: float = P.DEFAULT_DT,
+                     pipe=None) -> Simulation:
+    """Forward dynamics (equivalent model) from rest at the stroke start under ``force``; with a
+    ``pipe`` the claws press on it after contact (the moment column is then the user's moment plus
+    the pipe's reaction on each arm)."""
+    r = forward(hand, force, duration, moment, dt, pipe=pipe)
+    if r.contact is None:
+        st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, moment)
+        return Simulation(hand.name, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end)
+    c = r.contact
+    total = moment + c["contact_moment"]
+    st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, total)
+    extra = {"moment": total, "clamp_force": c["clamp_force"], "contact_moment": c["contact_moment"]}
+    balance = c["cylinder_work"][-1] + c["moment_work"][-1] - c["kinetic_energy"][-1] - c["contact_energy"][-1] \
+        - c["contact_loss"][-1]
+    info = {"pipe": c["pipe"].name, "pipe_od_m": c["pipe"].od, "s_contact_m": c["s_contact"],
+            "t_contact_s": c["t_contact"], "piston_speed_at_contact_m_s": c["sdot_contact"],
+            "arm_speed_at_contact_rad_s": None if c["sdot_contact"] is None
+            else abs(float(hand.state(c["s_contact"]).dphi1_ds) * c["sdot_contact"]),
+            "peak_clamp_force_N": float(np.max(c["clamp_force"])), "final_clamp_force_N": float(c["clamp_force"][-1]),
+            "static_clamp_force_N": None,
+            "cylinder_work_J": float(c["cylinder_work"][-1]), "moment_work_J": float(c["moment_work"][-1]),
+            "kinetic_energy_J": float(c["kinetic_energy"][-1]), "contact_energy_J": float(c["contact_energy"][-1]),
+            "contact_loss_J": float(c["contact_loss"][-1]), "energy_balance_error_J": float(balance)}
+    if moment == 0.0 and r.force[-1] > 0:
+        from .contact.statics import clamp
+
+        info["static_clamp_force_N"] = clamp(hand, c["pipe"], force=float(r.force[-1])).clamp_force
+    return Simulation(hand.name, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end, extra=extra,
+                      contact=info)
 
 
 def write_csv(runs, path) -> None:

@@ -7,7 +7,7 @@ import math
 
 from ..design import load_design
 from ..state import FIELDS, STATE_FIELDS
-from .common import design_arg
+from .common import MOMENT_HELP, design_arg
 
 NAME = "eval"
 
@@ -18,10 +18,7 @@ def add_parser(sub) -> None:
     e.add_argument("--s", type=float, required=True, metavar="S", help="piston-rod coordinate s, m (within the hand's stroke)")
     e.add_argument("--sdot", type=float, default=0.0, metavar="V", help="piston-rod speed ds/dt, m/s (default 0)")
     e.add_argument("--sddot", type=float, default=0.0, metavar="A", help="piston-rod acceleration, m/s^2 (default 0)")
-    e.add_argument(
-        "--moment", type=float, default=0.0, metavar="M",
-        help="resisting moment on each arm, N*m: generalized force -M on phi1, as in Eq. 9 (default 0)",
-    )
+    e.add_argument("--moment", type=float, default=0.0, metavar="M", help=MOMENT_HELP)
     e.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent",
                    help="dynamic model: the paper's equivalent model (default) or the multibody model with joint "
                         "reactions (N, per claw) and friction power (W)")

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..design import load_design
 from ..errors import InputError
-from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, design_arg
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, MOMENT_HELP, design_arg, pipe_arg
 
 NAME = "optimize"
 
@@ -42,7 +42,8 @@ def add_parser(sub) -> None:
     o.add_argument("--speed-min", type=float, metavar="M_S",
                    help="retracting speed limit, m/s, negative (default: -pump flow / annulus area)")
     o.add_argument("--accel-max", type=float, metavar="M_S2", help="acceleration limit, m/s^2 (default: none)")
-    o.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
+    o.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
+    pipe_arg(o, "the move ends where the claws touch it (from the stroke start unless --from; not with --to)")
     o.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
                    help="end the move with the arm turning at most this fast, rad/s (a gentle contact), instead of at rest")
     o.add_argument("--intervals", type=int, default=100, metavar="N", help="intervals over the stroke (default 100)")
@@ -66,14 +67,16 @@ def run(args) -> int:
 
         if args.objective != "time":
             raise InputError("--sequence: minimizes the cycle time (--objective time)")
-        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals, **overrides)
+        extra = {"pipe": args.pipe} if args.pipe else {}
+        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals, **extra, **overrides)
         if args.json:
             print(json.dumps(seq.as_dict()))
         elif seq.status == "infeasible":
             print(f"pipeclamp: infeasible: {seq.message}", file=sys.stderr)
         else:
             for m, st in zip(seq.moves, seq.starts):
-                print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status})")
+                at = "" if m.contact is None else f", touches {m.contact['pipe']} at {m.contact['arm_speed_at_contact_rad_s']:.4g} rad/s"
+                print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status}){at}")
             print(f"cycle time {seq.cycle_time:.6g} s (overlap {seq.overlap:g} s)")
         return _status_code(seq.status)
     hand = design.hand(args.hand)
@@ -82,6 +85,8 @@ def run(args) -> int:
         extra["weights"] = parse_weights(args.weights)
     if args.model != "equivalent":
         extra.update(model=args.model, friction=not args.no_friction, duration=args.duration, jerk_max=args.jerk_max)
+    if args.pipe:
+        extra["pipe"] = args.pipe
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
                         end_arm_speed=args.end_arm_speed, **extra, **overrides)
     if args.plot and res.status != "infeasible":
@@ -97,6 +102,10 @@ def run(args) -> int:
         print(f"{hand.name}: {res.objective}-optimal move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
               f"{res.duration:.6g} s, objective {res.objective_value:.6g} {unit} (solved in {res.solve_time * 1e3:.1f} ms)")
         print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
+        if res.contact is not None:
+            c = res.contact
+            print(f"  ends at the contact with {c['pipe']} (s = {c['s_contact']:.6g} m): arm speed "
+                  f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s, piston speed {c['piston_speed_at_contact_m_s']:.6g} m/s")
         print("  largest relative violation on a 10x finer grid: "
               + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
         if res.status != "optimal":

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+import math
+import sys
 
 from ..design import load_design
 from ..errors import InputError
-from .common import design_arg
+from .common import EXIT_INFEASIBLE, EXIT_OK, MOMENT_HELP, design_arg, pipe_arg
 
 NAME = "simulate"
 
@@ -21,7 +23,12 @@ def add_parser(sub) -> None:
     m.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent", help="dynamic model")
     m.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     m.add_argument("--dt", type=float, default=1e-3, metavar="S", help="time step, s (default 0.001)")
-    m.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
+    m.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
+    pipe_arg(m, "a profile's move ends where the claws touch it (the arm speed there is reported); under --drive "
+                "force the claws then press on it through a stiff, damped contact")
+    m.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
+                   help="with --pipe and a profile: the arm must reach the pipe at most this fast, rad/s (exit status 3 "
+                        "if not)")
     m.add_argument("--drive", choices=("profile", "force"), default="profile",
                    help="follow a profile (inverse dynamics, default) or integrate under a given force")
     m.add_argument("--force", type=float, metavar="N", help="with --drive force: constant cylinder force, N")
@@ -40,6 +47,10 @@ def run(args) -> int:
     friction = not args.no_friction
     if args.all == bool(args.hand):
         raise InputError("simulate: give one HAND or --all")
+    if args.end_arm_speed is not None and args.pipe is None:
+        raise InputError("--end-arm-speed: needs --pipe SIZE (the arm's speed where the claws touch the pipe)")
+    if args.end_arm_speed is not None and (not math.isfinite(args.end_arm_speed) or args.end_arm_speed < 0):
+        raise InputError(f"--end-arm-speed: must be a finite number >= 0 rad/s, got {args.end_arm_speed!r}")
     if args.drive == "force":
         if args.all:
             raise InputError("--drive force: give one HAND, not --all")
@@ -55,12 +66,17 @@ def run(args) -> int:
             force = read_force_csv(args.force_csv)
         else:
             force = args.force
-        runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt)]
+        if args.end_arm_speed is not None:
+            raise InputError("--end-arm-speed: with a profile (under --drive force the motion follows from the force)")
+        runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt, pipe=args.pipe)]
     elif args.all:
-        runs = simulate_cycle(design, args.profile, args.model, friction, args.dt, args.ramp, args.moment)
+        runs = simulate_cycle(design, args.profile, args.model, friction, args.dt, args.ramp, args.moment, args.pipe,
+                              args.end_arm_speed)
     else:
         h = design.hand(args.hand)
-        runs = [simulate(h, make_profile(h, args.profile, args.dt, args.ramp), args.model, friction, args.moment)]
+        runs = [simulate(h, make_profile(h, args.profile, args.dt, args.ramp), args.model, friction, args.moment,
+                         pipe=args.pipe, end_arm_speed=args.end_arm_speed)]
+    too_fast = [r for r in runs if r.contact and r.contact.get("within_end_arm_speed") is False]
     if args.csv:
         write_csv(runs, args.csv)
     if args.plot:
@@ -82,7 +98,7 @@ def run(args) -> int:
                         cols.setdefault(k, []).extend(v)
             cols["summary"] = {"hands": [r.summary() for r in runs], "cycle_time_s": float(runs[-1].t[-1])}
             print(json.dumps(cols))
-        return 0
+        return _too_fast(too_fast)
     for r in runs:
         sm = r.summary()
         print(f"{r.hand}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
@@ -95,6 +111,31 @@ def run(args) -> int:
                   + f"; friction loss {sm['friction_loss_J']:.4g} J")
         if "end" in sm:
             print(f"  stopped: {sm['end']} at t = {sm['end_time_s']:.6g} s")
+        if "contact" in sm:
+            _print_contact(sm["contact"])
         for n in sm["notes"]:
             print(f"  note: {n}")
-    return 0
+    return _too_fast(too_fast)
+
+
+def _print_contact(c) -> None:
+    if c["t_contact_s"] is None:
+        print(f"  pipe {c['pipe']}: {c.get('note', 'not reached')}")
+        return
+    print(f"  pipe {c['pipe']}: contact at s = {c['s_contact_m']:.6g} m, t = {c['t_contact_s']:.6g} s; arm speed "
+          f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s, piston speed {c['piston_speed_at_contact_m_s']:.6g} m/s")
+    if "peak_clamp_force_N" in c:
+        stat = "" if c["static_clamp_force_N"] is None else f" (static clamp at the final force: {c['static_clamp_force_N']:.6g} N)"
+        print(f"  clamping force: peak {c['peak_clamp_force_N']:.6g} N, final {c['final_clamp_force_N']:.6g} N{stat}")
+        print(f"  energy: cylinder work {c['cylinder_work_J']:.6g} J = kinetic {c['kinetic_energy_J']:.6g} J + contact "
+              f"{c['contact_energy_J']:.6g} J + contact loss {c['contact_loss_J']:.6g} J"
+              + (f" - moment work {c['moment_work_J']:.6g} J" if c["moment_work_J"] else "")
+              + f" (balance {c['energy_balance_error_J']:.2g} J)")
+
+
+def _too_fast(runs) -> int:
+    for r in runs:
+        c = r.contact
+        print(f"pipeclamp: infeasible: hand '{r.hand}' reaches the pipe with the arm at {c['arm_speed_at_contact_rad_s']:.6g} "
+              f"rad/s, above --end-arm-speed {c['end_arm_speed_rad_s']:g} rad/s", file=sys.stderr)
+    return EXIT_INFEASIBLE if runs else EXIT_OK

@@ -27,6 +27,8 @@ GRIP_FRICTION = 0.2
 CONTACT_STIFFNESS = 1.0e8
 #: Default damping of one contact in the dynamic contact model, N*s/m.
 CONTACT_DAMPING = 5.0e3
+#: Default overlap at which the contact's damping is full (ADAMS IMPACT's dmax), m.
+DAMPING_DEPTH = 1.0e-6
 
 
 @dataclass(frozen=True)
@@ -61,8 +63,10 @@ class Claw:
 @dataclass(frozen=True)
 class ContactSettings:
     """The design's ``[contact]`` section: ``friction`` the grip friction coefficient between claws
-    and pipe (1); ``stiffness`` (N/m) and ``damping`` (N*s/m) of each contact in the dynamic model."""
+    and pipe (1); ``stiffness`` (N/m), ``damping`` (N*s/m) and ``damping_depth`` (m, the overlap
+    at which the damping is full) of each contact in the dynamic model."""
 
     friction: float = GRIP_FRICTION
     stiffness: float = CONTACT_STIFFNESS
     damping: float = CONTACT_DAMPING
+    damping_depth: float = DAMPING_DEPTH
