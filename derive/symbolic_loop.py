@@ -128,7 +128,8 @@ class SymbolicLoop:
             (s, "m", "piston-rod coordinate along the cylinder axis, increasing as the rod extends"),
             (sdot, "m/s", "piston-rod speed ds/dt"),
             (sddot, "m/s^2", "piston-rod acceleration d2s/dt2"),
-            (moment, "N*m", "resisting moment on each arm (generalized force -moment on phi1, Eq. 9)"),
+            (moment, "N*m", "moment M on each arm, a generalized force -M on phi1 (Eq. 9): M > 0 turns the arm "
+                            "toward decreasing phi1, which assists the extension where phi1 falls as s grows"),
         ]
         for pname, psym in self.params.items():
             unit = "m" if psym.is_positive else "rad"

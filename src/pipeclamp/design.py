@@ -270,8 +270,9 @@ class Hand:
         """Kinematics and cylinder force at piston coordinate(s) ``s``.
 
         Parameters (SI): ``s`` piston coordinate (m), ``sdot`` piston speed (m/s),
-        ``sddot`` piston acceleration (m/s^2), ``moment`` resisting moment on
-        each arm (N*m, generalized force -moment on phi1, as in Eq. 9). Scalars
+        ``sddot`` piston acceleration (m/s^2), ``moment`` the moment M on each
+        arm (N*m, a generalized force -M on phi1, as in Eq. 9: in the reference
+        hands phi1 falls as s grows, so M > 0 assists the extension). Scalars
         or numpy arrays (broadcast together). ``model="equivalent"`` (the
         paper's equivalent model) returns a :class:`~pipeclamp.state.HandState`;
         ``model="multibody"`` (every link's mass and inertia, joint reactions,

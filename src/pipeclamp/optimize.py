@@ -4,7 +4,8 @@ The move goes from s0 to s1 (m), at rest at both ends, under the limits :class:`
 cylinder force within [force_min, force_max] (N; by default the supply pressure on the bore, or
 on the annulus when retracting, less the return pressure on the other side), the piston speed
 within the pump-flow limits (flow / bore area extending, flow / annulus area retracting), an
-optional acceleration limit, the stroke, and a constant resisting moment on the arms.
+optional acceleration limit, the stroke, and a moment M on the arms (Eq. 9's: a generalized force
+-M on phi1; in the reference hands M < 0 resists the closing).
 
 Formulation, and why. The move is monotone, so it is posed over the stroke instead of over time
 (:func:`minimum_time`): with w = |sdot| and x = w**2 as the unknown function of the distance

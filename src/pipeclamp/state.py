@@ -11,7 +11,7 @@ FIELDS: dict[str, tuple[str, str]] = {
     "s": ("m", "piston-rod coordinate"),
     "sdot": ("m/s", "piston-rod speed"),
     "sddot": ("m/s^2", "piston-rod acceleration"),
-    "moment": ("N*m", "resisting moment per arm"),
+    "moment": ("N*m", "moment M per arm, generalized force -M on phi1 (Eq. 9)"),
     "phi1": ("rad", "arm angle"),
     "phi2": ("rad", "coupler angle"),
     "dphi1": ("rad/s", "arm angular velocity"),
@@ -31,7 +31,8 @@ class HandState(NamedTuple):
     """Kinematics and equivalent-model force of one hand (floats, or arrays of one shape).
 
     Attributes (SI): ``s`` piston coordinate (m), ``sdot`` (m/s), ``sddot``
-    (m/s^2), ``moment`` resisting moment per arm (N*m); ``phi1`` arm angle and
+    (m/s^2), ``moment`` the moment M on each arm (N*m, a generalized force -M on phi1 as in
+    Eq. 9: M > 0 assists the extension where phi1 falls as s grows); ``phi1`` arm angle and
     ``phi2`` coupler angle (rad, as the loop defines them), their rates
     ``dphi1``, ``dphi2`` (rad/s) and accelerations ``ddphi1``, ``ddphi2``
     (rad/s^2); ``dphi1_ds`` velocity ratio (rad/m) and ``d2phi1_ds2`` its
