@@ -3,8 +3,9 @@
 For each hand of a run, a row of panels: piston displacement and velocity against time (the
 paper's Figs. 7, 9, 11; the velocity is the piston speed of Fig. 14), the arm's angular velocity
 and acceleration against time (Figs. 8a, 10a, 12a; the angular rates of Fig. 16) and against the
-piston displacement (Figs. 8b, 10b, 12b), the driving force (Fig. 15) and, for the multibody
-model, the joint reactions (Fig. 17). Axes carry their units.
+piston displacement (Figs. 8b, 10b, 12b), the driving force (Fig. 15; with a pipe in the claws also
+the clamping force) and, for the multibody model, the joint reactions (Fig. 17). Axes carry their
+units.
 """
 
 from __future__ import annotations
@@ -64,6 +65,10 @@ def plot_runs(runs, path) -> Path:
         ax.set_xlabel("time (s)")
         ax.set_ylabel("driving force (N)")
         ax.legend(loc="best", fontsize=7)
+        if "clamp_force" in c:  # a run with a pipe: the clamping force of both claws
+            ax2 = ax.twinx()
+            ax2.plot(t, c["clamp_force"], color="C2", alpha=0.7)
+            ax2.set_ylabel("clamping force, both claws (N)", color="C2")
         ax.set_title(f"{r.hand}: driving force")
         if multibody:
             ax = row[4]

@@ -36,8 +36,18 @@ def _solution(hand, s):
     return hand.loop.solve(np.asarray(s, dtype=float), hand.geometry, hand.branch, hand.start_angles)
 
 
+_TOGGLES: dict[str, tuple | None] = {}
+
+
 def toggle_point(hand) -> tuple[float, str] | None:
-    """(s, kind) of the nearest dead point beyond the stroke's end (increasing s), or None."""
+    """(s, kind) of the nearest dead point beyond the stroke's end (increasing s), or None (cached by
+    the hand's digest)."""
+    if hand.digest not in _TOGGLES:
+        _TOGGLES[hand.digest] = _toggle_point(hand)
+    return _TOGGLES[hand.digest]
+
+
+def _toggle_point(hand) -> tuple[float, str] | None:
     s0, s1 = hand.stroke
     L = s1 - s0
     grid = np.linspace(s1, s1 + SEARCH_STROKES * L, SEARCH_POINTS)
