@@ -10,7 +10,7 @@ each contact face gives
 
 A pad or roller (point P, radius rho) touches when |C - P| = r + rho; a V-block face (a ray from
 the apex Q) when its distance from C equals r (where C projects behind the apex, onto the apex
-itself). The gap's rate with the piston coordinate follows from the Jacobian of the contact point,
+itself; where C lies behind a face's line, inside the claw, the overlap with that face). The gap's rate with the piston coordinate follows from the Jacobian of the contact point,
 the claw's material point at ``point`` turning with the arm, dT/ds = theta' * perp(T - O):
 
     d(gap)/ds = -normal . dT/ds = -theta' * ((T - O) x normal)          (2-D cross product)
@@ -53,7 +53,8 @@ def faces(claw, pivot, theta, center, r, ops=NumpyOps) -> list[dict]:
         nx, ny = side * uy, -side * ux
         t = dx * ux + dy * uy  # projection of C - Q on the face
         h = dx * nx + dy * ny  # signed distance of C from the face's line (> 0 inside the V)
-        on_face = t >= 0
+        # on the face where C projects onto it, or behind the face's line (C inside the claw: an overlap)
+        on_face = ops.either(t >= 0, h < 0)
         gap = ops.where(on_face, h - r, dist - r)
         nxe = ops.where(on_face, nx, dx / dist)
         nye = ops.where(on_face, ny, dy / dist)

@@ -114,8 +114,7 @@ class ClawKinematics:
         pos = self.position(s=s, params=p)
         rat = self.ratio(s=s, params=p)
         theta = linkage.arm_angle(self.hand.loop, self.mount, self.geometry, pos["phi1"], linkage.casadi_ops())
-        pivot = self.at(self.hand.stroke[0]).pivot
-        return theta, self.mount.arm_p1 * rat["dphi1_ds"], rat["dphi1_ds"], rat["d2phi1_ds2"], pivot
+        return theta, self.mount.arm_p1 * rat["dphi1_ds"], rat["dphi1_ds"], rat["d2phi1_ds2"], self.frame.pivot
 
 
 _CACHE: dict[str, ClawKinematics] = {}

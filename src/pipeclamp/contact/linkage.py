@@ -34,6 +34,10 @@ class NumpyOps:
     def where(c, a, b):
         return np.where(c, a, b)
 
+    @staticmethod
+    def either(a, b):
+        return np.logical_or(a, b)
+
 
 def casadi_ops():
     import casadi as ca
@@ -44,6 +48,10 @@ def casadi_ops():
         @staticmethod
         def where(c, a, b):
             return ca.if_else(c, a, b)
+
+        @staticmethod
+        def either(a, b):
+            return ca.logic_or(a, b)
 
     return CasadiOps
 

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -224,7 +224,7 @@ class Clamp:
     hold_torque: float
     arm_moment: float
     toggle_distance: float | None
-    _hand: object = None
+    _hand: object = field(default=None, repr=False, compare=False)
 
     @property
     def mechanical_advantage(self) -> float:
