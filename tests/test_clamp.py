@@ -140,6 +140,10 @@ def test_arm_moment_resists_the_closing(hand):
     # the pipe's reaction in Eq. 9's convention balances the cylinder: F = claws * M * g at rest
     assert c.arm_moment == pytest.approx(1000.0 / (hand.claws * g), rel=1e-9)
     assert c.arm_moment < 0  # in the reference hands phi1 falls as s grows: M < 0 resists the closing
+    # the claws' resultant along the symmetry line: both claws' normal forces projected on it
+    n = [f["normal"] for f in c.contact.faces]
+    along = sum(N * nn[0] for N, nn in zip(c.normal_forces[0], n)) * 2  # the line is the x axis here
+    assert c.line_force == pytest.approx(along, rel=1e-12)
 
 
 def test_mechanism_quality(hand):

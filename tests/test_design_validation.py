@@ -203,6 +203,7 @@ def test_hand_round_trips_through_json(design):
     for h in design:
         back = hand_from_json(h.to_json())
         assert back.digest == h.digest and back.branch == h.branch
+        assert back.claw == h.claw and back.pipe_center == h.pipe_center
         assert back.state(h.stroke[0] + 0.01, 0.02).force == pytest.approx(h.state(h.stroke[0] + 0.01, 0.02).force, rel=1e-15)
 
 

@@ -82,6 +82,7 @@ def run(args) -> int:
         print(f"  against the weight of a {hold['stand_length']:g} m stand ({hold['pipe_weight']:.6g} N): margin "
               f"{hold['holding_margin']:.4g}; safety factor {hold['safety_factor']:g} needs "
               f"{hold['pressure_for_safety_factor'] / 1e6:.4g} MPa")
+    print(f"  resultant on the pipe along the symmetry line: {cl.line_force:.6g} N (taken by what holds its centre)")
     print("  joint reactions per claw: " + ", ".join(f"{k} {v:.6g} N" for k, v in cl.reactions.items()))
     print(f"  the pipe's reaction on each arm: moment M = {cl.arm_moment:.6g} N*m (as in Eq. 9, a generalized force -M on "
           "phi1)")

@@ -207,7 +207,10 @@ class Clamp:
     the Newton-Euler balance; ``friction_reduction``: the share of the frictionless clamping force
     that joint friction takes (with ``joint_friction``); ``hold_axial`` (N) and ``hold_torque``
     (N*m): the grip's friction capacity along and about the pipe's axis; ``arm_moment``: the pipe's
-    reaction on each arm as the moment M of Eq. 9 (generalized force -M on phi1), N*m.
+    reaction on each arm as the moment M of Eq. 9 (generalized force -M on phi1), N*m;
+    ``line_force``: the claws' resultant on the pipe, N, along the symmetry line (positive in the
+    rod pin's direction of motion as s grows; across the line the mirror claws cancel), which
+    whatever holds the pipe's centre takes.
     """
 
     contact: Contact
@@ -224,6 +227,7 @@ class Clamp:
     hold_torque: float
     arm_moment: float
     toggle_distance: float | None
+    line_force: float = 0.0
     _hand: object = field(default=None, repr=False, compare=False)
 
     @property
@@ -273,6 +277,7 @@ class Clamp:
             "arm_moment": self.arm_moment,
             "reactions": self.reactions,
             "toggle_distance": self.toggle_distance,
+            "line_force": self.line_force,
             "faces": c.as_dict()["faces"],
         }
 
@@ -317,6 +322,8 @@ def clamp(hand, pipe, pressure: float | None = None, force: float | None = None,
                  for (t, n, _), N in zip(contacts, vw))
     from .mechanism import toggle_ahead
 
+    e = frame.rod_direction
+    along = sum(N * (n[0] * e[0] + n[1] * e[1]) for (_, n, _), N in zip(contacts, vw)) / math.hypot(*e)
     return Clamp(ct, F, p, bool(friction), normal, ne, total, float(hand.claws * sum(virtual_work(rates, half))),
                  bal.reaction_magnitudes(), settings.friction, settings.friction * total, settings.friction * torsion,
-                 -torque * kin.mount.arm_p1, toggle_ahead(hand, ct.s_contact), hand)
+                 -torque * kin.mount.arm_p1, toggle_ahead(hand, ct.s_contact), float(hand.claws * along), hand)
