@@ -38,8 +38,8 @@ from typing import Mapping
 
 import numpy as np
 
-from .errors import DesignError, InputError
 from .contact.claw import KINDS as CLAW_KINDS, Claw, ContactSettings
+from .errors import DesignError, InputError
 from .loop import LoopSpec, parse_loop
 
 #: Tolerance on the start angles when matching an assembly branch, deg.
