@@ -39,3 +39,8 @@ def printable(text) -> str:
     """``text`` for the terminal: characters that are not printable (controls, escapes) written as Python escapes."""
     s = str(text)
     return s if s.isprintable() else repr(s)[1:-1]
+
+
+class InfeasibleError(PipeclampError):
+    """What was asked cannot be done with this design (a pipe the claws cannot reach, ...): the
+    command line exits with status 3."""

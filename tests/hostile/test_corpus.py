@@ -36,7 +36,7 @@ def files(tmp_path_factory):
     (d / "many_vectors.toml").write_text(reference_design_text() + f"\n[loops.big]\nvectors = [{vec}]\n")
     text = reference_design_text()
     block = text[text.index("[hands.master]"):text.index("[hands.positioning]")]
-    extra = "".join(block.replace("[hands.master]", f"[hands.copy{i}]") for i in range(37))
+    extra = "".join(block.replace("[hands.master", f"[hands.copy{i}") for i in range(37))
     (d / "many_hands.toml").write_text(text + "\n" + extra)
     with open(d / "big.csv", "wb") as f:
         f.write(b"t,force\n0,1\n")

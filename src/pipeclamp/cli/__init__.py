@@ -4,14 +4,17 @@
 * ``eval HAND --s S ...``: kinematics and cylinder force at one point;
 * ``simulate``: work cycles (inverse dynamics) and forward runs;
 * ``optimize``: optimal piston moves and the clamping sequence;
+* ``clamp HAND --pipe SIZE``: contact stroke and static clamping force on a pipe; ``--chart``;
+* ``sea-state``: slip margins of the grip as the vessel moves, and the pressure they need;
 * ``equations``: the paper's equations checked (the generated report);
 * ``codegen --out DIR [--build]``: the C library of a design;
 * ``derive``: regenerate the generated tree (runs the SymPy derivation in a
   separate process; this runtime never imports SymPy).
 
 Each command module has ``NAME``, ``add_parser(subparsers)`` and ``run(args) -> exit status``.
-Every error prints one line on standard error: bad input exits with status 2, an infeasible
-move with 3, a solver failure with 4 (see :data:`.common.EXIT_HELP`).
+Every error prints one line on standard error: bad input exits with status 2, what the design
+cannot do (a pipe out of reach, an infeasible move) with 3, a solver failure with 4 (see
+:data:`.common.EXIT_HELP`).
 """
 
 from __future__ import annotations
@@ -23,12 +26,12 @@ import warnings
 
 import numpy as np
 
-from ..errors import PipeclampError
-from . import codegen, derive, equations, evaluate, hands, optimize, simulate
-from .common import EXIT_INPUT, Parser, option
+from ..errors import InfeasibleError, PipeclampError
+from . import clamp, codegen, derive, equations, evaluate, hands, optimize, sea_state, simulate
+from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, equations, codegen, derive)
+COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, equations, codegen, derive)
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
 
@@ -68,6 +71,9 @@ def main(argv=None) -> int:
             args = parser.parse_args(argv)
             runners = {cmd.NAME: cmd.run for cmd in COMMANDS}
             return runners[args.command](args)
+        except InfeasibleError as exc:
+            print(f"pipeclamp: infeasible: {_message(exc, args)}", file=sys.stderr)
+            return EXIT_INFEASIBLE
         except PipeclampError as exc:
             print(f"pipeclamp: error: {_message(exc, args)}", file=sys.stderr)
             return EXIT_INPUT

@@ -68,10 +68,22 @@ def check_rules(args, rules) -> None:
             raise InputError(f"{option(dest)}: only with {what}")
 
 
-def print_json(obj) -> None:
+def print_json(obj, indent: int | None = None) -> None:
     """Print ``obj`` as JSON; never ``NaN`` or ``Infinity`` (not JSON): such a result is an error."""
     try:
-        text = json.dumps(obj, allow_nan=False)
+        text = json.dumps(obj, allow_nan=False, indent=indent)
     except ValueError:
         raise InputError("the result holds a number that is not finite; check the inputs (an input far too large?)") from None
     print(text)
+
+
+#: The help text of every command's --moment (its sign is the paper's, Eq. 9).
+MOMENT_HELP = ("moment M on each arm, N*m (default 0): as in the paper's Eq. 9 a generalized force -M on phi1, so "
+               "M > 0 turns the arm toward decreasing phi1; in the reference hands phi1 falls as s grows, so there "
+               "M > 0 assists the extension (the closing) and M < 0 resists it, as a pipe's reaction does")
+
+
+def pipe_arg(p, what: str) -> None:
+    p.add_argument("--pipe", metavar="SIZE",
+                   help=f"a pipe in the claws: a catalogue name (2-3/8in ... 6-5/8in, e.g. 5in) or an outside diameter "
+                        f"in m; {what}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from ..design import load_design
-from .common import design_arg
+from .common import design_arg, print_json
 
 NAME = "equations"
 
@@ -28,7 +28,7 @@ def run(args) -> int:
         report["table1"] = [c.as_dict() for c in check_design(design)]
         report["table1_design"] = design.source
     if args.json:
-        print(json.dumps(report, indent=2))
+        print_json(report, indent=2)
         return 0
     print(f"The paper's equations, checked ({report['generator']}); full report: {generated.joinpath('equations.md')}")
     width = max(len(e["equation"]) for e in report["equations"])

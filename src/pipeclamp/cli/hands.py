@@ -1,16 +1,16 @@
-"""``pipeclamp hands``: the hands of a design, their loops, strokes, start angles, swings and the lowest
-hydraulic natural frequency of their drives."""
+"""``pipeclamp hands``: the hands of a design, their loops, strokes, start angles and swings, the lowest
+hydraulic natural frequency of their drives, the mechanism's quality over the stroke (transmission
+angle, mechanical advantage, toggle distance) and the pipe sizes each hand's claws reach."""
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
 
 from ..design import load_design
 from ..errors import printable
-from .common import design_arg
+from .common import design_arg, print_json
 
 NAME = "hands"
 
@@ -20,9 +20,15 @@ def add_parser(sub) -> None:
                                   "hydraulic natural frequency (Hz)")
     design_arg(h)
     h.add_argument("--json", action="store_true", help="print one JSON object")
+    h.add_argument("--plot", metavar="FILE.png",
+                   help="write the transmission angle, mechanical advantage and toggle distance over the stroke to a PNG")
 
 
 def run(args) -> int:
+    if args.plot is not None:
+        from ..plots import check_plot_path
+
+        check_plot_path(args.plot)
     design = load_design(args.design)
     rows = []
     for h in design:
@@ -41,9 +47,14 @@ def run(args) -> int:
             "natural_frequency_min_rad_s": w_h,
             "natural_frequency_min_Hz": w_h / (2 * math.pi),
             "natural_frequency_min_at_m": s_h,
+            **_quality_fields(h),
         })
+    if args.plot is not None:
+        from ..contact.plots import quality_plot
+
+        quality_plot(list(design), args.plot)
     if args.json:
-        print(json.dumps({"design": design.source, "hands": rows}, indent=2))
+        print_json({"design": design.source, "hands": rows}, indent=2)
         return 0
     print(f"design: {printable(design.source)}")
     print(f"{'hand':<12} {'loop':<6} {'stroke (m)':<18} {'phi1 (deg)':<18} {'swing (deg)':>11}  {'dphi1/ds (rad/m)':<18}"
@@ -55,4 +66,43 @@ def run(args) -> int:
             f"{r['dphi1_ds_rad_per_m'][0]:.3f} .. {r['dphi1_ds_rad_per_m'][1]:<9.3f}"
             f" {r['natural_frequency_min_Hz']:9.1f} at {r['natural_frequency_min_at_m']:.4f} m"
         )
+    print()
+    print("mechanism quality over the stroke (transmission angle: arm to coupler, 90 deg best; mechanical advantage:")
+    print("clamp force of both claws / cylinder force on the pipe touched at s; toggle: rod travel to the dead point)")
+    print(f"{'hand':<12} {'claw':<8} {'transmission (deg)':<19} {'mech. advantage':<16} {'toggle (mm)':<16} "
+          f"{'reach: outside diameter (m)':<28} pipes")
+    for r in rows:
+        ta = r["transmission_angle_deg_range"]
+        ma = r["mechanical_advantage_range"]
+        tg = r["toggle_distance_m_range"]
+        reach = r["reach"]
+        print(
+            f"{r['hand']:<12} {(r['claw'] or {}).get('kind', '-'):<8} {ta[0]:6.2f} .. {ta[1]:<9.2f} "
+            + (f"{ma[0]:.4f} .. {ma[1]:<6.4f} " if ma else f"{'-':<16} ")
+            + (f"{tg[0] * 1e3:6.2f} .. {tg[1] * 1e3:<6.2f} " if tg else f"{'-':<16} ")
+            + (f"{reach['od_min_m']:.4f} .. {reach['od_max_m']:<18.4f} {_span(reach['pipes'])}" if reach
+               else "no claw: no contact features")
+        )
     return 0
+
+
+def _span(names) -> str:
+    return f"{names[0]} .. {names[-1]}" if names else "none of the catalogue"
+
+
+def _quality_fields(h) -> dict:
+    from ..contact import quality
+
+    q = quality(h, 41).as_dict()
+    tg = [x for x in q["toggle_distance_m"] if x is not None]
+    out = {
+        "claw": None if h.claw is None else h.claw.to_table(),
+        "pipe_center_m": None if h.pipe_center is None else list(h.pipe_center),
+        "transmission_angle_deg_range": q["transmission_angle_range_deg"],
+        "mechanical_advantage_range": q["mechanical_advantage_range"],
+        "toggle_distance_m_range": [min(tg), max(tg)] if tg else None,
+        "toggle": q["toggle"],
+        "reach": None if h.claw is None else h.reach().as_dict(),
+        "quality": {k: q[k] for k in ("s", "transmission_angle_deg", "mechanical_advantage", "od_m", "toggle_distance_m")},
+    }
+    return out

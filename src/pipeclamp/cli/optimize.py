@@ -9,7 +9,7 @@ import numpy as np
 
 from ..design import load_design
 from ..errors import InputError
-from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, check_rules, design_arg, print_json
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, MOMENT_HELP, check_rules, design_arg, pipe_arg, print_json
 
 _ONE = "one HAND (not --sequence)"
 #: Options that only some combinations use: (option, when it applies, what it needs).
@@ -53,7 +53,8 @@ def add_parser(sub) -> None:
     o.add_argument("--speed-min", type=float, metavar="M_S",
                    help="retracting speed limit, m/s, negative (default: -pump flow / annulus area)")
     o.add_argument("--accel-max", type=float, metavar="M_S2", help="acceleration limit, m/s^2 (default: none)")
-    o.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
+    o.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
+    pipe_arg(o, "the move ends where the claws touch it (from the stroke start unless --from; not with --to)")
     o.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
                    help="end the move with the arm turning at most this fast, rad/s (a gentle contact), instead of at rest")
     o.add_argument("--intervals", type=int, default=100, metavar="N", help="intervals over the stroke (default 100)")
@@ -86,7 +87,8 @@ def run(args) -> int:
         if args.objective != "time":
             raise InputError("--sequence: minimizes the cycle time (--objective time)")
         seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals,
-                       end_arm_speed=args.end_arm_speed, **model, **overrides)
+                       end_arm_speed=args.end_arm_speed, **model, **overrides,
+                       **({"pipe": args.pipe} if args.pipe is not None else {}))
         if args.plot is not None and seq.status == "optimal":
             from ..plots import plot_runs
 
@@ -99,7 +101,8 @@ def run(args) -> int:
                   file=sys.stderr)
         else:
             for m, st in zip(seq.moves, seq.starts):
-                print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status})")
+                at = "" if m.contact is None else f", touches {m.contact['pipe']} at {m.contact['arm_speed_at_contact_rad_s']:.4g} rad/s"
+                print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status}){at}")
             print(f"cycle time {seq.cycle_time:.6g} s (overlap {seq.overlap:g} s)")
         return _status_code(seq.status)
     hand = design.hand(args.hand)
@@ -108,6 +111,8 @@ def run(args) -> int:
         extra["duration"] = args.duration
     if args.objective == "mix":
         extra["weights"] = parse_weights(args.weights)
+    if args.pipe is not None:
+        extra["pipe"] = args.pipe
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
                         end_arm_speed=args.end_arm_speed, **extra, **overrides)
     if args.plot is not None and res.status != "infeasible" and len(res.t) > 1:
@@ -123,6 +128,10 @@ def run(args) -> int:
         print(f"{hand.name}: {res.objective}-optimal move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
               f"{res.duration:.6g} s, objective {res.objective_value:.6g} {unit} (solved in {res.solve_time * 1e3:.1f} ms)")
         print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
+        if res.contact is not None:
+            c = res.contact
+            print(f"  ends at the contact with {c['pipe']} (s = {c['s_contact']:.6g} m): arm speed "
+                  f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s, piston speed {c['piston_speed_at_contact_m_s']:.6g} m/s")
         print("  largest relative violation on a 10x finer grid: "
               + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
     if res.status == "failed":

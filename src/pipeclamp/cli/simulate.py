@@ -3,11 +3,13 @@ hydraulic drive under a valve command or a position controller (``--drive valve`
 
 from __future__ import annotations
 
+import math
+import sys
 from pathlib import Path
 
 from ..design import load_design
 from ..errors import InputError
-from .common import check_rules, design_arg, print_json
+from .common import EXIT_INFEASIBLE, EXIT_OK, MOMENT_HELP, check_rules, design_arg, pipe_arg, print_json
 
 _FORCE, _VALVE = "--drive force", "--drive valve"
 
@@ -29,6 +31,9 @@ RULES = (
     ("no_friction", lambda a: a.model == "multibody", "--model multibody"),
     ("profile", lambda a: a.drive == "profile", "--drive profile (with --drive valve, --track PROFILE follows a profile)"),
     ("ramp", _ramped, "a table1-smooth or table1-smooth5 profile (--profile, or --track with --drive valve)"),
+    ("end_arm_speed", lambda a: a.pipe is not None and a.drive == "profile",
+     "--pipe SIZE and a profile (the arm's speed where the claws touch the pipe)"),
+    ("pipe", lambda a: a.drive in ("profile", "force"), "--drive profile or --drive force (the valve drive has no pipe yet)"),
 )
 
 NAME = "simulate"
@@ -46,7 +51,12 @@ def add_parser(sub) -> None:
     m.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     m.add_argument("--dt", type=float, default=1e-3, metavar="S",
                    help="time step, s (default 0.001); with --drive valve the output grid and the control period")
-    m.add_argument("--moment", type=float, default=0.0, metavar="NM", help="resisting moment on each arm, N*m")
+    m.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
+    pipe_arg(m, "a profile's move ends where the claws touch it (the arm speed there is reported); under --drive "
+                "force the claws then press on it through a stiff, damped contact")
+    m.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
+                   help="with --pipe and a profile: the arm must reach the pipe at most this fast, rad/s (exit status 3 "
+                        "if not)")
     m.add_argument("--drive", choices=("profile", "force", "valve"), default="profile",
                    help="follow a profile (inverse dynamics, default), integrate under a given force, or run the "
                         "hydraulic drive (valve, oil, cylinder) under a valve command or a position controller")
@@ -104,6 +114,8 @@ def run(args) -> int:
     ramp = 0.05 if args.ramp is None else args.ramp
     if args.drive == "valve":
         return _run_valve(args, design.hand(args.hand), ramp)
+    if args.end_arm_speed is not None and (not math.isfinite(args.end_arm_speed) or args.end_arm_speed < 0):
+        raise InputError(f"--end-arm-speed: must be a finite number >= 0 rad/s, got {args.end_arm_speed!r}")
     if args.drive == "force":
         if args.all:
             raise InputError("--drive force: give one HAND, not --all")
@@ -119,12 +131,15 @@ def run(args) -> int:
             force = read_force_csv(args.force_csv)
         else:
             force = args.force
-        runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt)]
+        runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt, pipe=args.pipe)]
     elif args.all:
-        runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment)
+        runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment, args.pipe,
+                              args.end_arm_speed)
     else:
         h = design.hand(args.hand)
-        runs = [simulate(h, make_profile(h, profile, args.dt, ramp), args.model, friction, args.moment)]
+        runs = [simulate(h, make_profile(h, profile, args.dt, ramp), args.model, friction, args.moment,
+                         pipe=args.pipe, end_arm_speed=args.end_arm_speed)]
+    too_fast = [r for r in runs if r.contact and r.contact.get("within_end_arm_speed") is False]
     if args.csv is not None:
         write_csv(runs, args.csv)
     if args.plot is not None:
@@ -146,7 +161,7 @@ def run(args) -> int:
                         cols.setdefault(k, []).extend(v)
             cols["summary"] = {"hands": [r.summary() for r in runs], "cycle_time_s": float(runs[-1].t[-1])}
             print_json(cols)
-        return 0
+        return _too_fast(too_fast)
     for r in runs:
         sm = r.summary()
         print(f"{r.hand}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
@@ -159,9 +174,34 @@ def run(args) -> int:
                   + f"; friction loss {sm['friction_loss_J']:.4g} J")
         if "end" in sm:
             print(f"  stopped: {sm['end']} at t = {sm['end_time_s']:.6g} s")
+        if "contact" in sm:
+            _print_contact(sm["contact"])
         for n in sm["notes"]:
             print(f"  note: {n}")
-    return 0
+    return _too_fast(too_fast)
+
+
+def _print_contact(c) -> None:
+    if c["t_contact_s"] is None:
+        print(f"  pipe {c['pipe']}: {c.get('note', 'not reached')}")
+        return
+    print(f"  pipe {c['pipe']}: contact at s = {c['s_contact_m']:.6g} m, t = {c['t_contact_s']:.6g} s; arm speed "
+          f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s, piston speed {c['piston_speed_at_contact_m_s']:.6g} m/s")
+    if "peak_clamp_force_N" in c:
+        stat = "" if c["static_clamp_force_N"] is None else f" (static clamp at the final force: {c['static_clamp_force_N']:.6g} N)"
+        print(f"  clamping force: peak {c['peak_clamp_force_N']:.6g} N, final {c['final_clamp_force_N']:.6g} N{stat}")
+        print(f"  energy: cylinder work {c['cylinder_work_J']:.6g} J = kinetic {c['kinetic_energy_J']:.6g} J + contact "
+              f"{c['contact_energy_J']:.6g} J + contact loss {c['contact_loss_J']:.6g} J"
+              + (f" - moment work {c['moment_work_J']:.6g} J" if c["moment_work_J"] else "")
+              + f" (balance {c['energy_balance_error_J']:.2g} J)")
+
+
+def _too_fast(runs) -> int:
+    for r in runs:
+        c = r.contact
+        print(f"pipeclamp: infeasible: hand '{r.hand}' reaches the pipe with the arm at {c['arm_speed_at_contact_rad_s']:.6g} "
+              f"rad/s, above --end-arm-speed {c['end_arm_speed_rad_s']:g} rad/s", file=sys.stderr)
+    return EXIT_INFEASIBLE if runs else EXIT_OK
 
 
 def _run_valve(args, hand, ramp: float) -> int:
