@@ -33,7 +33,8 @@ RULES = (
     ("ramp", _ramped, "a table1-smooth or table1-smooth5 profile (--profile, or --track with --drive valve)"),
     ("end_arm_speed", lambda a: a.pipe is not None and a.drive == "profile",
      "--pipe SIZE and a profile (the arm's speed where the claws touch the pipe)"),
-    ("pipe", lambda a: a.drive in ("profile", "force"), "--drive profile or --drive force (the valve drive has no pipe yet)"),
+    ("pipe", lambda a: not (a.drive == "valve" and (a.track is not None or a.model != "equivalent")),
+     "a profile, --drive force, or --drive valve with --valve/--valve-csv on the equivalent model"),
 )
 
 NAME = "simulate"
@@ -217,7 +218,7 @@ def _run_valve(args, hand, ramp: float) -> int:
         command = read_command_csv(csv_file) if csv_file is not None else check_command(args.valve, "--valve")
         source = f"csv:{Path(csv_file).name}" if csv_file is not None else None
         run = simulate_valve(hand, command, args.duration, args.moment, args.dt, model=args.model,
-                             source=source, friction=not args.no_friction)
+                             source=source, friction=not args.no_friction, pipe=args.pipe)
     if args.csv is not None:
         run.write_csv(args.csv)
     if args.plot is not None:
@@ -238,6 +239,14 @@ def _run_valve(args, hand, ramp: float) -> int:
     print(f"  energy from the supply {sm['supply_energy_J']:.6g} J: mechanical work {sm['mechanical_work_J']:.6g} J, "
           f"throttling loss {sm['throttling_loss_J']:.6g} J, compression {sm['compression_energy_J']:.6g} J")
     print(f"  lowest hydraulic natural frequency {sm['lowest_natural_frequency_Hz']:.4g} Hz")
+    if "contact" in sm:
+        c = sm["contact"]
+        if c["t_contact_s"] is None:
+            print(f"  pipe {c['pipe']}: not reached (contact at s = {c['s_contact_m']:.6g} m)")
+        else:
+            print(f"  pipe {c['pipe']}: contact at s = {c['s_contact_m']:.6g} m, t = {c['t_contact_s']:.6g} s; arm speed "
+                  f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s; clamping force at the end {c['final_clamp_force_N']:.6g} N "
+                  f"(bore at {c['pressure_bore_final_Pa'] * 1e-6:.4g} MPa), peak {c['peak_clamp_force_N']:.6g} N")
     if "tracking_error_max_m" in sm:
         print(f"  tracking error: max {sm['tracking_error_max_m'] * 1e3:.4g} mm at t = "
               f"{sm['tracking_error_max_time_s']:.4g} s, rms {sm['tracking_error_rms_m'] * 1e3:.4g} mm, at the end "

@@ -57,7 +57,7 @@ class Plant:
         length = hand.stroke[1] - hand.stroke[0]
         v_ref = v["Q_rated"] / v["A_bore"]
         self.state_scale = np.array([length, v_ref, 1.0, 2 * math.pi * v["bandwidth"], v["p_s"], v["p_s"], v["p_s"]])
-        energy = v["p_s"] * v["A_bore"] * length
+        energy = self.energy_scale = v["p_s"] * v["A_bore"] * length
         volume = v["A_bore"] * length
         self.integral_scale = np.array([energy if k.startswith("power") else volume for k in INTEGRALS])
         self._integrators: dict = {}
@@ -68,11 +68,12 @@ class Plant:
         res = self.functions.rhs(x=ca.DM(x), u=u, moment=moment, params=self._p)
         return {k: (np.asarray(val).ravel() if k == "xdot" else float(val)) for k, val in res.items()}
 
-    def outputs(self, X: np.ndarray, U: np.ndarray, moment: float) -> dict[str, np.ndarray]:
-        """The bookkeeping outputs along a trajectory: X (n, 7), U (n,)."""
+    def outputs(self, X: np.ndarray, U: np.ndarray, moment) -> dict[str, np.ndarray]:
+        """The bookkeeping outputs along a trajectory: X (n, 7), U (n,), moment (N*m per arm: a number, or n values)."""
         n = X.shape[0]
         f = self.functions.rhs.map(n)
-        res = f(x=X.T, u=np.asarray(U).reshape(1, n), moment=moment, params=ca.repmat(self._p, 1, n))
+        m = np.broadcast_to(np.asarray(moment, dtype=float), (n,)).reshape(1, n)
+        res = f(x=X.T, u=np.asarray(U).reshape(1, n), moment=m, params=ca.repmat(self._p, 1, n))
         return {k: np.asarray(val) if k == "xdot" else np.asarray(val).ravel() for k, val in res.items()}
 
     def jacobian(self, x, u: float, moment: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -125,26 +126,39 @@ class Plant:
         return np.array([s0, 0.0, 0.0, 0.0, self.values["p_s"], p_b, p_a])
 
     # ---- integration -------------------------------------------------------------------
-    def _dae(self, command):
-        """The scaled, augmented DAE; ``command`` is None (u a parameter) or a CasADi Function of t."""
+    def _dae(self, command, contact=None):
+        """The scaled, augmented DAE; ``command`` is None (u a parameter) or a CasADi Function of t.
+
+        With a ``contact`` (:class:`pipeclamp.contact.dynamics.ContactModel`) the claws press on the
+        pipe: its moment on each arm (Eq. 9's M) joins the given moment, and one more state
+        integrates the contact's loss (J), after the integrals."""
         nx, ni = len(STATE), len(INTEGRALS)
-        z = ca.MX.sym("z", nx + ni)
+        z = ca.MX.sym("z", nx + ni + (contact is not None))
         t = ca.MX.sym("t")
         p = ca.MX.sym("p", 2)  # u (used without a command function), moment
         xs = ca.DM(self.state_scale)
         u = p[0] if command is None else command(t)
-        res = self.functions.rhs(x=z[:nx] * xs, u=u, moment=p[1], params=self._p)
+        x = z[:nx] * xs
+        moment, extra = p[1], []
+        if contact is not None:
+            ct = contact.terms(x[0], x[1])
+            moment = moment + ct["moment"]
+            extra = [ct["loss_rate"] / self.energy_scale]
+        res = self.functions.rhs(x=x, u=u, moment=moment, params=self._p)
         rates = ca.vertcat(*[res[k] for k in INTEGRALS]) / ca.DM(self.integral_scale)
-        return {"x": z, "t": t, "p": p, "ode": ca.vertcat(res["xdot"] / xs, rates)}
+        return {"x": z, "t": t, "p": p, "ode": ca.vertcat(res["xdot"] / xs, rates, *extra)}
 
-    def integrator(self, tf, command=None, key=None):
-        """CVODES from t = 0 to the times ``tf`` (a float, or an increasing array: the output grid)."""
+    def integrator(self, tf, command=None, key=None, contact=None):
+        """CVODES from t = 0 to the times ``tf`` (a float, or an increasing array: the output grid);
+        with a ``contact`` the claws press on a pipe (see :meth:`_dae`)."""
         opts = {"reltol": RTOL, "abstol": ATOL, "max_num_steps": 1_000_000}
+        if contact is not None:  # a stiff, lightly damped contact: BDF of order <= 2 (A-stable)
+            opts["max_multistep_order"] = 2
         grid = np.atleast_1d(np.asarray(tf, dtype=float))
-        ck = None if key is None else (key, tuple(grid.tolist()))
+        ck = None if key is None or contact is not None else (key, tuple(grid.tolist()))
         if ck is not None and ck in self._integrators:
             return self._integrators[ck]
-        integ = ca.integrator(f"drive_{self.hand.name}", "cvodes", self._dae(command), 0.0, grid.tolist(), opts)
+        integ = ca.integrator(f"drive_{self.hand.name}", "cvodes", self._dae(command, contact), 0.0, grid.tolist(), opts)
         if ck is not None:
             self._integrators[ck] = integ
         return integ

@@ -26,6 +26,8 @@ COLUMNS = {
 }
 #: Extra arrays of a tracking run.
 TRACK_COLUMNS = {"s_ref": "m", "sdot_ref": "m/s", "tracking_error": "m"}
+#: Extra arrays of a run with a pipe.
+CONTACT_COLUMNS = {"clamp_force": "N", "contact_moment": "N*m"}
 #: Further columns in the CSV file.
 CSV_EXTRA = {"p_supply": "Pa", "seal_force": "N", "stop_force": "N", "q_supply": "m^3/s", "q_tank": "m^3/s"}
 #: The rod counts as at a stroke end within this distance of it, m.
@@ -56,6 +58,9 @@ class DriveRun:
     reference: dict | None = None
     notes: tuple[str, ...] = field(default=())
     model: str = "equivalent"
+    #: with a pipe: where the claws touched it, the clamping force (N) and the pipe's moment (N*m per
+    #: arm) along the grid under ``arrays``, the contact's energy and loss (J)
+    contact: dict | None = None
 
     def state(self, name: str) -> np.ndarray:
         return self.x[:, STATE.index(name)]
@@ -74,6 +79,8 @@ class DriveRun:
             c["s_ref"] = self.reference["s"]
             c["sdot_ref"] = self.reference["sdot"]
             c["tracking_error"] = self.reference["s"] - self.state("s")
+        if self.contact is not None:
+            c.update(self.contact["arrays"])
         return c
 
     def summary(self) -> dict:
@@ -134,6 +141,12 @@ class DriveRun:
                 "tracking_error_end_m": float(err[-1]),
                 "command_saturated_fraction": float(np.mean(np.abs(self.u) >= 1.0 - 1e-12)),
             })
+        if self.contact is not None:
+            c = {k: v for k, v in self.contact.items() if k != "arrays"}
+            # the pipe's work on the mechanism (part of the moment's) went into the contact's energy and loss
+            c["pressure_bore_final_Pa"] = float(self.state("p_bore")[-1])
+            c["cylinder_force_final_N"] = float(self.aux["force"][-1])
+            out["contact"] = c
         return _finite(out)
 
     def as_dict(self) -> dict:
@@ -149,7 +162,7 @@ class DriveRun:
         cols = self.columns()
         extra = {"p_supply": self.state("p_supply"), **{k: self.aux[k] for k in CSV_EXTRA if k in self.aux}}
         cols.update(extra)
-        units = {**COLUMNS, **TRACK_COLUMNS, **CSV_EXTRA}
+        units = {**COLUMNS, **TRACK_COLUMNS, **CONTACT_COLUMNS, **CSV_EXTRA}
         with atomic_output(path, option, newline="") as f:
             w = csv.writer(f)
             w.writerow([f"{k} ({units[k]})" for k in cols])
@@ -223,7 +236,7 @@ def no_load_speed(plant: Plant, u: float) -> float:
 
 def simulate_valve(hand, command, duration: float | None = None, moment: float = 0.0, dt: float = 1e-3,
                    s0: float | None = None, model: str = "equivalent", source: str | None = None,
-                   friction: bool = True) -> DriveRun:
+                   friction: bool = True, pipe=None) -> DriveRun:
     """Integrate the drive of ``hand`` under a valve command, from rest.
 
     ``command``: a constant in [-1, 1]; a table ``(t, u)`` (s, 1), interpolated linearly and held
@@ -233,8 +246,13 @@ def simulate_valve(hand, command, duration: float | None = None, moment: float =
     ``dt`` (s) the output grid. ``s0`` (m): the start, default the stroke start, or the stroke end
     when the command first opens the valve toward retraction. ``model``: ``"equivalent"`` (CVODES)
     or ``"multibody"`` (every link, joint friction unless ``friction=False``; a DAE for IDAS, see
-    :mod:`pipeclamp.drive.multibody`).
+    :mod:`pipeclamp.drive.multibody`). ``pipe`` (a catalogue name, an outside diameter in m, or a
+    :class:`~pipeclamp.pipes.Pipe`; equivalent model): the claws close on it and press on it through
+    the stiff, damped contact of :mod:`pipeclamp.contact.dynamics`, so that the clamping force rises
+    with the chamber pressure; the run reports the contact (:attr:`DriveRun.contact`).
     """
+    if pipe is not None and model != "equivalent":
+        raise InputError("pipe: the valve-driven contact runs on the equivalent model (omit model)")
     if model == "multibody":
         from .multibody import simulate_valve_multibody
 
@@ -253,29 +271,72 @@ def simulate_valve(hand, command, duration: float | None = None, moment: float =
     n = max(1, int(math.ceil(duration / dt - 1e-9)))
     grid = np.linspace(0.0, duration, n + 1)
     x0 = plant.initial_state(s0, moment)
-    integ = plant.integrator(grid[1:], command=fn)
+    contact = None
+    if pipe is not None:
+        from ..contact.dynamics import contact_model
+
+        contact = contact_model(hand, pipe)
+    integ = plant.integrator(grid[1:], command=fn, contact=contact)
     u_const = float(command) if fn is None else 0.0
+    z0 = plant.pack(x0) if contact is None else np.append(plant.pack(x0), 0.0)
     try:
-        res = integ(x0=plant.pack(x0), p=[u_const, moment])
+        res = integ(x0=z0, p=[u_const, moment])
     except RuntimeError as exc:
         raise InputError(f"hand '{hand.name}': the drive's integrator failed ({str(exc).splitlines()[0]})") from None
-    X, I = plant.unpack(res["xf"])
+    zf = np.asarray(res["xf"])
+    X, I = plant.unpack(zf[: len(STATE) + len(INTEGRALS)])
     X = np.vstack([x0, X])
     I = np.vstack([np.zeros(len(INTEGRALS)), I])
     U = np.full(len(grid), u_const) if fn is None else np.asarray(fn.map(len(grid))(grid.reshape(1, -1))).ravel()
-    return finish_run(plant, label, grid, X, U, I, moment)
+    if contact is None:
+        return finish_run(plant, label, grid, X, U, I, moment)
+    loss = np.concatenate([[0.0], zf[-1] * plant.energy_scale])
+    info = contact_along(hand, contact, grid, X, loss)
+    return finish_run(plant, label, grid, X, U, I, moment, contact=info)
 
 
-def finish_run(plant: Plant, label: str, t, X, U, I, moment, reference=None, notes=(), model="equivalent") -> DriveRun:
-    """A :class:`DriveRun` from the integrated arrays: bookkeeping outputs and the arm's kinematics."""
+def contact_along(hand, contact, t, X, loss) -> dict:
+    """The contact of a valve-driven run along its grid: clamping force (N, both claws), the pipe's
+    moment on each arm (N*m, Eq. 9's M), the contact's energy and loss (J), and where it began."""
+    from ..contact.solve import contact as solve_contact
+
+    s, v = ca.MX.sym("s"), ca.MX.sym("sdot")
+    terms = contact.terms(s, v)
+    fn = ca.Function("contact", [s, v], [ca.vertcat(*terms["normal"]), terms["moment"], terms["energy"]])
+    normal, moment, energy = (np.asarray(a) for a in fn.map(len(t))(X[:, 0].reshape(1, -1), X[:, 1].reshape(1, -1)))
+    s_contact = solve_contact(hand, contact.pipe).s_contact
+    touching = X[:, 0] >= s_contact
+    k = int(np.argmax(touching)) if np.any(touching) else None
+    t_c = v_c = None
+    if k is not None:
+        t_c = _crossing(t, X[:, 0], k, s_contact) if k > 0 else float(t[0])
+        v_c = float(np.interp(t_c, t, X[:, 1]))
+    clamp_force = hand.claws * np.sum(normal, axis=0)
+    return {
+        "pipe": contact.pipe.name, "pipe_od_m": contact.pipe.od, "s_contact_m": s_contact,
+        "t_contact_s": t_c, "piston_speed_at_contact_m_s": v_c,
+        "arm_speed_at_contact_rad_s": None if v_c is None else abs(float(hand.state(s_contact).dphi1_ds) * v_c),
+        "peak_clamp_force_N": float(np.max(clamp_force)), "final_clamp_force_N": float(clamp_force[-1]),
+        "contact_energy_J": float(energy.ravel()[-1]), "contact_loss_J": float(loss[-1]),
+        "arrays": {"clamp_force": clamp_force, "contact_moment": moment.ravel()},
+    }
+
+
+def finish_run(plant: Plant, label: str, t, X, U, I, moment, reference=None, notes=(), model="equivalent",
+               contact=None) -> DriveRun:
+    """A :class:`DriveRun` from the integrated arrays: bookkeeping outputs and the arm's kinematics.
+    ``moment``: the given moment, N*m per arm; ``contact``: what :func:`contact_along` reports (the
+    pipe's moment then adds to the given one)."""
     hand = plant.hand
-    aux = plant.outputs(X, np.clip(U, -1.0, 1.0), moment)
+    total = moment if contact is None else moment + contact["arrays"]["contact_moment"]
+    aux = plant.outputs(X, np.clip(U, -1.0, 1.0), total)
     aux.pop("xdot")
     s_k = np.clip(X[:, 0], *hand.stroke)
-    st = hand.state(s_k, X[:, 1], 0.0, moment)
+    st = hand.state(s_k, X[:, 1], 0.0, total)
     om = lowest_natural_frequency(hand, plant)[0]
     return DriveRun(hand.name, label, np.asarray(t, dtype=float), X, np.asarray(U, dtype=float), I, aux,
-                    np.asarray(st.phi1), np.asarray(st.dphi1), hand.stroke, moment, om, reference, tuple(notes), model)
+                    np.asarray(st.phi1), np.asarray(st.dphi1), hand.stroke, moment, om, reference, tuple(notes), model,
+                    contact)
 
 
 def _command(command, source):
