@@ -465,6 +465,24 @@ class Hand:
         raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
 
 
+class HandName(str):
+    """A hand's name (a ``str``: printed, compared and written to JSON as the name) that also gives the
+    hand's description: ``run.hand.stroke``, ``run.hand.cylinder.bore`` on a result."""
+
+    def __new__(cls, hand: "Hand"):
+        obj = str.__new__(cls, hand.name)
+        obj._hand = hand
+        return obj
+
+    def __getattr__(self, key):
+        if key.startswith("__"):
+            raise AttributeError(key)
+        return getattr(self._hand, key)
+
+    def __reduce__(self):
+        return (str, (str(self),))
+
+
 @dataclass(frozen=True)
 class Design:
     """A whole manipulator design: hands, hydraulics, friction and loop types."""

@@ -183,8 +183,11 @@ def table1_smooth(hand, ramp: float = DEFAULT_RAMP, kind: str = "step", dt: floa
     """Table 1 with each speed change an ADAMS STEP (``kind="step"``, cubic) or STEP5 (quintic) ramp.
 
     ``ramp`` (s) is the duration of each ramp; they are centred on the instants of Table 1's speed
-    changes, shifted by ramp/2 so that the motion starts at rest at t = 0. Extend and retract
-    distances are exactly Table 1's.
+    changes, shifted by ramp/2 so that the motion starts at rest at t = 0. The net distance of each
+    phase is exactly Table 1's (the ramps are symmetric about the instants of the changes), so the rod
+    ends where Table 1 ends it; but the rod turns during the middle ramp, before Table 1's extension is
+    complete, so its peak extension falls short of Table 1's, the more the longer the ramp (the master
+    hand: 41.464 of 41.600 mm at the default 0.05 s).
     """
     ramp = _positive("ramp", ramp, "s")
     ve, te, vr, tr, notes = _table1_phases(hand)

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import profiles as P
+from .design import HandName
 from .errors import InputError
 from .forward import forward
 
@@ -38,11 +39,18 @@ UNITS = {
 }
 #: Tolerance for "the rod returns to its start", m.
 RETURN_TOLERANCE = 1e-9
+#: The note of a run without a load: the force is then only the mechanism's inertia.
+NO_LOAD = ("no load applied (no moment, no pipe, no gravity): the force is only what the links' inertia needs; "
+           "add one with --moment M (N*m per arm) or --pipe SIZE")
 
 
 @dataclass(frozen=True)
 class Simulation:
-    """One hand's run: time grid, piston motion, kinematics, force (and reactions for multibody)."""
+    """One hand's run: time grid, piston motion, kinematics, force (and reactions for multibody).
+
+    Every column of :meth:`columns` is also an attribute: ``run.force``, ``run.s``, ``run.dphi1``
+    (SI units); ``run.hand`` is the hand's name and gives its description too (``run.hand.stroke``).
+    """
 
     hand: str
     model: str
@@ -59,7 +67,22 @@ class Simulation:
     #: what happened at the pipe (see :meth:`summary`), None without a pipe
     contact: dict | None = None
 
+    def __getattr__(self, name):
+        if name.startswith("_") or name in ("state", "extra", "t"):
+            raise AttributeError(name)
+        cols = self.columns()
+        if name in cols:
+            return cols[name]
+        raise AttributeError(f"'Simulation' has no attribute {name!r} (columns: {', '.join(cols)})")
+
+    def __repr__(self) -> str:
+        return (f"Simulation({str(self.hand)!r}, {self.source}, {self.model} model, t = {self.t[0]:.4g} .. "
+                f"{self.t[-1]:.4g} s, {len(self.t)} steps)")
+
     def columns(self) -> dict[str, np.ndarray]:
+        """Equal-length arrays by name, SI units (:data:`UNITS`): ``t``, ``s``, ``sdot``, ``sddot``, the
+        angles and their rates, ``force``; for the multibody model ``reaction_<joint>`` (N per claw) and
+        ``friction_power`` (W); with a pipe ``clamp_force``, ``contact_moment`` and ``moment``."""
         st = self.state
         cols = {"t": self.t}
         for k in ("s", "sdot", "sddot", "phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force"):
@@ -73,6 +96,11 @@ class Simulation:
         return cols
 
     def summary(self) -> dict:
+        """The run in numbers (SI units, in the keys' names): duration, stroke reached, whether a cycle
+        returns to its start (None for a run that is not a cycle), peak force and when, the energy
+        used (the integral of F*sdot where positive) and the net work, the peak reaction at each joint
+        and the friction loss (multibody), where and why a forward run stopped, the contact (with a
+        pipe), and notes (what was adjusted, the speed jumps of Table 1, a run without a load)."""
         c = self.columns()
         s0, s1 = self.stroke
         power = c["force"] * c["sdot"]
@@ -85,7 +113,7 @@ class Simulation:
             "duration_s": float(self.t[-1] - self.t[0]),
             "stroke_reached_m": float(np.max(c["s"]) - s0),
             "stroke_length_m": float(s1 - s0),
-            "returns_to_start": bool(abs(c["s"][-1] - c["s"][0]) <= RETURN_TOLERANCE),
+            "returns_to_start": bool(abs(c["s"][-1] - c["s"][0]) <= RETURN_TOLERANCE) if self.is_cycle else None,
             "end_offset_m": float(c["s"][-1] - c["s"][0]),
             "peak_force_N": float(abs(c["force"][i])),
             "peak_force_time_s": float(self.t[i]),
@@ -106,7 +134,14 @@ class Simulation:
             out["end_time_s"] = float(self.t[-1])
         if self.contact is not None:
             out["contact"] = dict(self.contact)
+        if self.contact is None and not np.any(np.asarray(self.state.moment)):
+            out["notes"].append(NO_LOAD)
         return out
+
+    @property
+    def is_cycle(self) -> bool:
+        """Whether the run is a work cycle meant to return to its start (a Table 1 profile to its end)."""
+        return self.source.startswith("table1") and self.contact is None
 
     def as_dict(self, summary: bool = True) -> dict:
         """JSON-ready: equal-length arrays under their names, the multibody model's reactions as an
@@ -137,21 +172,29 @@ def make_profile(hand, name: str, dt: float = P.DEFAULT_DT, ramp: float = P.DEFA
     raise InputError(f"profile: must be table1, table1-smooth or table1-smooth5, got {name!r}")
 
 
-def simulate(hand, profile: P.Profile, model: str = "equivalent", friction: bool = True, moment: float = 0.0,
-             t_offset: float = 0.0, pipe=None, end_arm_speed: float | None = None) -> Simulation:
+def simulate(hand, profile, model: str = "equivalent", friction: bool = True, moment: float = 0.0,
+             t_offset: float = 0.0, pipe=None, end_arm_speed: float | None = None, dt: float = P.DEFAULT_DT,
+             ramp: float = P.DEFAULT_RAMP) -> Simulation:
     """Inverse dynamics along ``profile``: the force (and reactions) needed at every time step.
+
+    ``profile``: a :class:`~pipeclamp.profiles.Profile`, or a name (``table1``, ``table1-smooth``,
+    ``table1-smooth5``: :func:`make_profile` with ``dt`` and ``ramp``, s).
 
     ``moment``: N*m per arm, as in Eq. 9 a generalized force -moment on phi1 (in the reference hands
     phi1 falls as s grows, so a positive moment assists the extension); ``pipe``: the move ends where
     the claws touch it; ``end_arm_speed`` (rad/s): the summary says whether the arm reaches the pipe
     at most this fast.
     """
+    if isinstance(profile, str):
+        profile = make_profile(hand, profile, dt, ramp)
+    elif not isinstance(profile, P.Profile):
+        raise InputError(f"profile: expected a profile or its name (table1, table1-smooth, table1-smooth5), got {profile!r}")
     profile.check_stroke(hand)
     contact = None
     if pipe is not None:
         profile, contact = _until_contact(hand, profile, pipe, end_arm_speed)
     st = hand.state(profile.s, profile.sdot, profile.sddot, moment, model=model, friction=friction)
-    return Simulation(hand.name, model, friction, profile.name, profile.t + t_offset, st, hand.stroke,
+    return Simulation(HandName(hand), model, friction, profile.name, profile.t + t_offset, st, hand.stroke,
                       tuple(e + t_offset for e in profile.events), profile.notes, contact=contact)
 
 
@@ -229,7 +272,7 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
     r = forward(hand, force, duration, moment, dt, pipe=pipe)
     if r.contact is None:
         st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, moment)
-        return Simulation(hand.name, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end)
+        return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end)
     c = r.contact
     total = moment + c["contact_moment"]
     st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, total)
@@ -249,7 +292,7 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
         from .contact.statics import clamp
 
         info["static_clamp_force_N"] = clamp(hand, c["pipe"], force=float(r.force[-1])).clamp_force
-    return Simulation(hand.name, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end, extra=extra,
+    return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end, extra=extra,
                       contact=info)
 
 

@@ -166,8 +166,9 @@ def run(args) -> int:
     for r in runs:
         sm = r.summary()
         print(f"{r.hand}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
-        print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm; "
-              f"returns to start: {'yes' if sm['returns_to_start'] else 'no (%+.3f mm)' % (sm['end_offset_m'] * 1e3)}")
+        back = "" if sm["returns_to_start"] is None else "; returns to start: " + (
+            "yes" if sm["returns_to_start"] else "no (%+.3f mm)" % (sm["end_offset_m"] * 1e3))
+        print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm{back}")
         print(f"  peak |force| {sm['peak_force_N']:.4g} N at t = {sm['peak_force_time_s']:.4g} s; "
               f"energy used {sm['energy_used_J']:.4g} J")
         if "peak_reactions_N" in sm:
