@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from pipeclamp.errors import PipeclampError
@@ -89,6 +90,12 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("pipeclamp: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
+        if os.environ.get("PIPECLAMP_DEBUG"):
+            raise
+        print(f"pipeclamp: internal error in the derivation: {type(exc).__name__}: {' '.join(str(exc).split())} "
+              "(please report it; PIPECLAMP_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 1
     return 0
 
 

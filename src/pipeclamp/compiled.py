@@ -41,6 +41,7 @@ from .cache import entry as cache_entry
 from .errors import GeneratedCodeError, InputError, shown
 from .functions import packaged_dir
 from .params import parameter_keys, parameter_vector
+from .progress import working
 
 #: The outputs of ``pipeclamp_<hand>_eval_full``, in order.
 FULL_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "dphi1_ds", "d2phi1_ds2")
@@ -172,7 +173,8 @@ def _sources(hand) -> tuple[Path, list[dict] | None]:
 
     def generate(tmp: Path) -> None:
         cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen-loop", "--name", name, "--out", str(tmp)]
-        proc = subprocess.run(cmd, input=source, text=True, capture_output=True, timeout=600)
+        with working(f"generating the C of loop '{name}' (first use, then cached)"):
+            proc = subprocess.run(cmd, input=source, text=True, capture_output=True, timeout=600)
         if proc.returncode != 0:
             last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
             raise GeneratedCodeError(f"generating C for loop '{name}' failed: {last}")
@@ -220,7 +222,8 @@ def build_library(src: Path) -> Path:
         for n, data in sources.items():
             (tmp / n).write_bytes(data)
         cmd = [*cc, *LIBRARY_FLAGS, "-o", "libpipeclamp.so", *(n for n in names if n.endswith(".c")), "-lm"]
-        proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
+        with working("compiling the C library (first use, then cached)"):
+            proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
         if proc.returncode != 0:
             raise GeneratedCodeError(f"compiling {src} failed: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from .cache import cache_dir, derive_fingerprint, key_of
+from .cache import derive_fingerprint, key_of
 from .cache import entry as cache_entry
 from .errors import GeneratedCodeError
 from .loop import LoopSpec
@@ -101,10 +101,12 @@ def _functions(name: str, digest: str, source: str) -> LoopFunctions:
 
 
 def _derive_into(folder: Path, name: str, source: str) -> None:
-    print(f"pipeclamp: deriving loop '{name}' (first use; cached in {cache_dir()})", file=sys.stderr)
+    from .progress import working
+
     cmd = [sys.executable, "-m", "pipeclamp_derive", "loop", "--name", name, "--out", str(folder)]
     try:
-        proc = subprocess.run(cmd, input=source, text=True, capture_output=True, timeout=600)
+        with working(f"deriving loop '{name}' (first use, then cached)"):
+            proc = subprocess.run(cmd, input=source, text=True, capture_output=True, timeout=600)
     except (OSError, subprocess.TimeoutExpired) as exc:
         raise GeneratedCodeError(f"deriving loop '{name}' failed: {exc}") from None
     if proc.returncode != 0:

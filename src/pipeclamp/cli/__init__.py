@@ -26,6 +26,7 @@ import warnings
 
 import numpy as np
 
+from .. import progress
 from ..errors import InfeasibleError, PipeclampError
 from . import clamp, codegen, derive, equations, evaluate, hands, optimize, sea_state, simulate
 from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
@@ -48,6 +49,9 @@ def build_parser() -> Parser:
     sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
     for cmd in COMMANDS:
         cmd.add_parser(sub)
+    for name, p in sub.choices.items():
+        p.add_argument("--quiet", action="store_true",
+                       help="no progress line on the terminal (it is off anyway when standard error is not a terminal)")
     return ap
 
 
@@ -57,7 +61,7 @@ def _message(exc: BaseException, args) -> str:
     m = re.match(r"([a-z][a-z0-9_]*)(?=[: ])", text)
     if m and args is not None:
         dest = _ALIASES.get(m.group(1), m.group(1))
-        if dest in vars(args) and dest not in ("hand", "command", "given", "design"):
+        if dest in vars(args) and dest not in ("hand", "command", "given", "design", "quiet"):
             text = option(dest) + text[m.end():]
     return text
 
@@ -69,6 +73,9 @@ def main(argv=None) -> int:
         warnings.simplefilter("ignore")  # numbers are checked; no numpy warning reaches the terminal
         try:
             args = parser.parse_args(argv)
+            progress.set_quiet(args.quiet)
+            if args.quiet:
+                os.environ["PIPECLAMP_QUIET"] = "1"  # for the derivation's processes too
             runners = {cmd.NAME: cmd.run for cmd in COMMANDS}
             return runners[args.command](args)
         except InfeasibleError as exc:

@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 from ..design import load_design
+from ..progress import working
 from .common import design_arg
 
 NAME = "codegen"
@@ -29,7 +30,8 @@ def run(args) -> int:
     cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen", "--out", args.out] + (["--force"] if args.force else [])
     if args.design:
         cmd += ["--design", args.design]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
+    with working("generating the C library"):
+        proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         print(proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "pipeclamp: error: codegen failed", file=sys.stderr)
         return proc.returncode
@@ -37,9 +39,11 @@ def run(args) -> int:
     if args.build:
         from ..compiled import build_folder, check_folder
 
-        for p in build_folder(args.out, force=args.force):
+        with working("building and checking it"):
+            built = build_folder(args.out, force=args.force)
+            worst = check_folder(design, args.out)
+        for p in built:
             print(p)
-        worst = check_folder(design, args.out)
         for name, err in worst.items():
             print(f"check {name}: largest relative difference from the CasADi functions {err:.2e}")
         from ..drive.compiled import check_drive_folder

@@ -23,9 +23,13 @@ def run(args) -> int:
     cmd = [sys.executable, "-m", "pipeclamp_derive", "all", "--out", args.out] + (["--force"] if args.force else [])
     if args.design:
         cmd += ["--design", args.design]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
+    from ..progress import enabled
+
+    # on a terminal the derivation shows its progress there (and one line on an error); else its one
+    # line is passed on
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=None if enabled() else subprocess.PIPE, text=True)
     print(proc.stdout, end="")
-    if proc.returncode != 0:
+    if proc.returncode != 0 and proc.stderr is not None:
         lines = proc.stderr.strip().splitlines()
         print(lines[-1] if lines else "pipeclamp: error: derive failed", file=sys.stderr)
     return proc.returncode

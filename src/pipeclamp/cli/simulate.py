@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..design import load_design
 from ..errors import InputError
+from ..progress import working
 from .common import EXIT_INFEASIBLE, EXIT_OK, MOMENT_HELP, check_rules, design_arg, pipe_arg, print_json
 
 _FORCE, _VALVE = "--drive force", "--drive valve"
@@ -132,14 +133,18 @@ def run(args) -> int:
             force = read_force_csv(args.force_csv)
         else:
             force = args.force
-        runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt, pipe=args.pipe)]
+        with working(f"forward run of hand '{args.hand}'"):
+            runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt,
+                                     pipe=args.pipe)]
     elif args.all:
-        runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment, args.pipe,
-                              args.end_arm_speed)
+        with working("simulating the cycle"):
+            runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment, args.pipe,
+                                  args.end_arm_speed)
     else:
         h = design.hand(args.hand)
-        runs = [simulate(h, make_profile(h, profile, args.dt, ramp), args.model, friction, args.moment,
-                         pipe=args.pipe, end_arm_speed=args.end_arm_speed)]
+        with working(f"simulating hand '{h.name}'"):
+            runs = [simulate(h, make_profile(h, profile, args.dt, ramp), args.model, friction, args.moment,
+                             pipe=args.pipe, end_arm_speed=args.end_arm_speed)]
     too_fast = [r for r in runs if r.contact and r.contact.get("within_end_arm_speed") is False]
     if args.csv is not None:
         write_csv(runs, args.csv)
@@ -213,13 +218,15 @@ def _run_valve(args, hand, ramp: float) -> int:
     from ..drive.run import read_command_csv
 
     if args.track is not None:
-        run = track(hand, track_profile(hand, args.track, args.dt, ramp), args.moment, args.dt)
+        with working(f"tracking {args.track} with hand '{hand.name}'"):
+            run = track(hand, track_profile(hand, args.track, args.dt, ramp), args.moment, args.dt)
     else:
         csv_file = args.valve_csv
         command = read_command_csv(csv_file) if csv_file is not None else check_command(args.valve, "--valve")
         source = f"csv:{Path(csv_file).name}" if csv_file is not None else None
-        run = simulate_valve(hand, command, args.duration, args.moment, args.dt, model=args.model,
-                             source=source, friction=not args.no_friction, pipe=args.pipe)
+        with working(f"running the drive of hand '{hand.name}'"):
+            run = simulate_valve(hand, command, args.duration, args.moment, args.dt, model=args.model,
+                                 source=source, friction=not args.no_friction, pipe=args.pipe)
     if args.csv is not None:
         run.write_csv(args.csv)
     if args.plot is not None:
