@@ -18,7 +18,7 @@ import json
 import os
 import sys
 
-from pipeclamp.errors import PipeclampError
+from pipeclamp.errors import PipeclampError, internal_error_line
 
 
 def _out(p, default=None, help_text="output folder"):
@@ -93,8 +93,7 @@ def main(argv=None) -> int:
     except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
         if os.environ.get("PIPECLAMP_DEBUG"):
             raise
-        print(f"pipeclamp: internal error in the derivation: {type(exc).__name__}: {' '.join(str(exc).split())} "
-              "(please report it; PIPECLAMP_DEBUG=1 shows the traceback)", file=sys.stderr)
+        print(internal_error_line(exc, " in the derivation"), file=sys.stderr)
         return 1
     return 0
 

@@ -53,3 +53,17 @@ def read_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = ()
         if not np.all(np.isfinite(cols[name])):
             raise InputError(f"{where}: column {name} holds a value that is not finite")
     return cols
+
+
+def time_series(t, values, what: str, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """A time series checked: ``t`` (s) and ``values`` of one length (at least 2), finite, t from 0 s or
+    later and increasing strictly. ``what`` names the series and ``name`` its values in errors."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if t.ndim != 1 or t.shape != v.shape or len(t) < 2:
+        raise InputError(f"{what}: needs matching t and {name} columns with at least 2 samples")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+        raise InputError(f"{what}: every t and {name} must be a finite number")
+    if t[0] < 0 or np.any(np.diff(t) <= 0):
+        raise InputError(f"{what}: t must start at 0 s or later and increase strictly")
+    return t, v

@@ -44,3 +44,10 @@ def printable(text) -> str:
 class InfeasibleError(PipeclampError):
     """What was asked cannot be done with this design (a pipe the claws cannot reach, ...): the
     command line exits with status 3."""
+
+
+def internal_error_line(exc: BaseException, where: str = "") -> str:
+    """The one line for an unexpected error (a bug): its type and message, and how to see the traceback."""
+    text = " ".join(str(exc).split())
+    return (f"pipeclamp: internal error{where}: {type(exc).__name__}: {text} "
+            "(please report it; PIPECLAMP_DEBUG=1 shows the traceback)")

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .csvio import read_columns
+from .csvio import read_columns, time_series
 from .errors import InputError
 from .functions import loop_functions
 from .params import parameter_vector
@@ -102,15 +102,7 @@ class ForwardResult:
 
 def force_table(t, force) -> tuple[np.ndarray, np.ndarray]:
     """Validate a force time series (t in s, increasing; force in N, finite)."""
-    t = np.asarray(t, dtype=float)
-    f = np.asarray(force, dtype=float)
-    if t.ndim != 1 or t.shape != f.shape or len(t) < 2:
-        raise InputError("force table: needs matching t and force columns with at least 2 samples")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
-        raise InputError("force table: every t and force must be a finite number")
-    if np.any(np.diff(t) <= 0) or t[0] < 0:
-        raise InputError("force table: t must start at 0 s or later and increase strictly")
-    return t, f
+    return time_series(t, force, "force table", "force")
 
 
 def read_force_csv(path) -> tuple[np.ndarray, np.ndarray]:

@@ -27,7 +27,7 @@ import warnings
 import numpy as np
 
 from .. import progress
-from ..errors import InfeasibleError, PipeclampError
+from ..errors import InfeasibleError, PipeclampError, internal_error_line
 from . import clamp, codegen, derive, equations, evaluate, hands, optimize, sea_state, simulate
 from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
 
@@ -99,6 +99,5 @@ def main(argv=None) -> int:
         except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
             if os.environ.get("PIPECLAMP_DEBUG"):
                 raise
-            print(f"pipeclamp: internal error: {type(exc).__name__}: {_message(exc, None)} "
-                  "(please report it; PIPECLAMP_DEBUG=1 shows the traceback)", file=sys.stderr)
+            print(internal_error_line(exc), file=sys.stderr)
             return 1

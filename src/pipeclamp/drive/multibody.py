@@ -19,8 +19,8 @@ import numpy as np
 from ..errors import InputError
 from ..functions import multibody_function
 from ..params import parameter_vector
-from .plant import INTEGRALS, STATE, Plant
-from .run import _command, _default_duration, _positive, check_moment, finish_run
+from .plant import INTEGRALS, STATE
+from .run import finish_run, run_setup
 
 #: Tolerances of IDAS on the scaled states.
 RTOL, ATOL = 1e-9, 1e-10
@@ -28,15 +28,7 @@ RTOL, ATOL = 1e-9, 1e-10
 
 def simulate_valve_multibody(hand, command, duration, moment, dt, s0, source, friction: bool = True):
     """:func:`pipeclamp.drive.simulate_valve` on the multibody model (same arguments)."""
-    plant = Plant(hand)
-    moment = check_moment(moment)
-    dt = _positive("dt", dt, "s")
-    fn, label, first = _command(command, source)
-    if duration is None:
-        duration = _default_duration(plant, command)
-    duration = _positive("duration", duration, "s")
-    if s0 is None:
-        s0 = hand.stroke[1] if first < 0 else hand.stroke[0]
+    plant, moment, dt, fn, label, duration, s0 = run_setup(hand, command, duration, moment, dt, s0, source)
     mb, names = multibody_function(hand.loop)
     pm = parameter_vector(hand, names)
     if not friction:

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..csvio import read_columns
+from ..csvio import read_columns, time_series
 from ..errors import InputError
 from .plant import INTEGRALS, STATE, Plant, check_command
 
@@ -202,14 +202,7 @@ def check_moment(moment) -> float:
 
 def command_table(t, u) -> tuple[np.ndarray, np.ndarray]:
     """Validate a valve command table: t (s) from 0 or later, increasing; u in [-1, 1]."""
-    t = np.asarray(t, dtype=float)
-    u = np.asarray(u, dtype=float)
-    if t.ndim != 1 or t.shape != u.shape or len(t) < 2:
-        raise InputError("valve command table: needs matching t and u columns with at least 2 samples")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(u))):
-        raise InputError("valve command table: every t and u must be a finite number")
-    if t[0] < 0 or np.any(np.diff(t) <= 0):
-        raise InputError("valve command table: t must start at 0 s or later and increase strictly")
+    t, u = time_series(t, u, "valve command table", "u")
     if np.any(np.abs(u) > 1.0):
         bad = float(u[np.abs(u) > 1.0][0])
         raise InputError(f"valve command table: u must be in [-1, 1], got {bad:g}")
@@ -259,15 +252,7 @@ def simulate_valve(hand, command, duration: float | None = None, moment: float =
         return simulate_valve_multibody(hand, command, duration, moment, dt, s0, source, friction)
     if model != "equivalent":
         raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
-    plant = Plant(hand)
-    moment = check_moment(moment)
-    dt = _positive("dt", dt, "s")
-    fn, label, first = _command(command, source)
-    if duration is None:
-        duration = _default_duration(plant, command)
-    duration = _positive("duration", duration, "s")
-    if s0 is None:
-        s0 = hand.stroke[1] if first < 0 else hand.stroke[0]
+    plant, moment, dt, fn, label, duration, s0 = run_setup(hand, command, duration, moment, dt, s0, source)
     n = max(1, int(math.ceil(duration / dt - 1e-9)))
     grid = np.linspace(0.0, duration, n + 1)
     x0 = plant.initial_state(s0, moment)
@@ -320,6 +305,21 @@ def contact_along(hand, contact, t, X, loss) -> dict:
         "contact_energy_J": float(energy.ravel()[-1]), "contact_loss_J": float(loss[-1]),
         "arrays": {"clamp_force": clamp_force, "contact_moment": moment.ravel()},
     }
+
+
+def run_setup(hand, command, duration, moment, dt, s0, source):
+    """The checked arguments of a run under a valve command: (plant, moment, dt, command function or
+    None, label, duration, s0); see :func:`simulate_valve` for their defaults."""
+    plant = Plant(hand)
+    moment = check_moment(moment)
+    dt = _positive("dt", dt, "s")
+    fn, label, first = _command(command, source)
+    if duration is None:
+        duration = _default_duration(plant, command)
+    duration = _positive("duration", duration, "s")
+    if s0 is None:
+        s0 = hand.stroke[1] if first < 0 else hand.stroke[0]
+    return plant, moment, dt, fn, label, duration, s0
 
 
 def finish_run(plant: Plant, label: str, t, X, U, I, moment, reference=None, notes=(), model="equivalent",
