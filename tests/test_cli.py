@@ -106,3 +106,42 @@ def test_console_script_installed():
         pytest.skip("package not installed with its entry point")
     p = subprocess.run([exe, "eval", "positioning", "--s", "0.22", "--json"], capture_output=True, text=True)
     assert p.returncode == 0 and json.loads(p.stdout)["hand"] == "positioning"
+
+
+def test_equations_in_the_terminal_are_plain_text(capsys):
+    assert main(["equations"]) == 0
+    out = capsys.readouterr().out
+    assert "\\" not in out and "phi1dot^2" in out and "(l1 w cos(phi1))/R" in out
+
+
+def test_every_command_help_says_what_it_does_and_shows_defaults():
+    from pipeclamp.cli import COMMANDS, build_parser
+
+    ap = build_parser()
+    sub = next(a for a in ap._actions if a.dest == "command")
+    for cmd in COMMANDS:
+        help_text = sub.choices[cmd.NAME].format_help()
+        first = help_text.split("\n\n")[1].strip()
+        assert first and first[0].isupper(), (cmd.NAME, first)
+        for action in sub.choices[cmd.NAME]._actions:
+            if action.option_strings and action.default not in (None, False) and action.help != "==SUPPRESS==" \
+                    and action.dest != "help":
+                assert "default" in sub.choices[cmd.NAME]._get_formatter()._get_help_string(action), (cmd.NAME, action.dest)
+    assert "(default: 0.001)" in sub.choices["simulate"].format_help() or "default 0.001" in sub.choices["simulate"].format_help()
+
+
+def test_hands_table_aligns_long_names(capsys, tmp_path):
+    from conftest import REFERENCE_TEXT
+
+    f = tmp_path / "d.toml"
+    f.write_text(REFERENCE_TEXT.replace("[hands.adjusting", "[hands.adjusting_hand_with_a_long_name"))
+    assert main(["hands", "--design", str(f)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    table = lines[1:5]
+    starts = {line.index("eq") for line in table[1:]}
+    assert len(starts) == 1 and table[0].index("loop") == starts.pop()
+
+
+def test_a_missing_value_is_not_reported_as_none():
+    p = run("optimize", "master", "--objective", "energy")
+    assert p.returncode == 2 and "got None" not in p.stderr

@@ -49,15 +49,21 @@ def build_parser() -> Parser:
     sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
     for cmd in COMMANDS:
         cmd.add_parser(sub)
+    helps = {a.dest: a.help for a in sub._choices_actions}
     for name, p in sub.choices.items():
         p.add_argument("--quiet", action="store_true",
                        help="no progress line on the terminal (it is off anyway when standard error is not a terminal)")
+        if p.description is None and helps.get(name):  # --help starts with what the command does
+            text = helps[name]
+            p.description = text[0].upper() + text[1:] + ("" if text.endswith(".") else ".")
     return ap
 
 
 def _message(exc: BaseException, args) -> str:
     """The one line for an error: a message that starts with a parameter's name names its option."""
     text = " ".join(str(exc).split()) or type(exc).__name__
+    if text.endswith(", got None"):  # a value not given is not a value
+        text = text[: -len(", got None")] + " (not given)"
     m = re.match(r"([a-z][a-z0-9_]*)(?=[: ])", text)
     if m and args is not None:
         dest = _ALIASES.get(m.group(1), m.group(1))

@@ -24,16 +24,28 @@ EXIT_HELP = (
 _NEGATIVE_NUMBER = re.compile(r"^-(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$|^-(?:inf|infinity|nan)$", re.I)
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """Help that shows every option's default (unless its text already says it), units as given."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS) or not action.option_strings:
+            return text
+        return f"{text} (default: {action.default})"
+
+
 class Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line with exit status 2 (no usage dump).
 
     Negative numbers are values, also in scientific notation (``--force-min -1e5``); options are
-    never abbreviated; the options given on the command line are recorded in ``args.given``.
+    never abbreviated; the options given on the command line are recorded in ``args.given``; the
+    help shows each option's default.
     """
 
     def __init__(self, *a, **kw):
         kw.setdefault("allow_abbrev", False)
         kw.setdefault("epilog", EXIT_HELP)
+        kw.setdefault("formatter_class", HelpFormatter)
         super().__init__(*a, **kw)
         self._negative_number_matcher = _NEGATIVE_NUMBER
 

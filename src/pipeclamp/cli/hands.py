@@ -57,11 +57,13 @@ def run(args) -> int:
         print_json({"design": design.source, "hands": rows}, indent=2)
         return 0
     print(f"design: {printable(design.source)}")
-    print(f"{'hand':<12} {'loop':<6} {'stroke (m)':<18} {'phi1 (deg)':<18} {'swing (deg)':>11}  {'dphi1/ds (rad/m)':<18}"
-          f" {'omega_h min (Hz)':>16}")
+    wh = max(4, *(len(r["hand"]) for r in rows)) + 1  # columns as wide as the longest name
+    wl = max(4, *(len(r["loop"]) for r in rows)) + 1
+    print(f"{'hand':<{wh}} {'loop':<{wl}} {'stroke (m)':<18} {'phi1 (deg)':<18} {'swing (deg)':>11}  "
+          f"{'dphi1/ds (rad/m)':<18} {'omega_h min (Hz)':>16}")
     for r in rows:
         print(
-            f"{r['hand']:<12} {r['loop']:<6} {r['stroke_m'][0]:.4f} .. {r['stroke_m'][1]:<8.4f} "
+            f"{r['hand']:<{wh}} {r['loop']:<{wl}} {r['stroke_m'][0]:.4f} .. {r['stroke_m'][1]:<8.4f} "
             f"{r['phi1_deg'][0]:7.3f} .. {r['phi1_deg'][1]:<7.3f} {r['swing_deg']:11.3f}  "
             f"{r['dphi1_ds_rad_per_m'][0]:.3f} .. {r['dphi1_ds_rad_per_m'][1]:<9.3f}"
             f" {r['natural_frequency_min_Hz']:9.1f} at {r['natural_frequency_min_at_m']:.4f} m"
@@ -69,7 +71,7 @@ def run(args) -> int:
     print()
     print("mechanism quality over the stroke (transmission angle: arm to coupler, 90 deg best; mechanical advantage:")
     print("clamp force of both claws / cylinder force on the pipe touched at s; toggle: rod travel to the dead point)")
-    print(f"{'hand':<12} {'claw':<8} {'transmission (deg)':<19} {'mech. advantage':<16} {'toggle (mm)':<16} "
+    print(f"{'hand':<{wh}} {'claw':<8} {'transmission (deg)':<19} {'mech. advantage':<16} {'toggle (mm)':<16} "
           f"{'reach: outside diameter (m)':<28} pipes")
     for r in rows:
         ta = r["transmission_angle_deg_range"]
@@ -77,7 +79,7 @@ def run(args) -> int:
         tg = r["toggle_distance_m_range"]
         reach = r["reach"]
         print(
-            f"{r['hand']:<12} {(r['claw'] or {}).get('kind', '-'):<8} {ta[0]:6.2f} .. {ta[1]:<9.2f} "
+            f"{r['hand']:<{wh}} {(r['claw'] or {}).get('kind', '-'):<8} {ta[0]:6.2f} .. {ta[1]:<9.2f} "
             + (f"{ma[0]:.4f} .. {ma[1]:<6.4f} " if ma else f"{'-':<16} ")
             + (f"{tg[0] * 1e3:6.2f} .. {tg[1] * 1e3:<6.2f} " if tg else f"{'-':<16} ")
             + (f"{reach['od_min_m']:.4f} .. {reach['od_max_m']:<18.4f} {_span(reach['pipes'])}" if reach

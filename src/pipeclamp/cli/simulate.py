@@ -42,7 +42,8 @@ NAME = "simulate"
 
 
 def add_parser(sub) -> None:
-    m = sub.add_parser(NAME, help="a work cycle: a motion profile through a dynamic model, or forward dynamics under a force")
+    m = sub.add_parser(NAME, help="a work cycle: a motion profile through a dynamic model, forward dynamics under a "
+                                  "force, or the hydraulic drive under a valve command or a position controller")
     m.add_argument("hand", nargs="?", help="hand name (or --all)")
     m.add_argument("--all", action="store_true", help="the three hands on one time axis: positioning, adjusting, master")
     m.add_argument("--profile", choices=("table1", "table1-smooth", "table1-smooth5"),
