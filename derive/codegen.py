@@ -21,6 +21,7 @@ stamps, no absolute paths, so regenerating gives the same bytes.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import tempfile
@@ -73,7 +74,12 @@ class _Kernel:
 
 
 def _c_double(x: float) -> str:
-    return f"{float(x):.17g}"
+    """A double as a C literal: the shortest text that reads back to the same number (``0.2``, not
+    ``0.20000000000000001``); always with a point or an exponent, so that C reads a double."""
+    text = repr(float(x))
+    if not math.isfinite(float(x)):
+        raise ValueError(f"not a finite double: {x!r}")
+    return text if any(c in text for c in ".eE") else text + ".0"
 
 
 def _loop_entry(spec) -> dict:

@@ -23,7 +23,7 @@ static int pipeclamp_all_finite(const double *x, int n) {
 }
 
 /* ---- hand "master" ---- */
-/* angle ranges over the stroke: phi1 1.3272892047111404 +- 0.18757 rad (arctangent of degree 7 in t^2); phi2 -0.27778797690018409 +- 0.0450926 rad (arctangent of degree 4 in t^2) */
+/* angle ranges over the stroke: phi1 1.3272892047111404 +- 0.18757 rad (arctangent of degree 7 in t^2); phi2 -0.2777879769001841 +- 0.0450926 rad (arctangent of degree 4 in t^2) */
 
 int pipeclamp_master_eval(double s, double sdot, double sddot, double moment, double out[PIPECLAMP_EVAL_N]) {
   double buf[PIPECLAMP_EVAL_N];
@@ -76,13 +76,13 @@ int pipeclamp_master_eval_n(size_t n, const double *s, size_t s_inc, const doubl
 
 void pipeclamp_master_params(double params[PIPECLAMP_EQ1_N_PARAMS]) {
   params[0] = 0.12;
-  params[1] = 0.20000000000000001;
-  params[2] = 0.059999999999999998;
-  params[3] = 1;
+  params[1] = 0.2;
+  params[2] = 0.06;
+  params[3] = 1.0;
   params[4] = 1.4948570510406234;
-  params[5] = -0.30288443839109591;
+  params[5] = -0.3028844383910959;
   params[6] = 0.12;
-  params[7] = 5;
+  params[7] = 5.0;
 }
 
 /* ---- hand "positioning" ---- */
@@ -138,18 +138,18 @@ int pipeclamp_positioning_eval_n(size_t n, const double *s, size_t s_inc, const 
 }
 
 void pipeclamp_positioning_params(double params[PIPECLAMP_EQ1_N_PARAMS]) {
-  params[0] = 0.10000000000000001;
-  params[1] = 0.17999999999999999;
-  params[2] = 0.050000000000000003;
-  params[3] = 1;
-  params[4] = 1.3065534780429551;
-  params[5] = -0.26146777524127052;
-  params[6] = 0.059999999999999998;
+  params[0] = 0.1;
+  params[1] = 0.18;
+  params[2] = 0.05;
+  params[3] = 1.0;
+  params[4] = 1.306553478042955;
+  params[5] = -0.2614677752412705;
+  params[6] = 0.06;
   params[7] = 2.5;
 }
 
 /* ---- hand "adjusting" ---- */
-/* angle ranges over the stroke: phi1 2.1901276000781458 +- 0.298661 rad (arctangent of degree 9 in t^2); phi2 3.2022255077968032 +- 0.160434 rad (arctangent of degree 7 in t^2) */
+/* angle ranges over the stroke: phi1 2.1901276000781458 +- 0.298661 rad (arctangent of degree 9 in t^2); phi2 3.202225507796803 +- 0.160434 rad (arctangent of degree 7 in t^2) */
 
 int pipeclamp_adjusting_eval(double s, double sdot, double sddot, double moment, double out[PIPECLAMP_EVAL_N]) {
   double buf[PIPECLAMP_EVAL_N];
@@ -201,14 +201,14 @@ int pipeclamp_adjusting_eval_n(size_t n, const double *s, size_t s_inc, const do
 }
 
 void pipeclamp_adjusting_params(double params[PIPECLAMP_EQ3_N_PARAMS]) {
-  params[0] = 0.10000000000000001;
-  params[1] = 0.14000000000000001;
+  params[0] = 0.1;
+  params[1] = 0.14;
   params[2] = 0.16;
-  params[3] = -1;
-  params[4] = 2.4687856802384989;
+  params[3] = -1.0;
+  params[4] = 2.468785680238499;
   params[5] = 3.0617962001886125;
-  params[6] = 0.050000000000000003;
-  params[7] = 2;
+  params[6] = 0.05;
+  params[7] = 2.0;
 }
 
 /* ---- loop type "eq1", parametric ---- */

@@ -122,9 +122,9 @@ int pipeclamp_eq3_eval_parametric_n(const double params[PIPECLAMP_EQ3_N_PARAMS],
     size_t s_inc, const double *sdot, size_t sdot_inc, const double *sddot, size_t sddot_inc, const double *moment,
     size_t moment_inc, double *out, size_t ld, size_t *failed);
 
-/* ---- hand "master": loop eq1, stroke [0.20000000000000001, 0.24160000000000001] m, digest 19e20a4fe54b2719 ---- */
-#define PIPECLAMP_MASTER_S_MIN 0.20000000000000001
-#define PIPECLAMP_MASTER_S_MAX 0.24160000000000001
+/* ---- hand "master": loop eq1, stroke [0.2, 0.2416] m, digest 19e20a4fe54b2719 ---- */
+#define PIPECLAMP_MASTER_S_MIN 0.2
+#define PIPECLAMP_MASTER_S_MAX 0.2416
 
 /* Kinematics and cylinder force at one piston state, the design's geometry built in. */
 int pipeclamp_master_eval(double s, double sdot, double sddot, double moment, double out[PIPECLAMP_EVAL_N]);
@@ -142,19 +142,19 @@ int pipeclamp_master_eval_n(size_t n, const double *s, size_t s_inc, const doubl
 
 /* The design's parameters of this hand, for pipeclamp_eq1_eval_parametric:
  *   params[0] = 0.12 m (l1)
- *   params[1] = 0.20000000000000001 m (l2)
- *   params[2] = 0.059999999999999998 m (l3)
- *   params[3] = 1 (branch)
+ *   params[1] = 0.2 m (l2)
+ *   params[2] = 0.06 m (l3)
+ *   params[3] = 1.0 (branch)
  *   params[4] = 1.4948570510406234 rad (phi1_ref)
- *   params[5] = -0.30288443839109591 rad (phi2_ref)
+ *   params[5] = -0.3028844383910959 rad (phi2_ref)
  *   params[6] = 0.12 kg*m^2 (J1)
- *   params[7] = 5 kg (m_rod)
+ *   params[7] = 5.0 kg (m_rod)
  */
 void pipeclamp_master_params(double params[PIPECLAMP_EQ1_N_PARAMS]);
 
-/* ---- hand "positioning": loop eq1, stroke [0.20000000000000001, 0.23999999999999999] m, digest ae9fbba41468839f ---- */
-#define PIPECLAMP_POSITIONING_S_MIN 0.20000000000000001
-#define PIPECLAMP_POSITIONING_S_MAX 0.23999999999999999
+/* ---- hand "positioning": loop eq1, stroke [0.2, 0.24] m, digest ae9fbba41468839f ---- */
+#define PIPECLAMP_POSITIONING_S_MIN 0.2
+#define PIPECLAMP_POSITIONING_S_MAX 0.24
 
 /* Kinematics and cylinder force at one piston state, the design's geometry built in. */
 int pipeclamp_positioning_eval(double s, double sdot, double sddot, double moment, double out[PIPECLAMP_EVAL_N]);
@@ -171,19 +171,19 @@ int pipeclamp_positioning_eval_n(size_t n, const double *s, size_t s_inc, const 
     size_t *failed);
 
 /* The design's parameters of this hand, for pipeclamp_eq1_eval_parametric:
- *   params[0] = 0.10000000000000001 m (l1)
- *   params[1] = 0.17999999999999999 m (l2)
- *   params[2] = 0.050000000000000003 m (l3)
- *   params[3] = 1 (branch)
- *   params[4] = 1.3065534780429551 rad (phi1_ref)
- *   params[5] = -0.26146777524127052 rad (phi2_ref)
- *   params[6] = 0.059999999999999998 kg*m^2 (J1)
+ *   params[0] = 0.1 m (l1)
+ *   params[1] = 0.18 m (l2)
+ *   params[2] = 0.05 m (l3)
+ *   params[3] = 1.0 (branch)
+ *   params[4] = 1.306553478042955 rad (phi1_ref)
+ *   params[5] = -0.2614677752412705 rad (phi2_ref)
+ *   params[6] = 0.06 kg*m^2 (J1)
  *   params[7] = 2.5 kg (m_rod)
  */
 void pipeclamp_positioning_params(double params[PIPECLAMP_EQ1_N_PARAMS]);
 
-/* ---- hand "adjusting": loop eq3, stroke [0.050000000000000003, 0.11] m, digest b61f85830b4ceeb8 ---- */
-#define PIPECLAMP_ADJUSTING_S_MIN 0.050000000000000003
+/* ---- hand "adjusting": loop eq3, stroke [0.05, 0.11] m, digest b61f85830b4ceeb8 ---- */
+#define PIPECLAMP_ADJUSTING_S_MIN 0.05
 #define PIPECLAMP_ADJUSTING_S_MAX 0.11
 
 /* Kinematics and cylinder force at one piston state, the design's geometry built in. */
@@ -201,14 +201,14 @@ int pipeclamp_adjusting_eval_n(size_t n, const double *s, size_t s_inc, const do
     size_t *failed);
 
 /* The design's parameters of this hand, for pipeclamp_eq3_eval_parametric:
- *   params[0] = 0.10000000000000001 m (l3)
- *   params[1] = 0.14000000000000001 m (l1)
+ *   params[0] = 0.1 m (l3)
+ *   params[1] = 0.14 m (l1)
  *   params[2] = 0.16 m (l2)
- *   params[3] = -1 (branch)
- *   params[4] = 2.4687856802384989 rad (phi1_ref)
+ *   params[3] = -1.0 (branch)
+ *   params[4] = 2.468785680238499 rad (phi1_ref)
  *   params[5] = 3.0617962001886125 rad (phi2_ref)
- *   params[6] = 0.050000000000000003 kg*m^2 (J1)
- *   params[7] = 2 kg (m_rod)
+ *   params[6] = 0.05 kg*m^2 (J1)
+ *   params[7] = 2.0 kg (m_rod)
  */
 void pipeclamp_adjusting_params(double params[PIPECLAMP_EQ3_N_PARAMS]);
 

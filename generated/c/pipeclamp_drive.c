@@ -500,40 +500,40 @@ int pipeclamp_eq3_drive_init(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], 
 /* ---- hand "master": its drive ---- */
 void pipeclamp_master_drive_params(double params[PIPECLAMP_MASTER_DRIVE_N_PARAMS]) {
   params[0] = 0.12;
-  params[1] = 0.20000000000000001;
-  params[2] = 0.059999999999999998;
-  params[3] = 1;
+  params[1] = 0.2;
+  params[2] = 0.06;
+  params[3] = 1.0;
   params[4] = 1.4948570510406234;
-  params[5] = -0.30288443839109591;
+  params[5] = -0.3028844383910959;
   params[6] = 0.12;
-  params[7] = 5;
-  params[8] = 0.0078539816339744835;
-  params[9] = 0.0062635503530946521;
-  params[10] = 0.20000000000000001;
-  params[11] = 0.24160000000000001;
+  params[7] = 5.0;
+  params[8] = 0.007853981633974483;
+  params[9] = 0.006263550353094652;
+  params[10] = 0.2;
+  params[11] = 0.2416;
   params[12] = 0.0001;
   params[13] = 0.0001;
-  params[14] = 1000000000;
-  params[15] = 16000000;
-  params[16] = 0;
-  params[17] = 17600000;
-  params[18] = 50;
-  params[19] = 0.69999999999999996;
-  params[20] = 0.00078539816339744844;
-  params[21] = 3500000;
-  params[22] = 100000;
-  params[23] = 0;
+  params[14] = 1000000000.0;
+  params[15] = 16000000.0;
+  params[16] = 0.0;
+  params[17] = 17600000.0;
+  params[18] = 50.0;
+  params[19] = 0.7;
+  params[20] = 0.0007853981633974484;
+  params[21] = 3500000.0;
+  params[22] = 100000.0;
+  params[23] = 0.0;
   params[24] = 1e-14;
   params[25] = 455.53093477052005;
-  params[26] = 683.29640215578002;
+  params[26] = 683.29640215578;
   params[27] = 0.01;
   params[28] = 2277.6546738526004;
-  params[29] = 0;
-  params[30] = 0.00050000000000000001;
-  params[31] = 8.9249791295164591e-10;
-  params[32] = 3.9269908169872422e-08;
-  params[33] = 1000000000;
-  params[34] = 0.10000000000000001;
+  params[29] = 0.0;
+  params[30] = 0.0005;
+  params[31] = 8.924979129516459e-10;
+  params[32] = 3.926990816987242e-08;
+  params[33] = 1000000000.0;
+  params[34] = 0.1;
 }
 
 int pipeclamp_master_drive_rhs(const double params[PIPECLAMP_MASTER_DRIVE_N_PARAMS], const double x[PIPECLAMP_DRIVE_N_X],
@@ -568,41 +568,41 @@ int pipeclamp_master_drive_init(const double params[PIPECLAMP_MASTER_DRIVE_N_PAR
 
 /* ---- hand "positioning": its drive ---- */
 void pipeclamp_positioning_drive_params(double params[PIPECLAMP_POSITIONING_DRIVE_N_PARAMS]) {
-  params[0] = 0.10000000000000001;
-  params[1] = 0.17999999999999999;
-  params[2] = 0.050000000000000003;
-  params[3] = 1;
-  params[4] = 1.3065534780429551;
-  params[5] = -0.26146777524127052;
-  params[6] = 0.059999999999999998;
+  params[0] = 0.1;
+  params[1] = 0.18;
+  params[2] = 0.05;
+  params[3] = 1.0;
+  params[4] = 1.306553478042955;
+  params[5] = -0.2614677752412705;
+  params[6] = 0.06;
   params[7] = 2.5;
   params[8] = 0.0031172453105244723;
   params[9] = 0.0018606082490885553;
-  params[10] = 0.20000000000000001;
-  params[11] = 0.23999999999999999;
+  params[10] = 0.2;
+  params[11] = 0.24;
   params[12] = 0.0001;
   params[13] = 0.0001;
-  params[14] = 1000000000;
-  params[15] = 16000000;
-  params[16] = 0;
-  params[17] = 17600000;
-  params[18] = 50;
-  params[19] = 0.69999999999999996;
+  params[14] = 1000000000.0;
+  params[15] = 16000000.0;
+  params[16] = 0.0;
+  params[17] = 17600000.0;
+  params[18] = 50.0;
+  params[19] = 0.7;
   params[20] = 0.00031172453105244723;
-  params[21] = 3500000;
-  params[22] = 100000;
-  params[23] = 0;
+  params[21] = 3500000.0;
+  params[22] = 100000.0;
+  params[23] = 0.0;
   params[24] = 1e-14;
   params[25] = 323.58404331974873;
   params[26] = 485.3760649796231;
   params[27] = 0.01;
   params[28] = 1617.9202165987435;
-  params[29] = 0;
-  params[30] = 0.00050000000000000001;
-  params[31] = 3.5423242165050822e-10;
-  params[32] = 1.5586226552622361e-08;
-  params[33] = 1000000000;
-  params[34] = 0.10000000000000001;
+  params[29] = 0.0;
+  params[30] = 0.0005;
+  params[31] = 3.542324216505082e-10;
+  params[32] = 1.558622655262236e-08;
+  params[33] = 1000000000.0;
+  params[34] = 0.1;
 }
 
 int pipeclamp_positioning_drive_rhs(const double params[PIPECLAMP_POSITIONING_DRIVE_N_PARAMS], const double x[PIPECLAMP_DRIVE_N_X],
@@ -637,41 +637,41 @@ int pipeclamp_positioning_drive_init(const double params[PIPECLAMP_POSITIONING_D
 
 /* ---- hand "adjusting": its drive ---- */
 void pipeclamp_adjusting_drive_params(double params[PIPECLAMP_ADJUSTING_DRIVE_N_PARAMS]) {
-  params[0] = 0.10000000000000001;
-  params[1] = 0.14000000000000001;
+  params[0] = 0.1;
+  params[1] = 0.14;
   params[2] = 0.16;
-  params[3] = -1;
-  params[4] = 2.4687856802384989;
+  params[3] = -1.0;
+  params[4] = 2.468785680238499;
   params[5] = 3.0617962001886125;
-  params[6] = 0.050000000000000003;
-  params[7] = 2;
-  params[8] = 0.0019634954084936209;
+  params[6] = 0.05;
+  params[7] = 2.0;
+  params[8] = 0.001963495408493621;
   params[9] = 0.001159247689174634;
-  params[10] = 0.050000000000000003;
+  params[10] = 0.05;
   params[11] = 0.11;
   params[12] = 0.0001;
   params[13] = 0.0001;
-  params[14] = 1000000000;
-  params[15] = 16000000;
-  params[16] = 0;
-  params[17] = 17600000;
-  params[18] = 50;
-  params[19] = 0.69999999999999996;
-  params[20] = 0.00019634954084936211;
-  params[21] = 3500000;
-  params[22] = 100000;
-  params[23] = 0;
+  params[14] = 1000000000.0;
+  params[15] = 16000000.0;
+  params[16] = 0.0;
+  params[17] = 17600000.0;
+  params[18] = 50.0;
+  params[19] = 0.7;
+  params[20] = 0.0001963495408493621;
+  params[21] = 3500000.0;
+  params[22] = 100000.0;
+  params[23] = 0.0;
   params[24] = 1e-14;
   params[25] = 257.61059759436307;
-  params[26] = 386.41589639154461;
+  params[26] = 386.4158963915446;
   params[27] = 0.01;
   params[28] = 1288.0529879718154;
-  params[29] = 0;
-  params[30] = 0.00050000000000000001;
+  params[29] = 0.0;
+  params[30] = 0.0005;
   params[31] = 2.2312447823791148e-10;
-  params[32] = 9.8174770424681055e-09;
-  params[33] = 1000000000;
-  params[34] = 0.10000000000000001;
+  params[32] = 9.817477042468105e-09;
+  params[33] = 1000000000.0;
+  params[34] = 0.1;
 }
 
 int pipeclamp_adjusting_drive_rhs(const double params[PIPECLAMP_ADJUSTING_DRIVE_N_PARAMS], const double x[PIPECLAMP_DRIVE_N_X],
