@@ -5,7 +5,11 @@
 * ``codegen-hand --out DIR``: the same for one hand given as JSON on standard input;
 * ``codegen-loop --name NAME --out DIR``: the parametric C of one loop type (table as JSON on stdin);
 * ``loop --name NAME --out DIR``: derive one loop type whose table (JSON) is on
-  standard input; the runtime calls this to derive a design's own loop type.
+  standard input; the runtime calls this to derive a design's own loop type;
+* ``fmu --fmi 2|3 --kind me|cs|both --drive valve|force --out DIR``: the sources of a hand's FMU
+  (all but its binary, which ``pipeclamp fmu`` compiles); on standard input JSON with the hand as
+  a design file of its own (``design``), its ``hand`` name and ``hand_digest``, the design's
+  ``source`` name and ``digest``, and the ``start`` state.
 
 Every output folder is an :class:`pipeclamp.outdir.OutputFolder`: files pipeclamp did not write
 are refused (``--force``: left alone). Errors print one line and exit with status 2.
@@ -42,6 +46,11 @@ def main(argv=None) -> int:
     lp = sub.add_parser("loop", help="derive one loop type (its table as JSON on stdin)")
     lp.add_argument("--name", required=True)
     _out(lp)
+    fm = sub.add_parser("fmu", help="write the sources of a hand's FMU (the hand and its start state as JSON on stdin)")
+    fm.add_argument("--fmi", type=int, choices=(2, 3), default=2)
+    fm.add_argument("--kind", choices=("me", "cs", "both"), default="both")
+    fm.add_argument("--drive", choices=("valve", "force"), default="valve")
+    _out(fm)
     args = ap.parse_args(argv)
     try:
         from pipeclamp.outdir import OutputFolder
@@ -72,6 +81,10 @@ def main(argv=None) -> int:
 
                 spec = parse_loop(check_name(args.name, "loops"), json.loads(sys.stdin.read()))
                 files = write_c_hands([], out, f"<loop {spec.name}>", spec.digest, loops=[spec])
+            elif args.cmd == "fmu":
+                from .codegen_fmu import write_fmu_request
+
+                files = write_fmu_request(json.loads(sys.stdin.read()), out, args.fmi, args.kind, args.drive)
             else:
                 from pipeclamp.loop import check_name, parse_loop
 
