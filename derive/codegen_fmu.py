@@ -9,9 +9,10 @@ runtime compiles, :mod:`pipeclamp.fmu`):
 * ``sources/``: one shared FMI layer written once for every FMU (``fmu.h``, ``fmu_core.c`` and
   ``fmu_fmi2.c`` or ``fmu_fmi3.c``), this FMU's model file ``fmu_model.h``/``fmu_model.c``
   (variables, start values, parameter checks, the calls into the kernels), the model's CasADi
-  kernels ``fmu_kernels.c``/``.h`` (:mod:`.fmu`), and for the valve drive the hand's C library as
-  ``pipeclamp codegen`` writes it (``pipeclamp_drive.c`` with its implicit step, the kernels, the
-  headers); FMI 3 also ``sources/buildDescription.xml``;
+  kernels ``fmu_kernels.c``/``.h`` (:mod:`.fmu`), and for the valve drive the C library of the
+  hand's loop type as ``pipeclamp codegen`` writes it (``pipeclamp_drive.c`` with its implicit step
+  ``pipeclamp_<loop>_drive_step``, the kernels, the headers); FMI 3 also
+  ``sources/buildDescription.xml``;
 * ``documentation/index.html``: what the FMU holds and how it computes;
 * ``fmu-build.json`` (not part of the FMU): the model identifier and the C files to compile.
 
@@ -183,7 +184,7 @@ def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_sourc
     if drive == "valve":
         with tempfile.TemporaryDirectory() as tmp:
             with OutputFolder(tmp) as lib:
-                write_c_hands([hand], lib, design_source, design_digest)
+                write_c_hands([], lib, design_source, design_digest, loops=[hand.loop])
             for name in LIBRARY:
                 files[f"sources/{name}"] = (Path(tmp) / name).read_text()
     framework = "fmu_fmi2.c" if fmi == 2 else "fmu_fmi3.c"

@@ -37,7 +37,6 @@ from .casadi_export import program_to_function
 from .drive import AUX, INPUTS, PARAMS, STATES, drive_functions, prune
 from .equivalent_model import G0, G1, J1, M_ROD, MOMENT, SDDOT, SDOT, whole_hand_force
 from .program import Program
-from .state_program import loop_program
 from .symbolic_loop import SymbolicLoop
 
 #: The two forms of the model, by the drive of ``pipeclamp fmu --drive``.
@@ -147,8 +146,8 @@ def model_functions(spec: LoopSpec, drive: str, claws: int = 2) -> ModelFunction
 def _model_functions(spec: LoopSpec, drive: str, claws: int) -> ModelFunctions:
     if drive not in DRIVES:
         raise ValueError(f"drive: must be one of {', '.join(DRIVES)}, got {drive!r}")
-    kinematics = program_to_function(loop_program(spec, claws))
-    n_loop = kinematics.size1_in(kinematics.n_in() - 1)
+    kinematics = program_to_function(SymbolicLoop(spec).kinematics_program(f"{spec.name}_fmu_kinematics"))
+    n_loop = kinematics.size1_in(kinematics.n_in() - 1)  # the loop's parameters: the first of the model's
     if drive == "valve":
         fns = drive_functions(spec, claws)
         states, inputs, entries = STATES, INPUTS, fns["params"]

@@ -25,6 +25,11 @@ CASADI_SUFFIXES = (
 #: (``pipeclamp_kernels_sq``, ``pipeclamp_kernels_casadi_version``, ...); the drive's shared macros
 #: and helpers (``PIPECLAMP_DRIVE_X_S``, ``pipeclamp_drive_solve``, ...).
 RESERVED_PREFIXES = ("pipeclamp_kernels_", "pipeclamp_drive_")
+#: Prefixes of the identifiers of an FMU's own C (``pipeclamp fmu``: ``fmu.h``, ``fmu_core.c``, ``fmu_fmi2.c``,
+#: ``fmu_fmi3.c``, ``fmu_model.c``, ``fmu_kernels.c``), fixed names that no design name can give (every
+#: identifier named after a hand or loop type starts with ``pipeclamp_``), and of the FMI API it defines.
+#: The rest of an FMU's C is the hand's library, whose identifiers are listed below.
+FMU_PREFIXES = ("fmu", "FMU", "fmi2", "fmi3")
 #: The functions of the drive's C API, per hand and per loop type: ``pipeclamp_<name>_drive_<role>``.
 DRIVE_ROLES = ("rhs", "jacobian", "step", "init", "feedforward", "omega_h")
 #: Identifiers of the library that depend on no name of the design.

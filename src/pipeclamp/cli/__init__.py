@@ -6,6 +6,7 @@
 * ``optimize``: optimal piston moves and the clamping sequence;
 * ``equations``: the paper's equations checked (the generated report);
 * ``codegen --out DIR [--build]``: the C library of a design;
+* ``fmu HAND --out FILE.fmu``: a hand as a Functional Mock-up Unit (FMI 2 or 3);
 * ``derive``: regenerate the generated tree (runs the SymPy derivation in a
   separate process; this runtime never imports SymPy).
 
@@ -24,11 +25,11 @@ import warnings
 import numpy as np
 
 from ..errors import PipeclampError
-from . import codegen, derive, equations, evaluate, hands, optimize, simulate
+from . import codegen, derive, equations, evaluate, fmu, hands, optimize, simulate
 from .common import EXIT_INPUT, Parser, option
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, equations, codegen, derive)
+COMMANDS = (hands, evaluate, simulate, optimize, equations, codegen, fmu, derive)
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
 

@@ -3,19 +3,23 @@
 The binary is compiled with the system compiler (``$CC``, default ``cc``: C99, ``-O2``, a shared
 library whose only exported symbols are the FMI functions) from the FMU's own ``sources/``, with
 the FMI headers of the FMPy package (``fmpy/c-code``: the standard's headers, as an importer
-provides them), and linked with the math library. It is kept in a cache entry keyed by every
-source and header byte, the compiler and the flags (:mod:`pipeclamp.cache`). The archive is a zip
+provides them), and linked with the math library; the objects are compiled side by side and, like
+the library, kept in cache entries keyed by every byte that goes into them, the compiler and the
+flags (:mod:`pipeclamp.cache`). The archive is a zip
 file whose bytes depend only on its files (fixed time stamps, sorted names).
 """
 
 from __future__ import annotations
 
 import io
+import os
 import platform
+import re
 import subprocess
 import sys
 import tempfile
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..cache import entry as cache_entry
@@ -23,8 +27,12 @@ from ..cache import key_of
 from ..compiled import compiler
 from ..errors import GeneratedCodeError, InputError
 
-#: Flags of the FMU's shared library.
-FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden")
+#: Flags of the FMU's objects (only the FMI functions are exported) and of the link.
+OBJECT_FLAGS = ("-std=c99", "-O2", "-fPIC", "-fvisibility=hidden")
+LINK_FLAGS = ("-shared",)
+#: Objects compiled at once.
+WORKERS = max(1, min(4, os.cpu_count() or 1))
+_INCLUDE = re.compile(rb'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.M)
 
 
 def fmi_headers() -> Path:
@@ -54,31 +62,64 @@ def platform_folder(fmi: int) -> tuple[str, str]:
     return ("linux64" if system == "linux" else "darwin64"), ext
 
 
+def _closure(name: str, files: dict[str, bytes]) -> list[str]:
+    """``name`` and every header it includes, directly or not, among ``files`` (name -> bytes)."""
+    seen, todo = [], [name]
+    while todo:
+        n = todo.pop()
+        if n in seen or n not in files:
+            continue
+        seen.append(n)
+        todo += [m.decode() for m in _INCLUDE.findall(files[n])]
+    return sorted(seen)
+
+
 def compile_binary(folder: Path, build: dict) -> tuple[str, bytes]:
-    """(the binary's path in the FMU, its bytes) for the sources in ``folder`` (``build``: fmu-build.json)."""
+    """(the binary's path in the FMU, its bytes) for the sources in ``folder`` (``build``: fmu-build.json).
+
+    Each object is kept in a cache entry keyed by its source, the headers it includes, the compiler
+    and the flags (FMUs of one hand share most of them), the library in one keyed by its objects.
+    """
     headers = fmi_headers()
     fmi, ident = int(build["fmi"]), str(build["model_identifier"])
     sub, ext = platform_folder(fmi)
     rel = f"binaries/{sub}/{ident}{ext}"
-    sources = {f: (folder / f).read_bytes() for f in build["files"] if f.startswith("sources/")}
+    files = {f.removeprefix("sources/"): (folder / f).read_bytes() for f in build["files"] if f.startswith("sources/")}
     prefix = "fmi2" if fmi == 2 else "fmi3"
-    header_bytes = {h.name: h.read_bytes() for h in sorted(headers.glob(f"{prefix}*.h"))}
+    for h in sorted(headers.glob(f"{prefix}*.h")):
+        files.setdefault(h.name, h.read_bytes())
     cc, identity = compiler()
-    key = key_of("fmu-bin", ident, *[x for f in sorted(sources) for x in (f, sources[f])],
-                 *[x for h in sorted(header_bytes) for x in (h, header_bytes[h])], identity, *FLAGS)
 
-    def build_into(tmp: Path) -> None:
-        with tempfile.TemporaryDirectory(prefix="pipeclamp-fmu-src-") as work:
-            w = Path(work)
-            for f, data in {**sources, **{f"include/{h}": d for h, d in header_bytes.items()}}.items():
-                (w / f).parent.mkdir(parents=True, exist_ok=True)
-                (w / f).write_bytes(data)
-            cmd = [*cc, *FLAGS, "-I", "sources", "-I", "include", "-o", str(tmp / f"{ident}{ext}"), *build["sources"], "-lm"]
-            proc = subprocess.run(cmd, cwd=w, capture_output=True, text=True)
+    def compile_one(source: str) -> Path:
+        needs = _closure(source, files)
+        key = key_of("fmu-obj", source, *[x for n in needs for x in (n, files[n])], identity, *OBJECT_FLAGS)
+
+        def build_into(tmp: Path) -> None:
+            with tempfile.TemporaryDirectory(prefix="pipeclamp-fmu-") as work:
+                for n in needs:
+                    (Path(work) / n).write_bytes(files[n])
+                obj = tmp / (Path(source).stem + ".o")
+                proc = subprocess.run([*cc, *OBJECT_FLAGS, "-I", ".", "-c", source, "-o", str(obj)], cwd=work,
+                                      capture_output=True, text=True)
+            if proc.returncode != 0:
+                msg = (proc.stderr.strip().splitlines() or ["?"])[0]
+                raise GeneratedCodeError(f"compiling {source} of the FMU {ident} failed: {msg}")
+
+        return cache_entry("fmu-obj", Path(source).stem, key, build_into) / (Path(source).stem + ".o")
+
+    sources = [f.removeprefix("sources/") for f in build["sources"]]
+    with ThreadPoolExecutor(WORKERS) as pool:
+        objects = list(pool.map(compile_one, sources))
+    blobs = [o.read_bytes() for o in objects]
+    key = key_of("fmu-bin", ident, ext, *blobs, identity, *LINK_FLAGS)
+
+    def link_into(tmp: Path) -> None:
+        cmd = [*cc, *LINK_FLAGS, "-o", str(tmp / f"{ident}{ext}"), *map(str, objects), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
-            raise GeneratedCodeError(f"compiling the FMU {ident} failed: {(proc.stderr.strip().splitlines() or ['?'])[0]}")
+            raise GeneratedCodeError(f"linking the FMU {ident} failed: {(proc.stderr.strip().splitlines() or ['?'])[0]}")
 
-    entry = cache_entry("fmu-bin", ident, key, build_into)
+    entry = cache_entry("fmu-bin", ident, key, link_into)
     return rel, (entry / f"{ident}{ext}").read_bytes()
 
 

@@ -1,0 +1,35 @@
+"""``pipeclamp fmu``: a hand as a Functional Mock-up Unit (FMI 2 or 3) that any FMI tool can run."""
+
+from __future__ import annotations
+
+from ..design import load_design
+from .common import check_rules, design_arg
+
+NAME = "fmu"
+#: Every option applies in every combination.
+RULES = ()
+
+
+def add_parser(sub) -> None:
+    f = sub.add_parser(NAME, help="write a hand as an FMU (FMI 2 or 3; Model Exchange, Co-Simulation or both): model "
+                                  "description, C sources, documentation and a binary for this platform")
+    f.add_argument("hand", help="hand name")
+    f.add_argument("--out", metavar="FILE.fmu", required=True,
+                   help="the FMU file to write (a name ending in .fmu; written aside and renamed into place)")
+    f.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version, 2 (default) or 3")
+    f.add_argument("--kind", choices=("me", "cs", "both"), default="both",
+                   help="interfaces: me (Model Exchange), cs (Co-Simulation) or both (default)")
+    f.add_argument("--drive", choices=("valve", "force"), default="valve",
+                   help="valve (default): the hydraulic drive, inputs u (valve command, 1) and moment (N*m per arm); "
+                        "force: the equivalent model, inputs force (cylinder force, N) and moment (N*m per arm)")
+    design_arg(f)
+
+
+def run(args) -> int:
+    from ..fmu import export_fmu
+
+    check_rules(args, RULES)
+    design = load_design(args.design)
+    result = export_fmu(design.hand(args.hand), args.out, args.fmi, args.kind, args.drive, design)
+    print(result.describe())
+    return 0
