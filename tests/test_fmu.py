@@ -430,6 +430,24 @@ def test_the_binary_exports_every_fmi_function_and_nothing_else(fmu, case, tmp_p
     assert exported == _standard_functions(case[1])
 
 
+@pytest.mark.skipif(shutil.which("nm") is None, reason="no nm")
+@pytest.mark.parametrize("fmi", [3])
+def test_with_the_function_prefix_the_sources_link_statically(fmu, fmi, tmp_path):
+    """FMI3_FUNCTION_PREFIX gives every FMI function the model identifier's prefix, as the standard has it
+    for static linking (the shared library in binaries/ has the plain names). The FMU's C names the
+    functions only through the headers' macros; FMPy's own fmi2Functions.h ignores FMI2_FUNCTION_PREFIX
+    (it says so), the standard's applies it the same way, so FMI 2 is checked with FMI 3's header."""
+    src = _sources(fmu("master", fmi), tmp_path)
+    prefix = "pipeclamp_master_valve_"
+    obj = tmp_path / "fmi.o"
+    p = subprocess.run([CC, "-std=c99", "-O2", f"-DFMI{fmi}_FUNCTION_PREFIX={prefix}", "-I", str(src), "-I", HEADERS, "-c",
+                        str(src / f"fmu_fmi{fmi}.c"), "-o", str(obj)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    nm = subprocess.run(["nm", "-g", "--defined-only", str(obj)], capture_output=True, text=True)
+    defined = {line.split()[-1] for line in nm.stdout.splitlines() if line.strip()}
+    assert defined == {prefix + f for f in _standard_functions(fmi)}
+
+
 def test_every_identifier_of_the_sources_is_named_in_cnames(fmu, tmp_path):
     """The FMU's own identifiers have its fixed prefixes (no design name can make one); the library's are
     the design's (pipeclamp.cnames)."""
