@@ -436,7 +436,7 @@ def test_with_the_function_prefix_the_sources_link_statically(fmu, fmi, tmp_path
     """FMI3_FUNCTION_PREFIX gives every FMI function the model identifier's prefix, as the standard has it
     for static linking (the shared library in binaries/ has the plain names). The FMU's C names the
     functions only through the headers' macros; FMPy's own fmi2Functions.h ignores FMI2_FUNCTION_PREFIX
-    (it says so), the standard's applies it the same way, so FMI 2 is checked with FMI 3's header."""
+    (it says so), so only FMI 3 can be checked against the headers FMPy ships."""
     src = _sources(fmu("master", fmi), tmp_path)
     prefix = "pipeclamp_master_valve_"
     obj = tmp_path / "fmi.o"
