@@ -230,8 +230,7 @@ def test_a_design_s_own_loop_type_with_hostile_text(tmp_path):
 @pytest.mark.parametrize("case", [("master", 2, "both", "valve"), ("positioning", 3, "both", "force")],
                          ids=["fmi2-valve", "fmi3-force"])
 def test_rebuilt_from_its_sources_by_fmpy_it_gives_the_same_results(fmu, case, tmp_path, monkeypatch):
-    from fmpy.build import build_platform_binary
-
+    """FMPy's build (CMake, its own compile settings) from the FMU's sources and FMPy's headers alone."""
     monkeypatch.setenv("PATH", os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
     if shutil.which("cmake") is None:
         pytest.skip("no cmake")
@@ -245,7 +244,8 @@ def test_rebuilt_from_its_sources_by_fmpy_it_gives_the_same_results(fmu, case, t
     proc = subprocess.run([sys.executable, "-c", f"from fmpy.build import build_platform_binary as b; b({str(clean)!r})"],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    del build_platform_binary
+    built = sorted(p.relative_to(clean) for p in (clean / "binaries").rglob("*") if p.is_file())
+    assert built == sorted(p.relative_to(original) for p in (original / "binaries").rglob("*") if p.is_file())
     start = {"u": 0.6} if case[3] == "valve" else {"force": 30.0}
     out = ["s", "sdot", "phi1"] + (["p_bore", "p_annulus", "force"] if case[3] == "valve" else [])
     for kind in ("ModelExchange", "CoSimulation"):
@@ -256,12 +256,12 @@ def test_rebuilt_from_its_sources_by_fmpy_it_gives_the_same_results(fmu, case, t
 
 
 # ---- the FMI API --------------------------------------------------------------------------------
-def _instance(path, kind="ModelExchange"):
+def _instance(path, folder, kind="ModelExchange", **options):
     from fmpy import extract, instantiate_fmu
 
     md = read_model_description(str(path))
-    unzip = extract(str(path))
-    inst = instantiate_fmu(unzip, md, fmi_type=kind)
+    unzip = extract(str(path), unzipdir=str(folder / "unzipped"))
+    inst = instantiate_fmu(unzip, md, fmi_type=kind, **options)
     return md, inst
 
 
@@ -287,11 +287,11 @@ def _get(md, inst, vrs):
 
 @pytest.mark.parametrize("case", [("master", 2, "both", "valve"), ("master", 3, "both", "valve"),
                                   ("positioning", 2, "both", "force")], ids=["fmi2-valve", "fmi3-valve", "fmi2-force"])
-def test_directional_derivatives_against_finite_differences(fmu, case):
+def test_directional_derivatives_against_finite_differences(fmu, case, tmp_path):
     """The generated Jacobian behind GetDirectionalDerivative (and FMI 3's adjoint) against central
     differences of the derivatives and outputs, at a state in motion; the model structure's dependencies
     hold every nonzero."""
-    md, inst = _instance(fmu(*case))
+    md, inst = _instance(fmu(*case), tmp_path)
     vr = _vr(md)
     try:
         _enter_init(md, inst)
@@ -335,8 +335,8 @@ def test_directional_derivatives_against_finite_differences(fmu, case):
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_fmu_states_restore_and_serialize(fmu, fmi):
-    md, inst = _instance(fmu("master", fmi), "CoSimulation")
+def test_fmu_states_restore_and_serialize(fmu, fmi, tmp_path):
+    md, inst = _instance(fmu("master", fmi), tmp_path, "CoSimulation")
     vr = _vr(md)
     try:
         _enter_init(md, inst)
@@ -371,17 +371,13 @@ def test_fmu_states_restore_and_serialize(fmu, fmi):
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_a_bad_parameter_is_refused_naming_it(fmu, fmi):
-    from fmpy import extract, instantiate_fmu
-
-    path = fmu("master", fmi)
-    md = read_model_description(str(path))
+def test_a_bad_parameter_is_refused_naming_it(fmu, fmi, tmp_path):
     messages = []
 
     def logger(*args):
         messages.append(args[-1].decode() if isinstance(args[-1], bytes) else str(args[-1]))
 
-    inst = instantiate_fmu(extract(str(path)), md, fmi_type="CoSimulation", logger=logger)
+    md, inst = _instance(fmu("master", fmi), tmp_path, "CoSimulation", logger=logger)
     vr = _vr(md)
     try:
         _enter_init(md, inst)

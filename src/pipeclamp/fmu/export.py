@@ -26,7 +26,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from ..design import Design
-from ..errors import GeneratedCodeError, InputError, shown, shown_path
+from ..errors import GeneratedCodeError, InputError, printable, shown, shown_path
 from ..outdir import check_file, write_file
 from .binary import archive, compile_binary, fmi_headers, platform_folder
 
@@ -53,7 +53,7 @@ class FmuExport:
 
     def describe(self) -> str:
         kinds = {"me": "Model Exchange", "cs": "Co-Simulation", "both": "Model Exchange and Co-Simulation"}[self.kind]
-        return (f"{self.path}: FMI {self.fmi}.0 {kinds}, {self.drive} drive, model identifier {self.model_identifier}, "
+        return (f"{printable(self.path)}: FMI {self.fmi}.0 {kinds}, {self.drive} drive, model identifier {self.model_identifier}, "
                 f"binary {self.binary}, {self.size} bytes")
 
 
