@@ -55,6 +55,19 @@ UNITS = {
 }
 #: The unit of a state's time derivative.
 PER_SECOND = {"m": "m/s", "m/s": "m/s^2", "1": "1/s", "1/s": "1/s^2", "Pa": "Pa/s"}
+#: States the FMU computes at the end of initialization unless they are set (initial="approx"), where
+#: ``pipeclamp simulate`` starts its runs (fmu_model_initial in fmu_model.c.j2), and what the
+#: description says of each.
+_HOLD = ("; unless set, at the end of initialization the pressure that holds the rod at rest at s under the "
+         "moment input, the lower chamber at tank pressure")
+APPROX_STATES = {
+    "valve": {
+        "s": "; unless set, at the end of initialization the stroke start, or its end if the valve command u is "
+             "then negative",
+        "p_bore": _HOLD,
+        "p_annulus": _HOLD,
+    },
+}
 #: Co-simulation: the default relative tolerance of the internal integrator (parameter cs_tolerance).
 CS_TOLERANCE = 1e-7
 #: Nominal rod speed of the force-driven model: the stroke length per this time, s.
@@ -108,9 +121,11 @@ def _variables(hand, mf, drive: str, kind: str, start_state, fmi: int) -> list[d
         nominal = [length, length / FORCE_SPEED_TIME]
     states = []
     for i, (name, unit, meaning) in enumerate(mf.states):
+        approx = name in APPROX_STATES.get(drive, ())
         states.append(add(name=name, kind="state", index=i, causality="output" if name in STATE_OUTPUTS else "local",
-                          variability="continuous", initial="exact", start=_num(start_state[i]), unit=unit,
-                          description=meaning, nominal=_num(nominal[i])))
+                          variability="continuous", initial="approx" if approx else "exact", start=_num(start_state[i]),
+                          unit=unit, description=meaning + (APPROX_STATES[drive][name] if approx else ""),
+                          nominal=_num(nominal[i])))
     for i, (name, unit, meaning) in enumerate(mf.states):
         add(name=f"der({name})", kind="derivative", index=i, causality="local", variability="continuous",
             initial="calculated", start=None, unit=PER_SECOND[unit], description=f"time derivative of {name}",
@@ -132,6 +147,8 @@ def _variables(hand, mf, drive: str, kind: str, start_state, fmi: int) -> list[d
             description="co-simulation: relative error tolerance of the internal integrator per step "
                         "(an importer's smaller tolerance applies instead)")
     for x in out:
+        if x["initial"] == "approx":
+            x["calculated_at_init"] = True
         if x["unit"] not in UNITS:
             raise ValueError(f"variable {x['name']}: unit {x['unit']!r} has no definition")
     # dependencies of derivatives and outputs on the states and inputs (the Jacobian's sparsity)
@@ -222,6 +239,9 @@ def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_sourc
         "c_sources": c_sources,
         "framework": framework,
         "stroke": (_num(hand.stroke[0]), _num(hand.stroke[1])),
+        "approx_states": [v for v in by_kind["state"] if v["initial"] == "approx"],
+        "p_s_min": next(v["index"] for v in by_kind["parameter"] if v["name"] == "s_min"),
+        "p_s_max": next(v["index"] for v in by_kind["parameter"] if v["name"] == "s_max"),
         "newton": 4,
         "token": _TOKEN_PLACEHOLDER,
     }

@@ -126,6 +126,7 @@ def test_variables_units_and_start_values(fmu):
     assert float(v["geometry.l1"].start) == hand.geometry["l1"] and float(v["J1"].start) == hand.J1
     assert [float(v[s].start) for s in ("s", "sdot", "spool", "spool_rate", "p_supply", "p_bore", "p_annulus")] == list(
         plant.initial_state())
+    assert {x.name for x in md.modelVariables if x.initial == "approx"} == {"s", "p_bore", "p_annulus"}
     assert v["cs_tolerance"].causality == "parameter"
     me_only = {x.name for x in read_model_description(str(fmu("master", 3, "me"))).modelVariables}
     assert "cs_tolerance" not in me_only
@@ -144,28 +145,34 @@ def test_the_token_is_a_digest_of_the_content(fmu, tmp_path):
 # ---- simulation against pipeclamp simulate -----------------------------------------------------
 VALVE_RUNS = [
     ("--valve", "0.5", "--duration", "0.45"),
-    ("--valve", "-0.7", "--moment", "15", "--duration", "0.4"),
+    ("--valve", "-0.7", "--moment", "-15", "--duration", "0.4"),
+    ("--valve", "0.8", "--moment", "10", "--duration", "0.3"),
 ]
 
 
-def _valve_start(ref, args):
-    """Start values: the run's command and moment, and its first state where it differs from the FMU's default."""
+def _valve_start(ref, args, states: bool):
+    """Start values: the run's command and moment; with ``states`` its first state as well (otherwise the FMU
+    starts where ``pipeclamp simulate`` does by itself)."""
     u = float(args[1])
     moment = float(args[args.index("--moment") + 1]) if "--moment" in args else 0.0
-    return {"u": u, "moment": moment, "s": ref["s"][0], "p_bore": ref["p_bore"][0], "p_annulus": ref["p_annulus"][0]}
+    start = {"u": u, "moment": moment}
+    if states:
+        start.update({k: ref[k][0] for k in ("s", "sdot", "spool", "p_bore", "p_annulus")})
+    return start
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-@pytest.mark.parametrize("args", VALVE_RUNS, ids=["extend", "retract-loaded"])
-def test_model_exchange_and_co_simulation_agree_with_pipeclamp_simulate(fmu, fmi, args):
+@pytest.mark.parametrize("args, states", [(VALVE_RUNS[0], False), (VALVE_RUNS[1], False), (VALVE_RUNS[2], True)],
+                         ids=["extend", "retract-loaded", "extend-assisted-states-given"])
+def test_model_exchange_and_co_simulation_agree_with_pipeclamp_simulate(fmu, fmi, args, states):
     ref = simulate_json("master", "--drive", "valve", *args)
     path = str(fmu("master", fmi))
     duration = float(args[args.index("--duration") + 1])
     out = ["s", "sdot", "spool", "p_bore", "p_annulus", "phi1", "dphi1", "force"]
     me = simulate_fmu(path, fmi_type="ModelExchange", stop_time=duration, output_interval=1e-3, relative_tolerance=1e-10,
-                      start_values=_valve_start(ref, args), output=out)
+                      start_values=_valve_start(ref, args, states), output=out)
     cs = simulate_fmu(path, fmi_type="CoSimulation", stop_time=duration, output_interval=1e-3,
-                      start_values=_valve_start(ref, args), output=out)
+                      start_values=_valve_start(ref, args, states), output=out)
     for res in (me, cs):
         assert np.allclose(res["time"], ref["t"], rtol=0, atol=1e-12)
     for k in ("s", "p_bore", "p_annulus", "sdot", "spool", "phi1", "dphi1"):
@@ -176,7 +183,9 @@ def test_model_exchange_and_co_simulation_agree_with_pipeclamp_simulate(fmu, fmi
     stall = float(start["p_s"]) * float(start["A_bore"])
     assert np.max(np.abs(np.asarray(me["force"]) - ref["force"])) < 1e-6 * stall
     assert np.max(np.abs(np.asarray(cs["force"]) - ref["force"])) < 1e-4 * stall
-    assert max(abs(ref["s"][-1] - ref["s"][0]), 0) > 0.01  # the rod moved
+    assert abs(ref["s"][-1] - ref["s"][0]) > 0.01  # the rod moved
+    if "--moment" in args:
+        assert abs(ref["p_bore"][0] - ref["p_annulus"][0]) > 1e4  # and started holding its load
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
@@ -366,6 +375,29 @@ def test_fmu_states_restore_and_serialize(fmu, fmi, tmp_path):
         for _ in range(30):
             inst.doStep(0.02 + _ * 1e-3, 1e-3)
         assert np.array_equal(_get(md, inst, keys), first)
+    finally:
+        inst.freeInstance()
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_given_states_are_kept_and_the_others_start_at_rest(fmu, fmi, tmp_path):
+    """States set before the end of initialization are kept; s, p_bore, p_annulus not set start where
+    ``pipeclamp simulate`` starts (at rest holding the moment; at the stroke end under a negative command)."""
+    from pipeclamp import load_design
+    from pipeclamp.drive import Plant
+
+    plant = Plant(load_design().hand("master"))
+    md, inst = _instance(fmu("master", fmi), tmp_path, "ModelExchange")
+    vr = _vr(md)
+    keys = [vr[k] for k in ("s", "p_bore", "p_annulus", "sdot")]
+    try:
+        _enter_init(md, inst)
+        _set(md, inst, [vr["u"], vr["moment"]], [-0.3, 12.0])
+        assert np.array_equal(_get(md, inst, keys), [*plant.initial_state(plant.hand.stroke[1], 12.0)[[0, 5, 6]], 0.0])
+        _set(md, inst, [vr["s"], vr["p_bore"]], [0.21, 4.5e6])
+        inst.exitInitializationMode()
+        expected = plant.initial_state(0.21, 12.0)
+        assert np.array_equal(_get(md, inst, keys), [0.21, 4.5e6, expected[6], 0.0])
     finally:
         inst.freeInstance()
 

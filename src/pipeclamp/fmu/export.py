@@ -8,9 +8,11 @@
 3. The archive is written to the path given, through a temporary file renamed into place, so an
    interrupted export leaves no half-written FMU.
 
-The FMU starts where ``pipeclamp simulate`` starts its runs: the valve drive at rest at the stroke
-start, the spool centred, the chambers at the pressures that hold the hand without a moment
-(:meth:`pipeclamp.drive.Plant.initial_state`); the force-driven model at rest at the stroke start.
+The FMU's start values are where ``pipeclamp simulate`` starts its runs without a moment: the valve
+drive at rest at the stroke start, the spool centred, the chambers at the pressures that hold the
+hand (:meth:`pipeclamp.drive.Plant.initial_state`); the force-driven model at rest at the stroke
+start. (At the end of initialization the valve drive's FMU computes s and the chamber pressures
+again from its inputs, unless they are set, as ``pipeclamp simulate`` does: fmu_model.c.)
 """
 
 from __future__ import annotations
