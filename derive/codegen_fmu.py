@@ -238,7 +238,7 @@ def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_sourc
         "kernels_header": f"{KERNELS}.h",
         "c_sources": c_sources,
         "framework": framework,
-        "stroke": (_num(hand.stroke[0]), _num(hand.stroke[1])),
+        "stroke": (f"{hand.stroke[0]:.6g}", f"{hand.stroke[1]:.6g}"),
         "approx_states": [v for v in by_kind["state"] if v["initial"] == "approx"],
         "p_s_min": next(v["index"] for v in by_kind["parameter"] if v["name"] == "s_min"),
         "p_s_max": next(v["index"] for v in by_kind["parameter"] if v["name"] == "s_max"),
