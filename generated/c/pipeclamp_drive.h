@@ -76,7 +76,7 @@ extern "C" {
 #endif
 
 /* the implicit step's Newton matrix was singular, or the step's result is not finite */
-#define PIPECLAMP_E_SOLVER (-5)
+#define PIPECLAMP_E_SOLVER (-6)
 
 #define PIPECLAMP_DRIVE_N_X 7
 #define PIPECLAMP_DRIVE_N_IN 2

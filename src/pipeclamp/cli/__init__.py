@@ -8,6 +8,7 @@
 * ``sea-state``: slip margins of the grip as the vessel moves, and the pressure they need;
 * ``equations``: the paper's equations checked (the generated report);
 * ``codegen --out DIR [--build]``: the C library of a design;
+* ``fmu HAND --out FILE.fmu``: a hand as a Functional Mock-up Unit (FMI 2 or 3);
 * ``derive``: regenerate the generated tree (runs the SymPy derivation in a
   separate process; this runtime never imports SymPy).
 
@@ -28,11 +29,11 @@ import numpy as np
 
 from .. import progress
 from ..errors import InfeasibleError, PipeclampError, internal_error_line
-from . import clamp, codegen, derive, equations, evaluate, hands, optimize, sea_state, simulate
+from . import clamp, codegen, derive, equations, evaluate, fmu, hands, optimize, sea_state, simulate
 from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, equations, codegen, derive)
+COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, equations, codegen, fmu, derive)
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
 
