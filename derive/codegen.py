@@ -7,6 +7,8 @@
   every loop type's parametric kernel (``pipeclamp_kernel_<loop>_parametric``);
 * ``pipeclamp.h``, ``pipeclamp.c``: the C API, rendered from
   ``templates/pipeclamp.h.j2`` and ``templates/pipeclamp.c.j2``;
+* ``pipeclamp_planner.c``: the minimum-time planner (``templates/pipeclamp_planner.c.j2``, see
+  :mod:`pipeclamp_derive.planner`), on its own ratio kernels;
 * ``Makefile``, ``CMakeLists.txt``: static and shared library and the example;
 * ``example.c``: a control loop calling ``pipeclamp_<hand>_eval``;
 * ``manifest.json``: what produced the folder, and each hand's digest.
@@ -28,18 +30,22 @@ import casadi as ca
 import jinja2
 import sympy as sp
 
+from pipeclamp.design import CLAWS
 from pipeclamp.model import parameter_vector
 from pipeclamp.state import FIELDS
 
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
 from .generate import _write_if_changed, loop_program
+from .planner import hand_planner, loop_planner
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
 
 TEMPLATES = Path(__file__).parent / "templates"
 KERNELS = "pipeclamp_kernels"
 #: The files rendered from templates, ``X.j2`` -> ``X``.
-RENDERED = ("pipeclamp.h", "pipeclamp.c", "Makefile", "CMakeLists.txt", "example.c")
+RENDERED = ("pipeclamp.h", "pipeclamp.c", "pipeclamp_planner.c", "Makefile", "CMakeLists.txt", "example.c")
+#: The library's C sources, in link order.
+SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", f"{KERNELS}.c")
 
 def _quiet_unused(code: str) -> str:
     """Mark the work-array and memory arguments of CasADi's entry points as used.
@@ -84,11 +90,13 @@ def _loop_entry(spec) -> dict:
             f"pipeclamp_kernel_{spec.name}_parametric{suffix}", [*ins, p], [out, res[names.index("closure")]],
             ["s", "sdot", "sddot", "moment", "params"], ["out", "closure"],
         )
+    planner, ratio = loop_planner(spec.name, fn, prog, CLAWS)
     return {
         "name": spec.name,
         "digest": spec.digest,
         "description": spec.description,
-        "functions": list(kernels.values()),
+        "functions": list(kernels.values()) + [ratio],
+        "planner": planner,
         "kernel": _Kernel.of(kernels[""]),
         "kernel_full": _Kernel.of(kernels["_full"]),
         "params": [{"name": str(s), "unit": u, "meaning": m} for s, u, m in prog.params],
@@ -110,7 +118,8 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
     hands = []
     for h in hands_in:
         hf = hand_functions(h)
-        functions += [hf.eval, hf.full]
+        planner, ratio = hand_planner(h, hf.full, FULL_OUT)
+        functions += [hf.eval, hf.full, ratio]
         loop = loops[h.loop.name]
         values = parameter_vector(h, [p["name"] for p in loop["params"]])
         hands.append({
@@ -122,6 +131,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
             "s_max": _c_double(h.stroke[1]),
             "eval": _Kernel.of(hf.eval),
             "full": _Kernel.of(hf.full),
+            "planner": planner,
             "params": [{**p, "value": _c_double(v)} for p, v in zip(loop["params"], values)],
             "ranges": [
                 {"angle": a, "mid": _c_double(r.mid), "half": f"{r.half:.6g}",
@@ -190,7 +200,7 @@ def write_c_hands(hands, out: Path, source: str, digest: str, loops=()) -> list[
         "design": {"source": ctx["design_source"], "digest": ctx["design_digest"]},
         "hands": {h["name"]: h["digest"] for h in ctx["hands"]},
         "loops": {lp["name"]: {"digest": lp["digest"], "params": [p["name"] for p in lp["params"]]} for lp in ctx["loops"]},
-        "sources": ["pipeclamp.c", f"{KERNELS}.c"],
+        "sources": list(SOURCES),
     }
     files["manifest.json"] = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
     for name, text in files.items():

@@ -5,7 +5,7 @@
 CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra
 AR ?= ar
-OBJS = pipeclamp.o pipeclamp_kernels.o
+OBJS = pipeclamp.o pipeclamp_planner.o pipeclamp_kernels.o
 
 all: libpipeclamp.a libpipeclamp.so example
 

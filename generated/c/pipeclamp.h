@@ -208,6 +208,86 @@ int pipeclamp_adjusting_eval_n(size_t n, const double *s, size_t s_inc, const do
  */
 void pipeclamp_adjusting_params(double params[PIPECLAMP_EQ3_N_PARAMS]);
 
+/* ==== the minimum-time planner (pipeclamp_planner.c, from derive/templates/pipeclamp_planner.c.j2) ====
+ *
+ * pipeclamp_<hand>_min_time plans the shortest move of the piston rod from s0 to s1 under the
+ * limits below, with the equivalent model (whole hand, the design's masses) and a constant
+ * moment: phase-plane reachability over the stroke, exact for its grid, O(n), no allocation,
+ * the same work for every call of a given n (deterministic in time), reentrant.
+ *
+ * Arguments, in this order:
+ *   s0        start, m (within the stroke; the rod's current position when re-planning)
+ *   s1        end, m (within the stroke; s1 == s0 with start_speed 0: duration 0, every node at s0)
+ *   limits    the limits and the start and end speeds (pipeclamp_limits, below)
+ *   n         number of intervals, >= 1: the arrays have n + 1 nodes, node k at
+ *             s0 + (s1 - s0) * (1 - cos(pi * k / n)) / 2 (clustered toward both ends); n = 200
+ *             gives the minimum time within 0.2 %, n = 2000 within 0.05 %
+ *   duration  out: the move's duration, s
+ *   t         out, n + 1: time at node k, s (t[0] = 0, t[n] = *duration)
+ *   s         out, n + 1: piston-rod coordinate at node k, m (s[0] = s0, s[n] = s1)
+ *   sdot      out, n + 1: piston-rod speed at node k, m/s (sdot[0] = start_speed)
+ *   sddot     out, n + 1, or NULL: acceleration, m/s^2, constant in each interval: sddot[k] is the
+ *             interval's after node k (sddot[n]: the last interval's)
+ *   force     out, n + 1, or NULL: cylinder force at node k with sddot[k], N (whole hand, positive
+ *             pushing toward increasing s)
+ * Between nodes the acceleration is constant: s, sdot follow exactly from t, s, sdot, sddot. The
+ * force limits hold at both ends of every interval (in between up to the curvature of the
+ * geometry over one interval), the speed and acceleration limits everywhere.
+ * The output arrays serve as workspace; on an error they and *duration are left untouched.
+ *
+ * Return value: PIPECLAMP_OK, or
+ *   PIPECLAMP_E_NOT_FINITE  s0 or s1 is NaN or infinite
+ *   PIPECLAMP_E_STROKE      s0 or s1 is outside the hand's stroke
+ *   PIPECLAMP_E_PARAM       limits, duration, t, s or sdot is NULL, n is 0, or n is too small for the
+ *                           geometry (an interval longer than the velocity ratio's length of change);
+ *                           parametric: an invalid parameter
+ *   PIPECLAMP_E_NO_CLOSURE  parametric: the loop cannot close somewhere on the move
+ *   PIPECLAMP_E_INFEASIBLE  the limits cannot make the move: the force limits cannot hold the rod at
+ *                           rest against the moment somewhere on the move, the start speed points
+ *                           away from s1 or is too fast to stop by s1 (to end at most at end_speed),
+ *                           or it exceeds the speed limit (plan a stop first, then the move back)
+ *   PIPECLAMP_E_LIMITS      a limit has the wrong sign or is not finite (see pipeclamp_limits)
+ */
+/* the limits cannot make the move (pipeclamp_<hand>_min_time) */
+#define PIPECLAMP_E_INFEASIBLE (-5)
+/* a limit is out of its range (pipeclamp_<hand>_min_time) */
+#define PIPECLAMP_E_LIMITS (-6)
+
+typedef struct {
+    double force_max, force_min;   /* N, whole cylinder; force_max > 0, force_min < 0 */
+    double speed_max, speed_min;   /* m/s; speed_max > 0, speed_min < 0 (retraction) */
+    double accel_max;              /* m/s^2, > 0; INFINITY for none */
+    double moment;                 /* N*m per arm, as in pipeclamp_<hand>_eval */
+    double start_speed;            /* m/s, sdot at s0 (0: from rest; re-planning starts moving) */
+    double end_speed;              /* m/s, >= 0: largest |sdot| allowed at s1 (0: at rest) */
+} pipeclamp_limits;
+
+/* The minimum-time move of hand "master" from s0 to s1 (see above). */
+int pipeclamp_master_min_time(double s0, double s1, const pipeclamp_limits *limits, size_t n, double *duration,
+    double *t, double *s, double *sdot, double *sddot, double *force);
+
+/* The minimum-time move of hand "positioning" from s0 to s1 (see above). */
+int pipeclamp_positioning_min_time(double s0, double s1, const pipeclamp_limits *limits, size_t n, double *duration,
+    double *t, double *s, double *sdot, double *sddot, double *force);
+
+/* The minimum-time move of hand "adjusting" from s0 to s1 (see above). */
+int pipeclamp_adjusting_min_time(double s0, double s1, const pipeclamp_limits *limits, size_t n, double *duration,
+    double *t, double *s, double *sdot, double *sddot, double *force);
+
+/* The same for any hand of loop type "eq1", its geometry and masses in params[] (the order of
+ * pipeclamp_eq1_eval_parametric). The stroke is not checked (there is none in params). */
+int pipeclamp_eq1_min_time_parametric(const double params[PIPECLAMP_EQ1_N_PARAMS], double s0,
+    double s1, const pipeclamp_limits *limits, size_t n, double *duration, double *t, double *s, double *sdot,
+    double *sddot, double *force);
+
+/* The same for any hand of loop type "eq3", its geometry and masses in params[] (the order of
+ * pipeclamp_eq3_eval_parametric). The stroke is not checked (there is none in params). */
+int pipeclamp_eq3_min_time_parametric(const double params[PIPECLAMP_EQ3_N_PARAMS], double s0,
+    double s1, const pipeclamp_limits *limits, size_t n, double *duration, double *t, double *s, double *sdot,
+    double *sddot, double *force);
+
+/* ==== end of the minimum-time planner ==== */
+
 #ifdef __cplusplus
 }
 #endif

@@ -32,6 +32,11 @@ extern "C" {
 /* Add prefix to internal symbols */
 #define casadi_f0 CASADI_PREFIX(f0)
 #define casadi_f1 CASADI_PREFIX(f1)
+#define casadi_f10 CASADI_PREFIX(f10)
+#define casadi_f11 CASADI_PREFIX(f11)
+#define casadi_f12 CASADI_PREFIX(f12)
+#define casadi_f13 CASADI_PREFIX(f13)
+#define casadi_f14 CASADI_PREFIX(f14)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -44,6 +49,7 @@ extern "C" {
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
+#define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_sq CASADI_PREFIX(sq)
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
@@ -61,6 +67,7 @@ static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {8, 1, 1};
 static const casadi_int casadi_s2[3] = {7, 1, 1};
 static const casadi_int casadi_s3[3] = {10, 1, 1};
+static const casadi_int casadi_s4[3] = {4, 1, 1};
 
 /* pipeclamp_kernel_eq1_parametric:(s,sdot,sddot,moment,params[8])->(out[7],closure) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -488,8 +495,282 @@ int pipeclamp_kernel_eq1_parametric_full_work_bytes(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
-/* pipeclamp_kernel_eq3_parametric:(s,sdot,sddot,moment,params[8])->(out[7],closure) */
+/* pipeclamp_kernel_eq1_ratio_parametric:(s[4],params[8])->(g0[4],g1[4],closure[4]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=casadi_sq(a00);
+  a03=arg[1]? arg[1][2] : 0;
+  a04=casadi_sq(a03);
+  a02=(a02+a04);
+  a04=(a01/a02);
+  a05=arg[1]? arg[1][0] : 0;
+  a06=casadi_sq(a05);
+  a07=(a02+a06);
+  a08=arg[1]? arg[1][1] : 0;
+  a09=casadi_sq(a08);
+  a07=(a07-a09);
+  a09=(a00*a07);
+  a10=arg[1]? arg[1][3] : 0;
+  a11=4.;
+  a02=(a02*a06);
+  a02=(a11*a02);
+  a06=casadi_sq(a07);
+  a02=(a02-a06);
+  a06=sqrt(a02);
+  a06=(a10*a06);
+  a12=(a03*a06);
+  a09=(a09-a12);
+  a09=(a04*a09);
+  a12=(a00-a09);
+  a00=(a00*a06);
+  a07=(a03*a07);
+  a00=(a00+a07);
+  a04=(a04*a00);
+  a00=(a03-a04);
+  a07=(a00*a09);
+  a06=(a04*a12);
+  a07=(a07-a06);
+  a06=(a12/a07);
+  if (res[0]!=0) res[0][0]=a06;
+  a13=arg[0]? arg[0][1] : 0;
+  a14=casadi_sq(a13);
+  a15=casadi_sq(a03);
+  a14=(a14+a15);
+  a15=(a01/a14);
+  a16=casadi_sq(a05);
+  a17=(a14+a16);
+  a18=casadi_sq(a08);
+  a17=(a17-a18);
+  a18=(a13*a17);
+  a14=(a14*a16);
+  a14=(a11*a14);
+  a16=casadi_sq(a17);
+  a14=(a14-a16);
+  a16=sqrt(a14);
+  a16=(a10*a16);
+  a19=(a03*a16);
+  a18=(a18-a19);
+  a18=(a15*a18);
+  a19=(a13-a18);
+  a13=(a13*a16);
+  a17=(a03*a17);
+  a13=(a13+a17);
+  a15=(a15*a13);
+  a13=(a03-a15);
+  a17=(a13*a18);
+  a16=(a15*a19);
+  a17=(a17-a16);
+  a16=(a19/a17);
+  if (res[0]!=0) res[0][1]=a16;
+  a20=arg[0]? arg[0][2] : 0;
+  a21=casadi_sq(a20);
+  a22=casadi_sq(a03);
+  a21=(a21+a22);
+  a22=(a01/a21);
+  a23=casadi_sq(a05);
+  a24=(a21+a23);
+  a25=casadi_sq(a08);
+  a24=(a24-a25);
+  a25=(a20*a24);
+  a21=(a21*a23);
+  a21=(a11*a21);
+  a23=casadi_sq(a24);
+  a21=(a21-a23);
+  a23=sqrt(a21);
+  a23=(a10*a23);
+  a26=(a03*a23);
+  a25=(a25-a26);
+  a25=(a22*a25);
+  a26=(a20-a25);
+  a20=(a20*a23);
+  a24=(a03*a24);
+  a20=(a20+a24);
+  a22=(a22*a20);
+  a20=(a03-a22);
+  a24=(a20*a25);
+  a23=(a22*a26);
+  a24=(a24-a23);
+  a23=(a26/a24);
+  if (res[0]!=0) res[0][2]=a23;
+  a27=arg[0]? arg[0][3] : 0;
+  a28=casadi_sq(a27);
+  a29=casadi_sq(a03);
+  a28=(a28+a29);
+  a01=(a01/a28);
+  a05=casadi_sq(a05);
+  a29=(a28+a05);
+  a08=casadi_sq(a08);
+  a29=(a29-a08);
+  a08=(a27*a29);
+  a28=(a28*a05);
+  a11=(a11*a28);
+  a28=casadi_sq(a29);
+  a11=(a11-a28);
+  a28=sqrt(a11);
+  a10=(a10*a28);
+  a28=(a03*a10);
+  a08=(a08-a28);
+  a08=(a01*a08);
+  a28=(a27-a08);
+  a27=(a27*a10);
+  a29=(a03*a29);
+  a27=(a27+a29);
+  a01=(a01*a27);
+  a03=(a03-a01);
+  a27=(a03*a08);
+  a29=(a01*a28);
+  a27=(a27-a29);
+  a29=(a28/a27);
+  if (res[0]!=0) res[0][3]=a29;
+  a06=casadi_sq(a06);
+  a04=(a04*a06);
+  a10=(a09/a07);
+  a10=casadi_sq(a10);
+  a05=(a00*a10);
+  a04=(a04+a05);
+  a00=(a00*a04);
+  a09=(a09*a06);
+  a10=(a12*a10);
+  a09=(a09+a10);
+  a12=(a12*a09);
+  a00=(a00+a12);
+  a00=(a00/a07);
+  if (res[1]!=0) res[1][0]=a00;
+  a16=casadi_sq(a16);
+  a15=(a15*a16);
+  a00=(a18/a17);
+  a00=casadi_sq(a00);
+  a07=(a13*a00);
+  a15=(a15+a07);
+  a13=(a13*a15);
+  a18=(a18*a16);
+  a00=(a19*a00);
+  a18=(a18+a00);
+  a19=(a19*a18);
+  a13=(a13+a19);
+  a13=(a13/a17);
+  if (res[1]!=0) res[1][1]=a13;
+  a23=casadi_sq(a23);
+  a22=(a22*a23);
+  a13=(a25/a24);
+  a13=casadi_sq(a13);
+  a17=(a20*a13);
+  a22=(a22+a17);
+  a20=(a20*a22);
+  a25=(a25*a23);
+  a13=(a26*a13);
+  a25=(a25+a13);
+  a26=(a26*a25);
+  a20=(a20+a26);
+  a20=(a20/a24);
+  if (res[1]!=0) res[1][2]=a20;
+  a29=casadi_sq(a29);
+  a01=(a01*a29);
+  a20=(a08/a27);
+  a20=casadi_sq(a20);
+  a24=(a03*a20);
+  a01=(a01+a24);
+  a03=(a03*a01);
+  a08=(a08*a29);
+  a20=(a28*a20);
+  a08=(a08+a20);
+  a28=(a28*a08);
+  a03=(a03+a28);
+  a03=(a03/a27);
+  if (res[1]!=0) res[1][3]=a03;
+  if (res[2]!=0) res[2][0]=a02;
+  if (res[2]!=0) res[2][1]=a14;
+  if (res[2]!=0) res[2][2]=a21;
+  if (res[2]!=0) res[2][3]=a11;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_ratio_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f2(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq1_ratio_parametric_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq1_ratio_parametric_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq1_ratio_parametric_incref(void) {
+}
+
+void pipeclamp_kernel_eq1_ratio_parametric_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq1_ratio_parametric_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq1_ratio_parametric_n_out(void) { return 3;}
+
+casadi_real pipeclamp_kernel_eq1_ratio_parametric_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_ratio_parametric_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_ratio_parametric_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "g0";
+    case 1: return "g1";
+    case 2: return "closure";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_ratio_parametric_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_ratio_parametric_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq1_ratio_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_parametric:(s,sdot,sddot,moment,params[8])->(out[7],closure) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
@@ -613,7 +894,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_eq3_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f2(arg, res, iw, w, mem);
+  return casadi_f3(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq3_parametric_checkout(void) {
@@ -695,7 +976,7 @@ int pipeclamp_kernel_eq3_parametric_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* pipeclamp_kernel_eq3_parametric_full:(s,sdot,sddot,moment,params[8])->(out[10],closure) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
@@ -831,7 +1112,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_eq3_parametric_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f3(arg, res, iw, w, mem);
+  return casadi_f4(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq3_parametric_full_checkout(void) {
@@ -912,8 +1193,282 @@ int pipeclamp_kernel_eq3_parametric_full_work_bytes(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
+/* pipeclamp_kernel_eq3_ratio_parametric:(s[4],params[8])->(g0[4],g1[4],closure[4]) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=casadi_sq(a00);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=casadi_sq(a03);
+  a02=(a02+a04);
+  a04=(a01/a02);
+  a05=arg[1]? arg[1][1] : 0;
+  a06=casadi_sq(a05);
+  a07=(a02+a06);
+  a08=arg[1]? arg[1][2] : 0;
+  a09=casadi_sq(a08);
+  a07=(a07-a09);
+  a09=(a00*a07);
+  a10=arg[1]? arg[1][3] : 0;
+  a11=4.;
+  a02=(a02*a06);
+  a02=(a11*a02);
+  a06=casadi_sq(a07);
+  a02=(a02-a06);
+  a06=sqrt(a02);
+  a06=(a10*a06);
+  a12=(a03*a06);
+  a09=(a09+a12);
+  a09=(a04*a09);
+  a12=(a00-a09);
+  a00=(a00*a06);
+  a07=(a03*a07);
+  a00=(a00-a07);
+  a04=(a04*a00);
+  a00=(a04*a12);
+  a07=(a03+a04);
+  a06=(a07*a09);
+  a00=(a00+a06);
+  a06=(a12/a00);
+  if (res[0]!=0) res[0][0]=a06;
+  a13=arg[0]? arg[0][1] : 0;
+  a14=casadi_sq(a13);
+  a15=casadi_sq(a03);
+  a14=(a14+a15);
+  a15=(a01/a14);
+  a16=casadi_sq(a05);
+  a17=(a14+a16);
+  a18=casadi_sq(a08);
+  a17=(a17-a18);
+  a18=(a13*a17);
+  a14=(a14*a16);
+  a14=(a11*a14);
+  a16=casadi_sq(a17);
+  a14=(a14-a16);
+  a16=sqrt(a14);
+  a16=(a10*a16);
+  a19=(a03*a16);
+  a18=(a18+a19);
+  a18=(a15*a18);
+  a19=(a13-a18);
+  a13=(a13*a16);
+  a17=(a03*a17);
+  a13=(a13-a17);
+  a15=(a15*a13);
+  a13=(a15*a19);
+  a17=(a03+a15);
+  a16=(a17*a18);
+  a13=(a13+a16);
+  a16=(a19/a13);
+  if (res[0]!=0) res[0][1]=a16;
+  a20=arg[0]? arg[0][2] : 0;
+  a21=casadi_sq(a20);
+  a22=casadi_sq(a03);
+  a21=(a21+a22);
+  a22=(a01/a21);
+  a23=casadi_sq(a05);
+  a24=(a21+a23);
+  a25=casadi_sq(a08);
+  a24=(a24-a25);
+  a25=(a20*a24);
+  a21=(a21*a23);
+  a21=(a11*a21);
+  a23=casadi_sq(a24);
+  a21=(a21-a23);
+  a23=sqrt(a21);
+  a23=(a10*a23);
+  a26=(a03*a23);
+  a25=(a25+a26);
+  a25=(a22*a25);
+  a26=(a20-a25);
+  a20=(a20*a23);
+  a24=(a03*a24);
+  a20=(a20-a24);
+  a22=(a22*a20);
+  a20=(a22*a26);
+  a24=(a03+a22);
+  a23=(a24*a25);
+  a20=(a20+a23);
+  a23=(a26/a20);
+  if (res[0]!=0) res[0][2]=a23;
+  a27=arg[0]? arg[0][3] : 0;
+  a28=casadi_sq(a27);
+  a29=casadi_sq(a03);
+  a28=(a28+a29);
+  a01=(a01/a28);
+  a05=casadi_sq(a05);
+  a29=(a28+a05);
+  a08=casadi_sq(a08);
+  a29=(a29-a08);
+  a08=(a27*a29);
+  a28=(a28*a05);
+  a11=(a11*a28);
+  a28=casadi_sq(a29);
+  a11=(a11-a28);
+  a28=sqrt(a11);
+  a10=(a10*a28);
+  a28=(a03*a10);
+  a08=(a08+a28);
+  a08=(a01*a08);
+  a28=(a27-a08);
+  a27=(a27*a10);
+  a29=(a03*a29);
+  a27=(a27-a29);
+  a01=(a01*a27);
+  a27=(a01*a28);
+  a03=(a03+a01);
+  a29=(a03*a08);
+  a27=(a27+a29);
+  a29=(a28/a27);
+  if (res[0]!=0) res[0][3]=a29;
+  a10=(a09/a00);
+  a10=casadi_sq(a10);
+  a05=(a07*a10);
+  a06=casadi_sq(a06);
+  a04=(a04*a06);
+  a05=(a05-a04);
+  a07=(a07*a05);
+  a10=(a12*a10);
+  a09=(a09*a06);
+  a10=(a10+a09);
+  a12=(a12*a10);
+  a07=(a07+a12);
+  a07=(a07/a00);
+  if (res[1]!=0) res[1][0]=a07;
+  a07=(a18/a13);
+  a07=casadi_sq(a07);
+  a00=(a17*a07);
+  a16=casadi_sq(a16);
+  a15=(a15*a16);
+  a00=(a00-a15);
+  a17=(a17*a00);
+  a07=(a19*a07);
+  a18=(a18*a16);
+  a07=(a07+a18);
+  a19=(a19*a07);
+  a17=(a17+a19);
+  a17=(a17/a13);
+  if (res[1]!=0) res[1][1]=a17;
+  a17=(a25/a20);
+  a17=casadi_sq(a17);
+  a13=(a24*a17);
+  a23=casadi_sq(a23);
+  a22=(a22*a23);
+  a13=(a13-a22);
+  a24=(a24*a13);
+  a17=(a26*a17);
+  a25=(a25*a23);
+  a17=(a17+a25);
+  a26=(a26*a17);
+  a24=(a24+a26);
+  a24=(a24/a20);
+  if (res[1]!=0) res[1][2]=a24;
+  a24=(a08/a27);
+  a24=casadi_sq(a24);
+  a20=(a03*a24);
+  a29=casadi_sq(a29);
+  a01=(a01*a29);
+  a20=(a20-a01);
+  a03=(a03*a20);
+  a24=(a28*a24);
+  a08=(a08*a29);
+  a24=(a24+a08);
+  a28=(a28*a24);
+  a03=(a03+a28);
+  a03=(a03/a27);
+  if (res[1]!=0) res[1][3]=a03;
+  if (res[2]!=0) res[2][0]=a02;
+  if (res[2]!=0) res[2][1]=a14;
+  if (res[2]!=0) res[2][2]=a21;
+  if (res[2]!=0) res[2][3]=a11;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_ratio_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_ratio_parametric_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_ratio_parametric_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_ratio_parametric_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_ratio_parametric_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_out(void) { return 3;}
+
+casadi_real pipeclamp_kernel_eq3_ratio_parametric_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_ratio_parametric_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_ratio_parametric_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "g0";
+    case 1: return "g1";
+    case 2: return "closure";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_ratio_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* pipeclamp_kernel_master_eval:(s,sdot,sddot,moment)->(out[7],closure) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -1072,7 +1627,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_master_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_master_eval_checkout(void) {
@@ -1152,7 +1707,7 @@ int pipeclamp_kernel_master_eval_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 }
 
 /* pipeclamp_kernel_master_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -1323,7 +1878,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_master_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_master_full_checkout(void) {
@@ -1402,8 +1957,260 @@ int pipeclamp_kernel_master_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
   return 0;
 }
 
+/* pipeclamp_kernel_master_ratio:(s[4])->(g0[4],g1[4],closure[4]) */
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=casadi_sq(a00);
+  a03=3.5999999999999999e-03;
+  a02=(a02+a03);
+  a04=(a01/a02);
+  a05=1.4400000000000000e-02;
+  a06=(a02+a05);
+  a07=4.0000000000000008e-02;
+  a06=(a06-a07);
+  a08=(a00*a06);
+  a09=5.9999999999999998e-02;
+  a10=5.7599999999999998e-02;
+  a02=(a10*a02);
+  a11=casadi_sq(a06);
+  a02=(a02-a11);
+  a11=sqrt(a02);
+  a12=(a09*a11);
+  a08=(a08-a12);
+  a08=(a04*a08);
+  a12=(a00-a08);
+  a00=(a00*a11);
+  a06=(a09*a06);
+  a00=(a00+a06);
+  a04=(a04*a00);
+  a00=(a09-a04);
+  a06=(a00*a08);
+  a11=(a04*a12);
+  a06=(a06-a11);
+  a11=(a12/a06);
+  if (res[0]!=0) res[0][0]=a11;
+  a13=arg[0]? arg[0][1] : 0;
+  a14=casadi_sq(a13);
+  a14=(a14+a03);
+  a15=(a01/a14);
+  a16=(a14+a05);
+  a16=(a16-a07);
+  a17=(a13*a16);
+  a14=(a10*a14);
+  a18=casadi_sq(a16);
+  a14=(a14-a18);
+  a18=sqrt(a14);
+  a19=(a09*a18);
+  a17=(a17-a19);
+  a17=(a15*a17);
+  a19=(a13-a17);
+  a13=(a13*a18);
+  a16=(a09*a16);
+  a13=(a13+a16);
+  a15=(a15*a13);
+  a13=(a09-a15);
+  a16=(a13*a17);
+  a18=(a15*a19);
+  a16=(a16-a18);
+  a18=(a19/a16);
+  if (res[0]!=0) res[0][1]=a18;
+  a20=arg[0]? arg[0][2] : 0;
+  a21=casadi_sq(a20);
+  a21=(a21+a03);
+  a22=(a01/a21);
+  a23=(a21+a05);
+  a23=(a23-a07);
+  a24=(a20*a23);
+  a21=(a10*a21);
+  a25=casadi_sq(a23);
+  a21=(a21-a25);
+  a25=sqrt(a21);
+  a26=(a09*a25);
+  a24=(a24-a26);
+  a24=(a22*a24);
+  a26=(a20-a24);
+  a20=(a20*a25);
+  a23=(a09*a23);
+  a20=(a20+a23);
+  a22=(a22*a20);
+  a20=(a09-a22);
+  a23=(a20*a24);
+  a25=(a22*a26);
+  a23=(a23-a25);
+  a25=(a26/a23);
+  if (res[0]!=0) res[0][2]=a25;
+  a27=arg[0]? arg[0][3] : 0;
+  a28=casadi_sq(a27);
+  a28=(a28+a03);
+  a01=(a01/a28);
+  a05=(a28+a05);
+  a05=(a05-a07);
+  a07=(a27*a05);
+  a10=(a10*a28);
+  a28=casadi_sq(a05);
+  a10=(a10-a28);
+  a28=sqrt(a10);
+  a03=(a09*a28);
+  a07=(a07-a03);
+  a07=(a01*a07);
+  a03=(a27-a07);
+  a27=(a27*a28);
+  a05=(a09*a05);
+  a27=(a27+a05);
+  a01=(a01*a27);
+  a09=(a09-a01);
+  a27=(a09*a07);
+  a05=(a01*a03);
+  a27=(a27-a05);
+  a05=(a03/a27);
+  if (res[0]!=0) res[0][3]=a05;
+  a11=casadi_sq(a11);
+  a04=(a04*a11);
+  a28=(a08/a06);
+  a28=casadi_sq(a28);
+  a29=(a00*a28);
+  a04=(a04+a29);
+  a00=(a00*a04);
+  a08=(a08*a11);
+  a28=(a12*a28);
+  a08=(a08+a28);
+  a12=(a12*a08);
+  a00=(a00+a12);
+  a00=(a00/a06);
+  if (res[1]!=0) res[1][0]=a00;
+  a18=casadi_sq(a18);
+  a15=(a15*a18);
+  a00=(a17/a16);
+  a00=casadi_sq(a00);
+  a06=(a13*a00);
+  a15=(a15+a06);
+  a13=(a13*a15);
+  a17=(a17*a18);
+  a00=(a19*a00);
+  a17=(a17+a00);
+  a19=(a19*a17);
+  a13=(a13+a19);
+  a13=(a13/a16);
+  if (res[1]!=0) res[1][1]=a13;
+  a25=casadi_sq(a25);
+  a22=(a22*a25);
+  a13=(a24/a23);
+  a13=casadi_sq(a13);
+  a16=(a20*a13);
+  a22=(a22+a16);
+  a20=(a20*a22);
+  a24=(a24*a25);
+  a13=(a26*a13);
+  a24=(a24+a13);
+  a26=(a26*a24);
+  a20=(a20+a26);
+  a20=(a20/a23);
+  if (res[1]!=0) res[1][2]=a20;
+  a05=casadi_sq(a05);
+  a01=(a01*a05);
+  a20=(a07/a27);
+  a20=casadi_sq(a20);
+  a23=(a09*a20);
+  a01=(a01+a23);
+  a09=(a09*a01);
+  a07=(a07*a05);
+  a20=(a03*a20);
+  a07=(a07+a20);
+  a03=(a03*a07);
+  a09=(a09+a03);
+  a09=(a09/a27);
+  if (res[1]!=0) res[1][3]=a09;
+  if (res[2]!=0) res[2][0]=a02;
+  if (res[2]!=0) res[2][1]=a14;
+  if (res[2]!=0) res[2][2]=a21;
+  if (res[2]!=0) res[2][3]=a10;
+  return 0;
+}
+
+int pipeclamp_kernel_master_ratio(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f8(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_master_ratio_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_master_ratio_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_master_ratio_incref(void) {
+}
+
+void pipeclamp_kernel_master_ratio_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_master_ratio_n_in(void) { return 1;}
+
+casadi_int pipeclamp_kernel_master_ratio_n_out(void) { return 3;}
+
+casadi_real pipeclamp_kernel_master_ratio_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_master_ratio_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_master_ratio_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "g0";
+    case 1: return "g1";
+    case 2: return "closure";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_master_ratio_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_master_ratio_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_master_ratio_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_master_ratio_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* pipeclamp_kernel_positioning_eval:(s,sdot,sddot,moment)->(out[7],closure) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -1569,7 +2376,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_positioning_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_positioning_eval_checkout(void) {
@@ -1649,7 +2456,7 @@ int pipeclamp_kernel_positioning_eval_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* pipeclamp_kernel_positioning_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -1827,7 +2634,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_positioning_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f10(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_positioning_full_checkout(void) {
@@ -1906,8 +2713,260 @@ int pipeclamp_kernel_positioning_full_work_bytes(casadi_int *sz_arg, casadi_int*
   return 0;
 }
 
+/* pipeclamp_kernel_positioning_ratio:(s[4])->(g0[4],g1[4],closure[4]) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=casadi_sq(a00);
+  a03=2.5000000000000005e-03;
+  a02=(a02+a03);
+  a04=(a01/a02);
+  a05=1.0000000000000002e-02;
+  a06=(a02+a05);
+  a07=3.2399999999999998e-02;
+  a06=(a06-a07);
+  a08=(a00*a06);
+  a09=5.0000000000000003e-02;
+  a10=4.0000000000000008e-02;
+  a02=(a10*a02);
+  a11=casadi_sq(a06);
+  a02=(a02-a11);
+  a11=sqrt(a02);
+  a12=(a09*a11);
+  a08=(a08-a12);
+  a08=(a04*a08);
+  a12=(a00-a08);
+  a00=(a00*a11);
+  a06=(a09*a06);
+  a00=(a00+a06);
+  a04=(a04*a00);
+  a00=(a09-a04);
+  a06=(a00*a08);
+  a11=(a04*a12);
+  a06=(a06-a11);
+  a11=(a12/a06);
+  if (res[0]!=0) res[0][0]=a11;
+  a13=arg[0]? arg[0][1] : 0;
+  a14=casadi_sq(a13);
+  a14=(a14+a03);
+  a15=(a01/a14);
+  a16=(a14+a05);
+  a16=(a16-a07);
+  a17=(a13*a16);
+  a14=(a10*a14);
+  a18=casadi_sq(a16);
+  a14=(a14-a18);
+  a18=sqrt(a14);
+  a19=(a09*a18);
+  a17=(a17-a19);
+  a17=(a15*a17);
+  a19=(a13-a17);
+  a13=(a13*a18);
+  a16=(a09*a16);
+  a13=(a13+a16);
+  a15=(a15*a13);
+  a13=(a09-a15);
+  a16=(a13*a17);
+  a18=(a15*a19);
+  a16=(a16-a18);
+  a18=(a19/a16);
+  if (res[0]!=0) res[0][1]=a18;
+  a20=arg[0]? arg[0][2] : 0;
+  a21=casadi_sq(a20);
+  a21=(a21+a03);
+  a22=(a01/a21);
+  a23=(a21+a05);
+  a23=(a23-a07);
+  a24=(a20*a23);
+  a21=(a10*a21);
+  a25=casadi_sq(a23);
+  a21=(a21-a25);
+  a25=sqrt(a21);
+  a26=(a09*a25);
+  a24=(a24-a26);
+  a24=(a22*a24);
+  a26=(a20-a24);
+  a20=(a20*a25);
+  a23=(a09*a23);
+  a20=(a20+a23);
+  a22=(a22*a20);
+  a20=(a09-a22);
+  a23=(a20*a24);
+  a25=(a22*a26);
+  a23=(a23-a25);
+  a25=(a26/a23);
+  if (res[0]!=0) res[0][2]=a25;
+  a27=arg[0]? arg[0][3] : 0;
+  a28=casadi_sq(a27);
+  a28=(a28+a03);
+  a01=(a01/a28);
+  a05=(a28+a05);
+  a05=(a05-a07);
+  a07=(a27*a05);
+  a10=(a10*a28);
+  a28=casadi_sq(a05);
+  a10=(a10-a28);
+  a28=sqrt(a10);
+  a03=(a09*a28);
+  a07=(a07-a03);
+  a07=(a01*a07);
+  a03=(a27-a07);
+  a27=(a27*a28);
+  a05=(a09*a05);
+  a27=(a27+a05);
+  a01=(a01*a27);
+  a09=(a09-a01);
+  a27=(a09*a07);
+  a05=(a01*a03);
+  a27=(a27-a05);
+  a05=(a03/a27);
+  if (res[0]!=0) res[0][3]=a05;
+  a11=casadi_sq(a11);
+  a04=(a04*a11);
+  a28=(a08/a06);
+  a28=casadi_sq(a28);
+  a29=(a00*a28);
+  a04=(a04+a29);
+  a00=(a00*a04);
+  a08=(a08*a11);
+  a28=(a12*a28);
+  a08=(a08+a28);
+  a12=(a12*a08);
+  a00=(a00+a12);
+  a00=(a00/a06);
+  if (res[1]!=0) res[1][0]=a00;
+  a18=casadi_sq(a18);
+  a15=(a15*a18);
+  a00=(a17/a16);
+  a00=casadi_sq(a00);
+  a06=(a13*a00);
+  a15=(a15+a06);
+  a13=(a13*a15);
+  a17=(a17*a18);
+  a00=(a19*a00);
+  a17=(a17+a00);
+  a19=(a19*a17);
+  a13=(a13+a19);
+  a13=(a13/a16);
+  if (res[1]!=0) res[1][1]=a13;
+  a25=casadi_sq(a25);
+  a22=(a22*a25);
+  a13=(a24/a23);
+  a13=casadi_sq(a13);
+  a16=(a20*a13);
+  a22=(a22+a16);
+  a20=(a20*a22);
+  a24=(a24*a25);
+  a13=(a26*a13);
+  a24=(a24+a13);
+  a26=(a26*a24);
+  a20=(a20+a26);
+  a20=(a20/a23);
+  if (res[1]!=0) res[1][2]=a20;
+  a05=casadi_sq(a05);
+  a01=(a01*a05);
+  a20=(a07/a27);
+  a20=casadi_sq(a20);
+  a23=(a09*a20);
+  a01=(a01+a23);
+  a09=(a09*a01);
+  a07=(a07*a05);
+  a20=(a03*a20);
+  a07=(a07+a20);
+  a03=(a03*a07);
+  a09=(a09+a03);
+  a09=(a09/a27);
+  if (res[1]!=0) res[1][3]=a09;
+  if (res[2]!=0) res[2][0]=a02;
+  if (res[2]!=0) res[2][1]=a14;
+  if (res[2]!=0) res[2][2]=a21;
+  if (res[2]!=0) res[2][3]=a10;
+  return 0;
+}
+
+int pipeclamp_kernel_positioning_ratio(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f11(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_positioning_ratio_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_positioning_ratio_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_positioning_ratio_incref(void) {
+}
+
+void pipeclamp_kernel_positioning_ratio_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_positioning_ratio_n_in(void) { return 1;}
+
+casadi_int pipeclamp_kernel_positioning_ratio_n_out(void) { return 3;}
+
+casadi_real pipeclamp_kernel_positioning_ratio_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_positioning_ratio_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_positioning_ratio_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "g0";
+    case 1: return "g1";
+    case 2: return "closure";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_positioning_ratio_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_positioning_ratio_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_positioning_ratio_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_positioning_ratio_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* pipeclamp_kernel_adjusting_eval:(s,sdot,sddot,moment)->(out[7],closure) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
@@ -2079,7 +3138,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_adjusting_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_adjusting_eval_checkout(void) {
@@ -2159,7 +3218,7 @@ int pipeclamp_kernel_adjusting_eval_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* pipeclamp_kernel_adjusting_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
@@ -2343,7 +3402,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_adjusting_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_adjusting_full_checkout(void) {
@@ -2417,6 +3476,258 @@ int pipeclamp_kernel_adjusting_full_work(casadi_int *sz_arg, casadi_int* sz_res,
 int pipeclamp_kernel_adjusting_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_adjusting_ratio:(s[4])->(g0[4],g1[4],closure[4]) */
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=casadi_sq(a00);
+  a03=1.0000000000000002e-02;
+  a02=(a02+a03);
+  a04=(a01/a02);
+  a05=1.9600000000000003e-02;
+  a06=(a02+a05);
+  a07=2.5600000000000001e-02;
+  a06=(a06-a07);
+  a08=(a00*a06);
+  a09=1.0000000000000001e-01;
+  a10=7.8400000000000011e-02;
+  a02=(a10*a02);
+  a11=casadi_sq(a06);
+  a02=(a02-a11);
+  a11=sqrt(a02);
+  a12=(a09*a11);
+  a08=(a08-a12);
+  a08=(a04*a08);
+  a12=(a00-a08);
+  a00=(a00*a11);
+  a06=(a09*a06);
+  a00=(a00+a06);
+  a04=(a04*a00);
+  a00=(a09-a04);
+  a06=(a00*a08);
+  a11=(a04*a12);
+  a06=(a06-a11);
+  a11=(a12/a06);
+  if (res[0]!=0) res[0][0]=a11;
+  a13=arg[0]? arg[0][1] : 0;
+  a14=casadi_sq(a13);
+  a14=(a14+a03);
+  a15=(a01/a14);
+  a16=(a14+a05);
+  a16=(a16-a07);
+  a17=(a13*a16);
+  a14=(a10*a14);
+  a18=casadi_sq(a16);
+  a14=(a14-a18);
+  a18=sqrt(a14);
+  a19=(a09*a18);
+  a17=(a17-a19);
+  a17=(a15*a17);
+  a19=(a13-a17);
+  a13=(a13*a18);
+  a16=(a09*a16);
+  a13=(a13+a16);
+  a15=(a15*a13);
+  a13=(a09-a15);
+  a16=(a13*a17);
+  a18=(a15*a19);
+  a16=(a16-a18);
+  a18=(a19/a16);
+  if (res[0]!=0) res[0][1]=a18;
+  a20=arg[0]? arg[0][2] : 0;
+  a21=casadi_sq(a20);
+  a21=(a21+a03);
+  a22=(a01/a21);
+  a23=(a21+a05);
+  a23=(a23-a07);
+  a24=(a20*a23);
+  a21=(a10*a21);
+  a25=casadi_sq(a23);
+  a21=(a21-a25);
+  a25=sqrt(a21);
+  a26=(a09*a25);
+  a24=(a24-a26);
+  a24=(a22*a24);
+  a26=(a20-a24);
+  a20=(a20*a25);
+  a23=(a09*a23);
+  a20=(a20+a23);
+  a22=(a22*a20);
+  a20=(a09-a22);
+  a23=(a20*a24);
+  a25=(a22*a26);
+  a23=(a23-a25);
+  a25=(a26/a23);
+  if (res[0]!=0) res[0][2]=a25;
+  a27=arg[0]? arg[0][3] : 0;
+  a28=casadi_sq(a27);
+  a28=(a28+a03);
+  a01=(a01/a28);
+  a05=(a28+a05);
+  a05=(a05-a07);
+  a07=(a27*a05);
+  a10=(a10*a28);
+  a28=casadi_sq(a05);
+  a10=(a10-a28);
+  a28=sqrt(a10);
+  a03=(a09*a28);
+  a07=(a07-a03);
+  a07=(a01*a07);
+  a03=(a27-a07);
+  a27=(a27*a28);
+  a05=(a09*a05);
+  a27=(a27+a05);
+  a01=(a01*a27);
+  a09=(a09-a01);
+  a27=(a09*a07);
+  a05=(a01*a03);
+  a27=(a27-a05);
+  a05=(a03/a27);
+  if (res[0]!=0) res[0][3]=a05;
+  a28=(a08/a06);
+  a28=casadi_sq(a28);
+  a29=(a00*a28);
+  a11=casadi_sq(a11);
+  a04=(a04*a11);
+  a29=(a29+a04);
+  a00=(a00*a29);
+  a28=(a12*a28);
+  a08=(a08*a11);
+  a28=(a28+a08);
+  a12=(a12*a28);
+  a00=(a00+a12);
+  a00=(a00/a06);
+  if (res[1]!=0) res[1][0]=a00;
+  a00=(a17/a16);
+  a00=casadi_sq(a00);
+  a06=(a13*a00);
+  a18=casadi_sq(a18);
+  a15=(a15*a18);
+  a06=(a06+a15);
+  a13=(a13*a06);
+  a00=(a19*a00);
+  a17=(a17*a18);
+  a00=(a00+a17);
+  a19=(a19*a00);
+  a13=(a13+a19);
+  a13=(a13/a16);
+  if (res[1]!=0) res[1][1]=a13;
+  a13=(a24/a23);
+  a13=casadi_sq(a13);
+  a16=(a20*a13);
+  a25=casadi_sq(a25);
+  a22=(a22*a25);
+  a16=(a16+a22);
+  a20=(a20*a16);
+  a13=(a26*a13);
+  a24=(a24*a25);
+  a13=(a13+a24);
+  a26=(a26*a13);
+  a20=(a20+a26);
+  a20=(a20/a23);
+  if (res[1]!=0) res[1][2]=a20;
+  a20=(a07/a27);
+  a20=casadi_sq(a20);
+  a23=(a09*a20);
+  a05=casadi_sq(a05);
+  a01=(a01*a05);
+  a23=(a23+a01);
+  a09=(a09*a23);
+  a20=(a03*a20);
+  a07=(a07*a05);
+  a20=(a20+a07);
+  a03=(a03*a20);
+  a09=(a09+a03);
+  a09=(a09/a27);
+  if (res[1]!=0) res[1][3]=a09;
+  if (res[2]!=0) res[2][0]=a02;
+  if (res[2]!=0) res[2][1]=a14;
+  if (res[2]!=0) res[2][2]=a21;
+  if (res[2]!=0) res[2][3]=a10;
+  return 0;
+}
+
+int pipeclamp_kernel_adjusting_ratio(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f14(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_adjusting_ratio_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_adjusting_ratio_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_adjusting_ratio_incref(void) {
+}
+
+void pipeclamp_kernel_adjusting_ratio_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_adjusting_ratio_n_in(void) { return 1;}
+
+casadi_int pipeclamp_kernel_adjusting_ratio_n_out(void) { return 3;}
+
+casadi_real pipeclamp_kernel_adjusting_ratio_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_adjusting_ratio_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_adjusting_ratio_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "g0";
+    case 1: return "g1";
+    case 2: return "closure";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_adjusting_ratio_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_adjusting_ratio_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_adjusting_ratio_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_adjusting_ratio_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

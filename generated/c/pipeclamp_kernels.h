@@ -56,6 +56,24 @@ int pipeclamp_kernel_eq1_parametric_full_work_bytes(casadi_int *sz_arg, casadi_i
 #define pipeclamp_kernel_eq1_parametric_full_SZ_RES 2
 #define pipeclamp_kernel_eq1_parametric_full_SZ_IW 0
 #define pipeclamp_kernel_eq1_parametric_full_SZ_W 0
+int pipeclamp_kernel_eq1_ratio_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq1_ratio_parametric_checkout(void);
+void pipeclamp_kernel_eq1_ratio_parametric_release(int mem);
+void pipeclamp_kernel_eq1_ratio_parametric_incref(void);
+void pipeclamp_kernel_eq1_ratio_parametric_decref(void);
+casadi_int pipeclamp_kernel_eq1_ratio_parametric_n_in(void);
+casadi_int pipeclamp_kernel_eq1_ratio_parametric_n_out(void);
+casadi_real pipeclamp_kernel_eq1_ratio_parametric_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_ratio_parametric_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_ratio_parametric_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_ratio_parametric_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_ratio_parametric_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq1_ratio_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq1_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq1_ratio_parametric_SZ_ARG 2
+#define pipeclamp_kernel_eq1_ratio_parametric_SZ_RES 3
+#define pipeclamp_kernel_eq1_ratio_parametric_SZ_IW 0
+#define pipeclamp_kernel_eq1_ratio_parametric_SZ_W 0
 int pipeclamp_kernel_eq3_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_eq3_parametric_checkout(void);
 void pipeclamp_kernel_eq3_parametric_release(int mem);
@@ -92,6 +110,24 @@ int pipeclamp_kernel_eq3_parametric_full_work_bytes(casadi_int *sz_arg, casadi_i
 #define pipeclamp_kernel_eq3_parametric_full_SZ_RES 2
 #define pipeclamp_kernel_eq3_parametric_full_SZ_IW 0
 #define pipeclamp_kernel_eq3_parametric_full_SZ_W 0
+int pipeclamp_kernel_eq3_ratio_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_ratio_parametric_checkout(void);
+void pipeclamp_kernel_eq3_ratio_parametric_release(int mem);
+void pipeclamp_kernel_eq3_ratio_parametric_incref(void);
+void pipeclamp_kernel_eq3_ratio_parametric_decref(void);
+casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_in(void);
+casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_out(void);
+casadi_real pipeclamp_kernel_eq3_ratio_parametric_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_ratio_parametric_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_ratio_parametric_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_ratio_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_ratio_parametric_SZ_ARG 2
+#define pipeclamp_kernel_eq3_ratio_parametric_SZ_RES 3
+#define pipeclamp_kernel_eq3_ratio_parametric_SZ_IW 0
+#define pipeclamp_kernel_eq3_ratio_parametric_SZ_W 0
 int pipeclamp_kernel_master_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_master_eval_checkout(void);
 void pipeclamp_kernel_master_eval_release(int mem);
@@ -128,6 +164,24 @@ int pipeclamp_kernel_master_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define pipeclamp_kernel_master_full_SZ_RES 2
 #define pipeclamp_kernel_master_full_SZ_IW 0
 #define pipeclamp_kernel_master_full_SZ_W 0
+int pipeclamp_kernel_master_ratio(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_master_ratio_checkout(void);
+void pipeclamp_kernel_master_ratio_release(int mem);
+void pipeclamp_kernel_master_ratio_incref(void);
+void pipeclamp_kernel_master_ratio_decref(void);
+casadi_int pipeclamp_kernel_master_ratio_n_in(void);
+casadi_int pipeclamp_kernel_master_ratio_n_out(void);
+casadi_real pipeclamp_kernel_master_ratio_default_in(casadi_int i);
+const char* pipeclamp_kernel_master_ratio_name_in(casadi_int i);
+const char* pipeclamp_kernel_master_ratio_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_master_ratio_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_master_ratio_sparsity_out(casadi_int i);
+int pipeclamp_kernel_master_ratio_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_master_ratio_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_master_ratio_SZ_ARG 1
+#define pipeclamp_kernel_master_ratio_SZ_RES 3
+#define pipeclamp_kernel_master_ratio_SZ_IW 0
+#define pipeclamp_kernel_master_ratio_SZ_W 0
 int pipeclamp_kernel_positioning_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_positioning_eval_checkout(void);
 void pipeclamp_kernel_positioning_eval_release(int mem);
@@ -164,6 +218,24 @@ int pipeclamp_kernel_positioning_full_work_bytes(casadi_int *sz_arg, casadi_int*
 #define pipeclamp_kernel_positioning_full_SZ_RES 2
 #define pipeclamp_kernel_positioning_full_SZ_IW 0
 #define pipeclamp_kernel_positioning_full_SZ_W 0
+int pipeclamp_kernel_positioning_ratio(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_positioning_ratio_checkout(void);
+void pipeclamp_kernel_positioning_ratio_release(int mem);
+void pipeclamp_kernel_positioning_ratio_incref(void);
+void pipeclamp_kernel_positioning_ratio_decref(void);
+casadi_int pipeclamp_kernel_positioning_ratio_n_in(void);
+casadi_int pipeclamp_kernel_positioning_ratio_n_out(void);
+casadi_real pipeclamp_kernel_positioning_ratio_default_in(casadi_int i);
+const char* pipeclamp_kernel_positioning_ratio_name_in(casadi_int i);
+const char* pipeclamp_kernel_positioning_ratio_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_positioning_ratio_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_positioning_ratio_sparsity_out(casadi_int i);
+int pipeclamp_kernel_positioning_ratio_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_positioning_ratio_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_positioning_ratio_SZ_ARG 1
+#define pipeclamp_kernel_positioning_ratio_SZ_RES 3
+#define pipeclamp_kernel_positioning_ratio_SZ_IW 0
+#define pipeclamp_kernel_positioning_ratio_SZ_W 0
 int pipeclamp_kernel_adjusting_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_adjusting_eval_checkout(void);
 void pipeclamp_kernel_adjusting_eval_release(int mem);
@@ -200,6 +272,24 @@ int pipeclamp_kernel_adjusting_full_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define pipeclamp_kernel_adjusting_full_SZ_RES 2
 #define pipeclamp_kernel_adjusting_full_SZ_IW 0
 #define pipeclamp_kernel_adjusting_full_SZ_W 0
+int pipeclamp_kernel_adjusting_ratio(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_adjusting_ratio_checkout(void);
+void pipeclamp_kernel_adjusting_ratio_release(int mem);
+void pipeclamp_kernel_adjusting_ratio_incref(void);
+void pipeclamp_kernel_adjusting_ratio_decref(void);
+casadi_int pipeclamp_kernel_adjusting_ratio_n_in(void);
+casadi_int pipeclamp_kernel_adjusting_ratio_n_out(void);
+casadi_real pipeclamp_kernel_adjusting_ratio_default_in(casadi_int i);
+const char* pipeclamp_kernel_adjusting_ratio_name_in(casadi_int i);
+const char* pipeclamp_kernel_adjusting_ratio_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_adjusting_ratio_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_adjusting_ratio_sparsity_out(casadi_int i);
+int pipeclamp_kernel_adjusting_ratio_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_adjusting_ratio_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_adjusting_ratio_SZ_ARG 1
+#define pipeclamp_kernel_adjusting_ratio_SZ_RES 3
+#define pipeclamp_kernel_adjusting_ratio_SZ_IW 0
+#define pipeclamp_kernel_adjusting_ratio_SZ_W 0
 void pipeclamp_kernels_casadi_version(int* major, int* minor, int* patch);
 int pipeclamp_kernels_casadi_int_size(void);
 int pipeclamp_kernels_casadi_real_size(void);

@@ -41,6 +41,8 @@ from .functions import cache_dir, packaged_dir
 
 #: The outputs of ``pipeclamp_<hand>_eval_full``, in order.
 FULL_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "dphi1_ds", "d2phi1_ds2")
+#: The C sources of a generated folder, in link order (those present are compiled).
+SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_kernels.c")
 #: Arrays at least this long are split over the cores.
 PARALLEL_MIN = 200_000
 
@@ -63,6 +65,7 @@ class CompiledHand:
     def __init__(self, lib: ctypes.CDLL, hand, path: Path, params: list[str] | None = None):
         self.name = hand.name
         self.path = path
+        self.lib = lib
         self.parametric = params is not None
         self._stroke = hand.stroke
         if params is None:
@@ -187,7 +190,7 @@ def build_library(src: Path) -> Path:
     lib.parent.mkdir(parents=True, exist_ok=True)
     tmp = lib.with_name(f".tmp-{os.getpid()}-{threading.get_ident()}.so")
     cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", "-o", str(tmp)]
-    cmd += [str(src / n) for n in ("pipeclamp.c", "pipeclamp_kernels.c")] + ["-lm"]
+    cmd += [str(src / n) for n in SOURCES if (src / n).exists()] + ["-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise GeneratedCodeError(f"compiling {src} failed: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
@@ -260,7 +263,7 @@ def build_folder(folder: Path) -> list[Path]:
             raise GeneratedCodeError(f"building {folder} failed: {msg}")
 
     objs = []
-    for src in ("pipeclamp.c", "pipeclamp_kernels.c"):
+    for src in (n for n in SOURCES if (folder / n).exists()):
         obj = src.replace(".c", ".o")
         run([cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])
         objs.append(obj)

@@ -1,0 +1,94 @@
+"""Which problem and which method answer a request: :func:`optimize` and :func:`minimum_time`.
+
+* ``time`` without a jerk limit, equivalent model: over the stroke (:func:`minimum_time`), by the
+  compiled planner (``method="reachability"``, the default wherever the C library is available
+  and the moment is a constant) or by IPOPT (``method="ipopt"``, the cross-check; also the
+  fallback, with a note, where there is no compiled library, and the method for a moment table);
+* ``time`` without a jerk limit, multibody model: over the stroke by IPOPT (:mod:`.multibody`);
+* everything else (energy, jerk, mix, a jerk limit): over time (:mod:`.timedomain`).
+"""
+
+from __future__ import annotations
+
+from ..errors import InputError
+from .limits import Limits, resolve_limits
+from .move import check_intervals, check_moment, move_geometry
+from .result import OptimalMove
+
+OBJECTIVES = ("time", "energy", "jerk", "mix")
+METHODS = ("auto", "reachability", "ipopt")
+
+
+def _check_method(method) -> str:
+    if method not in METHODS:
+        raise InputError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
+    return method
+
+
+def optimize(hand, objective: str = "time", **options) -> OptimalMove:
+    """An optimal move: ``time`` (minimum duration), ``energy`` (minimum hydraulic energy, the
+    integral of F*sdot where positive, at a given ``duration``), ``jerk`` (minimum integral of
+    jerk^2 at a given ``duration``), or ``mix`` with ``weights={"time": ..., "energy": ...,
+    "jerk": ...}`` (each term scaled by its size on the minimum-time move, so that weights of one
+    order compare like with like; a time weight frees the duration). ``jerk_max`` (m/s^3) limits
+    the jerk of any objective; ``method``: ``auto``, ``reachability`` or ``ipopt`` (the minimum
+    time of the equivalent model without a jerk limit; see :func:`minimum_time`)."""
+    if objective not in OBJECTIVES:
+        raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    method = _check_method(options.pop("method", "auto"))
+    model = options.get("model", "equivalent")
+    if objective == "time" and options.get("jerk_max") is None:
+        if model == "equivalent":
+            for k in ("jerk_max", "duration", "model", "friction"):
+                options.pop(k, None)
+            return minimum_time(hand, method=method, **options)
+        if model == "multibody":
+            if method == "reachability":
+                raise InputError("method: reachability plans with the equivalent model; the multibody model uses ipopt")
+            from .multibody import multibody_minimum_time
+
+            options.pop("jerk_max", None)
+            options.pop("model", None)
+            if options.pop("duration", None) is not None:
+                raise InputError("duration: not with the time objective (the duration is what it minimizes)")
+            return multibody_minimum_time(hand, **options)
+    if method == "reachability":
+        raise InputError("method: reachability is the minimum-time move of the equivalent model without a jerk limit")
+    from .timedomain import time_domain
+
+    return time_domain(hand, objective, **options)
+
+
+def minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
+                 intervals: int = 100, end_arm_speed: float | None = None, method: str = "auto",
+                 **limit_overrides) -> OptimalMove:
+    """The minimum-time rest-to-rest move of the equivalent model, posed over the stroke.
+
+    ``s_from``, ``s_to``: m (default: the stroke's start and end); ``limits``: a :class:`Limits`
+    (default: from the design's hydraulics and the hand's pump flow), and any of its fields given
+    by name (``force_max=...``) override it; ``moment``: N*m per arm, or a table (phi1 in rad,
+    moment in N*m); ``intervals``: the number of intervals over the stroke; ``end_arm_speed``
+    (rad/s): a bound on the arm's angular speed at the end of the move (a gentle contact with the
+    pipe) instead of arriving at rest. ``method``: ``reachability`` (the compiled planner),
+    ``ipopt``, or ``auto`` (the planner where it applies and is available).
+    """
+    method = _check_method(method)
+    limits = resolve_limits(hand, limits, limit_overrides)
+    intervals = check_intervals(intervals)
+    moment = check_moment(moment)
+    s_from, s_to, sigma = move_geometry(hand, s_from, s_to)
+    notes = []
+    if method != "ipopt":
+        if isinstance(moment, tuple):
+            if method == "reachability":
+                raise InputError("method: reachability takes a constant moment, not a table (use ipopt)")
+        else:
+            from .planner import planner, reachability_move
+
+            plan, reason = planner(hand)
+            if plan is not None:
+                return reachability_move(plan, hand, s_from, s_to, sigma, limits, moment, intervals, end_arm_speed)
+            notes.append(f"{reason}: solved by IPOPT instead of the compiled planner")
+    from .stroke import minimum_time_ipopt
+
+    return minimum_time_ipopt(hand, s_from, s_to, sigma, limits, moment, intervals, end_arm_speed, notes)

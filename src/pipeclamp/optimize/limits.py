@@ -1,0 +1,76 @@
+"""The limits of a move: cylinder force, piston speed, acceleration (SI units).
+
+The defaults come from the hydraulics: the force from the supply and return pressures on the
+cylinder's bore and annulus, the speed from the pump flow over them.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import asdict, dataclass
+
+from ..errors import InputError
+
+#: The unit of each limit.
+UNITS = {"force_max": "N", "force_min": "N", "speed_max": "m/s", "speed_min": "m/s", "accel_max": "m/s^2"}
+#: The sign each limit must have (accel_max: > 0 or None).
+_SIGNS = {"force_max": 1, "force_min": -1, "speed_max": 1, "speed_min": -1, "accel_max": 1}
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Limits of a move, SI: force_max (N, > 0, extending), force_min (N, < 0, retracting),
+    speed_max (m/s, > 0), speed_min (m/s, < 0), accel_max (m/s^2, > 0, or None)."""
+
+    force_max: float
+    force_min: float
+    speed_max: float
+    speed_min: float
+    accel_max: float | None = None
+
+    def as_dict(self) -> dict:
+        return {k: {"value": v, "unit": UNITS[k]} for k, v in asdict(self).items()}
+
+
+def default_limits(hand, design_hydraulics) -> Limits:
+    """Force limits from the supply and return pressures and the cylinder's areas; speed limits from
+    the pump flow."""
+    ps, pr = design_hydraulics.supply_pressure, design_hydraulics.return_pressure
+    cyl = hand.cylinder
+    fmax = ps * cyl.bore_area - pr * cyl.annulus_area
+    fmin = -(ps * cyl.annulus_area - pr * cyl.bore_area)
+    q = hand.flow
+    if q is None:
+        raise InputError(f"hands.{hand.name}: no pump_flow and no table1 to infer it from; give pump_flow (m^3/s)")
+    return Limits(fmax, fmin, q / cyl.bore_area, -q / cyl.annulus_area)
+
+
+def limits_with(base: Limits, **overrides) -> Limits:
+    """``base`` with the given fields replaced; each checked for sign and finiteness."""
+    unknown = set(overrides) - set(UNITS)
+    if unknown:
+        raise InputError(f"unknown option '{sorted(unknown)[0]}'")
+    vals = asdict(base)
+    for k, v in overrides.items():
+        if v is not None:
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
+                raise InputError(f"{k}: must be a number, got {v!r}")
+            vals[k] = float(v)
+    for k, sign in _SIGNS.items():
+        v = vals[k]
+        if v is None:
+            continue
+        if not math.isfinite(v) or v * sign <= 0:
+            rel = "> 0" if sign > 0 else "< 0"
+            raise InputError(f"{k}: must be a finite number {rel} {UNITS[k]}, got {v:g}")
+    return Limits(**vals)
+
+
+def resolve_limits(hand, limits: Limits | None, overrides: dict) -> Limits:
+    """The move's limits: ``limits`` (default: the hand's hydraulics) with ``overrides`` by name."""
+    if limits is None:
+        if hand.hydraulics is None:
+            raise InputError(f"hand '{hand.name}': no hydraulics for the default limits; give limits")
+        limits = default_limits(hand, hand.hydraulics)
+    return limits_with(limits, **overrides)

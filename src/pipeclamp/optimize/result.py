@@ -1,0 +1,136 @@
+"""The result of an optimal-motion problem, :class:`OptimalMove`, and what its arrays mean.
+
+Every array is on the solution's nodes (n + 1 of them for n intervals), except ``jerk`` (one
+value per interval). :data:`TIME_BASE` says, for each, which instant or interval a value
+belongs to; ``as_dict`` carries it into the JSON output.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .limits import Limits
+from .move import moment_values
+
+#: Which instant (or interval) each array of a result belongs to.
+TIME_BASE = {
+    "t": "s, at node k (t[0] = 0, t[n] = duration)",
+    "s": "m, at node k",
+    "sdot": "m/s, at node k",
+    "sddot": "m/s^2, at node k; where the acceleration is constant per interval (minimum time over the stroke) "
+             "the value in the interval after node k (the last node: the interval before it)",
+    "force": "N, at node k, with sddot[k]",
+    "jerk": "m/s^3, in the interval from node k to node k + 1 (time-domain solutions only)",
+}
+
+
+@dataclass(frozen=True)
+class OptimalMove:
+    """The result of an optimal-motion problem (SI units; arrays on the solution's nodes, see
+    :data:`TIME_BASE`).
+
+    ``status``: ``optimal``, ``infeasible`` or ``failed`` (with the reason in ``message``);
+    ``method``: ``reachability`` (the compiled phase-plane planner) or ``ipopt``; ``violation``:
+    the largest relative violation of each limit on a finer grid; ``phases``: the move's phases
+    (accelerate, cruise, decelerate) with the limit that binds in each; ``notes``: one-line
+    remarks (a grid-dependent force, a fallback).
+    """
+
+    hand: str
+    objective: str
+    status: str
+    message: str
+    duration: float  # s
+    objective_value: float
+    t: np.ndarray
+    s: np.ndarray
+    sdot: np.ndarray
+    sddot: np.ndarray
+    force: np.ndarray
+    solve_time: float  # s
+    limits: Limits
+    violation: dict = field(default_factory=dict)
+    _hand_obj: object = field(default=None, repr=False, compare=False)
+    _moment: object = 0.0
+    model: str = "equivalent"
+    friction: bool = True
+    #: jerk in each interval (m/s^3) for time-domain solutions; None where the acceleration is
+    #: constant in each interval (the over-the-stroke minimum-time solutions)
+    jerk: np.ndarray | None = None
+    method: str = "ipopt"
+    notes: tuple = ()
+    phases: tuple = ()
+    jerk_max: float | None = None
+
+    def sample(self, refine: int = 10):
+        """(t, s, sdot, sddot) on a grid ``refine`` times finer, exact for the solution's
+        interpolation (constant acceleration, or constant jerk, per interval)."""
+        return self.sample_at(np.arange(refine) / refine)
+
+    def sample_at(self, tau) -> tuple:
+        """(t, s, sdot, sddot) at the fractions ``tau`` (in [0, 1)) of every interval's duration,
+        then the last node."""
+        tau = np.asarray(tau, dtype=float)
+        h = np.diff(self.t)[:, None] * tau[None, :]
+        a = self.sddot[:-1, None]
+        j = 0.0 if self.jerk is None else self.jerk[:, None]
+        t = self.t[:-1, None] + h
+        s = self.s[:-1, None] + self.sdot[:-1, None] * h + 0.5 * a * h**2 + j * h**3 / 6
+        v = self.sdot[:-1, None] + a * h + 0.5 * j * h**2
+        acc = a + j * h
+        return tuple(np.concatenate([x.ravel(), [last]]) for x, last in
+                     ((t, self.t[-1]), (s, self.s[-1]), (v, self.sdot[-1]), (acc, self.sddot[-1])))
+
+    def simulate(self, refine: int = 10):
+        """The move through the simulator (inverse dynamics) on a grid ``refine`` times finer."""
+        return self.simulate_samples(*self.sample(refine))
+
+    def simulate_samples(self, t, s, v, a):
+        """The simulator (inverse dynamics, the move's model) at the given samples of the move."""
+        from ..profiles import Profile
+        from ..simulate import simulate
+
+        h = self._hand_obj
+        s = np.clip(s, *h.stroke)
+        return simulate(h, Profile(f"optimal-{self.objective}", t, s, v, a), model=self.model,
+                        friction=self.friction, moment=moment_values(h, self._moment, s))
+
+    def as_dict(self) -> dict:
+        def num(x):
+            return None if not math.isfinite(x) else x
+
+        out = {
+            "hand": self.hand,
+            "status": self.status,
+            "message": self.message,
+            "method": self.method,
+            "model": self.model,
+            "objective_name": self.objective,
+            "objective": num(self.objective_value),
+            "duration": num(self.duration),
+            "t": self.t.tolist(),
+            "s": self.s.tolist(),
+            "sdot": self.sdot.tolist(),
+            "sddot": self.sddot.tolist(),
+            "force": self.force.tolist(),
+            "solve_time": self.solve_time,
+            "limits": self.limits.as_dict(),
+            "violation": self.violation,
+            "phases": list(self.phases),
+            "notes": list(self.notes),
+            "time_base": {k: v for k, v in TIME_BASE.items() if k != "jerk" or self.jerk is not None},
+        }
+        if self.jerk is not None:
+            out["jerk"] = self.jerk.tolist()
+        return out
+
+
+def failed(hand, status, message, limits, t0, moment, objective: str = "time", **extra) -> OptimalMove:
+    """A result without a move (``infeasible`` or ``failed``), with the reason in ``message``."""
+    e = np.zeros(0)
+    return OptimalMove(hand.name, objective, status, message, math.nan, math.nan, e, e, e, e, e,
+                       _time.perf_counter() - t0, limits, {}, hand, moment, **extra)
