@@ -104,6 +104,11 @@ def with_violations(move: OptimalMove, refine: int = 10) -> OptimalMove:
     if a limit is violated by more than :data:`VIOLATION_TOLERANCE`."""
     cols = move.simulate(refine).columns()
     v = violations(move, cols)
+    if len(move.t) > 1:
+        # every interval's end too, with its own acceleration (it may jump at the node)
+        ends = tuple(x[:, -1] for x in move.sample_intervals(1))
+        more = violations(move, move.simulate_samples(*ends).columns())
+        v = {k: max(v[k], more[k]) for k in v}
     extra = stiction_samples(move)
     if extra is not None:
         more = violations(move, move.simulate_samples(*extra).columns())

@@ -5,7 +5,10 @@
   and the moment is a constant) or by IPOPT (``method="ipopt"``, the cross-check; also the
   fallback, with a note, where there is no compiled library, and the method for a moment table);
 * ``time`` without a jerk limit, multibody model: over the stroke by IPOPT (:mod:`.multibody`);
-* everything else (energy, jerk, mix, a jerk limit): over time (:mod:`.timedomain`).
+* ``energy`` without a jerk limit, equivalent model: over the stroke by IPOPT (:mod:`.energy`, a
+  convex problem);
+* everything else (jerk, mix, a jerk limit, the multibody model's energy): over time
+  (:mod:`.timedomain`).
 """
 
 from __future__ import annotations
@@ -54,8 +57,16 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
             return multibody_minimum_time(hand, **options)
     if method == "reachability":
         raise InputError("method: reachability is the minimum-time move of the equivalent model without a jerk limit")
-    from .timedomain import time_domain
+    from .timedomain import prepare, time_domain
 
+    if objective == "energy" and model == "equivalent" and options.get("jerk_max") is None:
+        from .energy import least_energy
+
+        a = prepare(hand, objective, **options)
+        if isinstance(a, OptimalMove):
+            return a
+        return least_energy(hand, a["s_from"], a["s_to"], a["sigma"], a["limits"], a["moment"], a["N"],
+                            a["duration"], a["end_arm_speed"], a["base"])
     return time_domain(hand, objective, **options)
 
 

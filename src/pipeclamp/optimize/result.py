@@ -85,6 +85,18 @@ class OptimalMove:
         return tuple(np.concatenate([x.ravel(), [last]]) for x, last in
                      ((t, self.t[-1]), (s, self.s[-1]), (v, self.sdot[-1]), (acc, self.sddot[-1])))
 
+    def sample_intervals(self, refine: int = 10) -> tuple:
+        """(t, s, sdot, sddot), each of shape (n, refine + 1): every interval from its start to its
+        end inclusive (the end's acceleration is the interval's own, where it jumps at a node)."""
+        tau = np.linspace(0.0, 1.0, refine + 1)
+        h = np.diff(self.t)[:, None] * tau[None, :]
+        a = self.sddot[:-1, None]
+        j = 0.0 if self.jerk is None else self.jerk[:, None]
+        t = self.t[:-1, None] + h
+        s = self.s[:-1, None] + self.sdot[:-1, None] * h + 0.5 * a * h**2 + j * h**3 / 6
+        v = self.sdot[:-1, None] + a * h + 0.5 * j * h**2
+        return t, s, v, a + j * h
+
     def simulate(self, refine: int = 10):
         """The move through the simulator (inverse dynamics) on a grid ``refine`` times finer."""
         return self.simulate_samples(*self.sample(refine))

@@ -12,16 +12,26 @@ The energy is the hydraulic energy the pump delivers, the integral of F*sdot whe
 interval by the 4-point Gauss-Lobatto rule over epigraph variables e >= max(0, F*sdot) at the
 nodes and the two interior points (exact for polynomials of degree 5; the power of a constant-jerk
 interval is one, up to the slowly varying model coefficients), so the optimizer cannot hide power
-between the points where it is counted. The energy-optimal move is found lexicographically: first
-the least energy E* with nothing else in the objective, then the least jerk (the integral of
-jerk^2) among the moves within :data:`ENERGY_SLACK` of E*: the tie-breaker makes the flat optimum
-unique without moving it by more than that. The reported energy is the returned move's, integrated
-by the simulator on a grid 40 times finer.
+between the points where it is counted. The energy-optimal move is found in two solves: first the
+least energy E1 with nothing else in the objective, then E/E1 + ENERGY_SLACK * J/J1 (J the
+integral of jerk^2, J1 its value at the first solution), warm-started from it: since the first
+solution is available to the second, E <= E1 * (1 + ENERGY_SLACK) at the second's optimum, so the
+tie-breaker makes the flat optimum unique without moving it by more than that. The reported
+energy is the returned move's, integrated by the simulator on a grid 40 times finer.
+
+The equivalent model's coefficients m_eq(s), c(s), d(s) (F = m_eq*sddot + c*sdot^2 + d, the
+moment's d a table's too) enter each solve linearized about a reference trajectory, exact there
+in value and slope: a solve, then the coefficients again about its trajectory, until they differ
+there from their linearization by less than 1e-6 (one or two solves). At that fixed point the
+optimality conditions are the exact model's (they involve the constraints' values and first
+derivatives only), and the problem's derivatives are cheap: the geometry is evaluated by the
+compiled library, not differentiated inside the solver. The multibody model enters exact.
 
 Every problem is built once per interval count and structure (equivalent or multibody model, free
 or fixed duration, with or without the energy term, a constant moment or a table) as a CasADi
-Function whose inputs are the initial guess and the parameters (the hand's geometry and masses,
-the limits, the end points, the duration, the weights, the interval fractions), and reused.
+Function whose inputs are the initial guess and the parameters (the coefficients or the hand's
+parameters, the limits, the end points, the duration, the weights, the interval fractions), and
+reused.
 """
 
 from __future__ import annotations
@@ -36,11 +46,16 @@ import numpy as np
 from ..errors import InputError
 from .checks import with_violations
 from .limits import Limits, resolve_limits
-from .move import check_intervals, check_moment, cosine_nodes, end_speed, move_geometry, moment_values
+from .move import check_intervals, check_moment, coefficients, cosine_nodes, end_speed, move_geometry, moment_values
 from .result import OptimalMove, failed
 
-#: The energy-optimal move: the least jerk among the moves within this (relative) of the least energy.
+#: The energy-optimal move: the tie-breaker's weight, which bounds the energy above the least by this (relative).
 ENERGY_SLACK = 1e-3
+#: Linearization rounds of the equivalent model's coefficients, at most; they stop once the
+#: coefficients at the solution differ from their linearization by less than LINEAR_TOLERANCE
+#: (relative).
+LINEAR_ROUNDS = 8
+LINEAR_TOLERANCE = 1e-6
 #: Relative weight of the jerk tie-breaker of the minimum-time objective with a jerk limit.
 TIME_JERK_WEIGHT = 1e-10
 #: The energy of a result is integrated on a grid this many times finer than its intervals.
@@ -102,16 +117,13 @@ def _check_jerk_max(jerk_max):
     return float(jerk_max)
 
 
-def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
-                intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
-                model: str = "equivalent", friction: bool = True, end_arm_speed: float | None = None,
-                weights: dict | None = None, **limit_overrides) -> OptimalMove:
-    """A move posed over time, constant jerk per interval (see the module docstring).
-
-    ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required),
-    ``mix`` (``weights``); ``model``: ``equivalent`` or ``multibody`` (with joint friction unless
-    ``friction=False``); ``jerk_max`` (m/s^3) limits the jerk.
-    """
+def prepare(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
+            intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
+            model: str = "equivalent", friction: bool = True, end_arm_speed: float | None = None,
+            weights: dict | None = None, **limit_overrides) -> dict | OptimalMove:
+    """The checked arguments of a move of ``objective`` (a dict), with ``base``, the minimum-time
+    move of the equivalent model without a jerk limit (a feasibility test, the scale of the terms,
+    a warm start); or the result already where the move is infeasible."""
     moment = check_moment(moment)
     if model not in ("equivalent", "multibody"):
         raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
@@ -127,132 +139,190 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
     t0 = _time.perf_counter()
     from .dispatch import minimum_time
 
-    # the minimum time without a jerk limit (equivalent model): a feasibility test, the scale of
-    # the terms and the duration's lower bound
-    base = minimum_time(hand, s_from, s_to, limits, moment, max(N, 50), end_arm_speed)
+    base = minimum_time(hand, s_from, s_to, limits, moment, N, end_arm_speed)
     if base.status == "infeasible":
         return OptimalMove(**{**base.__dict__, "objective": objective, "model": model, "friction": bool(friction)})
     if w["time"] == 0 and duration < base.duration * (1 - 1e-9):
         return failed(hand, "infeasible",
                       f"duration {duration:g} s is shorter than the minimum time {base.duration:.6g} s under these limits",
                       limits, t0, moment, objective, model=model, friction=bool(friction))
-    problem = Problem(hand, model, friction, moment, N, s_from, s_to, sigma, limits, jerk_max,
-                      end_speed(hand, s_to, end_arm_speed), base.duration, duration)
+    return dict(moment=moment, limits=limits, N=N, jerk_max=jerk_max, s_from=s_from, s_to=s_to, sigma=sigma,
+                weights=w, duration=duration, base=base, t0=t0, model=model, friction=bool(friction),
+                end_arm_speed=end_arm_speed)
+
+
+def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
+                intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
+                model: str = "equivalent", friction: bool = True, end_arm_speed: float | None = None,
+                weights: dict | None = None, **limit_overrides) -> OptimalMove:
+    """A move posed over time, constant jerk per interval (see the module docstring).
+
+    ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required),
+    ``mix`` (``weights``); ``model``: ``equivalent`` or ``multibody`` (with joint friction unless
+    ``friction=False``); ``jerk_max`` (m/s^3) limits the jerk.
+    """
+    a = prepare(hand, objective, s_from, s_to, limits, moment, intervals, duration, jerk_max, model, friction,
+                end_arm_speed, weights, **limit_overrides)
+    if isinstance(a, OptimalMove):
+        return a
+    args = (hand, model, a["friction"], a["moment"], a["N"], a["s_from"], a["s_to"], a["sigma"], a["limits"],
+            a["jerk_max"], end_speed(hand, a["s_to"], end_arm_speed), a["base"], a["duration"])
+    problem = Problem(*args)
     guess = None
     if model == "multibody":
         # warm start from the equivalent model's move of the same objective
-        eq = Problem(hand, "equivalent", friction, moment, N, s_from, s_to, sigma, limits, jerk_max, problem.v_end,
-                     base.duration, duration)
-        sol, _ = eq.solve_objective(objective, w, base)
-        guess = sol
-    sol, stats = problem.solve_objective(objective, w, base, guess)
-    move = problem.move(objective, sol, stats, w, base, t0)
-    return with_violations(move)
+        guess, _ = Problem(hand, "equivalent", *args[2:]).solve_objective(objective, a["weights"])
+    sol, stats = problem.solve_objective(objective, a["weights"], guess)
+    return with_violations(problem.move(objective, sol, stats, a["weights"], a["t0"]))
 
 
 class Problem:
-    """One time-domain problem: the data of the move and the cached solver for its structure."""
+    """One time-domain problem: the data of the move, and its solves."""
 
-    def __init__(self, hand, model, friction, moment, N, s_from, s_to, sigma, limits, jerk_max, v_end, t_min,
+    def __init__(self, hand, model, friction, moment, N, s_from, s_to, sigma, limits, jerk_max, v_end, base,
                  duration):
         self.hand, self.model, self.friction, self.moment = hand, model, bool(friction), moment
         self.N, self.s_from, self.s_to, self.sigma = N, s_from, s_to, sigma
-        self.limits, self.jerk_max, self.v_end = limits, jerk_max, min(v_end, abs(s_to - s_from) * 1e6)
-        self.t_min, self.duration = t_min, duration
+        self.limits, self.jerk_max, self.v_end = limits, jerk_max, v_end
+        self.base, self.duration = base, duration
         self.frac = np.diff(cosine_nodes(N))
+        self.t_ref = base.duration if duration is None else duration
+        self.e_ref = max(1e-12, float(np.sum(np.abs(base.force * base.sdot)[:-1] * np.diff(base.t))))
+        self.j_ref = max(1e-300, jerk_scale(s_from, s_to, base.duration))
 
     # ---- parameters ---------------------------------------------------------------------
-    def _model_params(self):
-        h = self.hand
-        if self.model == "multibody":
-            from ..functions import multibody_function
-            from ..model import parameter_vector
-
-            mb, names = multibody_function(h.loop)
-            pm = parameter_vector(h, names)
-            if not self.friction:
-                for k in ("mu_static", "mu_dynamic"):
-                    pm[names.index(k)] = 0.0
-            return pm
-        from ..functions import loop_functions
-        from ..model import parameter_vector
-
-        fns = loop_functions(h.loop)
-        return np.concatenate([parameter_vector(h, fns.params), [h.claws * h.J1, h.m_rod, h.claws]])
-
-    def _moment_params(self):
-        if isinstance(self.moment, tuple):
-            grid = np.linspace(self.hand.stroke[0], self.hand.stroke[1], MOMENT_GRID)
-            return moment_values(self.hand, self.moment, grid)
-        return np.array([self.moment])
-
-    def params(self, weights, scales, duration, energy_cap):
+    def _common(self, weights, scales) -> dict:
         lim = self.limits
         amax = lim.accel_max if lim.accel_max is not None else _INF
         jmax = self.jerk_max if self.jerk_max is not None else _INF
-        vals = {
-            "model": self._model_params(), "moment": self._moment_params(),
+        return {
             "stroke": np.array(self.hand.stroke, dtype=float),
             "ends": np.array([self.s_from, self.s_to, self.v_end]),
             "limits": np.array([lim.force_min, lim.force_max, lim.speed_min, lim.speed_max, amax, jmax]),
-            "frac": self.frac, "duration": np.array([duration if duration is not None else 0.0]),
-            "tbounds": np.array([0.2 * self.t_min, 50.0 * self.t_min]),
+            "frac": self.frac, "duration": np.array([self.duration if self.duration is not None else 0.0]),
+            "tbounds": np.array([0.2 * self.base.duration, 50.0 * self.base.duration]),
             "weights": np.array([weights["time"], weights["energy"], weights["jerk"]]),
-            "scales": np.array(scales), "ecap": np.array([energy_cap]),
+            "scales": np.array(scales, dtype=float),
         }
-        return vals
+
+    def _multibody_params(self) -> dict:
+        from ..functions import multibody_function
+        from ..model import parameter_vector
+
+        mb, names = multibody_function(self.hand.loop)
+        pm = parameter_vector(self.hand, names)
+        if not self.friction:
+            for k in ("mu_static", "mu_dynamic"):
+                pm[names.index(k)] = 0.0
+        if isinstance(self.moment, tuple):
+            grid = np.linspace(self.hand.stroke[0], self.hand.stroke[1], MOMENT_GRID)
+            mvals = moment_values(self.hand, self.moment, grid)
+        else:
+            mvals = np.array([self.moment])
+        return {"model": pm, "moment": mvals}
+
+    def points(self, sol) -> np.ndarray:
+        """s at the nodes, then at the first and the second Gauss-Lobatto point of every interval."""
+        X = np.asarray(sol["X"], dtype=float)
+        J = np.asarray(sol["J"], dtype=float).ravel()
+        T = float(sol["T"]) if self.duration is None else self.duration
+        h = T * self.frac
+        out = [X[0]]
+        for tau in LOBATTO:
+            d = tau * h
+            out.append(X[0, :-1] + X[1, :-1] * d + X[2, :-1] * d**2 / 2 + J * d**3 / 6)
+        return np.concatenate(out)
+
+    def linearized(self, s: np.ndarray) -> np.ndarray:
+        """Rows m0, m1, c0, c1, d0, d1: the coefficients and their slopes (per m) at s, from the
+        compiled geometry (slopes by central differences, one-sided at the stroke's ends)."""
+        lo, hi = self.hand.stroke
+        s = np.clip(s, lo, hi)
+        step = 1e-6 * (hi - lo)
+        sp_, sm_ = np.minimum(s + step, hi), np.maximum(s - step, lo)
+        f0 = np.array(coefficients(self.hand, s, self.moment))
+        fp = np.array(coefficients(self.hand, sp_, self.moment))
+        fm = np.array(coefficients(self.hand, sm_, self.moment))
+        slope = (fp - fm) / (sp_ - sm_)
+        return np.vstack([f0[0], slope[0], f0[1], slope[1], f0[2], slope[2], s])
 
     # ---- solving ------------------------------------------------------------------------
-    def solve_objective(self, objective, w, base, guess=None):
+    def solve_objective(self, objective, w, guess=None):
         """Solve for ``objective`` with weights ``w``; (solution dict, stats). The energy objective
-        is lexicographic: least energy, then least jerk within ENERGY_SLACK of it."""
+        takes two solves: the least energy, then the tie-breaker (see the module docstring)."""
         free_time = w["time"] > 0
-        t_ref = base.duration if free_time else self.duration
-        e_ref = max(1e-9, float(np.sum(np.abs(base.force * base.sdot)[:-1] * np.diff(base.t))))
-        scales = (t_ref, e_ref, max(1e-300, jerk_scale(self.s_from, self.s_to, t_ref)))
+        x0 = guess if guess is not None else self.initial_guess(1.2 * self.base.duration if free_time else self.duration)
+        scales = (self.t_ref, self.e_ref, self.j_ref)
+        sol, stats = self.solve(w, scales, x0)
+        if objective == "energy" and stats["success"]:
+            e1 = float(np.asarray(sol["energy"]).ravel()[0])
+            j1 = float(np.asarray(sol["jerk"]).ravel()[0])
+            if e1 > 0 and j1 > 0:
+                sol2, stats2 = self.solve({"time": 0.0, "energy": 1.0, "jerk": ENERGY_SLACK}, (self.t_ref, e1, j1), sol)
+                if stats2["success"]:
+                    sol, stats = sol2, stats2
+        return sol, stats
+
+    def solve(self, w, scales, x0):
+        """One solve (for the equivalent model, the rounds of linearization)."""
+        free_time = w["time"] > 0
         with_energy = w["energy"] > 0
-        solver = _solver(self.hand, self.model, self.N, free_time, with_energy, isinstance(self.moment, tuple))
-        x0 = guess if guess is not None else self.initial_guess(1.2 * base.duration if free_time else self.duration)
-        p = self.params(w, scales, self.duration, _INF)
-        sol, stats = _call(solver, x0, p)
-        if objective == "energy":
-            cap = float(np.asarray(sol["energy"]).ravel()[0]) * (1.0 + ENERGY_SLACK)
-            p2 = self.params({"time": 0.0, "energy": 0.0, "jerk": 1.0}, scales, self.duration, cap)
-            sol2, stats2 = _call(solver, sol, p2)
-            if stats2["success"]:
-                sol, stats = sol2, stats2
+        table = isinstance(self.moment, tuple)
+        p = self._common(w, scales)
+        if self.model == "multibody":
+            solver = _solver(self.hand, "multibody", self.N, free_time, with_energy, table)
+            return _call(solver, x0, {**p, **self._multibody_params()})
+        solver = _solver(None, "equivalent", self.N, free_time, with_energy, False)
+        s_ref = self.points(x0)
+        coef = self.linearized(s_ref)
+        sol, stats = x0, {"success": False, "return_status": "not solved"}
+        for _ in range(LINEAR_ROUNDS):
+            sol, stats = _call(solver, sol, {**p, "coef": coef})
+            if not stats["success"]:
+                break
+            # the linearization's error at the solution's trajectory (a posteriori): done where the
+            # coefficients there differ from their linearization by less than LINEAR_TOLERANCE
+            s_new = self.points(sol)
+            coef_new = self.linearized(s_new)
+            ds = s_new - coef[6]
+            err = 0.0
+            for i in (0, 2, 4):
+                lin = coef[i] + coef[i + 1] * ds
+                err = max(err, float(np.max(np.abs(coef_new[i] - lin))) / max(float(np.max(np.abs(coef_new[i]))), 1e-300))
+            coef = coef_new
+            if err <= LINEAR_TOLERANCE:
+                break
         return sol, stats
 
     def initial_guess(self, T):
-        N = self.N
-        tg = T * cosine_nodes(N)
+        """The quintic rest-to-rest move of duration T (the least-jerk move without limits)."""
+        tau = cosine_nodes(self.N)
         D = self.s_to - self.s_from
-        w_ = math.pi / T
-        s = self.s_from + D * (1 - np.cos(w_ * tg)) / 2
-        v = D * w_ * np.sin(w_ * tg) / 2
-        a = D * w_**2 * np.cos(w_ * tg) / 2
-        J = np.diff(a) / np.diff(tg)
-        return {"X": np.vstack([s, v, a]), "J": J, "T": T, "e": np.ones(3 * N + 1) * 1e-3}
+        s = self.s_from + D * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+        v = D * (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / T
+        a = D * (60 * tau - 180 * tau**2 + 120 * tau**3) / T**2
+        J = np.diff(a) / np.diff(T * tau)
+        return {"X": np.vstack([s, v, a]), "J": J, "T": T}
 
-    def move(self, objective, sol, stats, w, base, t0) -> OptimalMove:
+    def move(self, objective, sol, stats, w, t0) -> OptimalMove:
         status, message = ("optimal", "solved") if stats["success"] else \
             ("failed", f"IPOPT: {stats.get('return_status', '?')}")
         X = np.asarray(sol["X"])
         J = np.asarray(sol["J"]).ravel()
         T = float(sol["T"]) if w["time"] > 0 else float(self.duration)
         t = T * cosine_nodes(self.N)
-        F = np.asarray(sol["F"]).ravel()
-        move = OptimalMove(self.hand.name, objective, status, message, T, math.nan, t, X[0], X[1], X[2], F,
-                           _time.perf_counter() - t0, self.limits, {}, self.hand, self.moment, self.model,
-                           self.friction, J, jerk_max=self.jerk_max)
+        s = np.clip(X[0], *self.hand.stroke)
+        st = self.hand.state(s, X[1], X[2], moment_values(self.hand, self.moment, s), model=self.model,
+                             friction=self.friction)
+        move = OptimalMove(self.hand.name, objective, status, message, T, math.nan, t, X[0], X[1], X[2],
+                           np.asarray(st.force, dtype=float), _time.perf_counter() - t0, self.limits, {}, self.hand,
+                           self.moment, self.model, self.friction, J, jerk_max=self.jerk_max)
         terms = {"time": T, "jerk": float(np.sum(J**2 * np.diff(t)))}
         if objective in ("energy", "mix"):
             terms["energy"] = move_energy(move, ENERGY_REFINE)
         if objective == "mix":
-            t_ref = base.duration
-            e_ref = max(1e-9, float(np.sum(np.abs(base.force * base.sdot)[:-1] * np.diff(base.t))))
-            j_ref = max(1e-300, jerk_scale(self.s_from, self.s_to, t_ref))
-            value = w["time"] * T / t_ref + w["energy"] * terms.get("energy", 0.0) / e_ref + w["jerk"] * terms["jerk"] / j_ref
+            value = w["time"] * T / self.base.duration + w["energy"] * terms["energy"] / self.e_ref \
+                + w["jerk"] * terms["jerk"] / self.j_ref
         else:
             value = terms[objective]
         return OptimalMove(**{**move.__dict__, "objective_value": float(value), "solve_time": _time.perf_counter() - t0})
@@ -260,10 +330,12 @@ class Problem:
 
 def move_energy(move: OptimalMove, refine: int = ENERGY_REFINE) -> float:
     """The hydraulic energy (J) of ``move``: the integral of F*sdot where positive, by the trapezoid
-    on the simulator's samples ``refine`` per interval."""
-    c = move.simulate(refine).columns()
-    p = np.maximum(c["force"] * c["sdot"], 0.0)
-    return float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(c["t"])))
+    on the simulator's samples, ``refine`` sub-intervals in every interval, each interval on its
+    own (the force jumps at a node where the acceleration does)."""
+    t, s, v, a = move.sample_intervals(refine)
+    c = move.simulate_samples(t.ravel(), s.ravel(), v.ravel(), a.ravel()).columns()
+    p = np.maximum(c["force"] * c["sdot"], 0.0).reshape(t.shape)
+    return float(np.sum(0.5 * (p[:, 1:] + p[:, :-1]) * np.diff(t, axis=1)))
 
 
 def _call(solver: ca.Function, x0: dict, p: dict):
@@ -274,8 +346,7 @@ def _call(solver: ca.Function, x0: dict, p: dict):
         e0 = np.full(n_e, 1e-3)
     T0 = x0.get("T")
     args = {"X0": X0, "J0": np.asarray(x0["J"], dtype=float).ravel(), "T0": float(T0) if T0 is not None else 1.0,
-            "e0": e0}
-    args.update(p)
+            "e0": e0, **p}
     args = {k: v for k, v in args.items() if k in solver.name_in()}
     res = solver(**args)
     stats = dict(solver.stats())
@@ -289,27 +360,26 @@ _SOLVERS: dict = {}
 
 
 def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment_table: bool) -> ca.Function:
-    """The time-domain NLP of this structure as a reusable CasADi Function (built once)."""
-    key = (hand.loop.name, hand.loop.digest, model, N, free_time, with_energy, moment_table)
+    """The time-domain NLP of this structure as a reusable CasADi Function (built once): the
+    equivalent model's (coefficients linearized, as parameters; any hand) or the multibody model's
+    of the hand's loop type."""
+    key = (model, N, free_time, with_energy) + ((hand.loop.name, hand.loop.digest, moment_table)
+                                                 if model == "multibody" else ())
     if key in _SOLVERS:
         return _SOLVERS[key]
+    opti = ca.Opti()
+    X = opti.variable(3, N + 1)  # s, sdot, sddot at the nodes
+    J = opti.variable(N)
+    dims = [("stroke", 2), ("ends", 3), ("limits", 6), ("frac", N), ("duration", 1), ("tbounds", 2), ("weights", 3),
+            ("scales", 3)]
     if model == "multibody":
         from ..functions import multibody_function
 
         mb, names = multibody_function(hand.loop)
-        n_model = len(names)
+        dims += [("model", len(names)), ("moment", MOMENT_GRID if moment_table else 1)]
     else:
-        from ..functions import loop_functions
-
-        fns = loop_functions(hand.loop)
-        ratio = fns.role("ratio")
-        n_model = len(fns.params) + 3
-    opti = ca.Opti()
-    X = opti.variable(3, N + 1)  # s, sdot, sddot at the nodes
-    J = opti.variable(N)
-    P = {k: opti.parameter(n) for k, n in (
-        ("model", n_model), ("moment", MOMENT_GRID if moment_table else 1), ("stroke", 2), ("ends", 3),
-        ("limits", 6), ("frac", N), ("duration", 1), ("tbounds", 2), ("weights", 3), ("scales", 3), ("ecap", 1))}
+        dims += [("coef", (7, 3 * N + 1))]
+    P = {k: opti.parameter(*(n if isinstance(n, tuple) else (n,))) for k, n in dims}
     T = opti.variable() if free_time else P["duration"]
     fmin, fmax, vmin, vmax, amax, jmax = (P["limits"][i] for i in range(6))
     h = T * P["frac"]
@@ -329,39 +399,36 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
     opti.subject_to(opti.bounded(vmin, X[1, :], vmax))
     opti.subject_to(opti.bounded(-amax, X[2, :], amax))
     opti.subject_to(opti.bounded(-jmax, J, jmax))
-    # the two Gauss-Lobatto points of every interval
+    # the nodes, then the two Gauss-Lobatto points of every interval
     hT = h.T
-    inner = []
+    pts = [(X[0, :], X[1, :], X[2, :])]
     for tau in LOBATTO:
         d = tau * hT
-        inner.append((X[0, :-1] + X[1, :-1] * d + X[2, :-1] * d**2 / 2 + J.T * d**3 / 6,
-                      X[1, :-1] + X[2, :-1] * d + J.T * d**2 / 2,
-                      X[2, :-1] + J.T * d))
-    if moment_table:
+        pts.append((X[0, :-1] + X[1, :-1] * d + X[2, :-1] * d**2 / 2 + J.T * d**3 / 6,
+                    X[1, :-1] + X[2, :-1] * d + J.T * d**2 / 2,
+                    X[2, :-1] + J.T * d))
+    if model == "multibody" and moment_table:
         table = ca.interpolant("moment", "linear", [np.linspace(0.0, 1.0, MOMENT_GRID)], 1, {})
 
-    def moment_at(sv):
-        if not moment_table:
-            return P["moment"][0]
-        u = (sv - P["stroke"][0]) / (P["stroke"][1] - P["stroke"][0])
-        return ca.horzcat(*[table(u[i], P["moment"]) for i in range(sv.numel())])
-
-    def force_at(sv, vv, av):
-        Mv = moment_at(sv)
+    def force_at(i, sv, vv, av):
         if model == "multibody":
+            if moment_table:
+                u = (sv - P["stroke"][0]) / (P["stroke"][1] - P["stroke"][0])
+                Mv = ca.horzcat(*[table(u[j], P["moment"]) for j in range(sv.numel())])
+            else:
+                Mv = P["moment"][0]
             return mb(s=sv, sdot=vv, sddot=av, moment=Mv, params=P["model"])["force_multibody"]
-        r = ratio(s=sv, params=P["model"][: n_model - 3])
-        g, g1 = r["dphi1_ds"], r["d2phi1_ds2"]
-        K, m_rod, claws = P["model"][n_model - 3], P["model"][n_model - 2], P["model"][n_model - 1]
-        return (K * g**2 + m_rod) * av + K * g * g1 * vv**2 + claws * Mv * g
+        lo, hi = (0, N + 1) if i == 0 else (N + 1 + (i - 1) * N, N + 1 + i * N)
+        C = P["coef"][:, lo:hi]
+        ds = sv - C[6, :]
+        return (C[0, :] + C[1, :] * ds) * av + (C[2, :] + C[3, :] * ds) * vv**2 + C[4, :] + C[5, :] * ds
 
-    F = force_at(X[0, :], X[1, :], X[2, :])
-    opti.subject_to(opti.bounded(fmin, F, fmax))
-    F_in = []
-    for sv, vv, av in inner:
-        opti.subject_to(opti.bounded(vmin, vv, vmax))
-        f = force_at(sv, vv, av)
-        F_in.append(f)
+    forces = []
+    for i, (sv, vv, av) in enumerate(pts):
+        if i > 0:
+            opti.subject_to(opti.bounded(vmin, vv, vmax))
+        f = force_at(i, sv, vv, av)
+        forces.append(f)
         opti.subject_to(opti.bounded(fmin, f, fmax))
     jerk_cost = ca.dot(J**2, h)
     wt, we, wj = P["weights"][0], P["weights"][1], P["weights"][2]
@@ -370,20 +437,14 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
     e = opti.variable(3 * N + 1 if with_energy else 1)
     energy = ca.MX(0)
     if with_energy:
-        # epigraph of the positive power at the nodes (e[0..N]) and the interior points
-        pw_nodes = F * X[1, :]
-        pw_in = [f * vv for f, (_, vv, _) in zip(F_in, inner)]
-        en, e1, e2 = e[: N + 1], e[N + 1: 2 * N + 1], e[2 * N + 1:]
-        opti.subject_to(en >= 0)
-        opti.subject_to(e1 >= 0)
-        opti.subject_to(e2 >= 0)
-        opti.subject_to(en - pw_nodes.T >= 0)
-        opti.subject_to(e1 - pw_in[0].T >= 0)
-        opti.subject_to(e2 - pw_in[1].T >= 0)
+        # epigraph of the positive power at the nodes (e[0..N]) and the two interior points
+        segs = (e[: N + 1], e[N + 1: 2 * N + 1], e[2 * N + 1:])
+        for seg, f, (_, vv, _) in zip(segs, forces, pts):
+            opti.subject_to(seg >= 0)
+            opti.subject_to(seg - (f * vv).T >= 0)
         w0, w1, w2, w3 = LOBATTO_WEIGHTS
-        energy = ca.dot(h, w0 * en[:-1] + w1 * e1 + w2 * e2 + w3 * en[1:])
+        energy = ca.dot(h, w0 * segs[0][:-1] + w1 * segs[1] + w2 * segs[2] + w3 * segs[0][1:])
         obj = obj + we * energy / e_ref
-        opti.subject_to(energy <= P["ecap"])
     else:
         opti.subject_to(e == 0)  # a placeholder: one variable, so that every structure has the same inputs
     if free_time:
@@ -391,11 +452,11 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
     opti.minimize(obj)
     opti.solver("ipopt", {"expand": True, "print_time": False, "error_on_fail": False},
                 {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000})
-    names = ["model", "moment", "stroke", "ends", "limits", "frac", "duration", "tbounds", "weights", "scales", "ecap"]
+    names = [k for k, _ in dims]
     T_out = T if free_time else P["duration"]
     ins = [X, J, e] + ([T] if free_time else []) + [P[k] for k in names]
     in_names = ["X0", "J0", "e0"] + (["T0"] if free_time else []) + names
-    f = opti.to_function(f"time_domain_{model}_{N}", ins, [X, J, e, T_out, F, energy], in_names,
-                         ["X", "J", "e", "T", "F", "energy"])
+    f = opti.to_function(f"time_domain_{model}_{N}", ins, [X, J, e, T_out, energy, jerk_cost], in_names,
+                         ["X", "J", "e", "T", "energy", "jerk"])
     _SOLVERS[key] = f
     return f
