@@ -25,11 +25,18 @@ def _pyplot():
     return plt
 
 
-def plot_runs(runs, path) -> Path:
-    """Write the figure of ``runs`` (Simulation objects) to ``path`` (PNG); return the path."""
+def plot_runs(runs, path, limits: dict | None = None) -> Path:
+    """Write the figure of ``runs`` (Simulation objects) to ``path`` (PNG); return the path.
+
+    ``limits``: lines to draw, {column: [(value, label), ...]} with the columns ``force`` (N),
+    ``sdot`` (m/s) and ``sddot`` (m/s^2); given one for ``sddot``, a panel of the piston's
+    acceleration is added.
+    """
     plt = _pyplot()
+    limits = limits or {}
     multibody = any("friction_power" in r.columns() for r in runs)
-    ncol = 5 if multibody else 4
+    accel_panel = "sddot" in limits
+    ncol = (5 if multibody else 4) + (1 if accel_panel else 0)
     fig, axes = plt.subplots(len(runs), ncol, figsize=(4.2 * ncol, 3.2 * len(runs)), squeeze=False)
     for row, r in zip(axes, runs):
         c = r.columns()
@@ -40,6 +47,9 @@ def plot_runs(runs, path) -> Path:
         ax.set_ylabel("piston displacement s (mm)", color="C0")
         ax2 = ax.twinx()
         ax2.plot(t, c["sdot"] * 1e3, color="C1", label="velocity")
+        for value, label in limits.get("sdot", []):
+            ax2.axhline(value * 1e3, color="C1", linestyle=":", linewidth=1)
+            ax2.annotate(f"{label} {value * 1e3:.4g} mm/s", (t[0], value * 1e3), fontsize=6, color="C1")
         ax2.set_ylabel("piston velocity (mm/s)", color="C1")
         ax.set_title(f"{r.hand}: piston")
         ax = row[1]
@@ -61,6 +71,8 @@ def plot_runs(runs, path) -> Path:
         ax.set_title(f"{r.hand}: against displacement")
         ax = row[3]
         ax.plot(t, c["force"], label=f"cylinder force ({r.model})")
+        for value, label in limits.get("force", []):
+            ax.axhline(value, color="C3", linestyle=":", linewidth=1, label=f"{label} {value:.4g} N")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("driving force (N)")
         ax.legend(loc="best", fontsize=7)
@@ -74,6 +86,14 @@ def plot_runs(runs, path) -> Path:
             ax.set_ylabel("joint reaction per claw (N)")
             ax.legend(loc="best", fontsize=7)
             ax.set_title(f"{r.hand}: joint reactions")
+        if accel_panel:
+            ax = row[-1]
+            ax.plot(t, c["sddot"], label="piston acceleration")
+            for value, label in limits["sddot"]:
+                ax.axhline(value, color="C3", linestyle=":", linewidth=1)
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("piston acceleration (m/s^2)")
+            ax.set_title(f"{r.hand}: acceleration (limit dotted)")
         for ax in row:
             ax.grid(True, alpha=0.3)
     fig.tight_layout()

@@ -46,6 +46,9 @@ def add_parser(sub) -> None:
     o.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
                    help="end the move with the arm turning at most this fast, rad/s (a gentle contact), instead of at rest")
     o.add_argument("--intervals", type=int, default=100, metavar="N", help="intervals over the stroke (default 100)")
+    o.add_argument("--method", choices=("auto", "reachability", "ipopt"), default="auto",
+                   help="minimum time of the equivalent model: reachability (the compiled planner, the default where "
+                        "the C library is available), or ipopt (the cross-check)")
     o.add_argument("--json", action="store_true", help="print the result as one JSON object")
     o.add_argument("--plot", metavar="FILE.png", help="write the move's figures (simulated on a 10x finer grid)")
     design_arg(o)
@@ -82,23 +85,33 @@ def run(args) -> int:
         extra["weights"] = parse_weights(args.weights)
     if args.model != "equivalent":
         extra.update(model=args.model, friction=not args.no_friction, duration=args.duration, jerk_max=args.jerk_max)
+    if args.method != "auto":
+        extra["method"] = args.method
     res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
                         end_arm_speed=args.end_arm_speed, **extra, **overrides)
-    if args.plot and res.status != "infeasible":
+    if args.plot and res.status != "infeasible" and len(res.t):
+        from ..optimize.checks import active_limit_lines
         from ..plots import plot_runs
 
-        plot_runs([res.simulate()], args.plot)
+        plot_runs([res.simulate()], args.plot, limits=active_limit_lines(res))
     if args.json:
         print(json.dumps(res.as_dict()))
     elif res.status == "infeasible":
         print(f"pipeclamp: infeasible: {res.message}", file=sys.stderr)
     else:
+        from ..optimize.checks import phase_summary
+
         unit = {"time": "s", "energy": "J", "jerk": "m^2/s^5", "mix": "(scaled)"}[res.objective]
         print(f"{hand.name}: {res.objective}-optimal move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
               f"{res.duration:.6g} s, objective {res.objective_value:.6g} {unit} (solved in {res.solve_time * 1e3:.1f} ms)")
-        print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
-        print("  largest relative violation on a 10x finer grid: "
-              + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
+        if len(res.t):
+            print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s "
+                  f"({res.method}, {res.model} model, {len(res.t) - 1} intervals)")
+            print(f"  phases (binding limit): {phase_summary(res)}")
+            print("  largest relative violation on a 10x finer grid: "
+                  + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
+        for note in res.notes:
+            print(f"  {note}")
         if res.status != "optimal":
             print(f"  {res.message}")
     return _status_code(res.status)

@@ -26,6 +26,9 @@ ACTIVE_TOLERANCE = 2e-3
 #: The note of a move whose acceleration no limit bounds.
 UNBOUNDED_NOTE = ("acceleration unbounded by the model: the force profile depends on the grid; "
                   "set --accel-max or --jerk-max")
+#: The limits that can bound a cruise, and those that can bound an acceleration or deceleration.
+SPEED_LIMITS = ("speed_max", "speed_min")
+CHANGE_LIMITS = ("force_max", "force_min", "accel_max", "jerk_max")
 #: Multiples of the stiction velocity at which the multibody check samples each joint's speed.
 STICTION_SAMPLES = np.linspace(0.05, 2.0, 40)
 
@@ -99,20 +102,28 @@ def violations(move: OptimalMove, cols: dict) -> dict:
     return v
 
 
+def all_violations(move: OptimalMove, refine: int = 10, cols: dict | None = None) -> dict:
+    """The largest relative violation of each limit: at ``refine`` samples per interval (``cols``:
+    their simulated columns, if at hand), at every interval's end with its own acceleration (it may
+    jump at a node), and at the stiction samples (:func:`stiction_samples`)."""
+    if cols is None:
+        cols = move.simulate(refine).columns()
+    v = violations(move, cols)
+    extra = [tuple(x[:, -1] for x in move.sample_intervals(1))] if len(move.t) > 1 else []
+    st = stiction_samples(move)
+    if st is not None:
+        extra.append(st)
+    for smp in extra:
+        more = violations(move, move.simulate_samples(*smp).columns())
+        v = {k: max(v[k], more[k]) for k in v}
+    return v
+
+
 def with_violations(move: OptimalMove, refine: int = 10) -> OptimalMove:
-    """``move`` with its violations on the check samples, its phases and notes; not ``optimal``
+    """``move`` with its violations (:func:`all_violations`), its phases and notes; not ``optimal``
     if a limit is violated by more than :data:`VIOLATION_TOLERANCE`."""
     cols = move.simulate(refine).columns()
-    v = violations(move, cols)
-    if len(move.t) > 1:
-        # every interval's end too, with its own acceleration (it may jump at the node)
-        ends = tuple(x[:, -1] for x in move.sample_intervals(1))
-        more = violations(move, move.simulate_samples(*ends).columns())
-        v = {k: max(v[k], more[k]) for k in v}
-    extra = stiction_samples(move)
-    if extra is not None:
-        more = violations(move, move.simulate_samples(*extra).columns())
-        v = {k: max(v[k], more[k]) for k in v}
+    v = all_violations(move, refine, cols)
     status, message = move.status, move.message
     worst = max(v, key=v.get)
     if status == "optimal" and v[worst] > VIOLATION_TOLERANCE:
@@ -127,16 +138,25 @@ def with_violations(move: OptimalMove, refine: int = 10) -> OptimalMove:
 
 
 def _unbounded(move: OptimalMove, ph) -> bool:
-    """An acceleration phase that no limit bounds, on an objective that does not bound it either."""
-    if move.jerk_max is not None or move.objective in ("jerk", "mix"):
+    """An acceleration phase that no limit bounds, on an objective that does not bound it either:
+    the minimum time (it would accelerate harder if anything but the grid let it), or the least
+    energy where the phase is impulsive (at most three intervals)."""
+    if move.jerk_max is not None or move.objective not in ("time", "energy"):
         return False
-    return any(p["phase"] != "cruise" and p["limit"] == "none" for p in ph)
+    for p in ph:
+        if p["phase"] == "cruise" or p["limit"] != "none":
+            continue
+        if move.objective == "time" or p["intervals"] <= 3:
+            return True
+    return False
 
 
 def phases(move: OptimalMove, cols: dict | None = None, refine: int = 10) -> list[dict]:
     """The phases of ``move`` (accelerate, cruise, decelerate: runs of intervals with one sign of the
-    acceleration along the move), each with its start and end (s) and the limit active in it
-    (the one active longest), or ``none``."""
+    acceleration along the move), each with its start and end (s), its number of intervals, and the
+    limit that binds it: for a cruise a speed limit, for a change of speed a force, acceleration or
+    jerk limit, the one active longest; ``none`` where no such limit is active (the objective, or the
+    grid, sets the motion)."""
     n = len(move.t) - 1
     if n < 1:
         return []
@@ -145,7 +165,7 @@ def phases(move: OptimalMove, cols: dict | None = None, refine: int = 10) -> lis
     with np.errstate(invalid="ignore", divide="ignore"):
         u = sigma * np.where(h > 0, np.diff(move.sdot) / h, 0.0)
     umax = float(np.max(np.abs(u))) if len(u) else 0.0
-    kind = np.where(u > 1e-4 * umax, "accelerate", np.where(u < -1e-4 * umax, "decelerate", "cruise"))
+    kind = np.where(u > 1e-2 * umax, "accelerate", np.where(u < -1e-2 * umax, "decelerate", "cruise"))
     active = _active_limits(move, cols, refine)
     out = []
     k = 0
@@ -154,11 +174,15 @@ def phases(move: OptimalMove, cols: dict | None = None, refine: int = 10) -> lis
         while e + 1 < n and kind[e + 1] == kind[k]:
             e += 1
         weight: dict = {}
+        # a speed limit bounds a cruise; the force, acceleration and jerk limits bound the changes of speed
+        allowed = SPEED_LIMITS if kind[k] == "cruise" else CHANGE_LIMITS
         for i in range(k, e + 1):
             for name in active[i]:
-                weight[name] = weight.get(name, 0.0) + h[i]
+                if name in allowed:
+                    weight[name] = weight.get(name, 0.0) + h[i]
         limit = max(weight, key=weight.get) if weight else "none"
-        out.append({"phase": str(kind[k]), "start": float(move.t[k]), "end": float(move.t[e + 1]), "limit": limit})
+        out.append({"phase": str(kind[k]), "start": float(move.t[k]), "end": float(move.t[e + 1]), "limit": limit,
+                    "intervals": e + 1 - k})
         k = e + 1
     return out
 
@@ -200,3 +224,25 @@ def _active_limits(move: OptimalMove, cols: dict | None, refine: int) -> list[li
 def phase_summary(move: OptimalMove) -> str:
     """One line: each phase with its duration and binding limit."""
     return "; ".join(f"{p['phase']} {p['end'] - p['start']:.4g} s ({p['limit']})" for p in move.phases)
+
+
+#: Which simulated column each limit bounds, for the figures.
+LIMIT_COLUMNS = {"force_max": "force", "force_min": "force", "speed_max": "sdot", "speed_min": "sdot",
+                 "accel_max": "sddot"}
+
+
+def active_limit_lines(move: OptimalMove, refine: int = 10) -> dict:
+    """The limits the move touches, as {column: [(value, label), ...]} for :func:`pipeclamp.plots.plot_runs`
+    (the acceleration limit both ways)."""
+    active = set()
+    for names in _active_limits(move, None, refine):
+        active.update(names)
+    lim = move.limits
+    out: dict = {}
+    for name in sorted(active & set(LIMIT_COLUMNS)):
+        value = getattr(lim, name)
+        col = LIMIT_COLUMNS[name]
+        out.setdefault(col, []).append((value, name))
+        if name == "accel_max":
+            out[col].append((-value, name))
+    return out

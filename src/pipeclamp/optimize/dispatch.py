@@ -6,7 +6,7 @@
   fallback, with a note, where there is no compiled library, and the method for a moment table);
 * ``time`` without a jerk limit, multibody model: over the stroke by IPOPT (:mod:`.multibody`);
 * ``energy`` without a jerk limit, equivalent model: over the stroke by IPOPT (:mod:`.energy`, a
-  convex problem);
+  convex problem); multibody model: over the stroke too (:mod:`.multibody`);
 * everything else (jerk, mix, a jerk limit, the multibody model's energy): over time
   (:mod:`.timedomain`).
 """
@@ -59,6 +59,12 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
         raise InputError("method: reachability is the minimum-time move of the equivalent model without a jerk limit")
     from .timedomain import prepare, time_domain
 
+    if objective == "energy" and model == "multibody" and options.get("jerk_max") is None:
+        from .multibody import multibody_move
+
+        options.pop("model", None)
+        options.pop("jerk_max", None)
+        return multibody_move(hand, "energy", **options)
     if objective == "energy" and model == "equivalent" and options.get("jerk_max") is None:
         from .energy import least_energy
 

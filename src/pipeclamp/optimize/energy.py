@@ -31,7 +31,7 @@ from .limits import Limits
 from .move import coefficients, cosine_nodes, end_speed
 from .result import OptimalMove, failed
 from .stroke import check_feasible, stroke_move
-from .timedomain import ENERGY_REFINE, ENERGY_SLACK, move_energy
+from .timedomain import ENERGY_REFINE, ENERGY_SLACK, move_energy  # noqa: F401 (ENERGY_SLACK re-exported)
 
 
 def least_energy(hand, s_from: float, s_to: float, sigma: float, limits: Limits, moment, intervals: int,
@@ -54,7 +54,7 @@ def least_energy(hand, s_from: float, s_to: float, sigma: float, limits: Limits,
     v_end = min(end_speed(hand, s_to, end_arm_speed), vcap)
     amax = limits.accel_max if limits.accel_max is not None else 1e30
     # warm start: the minimum-time move slowed down to the duration
-    b_min = np.interp(xi, np.abs(base.s - s_from), np.abs(base.sdot))
+    b_min = np.sqrt(np.interp(xi, np.abs(base.s - s_from), base.sdot**2))  # x = b^2 is linear in each interval
     b0 = b_min * (base.duration / duration)
     b0[1:-1] = np.maximum(b0[1:-1], 1e-6 * vcap)
     solver = _solver(N)
@@ -71,9 +71,21 @@ def least_energy(hand, s_from: float, s_to: float, sigma: float, limits: Limits,
         if solver.stats().get("success", False):
             b = np.asarray(res2["b"]).ravel()
     b = np.clip(b, 0.0, vcap)
+    # the duration constraint holds to the solver's tolerance: scale the speeds (by 1e-8 or so) so
+    # that the move takes exactly the duration
+    with np.errstate(divide="ignore"):
+        total = float(np.sum(2 * dxi / (b[1:] + b[:-1])))
+    if ok and math.isfinite(total) and total > duration:
+        b = b * (total / duration)
     msg = "solved" if ok else f"IPOPT: {status}"
     move = stroke_move(hand, "energy", "optimal" if ok else "failed", msg, xi, b, s_from, sigma, mn, cn, dn,
                        _time.perf_counter() - t0, limits, moment, "ipopt")
+    if not ok or not np.all(np.isfinite(move.t)):
+        return failed(hand, "failed", msg if not ok else "IPOPT: the solution stalls (a zero speed inside the move)",
+                      limits, t0, moment, "energy")
+    t = move.t.copy()
+    t[-1] = duration
+    move = OptimalMove(**{**move.__dict__, "t": t, "duration": float(duration)})
     move = OptimalMove(**{**move.__dict__, "objective_value": move_energy(move, ENERGY_REFINE),
                           "solve_time": _time.perf_counter() - t0})
     return with_violations(move)
