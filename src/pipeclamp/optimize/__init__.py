@@ -10,7 +10,8 @@ One concept per module:
 * :mod:`.planner`: the same by the compiled phase-plane planner of the C library (reachability);
 * :mod:`.timedomain`: the moves posed over time (energy, jerk, mix, a jerk limit);
 * :mod:`.multibody`: the multibody model's minimum time over the stroke;
-* :mod:`.reference`: independent references (the phase-plane minimum time, the least energy);
+* :mod:`.energy`: the least energy posed over the stroke (convex);
+* :mod:`.reference`: an independent reference (the phase-plane minimum time);
 * :mod:`.checks`: every limit on a finer grid, the phases and their binding limits;
 * :mod:`.sequence`: the clamping sequence;
 * :mod:`.dispatch`: :func:`optimize`, which picks the problem and the method.
@@ -20,13 +21,13 @@ from .checks import VIOLATION_TOLERANCE
 from .dispatch import METHODS, OBJECTIVES, minimum_time, optimize
 from .limits import Limits, default_limits, limits_with
 from .move import check_moment, moment_values
-from .reference import least_energy_reference, phase_plane_minimum_time
+from .reference import phase_plane_minimum_time
 from .result import TIME_BASE, OptimalMove
 from .sequence import SequenceResult, sequence
 from .timedomain import time_domain
 
 __all__ = [
     "Limits", "default_limits", "limits_with", "OptimalMove", "TIME_BASE", "optimize", "minimum_time", "time_domain",
-    "sequence", "SequenceResult", "phase_plane_minimum_time", "least_energy_reference", "check_moment",
+    "sequence", "SequenceResult", "phase_plane_minimum_time", "check_moment",
     "moment_values", "VIOLATION_TOLERANCE", "OBJECTIVES", "METHODS",
 ]

@@ -166,6 +166,23 @@ def phases(move: OptimalMove, cols: dict | None = None, refine: int = 10) -> lis
         u = sigma * np.where(h > 0, np.diff(move.sdot) / h, 0.0)
     umax = float(np.max(np.abs(u))) if len(u) else 0.0
     kind = np.where(u > 1e-2 * umax, "accelerate", np.where(u < -1e-2 * umax, "decelerate", "cruise"))
+    # a change of speed by less than 1 % of the largest speed is part of a neighbour (a ripple where
+    # the speed limit is reached), and so is a "cruise" of at most two intervals (the start of a
+    # jerk-limited ramp)
+    vmax = float(np.max(np.abs(move.sdot))) or 1.0
+    for _ in range(n):
+        runs = _runs(kind)
+        if len(runs) < 2:
+            break
+        small = [(move.t[e + 1] - move.t[b], b, e) for b, e in runs
+                 if abs(move.sdot[e + 1] - move.sdot[b]) < 1e-2 * vmax and (kind[b] != "cruise" or e - b < 2)]
+        if not small:
+            break
+        _, b, e = min(small)
+        i = runs.index((b, e))
+        neighbours = [runs[j] for j in (i - 1, i + 1) if 0 <= j < len(runs)]
+        nb, ne = max(neighbours, key=lambda r: move.t[r[1] + 1] - move.t[r[0]])
+        kind[b: e + 1] = kind[nb]
     active = _active_limits(move, cols, refine)
     out = []
     k = 0
@@ -187,6 +204,18 @@ def phases(move: OptimalMove, cols: dict | None = None, refine: int = 10) -> lis
     return out
 
 
+def _runs(kind) -> list[tuple[int, int]]:
+    """(first, last) interval of every run of equal kinds."""
+    out, k = [], 0
+    while k < len(kind):
+        e = k
+        while e + 1 < len(kind) and kind[e + 1] == kind[k]:
+            e += 1
+        out.append((k, e))
+        k = e + 1
+    return out
+
+
 def _active_limits(move: OptimalMove, cols: dict | None, refine: int) -> list[list[str]]:
     """For each interval, the limits the solution touches in it (within ACTIVE_TOLERANCE), from the
     simulated columns ``cols`` of ``move.simulate(refine)``."""
@@ -202,22 +231,19 @@ def _active_limits(move: OptimalMove, cols: dict | None, refine: int) -> list[li
     v = np.concatenate([v, cols["sdot"][refine::refine, None]], axis=1)
     a = np.concatenate([a, cols["sddot"][refine::refine, None]], axis=1)
     tol = ACTIVE_TOLERANCE
-    out = []
-    for k in range(n):
-        names = []
-        if move.jerk_max is not None and move.jerk is not None and abs(move.jerk[k]) >= move.jerk_max * (1 - tol):
-            names.append("jerk_max")
-        if lim.accel_max is not None and np.max(np.abs(a[k])) >= lim.accel_max * (1 - tol):
-            names.append("accel_max")
-        if np.max(f[k]) >= lim.force_max * (1 - tol):
-            names.append("force_max")
-        if np.min(f[k]) <= lim.force_min * (1 - tol):
-            names.append("force_min")
-        if np.max(v[k]) >= lim.speed_max * (1 - tol):
-            names.append("speed_max")
-        if np.min(v[k]) <= lim.speed_min * (1 - tol):
-            names.append("speed_min")
-        out.append(names)
+    flags = {}
+    if move.jerk_max is not None and move.jerk is not None:
+        flags["jerk_max"] = np.abs(move.jerk) >= move.jerk_max * (1 - tol)
+    if lim.accel_max is not None:
+        flags["accel_max"] = np.max(np.abs(a), axis=1) >= lim.accel_max * (1 - tol)
+    flags["force_max"] = np.max(f, axis=1) >= lim.force_max * (1 - tol)
+    flags["force_min"] = np.min(f, axis=1) <= lim.force_min * (1 - tol)
+    flags["speed_max"] = np.max(v, axis=1) >= lim.speed_max * (1 - tol)
+    flags["speed_min"] = np.min(v, axis=1) <= lim.speed_min * (1 - tol)
+    out = [[] for _ in range(n)]
+    for name, flag in flags.items():
+        for k in np.nonzero(flag)[0]:
+            out[k].append(name)
     return out
 
 

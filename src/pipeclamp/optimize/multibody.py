@@ -18,13 +18,11 @@ that still fails says why.
 
 from __future__ import annotations
 
-import math
 import time as _time
 
 import casadi as ca
 import numpy as np
 
-from ..errors import InputError
 from .checks import VIOLATION_TOLERANCE, all_violations, stiction_samples, with_violations
 from .limits import Limits, limits_with, resolve_limits
 from .move import check_intervals, check_moment, cosine_nodes, end_speed, move_geometry, moment_values

@@ -56,8 +56,8 @@ ENERGY_SLACK = 1e-3
 #: (relative).
 LINEAR_ROUNDS = 8
 LINEAR_TOLERANCE = 1e-6
-#: Relative weight of the jerk tie-breaker of the minimum-time objective with a jerk limit.
-TIME_JERK_WEIGHT = 1e-10
+#: The minimum time with a jerk limit: re-solves with nodes moved to the jerk's switching instants.
+SWITCH_ROUNDS = 2
 #: The energy of a result is integrated on a grid this many times finer than its intervals.
 ENERGY_REFINE = 40
 #: Infinity for IPOPT's bounds.
@@ -89,7 +89,7 @@ def objective_weights(objective: str, weights: dict | None) -> dict:
     if weights is not None:
         raise InputError(f"weights: only with the mix objective, not {objective!r}")
     return {
-        "time": {"time": 1.0, "energy": 0.0, "jerk": TIME_JERK_WEIGHT},
+        "time": {"time": 1.0, "energy": 0.0, "jerk": 0.0},
         "energy": {"time": 0.0, "energy": 1.0, "jerk": 0.0},
         "jerk": {"time": 0.0, "energy": 0.0, "jerk": 1.0},
     }[objective]
@@ -249,19 +249,53 @@ class Problem:
     # ---- solving ------------------------------------------------------------------------
     def solve_objective(self, objective, w, guess=None):
         """Solve for ``objective`` with weights ``w``; (solution dict, stats). The energy objective
-        takes two solves: the least energy, then the tie-breaker (see the module docstring)."""
+        takes two solves: the least energy, then the tie-breaker (see the module docstring); so
+        does the minimum time with a jerk limit: once more with nodes at the jerk's switches."""
         free_time = w["time"] > 0
         x0 = guess if guess is not None else self.initial_guess(1.2 * self.base.duration if free_time else self.duration)
         scales = (self.t_ref, self.e_ref, self.j_ref)
         sol, stats = self.solve(w, scales, x0)
+        j1 = float(np.asarray(sol["jerk"]).ravel()[0])
         if objective == "energy" and stats["success"]:
             e1 = float(np.asarray(sol["energy"]).ravel()[0])
-            j1 = float(np.asarray(sol["jerk"]).ravel()[0])
             if e1 > 0 and j1 > 0:
                 sol2, stats2 = self.solve({"time": 0.0, "energy": 1.0, "jerk": ENERGY_SLACK}, (self.t_ref, e1, j1), sol)
                 if stats2["success"]:
                     sol, stats = sol2, stats2
+        if self.jerk_max is not None and objective == "time":
+            # the optimum switches the jerk between its bounds at instants of its own; inside an
+            # interval they blur the acceleration's peak by up to jerk_max * h / 2: move the nearest
+            # node to each switch (the grid is a parameter) and solve again
+            for _ in range(SWITCH_ROUNDS):
+                if not stats["success"] or not self.move_nodes_to_switches(sol, w):
+                    break
+                sol2, stats2 = self.solve(w, scales, sol)
+                if not stats2["success"]:
+                    break
+                sol, stats = sol2, stats2
         return sol, stats
+
+    def move_nodes_to_switches(self, sol, w) -> bool:
+        """Move the node nearest to each instant where the solution's jerk switches inside an
+        interval onto it (self.frac changes); False if there is none to move."""
+        J = np.asarray(sol["J"], dtype=float).ravel()
+        T = float(sol["T"]) if w["time"] > 0 else float(self.duration)
+        t = T * np.concatenate([[0.0], np.cumsum(self.frac)])
+        moved = False
+        for k in range(1, self.N - 1):
+            ja, jk, jb = J[k - 1], J[k], J[k + 1]
+            if abs(ja - jb) <= 1e-6 * self.jerk_max or not (min(ja, jb) < jk < max(ja, jb)):
+                continue
+            h = t[k + 1] - t[k]
+            tau = h * (jk - jb) / (ja - jb)  # ja over [0, tau], jb after: the same change of acceleration
+            ts = t[k] + tau
+            i = k if tau < 0.5 * h else k + 1
+            if 0 < i < self.N and t[i - 1] < ts < t[i + 1] and abs(t[i] - ts) > 1e-9 * T:
+                t[i] = ts
+                moved = True
+        if moved:
+            self.frac = np.diff(t) / T
+        return moved
 
     def solve(self, w, scales, x0):
         """One solve (for the equivalent model, the rounds of linearization)."""
@@ -310,7 +344,8 @@ class Problem:
         X = np.asarray(sol["X"])
         J = np.asarray(sol["J"]).ravel()
         T = float(sol["T"]) if w["time"] > 0 else float(self.duration)
-        t = T * cosine_nodes(self.N)
+        t = T * np.concatenate([[0.0], np.cumsum(self.frac)])
+        t[-1] = T
         s = np.clip(X[0], *self.hand.stroke)
         st = self.hand.state(s, X[1], X[2], moment_values(self.hand, self.moment, s), model=self.model,
                              friction=self.friction)
