@@ -17,10 +17,11 @@
  * set [0, hi_k]); forward from the start, the largest x_k+1 reachable within it is the
  * time-optimal profile of the discretization (the reachability method): a backward pass that
  * stores each node's bounds in the output arrays, and a forward pass that overwrites them with the
- * profile. Where the move could be infeasible (a start speed that may be too fast to stop, a moment
- * the force limits may not hold somewhere, intervals that may be long against the change of the
- * velocity ratio: decided from bounds over the stroke fixed at derive time), a first backward pass
- * that writes nothing decides it, so that on an error the outputs stay untouched.
+ * profile. Where the move could be infeasible, a first pass that writes nothing decides it, so that
+ * on an error the outputs stay untouched: for a moving start, braking forward as hard as the limits
+ * allow until the rod could be at rest; where the bounds over the stroke fixed at derive time do not
+ * show that the force limits hold the rod at rest everywhere and that the intervals are short
+ * against the change of the velocity ratio (the parametric planner: always), a full backward pass.
  */
 #include <math.h>
 #include <stddef.h>
@@ -32,6 +33,8 @@ typedef struct pipeclamp_plan pipeclamp_plan;
 /* One backward pass of a hand or loop type (the model evaluated inline at every node). */
 typedef int (*pipeclamp_planner_pass)(const pipeclamp_plan *P, int store, double *t, double *s, double *sdot,
                                       double *force, double *hi0);
+/* The braking pass of a hand or loop type: whether a moving start can stop in time. */
+typedef int (*pipeclamp_planner_brake)(const pipeclamp_plan *P);
 /* The model at one node: F = m*sddot + c*sdot^2 + k*moment (m in kg, c in kg/m, k in 1/m). */
 typedef int (*pipeclamp_planner_model)(const void *ctx, double s, double *m, double *c, double *k);
 
@@ -162,9 +165,10 @@ static int pipeclamp_planner_args(double s0, double s1, const pipeclamp_limits *
   return PIPECLAMP_OK;
 }
 
-/* The move (arguments checked). k_max, q_max: bounds over the stroke of |k| and |c|/m (0: unknown),
+/* The move (arguments checked). k_max, q_max: bounds over the stroke of |k| and |c|/m (INFINITY: unknown),
  * which spare the feasibility pass where they show that nothing can fail. */
-static int pipeclamp_planner_run(pipeclamp_planner_pass backward, pipeclamp_planner_model model, const void *ctx,
+static int pipeclamp_planner_run(pipeclamp_planner_pass backward, pipeclamp_planner_brake brake,
+                                 pipeclamp_planner_model model, const void *ctx,
                                  double k_max, double q_max, double s0, double s1, const pipeclamp_limits *L, size_t n,
                                  double *duration, double *t, double *s, double *sdot, double *sddot, double *force) {
   const double pi = 3.14159265358979323846;
@@ -211,14 +215,19 @@ static int pipeclamp_planner_run(pipeclamp_planner_pass backward, pipeclamp_plan
   P.ctheta = cos(2.0 * phi);
   P.stheta = sin(2.0 * phi);
   f_hold = L->force_max < -L->force_min ? L->force_max : -L->force_min;
-  if (P.x0 > 0.0 || !(k_max * fabs(P.moment) < 0.999 * f_hold) || !(2.0 * P.D * P.sphi * q_max < 0.999)) {
+  if (!(k_max * fabs(P.moment) < 0.999 * f_hold) || !(2.0 * P.D * P.sphi * q_max < 0.999)) {
+    /* the bounds over the stroke do not show that every node holds: a full pass first */
     rc = backward(&P, 0, NULL, NULL, NULL, NULL, &hi0);
     if (rc != PIPECLAMP_OK) return rc;
     if (!(P.x0 <= hi0 * (1.0 + 1e-12))) return PIPECLAMP_E_INFEASIBLE;
-    if (P.x0 > hi0) P.x0 = hi0;
+  } else if (P.x0 > 0.0) {
+    /* they do: only whether the rod can stop in time remains to be seen */
+    rc = brake(&P);
+    if (rc != PIPECLAMP_OK) return rc;
   }
   rc = backward(&P, 1, t, s, sdot, force, &hi0);
   if (rc != PIPECLAMP_OK) return rc;
+  if (P.x0 > hi0) P.x0 = hi0; /* within rounding of it */
   pipeclamp_planner_forward(&P, duration, t, s, sdot, sddot, force);
   return PIPECLAMP_OK;
 }
@@ -318,6 +327,62 @@ static int pipeclamp_master_planner_backward(const pipeclamp_plan *P, int store,
   return PIPECLAMP_OK;
 }
 
+/* Forward from a moving start, braking as hard as the limits allow, 4 nodes at a time,
+ * until the rod can be at rest at a node (or at most at the end speed at s1): 0 if it can
+ * (where the limits hold the rod at rest everywhere, the rest of the move is then feasible),
+ * PIPECLAMP_E_INFEASIBLE if it cannot. Nothing is written. */
+static int pipeclamp_master_planner_brake(const pipeclamp_plan *P) {
+  double C = 1.0, S = 0.0; /* cos, sin of k*theta at the next node to evaluate */
+  double Cp = 1.0, Sp = 0.0, p0 = 0.0, q0 = 0.0, r0 = 0.0, x = P->x0;
+  size_t k = 0; /* the next node to evaluate */
+  for (;;) {
+    double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
+    size_t j;
+    int rc;
+    for (j = 0; j < 4; ++j) {
+      if (j < nb) {
+        double Cn;
+        Cv[j] = C;
+        Sv[j] = S;
+        sv[j] = pipeclamp_planner_s(P, k + j, C);
+        Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
+        S = S * P->ctheta + C * P->stheta;
+        C = Cn;
+      } else {
+        sv[j] = sv[nb - 1];
+      }
+    }
+    rc = pipeclamp_master_planner_model(P->ctx, sv, m, c, kM);
+    if (rc != PIPECLAMP_OK) return rc;
+    for (j = 0; j < nb; ++j) {
+      const size_t i = k + j;
+      double p, q, r, sm;
+      rc = pipeclamp_planner_node(P, m[j], c[j], kM[j], &p, &q, &r, &sm);
+      if (rc != PIPECLAMP_OK) return rc;
+      if (i > 0) {
+        const double h2 = 2.0 * P->D * P->sphi * (Sp * P->cphi + Cp * P->sphi);
+        const double alpha = pipeclamp_planner_back(P, 0.5 * h2, p0, q0, r0, p, q, r, INFINITY);
+        double b = (1.0 + h2 * q0) * x + h2 * r0, y;
+        if (alpha < 0.0) return PIPECLAMP_E_PARAM;
+        if (!(x <= alpha * (1.0 + 1e-12))) return PIPECLAMP_E_INFEASIBLE;
+        y = (x + h2 * r) / (1.0 - h2 * q);
+        if (y > b) b = y;
+        if (x - h2 * P->accel > b) b = x - h2 * P->accel;
+        if (b <= 0.0) return PIPECLAMP_OK;
+        if (i == P->n) return b <= P->xend * (1.0 + 1e-12) ? PIPECLAMP_OK : PIPECLAMP_E_INFEASIBLE;
+        x = b;
+      }
+      p0 = p;
+      q0 = q;
+      r0 = r;
+      Cp = Cv[j];
+      Sp = Sv[j];
+    }
+    k += nb;
+  }
+}
+
 
 int pipeclamp_master_min_time(double s0, double s1, const pipeclamp_limits *limits, size_t n, double *duration,
     double *t, double *s, double *sdot, double *sddot, double *force) {
@@ -325,7 +390,8 @@ int pipeclamp_master_min_time(double s0, double s1, const pipeclamp_limits *limi
   if (rc != PIPECLAMP_OK) return rc;
   if (!(s0 >= PIPECLAMP_MASTER_S_MIN && s0 <= PIPECLAMP_MASTER_S_MAX)) return PIPECLAMP_E_STROKE;
   if (!(s1 >= PIPECLAMP_MASTER_S_MIN && s1 <= PIPECLAMP_MASTER_S_MAX)) return PIPECLAMP_E_STROKE;
-  return pipeclamp_planner_run(pipeclamp_master_planner_backward, pipeclamp_master_planner_model1, NULL,
+  return pipeclamp_planner_run(pipeclamp_master_planner_backward, pipeclamp_master_planner_brake,
+                               pipeclamp_master_planner_model1, NULL,
                                1.715900e+01, 1.721133e+00, s0, s1, limits, n, duration, t, s, sdot,
                                sddot, force);
 }
@@ -425,6 +491,62 @@ static int pipeclamp_positioning_planner_backward(const pipeclamp_plan *P, int s
   return PIPECLAMP_OK;
 }
 
+/* Forward from a moving start, braking as hard as the limits allow, 4 nodes at a time,
+ * until the rod can be at rest at a node (or at most at the end speed at s1): 0 if it can
+ * (where the limits hold the rod at rest everywhere, the rest of the move is then feasible),
+ * PIPECLAMP_E_INFEASIBLE if it cannot. Nothing is written. */
+static int pipeclamp_positioning_planner_brake(const pipeclamp_plan *P) {
+  double C = 1.0, S = 0.0; /* cos, sin of k*theta at the next node to evaluate */
+  double Cp = 1.0, Sp = 0.0, p0 = 0.0, q0 = 0.0, r0 = 0.0, x = P->x0;
+  size_t k = 0; /* the next node to evaluate */
+  for (;;) {
+    double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
+    size_t j;
+    int rc;
+    for (j = 0; j < 4; ++j) {
+      if (j < nb) {
+        double Cn;
+        Cv[j] = C;
+        Sv[j] = S;
+        sv[j] = pipeclamp_planner_s(P, k + j, C);
+        Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
+        S = S * P->ctheta + C * P->stheta;
+        C = Cn;
+      } else {
+        sv[j] = sv[nb - 1];
+      }
+    }
+    rc = pipeclamp_positioning_planner_model(P->ctx, sv, m, c, kM);
+    if (rc != PIPECLAMP_OK) return rc;
+    for (j = 0; j < nb; ++j) {
+      const size_t i = k + j;
+      double p, q, r, sm;
+      rc = pipeclamp_planner_node(P, m[j], c[j], kM[j], &p, &q, &r, &sm);
+      if (rc != PIPECLAMP_OK) return rc;
+      if (i > 0) {
+        const double h2 = 2.0 * P->D * P->sphi * (Sp * P->cphi + Cp * P->sphi);
+        const double alpha = pipeclamp_planner_back(P, 0.5 * h2, p0, q0, r0, p, q, r, INFINITY);
+        double b = (1.0 + h2 * q0) * x + h2 * r0, y;
+        if (alpha < 0.0) return PIPECLAMP_E_PARAM;
+        if (!(x <= alpha * (1.0 + 1e-12))) return PIPECLAMP_E_INFEASIBLE;
+        y = (x + h2 * r) / (1.0 - h2 * q);
+        if (y > b) b = y;
+        if (x - h2 * P->accel > b) b = x - h2 * P->accel;
+        if (b <= 0.0) return PIPECLAMP_OK;
+        if (i == P->n) return b <= P->xend * (1.0 + 1e-12) ? PIPECLAMP_OK : PIPECLAMP_E_INFEASIBLE;
+        x = b;
+      }
+      p0 = p;
+      q0 = q;
+      r0 = r;
+      Cp = Cv[j];
+      Sp = Sv[j];
+    }
+    k += nb;
+  }
+}
+
 
 int pipeclamp_positioning_min_time(double s0, double s1, const pipeclamp_limits *limits, size_t n, double *duration,
     double *t, double *s, double *sdot, double *sddot, double *force) {
@@ -432,7 +554,8 @@ int pipeclamp_positioning_min_time(double s0, double s1, const pipeclamp_limits 
   if (rc != PIPECLAMP_OK) return rc;
   if (!(s0 >= PIPECLAMP_POSITIONING_S_MIN && s0 <= PIPECLAMP_POSITIONING_S_MAX)) return PIPECLAMP_E_STROKE;
   if (!(s1 >= PIPECLAMP_POSITIONING_S_MIN && s1 <= PIPECLAMP_POSITIONING_S_MAX)) return PIPECLAMP_E_STROKE;
-  return pipeclamp_planner_run(pipeclamp_positioning_planner_backward, pipeclamp_positioning_planner_model1, NULL,
+  return pipeclamp_planner_run(pipeclamp_positioning_planner_backward, pipeclamp_positioning_planner_brake,
+                               pipeclamp_positioning_planner_model1, NULL,
                                2.381683e+01, 8.383070e+00, s0, s1, limits, n, duration, t, s, sdot,
                                sddot, force);
 }
@@ -532,6 +655,62 @@ static int pipeclamp_adjusting_planner_backward(const pipeclamp_plan *P, int sto
   return PIPECLAMP_OK;
 }
 
+/* Forward from a moving start, braking as hard as the limits allow, 4 nodes at a time,
+ * until the rod can be at rest at a node (or at most at the end speed at s1): 0 if it can
+ * (where the limits hold the rod at rest everywhere, the rest of the move is then feasible),
+ * PIPECLAMP_E_INFEASIBLE if it cannot. Nothing is written. */
+static int pipeclamp_adjusting_planner_brake(const pipeclamp_plan *P) {
+  double C = 1.0, S = 0.0; /* cos, sin of k*theta at the next node to evaluate */
+  double Cp = 1.0, Sp = 0.0, p0 = 0.0, q0 = 0.0, r0 = 0.0, x = P->x0;
+  size_t k = 0; /* the next node to evaluate */
+  for (;;) {
+    double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
+    size_t j;
+    int rc;
+    for (j = 0; j < 4; ++j) {
+      if (j < nb) {
+        double Cn;
+        Cv[j] = C;
+        Sv[j] = S;
+        sv[j] = pipeclamp_planner_s(P, k + j, C);
+        Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
+        S = S * P->ctheta + C * P->stheta;
+        C = Cn;
+      } else {
+        sv[j] = sv[nb - 1];
+      }
+    }
+    rc = pipeclamp_adjusting_planner_model(P->ctx, sv, m, c, kM);
+    if (rc != PIPECLAMP_OK) return rc;
+    for (j = 0; j < nb; ++j) {
+      const size_t i = k + j;
+      double p, q, r, sm;
+      rc = pipeclamp_planner_node(P, m[j], c[j], kM[j], &p, &q, &r, &sm);
+      if (rc != PIPECLAMP_OK) return rc;
+      if (i > 0) {
+        const double h2 = 2.0 * P->D * P->sphi * (Sp * P->cphi + Cp * P->sphi);
+        const double alpha = pipeclamp_planner_back(P, 0.5 * h2, p0, q0, r0, p, q, r, INFINITY);
+        double b = (1.0 + h2 * q0) * x + h2 * r0, y;
+        if (alpha < 0.0) return PIPECLAMP_E_PARAM;
+        if (!(x <= alpha * (1.0 + 1e-12))) return PIPECLAMP_E_INFEASIBLE;
+        y = (x + h2 * r) / (1.0 - h2 * q);
+        if (y > b) b = y;
+        if (x - h2 * P->accel > b) b = x - h2 * P->accel;
+        if (b <= 0.0) return PIPECLAMP_OK;
+        if (i == P->n) return b <= P->xend * (1.0 + 1e-12) ? PIPECLAMP_OK : PIPECLAMP_E_INFEASIBLE;
+        x = b;
+      }
+      p0 = p;
+      q0 = q;
+      r0 = r;
+      Cp = Cv[j];
+      Sp = Sv[j];
+    }
+    k += nb;
+  }
+}
+
 
 int pipeclamp_adjusting_min_time(double s0, double s1, const pipeclamp_limits *limits, size_t n, double *duration,
     double *t, double *s, double *sdot, double *sddot, double *force) {
@@ -539,7 +718,8 @@ int pipeclamp_adjusting_min_time(double s0, double s1, const pipeclamp_limits *l
   if (rc != PIPECLAMP_OK) return rc;
   if (!(s0 >= PIPECLAMP_ADJUSTING_S_MIN && s0 <= PIPECLAMP_ADJUSTING_S_MAX)) return PIPECLAMP_E_STROKE;
   if (!(s1 >= PIPECLAMP_ADJUSTING_S_MIN && s1 <= PIPECLAMP_ADJUSTING_S_MAX)) return PIPECLAMP_E_STROKE;
-  return pipeclamp_planner_run(pipeclamp_adjusting_planner_backward, pipeclamp_adjusting_planner_model1, NULL,
+  return pipeclamp_planner_run(pipeclamp_adjusting_planner_backward, pipeclamp_adjusting_planner_brake,
+                               pipeclamp_adjusting_planner_model1, NULL,
                                2.187467e+01, 3.717339e+00, s0, s1, limits, n, duration, t, s, sdot,
                                sddot, force);
 }
@@ -638,6 +818,62 @@ static int pipeclamp_eq1_planner_backward(const pipeclamp_plan *P, int store, do
   return PIPECLAMP_OK;
 }
 
+/* Forward from a moving start, braking as hard as the limits allow, 4 nodes at a time,
+ * until the rod can be at rest at a node (or at most at the end speed at s1): 0 if it can
+ * (where the limits hold the rod at rest everywhere, the rest of the move is then feasible),
+ * PIPECLAMP_E_INFEASIBLE if it cannot. Nothing is written. */
+static int pipeclamp_eq1_planner_brake(const pipeclamp_plan *P) {
+  double C = 1.0, S = 0.0; /* cos, sin of k*theta at the next node to evaluate */
+  double Cp = 1.0, Sp = 0.0, p0 = 0.0, q0 = 0.0, r0 = 0.0, x = P->x0;
+  size_t k = 0; /* the next node to evaluate */
+  for (;;) {
+    double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
+    size_t j;
+    int rc;
+    for (j = 0; j < 4; ++j) {
+      if (j < nb) {
+        double Cn;
+        Cv[j] = C;
+        Sv[j] = S;
+        sv[j] = pipeclamp_planner_s(P, k + j, C);
+        Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
+        S = S * P->ctheta + C * P->stheta;
+        C = Cn;
+      } else {
+        sv[j] = sv[nb - 1];
+      }
+    }
+    rc = pipeclamp_eq1_planner_model(P->ctx, sv, m, c, kM);
+    if (rc != PIPECLAMP_OK) return rc;
+    for (j = 0; j < nb; ++j) {
+      const size_t i = k + j;
+      double p, q, r, sm;
+      rc = pipeclamp_planner_node(P, m[j], c[j], kM[j], &p, &q, &r, &sm);
+      if (rc != PIPECLAMP_OK) return rc;
+      if (i > 0) {
+        const double h2 = 2.0 * P->D * P->sphi * (Sp * P->cphi + Cp * P->sphi);
+        const double alpha = pipeclamp_planner_back(P, 0.5 * h2, p0, q0, r0, p, q, r, INFINITY);
+        double b = (1.0 + h2 * q0) * x + h2 * r0, y;
+        if (alpha < 0.0) return PIPECLAMP_E_PARAM;
+        if (!(x <= alpha * (1.0 + 1e-12))) return PIPECLAMP_E_INFEASIBLE;
+        y = (x + h2 * r) / (1.0 - h2 * q);
+        if (y > b) b = y;
+        if (x - h2 * P->accel > b) b = x - h2 * P->accel;
+        if (b <= 0.0) return PIPECLAMP_OK;
+        if (i == P->n) return b <= P->xend * (1.0 + 1e-12) ? PIPECLAMP_OK : PIPECLAMP_E_INFEASIBLE;
+        x = b;
+      }
+      p0 = p;
+      q0 = q;
+      r0 = r;
+      Cp = Cv[j];
+      Sp = Sv[j];
+    }
+    k += nb;
+  }
+}
+
 
 int pipeclamp_eq1_min_time_parametric(const double params[PIPECLAMP_EQ1_N_PARAMS], double s0,
     double s1, const pipeclamp_limits *limits, size_t n, double *duration, double *t, double *s, double *sdot,
@@ -649,8 +885,9 @@ int pipeclamp_eq1_min_time_parametric(const double params[PIPECLAMP_EQ1_N_PARAMS
   rc = pipeclamp_eq1_eval_parametric(params, s0, 0.0, 0.0, 0.0, out);
   if (rc == PIPECLAMP_OK) rc = pipeclamp_eq1_eval_parametric(params, s1, 0.0, 0.0, 0.0, out);
   if (rc != PIPECLAMP_OK) return rc;
-  return pipeclamp_planner_run(pipeclamp_eq1_planner_backward, pipeclamp_eq1_planner_model1, params,
-                               0.0, 0.0, s0, s1, limits, n, duration, t, s, sdot, sddot, force);
+  return pipeclamp_planner_run(pipeclamp_eq1_planner_backward, pipeclamp_eq1_planner_brake,
+                               pipeclamp_eq1_planner_model1, params,
+                               INFINITY, INFINITY, s0, s1, limits, n, duration, t, s, sdot, sddot, force);
 }
 
 /* ---- loop type "eq3", parametric ---- */
@@ -747,6 +984,62 @@ static int pipeclamp_eq3_planner_backward(const pipeclamp_plan *P, int store, do
   return PIPECLAMP_OK;
 }
 
+/* Forward from a moving start, braking as hard as the limits allow, 4 nodes at a time,
+ * until the rod can be at rest at a node (or at most at the end speed at s1): 0 if it can
+ * (where the limits hold the rod at rest everywhere, the rest of the move is then feasible),
+ * PIPECLAMP_E_INFEASIBLE if it cannot. Nothing is written. */
+static int pipeclamp_eq3_planner_brake(const pipeclamp_plan *P) {
+  double C = 1.0, S = 0.0; /* cos, sin of k*theta at the next node to evaluate */
+  double Cp = 1.0, Sp = 0.0, p0 = 0.0, q0 = 0.0, r0 = 0.0, x = P->x0;
+  size_t k = 0; /* the next node to evaluate */
+  for (;;) {
+    double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
+    size_t j;
+    int rc;
+    for (j = 0; j < 4; ++j) {
+      if (j < nb) {
+        double Cn;
+        Cv[j] = C;
+        Sv[j] = S;
+        sv[j] = pipeclamp_planner_s(P, k + j, C);
+        Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
+        S = S * P->ctheta + C * P->stheta;
+        C = Cn;
+      } else {
+        sv[j] = sv[nb - 1];
+      }
+    }
+    rc = pipeclamp_eq3_planner_model(P->ctx, sv, m, c, kM);
+    if (rc != PIPECLAMP_OK) return rc;
+    for (j = 0; j < nb; ++j) {
+      const size_t i = k + j;
+      double p, q, r, sm;
+      rc = pipeclamp_planner_node(P, m[j], c[j], kM[j], &p, &q, &r, &sm);
+      if (rc != PIPECLAMP_OK) return rc;
+      if (i > 0) {
+        const double h2 = 2.0 * P->D * P->sphi * (Sp * P->cphi + Cp * P->sphi);
+        const double alpha = pipeclamp_planner_back(P, 0.5 * h2, p0, q0, r0, p, q, r, INFINITY);
+        double b = (1.0 + h2 * q0) * x + h2 * r0, y;
+        if (alpha < 0.0) return PIPECLAMP_E_PARAM;
+        if (!(x <= alpha * (1.0 + 1e-12))) return PIPECLAMP_E_INFEASIBLE;
+        y = (x + h2 * r) / (1.0 - h2 * q);
+        if (y > b) b = y;
+        if (x - h2 * P->accel > b) b = x - h2 * P->accel;
+        if (b <= 0.0) return PIPECLAMP_OK;
+        if (i == P->n) return b <= P->xend * (1.0 + 1e-12) ? PIPECLAMP_OK : PIPECLAMP_E_INFEASIBLE;
+        x = b;
+      }
+      p0 = p;
+      q0 = q;
+      r0 = r;
+      Cp = Cv[j];
+      Sp = Sv[j];
+    }
+    k += nb;
+  }
+}
+
 
 int pipeclamp_eq3_min_time_parametric(const double params[PIPECLAMP_EQ3_N_PARAMS], double s0,
     double s1, const pipeclamp_limits *limits, size_t n, double *duration, double *t, double *s, double *sdot,
@@ -758,6 +1051,7 @@ int pipeclamp_eq3_min_time_parametric(const double params[PIPECLAMP_EQ3_N_PARAMS
   rc = pipeclamp_eq3_eval_parametric(params, s0, 0.0, 0.0, 0.0, out);
   if (rc == PIPECLAMP_OK) rc = pipeclamp_eq3_eval_parametric(params, s1, 0.0, 0.0, 0.0, out);
   if (rc != PIPECLAMP_OK) return rc;
-  return pipeclamp_planner_run(pipeclamp_eq3_planner_backward, pipeclamp_eq3_planner_model1, params,
-                               0.0, 0.0, s0, s1, limits, n, duration, t, s, sdot, sddot, force);
+  return pipeclamp_planner_run(pipeclamp_eq3_planner_backward, pipeclamp_eq3_planner_brake,
+                               pipeclamp_eq3_planner_model1, params,
+                               INFINITY, INFINITY, s0, s1, limits, n, duration, t, s, sdot, sddot, force);
 }

@@ -160,6 +160,49 @@ int main(void) {
   check(pipeclamp_eq1_min_time_parametric(params, 1.0, s1, &L, N, &dr, tr, sr, vr, ar, fr) == PIPECLAMP_E_NO_CLOSURE,
         "parametric: a start where the loop cannot close is refused");
 
+  /* a moving start decides its feasibility by braking forward (the specialized planner), the
+   * parametric one by a full backward pass: the same answers, near the edge of what can stop */
+  {
+    int agree = 1, some_ok = 0, some_refused = 0, i, j;
+    double dp, ds;
+    B = L;
+    for (i = 0; i < 12; ++i) {
+      const double from = s1 - 1e-4 * (i + 1) * (i + 1);
+      for (j = 0; j < 12; ++j) {
+        int r1, r2;
+        B.start_speed = 0.0011 * (j + 1);
+        r1 = pipeclamp_master_min_time(from, s1, &B, 60, &ds, tr, sr, vr, ar, fr);
+        r2 = pipeclamp_eq1_min_time_parametric(params, from, s1, &B, 60, &dp, t2, s2, v2, NULL, NULL);
+        if (r1 != r2 || (r1 == 0 && fabs(ds - dp) > 1e-12 * dp)) agree = 0;
+        if (r1 == 0) some_ok = 1;
+        if (r1 == PIPECLAMP_E_INFEASIBLE) some_refused = 1;
+      }
+    }
+    check(agree && some_ok && some_refused, "braking forward and the full pass agree on what can stop");
+  }
+  /* a moment the force limits hold at one end of the positioning hand's stroke but not at the
+   * other (its velocity ratio changes along it): refused by both planners, outputs untouched */
+  {
+    const double p0 = PIPECLAMP_POSITIONING_S_MIN, p1 = PIPECLAMP_POSITIONING_S_MAX;
+    double full[PIPECLAMP_FULL_N], pp[PIPECLAMP_EQ1_N_PARAMS], ga, gb, dd = FILL;
+    pipeclamp_positioning_eval_full(p0, 0, 0, 0, full);
+    ga = fabs(full[PIPECLAMP_OUT_DPHI1_DS]);
+    pipeclamp_positioning_eval_full(p1, 0, 0, 0, full);
+    gb = fabs(full[PIPECLAMP_OUT_DPHI1_DS]);
+    check(fabs(ga - gb) > 0.05 * ga, "the velocity ratio changes along the stroke");
+    B = L;
+    B.moment = 0.5 * (L.force_max / 2.0) * (1.0 / ga + 1.0 / gb); /* 2*M*g crosses force_max in between */
+    fill(t2, N + 1);
+    rc = pipeclamp_positioning_min_time(p0, p1, &B, N, &dd, t2, s2, v2, NULL, NULL);
+    check(rc == PIPECLAMP_E_INFEASIBLE && dd == FILL && untouched(t2, N + 1), "a moment held at one end only: refused");
+    pipeclamp_positioning_params(pp);
+    rc = pipeclamp_eq1_min_time_parametric(pp, p0, p1, &B, N, &dd, t2, s2, v2, NULL, NULL);
+    check(rc == PIPECLAMP_E_INFEASIBLE && dd == FILL && untouched(t2, N + 1), "parametric: the same, untouched");
+    B.moment = 0.9 * (L.force_max / 2.0) / (ga > gb ? ga : gb); /* held everywhere */
+    check(pipeclamp_positioning_min_time(p0, p1, &B, N, &dd, t2, s2, v2, NULL, NULL) == PIPECLAMP_OK,
+          "a moment held everywhere: planned");
+  }
+
   /* refused calls: the code, and nothing written */
   check(refused(PIPECLAMP_E_PARAM, s0, s1, NULL, N), "NULL limits");
   check(refused(PIPECLAMP_E_PARAM, s0, s1, &L, 0), "n = 0");
