@@ -58,8 +58,9 @@ def least_energy(hand, s_from: float, s_to: float, sigma: float, limits: Limits,
     b0 = b_min * (base.duration / duration)
     b0[1:-1] = np.maximum(b0[1:-1], 1e-6 * vcap)
     solver = _solver(N)
-    common = dict(dxi=dxi, mn=mn, cn=cn, dn=dn, mm=mm, cm=cm, dm=dm, sigma=sigma, fmin=limits.force_min,
-                  fmax=limits.force_max, amax=amax, vcap=vcap, vend=v_end, duration=duration)
+    common = dict(dxi=dxi, coef=np.vstack([mn[:-1], cn[:-1], dn[:-1], mm, cm, dm, mn[1:], cn[1:], dn[1:]]),
+                  blo=np.zeros(N + 1), bhi=np.full(N + 1, vcap), sigma=sigma, fmin=limits.force_min,
+                  fmax=limits.force_max, amax=amax, vend=v_end, duration=duration)
     e_ref = max(1e-12, float(np.sum(np.abs(base.force * base.sdot)[:-1] * np.diff(base.t))))
     res = solver(b0=b0, weights=[1.0, 0.0], scales=[e_ref, 1.0], **common)
     ok = bool(solver.stats().get("success", False))
@@ -95,28 +96,31 @@ _SOLVERS: dict = {}
 
 
 def _solver(N: int) -> ca.Function:
-    """The least-energy problem over N intervals (built once per N)."""
+    """The least-energy problem over N intervals (built once per N). The force at the start, the
+    middle and the end of every interval is sigma*m*u + c*x + d with that point's coefficients (the
+    rows of ``coef``: m, c, d at the starts, the middles, the ends), so that a linearized model (the
+    multibody model's, :mod:`.multibody`) uses the same problem; ``blo``, ``bhi`` bound the speed at
+    every node (the speed limit, or a trust region)."""
     if N in _SOLVERS:
         return _SOLVERS[N]
     opti = ca.Opti()
     b = opti.variable(N + 1)
     e = opti.variable(3, N)  # positive sigma*F at the start, the middle and the end of every interval
-    P = {k: opti.parameter(n) for k, n in (("dxi", N), ("mn", N + 1), ("cn", N + 1), ("dn", N + 1), ("mm", N),
-                                             ("cm", N), ("dm", N), ("sigma", 1), ("fmin", 1), ("fmax", 1),
-                                             ("amax", 1), ("vcap", 1), ("vend", 1), ("duration", 1), ("weights", 2),
-                                             ("scales", 2))}
+    P = {k: opti.parameter(*(n if isinstance(n, tuple) else (n,))) for k, n in (
+        ("dxi", N), ("coef", (9, N)), ("blo", N + 1), ("bhi", N + 1), ("sigma", 1), ("fmin", 1), ("fmax", 1),
+        ("amax", 1), ("vend", 1), ("duration", 1), ("weights", 2), ("scales", 2))}
     sg = P["sigma"]
+    C = P["coef"]
     x = b**2
     u = (x[1:] - x[:-1]) / (2 * P["dxi"])  # acceleration along the move, per interval
-    fa = sg * P["mn"][:-1] * u + P["cn"][:-1] * x[:-1] + P["dn"][:-1]
-    fb = sg * P["mn"][1:] * u + P["cn"][1:] * x[1:] + P["dn"][1:]
-    fm = sg * P["mm"] * u + P["cm"] * 0.5 * (x[1:] + x[:-1]) + P["dm"]
-    for i, f in enumerate((fa, fm, fb)):
+    xa, xm, xb = x[:-1], 0.5 * (x[1:] + x[:-1]), x[1:]
+    forces = [sg * C[3 * i, :].T * u + C[3 * i + 1, :].T * xp + C[3 * i + 2, :].T for i, xp in enumerate((xa, xm, xb))]
+    for i, f in enumerate(forces):
         opti.subject_to(opti.bounded(P["fmin"], f, P["fmax"]))
         opti.subject_to(e[i, :].T >= 0)
         opti.subject_to(e[i, :].T - sg * f >= 0)
     opti.subject_to(b[0] == 0)
-    opti.subject_to(opti.bounded(0, b, P["vcap"]))
+    opti.subject_to(opti.bounded(P["blo"], b, P["bhi"]))
     opti.subject_to(b[N] <= P["vend"])
     opti.subject_to(opti.bounded(-P["amax"], u, P["amax"]))
     opti.subject_to(ca.sum1(2 * P["dxi"] / (b[1:] + b[:-1] + 1e-300)) <= P["duration"])
