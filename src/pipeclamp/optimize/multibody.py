@@ -90,6 +90,7 @@ def multibody_move(hand, objective: str, s_from=None, s_to=None, limits: Limits 
     # of a far-from-binding move only make it harder to solve)
     band = _band_positions(hand, warm, sigma, s_from, extra) if objective == "time" else np.zeros(0)
     xi = _merge(D * cosine_nodes(N), band, extra)
+    placed = list(band)
     b = np.sqrt(np.interp(xi, np.abs(warm.s - s_from), warm.sdot**2))  # x = b^2 is linear in each interval
     free = None
     if objective == "energy" and extra:
@@ -113,7 +114,8 @@ def multibody_move(hand, objective: str, s_from=None, s_to=None, limits: Limits 
         if v[worst] <= VIOLATION_TOLERANCE:
             break
         if round_ < REFINE_ROUNDS and extra:
-            xi_new = _merge(D * cosine_nodes(N), _worst_positions(move, s_from, sigma, extra), extra)
+            placed = list(_worst_positions(move, s_from, sigma, extra, placed))
+            xi_new = _merge(D * cosine_nodes(N), np.array(placed), extra)
             b = np.sqrt(np.interp(xi_new, xi, b**2))
             xi = xi_new
         elif worst in ("force_max", "force_min", "speed_max", "speed_min", "accel_max"):
@@ -208,8 +210,9 @@ def _band_positions(hand, base: OptimalMove, sigma, s_from, count):
     return out[np.argsort(np.abs(out - 0.5 * xi[-1]))[::-1]][:count] if len(out) else out
 
 
-def _worst_positions(move: OptimalMove, s_from, sigma, count):
-    """Distances of the worst force violations between the nodes (the check's samples)."""
+def _worst_positions(move: OptimalMove, s_from, sigma, count, keep=()):
+    """Distances of the worst force violations between the nodes (the check's samples), then, up to
+    ``count``, the extra nodes' present positions ``keep``."""
     lim = move.limits
     pts = [move.sample(10)]
     extra = stiction_samples(move)
@@ -230,7 +233,11 @@ def _worst_positions(move: OptimalMove, s_from, sigma, count):
             break
         if all(abs(xi[i] - c) > 1e-12 for c in chosen):
             chosen.append(xi[i])
-    # keep the present extra nodes' neighbourhoods too: the nodes of the move nearest the chosen ones
+    for x in keep:
+        if len(chosen) >= count:
+            break
+        if all(abs(x - c) > 1e-12 for c in chosen):
+            chosen.append(x)
     return np.array(chosen)
 
 
