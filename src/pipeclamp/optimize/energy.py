@@ -62,14 +62,16 @@ def least_energy(hand, s_from: float, s_to: float, sigma: float, limits: Limits,
                   blo=np.zeros(N + 1), bhi=np.full(N + 1, vcap), sigma=sigma, fmin=limits.force_min,
                   fmax=limits.force_max, amax=amax, vend=v_end, duration=duration)
     e_ref = max(1e-12, float(np.sum(np.abs(base.force * base.sdot)[:-1] * np.diff(base.t))))
-    res = solver(b0=b0, weights=[1.0, 0.0], scales=[e_ref, 1.0], **common)
+    res = solver(b0=b0, e0=0.0, lam0=0.0, weights=[1.0, 0.0], scales=[e_ref, 1.0], **common)
     ok = bool(solver.stats().get("success", False))
     status = solver.stats().get("return_status", "?")
     b = np.asarray(res["b"]).ravel()
     e1, r1 = float(res["energy"]), float(res["roughness"])
     if ok and e1 > 0 and r1 > 0:
-        res2 = solver(b0=b, weights=[1.0, ENERGY_SLACK], scales=[e1, r1], **common)
-        if solver.stats().get("success", False):
+        # the tie-breaker, warm-started from the first solution and its multipliers
+        warm = _solver(N, warm=True)
+        res2 = warm(b0=b, e0=res["e"], lam0=res["lam"], weights=[1.0, ENERGY_SLACK], scales=[e1, r1], **common)
+        if warm.stats().get("success", False):
             b = np.asarray(res2["b"]).ravel()
     b = np.clip(b, 0.0, vcap)
     # the duration constraint holds to the solver's tolerance: scale the speeds (by 1e-8 or so) so
@@ -95,14 +97,15 @@ def least_energy(hand, s_from: float, s_to: float, sigma: float, limits: Limits,
 _SOLVERS: dict = {}
 
 
-def _solver(N: int) -> ca.Function:
-    """The least-energy problem over N intervals (built once per N). The force at the start, the
+def _solver(N: int, warm: bool = False) -> ca.Function:
+    """The least-energy problem over N intervals (built once per N; ``warm``: the variant that
+    starts from a solution and its multipliers, e0 and lam0). The force at the start, the
     middle and the end of every interval is sigma*m*u + c*x + d with that point's coefficients (the
     rows of ``coef``: m, c, d at the starts, the middles, the ends), so that a linearized model (the
     multibody model's, :mod:`.multibody`) uses the same problem; ``blo``, ``bhi`` bound the speed at
     every node (the speed limit, or a trust region)."""
-    if N in _SOLVERS:
-        return _SOLVERS[N]
+    if (N, warm) in _SOLVERS:
+        return _SOLVERS[(N, warm)]
     opti = ca.Opti()
     b = opti.variable(N + 1)
     e = opti.variable(3, N)  # positive sigma*F at the start, the middle and the end of every interval
@@ -127,10 +130,14 @@ def _solver(N: int) -> ca.Function:
     energy = ca.dot(P["dxi"], (e[0, :] + 4 * e[1, :] + e[2, :]).T) / 6
     roughness = ca.sumsqr(u[1:] - u[:-1])
     opti.minimize(P["weights"][0] * energy / P["scales"][0] + P["weights"][1] * roughness / P["scales"][1])
-    opti.solver("ipopt", {"expand": True, "print_time": False, "error_on_fail": False},
-                {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000})
+    ipopt = {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000}
+    if warm:
+        ipopt.update({"warm_start_init_point": "yes", "mu_init": 1e-7, "warm_start_bound_push": 1e-9,
+                      "warm_start_mult_bound_push": 1e-9, "warm_start_slack_bound_push": 1e-9})
+    opti.solver("ipopt", {"expand": True, "print_time": False, "error_on_fail": False}, ipopt)
     order = [k for k in P]
-    f = opti.to_function(f"least_energy_{N}", [b] + [P[k] for k in order], [b, energy, roughness],
-                         ["b0", *order], ["b", "energy", "roughness"])
-    _SOLVERS[N] = f
+    f = opti.to_function(f"least_energy_{N}{'_warm' if warm else ''}", [b, e, opti.lam_g] + [P[k] for k in order],
+                         [b, e, opti.lam_g, energy, roughness], ["b0", "e0", "lam0", *order],
+                         ["b", "e", "lam", "energy", "roughness"])
+    _SOLVERS[(N, warm)] = f
     return f
