@@ -306,12 +306,17 @@ class Problem:
         if self.model == "multibody":
             solver = _solver(self.hand, "multibody", self.N, free_time, with_energy, table)
             return _call(solver, x0, {**p, **self._multibody_params()})
-        solver = _solver(None, "equivalent", self.N, free_time, with_energy, False)
+        cold = _solver(None, "equivalent", self.N, free_time, with_energy, False)
+        warm = _solver(None, "equivalent", self.N, free_time, with_energy, False, warm=True)
         s_ref = self.points(x0)
         coef = self.linearized(s_ref)
         sol, stats = x0, {"success": False, "return_status": "not solved"}
         for _ in range(LINEAR_ROUNDS):
+            # from a solution of the same structure: warm-started with its multipliers
+            solver = warm if "lam" in sol and np.size(sol["lam"]) == warm.size1_in("lam0") else cold
             sol, stats = _call(solver, sol, {**p, "coef": coef})
+            if not stats["success"] and solver is warm:
+                sol, stats = _call(cold, sol, {**p, "coef": coef})
             if not stats["success"]:
                 break
             # the linearization's error at the solution's trajectory (a posteriori): done where the
@@ -382,6 +387,8 @@ def _call(solver: ca.Function, x0: dict, p: dict):
     T0 = x0.get("T")
     args = {"X0": X0, "J0": np.asarray(x0["J"], dtype=float).ravel(), "T0": float(T0) if T0 is not None else 1.0,
             "e0": e0, **p}
+    if "lam0" in solver.name_in():
+        args["lam0"] = np.asarray(x0["lam"], dtype=float).ravel()
     args = {k: v for k, v in args.items() if k in solver.name_in()}
     res = solver(**args)
     stats = dict(solver.stats())
@@ -394,12 +401,14 @@ def _call(solver: ca.Function, x0: dict, p: dict):
 _SOLVERS: dict = {}
 
 
-def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment_table: bool) -> ca.Function:
+def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment_table: bool,
+            warm: bool = False) -> ca.Function:
     """The time-domain NLP of this structure as a reusable CasADi Function (built once): the
     equivalent model's (coefficients linearized, as parameters; any hand) or the multibody model's
-    of the hand's loop type."""
-    key = (model, N, free_time, with_energy) + ((hand.loop.name, hand.loop.digest, moment_table)
-                                                 if model == "multibody" else ())
+    of the hand's loop type; ``warm``: the variant that starts from a solution and its multipliers
+    (``lam0``), for the rounds of linearization."""
+    key = (model, N, free_time, with_energy, warm) + ((hand.loop.name, hand.loop.digest, moment_table)
+                                                       if model == "multibody" else ())
     if key in _SOLVERS:
         return _SOLVERS[key]
     opti = ca.Opti()
@@ -485,13 +494,17 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
     if free_time:
         opti.subject_to(opti.bounded(P["tbounds"][0], T, P["tbounds"][1]))
     opti.minimize(obj)
-    opti.solver("ipopt", {"expand": True, "print_time": False, "error_on_fail": False},
-                {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000})
+    ipopt = {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000}
+    if warm:
+        ipopt.update({"warm_start_init_point": "yes", "mu_init": 1e-7, "warm_start_bound_push": 1e-9,
+                      "warm_start_mult_bound_push": 1e-9, "warm_start_slack_bound_push": 1e-9})
+    opti.solver("ipopt", {"expand": True, "print_time": False, "error_on_fail": False}, ipopt)
     names = [k for k, _ in dims]
     T_out = T if free_time else P["duration"]
-    ins = [X, J, e] + ([T] if free_time else []) + [P[k] for k in names]
-    in_names = ["X0", "J0", "e0"] + (["T0"] if free_time else []) + names
-    f = opti.to_function(f"time_domain_{model}_{N}", ins, [X, J, e, T_out, energy, jerk_cost], in_names,
-                         ["X", "J", "e", "T", "energy", "jerk"])
+    ins = [X, J, e] + ([T] if free_time else []) + ([opti.lam_g] if warm else []) + [P[k] for k in names]
+    in_names = ["X0", "J0", "e0"] + (["T0"] if free_time else []) + (["lam0"] if warm else []) + names
+    f = opti.to_function(f"time_domain_{model}_{N}{'_warm' if warm else ''}", ins,
+                         [X, J, e, T_out, energy, jerk_cost, opti.lam_g], in_names,
+                         ["X", "J", "e", "T", "energy", "jerk", "lam"])
     _SOLVERS[key] = f
     return f
