@@ -171,8 +171,9 @@ class Hand:
     hydraulics: "Hydraulics | None" = None
 
     def optimize(self, objective: str = "time", **options):
-        """An optimal move of this hand; see :func:`pipeclamp.optimize.minimum_time` for the options
-        (``s_from``, ``s_to`` in m; ``limits``; ``moment`` in N*m; ``intervals``) and the result."""
+        """An optimal move of this hand; see :func:`pipeclamp.optimize.optimize` for the objectives and
+        :func:`pipeclamp.optimize.minimum_time` for the options (``s_from``, ``s_to`` in m; ``limits``;
+        ``moment`` in N*m; ``intervals``; ``method``) and the result."""
         from .optimize import optimize
 
         return optimize(self, objective, **options)
