@@ -69,7 +69,8 @@ def run(args) -> int:
 
         if args.objective != "time":
             raise InputError("--sequence: minimizes the cycle time (--objective time)")
-        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals, **overrides)
+        method = {} if args.method == "auto" else {"method": args.method}
+        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals, **method, **overrides)
         if args.json:
             print(json.dumps(seq.as_dict()))
         elif seq.status == "infeasible":
