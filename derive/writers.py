@@ -19,6 +19,7 @@ that no writer produced unless it is a plain token (an identifier, a number, a d
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -137,14 +138,45 @@ def c_identifier(text) -> Written:
     return Written(str(text))
 
 
-WRITERS = {
-    "c_comment": c_comment, "c_string": c_string, "make_comment": make_comment, "cmake_comment": cmake_comment,
-    "markdown": markdown, "xml_text": xml_text, "c_identifier": c_identifier,
-}
+def c_double(x) -> Written:
+    """A double as a C literal: the shortest text that reads back to the same number (``0.2``, not
+    ``0.20000000000000001``); always with a point or an exponent, so that C reads a double."""
+    value = float(x)
+    if not math.isfinite(value):
+        raise ValueError(f"not a finite double: {x!r}")
+    text = repr(value)
+    return Written(text if any(c in text for c in ".eE") else text + ".0")
 
 
 class UnescapedText(ValueError):
     """A template rendered text without a writer."""
+
+
+_C_EXPRESSION = re.compile(r"[A-Za-z0-9_ .+\-*/(),\[\]]*\Z")
+
+
+def c_expression(text) -> Written:
+    """A C expression the derivation printed (SymPy's C printer, of the derivation's own symbols): it
+    is refused unless it holds nothing but names, numbers, operators, parentheses and brackets (no
+    quote, comment, brace, semicolon or preprocessor line), and never design text."""
+    if isinstance(text, DesignText) or not _C_EXPRESSION.match(str(text)) or "/*" in str(text) or "//" in str(text):
+        raise UnescapedText(f"not a plain C expression: {str(text)[:40]!r}")
+    return Written(str(text))
+
+
+def rendered(text) -> Written:
+    """What a template macro rendered (every substitution inside it already went through its writer),
+    to use where the macro is called."""
+    if isinstance(text, DesignText):
+        raise UnescapedText(f"design text {text[:40]!r} rendered without a writer")
+    return Written(str(text))
+
+
+WRITERS = {
+    "c_comment": c_comment, "c_string": c_string, "make_comment": make_comment, "cmake_comment": cmake_comment,
+    "markdown": markdown, "xml_text": xml_text, "c_identifier": c_identifier, "c_expression": c_expression,
+    "rendered": rendered, "c_double": c_double,
+}
 
 
 def environment(strict: bool, folder: Path = TEMPLATES, trim: bool = True) -> jinja2.Environment:

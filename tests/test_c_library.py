@@ -11,7 +11,7 @@ import pytest
 import pipeclamp
 from pipeclamp.compiled import STRICT_FLAGS, build_folder, check_folder
 from pipeclamp.design import parse_design
-from pipeclamp.model import reset_backends
+from pipeclamp.compiled import reset_backends
 from pipeclamp.outdir import OutputFolder
 
 from conftest import ROOT, replace_in_reference

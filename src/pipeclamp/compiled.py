@@ -47,6 +47,8 @@ from .progress import working
 FULL_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "dphi1_ds", "d2phi1_ds2")
 #: The return codes of the C API (pipeclamp.h).
 E_NOT_FINITE, E_STROKE, E_NO_CLOSURE, E_PARAM, E_RANGE = -1, -2, -3, -4, -5
+#: The C sources of a generated folder, in link order (those present are compiled).
+SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", "pipeclamp_kernels.c")
 #: Arrays at least this long are split over the cores.
 PARALLEL_MIN = 200_000
 
@@ -68,6 +70,7 @@ class CompiledHand:
     def __init__(self, lib: ctypes.CDLL, hand, path: Path, params: list[dict] | None = None):
         self.name = hand.name
         self.path = path
+        self.lib = lib
         self.parametric = params is not None
         self._stroke = hand.stroke
         if params is None:
@@ -209,8 +212,8 @@ def build_library(src: Path) -> Path:
     The entry's key covers every source byte, the compiler and the flags; an entry that fails
     verification (a corrupt or foreign library) is rebuilt with one warning.
     """
-    names = [n for n in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_kernels.c", "pipeclamp.h", "pipeclamp_drive.h",
-                         "pipeclamp_kernels.h") if (src / n).exists()]
+    headers = ("pipeclamp.h", "pipeclamp_drive.h", "pipeclamp_kernels.h")
+    names = [n for n in (*SOURCES, *headers) if (src / n).exists()]
     try:
         sources = {n: (src / n).read_bytes() for n in names}
     except OSError as exc:
@@ -305,9 +308,7 @@ def build_folder(folder: Path, force: bool = False) -> list[Path]:
             raise GeneratedCodeError(f"building {folder} failed: {msg}")
 
     objs = []
-    for src in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_kernels.c"):
-        if not (folder / src).exists():
-            continue
+    for src in (n for n in SOURCES if (folder / n).exists()):
         obj = src.replace(".c", ".o")
         out.claim(obj)
         run([*cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])

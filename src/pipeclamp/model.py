@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from .errors import InputError, shown
-from .compiled import E_NO_CLOSURE, E_RANGE, FULL_OUTPUTS, compiled_hand, reset_backends  # noqa: F401 (re-exported)
+from .compiled import E_NO_CLOSURE, E_RANGE, FULL_OUTPUTS, compiled_hand
 from .functions import loop_functions
 from .params import parameter_vector
 from .state import HandState, MultibodyState, Reactions

@@ -9,7 +9,7 @@ import pytest
 
 from pipeclamp.design import parse_design, reference_design_text
 from pipeclamp.errors import DesignError
-from pipeclamp.model import reset_backends
+from pipeclamp.compiled import reset_backends
 
 from hostile import EXAMPLE, HERE, cli_inline
 

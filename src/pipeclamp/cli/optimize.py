@@ -9,6 +9,7 @@ import numpy as np
 
 from ..design import load_design
 from ..errors import InputError
+from ..progress import working
 from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, MOMENT_HELP, check_rules, design_arg, pipe_arg, print_json
 
 _ONE = "one HAND (not --sequence)"
@@ -20,6 +21,8 @@ RULES = (
     ("overlap", lambda a: a.sequence, "--sequence"),
     ("s_from", lambda a: not a.sequence, _ONE),
     ("s_to", lambda a: not a.sequence, _ONE),
+    ("method", lambda a: a.objective == "time" and a.model == "equivalent",
+     "--objective time on the equivalent model (where the compiled planner applies)"),
 )
 
 NAME = "optimize"
@@ -58,6 +61,9 @@ def add_parser(sub) -> None:
     o.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
                    help="end the move with the arm turning at most this fast, rad/s (a gentle contact), instead of at rest")
     o.add_argument("--intervals", type=int, default=100, metavar="N", help="intervals over the stroke (default 100)")
+    o.add_argument("--method", choices=("auto", "reachability", "ipopt"), default="auto",
+                   help="minimum time of the equivalent model: reachability (the compiled planner, the default where "
+                        "the C library is available), or ipopt (the cross-check)")
     o.add_argument("--json", action="store_true", help="print the result as one JSON object")
     o.add_argument("--plot", metavar="FILE.png", help="write the move's figures (simulated on a 10x finer grid)")
     design_arg(o)
@@ -86,8 +92,9 @@ def run(args) -> int:
 
         if args.objective != "time":
             raise InputError("--sequence: minimizes the cycle time (--objective time)")
+        method = {} if args.method == "auto" else {"method": args.method}
         seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals,
-                       end_arm_speed=args.end_arm_speed, **model, **overrides,
+                       end_arm_speed=args.end_arm_speed, **model, **method, **overrides,
                        **({"pipe": args.pipe} if args.pipe is not None else {}))
         if args.plot is not None and seq.status == "optimal":
             from ..plots import plot_runs
@@ -113,27 +120,38 @@ def run(args) -> int:
         extra["weights"] = parse_weights(args.weights)
     if args.pipe is not None:
         extra["pipe"] = args.pipe
-    res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment, intervals=args.intervals,
-                        end_arm_speed=args.end_arm_speed, **extra, **overrides)
+    if args.method != "auto":
+        extra["method"] = args.method
+    with working(f"optimizing the move of hand '{hand.name}'"):
+        res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment,
+                            intervals=args.intervals, end_arm_speed=args.end_arm_speed, **extra, **overrides)
     if args.plot is not None and res.status != "infeasible" and len(res.t) > 1:
+        from ..optimize.checks import active_limit_lines
         from ..plots import plot_runs
 
-        plot_runs([res.simulate()], args.plot)
+        plot_runs([res.simulate()], args.plot, limits=active_limit_lines(res))
     if args.json:
         print_json(res.as_dict())
     elif res.status == "infeasible":
         print(f"pipeclamp: infeasible: {res.message}", file=sys.stderr)
     else:
+        from ..optimize.checks import phase_summary
+
         unit = {"time": "s", "energy": "J", "jerk": "m^2/s^5", "mix": "(scaled)"}[res.objective]
         print(f"{hand.name}: {res.objective}-optimal move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
               f"{res.duration:.6g} s, objective {res.objective_value:.6g} {unit} (solved in {res.solve_time * 1e3:.1f} ms)")
-        print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s")
+        if len(res.t):
+            print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s "
+                  f"({res.method}, {res.model} model, {len(res.t) - 1} intervals)")
+            print(f"  phases (binding limit): {phase_summary(res)}")
+            print("  largest relative violation on a 10x finer grid: "
+                  + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
         if res.contact is not None:
             c = res.contact
             print(f"  ends at the contact with {c['pipe']} (s = {c['s_contact']:.6g} m): arm speed "
                   f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s, piston speed {c['piston_speed_at_contact_m_s']:.6g} m/s")
-        print("  largest relative violation on a 10x finer grid: "
-              + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
+        for note in res.notes:
+            print(f"  {note}")
     if res.status == "failed":
         print(f"pipeclamp: solver failed: {res.message}", file=sys.stderr)
     return _status_code(res.status)
