@@ -7,7 +7,7 @@ import pytest
 
 import pipeclamp
 from pipeclamp.design import BUILTIN_LOOPS, parse_design
-from pipeclamp.errors import DesignError
+from pipeclamp.errors import DesignError, InputError
 
 from conftest import ROOT
 
@@ -33,7 +33,10 @@ def test_with_hand_changes_one_field_and_solves_the_start_angles_again(design):
     rx, ry = h.loop.residual(*h.start_angles, h.stroke[0], h.geometry)
     assert abs(rx) < 1e-12 and abs(ry) < 1e-12
     assert abs(h.p1_start_deg - old.p1_start_deg) > 0.1  # they did change
-    assert new.hand("positioning") is design.hand("positioning")
+    # the other hands are the same hands (of a design of another name)
+    assert new.hand("positioning") == design.hand("positioning")
+    assert new.hand("positioning").digest == design.hand("positioning").digest
+    assert new.hand("positioning").design == new.name != design.name
     assert new.digest != design.digest and "l1=0.125" in new.source
     s = np.linspace(*h.stroke, 5)
     assert np.all(np.isfinite(h.state(s, sdot=0.01).force))
@@ -64,3 +67,18 @@ def test_reprs_are_short(design):
     assert repr(design.hand("master")) == "Hand('master', loop eq1, stroke [0.2, 0.2416] m, l1=0.12 m, l2=0.2 m, l3=0.06 m)"
     assert len(repr(BUILTIN_LOOPS["eq3"])) < 80
     assert all(math.isfinite(x) for x in design.hand("adjusting").start_angles)
+
+
+def test_a_design_has_a_short_name(design, tmp_path):
+    assert design.name == "reference" and all(h.design == "reference" for h in design)
+    path = tmp_path / "long arm.toml"
+    path.write_text(design.with_hand("master", l1=0.125).to_toml())
+    d = pipeclamp.load_design(path)
+    assert d.name == "long arm" and d.hand("master").design == "long arm"
+    assert parse_design(d.to_toml()).name == "design"
+    r = d.renamed("B")
+    assert r.name == "B" and {h.design for h in r} == {"B"} and r.hand("master") == d.hand("master")
+    with pytest.raises(InputError, match="name: give a non-empty name"):
+        d.renamed("  ")
+    with pytest.raises(InputError, match="name: expected a string"):
+        d.renamed(3)

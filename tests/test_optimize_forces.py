@@ -9,7 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from pipeclamp.optimize.checks import UNBOUNDED_NOTE, active_limit_lines
+from pipeclamp.optimize.checks import UNBOUNDED_NOTE
+from pipeclamp.optimize.plots import binding_points, limit_lines, move_run
 
 
 def _peak(h, n, **kw):
@@ -44,8 +45,18 @@ def test_phases_name_the_binding_limits(design):
     assert r.phases[0]["start"] == 0.0 and r.phases[-1]["end"] == pytest.approx(r.duration)
     r = h.optimize("time", force_max=60.0, force_min=-30.0, accel_max=0.05)
     assert [p["limit"] for p in r.phases if p["phase"] != "cruise"] == ["accel_max", "accel_max"]
-    lines = active_limit_lines(r)
-    assert sorted(v for v, _ in lines["sddot"]) == [-0.05, 0.05]
+    assert sorted(v for v, _ in limit_lines(r)["sddot"]) == [-0.05, 0.05]
+    # the figure marks the acceleration limit binding both ways, and the speed limit only where it binds
+    marks = binding_points(r, move_run(r).columns())
+    accel = [(float(np.min(y)), float(np.max(y))) for name, _, y in marks["sddot"] if len(y)]
+    assert len(accel) == 2 and min(a for a, _ in accel) == pytest.approx(-0.05, rel=3e-3)
+    assert max(b for _, b in accel) == pytest.approx(0.05, rel=3e-3)
+    (name, t, v), _ = marks["sdot"]
+    cruise = [p for p in r.phases if p["phase"] == "cruise"]
+    if cruise and cruise[0]["limit"] == "speed_max":
+        assert len(t) and cruise[0]["start"] - 1e-9 <= t.min() and t.max() <= cruise[0]["end"] + 1e-9
+    else:
+        assert not len(t)
 
 
 @pytest.mark.parametrize("args", [[], ["--method", "ipopt"], ["--objective", "jerk", "--duration", "2"]])

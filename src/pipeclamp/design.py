@@ -42,7 +42,7 @@ from typing import Mapping
 import numpy as np
 
 from .contact.claw import KINDS as CLAW_KINDS, Claw, ContactSettings
-from .errors import DesignError, InputError, shown, shown_path
+from .errors import DesignError, InputError, printable, shown, shown_path
 from .loop import LoopSpec, check_name, parse_loop
 
 #: Tolerance on the start angles when matching an assembly branch, deg.
@@ -352,6 +352,8 @@ class Hand:
     pipe_center: tuple[float, float] | None = None
     #: the design's contact settings (grip friction, contact stiffness and damping)
     contact_settings: ContactSettings = field(default_factory=ContactSettings)
+    #: the name of the design the hand belongs to (:attr:`Design.name`; labels figures, not compared)
+    design: str = field(default="", compare=False, repr=False)
 
     def contact(self, pipe):
         """Where the claws first touch ``pipe`` (a catalogue name, an outside diameter in m or a
@@ -494,6 +496,25 @@ class Design:
     loops: Mapping[str, LoopSpec]
     source: str
     digest: str = field(default="")
+    #: a short name for figures and tables: the file's stem, ``reference`` for the embedded design
+    #: (:func:`design_name`); :meth:`renamed` gives another
+    name: str = field(default="")
+
+    def __post_init__(self):
+        if not self.name:
+            object.__setattr__(self, "name", design_name(self.source))
+
+    def renamed(self, name: str) -> "Design":
+        """The same design under another :attr:`name` (one line of text, at most 200 characters)."""
+        from .loop import check_text
+
+        try:
+            name = check_text(name, "name")
+        except DesignError as exc:
+            raise InputError(str(exc)) from None
+        if not name.strip():
+            raise InputError("name: give a non-empty name for the design")
+        return _named(self, name)
 
     def hand(self, name: str) -> Hand:
         """The hand called ``name`` (``master``, ``positioning``, ``adjusting``, ...)."""
@@ -556,7 +577,25 @@ class Design:
         hands[name] = new
         text = ", ".join(f"{k}={v!r}" for k, v in changes.items())
         design = replace(self, hands=MappingProxyType(hands), source=f"{self.source} with {name}: {text}")
-        return replace(design, digest=hashlib.sha256(design.to_toml().encode()).hexdigest()[:16])
+        design = replace(design, digest=hashlib.sha256(design.to_toml().encode()).hexdigest()[:16])
+        return _named(design, f"{self.name}, {name} {text}")
+
+
+def _named(design: Design, name: str) -> Design:
+    """``design`` called ``name``, its hands too."""
+    hands = {k: replace(h, design=name) for k, h in design.hands.items()}
+    return replace(design, hands=MappingProxyType(hands), name=name)
+
+
+def design_name(source: str) -> str:
+    """The short name of a design read from ``source``: ``reference`` for the embedded design, the
+    file's name without its folder and ``.toml`` for a file, ``design`` for text of no file."""
+    if source == "<reference design>":
+        return "reference"
+    if source.startswith("<"):
+        return "design"
+    name = printable(Path(source).name.removesuffix(".toml"))
+    return (name if len(name) <= 200 else name[:196] + "....") or "design"
 
 
 def write_toml(data: Mapping) -> str:
@@ -712,7 +751,8 @@ def parse_design(text: str, source: str = "<string>") -> Design:
         for name, table in hands_table.items()
     }
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    return Design(MappingProxyType(hands), hydraulics, friction, MappingProxyType(loops), source, digest)
+    design = Design(MappingProxyType(hands), hydraulics, friction, MappingProxyType(loops), source, digest)
+    return _named(design, design.name)
 
 
 def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:

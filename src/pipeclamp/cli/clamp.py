@@ -6,7 +6,7 @@ import math
 
 from ..design import load_design
 from ..errors import InputError
-from .common import design_arg, print_json
+from .common import check_figure, design_arg, figure_arg, print_json
 
 NAME = "clamp"
 
@@ -28,18 +28,14 @@ def add_parser(sub) -> None:
                    help="length of the stand whose weight the grip holds, m (default 28: a triple stand)")
     c.add_argument("--safety-factor", type=float, default=2.0, metavar="X",
                    help="holding safety factor for the pressure it needs (default 2)")
-    c.add_argument("--chart", metavar="FILE.png",
-                   help="write the clamping force and contact stroke against pipe size for the hands to a PNG file")
+    figure_arg(c, "the clamping force and contact stroke against pipe size for the hands", "--chart")
     c.add_argument("--json", action="store_true", help="print one JSON object (SI units; phi1 in rad, angles named _deg "
                                                       "or transmission_angle in deg)")
     design_arg(c)
 
 
 def run(args) -> int:
-    if args.chart is not None:
-        from ..plots import check_plot_path
-
-        check_plot_path(args.chart, "--chart")
+    check_figure(args, "--chart")
     design = load_design(args.design)
     if args.chart is not None:
         from ..contact.plots import clamp_chart
@@ -47,7 +43,7 @@ def run(args) -> int:
         hands = [design.hand(args.hand)] if args.hand else [h for h in design if h.claw is not None]
         if not hands:
             raise InputError("--chart: no hand of the design has a claw: no contact features")
-        clamp_chart(hands, args.chart, pressure=args.pressure)
+        clamp_chart(hands, args.chart, pressure=args.pressure, dpi=args.dpi)
         if args.pipe is None:
             return 0
     if not args.hand or args.pipe is None:

@@ -99,3 +99,25 @@ def pipe_arg(p, what: str) -> None:
     p.add_argument("--pipe", metavar="SIZE",
                    help=f"a pipe in the claws: a catalogue name (2-3/8in ... 6-5/8in, e.g. 5in) or an outside diameter "
                         f"in m; {what}")
+
+
+def figure_arg(p, what: str, option: str = "--plot") -> None:
+    """``option FILE`` (a figure of ``what``) and ``--dpi N``."""
+    from ..plots import DPI, DPI_RANGE
+
+    p.add_argument(option, metavar="FILE", help=f"write {what} to FILE (.png, .pdf or .svg, by its extension)")
+    p.add_argument("--dpi", type=int, default=DPI, metavar="N",
+                   help=f"resolution of the figure file, dots per inch ({DPI_RANGE[0]} to {DPI_RANGE[1]}; 300 for a report)")
+
+
+def check_figure(args, option: str = "--plot") -> None:
+    """The figure's file name and resolution, checked before any work."""
+    from ..plots import check_dpi, check_plot_path
+
+    path = getattr(args, option.lstrip("-").replace("-", "_"))
+    if path is None:
+        if "dpi" in args.given:
+            raise InputError(f"--dpi: only with {option} FILE")
+        return
+    check_plot_path(path, option)
+    check_dpi(args.dpi)

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..design import load_design
 from ..errors import printable
-from .common import design_arg, print_json
+from .common import check_figure, design_arg, figure_arg, print_json
 
 NAME = "hands"
 
@@ -20,15 +20,11 @@ def add_parser(sub) -> None:
                                   "hydraulic natural frequency (Hz)")
     design_arg(h)
     h.add_argument("--json", action="store_true", help="print one JSON object")
-    h.add_argument("--plot", metavar="FILE.png",
-                   help="write the transmission angle, mechanical advantage and toggle distance over the stroke to a PNG")
+    figure_arg(h, "the transmission angle, mechanical advantage and toggle distance over the stroke")
 
 
 def run(args) -> int:
-    if args.plot is not None:
-        from ..plots import check_plot_path
-
-        check_plot_path(args.plot)
+    check_figure(args)
     design = load_design(args.design)
     rows = []
     for h in design:
@@ -52,7 +48,7 @@ def run(args) -> int:
     if args.plot is not None:
         from ..contact.plots import quality_plot
 
-        quality_plot(list(design), args.plot)
+        quality_plot(list(design), args.plot, dpi=args.dpi)
     if args.json:
         print_json({"design": design.source, "hands": rows}, indent=2)
         return 0

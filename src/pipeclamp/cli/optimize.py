@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 
 import numpy as np
@@ -10,7 +9,10 @@ import numpy as np
 from ..design import load_design
 from ..errors import InputError
 from ..progress import working
-from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, MOMENT_HELP, check_rules, design_arg, pipe_arg, print_json
+from .common import (
+    EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, MOMENT_HELP, check_figure, check_rules, design_arg, figure_arg, pipe_arg,
+    print_json,
+)
 
 _ONE = "one HAND (not --sequence)"
 #: Options that only some combinations use: (option, when it applies, what it needs).
@@ -65,7 +67,7 @@ def add_parser(sub) -> None:
                    help="minimum time of the equivalent model: reachability (the compiled planner, the default where "
                         "the C library is available), or ipopt (the cross-check)")
     o.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    o.add_argument("--plot", metavar="FILE.png", help="write the move's figures (simulated on a 10x finer grid)")
+    figure_arg(o, "the move's figures (simulated on a 10x finer grid, every limit drawn and marked where it binds)")
     design_arg(o)
 
 
@@ -75,10 +77,7 @@ def _status_code(status: str) -> int:
 
 def run(args) -> int:
     check_rules(args, RULES)
-    if args.plot is not None:
-        from ..plots import check_plot_path
-
-        check_plot_path(args.plot)
+    check_figure(args)
     design = load_design(args.design)
     overrides = {k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
     overrides = {k: v for k, v in overrides.items() if v is not None}
@@ -97,10 +96,9 @@ def run(args) -> int:
                        end_arm_speed=args.end_arm_speed, **model, **method, **overrides,
                        **({"pipe": args.pipe} if args.pipe is not None else {}))
         if args.plot is not None and seq.status == "optimal":
-            from ..plots import plot_runs
+            from ..optimize.plots import plot_sequence
 
-            runs = [m.simulate() for m in seq.moves]
-            plot_runs([dataclasses.replace(r, t=r.t + st) for r, st in zip(runs, seq.starts)], args.plot)
+            plot_sequence(seq, args.plot, dpi=args.dpi)
         if args.json:
             print_json(seq.as_dict())
         elif seq.status in ("infeasible", "failed"):
@@ -126,10 +124,9 @@ def run(args) -> int:
         res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment,
                             intervals=args.intervals, end_arm_speed=args.end_arm_speed, **extra, **overrides)
     if args.plot is not None and res.status != "infeasible" and len(res.t) > 1:
-        from ..optimize.checks import active_limit_lines
-        from ..plots import plot_runs
+        from ..optimize.plots import plot_move
 
-        plot_runs([res.simulate()], args.plot, limits=active_limit_lines(res))
+        plot_move(res, args.plot, dpi=args.dpi)
     if args.json:
         print_json(res.as_dict())
     elif res.status == "infeasible":

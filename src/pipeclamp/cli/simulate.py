@@ -10,7 +10,10 @@ from pathlib import Path
 from ..design import load_design
 from ..errors import InputError
 from ..progress import working
-from .common import EXIT_INFEASIBLE, EXIT_OK, MOMENT_HELP, check_rules, design_arg, pipe_arg, print_json
+from .common import (
+    EXIT_INFEASIBLE, EXIT_OK, MOMENT_HELP, check_figure, check_rules, design_arg, figure_arg, pipe_arg,
+    print_json,
+)
 
 _FORCE, _VALVE = "--drive force", "--drive valve"
 
@@ -77,7 +80,7 @@ def add_parser(sub) -> None:
                    help="with --drive force or --drive valve: how long to integrate, s (valve default: until well past "
                         "the stroke end at the command's speed, or the command table's length)")
     m.add_argument("--csv", metavar="FILE", help="write every time step to a CSV file (units in the header)")
-    m.add_argument("--plot", metavar="FILE.png", help="write the figures after the paper's to a PNG file")
+    figure_arg(m, "the figures after the paper's (one quantity per panel)")
     m.add_argument("--json", action="store_true", help="print the arrays and the summary as one JSON object")
     design_arg(m)
 
@@ -100,10 +103,7 @@ def run(args) -> int:
     from ..simulate import make_profile, simulate, simulate_cycle, simulate_forward, write_csv
 
     check_rules(args, RULES)
-    if args.plot is not None:
-        from ..plots import check_plot_path
-
-        check_plot_path(args.plot)
+    check_figure(args)
     if args.csv is not None:
         from ..outdir import check_file
 
@@ -152,7 +152,7 @@ def run(args) -> int:
     if args.plot is not None:
         from ..plots import plot_runs
 
-        plot_runs(runs, args.plot)
+        plot_runs(runs, args.plot, dpi=args.dpi)
     if args.json:
         if len(runs) == 1:
             print_json(runs[0].as_dict())
@@ -233,7 +233,7 @@ def _run_valve(args, hand, ramp: float) -> int:
     if args.plot is not None:
         from ..drive.plots import plot_drive
 
-        plot_drive(run, args.plot)
+        plot_drive(run, args.plot, dpi=args.dpi)
     if args.json:
         print_json(run.as_dict())
         return 0

@@ -1,55 +1,47 @@
-"""Figures of a drive run (a matplotlib Figure, or written to a file): motion, valve, pressures, flows, force."""
+"""Figures of a drive run (a matplotlib Figure, or written to a file): motion, valve, pressures, flows,
+force, one quantity per panel (:func:`pipeclamp.plots.grid_figure`)."""
 
 from __future__ import annotations
 
-from ..plots import new_figure, save_figure
+from ..plots import DPI, Panel, Trace, check_dpi, check_plot_path, grid_figure, label_text, save_figure
+
+#: The panels of a drive run, in order; each drawn when the run has its columns.
+PANELS = (
+    Panel("s", "piston displacement", "piston displacement s (mm)",
+          (Trace("s", "s", 1e3), Trace("s_ref", "reference", 1e3))),
+    Panel("sdot", "piston velocity", "piston velocity ds/dt (mm/s)",
+          (Trace("sdot", "ds/dt", 1e3), Trace("sdot_ref", "reference", 1e3))),
+    Panel("valve", "valve (1 = fully open, extending)", "valve opening (1)",
+          (Trace("u", "command u"), Trace("spool", "spool"))),
+    Panel("pressure", "chamber pressures", "chamber pressure (MPa)",
+          (Trace("p_bore", "bore", 1e-6), Trace("p_annulus", "annulus", 1e-6))),
+    Panel("flow", "oil flows", "oil flow (L/min)",
+          (Trace("q_bore", "into the bore", 6e4), Trace("q_annulus", "into the annulus", 6e4))),
+    Panel("force", "cylinder force", "cylinder force F (N)", (Trace("force", "cylinder force"),)),
+    Panel("error", "tracking error", "tracking error s_ref - s (mm)", (Trace("tracking_error", "tracking error", 1e3),)),
+    Panel("clamp", "clamping force on the pipe", "clamping force, both claws (N)",
+          (Trace("clamp_force", "clamping force"),)),
+)
 
 
-def plot_drive(run, path=None):
+def drive_title(run) -> str:
+    """Hand, command, model, load and design of a drive run."""
+    hand = getattr(run.hand, "_hand", None)
+    design = hand.design if hand is not None and hand.design else "design"
+    load = []
+    if run.contact is not None:
+        load.append(f"pipe {run.contact['pipe']}")
+    if run.moment:
+        load.append(f"moment {run.moment:.4g} N*m")
+    return label_text(" | ".join((f"hand {run.hand}", run.source, f"hydraulic drive, {run.model} model",
+                                  ", ".join(load) or "no load", f"design {design}")))
+
+
+def plot_drive(run, path=None, dpi: int = DPI):
     """The figure of a :class:`~pipeclamp.drive.run.DriveRun`: written to ``path`` (.png, .pdf, .svg)
-    and the path returned, or, without a path, the Figure."""
-    c = run.columns()
-    t = c["t"]
-    fig = new_figure(figsize=(14, 7))
-    ax = fig.subplots(2, 3, squeeze=False)
-    a = ax[0][0]
-    a.plot(t, c["s"] * 1e3, label="s")
-    if "s_ref" in c:
-        a.plot(t, c["s_ref"] * 1e3, "--", label="reference")
-    a.set_ylabel("piston displacement s (mm)")
-    a.legend()
-    a = ax[0][1]
-    a.plot(t, c["sdot"], label="sdot")
-    if "sdot_ref" in c:
-        a.plot(t, c["sdot_ref"], "--", label="reference")
-    a.set_ylabel("piston speed (m/s)")
-    a.legend()
-    a = ax[0][2]
-    a.plot(t, c["u"], label="command u")
-    a.plot(t, c["spool"], label="spool")
-    a.set_ylabel("valve (1)")
-    a.legend()
-    a = ax[1][0]
-    a.plot(t, c["p_bore"] * 1e-6, label="bore")
-    a.plot(t, c["p_annulus"] * 1e-6, label="annulus")
-    a.set_ylabel("chamber pressure (MPa)")
-    a.legend()
-    a = ax[1][1]
-    a.plot(t, c["q_bore"] * 6e4, label="into the bore")
-    a.plot(t, c["q_annulus"] * 6e4, label="into the annulus")
-    a.set_ylabel("oil flow (L/min)")
-    a.legend()
-    a = ax[1][2]
-    a.plot(t, c["force"], label="cylinder force")
-    if "tracking_error" in c:
-        b = a.twinx()
-        b.plot(t, c["tracking_error"] * 1e3, color="C3", label="tracking error")
-        b.set_ylabel("tracking error (mm)", color="C3")
-    a.set_ylabel("cylinder force (N)")
-    for row in ax:
-        for a in row:
-            a.set_xlabel("time (s)")
-            a.grid(True, alpha=0.3)
-    fig.suptitle(f"{run.hand}: {run.source}, hydraulic drive")
-    fig.tight_layout()
-    return fig if path is None else save_figure(fig, path)
+    at ``dpi`` and the path returned, or, without a path, the Figure."""
+    if path is not None:
+        check_plot_path(path)
+    dpi = check_dpi(dpi)
+    fig = grid_figure(PANELS, [run.columns()], [""], drive_title(run))
+    return fig if path is None else save_figure(fig, path, dpi=dpi)

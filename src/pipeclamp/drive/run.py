@@ -334,7 +334,9 @@ def finish_run(plant: Plant, label: str, t, X, U, I, moment, reference=None, not
     s_k = np.clip(X[:, 0], *hand.stroke)
     st = hand.state(s_k, X[:, 1], 0.0, total)
     om = lowest_natural_frequency(hand, plant)[0]
-    return DriveRun(hand.name, label, np.asarray(t, dtype=float), X, np.asarray(U, dtype=float), I, aux,
+    from ..design import HandName
+
+    return DriveRun(HandName(hand), label, np.asarray(t, dtype=float), X, np.asarray(U, dtype=float), I, aux,
                     np.asarray(st.phi1), np.asarray(st.dphi1), hand.stroke, moment, om, reference, tuple(notes), model,
                     contact)
 

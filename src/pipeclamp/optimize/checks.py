@@ -251,24 +251,3 @@ def phase_summary(move: OptimalMove) -> str:
     """One line: each phase with its duration and binding limit."""
     return "; ".join(f"{p['phase']} {p['end'] - p['start']:.4g} s ({p['limit']})" for p in move.phases)
 
-
-#: Which simulated column each limit bounds, for the figures.
-LIMIT_COLUMNS = {"force_max": "force", "force_min": "force", "speed_max": "sdot", "speed_min": "sdot",
-                 "accel_max": "sddot"}
-
-
-def active_limit_lines(move: OptimalMove, refine: int = 10) -> dict:
-    """The limits the move touches, as {column: [(value, label), ...]} for :func:`pipeclamp.plots.plot_runs`
-    (the acceleration limit both ways)."""
-    active = set()
-    for names in _active_limits(move, None, refine):
-        active.update(names)
-    lim = move.limits
-    out: dict = {}
-    for name in sorted(active & set(LIMIT_COLUMNS)):
-        value = getattr(lim, name)
-        col = LIMIT_COLUMNS[name]
-        out.setdefault(col, []).append((value, name))
-        if name == "accel_max":
-            out[col].append((-value, name))
-    return out
