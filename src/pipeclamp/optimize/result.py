@@ -74,9 +74,9 @@ class OptimalMove:
         interpolation (constant acceleration, or constant jerk, per interval)."""
         return self.sample_at(np.arange(refine) / refine)
 
-    def sample_at(self, tau) -> tuple:
-        """(t, s, sdot, sddot) at the fractions ``tau`` (in [0, 1)) of every interval's duration,
-        then the last node."""
+    def _within(self, tau) -> tuple:
+        """(t, s, sdot, sddot), each of shape (n, len(tau)): every interval at the fractions ``tau`` of
+        its duration, exact for the solution's interpolation (the acceleration the interval's own)."""
         tau = np.asarray(tau, dtype=float)
         h = np.diff(self.t)[:, None] * tau[None, :]
         a = self.sddot[:-1, None]
@@ -84,21 +84,18 @@ class OptimalMove:
         t = self.t[:-1, None] + h
         s = self.s[:-1, None] + self.sdot[:-1, None] * h + 0.5 * a * h**2 + j * h**3 / 6
         v = self.sdot[:-1, None] + a * h + 0.5 * j * h**2
-        acc = a + j * h
-        return tuple(np.concatenate([x.ravel(), [last]]) for x, last in
-                     ((t, self.t[-1]), (s, self.s[-1]), (v, self.sdot[-1]), (acc, self.sddot[-1])))
+        return t, s, v, a + j * h
+
+    def sample_at(self, tau) -> tuple:
+        """(t, s, sdot, sddot) at the fractions ``tau`` (in [0, 1)) of every interval's duration,
+        then the last node."""
+        last = (self.t[-1], self.s[-1], self.sdot[-1], self.sddot[-1])
+        return tuple(np.concatenate([x.ravel(), [end]]) for x, end in zip(self._within(tau), last))
 
     def sample_intervals(self, refine: int = 10) -> tuple:
         """(t, s, sdot, sddot), each of shape (n, refine + 1): every interval from its start to its
         end inclusive (the end's acceleration is the interval's own, where it jumps at a node)."""
-        tau = np.linspace(0.0, 1.0, refine + 1)
-        h = np.diff(self.t)[:, None] * tau[None, :]
-        a = self.sddot[:-1, None]
-        j = 0.0 if self.jerk is None else self.jerk[:, None]
-        t = self.t[:-1, None] + h
-        s = self.s[:-1, None] + self.sdot[:-1, None] * h + 0.5 * a * h**2 + j * h**3 / 6
-        v = self.sdot[:-1, None] + a * h + 0.5 * j * h**2
-        return t, s, v, a + j * h
+        return self._within(np.linspace(0.0, 1.0, refine + 1))
 
     def simulate(self, refine: int = 10):
         """The move through the simulator (inverse dynamics) on a grid ``refine`` times finer."""
