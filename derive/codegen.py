@@ -9,11 +9,15 @@
   ``templates/pipeclamp.h.j2`` and ``templates/pipeclamp.c.j2``;
 * ``pipeclamp_planner.c``: the minimum-time planner (``templates/pipeclamp_planner.c.j2``, see
   :mod:`pipeclamp_derive.planner`), on its own ratio kernels;
-* ``Makefile``, ``CMakeLists.txt``: static and shared library and the example;
+* ``Makefile``, ``CMakeLists.txt``: static and shared library, the examples, install rules (headers,
+  libraries, the pkg-config file ``pipeclamp.pc`` made from ``pipeclamp.pc.in``, and for CMake the
+  exported target ``pipeclamp::pipeclamp`` with its package configuration);
 * ``example.c``: a control loop calling ``pipeclamp_<hand>_eval``;
 * ``pipeclamp_drive.h``, ``pipeclamp_drive.c``: the hydraulic drive's plant (right-hand side,
   Jacobian, implicit step, feedforward, omega_h), from ``templates/pipeclamp_drive.*.j2`` (see
   :mod:`.codegen_drive`); ``example_drive.c``: a position controller closing the loop on it;
+* ``README.md``: what the folder is, how to build, install, link and call it from C and C++, the
+  status codes and every function with its units (``templates/README.md.j2``);
 * ``manifest.json``: what produced the folder, and each hand's digest.
 
 Everything is a pure function of the design and the derive version: no time
@@ -49,9 +53,26 @@ from .writers import DesignText, c_double, environment
 KERNELS = "pipeclamp_kernels"
 #: The files rendered from templates, ``X.j2`` -> ``X``.
 RENDERED = ("pipeclamp.h", "pipeclamp.c", "pipeclamp_planner.c", "Makefile", "CMakeLists.txt", "example.c",
-            "pipeclamp_drive.h", "pipeclamp_drive.c", "example_drive.c")
+            "pipeclamp_drive.h", "pipeclamp_drive.c", "example_drive.c", "pipeclamp.pc.in", "README.md")
 #: The library's C sources, in link order.
 SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", f"{KERNELS}.c")
+#: The return codes of the C API: macro, value, meaning, and where it is defined ("api": the top of
+#: pipeclamp.h, "planner": its planner section, "drive": pipeclamp_drive.h). The headers' #defines and
+#: the README's table are rendered from this one list.
+STATUS_CODES = (
+    ("PIPECLAMP_OK", 0, "done: the outputs are written", "api"),
+    ("PIPECLAMP_E_NOT_FINITE", -1, "an input (or a parameter) is NaN or infinite", "api"),
+    ("PIPECLAMP_E_STROKE", -2, "s is outside the hand's stroke [PIPECLAMP_<HAND>_S_MIN, PIPECLAMP_<HAND>_S_MAX]", "api"),
+    ("PIPECLAMP_E_NO_CLOSURE", -3, "the loop cannot close at this s (only possible with the parametric functions)", "api"),
+    ("PIPECLAMP_E_PARAM", -4, "a parameter is invalid: branch not +1 or -1, or a length not positive", "api"),
+    ("PIPECLAMP_E_RANGE", -5, "the inputs are finite but a result is not (an overflow: an input far too large)", "api"),
+    ("PIPECLAMP_E_SOLVER", -6, "the implicit step's Newton matrix was singular, or the step's result is not finite",
+     "drive"),
+    ("PIPECLAMP_E_INFEASIBLE", -7, "the limits cannot make the move (pipeclamp_<hand>_min_time)", "planner"),
+    ("PIPECLAMP_E_LIMITS", -8, "a limit is out of its range (pipeclamp_<hand>_min_time)", "planner"),
+)
+#: The inputs of every eval function, in order.
+EVAL_INPUTS = ("s", "sdot", "sddot", "moment")
 
 def _quiet_unused(code: str) -> str:
     """Mark the work-array and memory arguments of CasADi's entry points as used.
@@ -169,6 +190,11 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         "loops": list(loops.values()),
         "state_outputs": outputs[: len(STATE_OUT)],
         "full_outputs": outputs,
+        "inputs": [{"name": n, "unit": FIELDS[n][0], "meaning": FIELDS[n][1]} for n in EVAL_INPUTS],
+        "status_codes": [{"name": n, "value": v, "meaning": m, "group": g,
+                          "header": "pipeclamp_drive.h" if g == "drive" else "pipeclamp.h"}
+                         for n, v, m, g in STATUS_CODES],
+        "version": DERIVE_VERSION,
         "n_state": len(STATE_OUT),
         "n_full": len(FULL_OUT),
         "kernels_header": f"{KERNELS}.h",

@@ -1,13 +1,23 @@
 # Makefile for the pipeclamp C library (pipeclamp_derive 0.2.0, design "<reference design>").
-# Generated from derive/templates/Makefile.j2; do not edit.
+# Generated from derive/templates/Makefile.j2; do not edit. See README.md.
 #   make            static library libpipeclamp.a, shared library libpipeclamp.so, the examples
 #   make check      build and run the examples
+#   make install    headers to $(DESTDIR)$(INCLUDEDIR), libraries to $(DESTDIR)$(LIBDIR), pipeclamp.pc to
+#                   $(DESTDIR)$(PKGCONFIGDIR); PREFIX (default /usr/local) and DESTDIR (staging) as usual
+#   make uninstall  remove what make install installed (same PREFIX and DESTDIR)
 CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra
 AR ?= ar
+INSTALL ?= install
+PREFIX ?= /usr/local
+INCLUDEDIR ?= $(PREFIX)/include/pipeclamp
+LIBDIR ?= $(PREFIX)/lib
+PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
 OBJS = pipeclamp.o pipeclamp_planner.o pipeclamp_drive.o pipeclamp_kernels.o
+HEADERS = pipeclamp.h pipeclamp_drive.h
+LIBS = libpipeclamp.a libpipeclamp.so
 
-all: libpipeclamp.a libpipeclamp.so example example_drive
+all: $(LIBS) example example_drive
 
 %.o: %.c pipeclamp.h pipeclamp_drive.h pipeclamp_kernels.h
 	$(CC) $(CFLAGS) -fPIC -c $< -o $@
@@ -24,10 +34,26 @@ example: example.c libpipeclamp.a
 example_drive: example_drive.c libpipeclamp.a
 	$(CC) $(CFLAGS) -o $@ example_drive.c libpipeclamp.a -lm
 
-check: example example_drive	./example
+check: example example_drive
+	./example
 	./example_drive
 
-clean:
-	rm -f $(OBJS) libpipeclamp.a libpipeclamp.so example example_drive
+install: $(LIBS)
+	$(INSTALL) -d "$(DESTDIR)$(INCLUDEDIR)" "$(DESTDIR)$(LIBDIR)" "$(DESTDIR)$(PKGCONFIGDIR)"
+	$(INSTALL) -m 644 $(HEADERS) "$(DESTDIR)$(INCLUDEDIR)"
+	$(INSTALL) -m 644 libpipeclamp.a "$(DESTDIR)$(LIBDIR)"
+	$(INSTALL) -m 755 libpipeclamp.so "$(DESTDIR)$(LIBDIR)"
+	sed -e 's|@PIPECLAMP_PREFIX@|$(PREFIX)|g' -e 's|@PIPECLAMP_LIBDIR@|$(LIBDIR)|g' \
+	    -e 's|@PIPECLAMP_INCLUDEDIR@|$(INCLUDEDIR)|g' pipeclamp.pc.in > "$(DESTDIR)$(PKGCONFIGDIR)/pipeclamp.pc"
+	chmod 644 "$(DESTDIR)$(PKGCONFIGDIR)/pipeclamp.pc"
 
-.PHONY: all check clean
+uninstall:
+	rm -f "$(DESTDIR)$(INCLUDEDIR)/pipeclamp.h" "$(DESTDIR)$(INCLUDEDIR)/pipeclamp_drive.h"
+	rm -f "$(DESTDIR)$(LIBDIR)/libpipeclamp.a" "$(DESTDIR)$(LIBDIR)/libpipeclamp.so"
+	rm -f "$(DESTDIR)$(PKGCONFIGDIR)/pipeclamp.pc"
+	rmdir "$(DESTDIR)$(INCLUDEDIR)" 2>/dev/null || true
+
+clean:
+	rm -f $(OBJS) $(LIBS) example example_drive
+
+.PHONY: all check install uninstall clean

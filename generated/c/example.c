@@ -12,6 +12,15 @@
 #include "pipeclamp.h"
 
 #define PLAN_N 200 /* intervals of a planned move */
+/* the table: each heading as wide as its column */
+#define TABLE_HEAD "%8s %10s %12s %14s %12s\n"
+#define TABLE_ROW "%8.3f %10.6f %12.6f %14.6f %12.4f\n"
+
+/* x as printed with `decimals` digits after the point: 0 where it rounds to zero (a negative zero,
+ * or a tiny negative from rounding), so that the output never shows -0.000000 */
+static double shown(double x, int decimals) {
+  return fabs(x) < 0.5 * pow(10.0, -decimals) ? 0.0 : x;
+}
 
 /* The planned state at time t (s): constant acceleration in each interval. */
 static void follow(const double *t, const double *s, const double *v, const double *a, double time, double *s_out,
@@ -42,7 +51,7 @@ int main(void) {
   long k, ticks = (long)(duration / dt + 0.5);
   int rc;
 
-  printf("%8s %10s %12s %12s %12s\n", "t (s)", "s (m)", "phi1 (rad)", "dphi1 (rad/s)", "force (N)");
+  printf(TABLE_HEAD, "t (s)", "s (m)", "phi1 (rad)", "dphi1 (rad/s)", "force (N)");
   for (k = 0; k <= ticks; ++k) {
     double time = k * dt, w = pi / duration;
     double sk = s0 + 0.5 * (s1 - s0) * (1.0 - cos(w * time));
@@ -56,8 +65,8 @@ int main(void) {
     }
     if (fabs(out[PIPECLAMP_OUT_FORCE]) > peak) peak = fabs(out[PIPECLAMP_OUT_FORCE]);
     if (k % 250 == 0)
-      printf("%8.3f %10.6f %12.6f %12.6f %12.4f\n", time, sk, out[PIPECLAMP_OUT_PHI1], out[PIPECLAMP_OUT_DPHI1],
-             out[PIPECLAMP_OUT_FORCE]);
+      printf(TABLE_ROW, time, shown(sk, 6), shown(out[PIPECLAMP_OUT_PHI1], 6), shown(out[PIPECLAMP_OUT_DPHI1], 6),
+             shown(out[PIPECLAMP_OUT_FORCE], 4));
   }
   printf("peak |force| %.4f N over %ld ticks\n", peak, ticks + 1);
 
@@ -80,7 +89,7 @@ int main(void) {
     fprintf(stderr, "pipeclamp_master_min_time failed with %d\n", rc);
     return 1;
   }
-  printf("planned %.6f m -> %.6f m: %.6f s\n", s0, s1, planned);
+  printf("planned %.6f m -> %.6f m: %.6f s\n", shown(s0, 6), shown(s1, 6), planned);
 
   /* follow the plan; at 40 percent of it the target moves nearer: re-plan from the current s and sdot */
   now = 0.4 * planned;
@@ -94,7 +103,7 @@ int main(void) {
     return 1;
   }
   printf("at t = %.3f s (s = %.6f m, sdot = %.6f m/s) the target moves to %.6f m: re-planned, %.6f s more "
-         "(arrival at %.6f s)\n", now, pos, speed, target, replanned, now + replanned);
+         "(arrival at %.6f s)\n", now, shown(pos, 6), shown(speed, 6), shown(target, 6), replanned, now + replanned);
   for (k = 1; (double)k * dt <= replanned + dt; ++k) {
     follow(t, s, v, a, k * dt, &pos, &speed);
     rc = pipeclamp_master_eval(pos, speed, 0.0, moment, out);
@@ -103,6 +112,6 @@ int main(void) {
       return 1;
     }
   }
-  printf("arrived at s = %.6f m, sdot = %.3g m/s\n", pos, speed);
+  printf("arrived at s = %.6f m, sdot = %.6f m/s\n", shown(pos, 6), shown(speed, 6));
   return 0;
 }

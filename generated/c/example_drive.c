@@ -18,6 +18,15 @@
 #include "pipeclamp_drive.h"
 
 #define P(name) params[PIPECLAMP_EQ1_DRIVE_P_##name]
+/* the table: each heading as wide as its column */
+#define TABLE_HEAD "%8s %12s %12s %12s %8s %10s %10s\n"
+#define TABLE_ROW "%8.3f %12.6f %12.6f %12.3e %8.4f %10.4f %10.4f\n"
+
+/* x as printed with `decimals` digits after the point: 0 where it rounds to zero (a negative zero,
+ * or a tiny negative from rounding), so that the output never shows -0.0000 */
+static double shown(double x, int decimals) {
+  return fabs(x) < 0.5 * pow(10.0, -decimals) ? 0.0 : x;
+}
 
 int main(void) {
   const double pi = 3.14159265358979323846;
@@ -56,7 +65,7 @@ int main(void) {
     fprintf(stderr, "pipeclamp_master_drive_init failed with %d\n", rc);
     return 1;
   }
-  printf("%8s %12s %12s %12s %8s %10s %10s\n", "t (s)", "s_ref (m)", "s (m)", "error (m)", "u", "p_b (MPa)", "p_a (MPa)");
+  printf(TABLE_HEAD, "t (s)", "s_ref (m)", "s (m)", "error (m)", "u", "p_b (MPa)", "p_a (MPa)");
   for (k = 0; k <= ticks; ++k) {
     double t = k * dt, tau = t < duration ? t : duration, w = pi / duration, u, err;
     double s_ref = s0 + 0.5 * (s1 - s0) * (1.0 - cos(w * tau));
@@ -76,8 +85,8 @@ int main(void) {
     }
     sum2 += err * err;
     if (k % 100 == 0)
-      printf("%8.3f %12.6f %12.6f %12.3e %8.4f %10.4f %10.4f\n", t, s_ref, x[PIPECLAMP_DRIVE_X_S], err, u,
-             x[PIPECLAMP_DRIVE_X_P_BORE] * 1e-6, x[PIPECLAMP_DRIVE_X_P_ANNULUS] * 1e-6);
+      printf(TABLE_ROW, t, shown(s_ref, 6), shown(x[PIPECLAMP_DRIVE_X_S], 6), err == 0.0 ? 0.0 : err, shown(u, 4),
+             shown(x[PIPECLAMP_DRIVE_X_P_BORE] * 1e-6, 4), shown(x[PIPECLAMP_DRIVE_X_P_ANNULUS] * 1e-6, 4));
     if (k == ticks) break;
     in[PIPECLAMP_DRIVE_IN_U] = u;
     in[PIPECLAMP_DRIVE_IN_MOMENT] = moment;

@@ -278,6 +278,7 @@ static int pipeclamp_master_planner_backward(const pipeclamp_plan *P, int store,
   int first = 1;
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t nb = k + 1 < 4 ? k + 1 : 4;
     size_t j;
     int rc;
@@ -287,11 +288,12 @@ static int pipeclamp_master_planner_backward(const pipeclamp_plan *P, int store,
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k - j, C);
+        last = sv[j];
         Cn = C * P->ctheta + S * P->stheta; /* rotate back by theta */
         S = S * P->ctheta - C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_master_planner_model(P->ctx, sv, m, c, kM);
@@ -337,6 +339,7 @@ static int pipeclamp_master_planner_brake(const pipeclamp_plan *P) {
   size_t k = 0; /* the next node to evaluate */
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
     size_t j;
     int rc;
@@ -346,11 +349,12 @@ static int pipeclamp_master_planner_brake(const pipeclamp_plan *P) {
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k + j, C);
+        last = sv[j];
         Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
         S = S * P->ctheta + C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_master_planner_model(P->ctx, sv, m, c, kM);
@@ -442,6 +446,7 @@ static int pipeclamp_positioning_planner_backward(const pipeclamp_plan *P, int s
   int first = 1;
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t nb = k + 1 < 4 ? k + 1 : 4;
     size_t j;
     int rc;
@@ -451,11 +456,12 @@ static int pipeclamp_positioning_planner_backward(const pipeclamp_plan *P, int s
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k - j, C);
+        last = sv[j];
         Cn = C * P->ctheta + S * P->stheta; /* rotate back by theta */
         S = S * P->ctheta - C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_positioning_planner_model(P->ctx, sv, m, c, kM);
@@ -501,6 +507,7 @@ static int pipeclamp_positioning_planner_brake(const pipeclamp_plan *P) {
   size_t k = 0; /* the next node to evaluate */
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
     size_t j;
     int rc;
@@ -510,11 +517,12 @@ static int pipeclamp_positioning_planner_brake(const pipeclamp_plan *P) {
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k + j, C);
+        last = sv[j];
         Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
         S = S * P->ctheta + C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_positioning_planner_model(P->ctx, sv, m, c, kM);
@@ -606,6 +614,7 @@ static int pipeclamp_adjusting_planner_backward(const pipeclamp_plan *P, int sto
   int first = 1;
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t nb = k + 1 < 4 ? k + 1 : 4;
     size_t j;
     int rc;
@@ -615,11 +624,12 @@ static int pipeclamp_adjusting_planner_backward(const pipeclamp_plan *P, int sto
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k - j, C);
+        last = sv[j];
         Cn = C * P->ctheta + S * P->stheta; /* rotate back by theta */
         S = S * P->ctheta - C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_adjusting_planner_model(P->ctx, sv, m, c, kM);
@@ -665,6 +675,7 @@ static int pipeclamp_adjusting_planner_brake(const pipeclamp_plan *P) {
   size_t k = 0; /* the next node to evaluate */
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
     size_t j;
     int rc;
@@ -674,11 +685,12 @@ static int pipeclamp_adjusting_planner_brake(const pipeclamp_plan *P) {
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k + j, C);
+        last = sv[j];
         Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
         S = S * P->ctheta + C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_adjusting_planner_model(P->ctx, sv, m, c, kM);
@@ -769,6 +781,7 @@ static int pipeclamp_eq1_planner_backward(const pipeclamp_plan *P, int store, do
   int first = 1;
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t nb = k + 1 < 4 ? k + 1 : 4;
     size_t j;
     int rc;
@@ -778,11 +791,12 @@ static int pipeclamp_eq1_planner_backward(const pipeclamp_plan *P, int store, do
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k - j, C);
+        last = sv[j];
         Cn = C * P->ctheta + S * P->stheta; /* rotate back by theta */
         S = S * P->ctheta - C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_eq1_planner_model(P->ctx, sv, m, c, kM);
@@ -828,6 +842,7 @@ static int pipeclamp_eq1_planner_brake(const pipeclamp_plan *P) {
   size_t k = 0; /* the next node to evaluate */
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
     size_t j;
     int rc;
@@ -837,11 +852,12 @@ static int pipeclamp_eq1_planner_brake(const pipeclamp_plan *P) {
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k + j, C);
+        last = sv[j];
         Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
         S = S * P->ctheta + C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_eq1_planner_model(P->ctx, sv, m, c, kM);
@@ -935,6 +951,7 @@ static int pipeclamp_eq3_planner_backward(const pipeclamp_plan *P, int store, do
   int first = 1;
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t nb = k + 1 < 4 ? k + 1 : 4;
     size_t j;
     int rc;
@@ -944,11 +961,12 @@ static int pipeclamp_eq3_planner_backward(const pipeclamp_plan *P, int store, do
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k - j, C);
+        last = sv[j];
         Cn = C * P->ctheta + S * P->stheta; /* rotate back by theta */
         S = S * P->ctheta - C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_eq3_planner_model(P->ctx, sv, m, c, kM);
@@ -994,6 +1012,7 @@ static int pipeclamp_eq3_planner_brake(const pipeclamp_plan *P) {
   size_t k = 0; /* the next node to evaluate */
   for (;;) {
     double sv[4], Cv[4], Sv[4], m[4], c[4], kM[4];
+    double last = 0.0;
     const size_t left = P->n + 1 - k, nb = left < 4 ? left : 4;
     size_t j;
     int rc;
@@ -1003,11 +1022,12 @@ static int pipeclamp_eq3_planner_brake(const pipeclamp_plan *P) {
         Cv[j] = C;
         Sv[j] = S;
         sv[j] = pipeclamp_planner_s(P, k + j, C);
+        last = sv[j];
         Cn = C * P->ctheta - S * P->stheta; /* rotate forward by theta */
         S = S * P->ctheta + C * P->stheta;
         C = Cn;
       } else {
-        sv[j] = sv[nb - 1];
+        sv[j] = last; /* past the last node: repeat it */
       }
     }
     rc = pipeclamp_eq3_planner_model(P->ctx, sv, m, c, kM);
