@@ -94,15 +94,27 @@ def cmake_comment(text) -> Written:
     return Written(_printable_ascii(text, "\\["))
 
 
-_MD_SPECIAL = set("\\`*_{}[]()#+-.!|~")
+#: Characters that start inline Markdown (emphasis, code, links, tables, math, strikethrough) or
+#: HTML, escaped wherever they stand; the rest of ASCII punctuation is inert mid-line once these are.
+_MD_SPECIAL = set("\\`*_{}[]|~$")
 _MD_ENTITY = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;"}
+#: What makes a line a heading, list item or rule when it starts one (a quote's ``>`` is an entity).
+_MD_BLOCK_START = re.compile(r"[ \t]*(?:[#+=-]|\d+[.)])")
 
 
 def markdown(text) -> Written:
-    """Text for Markdown, inline: every character Markdown or HTML gives a meaning escaped, control
-    characters written as ``<U+XXXX>`` (escaped too)."""
+    """Text for Markdown, inline: every character that Markdown or HTML gives a meaning where it
+    stands escaped (``*``, ``_``, backquotes, brackets, braces, ``|``, ``~``, ``$``; markup as
+    entities), a heading or list marker at the start escaped too, control characters written as
+    ``<U+XXXX>`` (escaped). Other punctuation (``( ) . - :``) stays as it is, inert mid-line."""
+    s = str(text)
     out = []
-    for ch in str(text):
+    lead = _MD_BLOCK_START.match(s)
+    if lead:  # "# x", "- x", "1. x" would open a block: escape the marker's last character
+        k = lead.end()
+        out.append(s[:k - 1] + "\\" + s[k - 1])
+        s = s[k:]
+    for ch in s:
         if ch in _MD_ENTITY:
             out.append(_MD_ENTITY[ch])
         elif ch in _MD_SPECIAL:

@@ -82,7 +82,8 @@ def test_design_file_name_in_the_markdown_report_is_text(tmp_path):
     p = cli("derive", "--design", design, "--out", out)
     assert p.returncode == 0, p.stderr
     md = (out / "equations.md").read_text()
-    assert "<img" not in md and "&lt;img src=x onerror=alert\\(1\\)&gt; \\[a\\]\\(javascript:x\\)" in md
+    # no HTML, and no link: the brackets escaped, the parenthesis after them then plain text
+    assert "<img" not in md and "&lt;img src=x onerror=alert(1)&gt; \\[a\\](javascript:x)" in md
     report = json.loads((out / "equations.json").read_text())
     assert report["design"]["source"].startswith("<img")  # JSON holds the text as it is, escaped by JSON
 
