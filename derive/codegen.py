@@ -12,6 +12,8 @@
 * ``pipeclamp_drive.h``, ``pipeclamp_drive.c``: the hydraulic drive's plant (right-hand side,
   Jacobian, implicit step, feedforward, omega_h), from ``templates/pipeclamp_drive.*.j2`` (see
   :mod:`.codegen_drive`); ``example_drive.c``: a position controller closing the loop on it;
+* ``pipeclamp_sweep.h``, ``pipeclamp_sweep.c``: batch entries for design studies (many geometries
+  of a loop type per call), from ``templates/pipeclamp_sweep.*.j2`` (see :mod:`.codegen_sweep`);
 * ``manifest.json``: what produced the folder, and each hand's digest.
 
 Everything is a pure function of the design and the derive version: no time
@@ -38,6 +40,7 @@ from pipeclamp.state import FIELDS
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
 from .codegen_drive import drive_common_context, drive_hand_context, drive_loop_context
+from .codegen_sweep import sweep_common_context, sweep_loop_context
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
 from .state_program import loop_program
 from .writers import DesignText, environment
@@ -45,7 +48,7 @@ from .writers import DesignText, environment
 KERNELS = "pipeclamp_kernels"
 #: The files rendered from templates, ``X.j2`` -> ``X``.
 RENDERED = ("pipeclamp.h", "pipeclamp.c", "Makefile", "CMakeLists.txt", "example.c",
-            "pipeclamp_drive.h", "pipeclamp_drive.c", "example_drive.c")
+            "pipeclamp_drive.h", "pipeclamp_drive.c", "example_drive.c", "pipeclamp_sweep.h", "pipeclamp_sweep.c")
 
 def _quiet_unused(code: str) -> str:
     """Mark the work-array and memory arguments of CasADi's entry points as used.
@@ -124,6 +127,8 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         spec = next(s for s in [*extra_loops, *(h.loop for h in hands_in)] if s.name == spec_name)
         entry["drive"], kernels = drive_loop_context(spec, _Kernel.of)
         functions += kernels
+        entry["sweep"], kernels = sweep_loop_context(spec, _Kernel.of)  # the batch entries of design sweeps
+        functions += kernels
     hands = []
     for h in hands_in:
         hf = hand_functions(h)
@@ -164,6 +169,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         "kernels_source": f"{KERNELS}.c",
         "kernels_object": f"{KERNELS}.o",
         **drive_common_context(),
+        **sweep_common_context(),
         "drive_hand": next((h for h in hands if h["drive"]), None),
     }
     return ctx, functions
@@ -204,7 +210,7 @@ def write_c_hands(hands, out: OutputFolder, source: str, digest: str, loops=(), 
         "design": {"source": str(ctx["design_source"]), "digest": ctx["design_digest"]},
         "hands": {h["name"]: h["digest"] for h in ctx["hands"]},
         "loops": {lp["name"]: {"digest": lp["digest"], "params": lp["params"]} for lp in ctx["loops"]},
-        "sources": ["pipeclamp.c", "pipeclamp_drive.c", f"{KERNELS}.c"],
+        "sources": ["pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_sweep.c", f"{KERNELS}.c"],
     }
     files["manifest.json"] = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
     for name, text in files.items():

@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-set(PIPECLAMP_SOURCES pipeclamp.c pipeclamp_drive.c pipeclamp_kernels.c)
+set(PIPECLAMP_SOURCES pipeclamp.c pipeclamp_drive.c pipeclamp_sweep.c pipeclamp_kernels.c)
 
 add_library(pipeclamp_static STATIC ${PIPECLAMP_SOURCES})
 set_target_properties(pipeclamp_static PROPERTIES OUTPUT_NAME pipeclamp)

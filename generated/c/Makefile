@@ -5,11 +5,11 @@
 CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra
 AR ?= ar
-OBJS = pipeclamp.o pipeclamp_drive.o pipeclamp_kernels.o
+OBJS = pipeclamp.o pipeclamp_drive.o pipeclamp_sweep.o pipeclamp_kernels.o
 
 all: libpipeclamp.a libpipeclamp.so example example_drive
 
-%.o: %.c pipeclamp.h pipeclamp_drive.h pipeclamp_kernels.h
+%.o: %.c pipeclamp.h pipeclamp_drive.h pipeclamp_sweep.h pipeclamp_kernels.h
 	$(CC) $(CFLAGS) -fPIC -c $< -o $@
 
 libpipeclamp.a: $(OBJS)

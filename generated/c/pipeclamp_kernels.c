@@ -40,7 +40,13 @@ extern "C" {
 #define casadi_f15 CASADI_PREFIX(f15)
 #define casadi_f16 CASADI_PREFIX(f16)
 #define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f20 CASADI_PREFIX(f20)
+#define casadi_f21 CASADI_PREFIX(f21)
+#define casadi_f22 CASADI_PREFIX(f22)
+#define casadi_f23 CASADI_PREFIX(f23)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
@@ -53,6 +59,8 @@ extern "C" {
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
+#define casadi_s10 CASADI_PREFIX(s10)
+#define casadi_s11 CASADI_PREFIX(s11)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -114,6 +122,8 @@ static const casadi_int casadi_s6[3] = {49, 1, 1};
 static const casadi_int casadi_s7[3] = {14, 1, 1};
 static const casadi_int casadi_s8[3] = {4, 1, 1};
 static const casadi_int casadi_s9[3] = {3, 1, 1};
+static const casadi_int casadi_s10[3] = {5, 1, 1};
+static const casadi_int casadi_s11[3] = {2, 1, 1};
 
 /* pipeclamp_kernel_eq1_parametric:(s,sdot,sddot,moment,params[8])->(out[7],closure) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -2901,8 +2911,428 @@ int pipeclamp_kernel_eq1_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int
   return 0;
 }
 
-/* pipeclamp_kernel_eq3_drive_rhs:(x[7],u,moment,params[35])->(xdot[7],aux[19]) */
+/* pipeclamp_kernel_eq1_sweep_point:(s,params[8])->(out[5]) */
 static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=casadi_sq(a00);
+  a03=arg[1]? arg[1][2] : 0;
+  a04=casadi_sq(a03);
+  a02=(a02+a04);
+  a01=(a01/a02);
+  a04=arg[1]? arg[1][0] : 0;
+  a05=casadi_sq(a04);
+  a06=(a02+a05);
+  a07=arg[1]? arg[1][1] : 0;
+  a08=casadi_sq(a07);
+  a06=(a06-a08);
+  a08=(a00*a06);
+  a09=arg[1]? arg[1][3] : 0;
+  a10=4.;
+  a05=(a02*a05);
+  a10=(a10*a05);
+  a05=casadi_sq(a06);
+  a10=(a10-a05);
+  a10=sqrt(a10);
+  a09=(a09*a10);
+  a10=(a03*a09);
+  a08=(a08-a10);
+  a08=(a01*a08);
+  a10=(a00-a08);
+  a00=(a00*a09);
+  a06=(a03*a06);
+  a00=(a00+a06);
+  a01=(a01*a00);
+  a03=(a03-a01);
+  a00=(a03*a08);
+  a06=(a01*a10);
+  a00=(a00-a06);
+  a00=(a10/a00);
+  if (res[0]!=0) res[0][0]=a00;
+  a08=(a08/a04);
+  a03=(a03/a07);
+  a00=(a08*a03);
+  a10=(a10/a07);
+  a01=(a01/a04);
+  a06=(a10*a01);
+  a00=(a00-a06);
+  if (res[0]!=0) res[0][1]=a00;
+  a08=(a08*a10);
+  a01=(a01*a03);
+  a08=(a08+a01);
+  if (res[0]!=0) res[0][2]=a08;
+  a08=(a04+a07);
+  a08=casadi_sq(a08);
+  a08=(a08-a02);
+  if (res[0]!=0) res[0][3]=a08;
+  a04=(a04-a07);
+  a04=casadi_sq(a04);
+  a02=(a02-a04);
+  if (res[0]!=0) res[0][4]=a02;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_sweep_point(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f8(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq1_sweep_point_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq1_sweep_point_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq1_sweep_point_incref(void) {
+}
+
+void pipeclamp_kernel_eq1_sweep_point_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq1_sweep_point_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq1_sweep_point_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq1_sweep_point_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_sweep_point_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_sweep_point_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_sweep_point_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_sweep_point_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq1_sweep_point_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_sweep_point_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq1_sweep_link:(s,params[8])->(out[2]) */
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=5.0000000000000000e-01;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=casadi_sq(a01);
+  a03=arg[1]? arg[1][2] : 0;
+  a04=casadi_sq(a03);
+  a02=(a02+a04);
+  a00=(a00/a02);
+  a04=arg[1]? arg[1][0] : 0;
+  a05=casadi_sq(a04);
+  a06=(a02+a05);
+  a07=arg[1]? arg[1][1] : 0;
+  a08=casadi_sq(a07);
+  a06=(a06-a08);
+  a08=(a01*a06);
+  a09=arg[1]? arg[1][3] : 0;
+  a10=4.;
+  a02=(a02*a05);
+  a10=(a10*a02);
+  a02=casadi_sq(a06);
+  a10=(a10-a02);
+  a10=sqrt(a10);
+  a09=(a09*a10);
+  a10=(a03*a09);
+  a08=(a08-a10);
+  a08=(a00*a08);
+  a10=(a08/a04);
+  a09=(a01*a09);
+  a06=(a03*a06);
+  a09=(a09+a06);
+  a00=(a00*a09);
+  a03=(a03-a00);
+  a03=(a03/a07);
+  a09=(a10*a03);
+  a01=(a01-a08);
+  a01=(a01/a07);
+  a00=(a00/a04);
+  a04=(a01*a00);
+  a09=(a09-a04);
+  if (res[0]!=0) res[0][0]=a09;
+  a10=(a10*a01);
+  a00=(a00*a03);
+  a10=(a10+a00);
+  if (res[0]!=0) res[0][1]=a10;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_sweep_link(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f9(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq1_sweep_link_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq1_sweep_link_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq1_sweep_link_incref(void) {
+}
+
+void pipeclamp_kernel_eq1_sweep_link_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq1_sweep_link_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq1_sweep_link_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq1_sweep_link_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_sweep_link_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_sweep_link_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_sweep_link_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_sweep_link_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s11;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq1_sweep_link_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_sweep_link_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq1_sweep_force:(s,sdot,sddot,moment,params[8])->(force) */
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[4]? arg[4][7] : 0;
+  a01=(a00*a01);
+  a02=arg[0]? arg[0][0] : 0;
+  a03=5.0000000000000000e-01;
+  a04=casadi_sq(a02);
+  a05=arg[4]? arg[4][2] : 0;
+  a06=casadi_sq(a05);
+  a04=(a04+a06);
+  a03=(a03/a04);
+  a06=arg[4]? arg[4][0] : 0;
+  a06=casadi_sq(a06);
+  a07=(a04+a06);
+  a08=arg[4]? arg[4][1] : 0;
+  a08=casadi_sq(a08);
+  a07=(a07-a08);
+  a08=(a02*a07);
+  a09=arg[4]? arg[4][3] : 0;
+  a10=4.;
+  a04=(a04*a06);
+  a10=(a10*a04);
+  a04=casadi_sq(a07);
+  a10=(a10-a04);
+  a10=sqrt(a10);
+  a09=(a09*a10);
+  a10=(a05*a09);
+  a08=(a08-a10);
+  a08=(a03*a08);
+  a10=(a02-a08);
+  a02=(a02*a09);
+  a07=(a05*a07);
+  a02=(a02+a07);
+  a03=(a03*a02);
+  a05=(a05-a03);
+  a02=(a05*a08);
+  a07=(a03*a10);
+  a02=(a02-a07);
+  a07=(a10/a02);
+  a09=arg[3]? arg[3][0] : 0;
+  a09=(a07*a09);
+  a09=(2.*a09);
+  a01=(a01+a09);
+  a09=arg[4]? arg[4][6] : 0;
+  a00=(a00*a09);
+  a04=casadi_sq(a07);
+  a00=(a00*a04);
+  a00=(2.*a00);
+  a01=(a01+a00);
+  a00=casadi_sq(a07);
+  a03=(a03*a00);
+  a04=(a08/a02);
+  a04=casadi_sq(a04);
+  a06=(a05*a04);
+  a03=(a03+a06);
+  a05=(a05*a03);
+  a08=(a08*a00);
+  a04=(a10*a04);
+  a08=(a08+a04);
+  a10=(a10*a08);
+  a05=(a05+a10);
+  a05=(a05/a02);
+  a05=(a05*a07);
+  a05=(a05*a09);
+  a09=arg[1]? arg[1][0] : 0;
+  a09=casadi_sq(a09);
+  a05=(a05*a09);
+  a05=(2.*a05);
+  a01=(a01+a05);
+  if (res[0]!=0) res[0][0]=a01;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_sweep_force(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq1_sweep_force_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq1_sweep_force_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq1_sweep_force_incref(void) {
+}
+
+void pipeclamp_kernel_eq1_sweep_force_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq1_sweep_force_n_in(void) { return 5;}
+
+casadi_int pipeclamp_kernel_eq1_sweep_force_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq1_sweep_force_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_sweep_force_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "sdot";
+    case 2: return "sddot";
+    case 3: return "moment";
+    case 4: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq1_sweep_force_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "force";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_sweep_force_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq1_sweep_force_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq1_sweep_force_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq1_sweep_force_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_drive_rhs:(x[7],u,moment,params[35])->(xdot[7],aux[19]) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -3388,7 +3818,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_eq3_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq3_drive_rhs_checkout(void) {
@@ -3468,7 +3898,7 @@ int pipeclamp_kernel_eq3_drive_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz
 }
 
 /* pipeclamp_kernel_eq3_drive_jacobian:(x[7],u,moment,params[35])->(dxdot_dx[49],dxdot_din[14]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -4378,7 +4808,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_eq3_drive_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq3_drive_jacobian_checkout(void) {
@@ -4458,7 +4888,7 @@ int pipeclamp_kernel_eq3_drive_jacobian_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* pipeclamp_kernel_eq3_drive_feedforward:(s,sdot,sddot,moment,params[35])->(out[4]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
@@ -4603,7 +5033,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_eq3_drive_feedforward(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq3_drive_feedforward_checkout(void) {
@@ -4683,7 +5113,7 @@ int pipeclamp_kernel_eq3_drive_feedforward_work_bytes(casadi_int *sz_arg, casadi
 }
 
 /* pipeclamp_kernel_eq3_drive_omega_h:(s,params[35])->(out[3]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
@@ -4764,7 +5194,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_eq3_drive_omega_h(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq3_drive_omega_h_checkout(void) {
@@ -4837,8 +5267,428 @@ int pipeclamp_kernel_eq3_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int
   return 0;
 }
 
+/* pipeclamp_kernel_eq3_sweep_point:(s,params[8])->(out[5]) */
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=casadi_sq(a00);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=casadi_sq(a03);
+  a02=(a02+a04);
+  a01=(a01/a02);
+  a04=arg[1]? arg[1][1] : 0;
+  a05=casadi_sq(a04);
+  a06=(a02+a05);
+  a07=arg[1]? arg[1][2] : 0;
+  a08=casadi_sq(a07);
+  a06=(a06-a08);
+  a08=(a00*a06);
+  a09=arg[1]? arg[1][3] : 0;
+  a10=4.;
+  a05=(a02*a05);
+  a10=(a10*a05);
+  a05=casadi_sq(a06);
+  a10=(a10-a05);
+  a10=sqrt(a10);
+  a09=(a09*a10);
+  a10=(a03*a09);
+  a08=(a08+a10);
+  a08=(a01*a08);
+  a10=(a00-a08);
+  a00=(a00*a09);
+  a06=(a03*a06);
+  a00=(a00-a06);
+  a01=(a01*a00);
+  a00=(a01*a10);
+  a03=(a03+a01);
+  a06=(a03*a08);
+  a00=(a00+a06);
+  a00=(a10/a00);
+  if (res[0]!=0) res[0][0]=a00;
+  a08=(a08/a04);
+  a03=(a03/a07);
+  a00=(a08*a03);
+  a10=(a10/a07);
+  a01=(a01/a04);
+  a06=(a10*a01);
+  a00=(a00+a06);
+  if (res[0]!=0) res[0][1]=a00;
+  a01=(a01*a03);
+  a08=(a08*a10);
+  a01=(a01-a08);
+  if (res[0]!=0) res[0][2]=a01;
+  a01=(a04+a07);
+  a01=casadi_sq(a01);
+  a01=(a01-a02);
+  if (res[0]!=0) res[0][3]=a01;
+  a04=(a04-a07);
+  a04=casadi_sq(a04);
+  a02=(a02-a04);
+  if (res[0]!=0) res[0][4]=a02;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_sweep_point(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f15(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_sweep_point_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_sweep_point_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_sweep_point_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_sweep_point_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_sweep_point_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq3_sweep_point_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq3_sweep_point_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_sweep_point_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_sweep_point_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_sweep_point_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_sweep_point_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s10;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_sweep_point_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_sweep_point_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_sweep_link:(s,params[8])->(out[2]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=5.0000000000000000e-01;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=casadi_sq(a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=casadi_sq(a03);
+  a02=(a02+a04);
+  a00=(a00/a02);
+  a04=arg[1]? arg[1][1] : 0;
+  a05=casadi_sq(a04);
+  a06=(a02+a05);
+  a07=arg[1]? arg[1][2] : 0;
+  a08=casadi_sq(a07);
+  a06=(a06-a08);
+  a08=(a01*a06);
+  a09=arg[1]? arg[1][3] : 0;
+  a10=4.;
+  a02=(a02*a05);
+  a10=(a10*a02);
+  a02=casadi_sq(a06);
+  a10=(a10-a02);
+  a10=sqrt(a10);
+  a09=(a09*a10);
+  a10=(a03*a09);
+  a08=(a08+a10);
+  a08=(a00*a08);
+  a10=(a08/a04);
+  a09=(a01*a09);
+  a06=(a03*a06);
+  a09=(a09-a06);
+  a00=(a00*a09);
+  a03=(a03+a00);
+  a03=(a03/a07);
+  a09=(a10*a03);
+  a01=(a01-a08);
+  a01=(a01/a07);
+  a00=(a00/a04);
+  a04=(a01*a00);
+  a09=(a09+a04);
+  if (res[0]!=0) res[0][0]=a09;
+  a00=(a00*a03);
+  a10=(a10*a01);
+  a00=(a00-a10);
+  if (res[0]!=0) res[0][1]=a00;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_sweep_link(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f16(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_sweep_link_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_sweep_link_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_sweep_link_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_sweep_link_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_sweep_link_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq3_sweep_link_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq3_sweep_link_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_sweep_link_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_sweep_link_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_sweep_link_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_sweep_link_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s11;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_sweep_link_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_sweep_link_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_sweep_force:(s,sdot,sddot,moment,params[8])->(force) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[4]? arg[4][7] : 0;
+  a01=(a00*a01);
+  a02=arg[0]? arg[0][0] : 0;
+  a03=5.0000000000000000e-01;
+  a04=casadi_sq(a02);
+  a05=arg[4]? arg[4][0] : 0;
+  a06=casadi_sq(a05);
+  a04=(a04+a06);
+  a03=(a03/a04);
+  a06=arg[4]? arg[4][1] : 0;
+  a06=casadi_sq(a06);
+  a07=(a04+a06);
+  a08=arg[4]? arg[4][2] : 0;
+  a08=casadi_sq(a08);
+  a07=(a07-a08);
+  a08=(a02*a07);
+  a09=arg[4]? arg[4][3] : 0;
+  a10=4.;
+  a04=(a04*a06);
+  a10=(a10*a04);
+  a04=casadi_sq(a07);
+  a10=(a10-a04);
+  a10=sqrt(a10);
+  a09=(a09*a10);
+  a10=(a05*a09);
+  a08=(a08+a10);
+  a08=(a03*a08);
+  a10=(a02-a08);
+  a02=(a02*a09);
+  a07=(a05*a07);
+  a02=(a02-a07);
+  a03=(a03*a02);
+  a02=(a03*a10);
+  a05=(a05+a03);
+  a07=(a05*a08);
+  a02=(a02+a07);
+  a07=(a10/a02);
+  a09=arg[3]? arg[3][0] : 0;
+  a09=(a07*a09);
+  a09=(2.*a09);
+  a01=(a01+a09);
+  a09=arg[4]? arg[4][6] : 0;
+  a00=(a00*a09);
+  a04=casadi_sq(a07);
+  a00=(a00*a04);
+  a00=(2.*a00);
+  a01=(a01+a00);
+  a00=(a08/a02);
+  a00=casadi_sq(a00);
+  a04=(a05*a00);
+  a06=casadi_sq(a07);
+  a03=(a03*a06);
+  a04=(a04-a03);
+  a05=(a05*a04);
+  a00=(a10*a00);
+  a08=(a08*a06);
+  a00=(a00+a08);
+  a10=(a10*a00);
+  a05=(a05+a10);
+  a05=(a05/a02);
+  a05=(a05*a07);
+  a05=(a05*a09);
+  a09=arg[1]? arg[1][0] : 0;
+  a09=casadi_sq(a09);
+  a05=(a05*a09);
+  a05=(2.*a05);
+  a01=(a01+a05);
+  if (res[0]!=0) res[0][0]=a01;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_sweep_force(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f17(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_sweep_force_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_sweep_force_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_sweep_force_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_sweep_force_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_sweep_force_n_in(void) { return 5;}
+
+casadi_int pipeclamp_kernel_eq3_sweep_force_n_out(void) { return 1;}
+
+casadi_real pipeclamp_kernel_eq3_sweep_force_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_sweep_force_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "sdot";
+    case 2: return "sddot";
+    case 3: return "moment";
+    case 4: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_sweep_force_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "force";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_sweep_force_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_sweep_force_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_sweep_force_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_sweep_force_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* pipeclamp_kernel_master_eval:(s,sdot,sddot,moment)->(out[7],closure) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -4997,7 +5847,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_master_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_master_eval_checkout(void) {
@@ -5077,7 +5927,7 @@ int pipeclamp_kernel_master_eval_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 }
 
 /* pipeclamp_kernel_master_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -5248,7 +6098,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_master_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_master_full_checkout(void) {
@@ -5328,7 +6178,7 @@ int pipeclamp_kernel_master_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 }
 
 /* pipeclamp_kernel_positioning_eval:(s,sdot,sddot,moment)->(out[7],closure) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -5494,7 +6344,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_positioning_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_positioning_eval_checkout(void) {
@@ -5574,7 +6424,7 @@ int pipeclamp_kernel_positioning_eval_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* pipeclamp_kernel_positioning_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
@@ -5752,7 +6602,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_positioning_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_positioning_full_checkout(void) {
@@ -5832,7 +6682,7 @@ int pipeclamp_kernel_positioning_full_work_bytes(casadi_int *sz_arg, casadi_int*
 }
 
 /* pipeclamp_kernel_adjusting_eval:(s,sdot,sddot,moment)->(out[7],closure) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
@@ -6004,7 +6854,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_adjusting_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f22(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_adjusting_eval_checkout(void) {
@@ -6084,7 +6934,7 @@ int pipeclamp_kernel_adjusting_eval_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* pipeclamp_kernel_adjusting_full:(s,sdot,sddot,moment)->(out[10],closure) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
@@ -6268,7 +7118,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_adjusting_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f17(arg, res, iw, w, mem);
+  return casadi_f23(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_adjusting_full_checkout(void) {

@@ -164,6 +164,60 @@ int pipeclamp_kernel_eq1_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int
 #define pipeclamp_kernel_eq1_drive_omega_h_SZ_RES 1
 #define pipeclamp_kernel_eq1_drive_omega_h_SZ_IW 0
 #define pipeclamp_kernel_eq1_drive_omega_h_SZ_W 0
+int pipeclamp_kernel_eq1_sweep_point(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq1_sweep_point_checkout(void);
+void pipeclamp_kernel_eq1_sweep_point_release(int mem);
+void pipeclamp_kernel_eq1_sweep_point_incref(void);
+void pipeclamp_kernel_eq1_sweep_point_decref(void);
+casadi_int pipeclamp_kernel_eq1_sweep_point_n_in(void);
+casadi_int pipeclamp_kernel_eq1_sweep_point_n_out(void);
+casadi_real pipeclamp_kernel_eq1_sweep_point_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_sweep_point_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_sweep_point_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_sweep_point_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_sweep_point_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq1_sweep_point_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq1_sweep_point_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq1_sweep_point_SZ_ARG 2
+#define pipeclamp_kernel_eq1_sweep_point_SZ_RES 1
+#define pipeclamp_kernel_eq1_sweep_point_SZ_IW 0
+#define pipeclamp_kernel_eq1_sweep_point_SZ_W 0
+int pipeclamp_kernel_eq1_sweep_link(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq1_sweep_link_checkout(void);
+void pipeclamp_kernel_eq1_sweep_link_release(int mem);
+void pipeclamp_kernel_eq1_sweep_link_incref(void);
+void pipeclamp_kernel_eq1_sweep_link_decref(void);
+casadi_int pipeclamp_kernel_eq1_sweep_link_n_in(void);
+casadi_int pipeclamp_kernel_eq1_sweep_link_n_out(void);
+casadi_real pipeclamp_kernel_eq1_sweep_link_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_sweep_link_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_sweep_link_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_sweep_link_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_sweep_link_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq1_sweep_link_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq1_sweep_link_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq1_sweep_link_SZ_ARG 2
+#define pipeclamp_kernel_eq1_sweep_link_SZ_RES 1
+#define pipeclamp_kernel_eq1_sweep_link_SZ_IW 0
+#define pipeclamp_kernel_eq1_sweep_link_SZ_W 0
+int pipeclamp_kernel_eq1_sweep_force(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq1_sweep_force_checkout(void);
+void pipeclamp_kernel_eq1_sweep_force_release(int mem);
+void pipeclamp_kernel_eq1_sweep_force_incref(void);
+void pipeclamp_kernel_eq1_sweep_force_decref(void);
+casadi_int pipeclamp_kernel_eq1_sweep_force_n_in(void);
+casadi_int pipeclamp_kernel_eq1_sweep_force_n_out(void);
+casadi_real pipeclamp_kernel_eq1_sweep_force_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_sweep_force_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq1_sweep_force_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_sweep_force_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq1_sweep_force_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq1_sweep_force_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq1_sweep_force_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq1_sweep_force_SZ_ARG 5
+#define pipeclamp_kernel_eq1_sweep_force_SZ_RES 1
+#define pipeclamp_kernel_eq1_sweep_force_SZ_IW 0
+#define pipeclamp_kernel_eq1_sweep_force_SZ_W 0
 int pipeclamp_kernel_eq3_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_eq3_drive_rhs_checkout(void);
 void pipeclamp_kernel_eq3_drive_rhs_release(int mem);
@@ -236,6 +290,60 @@ int pipeclamp_kernel_eq3_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int
 #define pipeclamp_kernel_eq3_drive_omega_h_SZ_RES 1
 #define pipeclamp_kernel_eq3_drive_omega_h_SZ_IW 0
 #define pipeclamp_kernel_eq3_drive_omega_h_SZ_W 0
+int pipeclamp_kernel_eq3_sweep_point(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_sweep_point_checkout(void);
+void pipeclamp_kernel_eq3_sweep_point_release(int mem);
+void pipeclamp_kernel_eq3_sweep_point_incref(void);
+void pipeclamp_kernel_eq3_sweep_point_decref(void);
+casadi_int pipeclamp_kernel_eq3_sweep_point_n_in(void);
+casadi_int pipeclamp_kernel_eq3_sweep_point_n_out(void);
+casadi_real pipeclamp_kernel_eq3_sweep_point_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_sweep_point_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_sweep_point_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_sweep_point_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_sweep_point_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_sweep_point_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_sweep_point_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_sweep_point_SZ_ARG 2
+#define pipeclamp_kernel_eq3_sweep_point_SZ_RES 1
+#define pipeclamp_kernel_eq3_sweep_point_SZ_IW 0
+#define pipeclamp_kernel_eq3_sweep_point_SZ_W 0
+int pipeclamp_kernel_eq3_sweep_link(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_sweep_link_checkout(void);
+void pipeclamp_kernel_eq3_sweep_link_release(int mem);
+void pipeclamp_kernel_eq3_sweep_link_incref(void);
+void pipeclamp_kernel_eq3_sweep_link_decref(void);
+casadi_int pipeclamp_kernel_eq3_sweep_link_n_in(void);
+casadi_int pipeclamp_kernel_eq3_sweep_link_n_out(void);
+casadi_real pipeclamp_kernel_eq3_sweep_link_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_sweep_link_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_sweep_link_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_sweep_link_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_sweep_link_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_sweep_link_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_sweep_link_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_sweep_link_SZ_ARG 2
+#define pipeclamp_kernel_eq3_sweep_link_SZ_RES 1
+#define pipeclamp_kernel_eq3_sweep_link_SZ_IW 0
+#define pipeclamp_kernel_eq3_sweep_link_SZ_W 0
+int pipeclamp_kernel_eq3_sweep_force(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_sweep_force_checkout(void);
+void pipeclamp_kernel_eq3_sweep_force_release(int mem);
+void pipeclamp_kernel_eq3_sweep_force_incref(void);
+void pipeclamp_kernel_eq3_sweep_force_decref(void);
+casadi_int pipeclamp_kernel_eq3_sweep_force_n_in(void);
+casadi_int pipeclamp_kernel_eq3_sweep_force_n_out(void);
+casadi_real pipeclamp_kernel_eq3_sweep_force_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_sweep_force_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_sweep_force_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_sweep_force_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_sweep_force_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_sweep_force_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_sweep_force_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_sweep_force_SZ_ARG 5
+#define pipeclamp_kernel_eq3_sweep_force_SZ_RES 1
+#define pipeclamp_kernel_eq3_sweep_force_SZ_IW 0
+#define pipeclamp_kernel_eq3_sweep_force_SZ_W 0
 int pipeclamp_kernel_master_eval(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_master_eval_checkout(void);
 void pipeclamp_kernel_master_eval_release(int mem);

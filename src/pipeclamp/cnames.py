@@ -23,15 +23,19 @@ CASADI_SUFFIXES = (
 )
 #: Prefixes of the library's own identifiers: CasADi names its helpers after the kernels' file
 #: (``pipeclamp_kernels_sq``, ``pipeclamp_kernels_casadi_version``, ...); the drive's shared macros
-#: and helpers (``PIPECLAMP_DRIVE_X_S``, ``pipeclamp_drive_solve``, ...).
-RESERVED_PREFIXES = ("pipeclamp_kernels_", "pipeclamp_drive_")
+#: and helpers (``PIPECLAMP_DRIVE_X_S``, ``pipeclamp_drive_solve``, ...); the design sweep's shared
+#: macros (``PIPECLAMP_SWEEP_N_OUT``, ``PIPECLAMP_SWEEP_OUT_SWING``, ``PIPECLAMP_SWEEP_OK``, ...).
+RESERVED_PREFIXES = ("pipeclamp_kernels_", "pipeclamp_drive_", "pipeclamp_sweep_")
 #: The functions of the drive's C API, per hand and per loop type: ``pipeclamp_<name>_drive_<role>``.
 DRIVE_ROLES = ("rhs", "jacobian", "step", "init", "feedforward", "omega_h")
+#: The functions of the design sweep's batch entries per loop type, ``pipeclamp_<loop>_sweep<role>``
+#: (the public ones first, then the file's static helpers).
+SWEEP_ROLES = ("", "_points", "_omega_h", "_check", "_at", "_force", "_angle", "_phi1", "_factor_min", "_one", "_omega")
 #: Identifiers of the library that depend on no name of the design.
 FIXED = (
     "PIPECLAMP_H", "PIPECLAMP_KERNELS_H", "PIPECLAMP_OK", "PIPECLAMP_E_NOT_FINITE", "PIPECLAMP_E_STROKE",
     "PIPECLAMP_E_NO_CLOSURE", "PIPECLAMP_E_PARAM", "PIPECLAMP_E_RANGE", "PIPECLAMP_EVAL_N", "PIPECLAMP_FULL_N",
-    "pipeclamp_finite4", "pipeclamp_all_finite", "PIPECLAMP_E_SOLVER",
+    "pipeclamp_finite4", "pipeclamp_all_finite", "PIPECLAMP_E_SOLVER", "PIPECLAMP_SWEEP_H",
 )
 #: The outputs of the eval functions, each with a macro ``PIPECLAMP_OUT_<NAME>``.
 OUTPUT_MACROS = ("PHI1", "PHI2", "DPHI1", "DPHI2", "DDPHI1", "DDPHI2", "FORCE", "FORCE_PAPER", "DPHI1_DS", "D2PHI1_DS2")
@@ -62,6 +66,8 @@ def loop_identifiers(loop: str) -> list[str]:
         *(f"pipeclamp_{loop}_drive_{r}" for r in (*DRIVE_ROLES, "check", "stage", "eval", "jac")),
         f"PIPECLAMP_{up}_DRIVE_N_PARAMS",
         *(x for r in ("rhs", "jacobian", "feedforward", "omega_h") for x in _kernel(f"pipeclamp_kernel_{loop}_drive_{r}")),
+        *(f"pipeclamp_{loop}_sweep{r}" for r in SWEEP_ROLES),
+        *(x for r in ("point", "link", "force") for x in _kernel(f"pipeclamp_kernel_{loop}_sweep_{r}")),
     ]
 
 

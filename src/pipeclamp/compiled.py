@@ -207,8 +207,8 @@ def build_library(src: Path) -> Path:
     The entry's key covers every source byte, the compiler and the flags; an entry that fails
     verification (a corrupt or foreign library) is rebuilt with one warning.
     """
-    names = [n for n in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_kernels.c", "pipeclamp.h", "pipeclamp_drive.h",
-                         "pipeclamp_kernels.h") if (src / n).exists()]
+    names = [n for n in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_sweep.c", "pipeclamp_kernels.c", "pipeclamp.h",
+                         "pipeclamp_drive.h", "pipeclamp_sweep.h", "pipeclamp_kernels.h") if (src / n).exists()]
     try:
         sources = {n: (src / n).read_bytes() for n in names}
     except OSError as exc:
@@ -271,6 +271,17 @@ def compiled_hand(hand) -> CompiledHand | None:
         return result
 
 
+def parametric_library(hand) -> tuple[ctypes.CDLL, list[dict]]:
+    """The compiled library that holds the parametric functions of ``hand``'s loop type (and the design
+    sweep's batch entries, ``pipeclamp_sweep.h``), and their parameter entries (the manifest's order)."""
+    src, params = _sources(hand)
+    if params is None:  # the hand's own specialized code: the folder has its loop type's parametric code too
+        params = _loop_params(_manifest(src), hand.loop.name, src)
+    path = build_library(src)
+    with _lock:
+        return _load(path), params
+
+
 def reset_backends() -> None:
     """Forget which backend each hand uses (after changing ``PIPECLAMP_BACKEND``)."""
     with _lock:
@@ -302,7 +313,7 @@ def build_folder(folder: Path, force: bool = False) -> list[Path]:
             raise GeneratedCodeError(f"building {folder} failed: {msg}")
 
     objs = []
-    for src in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_kernels.c"):
+    for src in ("pipeclamp.c", "pipeclamp_drive.c", "pipeclamp_sweep.c", "pipeclamp_kernels.c"):
         if not (folder / src).exists():
             continue
         obj = src.replace(".c", ".o")

@@ -500,6 +500,9 @@ class Design:
             "hydraulics": {k: v for k, v in asdict(self.hydraulics).items() if v is not None},
             "friction": {k: v for k, v in asdict(self.friction).items() if v is not None},
         }
+        contact = next(iter(self.hands.values())).contact_settings if self.hands else ContactSettings()
+        if contact != ContactSettings():
+            data["contact"] = asdict(contact)
         own = {n: json.loads(spec.source) for n, spec in self.loops.items() if n not in BUILTIN_LOOPS}
         if own:
             data["loops"] = own
@@ -532,7 +535,8 @@ class Design:
             if not (math.isfinite(p1) and math.isfinite(p2)):
                 raise DesignError(f"hands.{name}: with these changes the loop does not close at the stroke start")
             table["p1_start"], table["p2_start"] = p1, p2
-        new = replace(_parse_hand(name, table, self.loops), friction=self.friction, hydraulics=self.hydraulics)
+        new = replace(_parse_hand(name, table, self.loops), friction=self.friction, hydraulics=self.hydraulics,
+                      contact_settings=hand.contact_settings)
         hands = dict(self.hands)
         hands[name] = new
         text = ", ".join(f"{k}={v!r}" for k, v in changes.items())

@@ -21,7 +21,7 @@ normal). All functions take numpy arrays or CasADi expressions (``ops``).
 
 from __future__ import annotations
 
-import math
+import numpy as np
 
 from .linkage import NumpyOps
 
@@ -44,8 +44,8 @@ def faces(claw, pivot, theta, center, r, ops=NumpyOps) -> list[dict]:
         rho = claw.radius
         return [{"gap": dist - rho - r, "normal": (nx, ny), "point": (px + rho * nx, py + rho * ny), "depth": dist - rho}]
     out = []
-    b = math.radians(claw.bisector_deg)
-    a = math.radians(claw.half_angle_deg)
+    b = np.radians(claw.bisector_deg)  # numpy: a claw's angles may be arrays (a design study's rows)
+    a = np.radians(claw.half_angle_deg)
     for side in (1.0, -1.0):  # face 1 at bisector + half_angle, face 2 at bisector - half_angle
         phi = theta + b + side * a
         ux, uy = ops.cos(phi), ops.sin(phi)

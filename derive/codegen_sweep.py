@@ -1,0 +1,96 @@
+"""The design sweep's batch entries in the generated C library: kernels and template context.
+
+For every loop type the CasADi code generator writes three kernels of the sweep (:mod:`.sweep`):
+``pipeclamp_kernel_<loop>_sweep_point`` (dphi1/ds, the links' angle, the closure factors at one
+s), ``pipeclamp_kernel_<loop>_sweep_link`` (the links' angle alone) and
+``pipeclamp_kernel_<loop>_sweep_force`` (the cylinder force at one piston state).
+``templates/pipeclamp_sweep.h.j2`` and ``templates/pipeclamp_sweep.c.j2`` wrap them in the batch
+entries ``pipeclamp_<loop>_sweep`` (many designs' parameter rows times a stroke grid and a
+profile in one call), ``pipeclamp_<loop>_sweep_points`` (the kinematics of many designs at points
+of their own) and ``pipeclamp_<loop>_sweep_omega_h`` (each design's lowest hydraulic natural
+frequency over its stroke).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from .casadi_export import program_to_function
+from .sweep import FORCE_OUT, POINT_OUT, sweep_program
+
+#: The outputs of ``pipeclamp_<loop>_sweep`` per design, in order: (name, unit, meaning).
+SWEEP_OUT = (
+    ("swing", "rad", "|phi1(s_max) - phi1(s_min)|, the arm's swing over the stroke"),
+    ("phi1_start", "rad", "phi1 at s_min"),
+    ("phi1_end", "rad", "phi1 at s_max"),
+    ("transmission", "rad", "least transmission angle over the stroke, folded into [0, pi/2] (the angle between the "
+                            "links of unknown angle; 0 at a dead point)"),
+    ("transmission_at", "m", "s where it is least (grid minimum refined by golden-section search)"),
+    ("singularity", "1", "least |sine| of the angle between the links on the grid and at the closure factors' "
+                         "vertices"),
+    ("ratio_min", "rad/m", "least dphi1/ds on the grid"),
+    ("ratio_max", "rad/m", "largest dphi1/ds on the grid"),
+    ("peak_force", "N", "largest |force| over the design's profile samples (0 without a profile)"),
+    ("peak_force_at", "1", "index of that sample in the design's profile"),
+)
+#: Reason codes of ``pipeclamp_<loop>_sweep`` (reason[i]), in order of precedence: (macro, meaning).
+REASONS = (
+    ("OK", "the design assembles: the loop closes over the whole stroke, no dead point, dphi1/ds keeps its sign"),
+    ("PARAM", "a parameter or stroke end is not finite, the branch is not +1 or -1, a length, mass or inertia is "
+              "not positive, or s_max <= s_min"),
+    ("NO_CLOSURE", "the loop does not close somewhere on the stroke (exactly: a closure factor is negative)"),
+    ("DEAD_POINT", "the links of unknown angle come within PIPECLAMP_SWEEP_SINGULAR (|sine|) of aligned: the loop's "
+                   "Jacobian is singular there"),
+    ("RATIO", "dphi1/ds is zero (relative to its largest value) or changes sign on the grid"),
+    ("RANGE", "a result is not finite"),
+)
+#: |sin| of the links' angle below which a point is a dead point (the design validation's tolerance).
+SINGULAR = 1e-6
+#: |dphi1/ds| at most this times max(its largest value, 1) is zero (the design validation's tolerance).
+RATIO_ZERO = 1e-9
+#: Golden-section iterations refining the lowest omega_h (as pipeclamp.drive.run.lowest_natural_frequency).
+GOLDEN_ITERATIONS = 60
+#: Golden-section iterations refining the least transmission angle (the interval shrinks to 1e-8 of two grid cells).
+ANGLE_ITERATIONS = 40
+#: Grid points of the lowest omega_h (pipeclamp.drive.run.lowest_natural_frequency).
+OMEGA_GRID = 401
+
+
+def sweep_loop_context(spec, kernel_of) -> tuple[dict, list[ca.Function]]:
+    """The template context of a loop type's sweep and its C kernels (``kernel_of(f)`` sizes a kernel)."""
+    prog = sweep_program(spec)
+    fn = program_to_function(prog)
+    names = [n for n, _, _, _ in prog.outputs]
+    ins = [ca.SX.sym(n) for n in ("s", "sdot", "sddot", "moment")]
+    p = ca.SX.sym("params", len(prog.params))
+    res = fn(*ins, p)
+    pre = f"pipeclamp_kernel_{spec.name}_sweep"
+    # s alone: no output of the point kernel depends on sdot, sddot or the moment (CasADi refuses free symbols)
+    point = ca.Function(f"{pre}_point", [ins[0], p], [ca.vertcat(*[res[names.index(o)] for o, _, _ in POINT_OUT])],
+                        ["s", "params"], ["out"])
+    link = ca.Function(f"{pre}_link", [ins[0], p], [ca.vertcat(res[names.index("link_cross")], res[names.index("link_dot")])],
+                       ["s", "params"], ["out"])
+    force = ca.Function(f"{pre}_force", [*ins, p], [res[names.index(FORCE_OUT[0][0])]],
+                        ["s", "sdot", "sddot", "moment", "params"], ["force"])
+    ctx = {
+        "point": kernel_of(point),
+        "link": kernel_of(link),
+        "force": kernel_of(force),
+        "point_out": [{"name": n, "upper": n.upper(), "unit": u, "meaning": m, "index": i}
+                      for i, (n, u, m) in enumerate(POINT_OUT)],
+    }
+    return ctx, [point, link, force]
+
+
+def sweep_common_context() -> dict:
+    """Outputs, reason codes and tolerances of every loop's sweep."""
+    return {
+        "sweep_out": [{"name": n, "upper": n.upper(), "unit": u, "meaning": m, "index": i}
+                      for i, (n, u, m) in enumerate(SWEEP_OUT)],
+        "sweep_reasons": [{"upper": n, "meaning": m, "index": i} for i, (n, m) in enumerate(REASONS)],
+        "sweep_singular": "1e-6",
+        "sweep_ratio_zero": "1e-9",
+        "sweep_golden": GOLDEN_ITERATIONS,
+        "sweep_angle_iterations": ANGLE_ITERATIONS,
+        "sweep_omega_grid": OMEGA_GRID,
+    }
