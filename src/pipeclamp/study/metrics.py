@@ -1,0 +1,218 @@
+"""The metrics of a study and their evaluation on a chunk of rows.
+
+Every metric is a column (or a few) of the results, its SI unit in the column's name:
+
+* ``assembles`` (and ``reason`` where not): the row is a valid design (:mod:`.rows`): its loop
+  closes over the whole stroke without a dead point, and loading its design file succeeds;
+* ``swing`` (``swing_deg``): |phi1(s_max) - phi1(s_min)|, as ``pipeclamp hands`` gives it;
+* ``min_transmission_angle`` (``_deg``, and ``_at_m``): the least transmission angle over the
+  stroke, folded into [0, 90] deg (the angle between arm and coupler, or between the two links of
+  unknown angle; 90 deg transmits best, 0 is a dead point): the least of the ``--points`` stroke
+  grid, refined by golden-section search;
+* ``peak_force`` (``_N``, and ``peak_force_time_s``): the largest |cylinder force| over the
+  samples of ``--profile`` (``table1``, ``table1-smooth``, ``table1-smooth5`` at ``--dt``, with
+  ``--moment``), as ``pipeclamp simulate HAND --profile P`` gives it;
+* ``clamp_force`` (``_N``): the least static clamping force over ``--pipes`` at the supply
+  pressure (frictionless, as ``pipeclamp clamp HAND --pipe SIZE``), and per pipe
+  ``clamp_force_N[SIZE]``;
+* ``reach`` (``reach_od_min_m``, ``reach_od_max_m``): the outside diameters the claws clamp;
+* ``natural_frequency`` (``_Hz``, and ``_at_m``): the lowest hydraulic natural frequency over the
+  stroke, as ``hand.lowest_natural_frequency()`` finds it;
+* ``min_time`` (``_s``): the minimum-time move over the whole stroke by the C planner.
+
+A metric a row does not have (the row does not assemble, a pipe is out of reach, the profile
+leaves the stroke) is missing (NaN in memory, null in Parquet, empty in CSV), and ``notes`` says
+why.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import SimpleNamespace
+
+import numpy as np
+
+from ..design import Table1Motion
+from ..errors import InputError
+from ..profiles import STROKE_TOLERANCE
+from . import contact as C
+from .fields import column
+
+#: name -> (unit, what).
+METRICS = {
+    "assembles": ("", "the row is a valid design"),
+    "swing": ("deg", "|phi1(s_max) - phi1(s_min)|"),
+    "min_transmission_angle": ("deg", "least transmission angle over the stroke, folded into [0, 90] deg"),
+    "peak_force": ("N", "largest |cylinder force| over the --profile samples"),
+    "min_time": ("s", "minimum-time move over the stroke (the C planner)"),
+    "clamp_force": ("N", "least static clamping force over --pipes at the supply pressure"),
+    "reach": ("m", "the outside diameters the claws clamp (od_min, od_max)"),
+    "natural_frequency": ("Hz", "lowest hydraulic natural frequency over the stroke"),
+}
+PROFILES = ("table1", "table1-smooth", "table1-smooth5")
+#: The metrics computed when none are asked for (peak_force with --profile, clamp_force and reach with --pipes).
+DEFAULT = ("swing", "min_transmission_angle")
+
+
+def metric_columns(metric: str, pipes=()) -> list[tuple[str, str]]:
+    """(column, unit) of each column a metric fills."""
+    unit = METRICS[metric][0]
+    if metric == "assembles":
+        return [("assembles", ""), ("reason", "")]
+    if metric == "reach":
+        return [("reach_od_min_m", "m"), ("reach_od_max_m", "m")]
+    cols = [(column(metric, unit), unit)]
+    if metric == "min_transmission_angle":
+        cols.append(("min_transmission_angle_at_m", "m"))
+    if metric == "peak_force":
+        cols.append(("peak_force_time_s", "s"))
+    if metric == "natural_frequency":
+        cols.append(("natural_frequency_at_m", "m"))
+    if metric == "clamp_force":
+        cols += [(f"clamp_force_N[{p.name}]", "N") for p in pipes]
+    return cols
+
+
+@dataclass(frozen=True)
+class Options:
+    """What a chunk evaluates: ``metrics``, the stroke grid's ``points``, the ``profile`` (name, dt,
+    ramp), the ``moment`` (N*m), the ``pipes``, the planner's intervals."""
+
+    metrics: tuple[str, ...]
+    points: int = 101
+    profile: str | None = None
+    dt: float = 1e-3
+    ramp: float = 0.05
+    moment: float = 0.0
+    pipes: tuple = ()
+    intervals: int = 200
+
+
+class _Profiles:
+    """The rows' profiles: one per distinct Table 1 motion (cut at the stroke ends as
+    :mod:`pipeclamp.profiles` cuts it), shared by the rows that have it."""
+
+    def __init__(self, opts: Options):
+        self.opts = opts
+        self.times: list[np.ndarray] = []
+        self.notes: np.ndarray | None = None
+        self.of: np.ndarray | None = None
+
+    def __call__(self, rows):
+        from ..simulate import make_profile
+
+        n = rows.n
+        names = ("table1.extend_speed", "table1.extend_time", "table1.retract_speed", "table1.retract_time")
+        cols = [rows[k] for k in names]
+        length = rows["stroke.1"] - rows["stroke.0"]
+        ve, te, vr, tr = cols
+        cut = (ve * te > length + STROKE_TOLERANCE) | (vr * tr > np.minimum(ve * te, length) + STROKE_TOLERANCE)
+        keys = np.column_stack([*cols, np.where(cut, length, -1.0)])
+        uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
+        profiles, self.times, table, notes = [], [], {}, np.full(n, "", dtype=object)
+        of = np.zeros(n, dtype=np.int64)
+        for u, key in enumerate(uniq):
+            members = np.nonzero(inverse.ravel() == u)[0]
+            L = key[4] if key[4] >= 0 else float(np.max(length[members]))
+            stand_in = SimpleNamespace(name=rows.hand.name, table1=Table1Motion(*(float(x) for x in key[:4])),
+                                       stroke=(0.0, float(L)))
+            try:
+                p = make_profile(stand_in, self.opts.profile, self.opts.dt, self.opts.ramp)
+            except InputError as exc:
+                notes[members] = f"peak_force: {exc}"
+                of[members] = -1
+                continue
+            table[u] = len(profiles)
+            profiles.append((p.s, p.sdot, p.sddot))
+            self.times.append(p.t)
+            of[members] = table[u]
+        self.notes, self.of = notes, of
+        if not profiles:
+            return [], None
+        return profiles, np.where(of >= 0, of, 0)
+
+
+def _planner_times(rows, opts, valid):
+    raise InputError("--metric min_time: the C minimum-time planner is not in this build's C library yet "
+                     "(it comes with the minimum-time planner's merge); leave min_time out")
+
+
+def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options) -> dict[str, np.ndarray]:
+    """The result columns of n rows (``values``: the varied fields' arrays), metrics ``opts``."""
+    from .rows import Rows
+
+    prof = _Profiles(opts) if "peak_force" in opts.metrics else None
+    rows = Rows(design, hand_name, fields, values, n, opts.points, prof, opts.moment)
+    valid = rows.valid
+    out: dict[str, np.ndarray] = {}
+    for name, v in rows.values().items():
+        out[fields[name].column] = np.asarray(v, dtype=float)
+    notes = np.full(n, "", dtype=object)
+
+    def note(mask, text):
+        mask = np.asarray(mask, dtype=bool) & valid
+        notes[mask] = np.where(notes[mask] == "", text, notes[mask] + "; " + text)
+
+    out["assembles"] = valid.copy()
+    out["reason"] = rows.reason.astype(str)
+    kin = rows.kinematics
+    nan = np.full(n, np.nan)
+    if "swing" in opts.metrics:
+        out["swing_deg"] = np.where(valid, np.degrees(kin["swing"]), nan)
+    if "min_transmission_angle" in opts.metrics:
+        out["min_transmission_angle_deg"] = np.where(valid, np.degrees(kin["transmission"]), nan)
+        out["min_transmission_angle_at_m"] = np.where(valid, kin["transmission_at"], nan)
+    if "peak_force" in opts.metrics:
+        ok = valid & (prof.of >= 0)
+        out["peak_force_N"] = np.where(ok, kin["peak_force"], nan)
+        t = np.full(n, np.nan)
+        for k, times in enumerate(prof.times):
+            m = ok & (prof.of == k)
+            t[m] = times[kin["peak_force_at"][m].astype(np.int64)]
+        out["peak_force_time_s"] = t
+        for text in sorted(set(prof.notes[prof.notes != ""])):
+            note(prof.notes == text, text)
+    if "natural_frequency" in opts.metrics:
+        w, at = rows.batch.omega(rows.drive_matrix())
+        out["natural_frequency_Hz"] = np.where(valid, w / (2 * math.pi), nan)
+        out["natural_frequency_at_m"] = np.where(valid, at, nan)
+    if "clamp_force" in opts.metrics or "reach" in opts.metrics:
+        _claws(rows, opts, valid, out, note)
+    if "min_time" in opts.metrics:
+        out["min_time_s"] = _planner_times(rows, opts, valid)
+    out["notes"] = notes.astype(str)
+    return out
+
+
+def _claws(rows, opts, valid, out, note):
+    n = rows.n
+    idx = np.nonzero(valid)[0]
+    cr = C.ClawRows(rows, idx)
+    s = C.stroke_grid(rows, C.GRID)[idx]
+    c, _ = cr.clearance(s) if idx.size else (np.zeros((0, C.GRID)), None)
+    if "reach" in opts.metrics:
+        lo, hi = (np.full(n, np.nan) for _ in range(2))
+        if idx.size:
+            lo[idx], hi[idx] = C.reach(cr, s, c)
+        out["reach_od_min_m"], out["reach_od_max_m"] = lo, hi
+    if "clamp_force" not in opts.metrics:
+        return
+    dh = rows.drive_hand()
+    force = rows["hydraulics.supply_pressure"] * dh.cylinder.bore_area - rows["hydraulics.return_pressure"] * \
+        dh.cylinder.annulus_area
+    least = np.full(n, np.inf)
+    for pipe in opts.pipes:
+        f = np.full(n, np.nan)
+        if idx.size:
+            sc, reaches = C.contact_stroke(cr, s, c, pipe.radius)
+            f[idx] = C.clamp_force(cr, sc, pipe.radius, force[idx], rows.hand.claws)
+            miss = np.zeros(n, dtype=bool)
+            miss[idx] = ~reaches
+            note(miss, f"clamp_force: pipe {pipe.name} out of reach")
+            other = np.zeros(n, dtype=bool)
+            other[idx] = reaches & np.isnan(f[idx])
+            note(other, f"clamp_force: the cylinder cannot press the claws on pipe {pipe.name}")
+        out[f"clamp_force_N[{pipe.name}]"] = f
+        least = np.where(np.isnan(f) | np.isnan(least), np.nan, np.minimum(least, f))
+    out["clamp_force_N"] = np.where(valid & np.isfinite(least), least, np.nan)

@@ -1,0 +1,149 @@
+"""A study's results on disk: Parquet (pyarrow) or CSV, with what reproduces them in the metadata.
+
+Columns: ``row`` (the sample's number), the varied fields and the fields the study computes for
+each row (start angles, pipe centre), ``assembles`` and ``reason``, the metrics, ``feasible``
+(with constraints) and ``notes``; each column's SI unit is in its name (``l1_m``, ``swing_deg``,
+``peak_force_N``) and in the metadata's ``units``. A missing value is null (Parquet) or empty (CSV),
+never NaN.
+
+The metadata (Parquet: the schema's ``pipeclamp`` entry; CSV: the first line, ``# pipeclamp: ``
+and one line of JSON, which ``pandas.read_csv(..., comment="#")`` skips) records the design
+file's text and name, the hand, the sweep's arguments, the samples' description, the units and
+the versions of pipeclamp, numpy and scipy: running ``pipeclamp sweep`` again with those
+arguments on that design gives the same rows.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, shown_path
+from ..outdir import atomic_output, write_file
+
+FORMATS = (".parquet", ".csv")
+#: The largest results file read back, bytes.
+MAX_READ = 4 << 30
+_META = "pipeclamp"
+
+
+def check_path(path, option: str = "--out") -> str:
+    suffix = Path(str(path)).suffix.lower()
+    if suffix not in FORMATS:
+        raise InputError(f"{option}: the results file must end in .parquet or .csv, got {shown_path(path)}")
+    return suffix
+
+
+def write(columns: dict[str, np.ndarray], path, metadata: dict, option: str = "--out") -> None:
+    """Write the results (``columns`` in order) to ``path`` (``.parquet`` or ``.csv``) atomically."""
+    suffix = check_path(path, option)
+    meta = json.dumps(metadata, allow_nan=False, sort_keys=True)
+    if suffix == ".parquet":
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        arrays = {}
+        for k, v in columns.items():
+            v = np.asarray(v)
+            arrays[k] = pa.array(v, from_pandas=True) if v.dtype.kind == "f" else pa.array(v.tolist() if v.dtype == object else v)
+        table = pa.table(arrays).replace_schema_metadata({_META: meta})
+        buf = io.BytesIO()
+        pq.write_table(table, buf)
+        write_file(path, buf.getvalue(), option)
+        return
+    with atomic_output(path, option, newline="") as f:
+        f.write(f"# {_META}: {meta}\n")
+        w = csv.writer(f)
+        keys = list(columns)
+        w.writerow(keys)
+        cols = [np.asarray(columns[k]) for k in keys]
+        n = len(cols[0]) if cols else 0
+        for i in range(n):
+            w.writerow([_cell(c[i]) for c in cols])
+
+
+def _cell(x) -> str:
+    if isinstance(x, (bool, np.bool_)):
+        return "true" if x else "false"
+    if isinstance(x, (float, np.floating)):
+        return "" if math.isnan(x) else repr(float(x))
+    if isinstance(x, (int, np.integer)):
+        return str(int(x))
+    return str(x)
+
+
+def read(path, option: str = "results") -> tuple[dict[str, np.ndarray], dict]:
+    """(columns, metadata) of a results file written by :func:`write`."""
+    suffix = check_path(path, option)
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+    except OSError as exc:
+        raise InputError(f"{option} {shown_path(p)}: cannot be read ({exc.strerror or exc})") from None
+    if size > MAX_READ:
+        raise InputError(f"{option} {shown_path(p)}: larger than {MAX_READ >> 30} GiB")
+    if suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        try:
+            table = pq.read_table(p)
+        except Exception as exc:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
+            raise InputError(f"{option} {shown_path(p)}: not a Parquet file of results ({type(exc).__name__})") from None
+        raw = (table.schema.metadata or {}).get(_META.encode())
+        meta = _meta(raw.decode() if raw else None, p, option)
+        cols = {}
+        for name in table.column_names:
+            col = table.column(name)
+            kind = str(col.type)
+            if kind in ("double", "float"):
+                cols[name] = col.to_numpy(zero_copy_only=False).astype(float)
+            elif kind == "bool":
+                cols[name] = np.array(col.to_pylist(), dtype=bool)
+            elif kind.startswith("int"):
+                cols[name] = col.to_numpy(zero_copy_only=False)
+            else:
+                cols[name] = np.array(col.to_pylist(), dtype=object)
+        return cols, meta
+    try:
+        with p.open(newline="") as f:
+            first = f.readline()
+            if not first.startswith(f"# {_META}: "):
+                raise InputError(f"{option} {shown_path(p)}: not a CSV file of results (no '# {_META}:' line)")
+            meta = _meta(first[len(f"# {_META}: "):], p, option)
+            rows = list(csv.reader(f))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{option} {shown_path(p)}: cannot be read ({getattr(exc, 'strerror', None) or exc})") from None
+    if not rows:
+        raise InputError(f"{option} {shown_path(p)}: no header row")
+    head, body = rows[0], rows[1:]
+    cols = {}
+    for j, name in enumerate(head):
+        vals = [r[j] if j < len(r) else "" for r in body]
+        cols[name] = _parse_column(name, vals)
+    return cols, meta
+
+
+def _parse_column(name: str, vals: list[str]) -> np.ndarray:
+    if name == "row":
+        return np.array([int(v) for v in vals], dtype=np.int64)
+    if all(v in ("true", "false") for v in vals) and vals:
+        return np.array([v == "true" for v in vals], dtype=bool)
+    try:
+        return np.array([float(v) if v != "" else np.nan for v in vals], dtype=float)
+    except ValueError:
+        return np.array(vals, dtype=object)
+
+
+def _meta(text, p, option) -> dict:
+    try:
+        meta = json.loads(text) if text else None
+    except ValueError:
+        meta = None
+    if not isinstance(meta, dict):
+        raise InputError(f"{option} {shown_path(p)}: its pipeclamp metadata is missing or damaged")
+    return meta
