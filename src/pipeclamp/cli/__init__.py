@@ -6,6 +6,8 @@
 * ``optimize``: optimal piston moves and the clamping sequence;
 * ``clamp HAND --pipe SIZE``: contact stroke and static clamping force on a pipe; ``--chart``;
 * ``sea-state``: slip margins of the grip as the vessel moves, and the pressure they need;
+* ``sweep``: a design study (many geometries of a hand, their metrics, on Dask); ``pareto``: the
+  non-dominated designs of its results; ``synthesize``: gradient-based geometry optimization;
 * ``equations``: the paper's equations checked (the generated report);
 * ``codegen --out DIR [--build]``: the C library of a design;
 * ``derive``: regenerate the generated tree (runs the SymPy derivation in a
@@ -27,11 +29,11 @@ import warnings
 import numpy as np
 
 from ..errors import InfeasibleError, PipeclampError
-from . import clamp, codegen, derive, equations, evaluate, hands, optimize, sea_state, simulate
+from . import clamp, codegen, derive, equations, evaluate, hands, optimize, pareto, sea_state, simulate, sweep
 from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, equations, codegen, derive)
+COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, sweep, pareto, equations, codegen, derive)
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
 

@@ -133,9 +133,17 @@ class _Profiles:
         return profiles, np.where(of >= 0, of, 0)
 
 
+MIN_TIME_MISSING = ("--metric min_time: not available yet: it needs the C minimum-time planner "
+                    "(pipeclamp_<loop>_min_time_parametric), which this build's C library does not have")
+
+
+def check_min_time(design, hand: str, intervals: int) -> None:
+    """InputError (one line) unless the C library has the minimum-time planner for ``hand``'s loop."""
+    raise InputError(MIN_TIME_MISSING)
+
+
 def _planner_times(rows, opts, valid):
-    raise InputError("--metric min_time: the C minimum-time planner is not in this build's C library yet "
-                     "(it comes with the minimum-time planner's merge); leave min_time out")
+    raise InputError(MIN_TIME_MISSING)
 
 
 def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options) -> dict[str, np.ndarray]:

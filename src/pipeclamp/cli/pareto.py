@@ -1,0 +1,76 @@
+"""``pipeclamp pareto``: the non-dominated designs of a sweep's results."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InfeasibleError
+from .common import print_json
+
+NAME = "pareto"
+#: Rows printed at most (all go to --out or --json).
+SHOWN_ROWS = 50
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(NAME, help="the non-dominated designs (Pareto front) of a sweep's results file")
+    p.add_argument("results", help="results of pipeclamp sweep: FILE.parquet or FILE.csv")
+    p.add_argument("--minimize", action="append", metavar="METRIC",
+                   help="an objective to minimize: a metric (min_time, peak_force, ...) or a column (peak_force_N); repeat")
+    p.add_argument("--maximize", action="append", metavar="METRIC",
+                   help="an objective to maximize (clamp_force, min_transmission_angle, swing, ...); repeat")
+    p.add_argument("--plot", metavar="FILE.png", help="draw the candidates and the front (first two objectives)")
+    p.add_argument("--out", metavar="FILE", help="write the front's rows (every column) to FILE.parquet or FILE.csv")
+    p.add_argument("--json", action="store_true", help="print the front as one JSON object")
+
+
+def run(args) -> int:
+    from ..study.pareto import candidates, pareto
+    from ..study.results import check_path, read, write
+
+    if args.plot is not None:
+        from ..plots import check_plot_path
+
+        check_plot_path(args.plot)
+    if args.out is not None:
+        check_path(args.out)
+    cols, meta = read(args.results)
+    idx, names, signs = pareto(cols, args.minimize, args.maximize)
+    n_cand = int(np.count_nonzero(candidates(cols)))
+    if n_cand == 0:
+        raise InfeasibleError("pareto: no design of the results is feasible (or assembles): there is no front")
+    order = idx[np.lexsort([np.asarray(cols[c], dtype=float)[idx] * s for c, s in zip(names, signs)][::-1])] \
+        if idx.size else idx
+    units = meta.get("units", {}) if isinstance(meta.get("units"), dict) else {}
+    if args.plot is not None:
+        from ..study.plots import pareto_plot
+
+        pareto_plot(cols, idx, names, signs, units, args.plot)
+    if args.out is not None:
+        write({k: np.asarray(v)[order] for k, v in cols.items()}, args.out,
+              {**meta, "pareto": {"minimize": list(args.minimize or []), "maximize": list(args.maximize or [])}})
+    fields = [c for c in cols if c not in names and c not in ("row", "assembles", "reason", "feasible", "notes")
+              and c in units and np.asarray(cols[c]).dtype.kind == "f"]
+    rows = [{"row": int(cols["row"][i]), **{c: _num(cols[c][i]) for c in names}, **{c: _num(cols[c][i]) for c in fields}}
+            for i in order]
+    if args.json:
+        print_json({"results": str(args.results), "objectives": [{"column": c, "sense": "minimize" if s > 0 else
+                                                                  "maximize"} for c, s in zip(names, signs)],
+                    "candidates": n_cand, "front": rows}, indent=2)
+        return 0
+    print(f"{len(rows)} non-dominated of {n_cand:,} candidate designs ("
+          + ", ".join(f"{'min' if s > 0 else 'max'} {c}" for c, s in zip(names, signs)) + ")")
+    keys = ["row", *names, *fields]
+    print("\t".join(keys))
+    for r in rows[:SHOWN_ROWS]:
+        print("\t".join("" if r[k] is None else (str(r[k]) if k == "row" else f"{r[k]:.6g}") for k in keys))
+    if len(rows) > SHOWN_ROWS:
+        print(f"... {len(rows) - SHOWN_ROWS} more (--out FILE or --json for all)")
+    return 0
+
+
+def _num(x):
+    x = float(x)
+    return None if math.isnan(x) else x
