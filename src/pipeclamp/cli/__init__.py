@@ -29,11 +29,11 @@ import warnings
 import numpy as np
 
 from ..errors import InfeasibleError, PipeclampError
-from . import clamp, codegen, derive, equations, evaluate, hands, optimize, pareto, sea_state, simulate, sweep
+from . import clamp, codegen, derive, equations, evaluate, hands, optimize, pareto, sea_state, simulate, sweep, synthesize
 from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, sweep, pareto, equations, codegen, derive)
+COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, sweep, pareto, synthesize, equations, codegen, derive)
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
 

@@ -1,0 +1,118 @@
+"""``pipeclamp synthesize``: the best geometry of a hand by gradient-based optimization (IPOPT)."""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import InputError
+from .common import design_arg, print_json
+
+NAME = "synthesize"
+
+
+def add_parser(sub) -> None:
+    from ..study.metrics import PROFILES
+    from ..study.synthesize import OBJECTIVES
+
+    p = sub.add_parser(NAME, help="optimize a hand's geometry (IPOPT on the derived parametric functions, exact "
+                                  "gradients), multi-start from the best points of a sweep; never worse than the sweep")
+    p.add_argument("hand", help="the hand to design")
+    design_arg(p)
+    p.add_argument("--objective", required=True, choices=list(OBJECTIVES), metavar="METRIC",
+                   help="what to optimize: min_transmission_angle, swing, clamp_force, natural_frequency (maximized), "
+                        "peak_force, min_time (minimized)")
+    p.add_argument("--vary", action="append", metavar="NAME=LOW:HIGH:COUNT",
+                   help="an unknown field and its bounds in its SI unit (as pipeclamp sweep --vary); COUNT values for the "
+                        "starting sweep's grid (none with --sample sobol or lhs)")
+    p.add_argument("--constraint", action="append", metavar="EXPR",
+                   help="a constraint: comparisons of metrics with numbers joined by 'and' "
+                        "(e.g. 'swing >= 20 and min_transmission_angle >= 45'); repeat for more")
+    p.add_argument("--sample", choices=("grid", "sobol", "lhs"), default="grid", help="the starting sweep's samples")
+    p.add_argument("--count", type=int, metavar="N", help="designs of the starting sweep with --sample sobol or lhs")
+    p.add_argument("--seed", type=int, default=0, help="seed of sobol or lhs samples (default 0)")
+    p.add_argument("--starts", type=int, default=5, metavar="K",
+                   help="local optimizations, from the K best feasible designs of the sweep (default 5)")
+    p.add_argument("--pipes", metavar="SIZES", help="pipe sizes for clamp_force (comma-separated, as pipeclamp sweep)")
+    p.add_argument("--profile", choices=PROFILES, help="the motion profile of peak_force (default table1-smooth)")
+    p.add_argument("--dt", type=float, default=1e-3, metavar="S", help="time step of the profile's samples, s")
+    p.add_argument("--ramp", type=float, default=0.05, metavar="S", help="speed ramps of table1-smooth profiles, s")
+    p.add_argument("--moment", type=float, default=0.0, metavar="N*M", help="moment M on each arm during the profile, N*m")
+    p.add_argument("--points", type=int, default=101, metavar="N", help="points of the stroke grid (default 101)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the starting sweep on a dask.distributed scheduler")
+    p.add_argument("--out", metavar="FILE.toml", help="write the best design as a design file")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args) -> int:
+    from ..design import load_design
+    from ..study.export import design_file
+    from ..study.fields import hand_fields, row_design
+    from ..study.progress import ProgressBar
+    from ..study.sweep import design_text, plan
+    from ..study.synthesize import synthesize
+
+    if args.out is not None:
+        from ..outdir import check_file
+
+        if not str(args.out).lower().endswith(".toml"):
+            raise InputError(f"--out: the design file must end in .toml, got {args.out!r}")
+        check_file(args.out, "--out")
+    if not 1 <= args.starts <= 100:
+        raise InputError(f"--starts: must be 1 to 100, got {args.starts}")
+    design = load_design(args.design)
+    text, source = design_text(design, args.design)
+    metrics = [args.objective]
+    p = plan(design, args.hand, args.vary, args.sample, args.count, args.seed, metrics, args.constraint,
+             args.pipes or (), args.profile, args.dt, args.ramp, args.moment, args.points, text=text, source=source)
+    bar = ProgressBar(p.study.rows, label="starting sweep", enabled=not args.quiet)
+    try:
+        res = synthesize(p, args.objective, args.starts, args.scheduler, bar)
+    finally:
+        bar.close()
+    fields = hand_fields(design, args.hand)
+    values = {name: float(res.columns[f.column]) for name, f in fields.items() if f.column in res.columns}
+    if args.out is not None:
+        from ..outdir import write_file
+
+        d = row_design(design, args.hand, fields, values)
+        write_file(args.out, (f"# The design of hand {args.hand} synthesized by pipeclamp synthesize "
+                              f"(objective {args.objective}).\n" + d.to_toml()).encode(), "--out")
+    out = {
+        "hand": args.hand,
+        "objective": args.objective,
+        "column": res.column,
+        "sense": "minimize" if res.sense > 0 else "maximize",
+        "value": res.value,
+        "best_sweep_value": res.sweep_value,
+        "best_sweep_row": res.sweep_row,
+        "improved": res.improved,
+        "design": {fields[k].column: v for k, v in values.items()},
+        "metrics": {k: _num(v) for k, v in res.columns.items() if k not in ("row", "assembles", "reason", "notes",
+                                                                             "feasible") and k not in
+                    {f.column for f in fields.values()}},
+        "starts": res.starts,
+        "out": None if args.out is None else str(args.out),
+    }
+    if args.json:
+        print_json(out, indent=2)
+        return 0
+    print(f"hand {args.hand}: {res.column} = {res.value:.8g} ({out['sense']}d; the best of the sweep's "
+          f"{p.study.rows:,} designs: {res.sweep_value:.8g} at row {res.sweep_row})")
+    for k, v in out["design"].items():
+        print(f"  {k} = {v!r}")
+    for s in res.starts:
+        val = s.get("value")
+        print(f"  start at row {s['row']} ({s['start']:.6g}): {s['status']}"
+              + (f", {val:.8g}" if val is not None else ", not a valid design"))
+    if args.out is not None:
+        print(f"design: {args.out}")
+    return 0
+
+
+def _num(x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return None if math.isnan(x) else x

@@ -1,0 +1,499 @@
+"""Geometry synthesis: the best design of a hand by gradient-based optimization (IPOPT).
+
+The varied fields (``--vary NAME=LOW:HIGH``, within their ranges) are the unknowns. The metrics
+and the design's validity are written as CasADi expressions of them through the derived parametric
+functions of the hand's loop type (the state function, the drive's omega_h: CasADi gives their
+exact derivatives), on the stroke grid of ``points`` points:
+
+* validity: the links' sin^2 = closure / (4 a^2 b^2) (the closure margin of the state function, a
+  and b the lengths of the two links of unknown angle) at least PIPECLAMP_SWEEP_SINGULAR^2 at every
+  grid point (the loop closes, no dead point), and dphi1/ds keeping the sign it has at the start;
+* ``min_transmission_angle`` (deg): its sin^2 at every grid point at least sin^2 of the bound (an
+  objective: maximized through a bound variable);
+* ``swing`` (deg): |phi1(s_max) - phi1(s_min)|; ``peak_force`` (N): |force| at every profile
+  sample below a bound variable; ``natural_frequency`` (Hz): omega_h at every grid point above
+  one; ``clamp_force`` (N): per pipe an unknown contact stroke s_c with the active face's gap equal
+  to the pipe's radius there (the other face of a V clear of it, the pipe clear of the open
+  claws), the clamping force F / r (r the face's closing rate), the least over the pipes.
+
+Constraints are comparisons of these metrics with numbers joined by ``and``. IPOPT starts from
+the best rows of a sweep of the same space (the ``starts`` best feasible ones); every local
+optimum it returns is evaluated again exactly as a sweep row is (:func:`.metrics.evaluate`), and
+kept only if that row assembles and meets the constraints. The result is the best of those and the
+best sweep row, so it is never worse than the sweep.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..contact import features, linkage
+from ..design import Cylinder, Hydraulics, Valve
+from ..drive.parameters import drive_values
+from ..errors import InputError, InfeasibleError, shown
+from ..functions import drive_functions, loop_functions
+from .constraints import Constraint
+from .engine import run_chunk, study_design
+from .fields import hand_fields
+from .metrics import evaluate
+from .rows import _FRICTION, _PIN
+
+#: Objectives and their sense (+1 minimized, -1 maximized).
+OBJECTIVES = {"min_transmission_angle": -1, "swing": -1, "peak_force": 1, "clamp_force": -1, "natural_frequency": -1,
+              "min_time": 1}
+SINGULAR = 1e-6
+#: Inequality constraints are posed this much (relative) inside their bound, so that the exact evaluation
+#: of the optimum meets them.
+MARGIN = 1e-9
+#: The result columns the problem can write, and their metrics.
+_COLUMN_METRICS = {"swing_deg": "swing", "min_transmission_angle_deg": "min_transmission_angle",
+                   "peak_force_N": "peak_force", "natural_frequency_Hz": "natural_frequency", "clamp_force_N": "clamp_force"}
+#: Fields whose change alters a Table 1 profile's samples: not unknowns of a peak_force problem.
+PROFILE_FIELDS = ("table1.", "stroke.1")
+
+
+@dataclass
+class Synthesis:
+    """The result: the best design's field ``values`` and exact metric ``columns`` (one row), its
+    ``objective`` value, the best sweep row's, and every start's outcome."""
+
+    objective: str
+    column: str
+    sense: int
+    value: float
+    sweep_value: float
+    sweep_row: int
+    values: dict
+    columns: dict
+    starts: list = field(default_factory=list)
+    improved: bool = False
+
+
+class _Sym:
+    """The fields of one design as CasADi expressions of the unknowns ``x`` (the varied fields)."""
+
+    def __init__(self, rows, names, x, fixed):
+        self.rows, self.names, self.x, self.fixed = rows, list(names), x, fixed
+
+    def __getitem__(self, name):
+        if name in self.names:
+            return self.x[self.names.index(name)]
+        return float(self.fixed[name])
+
+
+def _params(sym: _Sym, keys, branch: float):
+    out = []
+    for source, name in keys:
+        if source == "geometry":
+            out.append(sym[name])
+        elif name in _PIN:
+            out.append(sym[_PIN[name]])
+        elif name in _FRICTION:
+            out.append(sym[_FRICTION[name]])
+        elif name == "branch":
+            out.append(branch)
+        elif name == "phi1_ref":
+            out.append(math.radians(sym.fixed["p1_start"]))
+        elif name == "phi2_ref":
+            out.append(math.radians(sym.fixed["p2_start"]))
+        else:
+            out.append(sym[name])
+    return ca.vertcat(*out)
+
+
+def _drive_params(sym: _Sym, keys, branch):
+    cyl = Cylinder(sym["cylinder.bore"], sym["cylinder.rod"], *(sym[f"cylinder.{k}"] for k in (
+        "dead_volume_bore", "dead_volume_annulus", "leakage", "seal_coulomb", "seal_viscous", "seal_breakaway",
+        "seal_stribeck_velocity")))
+    valve = Valve(*(sym[f"valve.{k}"] for k in ("bandwidth", "damping", "rated_flow", "rated_pressure_drop",
+                                                  "laminar_pressure", "center_leakage")))
+    hyd = Hydraulics(*(sym[f"hydraulics.{k}"] for k in ("supply_pressure", "return_pressure", "bulk_modulus",
+                                                         "relief_pressure", "oil_density")))
+    hand = sym.rows.hand
+    pump = None if hand.pump_flow is None and "pump_flow" not in sym.names else sym["pump_flow"]
+    from types import SimpleNamespace
+
+    own = drive_values(SimpleNamespace(name=hand.name, hydraulics=hyd, cylinder=cyl, valve=valve, pump_flow=pump,
+                                       stroke=(sym["stroke.0"], sym["stroke.1"])))
+    base = _params(sym, [k for k in keys if k[0] != "drive"], branch)
+    out, j = [], 0
+    for source, name in keys:
+        if source == "drive":
+            out.append(own[name])
+        else:
+            out.append(base[j])
+            j += 1
+    return ca.vertcat(*out), cyl
+
+
+def _objective_metric(objective: str) -> str:
+    if objective not in OBJECTIVES:
+        raise InputError(f"--objective: must be one of {', '.join(OBJECTIVES)}, got {shown(objective)}")
+    if objective == "min_time":
+        from .metrics import MIN_TIME_MISSING
+
+        raise InputError(MIN_TIME_MISSING.replace("--metric", "--objective"))
+    return objective
+
+
+class _Problem:
+    """The NLP of one start (module docstring)."""
+
+    def __init__(self, plan, rows, start_values: dict, objective: str, constraints, contacts: dict):
+        study = plan.study
+        self._start_contacts = contacts
+        self.plan, self.rows = plan, rows
+        hand = rows.hand
+        self.axes = study.space.axes
+        self.names = [a.name for a in self.axes]
+        fixed = {name: float(rows[name][0]) for name in rows.fields}
+        fixed.update({k: float(v) for k, v in start_values.items()})
+        lo = np.array([a.low for a in self.axes])
+        hi = np.array([a.high for a in self.axes])
+        self.lo, self.hi = lo, hi
+        u = ca.MX.sym("u", len(self.names))
+        x = lo + u * (hi - lo)
+        sym = _Sym(rows, self.names, x, fixed)
+        self.u = u
+        fns = loop_functions(hand.loop)
+        branch = float(rows.branch[0])
+        p = _params(sym, fns.params, branch)
+        opts = study.options
+        n = opts.points
+        s0, s1 = sym["stroke.0"], sym["stroke.1"]
+        k = np.arange(n) / (n - 1)
+        s_grid = s0 + (s1 - s0) * ca.DM(k).T
+        st = fns.state.map(n)(s=s_grid, sdot=0, sddot=0, moment=0, params=ca.repmat(p, 1, n))
+        loop = hand.loop
+        ia, ib = loop.unknown_vectors
+        vals = {q: sym[q] for q in loop.parameters}
+        a = loop.vectors[ia].length.evaluate({**vals, "s": s_grid})
+        b = loop.vectors[ib].length.evaluate({**vals, "s": s_grid})
+        sin2 = st["closure"] / (4 * a * a * b * b)
+        sigma = float(np.sign(rows.kinematics["ratio_min"][0]))
+        g, lbg, ubg = [], [], []
+
+        def add(expr, low=-ca.inf, high=ca.inf):
+            g.append(ca.vec(expr))
+            m = g[-1].numel()
+            lbg.extend([low] * m)
+            ubg.extend([high] * m)
+
+        add(sin2 - SINGULAR**2, 0.0)
+        scale_r = max(abs(float(rows.kinematics["ratio_min"][0])), abs(float(rows.kinematics["ratio_max"][0])), 1e-9)
+        add(sigma * st["dphi1_ds"] / scale_r, 1e-6)
+        # cross-field conditions of a design file, where both sides can change
+        for left, right in (("cylinder.rod", "cylinder.bore"),):
+            if left in self.names or right in self.names:
+                add((sym[right] - sym[left]) / 0.01, 1e-6)
+        if "stroke.0" in self.names or "stroke.1" in self.names:
+            add((s1 - s0) / 1e-3, 1e-3)
+        if "J1" in self.names or "m1" in self.names or "c1" in self.names:
+            add(sym["J1"] - sym["m1"] * sym["c1"] ** 2, 0.0)
+        extra_x, extra_lo, extra_hi, extra_0 = [], [], [], []
+        self.metric = {}
+        def metric_expr(col):
+            if col in self.metric:
+                return self.metric[col]
+            name = _COLUMN_METRICS.get(col, "clamp_force" if col.startswith("clamp_force_N[") else None)
+            if name == "swing":
+                e = ca.fabs(st["phi1"][n - 1] - st["phi1"][0]) * 180 / math.pi
+            elif name == "min_transmission_angle":
+                e = ("min_sin2", sin2)
+            elif name == "peak_force":
+                e = ("max_abs", self._profile_forces(sym, fns, p))
+            elif name == "natural_frequency":
+                dfn = drive_functions(hand.loop)
+                dp, _ = _drive_params(sym, dfn.params, branch)
+                w = dfn.omega_h.map(n)(s=s_grid, params=ca.repmat(dp, 1, n))["omega_h"] / (2 * math.pi)
+                e = ("min", w)
+            elif name == "clamp_force":
+                e = ("min", self._clamp(sym, fns, p, branch, col, add, extra_x, extra_lo, extra_hi, extra_0))
+            else:
+                raise InputError(f"synthesize: {col} cannot be a constraint of synthesize (its metrics: "
+                                 f"{', '.join(_COLUMN_METRICS)}, clamp_force_N[SIZE])")
+            self.metric[col] = e
+            return e
+
+        # constraints
+        for cons in constraints:
+            for c in cons:
+                e = metric_expr(c.metric)
+                margin = MARGIN * max(abs(c.value), 1e-12)  # a hair inside: the exact check must pass
+                lo_b, hi_b = {">": (c.value + margin, ca.inf), ">=": (c.value + margin, ca.inf),
+                              "<": (-ca.inf, c.value - margin), "<=": (-ca.inf, c.value - margin),
+                              "==": (c.value, c.value)}[c.op]
+                if isinstance(e, tuple):
+                    kind, arr = e
+                    if kind == "min_sin2":
+                        v = math.sin(math.radians(min(max(c.value, 0.0), 90.0))) ** 2
+                        if hi_b == ca.inf:
+                            add(arr - v, 0.0)
+                        else:
+                            raise InputError(f"synthesize: {c.metric} {c.op} {c.value:g}: only a lower bound on "
+                                             "min_transmission_angle is supported")
+                    elif kind == "min":
+                        if hi_b == ca.inf:
+                            add(arr, lo_b)
+                        else:
+                            raise InputError(f"synthesize: {c.metric} {c.op} {c.value:g}: only a lower bound on it is "
+                                             "supported")
+                    elif kind == "max_abs":
+                        if lo_b == -ca.inf:
+                            add(ca.fabs(arr), -ca.inf, hi_b)
+                        else:
+                            raise InputError(f"synthesize: {c.metric} {c.op} {c.value:g}: only an upper bound on it "
+                                             "is supported")
+                else:
+                    add(e, lo_b, hi_b)
+        # objective
+        e = metric_expr(_column(plan, objective))
+        sense = OBJECTIVES[objective]
+        if isinstance(e, tuple):
+            kind, arr = e
+            tau = ca.MX.sym("tau")
+            t0 = float(start_values.get("_objective", 1.0))
+            if kind == "min_sin2":
+                add(arr - tau, 0.0)
+                t_start = math.sin(math.radians(t0)) ** 2
+                obj = -tau / max(t_start, 1e-6)
+                extra_x.append(tau), extra_lo.append(0.0), extra_hi.append(1.0), extra_0.append(t_start * 0.999)
+            elif kind == "min":
+                scale = max(abs(t0), 1e-9)
+                add((arr - tau) / scale, 0.0)
+                obj = -tau / scale
+                extra_x.append(tau), extra_lo.append(-ca.inf), extra_hi.append(ca.inf), extra_0.append(t0 * 0.999)
+            else:  # max_abs, minimized
+                scale = max(abs(t0), 1e-9)
+                add((tau - ca.fabs(arr)) / scale, 0.0)
+                obj = tau / scale
+                extra_x.append(tau), extra_lo.append(0.0), extra_hi.append(ca.inf), extra_0.append(t0 * 1.001)
+        else:
+            t0 = float(start_values.get("_objective", 1.0))
+            obj = sense * e / max(abs(t0), 1e-9)
+        self.w = ca.vertcat(u, *extra_x)
+        self.lbw = [0.0] * len(self.names) + extra_lo
+        self.ubw = [1.0] * len(self.names) + extra_hi
+        u0 = [(float(start_values[nm]) - a.low) / (a.high - a.low) for nm, a in zip(self.names, self.axes)]
+        self.w0 = u0 + extra_0
+        self.nlp = {"x": self.w, "f": obj, "g": ca.vertcat(*g)}
+        self.lbg, self.ubg = lbg, ubg
+
+    def _profile_forces(self, sym, fns, p):
+        from types import SimpleNamespace
+
+        from ..design import Table1Motion
+        from ..simulate import make_profile
+
+        if any(n.startswith(PROFILE_FIELDS) for n in self.names):
+            raise InputError("synthesize: peak_force needs a fixed profile; table1.* and stroke.1 cannot vary with it")
+        o = self.plan.study.options
+        t1 = self.rows.hand.table1
+        L = self.rows.hand.stroke[1] - self.rows.hand.stroke[0]
+        prof = make_profile(SimpleNamespace(name=self.rows.hand.name, table1=t1, stroke=(0.0, L)), o.profile, o.dt, o.ramp)
+        m = len(prof.t)
+        f = fns.state.map(m)(s=sym["stroke.0"] + ca.DM(prof.s).T, sdot=ca.DM(prof.sdot).T, sddot=ca.DM(prof.sddot).T,
+                              moment=o.moment, params=ca.repmat(p, 1, m))
+        return f["force"]
+
+    def _clamp(self, sym, fns, p, branch, name, add, extra_x, extra_lo, extra_hi, extra_0):
+        hand = self.rows.hand
+        if hand.claw is None:
+            raise InputError(f"synthesize: hand '{hand.name}' has no claw: no clamping force")
+        if any(n in self.names for n in ("claw.bisector", "claw.half_angle")):
+            raise InputError("synthesize: claw.bisector and claw.half_angle cannot vary for clamp_force")
+        pipes = self.plan.study.options.pipes
+        if "[" in name:
+            pipes = [q for q in pipes if f"clamp_force_N[{q.name}]" == name]
+        loop = hand.loop
+        mount = linkage.mounting(loop)
+        claw = hand.claw
+        from types import SimpleNamespace
+
+        cl = SimpleNamespace(kind=claw.kind, point=(sym["claw.point.0"], sym["claw.point.1"]), radius=sym["claw.radius"],
+                             bisector_deg=claw.bisector_deg, half_angle_deg=claw.half_angle_deg)
+        ops = linkage.casadi_ops()
+        geo = {q: sym[q] for q in loop.parameters}
+        if {"pipe_center.0", "pipe_center.1"} & set(self.names):
+            center = (sym["pipe_center.0"], sym["pipe_center.1"])
+        else:  # the base design's pipe centre moved onto the symmetry line, as a sweep row has it
+            ends = []
+            for s in (sym["stroke.0"], sym["stroke.1"]):
+                st = fns.state(s=s, sdot=0, sddot=0, moment=0, params=p)
+                ends.append(linkage.points(loop, mount, geo, s, st["phi1"], st["phi2"], ops)["pin"])
+            ex, ey = ((ends[1][i] - ends[0][i]) / (sym["stroke.1"] - sym["stroke.0"]) for i in (0, 1))
+            h = ca.sqrt(ex * ex + ey * ey)
+            nx, ny = -ey / h, ex / h
+            cx, cy = self.rows.fields["pipe_center.0"].value, self.rows.fields["pipe_center.1"].value
+            off = (cx - ends[0][0]) * nx + (cy - ends[0][1]) * ny
+            center = (cx - off * nx, cy - off * ny)
+        _, cyl = _drive_params(sym, drive_functions(loop).params, branch)
+        force = sym["hydraulics.supply_pressure"] * cyl.bore_area - sym["hydraulics.return_pressure"] * cyl.annulus_area
+        s0, s1 = sym["stroke.0"], sym["stroke.1"]
+        values = []
+        start = self._start_contacts
+
+        def faces_at(s, r):
+            st = fns.state(s=s, sdot=0, sddot=0, moment=0, params=p)
+            pts = linkage.points(loop, mount, geo, s, st["phi1"], st["phi2"], ops)
+            theta = linkage.arm_angle(loop, mount, geo, st["phi1"], ops)
+            fs = features.faces(cl, pts["pivot"], theta, center, r, ops)
+            for f_ in fs:
+                f_["rate"] = features.gap_rate(f_, pts["pivot"], mount.arm_p1 * st["dphi1_ds"])
+            return fs
+
+        for q in pipes:
+            sc0, face = start.get(q.name, (None, None))
+            if sc0 is None:
+                raise InputError(f"synthesize: the start design does not reach pipe {q.name}")
+            sc = ca.MX.sym(f"s_contact_{len(extra_x)}")
+            extra_x.append(sc), extra_lo.append(-ca.inf), extra_hi.append(ca.inf), extra_0.append(sc0)
+            # in mm; the contact a micrometre inside the stroke and the open claws a micrometre clear of the pipe,
+            # so that the exact evaluation finds the same first contact
+            add((sc - s0) / 1e-3, 1e-3)
+            add((s1 - sc) / 1e-3, 1e-3)
+            fs = faces_at(sc, q.radius)
+            add(fs[face]["gap"] / 1e-3, 0.0, 0.0)
+            for j, f_ in enumerate(fs):
+                if j != face:
+                    add(f_["gap"] / 1e-3, 1e-3)
+            fs0 = faces_at(s0, q.radius)
+            for f_ in fs0:
+                add(f_["gap"] / 1e-3, 1e-3)
+            rate = -fs[face]["rate"]
+            add(rate, 1e-9)
+            values.append(force / rate)
+        return ca.vertcat(*values)
+
+    def solve(self):
+        solver = ca.nlpsol("synthesis", "ipopt", self.nlp, {"ipopt.print_level": 0, "print_time": False,
+                                                             "ipopt.sb": "yes", "ipopt.max_iter": 300,
+                                                             "ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-12,
+                                                             "ipopt.bound_relax_factor": 0.0})
+        res = solver(x0=self.w0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+        status = solver.stats().get("return_status", "")
+        u = np.clip(np.asarray(res["x"]).ravel()[:len(self.names)], 0.0, 1.0)
+        return {nm: float(a.low + ui * (a.high - a.low)) for nm, a, ui in zip(self.names, self.axes, u)}, status
+
+
+def synthesize(plan, objective: str, starts: int = 5, scheduler=None, progress=None) -> Synthesis:
+    """The best design of the planned space ``plan`` for ``objective`` (module docstring)."""
+    from .sweep import sweep
+
+    objective = _objective_metric(objective)
+    study = plan.study
+    for c in plan.constraints:
+        _check_conjunction(c)
+    if not study.space.axes:
+        raise InputError("synthesize: give the fields to vary, --vary NAME=LOW:HIGH:COUNT")
+    cols = sweep(plan, scheduler, progress=progress)
+    col = _column(plan, objective)
+    sense = OBJECTIVES[objective]
+    ok = np.asarray(cols.get("feasible", cols["assembles"]), dtype=bool) & np.isfinite(cols[col])
+    if not ok.any():
+        raise InfeasibleError("synthesize: no design of the starting sweep assembles and meets the constraints; widen "
+                              "the ranges or give more points")
+    idx = np.nonzero(ok)[0]
+    order = idx[np.argsort(sense * cols[col][idx], kind="stable")]
+    best_row = int(order[0])
+    best = {"value": float(cols[col][best_row]), "row": best_row, "values": _row_values(cols, plan, best_row)}
+    design = study_design(study)
+    fields = hand_fields(design, study.hand)
+    outcomes = []
+    winner = (best["value"], best["values"], None)
+    for r in order[:starts]:
+        r = int(r)
+        start = _row_values(cols, plan, r)
+        try:
+            got, status = _local(plan, design, fields, start, objective, float(cols[col][r]), cols, r)
+        except (RuntimeError, ValueError) as exc:
+            outcomes.append({"row": r, "start": float(cols[col][r]), "status": f"failed: {str(exc).splitlines()[0]}"})
+            continue
+        check = _exact(plan, design, fields, got)
+        value = float(check[col][0])
+        good = bool(np.asarray(check.get("feasible", check["assembles"]))[0]) and math.isfinite(value)
+        outcomes.append({"row": r, "start": float(cols[col][r]), "value": value if good else None, "status": status,
+                         "valid": good})
+        if good and sense * value < sense * winner[0]:
+            winner = (value, got, check)
+    value, values, check = winner
+    if check is None:
+        check = _exact(plan, design, fields, values)
+    return Synthesis(objective, col, sense, value, best["value"], best_row, values,
+                     {k: v[0] for k, v in check.items()}, outcomes, improved=sense * value < sense * best["value"])
+
+
+def _check_conjunction(c: Constraint) -> None:
+    node = c.tree
+    items = node.items if node.kind == "and" else (node,)
+    for it in items:
+        if it.kind != "cmp" or it.cmp.op == "!=":
+            raise InputError(f"synthesize: --constraint {shown(c.text)}: only comparisons (<, <=, >, >=, ==) joined by "
+                             "'and' can be optimization constraints")
+
+
+def _column(plan, objective):
+    from .metrics import metric_columns
+
+    return metric_columns(objective, plan.study.options.pipes)[0][0]
+
+
+def _row_values(cols, plan, r) -> dict:
+    out = {}
+    for a in plan.study.space.axes:
+        out[a.name] = float(cols[a.field.column][r])
+    return out
+
+
+def _exact(plan, design, fields, values) -> dict:
+    """The row of the field ``values`` evaluated as a sweep row, with ``feasible``."""
+    study = plan.study
+    cols = evaluate(design, study.hand, fields, {k: np.array([v]) for k, v in values.items()}, 1, study.options)
+    if plan.constraints:
+        feasible = np.asarray(cols["assembles"], dtype=bool).copy()
+        for c in plan.constraints:
+            feasible &= c.holds(cols)
+        cols["feasible"] = feasible
+    return cols
+
+
+def _local(plan, design, fields, start: dict, objective: str, start_value: float, cols, r):
+    from .rows import Rows
+
+    study = plan.study
+    rows = Rows(design, study.hand, fields, {k: np.array([v]) for k, v in start.items()}, 1, study.options.points)
+    sv = {**{k: float(v[0]) for k, v in rows.values().items()}, "_objective": start_value}
+    prob = _Problem(plan, rows, sv, objective, [_comparisons(c) for c in plan.constraints],
+                    _start_contacts(plan, rows))
+    return prob.solve()
+
+
+def _comparisons(c: Constraint):
+    node = c.tree
+    items = node.items if node.kind == "and" else (node,)
+    return [it.cmp for it in items]
+
+
+def _start_contacts(plan, rows) -> dict:
+    """Per pipe, (contact stroke, active face) of the start design."""
+    from . import contact as C
+
+    out = {}
+    if rows.hand.claw is None or not plan.study.options.pipes:
+        return out
+    idx = np.array([0])
+    cr = C.ClawRows(rows, idx)
+    s = C.stroke_grid(rows, C.GRID)
+    c, _ = cr.clearance(s)
+    for q in plan.study.options.pipes:
+        sc, reaches = C.contact_stroke(cr, s, c, q.radius)
+        if not reaches[0]:
+            continue
+        fs = cr.faces(np.array([[sc[0]]]), q.radius)
+        gaps = [float(np.asarray(f["gap"]).ravel()[0]) for f in fs]
+        out[q.name] = (float(sc[0]), int(np.argmin(np.abs(gaps))))
+    return out
