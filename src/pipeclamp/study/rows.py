@@ -234,12 +234,12 @@ class Rows:
     def _check_claw(self):
         s = np.column_stack([self["stroke.0"], self["stroke.1"]])
         ok = self.valid
-        pivot, theta, pins = self.linkage_at(s)
-        e = (pins[:, :, 1] - pins[:, :, 0]) / (s[:, 1] - s[:, 0])
-        h = np.hypot(e[0], e[1])
-        nx, ny = -e[1] / h, e[0] / h
         cx, cy = self["pipe_center.0"], self["pipe_center.1"]
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"):  # rows already invalid may divide by zero here: their reason stands
+            pivot, theta, pins = self.linkage_at(s)
+            e = (pins[:, :, 1] - pins[:, :, 0]) / (s[:, 1] - s[:, 0])
+            h = np.hypot(e[0], e[1])
+            nx, ny = -e[1] / h, e[0] / h
             off = (cx - pins[0, :, 0]) * nx + (cy - pins[1, :, 0]) * ny
         away = ok & (np.abs(off) > LINE_TOLERANCE)
         if {"pipe_center.0", "pipe_center.1"} & self.varied:

@@ -102,6 +102,8 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
         raise InputError(f"--moment: must be a finite number in N*m, got {moment!r}")
     if {"clamp_force", "reach"} & set(wanted) and h.claw is None:
         raise InputError(f"--metric clamp_force/reach: hand '{hand}' has no claw: no contact features")
+    if pipe_list and not {"clamp_force", "reach"} & set(wanted):
+        raise InputError("--pipes: only with --metric clamp_force (or reach)")
     if "clamp_force" in wanted and not pipe_list:
         raise InputError("--metric clamp_force: give the pipe sizes, --pipes 5in,3-1/2in")
     if "min_time" in wanted:
