@@ -158,9 +158,10 @@ def _distributed(study, address, parts, unit_of, tick):
         futures = [client.submit(run_chunk, shared, a, b, unit_of(a, b), pure=False) for a, b in parts]
         where = {f.key: i for i, f in enumerate(futures)}
         results = [None] * len(futures)
-        for fut, res in as_completed(futures, with_results=True):
-            results[where[fut.key]] = res
-            tick(len(res["row"]))
+        with client.as_current():
+            for fut, res in as_completed(futures, with_results=True):
+                results[where[fut.key]] = res
+                tick(len(res["row"]))
         return concat(results)
     finally:
         client.close()
