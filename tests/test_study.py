@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import pipeclamp
-from pipeclamp import pipes
 from pipeclamp.errors import DesignError, InfeasibleError, InputError
 from pipeclamp.study.constraints import Constraint
 from pipeclamp.study.engine import run_chunk

@@ -35,3 +35,18 @@ def test_a_distributed_run_equals_the_local_run(cluster, design, sample):
         else:
             assert np.array_equal(remote[k], v), k
     assert np.sum(local["assembles"]) > 0
+
+
+def test_the_command_line_on_the_cluster(cluster, tmp_path, capsys):
+    from pipeclamp.cli import main
+    from pipeclamp.study.results import read
+
+    args = ["sweep", "--hand", "positioning", "--vary", "l1=0.08:0.12:5", "--vary", "cylinder.bore=0.05:0.07:3",
+            "--metric", "swing", "--metric", "natural_frequency", "--quiet"]
+    a, b = tmp_path / "local.parquet", tmp_path / "remote.parquet"
+    assert main([*args, "--out", str(a)]) == 0
+    assert main([*args, "--out", str(b), "--scheduler", cluster.scheduler_address]) == 0
+    ca, ma = read(a)
+    cb, mb = read(b)
+    assert all(np.array_equal(ca[k], cb[k], equal_nan=ca[k].dtype.kind == "f") for k in ca)
+    assert ma["arguments"] == mb["arguments"][: len(ma["arguments"])]

@@ -46,7 +46,6 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from ..design import load_design
-    from ..study.export import design_file
     from ..study.fields import hand_fields, row_design
     from ..study.progress import ProgressBar
     from ..study.sweep import design_text, plan

@@ -18,7 +18,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..contact import features, linkage
-from ..contact.solve import ACTIVE_TOLERANCE, GRID, S_TOLERANCE
+from ..contact.solve import ACTIVE_TOLERANCE, GRID, S_TOLERANCE  # noqa: F401 - GRID: the grid of the callers
 
 _GOLDEN = (math.sqrt(5) - 1) / 2
 

@@ -24,14 +24,11 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass
-from types import MappingProxyType
 from typing import Mapping
-
-import numpy as np
 
 from ..design import (_CYLINDER_DRIVE, _MECHANICS, _PIN_KEYS, _TABLE1_KEYS, _VALVE_KEYS, RANGES, Design,
                       parse_design, write_toml)
-from ..errors import DesignError, InputError, shown
+from ..errors import InputError, shown
 
 #: Units of the column names: a design unit -> its token in a column name (``l1_m``, ``J1_kg_m2``).
 UNIT_TOKENS = {
@@ -201,23 +198,3 @@ def row_design(design: Design, hand_name: str, fields: Mapping[str, Field], valu
         source = f"{out.source} with " + ", ".join(f"{s}.{k}={v!r}" for s, e in design_changes.items() for k, v in e.items())
         out = parse_design(text, source)
     return out
-
-
-def design_values(design: Design) -> Mapping[str, float]:
-    """Every numeric field of every section of ``design`` (for the record of a study), by name."""
-    out = {}
-    for h in design:
-        for name, f in hand_fields(design, h.name).items():
-            out[f"{h.name}:{name}" if f.section is None else name] = f.value
-    return MappingProxyType(out)
-
-
-def as_array(values, n: int) -> np.ndarray:
-    """``values`` (a number or an array of n) as a float array of n."""
-    a = np.asarray(values, dtype=float)
-    return np.broadcast_to(a, (n,)) if a.ndim == 0 else a
-
-
-def refuse_unknown_design(design: Design, hand_name: str) -> None:
-    if hand_name not in design.hands:
-        raise DesignError(f"--hand: {shown(hand_name)} is not a hand of the design (hands: {', '.join(design.hands)})")

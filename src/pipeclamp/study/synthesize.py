@@ -37,7 +37,7 @@ from ..drive.parameters import drive_values
 from ..errors import InputError, InfeasibleError, shown
 from ..functions import drive_functions, loop_functions
 from .constraints import Constraint
-from .engine import run_chunk, study_design
+from .engine import study_design
 from .fields import hand_fields
 from .metrics import evaluate
 from .rows import _FRICTION, _PIN
@@ -286,7 +286,6 @@ class _Problem:
     def _profile_forces(self, sym, fns, p):
         from types import SimpleNamespace
 
-        from ..design import Table1Motion
         from ..simulate import make_profile
 
         if any(n.startswith(PROFILE_FIELDS) for n in self.names):
