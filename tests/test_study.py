@@ -370,3 +370,30 @@ def test_synthesis_of_the_clamping_force(design):
     values = {name: float(res.columns[f.column]) for name, f in fields.items() if f.column in res.columns}
     h = row_design(design, "master", fields, values).hand("master")
     assert _rel(min(h.clamp("5in").clamp_force, h.clamp("4-1/2in").clamp_force), res.value) < REL
+
+
+def test_a_design_with_a_loop_type_of_its_own(design):
+    """The swing-cylinder example: its loop's batch entries come from the cache, derived on first use."""
+    from conftest import ROOT
+
+    d = pipeclamp.load_design(ROOT / "examples" / "swing_cylinder.toml")
+    hand = next(h.name for h in d if h.loop.name not in ("eq1", "eq3"))
+    p = plan(d, hand, ["l1=0.08:0.22:8", "stroke.1=0.30:0.36:3"], metrics=["swing", "min_transmission_angle",
+                                                                          "natural_frequency"], points=51)
+    cols = sweep(p)
+    assert 0 < int(np.sum(cols["assembles"])) <= len(cols["row"])
+    for i in range(len(cols["row"])):
+        e, err = _exported(d, p, cols, i)
+        assert (e is not None) == bool(cols["assembles"][i]), (i, cols["reason"][i], err)
+        if e is None:
+            continue
+        h = e.hand(hand)
+        sol = h.solve_loop(np.array(h.stroke))
+        assert _rel(cols["swing_deg"][i], abs(math.degrees(float(sol.p1[1] - sol.p1[0])))) < 1e-12
+        assert _rel(cols["natural_frequency_Hz"][i], h.lowest_natural_frequency()[0] / (2 * math.pi)) < REL
+        # no arm/coupler names: the angle between the links of unknown angle, folded (pipeclamp.contact.quality)
+        from pipeclamp.contact import quality
+
+        q = quality(h, 2001).transmission_angle
+        assert cols["min_transmission_angle_deg"][i] <= q.min() + 1e-9 and cols["min_transmission_angle_deg"][i] >= \
+            q.min() - 1e-5
