@@ -163,7 +163,7 @@ def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options
         notes[mask] = np.where(notes[mask] == "", text, notes[mask] + "; " + text)
 
     out["assembles"] = valid.copy()
-    out["reason"] = rows.reason.astype(str)
+    out["reason"] = rows.reason  # objects: the rows share their reasons' strings
     kin = rows.kinematics
     nan = np.full(n, np.nan)
     if "swing" in opts.metrics:
@@ -189,7 +189,7 @@ def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options
         _claws(rows, opts, valid, out, note)
     if "min_time" in opts.metrics:
         out["min_time_s"] = _planner_times(rows, opts, valid)
-    out["notes"] = notes.astype(str)
+    out["notes"] = notes
     return out
 
 

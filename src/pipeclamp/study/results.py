@@ -50,7 +50,12 @@ def write(columns: dict[str, np.ndarray], path, metadata: dict, option: str = "-
         arrays = {}
         for k, v in columns.items():
             v = np.asarray(v)
-            arrays[k] = pa.array(v, from_pandas=True) if v.dtype.kind == "f" else pa.array(v.tolist() if v.dtype == object else v)
+            if v.dtype.kind == "f":
+                arrays[k] = pa.array(v, from_pandas=True)  # NaN -> null
+            elif v.dtype.kind in "OU":
+                arrays[k] = pa.array(v.astype(object), type=pa.string()).dictionary_encode()  # few distinct texts
+            else:
+                arrays[k] = pa.array(v)
         table = pa.table(arrays).replace_schema_metadata({_META: meta})
         buf = io.BytesIO()
         pq.write_table(table, buf)
