@@ -33,8 +33,9 @@ from ..drive.parameters import drive_values
 from ..functions import drive_functions
 from . import batch as B
 
-_PIN = {"r_pivot": "pin_radius.pivot", "r_arm_coupler": "pin_radius.arm_coupler", "r_coupler_rod": "pin_radius.coupler_rod"}
-_FRICTION = {"mu_static": "friction.static", "mu_dynamic": "friction.dynamic", "v_stiction": "friction.stiction_velocity"}
+#: Where the generated parameters of pin radii and friction come from (the fields of a row).
+PIN_FIELDS = {"r_pivot": "pin_radius.pivot", "r_arm_coupler": "pin_radius.arm_coupler", "r_coupler_rod": "pin_radius.coupler_rod"}
+FRICTION_FIELDS = {"mu_static": "friction.static", "mu_dynamic": "friction.dynamic", "v_stiction": "friction.stiction_velocity"}
 #: Start-angle and pipe-centre fields the study computes for each row (unless they are varied).
 COMPUTED = ("p1_start", "p2_start", "pipe_center.0", "pipe_center.1")
 
@@ -168,10 +169,10 @@ class Rows:
         for source, name in keys:
             if source == "geometry":
                 cols.append(self[name])
-            elif name in _PIN:
-                cols.append(self[_PIN[name]])
-            elif name in _FRICTION:
-                cols.append(self[_FRICTION[name]])
+            elif name in PIN_FIELDS:
+                cols.append(self[PIN_FIELDS[name]])
+            elif name in FRICTION_FIELDS:
+                cols.append(self[FRICTION_FIELDS[name]])
             elif name == "branch":
                 cols.append(self.branch)
             elif name == "phi1_ref":

@@ -40,7 +40,7 @@ from .constraints import Constraint
 from .engine import study_design
 from .fields import hand_fields
 from .metrics import evaluate
-from .rows import _FRICTION, _PIN
+from .rows import FRICTION_FIELDS, PIN_FIELDS
 
 #: Objectives and their sense (+1 minimized, -1 maximized).
 OBJECTIVES = {"min_transmission_angle": -1, "swing": -1, "peak_force": 1, "clamp_force": -1, "natural_frequency": -1,
@@ -90,10 +90,10 @@ def _params(sym: _Sym, keys, branch: float):
     for source, name in keys:
         if source == "geometry":
             out.append(sym[name])
-        elif name in _PIN:
-            out.append(sym[_PIN[name]])
-        elif name in _FRICTION:
-            out.append(sym[_FRICTION[name]])
+        elif name in PIN_FIELDS:
+            out.append(sym[PIN_FIELDS[name]])
+        elif name in FRICTION_FIELDS:
+            out.append(sym[FRICTION_FIELDS[name]])
         elif name == "branch":
             out.append(branch)
         elif name == "phi1_ref":
