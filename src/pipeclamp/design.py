@@ -374,8 +374,9 @@ class Hand:
         return reach(self)
 
     def optimize(self, objective: str = "time", **options):
-        """An optimal move of this hand; see :func:`pipeclamp.optimize.minimum_time` for the options
-        (``s_from``, ``s_to`` in m; ``limits``; ``moment`` in N*m; ``intervals``) and the result."""
+        """An optimal move of this hand; see :func:`pipeclamp.optimize.optimize` for the objectives and
+        :func:`pipeclamp.optimize.minimum_time` for the options (``s_from``, ``s_to`` in m; ``limits``;
+        ``moment`` in N*m; ``intervals``; ``method``) and the result."""
         from .optimize import optimize
 
         return optimize(self, objective, **options)
@@ -463,6 +464,24 @@ class Hand:
 
             return evaluate_multibody(self, s, sdot, sddot, moment, friction)
         raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
+
+
+class HandName(str):
+    """A hand's name (a ``str``: printed, compared and written to JSON as the name) that also gives the
+    hand's description: ``run.hand.stroke``, ``run.hand.cylinder.bore`` on a result."""
+
+    def __new__(cls, hand: "Hand"):
+        obj = str.__new__(cls, hand.name)
+        obj._hand = hand
+        return obj
+
+    def __getattr__(self, key):
+        if key.startswith("__"):
+            raise AttributeError(key)
+        return getattr(self._hand, key)
+
+    def __reduce__(self):
+        return (str, (str(self),))
 
 
 @dataclass(frozen=True)

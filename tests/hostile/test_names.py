@@ -86,7 +86,7 @@ def test_renaming_loop_parameters_changes_no_output_bit(four):
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
 @pytest.mark.parametrize("backend", ["c", "casadi"])
 def test_internal_names_give_the_same_numbers_end_to_end(backend, monkeypatch):
-    from pipeclamp.model import reset_backends
+    from pipeclamp.compiled import reset_backends
 
     monkeypatch.setenv("PIPECLAMP_BACKEND", backend)
     reset_backends()
@@ -130,6 +130,8 @@ def _two_hands(a, b):
     ("master", "EQ3", ("hand 'EQ3'", "loop type 'eq3'"), None),
     ("kernel_m", "m", ("hand 'kernel_m'", "hand 'm'"), "pipeclamp_kernel_m_eval"),
     ("kernels", "positioning", ("hand 'kernels'",), "pipeclamp_kernels_eval"),
+    ("drive", "positioning", ("hand 'drive'",), "pipeclamp_drive_eval"),
+    ("planner", "positioning", ("hand 'planner'",), "pipeclamp_planner_eval"),
 ])
 def test_names_that_give_one_c_identifier_are_refused(a, b, named, ident):
     with pytest.raises(DesignError) as exc:
@@ -168,7 +170,10 @@ def test_the_name_list_covers_every_symbol_and_macro_of_the_library(tmp_path):
     known = design_identifiers(d.hands, BUILTIN_LOOPS)
     statics = set()
     for source in folder.glob("pipeclamp*.c"):
-        statics |= set(re.findall(r"^static \w+ (pipeclamp_\w+)\(", source.read_text(), re.M))
+        text = source.read_text()
+        statics |= set(re.findall(r"^static \w+ (pipeclamp_\w+)\(", text, re.M))
+        for typedef in re.findall(r"^typedef [^;]*;", text, re.M):
+            statics |= set(re.findall(r"\b(pipeclamp_\w+)", typedef))
     from pipeclamp.cnames import RESERVED_PREFIXES, loop_prefixes
 
     families = tuple(RESERVED_PREFIXES) + tuple(p for lp in BUILTIN_LOOPS for p in loop_prefixes(lp))

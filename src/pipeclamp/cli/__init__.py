@@ -10,6 +10,7 @@
   non-dominated designs of its results; ``synthesize``: gradient-based geometry optimization;
 * ``equations``: the paper's equations checked (the generated report);
 * ``codegen --out DIR [--build]``: the C library of a design;
+* ``fmu HAND --out FILE.fmu``: a hand as a Functional Mock-up Unit (FMI 2 or 3);
 * ``derive``: regenerate the generated tree (runs the SymPy derivation in a
   separate process; this runtime never imports SymPy).
 
@@ -28,12 +29,15 @@ import warnings
 
 import numpy as np
 
-from ..errors import InfeasibleError, PipeclampError
-from . import clamp, codegen, derive, equations, evaluate, hands, optimize, pareto, sea_state, simulate, sweep, synthesize
+from .. import progress
+from ..errors import InfeasibleError, PipeclampError, internal_error_line
+from . import (clamp, codegen, derive, equations, evaluate, fmu, hands, optimize, pareto, sea_state, simulate, sweep,
+               synthesize)
 from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, sweep, pareto, synthesize, equations, codegen, derive)
+COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, sweep, pareto, synthesize, equations, codegen, fmu,
+            derive)
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
 
@@ -50,16 +54,25 @@ def build_parser() -> Parser:
     sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
     for cmd in COMMANDS:
         cmd.add_parser(sub)
+    helps = {a.dest: a.help for a in sub._choices_actions}
+    for name, p in sub.choices.items():
+        p.add_argument("--quiet", action="store_true",
+                       help="no progress line on the terminal (it is off anyway when standard error is not a terminal)")
+        if p.description is None and helps.get(name):  # --help starts with what the command does
+            text = helps[name]
+            p.description = text[0].upper() + text[1:] + ("" if text.endswith(".") else ".")
     return ap
 
 
 def _message(exc: BaseException, args) -> str:
     """The one line for an error: a message that starts with a parameter's name names its option."""
     text = " ".join(str(exc).split()) or type(exc).__name__
+    if text.endswith(", got None"):  # a value not given is not a value
+        text = text[: -len(", got None")] + " (not given)"
     m = re.match(r"([a-z][a-z0-9_]*)(?=[: ])", text)
     if m and args is not None:
         dest = _ALIASES.get(m.group(1), m.group(1))
-        if dest in vars(args) and dest not in ("hand", "command", "given", "design"):
+        if dest in vars(args) and dest not in ("hand", "command", "given", "design", "quiet"):
             text = option(dest) + text[m.end():]
     return text
 
@@ -71,6 +84,9 @@ def main(argv=None) -> int:
         warnings.simplefilter("ignore")  # numbers are checked; no numpy warning reaches the terminal
         try:
             args = parser.parse_args(argv)
+            progress.set_quiet(args.quiet)
+            if args.quiet:
+                os.environ["PIPECLAMP_QUIET"] = "1"  # for the derivation's processes too
             runners = {cmd.NAME: cmd.run for cmd in COMMANDS}
             return runners[args.command](args)
         except InfeasibleError as exc:
@@ -94,6 +110,5 @@ def main(argv=None) -> int:
         except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
             if os.environ.get("PIPECLAMP_DEBUG"):
                 raise
-            print(f"pipeclamp: internal error: {type(exc).__name__}: {_message(exc, None)} "
-                  "(please report it; PIPECLAMP_DEBUG=1 shows the traceback)", file=sys.stderr)
+            print(internal_error_line(exc), file=sys.stderr)
             return 1

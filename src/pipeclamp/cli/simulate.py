@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..design import load_design
 from ..errors import InputError
+from ..progress import working
 from .common import EXIT_INFEASIBLE, EXIT_OK, MOMENT_HELP, check_rules, design_arg, pipe_arg, print_json
 
 _FORCE, _VALVE = "--drive force", "--drive valve"
@@ -33,14 +34,16 @@ RULES = (
     ("ramp", _ramped, "a table1-smooth or table1-smooth5 profile (--profile, or --track with --drive valve)"),
     ("end_arm_speed", lambda a: a.pipe is not None and a.drive == "profile",
      "--pipe SIZE and a profile (the arm's speed where the claws touch the pipe)"),
-    ("pipe", lambda a: a.drive in ("profile", "force"), "--drive profile or --drive force (the valve drive has no pipe yet)"),
+    ("pipe", lambda a: not (a.drive == "valve" and (a.track is not None or a.model != "equivalent")),
+     "a profile, --drive force, or --drive valve with --valve/--valve-csv on the equivalent model"),
 )
 
 NAME = "simulate"
 
 
 def add_parser(sub) -> None:
-    m = sub.add_parser(NAME, help="a work cycle: a motion profile through a dynamic model, or forward dynamics under a force")
+    m = sub.add_parser(NAME, help="a work cycle: a motion profile through a dynamic model, forward dynamics under a "
+                                  "force, or the hydraulic drive under a valve command or a position controller")
     m.add_argument("hand", nargs="?", help="hand name (or --all)")
     m.add_argument("--all", action="store_true", help="the three hands on one time axis: positioning, adjusting, master")
     m.add_argument("--profile", choices=("table1", "table1-smooth", "table1-smooth5"),
@@ -131,14 +134,18 @@ def run(args) -> int:
             force = read_force_csv(args.force_csv)
         else:
             force = args.force
-        runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt, pipe=args.pipe)]
+        with working(f"forward run of hand '{args.hand}'"):
+            runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt,
+                                     pipe=args.pipe)]
     elif args.all:
-        runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment, args.pipe,
-                              args.end_arm_speed)
+        with working("simulating the cycle"):
+            runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment, args.pipe,
+                                  args.end_arm_speed)
     else:
         h = design.hand(args.hand)
-        runs = [simulate(h, make_profile(h, profile, args.dt, ramp), args.model, friction, args.moment,
-                         pipe=args.pipe, end_arm_speed=args.end_arm_speed)]
+        with working(f"simulating hand '{h.name}'"):
+            runs = [simulate(h, make_profile(h, profile, args.dt, ramp), args.model, friction, args.moment,
+                             pipe=args.pipe, end_arm_speed=args.end_arm_speed)]
     too_fast = [r for r in runs if r.contact and r.contact.get("within_end_arm_speed") is False]
     if args.csv is not None:
         write_csv(runs, args.csv)
@@ -165,8 +172,9 @@ def run(args) -> int:
     for r in runs:
         sm = r.summary()
         print(f"{r.hand}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
-        print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm; "
-              f"returns to start: {'yes' if sm['returns_to_start'] else 'no (%+.3f mm)' % (sm['end_offset_m'] * 1e3)}")
+        back = "" if sm["returns_to_start"] is None else "; returns to start: " + (
+            "yes" if sm["returns_to_start"] else "no (%+.3f mm)" % (sm["end_offset_m"] * 1e3))
+        print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm{back}")
         print(f"  peak |force| {sm['peak_force_N']:.4g} N at t = {sm['peak_force_time_s']:.4g} s; "
               f"energy used {sm['energy_used_J']:.4g} J")
         if "peak_reactions_N" in sm:
@@ -211,13 +219,15 @@ def _run_valve(args, hand, ramp: float) -> int:
     from ..drive.run import read_command_csv
 
     if args.track is not None:
-        run = track(hand, track_profile(hand, args.track, args.dt, ramp), args.moment, args.dt)
+        with working(f"tracking {args.track} with hand '{hand.name}'"):
+            run = track(hand, track_profile(hand, args.track, args.dt, ramp), args.moment, args.dt)
     else:
         csv_file = args.valve_csv
         command = read_command_csv(csv_file) if csv_file is not None else check_command(args.valve, "--valve")
         source = f"csv:{Path(csv_file).name}" if csv_file is not None else None
-        run = simulate_valve(hand, command, args.duration, args.moment, args.dt, model=args.model,
-                             source=source, friction=not args.no_friction)
+        with working(f"running the drive of hand '{hand.name}'"):
+            run = simulate_valve(hand, command, args.duration, args.moment, args.dt, model=args.model,
+                                 source=source, friction=not args.no_friction, pipe=args.pipe)
     if args.csv is not None:
         run.write_csv(args.csv)
     if args.plot is not None:
@@ -238,6 +248,14 @@ def _run_valve(args, hand, ramp: float) -> int:
     print(f"  energy from the supply {sm['supply_energy_J']:.6g} J: mechanical work {sm['mechanical_work_J']:.6g} J, "
           f"throttling loss {sm['throttling_loss_J']:.6g} J, compression {sm['compression_energy_J']:.6g} J")
     print(f"  lowest hydraulic natural frequency {sm['lowest_natural_frequency_Hz']:.4g} Hz")
+    if "contact" in sm:
+        c = sm["contact"]
+        if c["t_contact_s"] is None:
+            print(f"  pipe {c['pipe']}: not reached (contact at s = {c['s_contact_m']:.6g} m)")
+        else:
+            print(f"  pipe {c['pipe']}: contact at s = {c['s_contact_m']:.6g} m, t = {c['t_contact_s']:.6g} s; arm speed "
+                  f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s; clamping force at the end {c['final_clamp_force_N']:.6g} N "
+                  f"(bore at {c['pressure_bore_final_Pa'] * 1e-6:.4g} MPa), peak {c['peak_clamp_force_N']:.6g} N")
     if "tracking_error_max_m" in sm:
         print(f"  tracking error: max {sm['tracking_error_max_m'] * 1e3:.4g} mm at t = "
               f"{sm['tracking_error_max_time_s']:.4g} s, rms {sm['tracking_error_rms_m'] * 1e3:.4g} mm, at the end "

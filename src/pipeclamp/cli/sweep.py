@@ -33,7 +33,6 @@ RULES = (
     ("chunk", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("plot", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("json", lambda a: a.export_design is None, "a sweep, not with --export-design"),
-    ("quiet", lambda a: a.export_design is None, "a sweep, not with --export-design"),
 )
 #: Rows printed when the results go to no file.
 SHOWN_ROWS = 20
@@ -92,7 +91,6 @@ def add_parser(sub) -> None:
                    help="write row ROW of this sweep (the same --design, --hand, --vary, --sample, --count, --seed, "
                         "--points) as a design file to --out FILE.toml instead of sweeping")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    p.add_argument("--quiet", action="store_true", help="no progress bar (there is none when stderr is not a terminal)")
 
 
 def _plan(args):
@@ -130,7 +128,7 @@ def run(args) -> int:
     design, p = _plan(args)
     from ..study.progress import ProgressBar
 
-    bar = ProgressBar(p.study.rows, enabled=not args.quiet)
+    bar = ProgressBar(p.study.rows)
     t0 = time.perf_counter()
     try:
         cols = sweep(p, args.scheduler, args.workers, args.chunk, bar)

@@ -41,7 +41,6 @@ def add_parser(sub) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="run the starting sweep on a dask.distributed scheduler")
     p.add_argument("--out", metavar="FILE.toml", help="write the best design as a design file")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def run(args) -> int:
@@ -64,7 +63,7 @@ def run(args) -> int:
     metrics = [args.objective]
     p = plan(design, args.hand, args.vary, args.sample, args.count, args.seed, metrics, args.constraint,
              args.pipes or (), args.profile, args.dt, args.ramp, args.moment, args.points, text=text, source=source)
-    bar = ProgressBar(p.study.rows, label="starting sweep", enabled=not args.quiet)
+    bar = ProgressBar(p.study.rows, label="the starting sweep")
     try:
         res = synthesize(p, args.objective, args.starts, args.scheduler, bar)
     finally:

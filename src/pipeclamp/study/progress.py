@@ -1,45 +1,25 @@
-"""A progress bar on standard error, for a terminal only (never in a pipe, a file or with --quiet)."""
+"""The progress of a study on the terminal: a bar of the designs done (:func:`pipeclamp.progress.bar`),
+shown on standard error only when it is a terminal and the command was not given ``--quiet``."""
 
 from __future__ import annotations
 
-import sys
 import threading
-import time
+
+from .. import progress
 
 
 class ProgressBar:
-    """``bar(rows)`` adds finished rows; drawn on ``stream`` when it is a terminal and ``enabled``."""
+    """``bar(rows)`` adds finished rows (from any thread); :meth:`close` ends the bar."""
 
-    def __init__(self, total: int, label: str = "sweep", stream=None, enabled: bool = True, width: int = 30):
-        self.stream = stream or sys.stderr
-        self.total = max(int(total), 1)
-        self.label = label
-        self.width = width
-        self.done = 0
-        self.start = time.monotonic()
+    def __init__(self, total: int, label: str = "sweep"):
+        self._bar = progress.bar(max(int(total), 1), label, " designs")
         self._lock = threading.Lock()
-        isatty = getattr(self.stream, "isatty", None)
-        self.on = bool(enabled and isatty is not None and isatty())
-        self._drawn = False
 
     def __call__(self, rows: int) -> None:
-        with self._lock:
-            self.done = min(self.total, self.done + int(rows))
-            if self.on:
-                self._draw()
-
-    def _draw(self) -> None:
-        frac = self.done / self.total
-        fill = int(round(frac * self.width))
-        elapsed = time.monotonic() - self.start
-        eta = elapsed / frac - elapsed if frac > 0 else float("nan")
-        text = (f"\r{self.label} [{'#' * fill}{'.' * (self.width - fill)}] {self.done:,}/{self.total:,} designs "
-                f"{elapsed:6.1f} s" + (f", {eta:5.1f} s left" if frac < 1 and eta == eta else "          "))
-        self.stream.write(text)
-        self.stream.flush()
-        self._drawn = True
+        if self._bar is not None:
+            with self._lock:
+                self._bar.update(int(rows))
 
     def close(self) -> None:
-        if self.on and self._drawn:
-            self.stream.write("\n")
-            self.stream.flush()
+        if self._bar is not None:
+            self._bar.close()
