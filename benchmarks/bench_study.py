@@ -9,6 +9,7 @@ stroke points". Figures: the best of ``REPS`` runs each, all in this one run.
 * Dask, local threads (one per core) -- the default engine;
 * Dask, local threads, one worker, against a plain loop over the same chunks in one thread: the
   Dask overhead;
+* 100,000 minimum-time moves of the C planner (n = 200 intervals), with the assembly checks;
 * the designs per second of the other metrics (natural frequency, clamp force and reach on two
   pipes) on a smaller sweep.
 """
@@ -53,6 +54,13 @@ def main() -> int:
     t_plain = best(lambda: run(study, chunk=size, plain=True))
     print(f"Dask, local threads, 1 worker              {t_dask1:7.2f} s")
     print(f"plain loop over the same chunks, 1 thread  {t_plain:7.2f} s  (Dask overhead {100 * (t_dask1 / t_plain - 1):+.1f} %)")
+    q = plan(design, "master", ["l1=0.10:0.14:100", "l2=0.18:0.22:100", "m_rod=3:7:10"], metrics=["min_time"],
+             intervals=200)
+    run(q.study)
+    t = best(lambda: run(q.study))
+    t1 = best(lambda: run(q.study, plain=True), reps=1)
+    print(f"minimum-time moves (the C planner, n = 200), {q.study.rows:,} designs: {t:6.2f} s "
+          f"({q.study.rows / t:,.0f} solves/s; a plain loop, one thread: {t1:.2f} s)")
     q = plan(design, "master", ["l1=0.10:0.14:20", "l2=0.18:0.22:50"], metrics=["natural_frequency"])
     t = best(lambda: run(q.study))
     print(f"natural frequency (401 points + golden section), {q.study.rows:,} designs: {t:6.2f} s "

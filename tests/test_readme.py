@@ -24,18 +24,30 @@ def _variants(line: str) -> list[str]:
     return out
 
 
-def readme_commands() -> list[str]:
+def readme_blocks() -> list[list[str]]:
     text = (ROOT / "README.md").read_text()
-    cmds = []
+    blocks = []
     for block in re.findall(r"```(?:sh|bash)\n(.*?)```", text, re.S):
+        cmds = []
         for line in block.splitlines():
             line = line.split("#")[0].strip()
             if line.startswith("pipeclamp ") and not line.startswith(SKIP):
                 cmds += _variants(line)
-    return cmds
+        blocks.append(cmds)
+    return blocks
 
 
-COMMANDS = readme_commands()
+def _before(block: list[str], command: str) -> list[str]:
+    """The commands before ``command`` in its block that write (``--out FILE``) a file it reads: a block
+    may show a pipeline (a sweep's results, then their Pareto front)."""
+    words = set(shlex.split(command)[1:])
+    earlier = block[: block.index(command)]
+    return [c for c in earlier if set(re.findall(r"--out (\S+)", c)) & words]
+
+
+BLOCKS = readme_blocks()
+COMMANDS = [c for b in BLOCKS for c in b]
+PREREQUISITES = {c: _before(b, c) for b in BLOCKS for c in b}
 
 
 def test_the_readme_shows_commands():
@@ -48,13 +60,14 @@ def test_readme_command_runs(command, tmp_path, monkeypatch):
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "u.csv").write_text("t,u\n0,0\n0.05,0.6\n0.4,0.6\n0.45,-0.4\n0.8,-0.4\n")
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
-        try:
-            code = main(shlex.split(command)[1:])
-        except SystemExit as exc:
-            code = exc.code
-    assert code == 0, f"{command}: exit {code}: {err.getvalue()}"
+    for cmd in [*PREREQUISITES[command], command]:
+        out, err = io.StringIO(), io.StringIO()
+        with redirect_stdout(out), redirect_stderr(err):
+            try:
+                code = main(shlex.split(cmd)[1:])
+            except SystemExit as exc:
+                code = exc.code
+        assert code == 0, f"{cmd}: exit {code}: {err.getvalue()}"
     assert "Traceback" not in err.getvalue()
     for name in re.findall(r"--(?:plot|csv|chart) (\S+)", command):
         assert (tmp_path / name).stat().st_size > 0, name

@@ -38,11 +38,11 @@ def _exported(design, p, cols, i):
 STUDIES = [
     # hand, vary, metrics (invalid rows: no closure, claws that do not close, J1 < m1 c1^2, rod >= bore)
     ("master", ["l1=0.09:0.15:4", "l2=0.12:0.24:4", "l3=0.03:0.09:3"],
-     ["swing", "min_transmission_angle", "peak_force", "natural_frequency", "clamp_force", "reach"]),
+     ["swing", "min_transmission_angle", "peak_force", "natural_frequency", "clamp_force", "reach", "min_time"]),
     ("positioning", ["stroke.0=0.18:0.22:3", "claw.radius=0.0:0.04:3", "cylinder.rod=0.03:0.07:3"],
-     ["swing", "min_transmission_angle", "clamp_force", "reach", "natural_frequency"]),
+     ["swing", "min_transmission_angle", "clamp_force", "reach", "natural_frequency", "min_time"]),
     ("adjusting", ["l1=0.10:0.18:4", "J1=0.03:0.07:3", "pipe_center.0=0.14:0.19:3"],
-     ["swing", "min_transmission_angle", "peak_force", "clamp_force", "reach", "natural_frequency"]),
+     ["swing", "min_transmission_angle", "peak_force", "clamp_force", "reach", "natural_frequency", "min_time"]),
 ]
 
 
@@ -85,6 +85,8 @@ def test_every_metric_of_a_row_equals_the_api_on_its_design_file(design, study):
                 assert np.isnan(got) and pipe in cols["notes"][i]
                 continue
             assert _rel(got, ref) < REL
+        move = h.optimize("time")  # pipeclamp optimize HAND: the compiled planner, its default limits and intervals
+        assert move.status == "optimal" and _rel(cols["min_time_s"][i], move.duration) < 1e-6
         if "peak_force_N" in cols:
             run = simulate(h, make_profile(h, "table1-smooth", dt=2e-3)).summary()
             assert _rel(cols["peak_force_N"][i], run["peak_force_N"]) < REL
@@ -129,7 +131,8 @@ def test_cli_export_design_then_eval_clamp_and_hands(tmp_path, design):
     import sys
 
     args = ["sweep", "--hand", "master", "--vary", "l1=0.10:0.14:3", "--vary", "l2=0.18:0.22:3"]
-    p = plan(design, "master", ["l1=0.10:0.14:3", "l2=0.18:0.22:3"], metrics=["swing", "clamp_force"], pipes="5in")
+    p = plan(design, "master", ["l1=0.10:0.14:3", "l2=0.18:0.22:3"], metrics=["swing", "clamp_force", "min_time"],
+             pipes="5in")
     cols = sweep(p)
     out = tmp_path / "row.toml"
 
@@ -144,6 +147,8 @@ def test_cli_export_design_then_eval_clamp_and_hands(tmp_path, design):
     assert _rel(cols["swing_deg"][5], m["swing_deg"]) < 1e-13
     clamp = json.loads(cli("clamp", "master", "--pipe", "5in", "--design", str(out), "--json"))
     assert _rel(cols["clamp_force_N[5in]"][5], clamp["clamp_force"]) < REL
+    opt = json.loads(cli("optimize", "master", "--design", str(out), "--json"))
+    assert _rel(cols["min_time_s"][5], opt["duration"]) < 1e-6
     h = pipeclamp.load_design(out).hand("master")
     ends = [json.loads(cli("eval", "master", "--s", repr(s), "--design", str(out), "--json"))["phi1"] for s in h.stroke]
     assert _rel(cols["swing_deg"][5], abs(math.degrees(ends[1] - ends[0]))) < REL
@@ -397,3 +402,22 @@ def test_a_design_with_a_loop_type_of_its_own(design):
         q = quality(h, 2001).transmission_angle
         assert cols["min_transmission_angle_deg"][i] <= q.min() + 1e-9 and cols["min_transmission_angle_deg"][i] >= \
             q.min() - 1e-5
+
+
+def test_synthesis_of_the_minimum_time(design):
+    """Geometry and move together: a low supply pressure and a large pump flow make the move
+    force-limited, so the arm's geometry sets its inertia and the time."""
+    from pipeclamp.study.synthesize import synthesize
+
+    fixed = ["pump_flow=0.1:0.1:1", "hydraulics.supply_pressure=2e5:2e5:1"]
+    p = plan(design, "master", ["l1=0.10:0.14:3", "l2=0.18:0.22:3", *fixed], metrics=["min_time"],
+             constraints=["swing >= 20"])
+    res = synthesize(p, "min_time", starts=2)
+    assert res.value < res.sweep_value
+    fine = sweep(plan(design, "master", ["l1=0.10:0.14:41", "l2=0.18:0.22:41", *fixed], metrics=["min_time"],
+                      constraints=["swing >= 20"]))
+    assert res.value <= np.nanmin(np.where(fine["feasible"], fine["min_time_s"], np.nan))
+    fields = hand_fields(design, "master")
+    values = {name: float(res.columns[f.column]) for name, f in fields.items() if f.column in res.columns}
+    h = row_design(design, "master", fields, values).hand("master")
+    assert _rel(h.optimize("time").duration, res.value) < 1e-6

@@ -92,7 +92,8 @@ def test_synthesize_cli(tmp_path):
     (["--vary", "l1=0.1:0.2:3", "--constraint", "bogus > 1"], "not a metric of this sweep"),
     (["--vary", "l1=0.1:0.2:3", "--metric", "clamp_force"], "give the pipe sizes"),
     (["--vary", "l1=0.1:0.2:3", "--pipes", "9in"], "--pipes:"),
-    (["--vary", "l1=0.1:0.2:3", "--metric", "min_time"], "min_time: not available"),
+    (["--vary", "l1=0.1:0.2:3", "--metric", "min_time", "--intervals", "1"], "--intervals: must be a whole number"),
+    (["--vary", "l1=0.1:0.2:3", "--intervals", "50"], "--intervals: only with --metric min_time"),
     (["--vary", "l1=0.1:0.2:3", "--points", "1"], "--points: must be an integer from 2"),
     (["--vary", "l1=0.1:0.2:3", "--dt", "0.01"], "--dt: only with --profile"),
     (["--vary", "l1=0.1:0.2:3", "--profile", "table1", "--dt", "1e-9"], "time steps"),
@@ -142,7 +143,8 @@ def test_pareto_refuses_a_damaged_file_and_unknown_objectives(tmp_path, capsys):
     (["--objective", "swing"], "give the fields to vary"),
     (["--objective", "swing", "--vary", "l1=0.1:0.14:3", "--constraint", "swing > 20 or swing < 10"],
      "only comparisons"),
-    (["--objective", "min_time", "--vary", "l1=0.1:0.14:3"], "min_time: not available"),
+    (["--objective", "peak_force", "--vary", "l1=0.1:0.14:3", "--vary", "table1.extend_time=3:3.2:2"],
+     "peak_force needs a fixed profile"),
     (["--objective", "swing", "--vary", "l1=0.1:0.14:3", "--starts", "0"], "--starts: must be 1 to 100"),
 ])
 def test_hostile_synthesize_arguments(args, message, capsys):

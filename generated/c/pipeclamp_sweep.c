@@ -309,6 +309,35 @@ int pipeclamp_eq1_sweep_omega_h(size_t n, const double *params, size_t params_ld
   return PIPECLAMP_OK;
 }
 
+int pipeclamp_eq1_sweep_min_time(size_t n, const double *params, size_t params_ld, const double *stroke,
+    size_t stroke_ld, const double *limits, size_t limits_ld, size_t intervals, double *work, double *duration,
+    int *code) {
+  size_t i, m = intervals + 1;
+  if ((n && (!params || !stroke || !limits || !work || !duration || !code)) || params_ld < PIPECLAMP_EQ1_N_PARAMS ||
+      stroke_ld < 2 || limits_ld < PIPECLAMP_SWEEP_N_LIMITS || intervals < 1) {
+    return PIPECLAMP_E_PARAM;
+  }
+  for (i = 0; i < n; ++i) {
+    const double *q = limits + i * limits_ld;
+    pipeclamp_limits lim;
+    double d = NAN;
+    int rc;
+    lim.force_max = q[PIPECLAMP_SWEEP_LIMIT_FORCE_MAX];
+    lim.force_min = q[PIPECLAMP_SWEEP_LIMIT_FORCE_MIN];
+    lim.speed_max = q[PIPECLAMP_SWEEP_LIMIT_SPEED_MAX];
+    lim.speed_min = q[PIPECLAMP_SWEEP_LIMIT_SPEED_MIN];
+    lim.accel_max = q[PIPECLAMP_SWEEP_LIMIT_ACCEL_MAX];
+    lim.moment = q[PIPECLAMP_SWEEP_LIMIT_MOMENT];
+    lim.start_speed = 0.0;
+    lim.end_speed = 0.0;
+    rc = pipeclamp_eq1_min_time_parametric(params + i * params_ld, stroke[i * stroke_ld],
+        stroke[i * stroke_ld + 1], &lim, intervals, &d, work, work + m, work + 2 * m, NULL, NULL);
+    code[i] = rc;
+    duration[i] = rc == PIPECLAMP_OK ? d : NAN;
+  }
+  return PIPECLAMP_OK;
+}
+
 /* ---- loop type "eq3": design sweeps ---- */
 static int pipeclamp_eq3_sweep_check(const double *params) {
   int i;
@@ -602,6 +631,35 @@ int pipeclamp_eq3_sweep_omega_h(size_t n, const double *params, size_t params_ld
     }
     omega_min[i] = best;
     s_at[i] = best_s;
+  }
+  return PIPECLAMP_OK;
+}
+
+int pipeclamp_eq3_sweep_min_time(size_t n, const double *params, size_t params_ld, const double *stroke,
+    size_t stroke_ld, const double *limits, size_t limits_ld, size_t intervals, double *work, double *duration,
+    int *code) {
+  size_t i, m = intervals + 1;
+  if ((n && (!params || !stroke || !limits || !work || !duration || !code)) || params_ld < PIPECLAMP_EQ3_N_PARAMS ||
+      stroke_ld < 2 || limits_ld < PIPECLAMP_SWEEP_N_LIMITS || intervals < 1) {
+    return PIPECLAMP_E_PARAM;
+  }
+  for (i = 0; i < n; ++i) {
+    const double *q = limits + i * limits_ld;
+    pipeclamp_limits lim;
+    double d = NAN;
+    int rc;
+    lim.force_max = q[PIPECLAMP_SWEEP_LIMIT_FORCE_MAX];
+    lim.force_min = q[PIPECLAMP_SWEEP_LIMIT_FORCE_MIN];
+    lim.speed_max = q[PIPECLAMP_SWEEP_LIMIT_SPEED_MAX];
+    lim.speed_min = q[PIPECLAMP_SWEEP_LIMIT_SPEED_MIN];
+    lim.accel_max = q[PIPECLAMP_SWEEP_LIMIT_ACCEL_MAX];
+    lim.moment = q[PIPECLAMP_SWEEP_LIMIT_MOMENT];
+    lim.start_speed = 0.0;
+    lim.end_speed = 0.0;
+    rc = pipeclamp_eq3_min_time_parametric(params + i * params_ld, stroke[i * stroke_ld],
+        stroke[i * stroke_ld + 1], &lim, intervals, &d, work, work + m, work + 2 * m, NULL, NULL);
+    code[i] = rc;
+    duration[i] = rc == PIPECLAMP_OK ? d : NAN;
   }
   return PIPECLAMP_OK;
 }

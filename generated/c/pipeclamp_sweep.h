@@ -88,6 +88,19 @@
  * between the points beside it. params are drive parameter rows (pipeclamp_drive.h:
  * PIPECLAMP_<LOOP>_DRIVE_N_PARAMS, the stroke among them); NaN for a design whose parameters
  * pipeclamp_<loop>_drive_omega_h refuses. Returns PIPECLAMP_OK or PIPECLAMP_E_PARAM.
+ *
+ * pipeclamp_<loop>_sweep_min_time(n, params, params_ld, stroke, stroke_ld, limits, limits_ld,
+ * intervals, work, duration, code): the minimum-time move of each design over its whole stroke,
+ * s_min to s_max from rest to rest, by pipeclamp_<loop>_min_time_parametric (pipeclamp.h) with
+ * `intervals` intervals:
+ *   limits     design i's limits[i * limits_ld + k], limits_ld >= PIPECLAMP_SWEEP_N_LIMITS, k:
+ *              PIPECLAMP_SWEEP_LIMIT_FORCE_MAX, _FORCE_MIN (N), _SPEED_MAX, _SPEED_MIN (m/s),
+ *              _ACCEL_MAX (m/s^2, INFINITY for none), _MOMENT (N*m per arm), as pipeclamp_limits has them
+ *   work       3 * (intervals + 1) doubles of workspace (the planner's arrays t, s, sdot)
+ *   duration   out, n: the move's duration, s; NaN where the planner refuses the design
+ *   code       out, n: the planner's return code for each design (PIPECLAMP_OK,
+ *              PIPECLAMP_E_INFEASIBLE where the limits cannot make the move, ...)
+ * Returns PIPECLAMP_OK or PIPECLAMP_E_PARAM (an argument out of its range: nothing written).
  */
 #ifndef PIPECLAMP_SWEEP_H
 #define PIPECLAMP_SWEEP_H
@@ -127,6 +140,14 @@ extern "C" {
 #define PIPECLAMP_SWEEP_GOLDEN 60
 /* grid points of the lowest natural frequency in pipeclamp.drive */
 #define PIPECLAMP_SWEEP_OMEGA_GRID 401
+/* the limits of pipeclamp_<loop>_sweep_min_time per design, in this order */
+#define PIPECLAMP_SWEEP_N_LIMITS 6
+#define PIPECLAMP_SWEEP_LIMIT_FORCE_MAX 0
+#define PIPECLAMP_SWEEP_LIMIT_FORCE_MIN 1
+#define PIPECLAMP_SWEEP_LIMIT_SPEED_MAX 2
+#define PIPECLAMP_SWEEP_LIMIT_SPEED_MIN 3
+#define PIPECLAMP_SWEEP_LIMIT_ACCEL_MAX 4
+#define PIPECLAMP_SWEEP_LIMIT_MOMENT 5
 
 /* ---- loop type "eq1": design sweeps (see above) ---- */
 int pipeclamp_eq1_sweep(size_t n, const double *params, size_t params_ld, const double *stroke,
@@ -139,6 +160,10 @@ int pipeclamp_eq1_sweep_points(size_t n, const double *params, size_t params_ld,
 int pipeclamp_eq1_sweep_omega_h(size_t n, const double *params, size_t params_ld, size_t n_grid,
     double *omega_min, double *s_at);
 
+int pipeclamp_eq1_sweep_min_time(size_t n, const double *params, size_t params_ld, const double *stroke,
+    size_t stroke_ld, const double *limits, size_t limits_ld, size_t intervals, double *work, double *duration,
+    int *code);
+
 /* ---- loop type "eq3": design sweeps (see above) ---- */
 int pipeclamp_eq3_sweep(size_t n, const double *params, size_t params_ld, const double *stroke,
     size_t stroke_ld, size_t n_grid, const double *profile, const size_t *profile_start, size_t n_profiles,
@@ -149,6 +174,10 @@ int pipeclamp_eq3_sweep_points(size_t n, const double *params, size_t params_ld,
 
 int pipeclamp_eq3_sweep_omega_h(size_t n, const double *params, size_t params_ld, size_t n_grid,
     double *omega_min, double *s_at);
+
+int pipeclamp_eq3_sweep_min_time(size_t n, const double *params, size_t params_ld, const double *stroke,
+    size_t stroke_ld, const double *limits, size_t limits_ld, size_t intervals, double *work, double *duration,
+    int *code);
 
 #ifdef __cplusplus
 }

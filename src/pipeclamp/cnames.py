@@ -38,7 +38,7 @@ FMU_PREFIXES = ("fmu", "FMU", "fmi2", "fmi3")
 DRIVE_ROLES = ("rhs", "jacobian", "step", "init", "feedforward", "omega_h")
 #: The functions of the design sweep's batch entries per loop type, ``pipeclamp_<loop>_sweep<role>``
 #: (the public ones first, then the file's static helpers).
-SWEEP_ROLES = ("", "_points", "_omega_h", "_check", "_at", "_force", "_angle", "_phi1", "_factor_min", "_one", "_omega")
+SWEEP_ROLES = ("", "_points", "_omega_h", "_min_time", "_check", "_at", "_force", "_angle", "_phi1", "_factor_min", "_one", "_omega")
 #: Identifiers of the library that depend on no name of the design.
 FIXED = (
     "PIPECLAMP_H", "PIPECLAMP_KERNELS_H", "PIPECLAMP_OK", "PIPECLAMP_E_NOT_FINITE", "PIPECLAMP_E_STROKE",

@@ -33,6 +33,8 @@ RULES = (
     ("chunk", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("plot", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("json", lambda a: a.export_design is None, "a sweep, not with --export-design"),
+    ("intervals", lambda a: "min_time" in (a.metric or []) or any("min_time" in c for c in a.constraint or []),
+     "--metric min_time"),
 )
 #: Rows printed when the results go to no file.
 SHOWN_ROWS = 20
@@ -76,6 +78,9 @@ def add_parser(sub) -> None:
     p.add_argument("--points", type=int, default=101, metavar="N",
                    help="points of the stroke grid per design (default 101): dead points, dphi1/ds and the transmission "
                         "angle are checked on it (the closure exactly)")
+    p.add_argument("--intervals", type=int, default=100, metavar="N",
+                   help="intervals of the minimum-time move over the stroke for min_time (default 100, as pipeclamp "
+                        "optimize)")
     p.add_argument("--out", metavar="FILE",
                    help="write the results to FILE.parquet or FILE.csv (units in the column names, the design file and "
                         "the arguments in the metadata); with --export-design: the design file FILE.toml")
@@ -100,7 +105,7 @@ def _plan(args):
     text, source = design_text(design, args.design)
     return design, plan(design, args.hand, args.vary, args.sample, args.count, args.seed, args.metric,
                         args.constraint, args.pipes or (), args.profile, args.dt, args.ramp, args.moment, args.points,
-                        text=text, source=source)
+                        text=text, source=source, intervals=args.intervals)
 
 
 def run(args) -> int:
@@ -171,6 +176,8 @@ def command_line(args) -> list[str]:
         out += ["--profile", args.profile or "table1-smooth", f"--dt={args.dt!r}", f"--ramp={args.ramp!r}",
                 f"--moment={args.moment!r}"]
     out += ["--points", str(args.points)]
+    if "intervals" in args.given:
+        out += ["--intervals", str(args.intervals)]
     return out
 
 

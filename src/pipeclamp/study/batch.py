@@ -60,8 +60,12 @@ class LoopBatch:
                                 _pint, _pdbl, _size]
         self._points.argtypes = [_size, _pdbl, _size, _size, _pdbl, _size, _pdbl, _pdbl, _pdbl]
         self._omega.argtypes = [_size, _pdbl, _size, _size, _pdbl, _pdbl]
-        for f in (self._sweep, self._points, self._omega):
-            f.restype = ctypes.c_int
+        self._min_time = getattr(lib, f"pipeclamp_{name}_sweep_min_time", None)
+        for f in (self._sweep, self._points, self._omega, self._min_time):
+            if f is not None:
+                f.restype = ctypes.c_int
+        if self._min_time is not None:
+            self._min_time.argtypes = [_size, _pdbl, _size, _pdbl, _size, _pdbl, _size, _size, _pdbl, _pdbl, _pint]
 
     def sweep(self, params: np.ndarray, stroke: np.ndarray, n_grid: int, profiles=(), profile_of=None,
               moment: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -108,6 +112,28 @@ class LoopBatch:
         if rc:
             raise GeneratedCodeError(f"pipeclamp_{self.loop}_sweep_omega_h refused its arguments (code {rc})")
         return w, at
+
+
+    def min_time(self, params: np.ndarray, stroke: np.ndarray, limits: np.ndarray, intervals: int) -> tuple[np.ndarray,
+                                                                                                           np.ndarray]:
+        """(durations (s, NaN where refused), the planner's return codes) of the minimum-time moves over
+        each design's whole stroke, rest to rest; ``limits`` (n x 6): force_max, force_min (N),
+        speed_max, speed_min (m/s), accel_max (m/s^2, inf for none), moment (N*m)."""
+        if self._min_time is None:
+            raise GeneratedCodeError(f"the C library of loop '{self.loop}' has no minimum-time planner: regenerate "
+                                     "(`pipeclamp derive`)")
+        params = np.ascontiguousarray(params, dtype=float)
+        stroke = np.ascontiguousarray(stroke, dtype=float)
+        limits = np.ascontiguousarray(limits, dtype=float)
+        n = params.shape[0]
+        work = np.empty(3 * (intervals + 1))
+        duration = np.empty(n)
+        code = np.zeros(n, dtype=np.intc)
+        rc = self._min_time(n, _ptr(params), self.n_params, _ptr(stroke), 2, _ptr(limits), limits.shape[1], intervals,
+                            _ptr(work), _ptr(duration), _ptr(code, _pint))
+        if rc:
+            raise GeneratedCodeError(f"pipeclamp_{self.loop}_sweep_min_time refused its arguments (code {rc})")
+        return duration, code
 
 
 _BATCHES: dict[str, LoopBatch] = {}

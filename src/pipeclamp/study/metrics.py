@@ -18,7 +18,10 @@ Every metric is a column (or a few) of the results, its SI unit in the column's 
 * ``reach`` (``reach_od_min_m``, ``reach_od_max_m``): the outside diameters the claws clamp;
 * ``natural_frequency`` (``_Hz``, and ``_at_m``): the lowest hydraulic natural frequency over the
   stroke, as ``hand.lowest_natural_frequency()`` finds it;
-* ``min_time`` (``_s``): the minimum-time move over the whole stroke by the C planner.
+* ``min_time`` (``_s``): the minimum-time rest-to-rest move over the whole stroke (extending) under
+  the design's default limits (force from the supply and return pressures, speed from the pump
+  flow) by the C planner (``pipeclamp_<loop>_min_time_parametric``, ``--intervals``, default 100),
+  as ``pipeclamp optimize HAND`` gives it.
 
 A metric a row does not have (the row does not assemble, a pipe is out of reach, the profile
 leaves the stroke) is missing (NaN in memory, null in Parquet, empty in CSV), and ``notes`` says
@@ -45,12 +48,14 @@ METRICS = {
     "swing": ("deg", "|phi1(s_max) - phi1(s_min)|"),
     "min_transmission_angle": ("deg", "least transmission angle over the stroke, folded into [0, 90] deg"),
     "peak_force": ("N", "largest |cylinder force| over the --profile samples"),
-    "min_time": ("s", "minimum-time move over the stroke (the C planner)"),
+    "min_time": ("s", "minimum-time move over the whole stroke, rest to rest (the C planner)"),
     "clamp_force": ("N", "least static clamping force over --pipes at the supply pressure"),
     "reach": ("m", "the outside diameters the claws clamp (od_min, od_max)"),
     "natural_frequency": ("Hz", "lowest hydraulic natural frequency over the stroke"),
 }
 PROFILES = ("table1", "table1-smooth", "table1-smooth5")
+#: Intervals of the minimum-time move over the stroke (pipeclamp optimize's default).
+INTERVALS = 100
 #: The metrics computed when none are asked for (peak_force with --profile, clamp_force and reach with --pipes).
 DEFAULT = ("swing", "min_transmission_angle")
 
@@ -86,7 +91,7 @@ class Options:
     ramp: float = 0.05
     moment: float = 0.0
     pipes: tuple = ()
-    intervals: int = 200
+    intervals: int = INTERVALS
 
 
 class _Profiles:
@@ -133,17 +138,56 @@ class _Profiles:
         return profiles, np.where(of >= 0, of, 0)
 
 
-MIN_TIME_MISSING = ("--metric min_time: not available yet: it needs the C minimum-time planner "
-                    "(pipeclamp_<loop>_min_time_parametric), which this build's C library does not have")
+#: The planner's code where the limits cannot make the move (pipeclamp.h, PIPECLAMP_E_INFEASIBLE).
+E_INFEASIBLE = -7
 
 
 def check_min_time(design, hand: str, intervals: int) -> None:
-    """InputError (one line) unless the C library has the minimum-time planner for ``hand``'s loop."""
-    raise InputError(MIN_TIME_MISSING)
+    """InputError (one line) unless ``hand`` can have a minimum-time metric: a pump flow (or Table 1 to
+    infer it from) and ``intervals`` from 2 to 20,000."""
+    h = design.hand(hand)
+    if isinstance(intervals, bool) or not isinstance(intervals, int) or not 2 <= intervals <= 20_000:
+        raise InputError(f"--intervals: must be a whole number from 2 to 20000, got {intervals!r}")
+    if h.flow is None:
+        raise InputError(f"--metric min_time: hand '{hand}' has no pump_flow and no table1 to infer it from; give "
+                         "pump_flow (m^3/s) in the design")
+    if h.hydraulics is None:
+        raise InputError(f"--metric min_time: hand '{hand}' has no hydraulics for the force limits")
 
 
-def _planner_times(rows, opts, valid):
-    raise InputError(MIN_TIME_MISSING)
+def limits_of(rows) -> np.ndarray:
+    """The default limits of ``pipeclamp optimize`` for each row (n x 6: force_max, force_min in N,
+    speed_max, speed_min in m/s, accel_max (none: inf), moment 0): the supply and return pressures on
+    the bore and annulus; the pump flow (the design's ``pump_flow``, else Table 1's extend speed times
+    the bore area) over them."""
+    cyl = rows.drive_hand().cylinder
+    ps, pr = rows["hydraulics.supply_pressure"], rows["hydraulics.return_pressure"]
+    a_b, a_a = cyl.bore_area, cyl.annulus_area
+    if rows.hand.pump_flow is not None or "pump_flow" in rows.varied:
+        q = rows["pump_flow"]
+    else:
+        q = rows["table1.extend_speed"] * a_b
+    n = rows.n
+    return np.column_stack([ps * a_b - pr * a_a, -(ps * a_a - pr * a_b), q / a_b, -q / a_a, np.full(n, np.inf),
+                            np.zeros(n)])
+
+
+def _planner_times(rows, opts, valid, note):
+    n = rows.n
+    out = np.full(n, np.nan)
+    idx = np.nonzero(valid)[0]
+    if not idx.size:
+        return out
+    stroke = np.column_stack([rows["stroke.0"], rows["stroke.1"]])[idx]
+    d, code = rows.batch.min_time(rows.params[idx], stroke, limits_of(rows)[idx], opts.intervals)
+    out[idx] = d
+    bad = np.zeros(n, dtype=bool)
+    bad[idx] = code == E_INFEASIBLE
+    note(bad, "min_time: the limits cannot make the move")
+    other = np.zeros(n, dtype=bool)
+    other[idx] = (code != 0) & (code != E_INFEASIBLE)
+    note(other, "min_time: the planner refused the move")
+    return out
 
 
 def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options) -> dict[str, np.ndarray]:
@@ -188,7 +232,7 @@ def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options
     if "clamp_force" in opts.metrics or "reach" in opts.metrics:
         _claws(rows, opts, valid, out, note)
     if "min_time" in opts.metrics:
-        out["min_time_s"] = _planner_times(rows, opts, valid)
+        out["min_time_s"] = _planner_times(rows, opts, valid, note)
     out["notes"] = notes
     return out
 

@@ -82,7 +82,7 @@ def _cell(x) -> str:
     return str(x)
 
 
-def read(path, option: str = "results") -> tuple[dict[str, np.ndarray], dict]:
+def read(path, option: str = "the results file") -> tuple[dict[str, np.ndarray], dict]:
     """(columns, metadata) of a results file written by :func:`write`."""
     suffix = check_path(path, option)
     p = Path(path)

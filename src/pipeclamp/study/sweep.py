@@ -20,7 +20,7 @@ from ..errors import InputError, shown
 from .constraints import Constraint
 from .engine import Study, run
 from .fields import hand_fields
-from .metrics import DEFAULT, METRICS, PROFILES, Options, metric_columns
+from .metrics import DEFAULT, INTERVALS, METRICS, PROFILES, Options, metric_columns
 from .space import make_space
 
 #: The most point evaluations (stroke grid, profile samples, contact grids, natural frequency, planner
@@ -62,7 +62,7 @@ def design_text(design: Design | None, path=None) -> tuple[str, str]:
 def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | None = None, seed: int = 0,
          metrics=(), constraints=(), pipes=(), profile: str | None = None, dt: float = 1e-3, ramp: float = 0.05,
          moment: float = 0.0, points: int = 101, text: str | None = None, source: str | None = None,
-         intervals: int = 200) -> Plan:
+         intervals: int = INTERVALS) -> Plan:
     """Check the arguments of a sweep of hand ``hand`` of ``design`` (see :func:`sweep`); InputError
     (one line) for anything out of range."""
     h = design.hand(hand)
@@ -240,5 +240,6 @@ def metadata(p: Plan, arguments: list[str] | None = None) -> dict:
         "ramp": o.ramp,
         "moment": o.moment,
         "points": o.points,
+        "intervals": o.intervals,
         "units": p.units,
     }

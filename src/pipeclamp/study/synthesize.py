@@ -34,7 +34,7 @@ import numpy as np
 from ..contact import features, linkage
 from ..design import Cylinder, Hydraulics, Valve
 from ..drive.parameters import drive_values
-from ..errors import InputError, InfeasibleError, shown
+from ..errors import InfeasibleError, InputError, PipeclampError, shown
 from ..functions import drive_functions, loop_functions
 from .constraints import Constraint
 from .engine import study_design
@@ -51,7 +51,8 @@ SINGULAR = 1e-6
 MARGIN = 1e-9
 #: The result columns the problem can write, and their metrics.
 _COLUMN_METRICS = {"swing_deg": "swing", "min_transmission_angle_deg": "min_transmission_angle",
-                   "peak_force_N": "peak_force", "natural_frequency_Hz": "natural_frequency", "clamp_force_N": "clamp_force"}
+                   "peak_force_N": "peak_force", "natural_frequency_Hz": "natural_frequency", "clamp_force_N": "clamp_force",
+                   "min_time_s": "min_time"}
 #: Fields whose change alters a Table 1 profile's samples: not unknowns of a peak_force problem.
 PROFILE_FIELDS = ("table1.", "stroke.1")
 
@@ -76,8 +77,10 @@ class Synthesis:
 class _Sym:
     """The fields of one design as CasADi expressions of the unknowns ``x`` (the varied fields)."""
 
-    def __init__(self, rows, names, x, fixed):
+    def __init__(self, rows, names, x, fixed, varied=()):
         self.rows, self.names, self.x, self.fixed = rows, list(names), x, fixed
+        #: every varied field (the unknowns and those of a one-value range)
+        self.varied = set(names) | set(varied)
 
     def __getitem__(self, name):
         if name in self.names:
@@ -114,7 +117,7 @@ def _drive_params(sym: _Sym, keys, branch):
     hyd = Hydraulics(*(sym[f"hydraulics.{k}"] for k in ("supply_pressure", "return_pressure", "bulk_modulus",
                                                          "relief_pressure", "oil_density")))
     hand = sym.rows.hand
-    pump = None if hand.pump_flow is None and "pump_flow" not in sym.names else sym["pump_flow"]
+    pump = None if hand.pump_flow is None and "pump_flow" not in sym.varied else sym["pump_flow"]
     from types import SimpleNamespace
 
     own = drive_values(SimpleNamespace(name=hand.name, hydraulics=hyd, cylinder=cyl, valve=valve, pump_flow=pump,
@@ -133,22 +136,20 @@ def _drive_params(sym: _Sym, keys, branch):
 def _objective_metric(objective: str) -> str:
     if objective not in OBJECTIVES:
         raise InputError(f"--objective: must be one of {', '.join(OBJECTIVES)}, got {shown(objective)}")
-    if objective == "min_time":
-        from .metrics import MIN_TIME_MISSING
-
-        raise InputError(MIN_TIME_MISSING.replace("--metric", "--objective"))
     return objective
 
 
 class _Problem:
     """The NLP of one start (module docstring)."""
 
-    def __init__(self, plan, rows, start_values: dict, objective: str, constraints, contacts: dict):
+    def __init__(self, plan, rows, start_values: dict, objective: str, constraints, contacts: dict, move=None):
         study = plan.study
         self._start_contacts = contacts
+        self._start_move = move
         self.plan, self.rows = plan, rows
         hand = rows.hand
-        self.axes = study.space.axes
+        self.constant = {a.name: a.low for a in study.space.axes if not a.high > a.low}  # a range of one value
+        self.axes = [a for a in study.space.axes if a.high > a.low]
         self.names = [a.name for a in self.axes]
         fixed = {name: float(rows[name][0]) for name in rows.fields}
         fixed.update({k: float(v) for k, v in start_values.items()})
@@ -157,7 +158,7 @@ class _Problem:
         self.lo, self.hi = lo, hi
         u = ca.MX.sym("u", len(self.names))
         x = lo + u * (hi - lo)
-        sym = _Sym(rows, self.names, x, fixed)
+        sym = _Sym(rows, self.names, x, fixed, self.constant)
         self.u = u
         fns = loop_functions(hand.loop)
         branch = float(rows.branch[0])
@@ -211,6 +212,8 @@ class _Problem:
                 dp, _ = _drive_params(sym, dfn.params, branch)
                 w = dfn.omega_h.map(n)(s=s_grid, params=ca.repmat(dp, 1, n))["omega_h"] / (2 * math.pi)
                 e = ("min", w)
+            elif name == "min_time":
+                e = self._min_time(sym, fns, p, add, extra_x, extra_lo, extra_hi, extra_0)
             elif name == "clamp_force":
                 e = ("min", self._clamp(sym, fns, p, branch, col, add, extra_x, extra_lo, extra_hi, extra_0))
             else:
@@ -283,6 +286,47 @@ class _Problem:
         self.nlp = {"x": self.w, "f": obj, "g": ca.vertcat(*g)}
         self.lbg, self.ubg = lbg, ubg
 
+    def _min_time(self, sym, fns, p, add, extra_x, extra_lo, extra_hi, extra_0):
+        """The minimum-time move over the stroke as part of the problem: the speed squared x_k at the
+        planner's nodes (cosine-clustered, rest at both ends) unknowns, constant acceleration per
+        interval, the force limits at both ends of every interval and the speed limit at every node
+        (the planner's discretization, :mod:`pipeclamp.optimize.planner`); the duration
+        sum 2 h_k / (sqrt(x_k) + sqrt(x_k+1))."""
+        n = self.plan.study.options.intervals
+        move = self._start_move
+        if move is None:
+            raise InputError("synthesize: the start design has no minimum-time move")
+        xi = (1.0 - np.cos(np.pi * np.arange(n + 1) / n)) / 2.0
+        s0, s1 = sym["stroke.0"], sym["stroke.1"]
+        nodes = s0 + (s1 - s0) * ca.DM(xi).T
+        h = (s1 - s0) * ca.DM(np.diff(xi)).T
+        x = ca.MX.sym("speed2", n - 1)
+        x0 = np.maximum(np.asarray(move["sdot"], dtype=float)[1:-1] ** 2, 1e-12)
+        scale = float(np.max(x0))
+        extra_x.append(x), extra_lo.extend([0.0] * (n - 1)), extra_hi.extend([ca.inf] * (n - 1))
+        extra_0.extend(list(x0))
+        X = ca.vertcat(0, x, 0).T
+        v = ca.sqrt(X)
+        acc = (X[1:] - X[:-1]) / (2 * h)
+        hand = self.rows.hand
+        _, cyl = _drive_params(sym, drive_functions(hand.loop).params, float(self.rows.branch[0]))
+        ps, pr = sym["hydraulics.supply_pressure"], sym["hydraulics.return_pressure"]
+        fmax = ps * cyl.bore_area - pr * cyl.annulus_area
+        fmin = -(ps * cyl.annulus_area - pr * cyl.bore_area)
+        if hand.pump_flow is not None or "pump_flow" in sym.varied:
+            q = sym["pump_flow"]
+        else:
+            q = sym["table1.extend_speed"] * cyl.bore_area
+        vmax = q / cyl.bore_area
+        f_scale = float(max(abs(move["force_max"]), 1.0))
+        state = fns.state.map(n)
+        for at in (slice(0, n), slice(1, n + 1)):
+            f = state(s=nodes[at], sdot=v[at], sddot=acc, moment=0, params=ca.repmat(p, 1, n))["force"]
+            add((f - fmin) / f_scale, 0.0)
+            add((fmax - f) / f_scale, 0.0)
+        add((vmax * vmax - x) / scale, 0.0)
+        return ca.sum2(2 * h / (v[:-1] + v[1:]))
+
     def _profile_forces(self, sym, fns, p):
         from types import SimpleNamespace
 
@@ -317,7 +361,7 @@ class _Problem:
                              bisector_deg=claw.bisector_deg, half_angle_deg=claw.half_angle_deg)
         ops = linkage.casadi_ops()
         geo = {q: sym[q] for q in loop.parameters}
-        if {"pipe_center.0", "pipe_center.1"} & set(self.names):
+        if {"pipe_center.0", "pipe_center.1"} & sym.varied:
             center = (sym["pipe_center.0"], sym["pipe_center.1"])
         else:  # the base design's pipe centre moved onto the symmetry line, as a sweep row has it
             ends = []
@@ -376,7 +420,8 @@ class _Problem:
         res = solver(x0=self.w0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
         status = solver.stats().get("return_status", "")
         u = np.clip(np.asarray(res["x"]).ravel()[:len(self.names)], 0.0, 1.0)
-        return {nm: float(a.low + ui * (a.high - a.low)) for nm, a, ui in zip(self.names, self.axes, u)}, status
+        return {**self.constant, **{nm: float(a.low + ui * (a.high - a.low)) for nm, a, ui in zip(self.names, self.axes, u)}}, \
+            status
 
 
 def synthesize(plan, objective: str, starts: int = 5, scheduler=None, progress=None) -> Synthesis:
@@ -389,6 +434,7 @@ def synthesize(plan, objective: str, starts: int = 5, scheduler=None, progress=N
         _check_conjunction(c)
     if not study.space.axes:
         raise InputError("synthesize: give the fields to vary, --vary NAME=LOW:HIGH:COUNT")
+    _check_unknowns(plan, objective)
     cols = sweep(plan, scheduler, progress=progress)
     col = _column(plan, objective)
     sense = OBJECTIVES[objective]
@@ -409,6 +455,8 @@ def synthesize(plan, objective: str, starts: int = 5, scheduler=None, progress=N
         start = _row_values(cols, plan, r)
         try:
             got, status = _local(plan, design, fields, start, objective, float(cols[col][r]), cols, r)
+        except PipeclampError:
+            raise
         except (RuntimeError, ValueError) as exc:
             outcomes.append({"row": r, "start": float(cols[col][r]), "status": f"failed: {str(exc).splitlines()[0]}"})
             continue
@@ -424,6 +472,20 @@ def synthesize(plan, objective: str, starts: int = 5, scheduler=None, progress=N
         check = _exact(plan, design, fields, values)
     return Synthesis(objective, col, sense, value, best["value"], best_row, values,
                      {k: v[0] for k, v in check.items()}, outcomes, improved=sense * value < sense * best["value"])
+
+
+def _check_unknowns(plan, objective: str) -> None:
+    """InputError (one line), before any work, for unknowns the problem cannot take."""
+    cols = {_column(plan, objective)} | {c.metric for cons in plan.constraints for c in _comparisons(cons)}
+    names = [a.name for a in plan.study.space.axes if a.high > a.low]
+    if "peak_force_N" in cols and any(n.startswith(PROFILE_FIELDS) for n in names):
+        raise InputError("synthesize: peak_force needs a fixed profile; table1.* and stroke.1 cannot vary with it")
+    if any(c.startswith("clamp_force") for c in cols) and {"claw.bisector", "claw.half_angle"} & set(names):
+        raise InputError("synthesize: claw.bisector and claw.half_angle cannot vary for clamp_force")
+    for c in cols:
+        if c not in _COLUMN_METRICS and not c.startswith("clamp_force_N["):
+            raise InputError(f"synthesize: {c} cannot be a constraint of synthesize (its metrics: "
+                             f"{', '.join(_COLUMN_METRICS)}, clamp_force_N[SIZE])")
 
 
 def _check_conjunction(c: Constraint) -> None:
@@ -466,8 +528,17 @@ def _local(plan, design, fields, start: dict, objective: str, start_value: float
     study = plan.study
     rows = Rows(design, study.hand, fields, {k: np.array([v]) for k, v in start.items()}, 1, study.options.points)
     sv = {**{k: float(v[0]) for k, v in rows.values().items()}, "_objective": start_value}
-    prob = _Problem(plan, rows, sv, objective, [_comparisons(c) for c in plan.constraints],
-                    _start_contacts(plan, rows))
+    cons = [_comparisons(c) for c in plan.constraints]
+    move = None
+    if objective == "min_time" or any(c.metric == "min_time_s" for cs in cons for c in cs):
+        from .fields import row_design
+
+        h = row_design(design, study.hand, fields, {k: float(v[0]) for k, v in rows.values().items()}).hand(study.hand)
+        m = h.optimize("time", intervals=study.options.intervals)
+        if m.status != "optimal":
+            raise ValueError(f"the start design's minimum-time move: {m.status}")
+        move = {"sdot": m.sdot, "force_max": m.limits.force_max}
+    prob = _Problem(plan, rows, sv, objective, cons, _start_contacts(plan, rows), move)
     return prob.solve()
 
 
