@@ -16,6 +16,8 @@
 * ``pipeclamp_drive.h``, ``pipeclamp_drive.c``: the hydraulic drive's plant (right-hand side,
   Jacobian, implicit step, feedforward, omega_h), from ``templates/pipeclamp_drive.*.j2`` (see
   :mod:`.codegen_drive`); ``example_drive.c``: a position controller closing the loop on it;
+* ``pipeclamp_sweep.h``, ``pipeclamp_sweep.c``: batch entries for design studies (many geometries
+  of a loop type per call), from ``templates/pipeclamp_sweep.*.j2`` (see :mod:`.codegen_sweep`);
 * ``README.md``: what the folder is, how to build, install, link and call it from C and C++, the
   status codes and every function with its units (``templates/README.md.j2``);
 * ``manifest.json``: what produced the folder, and each hand's digest.
@@ -45,6 +47,7 @@ from pipeclamp.state import FIELDS
 from . import DERIVE_VERSION
 from .casadi_export import program_to_function
 from .codegen_drive import drive_common_context, drive_hand_context, drive_loop_context
+from .codegen_sweep import sweep_common_context, sweep_loop_context
 from .planner import hand_planner, loop_planner
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
 from .state_program import loop_program
@@ -53,9 +56,10 @@ from .writers import DesignText, c_double, environment
 KERNELS = "pipeclamp_kernels"
 #: The files rendered from templates, ``X.j2`` -> ``X``.
 RENDERED = ("pipeclamp.h", "pipeclamp.c", "pipeclamp_planner.c", "Makefile", "CMakeLists.txt", "example.c",
-            "pipeclamp_drive.h", "pipeclamp_drive.c", "example_drive.c", "pipeclamp.pc.in", "README.md")
+            "pipeclamp_drive.h", "pipeclamp_drive.c", "example_drive.c", "pipeclamp_sweep.h", "pipeclamp_sweep.c",
+            "pipeclamp.pc.in", "README.md")
 #: The library's C sources, in link order.
-SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", f"{KERNELS}.c")
+SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", "pipeclamp_sweep.c", f"{KERNELS}.c")
 #: The return codes of the C API: macro, value, meaning, and where it is defined ("api": the top of
 #: pipeclamp.h, "planner": its planner section, "drive": pipeclamp_drive.h). The headers' #defines and
 #: the README's table are rendered from this one list.
@@ -154,6 +158,8 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         spec = next(s for s in [*extra_loops, *(h.loop for h in hands_in)] if s.name == spec_name)
         entry["drive"], kernels = drive_loop_context(spec, _Kernel.of)
         functions += kernels
+        entry["sweep"], kernels = sweep_loop_context(spec, _Kernel.of)  # the batch entries of design sweeps
+        functions += kernels
     hands = []
     for h in hands_in:
         hf = hand_functions(h)
@@ -201,6 +207,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
         "kernels_source": f"{KERNELS}.c",
         "kernels_object": f"{KERNELS}.o",
         **drive_common_context(),
+        **sweep_common_context(),
         "drive_hand": next((h for h in hands if h["drive"]), None),
     }
     return ctx, functions

@@ -24,7 +24,7 @@ pytestmark = pytest.mark.skipif(shutil.which("cc") is None or shutil.which("make
 needs_pkg_config = pytest.mark.skipif(shutil.which("pkg-config") is None, reason="no pkg-config")
 needs_cxx = pytest.mark.skipif(shutil.which("c++") is None, reason="no C++ compiler")
 needs_cmake = pytest.mark.skipif(shutil.which("cmake") is None, reason="no cmake")
-HEADERS = ("pipeclamp.h", "pipeclamp_drive.h")
+HEADERS = ("pipeclamp.h", "pipeclamp_drive.h", "pipeclamp_sweep.h")
 
 
 def _run(cmd, cwd=None, env=None, shell=False):
@@ -122,8 +122,7 @@ def _tree(root: Path) -> set[str]:
 def test_make_install_honours_prefix_and_destdir(staged):
     assert not Path(STAGED_PREFIX).exists()
     p = STAGED_PREFIX.lstrip("/")
-    assert _tree(staged) == {f"{p}/include/pipeclamp/pipeclamp.h", f"{p}/include/pipeclamp/pipeclamp_drive.h",
-                             f"{p}/lib/libpipeclamp.a", f"{p}/lib/libpipeclamp.so", f"{p}/lib/pkgconfig/pipeclamp.pc"}
+    assert _tree(staged) == {*(f"{p}/include/pipeclamp/{h}" for h in HEADERS), f"{p}/lib/libpipeclamp.a", f"{p}/lib/libpipeclamp.so", f"{p}/lib/pkgconfig/pipeclamp.pc"}
     for h in HEADERS:
         assert (staged / p / "include/pipeclamp" / h).read_bytes() == (GENERATED_C / h).read_bytes()
     pc = (staged / p / "lib/pkgconfig/pipeclamp.pc").read_text()
@@ -134,7 +133,7 @@ def test_make_install_honours_prefix_and_destdir(staged):
 
 def test_make_uninstall_removes_what_install_put(made, tmp_path):
     _run(["make", "install", "PREFIX=/usr", f"DESTDIR={tmp_path}"], cwd=made)
-    assert len(_tree(tmp_path)) == 5
+    assert len(_tree(tmp_path)) == len(HEADERS) + 3
     _run(["make", "uninstall", "PREFIX=/usr", f"DESTDIR={tmp_path}"], cwd=made)
     assert _tree(tmp_path) == set() and not (tmp_path / "usr/include/pipeclamp").exists()
 
@@ -404,7 +403,7 @@ def test_cmake_install_layout(cmake_prefix):
     files = _tree(pfx)
     [config] = [f for f in files if f.endswith("/cmake/pipeclamp/pipeclampConfig.cmake")]
     libdir = config.split("/cmake/")[0]
-    for f in ("include/pipeclamp/pipeclamp.h", "include/pipeclamp/pipeclamp_drive.h", f"{libdir}/libpipeclamp.a",
+    for f in (*(f"include/pipeclamp/{h}" for h in HEADERS), f"{libdir}/libpipeclamp.a",
               f"{libdir}/libpipeclamp.so", f"{libdir}/pkgconfig/pipeclamp.pc",
               f"{libdir}/cmake/pipeclamp/pipeclampConfigVersion.cmake", f"{libdir}/cmake/pipeclamp/pipeclampTargets.cmake"):
         assert f in files, f

@@ -13,13 +13,13 @@ PREFIX ?= /usr/local
 INCLUDEDIR ?= $(PREFIX)/include/pipeclamp
 LIBDIR ?= $(PREFIX)/lib
 PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
-OBJS = pipeclamp.o pipeclamp_planner.o pipeclamp_drive.o pipeclamp_kernels.o
-HEADERS = pipeclamp.h pipeclamp_drive.h
+OBJS = pipeclamp.o pipeclamp_planner.o pipeclamp_drive.o pipeclamp_sweep.o pipeclamp_kernels.o
+HEADERS = pipeclamp.h pipeclamp_drive.h pipeclamp_sweep.h
 LIBS = libpipeclamp.a libpipeclamp.so
 
 all: $(LIBS) example example_drive
 
-%.o: %.c pipeclamp.h pipeclamp_drive.h pipeclamp_kernels.h
+%.o: %.c pipeclamp.h pipeclamp_drive.h pipeclamp_sweep.h pipeclamp_kernels.h
 	$(CC) $(CFLAGS) -fPIC -c $< -o $@
 
 libpipeclamp.a: $(OBJS)
@@ -48,7 +48,7 @@ install: $(LIBS)
 	chmod 644 "$(DESTDIR)$(PKGCONFIGDIR)/pipeclamp.pc"
 
 uninstall:
-	rm -f "$(DESTDIR)$(INCLUDEDIR)/pipeclamp.h" "$(DESTDIR)$(INCLUDEDIR)/pipeclamp_drive.h"
+	for h in $(HEADERS); do rm -f "$(DESTDIR)$(INCLUDEDIR)/$$h"; done
 	rm -f "$(DESTDIR)$(LIBDIR)/libpipeclamp.a" "$(DESTDIR)$(LIBDIR)/libpipeclamp.so"
 	rm -f "$(DESTDIR)$(PKGCONFIGDIR)/pipeclamp.pc"
 	rmdir "$(DESTDIR)$(INCLUDEDIR)" 2>/dev/null || true

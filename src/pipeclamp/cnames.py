@@ -24,8 +24,9 @@ CASADI_SUFFIXES = (
 #: Prefixes of the library's own identifiers: CasADi names its helpers after the kernels' file
 #: (``pipeclamp_kernels_sq``, ``pipeclamp_kernels_casadi_version``, ...); the drive's shared macros
 #: and helpers (``PIPECLAMP_DRIVE_X_S``, ``pipeclamp_drive_solve``, ...); the planner's shared helpers
-#: and types (``pipeclamp_planner_run``, ``pipeclamp_planner_pass``, ...).
-RESERVED_PREFIXES = ("pipeclamp_kernels_", "pipeclamp_drive_", "pipeclamp_planner_")
+#: and types (``pipeclamp_planner_run``, ``pipeclamp_planner_pass``, ...); the design sweep's shared
+#: macros (``PIPECLAMP_SWEEP_N_OUT``, ``PIPECLAMP_SWEEP_OUT_SWING``, ``PIPECLAMP_SWEEP_OK``, ...).
+RESERVED_PREFIXES = ("pipeclamp_kernels_", "pipeclamp_drive_", "pipeclamp_planner_", "pipeclamp_sweep_")
 #: The planner's static functions per hand and per loop type: ``pipeclamp_<name>_planner_<role>``.
 PLANNER_ROLES = ("backward", "brake", "model", "model1")
 #: Prefixes of the identifiers of an FMU's own C (``pipeclamp fmu``: ``fmu.h``, ``fmu_core.c``, ``fmu_fmi2.c``,
@@ -35,12 +36,15 @@ PLANNER_ROLES = ("backward", "brake", "model", "model1")
 FMU_PREFIXES = ("fmu", "FMU", "fmi2", "fmi3")
 #: The functions of the drive's C API, per hand and per loop type: ``pipeclamp_<name>_drive_<role>``.
 DRIVE_ROLES = ("rhs", "jacobian", "step", "init", "feedforward", "omega_h")
+#: The functions of the design sweep's batch entries per loop type, ``pipeclamp_<loop>_sweep<role>``
+#: (the public ones first, then the file's static helpers).
+SWEEP_ROLES = ("", "_points", "_omega_h", "_min_time", "_check", "_at", "_force", "_angle", "_phi1", "_factor_min", "_one", "_omega")
 #: Identifiers of the library that depend on no name of the design.
 FIXED = (
     "PIPECLAMP_H", "PIPECLAMP_KERNELS_H", "PIPECLAMP_OK", "PIPECLAMP_E_NOT_FINITE", "PIPECLAMP_E_STROKE",
     "PIPECLAMP_E_NO_CLOSURE", "PIPECLAMP_E_PARAM", "PIPECLAMP_E_RANGE", "PIPECLAMP_EVAL_N", "PIPECLAMP_FULL_N",
     "pipeclamp_finite4", "pipeclamp_all_finite", "PIPECLAMP_E_SOLVER", "PIPECLAMP_E_INFEASIBLE", "PIPECLAMP_E_LIMITS",
-    "pipeclamp_limits", "pipeclamp_plan",
+    "pipeclamp_limits", "pipeclamp_plan", "PIPECLAMP_SWEEP_H",
 )
 #: The outputs of the eval functions, each with a macro ``PIPECLAMP_OUT_<NAME>``.
 OUTPUT_MACROS = ("PHI1", "PHI2", "DPHI1", "DPHI2", "DDPHI1", "DDPHI2", "FORCE", "FORCE_PAPER", "DPHI1_DS", "D2PHI1_DS2")
@@ -75,6 +79,8 @@ def loop_identifiers(loop: str) -> list[str]:
         *(x for r in ("rhs", "jacobian", "feedforward", "omega_h") for x in _kernel(f"pipeclamp_kernel_{loop}_drive_{r}")),
         f"pipeclamp_{loop}_min_time_parametric", *_kernel(f"pipeclamp_kernel_{loop}_ratio_parametric"),
         *(f"pipeclamp_{loop}_planner_{r}" for r in PLANNER_ROLES),
+        *(f"pipeclamp_{loop}_sweep{r}" for r in SWEEP_ROLES),
+        *(x for r in ("point", "link", "force") for x in _kernel(f"pipeclamp_kernel_{loop}_sweep_{r}")),
     ]
 
 

@@ -48,7 +48,7 @@ FULL_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "
 #: The return codes of the C API (pipeclamp.h).
 E_NOT_FINITE, E_STROKE, E_NO_CLOSURE, E_PARAM, E_RANGE = -1, -2, -3, -4, -5
 #: The C sources of a generated folder, in link order (those present are compiled).
-SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", "pipeclamp_kernels.c")
+SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", "pipeclamp_sweep.c", "pipeclamp_kernels.c")
 #: Arrays at least this long are split over the cores.
 PARALLEL_MIN = 200_000
 
@@ -212,7 +212,7 @@ def build_library(src: Path) -> Path:
     The entry's key covers every source byte, the compiler and the flags; an entry that fails
     verification (a corrupt or foreign library) is rebuilt with one warning.
     """
-    headers = ("pipeclamp.h", "pipeclamp_drive.h", "pipeclamp_kernels.h")
+    headers = ("pipeclamp.h", "pipeclamp_drive.h", "pipeclamp_sweep.h", "pipeclamp_kernels.h")
     names = [n for n in (*SOURCES, *headers) if (src / n).exists()]
     try:
         sources = {n: (src / n).read_bytes() for n in names}
@@ -275,6 +275,17 @@ def compiled_hand(hand) -> CompiledHand | None:
                      "using CasADi's virtual machine")
         _hands[hand.digest] = result
         return result
+
+
+def parametric_library(hand) -> tuple[ctypes.CDLL, list[dict]]:
+    """The compiled library that holds the parametric functions of ``hand``'s loop type (and the design
+    sweep's batch entries, ``pipeclamp_sweep.h``), and their parameter entries (the manifest's order)."""
+    src, params = _sources(hand)
+    if params is None:  # the hand's own specialized code: the folder has its loop type's parametric code too
+        params = _loop_params(_manifest(src), hand.loop.name, src)
+    path = build_library(src)
+    with _lock:
+        return _load(path), params
 
 
 def reset_backends() -> None:

@@ -5,7 +5,8 @@ Shown only where it helps: when standard error is a terminal, unless the command
 :data:`DELAY` seconds (``PIPECLAMP_PROGRESS_DELAY``). Nothing here changes a result; with no terminal it does nothing at all.
 
 * :func:`working` (a block of unknown length: a spinner with the elapsed time);
-* :func:`steps` (an iterable of known length: a bar).
+* :func:`steps` (an iterable of known length: a bar);
+* :func:`bar` (a bar of a known total that the caller advances, from any thread).
 """
 
 from __future__ import annotations
@@ -84,3 +85,14 @@ def steps(iterable, label: str, total: int | None = None):
     from tqdm import tqdm
 
     return tqdm(iterable, desc=f"pipeclamp: {label}", total=total, file=sys.stderr, leave=False, delay=_delay())
+
+
+def bar(total: int, label: str, unit: str = "it"):
+    """A bar of ``total`` ``unit`` (advance it with ``update(n)``, end it with ``close()``), shown after
+    :data:`DELAY` seconds; None without a terminal."""
+    if not enabled():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=f"pipeclamp: {label}", unit=unit, unit_scale=True, file=sys.stderr, leave=False,
+                delay=_delay())

@@ -75,6 +75,14 @@ def _status_code(status: str) -> int:
     return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(status, EXIT_SOLVER)
 
 
+def _say_why(result) -> None:
+    """The one line on standard error of a result that is not a move (with --json too: the JSON
+    then goes to standard output as well)."""
+    if result.status in ("infeasible", "failed"):
+        what = "infeasible" if result.status == "infeasible" else "solver failed"
+        print(f"pipeclamp: {what}: {result.message}", file=sys.stderr)
+
+
 def run(args) -> int:
     check_rules(args, RULES)
     check_figure(args)
@@ -99,12 +107,10 @@ def run(args) -> int:
             from ..optimize.plots import plot_sequence
 
             plot_sequence(seq, args.plot, dpi=args.dpi)
+        _say_why(seq)
         if args.json:
             print_json(seq.as_dict())
-        elif seq.status in ("infeasible", "failed"):
-            print(f"pipeclamp: {'infeasible' if seq.status == 'infeasible' else 'solver failed'}: {seq.message}",
-                  file=sys.stderr)
-        else:
+        elif seq.status not in ("infeasible", "failed"):
             for m, st in zip(seq.moves, seq.starts):
                 at = "" if m.contact is None else f", touches {m.contact['pipe']} at {m.contact['arm_speed_at_contact_rad_s']:.4g} rad/s"
                 print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status}){at}")
@@ -127,11 +133,10 @@ def run(args) -> int:
         from ..optimize.plots import plot_move
 
         plot_move(res, args.plot, dpi=args.dpi)
+    _say_why(res)
     if args.json:
         print_json(res.as_dict())
-    elif res.status == "infeasible":
-        print(f"pipeclamp: infeasible: {res.message}", file=sys.stderr)
-    else:
+    elif res.status != "infeasible":
         from ..optimize.checks import phase_summary
 
         unit = {"time": "s", "energy": "J", "jerk": "m^2/s^5", "mix": "(scaled)"}[res.objective]
