@@ -18,7 +18,11 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..contact import features, linkage
-from ..contact.solve import ACTIVE_TOLERANCE, GRID, S_TOLERANCE  # noqa: F401 - GRID: the grid of the callers
+from ..contact import solve as _solve
+from ..contact.solve import ACTIVE_TOLERANCE, S_TOLERANCE
+
+#: The stroke grid of the contact metrics (points per row), the contact solver's.
+GRID = _solve.GRID
 
 _GOLDEN = (math.sqrt(5) - 1) / 2
 
