@@ -60,8 +60,19 @@ LINEAR_TOLERANCE = 1e-6
 SWITCH_ROUNDS = 2
 #: The energy of a result is integrated on a grid this many times finer than its intervals.
 ENERGY_REFINE = 40
+#: The initial guess cruises at this fraction of the speed limit where the quintic would exceed it.
+GUESS_SPEED = 0.95
 #: Infinity for IPOPT's bounds.
 _INF = 1e30
+#: IPOPT's options for the time-domain problems (cold start), and those of a warm start from a
+#: solution and its multipliers.
+IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000}
+#: The equivalent model's first round (coefficients linearized about the initial guess) needs no
+#: tight solution: it stops earlier, from a smaller barrier parameter, and the later, warm-started
+#: rounds polish the solution to IPOPT_OPTIONS' tolerance.
+IPOPT_FIRST_ROUND = {"tol": 1e-6, "mu_init": 1e-3}
+IPOPT_WARM = {"warm_start_init_point": "yes", "mu_init": 1e-7, "warm_start_bound_push": 1e-9,
+              "warm_start_mult_bound_push": 1e-9, "warm_start_slack_bound_push": 1e-9}
 #: Gauss-Lobatto points inside an interval (fractions of it) and the 4-point rule's weights.
 LOBATTO = (0.5 - 0.5 / math.sqrt(5.0), 0.5 + 0.5 / math.sqrt(5.0))
 LOBATTO_WEIGHTS = (1.0 / 12.0, 5.0 / 12.0, 5.0 / 12.0, 1.0 / 12.0)
@@ -302,12 +313,13 @@ class Problem:
         free_time = w["time"] > 0
         with_energy = w["energy"] > 0
         table = isinstance(self.moment, tuple)
+        jl = self.jerk_max is not None
         p = self._common(w, scales)
         if self.model == "multibody":
-            solver = _solver(self.hand, "multibody", self.N, free_time, with_energy, table)
+            solver = _solver(self.hand, "multibody", self.N, free_time, with_energy, table, jerk_limited=jl)
             return _call(solver, x0, {**p, **self._multibody_params()})
-        cold = _solver(None, "equivalent", self.N, free_time, with_energy, False)
-        warm = _solver(None, "equivalent", self.N, free_time, with_energy, False, warm=True)
+        cold = _solver(None, "equivalent", self.N, free_time, with_energy, False, jerk_limited=jl)
+        warm = _solver(None, "equivalent", self.N, free_time, with_energy, False, warm=True, jerk_limited=jl)
         s_ref = self.points(x0)
         coef = self.linearized(s_ref)
         sol, stats = x0, {"success": False, "return_status": "not solved"}
@@ -329,18 +341,40 @@ class Problem:
                 lin = coef[i] + coef[i + 1] * ds
                 err = max(err, float(np.max(np.abs(coef_new[i] - lin))) / max(float(np.max(np.abs(coef_new[i]))), 1e-300))
             coef = coef_new
-            if err <= LINEAR_TOLERANCE:
+            # done at the fixed point, polished by a warm start (the cold solve stops at a looser tolerance)
+            if err <= LINEAR_TOLERANCE and solver is warm:
                 break
         return sol, stats
 
     def initial_guess(self, T):
-        """The quintic rest-to-rest move of duration T (the least-jerk move without limits)."""
+        """A rest-to-rest move of duration T: the quintic (the least-jerk move without limits) if its
+        peak speed, 1.875 D/T, is within the speed limit; else a cruise at 95 % of the speed limit,
+        reached and left by smoothstep speed ramps (3u^2 - 2u^3) of equal length."""
         tau = cosine_nodes(self.N)
         D = self.s_to - self.s_from
-        s = self.s_from + D * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
-        v = D * (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / T
-        a = D * (60 * tau - 180 * tau**2 + 120 * tau**3) / T**2
-        J = np.diff(a) / np.diff(T * tau)
+        sg = 1.0 if D > 0 else -1.0
+        vcap = self.limits.speed_max if sg > 0 else -self.limits.speed_min
+        t = T * tau
+        if 1.875 * abs(D) / T <= GUESS_SPEED * vcap:
+            s = self.s_from + D * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+            v = D * (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / T
+            a = D * (60 * tau - 180 * tau**2 + 120 * tau**3) / T**2
+        else:
+            # ramps of ta each way, cruise at vc: D = vc * (T - ta)
+            ta = min(max(T - abs(D) / (GUESS_SPEED * vcap), 1e-3 * T), 0.5 * T)
+            vc = abs(D) / (T - ta)
+
+            def ramp(tt):
+                u = np.clip(tt / ta, 0.0, 1.0)
+                dist = np.where(tt <= ta, vc * ta * (u**3 - 0.5 * u**4), vc * (0.5 * ta + (tt - ta)))
+                return dist, vc * (3 * u**2 - 2 * u**3), np.where(tt <= ta, 6 * vc * (u - u**2) / ta, 0.0)
+
+            up, down = ramp(t), ramp(T - t)
+            first = t <= 0.5 * T
+            s = self.s_from + sg * np.where(first, up[0], abs(D) - down[0])
+            v = sg * np.where(first, up[1], down[1])
+            a = sg * np.where(first, up[2], -down[2])
+        J = np.diff(a) / np.diff(t)
         return {"X": np.vstack([s, v, a]), "J": J, "T": T}
 
     def move(self, objective, sol, stats, w, t0) -> OptimalMove:
@@ -385,8 +419,7 @@ def _call(solver: ca.Function, x0: dict, p: dict):
     if e0.size != n_e:
         e0 = np.full(n_e, 1e-3)
     T0 = x0.get("T")
-    args = {"X0": X0, "J0": np.asarray(x0["J"], dtype=float).ravel(), "T0": float(T0) if T0 is not None else 1.0,
-            "e0": e0, **p}
+    args = {"X0": X0, "T0": float(T0) if T0 is not None else 1.0, "e0": e0, **p}
     if "lam0" in solver.name_in():
         args["lam0"] = np.asarray(x0["lam"], dtype=float).ravel()
     args = {k: v for k, v in args.items() if k in solver.name_in()}
@@ -402,18 +435,21 @@ _SOLVERS: dict = {}
 
 
 def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment_table: bool,
-            warm: bool = False) -> ca.Function:
+            warm: bool = False, jerk_limited: bool = True) -> ca.Function:
     """The time-domain NLP of this structure as a reusable CasADi Function (built once): the
     equivalent model's (coefficients linearized, as parameters; any hand) or the multibody model's
     of the hand's loop type; ``warm``: the variant that starts from a solution and its multipliers
-    (``lam0``), for the rounds of linearization."""
-    key = (model, N, free_time, with_energy, warm) + ((hand.loop.name, hand.loop.digest, moment_table)
-                                                       if model == "multibody" else ())
+    (``lam0``), for the rounds of linearization; ``jerk_limited``: with the jerk's bounds.
+
+    The unknowns are s, sdot, sddot at the nodes (the jerk of an interval is the change of sddot
+    over it divided by its length, so it is no unknown of its own), the duration if free, and the
+    epigraph of the positive power; bounds on single unknowns are IPOPT's variable bounds."""
+    key = (model, N, free_time, with_energy, warm, jerk_limited) + (
+        (hand.loop.name, hand.loop.digest, moment_table) if model == "multibody" else ())
     if key in _SOLVERS:
         return _SOLVERS[key]
     opti = ca.Opti()
     X = opti.variable(3, N + 1)  # s, sdot, sddot at the nodes
-    J = opti.variable(N)
     dims = [("stroke", 2), ("ends", 3), ("limits", 6), ("frac", N), ("duration", 1), ("tbounds", 2), ("weights", 3),
             ("scales", 3)]
     if model == "multibody":
@@ -427,11 +463,13 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
     T = opti.variable() if free_time else P["duration"]
     fmin, fmax, vmin, vmax, amax, jmax = (P["limits"][i] for i in range(6))
     h = T * P["frac"]
-    for k in range(N):
-        sk, vk, ak, hk = X[0, k], X[1, k], X[2, k], h[k]
-        opti.subject_to(X[0, k + 1] == sk + vk * hk + ak * hk**2 / 2 + J[k] * hk**3 / 6)
-        opti.subject_to(X[1, k + 1] == vk + ak * hk + J[k] * hk**2 / 2)
-        opti.subject_to(X[2, k + 1] == ak + J[k] * hk)
+    hT = h.T
+    S, V, A = X[0, :], X[1, :], X[2, :]
+    dA = A[1:] - A[:-1]
+    J = (dA / hT).T  # the jerk of every interval
+    # exact integration of a constant-jerk interval
+    opti.subject_to(S[1:] == S[:-1] + V[:-1] * hT + hT**2 * (2 * A[:-1] + A[1:]) / 6)
+    opti.subject_to(V[1:] == V[:-1] + hT * (A[:-1] + A[1:]) / 2)
     s_from, s_to, v_end = P["ends"][0], P["ends"][1], P["ends"][2]
     opti.subject_to(X[0, 0] == s_from)
     opti.subject_to(X[1, 0] == 0)
@@ -439,18 +477,17 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
     opti.subject_to(X[0, N] == s_to)
     opti.subject_to(opti.bounded(-v_end, X[1, N], v_end))
     opti.subject_to(X[2, N] == 0)
-    opti.subject_to(opti.bounded(P["stroke"][0], X[0, :], P["stroke"][1]))
-    opti.subject_to(opti.bounded(vmin, X[1, :], vmax))
-    opti.subject_to(opti.bounded(-amax, X[2, :], amax))
-    opti.subject_to(opti.bounded(-jmax, J, jmax))
+    opti.subject_to(opti.bounded(P["stroke"][0], S, P["stroke"][1]))
+    opti.subject_to(opti.bounded(vmin, V, vmax))
+    opti.subject_to(opti.bounded(-amax, A, amax))
+    if jerk_limited:
+        opti.subject_to(opti.bounded(-jmax, J, jmax))
     # the nodes, then the two Gauss-Lobatto points of every interval
-    hT = h.T
-    pts = [(X[0, :], X[1, :], X[2, :])]
+    pts = [(S, V, A)]
     for tau in LOBATTO:
-        d = tau * hT
-        pts.append((X[0, :-1] + X[1, :-1] * d + X[2, :-1] * d**2 / 2 + J.T * d**3 / 6,
-                    X[1, :-1] + X[2, :-1] * d + J.T * d**2 / 2,
-                    X[2, :-1] + J.T * d))
+        pts.append((S[:-1] + V[:-1] * tau * hT + hT**2 * (A[:-1] * tau**2 / 2 + dA * tau**3 / 6),
+                    V[:-1] + hT * (A[:-1] * tau + dA * tau**2 / 2),
+                    A[:-1] + dA * tau))
     if model == "multibody" and moment_table:
         table = ca.interpolant("moment", "linear", [np.linspace(0.0, 1.0, MOMENT_GRID)], 1, {})
 
@@ -474,7 +511,7 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
         f = force_at(i, sv, vv, av)
         forces.append(f)
         opti.subject_to(opti.bounded(fmin, f, fmax))
-    jerk_cost = ca.dot(J**2, h)
+    jerk_cost = ca.sum2(dA**2 / hT)
     wt, we, wj = P["weights"][0], P["weights"][1], P["weights"][2]
     t_ref, e_ref, j_ref = P["scales"][0], P["scales"][1], P["scales"][2]
     obj = wt * T / t_ref + wj * jerk_cost / j_ref
@@ -494,15 +531,17 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
     if free_time:
         opti.subject_to(opti.bounded(P["tbounds"][0], T, P["tbounds"][1]))
     opti.minimize(obj)
-    ipopt = {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000}
+    ipopt = dict(IPOPT_OPTIONS)
     if warm:
-        ipopt.update({"warm_start_init_point": "yes", "mu_init": 1e-7, "warm_start_bound_push": 1e-9,
-                      "warm_start_mult_bound_push": 1e-9, "warm_start_slack_bound_push": 1e-9})
-    opti.solver("ipopt", {"expand": True, "print_time": False, "error_on_fail": False}, ipopt)
+        ipopt.update(IPOPT_WARM)
+    elif model == "equivalent":
+        ipopt.update(IPOPT_FIRST_ROUND)
+    opti.solver("ipopt", {"expand": True, "print_time": False, "error_on_fail": False, "detect_simple_bounds": True},
+                ipopt)
     names = [k for k, _ in dims]
     T_out = T if free_time else P["duration"]
-    ins = [X, J, e] + ([T] if free_time else []) + ([opti.lam_g] if warm else []) + [P[k] for k in names]
-    in_names = ["X0", "J0", "e0"] + (["T0"] if free_time else []) + (["lam0"] if warm else []) + names
+    ins = [X, e] + ([T] if free_time else []) + ([opti.lam_g] if warm else []) + [P[k] for k in names]
+    in_names = ["X0", "e0"] + (["T0"] if free_time else []) + (["lam0"] if warm else []) + names
     f = opti.to_function(f"time_domain_{model}_{N}{'_warm' if warm else ''}", ins,
                          [X, J, e, T_out, energy, jerk_cost, opti.lam_g], in_names,
                          ["X", "J", "e", "T", "energy", "jerk", "lam"])
