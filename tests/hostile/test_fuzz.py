@@ -6,7 +6,7 @@ import math
 import tomllib
 
 import numpy as np
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 from pipeclamp.design import parse_design, reference_design_text
@@ -160,6 +160,7 @@ def _cheap(argv) -> bool:
 
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(command_lines())
+@example(["eval", "master", "--s=--"])  # argparse's empty list for an option of one value
 def test_command_lines(argv):
     assume(_cheap(argv))
     code, out, err = cli_inline(argv)

@@ -57,6 +57,10 @@ class Parser(argparse.ArgumentParser):
         ns, extras = super().parse_known_args(args, namespace)
         given = set(getattr(ns, "given", ()))
         for action in self._actions:
+            # argparse takes ``--opt=--`` as an empty list of values, even for an option of one value
+            if action.option_strings and action.nargs is None and action.type is not None \
+                    and isinstance(getattr(ns, action.dest, None), list):
+                self.error(f"argument {'/'.join(action.option_strings)}: expected one value, got '--'")
             for opt in action.option_strings:
                 if any(tok == opt or tok.startswith(opt + "=") for tok in args if isinstance(tok, str)):
                     given.add(action.dest)
