@@ -8,7 +8,8 @@
 * the minimum time by IPOPT with 100, 300 and 1,000 intervals, beside the phase-plane reference;
 * energy-, jerk- and mix-optimal moves of 100 intervals (their solvers built once per interval
   count), a jerk-limited minimum time, the multibody model's minimum time with friction (the two
-  problems of issue 9), and the clamping sequence.
+  problems of issue 9), its least energy with friction (4 s, the three hands), and the clamping
+  sequence.
 
 Force limits of 20 N each way (so that the acceleration phases matter), the hydraulic speed
 limits; the best of several repetitions each, after a first call that builds what is cached.
@@ -129,8 +130,8 @@ def main() -> int:
     hand = design.hand("master")
     lim = limits_with(default_limits(hand, hand.hydraulics), force_max=20.0, force_min=-20.0)
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; {CC} -O2")
-    conv = minimum_time(hand, limits=lim, intervals=100_000).duration
-    print(f"master hand, 20 N each way, the pump's speed limits; converged minimum time {conv:.6f} s (n = 100,000)")
+    conv = minimum_time(hand, limits=lim, intervals=20_000).duration  # the largest grid allowed
+    print(f"master hand, 20 N each way, the pump's speed limits; converged minimum time {conv:.6f} s (n = 20,000)")
     if shutil.which(CC):
         us200, T200, us2000, T2000, usre = c_planner(lim)
         print(f"C planner, n = 200:    {us200:7.2f} us per call, duration {T200:.6f} s ({(T200 / conv - 1) * 100:+.4f} %)")
@@ -168,10 +169,15 @@ def main() -> int:
         r = best(lambda: h.optimize("time", model="multibody", **kw), reps=2)
         print(f"multibody minimum time with friction, {name} {kw}: {r.solve_time:.2f} s, {r.status}, "
               f"{r.duration:.6f} s")
-    h = design.hand("positioning")
-    t0 = time.perf_counter()
-    r = h.optimize("energy", model="multibody", duration=4.0)
-    print(f"multibody least energy with friction, positioning, 4 s: {time.perf_counter() - t0:.1f} s, {r.status}")
+    for name in ("master", "positioning", "adjusting"):
+        h = design.hand(name)
+        walls = []
+        for _ in range(2):  # the first call builds the solvers
+            t0 = time.perf_counter()
+            r = h.optimize("energy", model="multibody", duration=4.0)
+            walls.append(time.perf_counter() - t0)
+        print(f"multibody least energy with friction, {name}, 4 s, default limits: {walls[0]:.2f} s first call, "
+              f"{walls[1]:.2f} s again, {r.status}, {r.objective_value:.6g} J")
     sequence(design, overlap=0.1)
     t0 = time.perf_counter()
     seq = sequence(design, overlap=0.1)

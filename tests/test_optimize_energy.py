@@ -106,3 +106,27 @@ def test_energy_needs_a_long_enough_duration(design):
     assert r.status == "infeasible" and "shorter than the minimum time" in r.message
     with pytest.raises(InputError, match="the energy objective needs a duration"):
         h.optimize("energy")
+
+
+def test_a_load_driven_move_keeps_its_own_times(design):
+    """Adjusting, a 2 N*m moment pushing the arms the way they move: the force is negative over the
+    whole stroke, so the least energy needs less than the 2 s given. The node times are the move's
+    own kinematics (2 h / (b_k + b_k+1) an interval; the last was once stretched to the duration,
+    which made its energy up), the move says it ends early, and its energy is its own."""
+    h = design.hand("adjusting")
+    r = h.optimize("energy", duration=2.0, moment=2.0)
+    assert r.status == "optimal", r.message
+    b = np.abs(r.sdot)
+    dt = 2 * np.diff(np.abs(r.s - r.s[0])) / (b[1:] + b[:-1])
+    assert np.allclose(np.diff(r.t), dt, rtol=1e-9, atol=0)
+    assert r.duration == r.t[-1] <= 2.0
+    if r.duration < 2.0 * (1 - 1e-6):
+        assert any("ends there and holds still" in n for n in r.notes)
+    e = 0.0
+    for k in range(len(r.t) - 1):
+        tau = np.linspace(0.0, dt[k], 81)
+        v = r.sdot[k] + r.sddot[k] * tau
+        s = np.clip(r.s[k] + r.sdot[k] * tau + 0.5 * r.sddot[k] * tau**2, *h.stroke)
+        p = np.maximum(h.state(s, v, np.full_like(tau, r.sddot[k]), 2.0).force * v, 0.0)
+        e += float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(tau)))
+    assert r.objective_value == pytest.approx(e, rel=5e-3, abs=1e-9)

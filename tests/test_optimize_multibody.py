@@ -1,6 +1,7 @@
 """The multibody model's moves: the frictionless massless-coupler case is the equivalent model's,
 every limit holds between the nodes where the friction law changes fastest, the problems of the
-issue are solved at the default settings, and the least energy gives an answer or a reason."""
+issue are solved at the default settings, and the least energy with friction is optimal (its
+energy the move's own, no feasible perturbation cheaper) or infeasible with the reason."""
 
 import dataclasses
 
@@ -56,13 +57,95 @@ def test_positioning_at_the_default_settings(design):
     assert np.max(f) <= 60.0 * (1 + 5e-3) and np.min(f) >= -40.0 * (1 + 5e-3)
 
 
-def test_least_energy_gives_an_answer_or_a_reason(design):
-    h = design.hand("positioning")
+def _dense(move, per_interval=200):
+    """The move sampled here on a uniform grid in every interval (constant acceleration from its
+    nodes): (t, s, sdot, sddot), one row an interval; the kinematics must reach the next node."""
+    h = move._hand_obj
+    dt = np.diff(move.t)
+    s0, v0, a = move.s[:-1], move.sdot[:-1], move.sddot[:-1]
+    assert np.allclose(s0 + v0 * dt + 0.5 * a * dt**2, move.s[1:], rtol=0, atol=1e-9 * np.ptp(h.stroke))
+    assert np.allclose(v0 + a * dt, move.sdot[1:], rtol=0, atol=1e-6 * np.max(np.abs(move.sdot)))
+    tau = np.linspace(0.0, 1.0, per_interval)[None, :] * dt[:, None]
+    s = np.clip(s0[:, None] + v0[:, None] * tau + 0.5 * a[:, None] * tau**2, *h.stroke)
+    return move.t[:-1, None] + tau, s, v0[:, None] + a[:, None] * tau, np.broadcast_to(a[:, None], tau.shape)
+
+
+def _energy_and_force(h, t, s, v, a, friction=True):
+    """The hydraulic energy (J, the trapezoid on F*sdot where positive, each interval on its own) and
+    the multibody force (N) on the samples of :func:`_dense`."""
+    F = np.asarray(h.state(s.ravel(), v.ravel(), a.ravel(), 0.0, model="multibody", friction=friction).force)
+    F = F.reshape(t.shape)
+    p = np.maximum(F * v, 0.0)
+    return float(np.sum(0.5 * (p[:, 1:] + p[:, :-1]) * np.diff(t, axis=1))), F
+
+
+def _profile(s, b, duration):
+    """The move through the positions s with the speeds |sdot| = b at them (x = b**2 linear in the
+    distance between them), b scaled so that it takes ``duration``: (t, s, sdot, sddot) at the nodes."""
+    xi = np.abs(s - s[0])
+    h = np.diff(xi)
+    b = b * np.sum(2 * h / (b[1:] + b[:-1])) / duration
+    t = np.concatenate([[0.0], np.cumsum(2 * h / (b[1:] + b[:-1]))])
+    sg = np.sign(s[-1] - s[0])
+    acc = (b[1:] ** 2 - b[:-1] ** 2) / (2 * h)
+    return t, s, sg * b, sg * np.concatenate([acc, [acc[-1]]])
+
+
+@pytest.mark.parametrize("name", ["master", "positioning", "adjusting"])
+def test_least_energy_with_friction_is_optimal(design, name):
+    """4 s at the default limits: optimal, its energy the move's own on a finer grid, every limit met
+    there, above the frictionless equivalent model's least energy, and no feasible perturbation of
+    its speed profile (the same duration) uses less energy by more than 0.5 %."""
+    h = design.hand(name)
     r = h.optimize("energy", model="multibody", duration=4.0)
-    assert r.status in ("optimal", "failed")
-    assert len(r.t) and r.duration == pytest.approx(4.0, rel=1e-9) and np.isfinite(r.objective_value)
-    assert max(r.violation.values()) <= 5e-3
-    eq = h.optimize("energy", duration=4.0)
-    assert r.objective_value >= eq.objective_value  # friction and the coupler only cost energy
-    if r.status != "optimal":
-        assert "frictionless optimum" in r.message
+    assert r.status == "optimal", r.message
+    assert r.duration == pytest.approx(4.0, rel=1e-9) and r.t[-1] == pytest.approx(4.0, rel=1e-9)
+    e, F = _energy_and_force(h, *_dense(r))
+    assert r.objective_value == pytest.approx(e, rel=5e-3)
+    lim = r.limits
+    assert np.max(F) <= lim.force_max * (1 + 5e-3) and np.min(F) >= lim.force_min * (1 + 5e-3)
+    assert np.max(r.sdot) <= lim.speed_max * (1 + 5e-3) and np.min(r.sdot) >= lim.speed_min * (1 + 5e-3)
+    assert e >= h.optimize("energy", duration=4.0).objective_value  # the coupler and friction only cost energy
+    xi = np.abs(r.s - r.s[0]) / abs(r.s[-1] - r.s[0])
+    b = np.abs(r.sdot)
+    bumps = [np.sin(np.pi * k * xi) for k in (1, 2, 3)] + [np.exp(-(((xi - c) / 0.05) ** 2)) for c in (0.05, 0.95)]
+    tried = 0
+    for bump in bumps:
+        for eps in (-0.02, 0.02):
+            p = _profile(r.s, b * (1 + eps * bump), 4.0)
+            move = dataclasses.replace(r, t=p[0], s=p[1], sdot=p[2], sddot=p[3])
+            e_p, F_p = _energy_and_force(h, *_dense(move, 50))
+            if np.max(F_p) > lim.force_max or np.min(F_p) < lim.force_min or np.max(np.abs(p[2])) > lim.speed_max:
+                continue
+            tried += 1
+            assert e_p >= e * (1 - 5e-3), (bump, eps)
+    assert tried >= 6
+
+
+def test_least_energy_massless_coupler_without_friction_is_the_equivalent_models(design):
+    """Without friction and the coupler's mass, the multibody least energy (sequential linearization
+    of the Newton-Euler force) is the equivalent model's (its coefficients), also where a force
+    limit binds."""
+    h = dataclasses.replace(design.hand("positioning"), m2=0.0, J2=0.0)
+    lim = limits_with(default_limits(h, h.hydraulics), force_max=30.0, force_min=-30.0)
+    fastest = minimum_time(h, limits=lim).duration
+    for duration in (4.0, 1.1 * fastest):
+        eq = h.optimize("energy", limits=lim, duration=duration, intervals=60)
+        mb = h.optimize("energy", limits=lim, duration=duration, intervals=60, model="multibody", friction=False)
+        assert eq.status == mb.status == "optimal", mb.message
+        assert mb.objective_value == pytest.approx(eq.objective_value, rel=5e-3)
+        e, _ = _energy_and_force(h, *_dense(mb), friction=False)
+        assert mb.objective_value == pytest.approx(e, rel=5e-3)
+
+
+def test_least_energy_shorter_than_the_multibody_minimum_time_is_infeasible(design):
+    """Positioning, 60/-40 N, 0.3 m/s: 0.235 s is enough for the equivalent model (0.2304 s) but
+    not for the multibody model with friction (0.2398 s)."""
+    h = design.hand("positioning")
+    kw = dict(force_max=60.0, force_min=-40.0, speed_max=0.3)
+    assert h.optimize("energy", duration=0.235, **kw).status == "optimal"
+    r = h.optimize("energy", model="multibody", duration=0.235, **kw)
+    assert r.status == "infeasible"
+    assert "shorter than the multibody model's minimum time" in r.message and "\n" not in r.message
+    fastest = h.optimize("time", model="multibody", **kw)
+    assert fastest.status == "optimal" and fastest.duration > 0.235

@@ -20,6 +20,8 @@ Its optimum is flat (once the rod coasts, how it coasts costs nothing), so a sec
 the sum of the squared changes of acceleration from interval to interval (R1 its value at the first
 solution): the first solution being available to it, its energy is at most E1 * (1 + ENERGY_SLACK).
 The result's energy is the returned move's, integrated by the simulator on a grid 40 times finer.
+Where the load drives the move, the least energy may take less than the duration (the duration
+constraint is an upper bound): the move then ends early and holds still (:func:`held_to`).
 
 Both problems are one CasADi Function per interval count (:func:`solver`), the coefficients of the
 force at the start, the middle and the end of every interval parameters, and so are bounds on x
@@ -70,12 +72,26 @@ def least_energy(hand, s_from: float, s_to: float, sigma: float, limits: Limits,
     if not ok or not np.all(np.isfinite(move.t)):
         return failed(hand, "failed", msg if not ok else "the solution stalls (a zero speed inside the move); try other --intervals or a longer --duration",
                       limits, t0, moment, "energy")
-    t = move.t.copy()
-    t[-1] = duration
-    move = OptimalMove(**{**move.__dict__, "t": t, "duration": float(duration)})
+    move = held_to(move, duration)
     move = OptimalMove(**{**move.__dict__, "objective_value": move_energy(move, ENERGY_REFINE),
                           "solve_time": _time.perf_counter() - t0})
     return with_violations(move)
+
+
+#: The note of a least-energy move that needs less than the duration given.
+EARLY_NOTE = ("the least energy needs only {early:.6g} s of the {duration:g} s given (the load drives the move): "
+              "the move ends there and holds still")
+
+
+def held_to(move: OptimalMove, duration: float) -> OptimalMove:
+    """``move`` with its last node at ``duration`` where it ends there to rounding (1e-6), else as it
+    is, ending early with :data:`EARLY_NOTE` (holding still costs no hydraulic energy)."""
+    t = move.t.copy()
+    if t[-1] >= duration * (1 - 1e-6):
+        t[-1] = duration
+        return OptimalMove(**{**move.__dict__, "t": t, "duration": float(duration)})
+    note = EARLY_NOTE.format(early=float(t[-1]), duration=duration)
+    return OptimalMove(**{**move.__dict__, "duration": float(t[-1]), "notes": tuple(move.notes) + (note,)})
 
 
 def slowed_warm_start(base: OptimalMove, s_from: float, xi: np.ndarray, duration: float) -> np.ndarray:
@@ -126,7 +142,9 @@ def solve(xi, coef, sigma, limits: Limits, vcap, v_end, duration, x0, x_lo=None,
     common = dict(dxi=dxi, coef=coef, xlo=x_lo, xhi=x_hi, sigma=sigma, fmin=limits.force_min, fmax=limits.force_max,
                   amax=amax, duration=duration, xs=xs, fs=fs, fl=fl)
     cold = solver(N, accel_limited=limits.accel_max is not None)
-    res = cold(x0=x0, e0=p0 + 1e-3 * fs, lam0=0.0, weights=[1.0, 0.0], scales=[max(e_start, 1e-300), 1.0], **common)
+    # the energy's scale: the start's, or (a start that costs nothing, the load driving the move) the
+    # epigraph's scale over the distance, never 0
+    res = cold(x0=x0, e0=p0 + 1e-3 * fs, lam0=0.0, weights=[1.0, 0.0], scales=[max(e_start, fs * D), 1.0], **common)
     st = cold.stats()
     ok = bool(st.get("success", False))
     status = st.get("return_status", "?")
@@ -190,7 +208,8 @@ def solver(N: int, warm: bool = False, accel_limited: bool = True) -> ca.Functio
     energy = ca.dot(h, (e[0, :] + 4 * e[1, :] + e[2, :]).T) / 6
     roughness = ca.sumsqr(u[1:] - u[:-1])
     opti.minimize(P["weights"][0] * energy / P["scales"][0] + P["weights"][1] * roughness / P["scales"][1])
-    ipopt = {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000, "bound_relax_factor": 0.0}
+    # about 20 iterations a solve: the iteration limit bounds the time of one that does not converge
+    ipopt = {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 500, "bound_relax_factor": 0.0}
     if warm:
         ipopt.update({"warm_start_init_point": "yes", "mu_init": 1e-7, "warm_start_bound_push": 1e-9,
                       "warm_start_mult_bound_push": 1e-9, "warm_start_slack_bound_push": 1e-9})
