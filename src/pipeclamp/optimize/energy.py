@@ -78,16 +78,20 @@ def least_energy(hand, s_from: float, s_to: float, sigma: float, limits: Limits,
     return with_violations(move)
 
 
+#: A least-energy move shorter than the duration by less than this fraction ends at the duration
+#: (the duration constraint holds to the solver's tolerance); one shorter by more ends early.
+DURATION_ROUNDING = 1e-4
 #: The note of a least-energy move that needs less than the duration given.
 EARLY_NOTE = ("the least energy needs only {early:.6g} s of the {duration:g} s given (the load drives the move): "
               "the move ends there and holds still")
 
 
 def held_to(move: OptimalMove, duration: float) -> OptimalMove:
-    """``move`` with its last node at ``duration`` where it ends there to rounding (1e-6), else as it
-    is, ending early with :data:`EARLY_NOTE` (holding still costs no hydraulic energy)."""
+    """``move`` with its last node at ``duration`` where it ends there to rounding (1e-9; :func:`solve`
+    scales a move within :data:`DURATION_ROUNDING` of it), else as it is, ending early with
+    :data:`EARLY_NOTE` (holding still costs no hydraulic energy)."""
     t = move.t.copy()
-    if t[-1] >= duration * (1 - 1e-6):
+    if t[-1] >= duration * (1 - 1e-9):
         t[-1] = duration
         return OptimalMove(**{**move.__dict__, "t": t, "duration": float(duration)})
     note = EARLY_NOTE.format(early=float(t[-1]), duration=duration)
@@ -157,12 +161,13 @@ def solve(xi, coef, sigma, limits: Limits, vcap, v_end, duration, x0, x_lo=None,
             x = np.asarray(res2["x"]).ravel()
     x = np.clip(x, 0.0, vcap**2)
     x[0] = 0.0
-    # the duration constraint holds to the solver's tolerance: scale the speeds (by 1e-8 or so) so
-    # that the move takes exactly the duration
+    # the duration constraint holds to the solver's tolerance: scale the speeds (by 1e-6 or so) so
+    # that the move takes exactly the duration (a move shorter by more than DURATION_ROUNDING needs
+    # less time: it keeps its own)
     b = np.sqrt(x)
     with np.errstate(divide="ignore"):
         total = float(np.sum(2 * dxi / (b[1:] + b[:-1])))
-    if ok and math.isfinite(total) and total > duration:
+    if ok and math.isfinite(total) and total > duration * (1 - DURATION_ROUNDING):
         x = x * (total / duration) ** 2
     return x, ok, status
 

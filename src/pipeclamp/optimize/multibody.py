@@ -41,7 +41,7 @@ import casadi as ca
 import numpy as np
 
 from .checks import VIOLATION_TOLERANCE, all_violations, stiction_samples, with_violations
-from .energy import EARLY_NOTE, forces, least_energy, solve
+from .energy import DURATION_ROUNDING, EARLY_NOTE, forces, least_energy, solve
 from .limits import Limits, limits_with, resolve_limits
 from .move import check_intervals, check_moment, cosine_nodes, end_speed, move_geometry, moment_values
 from .result import OptimalMove, failed, solver_failure
@@ -57,12 +57,12 @@ WARM_MARGIN = 0.8
 MOMENT_GRID = 201
 #: The least energy: at most this many linearizations in all (over every re-solve of a move), so
 #: that a move that does not converge fails in bounded time (about 50 ms a linearization at 100
-#: intervals, 0.2 s at 400).
-LINEARIZATIONS = 60
+#: intervals, 0.2 s at 400; 10 to 40 are used).
+LINEARIZATIONS = 100
 #: ... done where the largest change of a node's speed is below STEP_TOLERANCE of the largest speed
 #: (the fixed point), or where the energy changed by less than SETTLE (relative) over the last
 #: SETTLE_ROUNDS of them with the force limits met.
-SETTLE = 1e-6
+SETTLE = 1e-5  # the energy's tolerance is 5e-3
 SETTLE_ROUNDS = 6
 STEP_TOLERANCE = 1e-7
 #: The trust region on each node's speed: a fraction of it (at least TRUST_FLOOR of the largest
@@ -285,7 +285,7 @@ def _move(hand, objective, friction, moment, xi, b, s_from, sigma, limits, ok, s
     h = np.diff(xi)
     with np.errstate(divide="ignore"):
         t = np.concatenate([[0.0], np.cumsum(2 * h / (b[1:] + b[:-1]))])
-    if objective == "energy" and ok and t[-1] > duration * (1 - 1e-6):
+    if objective == "energy" and ok and t[-1] > duration * (1 - DURATION_ROUNDING):
         # the duration holds to the solver's tolerance: scale the speeds so that it holds exactly
         b = b * (t[-1] / duration)
         x = b**2
@@ -411,7 +411,7 @@ def _least_energy(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0, 
     coef, F = lin.coefficients(x)
     E, V = lin.energy(F), float(np.max(_violation(F, limits)))
     r = np.full(N + 1, TRUST_START)
-    history = [E]
+    history = [E]  # the energy after every linearization
     status = "not solved"
     for used in range(1, max(budget, 0) + 1):
         b = np.sqrt(x)
@@ -421,7 +421,7 @@ def _least_energy(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0, 
         if not ok:
             if np.all(r >= TRUST_MAX):
                 return np.sqrt(x), False, status, False, used
-            r = np.full(N + 1, TRUST_MAX)  # the largest region may hold a feasible move: one more try
+            r = np.minimum(4 * r, TRUST_MAX)  # a larger region may hold a feasible move
             continue
         F_lin = forces(coef, x_new, lin.dxi, sigma).ravel()
         coef_new, F_new = lin.coefficients(x_new)
@@ -430,7 +430,8 @@ def _least_energy(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0, 
         V_new = float(np.max(viol))
         step = float(np.max(np.abs(np.sqrt(x_new) - b))) / max(float(np.max(b)), 1e-300)
         agree = abs(E_new - E_lin) <= TRUST_AGREEMENT * abs(E - E_lin) + 1e-9 * E
-        feasible = V_new <= max(V, TRUST_FEASIBILITY)
+        bound = max(V, TRUST_FEASIBILITY)
+        feasible = V_new <= bound
         if agree and feasible:
             x, coef, E, V = x_new, coef_new, E_new, V_new
             if step <= STEP_TOLERANCE:
@@ -444,7 +445,7 @@ def _least_energy(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0, 
             share = np.cumsum(err[order]) / max(float(np.sum(err)), 1e-300)
             bad = set(order[: int(np.searchsorted(share, 0.9)) + 1]) if not agree else set()
             if not feasible:
-                bad |= set(np.nonzero(viol.reshape(3, N).max(axis=0) > max(V, TRUST_FEASIBILITY))[0])
+                bad |= set(np.nonzero(viol.reshape(3, N).max(axis=0) > bound)[0]) or set(range(N))
             nodes = np.array(sorted(bad), dtype=int)
             r[np.unique(np.concatenate([nodes, nodes + 1]))] /= 4
         history.append(E)
