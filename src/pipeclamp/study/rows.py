@@ -165,36 +165,12 @@ class Rows:
 
     def param_matrix(self, keys) -> np.ndarray:
         """The parameter rows (n x len(keys)) of a generated function's ``keys`` ((source, name) pairs)."""
-        cols = []
-        for source, name in keys:
-            if source == "geometry":
-                cols.append(self[name])
-            elif name in PIN_FIELDS:
-                cols.append(self[PIN_FIELDS[name]])
-            elif name in FRICTION_FIELDS:
-                cols.append(self[FRICTION_FIELDS[name]])
-            elif name == "branch":
-                cols.append(self.branch)
-            elif name == "phi1_ref":
-                cols.append(np.radians(self["p1_start"]))
-            elif name == "phi2_ref":
-                cols.append(np.radians(self["p2_start"]))
-            else:
-                cols.append(self[name])
+        cols = parameter_values(keys, self.__getitem__, self.branch, lambda f: np.radians(self[f]))
         return np.column_stack(cols) if cols else np.zeros((self.n, 0))
 
     def drive_hand(self):
         """The rows as a hand of arrays, for :func:`pipeclamp.drive.parameters.drive_values`."""
-        cyl = Cylinder(self["cylinder.bore"], self["cylinder.rod"], *(self[f"cylinder.{k}"] for k in (
-            "dead_volume_bore", "dead_volume_annulus", "leakage", "seal_coulomb", "seal_viscous", "seal_breakaway",
-            "seal_stribeck_velocity")))
-        valve = Valve(*(self[f"valve.{k}"] for k in ("bandwidth", "damping", "rated_flow", "rated_pressure_drop",
-                                                      "laminar_pressure", "center_leakage")))
-        hyd = Hydraulics(*(self[f"hydraulics.{k}"] for k in ("supply_pressure", "return_pressure", "bulk_modulus",
-                                                              "relief_pressure", "oil_density")))
-        pump = None if self.hand.pump_flow is None and "pump_flow" not in self.varied else self["pump_flow"]
-        return SimpleNamespace(name=self.hand.name, hydraulics=hyd, cylinder=cyl, valve=valve, pump_flow=pump,
-                               stroke=(self["stroke.0"], self["stroke.1"]))
+        return drive_hand(self.hand, self.__getitem__, self.varied)
 
     def drive_matrix(self) -> np.ndarray:
         """The drive's parameter rows (n x its parameters, ``pipeclamp_<loop>_drive_*``'s order)."""
@@ -262,3 +238,41 @@ class Rows:
                 self.fail(ok & ~(inside[:, 0] > 0.0), "pipe_center must lie inside the V's opening at the stroke start")
         self.fail(ok & ~(gap[:, 0] > 0.0), "at the stroke start the claw reaches past pipe_center")
         self.fail(ok & ~(gap[:, 1] < gap[:, 0]), "the claw must close on pipe_center as the rod extends")
+
+
+def parameter_values(keys, get, branch, start_angle) -> list:
+    """The values of a generated function's parameters ``keys`` ((source, name) pairs) in its order:
+    ``get(field)`` gives a design field's value (numbers, arrays of rows or CasADi symbols),
+    ``branch`` the assembly branch, ``start_angle(field)`` a start angle in rad."""
+    out = []
+    for source, name in keys:
+        if source == "geometry":
+            out.append(get(name))
+        elif name in PIN_FIELDS:
+            out.append(get(PIN_FIELDS[name]))
+        elif name in FRICTION_FIELDS:
+            out.append(get(FRICTION_FIELDS[name]))
+        elif name == "branch":
+            out.append(branch)
+        elif name == "phi1_ref":
+            out.append(start_angle("p1_start"))
+        elif name == "phi2_ref":
+            out.append(start_angle("p2_start"))
+        else:
+            out.append(get(name))
+    return out
+
+
+def drive_hand(hand, get, varied):
+    """A hand of the fields ``get(field)`` gives (numbers, arrays or symbols), for
+    :func:`pipeclamp.drive.parameters.drive_values`: ``hand`` the base, ``varied`` the varied fields."""
+    cyl = Cylinder(get("cylinder.bore"), get("cylinder.rod"), *(get(f"cylinder.{k}") for k in (
+        "dead_volume_bore", "dead_volume_annulus", "leakage", "seal_coulomb", "seal_viscous", "seal_breakaway",
+        "seal_stribeck_velocity")))
+    valve = Valve(*(get(f"valve.{k}") for k in ("bandwidth", "damping", "rated_flow", "rated_pressure_drop",
+                                                 "laminar_pressure", "center_leakage")))
+    hyd = Hydraulics(*(get(f"hydraulics.{k}") for k in ("supply_pressure", "return_pressure", "bulk_modulus",
+                                                         "relief_pressure", "oil_density")))
+    pump = None if hand.pump_flow is None and "pump_flow" not in varied else get("pump_flow")
+    return SimpleNamespace(name=hand.name, hydraulics=hyd, cylinder=cyl, valve=valve, pump_flow=pump,
+                           stroke=(get("stroke.0"), get("stroke.1")))

@@ -32,7 +32,6 @@ import casadi as ca
 import numpy as np
 
 from ..contact import features, linkage
-from ..design import Cylinder, Hydraulics, Valve
 from ..drive.parameters import drive_values
 from ..errors import InfeasibleError, InputError, PipeclampError, shown
 from ..functions import drive_functions, loop_functions
@@ -40,7 +39,7 @@ from .constraints import Constraint
 from .engine import study_design
 from .fields import hand_fields
 from .metrics import evaluate
-from .rows import FRICTION_FIELDS, PIN_FIELDS
+from .rows import drive_hand, parameter_values
 
 #: Objectives and their sense (+1 minimized, -1 maximized).
 OBJECTIVES = {"min_transmission_angle": -1, "swing": -1, "peak_force": 1, "clamp_force": -1, "natural_frequency": -1,
@@ -89,39 +88,13 @@ class _Sym:
 
 
 def _params(sym: _Sym, keys, branch: float):
-    out = []
-    for source, name in keys:
-        if source == "geometry":
-            out.append(sym[name])
-        elif name in PIN_FIELDS:
-            out.append(sym[PIN_FIELDS[name]])
-        elif name in FRICTION_FIELDS:
-            out.append(sym[FRICTION_FIELDS[name]])
-        elif name == "branch":
-            out.append(branch)
-        elif name == "phi1_ref":
-            out.append(math.radians(sym.fixed["p1_start"]))
-        elif name == "phi2_ref":
-            out.append(math.radians(sym.fixed["p2_start"]))
-        else:
-            out.append(sym[name])
-    return ca.vertcat(*out)
+    return ca.vertcat(*parameter_values(keys, sym.__getitem__, branch, lambda f: math.radians(sym.fixed[f])))
 
 
 def _drive_params(sym: _Sym, keys, branch):
-    cyl = Cylinder(sym["cylinder.bore"], sym["cylinder.rod"], *(sym[f"cylinder.{k}"] for k in (
-        "dead_volume_bore", "dead_volume_annulus", "leakage", "seal_coulomb", "seal_viscous", "seal_breakaway",
-        "seal_stribeck_velocity")))
-    valve = Valve(*(sym[f"valve.{k}"] for k in ("bandwidth", "damping", "rated_flow", "rated_pressure_drop",
-                                                  "laminar_pressure", "center_leakage")))
-    hyd = Hydraulics(*(sym[f"hydraulics.{k}"] for k in ("supply_pressure", "return_pressure", "bulk_modulus",
-                                                         "relief_pressure", "oil_density")))
-    hand = sym.rows.hand
-    pump = None if hand.pump_flow is None and "pump_flow" not in sym.varied else sym["pump_flow"]
-    from types import SimpleNamespace
-
-    own = drive_values(SimpleNamespace(name=hand.name, hydraulics=hyd, cylinder=cyl, valve=valve, pump_flow=pump,
-                                       stroke=(sym["stroke.0"], sym["stroke.1"])))
+    hand = drive_hand(sym.rows.hand, sym.__getitem__, sym.varied)
+    cyl = hand.cylinder
+    own = drive_values(hand)
     base = _params(sym, [k for k in keys if k[0] != "drive"], branch)
     out, j = [], 0
     for source, name in keys:
