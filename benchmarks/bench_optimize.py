@@ -8,8 +8,8 @@
 * the minimum time by IPOPT with 100, 300 and 1,000 intervals, beside the phase-plane reference;
 * energy-, jerk- and mix-optimal moves of 100 intervals (their solvers built once per interval
   count), a jerk-limited minimum time, the multibody model's minimum time with friction (the two
-  problems of issue 9), its least energy with friction (4 s, the three hands), and the clamping
-  sequence.
+  problems of issue 9), its least energy with friction (4 s, the three hands), the hydraulic
+  model's minimum time, and the clamping sequence.
 
 Force limits of 20 N each way (so that the acceleration phases matter), the hydraulic speed
 limits; the best of several repetitions each, after a first call that builds what is cached.
@@ -178,6 +178,11 @@ def main() -> int:
             walls.append(time.perf_counter() - t0)
         print(f"multibody least energy with friction, {name}, 4 s, default limits: {walls[0]:.2f} s first call, "
               f"{walls[1]:.2f} s again, {r.status}, {r.objective_value:.6g} J")
+    for name in ("master", "positioning", "adjusting"):
+        h = design.hand(name)
+        r = best(lambda: h.optimize("time", model="hydraulic"), reps=3)
+        print(f"hydraulic-model minimum time, {name}, 100 intervals: {r.solve_time * 1e3:.1f} ms, {r.status}, "
+              f"{r.duration:.6f} s")
     sequence(design, overlap=0.1)
     t0 = time.perf_counter()
     seq = sequence(design, overlap=0.1)

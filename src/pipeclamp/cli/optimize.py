@@ -25,6 +25,10 @@ RULES = (
     ("s_to", lambda a: not a.sequence, _ONE),
     ("method", lambda a: a.objective == "time" and a.model == "equivalent",
      "--objective time on the equivalent model (where the compiled planner applies)"),
+    ("pressure_max", lambda a: a.model == "hydraulic", "--model hydraulic"),
+    ("force_max", lambda a: a.model != "hydraulic", "--model equivalent or multibody (hydraulic: --pressure-max)"),
+    ("force_min", lambda a: a.model != "hydraulic", "--model equivalent or multibody (hydraulic: --pressure-max)"),
+    ("jerk_max", lambda a: a.model != "hydraulic", "--model equivalent or multibody"),
 )
 
 NAME = "optimize"
@@ -37,8 +41,12 @@ def add_parser(sub) -> None:
                    help="the clamping sequence: positioning, adjusting, master, each closing in its minimum time")
     o.add_argument("--overlap", type=float, default=0.0, metavar="S",
                    help="with --sequence: how long each hand may start before the one before finishes, s (default 0)")
-    o.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent",
-                   help="dynamic model of the force limits (multibody: with joint friction)")
+    o.add_argument("--model", choices=("equivalent", "multibody", "hydraulic"), default="equivalent",
+                   help="dynamic model of the force limits (multibody: with joint friction; hydraulic: minimum time "
+                        "with the valve's full opening, its spool's rate and the chamber pressures as the limits)")
+    o.add_argument("--pressure-max", type=float, metavar="PA",
+                   help="with --model hydraulic: highest chamber pressure, Pa, from the supply to the relief pressure "
+                        "(default: the relief pressure)")
     o.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     o.add_argument("--objective", choices=("time", "energy", "jerk", "mix"), default="time",
                    help="what to minimize: time (the move's duration), energy (the hydraulic energy, integral of "
@@ -89,7 +97,13 @@ def run(args) -> int:
     design = load_design(args.design)
     overrides = {k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
     overrides = {k: v for k, v in overrides.items() if v is not None}
-    model = {} if args.model == "equivalent" else {"model": args.model, "friction": not args.no_friction}
+    model = {} if args.model == "equivalent" else {"model": args.model}
+    if args.model == "multibody":
+        model["friction"] = not args.no_friction
+    if args.pressure_max is not None:
+        model["pressure_max"] = args.pressure_max
+    if args.model == "hydraulic" and args.objective != "time":
+        raise InputError("--model hydraulic: minimizes the time (--objective time)")
     if args.jerk_max is not None:
         model["jerk_max"] = args.jerk_max
     if args.sequence == bool(args.hand):
@@ -136,7 +150,7 @@ def run(args) -> int:
     _say_why(res)
     if args.json:
         print_json(res.as_dict())
-    elif res.status != "infeasible":
+    elif res.status != "infeasible" and len(res.t):
         from ..optimize.checks import phase_summary
 
         unit = {"time": "s", "energy": "J", "jerk": "m^2/s^5", "mix": "(scaled)"}[res.objective]
@@ -148,14 +162,16 @@ def run(args) -> int:
             print(f"  phases (binding limit): {phase_summary(res)}")
             print("  largest relative violation on a 10x finer grid: "
                   + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
+        if res.drive is not None and len(res.t):
+            d = res.drive
+            print(f"  valve opening up to {np.max(np.abs(d['u'])):.4g}, peak pressures bore {np.max(d['p_bore']):.6g} Pa, "
+                  f"annulus {np.max(d['p_annulus']):.6g} Pa (steady flow; limit {d['pressure_max']:.6g} Pa)")
         if res.contact is not None:
             c = res.contact
             print(f"  ends at the contact with {c['pipe']} (s = {c['s_contact']:.6g} m): arm speed "
                   f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s, piston speed {c['piston_speed_at_contact_m_s']:.6g} m/s")
         for note in res.notes:
             print(f"  {note}")
-    if res.status == "failed":
-        print(f"pipeclamp: solver failed: {res.message}", file=sys.stderr)
     return _status_code(res.status)
 
 

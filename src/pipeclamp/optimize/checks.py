@@ -26,9 +26,11 @@ ACTIVE_TOLERANCE = 2e-3
 #: The note of a move whose acceleration no limit bounds.
 UNBOUNDED_NOTE = ("acceleration unbounded by the model: the force profile depends on the grid; "
                   "set --accel-max or --jerk-max")
-#: The limits that can bound a cruise, and those that can bound an acceleration or deceleration.
-SPEED_LIMITS = ("speed_max", "speed_min")
-CHANGE_LIMITS = ("force_max", "force_min", "accel_max", "jerk_max")
+#: The limits that can bound a cruise, and those that can bound an acceleration or deceleration
+#: (``valve``: the valve's full opening, ``pressure_max``: the chamber pressure limit,
+#: ``spool_rate``: the spool's speed, all of the hydraulic model, :mod:`.hydraulic`).
+SPEED_LIMITS = ("speed_max", "speed_min", "valve")
+CHANGE_LIMITS = ("force_max", "force_min", "accel_max", "jerk_max", "valve", "pressure_max", "spool_rate")
 #: Multiples of the stiction velocity at which the multibody check samples each joint's speed.
 STICTION_SAMPLES = np.linspace(0.05, 2.0, 40)
 
@@ -151,12 +153,13 @@ def _unbounded(move: OptimalMove, ph) -> bool:
     return False
 
 
-def phases(move: OptimalMove, cols: dict | None = None, refine: int = 10) -> list[dict]:
+def phases(move: OptimalMove, cols: dict | None = None, refine: int = 10, active=None) -> list[dict]:
     """The phases of ``move`` (accelerate, cruise, decelerate: runs of intervals with one sign of the
     acceleration along the move), each with its start and end (s), its number of intervals, and the
     limit that binds it: for a cruise a speed limit, for a change of speed a force, acceleration or
     jerk limit, the one active longest; ``none`` where no such limit is active (the objective, or the
-    grid, sets the motion)."""
+    grid, sets the motion). ``active``: the limits active in each interval, where the caller knows them
+    (the hydraulic model's), instead of those found from ``cols``."""
     n = len(move.t) - 1
     if n < 1:
         return []
@@ -183,7 +186,8 @@ def phases(move: OptimalMove, cols: dict | None = None, refine: int = 10) -> lis
         neighbours = [runs[j] for j in (i - 1, i + 1) if 0 <= j < len(runs)]
         nb, ne = max(neighbours, key=lambda r: move.t[r[1] + 1] - move.t[r[0]])
         kind[b: e + 1] = kind[nb]
-    active = _active_limits(move, cols, refine)
+    if active is None:
+        active = _active_limits(move, cols, refine)
     out = []
     k = 0
     while k < n:

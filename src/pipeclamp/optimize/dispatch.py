@@ -7,6 +7,8 @@
 * ``time`` without a jerk limit, multibody model: over the stroke by IPOPT (:mod:`.multibody`);
 * ``energy`` without a jerk limit, equivalent model: over the stroke by IPOPT (:mod:`.energy`, a
   convex problem); multibody model: over the stroke too (:mod:`.multibody`);
+* ``time``, hydraulic model: over the stroke by IPOPT under the drive's steady-flow bounds
+  (:mod:`.hydraulic`);
 * everything else (jerk, mix, a jerk limit, the multibody model's energy): over time
   (:mod:`.timedomain`).
 """
@@ -37,7 +39,10 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
     the jerk of any objective; ``method``: ``auto``, ``reachability`` or ``ipopt`` (the minimum
     time of the equivalent model without a jerk limit; see :func:`minimum_time`). ``pipe`` (a
     catalogue name or an outside diameter in m): the move ends where the claws touch that pipe (its
-    contact stroke, :func:`pipeclamp.contact.contact`), and ``contact`` reports the arm's speed there."""
+    contact stroke, :func:`pipeclamp.contact.contact`), and ``contact`` reports the arm's speed there.
+    ``model``: ``equivalent`` (default), ``multibody`` (with ``friction``), or ``hydraulic`` (the
+    minimum time only: the drive's valve and chamber pressures bound the force, ``pressure_max`` in
+    Pa, see :func:`.hydraulic.hydraulic_minimum_time`)."""
     if objective not in OBJECTIVES:
         raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
     pipe = options.pop("pipe", None)
@@ -45,6 +50,11 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
         return _to_contact(hand, objective, pipe, options)
     method = _check_method(options.pop("method", "auto"))
     model = options.get("model", "equivalent")
+    if model == "hydraulic":
+        return _hydraulic(hand, objective, method, options)
+    if options.get("pressure_max") is not None:
+        raise InputError("pressure_max: only with the hydraulic model (model='hydraulic')")
+    options.pop("pressure_max", None)
     if objective == "time" and options.get("jerk_max") is None:
         if model == "equivalent":
             for k in ("jerk_max", "duration", "model", "friction"):
@@ -79,6 +89,32 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
         return least_energy(hand, a["s_from"], a["s_to"], a["sigma"], a["limits"], a["moment"], a["N"],
                             a["duration"], a["end_arm_speed"], a["base"])
     return time_domain(hand, objective, **options)
+
+
+#: What the hydraulic model takes besides the move's ends, moment, intervals and end arm speed.
+_HYDRAULIC_LIMITS = ("pressure_max", "speed_max", "speed_min", "accel_max")
+
+
+def _hydraulic(hand, objective, method, options) -> OptimalMove:
+    """The minimum time under the drive's valve and pressure bounds (:mod:`.hydraulic`)."""
+    from .hydraulic import hydraulic_minimum_time
+
+    if objective != "time":
+        raise InputError(f"objective: the hydraulic model minimizes time, got {objective!r}")
+    if method == "reachability":
+        raise InputError("method: reachability plans with the equivalent model; the hydraulic model uses ipopt")
+    options = {k: v for k, v in options.items() if k != "model"}
+    for name, why in (("force_max", "the valve and the chamber pressures bound the force (give pressure_max)"),
+                      ("force_min", "the valve and the chamber pressures bound the force (give pressure_max)"),
+                      ("jerk_max", "the spool's rate bounds how fast the force changes"),
+                      ("duration", "the duration is what it minimizes"), ("limits", "give the limits by name"),
+                      ("friction", "the drive's seal friction is part of the model")):
+        if options.pop(name, None) is not None:
+            raise InputError(f"{name}: not with the hydraulic model: {why}")
+    unknown = set(options) - {"s_from", "s_to", "moment", "intervals", "end_arm_speed", *_HYDRAULIC_LIMITS}
+    if unknown:
+        raise InputError(f"{sorted(unknown)[0]}: not an option of the hydraulic model's minimum time")
+    return hydraulic_minimum_time(hand, **options)
 
 
 def _to_contact(hand, objective, pipe, options) -> OptimalMove:

@@ -80,8 +80,9 @@ def move_geometry(hand, s_from, s_to):
     return float(s_from), float(s_to), (1.0 if s_to > s_from else -1.0)
 
 
-#: Most intervals of a problem (its time and memory budget): over the stroke, over time, multibody.
-MAX_INTERVALS = {"stroke": 20_000, "time": 1_000, "multibody": 400}
+#: Most intervals of a problem (its time and memory budget): over the stroke, over time, multibody,
+#: hydraulic.
+MAX_INTERVALS = {"stroke": 20_000, "time": 1_000, "multibody": 400, "hydraulic": 400}
 
 
 def check_intervals(intervals, kind: str = "stroke") -> int:

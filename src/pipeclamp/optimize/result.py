@@ -25,6 +25,7 @@ TIME_BASE = {
              "the value in the interval after node k (the last node: the interval before it)",
     "force": "N, at node k, with sddot[k]",
     "jerk": "m/s^3, in the interval from node k to node k + 1 (time-domain solutions only)",
+    "drive": "u (1), p_bore, p_annulus (Pa), pressure_force (N): at node k, with sddot[k] (the hydraulic model only)",
 }
 
 
@@ -68,6 +69,10 @@ class OptimalMove:
     #: with a pipe: where the move meets it (pipe, pipe_od, s_contact in m, the arm's and the
     #: piston's speed there in rad/s and m/s)
     contact: dict | None = None
+    #: the hydraulic model's (:mod:`.hydraulic`): the valve command ``u`` (1) and the chamber
+    #: pressures ``p_bore``, ``p_annulus`` (Pa) of steady flow and the pressure force (N) at the
+    #: nodes, the pressure limit (Pa), their units
+    drive: dict | None = None
 
     def sample(self, refine: int = 10):
         """(t, s, sdot, sddot) on a grid ``refine`` times finer, exact for the solution's
@@ -108,7 +113,9 @@ class OptimalMove:
 
         h = self._hand_obj
         s = np.clip(s, *h.stroke)
-        return simulate(h, Profile(f"optimal-{self.objective}", t, s, v, a), model=self.model,
+        # the hydraulic model moves the mechanism of the equivalent model
+        model = "equivalent" if self.model == "hydraulic" else self.model
+        return simulate(h, Profile(f"optimal-{self.objective}", t, s, v, a), model=model,
                         friction=self.friction, moment=moment_values(h, self._moment, s))
 
     def as_dict(self) -> dict:
@@ -134,11 +141,14 @@ class OptimalMove:
             "violation": self.violation,
             "phases": list(self.phases),
             "notes": list(self.notes),
-            "time_base": {k: v for k, v in TIME_BASE.items() if k != "jerk" or self.jerk is not None},
+            "time_base": {k: v for k, v in TIME_BASE.items()
+                          if (k != "jerk" or self.jerk is not None) and (k != "drive" or self.drive is not None)},
             "contact": self.contact,
         }
         if self.jerk is not None:
             out["jerk"] = self.jerk.tolist()
+        if self.drive is not None:
+            out["drive"] = self.drive
         return out
 
 
