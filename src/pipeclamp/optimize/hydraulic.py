@@ -89,6 +89,8 @@ class Envelope:
         self.brake = pressure_max * A_out - v["p_t"] * A_in
         self.speed_cap = math.inf if v["Q_pump"] <= 0 else v["Q_pump"] / A_in
         self.spool_rate = spool_rate_limit(v["bandwidth"], v["zeta"])
+        #: the constants of :func:`opening` after g and b
+        self.valve = (K, A_in, A_out, v["p_t"], A_in**3 + A_out**3, self.drive0)
 
     def top(self, x):
         """The valve's largest force along the motion (N) at sdot**2 = x."""
@@ -98,17 +100,14 @@ class Envelope:
         """Valve opening (1, along the motion) and the pressures (Pa) of the inflow and outflow chambers
         in steady flow at the pressure force g along the motion (N) and the speed b >= 0 (m/s)."""
         g, b = np.broadcast_arrays(np.asarray(g, dtype=float), np.asarray(b, dtype=float))
-        cube = self.A_in**3 + self.A_out**3
-        y2 = np.maximum((self.drive0 - g) / cube, 0.0)  # (b / (K x))**2
+        y2 = np.maximum((self.drive0 - g) / self.valve[4], 0.0)  # driving: (b / (K * opening))**2
         p_in = self.p_s - self.A_in**2 * y2
         p_out = self.p_t + self.A_out**2 * y2
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.where(b > 0, b / (self.K * np.sqrt(y2)), 0.0)
         # metering out: the inflow chamber at tank (its check valve), the outflow chamber carries the load
         meter = p_in < self.p_t
         p_in = np.where(meter, self.p_t, p_in)
         p_out = np.where(meter, (self.p_t * self.A_in - g) / self.A_out, p_out)
-        return np.minimum(np.nan_to_num(x, nan=0.0, posinf=1.0), 1.0), p_in, p_out
+        return np.minimum(opening(g, b, *self.valve), 1.0), p_in, p_out
 
 
 def spool_rate_limit(bandwidth: float, zeta: float) -> float:
@@ -219,7 +218,7 @@ def _solve(pb: dict, N: int, b0) -> tuple[np.ndarray, bool, str]:
                  s_mid=pb["s_from"] + sigma * 0.5 * (xi[1:] + xi[:-1]), sigma=sigma, moment=pb["moment"],
                  params=ca.DM(pb["plant"].params), drive0=env.drive0, drive2=env.drive2, brake=env.brake,
                  vcap=min(pb["vcap"], 1e300), vend=pb["v_end"], amax=1e300 if amax is None else amax,
-                 gscale=env.drive0, valve=[env.K, env.A_in, env.A_out, env.p_t, env.A_in**3 + env.A_out**3],
+                 gscale=env.drive0, valve=list(env.valve[:5]),
                  rate=env.spool_rate, at_rest=1.0 if pb["v_end"] == 0 else 0.0)
     st = solver.stats()
     return np.clip(np.asarray(res["b"]).ravel(), 0.0, None), bool(st.get("success", False)), st.get("return_status", "?")
@@ -381,7 +380,7 @@ def _checked(move: OptimalMove, plant, env: Envelope, vcap: float, t0: float, re
     s_mid = 0.5 * (move.s[1:] + move.s[:-1])  # the middle of each interval's distance, where x is the mean
     b_mid = np.sqrt(0.5 * (move.sdot[1:] ** 2 + move.sdot[:-1] ** 2))
     g_mid = sg * np.asarray(plant.feedforward(s_mid, sg * b_mid, move.sddot[:-1], move._moment)["force"], dtype=float)
-    u_mid = opening(g_mid, b_mid, env.K, env.A_in, env.A_out, env.p_t, env.A_in**3 + env.A_out**3, env.drive0)
+    u_mid = opening(g_mid, b_mid, *env.valve)
     steps = np.concatenate([[u_mid[0]], np.diff(u_mid), [u_mid[-1] if move.sdot[-1] == 0 else 0.0]])
     reach = env.spool_rate * np.concatenate([[h[0] / 2], (h[1:] + h[:-1]) / 2, [h[-1] / 2]])
     viol[SPOOL_RATE] = float(max(0.0, np.max(np.abs(steps) / reach - 1)))
