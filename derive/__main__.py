@@ -1,6 +1,7 @@
 """Command line of the derivation: ``python -m pipeclamp_derive``.
 
-* ``all [--design FILE] [--out DIR] [--force]``: regenerate the whole generated tree;
+* ``all [--design FILE] [--out DIR] [--force] [--fresh]``: regenerate the whole generated tree (a
+  tree already up to date is left as it is, in one line; ``--fresh`` derives every artifact anew);
 * ``codegen [--design FILE] --out DIR [--force]``: the C library sources of a design;
 * ``codegen-hand --out DIR``: the same for one hand given as JSON on standard input;
 * ``codegen-loop --name NAME --out DIR``: the parametric C of one loop type (table as JSON on stdin);
@@ -36,6 +37,8 @@ def main(argv=None) -> int:
     a = sub.add_parser("all", help="regenerate the whole generated tree")
     a.add_argument("--design", help="design file (TOML); default: the embedded reference design")
     _out(a, "generated", "output folder (default: ./generated)")
+    a.add_argument("--fresh", action="store_true",
+                   help="derive everything anew: no artifact from the cache or the packaged tree, none kept")
     cg = sub.add_parser("codegen", help="write the C library sources of a design")
     cg.add_argument("--design", help="design file (TOML); default: the embedded reference design")
     _out(cg)
@@ -60,6 +63,16 @@ def main(argv=None) -> int:
             from pipeclamp.design import load_design
 
             design = load_design(args.design)  # before the folder is touched
+        if args.cmd == "all" and args.fresh:
+            from . import artifacts
+
+            artifacts.derive_fresh()
+        elif args.cmd == "all":
+            from .tree import up_to_date
+
+            if up_to_date(args.out, design):
+                print(f"pipeclamp: {args.out} is up to date (design {design.source}, digest {design.digest}): nothing to derive")
+                return 0
         with OutputFolder(args.out, force=args.force) as out:
             if args.cmd == "all":
                 from .build import generate
@@ -89,10 +102,11 @@ def main(argv=None) -> int:
             else:
                 from pipeclamp.loop import check_name, parse_loop
 
+                from .artifacts import loop_artifact
                 from .generate import write_casadi
 
                 spec = parse_loop(check_name(args.name, "loops"), json.loads(sys.stdin.read()))
-                write_casadi([spec], out)
+                write_casadi([loop_artifact(spec)], out)
                 files = sorted(out.written)
         if args.cmd in ("all", "codegen"):
             for f in files:

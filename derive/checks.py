@@ -21,8 +21,8 @@ import mpmath
 import sympy as sp
 
 from .paper import DIMENSIONS
+from .paper_notes import DPS  # noqa: F401 - the working precision, defined where the report needs no SymPy
 
-DPS = 50
 #: A difference below this (relative) at 50 digits counts as zero.
 ZERO_TOL = mpmath.mpf(10) ** -35
 
@@ -67,32 +67,38 @@ def _is_real(v) -> bool:
     return isinstance(v, mpmath.mpf) or (isinstance(v, mpmath.mpc) and v.imag == 0) or isinstance(v, (int, float))
 
 
+def _compiled(exprs, symbols):
+    """``exprs`` as mpmath functions of ``symbols`` (lambdified once: it costs more than many evaluations)."""
+    return [sp.lambdify(symbols, e, modules="mpmath") for e in exprs]
+
+
+def _values_at(fns, symbols, pt):
+    """The values of the compiled ``fns`` at the point ``pt``, 50 digits; None where one is complex or undefined."""
+    args = [pt[s] for s in symbols]
+    with mpmath.workdps(DPS):
+        try:
+            vals = [f(*args) for f in fns]
+        except (ZeroDivisionError, ValueError):
+            return None
+        if all(_is_real(v) for v in vals):
+            return [mpmath.re(v) for v in vals]
+    return None
+
+
 def evaluate(exprs, symbols, points):
     """Values of ``exprs`` at ``points`` (dicts), 50 digits; None where any is complex or undefined."""
-    fns = [sp.lambdify(symbols, e, modules="mpmath") for e in exprs]
-    out = []
-    with mpmath.workdps(DPS):
-        for pt in points:
-            args = [pt[s] for s in symbols]
-            try:
-                vals = [f(*args) for f in fns]
-            except (ZeroDivisionError, ValueError):
-                out.append(None)
-                continue
-            if all(_is_real(v) for v in vals):
-                out.append([mpmath.re(v) for v in vals])
-            else:
-                out.append(None)
-    return out
+    fns = _compiled(exprs, symbols)
+    return [_values_at(fns, symbols, pt) for pt in points]
 
 
 def real_points(exprs, symbols, n: int = 48, seed: int = 1, tries: int = 4000):
     """``n`` random points (and the values of ``exprs`` there) where every expression is real."""
     sampler = Sampler(symbols, seed)
+    fns = _compiled(exprs, symbols)
     pts, vals = [], []
     for _ in range(tries):
         pt = sampler.point()
-        v = evaluate(exprs, symbols, [pt])[0]
+        v = _values_at(fns, symbols, pt)
         if v is not None:
             pts.append(pt)
             vals.append(v)

@@ -38,19 +38,16 @@ from pathlib import Path
 from pipeclamp.outdir import OutputFolder
 
 import casadi as ca
-import sympy as sp
 
-from pipeclamp.design import CLAWS
 from pipeclamp.params import parameter_keys, parameter_vector
 from pipeclamp.state import FIELDS
 
 from . import DERIVE_VERSION
-from .casadi_export import program_to_function
+from .artifacts import ensure, tool_versions
 from .codegen_drive import drive_common_context, drive_hand_context, drive_loop_context
 from .codegen_sweep import sweep_common_context, sweep_loop_context
 from .planner import hand_planner, loop_planner
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
-from .state_program import loop_program
 from .writers import DesignText, c_double, environment
 
 KERNELS = "pipeclamp_kernels"
@@ -108,31 +105,42 @@ def _c_double(x: float) -> str:
     return c_double(x)
 
 
-def _loop_entry(spec) -> dict:
-    prog = loop_program(spec)
-    fn = program_to_function(prog)
+def _loop_entry(art) -> dict:
+    """The template context and C kernels of a loop type, from its artifact (:mod:`.artifacts`): CasADi alone."""
+    spec, entry = art.spec, art.entry
+    fn = art.function(entry["file"])
+    n_params = len(entry["params"])
+    derived = entry["derive"]
+    if derived["special"]["params"] != entry["params"]:
+        raise ValueError(f"loop '{spec.name}': the specialization template's parameters differ from the state function's")
     ins = [ca.SX.sym(n) for n in ("s", "sdot", "sddot", "moment")]
-    p = ca.SX.sym("params", len(prog.params))
-    res = fn(*ins, p)
-    names = [n for n, _, _, _ in prog.outputs]
+    p = ca.SX.sym("params", n_params)
+    res = dict(zip(fn.name_out(), fn(*ins, p)))
     kernels = {}
     for suffix, outs in (("", STATE_OUT), ("_full", FULL_OUT)):
-        out = ca.vertcat(*[res[names.index(o)] for o in outs])
+        out = ca.vertcat(*[res[o] for o in outs])
         kernels[suffix] = ca.Function(
-            f"pipeclamp_kernel_{spec.name}_parametric{suffix}", [*ins, p], [out, res[names.index("closure")]],
+            f"pipeclamp_kernel_{spec.name}_parametric{suffix}", [*ins, p], [out, res["closure"]],
             ["s", "sdot", "sddot", "moment", "params"], ["out", "closure"],
         )
-    planner, ratio = loop_planner(spec.name, fn, prog, CLAWS)
+    planner, ratio = loop_planner(spec.name, fn, n_params, derived["planner"])
+    drive = entry["drive"]
+    drive_fns = {role: art.function(drive[role]["file"]) for role in ("rhs", "jacobian", "omega_h", "feedforward")}
+    drive_ctx, drive_kernels = drive_loop_context(spec.name, {**drive_fns, "params": drive["params"]}, _Kernel.of)
+    sweep_ctx, sweep_kernels = sweep_loop_context(spec.name, art.function(derived["sweep"]["file"]), _Kernel.of)
     return {
         "name": spec.name,
         "digest": spec.digest,
         "description": DesignText(spec.description),
-        "functions": list(kernels.values()) + [ratio],
+        # the batch entries of design sweeps last
+        "functions": list(kernels.values()) + [ratio] + drive_kernels + sweep_kernels,
         "planner": planner,
         "kernel": _Kernel.of(kernels[""]),
         "kernel_full": _Kernel.of(kernels["_full"]),
-        "params": [_template_param(e) for e in prog.parameter_entries()],
-        "n_params": len(prog.params),
+        "params": [_template_param(e) for e in entry["params"]],
+        "n_params": n_params,
+        "drive": drive_ctx,
+        "sweep": sweep_ctx,
     }
 
 
@@ -143,27 +151,27 @@ def _template_param(entry: dict) -> dict:
     return entry
 
 
-def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[dict, list[ca.Function]]:
-    """Template context and the CasADi functions to generate for the hands ``hands_in``."""
+def build_context(hands_in, source: str, digest: str, extra_loops=(), artifacts=None) -> tuple[dict, list[ca.Function]]:
+    """Template context and the CasADi functions to generate for the hands ``hands_in`` (and the loop
+    types ``extra_loops``), from the loop types' artifacts (derived once per loop type,
+    :mod:`.artifacts`): ``artifacts`` where the caller has them (a superset will do), else got here."""
+    specs = {}
+    for spec in [*extra_loops, *(h.loop for h in hands_in)]:
+        specs.setdefault(spec.name, spec)
+    by_name = {a.spec.name: a for a in artifacts or ()}
+    if any(by_name.get(n) is None or by_name[n].spec.source != sp.source for n, sp in specs.items()):
+        by_name, _ = ensure(list(specs.values()), paper=False)
     functions = []
     loops = {}
-    for spec in extra_loops:
-        loops[spec.name] = _loop_entry(spec)
-        functions += loops[spec.name]["functions"]
-    for h in hands_in:
-        if h.loop.name not in loops:
-            loops[h.loop.name] = _loop_entry(h.loop)
-            functions += loops[h.loop.name]["functions"]
-    for spec_name, entry in loops.items():  # the hydraulic drive of every loop type
-        spec = next(s for s in [*extra_loops, *(h.loop for h in hands_in)] if s.name == spec_name)
-        entry["drive"], kernels = drive_loop_context(spec, _Kernel.of)
-        functions += kernels
-        entry["sweep"], kernels = sweep_loop_context(spec, _Kernel.of)  # the batch entries of design sweeps
-        functions += kernels
+    for name in specs:
+        loops[name] = _loop_entry(by_name[name])
+        functions += loops[name]["functions"]
     hands = []
     for h in hands_in:
-        hf = hand_functions(h)
-        planner, ratio = hand_planner(h, hf.full, FULL_OUT)
+        art = by_name[h.loop.name]
+        derived = art.entry["derive"]
+        hf = hand_functions(h, art.function(derived["special"]["file"]), derived["special"]["params"])
+        planner, ratio = hand_planner(h, hf.full, FULL_OUT, derived["planner"], art.function(derived["planner"]["file"]))
         functions += [hf.eval, hf.full, ratio]
         loop = loops[h.loop.name]
         values = parameter_vector(h, parameter_keys(loop["params"]))
@@ -188,8 +196,8 @@ def build_context(hands_in, source: str, digest: str, extra_loops=()) -> tuple[d
     outputs = [{"name": n, "unit": FIELDS[n][0], "meaning": FIELDS[n][1]} for n in FULL_OUT]
     ctx = {
         "generator": f"pipeclamp_derive {DERIVE_VERSION}",
-        "casadi": ca.__version__,
-        "sympy": sp.__version__,
+        "casadi": tool_versions()[1],
+        "sympy": tool_versions()[0],
         "design_source": DesignText(source),
         "design_digest": digest,
         "hands": hands,
@@ -241,14 +249,18 @@ def render(ctx: dict) -> dict[str, str]:
     return {name: env.get_template(name + ".j2").render(**ctx) for name in names}
 
 
-def write_c(design, out: OutputFolder, prefix: str = "") -> list[str]:
-    """Write the C library sources for ``design`` into the folder ``out`` (under ``prefix``); return the files."""
-    return write_c_hands(list(design), out, os.path.basename(design.source), design.digest, prefix=prefix)
+def write_c(design, out: OutputFolder, prefix: str = "", loops=None) -> list[str]:
+    """Write the C library sources for ``design`` into the folder ``out`` (under ``prefix``); return the
+    files. ``loops``: the loop types' artifacts where the caller has them (else they are got here)."""
+    return write_c_hands(list(design), out, os.path.basename(design.source), design.digest, prefix=prefix,
+                         artifacts=loops)
 
 
-def write_c_hands(hands, out: OutputFolder, source: str, digest: str, loops=(), prefix: str = "") -> list[str]:
-    """Write the C library sources for ``hands`` (and the loop types ``loops``) into the folder ``out``."""
-    ctx, functions = build_context(hands, source, digest, loops)
+def write_c_hands(hands, out: OutputFolder, source: str, digest: str, loops=(), prefix: str = "",
+                  artifacts=None) -> list[str]:
+    """Write the C library sources for ``hands`` (and the loop types ``loops``) into the folder ``out``
+    (``artifacts``: the loop types' artifacts, every loop's among them, where the caller has them)."""
+    ctx, functions = build_context(hands, source, digest, loops, artifacts)
     files = {**_kernels_code(functions), **render(ctx)}
     manifest = {
         "generator": ctx["generator"],

@@ -15,7 +15,7 @@ import casadi as ca
 from pipeclamp.drive.parameters import drive_parameter_vector
 from pipeclamp.drive.plant import INTEGRALS, NEWTON_ITERATIONS
 
-from .drive import AUX, INPUTS, STATES, drive_functions
+from .drive_io import AUX, INPUTS, STATES
 from .writers import DesignText
 
 #: Drive parameters that must be > 0 (the others >= 0, s_max > s_min); the C API checks them.
@@ -39,11 +39,12 @@ def _entries(rows):
     return [{"name": n, "upper": n.upper(), "unit": u, "meaning": m, "index": i} for i, (n, u, m) in enumerate(rows)]
 
 
-def drive_loop_context(spec, kernel_of) -> tuple[dict, list[ca.Function]]:
-    """The template context of a loop type's drive and its C kernels (``kernel_of(f)`` sizes a kernel)."""
-    fns = drive_functions(spec)
+def drive_loop_context(name: str, fns: dict, kernel_of) -> tuple[dict, list[ca.Function]]:
+    """The template context of loop type ``name``'s drive and its C kernels, from its drive functions
+    ``fns`` (``rhs``, ``jacobian``, ``omega_h``, ``feedforward`` and the parameter entries ``params``,
+    as :func:`.drive.drive_functions` gives them); ``kernel_of(f)`` sizes a kernel."""
     rhs, jac, om, ff = fns["rhs"], fns["jacobian"], fns["omega_h"], fns["feedforward"]
-    pre = f"pipeclamp_kernel_{spec.name}_drive"
+    pre = f"pipeclamp_kernel_{name}_drive"
     n = len(STATES)
     x = ca.SX.sym("x", n)
     u, m = ca.SX.sym("u"), ca.SX.sym("moment")

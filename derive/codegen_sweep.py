@@ -15,8 +15,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .casadi_export import program_to_function
-from .sweep import FORCE_OUT, POINT_OUT, sweep_program
+from .sweep_io import FORCE_OUT, POINT_OUT
 
 #: The outputs of ``pipeclamp_<loop>_sweep`` per design, in order: (name, unit, meaning).
 SWEEP_OUT = (
@@ -56,15 +55,14 @@ ANGLE_ITERATIONS = 40
 OMEGA_GRID = 401
 
 
-def sweep_loop_context(spec, kernel_of) -> tuple[dict, list[ca.Function]]:
-    """The template context of a loop type's sweep and its C kernels (``kernel_of(f)`` sizes a kernel)."""
-    prog = sweep_program(spec)
-    fn = program_to_function(prog)
-    names = [n for n, _, _, _ in prog.outputs]
+def sweep_loop_context(name: str, fn: ca.Function, kernel_of) -> tuple[dict, list[ca.Function]]:
+    """The template context of loop type ``name``'s sweep and its C kernels, from its sweep program's
+    function ``fn`` (:func:`.sweep.sweep_program`, named outputs); ``kernel_of(f)`` sizes a kernel."""
+    names = fn.name_out()
     ins = [ca.SX.sym(n) for n in ("s", "sdot", "sddot", "moment")]
-    p = ca.SX.sym("params", len(prog.params))
+    p = ca.SX.sym("params", fn.size1_in(4))
     res = fn(*ins, p)
-    pre = f"pipeclamp_kernel_{spec.name}_sweep"
+    pre = f"pipeclamp_kernel_{name}_sweep"
     # s alone: no output of the point kernel depends on sdot, sddot or the moment (CasADi refuses free symbols)
     point = ca.Function(f"{pre}_point", [ins[0], p], [ca.vertcat(*[res[names.index(o)] for o, _, _ in POINT_OUT])],
                         ["s", "params"], ["out"])

@@ -18,6 +18,8 @@ paper. The coupler is neglected, as in the paper.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 from dataclasses import dataclass
 
 import sympy as sp
@@ -41,6 +43,7 @@ def _lagrange(T, q, t, Q):
     return sp.expand(dT_dqd.diff(t) - dT_dq - Q)
 
 
+@lru_cache(maxsize=None)
 def whole_hand_force(claws: int = 2) -> sp.Expr:
     """Cylinder force of the whole hand in terms of g0 = dphi1/ds, g1 = d2phi1/ds2, sdot, sddot, M."""
     t = sp.Symbol("t", real=True)
@@ -80,6 +83,7 @@ class UnilateralModel:
     force: sp.Expr
 
 
+@lru_cache(maxsize=None)
 def unilateral_model() -> UnilateralModel:
     t = sp.Symbol("t", real=True)
     phi = sp.Function("phi1")(t)

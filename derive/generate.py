@@ -19,16 +19,12 @@ import json
 import os
 
 import casadi as ca
-import sympy as sp
 
 from pipeclamp.design import Design
 from pipeclamp.loop import LoopSpec
-from pipeclamp.outdir import OutputFolder
 
 from . import DERIVE_VERSION
-from .casadi_export import program_to_function
-from .program import Program
-from .state_program import loop_program
+from .artifacts import entry_files, tool_versions
 
 MANIFEST = "manifest.json"
 
@@ -48,7 +44,7 @@ ROLES = {
 }
 
 
-def role_function(full: ca.Function, prog: Program, role: str, name: str) -> ca.Function:
+def role_function(full: ca.Function, prog, role: str, name: str) -> ca.Function:
     """The function of one role (position, velocity, ...) cut from the full state function."""
     inputs, outputs = ROLES[role]
     names = [n for n, _, _, _ in prog.outputs]
@@ -61,12 +57,16 @@ def role_function(full: ca.Function, prog: Program, role: str, name: str) -> ca.
                        list(inputs) + ["params"], list(outputs))
 
 
-def write_loop_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") -> dict:
-    """Derive ``spec``, write its CasADi functions under ``<prefix>casadi/`` and return its manifest entry."""
+def write_loop_functions(spec: LoopSpec, out, prefix: str = "") -> dict:
+    """Derive ``spec`` (SymPy), write its CasADi functions under ``<prefix>casadi/`` and return its
+    manifest entry: the state function and its roles, the multibody model, the hydraulic drive,
+    and for the code generators the sweep program, the specialization template and the planner's
+    coefficients (:func:`write_derive_functions`). ``out`` has ``write(rel, data)``."""
+    from .casadi_export import program_to_function
+    from .state_program import loop_program
+
     prog = loop_program(spec)
     full = program_to_function(prog)
-    units = {str(sym): (unit, meaning) for sym, unit, meaning in prog.inputs}
-    units.update({n: (u, m) for n, _, u, m in prog.outputs})
     roles = {}
     for role in ROLES:
         fn = full if role == "state" else role_function(full, prog, role, f"{spec.name}_{role}")
@@ -102,6 +102,7 @@ def write_loop_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") ->
         "description": spec.description,
         "multibody": entry_mb,
         "drive": entry_drive,
+        "derive": write_derive_functions(spec, out, prefix),
         "function": roles["state"]["function"],
         "file": roles["state"]["file"],
         "roles": roles,
@@ -112,7 +113,39 @@ def write_loop_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") ->
     }
 
 
-def write_drive_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") -> dict:
+def write_derive_functions(spec: LoopSpec, out, prefix: str = "") -> dict:
+    """The functions the code generators build on, so that they need no SymPy for a design:
+    ``special`` (the template of a hand's specialized functions, :func:`.specialize.special_program`),
+    ``sweep`` (the sweep program, :mod:`.sweep`) and ``planner`` (the planner's coefficients m_eq, c,
+    k_M of (g0, g1, J1, m_rod), and as C expressions, :mod:`.planner`)."""
+    from pipeclamp.design import CLAWS
+
+    from .casadi_export import program_to_function
+    from .planner import coefficient_function, coefficients_c, HAND_J1, HAND_M_ROD
+    from .specialize import special_program
+    from .sweep import sweep_program
+
+    entry = {}
+    special = special_program(spec, CLAWS)
+    for role, prog in (("special", special), ("sweep", sweep_program(spec))):
+        fn = program_to_function(prog, f"{spec.name}_{role}")
+        rel = f"casadi/{fn.name()}.casadi"
+        out.write(prefix + rel, fn.serialize().encode())
+        entry[role] = {"function": fn.name(), "file": rel, "params": prog.parameter_entries(),
+                       "outputs": [fn.name_out(i) for i in range(fn.n_out())]}
+    coef = coefficient_function(CLAWS, f"{spec.name}_planner_coefficients")
+    rel = f"casadi/{coef.name()}.casadi"
+    out.write(prefix + rel, coef.serialize().encode())
+    names = [e["name"] if e["source"] == "hand" else None for e in special.parameter_entries()]
+    entry["planner"] = {
+        "function": coef.name(), "file": rel, "claws": CLAWS,
+        "loop_c": coefficients_c(CLAWS, f"params[{names.index('J1')}]", f"params[{names.index('m_rod')}]"),
+        "hand_c": coefficients_c(CLAWS, HAND_J1, HAND_M_ROD),
+    }
+    return entry
+
+
+def write_drive_functions(spec: LoopSpec, out, prefix: str = "") -> dict:
     """The hydraulic drive's functions of ``spec`` (:mod:`.drive`) under ``<prefix>casadi/``; their manifest entry."""
     from .drive import drive_entry
 
@@ -125,33 +158,42 @@ def write_drive_functions(spec: LoopSpec, out: OutputFolder, prefix: str = "") -
 
 
 def manifest_header(design: Design | None) -> dict:
+    sympy_version, casadi_version = tool_versions()
     return {
         "generator": f"pipeclamp_derive {DERIVE_VERSION}",
-        "sympy": sp.__version__,
-        "casadi": ca.__version__,
+        "sympy": sympy_version,
+        "casadi": casadi_version,
         "design": None if design is None else {"source": os.path.basename(design.source), "digest": design.digest},
         "note": "Generated by `pipeclamp derive`; do not edit. Regenerate after changing the design or derive/.",
     }
 
 
-def write_casadi(specs, out: OutputFolder, design: Design | None = None, prefix: str = "") -> dict:
-    """Derive and write the functions of the loop types ``specs`` (and, given a design, its hands'
-    specialized functions), and the manifest; return the manifest."""
+def write_casadi(loops, out, design: Design | None = None, prefix: str = "") -> dict:
+    """Write the functions of the loop types' artifacts ``loops`` (:class:`.artifacts.LoopArtifact`,
+    each entry with its key) and, given a design, its hands' specialized functions, and the manifest;
+    return the manifest."""
     manifest = manifest_header(design)
-    manifest["loops"] = {spec.name: write_loop_functions(spec, out, prefix) for spec in specs}
+    manifest["loops"] = {}
+    for art in loops:
+        entry = art.entry
+        for rel in entry_files(entry):
+            out.write(prefix + rel, (art.folder / rel).read_bytes())
+        manifest["loops"][art.spec.name] = {**entry, "key": art.key}
     if design is not None:
-        manifest["hands"] = write_hand_functions(design, out, prefix)
+        manifest["hands"] = write_hand_functions(design, {a.spec.name: a for a in loops}, out, prefix)
     out.write(prefix + MANIFEST, (json.dumps(manifest, indent=2, sort_keys=True) + "\n").encode())
     return manifest
 
 
-def write_hand_functions(design: Design, out: OutputFolder, prefix: str = "") -> dict:
+def write_hand_functions(design: Design, loops, out, prefix: str = "") -> dict:
     """Specialized CasADi functions of every hand (constants baked in): ``casadi/<hand>_full.casadi``."""
     from .specialize import FULL_OUT, hand_functions
 
     entries = {}
     for h in design:
-        hf = hand_functions(h, prefix="")
+        art = loops[h.loop.name]
+        special = art.entry["derive"]["special"]
+        hf = hand_functions(h, art.function(special["file"]), special["params"], prefix="")
         rel = f"casadi/{hf.full.name()}.casadi"
         out.write(prefix + rel, hf.full.serialize().encode())
         entries[h.name] = {"function": hf.full.name(), "file": rel, "inputs": ["s", "sdot", "sddot", "moment"],

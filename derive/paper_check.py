@@ -24,6 +24,7 @@ from pipeclamp.design import BUILTIN_LOOPS
 from . import paper as P
 from .checks import decide, format_dimension, homogeneity, match_rows, monomials, residual, term_diff
 from .equivalent_model import unilateral_model
+from .paper_notes import BRANCH_SLOT, CROSS_FRAME_SLOT, DesignHooks, fill_design_notes
 from .symbolic_loop import SymbolicLoop
 
 HOLDS = "holds"
@@ -315,8 +316,9 @@ def find_frame(eq: P.PrintedEquation, old_residual):
     return None, None, None
 
 
-def check_kinetic_diagram(design=None) -> list[Finding]:
-    """Eq. 12, 13, 14 and the kinetic equation, in the frame that Eq. 12 turns out to use."""
+def check_kinetic_diagram() -> tuple[list[Finding], "DesignHooks | None"]:
+    """Eq. 12, 13, 14 and the kinetic equation, in the frame that Eq. 12 turns out to use; and what
+    the design's notes need (None where Eq. 12 or 13 found no match)."""
     old = _derived_loop("2")[0]
     e12, e13, e14, ek = (P.printed(k) for k in ("12", "13", "14", "kinetic"))
     out = []
@@ -324,7 +326,7 @@ def check_kinetic_diagram(design=None) -> list[Finding]:
     if frame is None:
         out.append(Finding("12", e12.title, e12.latex, tex_rows(_zero_rows(old)), DIFFERS,
                            "no frame of the family (rotations, reflections, phi2 conventions) matches"))
-        return out
+        return out, None
     verdict = HOLDS if frame.is_identity else HOLDS_FRAME
     frame_text = None if frame.is_identity else frame.describe()
     out.append(Finding("12", e12.title, e12.latex, tex_rows(_zero_rows(mapped)), verdict,
@@ -352,27 +354,19 @@ def check_kinetic_diagram(design=None) -> list[Finding]:
     if k is None:
         out.append(Finding("13", e13.title, e13.latex, " , ".join(f"$s = {tex(r)}$" for r in roots), DIFFERS,
                            "numerical counterexample"))
-        return out
+        return out, None
     sin_at_root = sp.simplify(cs[S].subs(P.s, roots[k]))
     coupler_new = frame.coupler
     sign_pos = decide(sin_at_root, sp.Abs(sin_at_root)).equal
     branch_text = f"\\sin({tex(coupler_new)}) \\geq 0" if sign_pos else f"\\sin({tex(coupler_new)}) \\leq 0"
-    on_branch = []
-    if design is not None:
-        for h in design:
-            if h.loop.name != "eq1":
-                continue
-            p1s, p2s = h.start_angles
-            # the coupler's direction in the new frame: eps*old + c
-            ang = frame.eps * p2s + float(frame.c)
-            on_branch.append(f"{h.name}: {'on' if (math.sin(ang) >= 0) == sign_pos else 'NOT on'} it")
+    hooks = DesignHooks(float(frame.eps), float(frame.c), bool(sign_pos))
     d13 = decide(s_printed, roots[k])
     other = roots[1 - k] if len(roots) == 2 else None
     notes13 = [
         "Derived: the coupler angle eliminated from Eq. 12 (cos^2 + sin^2 = 1), a quadratic in s with two roots, "
         "the two assembly branches.",
         f"The printed form is the root on the branch ${branch_text}$ (arccos returns the principal value, "
-        "so sin(arccos) >= 0)" + (f"; reference design: {', '.join(on_branch)}." if on_branch else "."),
+        "so sin(arccos) >= 0)" + BRANCH_SLOT,
     ]
     if other is not None:
         notes13.append(f"The other branch: $s = {tex(other)}$.")
@@ -387,11 +381,14 @@ def check_kinetic_diagram(design=None) -> list[Finding]:
                        frame=frame_text, dimensions=_dimension_text([residual(e14.rows[0])]),
                        notes=[f"Derived: the derivative of Eq. 13's root with respect to phi1, on the branch ${branch_text}$."]))
 
-    out.append(check_kinetic_equation(ek, X, frame, frame_text, design))
-    return out
+    kinetic, hooks.force_paper = check_kinetic_equation(ek, X, frame, frame_text)
+    out.append(kinetic)
+    return out, hooks
 
 
-def check_kinetic_equation(ek: P.PrintedEquation, X, frame: Frame, frame_text, design) -> Finding:
+def check_kinetic_equation(ek: P.PrintedEquation, X, frame: Frame, frame_text) -> tuple[Finding, object]:
+    """The kinetic equation after Eq. 14 against the derivation; and, for the design's cross-frame
+    note (:func:`fill_design_notes`), the corrected equation's F as a CasADi function."""
     u = unilateral_model()
     ren = {sp.Symbol("J1", positive=True): P.J1, sp.Symbol("m3", positive=True): P.m3,
            sp.Symbol("M", real=True): P.M, sp.Symbol("F", real=True): P.F,
@@ -426,8 +423,9 @@ def check_kinetic_equation(ek: P.PrintedEquation, X, frame: Frame, frame_text, d
         f"-M + F X = \\left[J_1 + m_3 X^2\\right] \\ddot{{\\varphi}}_1 + m_3 \\dot{{\\varphi}}_1^2 X \\left[{t(dXa)}\\right], "
         f"\\quad X = {t(Xa)},\\ w = l_3 - l_1\\cos\\varphi_1,\\ R = \\sqrt{{l_2^2 - w^2}}"
     )
+    force = _paper_force_function(derived_full)
     if dec.equal:
-        return Finding(ek.key, ek.title, ek.latex, corrected, HOLDS_FRAME, dec.method, frame=frame_text)
+        return Finding(ek.key, ek.title, ek.latex, corrected, HOLDS_FRAME, dec.method, frame=frame_text), force
 
     diffs = []
     gens = [P.F, P.M, P.phi1dd, P.phi1d, P.phi1]
@@ -485,10 +483,9 @@ def check_kinetic_equation(ek: P.PrintedEquation, X, frame: Frame, frame_text, d
         "-M + F X = (J1 + m3 X^2) phi1dd + m3 phi1d^2 X dX/dphi1.",
         f"Printed and derived differ: {dec.method}, largest relative difference {dec.worst:.3g}.",
     ]
-    if design is not None:
-        notes.append(_cross_frame_check(design, frame, derived_full))
+    notes.append(CROSS_FRAME_SLOT)
     return Finding(ek.key, ek.title, ek.latex, corrected, DIFFERS, dec.method, frame=frame_text,
-                   differences=diffs, corrected=corrected, dimensions=dims, notes=notes + list(ek.notes))
+                   differences=diffs, corrected=corrected, dimensions=dims, notes=notes + list(ek.notes)), force
 
 
 def _in_x(e, Xa, xs):
@@ -522,40 +519,32 @@ def _common_factor(cp, cd, Xa):
     return keep * Xa**k
 
 
-def _cross_frame_check(design, frame: Frame, derived_full) -> str:
-    """The corrected kinetic equation in the paper's frame against pipeclamp's force_paper (eq1 frame)."""
-    from .state_program import loop_program
+def _paper_force_function(derived_full):
+    """F of the corrected kinetic equation (it is linear in F) as a CasADi function of
+    (l1, l2, l3, J1, m3, M, phi1, phi1d, phi1dd), in the paper's frame."""
+    import casadi as ca
+
+    from .casadi_export import _Translator
 
     r = sp.expand(residual(derived_full))
-    F_expr = -r.subs(P.F, 0) / r.diff(P.F)  # the equation is linear in F
+    F_expr = -r.subs(P.F, 0) / r.diff(P.F)
     syms = [P.l1, P.l2, P.l3, P.J1, P.m3, P.M, P.phi1, P.phi1d, P.phi1dd]
-    f = sp.lambdify(syms, F_expr, "numpy")
-    worst = 0.0
-    names = []
-    for h in design:
-        if h.loop.name != "eq1":
-            continue
-        prog = loop_program(h.loop)
-        ev = prog.evaluator()
-        s = np.linspace(h.stroke[0], h.stroke[1], 25)
-        sdot, sddot, M = 0.02 + 0 * s, 0.3 + 0 * s, 1.5 + 0 * s
-        pv = [h.geometry[p] for p in h.loop.parameters] + [h.branch, *h.start_angles, h.J1, h.m_rod]
-        o = ev(s, sdot, sddot, M, *pv)
-        eps, c = frame.eps, float(frame.c)
-        # new angle = eps*old + c; the moment's generalized force follows the angle: M_new = eps*M
-        Fp = f(h.geometry["l1"], h.geometry["l2"], h.geometry["l3"], h.J1, h.m_rod, eps * M,
-               eps * o["phi1"] + c, eps * o["dphi1"], eps * o["ddphi1"])
-        worst = max(worst, float(np.max(np.abs(Fp - o["force_paper"]) / np.maximum(np.abs(o["force_paper"]), 1e-9))))
-        names.append(h.name)
-    return (
-        f"Cross-frame check: the corrected equation, evaluated in the paper's frame, gives pipeclamp's force_paper "
-        f"(loop eq1's frame, moment sign following the angle) to {worst:.1e} relative on the {', '.join(names)} "
-        f"hand strokes."
-    )
+    xs = [ca.SX.sym(str(x)) for x in syms]
+    return ca.Function("paper_force", xs, [_Translator(dict(zip(syms, xs)))(F_expr)],
+                       [str(x) for x in syms], ["F"])
 
 
 def check_all(design=None) -> list[Finding]:
-    """Every numbered equation of the paper and the kinetic equation after Eq. 14, in order."""
+    """Every numbered equation of the paper and the kinetic equation after Eq. 14, in order, with the
+    design's notes (see :func:`fill_design_notes`)."""
+    findings, hooks = check_all_symbolic()
+    fill_design_notes(findings, hooks, design)
+    return findings
+
+
+def check_all_symbolic() -> tuple[list[Finding], DesignHooks]:
+    """Every finding that does not depend on a design (the design's sentences left as slots), and
+    what :func:`fill_design_notes` needs to fill them."""
     findings = []
     loops = {k: _derived_loop(k) for k in ("1", "3")}
     findings.append(check_vector_equation(P.printed("1"), loops["1"][0]))
@@ -567,5 +556,6 @@ def check_all(design=None) -> list[Finding]:
     findings.append(check_rows(P.printed("7"), loops["1"][2], "Derived: the second time derivative of loop eq1."))
     findings.append(check_rows(P.printed("8"), loops["3"][2], "Derived: the second time derivative of loop eq3."))
     findings += check_equivalent_model()
-    findings += check_kinetic_diagram(design)
-    return findings
+    kinetic, hooks = check_kinetic_diagram()
+    findings += kinetic
+    return findings, hooks

@@ -17,9 +17,7 @@ call evaluates :data:`WIDTH` nodes.
 from __future__ import annotations
 
 import casadi as ca
-import sympy as sp
 
-from .equivalent_model import FORCE, G0, G1, J1, M_ROD, MOMENT, SDDOT, SDOT, whole_hand_force
 from .writers import c_double
 
 #: Outputs of the state functions that the planner reads.
@@ -29,8 +27,12 @@ RATIO_OUT = ("dphi1_ds", "d2phi1_ds2")
 WIDTH = 4
 
 
-def planner_coefficients(claws: int) -> dict[str, sp.Expr]:
+def planner_coefficients(claws: int) -> dict:
     """m_eq (kg), c (kg/m) and k_M (1/m) of F = m_eq*sddot + c*sdot^2 + k_M*M, from the derivation."""
+    import sympy as sp
+
+    from .equivalent_model import FORCE, MOMENT, SDDOT, SDOT, whole_hand_force
+
     F = sp.expand(whole_hand_force(claws))
     v2 = sp.Symbol("_v2")
     F2 = sp.expand(F.subs(SDOT, sp.sqrt(v2)))
@@ -43,6 +45,10 @@ def planner_coefficients(claws: int) -> dict[str, sp.Expr]:
 
 def coefficients_c(claws: int, j1: str, m_rod: str, g0: str = "g0", g1: str = "g1") -> dict[str, str]:
     """The coefficients as C expressions with the given C names of J1, m_rod, g0 and g1."""
+    import sympy as sp
+
+    from .equivalent_model import G0, G1, J1, M_ROD
+
     names = {J1: sp.Symbol(j1), M_ROD: sp.Symbol(m_rod), G0: sp.Symbol(g0), G1: sp.Symbol(g1)}
     out = {}
     for k, e in planner_coefficients(claws).items():
@@ -79,37 +85,54 @@ def _kernel_sizes(f: ca.Function) -> dict:
 BOUND_MARGIN = 0.05
 
 
-def coefficient_bounds(hand, kernel: ca.Function, points: int = 4001) -> tuple[float, float]:
+def coefficient_function(claws: int, name: str) -> ca.Function:
+    """(g0, g1, J1, m_rod) -> (m_eq, c, k_M), the planner's coefficients (:func:`planner_coefficients`)."""
+    from .casadi_export import _Translator
+    from .equivalent_model import G0, G1, J1, M_ROD
+
+    syms = (G0, G1, J1, M_ROD)
+    xs = [ca.SX.sym(n) for n in ("g0", "g1", "J1", "m_rod")]
+    tr = _Translator(dict(zip(syms, xs)))
+    coef = planner_coefficients(claws)
+    return ca.Function(name, xs, [tr(coef[k]) for k in COEFFICIENTS], ["g0", "g1", "J1", "m_rod"], list(COEFFICIENTS))
+
+
+#: The planner's coefficients, in order.
+COEFFICIENTS = ("m_eq", "c", "k_M")
+#: Stand-ins for a hand's J1 and m_rod in its coefficients' C expressions (replaced by its numbers).
+HAND_J1, HAND_M_ROD = "PIPECLAMP_HAND_J1", "PIPECLAMP_HAND_M_ROD"
+
+
+def coefficient_bounds(hand, kernel: ca.Function, coefficients: ca.Function, points: int = 4001) -> tuple[float, float]:
     """(max |k_M|, max |c|/m_eq) over the hand's stroke, sampled, with BOUND_MARGIN.
 
     The planner uses them only to decide that a move needs no separate feasibility pass (a moment
     the force limits hold everywhere, intervals short against the change of the velocity ratio);
-    every node is still checked exactly.
+    every node is still checked exactly. ``coefficients``: :func:`coefficient_function`.
     """
     import numpy as np
 
     s = np.linspace(hand.stroke[0], hand.stroke[1], points)
     g0, g1, _ = (np.asarray(v).ravel() for v in kernel.map(points)(s.reshape(points, 1).repeat(WIDTH, 1).T))
-    f = {k: sp.lambdify((G0, G1, J1, M_ROD), e, "numpy") for k, e in planner_coefficients(hand.claws).items()}
-    m = f["m_eq"](g0, g1, hand.J1, hand.m_rod) * np.ones_like(g0)
-    c = f["c"](g0, g1, hand.J1, hand.m_rod) * np.ones_like(g0)
-    k = f["k_M"](g0, g1, hand.J1, hand.m_rod) * np.ones_like(g0)
+    m, c, k = (np.asarray(v).ravel() for v in coefficients.map(g0.size)(g0[None], g1[None], hand.J1, hand.m_rod))
     return (float(np.max(np.abs(k))) * (1 + BOUND_MARGIN), float(np.max(np.abs(c) / m)) * (1 + BOUND_MARGIN))
 
 
-def hand_planner(hand, full: ca.Function, outputs, prefix: str = "pipeclamp_kernel_") -> tuple[dict, ca.Function]:
+def hand_planner(hand, full: ca.Function, outputs, planner: dict, coefficients: ca.Function,
+                 prefix: str = "pipeclamp_kernel_") -> tuple[dict, ca.Function]:
     """(template context, ratio kernel) of one hand's planner: its masses as C constants, and the
-    bounds of its coefficients over the stroke."""
+    bounds of its coefficients over the stroke. ``planner``: the loop type's derived planner entry
+    (its ``hand_c`` expressions), ``coefficients``: its coefficient function."""
     kernel = hand_ratio_kernel(full, f"{prefix}{hand.name}_ratio", outputs)
-    coef = coefficients_c(hand.claws, c_double(hand.J1), c_double(hand.m_rod))
-    k_max, q_max = coefficient_bounds(hand, kernel)
+    j1, m_rod = c_double(hand.J1), c_double(hand.m_rod)
+    coef = {k: e.replace(HAND_J1, j1).replace(HAND_M_ROD, m_rod) for k, e in planner["hand_c"].items()}
+    k_max, q_max = coefficient_bounds(hand, kernel, coefficients)
     return {"kernel": _kernel_sizes(kernel), "coef": coef, "width": WIDTH, "k_max": f"{k_max:.6e}", "q_max": f"{q_max:.6e}"}, kernel
 
 
-def loop_planner(name: str, fn: ca.Function, prog, claws: int, prefix: str = "pipeclamp_kernel_") -> tuple[dict, ca.Function]:
-    """(template context, ratio kernel) of one loop type's parametric planner: the masses read from params[]."""
-    params = [str(s) for s, _, _ in prog.params]
-    names = [n for n, _, _, _ in prog.outputs]
-    kernel = loop_ratio_kernel(fn, len(params), names, f"{prefix}{name}_ratio_parametric")
-    coef = coefficients_c(claws, f"params[{params.index('J1')}]", f"params[{params.index('m_rod')}]")
-    return {"kernel": _kernel_sizes(kernel), "coef": coef, "width": WIDTH}, kernel
+def loop_planner(name: str, fn: ca.Function, n_params: int, planner: dict,
+                 prefix: str = "pipeclamp_kernel_") -> tuple[dict, ca.Function]:
+    """(template context, ratio kernel) of one loop type's parametric planner: the masses read from
+    params[] (``planner``: the loop type's derived planner entry, its ``loop_c`` expressions)."""
+    kernel = loop_ratio_kernel(fn, n_params, fn.name_out(), f"{prefix}{name}_ratio_parametric")
+    return {"kernel": _kernel_sizes(kernel), "coef": dict(planner["loop_c"]), "width": WIDTH}, kernel

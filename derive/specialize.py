@@ -10,6 +10,11 @@ at 40 digits) to the half-range that the stroke needs, with the degree chosen so
 that the approximation error stays below 2**-56 relative: far below double
 rounding. Inputs outside the stroke are rejected by the C wrappers before the
 polynomial sees them.
+
+No SymPy runs for a hand: its loop type's template (:func:`special_program`, derived once per loop
+type with the loop's other functions, :mod:`.artifacts`) has each angle's reference and the sine
+and cosine of its offset as outputs; :func:`hand_functions` bakes the hand's numbers into it and
+puts in the arctangent, in CasADi.
 """
 
 from __future__ import annotations
@@ -20,16 +25,11 @@ from dataclasses import dataclass
 import casadi as ca
 import mpmath
 import numpy as np
-import sympy as sp
 
 from pipeclamp.compiled import FULL_OUTPUTS
 from pipeclamp.params import parameter_keys, parameter_vector
 
 from . import DERIVE_VERSION
-from .casadi_export import program_to_function
-from .equivalent_model import add_equivalent_model
-from .program import Program
-from .symbolic_loop import SymbolicLoop
 
 #: Relative error bound of the polynomial arctangent (below half an ulp of a double).
 ATAN_TOLERANCE = 2.0**-56
@@ -104,34 +104,54 @@ def angle_ranges(hand) -> tuple[AngleRange, AngleRange]:
     return tuple(out)
 
 
-def _poly_angle(ranges):
-    def angle(prog: Program, r, si, c, ref):
-        if ranges[r].poly is None:
-            return ref + sp.atan2(si, c)
-        t = prog.let(f"t{r + 1}", si * (1 / c))
-        z = prog.let(f"z{r + 1}", t * t)
-        coeffs = ranges[r].poly.coefficients
-        acc = sp.Float(coeffs[-1], 17)
-        for ck in reversed(coeffs[:-1]):
-            acc = sp.Float(ck, 17) + z * acc
-        return ref + t * acc
-
-    return angle
-
-
-def specialized_program(hand, ranges) -> Program:
-    """The state program of ``hand`` with the polynomial arctangent (parameters still symbolic)."""
-    sl = SymbolicLoop(hand.loop)
-    prog = sl.kinematics_program(f"{hand.name}_state", angle=_poly_angle(ranges))
-    return add_equivalent_model(prog, hand.claws)
+def angle_value(r: AngleRange, sin_d, cos_d, ref):
+    """The angle ``ref + atan(sin_d / cos_d)`` as the specialized code computes it (CasADi): the
+    polynomial arctangent ``t * P(t**2)`` of ``r``, or atan2 where the range is too wide for it."""
+    if r.poly is None:
+        return ref + ca.atan2(sin_d, cos_d)
+    t = sin_d * (1 / cos_d)
+    z = t * t
+    coeffs = r.poly.coefficients
+    acc = ca.SX(coeffs[-1])
+    for ck in reversed(coeffs[:-1]):
+        acc = ck + z * acc
+    return ref + t * acc
 
 
-def _bake(prog: Program, fn: ca.Function, params: np.ndarray, name: str, outputs) -> ca.Function:
+#: Outputs of a loop's specialization template besides the state's: sine and cosine of each angle's
+#: offset from its reference.
+ANGLE_PARTS = (("sin_d1", "cos_d1"), ("sin_d2", "cos_d2"))
+
+
+def special_program(spec, claws: int):
+    """The template of a loop type's specialized functions (derived once per loop type, SymPy).
+
+    The state program, with each angle output replaced by its reference (``phi1_ref``,
+    ``phi2_ref``) and the sine and cosine of the angle's offset from it as outputs of their own
+    (:data:`ANGLE_PARTS`), so that a hand's arctangent can be put in afterwards without SymPy
+    (:func:`specialized_functions`).
+    """
+
+    from .equivalent_model import add_equivalent_model
+    from .symbolic_loop import SymbolicLoop
+
+    def parts(prog, r, si, c, ref):
+        for name, e in zip(ANGLE_PARTS[r], (si, c)):
+            prog.output(name, e, "1", f"{'sine' if name.startswith('sin') else 'cosine'} of phi{r + 1} - phi{r + 1}_ref")
+        return ref
+
+    prog = SymbolicLoop(spec).kinematics_program(f"{spec.name}_special", angle=parts)
+    return add_equivalent_model(prog, claws)
+
+
+def _bake(template: ca.Function, params: np.ndarray, ranges, name: str, outputs) -> ca.Function:
     ins = [ca.SX.sym(n) for n in ("s", "sdot", "sddot", "moment")]
-    res = fn(*ins, ca.DM(params))
-    names = [n for n, _, _, _ in prog.outputs]
-    out = ca.vertcat(*[res[names.index(o)] for o in outputs])
-    return ca.Function(name, ins, [out, res[names.index("closure")]], ["s", "sdot", "sddot", "moment"], ["out", "closure"])
+    res = dict(zip(template.name_out(), template(*ins, ca.DM(params))))
+    for r, label in enumerate(("phi1", "phi2")):
+        sin_d, cos_d = (res[n] for n in ANGLE_PARTS[r])
+        res[label] = angle_value(ranges[r], sin_d, cos_d, res[label])
+    out = ca.vertcat(*[res[o] for o in outputs])
+    return ca.Function(name, ins, [out, res["closure"]], ["s", "sdot", "sddot", "moment"], ["out", "closure"])
 
 
 @dataclass(frozen=True)
@@ -153,37 +173,22 @@ class HandFunctions:
 _CACHE: dict = {}
 
 
-def hand_functions(hand, prefix: str = "pipeclamp_kernel_") -> HandFunctions:
-    """The specialized functions of ``hand`` (cached by the hand's digest)."""
-    key = (hand_digest(hand), hand.name, prefix)
+def hand_functions(hand, template: ca.Function, param_entries, prefix: str = "pipeclamp_kernel_") -> HandFunctions:
+    """The specialized functions of ``hand`` from its loop type's template (:func:`special_program`,
+    as a CasADi function with the parameter entries ``param_entries``): CasADi alone, no SymPy.
+    Kept per process by the hand's digest, the template and the prefix."""
+    key = (hand_digest(hand), hand.name, template.serialize(), prefix)
     if key not in _CACHE:
-        _CACHE[key] = _hand_functions(hand, prefix)
+        ranges = angle_ranges(hand)
+        keys = parameter_keys(param_entries)
+        values = parameter_vector(hand, keys)
+        # the angles' reference: the middle of their range (the polynomial is centred there)
+        values[keys.index(("hand", "phi1_ref"))] = ranges[0].mid
+        values[keys.index(("hand", "phi2_ref"))] = ranges[1].mid
+        ev = _bake(template, values, ranges, f"{prefix}{hand.name}_eval", STATE_OUT)
+        full = _bake(template, values, ranges, f"{prefix}{hand.name}_full", FULL_OUT)
+        _CACHE[key] = HandFunctions(hand.name, ev, full, ranges, tuple(n for _, n in keys), tuple(float(v) for v in values))
     return _CACHE[key]
-
-
-def _rename(f: ca.Function, name: str) -> ca.Function:
-    ins = f.sx_in()
-    return ca.Function(name, ins, f.call(ins), f.name_in(), f.name_out())
-
-
-def _hand_functions(hand, prefix: str) -> HandFunctions:
-    base = (hand_digest(hand), hand.name, "")
-    if prefix and base in _CACHE:
-        b = _CACHE[base]
-        return HandFunctions(hand.name, _rename(b.eval, prefix + b.eval.name()), _rename(b.full, prefix + b.full.name()),
-                             b.ranges, b.params, b.values)
-    ranges = angle_ranges(hand)
-    prog = specialized_program(hand, ranges)
-    fn = program_to_function(prog)
-    keys = parameter_keys(prog.parameter_entries())
-    values = parameter_vector(hand, keys)
-    # the angles' reference: the middle of their range (the polynomial is centred there)
-    values[keys.index(("hand", "phi1_ref"))] = ranges[0].mid
-    values[keys.index(("hand", "phi2_ref"))] = ranges[1].mid
-    names = [name for _, name in keys]
-    ev = _bake(prog, fn, values, f"{prefix}{hand.name}_eval", STATE_OUT)
-    full = _bake(prog, fn, values, f"{prefix}{hand.name}_full", FULL_OUT)
-    return HandFunctions(hand.name, ev, full, ranges, tuple(names), tuple(float(v) for v in values))
 
 
 def hand_digest(hand) -> str:

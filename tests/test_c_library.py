@@ -148,15 +148,20 @@ def test_runtime_c_equals_casadi(which, design):
 
 
 def test_wide_swings_fall_back_to_atan2(design):
-    """An angle range too wide for the fitted arctangent is computed with atan2 instead."""
-    import sympy as sp
+    """An angle range too wide for the fitted arctangent is computed with atan2 instead; a narrow one
+    with the polynomial, which agrees with atan2 to double precision over its range."""
+    import casadi as ca
+    import numpy as np
 
-    from pipeclamp_derive.program import Program
-    from pipeclamp_derive.specialize import AngleRange, _poly_angle, angle_ranges
+    from pipeclamp_derive.specialize import AngleRange, angle_ranges, angle_value
 
     narrow = angle_ranges(design.hand("master"))
     assert all(r.poly is not None for r in narrow)
-    wide = (AngleRange(0.0, 1.3, None), narrow[1])
-    si, c, ref = sp.symbols("si c ref")
-    expr = _poly_angle(wide)(Program("x"), 0, si, c, ref)
-    assert expr == ref + sp.atan2(si, c)
+    wide = AngleRange(0.0, 1.3, None)
+    si, c, ref = ca.SX.sym("si"), ca.SX.sym("c"), ca.SX.sym("ref")
+    assert ca.is_equal(angle_value(wide, si, c, ref), ref + ca.atan2(si, c), 2)
+    f = ca.Function("f", [si, c, ref], [angle_value(narrow[0], si, c, ref)])
+    d = np.linspace(-narrow[0].half, narrow[0].half, 101)
+    got = np.asarray(f(np.sin(d), np.cos(d), 0.0)).ravel()
+    np.testing.assert_allclose(got, d, rtol=1e-15, atol=1e-16)
+    assert "atan2" not in str(angle_value(narrow[0], si, c, ref)) and "atan2" in str(angle_value(wide, si, c, ref))

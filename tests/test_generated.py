@@ -11,27 +11,49 @@ def _files(root):
     return sorted(p.relative_to(root) for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
 
 
-def test_regenerating_changes_nothing(tmp_path):
-    out = tmp_path / "generated"
-    p = subprocess.run([sys.executable, "-m", "pipeclamp_derive", "all", "--out", str(out)], capture_output=True, text=True)
+def _derive(out, *extra):
+    p = subprocess.run([sys.executable, "-m", "pipeclamp_derive", "all", "--out", str(out), *extra],
+                       capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
-    committed = ROOT / "generated"
-    assert _files(out) == _files(committed)
-    drift = [str(f) for f in _files(out) if not filecmp.cmp(out / f, committed / f, shallow=False)]
+    return p.stdout
+
+
+def _drift(a, b):
+    assert _files(a) == _files(b)
+    return [str(f) for f in _files(a) if not filecmp.cmp(a / f, b / f, shallow=False)]
+
+
+def test_regenerating_changes_nothing(tmp_path):
+    """A fresh derivation (nothing from the cache or the packaged artifacts) writes generated/ exactly."""
+    out = tmp_path / "generated"
+    _derive(out, "--fresh")
+    drift = _drift(out, ROOT / "generated")
     assert drift == [], f"generated/ is stale, run `pipeclamp derive`: {drift}"
+
+
+def test_warm_derive_equals_the_fresh_one(tmp_path):
+    """From the cache or the packaged artifacts, derive writes the bytes of a fresh derivation (the
+    committed tree is one, see above); a second run finds nothing to do and says so."""
+    out = tmp_path / "generated"
+    _derive(out)
+    assert _drift(out, ROOT / "generated") == []
+    said = _derive(out)
+    assert said.count("\n") == 1 and "up to date" in said
+    (out / "equations.md").write_text("edited\n")  # a file changed since: derive again
+    assert "up to date" not in _derive(out)
+    assert _drift(out, ROOT / "generated") == []
 
 
 def test_generation_is_deterministic(tmp_path):
     from pipeclamp.design import BUILTIN_LOOPS
-    from pipeclamp.outdir import OutputFolder
-    from pipeclamp_derive.generate import write_casadi
+    from pipeclamp_derive.artifacts import FolderWriter
+    from pipeclamp_derive.generate import write_loop_functions
 
-    a, b = tmp_path / "a", tmp_path / "b"
-    with OutputFolder(a) as fa, OutputFolder(b) as fb:
-        write_casadi([BUILTIN_LOOPS["eq3"]], fa)
-        write_casadi([BUILTIN_LOOPS["eq3"]], fb)
-    assert (a / "casadi/eq3_state.casadi").read_bytes() == (b / "casadi/eq3_state.casadi").read_bytes()
-    assert (a / "manifest.json").read_bytes() == (b / "manifest.json").read_bytes()
+    a, b = FolderWriter(tmp_path / "a"), FolderWriter(tmp_path / "b")
+    assert write_loop_functions(BUILTIN_LOOPS["eq3"], a) == write_loop_functions(BUILTIN_LOOPS["eq3"], b)
+    assert a.written == b.written
+    for rel in a.written:
+        assert (a.path / rel).read_bytes() == (b.path / rel).read_bytes(), rel
 
 
 def test_runtime_never_imports_sympy():

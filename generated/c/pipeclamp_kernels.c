@@ -830,706 +830,8 @@ int pipeclamp_kernel_eq1_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_
   return 0;
 }
 
-/* pipeclamp_kernel_eq3_parametric:(s,sdot,sddot,moment,params[8])->(out[7],closure) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12;
-  a00=arg[4]? arg[4][4] : 0;
-  a01=5.0000000000000000e-01;
-  a02=arg[0]? arg[0][0] : 0;
-  a03=casadi_sq(a02);
-  a04=arg[4]? arg[4][0] : 0;
-  a05=casadi_sq(a04);
-  a03=(a03+a05);
-  a01=(a01/a03);
-  a05=arg[4]? arg[4][1] : 0;
-  a06=casadi_sq(a05);
-  a07=(a03+a06);
-  a08=arg[4]? arg[4][2] : 0;
-  a09=casadi_sq(a08);
-  a07=(a07-a09);
-  a09=(a02*a07);
-  a10=arg[4]? arg[4][3] : 0;
-  a11=4.;
-  a03=(a03*a06);
-  a11=(a11*a03);
-  a03=casadi_sq(a07);
-  a11=(a11-a03);
-  a03=sqrt(a11);
-  a10=(a10*a03);
-  a03=(a04*a10);
-  a09=(a09+a03);
-  a09=(a01*a09);
-  a03=(a09/a05);
-  a06=sin(a00);
-  a12=(a03*a06);
-  a10=(a02*a10);
-  a07=(a04*a07);
-  a10=(a10-a07);
-  a01=(a01*a10);
-  a05=(a01/a05);
-  a10=cos(a00);
-  a07=(a05*a10);
-  a12=(a12+a07);
-  a12=(-a12);
-  a03=(a03*a10);
-  a05=(a05*a06);
-  a03=(a03-a05);
-  a12=atan2(a12,a03);
-  a00=(a00+a12);
-  if (res[0]!=0) res[0][0]=a00;
-  a00=arg[4]? arg[4][5] : 0;
-  a04=(a04+a01);
-  a12=(a04/a08);
-  a03=cos(a00);
-  a05=(a12*a03);
-  a02=(a02-a09);
-  a08=(a02/a08);
-  a06=sin(a00);
-  a10=(a08*a06);
-  a05=(a05+a10);
-  a12=(a12*a06);
-  a08=(a08*a03);
-  a12=(a12-a08);
-  a05=atan2(a05,a12);
-  a00=(a00+a05);
-  if (res[0]!=0) res[0][1]=a00;
-  a00=(a01*a02);
-  a05=(a04*a09);
-  a00=(a00+a05);
-  a05=(a02/a00);
-  a12=arg[1]? arg[1][0] : 0;
-  a08=(a05*a12);
-  if (res[0]!=0) res[0][2]=a08;
-  a08=(a09/a00);
-  a03=(a08*a12);
-  if (res[0]!=0) res[0][3]=a03;
-  a03=casadi_sq(a08);
-  a06=(a04*a03);
-  a10=casadi_sq(a05);
-  a07=(a01*a10);
-  a06=(a06-a07);
-  a04=(a04*a06);
-  a03=(a02*a03);
-  a10=(a09*a10);
-  a03=(a03+a10);
-  a02=(a02*a03);
-  a04=(a04+a02);
-  a04=(a04/a00);
-  a12=casadi_sq(a12);
-  a02=(a04*a12);
-  a10=arg[2]? arg[2][0] : 0;
-  a07=(a05*a10);
-  a02=(a02+a07);
-  if (res[0]!=0) res[0][4]=a02;
-  a08=(a08*a10);
-  a01=(a01*a06);
-  a09=(a09*a03);
-  a01=(a01-a09);
-  a01=(a01/a00);
-  a01=(a01*a12);
-  a08=(a08-a01);
-  if (res[0]!=0) res[0][5]=a08;
-  a08=arg[4]? arg[4][7] : 0;
-  a08=(a10*a08);
-  a01=arg[3]? arg[3][0] : 0;
-  a01=(a05*a01);
-  a01=(2.*a01);
-  a08=(a08+a01);
-  a01=arg[4]? arg[4][6] : 0;
-  a10=(a10*a01);
-  a00=casadi_sq(a05);
-  a10=(a10*a00);
-  a10=(2.*a10);
-  a08=(a08+a10);
-  a04=(a04*a05);
-  a04=(a04*a01);
-  a04=(a04*a12);
-  a04=(2.*a04);
-  a08=(a08+a04);
-  if (res[0]!=0) res[0][6]=a08;
-  if (res[1]!=0) res[1][0]=a11;
-  return 0;
-}
-
-int pipeclamp_kernel_eq3_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f3(arg, res, iw, w, mem);
-}
-
-int pipeclamp_kernel_eq3_parametric_checkout(void) {
-  return 0;
-}
-
-void pipeclamp_kernel_eq3_parametric_release(int mem) {
-  (void)mem;
-}
-
-void pipeclamp_kernel_eq3_parametric_incref(void) {
-}
-
-void pipeclamp_kernel_eq3_parametric_decref(void) {
-}
-
-casadi_int pipeclamp_kernel_eq3_parametric_n_in(void) { return 5;}
-
-casadi_int pipeclamp_kernel_eq3_parametric_n_out(void) { return 2;}
-
-casadi_real pipeclamp_kernel_eq3_parametric_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-const char* pipeclamp_kernel_eq3_parametric_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "s";
-    case 1: return "sdot";
-    case 2: return "sddot";
-    case 3: return "moment";
-    case 4: return "params";
-    default: return 0;
-  }
-}
-
-const char* pipeclamp_kernel_eq3_parametric_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "out";
-    case 1: return "closure";
-    default: return 0;
-  }
-}
-
-const casadi_int* pipeclamp_kernel_eq3_parametric_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    default: return 0;
-  }
-}
-
-const casadi_int* pipeclamp_kernel_eq3_parametric_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s2;
-    case 1: return casadi_s0;
-    default: return 0;
-  }
-}
-
-int pipeclamp_kernel_eq3_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 5;
-  if (sz_res) *sz_res = 2;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-int pipeclamp_kernel_eq3_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* pipeclamp_kernel_eq3_parametric_full:(s,sdot,sddot,moment,params[8])->(out[10],closure) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12;
-  a00=arg[4]? arg[4][4] : 0;
-  a01=5.0000000000000000e-01;
-  a02=arg[0]? arg[0][0] : 0;
-  a03=casadi_sq(a02);
-  a04=arg[4]? arg[4][0] : 0;
-  a05=casadi_sq(a04);
-  a03=(a03+a05);
-  a01=(a01/a03);
-  a05=arg[4]? arg[4][1] : 0;
-  a06=casadi_sq(a05);
-  a07=(a03+a06);
-  a08=arg[4]? arg[4][2] : 0;
-  a09=casadi_sq(a08);
-  a07=(a07-a09);
-  a09=(a02*a07);
-  a10=arg[4]? arg[4][3] : 0;
-  a11=4.;
-  a03=(a03*a06);
-  a11=(a11*a03);
-  a03=casadi_sq(a07);
-  a11=(a11-a03);
-  a03=sqrt(a11);
-  a10=(a10*a03);
-  a03=(a04*a10);
-  a09=(a09+a03);
-  a09=(a01*a09);
-  a03=(a09/a05);
-  a06=sin(a00);
-  a12=(a03*a06);
-  a10=(a02*a10);
-  a07=(a04*a07);
-  a10=(a10-a07);
-  a01=(a01*a10);
-  a05=(a01/a05);
-  a10=cos(a00);
-  a07=(a05*a10);
-  a12=(a12+a07);
-  a12=(-a12);
-  a03=(a03*a10);
-  a05=(a05*a06);
-  a03=(a03-a05);
-  a12=atan2(a12,a03);
-  a00=(a00+a12);
-  if (res[0]!=0) res[0][0]=a00;
-  a00=arg[4]? arg[4][5] : 0;
-  a04=(a04+a01);
-  a12=(a04/a08);
-  a03=cos(a00);
-  a05=(a12*a03);
-  a02=(a02-a09);
-  a08=(a02/a08);
-  a06=sin(a00);
-  a10=(a08*a06);
-  a05=(a05+a10);
-  a12=(a12*a06);
-  a08=(a08*a03);
-  a12=(a12-a08);
-  a05=atan2(a05,a12);
-  a00=(a00+a05);
-  if (res[0]!=0) res[0][1]=a00;
-  a00=(a01*a02);
-  a05=(a04*a09);
-  a00=(a00+a05);
-  a05=(a02/a00);
-  a12=arg[1]? arg[1][0] : 0;
-  a08=(a05*a12);
-  if (res[0]!=0) res[0][2]=a08;
-  a08=(a09/a00);
-  a03=(a08*a12);
-  if (res[0]!=0) res[0][3]=a03;
-  a03=casadi_sq(a08);
-  a06=(a04*a03);
-  a10=casadi_sq(a05);
-  a07=(a01*a10);
-  a06=(a06-a07);
-  a04=(a04*a06);
-  a03=(a02*a03);
-  a10=(a09*a10);
-  a03=(a03+a10);
-  a02=(a02*a03);
-  a04=(a04+a02);
-  a04=(a04/a00);
-  a12=casadi_sq(a12);
-  a02=(a04*a12);
-  a10=arg[2]? arg[2][0] : 0;
-  a07=(a05*a10);
-  a02=(a02+a07);
-  if (res[0]!=0) res[0][4]=a02;
-  a08=(a08*a10);
-  a01=(a01*a06);
-  a09=(a09*a03);
-  a01=(a01-a09);
-  a01=(a01/a00);
-  a01=(a01*a12);
-  a08=(a08-a01);
-  if (res[0]!=0) res[0][5]=a08;
-  a08=arg[4]? arg[4][7] : 0;
-  a08=(a10*a08);
-  a01=arg[3]? arg[3][0] : 0;
-  a00=(a05*a01);
-  a00=(2.*a00);
-  a00=(a08+a00);
-  a09=arg[4]? arg[4][6] : 0;
-  a03=(a10*a09);
-  a06=casadi_sq(a05);
-  a03=(a03*a06);
-  a03=(2.*a03);
-  a00=(a00+a03);
-  a03=(a04*a05);
-  a03=(a03*a09);
-  a03=(a03*a12);
-  a03=(2.*a03);
-  a00=(a00+a03);
-  if (res[0]!=0) res[0][6]=a00;
-  a01=(a05*a01);
-  a01=(a01+a08);
-  a10=(a10*a09);
-  a10=(a10*a06);
-  a01=(a01+a10);
-  a10=(a04*a05);
-  a10=(a10*a09);
-  a10=(a10*a12);
-  a01=(a01+a10);
-  if (res[0]!=0) res[0][7]=a01;
-  if (res[0]!=0) res[0][8]=a05;
-  if (res[0]!=0) res[0][9]=a04;
-  if (res[1]!=0) res[1][0]=a11;
-  return 0;
-}
-
-int pipeclamp_kernel_eq3_parametric_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f4(arg, res, iw, w, mem);
-}
-
-int pipeclamp_kernel_eq3_parametric_full_checkout(void) {
-  return 0;
-}
-
-void pipeclamp_kernel_eq3_parametric_full_release(int mem) {
-  (void)mem;
-}
-
-void pipeclamp_kernel_eq3_parametric_full_incref(void) {
-}
-
-void pipeclamp_kernel_eq3_parametric_full_decref(void) {
-}
-
-casadi_int pipeclamp_kernel_eq3_parametric_full_n_in(void) { return 5;}
-
-casadi_int pipeclamp_kernel_eq3_parametric_full_n_out(void) { return 2;}
-
-casadi_real pipeclamp_kernel_eq3_parametric_full_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-const char* pipeclamp_kernel_eq3_parametric_full_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "s";
-    case 1: return "sdot";
-    case 2: return "sddot";
-    case 3: return "moment";
-    case 4: return "params";
-    default: return 0;
-  }
-}
-
-const char* pipeclamp_kernel_eq3_parametric_full_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "out";
-    case 1: return "closure";
-    default: return 0;
-  }
-}
-
-const casadi_int* pipeclamp_kernel_eq3_parametric_full_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s0;
-    case 1: return casadi_s0;
-    case 2: return casadi_s0;
-    case 3: return casadi_s0;
-    case 4: return casadi_s1;
-    default: return 0;
-  }
-}
-
-const casadi_int* pipeclamp_kernel_eq3_parametric_full_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s3;
-    case 1: return casadi_s0;
-    default: return 0;
-  }
-}
-
-int pipeclamp_kernel_eq3_parametric_full_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 5;
-  if (sz_res) *sz_res = 2;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-int pipeclamp_kernel_eq3_parametric_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
-/* pipeclamp_kernel_eq3_ratio_parametric:(s[4],params[8])->(g0[4],g1[4],closure[4]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29;
-  a00=arg[0]? arg[0][0] : 0;
-  a01=5.0000000000000000e-01;
-  a02=casadi_sq(a00);
-  a03=arg[1]? arg[1][0] : 0;
-  a04=casadi_sq(a03);
-  a02=(a02+a04);
-  a04=(a01/a02);
-  a05=arg[1]? arg[1][1] : 0;
-  a06=casadi_sq(a05);
-  a07=(a02+a06);
-  a08=arg[1]? arg[1][2] : 0;
-  a09=casadi_sq(a08);
-  a07=(a07-a09);
-  a09=(a00*a07);
-  a10=arg[1]? arg[1][3] : 0;
-  a11=4.;
-  a02=(a02*a06);
-  a02=(a11*a02);
-  a06=casadi_sq(a07);
-  a02=(a02-a06);
-  a06=sqrt(a02);
-  a06=(a10*a06);
-  a12=(a03*a06);
-  a09=(a09+a12);
-  a09=(a04*a09);
-  a12=(a00-a09);
-  a00=(a00*a06);
-  a07=(a03*a07);
-  a00=(a00-a07);
-  a04=(a04*a00);
-  a00=(a04*a12);
-  a07=(a03+a04);
-  a06=(a07*a09);
-  a00=(a00+a06);
-  a06=(a12/a00);
-  if (res[0]!=0) res[0][0]=a06;
-  a13=arg[0]? arg[0][1] : 0;
-  a14=casadi_sq(a13);
-  a15=casadi_sq(a03);
-  a14=(a14+a15);
-  a15=(a01/a14);
-  a16=casadi_sq(a05);
-  a17=(a14+a16);
-  a18=casadi_sq(a08);
-  a17=(a17-a18);
-  a18=(a13*a17);
-  a14=(a14*a16);
-  a14=(a11*a14);
-  a16=casadi_sq(a17);
-  a14=(a14-a16);
-  a16=sqrt(a14);
-  a16=(a10*a16);
-  a19=(a03*a16);
-  a18=(a18+a19);
-  a18=(a15*a18);
-  a19=(a13-a18);
-  a13=(a13*a16);
-  a17=(a03*a17);
-  a13=(a13-a17);
-  a15=(a15*a13);
-  a13=(a15*a19);
-  a17=(a03+a15);
-  a16=(a17*a18);
-  a13=(a13+a16);
-  a16=(a19/a13);
-  if (res[0]!=0) res[0][1]=a16;
-  a20=arg[0]? arg[0][2] : 0;
-  a21=casadi_sq(a20);
-  a22=casadi_sq(a03);
-  a21=(a21+a22);
-  a22=(a01/a21);
-  a23=casadi_sq(a05);
-  a24=(a21+a23);
-  a25=casadi_sq(a08);
-  a24=(a24-a25);
-  a25=(a20*a24);
-  a21=(a21*a23);
-  a21=(a11*a21);
-  a23=casadi_sq(a24);
-  a21=(a21-a23);
-  a23=sqrt(a21);
-  a23=(a10*a23);
-  a26=(a03*a23);
-  a25=(a25+a26);
-  a25=(a22*a25);
-  a26=(a20-a25);
-  a20=(a20*a23);
-  a24=(a03*a24);
-  a20=(a20-a24);
-  a22=(a22*a20);
-  a20=(a22*a26);
-  a24=(a03+a22);
-  a23=(a24*a25);
-  a20=(a20+a23);
-  a23=(a26/a20);
-  if (res[0]!=0) res[0][2]=a23;
-  a27=arg[0]? arg[0][3] : 0;
-  a28=casadi_sq(a27);
-  a29=casadi_sq(a03);
-  a28=(a28+a29);
-  a01=(a01/a28);
-  a05=casadi_sq(a05);
-  a29=(a28+a05);
-  a08=casadi_sq(a08);
-  a29=(a29-a08);
-  a08=(a27*a29);
-  a28=(a28*a05);
-  a11=(a11*a28);
-  a28=casadi_sq(a29);
-  a11=(a11-a28);
-  a28=sqrt(a11);
-  a10=(a10*a28);
-  a28=(a03*a10);
-  a08=(a08+a28);
-  a08=(a01*a08);
-  a28=(a27-a08);
-  a27=(a27*a10);
-  a29=(a03*a29);
-  a27=(a27-a29);
-  a01=(a01*a27);
-  a27=(a01*a28);
-  a03=(a03+a01);
-  a29=(a03*a08);
-  a27=(a27+a29);
-  a29=(a28/a27);
-  if (res[0]!=0) res[0][3]=a29;
-  a10=(a09/a00);
-  a10=casadi_sq(a10);
-  a05=(a07*a10);
-  a06=casadi_sq(a06);
-  a04=(a04*a06);
-  a05=(a05-a04);
-  a07=(a07*a05);
-  a10=(a12*a10);
-  a09=(a09*a06);
-  a10=(a10+a09);
-  a12=(a12*a10);
-  a07=(a07+a12);
-  a07=(a07/a00);
-  if (res[1]!=0) res[1][0]=a07;
-  a07=(a18/a13);
-  a07=casadi_sq(a07);
-  a00=(a17*a07);
-  a16=casadi_sq(a16);
-  a15=(a15*a16);
-  a00=(a00-a15);
-  a17=(a17*a00);
-  a07=(a19*a07);
-  a18=(a18*a16);
-  a07=(a07+a18);
-  a19=(a19*a07);
-  a17=(a17+a19);
-  a17=(a17/a13);
-  if (res[1]!=0) res[1][1]=a17;
-  a17=(a25/a20);
-  a17=casadi_sq(a17);
-  a13=(a24*a17);
-  a23=casadi_sq(a23);
-  a22=(a22*a23);
-  a13=(a13-a22);
-  a24=(a24*a13);
-  a17=(a26*a17);
-  a25=(a25*a23);
-  a17=(a17+a25);
-  a26=(a26*a17);
-  a24=(a24+a26);
-  a24=(a24/a20);
-  if (res[1]!=0) res[1][2]=a24;
-  a24=(a08/a27);
-  a24=casadi_sq(a24);
-  a20=(a03*a24);
-  a29=casadi_sq(a29);
-  a01=(a01*a29);
-  a20=(a20-a01);
-  a03=(a03*a20);
-  a24=(a28*a24);
-  a08=(a08*a29);
-  a24=(a24+a08);
-  a28=(a28*a24);
-  a03=(a03+a28);
-  a03=(a03/a27);
-  if (res[1]!=0) res[1][3]=a03;
-  if (res[2]!=0) res[2][0]=a02;
-  if (res[2]!=0) res[2][1]=a14;
-  if (res[2]!=0) res[2][2]=a21;
-  if (res[2]!=0) res[2][3]=a11;
-  return 0;
-}
-
-int pipeclamp_kernel_eq3_ratio_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f5(arg, res, iw, w, mem);
-}
-
-int pipeclamp_kernel_eq3_ratio_parametric_checkout(void) {
-  return 0;
-}
-
-void pipeclamp_kernel_eq3_ratio_parametric_release(int mem) {
-  (void)mem;
-}
-
-void pipeclamp_kernel_eq3_ratio_parametric_incref(void) {
-}
-
-void pipeclamp_kernel_eq3_ratio_parametric_decref(void) {
-}
-
-casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_in(void) { return 2;}
-
-casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_out(void) { return 3;}
-
-casadi_real pipeclamp_kernel_eq3_ratio_parametric_default_in(casadi_int i) {
-  switch (i) {
-    default: return 0;
-  }
-}
-
-const char* pipeclamp_kernel_eq3_ratio_parametric_name_in(casadi_int i) {
-  switch (i) {
-    case 0: return "s";
-    case 1: return "params";
-    default: return 0;
-  }
-}
-
-const char* pipeclamp_kernel_eq3_ratio_parametric_name_out(casadi_int i) {
-  switch (i) {
-    case 0: return "g0";
-    case 1: return "g1";
-    case 2: return "closure";
-    default: return 0;
-  }
-}
-
-const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_in(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s4;
-    case 1: return casadi_s1;
-    default: return 0;
-  }
-}
-
-const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_out(casadi_int i) {
-  switch (i) {
-    case 0: return casadi_s4;
-    case 1: return casadi_s4;
-    case 2: return casadi_s4;
-    default: return 0;
-  }
-}
-
-int pipeclamp_kernel_eq3_ratio_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 2;
-  if (sz_res) *sz_res = 3;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}
-
-int pipeclamp_kernel_eq3_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
-  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
-  if (sz_w) *sz_w = 0*sizeof(casadi_real);
-  return 0;
-}
-
 /* pipeclamp_kernel_eq1_drive_rhs:(x[7],u,moment,params[35])->(xdot[7],aux[19]) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -2015,7 +1317,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_eq1_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f3(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq1_drive_rhs_checkout(void) {
@@ -2095,7 +1397,7 @@ int pipeclamp_kernel_eq1_drive_rhs_work_bytes(casadi_int *sz_arg, casadi_int* sz
 }
 
 /* pipeclamp_kernel_eq1_drive_jacobian:(x[7],u,moment,params[35])->(dxdot_dx[49],dxdot_din[14]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -3005,7 +2307,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_eq1_drive_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f4(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq1_drive_jacobian_checkout(void) {
@@ -3085,7 +2387,7 @@ int pipeclamp_kernel_eq1_drive_jacobian_work_bytes(casadi_int *sz_arg, casadi_in
 }
 
 /* pipeclamp_kernel_eq1_drive_feedforward:(s,sdot,sddot,moment,params[35])->(out[4]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
@@ -3230,7 +2532,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_eq1_drive_feedforward(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f5(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq1_drive_feedforward_checkout(void) {
@@ -3310,7 +2612,7 @@ int pipeclamp_kernel_eq1_drive_feedforward_work_bytes(casadi_int *sz_arg, casadi
 }
 
 /* pipeclamp_kernel_eq1_drive_omega_h:(s,params[35])->(out[3]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
@@ -3391,7 +2693,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 int pipeclamp_kernel_eq1_drive_omega_h(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq1_drive_omega_h_checkout(void) {
@@ -3465,7 +2767,7 @@ int pipeclamp_kernel_eq1_drive_omega_h_work_bytes(casadi_int *sz_arg, casadi_int
 }
 
 /* pipeclamp_kernel_eq1_sweep_point:(s,params[8])->(out[5]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=arg[0]? arg[0][0] : 0;
@@ -3529,7 +2831,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_eq1_sweep_point(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq1_sweep_point_checkout(void) {
@@ -3603,7 +2905,7 @@ int pipeclamp_kernel_eq1_sweep_point_work_bytes(casadi_int *sz_arg, casadi_int* 
 }
 
 /* pipeclamp_kernel_eq1_sweep_link:(s,params[8])->(out[2]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=5.0000000000000000e-01;
@@ -3654,7 +2956,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_eq1_sweep_link(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq1_sweep_link_checkout(void) {
@@ -3728,7 +3030,7 @@ int pipeclamp_kernel_eq1_sweep_link_work_bytes(casadi_int *sz_arg, casadi_int* s
 }
 
 /* pipeclamp_kernel_eq1_sweep_force:(s,sdot,sddot,moment,params[8])->(force) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=arg[2]? arg[2][0] : 0;
@@ -3805,7 +3107,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 int pipeclamp_kernel_eq1_sweep_force(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 int pipeclamp_kernel_eq1_sweep_force_checkout(void) {
@@ -3879,6 +3181,704 @@ int pipeclamp_kernel_eq1_sweep_force_work(casadi_int *sz_arg, casadi_int* sz_res
 int pipeclamp_kernel_eq1_sweep_force_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_parametric:(s,sdot,sddot,moment,params[8])->(out[7],closure) */
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12;
+  a00=arg[4]? arg[4][4] : 0;
+  a01=5.0000000000000000e-01;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=casadi_sq(a02);
+  a04=arg[4]? arg[4][0] : 0;
+  a05=casadi_sq(a04);
+  a03=(a03+a05);
+  a01=(a01/a03);
+  a05=arg[4]? arg[4][1] : 0;
+  a06=casadi_sq(a05);
+  a07=(a03+a06);
+  a08=arg[4]? arg[4][2] : 0;
+  a09=casadi_sq(a08);
+  a07=(a07-a09);
+  a09=(a02*a07);
+  a10=arg[4]? arg[4][3] : 0;
+  a11=4.;
+  a03=(a03*a06);
+  a11=(a11*a03);
+  a03=casadi_sq(a07);
+  a11=(a11-a03);
+  a03=sqrt(a11);
+  a10=(a10*a03);
+  a03=(a04*a10);
+  a09=(a09+a03);
+  a09=(a01*a09);
+  a03=(a09/a05);
+  a06=sin(a00);
+  a12=(a03*a06);
+  a10=(a02*a10);
+  a07=(a04*a07);
+  a10=(a10-a07);
+  a01=(a01*a10);
+  a05=(a01/a05);
+  a10=cos(a00);
+  a07=(a05*a10);
+  a12=(a12+a07);
+  a12=(-a12);
+  a03=(a03*a10);
+  a05=(a05*a06);
+  a03=(a03-a05);
+  a12=atan2(a12,a03);
+  a00=(a00+a12);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[4]? arg[4][5] : 0;
+  a04=(a04+a01);
+  a12=(a04/a08);
+  a03=cos(a00);
+  a05=(a12*a03);
+  a02=(a02-a09);
+  a08=(a02/a08);
+  a06=sin(a00);
+  a10=(a08*a06);
+  a05=(a05+a10);
+  a12=(a12*a06);
+  a08=(a08*a03);
+  a12=(a12-a08);
+  a05=atan2(a05,a12);
+  a00=(a00+a05);
+  if (res[0]!=0) res[0][1]=a00;
+  a00=(a01*a02);
+  a05=(a04*a09);
+  a00=(a00+a05);
+  a05=(a02/a00);
+  a12=arg[1]? arg[1][0] : 0;
+  a08=(a05*a12);
+  if (res[0]!=0) res[0][2]=a08;
+  a08=(a09/a00);
+  a03=(a08*a12);
+  if (res[0]!=0) res[0][3]=a03;
+  a03=casadi_sq(a08);
+  a06=(a04*a03);
+  a10=casadi_sq(a05);
+  a07=(a01*a10);
+  a06=(a06-a07);
+  a04=(a04*a06);
+  a03=(a02*a03);
+  a10=(a09*a10);
+  a03=(a03+a10);
+  a02=(a02*a03);
+  a04=(a04+a02);
+  a04=(a04/a00);
+  a12=casadi_sq(a12);
+  a02=(a04*a12);
+  a10=arg[2]? arg[2][0] : 0;
+  a07=(a05*a10);
+  a02=(a02+a07);
+  if (res[0]!=0) res[0][4]=a02;
+  a08=(a08*a10);
+  a01=(a01*a06);
+  a09=(a09*a03);
+  a01=(a01-a09);
+  a01=(a01/a00);
+  a01=(a01*a12);
+  a08=(a08-a01);
+  if (res[0]!=0) res[0][5]=a08;
+  a08=arg[4]? arg[4][7] : 0;
+  a08=(a10*a08);
+  a01=arg[3]? arg[3][0] : 0;
+  a01=(a05*a01);
+  a01=(2.*a01);
+  a08=(a08+a01);
+  a01=arg[4]? arg[4][6] : 0;
+  a10=(a10*a01);
+  a00=casadi_sq(a05);
+  a10=(a10*a00);
+  a10=(2.*a10);
+  a08=(a08+a10);
+  a04=(a04*a05);
+  a04=(a04*a01);
+  a04=(a04*a12);
+  a04=(2.*a04);
+  a08=(a08+a04);
+  if (res[0]!=0) res[0][6]=a08;
+  if (res[1]!=0) res[1][0]=a11;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_parametric_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_parametric_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_parametric_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_parametric_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_parametric_n_in(void) { return 5;}
+
+casadi_int pipeclamp_kernel_eq3_parametric_n_out(void) { return 2;}
+
+casadi_real pipeclamp_kernel_eq3_parametric_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_parametric_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "sdot";
+    case 2: return "sddot";
+    case 3: return "moment";
+    case 4: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_parametric_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    case 1: return "closure";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_parametric_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_parametric_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_parametric_full:(s,sdot,sddot,moment,params[8])->(out[10],closure) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12;
+  a00=arg[4]? arg[4][4] : 0;
+  a01=5.0000000000000000e-01;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=casadi_sq(a02);
+  a04=arg[4]? arg[4][0] : 0;
+  a05=casadi_sq(a04);
+  a03=(a03+a05);
+  a01=(a01/a03);
+  a05=arg[4]? arg[4][1] : 0;
+  a06=casadi_sq(a05);
+  a07=(a03+a06);
+  a08=arg[4]? arg[4][2] : 0;
+  a09=casadi_sq(a08);
+  a07=(a07-a09);
+  a09=(a02*a07);
+  a10=arg[4]? arg[4][3] : 0;
+  a11=4.;
+  a03=(a03*a06);
+  a11=(a11*a03);
+  a03=casadi_sq(a07);
+  a11=(a11-a03);
+  a03=sqrt(a11);
+  a10=(a10*a03);
+  a03=(a04*a10);
+  a09=(a09+a03);
+  a09=(a01*a09);
+  a03=(a09/a05);
+  a06=sin(a00);
+  a12=(a03*a06);
+  a10=(a02*a10);
+  a07=(a04*a07);
+  a10=(a10-a07);
+  a01=(a01*a10);
+  a05=(a01/a05);
+  a10=cos(a00);
+  a07=(a05*a10);
+  a12=(a12+a07);
+  a12=(-a12);
+  a03=(a03*a10);
+  a05=(a05*a06);
+  a03=(a03-a05);
+  a12=atan2(a12,a03);
+  a00=(a00+a12);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[4]? arg[4][5] : 0;
+  a04=(a04+a01);
+  a12=(a04/a08);
+  a03=cos(a00);
+  a05=(a12*a03);
+  a02=(a02-a09);
+  a08=(a02/a08);
+  a06=sin(a00);
+  a10=(a08*a06);
+  a05=(a05+a10);
+  a12=(a12*a06);
+  a08=(a08*a03);
+  a12=(a12-a08);
+  a05=atan2(a05,a12);
+  a00=(a00+a05);
+  if (res[0]!=0) res[0][1]=a00;
+  a00=(a01*a02);
+  a05=(a04*a09);
+  a00=(a00+a05);
+  a05=(a02/a00);
+  a12=arg[1]? arg[1][0] : 0;
+  a08=(a05*a12);
+  if (res[0]!=0) res[0][2]=a08;
+  a08=(a09/a00);
+  a03=(a08*a12);
+  if (res[0]!=0) res[0][3]=a03;
+  a03=casadi_sq(a08);
+  a06=(a04*a03);
+  a10=casadi_sq(a05);
+  a07=(a01*a10);
+  a06=(a06-a07);
+  a04=(a04*a06);
+  a03=(a02*a03);
+  a10=(a09*a10);
+  a03=(a03+a10);
+  a02=(a02*a03);
+  a04=(a04+a02);
+  a04=(a04/a00);
+  a12=casadi_sq(a12);
+  a02=(a04*a12);
+  a10=arg[2]? arg[2][0] : 0;
+  a07=(a05*a10);
+  a02=(a02+a07);
+  if (res[0]!=0) res[0][4]=a02;
+  a08=(a08*a10);
+  a01=(a01*a06);
+  a09=(a09*a03);
+  a01=(a01-a09);
+  a01=(a01/a00);
+  a01=(a01*a12);
+  a08=(a08-a01);
+  if (res[0]!=0) res[0][5]=a08;
+  a08=arg[4]? arg[4][7] : 0;
+  a08=(a10*a08);
+  a01=arg[3]? arg[3][0] : 0;
+  a00=(a05*a01);
+  a00=(2.*a00);
+  a00=(a08+a00);
+  a09=arg[4]? arg[4][6] : 0;
+  a03=(a10*a09);
+  a06=casadi_sq(a05);
+  a03=(a03*a06);
+  a03=(2.*a03);
+  a00=(a00+a03);
+  a03=(a04*a05);
+  a03=(a03*a09);
+  a03=(a03*a12);
+  a03=(2.*a03);
+  a00=(a00+a03);
+  if (res[0]!=0) res[0][6]=a00;
+  a01=(a05*a01);
+  a01=(a01+a08);
+  a10=(a10*a09);
+  a10=(a10*a06);
+  a01=(a01+a10);
+  a10=(a04*a05);
+  a10=(a10*a09);
+  a10=(a10*a12);
+  a01=(a01+a10);
+  if (res[0]!=0) res[0][7]=a01;
+  if (res[0]!=0) res[0][8]=a05;
+  if (res[0]!=0) res[0][9]=a04;
+  if (res[1]!=0) res[1][0]=a11;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_parametric_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f11(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_parametric_full_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_parametric_full_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_parametric_full_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_parametric_full_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_parametric_full_n_in(void) { return 5;}
+
+casadi_int pipeclamp_kernel_eq3_parametric_full_n_out(void) { return 2;}
+
+casadi_real pipeclamp_kernel_eq3_parametric_full_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_parametric_full_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "sdot";
+    case 2: return "sddot";
+    case 3: return "moment";
+    case 4: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_parametric_full_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "out";
+    case 1: return "closure";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_parametric_full_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_parametric_full_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_parametric_full_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_parametric_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* pipeclamp_kernel_eq3_ratio_parametric:(s[4],params[8])->(g0[4],g1[4],closure[4]) */
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=5.0000000000000000e-01;
+  a02=casadi_sq(a00);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=casadi_sq(a03);
+  a02=(a02+a04);
+  a04=(a01/a02);
+  a05=arg[1]? arg[1][1] : 0;
+  a06=casadi_sq(a05);
+  a07=(a02+a06);
+  a08=arg[1]? arg[1][2] : 0;
+  a09=casadi_sq(a08);
+  a07=(a07-a09);
+  a09=(a00*a07);
+  a10=arg[1]? arg[1][3] : 0;
+  a11=4.;
+  a02=(a02*a06);
+  a02=(a11*a02);
+  a06=casadi_sq(a07);
+  a02=(a02-a06);
+  a06=sqrt(a02);
+  a06=(a10*a06);
+  a12=(a03*a06);
+  a09=(a09+a12);
+  a09=(a04*a09);
+  a12=(a00-a09);
+  a00=(a00*a06);
+  a07=(a03*a07);
+  a00=(a00-a07);
+  a04=(a04*a00);
+  a00=(a04*a12);
+  a07=(a03+a04);
+  a06=(a07*a09);
+  a00=(a00+a06);
+  a06=(a12/a00);
+  if (res[0]!=0) res[0][0]=a06;
+  a13=arg[0]? arg[0][1] : 0;
+  a14=casadi_sq(a13);
+  a15=casadi_sq(a03);
+  a14=(a14+a15);
+  a15=(a01/a14);
+  a16=casadi_sq(a05);
+  a17=(a14+a16);
+  a18=casadi_sq(a08);
+  a17=(a17-a18);
+  a18=(a13*a17);
+  a14=(a14*a16);
+  a14=(a11*a14);
+  a16=casadi_sq(a17);
+  a14=(a14-a16);
+  a16=sqrt(a14);
+  a16=(a10*a16);
+  a19=(a03*a16);
+  a18=(a18+a19);
+  a18=(a15*a18);
+  a19=(a13-a18);
+  a13=(a13*a16);
+  a17=(a03*a17);
+  a13=(a13-a17);
+  a15=(a15*a13);
+  a13=(a15*a19);
+  a17=(a03+a15);
+  a16=(a17*a18);
+  a13=(a13+a16);
+  a16=(a19/a13);
+  if (res[0]!=0) res[0][1]=a16;
+  a20=arg[0]? arg[0][2] : 0;
+  a21=casadi_sq(a20);
+  a22=casadi_sq(a03);
+  a21=(a21+a22);
+  a22=(a01/a21);
+  a23=casadi_sq(a05);
+  a24=(a21+a23);
+  a25=casadi_sq(a08);
+  a24=(a24-a25);
+  a25=(a20*a24);
+  a21=(a21*a23);
+  a21=(a11*a21);
+  a23=casadi_sq(a24);
+  a21=(a21-a23);
+  a23=sqrt(a21);
+  a23=(a10*a23);
+  a26=(a03*a23);
+  a25=(a25+a26);
+  a25=(a22*a25);
+  a26=(a20-a25);
+  a20=(a20*a23);
+  a24=(a03*a24);
+  a20=(a20-a24);
+  a22=(a22*a20);
+  a20=(a22*a26);
+  a24=(a03+a22);
+  a23=(a24*a25);
+  a20=(a20+a23);
+  a23=(a26/a20);
+  if (res[0]!=0) res[0][2]=a23;
+  a27=arg[0]? arg[0][3] : 0;
+  a28=casadi_sq(a27);
+  a29=casadi_sq(a03);
+  a28=(a28+a29);
+  a01=(a01/a28);
+  a05=casadi_sq(a05);
+  a29=(a28+a05);
+  a08=casadi_sq(a08);
+  a29=(a29-a08);
+  a08=(a27*a29);
+  a28=(a28*a05);
+  a11=(a11*a28);
+  a28=casadi_sq(a29);
+  a11=(a11-a28);
+  a28=sqrt(a11);
+  a10=(a10*a28);
+  a28=(a03*a10);
+  a08=(a08+a28);
+  a08=(a01*a08);
+  a28=(a27-a08);
+  a27=(a27*a10);
+  a29=(a03*a29);
+  a27=(a27-a29);
+  a01=(a01*a27);
+  a27=(a01*a28);
+  a03=(a03+a01);
+  a29=(a03*a08);
+  a27=(a27+a29);
+  a29=(a28/a27);
+  if (res[0]!=0) res[0][3]=a29;
+  a10=(a09/a00);
+  a10=casadi_sq(a10);
+  a05=(a07*a10);
+  a06=casadi_sq(a06);
+  a04=(a04*a06);
+  a05=(a05-a04);
+  a07=(a07*a05);
+  a10=(a12*a10);
+  a09=(a09*a06);
+  a10=(a10+a09);
+  a12=(a12*a10);
+  a07=(a07+a12);
+  a07=(a07/a00);
+  if (res[1]!=0) res[1][0]=a07;
+  a07=(a18/a13);
+  a07=casadi_sq(a07);
+  a00=(a17*a07);
+  a16=casadi_sq(a16);
+  a15=(a15*a16);
+  a00=(a00-a15);
+  a17=(a17*a00);
+  a07=(a19*a07);
+  a18=(a18*a16);
+  a07=(a07+a18);
+  a19=(a19*a07);
+  a17=(a17+a19);
+  a17=(a17/a13);
+  if (res[1]!=0) res[1][1]=a17;
+  a17=(a25/a20);
+  a17=casadi_sq(a17);
+  a13=(a24*a17);
+  a23=casadi_sq(a23);
+  a22=(a22*a23);
+  a13=(a13-a22);
+  a24=(a24*a13);
+  a17=(a26*a17);
+  a25=(a25*a23);
+  a17=(a17+a25);
+  a26=(a26*a17);
+  a24=(a24+a26);
+  a24=(a24/a20);
+  if (res[1]!=0) res[1][2]=a24;
+  a24=(a08/a27);
+  a24=casadi_sq(a24);
+  a20=(a03*a24);
+  a29=casadi_sq(a29);
+  a01=(a01*a29);
+  a20=(a20-a01);
+  a03=(a03*a20);
+  a24=(a28*a24);
+  a08=(a08*a29);
+  a24=(a24+a08);
+  a28=(a28*a24);
+  a03=(a03+a28);
+  a03=(a03/a27);
+  if (res[1]!=0) res[1][3]=a03;
+  if (res[2]!=0) res[2][0]=a02;
+  if (res[2]!=0) res[2][1]=a14;
+  if (res[2]!=0) res[2][2]=a21;
+  if (res[2]!=0) res[2][3]=a11;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_ratio_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f12(arg, res, iw, w, mem);
+}
+
+int pipeclamp_kernel_eq3_ratio_parametric_checkout(void) {
+  return 0;
+}
+
+void pipeclamp_kernel_eq3_ratio_parametric_release(int mem) {
+  (void)mem;
+}
+
+void pipeclamp_kernel_eq3_ratio_parametric_incref(void) {
+}
+
+void pipeclamp_kernel_eq3_ratio_parametric_decref(void) {
+}
+
+casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_in(void) { return 2;}
+
+casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_out(void) { return 3;}
+
+casadi_real pipeclamp_kernel_eq3_ratio_parametric_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_ratio_parametric_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "s";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+const char* pipeclamp_kernel_eq3_ratio_parametric_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "g0";
+    case 1: return "g1";
+    case 2: return "closure";
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
+    default: return 0;
+  }
+}
+
+int pipeclamp_kernel_eq3_ratio_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+int pipeclamp_kernel_eq3_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;

@@ -74,60 +74,6 @@ int pipeclamp_kernel_eq1_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_
 #define pipeclamp_kernel_eq1_ratio_parametric_SZ_RES 3
 #define pipeclamp_kernel_eq1_ratio_parametric_SZ_IW 0
 #define pipeclamp_kernel_eq1_ratio_parametric_SZ_W 0
-int pipeclamp_kernel_eq3_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int pipeclamp_kernel_eq3_parametric_checkout(void);
-void pipeclamp_kernel_eq3_parametric_release(int mem);
-void pipeclamp_kernel_eq3_parametric_incref(void);
-void pipeclamp_kernel_eq3_parametric_decref(void);
-casadi_int pipeclamp_kernel_eq3_parametric_n_in(void);
-casadi_int pipeclamp_kernel_eq3_parametric_n_out(void);
-casadi_real pipeclamp_kernel_eq3_parametric_default_in(casadi_int i);
-const char* pipeclamp_kernel_eq3_parametric_name_in(casadi_int i);
-const char* pipeclamp_kernel_eq3_parametric_name_out(casadi_int i);
-const casadi_int* pipeclamp_kernel_eq3_parametric_sparsity_in(casadi_int i);
-const casadi_int* pipeclamp_kernel_eq3_parametric_sparsity_out(casadi_int i);
-int pipeclamp_kernel_eq3_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int pipeclamp_kernel_eq3_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define pipeclamp_kernel_eq3_parametric_SZ_ARG 5
-#define pipeclamp_kernel_eq3_parametric_SZ_RES 2
-#define pipeclamp_kernel_eq3_parametric_SZ_IW 0
-#define pipeclamp_kernel_eq3_parametric_SZ_W 0
-int pipeclamp_kernel_eq3_parametric_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int pipeclamp_kernel_eq3_parametric_full_checkout(void);
-void pipeclamp_kernel_eq3_parametric_full_release(int mem);
-void pipeclamp_kernel_eq3_parametric_full_incref(void);
-void pipeclamp_kernel_eq3_parametric_full_decref(void);
-casadi_int pipeclamp_kernel_eq3_parametric_full_n_in(void);
-casadi_int pipeclamp_kernel_eq3_parametric_full_n_out(void);
-casadi_real pipeclamp_kernel_eq3_parametric_full_default_in(casadi_int i);
-const char* pipeclamp_kernel_eq3_parametric_full_name_in(casadi_int i);
-const char* pipeclamp_kernel_eq3_parametric_full_name_out(casadi_int i);
-const casadi_int* pipeclamp_kernel_eq3_parametric_full_sparsity_in(casadi_int i);
-const casadi_int* pipeclamp_kernel_eq3_parametric_full_sparsity_out(casadi_int i);
-int pipeclamp_kernel_eq3_parametric_full_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int pipeclamp_kernel_eq3_parametric_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define pipeclamp_kernel_eq3_parametric_full_SZ_ARG 5
-#define pipeclamp_kernel_eq3_parametric_full_SZ_RES 2
-#define pipeclamp_kernel_eq3_parametric_full_SZ_IW 0
-#define pipeclamp_kernel_eq3_parametric_full_SZ_W 0
-int pipeclamp_kernel_eq3_ratio_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int pipeclamp_kernel_eq3_ratio_parametric_checkout(void);
-void pipeclamp_kernel_eq3_ratio_parametric_release(int mem);
-void pipeclamp_kernel_eq3_ratio_parametric_incref(void);
-void pipeclamp_kernel_eq3_ratio_parametric_decref(void);
-casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_in(void);
-casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_out(void);
-casadi_real pipeclamp_kernel_eq3_ratio_parametric_default_in(casadi_int i);
-const char* pipeclamp_kernel_eq3_ratio_parametric_name_in(casadi_int i);
-const char* pipeclamp_kernel_eq3_ratio_parametric_name_out(casadi_int i);
-const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_in(casadi_int i);
-const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_out(casadi_int i);
-int pipeclamp_kernel_eq3_ratio_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int pipeclamp_kernel_eq3_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define pipeclamp_kernel_eq3_ratio_parametric_SZ_ARG 2
-#define pipeclamp_kernel_eq3_ratio_parametric_SZ_RES 3
-#define pipeclamp_kernel_eq3_ratio_parametric_SZ_IW 0
-#define pipeclamp_kernel_eq3_ratio_parametric_SZ_W 0
 int pipeclamp_kernel_eq1_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_eq1_drive_rhs_checkout(void);
 void pipeclamp_kernel_eq1_drive_rhs_release(int mem);
@@ -254,6 +200,60 @@ int pipeclamp_kernel_eq1_sweep_force_work_bytes(casadi_int *sz_arg, casadi_int* 
 #define pipeclamp_kernel_eq1_sweep_force_SZ_RES 1
 #define pipeclamp_kernel_eq1_sweep_force_SZ_IW 0
 #define pipeclamp_kernel_eq1_sweep_force_SZ_W 0
+int pipeclamp_kernel_eq3_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_parametric_checkout(void);
+void pipeclamp_kernel_eq3_parametric_release(int mem);
+void pipeclamp_kernel_eq3_parametric_incref(void);
+void pipeclamp_kernel_eq3_parametric_decref(void);
+casadi_int pipeclamp_kernel_eq3_parametric_n_in(void);
+casadi_int pipeclamp_kernel_eq3_parametric_n_out(void);
+casadi_real pipeclamp_kernel_eq3_parametric_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_parametric_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_parametric_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_parametric_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_parametric_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_parametric_SZ_ARG 5
+#define pipeclamp_kernel_eq3_parametric_SZ_RES 2
+#define pipeclamp_kernel_eq3_parametric_SZ_IW 0
+#define pipeclamp_kernel_eq3_parametric_SZ_W 0
+int pipeclamp_kernel_eq3_parametric_full(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_parametric_full_checkout(void);
+void pipeclamp_kernel_eq3_parametric_full_release(int mem);
+void pipeclamp_kernel_eq3_parametric_full_incref(void);
+void pipeclamp_kernel_eq3_parametric_full_decref(void);
+casadi_int pipeclamp_kernel_eq3_parametric_full_n_in(void);
+casadi_int pipeclamp_kernel_eq3_parametric_full_n_out(void);
+casadi_real pipeclamp_kernel_eq3_parametric_full_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_parametric_full_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_parametric_full_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_parametric_full_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_parametric_full_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_parametric_full_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_parametric_full_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_parametric_full_SZ_ARG 5
+#define pipeclamp_kernel_eq3_parametric_full_SZ_RES 2
+#define pipeclamp_kernel_eq3_parametric_full_SZ_IW 0
+#define pipeclamp_kernel_eq3_parametric_full_SZ_W 0
+int pipeclamp_kernel_eq3_ratio_parametric(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int pipeclamp_kernel_eq3_ratio_parametric_checkout(void);
+void pipeclamp_kernel_eq3_ratio_parametric_release(int mem);
+void pipeclamp_kernel_eq3_ratio_parametric_incref(void);
+void pipeclamp_kernel_eq3_ratio_parametric_decref(void);
+casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_in(void);
+casadi_int pipeclamp_kernel_eq3_ratio_parametric_n_out(void);
+casadi_real pipeclamp_kernel_eq3_ratio_parametric_default_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_ratio_parametric_name_in(casadi_int i);
+const char* pipeclamp_kernel_eq3_ratio_parametric_name_out(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_in(casadi_int i);
+const casadi_int* pipeclamp_kernel_eq3_ratio_parametric_sparsity_out(casadi_int i);
+int pipeclamp_kernel_eq3_ratio_parametric_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int pipeclamp_kernel_eq3_ratio_parametric_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define pipeclamp_kernel_eq3_ratio_parametric_SZ_ARG 2
+#define pipeclamp_kernel_eq3_ratio_parametric_SZ_RES 3
+#define pipeclamp_kernel_eq3_ratio_parametric_SZ_IW 0
+#define pipeclamp_kernel_eq3_ratio_parametric_SZ_W 0
 int pipeclamp_kernel_eq3_drive_rhs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int pipeclamp_kernel_eq3_drive_rhs_checkout(void);
 void pipeclamp_kernel_eq3_drive_rhs_release(int mem);

@@ -1,0 +1,70 @@
+"""The hydraulic drive's state, inputs, parameters and bookkeeping outputs (:mod:`.drive`), as
+names, units and meanings: what the code generators need of the drive without SymPy."""
+
+#: The state vector: (name, unit, meaning).
+STATES = (
+    ("s", "m", "piston-rod coordinate along the cylinder axis, increasing as the rod extends"),
+    ("sdot", "m/s", "piston-rod speed ds/dt"),
+    ("spool", "1", "spool position, +-1 fully open (u > 0: supply to bore, annulus to tank)"),
+    ("spool_rate", "1/s", "spool speed d(spool)/dt"),
+    ("p_supply", "Pa", "pressure at the valve's supply port (constant p_s without a pump flow limit)"),
+    ("p_bore", "Pa", "pressure in the bore (cap-side) chamber"),
+    ("p_annulus", "Pa", "pressure in the annulus (rod-side) chamber"),
+)
+#: The inputs besides the state: (name, unit, meaning).
+INPUTS = (
+    ("u", "1", "valve command, clipped to [-1, 1]; > 0 extends the rod"),
+    ("moment", "N*m", "resisting moment on each arm (generalized force -moment on phi1, Eq. 9)"),
+)
+#: The drive's parameters after the loop's and the equivalent model's: (name, unit, meaning).
+PARAMS = (
+    ("A_bore", "m^2", "piston area on the bore side"),
+    ("A_annulus", "m^2", "piston area on the annulus side"),
+    ("s_min", "m", "stroke start (end stop)"),
+    ("s_max", "m", "stroke end (end stop)"),
+    ("V0_bore", "m^3", "bore-side oil volume at s = s_min, hoses included"),
+    ("V0_annulus", "m^3", "annulus-side oil volume at s = s_max, hoses included"),
+    ("beta", "Pa", "effective bulk modulus of the oil (oil, hoses and walls in series)"),
+    ("p_s", "Pa", "supply pressure"),
+    ("p_t", "Pa", "tank (return) pressure"),
+    ("p_relief", "Pa", "relief pressure of the chambers and the supply port"),
+    ("bandwidth", "Hz", "spool natural frequency"),
+    ("zeta", "1", "spool damping ratio"),
+    ("Q_rated", "m^3/s", "rated flow of one open edge at dp_rated"),
+    ("dp_rated", "Pa", "rated pressure drop of one edge"),
+    ("p_lam", "Pa", "pressure drop below which an edge's flow turns laminar"),
+    ("G_center", "m^3/(s*Pa)", "laminar leakage conductance of each valve edge"),
+    ("G_leak", "m^3/(s*Pa)", "internal leakage conductance of the cylinder, bore to annulus"),
+    ("F_coulomb", "N", "seal friction, Coulomb level"),
+    ("F_breakaway", "N", "seal friction at rest (the Stribeck rise)"),
+    ("v_stribeck", "m/s", "Stribeck velocity of the seal friction"),
+    ("b_viscous", "N*s/m", "viscous seal friction"),
+    ("Q_pump", "m^3/s", "pump flow limit (0: an ideal supply at p_s)"),
+    ("V_supply", "m^3", "oil volume of the supply line (with a pump flow limit)"),
+    ("G_relief", "m^3/(s*Pa)", "conductance of an open relief valve"),
+    ("G_check", "m^3/(s*Pa)", "conductance of an open anti-cavitation check valve"),
+    ("k_stop", "N/m", "stiffness of the rod's end stops"),
+    ("v_stop", "m/s", "Hunt-Crossley damping velocity of the end stops"),
+)
+#: Bookkeeping outputs of the right-hand side besides the state derivative: (name, unit, meaning).
+AUX = (
+    ("sddot", "m/s^2", "piston-rod acceleration"),
+    ("force", "N", "cylinder force p_bore*A_bore - p_annulus*A_annulus - F_seal"),
+    ("seal_force", "N", "seal friction force, opposing the rod speed"),
+    ("stop_force", "N", "end-stop force on the rod, positive toward increasing s"),
+    ("q_bore", "m^3/s", "net oil flow into the bore chamber (valve, leakage, relief, check valve)"),
+    ("q_annulus", "m^3/s", "net oil flow into the annulus chamber"),
+    ("qc_bore", "m^3/s", "compression flow of the bore chamber, V_bore/beta * dp_bore/dt"),
+    ("qc_annulus", "m^3/s", "compression flow of the annulus chamber"),
+    ("q_supply", "m^3/s", "flow out of the valve's supply port"),
+    ("q_tank", "m^3/s", "flow into the tank"),
+    ("power_supply", "W", "hydraulic power from the supply, p_supply*q_supply - p_t*q_tank"),
+    ("power_throttling", "W", "power lost in every restriction: valve edges, leakages, relief and check valves"),
+    ("power_piston", "W", "power to the piston, (p_bore*A_bore - p_annulus*A_annulus)*sdot"),
+    ("power_seal", "W", "power lost in seal friction, F_seal*sdot"),
+    ("power_compression", "W", "power stored compressing the oil, sum of p*V/beta*dp/dt"),
+    ("power_stop", "W", "power of the end-stop force on the rod"),
+    ("power_moment", "W", "power of the moments on the arms, -claws*moment*dphi1/dt"),
+    ("m_eq", "kg", "equivalent mass at the rod, claws*J1*g0^2 + m_rod"),
+    ("omega_h", "rad/s", "hydraulic natural frequency sqrt(beta*(A_bore^2/V_bore + A_annulus^2/V_annulus)/m_eq)"),
+)
