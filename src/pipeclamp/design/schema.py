@@ -1,29 +1,11 @@
-"""Design files: loading, validation and the frozen design description.
+"""The design's description: the frozen objects a design file loads into, and the file's schema.
 
-A design is a TOML file (see ``data/reference.toml``, the embedded reference
-design, for the format and its conventions). Loading validates everything a
-later step relies on, so that an invalid design fails at once with a one-line
-:class:`~pipeclamp.errors.DesignError` naming the hand and the field:
-
-* missing or unknown fields, values of the wrong type or not finite;
-* non-positive lengths, masses, inertias, pin radii, cylinder sizes;
-* an arm inertia about the pivot below m1*c1**2 (parallel-axis theorem);
-* a loop that does not close somewhere on the stroke;
-* a dead point inside the stroke: the loop's Jacobian singular (the two unknown
-  links aligned) or the velocity ratio dphi1/ds zero;
-* start angles ``p1_start``/``p2_start`` that match no assembly branch at
-  ``s = stroke[0]`` within 0.05 deg;
-* the hydraulic drive's optional fields (``[hydraulics]`` bulk_modulus, relief_pressure,
-  oil_density; a hand's ``valve`` table; the cylinder's dead volumes, leakage and seal
-  friction): each a finite number in its range, with its default (:data:`DRIVE_DEFAULTS`) when
-  absent; relief above supply, laminar below rated pressure drop, breakaway at least Coulomb.
-* a claw (``[hands.NAME.claw]``, optional) of an unknown kind or with fields out of range, without
-  ``pipe_center``, on a loop without an arm pivoted on the frame, a ``pipe_center`` off the hand's
-  symmetry line, or a claw that does not close on it as the rod extends; the ``[contact]``
-  section's coefficients out of range.
-
-The objects here are immutable descriptions (like Pinocchio's Model); evaluation
-lives in :mod:`pipeclamp.model`, results in :mod:`pipeclamp.state`.
+:class:`Design` holds the hands (:class:`Hand`), the hydraulic supply, the joint friction and the
+loop types; a hand its loop, geometry, stroke, assembly, masses, cylinder and optional claw. The
+objects are immutable descriptions (like Pinocchio's Model); evaluation lives in
+:mod:`pipeclamp.model`, results in :mod:`pipeclamp.state`. Here too: the constants of the file
+format (field names, units, :data:`RANGES`, tolerances) and :func:`write_toml`. Reading and
+checking a file is :mod:`.parse` and :mod:`.validate`.
 """
 
 from __future__ import annotations
@@ -41,11 +23,10 @@ from typing import Mapping
 
 import numpy as np
 
-from .contact.claw import KINDS as CLAW_KINDS, Claw, ContactSettings
-from .errors import DesignError, InputError, printable, shown, shown_path
-from .loop import LoopSpec, check_name, parse_loop
+from ..contact.claw import ContactSettings, Claw
+from ..errors import DesignError, InputError, printable, shown
+from ..loop import LoopSpec, parse_loop
 
-#: Tolerance on the start angles when matching an assembly branch, deg.
 BRANCH_TOLERANCE_DEG = 0.05
 #: Number of points on which the stroke is checked for closure and dead points.
 STROKE_CHECK_POINTS = 4001
@@ -105,7 +86,13 @@ DRIVE_DEFAULTS = {
 _TABLE1_KEYS = ("extend_speed", "extend_time", "retract_speed", "retract_time")
 _HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1", "pump_flow",
                "valve", "claw", "pipe_center"}
-_HAND_OPTIONAL = {"table1", "pump_flow", "valve", "claw", "pipe_center"}
+#: Hand fields added after loop parameters of any other name were allowed: a loop parameter of
+#: one of these names stays a parameter (the hand then gives the start angles, or pipe_center).
+_HAND_LATER = {"branch", "pipe_distance"}
+_HAND_OPTIONAL = {"table1", "pump_flow", "valve", "claw", "pipe_center", *_HAND_LATER}
+#: The names of the two assembly branches in a design file (``branch``), besides +1 and -1; see
+#: :func:`pipeclamp.design.validate.branch_signs` for which is which.
+BRANCH_NAMES = ("open", "crossed")
 _TOP_KEYS = {"hydraulics", "friction", "hands", "loops", "contact"}
 #: A pipe_center this far (m) from the hand's symmetry line counts as on it.
 LINE_TOLERANCE = 1e-9
@@ -122,7 +109,7 @@ RANGES = {
     "length": (1e-6, 1e3, True),  # m: loop lengths
     "angle": (-2 * math.pi, 2 * math.pi, True),  # rad: loop angle parameters
     "start_angle": (-360.0, 360.0, True),  # deg
-    "position": (-1e3, 1e3, True),  # m: stroke ends
+    "position": (-1e3, 1e3, True),  # m: stroke ends, points (pipe_center, a claw's point), pipe_distance
     "mass": (0.0, 1e6, False),  # kg
     "inertia": (0.0, 1e6, False),  # kg*m^2
     "centre": (0.0, 1e3, False),  # m: c1
@@ -298,9 +285,15 @@ class Hand:
 
     Geometry (``geometry``) holds the loop's parameters in m (or rad for a
     parameter used in an angle); ``stroke`` is (s_min, s_max) in m;
-    ``p1_start_deg``/``p2_start_deg`` are the design file's start angles in deg;
-    ``branch`` (+1/-1) is the assembly branch they select. Masses in kg,
-    inertias in kg*m^2, ``c1`` in m.
+    ``p1_start_deg``/``p2_start_deg`` are the start angles in deg at ``s = stroke[0]``, the
+    design file's or, where it gives the assembly ``branch`` alone, solved on it; ``branch``
+    (+1/-1) is the assembly branch. Masses in kg, inertias in kg*m^2, ``c1`` in m.
+
+    Where the design file gives a derived field in the form that survives an edit of the
+    geometry (``branch`` for the start angles, ``pipe_distance`` for the pipe's centre),
+    ``declared_branch`` and ``pipe_distance`` keep it, and ``start_given``/``center_given`` say
+    whether the file gives the explicit form too; :meth:`to_table` with ``derived=False`` writes
+    the hand back in the forms it was given.
     """
 
     name: str
@@ -337,13 +330,13 @@ class Hand:
         """The hydraulic natural frequency omega_h(s), rad/s, at piston coordinate(s) ``s`` (m):
         sqrt(beta * (A_bore^2 / V_bore + A_annulus^2 / V_annulus) / m_eq(s)), the oil columns of
         both chambers as springs on the equivalent mass; see :mod:`pipeclamp.drive`."""
-        from .drive import natural_frequency
+        from ..drive import natural_frequency
 
         return natural_frequency(self, s)
 
     def lowest_natural_frequency(self) -> tuple[float, float]:
         """(omega_h, s): the lowest hydraulic natural frequency over the stroke (rad/s) and where (m)."""
-        from .drive import lowest_natural_frequency
+        from ..drive import lowest_natural_frequency
 
         return lowest_natural_frequency(self)
     #: the claw's contact feature (None: the hand has no contact features)
@@ -354,24 +347,34 @@ class Hand:
     contact_settings: ContactSettings = field(default_factory=ContactSettings)
     #: the name of the design the hand belongs to (:attr:`Design.name`; labels figures, not compared)
     design: str = field(default="", compare=False, repr=False)
+    #: the design file's ``branch`` as given (``"open"``, ``"crossed"``, 1 or -1); None where the
+    #: file gives the start angles alone
+    declared_branch: str | int | None = None
+    #: whether the design file gives ``p1_start``/``p2_start`` (False: solved on ``declared_branch``)
+    start_given: bool = True
+    #: the design file's ``pipe_distance``, m: the pipe's centre along the symmetry line from the
+    #: foot of the arm's pivot on it; None where the file gives ``pipe_center`` alone
+    pipe_distance: float | None = None
+    #: whether the design file gives ``pipe_center`` (False: placed by ``pipe_distance``)
+    center_given: bool = True
 
     def contact(self, pipe):
         """Where the claws first touch ``pipe`` (a catalogue name, an outside diameter in m or a
         :class:`~pipeclamp.pipes.Pipe`) as the hand closes: see :func:`pipeclamp.contact.contact`."""
-        from .contact import contact
+        from ..contact import contact
 
         return contact(self, pipe)
 
     def clamp(self, pipe, pressure: float | None = None, force: float | None = None, friction: bool = False):
         """The static clamping force on ``pipe`` from a supply ``pressure`` (Pa, default the design's)
         or a cylinder ``force`` (N): see :func:`pipeclamp.contact.clamp`."""
-        from .contact import clamp
+        from ..contact import clamp
 
         return clamp(self, pipe, pressure=pressure, force=force, friction=friction)
 
     def reach(self):
         """The outside diameters (m) the claws can clamp within the stroke: see :func:`pipeclamp.contact.reach`."""
-        from .contact import reach
+        from ..contact import reach
 
         return reach(self)
 
@@ -379,7 +382,7 @@ class Hand:
         """An optimal move of this hand; see :func:`pipeclamp.optimize.optimize` for the objectives and
         :func:`pipeclamp.optimize.minimum_time` for the options (``s_from``, ``s_to`` in m; ``limits``;
         ``moment`` in N*m; ``intervals``; ``method``) and the result."""
-        from .optimize import optimize
+        from ..optimize import optimize
 
         return optimize(self, objective, **options)
 
@@ -402,18 +405,29 @@ class Hand:
             "loop": self.loop.digest,
             "loop_name": self.loop.name,
             "loop_source": hashlib.sha256(self.loop.source.encode()).hexdigest(),
-            # the claw does not enter derived or compiled code
-            "table": {k: _hex_floats(v) for k, v in table.items() if k not in ("loop", "claw", "pipe_center")},
+            # the claw does not enter derived or compiled code; nor does the form in which the file
+            # gives the start angles (the resolved angles and branch do)
+            "table": {k: _hex_floats(v) for k, v in table.items()
+                      if k not in ("loop", "claw", "pipe_center", "pipe_distance", "branch")},
             "branch": self.branch,
             "claws": self.claws,
         }
         return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
 
-    def to_table(self) -> dict:
-        """The hand as a design-file table (``[hands.NAME]``), plain numbers and strings."""
+    def to_table(self, derived: bool = True) -> dict:
+        """The hand as a design-file table (``[hands.NAME]``), plain numbers and strings.
+
+        It holds the start angles and the pipe's centre (with a claw) always, and ``branch`` and
+        ``pipe_distance`` where the design file gives them (they agree). With ``derived=False`` it
+        holds each of these in the forms the design file gives: what :meth:`Design.to_toml` writes,
+        so that a design given by ``branch`` and ``pipe_distance`` survives an edit of its geometry.
+        """
         t: dict = {"loop": self.loop.name, **dict(self.geometry)}
         t["stroke"] = list(self.stroke)
-        t["p1_start"], t["p2_start"] = self.p1_start_deg, self.p2_start_deg
+        if derived or self.start_given:
+            t["p1_start"], t["p2_start"] = self.p1_start_deg, self.p2_start_deg
+        if self.declared_branch is not None:
+            t["branch"] = self.declared_branch
         for k in _MECHANICS:
             t[k] = getattr(self, k)
         t["pin_radius"] = {k: getattr(self.pin_radius, k) for k in _PIN_KEYS}
@@ -425,7 +439,10 @@ class Hand:
             t["pump_flow"] = self.pump_flow
         if self.claw is not None:
             t["claw"] = self.claw.to_table()
-            t["pipe_center"] = list(self.pipe_center)
+            if derived or self.center_given:
+                t["pipe_center"] = list(self.pipe_center)
+            if self.pipe_distance is not None:
+                t["pipe_distance"] = self.pipe_distance
         return t
 
     def __repr__(self) -> str:
@@ -435,11 +452,11 @@ class Hand:
 
     def to_json(self) -> str:
         """The hand and its loop type as JSON: what :func:`hand_from_json` reads back."""
-        return json.dumps({"name": self.name, "hand": self.to_table(), "loop": json.loads(self.loop.source)})
+        return json.dumps({"name": self.name, "hand": self.to_table(derived=False), "loop": json.loads(self.loop.source)})
 
     @property
     def start_angles(self) -> tuple[float, float]:
-        """(p1, p2) at ``s = stroke[0]`` as given in the design file, rad."""
+        """(p1, p2) at ``s = stroke[0]``, rad: as the design file gives them, or solved on its ``branch``."""
         return math.radians(self.p1_start_deg), math.radians(self.p2_start_deg)
 
     def solve_loop(self, s):
@@ -462,7 +479,7 @@ class Hand:
         if model == "equivalent":
             return _evaluate_state(self, s, sdot, sddot, moment)
         if model == "multibody":
-            from .model import evaluate_multibody
+            from ..model import evaluate_multibody
 
             return evaluate_multibody(self, s, sdot, sddot, moment, friction)
         raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
@@ -506,7 +523,7 @@ class Design:
 
     def renamed(self, name: str) -> "Design":
         """The same design under another :attr:`name` (one line of text, at most 200 characters)."""
-        from .loop import check_text
+        from ..loop import check_text
 
         try:
             name = check_text(name, "name")
@@ -546,37 +563,74 @@ class Design:
         own = {n: json.loads(spec.source) for n, spec in self.loops.items() if n not in BUILTIN_LOOPS}
         if own:
             data["loops"] = own
-        data["hands"] = {h.name: h.to_table() for h in self}
+        data["hands"] = {h.name: h.to_table(derived=False) for h in self}
         return write_toml(data)
 
     def with_hand(self, name: str, **changes) -> "Design":
         """A new design with the fields ``changes`` of hand ``name`` replaced, validated as a design file is.
 
-        Any field of the hand's table may be given (``l1=0.125``, ``stroke=(0.2, 0.25)``, ``m_rod=6.0``);
-        a table field (``cylinder``, ``pin_radius``, ``table1``, ...) as a dict of the entries to change.
-        Unless ``p1_start``/``p2_start`` are given, the start angles are solved again at the new stroke
-        start on the hand's assembly branch, so that the hand stays assembled the same way.
+        Any field of the hand's table may be given (``l1=0.125``, ``stroke=(0.2, 0.25)``, ``m_rod=6.0``,
+        ``branch="open"``, ``pipe_distance=0.31``); a table field (``cylinder``, ``pin_radius``,
+        ``table1``, ...) as a dict of the entries to change. The derived fields follow the change
+        unless ``changes`` gives them:
+
+        * the start angles are solved again at the new stroke start, on the hand's declared
+          ``branch`` or else on its assembly branch, so that the hand stays assembled the same way;
+          start angles given in ``changes`` select the branch themselves (a declared ``branch`` then
+          goes, unless ``changes`` gives it too, and must agree);
+        * the pipe's centre is placed again by the hand's ``pipe_distance``, or else (a hand given
+          by ``pipe_center``) moved onto the new symmetry line, to its nearest point there; a
+          ``pipe_center`` given in ``changes`` replaces a ``pipe_distance`` and the other way round.
+
+        The new hand keeps the forms its fields were given in (``branch``, ``pipe_distance``).
         """
+        from .parse import parse_hand
+        from .validate import Repairs
+
         hand = self.hand(name)
-        table = hand.to_table()
+        table = hand.to_table(derived=False)
         for key, value in changes.items():
             if isinstance(value, Mapping) and isinstance(table.get(key), dict):
                 table[key] = {**table[key], **value}
             else:
                 table[key] = list(value) if isinstance(value, tuple) else value
-        if not {"p1_start", "p2_start"} & set(changes):
-            geometry = {p: table.get(p, hand.geometry.get(p)) for p in hand.loop.parameters}
-            try:
-                s0 = float(table["stroke"][0])
-                sol = hand.loop.solve(np.array([s0]), geometry, hand.branch, hand.start_angles)
-                p1, p2 = math.degrees(float(sol.p1[0])), math.degrees(float(sol.p2[0]))
-            except (TypeError, ValueError, KeyError, IndexError):
-                p1 = p2 = math.nan
-            if not (math.isfinite(p1) and math.isfinite(p2)):
-                raise DesignError(f"hands.{name}: with these changes the loop does not close at the stroke start")
-            table["p1_start"], table["p2_start"] = p1, p2
-        new = replace(_parse_hand(name, table, self.loops), friction=self.friction, hydraulics=self.hydraulics,
-                      contact_settings=hand.contact_settings)
+        given = set(changes)
+        branch_key = "branch" if "branch" not in hand.loop.parameters else None
+        distance_key = "pipe_distance" if "pipe_distance" not in hand.loop.parameters else None
+        start = {"p1_start", "p2_start"}
+        if start & given and branch_key not in given:
+            table.pop(branch_key, None)  # the angles given select the branch, as in a file without one
+        if "pipe_center" in given and distance_key not in given:
+            table.pop(distance_key, None)
+        if distance_key in given and "pipe_center" not in given:
+            table.pop("pipe_center", None)
+        keep_start = keep_center = False
+        if not start & given:
+            if branch_key in table:  # solved on the declared branch
+                keep_start = "p1_start" in table
+                table.pop("p1_start", None)
+                table.pop("p2_start", None)
+            else:
+                geometry = {p: table.get(p, hand.geometry.get(p)) for p in hand.loop.parameters}
+                try:
+                    s0 = float(table["stroke"][0])
+                    sol = hand.loop.solve(np.array([s0]), geometry, hand.branch, hand.start_angles)
+                    p1, p2 = math.degrees(float(sol.p1[0])), math.degrees(float(sol.p2[0]))
+                except (TypeError, ValueError, KeyError, IndexError):
+                    p1 = p2 = math.nan
+                if not (math.isfinite(p1) and math.isfinite(p2)):
+                    raise DesignError(f"hands.{name}: with these changes the loop does not close at the stroke start")
+                table["p1_start"], table["p2_start"] = p1, p2
+        repairs = None
+        if not {"pipe_center", distance_key} & given:
+            if distance_key in table:  # placed by pipe_distance
+                keep_center = "pipe_center" in table
+                table.pop("pipe_center", None)
+            elif "pipe_center" in table:  # moved onto the (new) symmetry line
+                repairs = Repairs({"pipe_center"})
+        new = parse_hand(name, table, self.loops, repairs=repairs)
+        new = replace(new, friction=self.friction, hydraulics=self.hydraulics, contact_settings=hand.contact_settings,
+                      start_given=new.start_given or keep_start, center_given=new.center_given or keep_center)
         hands = dict(self.hands)
         hands[name] = new
         text = ", ".join(f"{k}={v!r}" for k, v in changes.items())
@@ -641,16 +695,6 @@ def write_toml(data: Mapping) -> str:
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
-def hand_from_json(text: str) -> Hand:
-    """Rebuild (and validate again) a hand written by :meth:`Hand.to_json`."""
-    d = json.loads(text)
-    name, loop_name = d["name"], d["hand"]["loop"]
-    loops = dict(BUILTIN_LOOPS)
-    if loop_name not in loops:
-        loops[loop_name] = parse_loop(loop_name, d["loop"])
-    return _parse_hand(name, d["hand"], loops)
-
-
 def _hex_floats(v):
     if isinstance(v, float):
         return v.hex()
@@ -659,214 +703,6 @@ def _hex_floats(v):
     if isinstance(v, list):
         return [_hex_floats(x) for x in v]
     return v
-
-
-# --------------------------------------------------------------------------------------
-# Loading
-# --------------------------------------------------------------------------------------
-def reference_design_text() -> str:
-    """The embedded reference design, as TOML text."""
-    return resources.files("pipeclamp").joinpath("data/reference.toml").read_text()
-
-
-def load_design(path: str | Path | None = None) -> Design:
-    """Load and validate a design file; ``None`` loads the embedded reference design."""
-    if path is None:
-        text, source = reference_design_text(), "<reference design>"
-    else:
-        if str(path) == "":
-            raise DesignError("design file: give a file name, not an empty string")
-        p = Path(path)
-        where = f"design file {shown_path(p)}"
-        try:
-            if p.is_dir():
-                raise DesignError(f"{where}: is a folder, not a file")
-            with p.open("rb") as f:
-                data = f.read(MAX_DESIGN_BYTES + 1)
-        except OSError as exc:
-            raise DesignError(f"{where}: cannot be read ({exc.strerror or exc})") from None
-        if len(data) > MAX_DESIGN_BYTES:
-            raise DesignError(f"{where}: larger than {MAX_DESIGN_BYTES} bytes, the most a design file may be")
-        try:
-            text = data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise DesignError(f"{where}: not valid UTF-8 (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
-        source = str(p)
-    return parse_design(text, source)
-
-
-def parse_design(text: str, source: str = "<string>") -> Design:
-    """Parse and validate a design from TOML text."""
-    where = source if source.startswith("<") else shown(source, 200)
-    if len(text) > MAX_DESIGN_BYTES:
-        raise DesignError(f"{where}: larger than {MAX_DESIGN_BYTES} characters, the most a design may be")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignError(f"{where}: not valid TOML ({str(exc).splitlines()[0]})") from None
-    except RecursionError:
-        raise DesignError(f"{where}: not a design (arrays or tables nested too deeply)") from None
-    _no_unknown(data, _TOP_KEYS, "design")
-    for key in ("hydraulics", "friction", "hands"):
-        if key not in data:
-            raise DesignError(f"design: missing section [{key}]")
-
-    hyd = _table(data, "hydraulics", "design")
-    _no_unknown(hyd, {"supply_pressure", "return_pressure", "bulk_modulus", "relief_pressure", "oil_density"}, "hydraulics")
-    supply = _number(hyd, "supply_pressure", "hydraulics", "Pa", "pressure")
-    ret = _number(hyd, "return_pressure", "hydraulics", "Pa", "return_pressure")
-    if ret >= supply:
-        raise DesignError(f"hydraulics.return_pressure: must be below supply_pressure = {supply:g} Pa, got {ret:g} Pa")
-    hydraulics = _parse_hydraulics_drive(hyd, supply, ret)
-
-    fr = _table(data, "friction", "design")
-    _no_unknown(fr, {"static", "dynamic", "stiction_velocity"}, "friction")
-    mu_s = _number(fr, "static", "friction", "", "coefficient")
-    mu_d = _number(fr, "dynamic", "friction", "", "coefficient")
-    if mu_d > mu_s:
-        raise DesignError(f"friction.dynamic: must not exceed friction.static = {mu_s:g}, got {mu_d:g}")
-    v_s = _number(fr, "stiction_velocity", "friction", "rad/s", "stiction")
-    friction = Friction(mu_s, mu_d, v_s)
-
-    loops = dict(BUILTIN_LOOPS)
-    own_loops = _table(data, "loops", "design", optional=True)
-    if len(own_loops) > MAX_LOOPS:
-        raise DesignError(f"loops: {len(own_loops)} loop types, more than the {MAX_LOOPS} a design may declare")
-    for name, table in own_loops.items():
-        check_name(name, "loops")
-        if name in BUILTIN_LOOPS:
-            raise DesignError(f"loops.{name}: '{name}' is a built-in loop type; give your loop another name")
-        loops[name] = parse_loop(name, table)
-
-    hands_table = _table(data, "hands", "design")
-    if not hands_table:
-        raise DesignError("hands: the design has no hand")
-    if len(hands_table) > MAX_HANDS:
-        raise DesignError(f"hands: {len(hands_table)} hands, more than the {MAX_HANDS} a design may have")
-    for name in hands_table:
-        check_name(name, "hands")
-    from .cnames import check_clashes
-
-    check_clashes(hands_table, loops)
-    contact = _parse_contact(_table(data, "contact", "design", optional=True))
-    hands = {
-        name: replace(_parse_hand(name, table, loops), friction=friction, hydraulics=hydraulics,
-                      contact_settings=contact)
-        for name, table in hands_table.items()
-    }
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    design = Design(MappingProxyType(hands), hydraulics, friction, MappingProxyType(loops), source, digest)
-    return _named(design, design.name)
-
-
-def _parse_hand(name: str, t, loops: Mapping[str, LoopSpec]) -> Hand:
-    w = f"hands.{name}"
-    if not isinstance(t, dict):
-        raise DesignError(f"{w}: expected a table")
-    if "loop" not in t:
-        raise DesignError(f"{w}: missing field 'loop'")
-    loop_name = t["loop"]
-    if not isinstance(loop_name, str) or loop_name not in loops:
-        raise DesignError(f"{w}.loop: unknown loop type {shown(loop_name)} (known: {', '.join(loops)})")
-    loop = loops[loop_name]
-    for p in loop.parameters:
-        if p in _HAND_FIXED:
-            raise DesignError(
-                f"{w}.loop: the parameter '{p}' of loop type '{loop_name}' has the name of a hand field; "
-                "rename the parameter in the loop"
-            )
-    allowed = _HAND_FIXED | set(loop.parameters)
-    _no_unknown(t, allowed, w)
-    for key in sorted(allowed - _HAND_OPTIONAL, key=lambda k: (k not in loop.parameters, k)):
-        if key not in t:
-            raise DesignError(f"{w}: missing field '{key}'")
-
-    geometry = {}
-    for p in loop.parameters:
-        angle_only = all(p not in v.length.coef for v in loop.vectors)
-        geometry[p] = _number(t, p, w, "rad" if angle_only else "m", "angle" if angle_only else "length")
-    stroke = t["stroke"]
-    if not (isinstance(stroke, list) and len(stroke) == 2 and all(_is_number(x) for x in stroke)):
-        raise DesignError(f"{w}.stroke: expected [s_min, s_max] in m, got {shown(stroke)}")
-    s0, s1 = (_number({"stroke": x}, "stroke", w, "m", "position") for x in stroke)
-    if not s1 >= s0 + MIN_STROKE:
-        raise DesignError(
-            f"{w}.stroke: expected finite [s_min, s_max] in m with s_max > s_min (by at least {MIN_STROKE:g} m), "
-            f"got {shown(stroke)}"
-        )
-    p1s = _number(t, "p1_start", w, "deg", "start_angle")
-    p2s = _number(t, "p2_start", w, "deg", "start_angle")
-    kinds = {"m1": "mass", "c1": "centre", "J1": "inertia", "m2": "mass", "J2": "inertia", "m_rod": "mass"}
-    mech = {k: _number(t, k, w, unit, kinds[k]) for k, (unit, _) in _MECHANICS.items()}
-    if mech["J1"] < mech["m1"] * mech["c1"] ** 2 * (1.0 - 1e-12):
-        raise DesignError(
-            f"{w}.J1: the arm inertia about its pivot must be at least m1*c1^2 = "
-            f"{mech['m1'] * mech['c1'] ** 2:g} kg*m^2 (parallel-axis theorem), got {mech['J1']:g} kg*m^2"
-        )
-    pins = _table(t, "pin_radius", w)
-    _no_unknown(pins, set(_PIN_KEYS), f"{w}.pin_radius")
-    pin_radius = PinRadii(*(_number(pins, k, f"{w}.pin_radius", "m", "pin") for k in _PIN_KEYS))
-    cyl = _table(t, "cylinder", w)
-    _no_unknown(cyl, {*_CYLINDER_KEYS, *_CYLINDER_DRIVE}, f"{w}.cylinder")
-    bore, rod = (_number(cyl, k, f"{w}.cylinder", "m", "diameter") for k in _CYLINDER_KEYS)
-    if rod >= bore:
-        raise DesignError(f"{w}.cylinder.rod: must be smaller than the bore {bore:g} m, got {rod:g} m")
-    cylinder = _parse_cylinder_drive(cyl, f"{w}.cylinder", bore, rod)
-    valve = _parse_valve(_table(t, "valve", w, optional=True), f"{w}.valve", cylinder)
-    table1 = None
-    if "table1" in t:
-        tt = _table(t, "table1", w)
-        _no_unknown(tt, set(_TABLE1_KEYS), f"{w}.table1")
-        units = {"extend_speed": "m/s", "extend_time": "s", "retract_speed": "m/s", "retract_time": "s"}
-        table1 = Table1Motion(*(_number(tt, k, f"{w}.table1", units[k], "speed" if units[k] == "m/s" else "time")
-                                for k in _TABLE1_KEYS))
-
-    pump_flow = _number(t, "pump_flow", w, "m^3/s", "flow") if "pump_flow" in t else None
-    branch = _check_assembly(w, loop, geometry, (s0, s1), (p1s, p2s))
-    claw, center = _parse_claw(w, t, loop, geometry, (s0, s1), branch, (p1s, p2s))
-    return Hand(
-        claw=claw,
-        pipe_center=center,
-        pump_flow=pump_flow,
-        name=name,
-        loop=loop,
-        geometry=MappingProxyType(geometry),
-        stroke=(s0, s1),
-        p1_start_deg=p1s,
-        p2_start_deg=p2s,
-        branch=branch,
-        pin_radius=pin_radius,
-        cylinder=cylinder,
-        valve=valve,
-        table1=table1,
-        **mech,
-    )
-
-
-def _optional_numbers(t, spec: dict, where: str) -> dict:
-    """The fields of ``spec`` (name -> (unit, kind of :data:`RANGES`)) that ``t`` gives, validated."""
-    return {k: _number(t, k, where, unit, kind) for k, (unit, kind) in spec.items() if k in t}
-
-
-def _parse_hydraulics_drive(hyd, supply: float, ret: float) -> Hydraulics:
-    spec = {"bulk_modulus": ("Pa", "bulk_modulus"), "relief_pressure": ("Pa", "pressure"),
-            "oil_density": ("kg/m^3", "density")}
-    vals = _optional_numbers(hyd, spec, "hydraulics")
-    relief = vals.get("relief_pressure")
-    if relief is not None and relief <= supply:
-        raise DesignError(f"hydraulics.relief_pressure: must be > supply_pressure = {supply:g} Pa, got {relief:g} Pa")
-    return Hydraulics(supply, ret, **vals)
-
-
-def _parse_cylinder_drive(cyl, where: str, bore: float, rod: float) -> Cylinder:
-    vals = _optional_numbers(cyl, _CYLINDER_DRIVE, where)
-    c = Cylinder(bore, rod, **vals)
-    if c.seal_breakaway < c.seal_coulomb:
-        raise DesignError(
-            f"{where}.seal_breakaway: must be >= seal_coulomb = {c.seal_coulomb:g} N (the Stribeck rise), "
-            f"got {c.seal_breakaway:g} N"
-        )
-    return c
 
 
 def default_valve(cylinder: Cylinder, **given) -> Valve:
@@ -885,210 +721,10 @@ def default_valve(cylinder: Cylinder, **given) -> Valve:
     return Valve(**vals)
 
 
-def _parse_valve(t, where: str, cylinder: Cylinder) -> Valve:
-    _no_unknown(t, set(_VALVE_KEYS), where)
-    v = default_valve(cylinder, **_optional_numbers(t, _VALVE_KEYS, where))
-    if v.laminar_pressure >= v.rated_pressure_drop:
-        raise DesignError(
-            f"{where}.laminar_pressure: must be below rated_pressure_drop = {v.rated_pressure_drop:g} Pa, "
-            f"got {v.laminar_pressure:g} Pa"
-        )
-    return v
-
-
-def _check_assembly(w: str, loop: LoopSpec, geometry, stroke, start_deg) -> int:
-    """Check closure, dead points and the assembly branch over the stroke; return the branch."""
-    s0, s1 = stroke
-    grid = np.linspace(s0, s1, STROKE_CHECK_POINTS)
-    vals = {**geometry, "s": grid}
-    for i, v in enumerate(loop.vectors):
-        length = np.broadcast_to(v.length.evaluate(vals), grid.shape)
-        if np.any(length <= 0.0):
-            j = int(np.argmax(length <= 0.0))
-            raise DesignError(
-                f"{w}: the length of loop vector '{v.name}' ({v.length_text}) must be positive over the stroke, "
-                f"it is {length[j]:g} m at s = {grid[j]:.6g} m"
-            )
-    ref = tuple(math.radians(a) for a in start_deg)
-    sols = {b: loop.solve(grid, geometry, b, ref) for b in (1, -1)}
-    closes = sols[1].closes
-    if not np.all(closes):
-        j = int(np.argmin(closes))
-        raise DesignError(
-            f"{w}: the loop does not close at s = {grid[j]:.6g} m; it must close over the whole stroke "
-            f"[{s0:g}, {s1:g}] m"
-        )
-    cross = np.abs(sols[1].cross)
-    if np.min(cross) < SINGULAR_TOLERANCE:
-        j = int(np.argmin(cross))
-        raise DesignError(
-            f"{w}: dead point at s = {grid[j]:.6g} m inside the stroke [{s0:g}, {s1:g}] m "
-            f"(the loop's Jacobian is singular: dphi1/ds unbounded)"
-        )
-    tol = math.radians(BRANCH_TOLERANCE_DEG)
-    found = []
-    for b, sol in sols.items():
-        e1 = abs(math.remainder(float(sol.p1[0]) - ref[0], 2 * math.pi))
-        e2 = abs(math.remainder(float(sol.p2[0]) - ref[1], 2 * math.pi))
-        found.append((max(e1, e2), b, math.degrees(sol.p1[0]), math.degrees(sol.p2[0])))
-    found.sort()
-    if found[0][0] > tol:
-        alts = "; ".join(f"({p1:.3f}, {p2:.3f})" for _, _, p1, p2 in found)
-        raise DesignError(
-            f"{w}.p1_start/p2_start: ({start_deg[0]:g}, {start_deg[1]:g}) deg matches no assembly branch at "
-            f"s = {s0:g} m within {BRANCH_TOLERANCE_DEG} deg (the branches there: {alts} deg)"
-        )
-    branch = found[0][1]
-    ratio = sols[branch].dp1_ds
-    scale = float(np.max(np.abs(ratio)))
-    small = np.abs(ratio) <= 1e-9 * max(scale, 1.0)
-    flips = np.nonzero(np.sign(ratio[1:]) != np.sign(ratio[:-1]))[0]
-    if np.any(small) or flips.size:
-        j = int(np.argmax(small)) if np.any(small) else int(flips[0])
-        raise DesignError(
-            f"{w}: dead point at s = {grid[j]:.6g} m inside the stroke [{s0:g}, {s1:g}] m "
-            f"(the velocity ratio dphi1/ds is zero there: the cylinder cannot drive the arm)"
-        )
-    return branch
-
-
-def _parse_contact(t) -> ContactSettings:
-    """The ``[contact]`` section: grip friction (1), contact stiffness (N/m), damping (N*s/m) and
-    damping depth (m)."""
-    _no_unknown(t, {"friction", "stiffness", "damping", "damping_depth"}, "contact")
-    d = ContactSettings()
-    return ContactSettings(
-        _number(t, "friction", "contact", "", "grip_friction") if "friction" in t else d.friction,
-        _number(t, "stiffness", "contact", "N/m", "contact_stiffness") if "stiffness" in t else d.stiffness,
-        _number(t, "damping", "contact", "N*s/m", "contact_damping") if "damping" in t else d.damping,
-        _number(t, "damping_depth", "contact", "m", "damping_depth") if "damping_depth" in t else d.damping_depth,
-    )
-
-
-def _pair(t, key: str, where: str) -> tuple[float, float]:
-    v = t[key]
-    if not (isinstance(v, list) and len(v) == 2 and all(_is_number(x) for x in v)):
-        raise DesignError(f"{where}.{key}: expected [x, y], two finite numbers in m, got {shown(v)}")
-    return tuple(_number({key: x}, key, where, "m", "position") for x in v)
-
-
-def _parse_claw(w: str, t, loop: LoopSpec, geometry, stroke, branch: int, start_deg):
-    """The claw's feature and the pipe's centre of a hand table, checked against its linkage."""
-    if "claw" not in t and "pipe_center" not in t:
-        return None, None
-    if "pipe_center" not in t:
-        raise DesignError(f"{w}: a claw needs pipe_center = [x, y] (m, loop frame, on the hand's symmetry line)")
-    if "claw" not in t:
-        raise DesignError(f"{w}.pipe_center: given without a claw; add [{w}.claw] or remove pipe_center")
-    c = _table(t, "claw", w)
-    wc = f"{w}.claw"
-    kind = c.get("kind")
-    if kind not in CLAW_KINDS:
-        raise DesignError(f"{wc}.kind: must be one of {', '.join(repr(k) for k in CLAW_KINDS)}, got {shown(kind)}")
-    allowed = {"kind", "point", "radius"} | ({"bisector", "half_angle"} if kind == "v_block" else set())
-    _no_unknown(c, allowed, wc)
-    if "point" not in c:
-        raise DesignError(f"{wc}: missing field 'point'")
-    point = _pair(c, "point", wc)
-    radius = _number(c, "radius", wc, "m", "claw_radius") if "radius" in c else 0.0
-    bisector = half = None
-    if kind == "roller" and radius <= 0.0:
-        raise DesignError(f"{wc}.radius: a roller needs a radius > 0 m, got {radius:g} m")
-    if kind == "v_block":
-        if radius != 0.0:
-            raise DesignError(f"{wc}.radius: must be 0 m for a v_block (its faces meet at a sharp apex), got {radius:g} m")
-        bisector = _number(c, "bisector", wc, "deg", "start_angle")
-        half = _number(c, "half_angle", wc, "deg", "half_angle")
-        if half >= 90.0:
-            raise DesignError(f"{wc}.half_angle: must be in (0, 90) deg, got {half:g} deg")
-    claw = Claw(kind, point, radius, bisector, half)
-    center = _pair(t, "pipe_center", w)
-
-    from .contact import features, linkage
-
-    try:
-        mount = linkage.mounting(loop)
-        ref = tuple(math.radians(a) for a in start_deg)
-
-        def solve(s):
-            sol = loop.solve(s, geometry, branch, ref)
-            return sol.p1, sol.p2
-
-        fr = linkage.frame(loop, mount, geometry, stroke, solve)
-    except linkage.LinkageError as exc:
-        raise DesignError(f"{wc}: {exc}") from None
-    off = fr.offset(center)
-    if abs(off) > LINE_TOLERANCE:
-        raise DesignError(
-            f"{w}.pipe_center: must lie on the hand's symmetry line, the rod pin's line ({fr.describe_line()}); "
-            f"[{center[0]:g}, {center[1]:g}] m is {abs(off):.6g} m off it"
-        )
-    ends = np.array(stroke)
-    p1, _ = solve(ends)
-    theta = linkage.arm_angle(loop, mount, geometry, p1)
-    gap = features.clearance(claw, fr.pivot, theta, center)
-    if kind == "v_block":
-        inside = features.inside_v(claw, fr.pivot, theta, center)
-        if inside[0] <= 0.0:
-            raise DesignError(f"{wc}: pipe_center must lie inside the V's opening at the stroke start (the open claws); "
-                              f"it is {-inside[0]:.6g} m behind a face")
-    if not gap[0] > 0.0:
-        raise DesignError(f"{wc}: at the stroke start (the open claws) the claw reaches past pipe_center "
-                          f"(clearance {gap[0]:.6g} m); it must be clear of it")
-    if not gap[1] < gap[0]:
-        raise DesignError(f"{wc}: the claw must close on pipe_center as the rod extends: its clearance is "
-                          f"{gap[0]:.6g} m at the stroke start and {gap[1]:.6g} m at the end")
-    return claw, center
-
-
-# --------------------------------------------------------------------------------------
-# Field helpers
-# --------------------------------------------------------------------------------------
-def _is_number(x) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool)
-
-
-def _number(t, key: str, where: str, unit: str, kind: str) -> float:
-    """The number ``t[key]``, checked against :data:`RANGES` ``[kind]``; DesignError naming the field and the range."""
-    if key not in t:
-        raise DesignError(f"{where}: missing field '{key}'")
-    x = t[key]
-    u = f" {unit}" if unit else ""
-    low, high, low_in = RANGES[kind]
-    if isinstance(x, int) and not isinstance(x, bool) and abs(x) > 1e300:
-        rng = f"{'>=' if low_in else '>'} {low:g}{u} and <= {high:g}{u}"
-        raise DesignError(f"{where}.{key}: must be {rng}, got an integer of {len(str(abs(x)))} digits")
-    if not _is_number(x) or not math.isfinite(float(x)):
-        raise DesignError(f"{where}.{key}: expected a finite number{' in ' + unit if unit else ''}, got {shown(x)}")
-    x = float(x)
-    if x < low or (x == low and not low_in) or x > high:
-        rng = f"{'>=' if low_in else '>'} {low:g}{u} and <= {high:g}{u}"
-        raise DesignError(f"{where}.{key}: must be {rng}, got {x:g}{u}")
-    return x
-
-
-def _table(t, key: str, where: str, optional: bool = False) -> dict:
-    if key not in t:
-        if optional:
-            return {}
-        raise DesignError(f"{where}: missing field '{key}'")
-    v = t[key]
-    if not isinstance(v, dict):
-        name = key if where == "design" else f"{where}.{key}"
-        raise DesignError(f"{name}: expected a table, got {shown(v)}")
-    return v
-
-
-def _no_unknown(t, allowed, where: str) -> None:
-    bad = sorted(set(t) - set(allowed))
-    if bad:
-        raise DesignError(f"{where}: unknown field {shown(bad[0])} (valid: {', '.join(sorted(allowed))})")
-
-
 def _evaluate_state(hand, s, sdot, sddot, moment):
     # bound on first use: pipeclamp.model imports this module
     global _evaluate_state
-    from .model import evaluate_state
+    from ..model import evaluate_state
 
     _evaluate_state = evaluate_state
     return evaluate_state(hand, s, sdot, sddot, moment)
