@@ -79,14 +79,15 @@ def branch_signs(loop: LoopSpec, geometry, stroke) -> tuple[dict | None, str]:
     why the words do not apply to it).
 
     The two solutions of the loop are mirror images of the arm tip about the straight line through
-    the arm's pivot and the rod pin. ``open``: the tip lies on the same side of that line as the
-    symmetry line ahead of the pin (the direction in which the pin moves as the rod extends,
-    toward the pipe); ``crossed``: on the other side. Neither side changes along the stroke (the
-    tip crosses the line only at a dead point; the symmetry line ahead of the pin stays on one side
-    because the pivot does). In the paper's hands, whose rod pin stays ahead of the foot of the
-    pivot on the symmetry line, ``crossed`` is the assembly in which the loop's quadrilateral
-    (pivot, arm tip, rod pin, foot of the pivot) crosses itself: the arm crosses the foot-pin
-    segment (eq1) or the coupler the pivot-foot segment (eq3), as in all three reference hands.
+    the arm's pivot and the rod pin. The rod pin's line (the hand's symmetry line) crosses that line
+    at the pin: ahead of the pin (the direction in which the pin moves as the rod extends, toward
+    the pipe) it lies on one side, behind the pin (toward the cylinder) on the other. ``open``: the
+    arm tip lies on the pipe's side; ``crossed``: on the cylinder's side. Neither changes along the
+    stroke: the tip crosses the pivot-pin line only at a dead point, and the symmetry line ahead of
+    the pin stays on its side as long as the pivot stays on its side of the symmetry line. All three reference hands are
+    ``crossed``: at the stroke start the loop's quadrilateral (pivot, arm tip, rod pin, foot of the
+    pivot on the symmetry line) crosses itself; the master's and positioning hand's arms reach
+    across the symmetry line, like the blades of tongs.
 
     The words need an arm pivoted on the frame, a coupler and a rod pin sliding along a line
     (:func:`pipeclamp.contact.linkage.mounting`), and the pivot off that line.
