@@ -396,6 +396,15 @@ def test_fix_keeps_crlf_line_ends_and_writes_out_elsewhere(tmp_path, capsys):
     assert capsys.readouterr().out.splitlines()[-1] == f"wrote {g}"
 
 
+def test_fix_in_place_through_a_link_rewrites_its_target(tmp_path, capsys):
+    target, link = tmp_path / "target.toml", tmp_path / "link.toml"
+    target.write_text(STALE)
+    link.symlink_to(target)
+    assert main(["design", "fix", str(link)]) == 0
+    assert link.is_symlink() and target.read_text() == fix_text(STALE)[0]
+    assert capsys.readouterr().out.splitlines()[-1] == f"updated {link}"
+
+
 def test_fix_takes_the_declared_branch():
     """With branch given, the stale angles are solved on it, however near the other branch they are."""
     from conftest import without_claw
@@ -470,6 +479,11 @@ def test_cli_exit_status_and_one_line_errors(tmp_path):
     p = run("design")
     assert p.returncode == 2 and p.stderr.count("\n") == 1
     f.write_text(STALE)
+    os.chmod(f, 0o444)
+    p = run("design", "fix", str(f))
+    assert p.returncode == 2 and p.stderr.endswith("is read-only; give --out G to write the fixed design elsewhere\n")
+    assert f.read_text() == STALE
+    os.chmod(f, 0o644)
     p = run("design", "fix", str(f), "--quiet")
     assert p.returncode == 0 and p.stderr == "" and p.stdout.count("\n") == 6
 

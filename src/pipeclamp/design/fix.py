@@ -363,7 +363,11 @@ def fix_file(path, out=None) -> list[str]:
         return ["nothing to fix"]
     target = Path(os.path.realpath(p))
     try:
-        _write(target, new.encode("utf-8"), stat.S_IMODE(os.stat(target).st_mode))
+        mode = stat.S_IMODE(os.stat(target).st_mode)
+        if not os.access(target, os.W_OK) or not mode & 0o222:
+            raise InputError(f"design file {shown_path(p)}: is read-only; give --out G to write the fixed design "
+                             "elsewhere")
+        _write(target, new.encode("utf-8"), mode)
     except OSError as exc:
         raise InputError(f"design file {shown_path(p)}: cannot be rewritten ({exc.strerror or exc})") from None
     return lines + [f"updated {printable(p)}"]
