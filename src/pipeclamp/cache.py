@@ -194,11 +194,24 @@ def _root() -> tuple[Path | None, str]:
 
 
 def _private_root() -> Path:
-    """A temporary cache folder of this process (mode 0700), removed at exit."""
+    """A temporary cache folder of this process (mode 0700), removed at exit, with a key of its own.
+
+    It becomes this process's cache (``$PIPECLAMP_CACHE`` and ``$PIPECLAMP_CACHE_KEY_FILE`` are set to
+    it), so that the processes it starts (a derivation's workers, a compiler run) build where it looks.
+    """
     with _lock:
         if not _fallback:
-            folder = Path(tempfile.mkdtemp(prefix="pipeclamp-cache-"))
-            atexit.register(shutil.rmtree, folder, True)
+            top = Path(tempfile.mkdtemp(prefix="pipeclamp-cache-"))
+            atexit.register(shutil.rmtree, top, True)
+            folder, key = top / "cache", top / "cache-key"
+            folder.mkdir(mode=0o700)
+            try:
+                _make_key(key)
+            except _Untrusted:
+                pass  # then the records are signed with this process's secret alone
+            else:
+                os.environ[KEY_FILE_ENV] = str(key)
+            os.environ["PIPECLAMP_CACHE"] = str(folder)
             _fallback.append(folder)
         return _fallback[0]
 

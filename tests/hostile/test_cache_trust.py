@@ -198,6 +198,7 @@ def test_a_cache_folder_in_a_folder_others_may_write_is_not_used_unless_sticky(c
     assert not (shared / "mine").exists()  # not made where others could replace it
     C._warned.clear()
     C._fallback.clear()
+    monkeypatch.setenv("PIPECLAMP_CACHE", str(shared / "mine"))  # the fallback became the process's cache
     os.chmod(shared, 0o1777)  # like /tmp: nobody else may rename or remove what is ours
     folder, calls = _again()
     assert (shared / "mine") in folder.parents and _warnings(capsys) == []
