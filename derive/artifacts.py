@@ -244,56 +244,77 @@ class _Missing(Exception):
     """Raised inside a cache build to learn that an entry is missing, without building it."""
 
 
-#: The jobs of the current :func:`ensure` call, read by the forked worker processes.
-_JOBS: list = []
-
-
-def _run(index: int) -> str:
-    kind, name, key, build = _JOBS[index]
-    return str(cache_entry(kind, name, key, build))
-
-
 def _missing(tmp: Path) -> None:
     raise _Missing
 
 
+def _job(kind: str, name: str, source: str | None, reuse: bool) -> tuple[str, str, str, object]:
+    """(kind, name, key, build) of an artifact: ``source`` is the loop type's description (JSON), None
+    for the paper check."""
+    global _REUSE
+    _REUSE = reuse
+    if kind == PAPER_KIND:
+        key = paper_key()
+        return kind, name, key, lambda tmp: _build_paper(key, tmp)
+    from pipeclamp.loop import parse_loop
+
+    spec = parse_loop(name, json.loads(source))
+    key = loop_key(spec)
+    return kind, name, key, lambda tmp: _build_loop(spec, key, tmp)
+
+
+def _derive_one(kind: str, name: str, source: str | None, reuse: bool) -> str:
+    """Build one artifact into the cache (in a worker process: SymPy stays out of the caller's)."""
+    kind, name, key, build = _job(kind, name, source, reuse)
+    return str(cache_entry(kind, name, key, build))
+
+
 def ensure(specs, paper: bool = True) -> tuple[dict[str, LoopArtifact], PaperArtifact | None]:
-    """The artifacts of the loop types ``specs`` (and of the paper check): those the cache lacks are
-    derived, in parallel processes where there are several."""
-    global _JOBS
-    jobs = [(LOOP_KIND, spec.name, loop_key(spec), (lambda tmp, s=spec, k=loop_key(spec): _build_loop(s, k, tmp)))
-            for spec in specs]
-    if paper:
-        pk = paper_key()
-        jobs.append((PAPER_KIND, "paper", pk, lambda tmp, k=pk: _build_paper(k, tmp)))
+    """The artifacts of the loop types ``specs`` (and of the paper check). Those the cache lacks are
+    derived in worker processes, in parallel where there are several, so that the calling process
+    never imports SymPy (the runtime's commands call this)."""
+    jobs = [(LOOP_KIND, spec.name, spec.source) for spec in specs] + ([(PAPER_KIND, "paper", None)] if paper else [])
+    keys = [loop_key(spec) for spec in specs] + ([paper_key()] if paper else [])
     folders: dict[int, Path] = {}
     todo = []
-    for i, (kind, name, key, _) in enumerate(jobs):
+    for i, ((kind, name, _), key) in enumerate(zip(jobs, keys)):
         try:
             folders[i] = cache_entry(kind, name, key, _missing)
         except _Missing:
             todo.append(i)
-    if len(todo) == 1:
-        folders[todo[0]] = Path(_run_local(jobs[todo[0]]))
-    elif todo:
-        _JOBS = jobs
-        try:
-            workers = min(len(todo), os.cpu_count() or 1)
-            with ProcessPoolExecutor(workers, mp_context=get_context("fork")) as pool:
-                # the slowest first (the paper check, then the loop types)
-                order = sorted(todo, key=lambda i: jobs[i][0] != PAPER_KIND)
-                for i, path in zip(order, pool.map(_run, order)):
-                    folders[i] = Path(path)
-        finally:
-            _JOBS = []
-    loops = {spec.name: LoopArtifact(spec, folders[i], jobs[i][2]) for i, spec in enumerate(specs)}
-    pa = PaperArtifact(folders[len(specs)], jobs[-1][2]) if paper else None
+    if todo:
+        # the slowest first (the paper check, then the loop types)
+        order = sorted(todo, key=lambda i: jobs[i][0] != PAPER_KIND)
+        workers = min(len(order), os.cpu_count() or 1)
+        # spawn: a fresh interpreter (the caller may run threads: a progress line, a compiler pool)
+        with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+            futures = [pool.submit(_derive_one, *jobs[i], _REUSE) for i in order]
+            for i, fut in zip(order, futures):
+                folders[i] = Path(fut.result())
+        for i in order:  # the entry is the one this process verifies, with this process's key
+            try:
+                folders[i] = cache_entry(jobs[i][0], jobs[i][1], keys[i], _missing)
+            except _Missing:
+                raise GeneratedCodeError(f"the derived artifact {jobs[i][0]}/{jobs[i][1]} was built but does not verify") from None
+    loops = {spec.name: LoopArtifact(spec, folders[i], keys[i]) for i, spec in enumerate(specs)}
+    pa = PaperArtifact(folders[len(specs)], keys[-1]) if paper else None
     return loops, pa
 
 
-def _run_local(job) -> str:
-    kind, name, key, build = job
-    return str(cache_entry(kind, name, key, build))
+BLOB = "blob"
+
+
+def cached_blob(kind: str, name: str, key: str) -> bytes | None:
+    """The bytes kept in the verified cache entry ``kind``/``name`` for ``key``, or None (nothing built)."""
+    try:
+        return (cache_entry(kind, name, key, _missing) / BLOB).read_bytes()
+    except (_Missing, OSError):
+        return None
+
+
+def store_blob(kind: str, name: str, key: str, data: bytes) -> None:
+    """Keep ``data`` in the verified cache entry ``kind``/``name`` for ``key``."""
+    cache_entry(kind, name, key, lambda tmp: (tmp / BLOB).write_bytes(data))
 
 
 # --------------------------------------------------------------------------------------

@@ -51,7 +51,26 @@ class AtanPolynomial:
 
 
 def atan_polynomial(t_max: float, tol: float = ATAN_TOLERANCE, max_degree: int = 30) -> AtanPolynomial:
-    """Fit the polynomial arctangent on |t| <= t_max, degree as low as ``tol`` allows."""
+    """Fit the polynomial arctangent on |t| <= t_max, degree as low as ``tol`` allows (kept in the
+    verified cache: the fit at 32 digits costs more than the rest of a hand's specialization)."""
+    import json
+
+    from pipeclamp.cache import derive_fingerprint, key_of
+
+    from .artifacts import cached_blob, store_blob
+
+    key = key_of("atan", repr(float(t_max)), repr(float(tol)), max_degree, mpmath.__version__, derive_fingerprint())
+    data = cached_blob("atan", "polynomial", key)
+    if data is not None:
+        d = json.loads(data)
+        return AtanPolynomial(float(d["t_max"]), tuple(float(c) for c in d["coefficients"]), float(d["max_rel_error"]))
+    poly = _fit_atan_polynomial(t_max, tol, max_degree)
+    store_blob("atan", "polynomial", key, json.dumps({"t_max": poly.t_max, "coefficients": list(poly.coefficients),
+                                                      "max_rel_error": poly.max_rel_error}).encode())
+    return poly
+
+
+def _fit_atan_polynomial(t_max: float, tol: float, max_degree: int) -> AtanPolynomial:
     with mpmath.workdps(32):
         zmax = mpmath.mpf(t_max) ** 2
 
@@ -90,8 +109,19 @@ class AngleRange:
     poly: AtanPolynomial | None  # None: atan2
 
 
+_RANGES: dict = {}
+
+
 def angle_ranges(hand) -> tuple[AngleRange, AngleRange]:
-    """The range of phi1 and phi2 over the hand's stroke (plain numpy solution) and their arctangents."""
+    """The range of phi1 and phi2 over the hand's stroke (plain numpy solution) and their arctangents
+    (kept per process by the hand's digest)."""
+    key = hand_digest(hand)
+    if key not in _RANGES:
+        _RANGES[key] = _angle_ranges(hand)
+    return _RANGES[key]
+
+
+def _angle_ranges(hand) -> tuple[AngleRange, AngleRange]:
     s = np.linspace(hand.stroke[0], hand.stroke[1], 2001)
     sol = hand.solve_loop(s)
     out = []

@@ -191,6 +191,34 @@ WRITERS = {
 }
 
 
+class _TemplateCache(jinja2.BytecodeCache):
+    """Compiled templates kept in the verified cache (:mod:`pipeclamp.cache`, kind ``templates``):
+    compiling the templates costs more than rendering them. An entry's key covers the template's
+    name and source (jinja2's checksum of it), the environment's options, jinja2's and Python's
+    versions."""
+
+    def _key(self, bucket) -> tuple[str, str]:
+        import sys
+
+        from pipeclamp.cache import key_of
+
+        name = "".join(c if c.isalnum() else "_" for c in bucket.key)[:40]
+        return name, key_of("templates", bucket.key, bucket.checksum, jinja2.__version__, sys.version,
+                            bucket.environment.trim_blocks, bucket.environment.lstrip_blocks)
+
+    def load_bytecode(self, bucket) -> None:
+        from .artifacts import cached_blob
+
+        data = cached_blob("templates", *self._key(bucket))
+        if data is not None:
+            bucket.bytecode_from_string(data)
+
+    def dump_bytecode(self, bucket) -> None:
+        from .artifacts import store_blob
+
+        store_blob("templates", *self._key(bucket), bucket.bytecode_to_string())
+
+
 def environment(strict: bool, folder: Path = TEMPLATES, trim: bool = True) -> jinja2.Environment:
     """The jinja2 environment of the templates in ``folder``.
 
@@ -215,6 +243,7 @@ def environment(strict: bool, folder: Path = TEMPLATES, trim: bool = True) -> ji
 
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(folder),
+        bytecode_cache=_TemplateCache(),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         trim_blocks=trim,

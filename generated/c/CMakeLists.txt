@@ -27,7 +27,7 @@ if(PIPECLAMP_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPE
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-set(PIPECLAMP_SOURCES pipeclamp.c pipeclamp_planner.c pipeclamp_drive.c pipeclamp_sweep.c pipeclamp_kernels.c)
+set(PIPECLAMP_SOURCES pipeclamp.c pipeclamp_planner.c pipeclamp_drive.c pipeclamp_sweep.c pipeclamp_kernels.c pipeclamp_kernels_hands.c)
 set(PIPECLAMP_HEADERS pipeclamp.h pipeclamp_drive.h pipeclamp_sweep.h)
 
 add_library(pipeclamp_static STATIC ${PIPECLAMP_SOURCES})

@@ -13,13 +13,13 @@ PREFIX ?= /usr/local
 INCLUDEDIR ?= $(PREFIX)/include/pipeclamp
 LIBDIR ?= $(PREFIX)/lib
 PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
-OBJS = pipeclamp.o pipeclamp_planner.o pipeclamp_drive.o pipeclamp_sweep.o pipeclamp_kernels.o
+OBJS = pipeclamp.o pipeclamp_planner.o pipeclamp_drive.o pipeclamp_sweep.o pipeclamp_kernels.o pipeclamp_kernels_hands.o
 HEADERS = pipeclamp.h pipeclamp_drive.h pipeclamp_sweep.h
 LIBS = libpipeclamp.a libpipeclamp.so
 
 all: $(LIBS) example example_drive
 
-%.o: %.c pipeclamp.h pipeclamp_drive.h pipeclamp_sweep.h pipeclamp_kernels.h
+%.o: %.c pipeclamp.h pipeclamp_drive.h pipeclamp_sweep.h pipeclamp_kernels.h pipeclamp_kernels_hands.h
 	$(CC) $(CFLAGS) -fPIC -c $< -o $@
 
 libpipeclamp.a: $(OBJS)

@@ -25,6 +25,7 @@ from __future__ import annotations
 import ctypes
 import json
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -48,7 +49,10 @@ FULL_OUTPUTS = ("phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "
 #: The return codes of the C API (pipeclamp.h).
 E_NOT_FINITE, E_STROKE, E_NO_CLOSURE, E_PARAM, E_RANGE = -1, -2, -3, -4, -5
 #: The C sources of a generated folder, in link order (those present are compiled).
-SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", "pipeclamp_sweep.c", "pipeclamp_kernels.c")
+SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", "pipeclamp_sweep.c", "pipeclamp_kernels.c",
+           "pipeclamp_kernels_hands.c")
+#: Its headers (those present are read).
+HEADERS = ("pipeclamp.h", "pipeclamp_drive.h", "pipeclamp_sweep.h", "pipeclamp_kernels.h", "pipeclamp_kernels_hands.h")
 #: Arrays at least this long are split over the cores.
 PARALLEL_MIN = 200_000
 
@@ -187,8 +191,10 @@ def _sources(hand) -> tuple[Path, list[dict] | None]:
     return folder, _loop_params(_manifest(folder), name, folder)
 
 
-#: Flags of the library the runtime compiles for itself.
-LIBRARY_FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
+#: Flags of the library the runtime compiles for itself: each source's, and the link's.
+OBJECT_FLAGS = ("-std=c99", "-O2", "-fPIC")
+LINK_FLAGS = ("-shared",)
+LIBRARY_FLAGS = (*OBJECT_FLAGS, *LINK_FLAGS)
 
 
 def compiler() -> tuple[list[str], str]:
@@ -206,14 +212,67 @@ def compiler() -> tuple[list[str], str]:
     return [exe, *argv[1:]], f"{shlex.join(argv)}|{real}|{st.st_size}|{st.st_mtime_ns}"
 
 
+_INCLUDE = re.compile(rb'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILINE)
+
+
+def _included(name: str, files: dict[str, bytes]) -> list[str]:
+    """``name`` and the files of ``files`` it includes (``#include "..."``, transitively), sorted."""
+    seen, todo = set(), [name]
+    while todo:
+        n = todo.pop()
+        if n in seen or n not in files:
+            continue
+        seen.add(n)
+        todo += [m.decode("ascii", "replace") for m in _INCLUDE.findall(files[n])]
+    return sorted(seen)
+
+
+def compile_objects(files: dict[str, bytes], sources, flags, where: str) -> dict[str, Path]:
+    """Compile each of ``sources`` (names in ``files``, the folder's sources and headers by name) with
+    ``flags`` into an object file kept in a verified cache entry; return each source's object.
+
+    An object's key covers its source, every header it includes (transitively), the compiler and
+    the flags: a source whose bytes and headers did not change is not compiled again. The sources
+    are compiled in parallel, one per core. ``where`` names the folder in errors.
+    """
+    cc, identity = compiler()
+
+    def one(name: str) -> Path:
+        needs = _included(name, files)
+        stem = name.rsplit(".", 1)[0]
+        key = key_of("c-obj", name, *[x for n in needs for x in (n, files[n])], identity, *flags)
+
+        def build(tmp: Path) -> None:
+            import tempfile
+
+            with tempfile.TemporaryDirectory() as work:
+                for n in needs:
+                    (Path(work) / n).write_bytes(files[n])
+                proc = subprocess.run([*cc, *flags, "-c", name, "-o", f"{stem}.o"], cwd=work, capture_output=True,
+                                      text=True)
+                if proc.returncode != 0:
+                    msg = (proc.stderr.strip().splitlines() or ["?"])[0]
+                    raise GeneratedCodeError(f"compiling {name} of {where} failed: {msg}")
+                shutil.copyfile(Path(work) / f"{stem}.o", tmp / f"{stem}.o")
+
+        return cache_entry("c-obj", stem, key, build) / f"{stem}.o"
+
+    names = list(sources)
+    workers = max(1, min(len(names), os.cpu_count() or 1))
+    if workers == 1:
+        return {n: one(n) for n in names}
+    with ThreadPoolExecutor(workers, thread_name_prefix="pipeclamp-cc") as pool:
+        return dict(zip(names, pool.map(one, names)))
+
+
 def build_library(src: Path) -> Path:
     """Compile the sources in ``src`` into a shared library in a verified cache entry; return its path.
 
     The entry's key covers every source byte, the compiler and the flags; an entry that fails
-    verification (a corrupt or foreign library) is rebuilt with one warning.
+    verification (a corrupt or foreign library) is rebuilt with one warning. Each source is compiled
+    on its own (in parallel, the objects cached: :func:`compile_objects`), then linked.
     """
-    headers = ("pipeclamp.h", "pipeclamp_drive.h", "pipeclamp_sweep.h", "pipeclamp_kernels.h")
-    names = [n for n in (*SOURCES, *headers) if (src / n).exists()]
+    names = [n for n in (*SOURCES, *HEADERS) if (src / n).exists()]
     try:
         sources = {n: (src / n).read_bytes() for n in names}
     except OSError as exc:
@@ -222,13 +281,14 @@ def build_library(src: Path) -> Path:
     key = key_of("c-lib", *[x for n in names for x in (n, sources[n])], identity, *LIBRARY_FLAGS)
 
     def compile_into(tmp: Path) -> None:
-        for n, data in sources.items():
+        for n, data in sources.items():  # the entry keeps what it was built from
             (tmp / n).write_bytes(data)
-        cmd = [*cc, *LIBRARY_FLAGS, "-o", "libpipeclamp.so", *(n for n in names if n.endswith(".c")), "-lm"]
         with working("compiling the C library (first use, then cached)"):
-            proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
+            objects = compile_objects(sources, [n for n in names if n.endswith(".c")], OBJECT_FLAGS, str(src))
+            cmd = [*cc, *LINK_FLAGS, "-o", str(tmp / "libpipeclamp.so"), *map(str, objects.values()), "-lm"]
+            proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
-            raise GeneratedCodeError(f"compiling {src} failed: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
+            raise GeneratedCodeError(f"linking {src} failed: {(proc.stderr.strip().splitlines() or ['?'])[-1]}")
 
     return cache_entry("c-lib", "libpipeclamp", key, compile_into) / "libpipeclamp.so"
 
@@ -304,7 +364,9 @@ def build_folder(folder: Path, force: bool = False) -> list[Path]:
     """Compile a generated C folder in place: libpipeclamp.a, libpipeclamp.so and the examples.
 
     Uses ``$CC`` (default ``cc``) with -std=c99 -O2 -Wall -Wextra -Werror. The folder is an
-    :class:`~pipeclamp.outdir.OutputFolder`: the build writes no file pipeclamp did not write.
+    :class:`~pipeclamp.outdir.OutputFolder`: the build writes no file pipeclamp did not write. The
+    sources are compiled in parallel and their objects kept in the cache (:func:`compile_objects`):
+    after a change of a design's numbers only the files that changed are compiled again.
     """
     from .outdir import OutputFolder
 
@@ -318,19 +380,25 @@ def build_folder(folder: Path, force: bool = False) -> list[Path]:
             msg = (proc.stderr.strip().splitlines() or ["?"])[0]
             raise GeneratedCodeError(f"building {folder} failed: {msg}")
 
+    sources = [n for n in SOURCES if (folder / n).exists()]
+    try:
+        files = {n: (folder / n).read_bytes() for n in (*sources, *HEADERS) if (folder / n).exists()}
+    except OSError as exc:
+        raise GeneratedCodeError(f"C sources in {folder} cannot be read ({exc.strerror or exc})") from None
+    objects = compile_objects(files, sources, (*STRICT_FLAGS, "-fPIC"), str(folder))
     objs = []
-    for src in (n for n in SOURCES if (folder / n).exists()):
-        obj = src.replace(".c", ".o")
-        out.claim(obj)
-        run([*cc, *STRICT_FLAGS, "-fPIC", "-c", src, "-o", obj])
-        objs.append(obj)
+    for src, obj in objects.items():
+        name = src.replace(".c", ".o")
+        out.write(name, obj.read_bytes())
+        objs.append(name)
     built = [out.claim("libpipeclamp.a"), out.claim("libpipeclamp.so")]
     run(["ar", "rcs", "libpipeclamp.a", *objs])
-    run([*cc, "-shared", "-o", "libpipeclamp.so", *objs, "-lm"])
-    for example in ("example", "example_drive"):
-        if (folder / f"{example}.c").exists():
-            built.append(out.claim(example))
-            run([*cc, *STRICT_FLAGS, "-o", example, f"{example}.c", "libpipeclamp.a", "-lm"])
+    examples = [e for e in ("example", "example_drive") if (folder / f"{e}.c").exists()]
+    built += [out.claim(e) for e in examples]
+    jobs = [[*cc, "-shared", "-o", "libpipeclamp.so", *objs, "-lm"]]
+    jobs += [[*cc, *STRICT_FLAGS, "-o", e, f"{e}.c", "libpipeclamp.a", "-lm"] for e in examples]
+    with ThreadPoolExecutor(max(1, min(len(jobs), os.cpu_count() or 1)), thread_name_prefix="pipeclamp-cc") as pool:
+        list(pool.map(run, jobs))
     out.close()
     return built
 

@@ -1,8 +1,8 @@
-"""``pipeclamp codegen``: the C library of a design (runs the derivation in a separate process)."""
+"""``pipeclamp codegen``: the C library of a design (what SymPy derives comes from the derived
+artifacts, :mod:`pipeclamp_derive.artifacts`; this process never imports SymPy)."""
 
 from __future__ import annotations
 
-import subprocess
 import sys
 
 from ..design import load_design
@@ -26,16 +26,16 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    from pipeclamp_derive.codegen import write_c  # no SymPy: what it derives comes from artifacts
+
+    from ..outdir import OutputFolder
+
     design = load_design(args.design)  # validate before anything is written
-    cmd = [sys.executable, "-m", "pipeclamp_derive", "codegen", "--out", args.out] + (["--force"] if args.force else [])
-    if args.design:
-        cmd += ["--design", args.design]
     with working("generating the C library"):
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        print(proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "pipeclamp: error: codegen failed", file=sys.stderr)
-        return proc.returncode
-    print(proc.stdout, end="")
+        with OutputFolder(args.out, force=args.force) as out:
+            files = write_c(design, out)
+    for f in files:
+        print(out.path / f)
     if args.build:
         from ..compiled import build_folder, check_folder
 

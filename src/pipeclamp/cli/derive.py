@@ -1,9 +1,12 @@
-"""``pipeclamp derive``: regenerate the generated tree (SymPy, in a separate process)."""
+"""``pipeclamp derive``: regenerate the generated tree.
+
+What SymPy derives (a loop type's functions, the paper check) comes from the derived artifacts
+(:mod:`pipeclamp_derive.artifacts`): from the cache or the packaged tree, or derived in worker
+processes. This process never imports SymPy: a change of a design's numbers costs CasADi's and the
+templates' work only, and a tree already up to date is said so in one line.
+"""
 
 from __future__ import annotations
-
-import subprocess
-import sys
 
 from .common import design_arg
 
@@ -11,7 +14,8 @@ NAME = "derive"
 
 
 def add_parser(sub) -> None:
-    d = sub.add_parser(NAME, help="regenerate CasADi functions and reports from a design (needs SymPy)")
+    d = sub.add_parser(NAME, help="regenerate CasADi functions, C library and reports from a design "
+                                  "(derives with SymPy only what no cache holds)")
     design_arg(d)
     d.add_argument("--out", metavar="DIR", default="generated",
                    help="output folder (default: ./generated): new, empty, or one pipeclamp wrote before")
@@ -20,16 +24,19 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    cmd = [sys.executable, "-m", "pipeclamp_derive", "all", "--out", args.out] + (["--force"] if args.force else [])
-    if args.design:
-        cmd += ["--design", args.design]
-    from ..progress import enabled
+    from ..design import load_design
+    from ..outdir import OutputFolder
 
-    # on a terminal the derivation shows its progress there (and one line on an error); else its one
-    # line is passed on
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=None if enabled() else subprocess.PIPE, text=True)
-    print(proc.stdout, end="")
-    if proc.returncode != 0 and proc.stderr is not None:
-        lines = proc.stderr.strip().splitlines()
-        print(lines[-1] if lines else "pipeclamp: error: derive failed", file=sys.stderr)
-    return proc.returncode
+    design = load_design(args.design)  # a bad design: its one line, before anything is touched
+    from pipeclamp_derive.tree import up_to_date
+
+    if up_to_date(args.out, design):
+        print(f"pipeclamp: {args.out} is up to date (design {design.source}, digest {design.digest}): nothing to derive")
+        return 0
+    from pipeclamp_derive.build import generate
+
+    with OutputFolder(args.out, force=args.force) as out:
+        files = generate(design, out)
+    for f in files:
+        print(out.path / f)
+    return 0
