@@ -375,10 +375,6 @@ def _parse_branch(t, w: str) -> str | int:
     v = t["branch"]
     if (isinstance(v, str) and v in BRANCH_NAMES) or (type(v) is int and v in (1, -1)):
         return v
-    return _bad_branch(v, w)
-
-
-def _bad_branch(v, w: str):
     raise DesignError(f'{w}.branch: must be "open", "crossed", 1 or -1 (the assembly branch), got {shown(v)}')
 
 
