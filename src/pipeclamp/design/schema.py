@@ -551,6 +551,8 @@ class Design:
     def to_toml(self) -> str:
         """The design as a design file (TOML): what :func:`parse_design` reads back to the same hands.
 
+        Each hand is written in the forms its file gave (``branch`` or the start angles,
+        ``pipe_distance`` or ``pipe_center``: :meth:`Hand.to_table` with ``derived=False``).
         Comments are not kept; numbers are written in their shortest exact form.
         """
         data: dict = {
