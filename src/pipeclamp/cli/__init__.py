@@ -27,7 +27,7 @@ import re
 import sys
 import warnings
 
-import numpy as np
+from contextlib import contextmanager
 
 from .. import progress
 from ..errors import InfeasibleError, PipeclampError, internal_error_line
@@ -42,18 +42,37 @@ COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, sweep, pareto
 _ALIASES = {"from": "s_from", "to": "s_to"}
 
 
+@contextmanager
+def _quiet_numpy(command: str | None):
+    """numpy's floating-point warnings off while a command runs (numbers are checked); without a
+    command (``--help``, ``--version``, a misspelt command) numpy is not even loaded."""
+    if command is None:
+        yield
+        return
+    import numpy as np
+
+    with np.errstate(all="ignore"):
+        yield
+
+
 def _version() -> str:
     from .. import __version__
 
     return __version__
 
 
-def build_parser() -> Parser:
+def build_parser(command: str | None = "*") -> Parser:
+    """The command line's parser: every command's (``"*"``, the default), or one command's in full and
+    the others by name and line of help alone (``command``; None: none in full), which is what a run
+    needs: building a command's options may load what its defaults come from."""
     ap = Parser(prog="pipeclamp", description="Kinematics and dynamics of the clamping manipulator of a drill-pipe racking robot.")
     ap.add_argument("--version", action="version", version=f"pipeclamp {_version()}")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
     for cmd in COMMANDS:
-        cmd.add_parser(sub)
+        if command in ("*", cmd.NAME):
+            cmd.add_parser(sub)
+        else:
+            sub.add_parser(cmd.NAME, help=cmd.HELP)
     helps = {a.dest: a.help for a in sub._choices_actions}
     for name, p in sub.choices.items():
         p.add_argument("--quiet", action="store_true",
@@ -62,6 +81,15 @@ def build_parser() -> Parser:
             text = helps[name]
             p.description = text[0].upper() + text[1:] + ("" if text.endswith(".") else ".")
     return ap
+
+
+def _command(argv) -> str | None:
+    """The command a command line names: its first word that is not an option (None: none named)."""
+    names = {cmd.NAME for cmd in COMMANDS}
+    for tok in argv:
+        if tok == "--" or not tok.startswith("-"):
+            return tok if tok in names else None
+    return None
 
 
 def _message(exc: BaseException, args) -> str:
@@ -78,12 +106,13 @@ def _message(exc: BaseException, args) -> str:
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = _command(argv)
     args = None
-    with warnings.catch_warnings(), np.errstate(all="ignore"):
+    with warnings.catch_warnings(), _quiet_numpy(command):
         warnings.simplefilter("ignore")  # numbers are checked; no numpy warning reaches the terminal
         try:
-            args = parser.parse_args(argv)
+            args = build_parser(command).parse_args(argv)
             progress.set_quiet(args.quiet)
             if args.quiet:
                 os.environ["PIPECLAMP_QUIET"] = "1"  # for the derivation's processes too

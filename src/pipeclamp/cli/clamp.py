@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import math
 
-from ..design import load_design
 from ..errors import InputError
-from .common import check_figure, design_arg, figure_arg, print_json
+from .common import check_figure, design_arg, figure_arg, load_design, print_json
 
 NAME = "clamp"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = "where a hand's claws touch a pipe and the static clamping force there"
 
 
 def add_parser(sub) -> None:
-    c = sub.add_parser(NAME, help="where a hand's claws touch a pipe and the static clamping force there")
+    c = sub.add_parser(NAME, help=HELP)
     c.add_argument("hand", nargs="?", help="hand name (with --chart: only this hand)")
     c.add_argument("--pipe", metavar="SIZE",
                    help="pipe: a catalogue name (2-3/8in ... 6-5/8in, e.g. 5in, 3-1/2in) or an outside diameter in m")

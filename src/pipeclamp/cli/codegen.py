@@ -5,16 +5,17 @@ from __future__ import annotations
 
 import sys
 
-from ..design import load_design
 from ..progress import working
-from .common import design_arg
+from .common import design_arg, load_design
 
 NAME = "codegen"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ('write the C library of a design: sources, headers (kinematics and force, the hydraulic drive), '
+        'Makefile, CMakeLists.txt, examples')
 
 
 def add_parser(sub) -> None:
-    c = sub.add_parser(NAME, help="write the C library of a design: sources, headers (kinematics and force, the hydraulic drive), "
-                                  "Makefile, CMakeLists.txt, examples")
+    c = sub.add_parser(NAME, help=HELP)
     design_arg(c)
     c.add_argument("--out", metavar="DIR", required=True,
                    help="output folder: new, empty, or one pipeclamp wrote before (its files are replaced, no other)")

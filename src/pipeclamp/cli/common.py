@@ -68,6 +68,13 @@ class Parser(argparse.ArgumentParser):
         return ns, extras
 
 
+def load_design(path=None):
+    """:func:`pipeclamp.design.load_design`, imported when a command runs (not when the parser is built)."""
+    from ..design import load_design as load
+
+    return load(path)
+
+
 def design_arg(p) -> None:
     p.add_argument("--design", metavar="FILE", help="design file (TOML); default: the embedded reference design")
 

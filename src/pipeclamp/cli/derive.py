@@ -11,11 +11,13 @@ from __future__ import annotations
 from .common import design_arg
 
 NAME = "derive"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ('regenerate CasADi functions, C library and reports from a design (derives with SymPy only what '
+        'no cache holds)')
 
 
 def add_parser(sub) -> None:
-    d = sub.add_parser(NAME, help="regenerate CasADi functions, C library and reports from a design "
-                                  "(derives with SymPy only what no cache holds)")
+    d = sub.add_parser(NAME, help=HELP)
     design_arg(d)
     d.add_argument("--out", metavar="DIR", default="generated",
                    help="output folder (default: ./generated): new, empty, or one pipeclamp wrote before")

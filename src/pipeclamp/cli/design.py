@@ -15,11 +15,13 @@ import argparse
 from .common import Parser
 
 NAME = "design"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ('work on a design file: `design fix FILE` updates the start angles and pipe centres that an edit'
+        ' of the geometry made stale')
 
 
 def add_parser(sub) -> None:
-    d = sub.add_parser(NAME, help="work on a design file: `design fix FILE` updates the start angles and pipe centres "
-                                  "that an edit of the geometry made stale")
+    d = sub.add_parser(NAME, help=HELP)
     actions = d.add_subparsers(dest="design_action", metavar="ACTION", required=True, parser_class=Parser)
     f = actions.add_parser(
         "fix", help="rewrite the start angles (p1_start, p2_start) and pipe centres (pipe_center) that no longer match "

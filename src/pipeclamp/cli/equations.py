@@ -5,14 +5,15 @@ from __future__ import annotations
 import json
 import re
 
-from ..design import load_design
-from .common import design_arg, print_json
+from .common import design_arg, load_design, print_json
 
 NAME = "equations"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = "the paper's equations checked against the derivation"
 
 
 def add_parser(sub) -> None:
-    q = sub.add_parser(NAME, help="the paper's equations checked against the derivation")
+    q = sub.add_parser(NAME, help=HELP)
     q.add_argument("--json", action="store_true", help="print the whole report as JSON")
     design_arg(q)
 

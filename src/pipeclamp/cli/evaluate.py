@@ -4,19 +4,19 @@ from __future__ import annotations
 
 import math
 
-from ..design import load_design
 from ..errors import printable
-from ..state import FIELDS, STATE_FIELDS
-from .common import MOMENT_HELP, check_rules, design_arg, print_json
+from .common import MOMENT_HELP, check_rules, design_arg, load_design, print_json
 
 #: Options that only some combinations use: (option, when it applies, what it needs).
 RULES = (("no_friction", lambda a: a.model == "multibody", "--model multibody"),)
 
 NAME = "eval"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = 'kinematics and cylinder force of one hand at one piston state'
 
 
 def add_parser(sub) -> None:
-    e = sub.add_parser(NAME, help="kinematics and cylinder force of one hand at one piston state")
+    e = sub.add_parser(NAME, help=HELP)
     e.add_argument("hand", help="hand name: master, positioning, adjusting, or another hand of the design")
     e.add_argument("--s", type=float, required=True, metavar="S", help="piston-rod coordinate s, m (within the hand's stroke)")
     e.add_argument("--sdot", type=float, default=0.0, metavar="V", help="piston-rod speed ds/dt, m/s (default 0)")
@@ -32,6 +32,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from ..model import check_inputs
+    from ..state import FIELDS, STATE_FIELDS
 
     check_rules(args, RULES)
     design = load_design(args.design)

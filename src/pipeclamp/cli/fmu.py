@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-from ..design import load_design
-from .common import check_rules, design_arg
+from .common import check_rules, design_arg, load_design
 
 NAME = "fmu"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ('write a hand as an FMU (FMI 2 or 3; Model Exchange, Co-Simulation or both): model description, '
+        'C sources, documentation and a binary for this platform')
 #: Every option applies in every combination.
 RULES = ()
 
 
 def add_parser(sub) -> None:
-    f = sub.add_parser(NAME, help="write a hand as an FMU (FMI 2 or 3; Model Exchange, Co-Simulation or both): model "
-                                  "description, C sources, documentation and a binary for this platform")
+    f = sub.add_parser(NAME, help=HELP)
     f.add_argument("hand", help="hand name")
     f.add_argument("--out", metavar="FILE.fmu", required=True,
                    help="the FMU file to write (a name ending in .fmu; written aside and renamed into place)")

@@ -6,24 +6,24 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from ..design import load_design
 from ..errors import printable
-from .common import check_figure, design_arg, figure_arg, print_json
+from .common import check_figure, design_arg, figure_arg, load_design, print_json
 
 NAME = "hands"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ('list the hands of a design: loop, stroke (m), start angles (deg), swing (deg), lowest hydraulic'
+        ' natural frequency (Hz)')
 
 
 def add_parser(sub) -> None:
-    h = sub.add_parser(NAME, help="list the hands of a design: loop, stroke (m), start angles (deg), swing (deg), lowest "
-                                  "hydraulic natural frequency (Hz)")
+    h = sub.add_parser(NAME, help=HELP)
     design_arg(h)
     h.add_argument("--json", action="store_true", help="print one JSON object")
     figure_arg(h, "the transmission angle, mechanical advantage and toggle distance over the stroke")
 
 
 def run(args) -> int:
+    import numpy as np
     check_figure(args)
     design = load_design(args.design)
     rows = []

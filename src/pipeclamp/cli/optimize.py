@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
-
-from ..design import load_design
 from ..errors import InputError
 from ..progress import working
 from .common import (
-    EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, MOMENT_HELP, check_figure, check_rules, design_arg, figure_arg, pipe_arg,
-    print_json,
+    EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER, MOMENT_HELP, check_figure, check_rules, design_arg, figure_arg, load_design,
+    pipe_arg, print_json,
 )
 
 _ONE = "one HAND (not --sequence)"
@@ -32,10 +29,12 @@ RULES = (
 )
 
 NAME = "optimize"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = 'an optimal piston move of one hand under force, flow and motion limits'
 
 
 def add_parser(sub) -> None:
-    o = sub.add_parser(NAME, help="an optimal piston move of one hand under force, flow and motion limits")
+    o = sub.add_parser(NAME, help=HELP)
     o.add_argument("hand", nargs="?", help="hand name (or --sequence)")
     o.add_argument("--sequence", action="store_true",
                    help="the clamping sequence: positioning, adjusting, master, each closing in its minimum time")
@@ -92,6 +91,7 @@ def _say_why(result) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
     check_rules(args, RULES)
     check_figure(args)
     design = load_design(args.design)

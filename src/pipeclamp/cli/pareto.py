@@ -4,18 +4,18 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from ..errors import InfeasibleError
 from .common import print_json
 
 NAME = "pareto"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = "the non-dominated designs (Pareto front) of a sweep's results file"
 #: Rows printed at most (all go to --out or --json).
 SHOWN_ROWS = 50
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(NAME, help="the non-dominated designs (Pareto front) of a sweep's results file")
+    p = sub.add_parser(NAME, help=HELP)
     p.add_argument("results", help="results of pipeclamp sweep: FILE.parquet or FILE.csv")
     p.add_argument("--minimize", action="append", metavar="METRIC",
                    help="an objective to minimize: a metric (min_time, peak_force, ...) or a column (peak_force_N); repeat")
@@ -27,6 +27,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
     from ..study.pareto import candidates, pareto
     from ..study.results import check_path, read, write
 

@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
-
 from .. import pipes as _pipes
-from ..contact import vessel as V
-from ..design import load_design
 from ..errors import InputError
-from .common import EXIT_INFEASIBLE, EXIT_OK, design_arg, print_json
+from .common import EXIT_INFEASIBLE, EXIT_OK, design_arg, load_design, print_json
 
 NAME = "sea-state"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ('slip margins of the grip as the vessel rolls, pitches and heaves, and the pressure a margin '
+        'needs, per pipe size')
 
 
 def add_parser(sub) -> None:
-    s = sub.add_parser(NAME, help="slip margins of the grip as the vessel rolls, pitches and heaves, and the pressure "
-                                  "a margin needs, per pipe size")
+    from ..contact import vessel as V
+
+    s = sub.add_parser(NAME, help=HELP)
     s.add_argument("--hand", default="master", help="the hand that holds the pipe (default master)")
     s.add_argument("--roll-deg", type=float, metavar="A", help="roll amplitude, deg (athwartships)")
     s.add_argument("--roll-period", type=float, metavar="T", help="roll period, s")
@@ -45,6 +46,8 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    from ..contact import vessel as V
+
     design = load_design(args.design)
     hand = design.hand(args.hand)
     harmonic = (args.roll_deg, args.roll_period, args.pitch_deg, args.pitch_period, args.heave_m, args.heave_period)

@@ -7,11 +7,10 @@ import math
 import sys
 from pathlib import Path
 
-from ..design import load_design
 from ..errors import InputError
 from ..progress import working
 from .common import (
-    EXIT_INFEASIBLE, EXIT_OK, MOMENT_HELP, check_figure, check_rules, design_arg, figure_arg, pipe_arg,
+    EXIT_INFEASIBLE, EXIT_OK, MOMENT_HELP, check_figure, check_rules, design_arg, figure_arg, load_design, pipe_arg,
     print_json,
 )
 
@@ -42,11 +41,13 @@ RULES = (
 )
 
 NAME = "simulate"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ('a work cycle: a motion profile through a dynamic model, forward dynamics under a force, or the '
+        'hydraulic drive under a valve command or a position controller')
 
 
 def add_parser(sub) -> None:
-    m = sub.add_parser(NAME, help="a work cycle: a motion profile through a dynamic model, forward dynamics under a "
-                                  "force, or the hydraulic drive under a valve command or a position controller")
+    m = sub.add_parser(NAME, help=HELP)
     m.add_argument("hand", nargs="?", help="hand name (or --all)")
     m.add_argument("--all", action="store_true", help="the three hands on one time axis: positioning, adjusting, master")
     m.add_argument("--profile", choices=("table1", "table1-smooth", "table1-smooth5"),

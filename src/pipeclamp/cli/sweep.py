@@ -5,13 +5,13 @@ from __future__ import annotations
 import math
 import time
 
-import numpy as np
-
-from ..design import load_design
 from ..errors import InputError
-from .common import design_arg, print_json
+from .common import design_arg, load_design, print_json
 
 NAME = "sweep"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ('a design study: sweep numeric design fields of a hand, evaluate metrics per design (C batch '
+        'entries on Dask), write the results to Parquet or CSV')
 
 
 def _peak_force(a) -> bool:
@@ -43,8 +43,7 @@ SHOWN_ROWS = 20
 def add_parser(sub) -> None:
     from ..study.metrics import METRICS, PROFILES
 
-    p = sub.add_parser(NAME, help="a design study: sweep numeric design fields of a hand, evaluate metrics per design "
-                                  "(C batch entries on Dask), write the results to Parquet or CSV")
+    p = sub.add_parser(NAME, help=HELP)
     design_arg(p)
     p.add_argument("--hand", required=True, help="the hand whose fields vary (master, positioning, adjusting, ...)")
     p.add_argument("--vary", action="append", metavar="NAME=LOW:HIGH:COUNT",
@@ -195,6 +194,7 @@ def _export(args) -> int:
 
 
 def _summary(cols, p, elapsed: float, out) -> dict:
+    import numpy as np
     n = len(cols["row"])
     ok = np.asarray(cols["assembles"], dtype=bool)
     feasible = np.asarray(cols.get("feasible", ok), dtype=bool)
@@ -247,6 +247,7 @@ def _print(summary, cols, show_rows: bool) -> None:
 
 
 def _fmt(x) -> str:
+    import numpy as np
     if isinstance(x, (bool, np.bool_)):
         return "true" if x else "false"
     if isinstance(x, (float, np.floating)):

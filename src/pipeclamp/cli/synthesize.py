@@ -8,14 +8,16 @@ from ..errors import InputError
 from .common import design_arg, print_json
 
 NAME = "synthesize"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ("optimize a hand's geometry (IPOPT on the derived parametric functions, exact gradients), multi-"
+        'start from the best points of a sweep; never worse than the sweep')
 
 
 def add_parser(sub) -> None:
     from ..study.metrics import PROFILES
     from ..study.synthesize import OBJECTIVES
 
-    p = sub.add_parser(NAME, help="optimize a hand's geometry (IPOPT on the derived parametric functions, exact "
-                                  "gradients), multi-start from the best points of a sweep; never worse than the sweep")
+    p = sub.add_parser(NAME, help=HELP)
     p.add_argument("hand", help="the hand to design")
     design_arg(p)
     p.add_argument("--objective", required=True, choices=list(OBJECTIVES), metavar="METRIC",
