@@ -31,7 +31,7 @@ import sympy as sp
 from pipeclamp.loop import LoopSpec
 
 from .program import Program
-from .sweep_io import FORCE_OUT, POINT_OUT  # noqa: F401 - the sweep's outputs, kept importable here
+from .sweep_io import POINT_OUT
 from .state_program import loop_program
 from .symbolic_loop import SymbolicLoop
 

@@ -31,13 +31,17 @@ FILE_MODE = 0o666 & ~_UMASK
 TRANSIENT = ("__pycache__",)
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in its folder; never follows a link at ``path``."""
+def _atomic_write(path: Path, data: bytes, mode: int = FILE_MODE, sync: bool = False) -> None:
+    """Write ``data`` to ``path`` through a temporary file in its folder, with permissions ``mode``
+    (and on the disk before it is renamed into place, with ``sync``); never follows a link at ``path``."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        os.fchmod(fd, FILE_MODE)
+        os.fchmod(fd, mode)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
+            if sync:
+                f.flush()
+                os.fsync(f.fileno())
         os.replace(tmp, path)  # replaces a link at path itself, never its target
     except BaseException:
         try:

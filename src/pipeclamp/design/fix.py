@@ -17,12 +17,12 @@ from __future__ import annotations
 import os
 import re
 import stat
-import tempfile
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import DesignError, InputError, printable, shown_path
+from ..outdir import _atomic_write
 from .parse import _parse_design, parse_design, read_design_file
 from .validate import Repairs
 
@@ -317,24 +317,6 @@ def _cannot(field: str, value: str, form: str):
                       f"to {value} by hand")
 
 
-def _write(path: Path, data: bytes, mode: int) -> None:
-    """Write ``data`` to ``path`` through a temporary file in its folder, with permissions ``mode``."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(fd, mode)
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
 def _same_file(a: Path, b: Path) -> bool:
     try:
         return b.exists() and os.path.samefile(a, b)
@@ -367,7 +349,7 @@ def fix_file(path, out=None) -> list[str]:
         if not os.access(target, os.W_OK) or not mode & 0o222:
             raise InputError(f"design file {shown_path(p)}: is read-only; give --out G to write the fixed design "
                              "elsewhere")
-        _write(target, new.encode("utf-8"), mode)
+        _atomic_write(target, new.encode("utf-8"), mode, sync=True)
     except OSError as exc:
         raise InputError(f"design file {shown_path(p)}: cannot be rewritten ({exc.strerror or exc})") from None
     return lines + [f"updated {printable(p)}"]
