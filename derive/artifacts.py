@@ -263,8 +263,12 @@ def _job(kind: str, name: str, source: str | None, reuse: bool) -> tuple[str, st
     return kind, name, key, lambda tmp: _build_loop(spec, key, tmp)
 
 
-def _derive_one(kind: str, name: str, source: str | None, reuse: bool) -> str:
-    """Build one artifact into the cache (in a worker process: SymPy stays out of the caller's)."""
+def _derive_one(kind: str, name: str, source: str | None, reuse: bool, warned: frozenset = frozenset()) -> str:
+    """Build one artifact into the cache (in a worker process: SymPy stays out of the caller's);
+    ``warned``: the warnings the caller has printed already (a damaged entry is reported once)."""
+    from pipeclamp import cache
+
+    cache._warned.update(warned)
     kind, name, key, build = _job(kind, name, source, reuse)
     return str(cache_entry(kind, name, key, build))
 
@@ -283,12 +287,15 @@ def ensure(specs, paper: bool = True) -> tuple[dict[str, LoopArtifact], PaperArt
         except _Missing:
             todo.append(i)
     if todo:
+        from pipeclamp import cache
+
         # the slowest first (the paper check, then the loop types)
         order = sorted(todo, key=lambda i: jobs[i][0] != PAPER_KIND)
         workers = min(len(order), os.cpu_count() or 1)
+        warned = frozenset(cache._warned)
         # spawn: a fresh interpreter (the caller may run threads: a progress line, a compiler pool)
         with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(_derive_one, *jobs[i], _REUSE) for i in order]
+            futures = [pool.submit(_derive_one, *jobs[i], _REUSE, warned) for i in order]
             for i, fut in zip(order, futures):
                 folders[i] = Path(fut.result())
         for i in order:  # the entry is the one this process verifies, with this process's key

@@ -99,3 +99,23 @@ def test_a_number_change_from_cached_artifacts_equals_a_fresh_derivation(tmp_pat
     changed = {str(f) for f in _files(warm) if not filecmp.cmp(warm / f, committed / f, shallow=False)}
     assert "casadi/master_full.casadi" in changed and "c/pipeclamp_kernels_hands.c" in changed
     assert not {f for f in changed if f.startswith("casadi/eq")} and "c/pipeclamp_kernels.c" not in changed
+
+
+@pytest.mark.slow
+def test_a_damaged_artifact_is_derived_again_with_one_warning(tmp_path):
+    """A loop type of a design's own: derived once into the cache; its entry damaged, the next derive
+    says so once (not once per process), derives it again and writes the same tree."""
+    import os
+
+    env = {**os.environ, "PIPECLAMP_CACHE": str(tmp_path / "cache"), "PIPECLAMP_CACHE_KEY_FILE": str(tmp_path / "key")}
+    design = ROOT / "examples" / "swing_cylinder.toml"
+    first, second = tmp_path / "a", tmp_path / "b"
+    _derive(first, design, env=env)
+    entries = [p for p in (tmp_path / "cache" / "derive-loop").iterdir() if not p.name.startswith(("eq1-", "eq3-", "."))]
+    assert len(entries) == 1  # the design's own loop type, and it alone, was derived
+    state = next(entries[0].glob("casadi/*_state.casadi"))
+    state.write_text(state.read_text()[:100])
+    p = _derive(second, design, env=env)
+    warnings = [line for line in p.stderr.splitlines() if "warning" in line]
+    assert len(warnings) == 1 and "corrupt or foreign" in warnings[0], p.stderr
+    assert [f for f in _files(first) if not filecmp.cmp(first / f, second / f, shallow=False)] == []
