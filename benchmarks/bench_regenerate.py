@@ -3,7 +3,9 @@
 Every run edits the reference design anew (the master hand's l1 moved by a different fraction of a
 millimetre, its start angles left to ``branch = "crossed"``), so that no run finds its output up to
 date; "warm" means the derived artifacts and compiled objects of earlier runs are in the cache,
-"empty" a cache folder of its own. Figures are the best of several runs (one run for the slow ones).
+"empty" a cache folder of its own. Python writes its byte code as it does by default (a
+``PYTHONDONTWRITEBYTECODE`` of the environment is dropped). Figures are the best of several runs
+(one run for the slow ones).
 
 * ``pipeclamp --help``; ``pipeclamp eval master --s 0.22`` on the reference design (warm);
 * ``pipeclamp derive --design F --out DIR`` after a change of numbers (warm), with nothing to do, and
@@ -55,6 +57,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
         env = {**os.environ, "PIPECLAMP_CACHE": str(t / "cache"), "PIPECLAMP_CACHE_KEY_FILE": str(t / "key")}
+        env.pop("PYTHONDONTWRITEBYTECODE", None)  # as a user's Python runs: byte code cached after the first run
         out = t / "gen"
         timed([*CLI, "derive", "--design", str(edited(t)), "--out", str(out)], env)  # warm the cache
         timed([*CLI, "codegen", "--design", str(edited(t)), "--out", str(t / "c"), "--build"], env)

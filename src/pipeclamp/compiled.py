@@ -34,13 +34,12 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
 from .cache import derive_fingerprint, key_of, warn
 from .cache import entry as cache_entry
 from .errors import GeneratedCodeError, InputError, shown
-from .functions import packaged_dir
+from .functions import casadi_version, packaged_dir
 from .params import parameter_keys, parameter_vector
 from .progress import working
 
@@ -186,7 +185,7 @@ def _sources(hand) -> tuple[Path, list[dict] | None]:
             last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
             raise GeneratedCodeError(f"generating C for loop '{name}' failed: {last}")
 
-    key = key_of("c-src", name, source, derive_fingerprint(), ca.__version__)
+    key = key_of("c-src", name, source, derive_fingerprint(), casadi_version())
     folder = cache_entry("c-src", name, key, generate)
     return folder, _loop_params(_manifest(folder), name, folder)
 

@@ -17,14 +17,16 @@ from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-
-import casadi as ca
+from typing import TYPE_CHECKING
 
 from .cache import derive_fingerprint, key_of
 from .cache import entry as cache_entry
 from .errors import GeneratedCodeError
 from .loop import LoopSpec
 from .params import parameter_keys
+
+if TYPE_CHECKING:  # CasADi is loaded when a function is first deserialized
+    import casadi as ca
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,13 @@ class LoopFunctions:
         return _deserialize(self.folder / roles[role]["file"], self.name)
 
 
+def casadi_version() -> str:
+    """CasADi's version, from its installed metadata (CasADi is not imported for it)."""
+    from importlib.metadata import version
+
+    return version("casadi")
+
+
 def packaged_dir() -> Path:
     return Path(str(resources.files("pipeclamp.generated")))
 
@@ -60,6 +69,8 @@ def _read_manifest(folder: Path) -> dict | None:
 
 
 def _deserialize(path: Path, name: str) -> ca.Function:
+    import casadi as ca
+
     try:
         return ca.Function.deserialize(path.read_text())
     except Exception as exc:  # noqa: BLE001 - CasADi raises RuntimeError with long text
@@ -95,7 +106,7 @@ def _functions(name: str, digest: str, source: str) -> LoopFunctions:
                 f"generated functions of loop '{name}' are stale (digest {entry['digest']} != {digest}): "
                 "run `pipeclamp derive` in the source tree"
             )
-    key = key_of("loop-functions", name, source, derive_fingerprint(), ca.__version__)
+    key = key_of("loop-functions", name, source, derive_fingerprint(), casadi_version())
     folder = cache_entry("loops", name, key, lambda tmp: _derive_into(tmp, name, source))
     return _load(folder, _loop_entry(_read_manifest(folder), name, folder), name)
 
