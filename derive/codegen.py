@@ -42,7 +42,7 @@ import casadi as ca
 from pipeclamp.params import parameter_keys, parameter_vector
 from pipeclamp.state import FIELDS
 
-from . import DERIVE_VERSION
+from . import DERIVE_VERSION, LIBRARY_VERSION
 from .artifacts import ensure, tool_versions
 from .codegen_drive import drive_common_context, drive_hand_context, drive_loop_context
 from .codegen_sweep import sweep_common_context, sweep_loop_context
@@ -213,7 +213,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=(), artifacts=
         "status_codes": [{"name": n, "value": v, "meaning": m, "group": g,
                           "header": "pipeclamp_drive.h" if g == "drive" else "pipeclamp.h"}
                          for n, v, m, g in STATUS_CODES],
-        "version": DERIVE_VERSION,
+        "version": LIBRARY_VERSION,
         "n_state": len(STATE_OUT),
         "n_full": len(FULL_OUT),
         "kernels_header": f"{KERNELS}.h",

@@ -36,7 +36,7 @@ from pipeclamp.drive.parameters import drive_parameter_vector
 from pipeclamp.outdir import OutputFolder
 from pipeclamp.params import parameter_keys
 
-from . import DERIVE_VERSION
+from . import DERIVE_VERSION, LIBRARY_VERSION
 from .codegen import _c_double, _Kernel, kernel_sources, write_c_hands
 from .codegen_drive import POSITIVE
 from .fmu import STATE_OUTPUTS, model_functions
@@ -203,6 +203,7 @@ def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_sourc
     cs_tol = next((v["index"] for v in by_kind["parameter"] if v["name"] == "cs_tolerance"), -1)
     ctx = {
         "generator": f"pipeclamp_derive {DERIVE_VERSION}",
+        "version": LIBRARY_VERSION,
         "casadi": ca.__version__,
         "sympy": sp.__version__,
         "design_source": DesignText(design_source),

@@ -17,14 +17,14 @@ from pathlib import Path
 
 from pipeclamp.cache import derive_fingerprint, key_of
 
-from . import DERIVE_VERSION
+from . import DERIVE_VERSION, LIBRARY_VERSION
 
 MANIFEST = "manifest.json"
 
 
 def tree_key(design) -> str:
     """The key of the generated tree of ``design``."""
-    return key_of("derive-tree", DERIVE_VERSION, design.digest, os.path.basename(design.source), design.to_toml(),
+    return key_of("derive-tree", DERIVE_VERSION, LIBRARY_VERSION, design.digest, os.path.basename(design.source), design.to_toml(),
                   derive_fingerprint(), version("sympy"), version("casadi"))
 
 

@@ -1,4 +1,4 @@
-# CMake build of the pipeclamp C library (pipeclamp_derive 0.2.0, design "<reference design>").
+# CMake build of the pipeclamp C library, version 0.1.0 (generator pipeclamp_derive 0.2.0, design "<reference design>").
 # Generated from derive/templates/CMakeLists.txt.j2; do not edit. See README.md.
 #   cmake -S . -B build && cmake --build build     the libraries and the examples
 #   cd build && ctest                              run the examples
@@ -7,7 +7,7 @@
 # target_link_libraries(app PRIVATE pipeclamp::pipeclamp) (the shared library; pipeclamp::pipeclamp_static
 # the static one).
 cmake_minimum_required(VERSION 3.10)
-project(pipeclamp VERSION 0.2.0 LANGUAGES C)
+project(pipeclamp VERSION 0.1.0 LANGUAGES C)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -1,4 +1,4 @@
-# Makefile for the pipeclamp C library (pipeclamp_derive 0.2.0, design "<reference design>").
+# Makefile for the pipeclamp C library, version 0.1.0 (generator pipeclamp_derive 0.2.0, design "<reference design>").
 # Generated from derive/templates/Makefile.j2; do not edit. See README.md.
 #   make            static library libpipeclamp.a, shared library libpipeclamp.so, the examples
 #   make check      build and run the examples
