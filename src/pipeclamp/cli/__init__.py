@@ -4,7 +4,7 @@
 * ``eval HAND --s S ...``: kinematics and cylinder force at one point;
 * ``simulate``: work cycles (inverse dynamics) and forward runs;
 * ``optimize``: optimal piston moves and the clamping sequence;
-* ``clamp HAND --pipe SIZE``: contact stroke and static clamping force on a pipe; ``--chart``;
+* ``clamp HAND --pipe SIZE``: contact stroke and static clamping force on a pipe; ``--plot``;
 * ``sea-state``: slip margins of the grip as the vessel moves, and the pressure they need;
 * ``sweep``: a design study (many geometries of a hand, their metrics, on Dask); ``pareto``: the
   non-dominated designs of its results; ``synthesize``: gradient-based geometry optimization;

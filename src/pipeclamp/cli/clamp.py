@@ -36,23 +36,28 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    check_figure(args, "--chart")
+    from .output import MPa, acute, clamp_json, kN, wrote
+
+    option = "--plot" if hasattr(args, "plot") else "--chart"  # --chart: the old spelling of --plot
+    check_figure(args, option)
+    figure = args.plot if option == "--plot" else args.chart
     design = load_design(args.design)
-    if args.chart is not None:
+    if figure is not None:
         from ..contact.plots import clamp_chart
 
         hands = [design.hand(args.hand)] if args.hand else [h for h in design if h.claw is not None]
         if not hands:
-            raise InputError("--chart: no hand of the design has a claw: no contact features")
-        clamp_chart(hands, args.chart, pressure=args.pressure, dpi=args.dpi)
+            raise InputError(f"{option}: no hand of the design has a claw: no contact features")
+        clamp_chart(hands, figure, pressure=args.pressure, dpi=args.dpi)
+        wrote(figure, args)
         if args.pipe is None:
             return 0
     if not args.hand or args.pipe is None:
-        raise InputError("clamp: give HAND and --pipe SIZE (or --chart FILE.png)")
+        raise InputError(f"clamp: give HAND and --pipe SIZE (or {option} FILE.png)")
     hand = design.hand(args.hand)
     cl = hand.clamp(args.pipe, pressure=args.pressure, force=args.force, friction=args.friction)
     hold = cl.holding(args.stand_length, args.safety_factor)
-    out = {**cl.as_dict(), **hold}
+    out = clamp_json({**cl.as_dict(), **hold})
     if args.json:
         print_json(out)
         return 0
@@ -61,29 +66,28 @@ def run(args) -> int:
           f"design {design.source}")
     tog = "" if cl.toggle_distance is None else f", {cl.toggle_distance * 1e3:.4g} mm of rod travel before the toggle point"
     print(f"  contact at s = {c.s_contact:.6f} m (phi1 = {math.degrees(c.phi1_contact):.4f} deg), transmission angle "
-          f"{math.degrees(c.transmission_angle):.2f} deg{tog}")
+          f"{acute(math.degrees(c.transmission_angle)):.2f} deg{tog}")
     if cl.pressure is not None:
         ret = hand.hydraulics.return_pressure if hand.hydraulics else 0.0
-        print(f"  cylinder force {cl.force:.6g} N ({cl.pressure / 1e6:.6g} MPa on the bore, return {ret / 1e6:g} MPa "
-              "on the annulus)")
+        print(f"  cylinder force {kN(cl.force)} ({MPa(cl.pressure)} on the bore, return {MPa(ret)} on the annulus)")
     else:
-        print(f"  cylinder force {cl.force:.6g} N")
+        print(f"  cylinder force {kN(cl.force)}")
     faces = []
     for k, (n, f) in enumerate(zip(cl.normal_forces[0], c.faces)):
-        faces.append(f"face {k + 1} {n:.6g} N" if f["active"] else f"face {k + 1} not in contact (gap {f['gap'] * 1e3:.4g} mm)")
+        faces.append(f"face {k + 1} {kN(n)}" if f["active"] else f"face {k + 1} not in contact (gap {f['gap'] * 1e3:.4g} mm)")
     print(f"  normal force per claw: {', '.join(faces)}")
-    print(f"  clamping force {cl.clamp_force:.6g} N (both claws), mechanical advantage {cl.mechanical_advantage:.6g}"
+    print(f"  clamping force {kN(cl.clamp_force)} (both claws), mechanical advantage {cl.mechanical_advantage:.4g}"
           + (f"; joint friction takes {100 * cl.friction_reduction:.2f} % of it" if cl.joint_friction else ""))
-    ne = out["clamp_force_newton_euler"]
-    print(f"  Newton-Euler check: {ne:.6g} N (relative difference {abs(ne - cl.clamp_force) / cl.clamp_force:.1e})")
-    print(f"  grip (friction {cl.grip_friction:g}): axial {cl.hold_axial:.6g} N, torsional {cl.hold_torque:.6g} N*m"
+    ne = out["clamp_force_newton_euler_N"]
+    print(f"  Newton-Euler check: {kN(ne)} (relative difference {abs(ne - cl.clamp_force) / cl.clamp_force:.1e})")
+    print(f"  grip (friction {cl.grip_friction:g}): axial {kN(cl.hold_axial)}, torsional {cl.hold_torque:.4g} N*m"
           + (" (rollers roll: no torsional grip)" if not hand.claw.grips_torsion else ""))
-    if hold["pipe_weight"] is not None:
-        print(f"  against the weight of a {hold['stand_length']:g} m stand ({hold['pipe_weight']:.6g} N): margin "
-              f"{hold['holding_margin']:.4g}; safety factor {hold['safety_factor']:g} needs "
-              f"{hold['pressure_for_safety_factor'] / 1e6:.4g} MPa")
-    print(f"  resultant on the pipe along the symmetry line: {cl.line_force:.6g} N (taken by what holds its centre)")
-    print("  joint reactions per claw: " + ", ".join(f"{k} {v:.6g} N" for k, v in cl.reactions.items()))
-    print(f"  the pipe's reaction on each arm: moment M = {cl.arm_moment:.6g} N*m (as in Eq. 9, a generalized force -M on "
+    if out["pipe_weight_N"] is not None:
+        print(f"  against the weight of a {out['stand_length_m']:g} m stand ({kN(out['pipe_weight_N'])}): slip margin "
+              f"{out['slip_margin']:.4g}; a margin of {out['required_margin']:g} needs "
+              f"{MPa(out['required_pressure_Pa'])}")
+    print(f"  resultant on the pipe along the symmetry line: {kN(cl.line_force)} (taken by what holds its centre)")
+    print("  joint reactions per claw: " + ", ".join(f"{k} {kN(v)}" for k, v in cl.reactions.items()))
+    print(f"  the pipe's reaction on each arm: moment M = {cl.arm_moment:.4g} N*m (as in Eq. 9, a generalized force -M on "
           "phi1)")
     return 0

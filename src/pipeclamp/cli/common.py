@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import re
 import sys
@@ -29,7 +30,9 @@ class HelpFormatter(argparse.HelpFormatter):
 
     def _get_help_string(self, action):
         text = action.help or ""
-        if "default" in text or action.default in (None, False, argparse.SUPPRESS) or not action.option_strings:
+        # by identity: a default of 0 or 0.0 is a value to show (``in`` would take it for False)
+        if "default" in text or any(action.default is x for x in (None, False, argparse.SUPPRESS)) \
+                or not action.option_strings:
             return text
         return f"{text} (default: {action.default})"
 
@@ -50,7 +53,48 @@ class Parser(argparse.ArgumentParser):
         self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message):
+        m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)$", message)
+        if m:  # a misspelt command or choice: the nearest ones
+            near = difflib.get_close_matches(m.group(1), re.findall(r"'([^']*)'", m.group(2)), n=1, cutoff=0.6)
+            if near:
+                message += f" (did you mean '{near[0]}'?)"
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+    def parse_args(self, args=None, namespace=None):
+        """As argparse's, but an argument that no parser takes is refused by the command's own parser,
+        naming the nearest option there ("did you mean ...") and that command's ``--help``."""
+        ns, extras = self.parse_known_args(args, namespace)
+        target = self._command_parser(ns)
+        if extras:
+            target.error(target._unrecognized(extras))
+        if hasattr(ns, "hand_option"):  # hand_arg: HAND, or --hand as commands once spelt it
+            if ns.hand_option is not None:
+                if ns.hand is not None and ns.hand != ns.hand_option:
+                    target.error(f"give the hand once: {ns.hand!r} and --hand {ns.hand_option!r}")
+                ns.hand = ns.hand_option
+            if ns.hand is None:
+                ns.hand = ns.hand_default
+            if ns.hand is None:
+                target.error("the hand is required: give it after the command (master, positioning, adjusting, ...)")
+        return ns
+
+    def _command_parser(self, ns) -> "Parser":
+        """The parser of the (sub)command that ``ns`` was parsed by: the innermost one."""
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                chosen = action.choices.get(getattr(ns, action.dest, None) or "")
+                if isinstance(chosen, Parser):
+                    return chosen._command_parser(ns)
+        return self
+
+    def _unrecognized(self, extras) -> str:
+        tok = str(extras[0])
+        if not tok.startswith("-") or _NEGATIVE_NUMBER.match(tok):
+            return f"unexpected argument {tok!r}"
+        name = tok.split("=", 1)[0]
+        options = [o for a in self._actions for o in a.option_strings if o.startswith("--")]
+        near = difflib.get_close_matches(name, options, n=1, cutoff=0.6)
+        return f"unrecognized option {name}" + (f" (did you mean {near[0]}?)" if near else "")
 
     def parse_known_args(self, args=None, namespace=None):
         args = list(sys.argv[1:] if args is None else args)
@@ -66,6 +110,15 @@ class Parser(argparse.ArgumentParser):
                     given.add(action.dest)
         ns.given = given
         return ns, extras
+
+
+def hand_arg(p, help_text: str, default: str | None = None) -> None:
+    """The hand as every command takes it: a positional HAND (``default`` where it may be left out,
+    else required); ``--hand HAND``, as ``sweep`` and ``sea-state`` once spelt it, is still taken."""
+    p.add_argument("hand", nargs="?", help=help_text + (f" (default {default})" if default else ""))
+    p.add_argument("--hand", dest="hand_option", metavar="HAND", help="the same as HAND (the old spelling; "
+                   "give the hand after the command)")
+    p.set_defaults(hand_default=default)
 
 
 def load_design(path=None):

@@ -24,6 +24,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     import numpy as np
+
     check_figure(args)
     design = load_design(args.design)
     rows = []

@@ -19,6 +19,7 @@ RULES = (
     ("duration", lambda a: a.objective in ("energy", "jerk", "mix"), "--objective energy, jerk or mix"),
     ("overlap", lambda a: a.sequence, "--sequence"),
     ("s_from", lambda a: not a.sequence, _ONE),
+    ("csv", lambda a: not a.sequence, _ONE),
     ("s_to", lambda a: not a.sequence, _ONE),
     ("method", lambda a: a.objective == "time" and a.model == "equivalent",
      "--objective time on the equivalent model (where the compiled planner applies)"),
@@ -74,6 +75,8 @@ def add_parser(sub) -> None:
                    help="minimum time of the equivalent model: reachability (the compiled planner, the default where "
                         "the C library is available), or ipopt (the cross-check)")
     o.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    o.add_argument("--csv", metavar="FILE", help="write the move's nodes to FILE: t (s), s (m), sdot (m/s), sddot "
+                                               "(m/s^2), the jerk of the interval from the node (m/s^3), force (N)")
     figure_arg(o, "the move's figures (simulated on a 10x finer grid, every limit drawn and marked where it binds)")
     design_arg(o)
 
@@ -92,8 +95,13 @@ def _say_why(result) -> None:
 
 def run(args) -> int:
     import numpy as np
+
     check_rules(args, RULES)
     check_figure(args)
+    if args.csv is not None:
+        from ..outdir import check_file
+
+        check_file(args.csv, "--csv")
     design = load_design(args.design)
     overrides = {k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
     overrides = {k: v for k, v in overrides.items() if v is not None}
@@ -147,6 +155,8 @@ def run(args) -> int:
         from ..optimize.plots import plot_move
 
         plot_move(res, args.plot, dpi=args.dpi)
+    if args.csv is not None and len(res.t):
+        res.write_csv(args.csv)
     _say_why(res)
     if args.json:
         print_json(res.as_dict())

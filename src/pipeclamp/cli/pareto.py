@@ -28,6 +28,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     import numpy as np
+
     from ..study.pareto import candidates, pareto
     from ..study.results import check_path, read, write
 

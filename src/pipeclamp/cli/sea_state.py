@@ -57,31 +57,39 @@ def run(args) -> int:
         motion = V.VesselMotion.from_csv(args.motion_csv)
     else:
         motion = V.VesselMotion.harmonic(*harmonic)
-    pipes = [args.pipe] if args.pipe else _pipes.names()
+    if args.pipes is not None:
+        pipes = [p.strip() for p in args.pipes.split(",") if p.strip()]
+        if not pipes:
+            raise InputError("--pipes: give one size or more, comma-separated (e.g. 5in,3-1/2in)")
+    else:
+        pipes = [args.pipe] if args.pipe else _pipes.names()
     res = V.slip_margins(hand, pipes, motion, args.pressure, args.height, args.stand_length, args.static_tilt_deg,
                          args.margin, args.friction, args.duration)
     ok = [r for r in res if r.reachable]
     status = EXIT_OK if ok or not args.pipe else EXIT_INFEASIBLE
-    if args.json:
-        print_json({"hand": hand.name, "motion": motion.describe(), "static_tilt_deg": args.static_tilt_deg,
-                          "height": args.height, "stand_length": args.stand_length, "margin": args.margin,
-                          "pressure": args.pressure if args.pressure is not None else design.hydraulics.supply_pressure,
-                          "pipes": [r.as_dict() for r in res]})
-        return status
     sup = args.pressure if args.pressure is not None else design.hydraulics.supply_pressure
-    print(f"hand {hand.name} at {sup / 1e6:g} MPa; motion: {motion.describe()}; static heel {args.static_tilt_deg:g} deg")
+    if args.json:
+        from .output import sea_state_json
+
+        print_json(sea_state_json({"hand": hand.name, "motion": motion.describe(), "static_tilt_deg": args.static_tilt_deg,
+                                   "height": args.height, "stand_length": args.stand_length, "margin": args.margin,
+                                   "pressure": sup}, res))
+        return status
+    from .output import MPa, kN
+
+    print(f"hand {hand.name} at {MPa(sup)}; motion: {motion.describe()}; static heel {args.static_tilt_deg:g} deg")
     print(f"stand {args.stand_length:g} m, centre of mass {args.height:g} m above the roll/pitch axes; friction carries "
           "the pipe's whole load (axial and in the claws' plane)")
-    print(f"{'pipe':<9} {'weight (N)':>11} {'grip (N)':>10} {'static':>7} {'dynamic':>8} {'at t (s)':>9} "
-          f"{'peak load (N)':>14} {'p for margin %g (MPa)' % args.margin:>22}")
+    print(f"{'pipe':<9} {'weight':>10} {'grip':>10} {'static':>7} {'dynamic':>8} {'at t (s)':>9} "
+          f"{'peak load':>10} {'p for margin %g' % args.margin:>16}")
     for r in res:
         if not r.reachable:
             print(f"{r.pipe.name:<9} out of reach: {r.message}")
             continue
         d = r.dynamic
         flag = "" if r.within_supply else "  (above the supply)"
-        print(f"{r.pipe.name:<9} {r.static['demand']:11.6g} {r.capacity:10.6g} {r.static['margin']:7.3f} "
-              f"{d['min_margin']:8.3f} {d['time']:9.4g} {d['demand']:14.6g} {r.required_pressure / 1e6:22.4g}{flag}")
+        print(f"{r.pipe.name:<9} {kN(r.static['demand']):>10} {kN(r.capacity):>10} {r.static['margin']:7.3f} "
+              f"{d['min_margin']:8.3f} {d['time']:9.4g} {kN(d['demand']):>10} {MPa(r.required_pressure):>16}{flag}")
     if status != EXIT_OK:
         print(f"pipeclamp: infeasible: {res[0].message}", file=__import__("sys").stderr)
     return status

@@ -6,7 +6,7 @@ import math
 import time
 
 from ..errors import InputError
-from .common import design_arg, load_design, print_json
+from .common import design_arg, hand_arg, load_design, print_json
 
 NAME = "sweep"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -45,7 +45,7 @@ def add_parser(sub) -> None:
 
     p = sub.add_parser(NAME, help=HELP)
     design_arg(p)
-    p.add_argument("--hand", required=True, help="the hand whose fields vary (master, positioning, adjusting, ...)")
+    hand_arg(p, "the hand whose fields vary (master, positioning, adjusting, ...)")
     p.add_argument("--vary", action="append", metavar="NAME=LOW:HIGH:COUNT",
                    help="a numeric field and its range in the field's SI unit (deg for start angles and a V's angles): "
                         "l1, stroke.0, stroke.1, m_rod, cylinder.bore, cylinder.rod, valve.rated_flow, p1_start, "
@@ -156,10 +156,9 @@ def run(args) -> int:
 
 def command_line(args) -> list[str]:
     """The arguments of this sweep as a command line (``pipeclamp`` left out) that runs it again."""
-    out = [NAME]
+    out = [NAME, args.hand]
     if args.design is not None:
         out += ["--design", str(args.design)]
-    out += ["--hand", args.hand]
     for v in args.vary or []:
         out += ["--vary", v]
     out += ["--sample", args.sample]
@@ -195,6 +194,7 @@ def _export(args) -> int:
 
 def _summary(cols, p, elapsed: float, out) -> dict:
     import numpy as np
+
     n = len(cols["row"])
     ok = np.asarray(cols["assembles"], dtype=bool)
     feasible = np.asarray(cols.get("feasible", ok), dtype=bool)
@@ -248,6 +248,7 @@ def _print(summary, cols, show_rows: bool) -> None:
 
 def _fmt(x) -> str:
     import numpy as np
+
     if isinstance(x, (bool, np.bool_)):
         return "true" if x else "false"
     if isinstance(x, (float, np.floating)):

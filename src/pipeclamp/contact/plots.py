@@ -1,6 +1,6 @@
 """Figures of the contact: clamping force and contact stroke against pipe size; mechanism quality.
 
-* :func:`clamp_chart` (``pipeclamp clamp --chart``): for each hand with a claw, the clamping force
+* :func:`clamp_chart` (``pipeclamp clamp --plot``): for each hand with a claw, the clamping force
   (kN, both claws, at the supply pressure) and the contact stroke (mm from the open position)
   against the pipe's outside diameter over the hand's reach, the catalogue sizes marked;
 * :func:`quality_plot` (``pipeclamp hands --plot``): transmission angle, mechanical advantage and
@@ -35,7 +35,7 @@ def clamp_chart(hands, path=None, pressure: float | None = None, points: int = 4
     .svg) at ``dpi`` and the path returned, or, without a path, the Figure."""
     from .statics import clamp
 
-    dpi = _start(path, "--chart", dpi)
+    dpi = _start(path, "--plot", dpi)
     hands = list(hands)
     fig = new_figure(figsize=(12, 4.8), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2)
@@ -70,7 +70,7 @@ def clamp_chart(hands, path=None, pressure: float | None = None, points: int = 4
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=7)
     fig.suptitle(f"clamping force against pipe size | {_designs(hands)}", fontsize=10)
-    return _save(fig, path, "--chart", dpi)
+    return _save(fig, path, "--plot", dpi)
 
 
 def quality_plot(hands, path=None, dpi: int = DPI):

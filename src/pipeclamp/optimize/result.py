@@ -118,6 +118,27 @@ class OptimalMove:
         return simulate(h, Profile(f"optimal-{self.objective}", t, s, v, a), model=model,
                         friction=self.friction, moment=moment_values(h, self._moment, s))
 
+    #: The columns of :meth:`write_csv`, with their units.
+    CSV_COLUMNS = (("t", "s"), ("s", "m"), ("sdot", "m/s"), ("sddot", "m/s^2"), ("jerk", "m/s^3"), ("force", "N"))
+
+    def write_csv(self, path, option: str = "--csv") -> None:
+        """The move's nodes as CSV, units in the header: t, s, sdot, sddot, the jerk of the interval
+        that starts at the node (empty at the last node, and where the acceleration is constant in
+        each interval: 0), the force. Written aside and renamed: ``path`` is whole or untouched."""
+        import csv
+
+        from ..outdir import atomic_output
+
+        n = len(self.t)
+        jerk = np.zeros(max(n - 1, 0)) if self.jerk is None else np.asarray(self.jerk, dtype=float)
+        with atomic_output(path, option, newline="") as f:
+            w = csv.writer(f)
+            w.writerow([f"{k} ({u})" for k, u in self.CSV_COLUMNS])
+            for i in range(n):
+                j = repr(float(jerk[i])) if i < n - 1 else ""
+                w.writerow([repr(float(self.t[i])), repr(float(self.s[i])), repr(float(self.sdot[i])),
+                            repr(float(self.sddot[i])), j, repr(float(self.force[i]))])
+
     def as_dict(self) -> dict:
         def num(x):
             return None if not math.isfinite(x) else x
