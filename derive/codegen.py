@@ -46,6 +46,7 @@ from . import DERIVE_VERSION, LIBRARY_VERSION
 from .artifacts import ensure, tool_versions
 from .codegen_drive import drive_common_context, drive_hand_context, drive_loop_context
 from .codegen_sweep import sweep_common_context, sweep_loop_context
+from .drive_io import MOMENT_MEANING
 from .planner import hand_planner, loop_planner
 from .specialize import FULL_OUT, STATE_OUT, hand_functions
 from .writers import DesignText, c_double, environment
@@ -209,7 +210,8 @@ def build_context(hands_in, source: str, digest: str, extra_loops=(), artifacts=
         "loops": list(loops.values()),
         "state_outputs": outputs[: len(STATE_OUT)],
         "full_outputs": outputs,
-        "inputs": [{"name": n, "unit": FIELDS[n][0], "meaning": FIELDS[n][1]} for n in EVAL_INPUTS],
+        "inputs": [{"name": n, "unit": FIELDS[n][0], "meaning": MOMENT_MEANING if n == "moment" else FIELDS[n][1]}
+                   for n in EVAL_INPUTS],
         "status_codes": [{"name": n, "value": v, "meaning": m, "group": g,
                           "header": "pipeclamp_drive.h" if g == "drive" else "pipeclamp.h"}
                          for n, v, m, g in STATUS_CODES],

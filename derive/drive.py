@@ -8,7 +8,8 @@ gets the same drive. Symbols (SI units):
 State x, in this order (:data:`STATES`): the rod's ``s`` (m) and ``sdot`` (m/s); the spool's
 position ``spool`` (1, +-1 fully open) and rate ``spool_rate`` (1/s); the pressures ``p_supply``
 at the valve's P port, ``p_bore`` and ``p_annulus`` in the chambers (Pa). Inputs: the valve
-command ``u`` (1, clipped to [-1, 1]) and the resisting ``moment`` on each arm (N*m, as in Eq. 9).
+command ``u`` (1, clipped to [-1, 1]) and the ``moment`` M on each arm (N*m, a generalized force -M on
+phi1 as in Eq. 9: M > 0 assists the extension where phi1 falls as s grows, :data:`MOMENT_MEANING`).
 
 * Spool: ``spool'' = w^2 (u - spool) - 2 zeta w spool' `` with w = 2 pi bandwidth, and an end stop
   at +-1 (a stiff Hunt-Crossley contact, 400 w^2 per unit of overtravel), so the spool stays
@@ -57,7 +58,7 @@ import sympy as sp
 
 from pipeclamp.loop import LoopSpec
 
-from .drive_io import AUX, INPUTS, PARAMS, STATES  # noqa: F401 - the drive's names, kept importable here
+from .drive_io import AUX, INPUTS, MOMENT_MEANING, PARAMS, STATES  # noqa: F401 - the drive's names, kept importable here
 from .equivalent_model import J1, M_ROD
 from .program import Program
 from .symbolic_loop import SymbolicLoop
@@ -291,7 +292,7 @@ FEEDFORWARD_INPUTS = (
     ("s", "m", "reference piston-rod coordinate"),
     ("sdot", "m/s", "reference piston-rod speed"),
     ("sddot", "m/s^2", "reference piston-rod acceleration"),
-    ("moment", "N*m", "resisting moment on each arm"),
+    ("moment", "N*m", MOMENT_MEANING),
 )
 
 

@@ -1,6 +1,11 @@
 """The hydraulic drive's state, inputs, parameters and bookkeeping outputs (:mod:`.drive`), as
 names, units and meanings: what the code generators need of the drive without SymPy."""
 
+#: What the input ``moment`` is, in every program that takes it (the state program, the drive, its
+#: feedforward, the FMUs), and so in every header, README and model description written from them.
+MOMENT_MEANING = ("moment M on each arm, a generalized force -M on phi1 (Eq. 9): M > 0 turns the arm toward "
+                  "decreasing phi1, which assists the extension where phi1 falls as s grows")
+
 #: The state vector: (name, unit, meaning).
 STATES = (
     ("s", "m", "piston-rod coordinate along the cylinder axis, increasing as the rod extends"),
@@ -14,7 +19,7 @@ STATES = (
 #: The inputs besides the state: (name, unit, meaning).
 INPUTS = (
     ("u", "1", "valve command, clipped to [-1, 1]; > 0 extends the rod"),
-    ("moment", "N*m", "resisting moment on each arm (generalized force -moment on phi1, Eq. 9)"),
+    ("moment", "N*m", MOMENT_MEANING),
 )
 #: The drive's parameters after the loop's and the equivalent model's: (name, unit, meaning).
 PARAMS = (

@@ -22,6 +22,7 @@ import sympy as sp
 
 from pipeclamp.loop import DRIVE, UNKNOWNS, LinearExpr, LoopSpec
 
+from .drive_io import MOMENT_MEANING
 from .program import Program, design_symbol
 
 
@@ -133,8 +134,7 @@ class SymbolicLoop:
             (s, "m", "piston-rod coordinate along the cylinder axis, increasing as the rod extends"),
             (sdot, "m/s", "piston-rod speed ds/dt"),
             (sddot, "m/s^2", "piston-rod acceleration d2s/dt2"),
-            (moment, "N*m", "moment M on each arm, a generalized force -M on phi1 (Eq. 9): M > 0 turns the arm "
-                            "toward decreasing phi1, which assists the extension where phi1 falls as s grows"),
+            (moment, "N*m", MOMENT_MEANING),
         ]
         for pname, psym in self.params.items():
             unit = "m" if psym.is_positive else "rad"

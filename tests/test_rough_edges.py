@@ -44,3 +44,54 @@ def test_library_pkg_config_cmake_and_fmu_carry_the_package_version():
         [tool] = re.findall(r'generationTool="([^"]*)"', md)
         assert tool.startswith(f"pipeclamp {package} ") and "generator pipeclamp_derive" in tool
         assert f"pipeclamp {package}" in _fmu_text(fmi)["documentation/index.html"]
+
+
+# ---- 8. the moment described the same way everywhere ----------------------------------------------
+def _markdown_cell_text(cell: str) -> str:
+    """A Markdown table cell as a reader sees it: entities and backslash escapes resolved, code spans unquoted."""
+    import html
+
+    return html.unescape(re.sub(r"\\([!-/:-@\[-`{-~])", r"\1", cell)).replace("`", "").strip()
+
+
+def test_moment_is_described_as_the_state_program_describes_it():
+    import html
+    import json
+
+    manifest = json.loads((ROOT / "generated" / "manifest.json").read_text())
+    said = {}
+    for name, loop in manifest["loops"].items():
+        [state] = [i["meaning"] for i in loop["inputs"] if i["name"] == "moment"]
+        [drive] = [i["meaning"] for i in loop["drive"]["inputs"] if i["name"] == "moment"]
+        said[f"{name} state program"], said[f"{name} drive"] = state, drive
+    text = said["eq1 state program"]
+    assert "M > 0 turns the arm toward decreasing phi1, which assists the extension" in text
+    drive_h = (GENERATED_C / "pipeclamp_drive.h").read_text()
+    said["pipeclamp_drive.h"] = re.search(r"^ \*   in\[1\]  moment +N\*m +(.*)$", drive_h, re.M).group(1)
+    readme = (GENERATED_C / "README.md").read_text()
+    said["README inputs"] = _markdown_cell_text(re.search(r"^\| `moment` \| [^|]+ \| (.*) \|$", readme, re.M).group(1))
+    said["README drive inputs"] = _markdown_cell_text(
+        re.search(r"^\| 1 \| `PIPECLAMP_DRIVE_IN_MOMENT` \| [^|]+ \| (.*) \|$", readme, re.M).group(1))
+    for fmi in (2, 3):
+        md = _fmu_text(fmi)["modelDescription.xml"]
+        said[f"FMI {fmi}"] = html.unescape(re.search(r'name="moment"[^>]*description="([^"]*)"', md, re.S).group(1))
+    assert {k: v for k, v in said.items() if v != text} == {}
+    for name in ("pipeclamp.h", "pipeclamp_drive.h", "README.md"):
+        assert "resisting" not in (GENERATED_C / name).read_text(), name
+    for fmi in (2, 3):
+        for rel, t in _fmu_text(fmi).items():
+            assert "resisting moment" not in t, rel
+
+
+def test_a_positive_moment_assists_the_extension_of_the_reference_hands():
+    """What the description says, by virtual work on the Python API: where phi1 falls as s grows, M > 0
+    lowers the cylinder force that holds the hand (F ds = claws M dphi1 for the generalized force -M)."""
+    import numpy as np
+
+    for hand in pipeclamp.load_design():
+        s = np.linspace(*hand.stroke, 7)
+        at_rest, loaded = hand.state(s, 0.0, 0.0, 0.0), hand.state(s, 0.0, 0.0, 2.0)
+        g = np.asarray(at_rest.dphi1_ds)
+        assert np.all(g < 0), hand.name
+        assert np.all(np.asarray(loaded.force) < np.asarray(at_rest.force)), hand.name
+        np.testing.assert_allclose(np.asarray(loaded.force) - np.asarray(at_rest.force), hand.claws * 2.0 * g, rtol=1e-9)

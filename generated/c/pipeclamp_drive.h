@@ -22,7 +22,7 @@
  *   x[6]   p_annulus   Pa    pressure in the annulus (rod-side) chamber
  * the inputs in[PIPECLAMP_DRIVE_N_IN], held constant over a step:
  *   in[0]  u           1     valve command, clipped to [-1, 1]; > 0 extends the rod
- *   in[1]  moment      N*m   resisting moment on each arm (generalized force -moment on phi1, Eq. 9)
+ *   in[1]  moment      N*m   moment M on each arm, a generalized force -M on phi1 (Eq. 9): M > 0 turns the arm toward decreasing phi1, which assists the extension where phi1 falls as s grows
  * and the parameters params[], whose order and units each loop type's block below lists (the
  * design's values: pipeclamp_<hand>_drive_params). The explicit state, input and parameter
  * arrays make the right-hand side usable as it is by an FMU or any ODE solver.
