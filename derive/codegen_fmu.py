@@ -25,6 +25,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import shlex
 import tempfile
 import uuid
 from pathlib import Path
@@ -180,6 +181,21 @@ def _kernels_code(mf) -> tuple[dict[str, str], dict]:
     return files, {"model": _Kernel.of(mf.model), "jacobian": _Kernel.of(mf.jacobian)}
 
 
+#: The design sources that name no design file: the embedded reference design, and a hand given alone
+#: (``pipeclamp.fmu.export_fmu(hand, path)`` without ``design``).
+_NO_DESIGN_FILE = ("<reference design>", "<hand>")
+
+
+def fmu_command(hand: str, fmi: int, kind: str, drive: str, design_source: str) -> DesignText:
+    """The command that writes this FMU, every option given (the output file aside, which is not part of
+    what the FMU holds), as a shell would take it: ``pipeclamp fmu master --fmi 2 --kind both --drive
+    valve [--design FILE]``. Design text (the design file's name): rendered through a writer."""
+    args = ["pipeclamp", "fmu", hand, "--fmi", str(fmi), "--kind", kind, "--drive", drive]
+    if design_source not in _NO_DESIGN_FILE:
+        args += ["--design", design_source]
+    return DesignText(shlex.join(args))
+
+
 def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_source: str,
                 design_digest: str) -> tuple[dict, dict[str, str]]:
     """The template context of one FMU and the files that need no template (kernels, library)."""
@@ -212,6 +228,7 @@ def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_sourc
         "hand_digest": hand.digest,
         "loop": hand.loop.name,
         "loop_description": DesignText(hand.loop.description),
+        "command": fmu_command(hand.name, fmi, kind, drive, design_source),
         "drive": drive,
         "fmi": fmi,
         "me": kind in ("me", "both"),

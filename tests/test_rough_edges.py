@@ -95,3 +95,43 @@ def test_a_positive_moment_assists_the_extension_of_the_reference_hands():
         assert np.all(g < 0), hand.name
         assert np.all(np.asarray(loaded.force) < np.asarray(at_rest.force)), hand.name
         np.testing.assert_allclose(np.asarray(loaded.force) - np.asarray(at_rest.force), hand.claws * 2.0 * g, rtol=1e-9)
+
+
+# ---- 6. the FMU's documentation shows the command that wrote it ------------------------------------
+def _codes(page: str) -> list[str]:
+    """The text of every <code> element of an HTML page (the standard library's parser)."""
+    from html.parser import HTMLParser
+
+    class Codes(HTMLParser):
+        def __init__(self):
+            super().__init__(convert_charrefs=True)
+            self.depth, self.found = 0, []
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "code":
+                self.depth += 1
+                self.found.append("")
+
+        def handle_endtag(self, tag):
+            if tag == "code":
+                self.depth -= 1
+
+        def handle_data(self, data):
+            if self.depth:
+                self.found[-1] += data
+
+    p = Codes()
+    p.feed(page)
+    return p.found
+
+
+def test_fmu_documentation_shows_the_command_with_its_arguments():
+    import shlex
+
+    for fmi, kind, source, design in ((2, "both", "<reference design>", []), (3, "cs", "my <b>design</b> 'x'.toml",
+                                                                          ["--design", "my <b>design</b> 'x'.toml"])):
+        page = _fmu_text(fmi, kind, "force", source)["documentation/index.html"]
+        assert "<b>" not in page
+        commands = [shlex.split(c) for c in _codes(page) if c.startswith("pipeclamp fmu")]
+        assert commands == [["pipeclamp", "fmu", "master", "--fmi", str(fmi), "--kind", kind, "--drive", "force", *design]]
+        assert not re.search(r"pipeclamp fmu\s*(?:</code>)?\s*[;)]", page)
