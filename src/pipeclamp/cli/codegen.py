@@ -35,8 +35,10 @@ def run(args) -> int:
     with working("generating the C library"):
         with OutputFolder(args.out, force=args.force) as out:
             files = write_c(design, out)
+    from .output import wrote
+
     for f in files:
-        print(out.path / f)
+        wrote(out.path / f, args)
     if args.build:
         from ..compiled import build_folder, check_folder
 
@@ -44,7 +46,7 @@ def run(args) -> int:
             built = build_folder(args.out, force=args.force)
             worst = check_folder(design, args.out)
         for p in built:
-            print(p)
+            wrote(p, args)
         for name, err in worst.items():
             print(f"check {name}: largest relative difference from the CasADi functions {err:.2e}")
         from ..drive.compiled import check_drive_folder

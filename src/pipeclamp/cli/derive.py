@@ -39,6 +39,8 @@ def run(args) -> int:
 
     with OutputFolder(args.out, force=args.force) as out:
         files = generate(design, out)
+    from .output import wrote
+
     for f in files:
-        print(out.path / f)
+        wrote(out.path / f, args)
     return 0

@@ -30,7 +30,9 @@ def run(args) -> int:
         report["table1"] = [c.as_dict() for c in check_design(design)]
         report["table1_design"] = design.source
     if args.json:
-        print_json(report, indent=2)
+        from .output import table1_json
+
+        print_json({**report, "table1": [table1_json(t) for t in report["table1"]]}, indent=2)
         return 0
     print(f"The paper's equations, checked ({report['generator']}); full report: {generated.joinpath('equations.md')}")
     width = max(len(e["equation"]) for e in report["equations"])

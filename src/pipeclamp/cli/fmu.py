@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import check_rules, design_arg, load_design
+from .common import check_rules, design_arg, load_design, print_json
 
 NAME = "fmu"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -24,6 +24,9 @@ def add_parser(sub) -> None:
                    help="valve (default): the hydraulic drive, inputs u (valve command, 1) and moment (N*m per arm); "
                         "force: the equivalent model, inputs force (cylinder force, N) and moment (N*m per arm)")
     design_arg(f)
+    f.add_argument("--json", action="store_true",
+                   help="print what was written as one JSON object (the file, its interfaces, size_bytes, the seconds "
+                        "each stage took); the 'wrote' line then goes to standard error")
 
 
 def run(args) -> int:
@@ -32,5 +35,9 @@ def run(args) -> int:
     check_rules(args, RULES)
     design = load_design(args.design)
     result = export_fmu(design.hand(args.hand), args.out, args.fmi, args.kind, args.drive, design)
-    print(result.describe())
+    from .output import fmu_json, wrote
+
+    if args.json:
+        print_json(fmu_json(result, args.hand))
+    wrote(result.describe(), args)
     return 0

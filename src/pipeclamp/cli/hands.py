@@ -25,6 +25,8 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     import numpy as np
 
+    from .output import hands_json, wrote
+
     check_figure(args)
     design = load_design(args.design)
     rows = []
@@ -46,10 +48,12 @@ def run(args) -> int:
             "natural_frequency_min_at_m": s_h,
             **_quality_fields(h),
         })
+    rows = [hands_json(r) for r in rows]  # the transmission angle acute, as sweep gives it
     if args.plot is not None:
         from ..contact.plots import quality_plot
 
         quality_plot(list(design), args.plot, dpi=args.dpi)
+        wrote(args.plot, args)
     if args.json:
         print_json({"design": design.source, "hands": rows}, indent=2)
         return 0
@@ -66,7 +70,8 @@ def run(args) -> int:
             f" {r['natural_frequency_min_Hz']:9.1f} at {r['natural_frequency_min_at_m']:.4f} m"
         )
     print()
-    print("mechanism quality over the stroke (transmission angle: arm to coupler, 90 deg best; mechanical advantage:")
+    print("mechanism quality over the stroke (transmission angle: the acute angle between arm and coupler, 90 deg best;")
+    print("mechanical advantage:", end=" ")
     print("clamp force of both claws / cylinder force on the pipe touched at s; toggle: rod travel to the dead point)")
     print(f"{'hand':<{wh}} {'claw':<8} {'transmission (deg)':<19} {'mech. advantage':<16} {'toggle (mm)':<16} "
           f"{'reach: outside diameter (m)':<28} pipes")

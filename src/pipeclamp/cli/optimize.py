@@ -96,6 +96,8 @@ def _say_why(result) -> None:
 def run(args) -> int:
     import numpy as np
 
+    from .output import MPa, kN, optimize_json, sequence_json, wrote
+
     check_rules(args, RULES)
     check_figure(args)
     if args.csv is not None:
@@ -129,9 +131,10 @@ def run(args) -> int:
             from ..optimize.plots import plot_sequence
 
             plot_sequence(seq, args.plot, dpi=args.dpi)
+            wrote(args.plot, args)
         _say_why(seq)
         if args.json:
-            print_json(seq.as_dict())
+            print_json(sequence_json(seq.as_dict()))
         elif seq.status not in ("infeasible", "failed"):
             for m, st in zip(seq.moves, seq.starts):
                 at = "" if m.contact is None else f", touches {m.contact['pipe']} at {m.contact['arm_speed_at_contact_rad_s']:.4g} rad/s"
@@ -155,11 +158,13 @@ def run(args) -> int:
         from ..optimize.plots import plot_move
 
         plot_move(res, args.plot, dpi=args.dpi)
+        wrote(args.plot, args)
     if args.csv is not None and len(res.t):
         res.write_csv(args.csv)
+        wrote(args.csv, args)
     _say_why(res)
     if args.json:
-        print_json(res.as_dict())
+        print_json(optimize_json(res.as_dict()))
     elif res.status != "infeasible" and len(res.t):
         from ..optimize.checks import phase_summary
 
@@ -167,15 +172,15 @@ def run(args) -> int:
         print(f"{hand.name}: {res.objective}-optimal move {res.s[0]:.6g} -> {res.s[-1]:.6g} m: {res.status}, "
               f"{res.duration:.6g} s, objective {res.objective_value:.6g} {unit} (solved in {res.solve_time * 1e3:.1f} ms)")
         if len(res.t):
-            print(f"  peak force {np.max(np.abs(res.force)):.6g} N, peak speed {np.max(np.abs(res.sdot)):.6g} m/s "
+            print(f"  peak force {kN(np.max(np.abs(res.force)))}, peak speed {np.max(np.abs(res.sdot)):.6g} m/s "
                   f"({res.method}, {res.model} model, {len(res.t) - 1} intervals)")
             print(f"  phases (binding limit): {phase_summary(res)}")
             print("  largest relative violation on a 10x finer grid: "
                   + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
         if res.drive is not None and len(res.t):
             d = res.drive
-            print(f"  valve opening up to {np.max(np.abs(d['u'])):.4g}, peak pressures bore {np.max(d['p_bore']):.6g} Pa, "
-                  f"annulus {np.max(d['p_annulus']):.6g} Pa (steady flow; limit {d['pressure_max']:.6g} Pa)")
+            print(f"  valve opening up to {np.max(np.abs(d['u'])):.4g}, peak pressures bore {MPa(np.max(d['p_bore']))}, "
+                  f"annulus {MPa(np.max(d['p_annulus']))} (steady flow; limit {MPa(d['pressure_max'])})")
         if res.contact is not None:
             c = res.contact
             print(f"  ends at the contact with {c['pipe']} (s = {c['s_contact']:.6g} m): arm speed "

@@ -212,3 +212,10 @@ def wrote(path, args) -> None:
     from ..errors import printable
 
     print(f"wrote {printable(path)}", file=sys.stderr if getattr(args, "json", False) else sys.stdout)
+
+
+def fmu_json(result, hand: str) -> dict:
+    """``fmu --json``: what :func:`pipeclamp.fmu.export_fmu` wrote."""
+    return {"hand": hand, "path": str(result.path), "fmi": result.fmi, "kind": result.kind, "drive": result.drive,
+            "model_identifier": result.model_identifier, "binary": result.binary, "size_bytes": result.size,
+            "seconds": {f"{k}_s": v for k, v in result.seconds.items()}}

@@ -31,6 +31,7 @@ def run(args) -> int:
 
     from ..study.pareto import candidates, pareto
     from ..study.results import check_path, read, write
+    from .output import wrote
 
     if args.plot is not None:
         from ..plots import check_plot_path
@@ -50,9 +51,11 @@ def run(args) -> int:
         from ..study.plots import pareto_plot
 
         pareto_plot(cols, idx, names, signs, units, args.plot)
+        wrote(args.plot, args)
     if args.out is not None:
         write({k: np.asarray(v)[order] for k, v in cols.items()}, args.out,
               {**meta, "pareto": {"minimize": list(args.minimize or []), "maximize": list(args.maximize or [])}})
+        wrote(args.out, args)
     fields = [c for c in cols if c not in names and c not in ("row", "assembles", "reason", "feasible", "notes")
               and c in units and np.asarray(cols[c]).dtype.kind == "f"]
     rows = [{"row": int(cols["row"][i]), **{c: _num(cols[c][i]) for c in names}, **{c: _num(cols[c][i]) for c in fields}}

@@ -102,6 +102,7 @@ def _check_combination(args) -> None:
 
 def run(args) -> int:
     from ..simulate import make_profile, simulate, simulate_cycle, simulate_forward, write_csv
+    from .output import kN, simulate_json, simulate_summary, wrote
 
     check_rules(args, RULES)
     check_figure(args)
@@ -150,13 +151,15 @@ def run(args) -> int:
     too_fast = [r for r in runs if r.contact and r.contact.get("within_end_arm_speed") is False]
     if args.csv is not None:
         write_csv(runs, args.csv)
+        wrote(args.csv, args)
     if args.plot is not None:
         from ..plots import plot_runs
 
         plot_runs(runs, args.plot, dpi=args.dpi)
+        wrote(args.plot, args)
     if args.json:
         if len(runs) == 1:
-            print_json(runs[0].as_dict())
+            print_json(simulate_json(runs[0].as_dict()))
         else:
             cols: dict = {"hand": []}
             for r in runs:
@@ -167,19 +170,19 @@ def run(args) -> int:
                             cols.setdefault(k, {}).setdefault(joint, []).extend(arr)
                     else:
                         cols.setdefault(k, []).extend(v)
-            cols["summary"] = {"hands": [r.summary() for r in runs], "cycle_time_s": float(runs[-1].t[-1])}
+            cols["summary"] = {"hands": [simulate_summary(r.summary()) for r in runs], "cycle_time_s": float(runs[-1].t[-1])}
             print_json(cols)
         return _too_fast(too_fast)
     for r in runs:
-        sm = r.summary()
+        sm = simulate_summary(r.summary())
         print(f"{r.hand}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
         back = "" if sm["returns_to_start"] is None else "; returns to start: " + (
             "yes" if sm["returns_to_start"] else "no (%+.3f mm)" % (sm["end_offset_m"] * 1e3))
         print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm{back}")
-        print(f"  peak |force| {sm['peak_force_N']:.4g} N at t = {sm['peak_force_time_s']:.4g} s; "
+        print(f"  peak |force| {kN(sm['peak_force_N'])} at t = {sm['peak_force_time_s']:.4g} s; "
               f"energy used {sm['energy_used_J']:.4g} J")
         if "peak_reactions_N" in sm:
-            print("  peak reactions per claw: " + ", ".join(f"{k} {v:.4g} N" for k, v in sm["peak_reactions_N"].items())
+            print("  peak reactions per claw: " + ", ".join(f"{k} {kN(v)}" for k, v in sm["peak_reactions_N"].items())
                   + f"; friction loss {sm['friction_loss_J']:.4g} J")
         if "end" in sm:
             print(f"  stopped: {sm['end']} at t = {sm['end_time_s']:.6g} s")
@@ -191,14 +194,16 @@ def run(args) -> int:
 
 
 def _print_contact(c) -> None:
+    from .output import kN
+
     if c["t_contact_s"] is None:
         print(f"  pipe {c['pipe']}: {c.get('note', 'not reached')}")
         return
     print(f"  pipe {c['pipe']}: contact at s = {c['s_contact_m']:.6g} m, t = {c['t_contact_s']:.6g} s; arm speed "
-          f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s, piston speed {c['piston_speed_at_contact_m_s']:.6g} m/s")
+          f"{c['arm_speed_at_contact_rad_per_s']:.6g} rad/s, piston speed {c['piston_speed_at_contact_m_per_s']:.6g} m/s")
     if "peak_clamp_force_N" in c:
-        stat = "" if c["static_clamp_force_N"] is None else f" (static clamp at the final force: {c['static_clamp_force_N']:.6g} N)"
-        print(f"  clamping force: peak {c['peak_clamp_force_N']:.6g} N, final {c['final_clamp_force_N']:.6g} N{stat}")
+        stat = "" if c["static_clamp_force_N"] is None else f" (static clamp at the final force: {kN(c['static_clamp_force_N'])})"
+        print(f"  clamping force: peak {kN(c['peak_clamp_force_N'])}, final {kN(c['final_clamp_force_N'])}{stat}")
         print(f"  energy: cylinder work {c['cylinder_work_J']:.6g} J = kinetic {c['kinetic_energy_J']:.6g} J + contact "
               f"{c['contact_energy_J']:.6g} J + contact loss {c['contact_loss_J']:.6g} J"
               + (f" - moment work {c['moment_work_J']:.6g} J" if c["moment_work_J"] else "")
@@ -229,23 +234,27 @@ def _run_valve(args, hand, ramp: float) -> int:
         with working(f"running the drive of hand '{hand.name}'"):
             run = simulate_valve(hand, command, args.duration, args.moment, args.dt, model=args.model,
                                  source=source, friction=not args.no_friction, pipe=args.pipe)
+    from .output import MPa, kN, simulate_json, simulate_summary, wrote
+
     if args.csv is not None:
         run.write_csv(args.csv)
+        wrote(args.csv, args)
     if args.plot is not None:
         from ..drive.plots import plot_drive
 
         plot_drive(run, args.plot, dpi=args.dpi)
+        wrote(args.plot, args)
     if args.json:
-        print_json(run.as_dict())
+        print_json(simulate_json(run.as_dict()))
         return 0
-    sm = run.summary()
+    sm = simulate_summary(run.summary())
     print(f"{run.hand}: {sm['source']}, hydraulic drive, {sm['model']} model, {sm['duration_s']:.4g} s")
     print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm"
           + (f", the stroke end at t = {sm['time_to_reach_s']:.6g} s" if sm["reached_end"]
              else f" at t = {sm['time_to_reach_s']:.6g} s"))
-    print(f"  peak pressures: bore {sm['peak_pressure_bore_Pa'] * 1e-6:.4g} MPa, annulus "
-          f"{sm['peak_pressure_annulus_Pa'] * 1e-6:.4g} MPa; peak speed {sm['peak_speed_m_s']:.4g} m/s; "
-          f"peak |force| {sm['peak_force_N']:.4g} N")
+    print(f"  peak pressures: bore {MPa(sm['peak_pressure_bore_Pa'])}, annulus "
+          f"{MPa(sm['peak_pressure_annulus_Pa'])}; peak speed {sm['peak_speed_m_per_s']:.4g} m/s; "
+          f"peak |force| {kN(sm['peak_force_N'])}")
     print(f"  energy from the supply {sm['supply_energy_J']:.6g} J: mechanical work {sm['mechanical_work_J']:.6g} J, "
           f"throttling loss {sm['throttling_loss_J']:.6g} J, compression {sm['compression_energy_J']:.6g} J")
     print(f"  lowest hydraulic natural frequency {sm['lowest_natural_frequency_Hz']:.4g} Hz")
@@ -255,8 +264,8 @@ def _run_valve(args, hand, ramp: float) -> int:
             print(f"  pipe {c['pipe']}: not reached (contact at s = {c['s_contact_m']:.6g} m)")
         else:
             print(f"  pipe {c['pipe']}: contact at s = {c['s_contact_m']:.6g} m, t = {c['t_contact_s']:.6g} s; arm speed "
-                  f"{c['arm_speed_at_contact_rad_s']:.6g} rad/s; clamping force at the end {c['final_clamp_force_N']:.6g} N "
-                  f"(bore at {c['pressure_bore_final_Pa'] * 1e-6:.4g} MPa), peak {c['peak_clamp_force_N']:.6g} N")
+                  f"{c['arm_speed_at_contact_rad_per_s']:.6g} rad/s; clamping force at the end {kN(c['final_clamp_force_N'])} "
+                  f"(bore at {MPa(c['pressure_bore_final_Pa'])}), peak {kN(c['peak_clamp_force_N'])}")
     if "tracking_error_max_m" in sm:
         print(f"  tracking error: max {sm['tracking_error_max_m'] * 1e3:.4g} mm at t = "
               f"{sm['tracking_error_max_time_s']:.4g} s, rms {sm['tracking_error_rms_m'] * 1e3:.4g} mm, at the end "

@@ -115,6 +115,7 @@ def run(args) -> int:
         return _export(args)
     from ..study.results import check_path, write
     from ..study.sweep import metadata, sweep
+    from .output import wrote
 
     if args.out is not None:
         from ..outdir import check_file
@@ -142,10 +143,12 @@ def run(args) -> int:
     meta = metadata(p, command_line(args))
     if args.out is not None:
         write(cols, args.out, meta)
+        wrote(args.out, args)
     if args.plot is not None:
         from ..study.plots import sweep_plot
 
         sweep_plot(cols, p, args.plot)
+        wrote(args.plot, args)
     summary = _summary(cols, p, elapsed, args.out)
     if args.json:
         print_json(summary, indent=2)
@@ -188,7 +191,9 @@ def _export(args) -> int:
     _, p = _plan(args)
     d = export_design(p, args.export_design)
     write_file(args.out, design_file(d, args.export_design, args.hand).encode(), "--out")
-    print(f"row {args.export_design}: {args.out}")
+    from .output import wrote
+
+    wrote(f"{args.out} (row {args.export_design})", args)
     return 0
 
 
@@ -234,9 +239,7 @@ def _print(summary, cols, show_rows: bool) -> None:
             print(f"  {k}: no {scope} design has it")
         else:
             print(f"  {k}: {m['min']:.6g} (row {m['row_min']}) .. {m['max']:.6g} (row {m['row_max']}) over the {scope} designs")
-    if s["out"]:
-        print(f"results: {s['out']}")
-    elif show_rows:
+    if not s["out"] and show_rows:  # (the results file: its "wrote" line)
         keys = [k for k in cols if k not in ("notes",)]
         n = len(cols["row"])
         print("\t".join(keys))

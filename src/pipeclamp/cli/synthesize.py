@@ -78,11 +78,15 @@ def run(args) -> int:
         d = row_design(design, args.hand, fields, values)
         write_file(args.out, (f"# The design of hand {args.hand} synthesized by pipeclamp synthesize "
                               f"(objective {args.objective}).\n" + d.to_toml()).encode(), "--out")
+        from .output import wrote
+
+        wrote(args.out, args)
     out = {
         "hand": args.hand,
         "objective": args.objective,
         "column": res.column,
         "sense": "minimize" if res.sense > 0 else "maximize",
+        "unit": p.units.get(res.column, ""),  # of value, best_sweep_value and each start's start and value
         "value": res.value,
         "best_sweep_value": res.sweep_value,
         "best_sweep_row": res.sweep_row,
@@ -105,8 +109,6 @@ def run(args) -> int:
         val = s.get("value")
         print(f"  start at row {s['row']} ({s['start']:.6g}): {s['status']}"
               + (f", {val:.8g}" if val is not None else ", not a valid design"))
-    if args.out is not None:
-        print(f"design: {args.out}")
     return 0
 
 
