@@ -11,7 +11,8 @@
   :mod:`pipeclamp_derive.planner`), on its own ratio kernels;
 * ``Makefile``, ``CMakeLists.txt``: static and shared library, the examples, install rules (headers,
   libraries, the pkg-config file ``pipeclamp.pc`` made from ``pipeclamp.pc.in``, and for CMake the
-  exported target ``pipeclamp::pipeclamp`` with its package configuration);
+  exported target ``pipeclamp::pipeclamp`` with its package configuration; ``make install`` writes
+  that package from ``pipeclampConfig.cmake.in`` and ``pipeclampConfigVersion.cmake.in``);
 * ``example.c``: a control loop calling ``pipeclamp_<hand>_eval``;
 * ``pipeclamp_drive.h``, ``pipeclamp_drive.c``: the hydraulic drive's plant (right-hand side,
   Jacobian, implicit step, feedforward, omega_h), from ``templates/pipeclamp_drive.*.j2`` (see
@@ -58,7 +59,7 @@ HAND_KERNELS = "pipeclamp_kernels_hands"
 #: The files rendered from templates, ``X.j2`` -> ``X``.
 RENDERED = ("pipeclamp.h", "pipeclamp.c", "pipeclamp_planner.c", "Makefile", "CMakeLists.txt", "example.c",
             "pipeclamp_drive.h", "pipeclamp_drive.c", "example_drive.c", "pipeclamp_sweep.h", "pipeclamp_sweep.c",
-            "pipeclamp.pc.in", "README.md")
+            "pipeclamp.pc.in", "pipeclampConfig.cmake.in", "pipeclampConfigVersion.cmake.in", "README.md")
 #: The library's C sources, in link order (the hands' kernels where there are hands).
 SOURCES = ("pipeclamp.c", "pipeclamp_planner.c", "pipeclamp_drive.c", "pipeclamp_sweep.c", f"{KERNELS}.c",
            f"{HAND_KERNELS}.c")
@@ -216,6 +217,7 @@ def build_context(hands_in, source: str, digest: str, extra_loops=(), artifacts=
                           "header": "pipeclamp_drive.h" if g == "drive" else "pipeclamp.h"}
                          for n, v, m, g in STATUS_CODES],
         "version": LIBRARY_VERSION,
+        "soversion": LIBRARY_VERSION.split(".")[0],
         "n_state": len(STATE_OUT),
         "n_full": len(FULL_OUT),
         "kernels_header": f"{KERNELS}.h",

@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import pipeclamp
+
 from pipeclamp.compiled import FULL_OUTPUTS, reset_backends
 
 from conftest import ROOT
@@ -25,6 +27,9 @@ needs_pkg_config = pytest.mark.skipif(shutil.which("pkg-config") is None, reason
 needs_cxx = pytest.mark.skipif(shutil.which("c++") is None, reason="no C++ compiler")
 needs_cmake = pytest.mark.skipif(shutil.which("cmake") is None, reason="no cmake")
 HEADERS = ("pipeclamp.h", "pipeclamp_drive.h", "pipeclamp_sweep.h")
+#: The shared library's file and SONAME: the package's version and its major (issue 19).
+SHARED = f"libpipeclamp.so.{pipeclamp.__version__}"
+SONAME = f"libpipeclamp.so.{pipeclamp.__version__.split('.')[0]}"
 
 
 def _run(cmd, cwd=None, env=None, shell=False):
@@ -122,18 +127,26 @@ def _tree(root: Path) -> set[str]:
 def test_make_install_honours_prefix_and_destdir(staged):
     assert not Path(STAGED_PREFIX).exists()
     p = STAGED_PREFIX.lstrip("/")
-    assert _tree(staged) == {*(f"{p}/include/pipeclamp/{h}" for h in HEADERS), f"{p}/lib/libpipeclamp.a", f"{p}/lib/libpipeclamp.so", f"{p}/lib/pkgconfig/pipeclamp.pc"}
+    libs = {f"{p}/lib/{f}" for f in ("libpipeclamp.a", "libpipeclamp.so", SONAME, SHARED)}
+    cmake = {f"{p}/lib/cmake/pipeclamp/{f}" for f in ("pipeclampConfig.cmake", "pipeclampConfigVersion.cmake")}
+    assert _tree(staged) == {*(f"{p}/include/pipeclamp/{h}" for h in HEADERS), *libs, f"{p}/lib/pkgconfig/pipeclamp.pc", *cmake}
+    # the library once, its SONAME and the development name as links to it, relative (valid once unstaged)
+    assert os.readlink(staged / p / "lib" / SONAME) == SHARED and os.readlink(staged / p / "lib/libpipeclamp.so") == SONAME
+    assert not (staged / p / "lib" / SHARED).is_symlink()
+    config = (staged / p / "lib/cmake/pipeclamp/pipeclampConfig.cmake").read_text()
+    assert f'"{STAGED_PREFIX}/lib/{SHARED}"' in config and f'"{STAGED_PREFIX}/include/pipeclamp"' in config
+    assert "@" not in config and str(staged) not in config
     for h in HEADERS:
         assert (staged / p / "include/pipeclamp" / h).read_bytes() == (GENERATED_C / h).read_bytes()
     pc = (staged / p / "lib/pkgconfig/pipeclamp.pc").read_text()
     assert f"prefix={STAGED_PREFIX}\n" in pc and f"libdir={STAGED_PREFIX}/lib\n" in pc
     assert f"includedir={STAGED_PREFIX}/include/pipeclamp\n" in pc and "@" not in pc and str(staged) not in pc
-    assert stat.S_IMODE((staged / p / "lib/libpipeclamp.so").stat().st_mode) == 0o755
+    assert stat.S_IMODE((staged / p / "lib" / SHARED).stat().st_mode) == 0o755
 
 
 def test_make_uninstall_removes_what_install_put(made, tmp_path):
     _run(["make", "install", "PREFIX=/usr", f"DESTDIR={tmp_path}"], cwd=made)
-    assert len(_tree(tmp_path)) == len(HEADERS) + 3
+    assert len(_tree(tmp_path)) == len(HEADERS) + 7  # 2 libraries, 2 links, pkg-config, 2 CMake files
     _run(["make", "uninstall", "PREFIX=/usr", f"DESTDIR={tmp_path}"], cwd=made)
     assert _tree(tmp_path) == set() and not (tmp_path / "usr/include/pipeclamp").exists()
 
@@ -451,3 +464,71 @@ def test_add_subdirectory_consumer_has_the_same_target(design, tmp_path):
     _cmake("--build", str(root / "build"), "-j2")
     _check_consumer_output(_run([str(root / "build" / "app")]), design)
     assert not (root / "build" / "pipeclamp" / "pipeclamp_example").exists()  # not the top project: no examples
+
+
+# ---- the shared library's SONAME, the project README's pkg-config line, make's CMake package (issue 19) ----
+def _dynamic(path: Path) -> str:
+    """The dynamic section of an ELF file, as binutils reads it."""
+    tool = shutil.which("readelf") or shutil.which("objdump")
+    if tool is None:
+        pytest.skip("no readelf or objdump")
+    return _run([tool, "-d" if tool.endswith("readelf") else "-p", str(path)])
+
+
+@pytest.mark.slow
+def test_the_shared_library_has_a_soname_and_the_usual_links(made):
+    assert re.search(rf"SONAME\W+(?:Library soname: \[)?{re.escape(SONAME)}\b", _dynamic(made / SHARED))
+    assert os.readlink(made / SONAME) == SHARED and os.readlink(made / "libpipeclamp.so") == SONAME
+
+
+def _project_readme_c_block() -> str:
+    section = (ROOT / "README.md").read_text().split("## C code for control code")[1].split("\n## ")[0]
+    return next(code for lang, code in _blocks(section) if lang == "sh")
+
+
+@needs_pkg_config
+@pytest.mark.slow
+def test_project_readme_pkg_config_line_builds_a_program_that_starts(prefix, design, tmp_path):
+    """The project README's line, verbatim, against `make install PREFIX=...`: the program starts with no
+    LD_LIBRARY_PATH (its rpath), records the SONAME, and without the rpath it would not start."""
+    sh = _project_readme_c_block()
+    assert "export PKG_CONFIG_PATH=/opt/pipeclamp/lib/pkgconfig" in sh and "make install PREFIX=/opt/pipeclamp" in sh
+    [line] = [c for c in _commands(sh) if c.startswith("cc ") and "pkg-config" in c]
+    (tmp_path / "app.c").write_text(C_SNIPPET)
+    env = {k: v for k, v in os.environ.items() if k != "LD_LIBRARY_PATH"}
+    env["PKG_CONFIG_PATH"] = str(prefix / "lib" / "pkgconfig")
+    p = subprocess.run(line, cwd=tmp_path, env=env, shell=True, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    run = subprocess.run([str(tmp_path / "app")], env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    _check_snippet_output(run.stdout, C_SNIPPET, design)
+    dynamic = _dynamic(tmp_path / "app")
+    assert re.search(rf"NEEDED\W+(?:Shared library: \[)?{re.escape(SONAME)}\b", dynamic), dynamic
+    # the same line without its rpath: what the README warns of
+    bare = line.replace(" -Wl,-rpath,$(pkg-config --variable=libdir pipeclamp)", "").replace("-o app", "-o bare")
+    assert "rpath" not in bare
+    subprocess.run(bare, cwd=tmp_path, env=env, shell=True, check=True, capture_output=True)
+    fail = subprocess.run([str(tmp_path / "bare")], env=env, capture_output=True, text=True)
+    assert fail.returncode != 0 and f"{SONAME}: cannot open shared object file" in fail.stderr
+
+
+@needs_cmake
+@pytest.mark.slow
+def test_find_package_consumer_against_make_install(prefix, design, tmp_path):
+    """`make install` installs the CMake package too: the README's consumer project, verbatim, finds it,
+    links the shared library (run with no LD_LIBRARY_PATH: CMake's rpath) and the static one."""
+    project = CMAKE_BLOCKS[0]
+    for target in ("pipeclamp::pipeclamp", "pipeclamp::pipeclamp_static"):
+        root = _consumer(tmp_path / target.split("::")[1], project.replace("pipeclamp::pipeclamp)", f"{target})"), design)
+        _cmake("-S", str(root), "-B", str(root / "build"), f"-DCMAKE_PREFIX_PATH={prefix}")
+        _cmake("--build", str(root / "build"))
+        env = {k: v for k, v in os.environ.items() if k != "LD_LIBRARY_PATH"}
+        out = subprocess.run([str(root / "build" / "app")], env=env, capture_output=True, text=True, check=True).stdout
+        _check_consumer_output(out, design)
+        assert (SONAME in _dynamic(root / "build" / "app")) == (target == "pipeclamp::pipeclamp")
+    for request, ok in ((pipeclamp.__version__, True), ("0.0", True), ("99", False), ("0.99", False)):
+        root = _consumer(tmp_path / f"v{request}", project.replace("find_package(pipeclamp CONFIG",
+                                                                    f"find_package(pipeclamp {request} CONFIG"), design)
+        p = subprocess.run(["cmake", "-S", str(root), "-B", str(root / "build"), f"-DCMAKE_PREFIX_PATH={prefix}"],
+                           capture_output=True, text=True)
+        assert (p.returncode == 0) == ok, (request, p.stderr)

@@ -33,6 +33,8 @@ set(PIPECLAMP_HEADERS pipeclamp.h pipeclamp_drive.h pipeclamp_sweep.h)
 add_library(pipeclamp_static STATIC ${PIPECLAMP_SOURCES})
 set_target_properties(pipeclamp_static PROPERTIES OUTPUT_NAME pipeclamp)
 add_library(pipeclamp SHARED ${PIPECLAMP_SOURCES})
+# libpipeclamp.so.0.1.0, its SONAME libpipeclamp.so.0, and the links libpipeclamp.so.0 and libpipeclamp.so
+set_target_properties(pipeclamp PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 # the names another project links to, the same after find_package(pipeclamp) and after add_subdirectory()
 add_library(pipeclamp::pipeclamp ALIAS pipeclamp)
 add_library(pipeclamp::pipeclamp_static ALIAS pipeclamp_static)
