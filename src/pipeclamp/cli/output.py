@@ -66,13 +66,14 @@ DEPRECATED = {
                   **{f"pipes[].static.{k}": v for k, v in SEA_STATE_STATIC.items()},
                   **{f"pipes[].dynamic.{k}": v for k, v in SEA_STATE_DYNAMIC.items()}},
     "optimize": {**OPTIMIZE, **{f"phases[].{k}": v for k, v in OPTIMIZE_PHASE.items()},
-                 **{f"contact.{k}": v for k, v in CONTACT.items()}, **{f"drive.{k}": v for k, v in OPTIMIZE_DRIVE.items()},
+                 **{f"contact.{k}": v for k, v in CONTACT.items() if k != "end_arm_speed_rad_s"},
+                 **{f"drive.{k}": v for k, v in OPTIMIZE_DRIVE.items()},
                  "limits.force_max": "limits.force_max_N", "limits.force_min": "limits.force_min_N",
                  "limits.speed_max": "limits.speed_max_m_per_s", "limits.speed_min": "limits.speed_min_m_per_s",
                  "limits.accel_max": "limits.accel_max_m_per_s2",
-                 **{f"(--sequence) {k}": v for k, v in SEQUENCE.items()}},
+                 "overlap": "overlap_s", "cycle_time": "cycle_time_s", "hands[].start": "start_s"},  # --sequence
     "simulate": {**{f"summary.{k}": v for k, v in SIMULATE_SUMMARY.items()},
-                 **{f"summary.contact.{k}": v for k, v in CONTACT.items()}},
+                 **{f"summary.contact.{k}": v for k, v in CONTACT.items() if k not in ("pipe_od", "s_contact")}},
     "hands": {f"hands[].{k}": v for k, v in HANDS.items()},
     "equations": {f"table1[].{k}": v for k, v in TABLE1.items()},
 }
