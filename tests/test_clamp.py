@@ -176,15 +176,16 @@ def test_cli_clamp_json(design):
     p = run("clamp", "master", "--pipe", "5in", "--json")
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
-    for k in ("hand", "pipe_od", "s_contact", "phi1_contact", "normal_forces", "clamp_force", "mechanical_advantage",
-              "transmission_angle", "hold_axial", "hold_torque"):
+    for k in ("hand", "pipe_od_m", "s_contact_m", "phi1_contact_rad", "normal_forces_N", "clamp_force_N",
+              "mechanical_advantage", "transmission_angle_deg", "grip_capacity_N", "grip_torque_capacity_N_m"):
         assert k in out
     c = design.hand("master").clamp("5in")
-    assert out["clamp_force"] == pytest.approx(c.clamp_force, rel=1e-15)
-    assert out["normal_forces"] == [list(n) for n in c.normal_forces] and len(out["normal_forces"]) == 2
-    assert out["pipe_od"] == 0.127 and out["transmission_angle"] == pytest.approx(math.degrees(c.contact.transmission_angle))
+    assert out["clamp_force_N"] == pytest.approx(c.clamp_force, rel=1e-15)
+    assert out["normal_forces_N"] == [list(n) for n in c.normal_forces] and len(out["normal_forces_N"]) == 2
+    interior = math.degrees(c.contact.transmission_angle)  # the JSON's is the acute angle
+    assert out["pipe_od_m"] == 0.127 and out["transmission_angle_deg"] == pytest.approx(min(interior, 180 - interior))
     f = json.loads(run("clamp", "adjusting", "--pipe", "0.1", "--force", "1000", "--friction", "--json").stdout)
-    assert f["force"] == 1000.0 and 0 < f["friction_reduction"] < 1 and f["pipe_weight"] is None
+    assert f["cylinder_force_N"] == 1000.0 and 0 < f["friction_reduction"] < 1 and f["pipe_weight_N"] is None
 
 
 def test_cli_clamp_text_and_chart(tmp_path):

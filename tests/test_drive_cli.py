@@ -55,7 +55,7 @@ def test_hands_reports_the_lowest_natural_frequency(design):
     rows = json.loads(p.stdout)["hands"]
     for r in rows:
         w, s = design.hand(r["hand"]).lowest_natural_frequency()
-        assert r["natural_frequency_min_rad_s"] == pytest.approx(w, rel=1e-12)
+        assert r["natural_frequency_min_rad_per_s"] == pytest.approx(w, rel=1e-12)
         assert r["natural_frequency_min_Hz"] == pytest.approx(w / (2 * 3.141592653589793), rel=1e-12)
     assert "omega_h min (Hz)" in _cli("hands").stdout
 

@@ -15,11 +15,11 @@ def test_cli_json():
     p = _cli("master", "--force-max", "20", "--force-min", "-20", "--json")
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
-    for k in ("status", "duration", "objective", "t", "s", "sdot", "sddot", "force", "solve_time", "limits", "violation",
+    for k in ("status", "duration_s", "objective", "t", "s", "sdot", "sddot", "force", "solve_time_s", "limits", "violation",
               "method", "phases", "notes", "time_base"):
         assert k in out, k
-    assert out["status"] == "optimal" and out["objective"] == out["duration"] and out["method"] == "reachability"
-    assert out["limits"]["force_max"] == {"value": 20.0, "unit": "N"}
+    assert out["status"] == "optimal" and out["objective"] == out["duration_s"] and out["method"] == "reachability"
+    assert out["limits"]["force_max_N"] == 20.0
 
 
 def test_cli_text_summary():
@@ -50,7 +50,7 @@ def test_cli_jerk():
     p = _cli("adjusting", "--objective", "jerk", "--duration", "2", "--json")
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
-    assert out["objective_name"] == "jerk" and out["duration"] == 2.0 and len(out["jerk"]) == len(out["t"]) - 1
+    assert out["objective_name"] == "jerk" and out["duration_s"] == 2.0 and len(out["jerk"]) == len(out["t"]) - 1
 
 
 def test_cli_mix():
@@ -65,7 +65,7 @@ def test_cli_sequence():
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
     assert [h["hand"] for h in out["hands"]] == ["positioning", "adjusting", "master"]
-    assert out["hands"][1]["start"] == pytest.approx(out["hands"][0]["duration"] - 0.05)
+    assert out["hands"][1]["start_s"] == pytest.approx(out["hands"][0]["duration_s"] - 0.05)
 
 
 def test_cli_bad_method():

@@ -88,7 +88,7 @@ def test_cli_sea_state():
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
     assert [r["pipe"] for r in out["pipes"]] == pipes.names()
-    assert all(r["min_margin"] > 0 and r["required_pressure"] > 0 for r in out["pipes"])
+    assert all(r["min_slip_margin"] > 0 and r["required_pressure_Pa"] > 0 for r in out["pipes"])
     p = run("sea-state", "--pipe", "5in", "--roll-deg", "10", "--roll-period", "12", "--heave-m", "1",
             "--heave-period", "9")
     assert p.returncode == 0 and "5in" in p.stdout and "heave 1 m, period 9 s" in p.stdout

@@ -146,9 +146,9 @@ def test_cli_export_design_then_eval_clamp_and_hands(tmp_path, design):
     m = next(h for h in hands["hands"] if h["hand"] == "master")
     assert _rel(cols["swing_deg"][5], m["swing_deg"]) < 1e-13
     clamp = json.loads(cli("clamp", "master", "--pipe", "5in", "--design", str(out), "--json"))
-    assert _rel(cols["clamp_force_N[5in]"][5], clamp["clamp_force"]) < REL
+    assert _rel(cols["clamp_force_N[5in]"][5], clamp["clamp_force_N"]) < REL
     opt = json.loads(cli("optimize", "master", "--design", str(out), "--json"))
-    assert _rel(cols["min_time_s"][5], opt["duration"]) < 1e-6
+    assert _rel(cols["min_time_s"][5], opt["duration_s"]) < 1e-6
     h = pipeclamp.load_design(out).hand("master")
     ends = [json.loads(cli("eval", "master", "--s", repr(s), "--design", str(out), "--json"))["phi1"] for s in h.stroke]
     assert _rel(cols["swing_deg"][5], abs(math.degrees(ends[1] - ends[0]))) < REL
