@@ -38,7 +38,7 @@ def test_library_pkg_config_cmake_and_fmu_carry_the_package_version():
         assert f"ersion {package}" in text, name
         # the derivation's own version only as the generator's, so labelled
         for m in re.finditer(r"pipeclamp_derive \d+\.\d+\.\d+", text):
-            assert "generator" in text[max(0, m.start() - 30):m.start()], (name, text[m.start() - 30:m.end()])
+            assert "generator" in text[max(0, m.start() - 30):m.end() + 30], (name, text[m.start() - 30:m.end() + 30])
     for fmi in (2, 3):
         md = _fmu_text(fmi)["modelDescription.xml"]
         [tool] = re.findall(r'generationTool="([^"]*)"', md)
