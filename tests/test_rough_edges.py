@@ -135,3 +135,71 @@ def test_fmu_documentation_shows_the_command_with_its_arguments():
         commands = [shlex.split(c) for c in _codes(page) if c.startswith("pipeclamp fmu")]
         assert commands == [["pipeclamp", "fmu", "master", "--fmi", str(fmi), "--kind", kind, "--drive", "force", *design]]
         assert not re.search(r"pipeclamp fmu\s*(?:</code>)?\s*[;)]", page)
+
+
+# ---- 2. the C library built where it is: its outputs ignored by git and tolerated by derive --------
+def _built_copy(tmp_path):
+    """generated/ copied, its C library built in place as its README says (make, and CMake's -B build)."""
+    import shutil
+    import subprocess
+
+    if shutil.which("make") is None or shutil.which("cc") is None:
+        import pytest
+
+        pytest.skip("no make or cc")
+    gen = tmp_path / "generated"
+    shutil.copytree(ROOT / "generated", gen, ignore=shutil.ignore_patterns("__pycache__"))
+    before = {p.relative_to(gen).as_posix() for p in gen.rglob("*") if p.is_symlink() or p.is_file()}
+    subprocess.run(["make", "-j2"], cwd=gen / "c", check=True, capture_output=True)
+    if shutil.which("cmake"):
+        subprocess.run(["cmake", "-S", ".", "-B", "build"], cwd=gen / "c", check=True, capture_output=True)
+    made = {p.relative_to(gen).as_posix() for p in gen.rglob("*") if p.is_symlink() or p.is_file()} - before
+    return gen, made
+
+
+def test_c_build_outputs_are_ignored_by_git_and_tolerated_by_derive(tmp_path):
+    import subprocess
+    import sys
+
+    from pipeclamp.outdir import C_BUILD_FILES, OutputFolder
+
+    gen, made = _built_copy(tmp_path)
+    top = {m.split("/")[1] for m in made}  # c/NAME or c/build/...
+    assert set(C_BUILD_FILES) <= top and len(top - {"build"}) == len(C_BUILD_FILES)
+    # git's own reading of .gitignore, for every file the builds made as if they were in generated/
+    names = sorted(f"generated/{m}" for m in made)
+    p = subprocess.run(["git", "check-ignore", "--no-index", "--stdin"], cwd=ROOT, input="\n".join(names),
+                       capture_output=True, text=True)
+    assert sorted(p.stdout.split()) == names
+    tracked = subprocess.run(["git", "ls-files", "generated/c"], cwd=ROOT, capture_output=True, text=True).stdout.split()
+    p = subprocess.run(["git", "check-ignore", "--no-index", "--stdin"], cwd=ROOT, input="\n".join(tracked),
+                       capture_output=True, text=True)
+    assert p.stdout.split() == []  # no source of the library ignored
+    # derive: the folder is accepted, and a derivation into it (not up to date: one file changed) succeeds
+    assert OutputFolder(gen).foreign() == []
+    (gen / "equations.md").write_text("changed\n")
+    d = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "derive", "--out", str(gen)], capture_output=True, text=True)
+    assert d.returncode == 0, d.stderr
+    assert (gen / "equations.md").read_text() == (ROOT / "generated" / "equations.md").read_text()
+    assert all((gen / m).exists() or (gen / m).is_symlink() for m in made)  # left alone
+
+
+def test_only_the_exact_build_outputs_beside_the_library_are_tolerated(tmp_path):
+    import os
+
+    from pipeclamp.outdir import C_SONAME, OutputFolder
+
+    gen, _ = _built_copy(tmp_path)
+    c = gen / "c"
+    planted = {"c/app.o": b"x", "c/notes.txt": b"x", "c/example.txt": b"x", "example": b"x", "pipeclamp.o": b"x"}
+    for rel, data in planted.items():
+        (gen / rel).write_bytes(data)
+    os.symlink("/etc/passwd", c / "libpipeclamp.a.bak")
+    (c / "libpipeclamp.so").unlink()
+    os.symlink("/etc/passwd", c / "libpipeclamp.so")  # a build output's name, but not the Makefile's link
+    (c / "example_drive").unlink()
+    os.mkdir(c / "example_drive")  # a folder where the Makefile writes a file
+    (c / "example_drive" / "x").write_bytes(b"x")
+    foreign = OutputFolder(gen, force=True).foreign()
+    assert set(foreign) == {*planted, "c/libpipeclamp.a.bak", "c/libpipeclamp.so", "c/example_drive/x"}, foreign
+    assert os.readlink(c / C_SONAME).startswith("libpipeclamp.so.")

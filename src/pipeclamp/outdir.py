@@ -9,6 +9,13 @@ renamed into place, so an interrupted run leaves either the old file or the new 
 link planted in the folder is never followed (it is refused, or with ``force`` replaced as a link,
 its target untouched).
 
+Beside a C library pipeclamp wrote (a folder of its files holding that library's ``Makefile`` and
+``pipeclamp.h``: ``generated/c/``, a ``codegen --out`` folder), what that library's own builds leave
+there is not foreign either: exactly the names of :data:`C_BUILD_FILES` (its Makefile's objects,
+libraries and examples, the shared library's two links as its Makefile makes them) and the folder
+:data:`C_BUILD_FOLDERS` (the CMake build tree its README names). They are never read; a build of
+pipeclamp's (``codegen --build``) may replace them as ``make`` would. Any other file is foreign.
+
 Single files (``--plot``, ``--csv``) are written the same way by :func:`write_file`.
 """
 
@@ -20,6 +27,7 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path, PurePosixPath
 
+from . import __version__
 from .errors import InputError, shown, shown_path
 
 OWNED = ".pipeclamp-owned.json"
@@ -29,6 +37,19 @@ os.umask(_UMASK)
 FILE_MODE = 0o666 & ~_UMASK
 #: Entries of a folder that are nobody's files (Python's byte-code caches).
 TRANSIENT = ("__pycache__",)
+#: The shared library of the generated C library: its file and its SONAME (``derive/templates/Makefile.j2``).
+C_SHARED = f"libpipeclamp.so.{__version__}"
+C_SONAME = f"libpipeclamp.so.{__version__.split('.')[0]}"
+#: What ``make`` leaves in a generated C library's folder, by exact name: the objects of its sources,
+#: the static and shared libraries, the examples. Tolerated there (see the module docstring).
+C_BUILD_FILES = ("pipeclamp.o", "pipeclamp_planner.o", "pipeclamp_drive.o", "pipeclamp_sweep.o", "pipeclamp_kernels.o",
+                 "pipeclamp_kernels_hands.o", "libpipeclamp.a", C_SHARED, C_SONAME, "libpipeclamp.so", "example",
+                 "example_drive")
+#: The links among them, as the Makefile makes them (name -> the relative target): tolerated as links only so.
+C_BUILD_LINKS = {C_SONAME: C_SHARED, "libpipeclamp.so": C_SONAME}
+#: Folders a generated C library's own build makes in its folder: the CMake build tree of its README
+#: (``cmake -S . -B build``). Tolerated there as a whole, never entered.
+C_BUILD_FOLDERS = ("build",)
 
 
 def _atomic_write(path: Path, data: bytes, mode: int = FILE_MODE, sync: bool = False) -> None:
@@ -145,9 +166,27 @@ class OutputFolder:
         files = data.get("files") if isinstance(data, dict) else None
         return {f for f in files if isinstance(f, str)} if isinstance(files, list) else set()
 
+    def _c_library_folders(self) -> set[Path]:
+        """The folders (relative) holding a C library this folder's files include (its Makefile and header)."""
+        owned = self.owned | self.written
+        return {Path(PurePosixPath(f).parent) for f in owned
+                if PurePosixPath(f).name == "Makefile" and str(PurePosixPath(f).parent / "pipeclamp.h").removeprefix("./") in owned}
+
+    def build_output(self, rel: str) -> bool:
+        """Whether ``rel`` is one of the C library's own build outputs beside a library of this folder
+        (:data:`C_BUILD_FILES`: a regular file, or one of :data:`C_BUILD_LINKS` linking as the Makefile does)."""
+        p = PurePosixPath(rel)
+        if p.name not in C_BUILD_FILES or Path(p.parent) not in self._c_library_folders():
+            return False
+        full = self.path / rel
+        if full.is_symlink():
+            return C_BUILD_LINKS.get(p.name) == os.readlink(full)
+        return full.is_file() or not full.exists()
+
     def foreign(self) -> list[str]:
-        """Paths (relative, POSIX) in the folder that it does not own."""
+        """Paths (relative, POSIX) in the folder that it does not own (the C library's build outputs aside)."""
         out = []
+        c_folders = self._c_library_folders()
         for dirpath, dirnames, filenames in os.walk(self.path):
             rel_dir = Path(dirpath).relative_to(self.path)
             dirnames[:] = [d for d in dirnames if d not in TRANSIENT]
@@ -155,12 +194,14 @@ class OutputFolder:
                 if os.path.islink(os.path.join(dirpath, d)):
                     out.append((rel_dir / d).as_posix())
                     dirnames.remove(d)
+                elif d in C_BUILD_FOLDERS and rel_dir in c_folders:
+                    dirnames.remove(d)  # the CMake build tree: CMake's, never entered
             for f in filenames:
                 rel = (rel_dir / f).as_posix()
                 if rel == OWNED and rel_dir == Path("."):
                     continue
                 full = os.path.join(dirpath, f)
-                if rel not in self.owned or os.path.islink(full):
+                if (rel not in self.owned or os.path.islink(full)) and not (rel not in self.owned and self.build_output(rel)):
                     out.append(rel)
         return sorted(out)
 
@@ -182,7 +223,9 @@ class OutputFolder:
         an error, also with ``force``."""
         target = self._target(rel)
         owned = rel in self.owned or rel in self.written
-        if (target.exists() or target.is_symlink()) and not owned:
+        if not owned and target.is_symlink() and self.build_output(rel):
+            target.unlink()  # a link the library's Makefile made: replaced by the file, its target untouched
+        if (target.exists() or target.is_symlink()) and not owned and not self.build_output(rel):
             raise InputError(f"{self.option} {shown_path(self.path)}: will not overwrite {shown(rel)}, which pipeclamp did not write")
         self.written.add(rel)
         if target.is_symlink():
@@ -200,7 +243,8 @@ class OutputFolder:
         """The path of a file some other program will write (a compiler's output), owned from now on;
         refused like :meth:`write` if a file pipeclamp did not write is there."""
         target = self._target(rel)
-        if (target.exists() or target.is_symlink()) and rel not in self.owned and rel not in self.written:
+        ours = rel in self.owned or rel in self.written or self.build_output(rel)
+        if (target.exists() or target.is_symlink()) and not ours:
             raise InputError(f"{self.option} {shown_path(self.path)}: will not overwrite {shown(rel)}, which pipeclamp did not write")
         if target.is_symlink():
             target.unlink()  # a link in a file of ours: remove the link, never write through it
