@@ -6,7 +6,8 @@ language, which escapes everything it is given:
 
 * :func:`c_comment` (inside ``/* ... */``), :func:`c_string` (inside ``"..."``);
 * :func:`make_comment` (a Makefile ``#`` comment), :func:`cmake_comment` (a CMake ``#`` comment);
-* :func:`markdown` (Markdown text, HTML included);
+* :func:`markdown` (Markdown text, HTML included); :func:`markdown_code` (a Markdown code span); and for
+  the project's own text, never design text, :func:`markdown_text` (plain where nothing needs escaping);
 * :func:`xml_text` (XML character data and attribute values).
 
 JSON is written by :func:`json.dumps`, which escapes by itself.
@@ -102,28 +103,97 @@ _MD_ENTITY = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;"}
 _MD_BLOCK_START = re.compile(r"[ \t]*(?:[#+=-]|\d+[.)])")
 
 
-def markdown(text) -> Written:
-    """Text for Markdown, inline: every character that Markdown or HTML gives a meaning where it
-    stands escaped (``*``, ``_``, backquotes, brackets, braces, ``|``, ``~``, ``$``; markup as
-    entities), a heading or list marker at the start escaped too, control characters written as
-    ``<U+XXXX>`` (escaped). Other punctuation (``( ) . - :``) stays as it is, inert mid-line."""
-    s = str(text)
-    out = []
+def _inert(s: str, i: int) -> bool:
+    """Whether the ``_`` or ``*`` at ``s[i]`` can never open or close emphasis where it stands (CommonMark's
+    flanking rules): between two spaces, or an ``_`` between two letters or digits (intraword)."""
+    before = s[i - 1] if i > 0 else ""
+    after = s[i + 1] if i + 1 < len(s) else ""
+    if before.isspace() and after.isspace():
+        return True
+    return s[i] == "_" and before.isalnum() and after.isalnum()
+
+
+def _md_char(s: str, i: int) -> str:
+    """The character ``s[i]`` as :func:`markdown` writes it (past a leading block marker)."""
+    ch = s[i]
+    if ch in "<>" or (ch == "&" and re.match(r"&[A-Za-z0-9#]", s[i:])):
+        return _MD_ENTITY[ch]
+    if ch in "_*" and _inert(s, i):
+        return ch
+    if ch in _MD_SPECIAL:
+        return "\\" + ch
+    return ch if ch.isprintable() else f"&lt;U+{ord(ch):04X}&gt;"
+
+
+def _md_lead(s: str) -> tuple[str, int]:
+    """A heading or list marker that ``s`` starts with, escaped (``# x``, ``- x``, ``1. x`` would open a
+    block: its last character escaped), and where the rest starts."""
     lead = _MD_BLOCK_START.match(s)
-    if lead:  # "# x", "- x", "1. x" would open a block: escape the marker's last character
-        k = lead.end()
-        out.append(s[:k - 1] + "\\" + s[k - 1])
-        s = s[k:]
-    for ch in s:
-        if ch in _MD_ENTITY:
-            out.append(_MD_ENTITY[ch])
-        elif ch in _MD_SPECIAL:
-            out.append("\\" + ch)
-        elif ch.isprintable():
-            out.append(ch)
-        else:
-            out.append(f"&lt;U+{ord(ch):04X}&gt;")
+    if not lead:
+        return "", 0
+    k = lead.end()
+    return s[:k - 1] + "\\" + s[k - 1], k
+
+
+def markdown(text) -> Written:
+    """Text for Markdown, inline, safe for any text (design text included): every character that
+    Markdown or HTML gives a meaning where it stands escaped (backquotes, brackets, braces, ``|``,
+    ``~``, ``$``, backslashes; ``*`` and ``_`` unless they are inert where they stand, such as the
+    ``_`` inside ``phi1_ref``; ``<``, ``>`` and an ``&`` that could start an entity as entities), a
+    heading or list marker at the start escaped too, control characters written as ``<U+XXXX>``
+    (escaped). The rest stays as it is (``( ) . - : "``: inert, with no markup possible)."""
+    s = str(text)
+    lead, start = _md_lead(s)
+    return Written(lead + "".join(_md_char(s, i) for i in range(start, len(s))))
+
+
+def markdown_code(text) -> Written:
+    """A Markdown code span holding ``text`` as it is, delimiters included: inside one nothing is markup
+    (HTML neither), so nothing is escaped but ``|`` (GitHub's tables split cells at it even there);
+    the delimiter is a run of backquotes longer than any inside, padded with a space where the text
+    starts or ends with a backquote; control characters and line ends as ``<U+XXXX>``."""
+    s = "".join(ch if ch.isprintable() else f"<U+{ord(ch):04X}>" for ch in str(text)).replace("|", "\\|")
+    fence = "`" * (max((len(r) for r in re.findall(r"`+", s)), default=0) + 1)
+    pad = " " if s.startswith("`") or s.endswith("`") else ""
+    return Written(f"{fence}{pad}{s}{pad}{fence}")
+
+
+#: A name the project's text writes as code: an identifier with an underscore or a ``<placeholder>``
+#: (``pipeclamp_<hand>_min_time``, ``PIPECLAMP_<HAND>_S_MIN``, ``force_max``).
+_MD_CODE_NAME = re.compile(r"(?<![\w<>])(?=[\w<>]*[_<])(?:[A-Za-z]\w*|<[A-Za-z]+>)(?:\w|<[A-Za-z]+>)*(?![\w<>])")
+
+
+def markdown_text(text) -> Written:
+    """The project's own text (never design text: that is refused) for Markdown, written as plain as
+    Markdown lets it be read in a terminal: names with an underscore or a ``<placeholder>`` as code
+    spans (:func:`markdown_code`); kept as they are, where they cannot be markup: a ``<`` that starts
+    no tag, comment or autolink (``u < 0``), a ``>`` past the start (``> 0``), brackets when no
+    ``](``, ``][`` or ``]:`` could make a link of them, a ``*`` that is the text's only one (emphasis
+    needs two: ``N*m``), a ``-`` or ``+`` past the start. For a whole table cell or line (a cell is an
+    inline context of its own). Anything else as :func:`markdown` writes it."""
+    if isinstance(text, DesignText):
+        raise UnescapedText(f"design text {text[:40]!r} given to markdown_text: use markdown")
+    s = str(text)
+    links = re.search(r"\][(\[:]", s) is not None
+    single_star = s.count("*") == 1
+    lead, i = _md_lead(s)
+    out = [lead]
+    for m in _MD_CODE_NAME.finditer(s, i):
+        out += [_md_plain(s, k, links, single_star) for k in range(i, m.start())]
+        out.append(markdown_code(m.group()))
+        i = m.end()
+    out += [_md_plain(s, k, links, single_star) for k in range(i, len(s))]
     return Written("".join(out))
+
+
+def _md_plain(s: str, i: int, links: bool, single_star: bool) -> str:
+    """The character ``s[i]`` of the project's text outside its code spans (see :func:`markdown_text`)."""
+    ch = s[i]
+    nxt = s[i + 1] if i + 1 < len(s) else ""
+    if (ch == "<" and not re.match(r"[A-Za-z/!?]", nxt)) or (ch == ">" and i > 0) or (ch in "[]" and not links) \
+            or (ch == "*" and single_star):
+        return ch
+    return _md_char(s, i)
 
 
 _XML_ENTITY = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&apos;"}
@@ -186,7 +256,7 @@ def rendered(text) -> Written:
 
 WRITERS = {
     "c_comment": c_comment, "c_string": c_string, "make_comment": make_comment, "cmake_comment": cmake_comment,
-    "markdown": markdown, "xml_text": xml_text, "c_identifier": c_identifier, "c_expression": c_expression,
+    "markdown": markdown, "markdown_code": markdown_code, "markdown_text": markdown_text, "xml_text": xml_text, "c_identifier": c_identifier, "c_expression": c_expression,
     "rendered": rendered, "c_double": c_double,
 }
 

@@ -203,3 +203,75 @@ def test_only_the_exact_build_outputs_beside_the_library_are_tolerated(tmp_path)
     foreign = OutputFolder(gen, force=True).foreign()
     assert set(foreign) == {*planted, "c/libpipeclamp.a.bak", "c/libpipeclamp.so", "c/example_drive/x"}, foreign
     assert os.readlink(c / C_SONAME).startswith("libpipeclamp.so.")
+
+
+# ---- 3. the C README reads as plain text in a terminal -----------------------------------------------
+def _rows(readme: str) -> list[list[str]]:
+    """The cells of every table row of a Markdown text."""
+    return [line[2:-2].split(" | ") for line in readme.splitlines() if line.startswith("| ") and line.endswith(" |")]
+
+
+def _outside_code(cell: str) -> str:
+    return re.sub(r"(`+)(.+?)\1", " ", cell)
+
+
+def test_c_readme_writes_the_project_s_text_as_it_reads():
+    from pipeclamp.state import FIELDS
+    from pipeclamp_derive.codegen import STATUS_CODES
+    from pipeclamp_derive.drive_io import INPUTS, STATES
+
+    readme = (GENERATED_C / "README.md").read_text()
+    expected = {f"`{n}`": m for n, _, m, _ in STATUS_CODES}
+    expected.update({f"`PIPECLAMP_DRIVE_X_{n.upper()}`": m for n, _, m in STATES})
+    expected.update({f"`PIPECLAMP_DRIVE_IN_{n.upper()}`": m for n, _, m in INPUTS})
+    expected.update({f"`PIPECLAMP_OUT_{n.upper()}`": FIELDS[n][1] for n in FIELDS})
+    expected.update({f"`{n}`": FIELDS[n][1] for n in ("s", "sdot", "sddot")})
+    got = {}
+    for cells in _rows(readme):
+        if re.fullmatch(r"`PIPECLAMP_(?:OK|E_\w+)`", cells[0]):
+            got[cells[0]] = cells[2]  # code, value, meaning, header
+        elif len(cells) >= 4 and re.fullmatch(r"`PIPECLAMP_(?:DRIVE_X|DRIVE_IN|OUT)_\w+`", cells[1]):
+            got[cells[1]] = cells[-1]
+        elif len(cells) == 3 and cells[0] in ("`s`", "`sdot`", "`sddot`"):
+            got[cells[0]] = cells[2]
+    expected = {k: v for k, v in expected.items() if k in got}
+    assert len(expected) == len(got) >= 9 + 7 + 2 + 10 + 3, sorted(set(got) - set(expected))
+    assert "`PIPECLAMP_E_STROKE`" in got and "`PIPECLAMP_DRIVE_IN_MOMENT`" in got and "`PIPECLAMP_OUT_FORCE`" in got
+    for key, text in expected.items():
+        cell = got[key]
+        assert cell.replace("`", "") == text, (key, cell)  # what a terminal shows is the text, code quoted
+        plain = _outside_code(cell)
+        assert not re.search(r"<[A-Za-z/!?]", plain), (key, cell)  # no HTML: placeholders are in code spans
+        assert not re.search(r"(?<![A-Za-z0-9])_|_(?![A-Za-z0-9])", plain), (key, cell)  # only intraword _
+        assert plain.count("*") <= 1, (key, cell)  # no emphasis: it needs two
+        assert "\\" not in cell and "&" not in cell, (key, cell)
+    assert "`pipeclamp_<hand>_min_time`" in got["`PIPECLAMP_E_INFEASIBLE`"]
+    # and nowhere else an escape the text does not need (the design's name, design text, aside)
+    design_line = next(line for line in readme.splitlines() if "digest `" in line and "&lt;" in line)
+    rest = readme.replace(design_line, "")
+    for escape in ("\\_", "\\*", "&lt;", "&gt;", "\\|", "\\[", "\\]", "&amp;"):
+        assert escape not in rest, escape
+
+
+def test_markdown_writers():
+    import pytest
+
+    from pipeclamp_derive.writers import DesignText, UnescapedText, markdown, markdown_code, markdown_text
+
+    with pytest.raises(UnescapedText):
+        markdown_text(DesignText("<img src=x>"))
+    # design text: still escaped wherever it could be markup, plain where it cannot
+    assert markdown("<img src=x> [a](b) _x_ *y* a_b c * d") == "&lt;img src=x&gt; \\[a\\](b) \\_x\\_ \\*y\\* a_b c * d"
+    assert markdown("- item") == "\\- item" and markdown("a &amp; b & c") == "a &amp;amp; b & c"
+    # a code span holds the text as CommonMark reads it back: the fence, then one space each side stripped if padded
+    for text in ("a`b", "``", "x|y", "pipeclamp_<hand>_min_time", "<img src=x>"):
+        span = markdown_code(text)
+        fence = re.match(r"`+", span).group()
+        inner = span[len(fence):-len(fence)]
+        assert "`" * len(fence) not in inner and span.endswith(fence)
+        if inner.startswith(" ") and inner.endswith(" ") and inner.strip():
+            inner = inner[1:-1]
+        assert inner.replace("\\|", "|") == text
+    assert markdown_text("a limit (pipeclamp_<hand>_min_time), u < 0, > 0, [-1, 1], N*m") == \
+        "a limit (`pipeclamp_<hand>_min_time`), u < 0, > 0, [-1, 1], N*m"
+    assert markdown_text("see [a](b), a*b*c, > x") == "see \\[a\\](b), a\\*b\\*c, > x"
