@@ -28,7 +28,7 @@ from typing import Mapping
 
 from ..design import (_CYLINDER_DRIVE, _MECHANICS, _PIN_KEYS, _TABLE1_KEYS, _VALVE_KEYS, RANGES, Design,
                       parse_design, write_toml)
-from ..errors import InputError, shown
+from ..errors import InputError, PipeclampError, shown
 
 #: Units of the column names: a design unit -> its token in a column name (``l1_m``, ``J1_kg_m2``).
 UNIT_TOKENS = {
@@ -150,6 +150,35 @@ def field_named(fields: Mapping[str, Field], name: str, option: str = "--vary") 
 # --------------------------------------------------------------------------------------
 # One row as a design
 # --------------------------------------------------------------------------------------
+#: How near (deg, m) a row's start angles and pipe centre must be to those the hand's own forms give
+#: (``branch``, ``pipe_distance``) to be taken for them: the study solves them the same way.
+_SAME_ANGLE_DEG, _SAME_POSITION_M = 1e-7, 1e-10
+
+
+def _in_the_hands_forms(design: Design, hand_name: str, changes: dict) -> Design | None:
+    """The row's design with the start angles and pipe centre left to the hand's ``branch`` and
+    ``pipe_distance`` (where it gives them), if that design has the row's values; else None."""
+    hand = design.hand(hand_name)
+    drop = set()
+    if not hand.start_given:
+        drop |= {"p1_start", "p2_start"} & set(changes)
+    if not hand.center_given and "pipe_center" in changes:
+        drop.add("pipe_center")
+    if not drop:
+        return None
+    try:
+        trial = design.with_hand(hand_name, **{k: v for k, v in changes.items() if k not in drop})
+    except PipeclampError:
+        return None
+    h = trial.hand(hand_name)
+    if "p1_start" in drop and abs(h.p1_start_deg - changes["p1_start"]) > _SAME_ANGLE_DEG:
+        return None
+    if "p2_start" in drop and abs(h.p2_start_deg - changes["p2_start"]) > _SAME_ANGLE_DEG:
+        return None
+    if "pipe_center" in drop and (h.pipe_center is None or max(
+            abs(a - b) for a, b in zip(h.pipe_center, changes["pipe_center"])) > _SAME_POSITION_M):
+        return None
+    return trial
 def changes_of(fields: Mapping[str, Field], values: Mapping[str, float]) -> tuple[dict, dict]:
     """(``with_hand`` changes of the hand's table, changes of the design's sections) for field values."""
     hand: dict = {}
@@ -184,12 +213,16 @@ def row_design(design: Design, hand_name: str, fields: Mapping[str, Field], valu
     and of its sections changed, validated as a design file is (DesignError, one line, otherwise).
 
     ``values`` should hold the row's start angles and pipe centre (the study computes them, see the
-    module docstring); without them ``with_hand`` solves the start angles again itself.
+    module docstring); without them ``with_hand`` solves the start angles again itself. A hand given
+    by ``branch`` or ``pipe_distance`` keeps that form where the row's values are the ones it gives
+    (a design file written from the row then survives an edit of its geometry, as the base design's).
     """
     hand_changes, design_changes = changes_of(fields, values)
     if "claw" in hand_changes:
         hand_changes["claw"] = {**design.hand(hand_name).claw.to_table(), **hand_changes["claw"]}
-    out = design.with_hand(hand_name, **hand_changes) if hand_changes else design
+    out = _in_the_hands_forms(design, hand_name, hand_changes)
+    if out is None:
+        out = design.with_hand(hand_name, **hand_changes) if hand_changes else design
     if design_changes:
         data = tomllib.loads(out.to_toml())
         for section, entries in design_changes.items():
