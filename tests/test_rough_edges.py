@@ -275,3 +275,41 @@ def test_markdown_writers():
     assert markdown_text("a limit (pipeclamp_<hand>_min_time), u < 0, > 0, [-1, 1], N*m") == \
         "a limit (`pipeclamp_<hand>_min_time`), u < 0, > 0, [-1, 1], N*m"
     assert markdown_text("see [a](b), a*b*c, > x") == "see \\[a\\](b), a\\*b\\*c, > x"
+
+
+# ---- 4. the README reads a results CSV with what is installed -------------------------------------------
+def test_readme_reads_a_results_csv_with_pyarrow_and_csv(tmp_path):
+    import csv  # noqa: F401  (the README's expression uses it)
+    import importlib.util
+
+    import numpy as np
+    import pyarrow
+    import pyarrow.csv
+
+    from pipeclamp.study import results
+    from pipeclamp.study.sweep import plan, sweep
+
+    readme = (ROOT / "README.md").read_text()
+    assert "pandas" not in readme
+    exprs = re.findall(r"`((?:pyarrow\.csv\.read_csv|list\(csv\.DictReader)\(.*?\)\)?)`", readme.replace("\n", " "))
+    assert len(exprs) == 2, exprs
+    p = plan(pipeclamp.load_design(), "master", ["l1=0.10:0.14:3", "l2=0.18:0.22:2"], metrics=["swing"])
+    cols = sweep(p)
+    path = str(tmp_path / "r.csv")
+    results.write(cols, path, {"note": "a study", "units": {}})
+    back, meta = results.read(path)
+    assert meta["note"] == "a study"
+    for expr in exprs:
+        module = expr.split(".")[0].split("(")[-1]
+        assert importlib.util.find_spec(module) is not None, module  # installed: the standard library, pyarrow
+        table = eval(expr, {"pyarrow": pyarrow, "csv": csv, "path": path})
+        if isinstance(table, list):
+            assert len(table) == len(back["row"]) and list(table[0]) == list(back)
+            got = {k: np.array([float(r[k]) if r[k] not in ("", "True", "False") else r[k] == "True" for r in table])
+                   for k in ("row", "swing_deg")}
+        else:
+            assert table.column_names == list(back)
+            got = {k: table.column(k).to_numpy() for k in ("row", "swing_deg")}
+        for k in ("row", "swing_deg"):
+            np.testing.assert_array_equal(np.asarray(got[k], float), np.asarray(back[k], float))
+        np.testing.assert_array_equal(np.asarray(got["swing_deg"], float), np.asarray(cols["swing_deg"], float))

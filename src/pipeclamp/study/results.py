@@ -7,7 +7,9 @@ each row (start angles, pipe centre), ``assembles`` and ``reason``, the metrics,
 never NaN.
 
 The metadata (Parquet: the schema's ``pipeclamp`` entry; CSV: the first line, ``# pipeclamp: ``
-and one line of JSON, which ``pandas.read_csv(..., comment="#")`` skips) records the design
+and one line of JSON, which :func:`read` takes back and ``pyarrow.csv.read_csv(path,
+pyarrow.csv.ReadOptions(skip_rows=1))`` or ``csv.DictReader`` over the lines that do not start with ``#``
+skip) records the design
 file's text and name, the hand, the sweep's arguments, the samples' description, the units and
 the versions of pipeclamp, numpy and scipy: running ``pipeclamp sweep`` again with those
 arguments on that design gives the same rows.
