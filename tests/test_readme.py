@@ -3,6 +3,7 @@
 import io
 import re
 import shlex
+import shutil
 from contextlib import redirect_stderr, redirect_stdout
 
 import pytest
@@ -59,7 +60,7 @@ def test_readme_command_runs(command, tmp_path, monkeypatch):
     from pipeclamp.cli import main
 
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "u.csv").write_text("t,u\n0,0\n0.05,0.6\n0.4,0.6\n0.45,-0.4\n0.8,-0.4\n")
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")  # as from the repository's root: the files it ships
     for cmd in [*PREREQUISITES[command], command]:
         out, err = io.StringIO(), io.StringIO()
         with redirect_stdout(out), redirect_stderr(err):

@@ -313,3 +313,25 @@ def test_readme_reads_a_results_csv_with_pyarrow_and_csv(tmp_path):
         for k in ("row", "swing_deg"):
             np.testing.assert_array_equal(np.asarray(got[k], float), np.asarray(back[k], float))
         np.testing.assert_array_equal(np.asarray(got["swing_deg"], float), np.asarray(cols["swing_deg"], float))
+
+
+# ---- 7. every file the README's commands read ships with the repository -----------------------------
+def test_readme_commands_read_only_files_the_repository_ships():
+    import csv
+    import shlex
+
+    readme = (ROOT / "README.md").read_text()
+    inputs = []
+    for block in re.findall(r"```(?:sh|bash)\n(.*?)```", readme, re.S):
+        for line in block.splitlines():
+            words = shlex.split(line.split("#")[0]) if line.startswith("pipeclamp ") else []
+            inputs += [b for a, b in zip(words, words[1:])
+                       if a in ("--valve-csv", "--force-csv", "--motion-csv", "--design", "--track") and "." in b]
+    assert "examples/valve_command.csv" in inputs
+    for path in inputs:
+        assert (ROOT / path).is_file(), path
+    with open(ROOT / "examples" / "valve_command.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    t, u = [float(r["t"]) for r in rows], [float(r["u"]) for r in rows]
+    assert list(rows[0]) == ["t", "u"] and t == sorted(set(t)) and all(-1 <= x <= 1 for x in u)
+    assert max(u) > 0 > min(u)  # extends, then retracts: the drive both ways
