@@ -24,7 +24,7 @@ def test_sweep_writes_parquet_and_csv_and_pareto_reads_them(tmp_path):
         p = run(*SMALL, "--metric", "swing", "--metric", "natural_frequency", "--constraint", "swing >= 20",
                 "--out", str(out), "--json")
         assert p.returncode == 0, p.stderr
-        assert p.stderr == ""  # no progress bar when stderr is not a terminal
+        assert p.stderr == f"wrote {out}\n"  # no progress bar when stderr is not a terminal; the file named (--json)
         s = json.loads(p.stdout)
         assert s["rows"] == 12 and s["assembled"] == 12 and s["feasible"] <= 12
         q = run("pareto", str(out), "--minimize", "swing", "--maximize", "natural_frequency", "--json",
