@@ -112,6 +112,21 @@ def test_json_matches_its_schema(capsys, command, argv):
     assert_units_in_keys(out)
 
 
+@pytest.mark.parametrize("command,argv,status", [
+    ("optimize", ["optimize", "adjusting", "--force-max", 20, "--force-min", -20, "--moment", 1], 3),
+    ("simulate", ["simulate", "adjusting", "--pipe", "5in", "--end-arm-speed", 0.001], 3),
+    ("simulate", ["simulate", "master", "--drive", "valve", "--valve", -0.5, "--model", "multibody", "--duration", 0.2], 0),
+], ids=["optimize infeasible", "simulate too fast", "simulate valve multibody"])
+def test_json_of_other_outcomes_matches_its_schema(capsys, command, argv, status):
+    """What a command prints with --json where the design cannot do what was asked (status 3: the
+    JSON on standard output, the one line on standard error), and rarer combinations."""
+    code = main([*map(str, argv), "--json"])
+    cap = capsys.readouterr()
+    assert code == status, cap.err
+    assert cap.err.count("\n") == (status != 0)
+    check(command, json.loads(cap.out))
+
+
 @pytest.mark.slow
 def test_json_of_the_hydraulic_optimum_matches_its_schema(capsys):
     out, _ = run_json(capsys, "optimize", "master", "--model", "hydraulic", "--pressure-max", 1.6e7)
@@ -259,16 +274,29 @@ def test_text_gives_forces_in_kN_and_pressures_in_MPa(capsys):
 
 
 def test_every_file_written_is_named_on_one_line(capsys, tmp_path):
+    csv = tmp_path / "m.csv"
+    assert main(["simulate", "master", "--csv", str(csv)]) == 0
+    assert capsys.readouterr().out.splitlines()[0] == f"wrote {csv}"
+    assert main(["simulate", "master", "--csv", str(csv), "--json"]) == 0
+    cap = capsys.readouterr()
+    json.loads(cap.out)  # standard output: the JSON alone
+    assert cap.err == f"wrote {csv}\n"
+    assert main(["simulate", "master", "--csv", str(csv), "--quiet"]) == 0
+    assert "wrote" not in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_figures_written_are_named_too(capsys, tmp_path):
     chart = tmp_path / "clamp.png"
     assert main(["clamp", "--chart", str(chart)]) == 0
     assert capsys.readouterr().out.splitlines() == [f"wrote {chart}"] and chart.stat().st_size > 0
     assert main(["clamp", "--chart", str(chart), "--quiet"]) == 0
     assert capsys.readouterr().out == ""
-    plot, csv = tmp_path / "m.png", tmp_path / "m.csv"
-    assert main(["simulate", "master", "--plot", str(plot), "--csv", str(csv), "--json"]) == 0
+    plot = tmp_path / "h.png"
+    assert main(["hands", "--plot", str(plot), "--json"]) == 0
     cap = capsys.readouterr()
-    json.loads(cap.out)  # standard output: the JSON alone
-    assert cap.err.splitlines() == [f"wrote {csv}", f"wrote {plot}"]
+    check("hands", json.loads(cap.out))
+    assert cap.err == f"wrote {plot}\n"
 
 
 def test_bad_input_is_one_line_with_status_2(capsys, tmp_path):
