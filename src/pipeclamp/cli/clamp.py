@@ -30,8 +30,9 @@ def add_parser(sub) -> None:
     c.add_argument("--safety-factor", type=float, default=2.0, metavar="X",
                    help="holding safety factor for the pressure it needs (default 2)")
     figure_arg(c, "the clamping force and contact stroke against pipe size for the hands", "--chart")
-    c.add_argument("--json", action="store_true", help="print one JSON object (SI units; phi1 in rad, angles named _deg "
-                                                      "or transmission_angle in deg)")
+    c.add_argument("--json", action="store_true",
+                   help="print one JSON object (SI units, each number's key ending in its unit: clamp_force_N, "
+                        "pressure_Pa, transmission_angle_deg, ...; schema pipeclamp/schemas/clamp.schema.json)")
     design_arg(c)
 
 
