@@ -335,3 +335,51 @@ def test_readme_commands_read_only_files_the_repository_ships():
     t, u = [float(r["t"]) for r in rows], [float(r["u"]) for r in rows]
     assert list(rows[0]) == ["t", "u"] and t == sorted(set(t)) and all(-1 <= x <= 1 for x in u)
     assert max(u) > 0 > min(u)  # extends, then retracts: the drive both ways
+
+
+# ---- 5. numbers written as the shortest text that reads back to the same double --------------------------
+def test_grid_values_are_the_nearest_doubles_to_the_decimal_grid():
+    from fractions import Fraction
+
+    import numpy as np
+
+    from pipeclamp.study.space import grid_values
+
+    for lo, hi, n in ((0.10, 0.14, 21), (0.18, 0.22, 21), (0.04, 0.08, 11), (2e5, 4e5, 9), (-0.3, 0.7, 7),
+                      (1.5, 2.5, 3), (0.1, 0.1, 1), (1e-3, 3.3e-3, 1001)):
+        got = grid_values(lo, hi, n, np.arange(n))
+        a, b = Fraction(str(lo)), Fraction(str(hi))  # the decimals as typed; float(Fraction) rounds correctly
+        want = [float(a + (b - a) * k / (n - 1)) if n > 1 else lo for k in range(n)]
+        assert [float(x) for x in got] == want, (lo, hi, n)
+        assert got[0] == lo and got[-1] == hi
+
+
+def _floats_round_trip(text: str) -> list[str]:
+    """The numbers with a point or an exponent in ``text`` that are not the shortest text of their double."""
+    return [t for t in re.findall(r"(?<![\w.])-?\d+\.\d*(?:[eE][-+]?\d+)?|(?<![\w.])-?\d+[eE][-+]?\d+", text)
+            if repr(float(t)) != t]
+
+
+def test_export_design_writes_the_row_as_it_was_asked_for(tmp_path):
+    import tomllib
+
+    from pipeclamp.study import results
+    from pipeclamp.study.export import design_file, export_design
+    from pipeclamp.study.sweep import metadata, plan, sweep
+
+    design = pipeclamp.load_design()
+    args = ["l1=0.10:0.14:21", "l2=0.18:0.22:21", "l3=0.04:0.08:11"]
+    p = plan(design, "master", args, metrics=["swing"])
+    text = design_file(export_design(p, 1234), 1234, "master")  # the README's row
+    assert _floats_round_trip(text) == []
+    master = tomllib.loads(text)["hands"]["master"]
+    for name, value in (("l1", "0.11"), ("l2", "0.194"), ("l3", "0.048")):  # 1234 = 5*231 + 7*11 + 2
+        assert re.search(rf"^{name} = {re.escape(value)}$", text, re.M), name
+    assert (master["l1"], master["l2"], master["l3"]) == (0.11, 0.194, 0.048)
+    # the sweep's results files hold the same numbers, written the same way
+    cols = sweep(p)
+    path = tmp_path / "r.csv"
+    results.write(cols, str(path), metadata(p))
+    body = path.read_text().split("\n", 1)[1]
+    assert _floats_round_trip(body) == []
+    assert [r.split(",")[1:4] for r in body.splitlines()[1:]][1234] == ["0.11", "0.194", "0.048"]

@@ -2,8 +2,9 @@
 
 ``--vary NAME=LOW:HIGH:COUNT`` gives a field (:mod:`.fields`) and its range; the samples are
 
-* ``grid``: every combination of COUNT evenly spaced values per field (``numpy.linspace``,
-  both ends included), the first ``--vary`` varying slowest (row-major order);
+* ``grid``: every combination of COUNT evenly spaced values per field (both ends included; each
+  the double nearest to the exact grid point of the ends as written, :func:`grid_values`), the
+  first ``--vary`` varying slowest (row-major order);
 * ``sobol``: ``--count`` points of a scrambled Sobol sequence (scipy.stats.qmc.Sobol, seeded by
   ``--seed``), scaled onto the ranges (``NAME=LOW:HIGH``, no COUNT);
 * ``lhs``: ``--count`` points of a Latin hypercube (scipy.stats.qmc.LatinHypercube, seeded).
@@ -19,6 +20,7 @@ import math
 import re
 import warnings
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
@@ -34,6 +36,27 @@ MAX_FIELDS = 32
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _VARY = re.compile(rf"\A([A-Za-z_][A-Za-z0-9_.]*)=({_NUMBER}):({_NUMBER})(?::(\d+))?\Z")
+
+
+def grid_values(low: float, high: float, count: int, index) -> np.ndarray:
+    """Values ``index`` of the grid of ``count`` evenly spaced values from ``low`` to ``high``, both ends
+    included: each the double nearest to the exact grid point between the ends as decimals (their
+    shortest ``repr``, the numbers as written), so that ``0.10:0.14:21`` gives 0.11, where
+    ``numpy.linspace``'s rounding gives 0.11000000000000001, and a row's values are written back
+    (``--export-design``, results files) as the user wrote them. Exact integer arithmetic and one
+    correctly rounded division; ``numpy.linspace`` where the integers would pass 2^53 (ends with many
+    digits on a huge grid)."""
+    index = np.asarray(index, dtype=np.int64)
+    if count == 1:
+        return np.full(index.shape, float(low))
+    lo, hi = Fraction(repr(float(low))), Fraction(repr(float(high)))
+    den = math.lcm(lo.denominator, hi.denominator)
+    a, c = lo.numerator * (den // lo.denominator), hi.numerator * (den // hi.denominator)
+    total = den * (count - 1)
+    if total < 2**53 and max(abs(a), abs(c)) * (count - 1) < 2**53:
+        num = a * (count - 1) + index * (c - a)  # = a (count - 1 - k) + c k: exact in int64 and in a double
+        return num.astype(np.float64) / float(total)
+    return np.linspace(low, high, count)[index]
 
 
 @dataclass(frozen=True)
@@ -122,7 +145,7 @@ class Space:
             for k in range(len(self.axes) - 1, -1, -1):
                 a = self.axes[k]
                 idx, i = np.divmod(idx, a.count)
-                out[a.name] = np.linspace(a.low, a.high, a.count)[i] if a.count > 1 else np.full(n, a.low)
+                out[a.name] = grid_values(a.low, a.high, a.count, i)
             return {a.name: out[a.name] for a in self.axes}
         if self.sample == "sobol":
             from scipy.stats import qmc
