@@ -14,7 +14,7 @@ HELP = "where a hand's claws touch a pipe and the static clamping force there"
 
 def add_parser(sub) -> None:
     c = sub.add_parser(NAME, help=HELP)
-    c.add_argument("hand", nargs="?", help="hand name (with --chart: only this hand)")
+    c.add_argument("hand", nargs="?", help="hand name (with --plot: only this hand)")
     c.add_argument("--pipe", metavar="SIZE",
                    help="pipe: a catalogue name (2-3/8in ... 6-5/8in, e.g. 5in, 3-1/2in) or an outside diameter in m")
     g = c.add_mutually_exclusive_group()
@@ -29,7 +29,8 @@ def add_parser(sub) -> None:
                    help="length of the stand whose weight the grip holds, m (default 28: a triple stand)")
     c.add_argument("--safety-factor", type=float, default=2.0, metavar="X",
                    help="holding safety factor for the pressure it needs (default 2)")
-    figure_arg(c, "the clamping force and contact stroke against pipe size for the hands", "--chart")
+    figure_arg(c, "the clamping force and contact stroke against pipe size for the hands")
+    c.add_argument("--chart", dest="plot", metavar="FILE", help="the same as --plot (the old spelling)")
     c.add_argument("--json", action="store_true",
                    help="print one JSON object (SI units, each number's key ending in its unit: clamp_force_N, "
                         "pressure_Pa, transmission_angle_deg, ...; schema pipeclamp/schemas/clamp.schema.json)")

@@ -93,8 +93,9 @@ class Parser(argparse.ArgumentParser):
             return f"unexpected argument {tok!r}"
         name = tok.split("=", 1)[0]
         options = [o for a in self._actions for o in a.option_strings if o.startswith("--")]
-        near = difflib.get_close_matches(name, options, n=1, cutoff=0.6)
-        return f"unrecognized option {name}" + (f" (did you mean {near[0]}?)" if near else "")
+        longer = [o for o in options if o.startswith(name)]  # options are never abbreviated: name them all
+        near = longer[:3] if longer else difflib.get_close_matches(name, options, n=1, cutoff=0.6)
+        return f"unrecognized option {name}" + (f" (did you mean {' or '.join(near)}?)" if near else "")
 
     def parse_known_args(self, args=None, namespace=None):
         args = list(sys.argv[1:] if args is None else args)

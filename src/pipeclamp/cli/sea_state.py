@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import pipes as _pipes
 from ..errors import InputError
-from .common import EXIT_INFEASIBLE, EXIT_OK, design_arg, load_design, print_json
+from .common import EXIT_INFEASIBLE, EXIT_OK, design_arg, hand_arg, load_design, print_json
 
 NAME = "sea-state"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -16,7 +16,7 @@ def add_parser(sub) -> None:
     from ..contact import vessel as V
 
     s = sub.add_parser(NAME, help=HELP)
-    s.add_argument("--hand", default="master", help="the hand that holds the pipe (default master)")
+    hand_arg(s, "the hand that holds the pipe", default="master")
     s.add_argument("--roll-deg", type=float, metavar="A", help="roll amplitude, deg (athwartships)")
     s.add_argument("--roll-period", type=float, metavar="T", help="roll period, s")
     s.add_argument("--pitch-deg", type=float, metavar="A", help="pitch amplitude, deg")
@@ -40,6 +40,7 @@ def add_parser(sub) -> None:
     s.add_argument("--friction", action="store_true", help="with joint friction in the clamp")
     g = s.add_mutually_exclusive_group()
     g.add_argument("--pipe", metavar="SIZE", help="one catalogue size, e.g. 5in (default: every catalogue size)")
+    g.add_argument("--pipes", metavar="SIZES", help="several sizes, comma-separated, e.g. 5in,3-1/2in (as sweep takes them)")
     g.add_argument("--all-pipes", action="store_true", help="every catalogue size (the default)")
     s.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     design_arg(s)
