@@ -124,6 +124,7 @@ def _tree(root: Path) -> set[str]:
     return {str(p.relative_to(root)) for p in root.rglob("*") if p.is_file()}
 
 
+@pytest.mark.slow
 def test_make_install_honours_prefix_and_destdir(staged):
     assert not Path(STAGED_PREFIX).exists()
     p = STAGED_PREFIX.lstrip("/")
@@ -144,6 +145,7 @@ def test_make_install_honours_prefix_and_destdir(staged):
     assert stat.S_IMODE((staged / p / "lib" / SHARED).stat().st_mode) == 0o755
 
 
+@pytest.mark.slow
 def test_make_uninstall_removes_what_install_put(made, tmp_path):
     _run(["make", "install", "PREFIX=/usr", f"DESTDIR={tmp_path}"], cwd=made)
     assert len(_tree(tmp_path)) == len(HEADERS) + 7  # 2 libraries, 2 links, pkg-config, 2 CMake files
@@ -151,6 +153,7 @@ def test_make_uninstall_removes_what_install_put(made, tmp_path):
     assert _tree(tmp_path) == set() and not (tmp_path / "usr/include/pipeclamp").exists()
 
 
+@pytest.mark.slow
 def test_make_check_runs_both_examples(made):
     out = _run(["make", "check"], cwd=made)
     assert "peak |force|" in out and "max |tracking error|" in out
@@ -175,6 +178,7 @@ def _table(out: str) -> tuple[str, list[str]]:
 
 
 @pytest.mark.parametrize("example", ["example", "example_drive"])
+@pytest.mark.slow
 def test_example_table_headings_align_with_their_columns(made, example):
     header, rows = _table(_run([str(made / example)]))
     assert len(rows) >= 5
@@ -190,6 +194,7 @@ def test_example_table_headings_align_with_their_columns(made, example):
 
 
 @pytest.mark.parametrize("example", ["example", "example_drive"])
+@pytest.mark.slow
 def test_examples_print_no_negative_zero(made, example):
     out = _run([str(made / example)])
     assert NEGATIVE_ZERO.findall(out) == []
@@ -197,6 +202,7 @@ def test_examples_print_no_negative_zero(made, example):
     assert NEGATIVE_ZERO.findall("-0.0001 -0.101780 -1.0 -2.846e-08 10.0") == []
 
 
+@pytest.mark.slow
 def test_library_has_no_state_no_allocation_no_io(made):
     """The README's thread-safety claim: no writable data at all, and nothing used beyond libm."""
     nm = _run(["nm", str(made / "libpipeclamp.a")])
@@ -258,6 +264,7 @@ def test_readme_output_units_are_the_headers():
     assert [(i, n, u.replace("\\", "")) for i, n, u in in_readme] == [(i, n, u) for i, n, u in in_header]
 
 
+@pytest.mark.slow
 def test_codegen_writes_the_same_readme_and_build_files_escaping_the_design_name(tmp_path):
     """`pipeclamp codegen` renders the folder from the same templates; the design's file name reaches
     the README only through the Markdown writer."""
@@ -285,6 +292,7 @@ C_SNIPPET, C_BUILD = _block_after(BLOCKS, "c", "sh")
 CPP_SNIPPET, CPP_BUILD = _block_after(BLOCKS, "cpp", "sh")
 
 
+@pytest.mark.slow
 def test_readme_c_snippet_builds_in_the_folder_as_shown(made, design, tmp_path):
     folder = tmp_path / "c"
     shutil.copytree(made, folder)
@@ -298,6 +306,7 @@ def test_readme_c_snippet_builds_in_the_folder_as_shown(made, design, tmp_path):
 
 
 @needs_pkg_config
+@pytest.mark.slow
 def test_readme_c_snippet_builds_against_the_installed_library(prefix, design, tmp_path):
     (tmp_path / "app.c").write_text(C_SNIPPET)
     env = {"PKG_CONFIG_PATH": str(prefix / "lib" / "pkgconfig")}
@@ -316,6 +325,7 @@ def test_readme_c_snippet_builds_against_the_installed_library(prefix, design, t
 
 @needs_pkg_config
 @needs_cxx
+@pytest.mark.slow
 def test_readme_cpp_snippet_builds_and_reports_the_status(prefix, design, tmp_path):
     (tmp_path / "app.cpp").write_text(CPP_SNIPPET)
     [line] = _commands(CPP_BUILD)
@@ -328,6 +338,7 @@ def test_readme_cpp_snippet_builds_and_reports_the_status(prefix, design, tmp_pa
 
 @needs_pkg_config
 @needs_cxx
+@pytest.mark.slow
 def test_both_headers_link_from_cpp_through_a_staged_pkg_config(staged, design, tmp_path):
     """pipeclamp_drive.h from C++ (its extern "C" block: otherwise the names would not link), found through
     pkg-config in a staging folder (PKG_CONFIG_SYSROOT_DIR), against the Python API's omega_h."""
@@ -405,12 +416,14 @@ def cmake_prefix(tmp_path_factory):
 
 
 @needs_cmake
+@pytest.mark.slow
 def test_cmake_runs_the_examples_with_ctest(cmake_prefix):
     out = _run(["ctest", "--output-on-failure"], cwd=cmake_prefix / "build")
     assert "100% tests passed" in out and "example_drive" in out
 
 
 @needs_cmake
+@pytest.mark.slow
 def test_cmake_install_layout(cmake_prefix):
     pfx = cmake_prefix / "prefix"
     files = _tree(pfx)
@@ -433,6 +446,7 @@ def _consumer(root: Path, cmakelists: str, design) -> Path:
 
 
 @needs_cmake
+@pytest.mark.slow
 def test_find_package_consumer_links_pipeclamp_pipeclamp(cmake_prefix, design, tmp_path):
     """The README's consumer project, verbatim, against the installed package."""
     project = CMAKE_BLOCKS[0]
@@ -450,6 +464,7 @@ def test_find_package_consumer_links_pipeclamp_pipeclamp(cmake_prefix, design, t
 
 
 @needs_cmake
+@pytest.mark.slow
 def test_add_subdirectory_consumer_has_the_same_target(design, tmp_path):
     """The README's add_subdirectory lines, verbatim, with this folder copied into a project."""
     lines = CMAKE_BLOCKS[1]

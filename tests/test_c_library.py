@@ -30,6 +30,7 @@ def built(tmp_path_factory):
     return folder
 
 
+@pytest.mark.slow
 def test_compiles_without_a_warning_pedantic(built, tmp_path):
     for src in ("pipeclamp.c", "pipeclamp_kernels.c", "example.c"):
         p = subprocess.run([CC, *STRICT_FLAGS, "-pedantic", "-c", str(built / src), "-o", str(tmp_path / "x.o")],
@@ -37,6 +38,7 @@ def test_compiles_without_a_warning_pedantic(built, tmp_path):
         assert p.returncode == 0 and p.stderr == "", p.stderr
 
 
+@pytest.mark.slow
 def test_c_api_contract(built):
     exe = built / "test_api"
     p = subprocess.run([CC, *STRICT_FLAGS, "-I", str(built), "-o", str(exe), str(ROOT / "tests" / "c" / "test_api.c"),
@@ -47,12 +49,14 @@ def test_c_api_contract(built):
     assert run.stdout.strip().endswith("0 failed")
 
 
+@pytest.mark.slow
 def test_example_runs(built):
     p = subprocess.run([str(built / "example")], capture_output=True, text=True)
     assert p.returncode == 0
     assert "peak |force|" in p.stdout and "return code -2" in p.stdout
 
 
+@pytest.mark.slow
 def test_matches_python_runtime_over_each_stroke(built, design):
     worst = check_folder(design, built, points=401)
     assert max(worst.values()) <= 1e-12, worst
@@ -68,6 +72,7 @@ def test_header_documents_inputs_outputs_and_provenance():
     assert "/work/" not in h and "/tmp/" not in h
 
 
+@pytest.mark.slow
 def test_generation_is_byte_identical(tmp_path):
     from pipeclamp_derive.codegen import write_c
 
@@ -82,6 +87,7 @@ def test_generation_is_byte_identical(tmp_path):
     assert (a / "pipeclamp.c").read_bytes() != (GENERATED_C / "pipeclamp.c").read_bytes()
 
 
+@pytest.mark.slow
 def test_cmake_build(built, tmp_path):
     if shutil.which("cmake") is None:
         pytest.skip("no cmake")
@@ -95,6 +101,7 @@ def test_cmake_build(built, tmp_path):
     assert (b / "pipeclamp_example").exists()
 
 
+@pytest.mark.slow
 def test_codegen_cli_builds_a_custom_design(tmp_path):
     out = tmp_path / "swing"
     p = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "codegen", "--design", str(ROOT / "examples" / "swing_cylinder.toml"),
@@ -128,7 +135,7 @@ def _both(hand, *args):
     return c, v
 
 
-@pytest.mark.parametrize("which", ["reference", "modified", "custom"])
+@pytest.mark.parametrize("which", ["reference", "modified", pytest.param("custom", marks=pytest.mark.slow)])
 def test_runtime_c_equals_casadi(which, design):
     if which == "reference":
         h = design.hand("adjusting")

@@ -172,6 +172,7 @@ def run(*args):
     return subprocess.run([sys.executable, "-m", "pipeclamp.cli", *args], capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_cli_clamp_json(design):
     p = run("clamp", "master", "--pipe", "5in", "--json")
     assert p.returncode == 0, p.stderr
@@ -188,6 +189,7 @@ def test_cli_clamp_json(design):
     assert f["cylinder_force_N"] == 1000.0 and 0 < f["friction_reduction"] < 1 and f["pipe_weight_N"] is None
 
 
+@pytest.mark.slow
 def test_cli_clamp_text_and_chart(tmp_path):
     p = run("clamp", "positioning", "--pipe", "3-1/2in")
     assert p.returncode == 0 and "clamping force" in p.stdout and "rollers roll" in p.stdout
@@ -199,6 +201,7 @@ def test_cli_clamp_text_and_chart(tmp_path):
     assert p.returncode == 2 and "give HAND and --pipe SIZE" in p.stderr
 
 
+@pytest.mark.slow
 def test_cli_hands_reports_quality(tmp_path):
     p = run("hands", "--json")
     rows = json.loads(p.stdout)["hands"]

@@ -8,6 +8,8 @@ import pytest
 
 from pipeclamp.cli import main
 
+from conftest import slow_after
+
 KEYS = ["hand", "s", "sdot", "sddot", "moment", "phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper"]
 
 
@@ -45,7 +47,7 @@ def test_eval_design_file(tmp_path):
 
 @pytest.mark.parametrize(
     "args, pattern",
-    [
+    slow_after(4, [
         (["eval", "master", "--s", "0.3"], "outside the stroke of hand 'master': valid range [0.2, 0.2416] m"),
         (["eval", "master", "--s", "0.1999"], "valid range [0.2, 0.2416] m"),
         (["eval", "master", "--s", "nan"], "s: must be a finite number in m"),
@@ -56,7 +58,7 @@ def test_eval_design_file(tmp_path):
         (["eval", "thumb", "--s", "0.2"], "hand 'thumb' is not in the design"),
         (["eval", "master", "--s", "0.2", "--design", "/nonexistent.toml"], "cannot be read"),
         (["frobnicate"], "invalid choice"),
-    ],
+    ]),
 )
 def test_errors_are_one_line_exit_2(args, pattern):
     p = run(*args)

@@ -45,6 +45,7 @@ CUSTOM = [
 
 
 @pytest.mark.parametrize("loop, geometry, stroke, claw, center", CUSTOM)
+@pytest.mark.slow
 def test_other_claws_against_geometry(loop, geometry, stroke, claw, center):
     h = _design_with_claw(claw, center, loop, geometry, stroke)
     r = h.reach()
@@ -73,6 +74,7 @@ def test_out_of_reach_is_infeasible_with_the_range(design):
         assert why in msg and "reaches outside diameters 0.0344" in msg and "\n" not in msg
 
 
+@pytest.mark.slow
 def test_the_loop_listed_in_another_order_gives_the_same_contact(design):
     """eq1's vectors in another order and without names: the loop's frame is turned by 180 deg, so
     are the pipe's centre and nothing else; the contact is the same."""

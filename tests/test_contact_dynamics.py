@@ -111,6 +111,7 @@ def run(*args):
     return subprocess.run([sys.executable, "-m", "pipeclamp.cli", *args], capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_cli_simulate_with_a_pipe():
     p = run("simulate", "adjusting", "--drive", "force", "--force", "600", "--duration", "0.05", "--dt", "0.002",
             "--pipe", "5in", "--json")

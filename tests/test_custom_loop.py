@@ -62,6 +62,7 @@ def test_power_balance(swing):
     np.testing.assert_allclose(st.force * st.sdot, dke + swing.claws * 2.0 * st.dphi1, atol=1e-8 * np.max(np.abs(dke)))
 
 
+@pytest.mark.slow
 def test_a_renamed_copy_of_eq1_gives_the_builtin_results(design):
     """The paper's loop, declared in a design file under another name, derives to the same numbers."""
     loop = """
@@ -86,6 +87,7 @@ vectors = [
         np.testing.assert_allclose(getattr(b, name), getattr(a, name), rtol=1e-12, atol=1e-15)
 
 
+@pytest.mark.slow
 def test_eq12_frame_loop_is_describable(design):
     """The paper's Eq. 12 frame (piston along y, phi2 measured from the arm) as a design loop."""
     loop = """

@@ -455,6 +455,7 @@ def test_fix_refuses_what_it_cannot_edit_in_place():
         fix_text(inline_text)
 
 
+@pytest.mark.slow
 def test_cli_exit_status_and_one_line_errors(tmp_path):
     def run(*args):
         return subprocess.run([sys.executable, "-m", "pipeclamp.cli", *args], capture_output=True, text=True)

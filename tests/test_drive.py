@@ -166,6 +166,7 @@ def test_volume_and_energy_balances(design, name, u, moment):
     assert work == pytest.approx(kinetic, abs=1e-5 * r.integral("piston_work").max())
 
 
+@pytest.mark.slow
 def test_stiff_oil_and_fast_valve_give_the_equivalent_models_force():
     """A command that reproduces a profile (the inverse model along it) with stiffer oil and a faster
     valve: the cylinder force tends to the equivalent model's force for the profile."""
@@ -241,6 +242,7 @@ def test_valve_command_table_and_function_agree(design):
 
 
 @pytest.mark.skipif(shutil.which(os.environ.get("CC", "cc")) is None, reason="no C compiler")
+@pytest.mark.slow
 def test_tracking_controller(design):
     """The position controller follows Table 1 (smooth) within a fraction of a millimetre, and the fixed-step
     implicit integrator (C and CasADi) agrees with CVODES on the closed loop."""
@@ -296,6 +298,7 @@ def test_drive_run_json_is_valid(design):
     assert len({len(d[k]) for k in keys[:-1]}) == 1
 
 
+@pytest.mark.slow
 def test_orifice_law_is_smooth_and_turbulent_beyond_the_laminar_pressure():
     """The edge law of the derivation: sign(dp) sqrt(|dp|) at and beyond p_lam, value and slope continuous
     there, linear (finite slope) at dp = 0, odd, and increasing."""

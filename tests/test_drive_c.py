@@ -64,6 +64,7 @@ def _states(plant, n, seed):
     return X, U, M
 
 
+@pytest.mark.slow
 def test_drive_sources_compile_without_a_warning_pedantic(built, tmp_path):
     for src in ("pipeclamp_drive.c", "example_drive.c"):
         p = subprocess.run([CC, *STRICT_FLAGS, "-pedantic", "-c", str(built / src), "-o", str(tmp_path / "x.o")],
@@ -82,6 +83,7 @@ def test_header_documents_the_drive_api():
 
 
 @pytest.mark.parametrize("name", ["master", "positioning", "adjusting"])
+@pytest.mark.slow
 def test_c_rhs_jacobian_and_the_rest_equal_casadi(lib, design, name):
     """The C right-hand side, Jacobian, feedforward, omega_h and initial state equal the CasADi functions;
     the Jacobian also equals central finite differences of the C right-hand side."""
@@ -137,6 +139,7 @@ def test_c_rhs_jacobian_and_the_rest_equal_casadi(lib, design, name):
         np.testing.assert_allclose(x0, plant.initial_state(s0, m), rtol=1e-12, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_c_error_codes(lib, design):
     h = design.hand("master")
     plant = Plant(h)
@@ -161,6 +164,7 @@ def test_c_error_codes(lib, design):
     assert np.all(xdot == 12345.0)
 
 
+@pytest.mark.slow
 def test_c_step_equals_the_casadi_step(lib, design):
     """pipeclamp_<hand>_drive_step (SDIRK2) is the method of Plant.implicit_step, integrals included."""
     h = design.hand("adjusting")
@@ -179,6 +183,7 @@ def test_c_step_equals_the_casadi_step(lib, design):
     np.testing.assert_allclose(qc, q, rtol=1e-10, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_closed_loop_example_prints_the_numbers_python_computes(built, design):
     """The C example's controller against the compiled plant and Python's track() on the same profile
     with the same gains: the same tracking error."""

@@ -9,7 +9,7 @@ import pytest
 from pipeclamp.design import parse_design
 from pipeclamp.errors import DesignError
 
-from conftest import replace_in_reference
+from conftest import replace_in_reference, slow_after
 
 KEYS = ["t", "s", "sdot", "sddot", "phi1", "dphi1", "u", "spool", "p_bore", "p_annulus", "q_bore", "q_annulus", "force"]
 
@@ -18,6 +18,7 @@ def _cli(*args):
     return subprocess.run([sys.executable, "-m", "pipeclamp.cli", *args], capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_valve_json_csv_and_plot(tmp_path):
     p = _cli("simulate", "adjusting", "--drive", "valve", "--valve", "0.5", "--json", "--csv", str(tmp_path / "a.csv"),
              "--plot", str(tmp_path / "a.png"))
@@ -35,6 +36,7 @@ def test_valve_json_csv_and_plot(tmp_path):
     assert (tmp_path / "a.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_valve_csv_and_track(tmp_path):
     f = tmp_path / "u.csv"
     f.write_text("t,u\n0,0\n0.05,0.6\n0.3,0.6\n0.35,-0.4\n0.6,-0.4\n")
@@ -50,6 +52,7 @@ def test_valve_csv_and_track(tmp_path):
     assert sm["tracking_error_max_m"] < 2e-3 and "tracking_error_rms_m" in sm
 
 
+@pytest.mark.slow
 def test_hands_reports_the_lowest_natural_frequency(design):
     p = _cli("hands", "--json")
     rows = json.loads(p.stdout)["hands"]
@@ -62,7 +65,7 @@ def test_hands_reports_the_lowest_natural_frequency(design):
 
 @pytest.mark.parametrize(
     "args, pattern",
-    [
+    slow_after(5, [
         (("master", "--valve", "0.3"), "--valve: only with --drive valve"),
         (("master", "--track", "table1"), "--track: only with --drive valve"),
         (("master", "--drive", "force", "--force", "10", "--duration", "1", "--valve", "0.2"), "--valve: only with --drive valve"),
@@ -80,7 +83,7 @@ def test_hands_reports_the_lowest_natural_frequency(design):
         (("master", "--drive", "valve", "--track", "nonsense"), "--track: must be table1"),
         (("master", "--duration", "2"), "--duration: only with --drive force or --drive valve"),
         (("master", "--drive", "valve", "--valve-csv", "/nonexistent.csv"), "cannot be read"),
-    ],
+    ]),
 )
 def test_cli_errors(args, pattern):
     p = _cli("simulate", *args)

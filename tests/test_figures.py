@@ -79,6 +79,7 @@ def panel(fig, words):
     return hits[0]
 
 
+@pytest.mark.slow
 def test_one_hand_is_a_grid_with_every_quantity_on_its_own_axis(design, tmp_path):
     run = simulate(design.hand("master"), "table1-smooth", moment=1.5)
     fig = plot_runs([run])
@@ -264,6 +265,7 @@ def test_cli_dpi_errors(args, tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
+@pytest.mark.slow
 def test_cli_writes_the_figure_at_the_dpi(tmp_path):
     p = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "optimize", "master", "--plot", "m.png", "--dpi", "60"],
                        capture_output=True, text=True, cwd=tmp_path)

@@ -79,7 +79,8 @@ CASES = [("master", 2, "both", "valve"), ("master", 3, "both", "valve"), ("maste
          ("positioning", 2, "both", "force"), ("positioning", 3, "both", "force")]
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(map(str, c)))
+@pytest.mark.parametrize("case", [CASES[0], *(pytest.param(c, marks=pytest.mark.slow) for c in CASES[1:])],
+                         ids=lambda c: "-".join(map(str, c)))
 def test_fmpy_validation_finds_no_problem(fmu, case):
     path = fmu(*case)
     assert validate_fmu(str(path)) == []
@@ -100,6 +101,7 @@ def test_fmpy_validation_finds_no_problem(fmu, case):
     assert not any(n.endswith("fmi2Functions.h") or n.endswith("fmi3Functions.h") for n in names)  # the importer's
 
 
+@pytest.mark.slow
 def test_variables_units_and_start_values(fmu):
     from pipeclamp import load_design
     from pipeclamp.drive import Plant
@@ -132,6 +134,7 @@ def test_variables_units_and_start_values(fmu):
     assert "cs_tolerance" not in me_only
 
 
+@pytest.mark.slow
 def test_the_token_is_a_digest_of_the_content(fmu, tmp_path):
     """The same hand and options give the same bytes; the GUID differs between FMUs."""
     a = fmu("master", 2)
@@ -161,7 +164,7 @@ def _valve_start(ref, args, states: bool):
     return start
 
 
-@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("fmi", [2, pytest.param(3, marks=pytest.mark.slow)])
 @pytest.mark.parametrize("args, states", [(VALVE_RUNS[0], False), (VALVE_RUNS[1], False), (VALVE_RUNS[2], True)],
                          ids=["extend", "retract-loaded", "extend-assisted-states-given"])
 def test_model_exchange_and_co_simulation_agree_with_pipeclamp_simulate(fmu, fmi, args, states):
@@ -189,6 +192,7 @@ def test_model_exchange_and_co_simulation_agree_with_pipeclamp_simulate(fmu, fmi
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.slow
 def test_the_force_driven_fmu_agrees_with_the_forward_run(fmu, fmi):
     """Up to where ``simulate --drive force`` stops at the stroke end; the FMU's end stop then holds the rod."""
     ref = simulate_json("positioning", "--drive", "force", "--force", "25", "--moment", "0.5", "--duration", "2")
@@ -212,6 +216,7 @@ def test_the_force_driven_fmu_agrees_with_the_forward_run(fmu, fmi):
     assert s_max - 1e-3 < late["s"][-1] < s_max + 1e-4
 
 
+@pytest.mark.slow
 def test_a_design_s_own_loop_type_with_hostile_text(tmp_path):
     """A loop type of a design's own (derived on first use) under a design file name and description full of
     markup: the FMU is valid, its text is the design's text, and it agrees with ``pipeclamp simulate``."""
@@ -238,6 +243,7 @@ def test_a_design_s_own_loop_type_with_hostile_text(tmp_path):
 # ---- rebuilt from its sources -------------------------------------------------------------------
 @pytest.mark.parametrize("case", [("master", 2, "both", "valve"), ("positioning", 3, "both", "force")],
                          ids=["fmi2-valve", "fmi3-force"])
+@pytest.mark.slow
 def test_rebuilt_from_its_sources_by_fmpy_it_gives_the_same_results(fmu, case, tmp_path, monkeypatch):
     """FMPy's build (CMake, its own compile settings) from the FMU's sources and FMPy's headers alone."""
     monkeypatch.setenv("PATH", os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
@@ -294,8 +300,9 @@ def _get(md, inst, vrs):
     return np.array((inst.getReal if md.fmiVersion == "2.0" else inst.getFloat64)(list(vrs)))
 
 
-@pytest.mark.parametrize("case", [("master", 2, "both", "valve"), ("master", 3, "both", "valve"),
-                                  ("positioning", 2, "both", "force")], ids=["fmi2-valve", "fmi3-valve", "fmi2-force"])
+@pytest.mark.parametrize("case", [("master", 2, "both", "valve"), pytest.param(("master", 3, "both", "valve"), marks=pytest.mark.slow),
+                                  pytest.param(("positioning", 2, "both", "force"), marks=pytest.mark.slow)],
+                         ids=["fmi2-valve", "fmi3-valve", "fmi2-force"])
 def test_directional_derivatives_against_finite_differences(fmu, case, tmp_path):
     """The generated Jacobian behind GetDirectionalDerivative (and FMI 3's adjoint) against central
     differences of the derivatives and outputs, at a state in motion; the model structure's dependencies
@@ -343,7 +350,7 @@ def test_directional_derivatives_against_finite_differences(fmu, case, tmp_path)
         inst.freeInstance()
 
 
-@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("fmi", [2, pytest.param(3, marks=pytest.mark.slow)])
 def test_fmu_states_restore_and_serialize(fmu, fmi, tmp_path):
     md, inst = _instance(fmu("master", fmi), tmp_path, "CoSimulation")
     vr = _vr(md)
@@ -379,7 +386,7 @@ def test_fmu_states_restore_and_serialize(fmu, fmi, tmp_path):
         inst.freeInstance()
 
 
-@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("fmi", [2, pytest.param(3, marks=pytest.mark.slow)])
 def test_given_states_are_kept_and_the_others_start_at_rest(fmu, fmi, tmp_path):
     """States set before the end of initialization are kept; s, p_bore, p_annulus not set start where
     ``pipeclamp simulate`` starts (at rest holding the moment; at the stroke end under a negative command)."""
@@ -402,7 +409,7 @@ def test_given_states_are_kept_and_the_others_start_at_rest(fmu, fmi, tmp_path):
         inst.freeInstance()
 
 
-@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("fmi", [2, pytest.param(3, marks=pytest.mark.slow)])
 def test_a_bad_parameter_is_refused_naming_it(fmu, fmi, tmp_path):
     messages = []
 
@@ -434,6 +441,7 @@ def _sources(path, folder):
 
 @pytest.mark.parametrize("case", [("master", 2, "both", "valve"), ("positioning", 3, "both", "force")],
                          ids=["fmi2-valve", "fmi3-force"])
+@pytest.mark.slow
 def test_the_sources_compile_without_a_warning(fmu, case, tmp_path):
     src = _sources(fmu(*case), tmp_path)
     for c in sorted(src.glob("*.c")):
@@ -448,7 +456,8 @@ def _standard_functions(fmi):
 
 
 @pytest.mark.skipif(shutil.which("nm") is None or sys.platform != "linux", reason="no nm, or not Linux")
-@pytest.mark.parametrize("case", [("master", 2, "both", "valve"), ("master", 3, "both", "valve")], ids=["fmi2", "fmi3"])
+@pytest.mark.parametrize("case", [("master", 2, "both", "valve"), pytest.param(("master", 3, "both", "valve"), marks=pytest.mark.slow)],
+                         ids=["fmi2", "fmi3"])
 def test_the_binary_exports_every_fmi_function_and_nothing_else(fmu, case, tmp_path):
     with zipfile.ZipFile(fmu(*case)) as zf:
         lib = next(n for n in zf.namelist() if n.startswith("binaries/"))
@@ -460,6 +469,7 @@ def test_the_binary_exports_every_fmi_function_and_nothing_else(fmu, case, tmp_p
 
 @pytest.mark.skipif(shutil.which("nm") is None, reason="no nm")
 @pytest.mark.parametrize("fmi", [3])
+@pytest.mark.slow
 def test_with_the_function_prefix_the_sources_link_statically(fmu, fmi, tmp_path):
     """FMI3_FUNCTION_PREFIX gives every FMI function the model identifier's prefix, as the standard has it
     for static linking (the shared library in binaries/ has the plain names). The FMU's C names the
@@ -476,6 +486,7 @@ def test_with_the_function_prefix_the_sources_link_statically(fmu, fmi, tmp_path
     assert defined == {prefix + f for f in _standard_functions(fmi)}
 
 
+@pytest.mark.slow
 def test_every_identifier_of_the_sources_is_named_in_cnames(fmu, tmp_path):
     """The FMU's own identifiers have its fixed prefixes (no design name can make one); the library's are
     the design's (pipeclamp.cnames)."""

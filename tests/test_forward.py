@@ -71,6 +71,7 @@ def test_bad_input(design, kwargs, pattern):
 
 
 @pytest.mark.parametrize("kind", ["step", "step5"])
+@pytest.mark.slow
 def test_driving_with_the_profile_force_gives_back_the_profile(hand, kind):
     """The force of a closed-form profile as a function of time: the profile comes back to 1e-9 m."""
     from pipeclamp.forward import profile_force

@@ -4,6 +4,8 @@ import filecmp
 import subprocess
 import sys
 
+import pytest
+
 from conftest import ROOT
 
 
@@ -23,6 +25,7 @@ def _drift(a, b):
     return [str(f) for f in _files(a) if not filecmp.cmp(a / f, b / f, shallow=False)]
 
 
+@pytest.mark.slow
 def test_regenerating_changes_nothing(tmp_path):
     """A fresh derivation (nothing from the cache or the packaged artifacts) writes generated/ exactly."""
     out = tmp_path / "generated"
@@ -31,6 +34,7 @@ def test_regenerating_changes_nothing(tmp_path):
     assert drift == [], f"generated/ is stale, run `pipeclamp derive`: {drift}"
 
 
+@pytest.mark.slow
 def test_warm_derive_equals_the_fresh_one(tmp_path):
     """From the cache or the packaged artifacts, derive writes the bytes of a fresh derivation (the
     committed tree is one, see above); a second run finds nothing to do and says so."""
@@ -44,6 +48,7 @@ def test_warm_derive_equals_the_fresh_one(tmp_path):
     assert _drift(out, ROOT / "generated") == []
 
 
+@pytest.mark.slow
 def test_generation_is_deterministic(tmp_path):
     from pipeclamp.design import BUILTIN_LOOPS
     from pipeclamp_derive.artifacts import FolderWriter

@@ -27,6 +27,7 @@ def test_notebook_is_committed_with_its_outputs(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+@pytest.mark.slow
 def test_notebook_runs_in_a_kernel(path, tmp_path):
     before = sorted(p.name for p in (ROOT / "notebooks").iterdir())
     nb = execute_notebooks.execute(path, cwd=tmp_path)  # raises CellExecutionError on any error

@@ -22,6 +22,7 @@ def test_cli_json():
     assert out["limits"]["force_max_N"] == 20.0
 
 
+@pytest.mark.slow
 def test_cli_text_summary():
     p = _cli("master")
     assert p.returncode == 0, p.stderr
@@ -32,6 +33,7 @@ def test_cli_text_summary():
     assert p.returncode == 0 and "(accel_max)" in p.stdout and "unbounded" not in p.stdout and "ipopt" in p.stdout
 
 
+@pytest.mark.slow
 def test_cli_infeasible_exit_3():
     p = _cli("adjusting", "--force-max", "20", "--force-min", "-20", "--moment", "1")
     assert p.returncode == 3
@@ -40,12 +42,14 @@ def test_cli_infeasible_exit_3():
     assert p.returncode == 3 and json.loads(p.stdout)["status"] == "infeasible"
 
 
+@pytest.mark.slow
 def test_cli_plot(tmp_path):
     p = _cli("positioning", "--force-max", "40", "--force-min", "-40", "--accel-max", "2", "--plot", str(tmp_path / "o.png"))
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "o.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_cli_jerk():
     p = _cli("adjusting", "--objective", "jerk", "--duration", "2", "--json")
     assert p.returncode == 0, p.stderr
@@ -53,6 +57,7 @@ def test_cli_jerk():
     assert out["objective_name"] == "jerk" and out["duration_s"] == 2.0 and len(out["jerk"]) == len(out["t"]) - 1
 
 
+@pytest.mark.slow
 def test_cli_mix():
     p = _cli("master", "--objective", "mix", "--weights", "time=1,jerk=0.01", "--force-max", "20", "--force-min", "-20",
              "--json")

@@ -22,6 +22,7 @@ def _peak(r, key):
 
 
 @pytest.mark.parametrize("name, reverse, n", [("master", False, 200), ("adjusting", True, 100)])
+@pytest.mark.slow
 def test_converges_with_the_grid(design, name, reverse, n):
     """The spool's rate bounds the acceleration: the duration, the peak force and the peak pressures
     agree between N and 2N intervals (the issue: force and pressure within 1 %)."""
@@ -51,6 +52,7 @@ def test_cruise_is_the_drives_steady_speed(design):
     assert any(p["phase"] == "cruise" and p["limit"] == "valve" for p in r.phases)
 
 
+@pytest.mark.slow
 def test_the_dynamic_drive_follows_the_move(design):
     """The drive's position controller (feedforward from the inverse model, feedback) on the dynamic
     plant follows the move closely and keeps the chamber pressures within tank and relief."""

@@ -37,6 +37,7 @@ def _dense_force(move, per_interval=4000, slow=50.0):
     return np.concatenate(out)
 
 
+@pytest.mark.slow
 def test_friction_limits_hold_between_the_nodes(design):
     """Master, 400/-300 N, 0.1 m/s: the force between nodes near the stiction velocity stays within
     the limits (it reached 402.9 N before the check was refined there)."""
@@ -48,6 +49,7 @@ def test_friction_limits_hold_between_the_nodes(design):
     assert r.duration >= h.optimize("time", force_max=400.0, force_min=-300.0, speed_max=0.1).duration * (1 - 2e-3)
 
 
+@pytest.mark.slow
 def test_positioning_at_the_default_settings(design):
     h = design.hand("positioning")
     r = h.optimize("time", model="multibody", force_max=60.0, force_min=-40.0, speed_max=0.3)
@@ -92,6 +94,7 @@ def _profile(s, b, duration):
 
 
 @pytest.mark.parametrize("name", ["master", "positioning", "adjusting"])
+@pytest.mark.slow
 def test_least_energy_with_friction_is_optimal(design, name):
     """4 s at the default limits: optimal, its energy the move's own on a finer grid, every limit met
     there, above the frictionless equivalent model's least energy, and no feasible perturbation of
@@ -122,6 +125,7 @@ def test_least_energy_with_friction_is_optimal(design, name):
     assert tried >= 6
 
 
+@pytest.mark.slow
 def test_least_energy_massless_coupler_without_friction_is_the_equivalent_models(design):
     """Without friction and the coupler's mass, the multibody least energy (sequential linearization
     of the Newton-Euler force) is the equivalent model's (its coefficients), also where a force
@@ -138,6 +142,7 @@ def test_least_energy_massless_coupler_without_friction_is_the_equivalent_models
         assert mb.objective_value == pytest.approx(e, rel=5e-3)
 
 
+@pytest.mark.slow
 def test_least_energy_shorter_than_the_multibody_minimum_time_is_infeasible(design):
     """Positioning, 60/-40 N, 0.3 m/s: 0.235 s is enough for the equivalent model (0.2304 s) but
     not for the multibody model with friction (0.2398 s)."""

@@ -19,7 +19,7 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("case", range(len(CASES)))
+@pytest.mark.parametrize("case", [*range(len(CASES) - 1), pytest.param(len(CASES) - 1, marks=pytest.mark.slow)])
 @pytest.mark.parametrize("direction", ["extend", "retract"])
 @pytest.mark.parametrize("method", ["reachability", "ipopt"])
 def test_agrees_with_phase_plane(hand, case, direction, method):
@@ -78,6 +78,7 @@ def test_bad_options(design):
         h.optimize(force_maximum=3.0)
 
 
+@pytest.mark.slow
 def test_end_arm_speed(design):
     h = design.hand("master")
     lim = _limits(h, force_max=20.0, force_min=-20.0)
@@ -93,6 +94,7 @@ def test_end_arm_speed(design):
         minimum_time(h, end_arm_speed=-1.0)
 
 
+@pytest.mark.slow
 def test_moment_table_against_phase_plane(design):
     h = design.hand("adjusting")
     st = h.state(np.array(h.stroke))

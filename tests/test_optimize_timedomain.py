@@ -31,6 +31,7 @@ def test_jerk_limit_binds_and_slows_the_move(design):
     assert not any("unbounded" in n for n in slow.notes)
 
 
+@pytest.mark.slow
 def test_force_converges_with_the_grid_when_the_jerk_limit_binds(design):
     h = design.hand("adjusting")
     peaks = [np.max(np.abs(h.optimize("time", jerk_max=2.0, intervals=n).force)) for n in (60, 120)]

@@ -39,6 +39,7 @@ def built(tmp_path_factory):
 
 
 @needs_cc
+@pytest.mark.slow
 def test_c_contract(built):
     exe = built / "test_planner"
     p = subprocess.run([CC, *STRICT_FLAGS, "-I", str(built), "-o", str(exe), str(ROOT / "tests" / "c" / "test_planner.c"),
@@ -50,6 +51,7 @@ def test_c_contract(built):
 
 
 @needs_cc
+@pytest.mark.slow
 def test_planner_compiles_pedantic(built, tmp_path):
     p = subprocess.run([CC, *STRICT_FLAGS, "-pedantic", "-c", str(built / "pipeclamp_planner.c"), "-o",
                         str(tmp_path / "x.o")], capture_output=True, text=True)
@@ -57,6 +59,7 @@ def test_planner_compiles_pedantic(built, tmp_path):
 
 
 @needs_cc
+@pytest.mark.slow
 def test_example_replans(built):
     p = subprocess.run([str(built / "example")], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
@@ -98,6 +101,7 @@ def test_accuracy_against_the_converged_minimum_time(hand, case, direction):
 
 @needs_cc
 @pytest.mark.parametrize("case", range(len(CASES)))
+@pytest.mark.slow
 def test_converged_minimum_time_is_the_phase_plane_one(design, case):
     h = design.hand("positioning")
     lim = limits_with(default_limits(h, h.hydraulics), **CASES[case])

@@ -36,7 +36,7 @@ def _run_with_terminal(args, cache):
     return proc.returncode, shown.decode(errors="replace")
 
 
-@pytest.mark.parametrize("quiet", [False, True])
+@pytest.mark.parametrize("quiet", [False, pytest.param(True, marks=pytest.mark.slow)])
 def test_first_use_of_a_loop_type_shows_progress_unless_quiet(tmp_path, quiet):
     args = ["eval", "swing", "--s", "0.3", "--json", "--design", str(ROOT / "examples" / "swing_cylinder.toml")]
     code, shown = _run_with_terminal(args + (["--quiet"] if quiet else []), tmp_path / "cache")
@@ -47,6 +47,7 @@ def test_first_use_of_a_loop_type_shows_progress_unless_quiet(tmp_path, quiet):
         assert "pipeclamp: generating the C of loop 'swing_cylinder' (first use, then cached)" in shown
 
 
+@pytest.mark.slow
 def test_no_progress_without_a_terminal(tmp_path):
     env = {**os.environ, "PIPECLAMP_CACHE": str(tmp_path / "cache")}
     p = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "eval", "swing", "--s", "0.3", "--design",

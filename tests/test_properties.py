@@ -8,6 +8,7 @@ balance.
 """
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -47,6 +48,7 @@ SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[Healt
 
 @SETTINGS
 @given(geometries())
+@pytest.mark.slow
 def test_closure_and_rates(g):
     h = _hand(*g)
     s = np.linspace(*h.stroke, 64)

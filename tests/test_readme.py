@@ -49,13 +49,17 @@ def _before(block: list[str], command: str) -> list[str]:
 BLOCKS = readme_blocks()
 COMMANDS = [c for b in BLOCKS for c in b]
 PREREQUISITES = {c: _before(b, c) for b in BLOCKS for c in b}
+#: What makes a command take a second or more (an FMU build, a sweep, a synthesis, a multibody model, a figure).
+SLOW = ("pipeclamp fmu ", "pipeclamp sweep ", "pipeclamp pareto ", "pipeclamp synthesize ", "--model multibody", "--plot ",
+        "--chart ")
 
 
 def test_the_readme_shows_commands():
     assert len(COMMANDS) >= 15
 
 
-@pytest.mark.parametrize("command", COMMANDS)
+@pytest.mark.parametrize("command", [pytest.param(c, marks=pytest.mark.slow) if any(w in c for w in SLOW) else c
+                                     for c in COMMANDS])
 def test_readme_command_runs(command, tmp_path, monkeypatch):
     from pipeclamp.cli import main
 

@@ -73,6 +73,7 @@ def test_built_in_loops_come_from_the_packaged_tree_not_a_derivation(design, tmp
         assert (tmp_path / rel).read_bytes() == (ROOT / "generated" / rel).read_bytes(), rel
 
 
+@pytest.mark.slow
 def test_a_derive_with_nothing_to_do_says_so_in_one_line(tmp_path):
     out = tmp_path / "g"
     _derive(out)

@@ -83,6 +83,7 @@ def run(*args):
     return subprocess.run([sys.executable, "-m", "pipeclamp.cli", *args], capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_cli_sea_state():
     p = run("sea-state", "--all-pipes", "--json")
     assert p.returncode == 0, p.stderr

@@ -11,6 +11,8 @@ import pytest
 from pipeclamp import profiles as P
 from pipeclamp.simulate import PAPER_ORDER, peak_force_convergence, simulate, simulate_cycle, simulate_forward
 
+from conftest import slow_after
+
 
 def test_columns_and_summary(design):
     h = design.hand("positioning")
@@ -61,6 +63,7 @@ def test_forward_summary(design):
     assert sm["energy_used_J"] == pytest.approx(15.0 * 0.06, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_figures_written(design, tmp_path):
     from pipeclamp.plots import plot_runs
 
@@ -74,6 +77,7 @@ def _cli(*args):
     return subprocess.run([sys.executable, "-m", "pipeclamp.cli", "simulate", *args], capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_cli_json_and_csv(tmp_path):
     p = _cli("master", "--profile", "table1-smooth", "--model", "multibody", "--json", "--csv", str(tmp_path / "m.csv"))
     assert p.returncode == 0, p.stderr
@@ -88,6 +92,7 @@ def test_cli_json_and_csv(tmp_path):
     assert lines[0].startswith("hand,t (s),s (m)") and len(lines) == n + 1
 
 
+@pytest.mark.slow
 def test_cli_all_and_plot(tmp_path):
     p = _cli("--all", "--json", "--plot", str(tmp_path / "f.png"), "--model", "multibody")
     assert p.returncode == 0, p.stderr
@@ -98,6 +103,7 @@ def test_cli_all_and_plot(tmp_path):
     assert (tmp_path / "f.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_cli_forward(tmp_path):
     f = tmp_path / "force.csv"
     f.write_text("t,force\n0,20\n1,20\n")
@@ -113,7 +119,7 @@ def test_cli_forward(tmp_path):
 
 @pytest.mark.parametrize(
     "args, pattern",
-    [
+    slow_after(3, [
         ((), "give one HAND or --all"),
         (("master", "--all"), "give one HAND or --all"),
         (("master", "--dt", "-1"), "dt: must be a finite number > 0 s"),
@@ -122,7 +128,7 @@ def test_cli_forward(tmp_path):
         (("master", "--drive", "force", "--force", "10"), "give --duration S"),
         (("master", "--drive", "force", "--force", "10", "--duration", "-2"), "duration: must be a finite number > 0 s"),
         (("thumb",), "hand 'thumb' is not in the design"),
-    ],
+    ]),
 )
 def test_cli_errors(args, pattern):
     p = _cli(*args)

@@ -53,6 +53,7 @@ def study(request, design):
     return p, sweep(p)
 
 
+@pytest.mark.slow
 def test_every_metric_of_a_row_equals_the_api_on_its_design_file(design, study):
     from pipeclamp.simulate import make_profile, simulate
 
@@ -112,6 +113,7 @@ def _transmission(h, s):
     return np.array(out)
 
 
+@pytest.mark.slow
 def test_least_transmission_angle_against_an_independent_geometry(design, study):
     p, cols = study
     hand = p.study.hand
@@ -125,6 +127,7 @@ def test_least_transmission_angle_against_an_independent_geometry(design, study)
         assert got <= fine.min() + 1e-9 and got >= fine.min() - 1e-6
 
 
+@pytest.mark.slow
 def test_cli_export_design_then_eval_clamp_and_hands(tmp_path, design):
     import json
     import subprocess
@@ -360,6 +363,7 @@ def test_synthesis_beats_its_sweep_and_a_fine_grid(design):
     assert abs(_transmission(h, np.linspace(*h.stroke, 1001)).min() - res.value) < 1e-6
 
 
+@pytest.mark.slow
 def test_synthesis_of_the_clamping_force(design):
     from pipeclamp.study.synthesize import synthesize
 
@@ -404,6 +408,7 @@ def test_a_design_with_a_loop_type_of_its_own(design):
             q.min() - 1e-5
 
 
+@pytest.mark.slow
 def test_synthesis_of_the_minimum_time(design):
     """Geometry and move together: a low supply pressure and a large pump flow make the move
     force-limited, so the arm's geometry sets its inertia and the time."""

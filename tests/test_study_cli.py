@@ -18,6 +18,7 @@ def run(*args, timeout=120):
 SMALL = ["sweep", "--hand", "master", "--vary", "l1=0.10:0.14:4", "--vary", "l2=0.18:0.22:3"]
 
 
+@pytest.mark.slow
 def test_sweep_writes_parquet_and_csv_and_pareto_reads_them(tmp_path):
     for suffix in (".parquet", ".csv"):
         out = tmp_path / f"r{suffix}"
@@ -42,6 +43,7 @@ def test_sweep_table_and_plot(tmp_path, capsys):
     assert (tmp_path / "s.png").stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_export_design_is_a_valid_design_file(tmp_path):
     out = tmp_path / "best.toml"
     p = run(*SMALL, "--export-design", "7", "--out", str(out))
@@ -56,6 +58,7 @@ def test_export_design_is_a_valid_design_file(tmp_path):
     assert q.returncode == 3 and "not a valid design" in q.stderr and q.stderr.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_synthesize_cli(tmp_path):
     out = tmp_path / "s.toml"
     p = run("synthesize", "master", "--objective", "min_transmission_angle", "--vary", "l1=0.10:0.14:3",

@@ -18,6 +18,7 @@ def cluster():
 
 
 @pytest.mark.parametrize("sample", ["grid", "lhs"])
+@pytest.mark.slow
 def test_a_distributed_run_equals_the_local_run(cluster, design, sample):
     if sample == "grid":
         p = plan(design, "master", ["l1=0.05:0.14:7", "l2=0.18:0.22:5", "m_rod=4:6:3"],

@@ -39,6 +39,7 @@ def _genuine(folder, kind):
     raise AssertionError(f"no {kind} entry of the example")
 
 
+@pytest.mark.slow
 def test_a_design_reusing_a_loop_name_gets_its_own_entries(cache, tmp_path):
     folder, genuine = cache
     marker = tmp_path / "MARKER"
@@ -62,6 +63,7 @@ def test_a_design_reusing_a_loop_name_gets_its_own_entries(cache, tmp_path):
     ("c-src", "junk_manifest"), ("c-src", "delete_file"), ("c-lib", "truncate_library"), ("c-lib", "corrupt_library"),
     ("loops", "junk_manifest"), ("loops", "foreign_record"), ("c-src", "extra_file"),
 ])
+@pytest.mark.slow
 def test_a_damaged_entry_is_rebuilt_with_one_warning(cache, kind, damage):
     folder, genuine = cache
     entry = _genuine(folder, kind)

@@ -404,6 +404,7 @@ _RACE = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_two_processes_building_one_entry_leave_one_valid_entry(cache, tmp_path):
     env = {**os.environ, "PIPECLAMP_CACHE": str(cache), C.KEY_FILE_ENV: str(tmp_path / "config" / "cache-key")}
     procs = [subprocess.Popen([sys.executable, "-c", _RACE, KEY], env=env, stdout=subprocess.PIPE,
@@ -470,6 +471,7 @@ def run_cache(tmp_path_factory):
 
 @needs_cc
 @pytest.mark.parametrize("kind, planted", [("c-lib", "link"), ("loops", "file"), (".", "group-writable")])
+@pytest.mark.slow
 def test_a_run_with_a_planted_cache_folder_succeeds(run_cache, tmp_path, kind, planted):
     folder, key_file, result = run_cache
     other = tmp_path / "other"

@@ -19,6 +19,7 @@ def _symbols(lib) -> str:
 
 
 @needs_cc
+@pytest.mark.slow
 def test_description_closing_the_comment_adds_no_constructor(tmp_path):
     marker = tmp_path / "MARKER"
     design = hostile_design("c_constructor.toml", tmp_path, marker)
@@ -36,6 +37,7 @@ def test_description_closing_the_comment_adds_no_constructor(tmp_path):
 
 
 @needs_cc
+@pytest.mark.slow
 def test_trigraphs_in_a_description_do_not_splice_lines(tmp_path):
     design = hostile_design("c_trigraph.toml", tmp_path, tmp_path / "MARKER")
     p = cli("codegen", "--design", design, "--out", tmp_path / "out", "--build")  # -Wall -Werror: no trigraph warning
@@ -51,6 +53,7 @@ def _file_named(tmp_path, name):
 
 @needs_cc
 @pytest.mark.skipif(shutil.which("make") is None, reason="no make")
+@pytest.mark.slow
 def test_design_file_name_cannot_run_commands_in_make(tmp_path):
     design = _file_named(tmp_path, "d\n$(shell touch MARKER)\nall:\n\ttouch MARKER2\n\\\n.toml")
     out = tmp_path / "out"
@@ -65,6 +68,7 @@ def test_design_file_name_cannot_run_commands_in_make(tmp_path):
 
 @needs_cc
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="no cmake")
+@pytest.mark.slow
 def test_design_file_name_cannot_run_commands_in_cmake(tmp_path):
     design = _file_named(tmp_path, "d\nexecute_process(COMMAND touch MARKER)\n#[[\n.toml")
     out = tmp_path / "out"
@@ -76,6 +80,7 @@ def test_design_file_name_cannot_run_commands_in_cmake(tmp_path):
     assert not (out / "MARKER").exists() and not (tmp_path / "build" / "MARKER").exists()
 
 
+@pytest.mark.slow
 def test_design_file_name_in_the_markdown_report_is_text(tmp_path):
     design = _file_named(tmp_path, "<img src=x onerror=alert(1)> [a](javascript:x).toml")
     out = tmp_path / "gen"
@@ -95,6 +100,7 @@ texts = st.text(alphabet=st.characters(codec="utf-8"), max_size=60)
 @needs_cc
 @settings(max_examples=25, deadline=None)
 @given(texts)
+@pytest.mark.slow
 def test_c_comment_writer_never_leaves_the_comment(tmp_path_factory, text):
     from pipeclamp_derive.writers import c_comment
 
@@ -111,6 +117,7 @@ def test_c_comment_writer_never_leaves_the_comment(tmp_path_factory, text):
 @needs_cc
 @settings(max_examples=15, deadline=None)
 @given(texts)
+@pytest.mark.slow
 def test_c_string_writer_round_trips(tmp_path_factory, text):
     from pipeclamp_derive.writers import c_string
 

@@ -60,7 +60,12 @@ def test_bad_design_is_refused_in_one_line(case, tmp_path):
     assert len(err.strip().splitlines()) == 1 and err.startswith("pipeclamp: error: ") and "Traceback" not in err
 
 
-@pytest.mark.parametrize("case", CASES["cli"], ids=[" ".join(c["args"])[:70] for c in CASES["cli"]])
+#: Cases that run an optimization of seconds (a sequence of moves, the multibody model).
+SLOW = ("optimize --sequence --plot", "optimize --sequence --model multibody")
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.slow) if " ".join(c["args"]).startswith(SLOW) else c
+                                  for c in CASES["cli"]], ids=[" ".join(c["args"])[:70] for c in CASES["cli"]])
 def test_command_line_case(case, tmp_path, files, monkeypatch):
     (tmp_path / "file.txt").write_text("not a folder")
     marker = tmp_path / "MARKER"

@@ -6,6 +6,7 @@ import math
 import tomllib
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
@@ -80,6 +81,7 @@ def _check_design(text):
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated_designs())
+@pytest.mark.slow
 def test_mutated_design_files(data):
     try:
         text = to_toml(data)
@@ -161,6 +163,7 @@ def _cheap(argv) -> bool:
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(command_lines())
 @example(["eval", "master", "--s=--"])  # argparse's empty list for an option of one value
+@pytest.mark.slow
 def test_command_lines(argv):
     assume(_cheap(argv))
     code, out, err = cli_inline(argv)

@@ -63,6 +63,7 @@ names = st.one_of(st.sampled_from(INTERNAL), ident).filter(lambda n: n not in ("
 
 @settings(max_examples=12, deadline=None)
 @given(st.lists(names, min_size=4, max_size=4, unique=True))
+@pytest.mark.slow
 def test_renaming_loop_parameters_changes_no_output_bit(four):
     """The derivation of the renamed loop gives every output bit for bit as the original names do."""
     from pipeclamp.params import parameter_keys, parameter_vector
@@ -85,6 +86,8 @@ def test_renaming_loop_parameters_changes_no_output_bit(four):
 
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
 @pytest.mark.parametrize("backend", ["c", "casadi"])
+@pytest.mark.slow
+@pytest.mark.xdist_group("internal-names")  # both derive the same renamed loop types: in one worker, once
 def test_internal_names_give_the_same_numbers_end_to_end(backend, monkeypatch):
     from pipeclamp.compiled import reset_backends
 
@@ -151,6 +154,7 @@ def test_names_that_are_not_plain_c_identifiers_are_refused(name):
 
 
 @pytest.mark.skipif(shutil.which("cc") is None or shutil.which("nm") is None, reason="no C compiler or nm")
+@pytest.mark.slow
 def test_the_name_list_covers_every_symbol_and_macro_of_the_library(tmp_path):
     """pipeclamp.cnames lists every identifier the generated library defines (else its clash check is blind)."""
     from pipeclamp.cnames import design_identifiers

@@ -76,6 +76,7 @@ def test_writes_leave_no_temporary_files(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["o", "x.png"]
 
 
+@pytest.mark.slow
 def test_codegen_refuses_a_folder_of_someone_else(tmp_path):
     (tmp_path / "o").mkdir()
     (tmp_path / "o" / "Makefile").write_text("all:\n\techo mine\n")
@@ -89,6 +90,7 @@ def test_codegen_refuses_a_folder_of_someone_else(tmp_path):
     assert cli("codegen", "--out", tmp_path / "o2").returncode == 0  # a folder of ours: rewritten
 
 
+@pytest.mark.slow
 def test_plot_writes_exactly_its_path(tmp_path):
     code, _, err = cli_inline(["simulate", "adjusting", "--plot", tmp_path / "fig"])
     assert code == 2 and "extension must be one of .png, .pdf, .svg" in err
