@@ -29,6 +29,7 @@ def test_a_typo_gets_the_nearest_option_and_the_commands_help(args, said):
     assert "\n" not in line and said in line, line
 
 
+@pytest.mark.slow
 def test_the_hand_is_positional_in_sweep_and_sea_state_and_the_old_option_still_works():
     a = run("sea-state", "positioning", "--pipe", "5in", "--json")
     b = run("sea-state", "--hand", "positioning", "--pipe", "5in", "--json")
@@ -69,6 +70,7 @@ def test_optimize_writes_its_nodes_as_csv_the_numbers_of_its_json(tmp_path):
     assert refused.returncode == 2 and "--csv" in refused.stderr and not (tmp_path / "x.csv").exists()
 
 
+@pytest.mark.slow
 def test_pipes_takes_several_sizes_as_pipe_takes_one():
     both = run("sea-state", "--pipes", "5in,3-1/2in", "--json")
     one = run("sea-state", "--pipe", "5in", "--json")

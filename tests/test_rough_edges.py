@@ -7,6 +7,8 @@ import tomllib
 from functools import lru_cache
 from importlib.metadata import version
 
+import pytest
+
 import pipeclamp
 
 from conftest import ROOT
@@ -157,6 +159,7 @@ def _built_copy(tmp_path):
     return gen, made
 
 
+@pytest.mark.slow
 def test_c_build_outputs_are_ignored_by_git_and_tolerated_by_derive(tmp_path):
     import subprocess
     import sys
@@ -184,6 +187,7 @@ def test_c_build_outputs_are_ignored_by_git_and_tolerated_by_derive(tmp_path):
     assert all((gen / m).exists() or (gen / m).is_symlink() for m in made)  # left alone
 
 
+@pytest.mark.slow
 def test_only_the_exact_build_outputs_beside_the_library_are_tolerated(tmp_path):
     import os
 
