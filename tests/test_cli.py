@@ -35,6 +35,7 @@ def test_eval_table(capsys):
         assert unit in text
 
 
+@pytest.mark.slow
 def test_eval_design_file(tmp_path):
     from conftest import replace_in_reference
 

@@ -30,6 +30,7 @@ def test_the_valve_closes_the_claws_and_the_pressure_clamps(design, master_run):
     assert master_run.state("s")[-1] < h.stroke[1]  # the pipe, not the end stop, holds the rod
 
 
+@pytest.mark.slow
 def test_a_stiffer_contact_comes_closer_to_the_rigid_static_clamp(design, master_run):
     h = design.hand("master")
     soft = master_run.summary()["contact"]

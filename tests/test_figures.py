@@ -155,6 +155,7 @@ def test_a_design_name_is_shown_literally(design):
         design.renamed("two\nlines")
 
 
+@pytest.mark.slow
 def test_a_pipe_and_a_forward_run(design):
     run = simulate_forward(design.hand("master"), 2000.0, 0.6, pipe="5in")
     fig = plot_runs([run])

@@ -112,6 +112,7 @@ def test_role_functions_agree_with_state(design):
         fns.role("jerk")
 
 
+@pytest.mark.slow
 def test_arrays_equal_the_sympy_path(design):
     """hand.state on arrays against the SymPy derivation evaluated with numpy, to 1e-12 relative."""
     import numpy as np

@@ -36,7 +36,7 @@ def move_energy_independently(move, refine=80):
     return total
 
 
-@pytest.mark.parametrize("name, duration", [("master", 4.0), ("positioning", 1.0)])
+@pytest.mark.parametrize("name, duration", [pytest.param("master", 4.0, marks=pytest.mark.slow), ("positioning", 1.0)])
 def test_within_half_a_percent_of_the_least_energy(design, name, duration):
     """At the default limits the coasting speed stays below the speed limit and the force limits are
     far: the least energy is the kinetic bound to well within 0.5 %."""
@@ -52,7 +52,7 @@ def test_within_half_a_percent_of_the_least_energy(design, name, duration):
     assert any("acceleration unbounded by the model" in n for n in r.notes)
 
 
-@pytest.mark.parametrize("name, limit, duration", [("master", 20.0, 4.0), ("adjusting", 25.0, 1.0)])
+@pytest.mark.parametrize("name, limit, duration", [pytest.param("master", 20.0, 4.0, marks=pytest.mark.slow), ("adjusting", 25.0, 1.0)])
 def test_two_formulations_agree_where_the_force_limits_bind(design, name, limit, duration):
     h = design.hand(name)
     r = h.optimize("energy", duration=duration, force_max=limit, force_min=-limit)

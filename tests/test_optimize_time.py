@@ -19,7 +19,7 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("case", [*range(len(CASES) - 1), pytest.param(len(CASES) - 1, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("case", [0, *(pytest.param(c, marks=pytest.mark.slow) for c in range(1, len(CASES)))])
 @pytest.mark.parametrize("direction", ["extend", "retract"])
 @pytest.mark.parametrize("method", ["reachability", "ipopt"])
 def test_agrees_with_phase_plane(hand, case, direction, method):

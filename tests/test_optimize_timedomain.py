@@ -8,6 +8,7 @@ from pipeclamp.errors import InputError
 from pipeclamp.optimize import default_limits, limits_with, minimum_time
 
 
+@pytest.mark.slow
 def test_jerk_optimal_is_the_quintic(design):
     """With limits far away, the minimum of the integral of jerk^2 is the quintic: 720 D^2 / T^5."""
     h = design.hand("positioning")

@@ -381,6 +381,7 @@ def test_synthesis_of_the_clamping_force(design):
     assert _rel(min(h.clamp("5in").clamp_force, h.clamp("4-1/2in").clamp_force), res.value) < REL
 
 
+@pytest.mark.slow
 def test_a_design_with_a_loop_type_of_its_own(design):
     """The swing-cylinder example: its loop's batch entries come from the cache, derived on first use."""
     from conftest import ROOT
