@@ -263,14 +263,14 @@ def _job(kind: str, name: str, source: str | None, reuse: bool) -> tuple[str, st
     return kind, name, key, lambda tmp: _build_loop(spec, key, tmp)
 
 
-def _derive_one(kind: str, name: str, source: str | None, reuse: bool, warned: frozenset = frozenset()) -> str:
+def _derive_one(kind: str, name: str, source: str | None, reuse: bool, warned: frozenset = frozenset()) -> None:
     """Build one artifact into the cache (in a worker process: SymPy stays out of the caller's);
     ``warned``: the warnings the caller has printed already (a damaged entry is reported once)."""
     from pipeclamp import cache
 
     cache._warned.update(warned)
     kind, name, key, build = _job(kind, name, source, reuse)
-    return str(cache_entry(kind, name, key, build))
+    cache_entry(kind, name, key, build)
 
 
 def ensure(specs, paper: bool = True) -> tuple[dict[str, LoopArtifact], PaperArtifact | None]:
@@ -295,9 +295,8 @@ def ensure(specs, paper: bool = True) -> tuple[dict[str, LoopArtifact], PaperArt
         warned = frozenset(cache._warned)
         # spawn: a fresh interpreter (the caller may run threads: a progress line, a compiler pool)
         with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(_derive_one, *jobs[i], _REUSE, warned) for i in order]
-            for i, fut in zip(order, futures):
-                folders[i] = Path(fut.result())
+            for fut in [pool.submit(_derive_one, *jobs[i], _REUSE, warned) for i in order]:
+                fut.result()  # a worker's error is the caller's
         for i in order:  # the entry is the one this process verifies, with this process's key
             try:
                 folders[i] = cache_entry(jobs[i][0], jobs[i][1], keys[i], _missing)
