@@ -226,20 +226,21 @@ def _included(name: str, files: dict[str, bytes]) -> list[str]:
     return sorted(seen)
 
 
-def compile_objects(files: dict[str, bytes], sources, flags, where: str) -> dict[str, Path]:
+def compile_objects(files: dict[str, bytes], sources, flags, where: str, kind: str = "c-obj") -> dict[str, Path]:
     """Compile each of ``sources`` (names in ``files``, the folder's sources and headers by name) with
     ``flags`` into an object file kept in a verified cache entry; return each source's object.
 
     An object's key covers its source, every header it includes (transitively), the compiler and
     the flags: a source whose bytes and headers did not change is not compiled again. The sources
-    are compiled in parallel, one per core. ``where`` names the folder in errors.
+    are compiled in parallel, one per core. ``where`` names the folder in errors, ``kind`` the
+    cache entries (the FMU's objects are kept apart from the library's).
     """
     cc, identity = compiler()
 
     def one(name: str) -> Path:
         needs = _included(name, files)
         stem = name.rsplit(".", 1)[0]
-        key = key_of("c-obj", name, *[x for n in needs for x in (n, files[n])], identity, *flags)
+        key = key_of(kind, name, *[x for n in needs for x in (n, files[n])], identity, *flags)
 
         def build(tmp: Path) -> None:
             import tempfile
@@ -254,7 +255,7 @@ def compile_objects(files: dict[str, bytes], sources, flags, where: str) -> dict
                     raise GeneratedCodeError(f"compiling {name} of {where} failed: {msg}")
                 shutil.copyfile(Path(work) / f"{stem}.o", tmp / f"{stem}.o")
 
-        return cache_entry("c-obj", stem, key, build) / f"{stem}.o"
+        return cache_entry(kind, stem, key, build) / f"{stem}.o"
 
     names = list(sources)
     workers = max(1, min(len(names), os.cpu_count() or 1))

@@ -12,27 +12,21 @@ file whose bytes depend only on its files (fixed time stamps, sorted names).
 from __future__ import annotations
 
 import io
-import os
 import platform
-import re
 import subprocess
 import sys
-import tempfile
 import zipfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..cache import entry as cache_entry
 from ..cache import key_of
-from ..compiled import compiler
+from ..compiled import compile_objects, compiler
 from ..errors import GeneratedCodeError, InputError
 
 #: Flags of the FMU's objects (only the FMI functions are exported) and of the link.
 OBJECT_FLAGS = ("-std=c99", "-O2", "-fPIC", "-fvisibility=hidden")
 LINK_FLAGS = ("-shared",)
 #: Objects compiled at once.
-WORKERS = max(1, min(4, os.cpu_count() or 1))
-_INCLUDE = re.compile(rb'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.M)
 
 
 def fmi_headers() -> Path:
@@ -62,18 +56,6 @@ def platform_folder(fmi: int) -> tuple[str, str]:
     return ("linux64" if system == "linux" else "darwin64"), ext
 
 
-def _closure(name: str, files: dict[str, bytes]) -> list[str]:
-    """``name`` and every header it includes, directly or not, among ``files`` (name -> bytes)."""
-    seen, todo = [], [name]
-    while todo:
-        n = todo.pop()
-        if n in seen or n not in files:
-            continue
-        seen.append(n)
-        todo += [m.decode() for m in _INCLUDE.findall(files[n])]
-    return sorted(seen)
-
-
 def compile_binary(folder: Path, build: dict) -> tuple[str, bytes]:
     """(the binary's path in the FMU, its bytes) for the sources in ``folder`` (``build``: fmu-build.json).
 
@@ -89,27 +71,8 @@ def compile_binary(folder: Path, build: dict) -> tuple[str, bytes]:
     for h in sorted(headers.glob(f"{prefix}*.h")):
         files.setdefault(h.name, h.read_bytes())
     cc, identity = compiler()
-
-    def compile_one(source: str) -> Path:
-        needs = _closure(source, files)
-        key = key_of("fmu-obj", source, *[x for n in needs for x in (n, files[n])], identity, *OBJECT_FLAGS)
-
-        def build_into(tmp: Path) -> None:
-            with tempfile.TemporaryDirectory(prefix="pipeclamp-fmu-") as work:
-                for n in needs:
-                    (Path(work) / n).write_bytes(files[n])
-                obj = tmp / (Path(source).stem + ".o")
-                proc = subprocess.run([*cc, *OBJECT_FLAGS, "-I", ".", "-c", source, "-o", str(obj)], cwd=work,
-                                      capture_output=True, text=True)
-            if proc.returncode != 0:
-                msg = (proc.stderr.strip().splitlines() or ["?"])[0]
-                raise GeneratedCodeError(f"compiling {source} of the FMU {ident} failed: {msg}")
-
-        return cache_entry("fmu-obj", Path(source).stem, key, build_into) / (Path(source).stem + ".o")
-
     sources = [f.removeprefix("sources/") for f in build["sources"]]
-    with ThreadPoolExecutor(WORKERS) as pool:
-        objects = list(pool.map(compile_one, sources))
+    objects = list(compile_objects(files, sources, (*OBJECT_FLAGS, "-I", "."), f"the FMU {ident}", "fmu-obj").values())
     blobs = [o.read_bytes() for o in objects]
     key = key_of("fmu-bin", ident, ext, *blobs, identity, *LINK_FLAGS)
 
