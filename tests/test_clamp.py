@@ -156,8 +156,8 @@ def test_mechanism_quality(hand):
     pivot = np.array([0.0, 0.0]) if hand.loop.name == "eq1" else np.array([0.0, l3])
     pins = [np.array([s, l3]) if hand.loop.name == "eq1" else np.array([s, 0.0]) for s in q.s]
     d = np.array([np.linalg.norm(b - pivot) for b in pins])
-    mu = np.degrees(np.arccos((l1**2 + l2**2 - d**2) / (2 * l1 * l2)))
-    np.testing.assert_allclose(q.transmission_angle, mu, atol=1e-9)
+    mu = np.degrees(np.arccos((l1**2 + l2**2 - d**2) / (2 * l1 * l2)))  # interior, 0-180 deg
+    np.testing.assert_allclose(q.transmission_angle, np.minimum(mu, 180 - mu), atol=1e-9)  # acute
     # the dead point beyond the stroke: arm and coupler straight, |pin - pivot| = l1 + l2
     assert q.toggle[0] == pytest.approx(math.sqrt((l1 + l2) ** 2 - l3**2), abs=1e-12)
     np.testing.assert_allclose(q.toggle_distance, q.toggle[0] - q.s, rtol=1e-15)
@@ -183,8 +183,8 @@ def test_cli_clamp_json(design):
     c = design.hand("master").clamp("5in")
     assert out["clamp_force_N"] == pytest.approx(c.clamp_force, rel=1e-15)
     assert out["normal_forces_N"] == [list(n) for n in c.normal_forces] and len(out["normal_forces_N"]) == 2
-    interior = math.degrees(c.contact.transmission_angle)  # the JSON's is the acute angle
-    assert out["pipe_od_m"] == 0.127 and out["transmission_angle_deg"] == pytest.approx(min(interior, 180 - interior))
+    acute = math.degrees(c.contact.transmission_angle)  # the library's and the JSON's: the acute angle
+    assert out["pipe_od_m"] == 0.127 and out["transmission_angle_deg"] == pytest.approx(acute) and 0 < acute <= 90
     f = json.loads(run("clamp", "adjusting", "--pipe", "0.1", "--force", "1000", "--friction", "--json").stdout)
     assert f["cylinder_force_N"] == 1000.0 and 0 < f["friction_reduction"] < 1 and f["pipe_weight_N"] is None
 

@@ -255,13 +255,6 @@ def test_the_transmission_angle_is_the_acute_one_everywhere(capsys):
     assert cl["transmission_angle_deg"] == pytest.approx(pos["quality"]["transmission_angle_deg"][i], abs=2.0)
 
 
-def test_acute_range_folds_about_90():
-    assert O.acute_range([90.16, 119.45]) == pytest.approx([60.55, 89.84])
-    assert O.acute_range([77.0, 99.0]) == [77.0, 90.0]
-    assert O.acute_range([43.1, 58.9]) == [43.1, 58.9]
-    assert O.acute(math.nan) != O.acute(math.nan) and O.acute(None) is None
-
-
 # ---- text: kN and MPa, 'wrote FILE' ------------------------------------------------------------------
 
 def test_text_gives_forces_in_kN_and_pressures_in_MPa(capsys):

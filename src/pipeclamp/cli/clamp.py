@@ -38,7 +38,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from .output import MPa, acute, clamp_json, kN, wrote
+    from .output import MPa, clamp_json, kN, wrote
 
     option = "--plot" if hasattr(args, "plot") else "--chart"  # --chart: the old spelling of --plot
     check_figure(args, option)
@@ -68,7 +68,7 @@ def run(args) -> int:
           f"design {design.source}")
     tog = "" if cl.toggle_distance is None else f", {cl.toggle_distance * 1e3:.4g} mm of rod travel before the toggle point"
     print(f"  contact at s = {c.s_contact:.6f} m (phi1 = {math.degrees(c.phi1_contact):.4f} deg), transmission angle "
-          f"{acute(math.degrees(c.transmission_angle)):.2f} deg{tog}")
+          f"{math.degrees(c.transmission_angle):.2f} deg{tog}")
     if cl.pressure is not None:
         ret = hand.hydraulics.return_pressure if hand.hydraulics else 0.0
         print(f"  cylinder force {kN(cl.force)} ({MPa(cl.pressure)} on the bore, return {MPa(ret)} on the annulus)")

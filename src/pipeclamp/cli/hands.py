@@ -48,7 +48,7 @@ def run(args) -> int:
             "natural_frequency_min_at_m": s_h,
             **_quality_fields(h),
         })
-    rows = [hands_json(r) for r in rows]  # the transmission angle acute, as sweep gives it
+    rows = [hands_json(r) for r in rows]
     if args.plot is not None:
         from ..contact.plots import quality_plot
 

@@ -90,27 +90,9 @@ def renamed(d: dict | None, names: dict, aliases: bool = True) -> dict | None:
     return out
 
 
-def acute(angle_deg):
-    """The transmission angle as every command gives it: the acute angle between coupler and arm
-    (0 to 90 deg, 90 best), from the interior angle at their joint (0 to 180 deg)."""
-    if angle_deg is None or not math.isfinite(angle_deg):
-        return angle_deg
-    return min(angle_deg, 180.0 - angle_deg)
-
-
-def acute_range(lo_hi):
-    """The range of the acute angle over a stroke from the range [lo, hi] of the interior angle (a
-    continuous angle takes every value between; folding about 90 deg is monotone on either side)."""
-    if lo_hi is None:
-        return None
-    lo, hi = lo_hi
-    return [min(acute(lo), acute(hi)), 90.0 if lo <= 90.0 <= hi else max(acute(lo), acute(hi))]
-
-
 def clamp_json(d: dict) -> dict:
     """``clamp --json``: :meth:`Clamp.as_dict` with :meth:`Clamp.holding`, in the convention."""
     d = dict(d)
-    d["transmission_angle"] = acute(d["transmission_angle"])
     d["faces"] = [renamed(f, CLAMP_FACE) for f in d["faces"]]
     return renamed(d, CLAMP)
 
@@ -181,11 +163,6 @@ def simulate_json(d: dict) -> dict:
 
 
 def hands_json(row: dict) -> dict:
-    row = dict(row)
-    row["transmission_angle_deg_range"] = acute_range(row["transmission_angle_deg_range"])
-    q = dict(row["quality"])
-    q["transmission_angle_deg"] = [acute(x) for x in q["transmission_angle_deg"]]
-    row["quality"] = q
     return renamed(row, HANDS)
 
 

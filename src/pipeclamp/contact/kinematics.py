@@ -60,10 +60,12 @@ class Configuration:
         return np.take_along_axis(gaps, k[None], 0)[0], np.take_along_axis(rates, k[None], 0)[0]
 
     def transmission_angle(self) -> np.ndarray:
-        """The interior angle at the arm-coupler joint between arm and coupler, rad (pi/2 is best)."""
+        """The transmission angle, rad: the acute angle between arm and coupler (0 to pi/2, pi/2 best),
+        the interior angle at their joint folded about pi/2, the one convention of every command."""
         ax, ay = self.pivot[0] - self.tip[0], self.pivot[1] - self.tip[1]
         bx, by = self.pin[0] - self.tip[0], self.pin[1] - self.tip[1]
-        return np.abs(np.arctan2(ax * by - ay * bx, ax * bx + ay * by))
+        interior = np.abs(np.arctan2(ax * by - ay * bx, ax * bx + ay * by))
+        return np.minimum(interior, np.pi - interior)
 
 
 class ClawKinematics:

@@ -1,9 +1,10 @@
 """Mechanism quality over the stroke: transmission angle, mechanical advantage, distance to the toggle.
 
-* **Transmission angle**: the interior angle at the arm-coupler joint between the arm (toward its
-  pivot) and the coupler (toward the rod pin), deg; 90 deg transmits best, 0 or 180 deg is a dead
-  point (arm and coupler aligned). For a loop without vectors named arm, coupler and rod: the
-  angle between the two links of unknown angle, folded into [0, 90] deg.
+* **Transmission angle**: the acute angle between the arm (toward its pivot) and the coupler
+  (toward the rod pin), deg, the interior angle at their joint folded about 90 deg (0 to 90 deg, the
+  convention of every command and of ``sweep``); 90 deg transmits best, 0 is a dead point (arm and
+  coupler aligned). For a loop without vectors named arm, coupler and rod: the angle between the two
+  links of unknown angle, folded the same way.
 * **Mechanical advantage** (hands with a claw): ``clamp_force / force`` at each s, the clamping
   force of both claws per cylinder force on the pipe that the claws touch at that s (its outside
   diameter is twice the clearance there), frictionless: 1/r for one face in contact, where
@@ -86,7 +87,7 @@ def toggle_ahead(hand, s) -> float | None:
 @dataclass(frozen=True)
 class Quality:
     """Mechanism quality at the piston coordinates ``s`` (m) of a hand (see the module docstring):
-    ``transmission_angle`` (deg), ``mechanical_advantage`` (1; NaN where no pipe is touched or
+    ``transmission_angle`` (deg, the acute angle between arm and coupler, 90 best), ``mechanical_advantage`` (1; NaN where no pipe is touched or
     the hand has no claw), ``od`` (m, the outside diameter touched at s; NaN without a claw),
     ``toggle_distance`` (m, NaN where there is no dead point), ``toggle`` ((s, kind) or None)."""
 

@@ -56,7 +56,8 @@ class Contact:
     ``s_contact`` (m), ``phi1_contact`` (rad); ``faces``: per contact face of one claw, its
     ``gap`` (m, 0 where it touches), ``active`` (in contact), ``point`` (m), ``normal`` (unit,
     the direction in which the claw pushes the pipe) and ``rate`` (d gap/ds, m/m: negative as the
-    claws close); ``dtheta_ds`` the arm's turning rate (rad/m); ``transmission_angle`` (rad).
+    claws close); ``dtheta_ds`` the arm's turning rate (rad/m); ``transmission_angle`` (rad, the acute angle
+    between arm and coupler, pi/2 best).
     """
 
     hand: str
