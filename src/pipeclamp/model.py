@@ -10,6 +10,7 @@ import numpy as np
 from .errors import InputError, shown
 from .compiled import E_NO_CLOSURE, E_RANGE, FULL_OUTPUTS, compiled_hand
 from .functions import loop_functions
+from .numeric import real_array
 from .params import parameter_vector
 from .state import HandState, MultibodyState, Reactions
 
@@ -27,14 +28,7 @@ def _at(a: np.ndarray, bad: np.ndarray) -> str:
 
 
 def _finite(name: str, x, unit: str) -> np.ndarray:
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name}: expected a number in {unit}, got {shown(x)}") from None
-    bad = ~np.isfinite(a)
-    if np.any(bad):
-        raise InputError(f"{name}: must be a finite number in {unit}, got {a[bad].flat[0]}{_at(a, bad)}")
-    return a
+    return real_array(x, name, unit)
 
 
 def check_stroke(hand, s, name: str = "s") -> np.ndarray:
@@ -158,10 +152,7 @@ def check_results(hand, results: dict, inputs: dict) -> None:
 
 
 def _as_array(x, name: str, unit: str) -> np.ndarray:
-    try:
-        return np.asarray(x, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name}: expected a number in {unit}, got {shown(x)}") from None
+    return real_array(x, name, unit, finite=False)
 
 
 def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool = True) -> MultibodyState:
