@@ -63,6 +63,61 @@ def test_forward_summary(design):
     assert sm["energy_used_J"] == pytest.approx(15.0 * 0.06, rel=1e-3)
 
 
+def _sums(e):
+    """The two sums of the energy account (Simulation.energy_account), each side's difference."""
+    first = e["supply_work_J"] - e["returned_work_J"] - e["cylinder_work_J"]
+    second = (e["cylinder_work_J"] + e["moment_work_J"] - e["kinetic_energy_change_J"] - e["contact_energy_J"]
+              - e["contact_loss_J"] - e["friction_loss_J"] - e["balance_error_J"])
+    return first, second
+
+
+def test_one_energy_account_of_a_forward_run(design):
+    """A constant force's work is F times the way it went (independent of the integrator's
+    quadratures), all of it going into kinetic energy without a pipe; through contact the claws'
+    rebounds give work back, and the terms still add up to the integrator's tolerance."""
+    h = design.hand("positioning")
+    F = 25.0
+    run = simulate_forward(h, F, 2.0)
+    e = run.summary()["energy"]
+    way = run.s[-1] - run.s[0]
+    assert e["method"] == "integrator" and e["returned_work_J"] == 0.0
+    assert e["cylinder_work_J"] == pytest.approx(F * way, rel=1e-9) and e["supply_work_J"] == pytest.approx(F * way, rel=1e-9)
+    assert e["kinetic_energy_change_J"] == pytest.approx(F * way, rel=1e-8) and abs(e["balance_error_J"]) < 1e-8 * F * way
+    assert all(abs(x) < 1e-12 for x in _sums(e))
+    sm = simulate_forward(design.hand("master"), 3000.0, 0.1, pipe="5in").summary()
+    e = sm["energy"]
+    assert e["returned_work_J"] > 0.1 * e["supply_work_J"]  # the claws strike, rebound and push the rod back
+    assert e["contact_loss_J"] > 0 and abs(e["balance_error_J"]) < 1e-6 * e["supply_work_J"]
+    assert all(abs(x) < 1e-9 * e["supply_work_J"] for x in _sums(e))
+    assert sm["energy_used_J"] == e["supply_work_J"] and sm["net_work_J"] == e["cylinder_work_J"]
+    assert sm["contact"]["cylinder_work_J"] == e["cylinder_work_J"]
+
+
+def test_one_energy_account_of_a_profile(design):
+    """A cycle from rest to rest: the cylinder's and the moment's work go into the joint friction
+    (multibody) or nowhere (equivalent); the positive and negative parts of the power add up to the net."""
+    h = design.hand("master")
+    for model, friction in (("equivalent", 0.0), ("multibody", None)):
+        e = simulate(h, "table1-smooth", model, moment=20.0).summary()["energy"]
+        assert e["method"] == "trapezoid" and e["kinetic_energy_change_J"] == pytest.approx(0.0, abs=1e-15)
+        assert (e["friction_loss_J"] == friction) if friction is not None else e["friction_loss_J"] > 1.0
+        assert abs(e["balance_error_J"]) < 1e-6 * e["supply_work_J"]
+        assert all(abs(x) < 1e-12 * e["supply_work_J"] for x in _sums(e))
+
+
+def test_signed_integrals_split_at_the_sign_change():
+    from pipeclamp.simulate import _integral, _signed_integrals
+
+    assert _signed_integrals(np.array([1.0, -1.0]), np.array([0.0, 1.0])) == (0.25, 0.25)
+    t = np.linspace(0.0, 2 * np.pi, 4001)
+    y = np.sin(t) + 0.3
+    pos, neg = _signed_integrals(y, t)
+    assert pos - neg == pytest.approx(_integral(y, t), abs=1e-13)
+    z = np.arcsin(0.3)  # sin t + 0.3 < 0 on (pi + z, 2 pi - z)
+    exact_neg = 2 * np.cos(z) - 0.3 * (np.pi - 2 * z)
+    assert neg == pytest.approx(exact_neg, rel=1e-6)
+
+
 @pytest.mark.slow
 def test_figures_written(design, tmp_path):
     from pipeclamp.plots import plot_runs

@@ -11,8 +11,11 @@ length of the last step.
 
 With a pipe (``pipe=``), the claws touch it at the contact stroke and then press on it through a
 stiff, damped, unilateral contact (:mod:`pipeclamp.contact.dynamics`): its generalized force on s
-joins the equation of motion, and the cylinder's work, the contact's loss and the moment's work
-are integrated along (quadratures of the same integrator) for the energy balance.
+joins the equation of motion, and the contact's loss is integrated along for the energy balance.
+
+In every run the energy terms are quadratures of the same integrator (exact to its tolerance, not
+sums over the output grid): the cylinder's work (net), the work it delivers where its power is
+positive (supply work), and the moment's work (:attr:`ForwardResult.energy`).
 
 A force given as samples carries the sampling's error into the motion: the force of a Table 1
 profile with cubic STEP ramps (whose acceleration has kinks) sampled every 1 ms brings the profile
@@ -39,6 +42,9 @@ RTOL, ATOL = 1e-12, 1e-14
 MAX_STEPS = 100_000
 #: The same with a contact (stiff and only piecewise smooth).
 CONTACT_RTOL, CONTACT_ATOL = 1e-10, 1e-13
+#: The integrator's states before the contact's: s, sdot, then the cylinder's work, its supply work and
+#: the moment's work (J).
+N_ENERGY = 5
 
 
 class CASADI_OPS:
@@ -84,6 +90,10 @@ class ForwardResult:
     on s), ``cylinder_work``, ``kinetic_energy``,
     ``contact_energy``, ``contact_loss``, ``moment_work`` (J), and the contact instant
     ``t_contact`` (s, None if not reached), ``sdot_contact`` (m/s), ``s_contact`` (m), ``pipe``.
+    ``energy``: arrays on the grid (J, from 0 at t = 0) ``cylinder_work`` (the integral of F*sdot),
+    ``supply_work`` (the integral of max(F*sdot, 0): what the cylinder delivers while it drives;
+    ``supply_work - cylinder_work`` is the work the load did back on it), ``moment_work`` (of Eq. 9's
+    moment, -claws*M*dphi1/ds*sdot) and ``kinetic_energy`` (of the equivalent model, 0 at rest).
     """
 
     hand: str
@@ -94,6 +104,7 @@ class ForwardResult:
     force: np.ndarray
     end: str
     contact: dict | None = None
+    energy: dict | None = None
 
     @property
     def end_time(self) -> float:
@@ -112,14 +123,15 @@ def read_force_csv(path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _step_function(hand, force, contact=None):
-    """The integrator over one step, (x0, p = (t0, h, moment)) -> x(t0 + h) for x = (s, sdot) (with a
-    contact model also the cylinder's work, the contact's loss and the moment's work, J), and the
-    model's acceleration and force (and the contact's outputs) as a Function of (x, tau, t0, h, moment)."""
+    """The integrator over one step, (x0, p = (t0, h, moment)) -> x(t0 + h) for x = (s, sdot, cylinder
+    work, supply work, moment work) (J; with a contact model also the contact's loss, J, and impulse,
+    N*s), and the model's acceleration, force and equivalent mass (and the contact's outputs) as a
+    Function of (x, tau, t0, h, moment)."""
     claws = hand.claws
     fns = loop_functions(hand.loop)
     ratio = fns.role("ratio")
     p = ca.DM(parameter_vector(hand, fns.params))
-    x = ca.MX.sym("x", 2 if contact is None else 6)
+    x = ca.MX.sym("x", N_ENERGY if contact is None else N_ENERGY + 2)
     tau = ca.MX.sym("tau")
     t0, h, moment = ca.MX.sym("t0"), ca.MX.sym("h"), ca.MX.sym("moment")
     t = t0 + h * tau
@@ -139,11 +151,12 @@ def _step_function(hand, force, contact=None):
         ct = contact.terms(x[0], x[1])
         Q = ct["Q"]
     sddot = (F + Q - claws * hand.J1 * g * g1 * x[1] ** 2 - claws * moment * g) / (claws * hand.J1 * g * g + hand.m_rod)
-    rates = [x[1], sddot]
-    outs = [sddot, F]
+    power = F * x[1]
+    rates = [x[1], sddot, power, ca.fmax(power, 0), -claws * moment * g * x[1]]
+    outs = [sddot, F, claws * hand.J1 * g * g + hand.m_rod]
     if contact is not None:
-        rates += [F * x[1], ct["loss_rate"], -claws * moment * g * x[1], -Q]
-        outs += [Q, ct["moment"], ct["energy"], claws * hand.J1 * g * g + hand.m_rod, *ct["normal"], *ct["gap"]]
+        rates += [ct["loss_rate"], -Q]
+        outs += [Q, ct["moment"], ct["energy"], *ct["normal"], *ct["gap"]]
     ode = ca.vertcat(*rates) * h
     dae = {"x": x, "t": tau, "p": ca.vertcat(t0, h, moment), "ode": ode}
     opts = {"reltol": RTOL, "abstol": ATOL, "disable_internal_warnings": True}
@@ -194,12 +207,12 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
     s0, s1 = hand.stroke
     n = max(1, int(math.ceil(steps - 1e-9)))
     h = duration / n
-    ts, xs = [0.0], [np.array([s0, 0.0] + ([0.0] * 4 if model else []))]
+    ts, xs = [0.0], [np.array([s0] + [0.0] * (N_ENERGY - 1 + (2 if model else 0)))]
     end = "duration"
     for k in range(n):
         x0 = xs[-1]
         xf = np.asarray(integ(x0=x0, p=[ts[-1], h, moment])["xf"]).ravel()
-        if model is not None and hit is None and (xf[0] >= s_contact or xf[5] > 0):
+        if model is not None and hit is None and (xf[0] >= s_contact or xf[N_ENERGY + 1] > 0):
             hit = _first_contact(integ, x0, ts[-1], h, moment, s_contact)
         if not (s0 <= xf[0] <= s1):
             target = s1 if xf[0] > s1 else s0
@@ -215,10 +228,12 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
     t = np.array(ts)
     X = np.array(xs)
     outs = [np.asarray(v) for v in acc.map(len(t))(X.T, 0.0, t, 1.0, moment)]
-    a, F = (v.ravel() for v in outs[:2])
+    a, F, meq = (v.ravel() for v in outs[:3])
+    energy = {"cylinder_work": X[:, 2], "supply_work": X[:, 3], "moment_work": X[:, 4],
+              "kinetic_energy": 0.5 * meq * X[:, 1] ** 2}
     info = None
     if model is not None:
-        Q, Mc, Ec, meq = (v.ravel() for v in outs[2:6])
+        Q, Mc, Ec = (v.ravel() for v in outs[3:6])
         faces = hand.claw.faces
         normal = np.array([v.ravel() for v in outs[6:6 + faces]])
         gaps = np.array([v.ravel() for v in outs[6 + faces:6 + 2 * faces]])
@@ -226,10 +241,11 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
             "pipe": model.pipe, "s_contact": s_contact,
             "t_contact": None if hit is None else hit[0], "sdot_contact": None if hit is None else hit[1],
             "clamp_force": hand.claws * np.sum(normal, axis=0), "contact_moment": Mc, "generalized_force": Q,
-            "normal_forces": normal, "gaps": gaps, "cylinder_work": X[:, 2], "contact_loss": X[:, 3],
-            "moment_work": X[:, 4], "impulse": X[:, 5], "kinetic_energy": 0.5 * meq * X[:, 1] ** 2, "contact_energy": Ec,
+            "normal_forces": normal, "gaps": gaps, "cylinder_work": X[:, 2], "contact_loss": X[:, N_ENERGY],
+            "moment_work": X[:, 4], "impulse": X[:, N_ENERGY + 1], "kinetic_energy": energy["kinetic_energy"],
+            "contact_energy": Ec,
         }
-    return ForwardResult(hand.name, t, X[:, 0], X[:, 1], a, F, end, info)
+    return ForwardResult(hand.name, t, X[:, 0], X[:, 1], a, F, end, info, energy)
 
 
 def _first_contact(integ, x0, t0, h, moment, s_contact, parts: int = 64) -> tuple[float, float]:

@@ -39,6 +39,8 @@ UNITS = {
 }
 #: Tolerance for "the rod returns to its start", m.
 RETURN_TOLERANCE = 1e-9
+#: A piston speed at which a run counts as at rest (its kinetic energy below 1e-15 J), m/s.
+REST_SPEED = 1e-9
 #: The note of a run without a load: the force is then only the mechanism's inertia.
 NO_LOAD = ("no load applied (no moment, no pipe, no gravity): the force is only what the links' inertia needs; "
            "add one with --moment M (N*m per arm) or --pipe SIZE")
@@ -66,6 +68,8 @@ class Simulation:
     extra: dict = field(default_factory=dict)
     #: what happened at the pipe (see :meth:`summary`), None without a pipe
     contact: dict | None = None
+    #: a forward run's energy terms from its integrator (J, at the end; see :func:`energy_account`)
+    energy_terms: dict | None = None
 
     def __getattr__(self, name):
         if name.startswith("_") or name in ("state", "extra", "t"):
@@ -98,12 +102,13 @@ class Simulation:
     def summary(self) -> dict:
         """The run in numbers (SI units, in the keys' names): duration, stroke reached, whether a cycle
         returns to its start (None for a run that is not a cycle), peak force and when, the energy
-        used (the integral of F*sdot where positive) and the net work, the peak reaction at each joint
-        and the friction loss (multibody), where and why a forward run stopped, the contact (with a
-        pipe), and notes (what was adjusted, the speed jumps of Table 1, a run without a load)."""
+        used and the net work (top-level shorthands of ``energy``, the run's one energy account: see
+        :meth:`energy_account`), the peak reaction at each joint and the friction loss (multibody),
+        where and why a forward run stopped, the contact (with a pipe), and notes (what was adjusted,
+        the speed jumps of Table 1, a run without a load)."""
         c = self.columns()
         s0, s1 = self.stroke
-        power = c["force"] * c["sdot"]
+        energy = self.energy_account()
         i = int(np.argmax(np.abs(c["force"])))
         out = {
             "hand": self.hand,
@@ -117,8 +122,9 @@ class Simulation:
             "end_offset_m": float(c["s"][-1] - c["s"][0]),
             "peak_force_N": float(abs(c["force"][i])),
             "peak_force_time_s": float(self.t[i]),
-            "energy_used_J": _integral(np.maximum(power, 0.0), self.t),
-            "net_work_J": _integral(power, self.t),
+            "energy_used_J": energy["supply_work_J"],
+            "net_work_J": energy["cylinder_work_J"],
+            "energy": energy,
             "notes": list(self.notes),
         }
         if self.events:
@@ -128,7 +134,7 @@ class Simulation:
             )
         if "friction_power" in c:
             out["peak_reactions_N"] = {k[len("reaction_"):]: float(np.max(c[k])) for k in c if k.startswith("reaction_")}
-            out["friction_loss_J"] = -_integral(c["friction_power"], self.t)
+            out["friction_loss_J"] = energy["friction_loss_J"]
         if self.end:
             out["end"] = self.end
             out["end_time_s"] = float(self.t[-1])
@@ -137,6 +143,56 @@ class Simulation:
         if self.contact is None and not np.any(np.asarray(self.state.moment)):
             out["notes"].append(NO_LOAD)
         return out
+
+    def energy_account(self) -> dict:
+        """The run's one energy account (J), its terms summing to the total:
+
+        * ``supply_work_J = cylinder_work_J + returned_work_J``: the cylinder delivers ``supply_work_J``
+          while its power F*sdot is positive (the energy a supply gives that recovers nothing; the
+          summary's ``energy_used_J``), and the load gives ``returned_work_J`` back to it while its
+          power is negative (throttled away at the valve); ``cylinder_work_J`` is the net work (the
+          summary's ``net_work_J``);
+        * ``cylinder_work_J + moment_work_J = kinetic_energy_change_J + contact_energy_J +
+          contact_loss_J + friction_loss_J + balance_error_J``: the work of the cylinder and of Eq. 9's
+          moment on the arms (``-claws*M*dphi1``) goes into the mechanism's kinetic energy, the energy
+          stored in a pipe contact, the contact's damping loss and the joint friction's loss
+          (multibody); ``balance_error_J`` is what the numbers leave over (the integrator's tolerance
+          for a forward run, the output grid's quadrature error for a profile).
+
+        ``method``: ``integrator`` (a forward run: every term a quadrature of its integrator) or
+        ``trapezoid`` (a profile: the power on the output grid, split where it changes sign). The
+        multibody model's kinetic energy includes the coupler's, which the equivalent model leaves
+        out: its change is given only where the run starts and ends at rest (0, at :data:`REST_SPEED`),
+        else None, and then so is the balance."""
+        c = self.columns()
+        claws = self.hand.claws
+        zero = {"contact_energy_J": 0.0, "contact_loss_J": 0.0, "friction_loss_J": 0.0}
+        if self.energy_terms is not None:
+            e = {**zero, **self.energy_terms, "method": "integrator"}
+        else:
+            power = c["force"] * c["sdot"]
+            pos, neg = _signed_integrals(power, self.t)
+            e = {**zero, "supply_work_J": pos, "returned_work_J": neg, "cylinder_work_J": pos - neg,
+                 "moment_work_J": _integral(-claws * np.asarray(self.state.moment, dtype=float) * c["dphi1"]
+                                            * np.ones_like(self.t), self.t),
+                 "method": "trapezoid"}
+            if "friction_power" in c:
+                e["friction_loss_J"] = -_integral(c["friction_power"], self.t)
+            at_rest = abs(c["sdot"][0]) <= REST_SPEED and abs(c["sdot"][-1]) <= REST_SPEED
+            if self.model == "equivalent":
+                meq = claws * self.hand.J1 * np.asarray(self.state.dphi1_ds, dtype=float) ** 2 + self.hand.m_rod
+                ke = 0.5 * meq * c["sdot"] ** 2 * np.ones_like(self.t)
+                e["kinetic_energy_change_J"] = float(ke[-1] - ke[0])
+            else:
+                e["kinetic_energy_change_J"] = 0.0 if at_rest else None
+        if e["kinetic_energy_change_J"] is None:
+            e["balance_error_J"] = None
+        else:
+            e["balance_error_J"] = float(e["cylinder_work_J"] + e["moment_work_J"] - e["kinetic_energy_change_J"]
+                                         - e["contact_energy_J"] - e["contact_loss_J"] - e["friction_loss_J"])
+        order = ("supply_work_J", "returned_work_J", "cylinder_work_J", "moment_work_J", "kinetic_energy_change_J",
+                 "contact_energy_J", "contact_loss_J", "friction_loss_J", "balance_error_J", "method")
+        return {k: (e[k] if k == "method" or e[k] is None else float(e[k])) for k in order}
 
     @property
     def is_cycle(self) -> bool:
@@ -159,6 +215,23 @@ class Simulation:
 
 def _integral(y, t) -> float:
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t))) if len(t) > 1 else 0.0
+
+
+def _signed_integrals(y, t) -> tuple[float, float]:
+    """The trapezoidal integrals of max(y, 0) and max(-y, 0) of a piecewise linear y(t), each interval
+    split where y changes sign: their difference is the trapezoidal integral of y."""
+    y = np.asarray(y, dtype=float)
+    if len(t) < 2:
+        return 0.0, 0.0
+    a, b, h = y[:-1], y[1:], np.diff(t)
+    same = a * b >= 0
+    # an interval with a sign change: the zero at fraction a/(a-b); the parts a*f*h/2 and b*(1-f)*h/2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = np.where(same, 0.0, a / (a - b))
+    part_a = np.where(same, 0.5 * (a + b) * h, 0.5 * a * f * h)
+    part_b = np.where(same, 0.0, 0.5 * b * (1 - f) * h)
+    parts = np.concatenate([part_a, part_b])
+    return float(np.sum(np.maximum(parts, 0.0))), float(np.sum(np.maximum(-parts, 0.0)))
 
 
 def make_profile(hand, name: str, dt: float = P.DEFAULT_DT, ramp: float = P.DEFAULT_RAMP) -> P.Profile:
@@ -270,10 +343,19 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
     ``pipe`` the claws press on it after contact (the moment column is then the user's moment plus
     the pipe's reaction on each arm)."""
     r = forward(hand, force, duration, moment, dt, pipe=pipe)
+    e = r.energy
+    terms = {"supply_work_J": float(e["supply_work"][-1]), "cylinder_work_J": float(e["cylinder_work"][-1]),
+             "moment_work_J": float(e["moment_work"][-1]),
+             "kinetic_energy_change_J": float(e["kinetic_energy"][-1] - e["kinetic_energy"][0])}
+    # the work the load did back on the cylinder: the supply's minus the net (both quadratures, so >= 0 up
+    # to the integrator's tolerance)
+    terms["returned_work_J"] = max(terms["supply_work_J"] - terms["cylinder_work_J"], 0.0)
     if r.contact is None:
         st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, moment)
-        return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end)
+        return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end,
+                          energy_terms=terms)
     c = r.contact
+    terms.update(contact_energy_J=float(c["contact_energy"][-1]), contact_loss_J=float(c["contact_loss"][-1]))
     total = moment + c["contact_moment"]
     st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, total)
     extra = {"moment": total, "clamp_force": c["clamp_force"], "contact_moment": c["contact_moment"]}
@@ -293,7 +375,7 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
 
         info["static_clamp_force_N"] = clamp(hand, c["pipe"], force=float(r.force[-1])).clamp_force
     return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end, extra=extra,
-                      contact=info)
+                      contact=info, energy_terms=terms)
 
 
 def write_csv(runs, path, option: str = "--csv") -> None:

@@ -179,11 +179,10 @@ def run(args) -> int:
         back = "" if sm["returns_to_start"] is None else "; returns to start: " + (
             "yes" if sm["returns_to_start"] else "no (%+.3f mm)" % (sm["end_offset_m"] * 1e3))
         print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm{back}")
-        print(f"  peak |force| {kN(sm['peak_force_N'])} at t = {sm['peak_force_time_s']:.4g} s; "
-              f"energy used {sm['energy_used_J']:.4g} J")
+        print(f"  peak |force| {kN(sm['peak_force_N'])} at t = {sm['peak_force_time_s']:.4g} s")
         if "peak_reactions_N" in sm:
-            print("  peak reactions per claw: " + ", ".join(f"{k} {kN(v)}" for k, v in sm["peak_reactions_N"].items())
-                  + f"; friction loss {sm['friction_loss_J']:.4g} J")
+            print("  peak reactions per claw: " + ", ".join(f"{k} {kN(v)}" for k, v in sm["peak_reactions_N"].items()))
+        _print_energy(sm["energy"])
         if "end" in sm:
             print(f"  stopped: {sm['end']} at t = {sm['end_time_s']:.6g} s")
         if "contact" in sm:
@@ -204,10 +203,22 @@ def _print_contact(c) -> None:
     if "peak_clamp_force_N" in c:
         stat = "" if c["static_clamp_force_N"] is None else f" (static clamp at the final force: {kN(c['static_clamp_force_N'])})"
         print(f"  clamping force: peak {kN(c['peak_clamp_force_N'])}, final {kN(c['final_clamp_force_N'])}{stat}")
-        print(f"  energy: cylinder work {c['cylinder_work_J']:.6g} J = kinetic {c['kinetic_energy_J']:.6g} J + contact "
-              f"{c['contact_energy_J']:.6g} J + contact loss {c['contact_loss_J']:.6g} J"
-              + (f" - moment work {c['moment_work_J']:.6g} J" if c["moment_work_J"] else "")
-              + f" (balance {c['energy_balance_error_J']:.2g} J)")
+
+
+def _print_energy(e) -> None:
+    """The run's one energy account (Simulation.energy_account), in two lines whose terms add up."""
+    print(f"  energy: the cylinder delivers {e['supply_work_J']:.6g} J and takes back {e['returned_work_J']:.6g} J "
+          f"from the load: net work {e['cylinder_work_J']:.6g} J")
+    lhs = "net work" + (f" + moment work {e['moment_work_J']:.6g} J" if e["moment_work_J"] else "")
+    if e["kinetic_energy_change_J"] is None:
+        terms = [("joint friction", e["friction_loss_J"])]
+        print(f"  {lhs} = kinetic energy change (not computed: the run does not start and end at rest) + "
+              + " + ".join(f"{k} {v:.6g} J" for k, v in terms))
+        return
+    terms = [("kinetic energy change", e["kinetic_energy_change_J"]), ("contact energy", e["contact_energy_J"]),
+             ("contact loss", e["contact_loss_J"]), ("joint friction", e["friction_loss_J"])]
+    shown = [f"{k} {v:.6g} J" for k, v in terms if v or k == "kinetic energy change"]
+    print(f"  {lhs} = " + " + ".join(shown) + f" (balance {e['balance_error_J']:.2g} J, {e['method']})")
 
 
 def _too_fast(runs) -> int:
