@@ -31,13 +31,13 @@ from contextlib import contextmanager
 
 from .. import progress
 from ..errors import InfeasibleError, PipeclampError, internal_error_line
-from . import (clamp, codegen, derive, design, equations, evaluate, fmu, hands, optimize, pareto, sea_state, simulate,
-               sweep, synthesize)
+from . import (clamp, codegen, derive, design, draw, equations, evaluate, fmu, hands, optimize, pareto, sea_state,
+               simulate, sweep, synthesize)
 from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
 
 #: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, sweep, pareto, synthesize, equations, codegen, fmu,
-            derive, design)
+COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, draw, sweep, pareto, synthesize, equations, codegen,
+            fmu, derive, design)
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
 

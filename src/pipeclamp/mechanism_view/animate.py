@@ -1,0 +1,152 @@
+"""Animations of the mechanism: poses over time written as GIF or MP4 through matplotlib's writers.
+
+:func:`animate_poses` draws one panel per hand (:func:`~.figure.draw_pose`) at frame times
+t_j = t_0 + j * speed / fps, j = 0 .. floor((t_end - t_0) * fps / speed) (``speed`` 1: real time,
+0.1: ten times slower), the piston coordinates and the pipe's centres interpolated linearly on the
+run's time grid, with the time stamp and a line of text per frame (a force or a pressure) beside
+it. GIF files are written by Pillow (:class:`matplotlib.animation.PillowWriter`), MP4 files by
+ffmpeg where it is installed (else one line says so). The file is written next to its final name
+and moved there when complete.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, shown_path
+from .figure import STYLE, UNITS, check_units, draw_pose, limits
+from .pose import pose as make_pose
+
+#: Animation formats by extension.
+FORMATS = (".gif", ".mp4")
+#: Frames per second of an animation, the default resolution (dots per inch) and the most frames one may have.
+FPS = 20
+DPI = 60
+MAX_FRAMES = 3000
+
+
+def check_animation_path(path, option: str = "--animate") -> Path:
+    """An animation's file name, checked before any work: .gif or .mp4 (with ffmpeg) in a writable folder."""
+    from ..outdir import check_file
+
+    p = check_file(path, option)
+    ext = p.suffix.lower()
+    if ext not in FORMATS:
+        raise InputError(f"{option} {shown_path(p)}: the extension must be .gif or .mp4")
+    if ext == ".mp4":
+        from matplotlib import animation
+
+        if not animation.writers.is_available("ffmpeg"):
+            raise InputError(f"{option} {shown_path(p)}: an MP4 file needs ffmpeg, which is not installed; "
+                             "write a .gif instead (Pillow)")
+    return p
+
+
+def check_speed(speed, option: str = "--speed") -> float:
+    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or not 0 < speed <= 100:
+        raise InputError(f"{option}: must be a number in (0, 100] (1 real time, 0.1 ten times slower), got {speed!r}")
+    return float(speed)
+
+
+def frame_times(t0: float, t1: float, speed: float, fps: int) -> np.ndarray:
+    """The simulated instants of the frames (module docstring)."""
+    step = speed / fps
+    n = int(math.floor((t1 - t0) / step * (1 + 1e-12))) + 1
+    if n > MAX_FRAMES:
+        raise InputError(f"--speed: {speed:g} gives {n} frames at {fps} frames per second, more than {MAX_FRAMES}; "
+                         f"give --speed {step * fps * n / MAX_FRAMES:.3g} or more")
+    return t0 + step * np.arange(n)
+
+
+def animate_poses(path, hands, t, strokes, pipe=None, centers=None, texts=None, speed: float = 1.0, fps: int = FPS,
+                  dpi: int = DPI, units: str = "m", option: str = "--animate", title: str = "") -> dict:
+    """Write an animation of ``hands`` (one panel each) to ``path``; returns {"frames", "width_px", "height_px"}.
+
+    ``t`` (n,) s; ``strokes``: hand name -> s (n,) m; ``centers``: hand name -> pipe centre (n, 2) m,
+    loop frame (default the design's); ``texts``: (n,) lines shown beside the time stamp (the one
+    nearest each frame's instant).
+    """
+    from matplotlib import animation
+
+    from ..plots import new_figure
+
+    p = check_animation_path(path, option)
+    speed = check_speed(speed)
+    k = check_units(units)
+    t = np.asarray(t, dtype=float)
+    times = frame_times(float(t[0]), float(t[-1]), speed, fps)
+    hands = list(hands)
+    w, h = STYLE["figsize"]
+    fig = new_figure(figsize=(min(w * len(hands), 16.0), h), layout="constrained")
+    axes = [fig.add_subplot(1, len(hands), j + 1) for j in range(len(hands))]
+    for ax, hand in zip(axes, hands):
+        x0, x1, y0, y1 = limits(hand, pipe)
+        if centers is not None and hand.name in centers:
+            c = np.asarray(centers[hand.name], dtype=float)
+            r = 0.0 if pipe is None else make_pose(hand, None, pipe).pipe_radius
+            x0, x1 = min(x0, c[:, 0].min() - r), max(x1, c[:, 0].max() + r)
+            y0, y1 = min(y0, c[:, 1].min() - r), max(y1, c[:, 1].max() + r)
+        ax.set_xlim(x0 * k, x1 * k)
+        ax.set_ylim(y0 * k, y1 * k)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel(f"x ({units})")
+        ax.set_ylabel(f"y ({units})")
+        ax.set_title(hand.name, fontsize=10)
+    stamp = fig.text(0.01, 0.99, "", va="top", ha="left", fontsize=9, family="monospace")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    drawn: list = []
+    speed_text = "real time" if speed == 1 else f"x{speed:g}"
+
+    def update(j):
+        for a in drawn:
+            a.remove()
+        drawn.clear()
+        tj = float(times[j])
+        for ax, hand in zip(axes, hands):
+            s = float(np.interp(tj, t, strokes[hand.name]))
+            s = min(max(s, hand.stroke[0]), hand.stroke[1])
+            center = None
+            if centers is not None and hand.name in centers:
+                c = np.asarray(centers[hand.name], dtype=float)
+                center = (float(np.interp(tj, t, c[:, 0])), float(np.interp(tj, t, c[:, 1])))
+            before = set(ax.get_children())
+            draw_pose(ax, make_pose(hand, s, pipe, center), k)
+            drawn.extend(a for a in ax.get_children() if a not in before)
+        line = ""
+        if texts is not None:
+            line = "  " + str(texts[int(np.argmin(np.abs(t - tj)))])
+        stamp.set_text(f"t = {tj:8.4f} s ({speed_text}){line}")
+        return drawn
+
+    anim = animation.FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False)
+    writer = animation.PillowWriter(fps=fps) if p.suffix.lower() == ".gif" else animation.FFMpegWriter(fps=fps)
+    tmp = p.with_name(f".{p.name}.{os.getpid()}.part{p.suffix}")
+    try:
+        anim.save(str(tmp), writer=writer, dpi=dpi)
+        os.replace(tmp, p)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return {"frames": len(times), "width_px": int(round(fig.get_figwidth() * dpi)),
+            "height_px": int(round(fig.get_figheight() * dpi))}
+
+
+def animate_stroke(hand, path, pipe=None, duration: float | None = None, **kw) -> dict:
+    """``hand`` over its stroke at constant rod speed in ``duration`` s (default Table 1's extend time,
+    else 1 s), the stroke position and the rod speed beside the time stamp."""
+    if duration is None:
+        duration = hand.table1.extend_time if hand.table1 is not None else 1.0
+    lo, hi = hand.stroke
+    t = np.linspace(0.0, duration, 201)
+    s = lo + (hi - lo) * t / duration
+    texts = [f"s = {x * 1e3:7.2f} mm, rod speed {(hi - lo) / duration * 1e3:.4g} mm/s" for x in s]
+    return animate_poses(path, [hand], t, {hand.name: s}, pipe=pipe, texts=texts,
+                         title=f"hand {hand.name} over its stroke", **kw)
+
+
+__all__ = ["animate_poses", "animate_stroke", "check_animation_path", "check_speed", "frame_times", "UNITS", "FPS"]
