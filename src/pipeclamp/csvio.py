@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError, shown_path
+from .infile import read_text
 
 #: Largest CSV file read, bytes, and most rows.
 MAX_CSV_BYTES = 64 << 20
@@ -22,21 +24,13 @@ def read_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = ()
     """
     p = Path(path)
     where = f"{what} {shown_path(p)}"
+    text = read_text(p, what, MAX_CSV_BYTES, noun="a CSV input")  # a regular file only: never a FIFO or a device
     try:
-        if p.is_dir():
-            raise InputError(f"{where}: is a folder, not a file")
-        if p.stat().st_size > MAX_CSV_BYTES:
-            raise InputError(f"{where}: larger than {MAX_CSV_BYTES} bytes, the most a CSV input may be")
-        with p.open(newline="", encoding="utf-8") as f:
-            rows = []
-            for row in csv.DictReader(f):
-                rows.append(row)
-                if len(rows) > MAX_CSV_ROWS:
-                    raise InputError(f"{where}: more than {MAX_CSV_ROWS} rows, the most a CSV input may have")
-    except OSError as exc:
-        raise InputError(f"{where}: cannot be read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{where}: not valid UTF-8 (at byte {exc.start})") from None
+        rows = []
+        for row in csv.DictReader(io.StringIO(text, newline="")):
+            rows.append(row)
+            if len(rows) > MAX_CSV_ROWS:
+                raise InputError(f"{where}: more than {MAX_CSV_ROWS} rows, the most a CSV input may have")
     except csv.Error as exc:
         raise InputError(f"{where}: not a valid CSV file ({exc})") from None
     if not rows or not set(required) <= set(rows[0]):

@@ -16,13 +16,22 @@ libraries and examples, the shared library's two links as its Makefile makes the
 :data:`C_BUILD_FOLDERS` (the CMake build tree its README names). They are never read; a build of
 pipeclamp's (``codegen --build``) may replace them as ``make`` would. Any other file is foreign.
 
-Single files (``--plot``, ``--csv``) are written the same way by :func:`write_file`.
+Single files (``--plot``, ``--csv``, ``--out FILE``) are written the same way by :func:`write_file`
+and :func:`atomic_output`, and every file of either through one writer, :func:`replacing`: only
+over a regular file (a FIFO, a device, a socket or a folder at the path is refused), the
+permissions of the file it replaces kept, through a temporary file of a short name in the same
+folder (a name up to the file system's NAME_MAX can be written), which an error, Ctrl-C or
+SIGTERM removes. :func:`check_file` checks an output's path before any work and
+:func:`distinct_outputs` that two outputs of one command name different files.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import os
+import signal
+import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path, PurePosixPath
@@ -31,6 +40,8 @@ from . import __version__
 from .errors import InputError, shown, shown_path
 
 OWNED = ".pipeclamp-owned.json"
+#: The largest record of owned files read, bytes.
+MAX_OWNED_BYTES = 16 << 20
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 #: Permissions of the files written: those of a plain new file under the process's umask.
@@ -52,47 +63,143 @@ C_BUILD_LINKS = {C_SONAME: C_SHARED, "libpipeclamp.so": C_SONAME}
 C_BUILD_FOLDERS = ("build",)
 
 
-def _atomic_write(path: Path, data: bytes, mode: int = FILE_MODE, sync: bool = False) -> None:
-    """Write ``data`` to ``path`` through a temporary file in its folder, with permissions ``mode``
-    (and on the disk before it is renamed into place, with ``sync``); never follows a link at ``path``."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+#: Prefix and suffix of the temporary files: short, so that a legal long name (up to NAME_MAX) can be written.
+TMP_PREFIX, TMP_SUFFIX = ".pc-", ".tmp"
+#: What a path that is not a regular file is, by its kind (``stat.S_IFMT``).
+_KINDS = {stat.S_IFIFO: "a FIFO (named pipe)", stat.S_IFCHR: "a character device", stat.S_IFBLK: "a block device",
+          stat.S_IFSOCK: "a socket", stat.S_IFDIR: "a folder"}
+_BLOCKED = {getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)}
+
+
+def not_regular(path) -> str | None:
+    """What ``path`` is when it exists (links followed) and is not a regular file (``"a FIFO (named
+    pipe)"``, ``"a character device"``, ``"a folder"``, ...); None for a regular file or nothing."""
     try:
-        os.fchmod(fd, mode)
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None
+    if stat.S_ISREG(mode):
+        return None
+    return _KINDS.get(stat.S_IFMT(mode), "not a regular file")
+
+
+def _kept_mode(path: Path) -> int:
+    """The permissions a file written at ``path`` gets: those of the regular file it replaces (links
+    followed; the permission bits only), else :data:`FILE_MODE`."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return FILE_MODE
+    return stat.S_IMODE(st.st_mode) & 0o777 if stat.S_ISREG(st.st_mode) else FILE_MODE
+
+
+@contextmanager
+def _signals_held():
+    """Interrupting signals (Ctrl-C, SIGTERM, SIGHUP) held back for the block: a handler of theirs runs
+    after it, so that what the block creates is always known to the cleanup that follows."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _BLOCKED)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextmanager
+def replacing(path: Path, mode: int | None = None, sync: bool = False):
+    """The one way pipeclamp writes a file: yields a binary file object of a temporary file in the folder
+    of ``path`` (a short name, :data:`TMP_PREFIX`), which replaces ``path`` when the block ends without
+    an error and is removed otherwise (an exception, Ctrl-C, SIGTERM under the command line).
+
+    Only a regular file (or nothing, or a link, which is replaced itself, never its target) is
+    replaced: anything else at ``path`` (a FIFO, a device, a socket, a folder) raises OSError
+    (``EEXIST``-like, with a message saying what it is) before and again right before the rename.
+    ``mode``: the new file's permissions; None keeps those of the file it replaces (else
+    :data:`FILE_MODE`). ``sync``: on the disk before it is renamed into place."""
+    path = Path(path)
+    kind = not_regular(path)
+    if kind:
+        raise OSError(0, f"is {kind}, not a regular file: pipeclamp writes only over regular files")
+    mode = _kept_mode(path) if mode is None else mode
+    with _signals_held():
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=TMP_PREFIX, suffix=TMP_SUFFIX)
+        f = None
+        try:
+            os.fchmod(fd, mode)
+            f = os.fdopen(fd, "wb")
+        except BaseException:
+            os.close(fd) if f is None else f.close()
+            _unlink(tmp)
+            raise
+    try:
+        with f:
+            yield f
             if sync:
                 f.flush()
                 os.fsync(f.fileno())
-        os.replace(tmp, path)  # replaces a link at path itself, never its target
+        with _signals_held():
+            kind = not_regular(path)
+            if kind:
+                raise OSError(0, f"is {kind}, not a regular file: pipeclamp writes only over regular files")
+            os.replace(tmp, path)  # replaces a link at path itself, never its target
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        _unlink(tmp)
         raise
 
 
+def _atomic_write(path: Path, data: bytes, mode: int | None = None, sync: bool = False) -> None:
+    """Write ``data`` to ``path`` through :func:`replacing` (``mode`` None: that of the file replaced)."""
+    with replacing(path, mode, sync) as f:
+        f.write(data)
+
+
+def _name_max(folder: Path) -> int:
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        return 255
+
+
 def check_file(path, option: str) -> Path:
-    """An output file's path, checked before any work: not empty, not a folder, in an existing folder."""
+    """An output file's path, checked before any work: not empty, not ending in ``/``, not a folder or
+    anything else but a regular file (a FIFO, a device, a socket), a name the file system can hold,
+    in an existing writable folder."""
     if path is None or str(path) == "":
         raise InputError(f"{option}: give a file name, not an empty string")
+    text = os.fspath(path) if not isinstance(path, str) else path
     p = Path(path)
-    if p.is_dir():
-        raise InputError(f"{option} {shown_path(p)}: is a folder, not a file")
+    if str(text).endswith(("/", os.sep)) or p.name in ("", ".", ".."):
+        raise InputError(f"{option} {shown_path(text)}: names a folder, not a file: give a file name")
+    kind = not_regular(p)
+    if kind == "a folder":
+        raise InputError(f"{option} {shown_path(p)}: is a folder, not a file: give a file name")
+    if kind:
+        raise InputError(f"{option} {shown_path(p)}: is {kind}, not a regular file; pipeclamp writes only over "
+                         "regular files: give a file name")
     if not p.parent.is_dir():
         raise InputError(f"{option} {shown_path(p)}: the folder {shown_path(p.parent)} does not exist")
+    if len(os.fsencode(p.name)) > _name_max(p.parent):
+        raise InputError(f"{option} {shown_path(p)}: the file name is longer than {_name_max(p.parent)} bytes, the "
+                         "most the file system takes")
     if not os.access(p.parent, os.W_OK | os.X_OK):
         raise InputError(f"{option} {shown_path(p)}: the folder {shown_path(p.parent)} is not writable")
     return p
 
 
+def _cannot(option: str, p, exc: OSError) -> InputError:
+    return InputError(f"{option} {shown_path(p)}: cannot be written ({exc.strerror or exc})")
+
+
 def write_file(path, data: bytes, option: str) -> Path:
-    """Write one output file (``option`` names it in errors, e.g. ``--plot``) atomically: exactly ``path``."""
+    """Write one output file (``option`` names it in errors, e.g. ``--plot``) atomically: exactly ``path``,
+    the permissions of a file it replaces kept."""
     p = check_file(path, option)
     try:
         _atomic_write(p, data)
     except OSError as exc:
-        raise InputError(f"{option} {shown_path(p)}: cannot be written ({exc.strerror or exc})") from None
+        raise _cannot(option, p, exc) from None
     return p
 
 
@@ -101,20 +208,33 @@ def atomic_output(path, option: str, newline: str | None = None):
     """A text file to write, which appears at ``path`` only when the block ends without an error."""
     p = check_file(path, option)
     try:
-        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    except OSError as exc:
-        raise InputError(f"{option} {shown_path(p)}: cannot be written ({exc.strerror or exc})") from None
-    try:
-        os.fchmod(fd, FILE_MODE)
-        with os.fdopen(fd, "w", newline=newline, encoding="utf-8") as f:
+        with replacing(p) as raw:
+            f = io.TextIOWrapper(raw, encoding="utf-8", newline=newline)
             yield f
-        os.replace(tmp, p)
+            f.flush()
+            f.detach()
     except OSError as exc:
-        _unlink(tmp)
-        raise InputError(f"{option} {shown_path(p)}: cannot be written ({exc.strerror or exc})") from None
-    except BaseException:
-        _unlink(tmp)
-        raise
+        raise _cannot(option, p, exc) from None
+
+
+def distinct_outputs(paths: dict) -> None:
+    """Refuse two outputs of one command naming the same file: ``paths`` is {option: path} of the
+    outputs given (None for one not given); one would silently replace the other."""
+    seen: dict = {}
+    for option, path in paths.items():
+        if path is None or str(path) == "":
+            continue
+        key = os.path.realpath(os.path.abspath(os.fspath(path)))
+        try:
+            st = os.stat(key)
+            ident = (st.st_dev, st.st_ino)
+        except OSError:
+            ident = key
+        for other, (k, i) in seen.items():
+            if k == key or i == ident:
+                raise InputError(f"{other} and {option} name the same file {shown_path(path)}: give each output a "
+                                 "file of its own")
+        seen[option] = (key, ident)
 
 
 def _unlink(path) -> None:
@@ -156,15 +276,28 @@ class OutputFolder:
             )
 
     def _read_owned(self) -> set[str]:
+        """The files the folder's record (:data:`OWNED`) names; none without a record. A record that is
+        not a regular file, not JSON or not of its shape (``{"files": [names]}``) is refused (one
+        line naming it): what pipeclamp may overwrite is never guessed."""
         p = self.path / OWNED
-        if p.is_symlink() or not p.is_file():
+        if not (p.exists() or p.is_symlink()):
             return set()
+        what = f"{self.option}: pipeclamp's record of its files"
+        bad = f"{what} {shown_path(p)}:"
+        if p.is_symlink():
+            raise InputError(f"{bad} a symbolic link, not a file; remove it, or give an empty or new folder")
+        from .infile import read_text
+
+        text = read_text(p, what, MAX_OWNED_BYTES, noun="such a record")
         try:
-            data = json.loads(p.read_text())
-        except (OSError, ValueError):
-            return set()
+            data = json.loads(text)
+        except ValueError:
+            data = None
         files = data.get("files") if isinstance(data, dict) else None
-        return {f for f in files if isinstance(f, str)} if isinstance(files, list) else set()
+        if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):
+            raise InputError(f"{bad} damaged (not JSON of the form {{\"files\": [names]}}); remove it, or give an "
+                             "empty or new folder")
+        return set(files)
 
     def _c_library_folders(self) -> set[Path]:
         """The folders (relative) holding a C library this folder's files include (its Makefile and header)."""
@@ -257,7 +390,7 @@ class OutputFolder:
         data = json.dumps({"note": "files written by pipeclamp; it writes nothing else here", "files": files},
                           indent=1) + "\n"
         target = self.path / OWNED
-        if target.is_file() and not target.is_symlink() and target.read_text() == data:
+        if target.is_file() and not target.is_symlink() and target.read_bytes() == data.encode():
             return
         try:
             _atomic_write(target, data.encode())

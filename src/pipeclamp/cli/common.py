@@ -21,6 +21,9 @@ EXIT_HELP = (
     "failed (the line says why and what to try)"
 )
 
+#: The options that name files a command writes (``--out`` a file or a folder): no two may name one file.
+OUTPUT_DESTS = ("plot", "csv", "out")
+
 #: Numbers as option values, negative ones and those in scientific notation included (``-1e5``, ``-inf``).
 _NEGATIVE_NUMBER = re.compile(r"^-(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$|^-(?:inf|infinity|nan)$", re.I)
 
@@ -67,6 +70,14 @@ class Parser(argparse.ArgumentParser):
         target = self._command_parser(ns)
         if extras:
             target.error(target._unrecognized(extras))
+        outputs = {option(d): getattr(ns, d) for d in OUTPUT_DESTS if isinstance(getattr(ns, d, None), str)}
+        if len(outputs) > 1:  # two outputs of one file: one would silently replace the other
+            from ..outdir import distinct_outputs
+
+            try:
+                distinct_outputs(outputs)
+            except InputError as exc:
+                target.error(str(exc))
         if hasattr(ns, "hand_option"):  # hand_arg: HAND, or --hand as commands once spelt it
             if ns.hand_option is not None:
                 if ns.hand is not None and ns.hand != ns.hand_option:
@@ -97,15 +108,20 @@ class Parser(argparse.ArgumentParser):
         near = longer[:3] if longer else difflib.get_close_matches(name, options, n=1, cutoff=0.6)
         return f"unrecognized option {name}" + (f" (did you mean {' or '.join(near)}?)" if near else "")
 
+    def _get_values(self, action, arg_strings):
+        # ``--opt=--``: the value ``--`` itself (argparse would drop it and take an empty list, or
+        # nothing at all), checked as any value is: an option of fixed choices refuses it
+        if action.option_strings and arg_strings == ["--"] and action.nargs not in (argparse.PARSER, argparse.REMAINDER):
+            value = self._get_value(action, "--")
+            self._check_value(action, value)
+            return value if action.nargs in (None, argparse.OPTIONAL) else [value]
+        return super()._get_values(action, arg_strings)
+
     def parse_known_args(self, args=None, namespace=None):
         args = list(sys.argv[1:] if args is None else args)
         ns, extras = super().parse_known_args(args, namespace)
         given = set(getattr(ns, "given", ()))
         for action in self._actions:
-            # argparse takes ``--opt=--`` as an empty list of values, even for an option of one value
-            if action.option_strings and action.nargs is None and action.type is not None \
-                    and isinstance(getattr(ns, action.dest, None), list):
-                self.error(f"argument {'/'.join(action.option_strings)}: expected one value, got '--'")
             for opt in action.option_strings:
                 if any(tok == opt or tok.startswith(opt + "=") for tok in args if isinstance(tok, str)):
                     given.add(action.dest)

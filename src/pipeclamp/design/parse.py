@@ -63,23 +63,9 @@ def reference_design_text() -> str:
 def read_design_file(path: str | Path) -> str:
     """The text of a design file: at most :data:`MAX_DESIGN_BYTES` bytes of UTF-8 (DesignError, one
     line, otherwise)."""
-    if str(path) == "":
-        raise DesignError("design file: give a file name, not an empty string")
-    p = Path(path)
-    where = f"design file {shown_path(p)}"
-    try:
-        if p.is_dir():
-            raise DesignError(f"{where}: is a folder, not a file")
-        with p.open("rb") as f:
-            data = f.read(MAX_DESIGN_BYTES + 1)
-    except OSError as exc:
-        raise DesignError(f"{where}: cannot be read ({exc.strerror or exc})") from None
-    if len(data) > MAX_DESIGN_BYTES:
-        raise DesignError(f"{where}: larger than {MAX_DESIGN_BYTES} bytes, the most a design file may be")
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise DesignError(f"{where}: not valid UTF-8 (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+    from ..infile import read_text
+
+    return read_text(path, "design file", MAX_DESIGN_BYTES, DesignError, "a design file")
 
 
 def load_design(path: str | Path | None = None) -> Design:
@@ -120,7 +106,8 @@ def _parse_design(text: str, source: str, repairs: Repairs | None = None) -> Des
             raise DesignError(f"design: missing section [{key}]")
 
     hyd = _table(data, "hydraulics", "design")
-    _no_unknown(hyd, {"supply_pressure", "return_pressure", "bulk_modulus", "relief_pressure", "oil_density"}, "hydraulics")
+    _no_unknown(hyd, {"supply_pressure", "return_pressure", "bulk_modulus", "relief_pressure", "oil_density",
+                      "oil_viscosity", "supply", "supplies"}, "hydraulics")
     supply = _number(hyd, "supply_pressure", "hydraulics", "Pa", "pressure")
     ret = _number(hyd, "return_pressure", "hydraulics", "Pa", "return_pressure")
     if ret >= supply:
@@ -163,6 +150,10 @@ def _parse_design(text: str, source: str, repairs: Repairs | None = None) -> Des
                       contact_settings=contact)
         for name, table in hands_table.items()
     }
+    from ..supply.parse import check_hand_supply
+
+    for h in hands.values():
+        check_hand_supply(h.name, h.supply, h.pump_flow, hydraulics.supplies)
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     design = Design(MappingProxyType(hands), hydraulics, friction, MappingProxyType(loops), source, digest)
     return _named(design, design.name)
@@ -247,6 +238,12 @@ def parse_hand(name: str, t, loops: Mapping[str, LoopSpec], repairs: Repairs | N
                                 for k in _TABLE1_KEYS))
 
     pump_flow = _number(t, "pump_flow", w, "m^3/s", "flow") if "pump_flow" in t else None
+    from ..supply.parse import parse_lines
+
+    lines = parse_lines(_table(t, "lines", w, optional=True), f"{w}.lines", (_number, _table, _no_unknown))
+    supply_name = t.get("supply")
+    if supply_name is not None and not isinstance(supply_name, str):
+        raise DesignError(f"{w}.supply: expected the name of a supply of [hydraulics.supplies], got {shown(supply_name)}")
     branch, (p1s, p2s) = check_assembly(w, loop, geometry, (s0, s1), start, declared, repairs, hint)
     distance_key = "pipe_distance" if "pipe_distance" in later else None
     claw, center, distance = _parse_claw(w, t, loop, geometry, (s0, s1), branch, (p1s, p2s), distance_key, repairs,
@@ -259,6 +256,8 @@ def parse_hand(name: str, t, loops: Mapping[str, LoopSpec], repairs: Repairs | N
         pipe_distance=distance,
         center_given=center is None or "pipe_center" in t,
         pump_flow=pump_flow,
+        lines=lines,
+        supply=supply_name,
         name=name,
         loop=loop,
         geometry=MappingProxyType(geometry),
@@ -281,12 +280,16 @@ def _optional_numbers(t, spec: dict, where: str) -> dict:
 
 def _parse_hydraulics_drive(hyd, supply: float, ret: float) -> Hydraulics:
     spec = {"bulk_modulus": ("Pa", "bulk_modulus"), "relief_pressure": ("Pa", "pressure"),
-            "oil_density": ("kg/m^3", "density")}
+            "oil_density": ("kg/m^3", "density"), "oil_viscosity": ("Pa*s", "viscosity")}
     vals = _optional_numbers(hyd, spec, "hydraulics")
     relief = vals.get("relief_pressure")
     if relief is not None and relief <= supply:
         raise DesignError(f"hydraulics.relief_pressure: must be > supply_pressure = {supply:g} Pa, got {relief:g} Pa")
-    return Hydraulics(supply, ret, **vals)
+    from ..supply.parse import parse_supplies
+
+    base = Hydraulics(supply, ret, **vals)
+    default, named = parse_supplies(hyd, supply, base.relief_pressure, (_number, _table, _no_unknown))
+    return replace(base, supply=default, supplies=named)
 
 
 def _parse_cylinder_drive(cyl, where: str, bore: float, rod: float) -> Cylinder:

@@ -188,7 +188,9 @@ def track_profile(hand, name: str, dt: float = 1e-3, ramp: float = 0.05) -> Prof
         return from_csv(hand, p)
     if p.suffix.lower() == ".json":
         try:
-            d = json.loads(p.read_text())
+            from ..infile import read_text
+
+            d = json.loads(read_text(p, "--track", 64 << 20, noun="a track file"))
             arrays = [np.asarray(d[k], dtype=float) for k in ("t", "s", "sdot")]
         except OSError as exc:
             raise InputError(f"--track {name!r}: cannot be read ({exc.strerror or exc})") from None

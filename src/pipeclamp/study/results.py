@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, shown_path
+from ..infile import open_input
 from ..outdir import atomic_output, write_file
 
 FORMATS = (".parquet", ".csv")
@@ -88,17 +89,16 @@ def read(path, option: str = "the results file") -> tuple[dict[str, np.ndarray],
     """(columns, metadata) of a results file written by :func:`write`."""
     suffix = check_path(path, option)
     p = Path(path)
-    try:
-        size = p.stat().st_size
-    except OSError as exc:
-        raise InputError(f"{option} {shown_path(p)}: cannot be read ({exc.strerror or exc})") from None
-    if size > MAX_READ:
-        raise InputError(f"{option} {shown_path(p)}: larger than {MAX_READ >> 30} GiB")
+    with open_input(p, option, MAX_READ, noun="a results file") as f:  # a regular file only, never a FIFO or a device
+        return _read(f, p, suffix, option)
+
+
+def _read(f, p: Path, suffix: str, option: str) -> tuple[dict[str, np.ndarray], dict]:
     if suffix == ".parquet":
         import pyarrow.parquet as pq
 
         try:
-            table = pq.read_table(p)
+            table = pq.read_table(f)
         except Exception as exc:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
             raise InputError(f"{option} {shown_path(p)}: not a Parquet file of results ({type(exc).__name__})") from None
         raw = (table.schema.metadata or {}).get(_META.encode())
@@ -117,7 +117,7 @@ def read(path, option: str = "the results file") -> tuple[dict[str, np.ndarray],
                 cols[name] = np.array(col.to_pylist(), dtype=object)
         return cols, meta
     try:
-        with p.open(newline="") as f:
+        with io.TextIOWrapper(f, encoding="utf-8", newline="") as f:
             first = f.readline()
             if not first.startswith(f"# {_META}: "):
                 raise InputError(f"{option} {shown_path(p)}: not a CSV file of results (no '# {_META}:' line)")

@@ -18,6 +18,7 @@ from .. import pipes as _pipes
 from ..design import Design, reference_design_text
 from ..errors import InputError, shown
 from .constraints import Constraint
+from .expression import split_metric
 from .engine import Study, run
 from .fields import hand_fields
 from .metrics import DEFAULT, INTERVALS, METRICS, PROFILES, Options, metric_columns
@@ -49,9 +50,9 @@ def design_text(design: Design | None, path=None) -> tuple[str, str]:
     """(TOML text, source name) of the design a sweep studies: its file's text as read, else its
     :meth:`~pipeclamp.design.Design.to_toml`."""
     if path is not None:
-        from pathlib import Path
+        from ..design.parse import read_design_file
 
-        return Path(path).read_text(encoding="utf-8"), str(path)
+        return read_design_file(path), str(path)
     if design is None:
         return reference_design_text(), "<reference design>"
     if design.source == "<reference design>":
@@ -62,7 +63,7 @@ def design_text(design: Design | None, path=None) -> tuple[str, str]:
 def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | None = None, seed: int = 0,
          metrics=(), constraints=(), pipes=(), profile: str | None = None, dt: float = 1e-3, ramp: float = 0.05,
          moment: float = 0.0, points: int = 101, text: str | None = None, source: str | None = None,
-         intervals: int = INTERVALS) -> Plan:
+         intervals: int = INTERVALS, limits=None) -> Plan:
     """Check the arguments of a sweep of hand ``hand`` of ``design`` (see :func:`sweep`); InputError
     (one line) for anything out of range."""
     h = design.hand(hand)
@@ -71,14 +72,30 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= MAX_POINTS:
         raise InputError(f"--points: must be an integer from 2 to {MAX_POINTS}, got {points!r}")
     pipe_list = _parse_pipes(pipes)
-    wanted = []
+    wanted, custom = [], []
     for m in metrics or ():
+        own = split_metric(m)
+        if own is not None:
+            custom.append(_own_metric(*own, custom, h, fields))
+            continue
         if m not in METRICS:
-            raise InputError(f"--metric: {shown(m)} is not a metric; metrics: {', '.join(METRICS)}")
+            raise InputError(f"--metric: {shown(m)} is not a metric; metrics: {', '.join(METRICS)}, or NAME=EXPR of "
+                             "your own")
         if m not in wanted:
             wanted.append(m)
-    if not wanted:
+    if not wanted and not custom:
         wanted = list(DEFAULT) + (["peak_force"] if profile else []) + (["clamp_force", "reach"] if pipe_list else [])
+    for e in custom:  # what the expressions read is computed too
+        wanted += [m for m in sorted(e.metrics) if m not in wanted]
+        for name in e.pipes:
+            if name not in [q.name for q in pipe_list]:
+                pipe_list.append(_pipes.get(name))
+        if e.pipes and "clamp_force" not in wanted:
+            wanted.append("clamp_force")
+        if "force" in e.quantities and profile is None:
+            profile = "table1-smooth"
+    if len(pipe_list) > MAX_PIPES:
+        raise InputError(f"--pipes: {len(pipe_list)} sizes, more than the {MAX_PIPES} a sweep may take")
     cons_texts = list(constraints or ())
     # constraints may name metrics not asked for: they are computed too
     for text_ in cons_texts:
@@ -92,7 +109,7 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
         profile = "table1-smooth"
     if profile is not None and profile not in PROFILES:
         raise InputError(f"--profile: must be one of {', '.join(PROFILES)}, got {shown(profile)}")
-    if "peak_force" in wanted:
+    if "peak_force" in wanted or any("force" in e.quantities for e in custom):
         if h.table1 is None:
             raise InputError(f"--metric peak_force: hand '{hand}' has no table1 motion in the design for --profile")
         from ..simulate import make_profile
@@ -110,7 +127,9 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
         from .metrics import check_min_time
 
         check_min_time(design, hand, intervals)
-    opts = Options(tuple(wanted), points, profile, float(dt), float(ramp), float(moment), tuple(pipe_list), intervals)
+    limit_pairs = _limits(limits, wanted)
+    opts = Options(tuple(wanted), points, profile, float(dt), float(ramp), float(moment), tuple(pipe_list), intervals,
+                   tuple((e.name, e.text) for e in custom), limit_pairs)
     if text is None:
         text, source = design_text(design)
     study = Study(text, source or design.source, hand, space, opts)
@@ -121,11 +140,18 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
     field_columns = tuple(units)
     for m in ["assembles", *wanted]:
         units.update(dict(metric_columns(m, pipe_list)))
-    resolve = _resolver(units, wanted, pipe_list)
+    for e in custom:
+        if e.column in units:
+            raise InputError(f"--metric {e.name}: its column {e.column} is already a column of this sweep; choose "
+                             "another name")
+        units[e.column] = "" if e.unit == "1" else e.unit
+    resolve = _resolver(units, wanted, pipe_list, {e.name: e.column for e in custom})
     cons = [Constraint(t, resolve) for t in cons_texts]
     per_row = points + 45
-    if "peak_force" in wanted:
+    if "peak_force" in wanted or any("force" in e.quantities for e in custom):
         per_row += len(base_profile.t)
+    for e in custom:  # each quantity over the grid (and at each at(...) point), in CasADi's evaluator
+        per_row += 10 * len(e.quantities) * (points + len(base_profile.t) if "force" in e.quantities else points)
     if {"clamp_force", "reach"} & set(wanted):
         per_row += 401 + 160 + 40 * len(pipe_list)
     if "natural_frequency" in wanted:
@@ -137,6 +163,53 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
         raise InputError(f"the sweep would make {work:.3g} point evaluations ({space.rows:,} designs x {per_row:,}), more "
                          f"than the {MAX_WORK:.0e} a sweep may; use fewer designs, --points, a larger --dt or fewer metrics")
     return Plan(study, cons, units, work, field_columns)
+
+
+def _own_metric(name, text, custom, hand, fields):
+    """The parsed metric of your own ``name`` (InputError for a clash or a quantity the hand lacks)."""
+    from .metrics import parse_custom
+
+    if name in METRICS or name in fields or any(e.name == name for e in custom) or name in (
+            "row", "reason", "feasible", "notes"):
+        raise InputError(f"--metric {name}: the name is taken (a metric, a field or a column); choose another")
+    e = parse_custom(name, text)
+    if "mechanical_advantage" in e.quantities and hand.claw is None:
+        raise InputError(f"--metric {name}: mechanical_advantage needs a claw; hand '{hand.name}' has none")
+    if "omega_h" in e.quantities and hand.hydraulics is None:
+        raise InputError(f"--metric {name}: omega_h needs the hand's hydraulics; hand '{hand.name}' has none")
+    return e
+
+
+def _limits(limits, wanted) -> tuple:
+    """The min_time limits given, as (name, value) pairs of :data:`.metrics.LIMITS`, checked."""
+    from .metrics import LIMITS
+
+    pairs = []
+    for name, value in dict(limits or {}).items():
+        if value is None:
+            continue
+        if name not in LIMITS:
+            raise InputError(f"limits: {shown(name)} is not a limit of min_time; limits: {', '.join(LIMITS)}")
+        option = "--" + name.replace("_", "-")
+        if "min_time" not in wanted:
+            raise InputError(f"{option}: only with --metric min_time")
+        unit = LIMITS[name][0]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+            raise InputError(f"{option}: must be a number in {unit}, got {value!r}")
+        value = float(value)
+        if name == "moment":
+            if not math.isfinite(value) or abs(value) > 1e7:
+                raise InputError(f"{option}: must be a finite moment within +-1e7 {unit}, got {value:g}")
+        elif name in ("force_min", "speed_min"):
+            if not -1e12 < value < 0:
+                raise InputError(f"{option}: must be negative (retracting) and above -1e12 {unit}, got {value:g}")
+        elif name == "accel_max":
+            if not value > 0:
+                raise InputError(f"{option}: must be > 0 {unit} (inf for none), got {value:g}")
+        elif not 0 < value < 1e12:
+            raise InputError(f"{option}: must be > 0 and below 1e12 {unit}, got {value:g}")
+        pairs.append((name, value))
+    return tuple(pairs)
 
 
 def _metric_of_name(word: str) -> str | None:
@@ -173,8 +246,12 @@ def _parse_pipes(pipes) -> list:
     return [next(p for p in out if p.name == n) for n in names]
 
 
-def _resolver(units, wanted, pipe_list):
+def _resolver(units, wanted, pipe_list, own=None):
+    own = own or {}
+
     def resolve(name: str) -> str:
+        if name in own:
+            return own[name]
         m = _PIPE_METRIC.match(name)
         if m:
             try:
