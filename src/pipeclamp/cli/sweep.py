@@ -15,7 +15,12 @@ HELP = ('a design study: sweep numeric design fields of a hand, evaluate metrics
 
 
 def _peak_force(a) -> bool:
-    return a.profile is not None or "peak_force" in (a.metric or []) or any("peak_force" in c for c in a.constraint or [])
+    return a.profile is not None or any("peak_force" in m or "force" in m.partition("=")[2] for m in a.metric or []) \
+        or any("peak_force" in c for c in a.constraint or [])
+
+
+def _min_time(a) -> bool:
+    return any("min_time" in m for m in a.metric or []) or any("min_time" in c for c in a.constraint or [])
 
 
 RULES = (
@@ -23,7 +28,7 @@ RULES = (
     ("seed", lambda a: a.sample in ("sobol", "lhs"), "--sample sobol or lhs"),
     ("dt", _peak_force, "--profile (peak_force)"),
     ("ramp", _peak_force, "--profile (peak_force)"),
-    ("moment", _peak_force, "--profile (peak_force)"),
+    ("moment", lambda a: _peak_force(a) or _min_time(a), "--profile (peak_force) or --metric min_time"),
     ("metric", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("constraint", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("pipes", lambda a: a.export_design is None, "a sweep, not with --export-design"),
@@ -33,8 +38,9 @@ RULES = (
     ("chunk", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("plot", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("json", lambda a: a.export_design is None, "a sweep, not with --export-design"),
-    ("intervals", lambda a: "min_time" in (a.metric or []) or any("min_time" in c for c in a.constraint or []),
-     "--metric min_time"),
+    ("intervals", lambda a: _min_time(a), "--metric min_time"),
+    *((k, lambda a: _min_time(a), "--metric min_time") for k in ("force_max", "force_min", "speed_max", "speed_min",
+                                                                   "accel_max")),
 )
 #: Rows printed when the results go to no file.
 SHOWN_ROWS = 20
@@ -56,9 +62,14 @@ def add_parser(sub) -> None:
                         "Sobol sequence or a Latin hypercube (scipy.stats.qmc) over the ranges")
     p.add_argument("--count", type=int, metavar="N", help="number of designs for --sample sobol or lhs")
     p.add_argument("--seed", type=int, default=0, help="seed of the sobol or lhs samples (default 0)")
-    p.add_argument("--metric", action="append", choices=list(METRICS), metavar="NAME",
-                   help=f"a metric per design ({', '.join(METRICS)}); repeat for more; default swing and "
-                        "min_transmission_angle, with peak_force for --profile and clamp_force, reach for --pipes")
+    p.add_argument("--metric", action="append", metavar="NAME[=EXPR]",
+                   help=f"a metric per design ({', '.join(METRICS)}), or one of your own, NAME=EXPR: an expression over "
+                        "the stroke's quantities (s, phi1, phi2, dphi1_ds, transmission_angle, mechanical_advantage, "
+                        "omega_h; force along --profile) reduced by min, max, mean, range or at(EXPR, s=X), the metrics "
+                        "and clamp_force[SIZE], with + - * / ^, abs, sqrt, comparisons, numbers with units (40 deg, "
+                        "2 kN), e.g. 'ta=min(transmission_angle)'; its column NAME_<unit> (docs/studies.md); repeat "
+                        "for more; default swing and min_transmission_angle, with peak_force for --profile and "
+                        "clamp_force, reach for --pipes")
     p.add_argument("--constraint", action="append", metavar="EXPR",
                    help="a constraint on metrics in their units, e.g. 'min_transmission_angle >= 40 and swing > 20' "
                         "(comparisons <, <=, >, >=, ==, != joined by and, or, not, parentheses); adds the column "
@@ -80,6 +91,16 @@ def add_parser(sub) -> None:
     p.add_argument("--intervals", type=int, default=100, metavar="N",
                    help="intervals of the minimum-time move over the stroke for min_time (default 100, as pipeclamp "
                         "optimize)")
+    for opt, metavar, text in (("--force-max", "N", "extending force limit of min_time, N (default: supply pressure x "
+                                                     "bore area)"),
+                               ("--force-min", "N", "retracting force limit of min_time, N, negative (default: -supply "
+                                                    "pressure x annulus area)"),
+                               ("--speed-max", "M_S", "extending speed limit of min_time, m/s (default: pump flow / bore "
+                                                      "area)"),
+                               ("--speed-min", "M_S", "retracting speed limit of min_time, m/s, negative (default: -pump "
+                                                      "flow / annulus area)"),
+                               ("--accel-max", "M_S2", "acceleration limit of min_time, m/s^2 (default: none)")):
+        p.add_argument(opt, type=float, metavar=metavar, help=text + "; the same for every design, as pipeclamp optimize")
     p.add_argument("--out", metavar="FILE",
                    help="write the results to FILE.parquet or FILE.csv (units in the column names, the design file and "
                         "the arguments in the metadata); with --export-design: the design file FILE.toml")
@@ -104,7 +125,15 @@ def _plan(args):
     text, source = design_text(design, args.design)
     return design, plan(design, args.hand, args.vary, args.sample, args.count, args.seed, args.metric,
                         args.constraint, args.pipes or (), args.profile, args.dt, args.ramp, args.moment, args.points,
-                        text=text, source=source, intervals=args.intervals)
+                        text=text, source=source, intervals=args.intervals, limits=_limits(args))
+
+
+def _limits(args) -> dict:
+    """The min_time limits given on the command line (the moment too, with --metric min_time)."""
+    out = {k: getattr(args, k, None) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")}
+    if _min_time(args) and "moment" in getattr(args, "given", ()):
+        out["moment"] = args.moment
+    return out
 
 
 def run(args) -> int:
@@ -179,6 +208,11 @@ def command_line(args) -> list[str]:
     out += ["--points", str(args.points)]
     if "intervals" in args.given:
         out += ["--intervals", str(args.intervals)]
+    for k, v in _limits(args).items():
+        if v is not None and k != "moment":
+            out.append(f"--{k.replace('_', '-')}={v!r}")
+    if _min_time(args) and not _peak_force(args) and "moment" in args.given:
+        out.append(f"--moment={args.moment!r}")
     return out
 
 
@@ -219,10 +253,44 @@ def _summary(cols, p, elapsed: float, out) -> dict:
         i, j = int(np.nanargmin(x)), int(np.nanargmax(x))
         metrics[k] = {"min": float(x[i]), "row_min": int(cols["row"][i]), "max": float(x[j]),
                       "row_max": int(cols["row"][j]), "unit": p.units.get(k, "")}
-    return {"hand": p.study.hand, "rows": n, "assembled": int(ok.sum()),
+    return {"hand": p.study.hand, "rows": n, "assembled": int(ok.sum()), "min_time_alike": _alike(cols, p, feasible),
             "feasible": int(feasible.sum()) if "feasible" in cols else None, "not_assembled": reasons,
             "metrics": metrics, "elapsed_s": elapsed, "designs_per_s": n / elapsed if elapsed > 0 else None,
             "out": None if out is None else str(out)}
+
+
+def _alike(cols, p, rows):
+    """Where min_time is the same in every row (two or more): what binds it, as one line (None otherwise)."""
+    import numpy as np
+
+    if "min_time_s" not in cols:
+        return None
+    x = np.asarray(cols["min_time_s"], dtype=float)[rows]
+    x = x[np.isfinite(x)]
+    if x.size < 2 or np.max(x) - np.min(x) > 1e-9 * np.max(x):
+        return None
+    from ..study.metrics import limits_of
+    from ..study.rows import Rows
+    from ..study.engine import study_design
+    from ..study.fields import hand_fields
+
+    design = study_design(p.study)
+    base = Rows(design, p.study.hand, hand_fields(design, p.study.hand), {}, 1, 2)
+    lim = limits_of(base, p.study.options.limits)[0]
+    length = float(base["stroke.1"][0] - base["stroke.0"][0])
+    cruise = length / lim[2]
+    a = lim[4]
+    if math.isfinite(a) and lim[2] ** 2 / a < length and abs(x[0] - (cruise + lim[2] / a)) <= 1e-3 * x[0]:
+        what = (f"the speed and acceleration limits bind every row alike: stroke / speed_max + speed_max / accel_max = "
+                f"{cruise + lim[2] / a:.6g} s")
+    elif math.isfinite(a) and abs(x[0] - 2 * math.sqrt(length / a)) <= 1e-3 * x[0]:
+        what = f"the acceleration limit binds every row alike: 2 sqrt(stroke / accel_max) = {2 * math.sqrt(length / a):.6g} s"
+    elif abs(x[0] - cruise) <= 0.02 * x[0]:
+        what = (f"the speed limit binds every row alike: stroke {length:.6g} m / speed_max {lim[2]:.6g} m/s = "
+                f"{cruise:.6g} s; give --speed-max or vary pump_flow, the stroke or the bore")
+    else:
+        what = "one limit binds every row alike: the varied fields do not change it"
+    return {"duration_s": float(x[0]), "line": f"min_time: {x[0]:.6g} s in every row: {what}"}
 
 
 def _print(summary, cols, show_rows: bool) -> None:
@@ -233,6 +301,8 @@ def _print(summary, cols, show_rows: bool) -> None:
     print(line + f" ({s['elapsed_s']:.2f} s)")
     for reason, k in sorted(s["not_assembled"].items(), key=lambda kv: -kv[1]):
         print(f"  {k:,} do not: {reason}")
+    if s.get("min_time_alike"):
+        print("  " + s["min_time_alike"]["line"])
     scope = "feasible" if s["feasible"] is not None else "assembled"
     for k, m in s["metrics"].items():
         if m is None:

@@ -92,6 +92,41 @@ class Options:
     moment: float = 0.0
     pipes: tuple = ()
     intervals: int = INTERVALS
+    #: metrics of your own: (NAME, EXPR) pairs (:mod:`.expression`)
+    custom: tuple = ()
+    #: min_time's limits given (name -> value, :data:`LIMITS`); the others are the design's defaults
+    limits: tuple = ()
+
+
+#: The limits of min_time a study may give (as pipeclamp optimize): option, unit, column of limits_of.
+LIMITS = {"force_max": ("N", 0), "force_min": ("N", 1), "speed_max": ("m/s", 2), "speed_min": ("m/s", 3),
+          "accel_max": ("m/s^2", 4), "moment": ("N*m", 5)}
+
+
+def scalar_dimensions() -> dict:
+    """The study's own metrics an expression may read (one number per design) and their dimensions."""
+    from .expression import UNITS
+
+    out = {}
+    for name, (unit, _) in METRICS.items():
+        if name in ("assembles", "reach"):
+            continue
+        out[name] = UNITS[unit][0]
+    return out
+
+
+def parse_custom(name: str, text: str):
+    """The :class:`.expression.Expression` of metric ``name`` (InputError, one line, if it does not parse)."""
+    from .. import pipes as _pipes
+    from .expression import Expression
+
+    def pipe_of(size):
+        try:
+            return _pipes.get(size).name
+        except InputError:
+            raise InputError(f"--metric {name}: {size!r} is not a pipe size") from None
+
+    return Expression(name, text, scalar_dimensions(), pipe_of)
 
 
 class _Profiles:
@@ -101,6 +136,7 @@ class _Profiles:
     def __init__(self, opts: Options):
         self.opts = opts
         self.times: list[np.ndarray] = []
+        self.samples: list[tuple] = []
         self.notes: np.ndarray | None = None
         self.of: np.ndarray | None = None
 
@@ -133,6 +169,7 @@ class _Profiles:
             self.times.append(p.t)
             of[members] = table[u]
         self.notes, self.of = notes, of
+        self.samples = profiles
         if not profiles:
             return [], None
         return profiles, np.where(of >= 0, of, 0)
@@ -155,11 +192,11 @@ def check_min_time(design, hand: str, intervals: int) -> None:
         raise InputError(f"--metric min_time: hand '{hand}' has no hydraulics for the force limits")
 
 
-def limits_of(rows) -> np.ndarray:
+def limits_of(rows, given=()) -> np.ndarray:
     """The default limits of ``pipeclamp optimize`` for each row (n x 6: force_max, force_min in N,
     speed_max, speed_min in m/s, accel_max (none: inf), moment 0): the supply and return pressures on
     the bore and annulus; the pump flow (the design's ``pump_flow``, else Table 1's extend speed times
-    the bore area) over them."""
+    the bore area) over them; ``given``: (name, value) pairs of :data:`LIMITS` that replace them."""
     cyl = rows.drive_hand().cylinder
     ps, pr = rows["hydraulics.supply_pressure"], rows["hydraulics.return_pressure"]
     a_b, a_a = cyl.bore_area, cyl.annulus_area
@@ -168,8 +205,11 @@ def limits_of(rows) -> np.ndarray:
     else:
         q = rows["table1.extend_speed"] * a_b
     n = rows.n
-    return np.column_stack([ps * a_b - pr * a_a, -(ps * a_a - pr * a_b), q / a_b, -q / a_a, np.full(n, np.inf),
-                            np.zeros(n)])
+    out = np.column_stack([ps * a_b - pr * a_a, -(ps * a_a - pr * a_b), q / a_b, -q / a_a, np.full(n, np.inf),
+                           np.zeros(n)])
+    for name, value in given:
+        out[:, LIMITS[name][1]] = value
+    return out
 
 
 def _planner_times(rows, opts, valid, note):
@@ -179,7 +219,7 @@ def _planner_times(rows, opts, valid, note):
     if not idx.size:
         return out
     stroke = np.column_stack([rows["stroke.0"], rows["stroke.1"]])[idx]
-    d, code = rows.batch.min_time(rows.params[idx], stroke, limits_of(rows)[idx], opts.intervals)
+    d, code = rows.batch.min_time(rows.params[idx], stroke, limits_of(rows, opts.limits)[idx], opts.intervals)
     out[idx] = d
     bad = np.zeros(n, dtype=bool)
     bad[idx] = code == E_INFEASIBLE
@@ -194,7 +234,7 @@ def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options
     """The result columns of n rows (``values``: the varied fields' arrays), metrics ``opts``."""
     from .rows import Rows
 
-    prof = _Profiles(opts) if "peak_force" in opts.metrics else None
+    prof = _Profiles(opts) if "peak_force" in opts.metrics or opts.profile is not None else None
     rows = Rows(design, hand_name, fields, values, n, opts.points, prof, opts.moment)
     valid = rows.valid
     out: dict[str, np.ndarray] = {}
@@ -233,6 +273,15 @@ def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options
         _claws(rows, opts, valid, out, note)
     if "min_time" in opts.metrics:
         out["min_time_s"] = _planner_times(rows, opts, valid, note)
+    if opts.custom:
+        from .contact import stroke_grid
+        from .custom import evaluate_expression
+
+        s = stroke_grid(rows, opts.points)
+        profiles = None if prof is None else (prof.of, [(t, *smp) for t, smp in zip(prof.times, prof.samples)])
+        for name, text in opts.custom:
+            e = parse_custom(name, text)
+            out[e.column] = evaluate_expression(e, rows, valid, out, s, profiles, opts.moment, note)
     out["notes"] = notes
     return out
 
