@@ -110,3 +110,18 @@ def test_animation_frames_and_size(tmp_path):
     with Image.open(f) as im:
         assert im.n_frames == 7
         assert im.size == (info["width_px"], info["height_px"]) == (210, 180)
+
+
+def test_simulate_animates_the_run(tmp_path, capsys):
+    from PIL import Image
+
+    from pipeclamp.simulate import make_profile, simulate
+
+    f = tmp_path / "p.gif"
+    assert main(["simulate", "positioning", "--animate", str(f), "--fps", "4", "--animate-dpi", "20", "--speed", "2"]) == 0
+    assert f"wrote {f}" in capsys.readouterr().out
+    hand = DESIGN.hand("positioning")
+    run = simulate(hand, make_profile(hand, "table1", 1e-3, 0.05))
+    frames = math.floor(float(run.t[-1]) * 4 / 2 * (1 + 1e-12)) + 1
+    with Image.open(f) as im:
+        assert im.n_frames == frames and im.size == (140, 120)

@@ -11,8 +11,6 @@ HELP = "a hand drawn to scale at a stroke position (both claws, links, cylinder,
 
 
 def add_parser(sub) -> None:
-    from ..mechanism_view.animate import FPS
-
     c = sub.add_parser(NAME, help=HELP)
     hand_arg(c, "hand name")
     c.add_argument("--s", type=float, metavar="S", help="piston coordinate, m, within the stroke (default its start)")
@@ -21,17 +19,35 @@ def add_parser(sub) -> None:
     figure_arg(c, "the drawing")
     c.add_argument("--dimensions", action="store_true", help="write the link lengths, s and the pipe's diameter on it")
     c.add_argument("--units", choices=("m", "mm"), default="m", help="length unit of the axes: m or mm")
-    c.add_argument("--animate", metavar="FILE",
-                   help="write the hand moving over its stroke to FILE (.gif by Pillow; .mp4 needs ffmpeg)")
+    animation_args(c, "the hand moving over its stroke")
     c.add_argument("--duration", type=float, metavar="S",
                    help="with --animate: time of the stroke, s, at constant rod speed (default Table 1's extend time, "
                         "else 1 s)")
+    design_arg(c)
+
+
+def animation_args(c, what: str) -> None:
+    """``--animate FILE`` (``what``), ``--speed``, ``--fps``, ``--animate-dpi``: the options of every animation."""
+    from ..mechanism_view.animate import FPS
+
+    c.add_argument("--animate", metavar="FILE",
+                   help=f"write {what} to FILE (.gif by Pillow; .mp4 needs ffmpeg)")
     c.add_argument("--speed", type=float, default=1.0, metavar="X",
                    help="with --animate: playback speed, 1 (real time) or 0.1 (ten times slower), in (0, 100]")
     c.add_argument("--fps", type=int, default=FPS, metavar="N", help="with --animate: frames per second, 1 to 60")
     c.add_argument("--animate-dpi", type=int, metavar="N",
                    help="with --animate: resolution of the frames, dots per inch, 20 to 300 (default 60)")
-    design_arg(c)
+
+
+def animate_runs(args, design, runs) -> None:
+    """Write ``runs`` (simulate's or the drive's) as ``--animate FILE`` and name the file."""
+    from ..mechanism_view.animate import animate_runs as _animate, run_series
+    from .output import wrote
+
+    series = [run_series(r) for r in runs]
+    _animate(args.animate, [design.hand(x["hand"]) for x in series], series, pipe=getattr(args, "pipe", None),
+             title="simulated run", **animation_kw(args))
+    wrote(args.animate, args)
 
 
 def check_animation_options(args, option: str = "--animate") -> None:

@@ -82,6 +82,9 @@ def add_parser(sub) -> None:
                         "the stroke end at the command's speed, or the command table's length)")
     m.add_argument("--csv", metavar="FILE", help="write every time step to a CSV file (units in the header)")
     figure_arg(m, "the figures after the paper's (one quantity per panel)")
+    from .draw import animation_args
+
+    animation_args(m, "the mechanism moving through the run, the force (and pressure) beside the time stamp")
     m.add_argument("--json", action="store_true", help="print the arrays and the summary as one JSON object")
     design_arg(m)
 
@@ -106,6 +109,9 @@ def run(args) -> int:
 
     check_rules(args, RULES)
     check_figure(args)
+    from .draw import check_animation_options
+
+    check_animation_options(args)
     if args.csv is not None:
         from ..outdir import check_file
 
@@ -157,6 +163,10 @@ def run(args) -> int:
 
         plot_runs(runs, args.plot, dpi=args.dpi)
         wrote(args.plot, args)
+    if args.animate is not None:
+        from .draw import animate_runs
+
+        animate_runs(args, design, runs)
     if args.json:
         if len(runs) == 1:
             print_json(simulate_json(runs[0].as_dict()))
@@ -255,6 +265,10 @@ def _run_valve(args, hand, ramp: float) -> int:
 
         plot_drive(run, args.plot, dpi=args.dpi)
         wrote(args.plot, args)
+    if args.animate is not None:
+        from .draw import animate_runs
+
+        animate_runs(args, load_design(args.design), [run])
     if args.json:
         print_json(simulate_json(run.as_dict()))
         return 0

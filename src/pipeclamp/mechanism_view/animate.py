@@ -150,3 +150,39 @@ def animate_stroke(hand, path, pipe=None, duration: float | None = None, **kw) -
 
 
 __all__ = ["animate_poses", "animate_stroke", "check_animation_path", "check_speed", "frame_times", "UNITS", "FPS"]
+
+
+def animate_runs(path, hands, series, pipe=None, title: str = "", **kw) -> dict:
+    """An animation of simulated runs: ``series`` a list of dicts (``hand`` name, ``t`` s, ``s`` m and
+    ``text`` (n,) lines), one per hand, on one time axis (each held at its ends beyond its own span)."""
+    hands = {h.name: h for h in hands}
+    t = np.unique(np.concatenate([np.asarray(x["t"], dtype=float) for x in series]))
+    strokes, lines = {}, []
+    for x in series:
+        strokes[x["hand"]] = np.interp(t, x["t"], x["s"])
+    for tj in t:
+        parts = []
+        for x in series:
+            i = int(np.clip(np.searchsorted(x["t"], tj), 0, len(x["t"]) - 1))
+            parts.append(f"{x['hand']}: {x['text'][i]}" if len(series) > 1 else str(x["text"][i]))
+        lines.append("; ".join(parts))
+    used = [hands[x["hand"]] for x in series]
+    return animate_poses(path, used, t, strokes, pipe=pipe, texts=lines, title=title, **kw)
+
+
+def run_series(run) -> dict:
+    """A run of :mod:`pipeclamp.simulate` (a Simulation) or of the drive (a DriveRun) as a series of
+    :func:`animate_runs`: the force (kN) and, for the drive, the bore pressure (MPa) beside the time stamp."""
+    cols = run.columns()
+    t = np.asarray(cols["t"], dtype=float)
+    s = np.asarray(cols["s"], dtype=float)
+    force = np.asarray(cols["force"], dtype=float)
+    if "p_bore" in cols:
+        p = np.asarray(cols["p_bore"], dtype=float)
+        text = [f"F {f / 1e3:8.3f} kN, p_bore {q / 1e6:7.3f} MPa" for f, q in zip(force, p)]
+    else:
+        text = [f"F {f / 1e3:8.3f} kN" for f in force]
+    if "clamp_force" in cols:
+        c = np.asarray(cols["clamp_force"], dtype=float)
+        text = [f"{a}, clamp {b / 1e3:7.3f} kN" for a, b in zip(text, c)]
+    return {"hand": str(run.hand), "t": t, "s": s, "text": text}
