@@ -19,14 +19,16 @@ import math
 
 import numpy as np
 
+from .. import figstyle as _fs
 from ..plots import DPI, check_dpi, check_plot_path, label_text, new_figure, save_figure
 from .pose import Pose, pose as make_pose
 
 #: Length units of a drawing and their factor from m.
 UNITS = {"m": 1.0, "mm": 1e3}
-#: Colours and line widths of the drawing (the one place to take them from a shared style).
-STYLE = {"arm": "#1f4e79", "coupler": "#2e8b57", "rod": "#555555", "barrel": "#bbbbbb", "feature": "#b22222",
-         "pipe": "#d4a017", "sweep": "#7f7f7f", "frame": "#000000", "width": 2.2, "figsize": (7.0, 6.0)}
+#: Colours and line widths of the drawing, from the shared figure style (:mod:`pipeclamp.figstyle`).
+STYLE = {"arm": _fs.PALETTE[0], "coupler": _fs.PALETTE[2], "rod": _fs.LIMIT, "barrel": _fs.FAINT,
+         "feature": _fs.PALETTE[1], "pipe": _fs.PALETTE[4], "sweep": _fs.MUTED, "frame": "#000000", "width": 2.0,
+         "figsize": (_fs.DOUBLE, 0.85 * _fs.DOUBLE)}
 #: Points on each swept arc.
 SWEEP_POINTS = 61
 
