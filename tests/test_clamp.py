@@ -210,3 +210,21 @@ def test_cli_hands_reports_quality(tmp_path):
     assert len(rows[1]["quality"]["mechanical_advantage"]) == 41
     text = run("hands", "--plot", str(tmp_path / "q.png")).stdout
     assert "mechanism quality" in text and "master       eq1" in text and (tmp_path / "q.png").exists()
+
+
+def test_a_contact_near_the_stroke_end_is_warned_about(design):
+    """A pipe just above the smallest the claws reach is touched just before the stroke end: the
+    contact says how far before (the stroke end minus the contact stroke) and warns below the reserve."""
+    from pipeclamp.contact import solve
+
+    h = design.hand("master")
+    reserve = max(solve.STROKE_RESERVE_MIN, solve.STROKE_RESERVE_SHARE * (h.stroke[1] - h.stroke[0]))
+    ok = solve.contact(h, "5in")
+    assert ok.stroke_left == pytest.approx(h.stroke[1] - ok.s_contact, abs=1e-15) and ok.stroke_reserve == reserve
+    assert ok.stroke_left > reserve and ok.warnings == ()
+    near = solve.contact(h, h.reach().od_min * 1.0005)
+    assert 0 < near.stroke_left < reserve
+    (w,) = near.warnings
+    assert "before the stroke end" in w and f"{reserve * 1e3:.3g} mm" in w
+    cl = h.clamp(h.reach().od_min * 1.0005)
+    assert cl.as_dict()["warnings"] == [w] and cl.as_dict()["stroke_left_m"] == near.stroke_left

@@ -89,7 +89,8 @@ class ForwardResult:
     row per face), ``gaps`` (m, per face), ``impulse`` (N*s, of the contact's generalized force
     on s), ``cylinder_work``, ``kinetic_energy``,
     ``contact_energy``, ``contact_loss``, ``moment_work`` (J), and the contact instant
-    ``t_contact`` (s, None if not reached), ``sdot_contact`` (m/s), ``s_contact`` (m), ``pipe``.
+    ``t_contact`` (s, None if not reached), ``sdot_contact`` (m/s), ``s_contact`` (m), ``pipe``,
+    ``warnings`` (a contact too near the stroke end, :attr:`pipeclamp.contact.Contact.warnings`).
     ``energy``: arrays on the grid (J, from 0 at t = 0) ``cylinder_work`` (the integral of F*sdot),
     ``supply_work`` (the integral of max(F*sdot, 0): what the cylinder delivers while it drives;
     ``supply_work - cylinder_work`` is the work the load did back on it), ``moment_work`` (of Eq. 9's
@@ -202,7 +203,8 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
         from .contact.solve import contact as solve_contact
 
         model = contact_model(hand, pipe)
-        s_contact = solve_contact(hand, model.pipe).s_contact
+        first = solve_contact(hand, model.pipe)
+        s_contact = first.s_contact
     integ, acc = _step_function(hand, force, model)
     s0, s1 = hand.stroke
     n = max(1, int(math.ceil(steps - 1e-9)))
@@ -238,7 +240,7 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
         normal = np.array([v.ravel() for v in outs[6:6 + faces]])
         gaps = np.array([v.ravel() for v in outs[6 + faces:6 + 2 * faces]])
         info = {
-            "pipe": model.pipe, "s_contact": s_contact,
+            "pipe": model.pipe, "s_contact": s_contact, "warnings": first.warnings,
             "t_contact": None if hit is None else hit[0], "sdot_contact": None if hit is None else hit[1],
             "clamp_force": hand.claws * np.sum(normal, axis=0), "contact_moment": Mc, "generalized_force": Q,
             "normal_forces": normal, "gaps": gaps, "cylinder_work": X[:, 2], "contact_loss": X[:, N_ENERGY],

@@ -263,20 +263,21 @@ def simulate(hand, profile, model: str = "equivalent", friction: bool = True, mo
     elif not isinstance(profile, P.Profile):
         raise InputError(f"profile: expected a profile or its name (table1, table1-smooth, table1-smooth5), got {profile!r}")
     profile.check_stroke(hand)
-    contact = None
+    contact, notes = None, tuple(profile.notes)
     if pipe is not None:
-        profile, contact = _until_contact(hand, profile, pipe, end_arm_speed)
+        from .contact.solve import contact as solve_contact
+
+        ct = solve_contact(hand, pipe)
+        profile, contact = _until_contact(hand, profile, ct, end_arm_speed)
+        notes += ct.warnings
     st = hand.state(profile.s, profile.sdot, profile.sddot, moment, model=model, friction=friction)
     return Simulation(HandName(hand), model, friction, profile.name, profile.t + t_offset, st, hand.stroke,
-                      tuple(e + t_offset for e in profile.events), profile.notes, contact=contact)
+                      tuple(e + t_offset for e in profile.events), notes, contact=contact)
 
 
-def _until_contact(hand, profile: P.Profile, pipe, end_arm_speed):
-    """The profile up to where the claws touch ``pipe`` (found exactly on a closed-form profile, by
-    linear interpolation between samples otherwise), and what happened there."""
-    from .contact.solve import contact as solve_contact
-
-    ct = solve_contact(hand, pipe)
+def _until_contact(hand, profile: P.Profile, ct, end_arm_speed):
+    """The profile up to where the claws touch the pipe of contact ``ct`` (found exactly on a
+    closed-form profile, by linear interpolation between samples otherwise), and what happened there."""
     sc = ct.s_contact
     info = {"pipe": ct.pipe.name, "pipe_od_m": ct.pipe.od, "s_contact_m": sc, "t_contact_s": None,
             "piston_speed_at_contact_m_s": None, "arm_speed_at_contact_rad_s": None}
@@ -375,7 +376,7 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
 
         info["static_clamp_force_N"] = clamp(hand, c["pipe"], force=float(r.force[-1])).clamp_force
     return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end, extra=extra,
-                      contact=info, energy_terms=terms)
+                      contact=info, energy_terms=terms, notes=tuple(c["warnings"]))
 
 
 def write_csv(runs, path, option: str = "--csv") -> None:

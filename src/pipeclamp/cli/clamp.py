@@ -67,8 +67,11 @@ def run(args) -> int:
     print(f"hand {hand.name} ({hand.claw.kind} claw), pipe {c.pipe.name} (outside diameter {c.pipe.od:.6g} m), "
           f"design {design.source}")
     tog = "" if cl.toggle_distance is None else f", {cl.toggle_distance * 1e3:.4g} mm of rod travel before the toggle point"
-    print(f"  contact at s = {c.s_contact:.6f} m (phi1 = {math.degrees(c.phi1_contact):.4f} deg), transmission angle "
+    print(f"  contact at s = {c.s_contact:.6f} m (phi1 = {math.degrees(c.phi1_contact):.4f} deg, "
+          f"{c.stroke_left * 1e3:.4g} mm before the stroke end), transmission angle "
           f"{math.degrees(c.transmission_angle):.2f} deg{tog}")
+    for w in c.warnings:
+        print(f"  warning: {w}")
     if cl.pressure is not None:
         ret = hand.hydraulics.return_pressure if hand.hydraulics else 0.0
         print(f"  cylinder force {kN(cl.force)} ({MPa(cl.pressure)} on the bore, return {MPa(ret)} on the annulus)")

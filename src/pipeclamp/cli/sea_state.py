@@ -91,6 +91,8 @@ def run(args) -> int:
         flag = "" if r.within_supply else "  (above the supply)"
         print(f"{r.pipe.name:<9} {kN(r.static['demand']):>10} {kN(r.capacity):>10} {r.static['margin']:7.3f} "
               f"{d['min_margin']:8.3f} {d['time']:9.4g} {kN(d['demand']):>10} {MPa(r.required_pressure):>16}{flag}")
+        if r.message:
+            print(f"  warning: {r.message}")
     if status != EXIT_OK:
         print(f"pipeclamp: infeasible: {res[0].message}", file=__import__("sys").stderr)
     return status

@@ -28,6 +28,16 @@ GRID = 401
 ACTIVE_TOLERANCE = 1e-9
 #: Newton/bisection stops when the bracket is this narrow, m.
 S_TOLERANCE = 1e-14
+#: The rod travel a clamped pipe should leave before the stroke end (wear of the claws and the pipe's
+#: out-of-roundness take it up; the cylinder's end cushioning sits there): the larger of these, m and
+#: share of the stroke (:func:`stroke_reserve`).
+STROKE_RESERVE_MIN, STROKE_RESERVE_SHARE = 2e-3, 0.05
+
+
+def stroke_reserve(hand) -> float:
+    """The rod travel (m) a contact should leave before the stroke end: the larger of
+    :data:`STROKE_RESERVE_MIN` and :data:`STROKE_RESERVE_SHARE` of the stroke."""
+    return max(STROKE_RESERVE_MIN, STROKE_RESERVE_SHARE * (hand.stroke[1] - hand.stroke[0]))
 
 
 @dataclass(frozen=True)
@@ -57,7 +67,9 @@ class Contact:
     ``gap`` (m, 0 where it touches), ``active`` (in contact), ``point`` (m), ``normal`` (unit,
     the direction in which the claw pushes the pipe) and ``rate`` (d gap/ds, m/m: negative as the
     claws close); ``dtheta_ds`` the arm's turning rate (rad/m); ``transmission_angle`` (rad, the acute angle
-    between arm and coupler, pi/2 best).
+    between arm and coupler, pi/2 best); ``stroke_left`` (m) the rod travel from the contact to the
+    stroke end and ``stroke_reserve`` (m) what it should be at least (:func:`stroke_reserve`);
+    ``warnings``: in words, a contact closer to the stroke end than that.
     """
 
     hand: str
@@ -68,6 +80,17 @@ class Contact:
     dtheta_ds: float
     transmission_angle: float
     reach: Reach
+    stroke_left: float = math.inf
+    stroke_reserve: float = 0.0
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        if self.stroke_left >= self.stroke_reserve:
+            return ()
+        return (f"hand '{self.hand}': pipe {self.pipe.name} is touched {self.stroke_left * 1e3:.3g} mm before the "
+                f"stroke end, less than the {self.stroke_reserve * 1e3:.3g} mm reserve (the larger of "
+                f"{STROKE_RESERVE_MIN * 1e3:g} mm and {100 * STROKE_RESERVE_SHARE:g} % of the stroke): claw wear or "
+                "an oval pipe leaves the clamp on the stroke end",)
 
     @property
     def arm_speed_ratio(self) -> float:
@@ -82,6 +105,9 @@ class Contact:
             "s_contact": self.s_contact,
             "phi1_contact": self.phi1_contact,
             "transmission_angle": math.degrees(self.transmission_angle),
+            "stroke_left_m": self.stroke_left,
+            "stroke_reserve_m": self.stroke_reserve,
+            "warnings": list(self.warnings),
             "faces": [{"active": bool(f["active"]), "gap": f["gap"], "point": list(f["point"]),
                        "normal": list(f["normal"]), "gap_rate": f["rate"]} for f in self.faces],
         }
@@ -167,4 +193,4 @@ def contact(hand, pipe) -> Contact:
         "rate": float(f["rate"][0]),
     } for f in fs)
     return Contact(hand.name, pipe, sc, float(cfg.phi1[0]), faces, float(cfg.dtheta_ds[0]),
-                   float(cfg.transmission_angle()[0]), reach(hand))
+                   float(cfg.transmission_angle()[0]), reach(hand), float(hand.stroke[1] - sc), stroke_reserve(hand))

@@ -278,6 +278,9 @@ class Clamp:
             "reactions": self.reactions,
             "toggle_distance": self.toggle_distance,
             "line_force": self.line_force,
+            "stroke_left_m": c.stroke_left,
+            "stroke_reserve_m": c.stroke_reserve,
+            "warnings": list(c.warnings),
             "faces": c.as_dict()["faces"],
         }
 

@@ -250,7 +250,7 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
         worst = max(static["demand"], dyn["demand"])
         force = margin * worst / (cl.grip_friction * cl.mechanical_advantage)
         req = pressure_for_force(hand, force)
-        out.append(SlipResult(pipe, True, "", mass, cl.clamp_force, cap, static, dyn,
+        out.append(SlipResult(pipe, True, "; ".join(cl.contact.warnings), mass, cl.clamp_force, cap, static, dyn,
                               min(static["margin"], dyn["min_margin"]), req,
                               None if supply is None else bool(req <= supply)))
     return out
