@@ -2,13 +2,15 @@
 
 A design file is untrusted input. Whatever of its text reaches a generated file (a loop's
 description, names, the design file's own name) goes through exactly one writer per target
-language, which escapes everything it is given:
+language, which escapes everything it is given. The rules are the runtime's, :mod:`pipeclamp.textsafe`
+(one module of every language's escaping, shared with the command line's messages); here they are
+wrapped as :class:`Written` text for the templates:
 
 * :func:`c_comment` (inside ``/* ... */``), :func:`c_string` (inside ``"..."``);
 * :func:`make_comment` (a Makefile ``#`` comment), :func:`cmake_comment` (a CMake ``#`` comment);
 * :func:`markdown` (Markdown text, HTML included); :func:`markdown_code` (a Markdown code span); and for
   the project's own text, never design text, :func:`markdown_text` (plain where nothing needs escaping);
-* :func:`xml_text` (XML character data and attribute values).
+* :func:`xml_text` (XML character data and attribute values), :func:`xml_comment` (inside ``<!-- -->``).
 
 JSON is written by :func:`json.dumps`, which escapes by itself.
 
@@ -26,6 +28,8 @@ from pathlib import Path
 
 import jinja2
 
+from pipeclamp import textsafe
+
 TEMPLATES = Path(__file__).parent / "templates"
 
 #: Strings that may be rendered in code templates without a writer: identifiers, numbers, digests,
@@ -41,121 +45,34 @@ class Written(str):
     """Text a writer produced for its target language."""
 
 
-def _printable_ascii(text: str, extra_bad: str = "") -> str:
-    """Printable ASCII kept (less ``extra_bad``); every other character as ``<U+XXXX>``."""
-    out = []
-    for ch in str(text):
-        if " " <= ch <= "~" and ch not in extra_bad:
-            out.append(ch)
-        else:
-            out.append(f"<U+{ord(ch):04X}>")
-    return "".join(out)
-
-
 def c_comment(text) -> Written:
-    """Text for the inside of a C block comment, on one line.
-
-    Printable ASCII only (no newline, no backslash: a backslash before a line end would splice the
-    next line into the comment); ``*/`` and ``/*`` broken by a space, and ``??`` too (C99 trigraphs,
-    ``??/`` is a backslash).
-    """
-    out: list[str] = []
-    for ch in _printable_ascii(text, "\\"):
-        prev = out[-1] if out else ""
-        if (prev, ch) in (("*", "/"), ("/", "*"), ("?", "?")):
-            out.append(" ")
-        out.append(ch)
-    return Written("".join(out))
+    """:func:`pipeclamp.textsafe.c_comment`: text for the inside of a C block comment, on one line."""
+    return Written(textsafe.c_comment(text))
 
 
 def c_string(text) -> Written:
-    """Text for the inside of a C string literal: ``\\``, ``"`` and ``?`` escaped, every byte outside
-    printable ASCII written as a three-digit octal escape of its UTF-8 encoding."""
-    out = []
-    for b in str(text).encode("utf-8"):
-        ch = chr(b)
-        if ch in '\\"?':
-            out.append("\\" + ch)
-        elif 0x20 <= b <= 0x7E:
-            out.append(ch)
-        else:
-            out.append(f"\\{b:03o}")
-    return Written("".join(out))
+    """:func:`pipeclamp.textsafe.c_string`: text for the inside of a C string literal."""
+    return Written(textsafe.c_string(text))
 
 
 def make_comment(text) -> Written:
-    """Text for a Makefile comment line: printable ASCII, no backslash (it would continue the
-    comment onto the next line), no newline."""
-    return Written(_printable_ascii(text, "\\"))
+    """:func:`pipeclamp.textsafe.make_comment`: text for a Makefile comment line."""
+    return Written(textsafe.make_comment(text))
 
 
 def cmake_comment(text) -> Written:
-    """Text for a CMake line comment: printable ASCII, no backslash, no newline, and no ``[`` (a
-    bracket right after ``#`` would open a bracket comment)."""
-    return Written(_printable_ascii(text, "\\["))
-
-
-#: Characters that start inline Markdown (emphasis, code, links, tables, math, strikethrough) or
-#: HTML, escaped wherever they stand; the rest of ASCII punctuation is inert mid-line once these are.
-_MD_SPECIAL = set("\\`*_{}[]|~$")
-_MD_ENTITY = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;"}
-#: What makes a line a heading, list item or rule when it starts one (a quote's ``>`` is an entity).
-_MD_BLOCK_START = re.compile(r"[ \t]*(?:[#+=-]|\d+[.)])")
-
-
-def _inert(s: str, i: int) -> bool:
-    """Whether the ``_`` or ``*`` at ``s[i]`` can never open or close emphasis where it stands (CommonMark's
-    flanking rules): between two spaces, or an ``_`` between two letters or digits (intraword)."""
-    before = s[i - 1] if i > 0 else ""
-    after = s[i + 1] if i + 1 < len(s) else ""
-    if before.isspace() and after.isspace():
-        return True
-    return s[i] == "_" and before.isalnum() and after.isalnum()
-
-
-def _md_char(s: str, i: int) -> str:
-    """The character ``s[i]`` as :func:`markdown` writes it (past a leading block marker)."""
-    ch = s[i]
-    if ch in "<>" or (ch == "&" and re.match(r"&[A-Za-z0-9#]", s[i:])):
-        return _MD_ENTITY[ch]
-    if ch in "_*" and _inert(s, i):
-        return ch
-    if ch in _MD_SPECIAL:
-        return "\\" + ch
-    return ch if ch.isprintable() else f"&lt;U+{ord(ch):04X}&gt;"
-
-
-def _md_lead(s: str) -> tuple[str, int]:
-    """A heading or list marker that ``s`` starts with, escaped (``# x``, ``- x``, ``1. x`` would open a
-    block: its last character escaped), and where the rest starts."""
-    lead = _MD_BLOCK_START.match(s)
-    if not lead:
-        return "", 0
-    k = lead.end()
-    return s[:k - 1] + "\\" + s[k - 1], k
+    """:func:`pipeclamp.textsafe.cmake_comment`: text for a CMake line comment."""
+    return Written(textsafe.cmake_comment(text))
 
 
 def markdown(text) -> Written:
-    """Text for Markdown, inline, safe for any text (design text included): every character that
-    Markdown or HTML gives a meaning where it stands escaped (backquotes, brackets, braces, ``|``,
-    ``~``, ``$``, backslashes; ``*`` and ``_`` unless they are inert where they stand, such as the
-    ``_`` inside ``phi1_ref``; ``<``, ``>`` and an ``&`` that could start an entity as entities), a
-    heading or list marker at the start escaped too, control characters written as ``<U+XXXX>``
-    (escaped). The rest stays as it is (``( ) . - : "``: inert, with no markup possible)."""
-    s = str(text)
-    lead, start = _md_lead(s)
-    return Written(lead + "".join(_md_char(s, i) for i in range(start, len(s))))
+    """:func:`pipeclamp.textsafe.markdown`: text for Markdown, inline, read as the literal text it is."""
+    return Written(textsafe.markdown(text))
 
 
 def markdown_code(text) -> Written:
-    """A Markdown code span holding ``text`` as it is, delimiters included: inside one nothing is markup
-    (HTML neither), so nothing is escaped but ``|`` (GitHub's tables split cells at it even there);
-    the delimiter is a run of backquotes longer than any inside, padded with a space where the text
-    starts or ends with a backquote; control characters and line ends as ``<U+XXXX>``."""
-    s = "".join(ch if ch.isprintable() else f"<U+{ord(ch):04X}>" for ch in str(text)).replace("|", "\\|")
-    fence = "`" * (max((len(r) for r in re.findall(r"`+", s)), default=0) + 1)
-    pad = " " if s.startswith("`") or s.endswith("`") else ""
-    return Written(f"{fence}{pad}{s}{pad}{fence}")
+    """:func:`pipeclamp.textsafe.markdown_code`: a Markdown code span holding ``text`` as it is."""
+    return Written(textsafe.markdown_code(text))
 
 
 #: A name the project's text writes as code: an identifier with an underscore or a ``<placeholder>``
@@ -176,7 +93,7 @@ def markdown_text(text) -> Written:
     s = str(text)
     links = re.search(r"\][(\[:]", s) is not None
     single_star = s.count("*") == 1
-    lead, i = _md_lead(s)
+    lead, i = textsafe.md_lead(s)
     out = [lead]
     for m in _MD_CODE_NAME.finditer(s, i):
         out += [_md_plain(s, k, links, single_star) for k in range(i, m.start())]
@@ -193,24 +110,17 @@ def _md_plain(s: str, i: int, links: bool, single_star: bool) -> str:
     if (ch == "<" and not re.match(r"[A-Za-z/!?]", nxt)) or (ch == ">" and i > 0) or (ch in "[]" and not links) \
             or (ch == "*" and single_star):
         return ch
-    return _md_char(s, i)
-
-
-_XML_ENTITY = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&apos;"}
+    return textsafe.md_char(s, i)
 
 
 def xml_text(text) -> Written:
-    """Text for XML character data or a quoted attribute value: markup characters as entities,
-    characters XML 1.0 cannot hold (control characters) as ``<U+XXXX>`` (escaped)."""
-    out = []
-    for ch in str(text):
-        if ch in _XML_ENTITY:
-            out.append(_XML_ENTITY[ch])
-        elif ch in "\t" or (ch >= " " and ch.isprintable()):
-            out.append(ch)
-        else:
-            out.append(f"&lt;U+{ord(ch):04X}&gt;")
-    return Written("".join(out))
+    """:func:`pipeclamp.textsafe.xml_text`: text for XML character data or a quoted attribute value."""
+    return Written(textsafe.xml_text(text))
+
+
+def xml_comment(text) -> Written:
+    """:func:`pipeclamp.textsafe.xml_comment`: text for the inside of an XML comment (no ``--``)."""
+    return Written(textsafe.xml_comment(text))
 
 
 def c_identifier(text) -> Written:
@@ -256,7 +166,7 @@ def rendered(text) -> Written:
 
 WRITERS = {
     "c_comment": c_comment, "c_string": c_string, "make_comment": make_comment, "cmake_comment": cmake_comment,
-    "markdown": markdown, "markdown_code": markdown_code, "markdown_text": markdown_text, "xml_text": xml_text, "c_identifier": c_identifier, "c_expression": c_expression,
+    "markdown": markdown, "markdown_code": markdown_code, "markdown_text": markdown_text, "xml_text": xml_text, "xml_comment": xml_comment, "c_identifier": c_identifier, "c_expression": c_expression,
     "rendered": rendered, "c_double": c_double,
 }
 
