@@ -29,7 +29,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     import numpy as np
 
-    from ..study.pareto import candidates, pareto
+    from ..study.pareto import candidates, check_results, left_out, pareto
     from ..study.results import check_path, read, write
     from .output import wrote
 
@@ -40,8 +40,14 @@ def run(args) -> int:
     if args.out is not None:
         check_path(args.out)
     cols, meta = read(args.results)
+    from ..errors import shown_path
+
+    check_results(cols, meta, option=f"the results file {shown_path(args.results)}")
     idx, names, signs = pareto(cols, args.minimize, args.maximize)
+    skipped = left_out(cols, names)
     n_cand = int(np.count_nonzero(candidates(cols)))
+    n_with = len(cols["row"]) - skipped["not_assembled"] - skipped.get("infeasible", 0) - sum(
+        skipped["without_value"].values())
     if n_cand == 0:
         raise InfeasibleError("pareto: no design of the results is feasible (or assembles): there is no front")
     order = idx[np.lexsort([np.asarray(cols[c], dtype=float)[idx] * s for c, s in zip(names, signs)][::-1])] \
@@ -63,10 +69,11 @@ def run(args) -> int:
     if args.json:
         print_json({"results": str(args.results), "objectives": [{"column": c, "sense": "minimize" if s > 0 else
                                                                   "maximize"} for c, s in zip(names, signs)],
-                    "candidates": n_cand, "front": rows}, indent=2)
+                    "candidates": n_cand, "compared": n_with, "left_out": skipped, "front": rows}, indent=2)
         return 0
-    print(f"{len(rows)} non-dominated of {n_cand:,} candidate designs ("
+    print(f"{len(rows)} non-dominated of {n_with:,} candidate designs ("
           + ", ".join(f"{'min' if s > 0 else 'max'} {c}" for c, s in zip(names, signs)) + ")")
+    print(_left_out_line(skipped, len(cols["row"])))
     keys = ["row", *names, *fields]
     print("\t".join(keys))
     for r in rows[:SHOWN_ROWS]:
@@ -74,6 +81,20 @@ def run(args) -> int:
     if len(rows) > SHOWN_ROWS:
         print(f"... {len(rows) - SHOWN_ROWS} more (--out FILE or --json for all)")
     return 0
+
+
+def _left_out_line(skipped: dict, n: int) -> str:
+    """One line: how many of the n rows were left out, and why."""
+    parts = []
+    if skipped["not_assembled"]:
+        parts.append(f"{skipped['not_assembled']:,} do not assemble")
+    if skipped.get("infeasible"):
+        parts.append(f"{skipped['infeasible']:,} fail a constraint")
+    for col, k in skipped["without_value"].items():
+        if k:
+            parts.append(f"{k:,} have no {col} (see their notes: a pipe out of reach, the planner refused, ...)")
+    total = skipped["not_assembled"] + skipped.get("infeasible", 0) + sum(skipped["without_value"].values())
+    return f"left out {total:,} of {n:,} rows" + (": " + "; ".join(parts) if parts else "")
 
 
 def _num(x):

@@ -24,8 +24,74 @@ def resolve(columns, name: str, option: str) -> str:
         col = metric_columns(name)[0][0]
         if col in columns:
             return col
-    numeric = [k for k, v in columns.items() if np.asarray(v).dtype.kind == "f"]
+    numeric = [k for k, v in columns.items() if np.asarray(v).dtype.kind == "f"][:40]
     raise InputError(f"{option}: {shown(name)} is not a metric of these results (numeric columns: {', '.join(numeric)})")
+
+
+def check_results(columns, meta, objectives=(), option: str = "the results file") -> None:
+    """InputError (one line, naming the column) unless ``columns`` and ``meta`` are a sweep's results a
+    front can be taken of: a ``row`` column of distinct whole numbers >= 0, ``assembles`` (and
+    ``feasible``) of true/false, every objective column numbers (no text), column names printable,
+    the metadata's ``units`` text by column."""
+    from ..errors import printable
+
+    n = None
+    for name, v in columns.items():
+        if not isinstance(name, str) or not name or printable(name) != name or any(ord(c) < 32 or ord(c) == 127
+                                                                                   for c in name):
+            raise InputError(f"{option}: the column name {shown(name)} is not printable text")
+        v = np.asarray(v)
+        if v.ndim != 1 or (n is not None and len(v) != n):
+            raise InputError(f"{option}: column {shown(name)} does not have one value per row")
+        n = len(v)
+    if "row" not in columns:
+        raise InputError(f"{option}: no 'row' column: not results of pipeclamp sweep")
+    row = np.asarray(columns["row"])
+    if row.dtype.kind == "f":
+        whole = np.isfinite(row) & (row == np.round(row)) & (np.abs(row) < 2 ** 53)
+        if not whole.all():
+            raise InputError(f"{option}: column 'row' has values that are not whole numbers (first at position "
+                             f"{int(np.argmin(whole))})")
+        columns["row"] = row = row.astype(np.int64)
+    if row.dtype.kind not in "iu":
+        raise InputError(f"{option}: column 'row' has values that are not whole numbers")
+    if row.size and (row.min() < 0 or np.unique(row).size != row.size):
+        raise InputError(f"{option}: column 'row' has negative or repeated row numbers")
+    for key in ("assembles", "feasible"):
+        if key in columns and np.asarray(columns[key]).dtype.kind != "b":
+            raise InputError(f"{option}: column {shown(key)} must be true or false in every row")
+    for col in objectives:
+        v = np.asarray(columns[col])
+        if v.dtype.kind not in "fiu":
+            raise InputError(f"{option}: column {shown(col)} holds text, not numbers: it cannot be an objective")
+    units = meta.get("units", {}) if isinstance(meta, dict) else None
+    if units is not None and (not isinstance(units, dict) or not all(isinstance(k, str) and isinstance(u, str)
+                                                                      for k, u in units.items())):
+        raise InputError(f"{option}: its metadata's 'units' must map column names to unit text")
+    import json
+
+    try:
+        json.dumps(meta, allow_nan=False)
+    except (ValueError, TypeError):
+        raise InputError(f"{option}: its metadata holds a number that is not finite (NaN or infinity)") from None
+
+
+def left_out(columns, objectives) -> dict:
+    """How many rows are not candidates, and why: not assembled, infeasible (a constraint fails),
+    and per objective column the feasible rows without a value (a pipe out of reach, ...)."""
+    ok = np.asarray(columns["assembles"], dtype=bool) if "assembles" in columns else np.ones(len(columns["row"]), bool)
+    out = {"not_assembled": int(np.count_nonzero(~ok))}
+    if "feasible" in columns:
+        feas = np.asarray(columns["feasible"], dtype=bool)
+        out["infeasible"] = int(np.count_nonzero(ok & ~feas))
+        ok = ok & feas
+    missing = {}
+    for col in objectives:
+        has = np.isfinite(np.asarray(columns[col], dtype=float))
+        missing[col] = int(np.count_nonzero(ok & ~has))
+        ok = ok & has
+    out["without_value"] = missing
+    return out
 
 
 def candidates(columns) -> np.ndarray:
@@ -74,6 +140,9 @@ def pareto(columns, minimize=(), maximize=()) -> tuple[np.ndarray, list[str], li
     names = [c for c, _ in objectives]
     if len(set(names)) != len(names):
         raise InputError("pareto: an objective is given twice")
+    for c in names:
+        if np.asarray(columns[c]).dtype.kind not in "fiu":
+            raise InputError(f"pareto: column {shown(c)} holds text, not numbers: it cannot be an objective")
     ok = candidates(columns)
     vals = np.column_stack([np.asarray(columns[c], dtype=float) * s for c, s in objectives])
     ok &= np.all(np.isfinite(vals), axis=1)

@@ -18,7 +18,8 @@ def _subset(n: int) -> np.ndarray:
 
 def _label(col: str, units: dict) -> str:
     u = units.get(col, "")
-    return f"{col} ({u})" if u else col
+    text = f"{col} ({u})" if u else col
+    return text.replace("$", r"\$")  # a column's name is text, never mathtext
 
 
 def sweep_plot(cols, plan, path):
@@ -44,7 +45,7 @@ def sweep_plot(cols, plan, path):
         ax.scatter(x[g], y[g], s=3, color="C0", label="feasible" if "feasible" in cols else "")
         ax.set_xlabel(_label(x_col, units))
         ax.set_ylabel(_label(c, units))
-        ax.set_title(c, fontsize=9)
+        ax.set_title(c.replace("$", r"\$"), fontsize=9)
     for ax in axs[len(metric_cols):]:
         ax.set_visible(False)
     fig.suptitle(f"sweep of hand {plan.study.hand}: {len(cols['row']):,} designs", fontsize=10)

@@ -21,11 +21,12 @@ import csv
 import io
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, shown_path
+from ..errors import InputError, shown, shown_path
 from ..infile import open_input
 from ..outdir import atomic_output, write_file
 
@@ -131,12 +132,18 @@ def _read(f, p: Path, suffix: str, option: str) -> tuple[dict[str, np.ndarray], 
     cols = {}
     for j, name in enumerate(head):
         vals = [r[j] if j < len(r) else "" for r in body]
-        cols[name] = _parse_column(name, vals)
+        try:
+            cols[name] = _parse_column(name, vals)
+        except InputError as exc:
+            raise InputError(f"{option} {shown_path(p)}: {exc}") from None
     return cols, meta
 
 
 def _parse_column(name: str, vals: list[str]) -> np.ndarray:
     if name == "row":
+        if not all(re.fullmatch(r"[0-9]{1,15}", v) for v in vals):
+            bad = next(v for v in vals if not re.fullmatch(r"[0-9]{1,15}", v))
+            raise InputError(f"column 'row': {shown(bad)} is not a row number (a whole number >= 0)")
         return np.array([int(v) for v in vals], dtype=np.int64)
     if all(v in ("true", "false") for v in vals) and vals:
         return np.array([v == "true" for v in vals], dtype=bool)
