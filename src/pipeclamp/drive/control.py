@@ -25,7 +25,8 @@ import numpy as np
 from ..errors import GeneratedCodeError, InputError
 from ..profiles import Profile, from_csv
 from .plant import INTEGRALS, Plant
-from .run import _positive, check_moment, finish_run, no_load_speed
+from ..integration import guarded
+from .run import _positive, check_moment, check_run_grid, finish_run, no_load_speed
 
 
 @dataclass(frozen=True)
@@ -124,8 +125,9 @@ def track(hand, profile: Profile, moment: float = 0.0, dt: float = 1e-3, gains: 
         raise InputError(f"integrator: must be auto, c, casadi or cvodes, got {integrator!r}")
     profile.check_stroke(hand)
     plant = Plant(hand)
-    ctl = PositionController(plant, dt, gains, moment)
     ref = Reference(profile)
+    check_run_grid(plant, ref.duration - float(ref.t[0]) + settle, dt, "the control period")
+    ctl = PositionController(plant, dt, gains, moment)
     n = max(1, int(math.ceil((ref.duration - float(ref.t[0]) + settle) / dt - 1e-9)))
     t = float(ref.t[0]) + dt * np.arange(n + 1)
     s_ref, v_ref, a_ref = ref(t)
@@ -143,7 +145,7 @@ def track(hand, profile: Profile, moment: float = 0.0, dt: float = 1e-3, gains: 
             r = fn(x=x, integrals=q, u=u, moment=m)
             return np.asarray(r["x_next"]).ravel(), np.asarray(r["integrals_next"]).ravel()
     elif integrator == "cvodes":
-        integ = plant.integrator(dt, key="zoh")
+        integ = guarded(plant.integrator(dt, key="zoh"), f"hand '{hand.name}': the drive's integrator (CVODES)")
 
         def step(x, q, u, m):
             return plant.unpack(np.asarray(integ(x0=plant.pack(x, q), p=[u, m])["xf"]).ravel())

@@ -16,10 +16,10 @@ import math
 import casadi as ca
 import numpy as np
 
-from ..errors import InputError
 from ..functions import multibody_function
 from ..params import parameter_vector
-from .plant import INTEGRALS, STATE
+from ..integration import OPTIONS as INTEGRATOR_OPTIONS, guarded
+from .plant import INTEGRALS, MAX_STEPS_BETWEEN_OUTPUTS, STATE
 from .run import finish_run, run_setup
 
 #: Tolerances of IDAS on the scaled states.
@@ -53,14 +53,13 @@ def simulate_valve_multibody(hand, command, duration, moment, dt, s0, source, fr
     dae = {"x": z, "z": acc, "t": t, "p": p, "ode": ca.vertcat(xdot / xs, rates), "alg": alg}
     n = max(1, int(math.ceil(duration / dt - 1e-9)))
     grid = np.linspace(0.0, duration, n + 1)
-    integ = ca.integrator(f"drive_mb_{hand.name}", "idas", dae, 0.0, grid[1:].tolist(),
-                          {"reltol": RTOL, "abstol": ATOL, "max_num_steps": 1_000_000})
+    integ = guarded(ca.integrator(f"drive_mb_{hand.name}", "idas", dae, 0.0, grid[1:].tolist(),
+                                  {"reltol": RTOL, "abstol": ATOL, "max_num_steps": MAX_STEPS_BETWEEN_OUTPUTS,
+                                   **INTEGRATOR_OPTIONS}),
+                    f"hand '{hand.name}': the drive's DAE integrator (IDAS)")
     x0 = plant.initial_state(s0, moment)
     u_const = float(command) if fn is None else 0.0
-    try:
-        out = integ(x0=plant.pack(x0), z0=0.0, p=[u_const, moment])
-    except RuntimeError as exc:
-        raise InputError(f"hand '{hand.name}': the drive's DAE integrator failed ({str(exc).splitlines()[0]})") from None
+    out = integ(x0=plant.pack(x0), z0=0.0, p=[u_const, moment])
     X, I = plant.unpack(out["xf"])
     X = np.vstack([x0, X])
     I = np.vstack([np.zeros(ni), I])

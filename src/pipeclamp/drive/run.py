@@ -9,6 +9,7 @@ peak pressures, the energy from the supply and where it went.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -17,6 +18,7 @@ import numpy as np
 
 from ..csvio import read_columns, time_series
 from ..errors import InputError
+from ..integration import guarded
 from .plant import INTEGRALS, STATE, Plant, check_command
 
 #: The JSON arrays of a run, in order, with their units.
@@ -34,6 +36,13 @@ CSV_EXTRA = {"p_supply": "Pa", "seal_force": "N", "stop_force": "N", "q_supply":
 END_TOLERANCE = 1e-6
 #: Longest default duration of a constant-command run, s.
 MAX_DEFAULT_DURATION = 60.0
+#: Longest run of the drive, s (its command table's last time included), and most output steps.
+MAX_DURATION = 600.0
+MAX_STEPS = 100_000
+#: The output grid (and a controller's period) has at least this many steps over the run, and is at
+#: most this many of the longest hydraulic period 2 pi / omega_h (over the stroke).
+MIN_STEPS = 10
+MAX_DT_PERIODS = 20.0
 
 
 @dataclass(frozen=True)
@@ -61,6 +70,8 @@ class DriveRun:
     #: with a pipe: where the claws touched it, the clamping force (N) and the pipe's moment (N*m per
     #: arm) along the grid under ``arrays``, the contact's energy and loss (J)
     contact: dict | None = None
+    #: the limit that bounded the speed (:mod:`pipeclamp.supply.limits`: pump_flow, valve_opening, ...)
+    speed_limited_by: str = "none"
 
     def state(self, name: str) -> np.ndarray:
         return self.x[:, STATE.index(name)]
@@ -116,6 +127,7 @@ class DriveRun:
             "reached_end": reached_end,
             "time_to_reach_s": t_reach,
             "peak_speed_m_s": float(np.max(np.abs(self.state("sdot")))),
+            "speed_limited_by": self.speed_limited_by,
             "peak_force_N": float(abs(force[i])),
             "peak_force_time_s": float(self.t[i]),
             "peak_pressure_bore_Pa": float(np.max(self.state("p_bore"))),
@@ -203,6 +215,9 @@ def check_moment(moment) -> float:
 def command_table(t, u) -> tuple[np.ndarray, np.ndarray]:
     """Validate a valve command table: t (s) from 0 or later, increasing; u in [-1, 1]."""
     t, u = time_series(t, u, "valve command table", "u")
+    if t[-1] > MAX_DURATION:
+        raise InputError(f"valve command table: t must end by {MAX_DURATION:g} s (the longest run of the drive), "
+                         f"got {t[-1]:g} s")
     if np.any(np.abs(u) > 1.0):
         bad = float(u[np.abs(u) > 1.0][0])
         raise InputError(f"valve command table: u must be in [-1, 1], got {bad:g}")
@@ -261,13 +276,11 @@ def simulate_valve(hand, command, duration: float | None = None, moment: float =
         from ..contact.dynamics import contact_model
 
         contact = contact_model(hand, pipe)
-    integ = plant.integrator(grid[1:], command=fn, contact=contact)
+    integ = guarded(plant.integrator(grid[1:], command=fn, contact=contact),
+                    f"hand '{hand.name}': the drive's integrator (CVODES)")
     u_const = float(command) if fn is None else 0.0
     z0 = plant.pack(x0) if contact is None else np.append(plant.pack(x0), 0.0)
-    try:
-        res = integ(x0=z0, p=[u_const, moment])
-    except RuntimeError as exc:
-        raise InputError(f"hand '{hand.name}': the drive's integrator failed ({str(exc).splitlines()[0]})") from None
+    res = integ(x0=z0, p=[u_const, moment])
     zf = np.asarray(res["xf"])
     X, I = plant.unpack(zf[: len(STATE) + len(INTEGRALS)])
     X = np.vstack([x0, X])
@@ -310,6 +323,8 @@ def contact_along(hand, contact, t, X, loss) -> dict:
 def run_setup(hand, command, duration, moment, dt, s0, source):
     """The checked arguments of a run under a valve command: (plant, moment, dt, command function or
     None, label, duration, s0); see :func:`simulate_valve` for their defaults."""
+    from ..model import check_stroke
+
     plant = Plant(hand)
     moment = check_moment(moment)
     dt = _positive("dt", dt, "s")
@@ -317,9 +332,25 @@ def run_setup(hand, command, duration, moment, dt, s0, source):
     if duration is None:
         duration = _default_duration(plant, command)
     duration = _positive("duration", duration, "s")
+    check_run_grid(plant, duration, dt)
     if s0 is None:
         s0 = hand.stroke[1] if first < 0 else hand.stroke[0]
+    s0 = float(check_stroke(hand, s0, "s0"))
     return plant, moment, dt, fn, label, duration, s0
+
+
+def check_run_grid(plant: Plant, duration: float, dt: float, what: str = "the output grid") -> None:
+    """Bound the work of a run before it starts: ``duration`` (s) at most :data:`MAX_DURATION`, and
+    ``dt`` (s) within [duration / MAX_STEPS, min(duration / MIN_STEPS, MAX_DT_PERIODS times the
+    longest hydraulic period)]; InputError naming the option and the range otherwise."""
+    if duration > MAX_DURATION:
+        raise InputError(f"duration: {duration:g} s is longer than the {MAX_DURATION:g} s a run of the drive may last")
+    period = 2 * math.pi / lowest_natural_frequency(plant.hand, plant)[0]
+    lo, hi = duration / MAX_STEPS, min(duration / MIN_STEPS, MAX_DT_PERIODS * period)
+    if not lo <= dt <= hi:
+        raise InputError(f"dt: {dt:g} s is outside [{lo:.3g}, {hi:.3g}] s for {what} of a {duration:.6g} s run "
+                         f"(at most {MAX_STEPS} steps, at least {MIN_STEPS}, and at most {MAX_DT_PERIODS:g} periods "
+                         f"of the hydraulic natural frequency, {period:.3g} s)")
 
 
 def finish_run(plant: Plant, label: str, t, X, U, I, moment, reference=None, notes=(), model="equivalent",
@@ -336,9 +367,12 @@ def finish_run(plant: Plant, label: str, t, X, U, I, moment, reference=None, not
     om = lowest_natural_frequency(hand, plant)[0]
     from ..design import HandName
 
-    return DriveRun(HandName(hand), label, np.asarray(t, dtype=float), X, np.asarray(U, dtype=float), I, aux,
-                    np.asarray(st.phi1), np.asarray(st.dphi1), hand.stroke, moment, om, reference, tuple(notes), model,
-                    contact)
+    from ..supply.limits import drive_run_speed_limit
+
+    run = DriveRun(HandName(hand), label, np.asarray(t, dtype=float), X, np.asarray(U, dtype=float), I, aux,
+                   np.asarray(st.phi1), np.asarray(st.dphi1), hand.stroke, moment, om, reference, tuple(notes), model,
+                   contact)
+    return dataclasses.replace(run, speed_limited_by=drive_run_speed_limit(run, plant.values))
 
 
 def _command(command, source):
@@ -365,6 +399,8 @@ def _default_duration(plant: Plant, command) -> float:
         return float(np.asarray(command[0], dtype=float)[-1])
     u = float(command)
     v = no_load_speed(plant, u) if u != 0 else 0.0
+    if plant.values["Q_pump"] > 0 and v > 0:  # the pump's flow caps the speed
+        v = min(v, plant.values["Q_pump"] / plant.values["A_bore" if u > 0 else "A_annulus"])
     length = plant.hand.stroke[1] - plant.hand.stroke[0]
     if v <= 0:
         return 1.0
