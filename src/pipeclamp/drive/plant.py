@@ -18,6 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..functions import drive_functions
+from ..integration import OPTIONS as INTEGRATOR_OPTIONS
 from .parameters import drive_parameter_vector
 
 #: The state vector's names (the generated function's order).
@@ -40,6 +41,9 @@ INTEGRALS = {
 NEWTON_ITERATIONS = 4
 #: Tolerances of CVODES on the scaled states.
 RTOL, ATOL = 1e-10, 1e-11
+#: Most steps of CVODES between two output times (the work of a run is bounded by this times the
+#: output steps, see :func:`pipeclamp.drive.run.check_run_grid`).
+MAX_STEPS_BETWEEN_OUTPUTS = 200_000
 
 
 class Plant:
@@ -151,7 +155,7 @@ class Plant:
     def integrator(self, tf, command=None, key=None, contact=None):
         """CVODES from t = 0 to the times ``tf`` (a float, or an increasing array: the output grid);
         with a ``contact`` the claws press on a pipe (see :meth:`_dae`)."""
-        opts = {"reltol": RTOL, "abstol": ATOL, "max_num_steps": 1_000_000}
+        opts = {"reltol": RTOL, "abstol": ATOL, "max_num_steps": MAX_STEPS_BETWEEN_OUTPUTS, **INTEGRATOR_OPTIONS}
         if contact is not None:  # a stiff, lightly damped contact: BDF of order <= 2 (A-stable)
             opts["max_multistep_order"] = 2
         grid = np.atleast_1d(np.asarray(tf, dtype=float))
