@@ -20,7 +20,8 @@ from .writers import DesignText
 
 #: Drive parameters that must be > 0 (the others >= 0, s_max > s_min); the C API checks them.
 POSITIVE = {"A_bore", "A_annulus", "V0_bore", "V0_annulus", "beta", "p_s", "p_relief", "bandwidth", "zeta", "Q_rated",
-            "dp_rated", "p_lam", "v_stribeck", "V_supply", "G_relief", "G_check", "k_stop", "v_stop"}
+            "dp_rated", "p_lam", "v_stribeck", "V_supply", "G_relief", "G_check", "k_stop", "v_stop",
+            "tau_pump", "n_poly", "beta_line"}
 #: Outputs of the feedforward and omega_h kernels, in order: (name, unit, meaning).
 FEEDFORWARD_OUT = (
     ("u", "1", "valve command for the reference motion in steady flow, in [-1, 1]"),

@@ -66,6 +66,8 @@ APPROX_STATES = {
              "then negative",
         "p_bore": _HOLD,
         "p_annulus": _HOLD,
+        "p_line_bore": "; unless set, at the end of initialization the bore pressure",
+        "p_line_annulus": "; unless set, at the end of initialization the annulus pressure",
     },
 }
 #: Co-simulation: the default relative tolerance of the internal integrator (parameter cs_tolerance).
@@ -116,7 +118,9 @@ def _variables(hand, mf, drive: str, kind: str, start_state, fmi: int) -> list[d
     v = {name: x for (src, name), x in zip(keys, values) if src == "drive"}
     length = hand.stroke[1] - hand.stroke[0]
     if drive == "valve":
-        nominal = [length, v["Q_rated"] / v["A_bore"], 1.0, 2 * math.pi * v["bandwidth"], v["p_s"], v["p_s"], v["p_s"]]
+        q_ref = v["Q_pump"] if v["Q_pump"] > 0 else v["Q_rated"]
+        nominal = [length, v["Q_rated"] / v["A_bore"], 1.0, 2 * math.pi * v["bandwidth"], v["p_s"], v["p_s"], v["p_s"],
+                   q_ref, v["p_s"], v["p_s"]]
     else:
         nominal = [length, length / FORCE_SPEED_TIME]
     states = []

@@ -21,8 +21,15 @@ phi1 as in Eq. 9: M > 0 assists the extension where phi1 falls as s grows, :data
   dp = 0 and matching value and slope at |dp| = p_lam, so the flow is continuously differentiable
   in dp. Centre leakage: a laminar conductance across each of the four edges at every opening.
 * Chambers: ``V_bore = V0_bore + A_bore (s - s_min)``, ``V_annulus = V0_annulus + A_annulus
-  (s_max - s)``; ``p' = beta / V (Q_in - dV/dt)`` where Q_in is the net flow in: valve edges,
-  internal leakage ``G_leak (p_bore - p_annulus)`` from bore to annulus, and the pressure limits.
+  (s_max - s)``; ``p' = (Q_in - dV/dt) / C`` with the capacitance ``C = V / beta + V_line / (2
+  beta_line)`` (the chamber's oil and the chamber's half of its hose), where Q_in is the net flow in:
+  the hose's flow, internal leakage ``G_leak (p_bore - p_annulus)`` from bore to annulus, and the
+  pressure limits.
+* Hoses (``V_line > 0``; a pi-lumped line each side): the valve's half of the hose's capacitance,
+  ``V_line / (2 beta_line)``, at the valve's A or B port (states ``p_line_bore``,
+  ``p_line_annulus``), and between the two halves the hose's resistance, laminar and turbulent in
+  series, ``dp = R_line Q + k_line Q |Q|`` (:func:`line_flow` solves it for Q). Without hoses the
+  valve's ports are the chambers.
 * Pressure limits: the pressures are kept within [tank, relief] as a valve block does it, by
   flows and not by clipping a state: a relief valve from each chamber (and from the supply port)
   to tank opening above ``p_relief`` (``G_relief * ramp(p - p_relief)``), and an anti-cavitation
@@ -30,10 +37,13 @@ phi1 as in Eq. 9: M > 0 assists the extension where phi1 falls as s grows, :data
   ramp(p_tank - p)``); ``ramp`` is the positive part with a quadratic onset over a small band, so
   the flows are continuously differentiable. A chamber pressure exceeds relief (or falls below
   tank) only by the override that the flow through these valves needs.
-* Supply: an ideal source at ``p_s`` when ``Q_pump`` is 0 (``p_supply`` then stays constant);
-  otherwise a pressure-compensated pump of ``Q_pump`` (m^3/s) into the supply line's volume
-  ``V_supply``: it delivers ``Q_pump * clip((p_s - p_supply) / (0.01 p_s), 0, 1)``, so the supply
-  pressure drops below p_s only when the valve asks for more than the pump gives.
+* Supply: an ideal source at ``p_s`` when ``Q_pump`` is 0 (``p_supply`` and ``q_pump`` then stay
+  constant); otherwise a pressure-compensated pump of largest flow ``Q_pump`` (m^3/s) whose
+  compensator asks for ``Q_demand = Q_pump * clip((p_s - p_supply) / (0.01 p_s), 0, 1)`` and whose
+  delivered flow follows it in first order, ``q_pump' = (Q_demand - q_pump) / tau_pump``, into the
+  supply node of capacitance ``V_supply / beta`` plus a gas accumulator's ``V_gas / (n p)`` (above
+  its precharge, :func:`accumulator_capacitance`): the supply pressure drops below p_s only when
+  the valve asks for more than the pump gives, and for about tau_pump after the valve opens.
 * Seal friction: ``F_seal = (F_c + (F_brk - F_c) exp(-(v / v_st)^2)) tanh(v / (0.1 v_st)) + b v``:
   Coulomb with a Stribeck rise to the breakaway force at low speed, made smooth through v = 0,
   plus viscous.
@@ -44,11 +54,12 @@ phi1 as in Eq. 9: M > 0 assists the extension where phi1 falls as s grows, :data
   ``k d (1 + d' / v_stop)`` (never pulling) on the overtravel d beyond s_min or s_max.
 
 Bookkeeping outputs (:data:`AUX`): the net flow into each chamber ``q_bore``/``q_annulus``, the
-compression flows ``V/beta p'``, the flows at the P and T ports, and the powers: supply
-``p_supply Q_P - p_tank Q_T``, throttling (every flow times its pressure drop: valve edges,
-leakages, relief and check valves; never negative), piston ``(p_bore A_bore - p_annulus
-A_annulus) sdot``, seal friction, compression ``sum p V / beta p'``. They satisfy, identically,
-supply = piston + throttling + compression, and q = A ds/dt + V/beta dp/dt per chamber.
+compression flows ``C p'``, the flows at the P and T ports and through the hoses, and the powers:
+supply ``p_supply Q_P - p_tank Q_T``, throttling (every flow times its pressure drop: valve edges,
+hoses, leakages, relief and check valves; never negative), piston ``(p_bore A_bore - p_annulus
+A_annulus) sdot``, seal friction, compression ``sum p C p'`` (chambers and both halves of the
+hoses). They satisfy, identically, supply = piston + throttling + compression, and q = A ds/dt +
+C dp/dt per chamber.
 """
 
 from __future__ import annotations
@@ -73,6 +84,8 @@ COMPENSATOR_DROOP = 0.01
 SEAL_SMOOTHING = 0.1
 #: Smallest chamber volume, as a fraction of its dead volume (guards an end stop driven far in).
 MIN_VOLUME = 0.05
+#: Floor of a hose half's capacitance in a branch not taken (no hoses), as a fraction of the bore's.
+LINE_FLOOR = 1e-6
 
 
 #: Names the loop's own kinematics uses as inputs; every other symbol of the drive is prefixed
@@ -116,6 +129,23 @@ def seal_friction(v, f_c, f_brk, v_st, b):
     return (f_c + (f_brk - f_c) * sp.exp(-((v / v_st) ** 2))) * sp.tanh(v / (SEAL_SMOOTHING * v_st)) + b * v
 
 
+def line_flow(dp, r_lam, k_turb):
+    """The flow through a hose at the pressure drop dp: the root of dp = r_lam Q + k_turb Q |Q|,
+    written 2 dp / (r_lam + sqrt(r_lam^2 + 4 k_turb |dp|)) (no cancellation; dp / r_lam without
+    fittings, and the slope 1 / r_lam at dp = 0)."""
+    # (the floor of 1 Pa*s/m^3, far below any hose's, keeps a design without hoses finite)
+    return 2 * dp / sp.Max(r_lam + sp.sqrt(r_lam**2 + 4 * k_turb * sp.Abs(dp)), 1)
+
+
+def accumulator_capacitance(p, v_gas0, p_pre, n):
+    """dV_oil/dp of a gas accumulator, m^3/Pa: the gas of volume v_gas0 at the precharge p_pre follows
+    p V^n = const, so above p_pre it holds V_oil = v_gas0 (1 - (p_pre/p)^(1/n)) of oil and
+    dV_oil/dp = V_gas / (n p); at or below p_pre the bladder rests on its poppet (0)."""
+    p_safe = sp.Max(p, p_pre, 1)
+    ratio = sp.Max(p_pre, 1) / p_safe  # > 0: a power of it has a finite slope (none: V_acc = p_pre = 0)
+    return sp.Piecewise((v_gas0 * ratio ** (1 / n) / (n * p_safe), p > p_pre), (0, True))
+
+
 def _clip(x, lo, hi):
     return sp.Min(sp.Max(x, lo), hi)
 
@@ -153,11 +183,21 @@ class _Builder:
         v_a = let("V_annulus", sp.Max(p["V0_annulus"] + p["A_annulus"] * (p["s_max"] - s), MIN_VOLUME * p["V0_annulus"]))
         return v_b, v_a
 
+    def capacitances(self, v_b, v_a):
+        """(C_bore, C_annulus), m^3/Pa: each chamber's oil and the chamber's half of its hose (the
+        other half sits at the valve's end, :func:`drive_program`)."""
+        p, let = self.p, self.let
+        half = let("C_line_half", p["V_line"] / (2 * p["beta_line"]))
+        return let("C_bore", v_b / p["beta"] + half), let("C_annulus", v_a / p["beta"] + half), half
+
     def omega_h(self, v_b, v_a):
+        """sqrt((A_b^2 / C_b + A_a^2 / C_a) / m_eq) with each side's whole capacitance, chamber and
+        hose (both halves: the hose's resistance is small against its capacitance's impedance at
+        omega_h, so the hose's two ends move together)."""
         p = self.p
-        return self.let(
-            "omega_h", sp.sqrt(p["beta"] * (p["A_bore"] ** 2 / v_b + p["A_annulus"] ** 2 / v_a) / self.m_eq)
-        )
+        line = p["V_line"] / p["beta_line"]
+        c_b, c_a = v_b / p["beta"] + line, v_a / p["beta"] + line
+        return self.let("omega_h", sp.sqrt((p["A_bore"] ** 2 / c_b + p["A_annulus"] ** 2 / c_a) / self.m_eq))
 
     def seal(self, v):
         p = self.p
@@ -174,7 +214,11 @@ def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
     p_b, p_a = x["p_bore"], x["p_annulus"]
     p_t, p_rel = p["p_t"], p["p_relief"]
     pumped = sp.Gt(p["Q_pump"], 0)
+    lined = sp.Gt(p["V_line"], 0)
     p_P = let("p_P", sp.Piecewise((x["p_supply"], pumped), (p["p_s"], True)))
+    # the valve's A and B ports: the valve's end of each hose, or the chamber itself without hoses
+    p_vb = let("p_valve_bore", sp.Piecewise((x["p_line_bore"], lined), (p_b, True)))
+    p_va = let("p_valve_annulus", sp.Piecewise((x["p_line_annulus"], lined), (p_a, True)))
 
     # spool: second order towards the clipped command, end stop at +-1
     w = let("w_spool", 2 * sp.pi * p["bandwidth"])
@@ -191,10 +235,10 @@ def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
     xp = let("open_pos", sp.Max(xo, 0))
     xn = let("open_neg", sp.Max(-xo, 0))
     edges = {  # name: (opening, upstream, downstream)
-        "PB": (xp, p_P, p_b),
-        "BT": (xn, p_b, p_t),
-        "PA": (xn, p_P, p_a),
-        "AT": (xp, p_a, p_t),
+        "PB": (xp, p_P, p_vb),
+        "BT": (xn, p_vb, p_t),
+        "PA": (xn, p_P, p_va),
+        "AT": (xp, p_va, p_t),
     }
     q = {}
     throttling = sp.Integer(0)
@@ -210,20 +254,35 @@ def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
     q_cb = let("Q_check_bore", p["G_check"] * ramp(p_t - p_b, band))
     q_ca = let("Q_check_annulus", p["G_check"] * ramp(p_t - p_a, band))
     throttling += q_leak * (p_b - p_a) + (q_rb - q_cb) * (p_b - p_t) + (q_ra - q_ca) * (p_a - p_t)
-    q_b = let("q_bore", q["PB"] - q["BT"] - q_leak - q_rb + q_cb)
-    q_a = let("q_annulus", q["PA"] - q["AT"] + q_leak - q_ra + q_ca)
+    # the hoses: laminar (Hagen-Poiseuille) and turbulent (fittings) resistance in series
+    q_vb = let("Q_valve_bore", q["PB"] - q["BT"])
+    q_va = let("Q_valve_annulus", q["PA"] - q["AT"])
+    q_lb = let("q_line_bore", sp.Piecewise((line_flow(x["p_line_bore"] - p_b, p["R_line"], p["k_line"]), lined),
+                                           (q_vb, True)))
+    q_la = let("q_line_annulus", sp.Piecewise((line_flow(x["p_line_annulus"] - p_a, p["R_line"], p["k_line"]), lined),
+                                              (q_va, True)))
+    throttling += sp.Piecewise((q_lb * (x["p_line_bore"] - p_b) + q_la * (x["p_line_annulus"] - p_a), lined), (0, True))
+    q_b = let("q_bore", q_lb - q_leak - q_rb + q_cb)
+    q_a = let("q_annulus", q_la + q_leak - q_ra + q_ca)
     q_P = let("q_supply", q["PB"] + q["PA"])
     q_T = let("q_tank", q["BT"] + q["AT"] + q_rb + q_ra - q_cb - q_ca)
 
-    # chambers
+    # chambers (with the chamber's half of its hose) and the valve's half of each hose
     v_b, v_a = b.volumes(s)
+    c_b, c_a, c_half = b.capacitances(v_b, v_a)
     beta = p["beta"]
-    dp_b = let("dp_bore_dt", beta / v_b * (q_b - p["A_bore"] * v))
-    dp_a = let("dp_annulus_dt", beta / v_a * (q_a + p["A_annulus"] * v))
-    # supply line (pump flow limit) or an ideal source
-    q_pump = p["Q_pump"] * _clip((p["p_s"] - p_P) / (COMPENSATOR_DROOP * p["p_s"]), 0, 1)
+    dp_b = let("dp_bore_dt", (q_b - p["A_bore"] * v) / c_b)
+    dp_a = let("dp_annulus_dt", (q_a + p["A_annulus"] * v) / c_a)
+    c_half_safe = sp.Max(c_half, LINE_FLOOR * v_b / beta)  # never 0 in a branch that is not taken
+    d_line_b = sp.Piecewise(((q_vb - q_lb) / c_half_safe, lined), (0, True))
+    d_line_a = sp.Piecewise(((q_va - q_la) / c_half_safe, lined), (0, True))
+    # the supply: a pressure-compensated pump into the supply line and the accumulator, or an ideal source
+    q_demand = let("Q_demand", p["Q_pump"] * _clip((p["p_s"] - p_P) / (COMPENSATOR_DROOP * p["p_s"]), 0, 1))
+    d_q_pump = sp.Piecewise(((q_demand - x["q_pump"]) / p["tau_pump"], pumped), (0, True))
     q_rs = p["G_relief"] * ramp(p_P - p_rel, band)
-    d_p_supply = sp.Piecewise((beta / p["V_supply"] * (q_pump - q_P - q_rs), pumped), (0, True))
+    c_supply = let("C_supply", p["V_supply"] / beta + accumulator_capacitance(p_P, p["V_acc"], p["p_precharge"],
+                                                                                 p["n_poly"]))
+    d_p_supply = sp.Piecewise(((x["q_pump"] - q_P - q_rs) / c_supply, pumped), (0, True))
 
     # forces on the rod and the equivalent model
     f_seal = b.seal(v)
@@ -246,11 +305,17 @@ def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
         "p_supply": d_p_supply,
         "p_bore": dp_b,
         "p_annulus": dp_a,
+        "q_pump": d_q_pump,
+        "p_line_bore": d_line_b,
+        "p_line_annulus": d_line_a,
     }
     for name, unit, meaning in STATES:
         prog.output(f"d_{name}", derivatives[name], f"({unit})/s", f"time derivative of {name}")
-    qc_b = v_b / beta * dp_b
-    qc_a = v_a / beta * dp_a
+    qc_b = c_b * dp_b
+    qc_a = c_a * dp_a
+    # the valve's halves of the hoses store energy too (supply = piston + throttling + compression)
+    compression_lines = sp.Piecewise((c_half * (x["p_line_bore"] * d_line_b + x["p_line_annulus"] * d_line_a), lined),
+                                     (0, True))
     aux = {
         "sddot": sddot,
         "force": f_cyl,
@@ -262,11 +327,13 @@ def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
         "qc_annulus": qc_a,
         "q_supply": q_P,
         "q_tank": q_T,
+        "q_line_bore": q_lb,
+        "q_line_annulus": q_la,
         "power_supply": p_P * q_P - p_t * q_T,
         "power_throttling": throttling,
         "power_piston": (p_b * p["A_bore"] - p_a * p["A_annulus"]) * v,
         "power_seal": f_seal * v,
-        "power_compression": p_b * qc_b + p_a * qc_a,
+        "power_compression": p_b * qc_b + p_a * qc_a + compression_lines,
         "power_stop": f_stop * v,
         "power_moment": -c * moment * b.g0 * v,
         "m_eq": b.m_eq,
@@ -305,7 +372,8 @@ def feedforward_program(spec: LoopSpec, claws: int = 2) -> Program:
     sdot / (K x))^2``; the load pressure split by the area ratio gives ``y^2 = (sdot / (K x))^2 =
     (p_s A_b - p_t A_a - F) / (A_b^3 + A_a^3)`` when extending and ``(F - p_t A_b + p_s A_a) /
     (A_b^3 + A_a^3)`` when retracting, so ``x = sdot / (K y)``, clipped to [-1, 1] (a load beyond
-    the stall force asks for the full opening).
+    the stall force asks for the full opening). Hoses take their pressure drop at the flow A*sdot
+    from the supply before the split (``F_hoses``); a pump's flow limit is not part of the inverse.
     """
     b = _Builder(spec, f"{spec.name}_drive_feedforward", FEEDFORWARD_INPUTS, claws)
     prog, p, x = b.prog, b.p, b.x
@@ -316,8 +384,13 @@ def feedforward_program(spec: LoopSpec, claws: int = 2) -> Program:
     force = let("F_required", b.m_eq * a + c * J1 * b.g0 * b.g1 * v**2 + c * x["moment"] * b.g0 + f_seal)
     A_b, A_a = p["A_bore"], p["A_annulus"]
     cube = A_b**3 + A_a**3
-    y2 = let("y2", sp.Piecewise(((p["p_s"] * A_b - p["p_t"] * A_a - force) / cube, v >= 0),
-                                ((force - p["p_t"] * A_b + p["p_s"] * A_a) / cube, True)))
+
+    def hose_drop(q):  # the pressure drop of a hose at the flow q >= 0 (0 without hoses: R_line = k_line = 0)
+        return p["R_line"] * q + p["k_line"] * q**2
+
+    hoses = let("F_hoses", A_b * hose_drop(A_b * sp.Abs(v)) + A_a * hose_drop(A_a * sp.Abs(v)))
+    y2 = let("y2", sp.Piecewise(((p["p_s"] * A_b - p["p_t"] * A_a - force - hoses) / cube, v >= 0),
+                                ((force - p["p_t"] * A_b + p["p_s"] * A_a - hoses) / cube, True)))
     K = let("K_valve", p["Q_rated"] / sp.sqrt(p["dp_rated"]))
     floor = let("y2_floor", (sp.Abs(v) / K) ** 2)  # at or below this the full opening is not enough
     # (the 1 Pa/m^4 floor only keeps a standstill at a stall load finite: there x_ff = 0)

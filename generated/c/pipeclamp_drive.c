@@ -105,6 +105,14 @@ static int pipeclamp_eq1_drive_check(const double params[PIPECLAMP_EQ1_DRIVE_N_P
   if (!(params[32] > 0.0)) return PIPECLAMP_E_PARAM; /* G_check */
   if (!(params[33] > 0.0)) return PIPECLAMP_E_PARAM; /* k_stop */
   if (!(params[34] > 0.0)) return PIPECLAMP_E_PARAM; /* v_stop */
+  if (!(params[35] > 0.0)) return PIPECLAMP_E_PARAM; /* tau_pump */
+  if (!(params[36] >= 0.0)) return PIPECLAMP_E_PARAM; /* V_acc */
+  if (!(params[37] >= 0.0)) return PIPECLAMP_E_PARAM; /* p_precharge */
+  if (!(params[38] > 0.0)) return PIPECLAMP_E_PARAM; /* n_poly */
+  if (!(params[39] >= 0.0)) return PIPECLAMP_E_PARAM; /* V_line */
+  if (!(params[40] > 0.0)) return PIPECLAMP_E_PARAM; /* beta_line */
+  if (!(params[41] >= 0.0)) return PIPECLAMP_E_PARAM; /* R_line */
+  if (!(params[42] >= 0.0)) return PIPECLAMP_E_PARAM; /* k_line */
   if (!(params[11] > params[10])) return PIPECLAMP_E_PARAM; /* s_max > s_min */
   return PIPECLAMP_OK;
 }
@@ -114,7 +122,7 @@ static void pipeclamp_eq1_drive_eval(const double *params, const double *x, cons
   const double *arg[4] = {x, &in[0], &in[1], params};
   double *res[2] = {xdot, aux};
   int iw[1];
-  double w[54];
+  double w[75];
   pipeclamp_kernel_eq1_drive_rhs(arg, res, iw, w, 0);
 }
 
@@ -123,7 +131,7 @@ static void pipeclamp_eq1_drive_jac(const double *params, const double *x, const
   const double *arg[4] = {x, &in[0], &in[1], params};
   double *res[2] = {a, b};
   int iw[1];
-  double w[66];
+  double w[88];
   pipeclamp_kernel_eq1_drive_jacobian(arg, res, iw, w, 0);
 }
 
@@ -223,7 +231,7 @@ int pipeclamp_eq1_drive_feedforward(const double params[PIPECLAMP_EQ1_DRIVE_N_PA
   const double *arg[5] = {&s, &sdot, &sddot, &moment, params};
   double *res[1] = {buf};
   int iw[1];
-  double w[22];
+  double w[24];
   int rc;
   if (!(isfinite(s) && isfinite(sdot) && isfinite(sddot) && isfinite(moment))) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_drive_check(params);
@@ -239,7 +247,7 @@ int pipeclamp_eq1_drive_omega_h(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS
   const double *arg[2] = {&s, params};
   double *res[1] = {buf};
   int iw[1];
-  double w[14];
+  double w[12];
   int rc;
   if (!isfinite(s)) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_drive_check(params);
@@ -280,6 +288,10 @@ int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], 
   if (!(isfinite(p_b) && isfinite(p_a))) return PIPECLAMP_E_NOT_FINITE;
   y[PIPECLAMP_DRIVE_X_P_BORE] = fmin(p_b, p_relief);
   y[PIPECLAMP_DRIVE_X_P_ANNULUS] = fmin(p_a, p_relief);
+  /* the hoses at the chambers' pressures, the pump delivering nothing */
+  y[PIPECLAMP_DRIVE_X_P_LINE_BORE] = y[PIPECLAMP_DRIVE_X_P_BORE];
+  y[PIPECLAMP_DRIVE_X_P_LINE_ANNULUS] = y[PIPECLAMP_DRIVE_X_P_ANNULUS];
+  y[PIPECLAMP_DRIVE_X_Q_PUMP] = 0.0;
   memcpy(x, y, sizeof y);
   return PIPECLAMP_OK;
 }
@@ -318,6 +330,14 @@ static int pipeclamp_eq3_drive_check(const double params[PIPECLAMP_EQ3_DRIVE_N_P
   if (!(params[32] > 0.0)) return PIPECLAMP_E_PARAM; /* G_check */
   if (!(params[33] > 0.0)) return PIPECLAMP_E_PARAM; /* k_stop */
   if (!(params[34] > 0.0)) return PIPECLAMP_E_PARAM; /* v_stop */
+  if (!(params[35] > 0.0)) return PIPECLAMP_E_PARAM; /* tau_pump */
+  if (!(params[36] >= 0.0)) return PIPECLAMP_E_PARAM; /* V_acc */
+  if (!(params[37] >= 0.0)) return PIPECLAMP_E_PARAM; /* p_precharge */
+  if (!(params[38] > 0.0)) return PIPECLAMP_E_PARAM; /* n_poly */
+  if (!(params[39] >= 0.0)) return PIPECLAMP_E_PARAM; /* V_line */
+  if (!(params[40] > 0.0)) return PIPECLAMP_E_PARAM; /* beta_line */
+  if (!(params[41] >= 0.0)) return PIPECLAMP_E_PARAM; /* R_line */
+  if (!(params[42] >= 0.0)) return PIPECLAMP_E_PARAM; /* k_line */
   if (!(params[11] > params[10])) return PIPECLAMP_E_PARAM; /* s_max > s_min */
   return PIPECLAMP_OK;
 }
@@ -327,7 +347,7 @@ static void pipeclamp_eq3_drive_eval(const double *params, const double *x, cons
   const double *arg[4] = {x, &in[0], &in[1], params};
   double *res[2] = {xdot, aux};
   int iw[1];
-  double w[54];
+  double w[75];
   pipeclamp_kernel_eq3_drive_rhs(arg, res, iw, w, 0);
 }
 
@@ -336,7 +356,7 @@ static void pipeclamp_eq3_drive_jac(const double *params, const double *x, const
   const double *arg[4] = {x, &in[0], &in[1], params};
   double *res[2] = {a, b};
   int iw[1];
-  double w[66];
+  double w[88];
   pipeclamp_kernel_eq3_drive_jacobian(arg, res, iw, w, 0);
 }
 
@@ -436,7 +456,7 @@ int pipeclamp_eq3_drive_feedforward(const double params[PIPECLAMP_EQ3_DRIVE_N_PA
   const double *arg[5] = {&s, &sdot, &sddot, &moment, params};
   double *res[1] = {buf};
   int iw[1];
-  double w[22];
+  double w[24];
   int rc;
   if (!(isfinite(s) && isfinite(sdot) && isfinite(sddot) && isfinite(moment))) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_drive_check(params);
@@ -452,7 +472,7 @@ int pipeclamp_eq3_drive_omega_h(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS
   const double *arg[2] = {&s, params};
   double *res[1] = {buf};
   int iw[1];
-  double w[14];
+  double w[12];
   int rc;
   if (!isfinite(s)) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_drive_check(params);
@@ -493,6 +513,10 @@ int pipeclamp_eq3_drive_init(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], 
   if (!(isfinite(p_b) && isfinite(p_a))) return PIPECLAMP_E_NOT_FINITE;
   y[PIPECLAMP_DRIVE_X_P_BORE] = fmin(p_b, p_relief);
   y[PIPECLAMP_DRIVE_X_P_ANNULUS] = fmin(p_a, p_relief);
+  /* the hoses at the chambers' pressures, the pump delivering nothing */
+  y[PIPECLAMP_DRIVE_X_P_LINE_BORE] = y[PIPECLAMP_DRIVE_X_P_BORE];
+  y[PIPECLAMP_DRIVE_X_P_LINE_ANNULUS] = y[PIPECLAMP_DRIVE_X_P_ANNULUS];
+  y[PIPECLAMP_DRIVE_X_Q_PUMP] = 0.0;
   memcpy(x, y, sizeof y);
   return PIPECLAMP_OK;
 }
@@ -528,12 +552,20 @@ void pipeclamp_master_drive_params(double params[PIPECLAMP_MASTER_DRIVE_N_PARAMS
   params[26] = 683.29640215578;
   params[27] = 0.01;
   params[28] = 2277.6546738526004;
-  params[29] = 0.0;
+  params[29] = 0.00010210176124166828;
   params[30] = 0.0005;
   params[31] = 8.924979129516459e-10;
   params[32] = 3.926990816987242e-08;
   params[33] = 1000000000.0;
   params[34] = 0.1;
+  params[35] = 0.05;
+  params[36] = 0.0;
+  params[37] = 0.0;
+  params[38] = 1.4;
+  params[39] = 0.0;
+  params[40] = 1000000000.0;
+  params[41] = 0.0;
+  params[42] = 0.0;
 }
 
 int pipeclamp_master_drive_rhs(const double params[PIPECLAMP_MASTER_DRIVE_N_PARAMS], const double x[PIPECLAMP_DRIVE_N_X],
@@ -597,12 +629,20 @@ void pipeclamp_positioning_drive_params(double params[PIPECLAMP_POSITIONING_DRIV
   params[26] = 485.3760649796231;
   params[27] = 0.01;
   params[28] = 1617.9202165987435;
-  params[29] = 0.0;
+  params[29] = 0.0002493796248419578;
   params[30] = 0.0005;
   params[31] = 3.542324216505082e-10;
   params[32] = 1.558622655262236e-08;
   params[33] = 1000000000.0;
   params[34] = 0.1;
+  params[35] = 0.05;
+  params[36] = 0.0;
+  params[37] = 0.0;
+  params[38] = 1.4;
+  params[39] = 0.0;
+  params[40] = 1000000000.0;
+  params[41] = 0.0;
+  params[42] = 0.0;
 }
 
 int pipeclamp_positioning_drive_rhs(const double params[PIPECLAMP_POSITIONING_DRIVE_N_PARAMS], const double x[PIPECLAMP_DRIVE_N_X],
@@ -666,12 +706,20 @@ void pipeclamp_adjusting_drive_params(double params[PIPECLAMP_ADJUSTING_DRIVE_N_
   params[26] = 386.4158963915446;
   params[27] = 0.01;
   params[28] = 1288.0529879718154;
-  params[29] = 0.0;
+  params[29] = 0.00012370021073509813;
   params[30] = 0.0005;
   params[31] = 2.2312447823791148e-10;
   params[32] = 9.817477042468105e-09;
   params[33] = 1000000000.0;
   params[34] = 0.1;
+  params[35] = 0.05;
+  params[36] = 0.0;
+  params[37] = 0.0;
+  params[38] = 1.4;
+  params[39] = 0.0;
+  params[40] = 1000000000.0;
+  params[41] = 0.0;
+  params[42] = 0.0;
 }
 
 int pipeclamp_adjusting_drive_rhs(const double params[PIPECLAMP_ADJUSTING_DRIVE_N_PARAMS], const double x[PIPECLAMP_DRIVE_N_X],

@@ -20,6 +20,9 @@
  *   x[4]   p_supply    Pa    pressure at the valve's supply port (constant p_s without a pump flow limit)
  *   x[5]   p_bore      Pa    pressure in the bore (cap-side) chamber
  *   x[6]   p_annulus   Pa    pressure in the annulus (rod-side) chamber
+ *   x[7]   q_pump      m^3/s flow the pressure-compensated pump delivers (0 and constant without a pump flow limit)
+ *   x[8]   p_line_bore Pa    pressure at the valve's end of the bore-side hose (the bore pressure without hoses)
+ *   x[9]   p_line_annulus Pa    pressure at the valve's end of the annulus-side hose (the annulus pressure without hoses)
  * the inputs in[PIPECLAMP_DRIVE_N_IN], held constant over a step:
  *   in[0]  u           1     valve command, clipped to [-1, 1]; > 0 extends the rod
  *   in[1]  moment      N*m   moment M on each arm, a generalized force -M on phi1 (Eq. 9): M > 0 turns the arm toward decreasing phi1, which assists the extension where phi1 falls as s grows
@@ -38,15 +41,17 @@
  *   aux[7 ] qc_annulus        m^3/s   compression flow of the annulus chamber
  *   aux[8 ] q_supply          m^3/s   flow out of the valve's supply port
  *   aux[9 ] q_tank            m^3/s   flow into the tank
- *   aux[10] power_supply      W       hydraulic power from the supply, p_supply*q_supply - p_t*q_tank
- *   aux[11] power_throttling  W       power lost in every restriction: valve edges, leakages, relief and check valves
- *   aux[12] power_piston      W       power to the piston, (p_bore*A_bore - p_annulus*A_annulus)*sdot
- *   aux[13] power_seal        W       power lost in seal friction, F_seal*sdot
- *   aux[14] power_compression W       power stored compressing the oil, sum of p*V/beta*dp/dt
- *   aux[15] power_stop        W       power of the end-stop force on the rod
- *   aux[16] power_moment      W       power of the moments on the arms, -claws*moment*dphi1/dt
- *   aux[17] m_eq              kg      equivalent mass at the rod, claws*J1*g0^2 + m_rod
- *   aux[18] omega_h           rad/s   hydraulic natural frequency sqrt(beta*(A_bore^2/V_bore + A_annulus^2/V_annulus)/m_eq)
+ *   aux[10] q_line_bore       m^3/s   flow through the bore-side hose toward the chamber
+ *   aux[11] q_line_annulus    m^3/s   flow through the annulus-side hose toward the chamber
+ *   aux[12] power_supply      W       hydraulic power from the supply, p_supply*q_supply - p_t*q_tank
+ *   aux[13] power_throttling  W       power lost in every restriction: valve edges, hoses, leakages, relief and check valves
+ *   aux[14] power_piston      W       power to the piston, (p_bore*A_bore - p_annulus*A_annulus)*sdot
+ *   aux[15] power_seal        W       power lost in seal friction, F_seal*sdot
+ *   aux[16] power_compression W       power stored compressing the oil of the chambers and hoses, sum of p*C*dp/dt
+ *   aux[17] power_stop        W       power of the end-stop force on the rod
+ *   aux[18] power_moment      W       power of the moments on the arms, -claws*moment*dphi1/dt
+ *   aux[19] m_eq              kg      equivalent mass at the rod, claws*J1*g0^2 + m_rod
+ *   aux[20] omega_h           rad/s   hydraulic natural frequency sqrt((A_bore^2/C_bore + A_annulus^2/C_annulus)/m_eq), C = V/beta + V_line/beta_line each side
  * They satisfy, identically: power_supply = power_piston + power_throttling + power_compression,
  * and q = A*ds/dt + qc for each chamber (q_annulus with -A_annulus).
  *
@@ -78,9 +83,9 @@ extern "C" {
 /* the implicit step's Newton matrix was singular, or the step's result is not finite */
 #define PIPECLAMP_E_SOLVER (-6)
 
-#define PIPECLAMP_DRIVE_N_X 7
+#define PIPECLAMP_DRIVE_N_X 10
 #define PIPECLAMP_DRIVE_N_IN 2
-#define PIPECLAMP_DRIVE_N_AUX 19
+#define PIPECLAMP_DRIVE_N_AUX 21
 #define PIPECLAMP_DRIVE_N_INTEGRALS 11
 #define PIPECLAMP_DRIVE_FF_N 4
 #define PIPECLAMP_DRIVE_OMEGA_N 3
@@ -93,6 +98,9 @@ extern "C" {
 #define PIPECLAMP_DRIVE_X_P_SUPPLY 4
 #define PIPECLAMP_DRIVE_X_P_BORE 5
 #define PIPECLAMP_DRIVE_X_P_ANNULUS 6
+#define PIPECLAMP_DRIVE_X_Q_PUMP 7
+#define PIPECLAMP_DRIVE_X_P_LINE_BORE 8
+#define PIPECLAMP_DRIVE_X_P_LINE_ANNULUS 9
 #define PIPECLAMP_DRIVE_IN_U 0
 #define PIPECLAMP_DRIVE_IN_MOMENT 1
 #define PIPECLAMP_DRIVE_AUX_SDDOT 0
@@ -105,15 +113,17 @@ extern "C" {
 #define PIPECLAMP_DRIVE_AUX_QC_ANNULUS 7
 #define PIPECLAMP_DRIVE_AUX_Q_SUPPLY 8
 #define PIPECLAMP_DRIVE_AUX_Q_TANK 9
-#define PIPECLAMP_DRIVE_AUX_POWER_SUPPLY 10
-#define PIPECLAMP_DRIVE_AUX_POWER_THROTTLING 11
-#define PIPECLAMP_DRIVE_AUX_POWER_PISTON 12
-#define PIPECLAMP_DRIVE_AUX_POWER_SEAL 13
-#define PIPECLAMP_DRIVE_AUX_POWER_COMPRESSION 14
-#define PIPECLAMP_DRIVE_AUX_POWER_STOP 15
-#define PIPECLAMP_DRIVE_AUX_POWER_MOMENT 16
-#define PIPECLAMP_DRIVE_AUX_M_EQ 17
-#define PIPECLAMP_DRIVE_AUX_OMEGA_H 18
+#define PIPECLAMP_DRIVE_AUX_Q_LINE_BORE 10
+#define PIPECLAMP_DRIVE_AUX_Q_LINE_ANNULUS 11
+#define PIPECLAMP_DRIVE_AUX_POWER_SUPPLY 12
+#define PIPECLAMP_DRIVE_AUX_POWER_THROTTLING 13
+#define PIPECLAMP_DRIVE_AUX_POWER_PISTON 14
+#define PIPECLAMP_DRIVE_AUX_POWER_SEAL 15
+#define PIPECLAMP_DRIVE_AUX_POWER_COMPRESSION 16
+#define PIPECLAMP_DRIVE_AUX_POWER_STOP 17
+#define PIPECLAMP_DRIVE_AUX_POWER_MOMENT 18
+#define PIPECLAMP_DRIVE_AUX_M_EQ 19
+#define PIPECLAMP_DRIVE_AUX_OMEGA_H 20
 #define PIPECLAMP_DRIVE_INT_SUPPLY_ENERGY 0
 #define PIPECLAMP_DRIVE_INT_THROTTLING_LOSS 1
 #define PIPECLAMP_DRIVE_INT_PISTON_WORK 2
@@ -150,10 +160,10 @@ extern "C" {
  *   params[9 ] A_annulus   m^2        piston area on the annulus side
  *   params[10] s_min       m          stroke start (end stop)
  *   params[11] s_max       m          stroke end (end stop)
- *   params[12] V0_bore     m^3        bore-side oil volume at s = s_min, hoses included
- *   params[13] V0_annulus  m^3        annulus-side oil volume at s = s_max, hoses included
- *   params[14] beta        Pa         effective bulk modulus of the oil (oil, hoses and walls in series)
- *   params[15] p_s         Pa         supply pressure
+ *   params[12] V0_bore     m^3        bore-side oil volume at s = s_min (cylinder and ports; hoses of their own: V_line)
+ *   params[13] V0_annulus  m^3        annulus-side oil volume at s = s_max (cylinder and ports)
+ *   params[14] beta        Pa         effective bulk modulus of the oil in the cylinder, the valve block and the supply line
+ *   params[15] p_s         Pa         supply pressure: the pump compensator's setting (the ideal source's pressure without a pump)
  *   params[16] p_t         Pa         tank (return) pressure
  *   params[17] p_relief    Pa         relief pressure of the chambers and the supply port
  *   params[18] bandwidth   Hz         spool natural frequency
@@ -167,14 +177,22 @@ extern "C" {
  *   params[26] F_breakaway N          seal friction at rest (the Stribeck rise)
  *   params[27] v_stribeck  m/s        Stribeck velocity of the seal friction
  *   params[28] b_viscous   N*s/m      viscous seal friction
- *   params[29] Q_pump      m^3/s      pump flow limit (0: an ideal supply at p_s)
- *   params[30] V_supply    m^3        oil volume of the supply line (with a pump flow limit)
+ *   params[29] Q_pump      m^3/s      largest flow of the pressure-compensated pump (0: an ideal supply at p_s)
+ *   params[30] V_supply    m^3        oil volume of the supply line from the pump to the valve (with a pump)
  *   params[31] G_relief    m^3/(s*Pa) conductance of an open relief valve
  *   params[32] G_check     m^3/(s*Pa) conductance of an open anti-cavitation check valve
  *   params[33] k_stop      N/m        stiffness of the rod's end stops
  *   params[34] v_stop      m/s        Hunt-Crossley damping velocity of the end stops
+ *   params[35] tau_pump    s          time constant of the pump's first-order response to its compensator
+ *   params[36] V_acc       m^3        gas volume of the supply's accumulator at its precharge (0: none)
+ *   params[37] p_precharge Pa         gas precharge pressure of the accumulator
+ *   params[38] n_poly      1          polytropic exponent of the accumulator's gas
+ *   params[39] V_line      m^3        oil volume of each hose between the valve and a chamber (0: no hoses)
+ *   params[40] beta_line   Pa         effective bulk modulus of a hose: its oil in series with its wall's compliance
+ *   params[41] R_line      Pa*s/m^3   laminar resistance of a hose, 128 mu L / (pi d^4) (Hagen-Poiseuille)
+ *   params[42] k_line      Pa*s^2/m^6 turbulent resistance of a hose's fittings, xi rho / (2 A^2)
  */
-#define PIPECLAMP_EQ1_DRIVE_N_PARAMS 35
+#define PIPECLAMP_EQ1_DRIVE_N_PARAMS 43
 /* the indices of the drive's own parameters */
 #define PIPECLAMP_EQ1_DRIVE_P_A_BORE 8
 #define PIPECLAMP_EQ1_DRIVE_P_A_ANNULUS 9
@@ -203,6 +221,14 @@ extern "C" {
 #define PIPECLAMP_EQ1_DRIVE_P_G_CHECK 32
 #define PIPECLAMP_EQ1_DRIVE_P_K_STOP 33
 #define PIPECLAMP_EQ1_DRIVE_P_V_STOP 34
+#define PIPECLAMP_EQ1_DRIVE_P_TAU_PUMP 35
+#define PIPECLAMP_EQ1_DRIVE_P_V_ACC 36
+#define PIPECLAMP_EQ1_DRIVE_P_P_PRECHARGE 37
+#define PIPECLAMP_EQ1_DRIVE_P_N_POLY 38
+#define PIPECLAMP_EQ1_DRIVE_P_V_LINE 39
+#define PIPECLAMP_EQ1_DRIVE_P_BETA_LINE 40
+#define PIPECLAMP_EQ1_DRIVE_P_R_LINE 41
+#define PIPECLAMP_EQ1_DRIVE_P_K_LINE 42
 
 /* The right-hand side: xdot = dx/dt at (x, in); aux (may be NULL) the bookkeeping outputs. */
 int pipeclamp_eq1_drive_rhs(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS],
@@ -257,10 +283,10 @@ int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], 
  *   params[9 ] A_annulus   m^2        piston area on the annulus side
  *   params[10] s_min       m          stroke start (end stop)
  *   params[11] s_max       m          stroke end (end stop)
- *   params[12] V0_bore     m^3        bore-side oil volume at s = s_min, hoses included
- *   params[13] V0_annulus  m^3        annulus-side oil volume at s = s_max, hoses included
- *   params[14] beta        Pa         effective bulk modulus of the oil (oil, hoses and walls in series)
- *   params[15] p_s         Pa         supply pressure
+ *   params[12] V0_bore     m^3        bore-side oil volume at s = s_min (cylinder and ports; hoses of their own: V_line)
+ *   params[13] V0_annulus  m^3        annulus-side oil volume at s = s_max (cylinder and ports)
+ *   params[14] beta        Pa         effective bulk modulus of the oil in the cylinder, the valve block and the supply line
+ *   params[15] p_s         Pa         supply pressure: the pump compensator's setting (the ideal source's pressure without a pump)
  *   params[16] p_t         Pa         tank (return) pressure
  *   params[17] p_relief    Pa         relief pressure of the chambers and the supply port
  *   params[18] bandwidth   Hz         spool natural frequency
@@ -274,14 +300,22 @@ int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], 
  *   params[26] F_breakaway N          seal friction at rest (the Stribeck rise)
  *   params[27] v_stribeck  m/s        Stribeck velocity of the seal friction
  *   params[28] b_viscous   N*s/m      viscous seal friction
- *   params[29] Q_pump      m^3/s      pump flow limit (0: an ideal supply at p_s)
- *   params[30] V_supply    m^3        oil volume of the supply line (with a pump flow limit)
+ *   params[29] Q_pump      m^3/s      largest flow of the pressure-compensated pump (0: an ideal supply at p_s)
+ *   params[30] V_supply    m^3        oil volume of the supply line from the pump to the valve (with a pump)
  *   params[31] G_relief    m^3/(s*Pa) conductance of an open relief valve
  *   params[32] G_check     m^3/(s*Pa) conductance of an open anti-cavitation check valve
  *   params[33] k_stop      N/m        stiffness of the rod's end stops
  *   params[34] v_stop      m/s        Hunt-Crossley damping velocity of the end stops
+ *   params[35] tau_pump    s          time constant of the pump's first-order response to its compensator
+ *   params[36] V_acc       m^3        gas volume of the supply's accumulator at its precharge (0: none)
+ *   params[37] p_precharge Pa         gas precharge pressure of the accumulator
+ *   params[38] n_poly      1          polytropic exponent of the accumulator's gas
+ *   params[39] V_line      m^3        oil volume of each hose between the valve and a chamber (0: no hoses)
+ *   params[40] beta_line   Pa         effective bulk modulus of a hose: its oil in series with its wall's compliance
+ *   params[41] R_line      Pa*s/m^3   laminar resistance of a hose, 128 mu L / (pi d^4) (Hagen-Poiseuille)
+ *   params[42] k_line      Pa*s^2/m^6 turbulent resistance of a hose's fittings, xi rho / (2 A^2)
  */
-#define PIPECLAMP_EQ3_DRIVE_N_PARAMS 35
+#define PIPECLAMP_EQ3_DRIVE_N_PARAMS 43
 /* the indices of the drive's own parameters */
 #define PIPECLAMP_EQ3_DRIVE_P_A_BORE 8
 #define PIPECLAMP_EQ3_DRIVE_P_A_ANNULUS 9
@@ -310,6 +344,14 @@ int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], 
 #define PIPECLAMP_EQ3_DRIVE_P_G_CHECK 32
 #define PIPECLAMP_EQ3_DRIVE_P_K_STOP 33
 #define PIPECLAMP_EQ3_DRIVE_P_V_STOP 34
+#define PIPECLAMP_EQ3_DRIVE_P_TAU_PUMP 35
+#define PIPECLAMP_EQ3_DRIVE_P_V_ACC 36
+#define PIPECLAMP_EQ3_DRIVE_P_P_PRECHARGE 37
+#define PIPECLAMP_EQ3_DRIVE_P_N_POLY 38
+#define PIPECLAMP_EQ3_DRIVE_P_V_LINE 39
+#define PIPECLAMP_EQ3_DRIVE_P_BETA_LINE 40
+#define PIPECLAMP_EQ3_DRIVE_P_R_LINE 41
+#define PIPECLAMP_EQ3_DRIVE_P_K_LINE 42
 
 /* The right-hand side: xdot = dx/dt at (x, in); aux (may be NULL) the bookkeeping outputs. */
 int pipeclamp_eq3_drive_rhs(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS],
@@ -382,12 +424,20 @@ int pipeclamp_eq3_drive_init(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], 
  *   params[26] = 683.29640215578 N (F_breakaway)
  *   params[27] = 0.01 m/s (v_stribeck)
  *   params[28] = 2277.6546738526004 N*s/m (b_viscous)
- *   params[29] = 0.0 m^3/s (Q_pump)
+ *   params[29] = 0.00010210176124166828 m^3/s (Q_pump)
  *   params[30] = 0.0005 m^3 (V_supply)
  *   params[31] = 8.924979129516459e-10 m^3/(s*Pa) (G_relief)
  *   params[32] = 3.926990816987242e-08 m^3/(s*Pa) (G_check)
  *   params[33] = 1000000000.0 N/m (k_stop)
  *   params[34] = 0.1 m/s (v_stop)
+ *   params[35] = 0.05 s (tau_pump)
+ *   params[36] = 0.0 m^3 (V_acc)
+ *   params[37] = 0.0 Pa (p_precharge)
+ *   params[38] = 1.4 (n_poly)
+ *   params[39] = 0.0 m^3 (V_line)
+ *   params[40] = 1000000000.0 Pa (beta_line)
+ *   params[41] = 0.0 Pa*s/m^3 (R_line)
+ *   params[42] = 0.0 Pa*s^2/m^6 (k_line)
  */
 void pipeclamp_master_drive_params(double params[PIPECLAMP_MASTER_DRIVE_N_PARAMS]);
 
@@ -440,12 +490,20 @@ int pipeclamp_master_drive_init(const double params[PIPECLAMP_MASTER_DRIVE_N_PAR
  *   params[26] = 485.3760649796231 N (F_breakaway)
  *   params[27] = 0.01 m/s (v_stribeck)
  *   params[28] = 1617.9202165987435 N*s/m (b_viscous)
- *   params[29] = 0.0 m^3/s (Q_pump)
+ *   params[29] = 0.0002493796248419578 m^3/s (Q_pump)
  *   params[30] = 0.0005 m^3 (V_supply)
  *   params[31] = 3.542324216505082e-10 m^3/(s*Pa) (G_relief)
  *   params[32] = 1.558622655262236e-08 m^3/(s*Pa) (G_check)
  *   params[33] = 1000000000.0 N/m (k_stop)
  *   params[34] = 0.1 m/s (v_stop)
+ *   params[35] = 0.05 s (tau_pump)
+ *   params[36] = 0.0 m^3 (V_acc)
+ *   params[37] = 0.0 Pa (p_precharge)
+ *   params[38] = 1.4 (n_poly)
+ *   params[39] = 0.0 m^3 (V_line)
+ *   params[40] = 1000000000.0 Pa (beta_line)
+ *   params[41] = 0.0 Pa*s/m^3 (R_line)
+ *   params[42] = 0.0 Pa*s^2/m^6 (k_line)
  */
 void pipeclamp_positioning_drive_params(double params[PIPECLAMP_POSITIONING_DRIVE_N_PARAMS]);
 
@@ -498,12 +556,20 @@ int pipeclamp_positioning_drive_init(const double params[PIPECLAMP_POSITIONING_D
  *   params[26] = 386.4158963915446 N (F_breakaway)
  *   params[27] = 0.01 m/s (v_stribeck)
  *   params[28] = 1288.0529879718154 N*s/m (b_viscous)
- *   params[29] = 0.0 m^3/s (Q_pump)
+ *   params[29] = 0.00012370021073509813 m^3/s (Q_pump)
  *   params[30] = 0.0005 m^3 (V_supply)
  *   params[31] = 2.2312447823791148e-10 m^3/(s*Pa) (G_relief)
  *   params[32] = 9.817477042468105e-09 m^3/(s*Pa) (G_check)
  *   params[33] = 1000000000.0 N/m (k_stop)
  *   params[34] = 0.1 m/s (v_stop)
+ *   params[35] = 0.05 s (tau_pump)
+ *   params[36] = 0.0 m^3 (V_acc)
+ *   params[37] = 0.0 Pa (p_precharge)
+ *   params[38] = 1.4 (n_poly)
+ *   params[39] = 0.0 m^3 (V_line)
+ *   params[40] = 1000000000.0 Pa (beta_line)
+ *   params[41] = 0.0 Pa*s/m^3 (R_line)
+ *   params[42] = 0.0 Pa*s^2/m^6 (k_line)
  */
 void pipeclamp_adjusting_drive_params(double params[PIPECLAMP_ADJUSTING_DRIVE_N_PARAMS]);
 

@@ -174,7 +174,7 @@ def run(args) -> int:
         if len(res.t):
             print(f"  peak force {kN(np.max(np.abs(res.force)))}, peak speed {np.max(np.abs(res.sdot)):.6g} m/s "
                   f"({res.method}, {res.model} model, {len(res.t) - 1} intervals)")
-            print(f"  phases (binding limit): {phase_summary(res)}")
+            print(f"  phases (binding limit): {phase_summary(res)}; speed limited by {res.speed_limited_by}")
             print("  largest relative violation on a 10x finer grid: "
                   + ", ".join(f"{k} {v:.1e}" for k, v in res.violation.items()))
         if res.drive is not None and len(res.t):

@@ -278,8 +278,8 @@ def _run_valve(args, hand, ramp: float) -> int:
           + (f", the stroke end at t = {sm['time_to_reach_s']:.6g} s" if sm["reached_end"]
              else f" at t = {sm['time_to_reach_s']:.6g} s"))
     print(f"  peak pressures: bore {MPa(sm['peak_pressure_bore_Pa'])}, annulus "
-          f"{MPa(sm['peak_pressure_annulus_Pa'])}; peak speed {sm['peak_speed_m_per_s']:.4g} m/s; "
-          f"peak |force| {kN(sm['peak_force_N'])}")
+          f"{MPa(sm['peak_pressure_annulus_Pa'])}; peak speed {sm['peak_speed_m_per_s']:.4g} m/s "
+          f"(limited by {sm['speed_limited_by']}); peak |force| {kN(sm['peak_force_N'])}")
     print(f"  energy from the supply {sm['supply_energy_J']:.6g} J: mechanical work {sm['mechanical_work_J']:.6g} J, "
           f"throttling loss {sm['throttling_loss_J']:.6g} J, compression {sm['compression_energy_J']:.6g} J")
     print(f"  lowest hydraulic natural frequency {sm['lowest_natural_frequency_Hz']:.4g} Hz")

@@ -26,6 +26,7 @@ import numpy as np
 from ..contact.claw import ContactSettings, Claw
 from ..errors import DesignError, InputError, printable, shown
 from ..loop import LoopSpec, parse_loop
+from ..supply.model import OIL_VISCOSITY, Lines, Supply
 
 BRANCH_TOLERANCE_DEG = 0.05
 #: Number of points on which the stroke is checked for closure and dead points.
@@ -85,11 +86,11 @@ DRIVE_DEFAULTS = {
 }
 _TABLE1_KEYS = ("extend_speed", "extend_time", "retract_speed", "retract_time")
 _HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radius", "cylinder", "table1", "pump_flow",
-               "valve", "claw", "pipe_center"}
+               "valve", "claw", "pipe_center", "lines", "supply"}
 #: Hand fields added after loop parameters of any other name were allowed: a loop parameter of
 #: one of these names stays a parameter (the hand then gives the start angles, or pipe_center).
 _HAND_LATER = {"branch", "pipe_distance"}
-_HAND_OPTIONAL = {"table1", "pump_flow", "valve", "claw", "pipe_center", *_HAND_LATER}
+_HAND_OPTIONAL = {"table1", "pump_flow", "valve", "claw", "pipe_center", "lines", "supply", *_HAND_LATER}
 #: The names of the two assembly branches in a design file (``branch``), besides +1 and -1; see
 #: :func:`pipeclamp.design.validate.branch_signs` for which is which.
 BRANCH_NAMES = ("open", "crossed")
@@ -132,6 +133,10 @@ RANGES = {
     "damping": (0.0, 100.0, False),  # 1
     "bulk_modulus": (0.0, 1e13, False),  # Pa (far above any oil: limit studies use a stiff one)
     "density": (0.0, 1e5, False),  # kg/m^3
+    "viscosity": (0.0, 100.0, False),  # Pa*s
+    "hose_length": (0.0, 1e3, False),  # m
+    "loss_coefficient": (0.0, 1e3, True),  # 1: a hose's fittings
+    "polytropic": (1.0, 2.0, True),  # 1: isothermal (1) to beyond adiabatic (1.4)
     # the pipe contact
     "grip_friction": (0.0, 10.0, False),  # 1
     "contact_stiffness": (0.0, 1e13, False),  # N/m
@@ -257,17 +262,43 @@ class Table1Motion:
 class Hydraulics:
     """Supply and return pressures (Pa); the oil's effective ``bulk_modulus`` (Pa, oil, hoses and
     walls in series), the chambers' ``relief_pressure`` (Pa, None: 1.1 times the supply pressure)
-    and the ``oil_density`` (kg/m^3)."""
+    and the ``oil_density`` (kg/m^3), ``oil_viscosity`` (Pa*s); the ``supply`` of each hand
+    (``[hydraulics.supply]``, :class:`pipeclamp.supply.Supply`) and the named ``supplies`` that hands
+    share (``supply = "NAME"``); :func:`pipeclamp.supply.hand_supply` resolves a hand's."""
 
     supply_pressure: float
     return_pressure: float
     bulk_modulus: float = DRIVE_DEFAULTS["bulk_modulus"]
     relief_pressure: float | None = None
     oil_density: float = DRIVE_DEFAULTS["oil_density"]
+    oil_viscosity: float = OIL_VISCOSITY
+    supply: Supply = field(default_factory=Supply)
+    supplies: tuple = ()
 
     def __post_init__(self):
         if self.relief_pressure is None:
             object.__setattr__(self, "relief_pressure", DRIVE_DEFAULTS["relief_factor"] * self.supply_pressure)
+
+    @property
+    def default_supply(self) -> Supply:
+        return self.supply
+
+    def named_supply(self, name: str) -> Supply:
+        for s in self.supplies:
+            if s.name == name:
+                return s
+        raise DesignError(f"hydraulics.supplies: no supply named {shown(name)}")
+
+    def to_table(self) -> dict:
+        """The ``[hydraulics]`` table of a design file."""
+        t = {k: getattr(self, k) for k in ("supply_pressure", "return_pressure", "bulk_modulus", "relief_pressure",
+                                           "oil_density", "oil_viscosity")}
+        sup = self.supply.to_table()
+        if sup:
+            t["supply"] = sup
+        if self.supplies:
+            t["supplies"] = {s.name: s.to_table() for s in self.supplies}
+        return t
 
 
 @dataclass(frozen=True)
@@ -321,6 +352,10 @@ class Hand:
     hydraulics: "Hydraulics | None" = None
     #: the proportional valve of this hand's cylinder (None: the defaults for its cylinder)
     valve: Valve | None = None
+    #: the hoses between the valve and the cylinder (None: none, the valve on the cylinder)
+    lines: Lines | None = None
+    #: the named supply the hand shares with others (None: its own, ``[hydraulics.supply]``)
+    supply: str | None = None
 
     def __post_init__(self):
         if self.valve is None:
@@ -328,11 +363,19 @@ class Hand:
 
     def natural_frequency(self, s):
         """The hydraulic natural frequency omega_h(s), rad/s, at piston coordinate(s) ``s`` (m):
-        sqrt(beta * (A_bore^2 / V_bore + A_annulus^2 / V_annulus) / m_eq(s)), the oil columns of
-        both chambers as springs on the equivalent mass; see :mod:`pipeclamp.drive`."""
+        sqrt((A_bore^2 / C_bore + A_annulus^2 / C_annulus) / m_eq(s)), the oil columns of both
+        chambers, each with its hose (C = V / beta + V_line / beta_line, ``lines``), as springs on the
+        equivalent mass; see :mod:`pipeclamp.drive`."""
         from ..drive import natural_frequency
 
         return natural_frequency(self, s)
+
+    def linearize(self, s, sdot=0.0, command=None, moment=0.0, drive="valve"):
+        """The drive's linear state-space model about the steady operating point at ``s`` (m):
+        see :func:`pipeclamp.drive.linearize.linearize`."""
+        from ..drive.linearize import linearize
+
+        return linearize(self, s, sdot=sdot, command=command, moment=moment, drive=drive)
 
     def lowest_natural_frequency(self) -> tuple[float, float]:
         """(omega_h, s): the lowest hydraulic natural frequency over the stroke (rad/s) and where (m)."""
@@ -437,6 +480,10 @@ class Hand:
             t["table1"] = {k: getattr(self.table1, k) for k in _TABLE1_KEYS}
         if self.pump_flow is not None:
             t["pump_flow"] = self.pump_flow
+        if self.lines is not None:
+            t["lines"] = self.lines.to_table()
+        if self.supply is not None:
+            t["supply"] = self.supply
         if self.claw is not None:
             t["claw"] = self.claw.to_table()
             if derived or self.center_given:
@@ -556,7 +603,7 @@ class Design:
         Comments are not kept; numbers are written in their shortest exact form.
         """
         data: dict = {
-            "hydraulics": {k: v for k, v in asdict(self.hydraulics).items() if v is not None},
+            "hydraulics": self.hydraulics.to_table(),
             "friction": {k: v for k, v in asdict(self.friction).items() if v is not None},
         }
         contact = next(iter(self.hands.values())).contact_settings if self.hands else ContactSettings()

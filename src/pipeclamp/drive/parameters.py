@@ -2,8 +2,9 @@
 
 The generated drive functions (``<loop>_drive`` ...) take one parameter vector: the loop's
 parameters and J1, m_rod (as the loop's state function), then the drive's own (the manifest
-lists them with units). Most come from the design file (``[hydraulics]``, the hand's ``cylinder``
-and ``valve`` tables, ``pump_flow``); the rest are constants of the model, documented here.
+lists them with units). Most come from the design file (``[hydraulics]`` and its supply, the hand's
+``cylinder``, ``valve`` and ``lines`` tables, ``pump_flow``: :func:`pipeclamp.supply.hand_supply`);
+the rest are constants of the model, documented here.
 """
 
 from __future__ import annotations
@@ -12,10 +13,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..params import parameter_value
+from ..supply import hand_supply
 
-#: Oil volume of the supply line between a flow-limited pump and the valve, m^3 (a few metres of
-#: pressure hose); used only with a ``pump_flow`` limit.
-SUPPLY_VOLUME = 5.0e-4
 #: An open relief valve passes the valve's rated flow this fraction above its setting.
 RELIEF_OVERRIDE = 0.05
 #: An open anti-cavitation check valve passes the valve's rated flow at this pressure drop, Pa.
@@ -32,6 +31,9 @@ def drive_values(hand) -> dict[str, float]:
     if hyd is None:
         raise InputError(f"hand '{hand.name}' has no hydraulic supply (it comes from the design's [hydraulics])")
     c, v = hand.cylinder, hand.valve
+    sup = hand_supply(hand)
+    lines = hand.lines
+    acc = sup.accumulator
     return {
         "A_bore": c.bore_area,
         "A_annulus": c.annulus_area,
@@ -40,9 +42,9 @@ def drive_values(hand) -> dict[str, float]:
         "V0_bore": c.dead_volume_bore,
         "V0_annulus": c.dead_volume_annulus,
         "beta": hyd.bulk_modulus,
-        "p_s": hyd.supply_pressure,
+        "p_s": sup.pressure,
         "p_t": hyd.return_pressure,
-        "p_relief": hyd.relief_pressure,
+        "p_relief": sup.relief_pressure,
         "bandwidth": v.bandwidth,
         "zeta": v.damping,
         "Q_rated": v.rated_flow,
@@ -54,12 +56,20 @@ def drive_values(hand) -> dict[str, float]:
         "F_breakaway": c.seal_breakaway,
         "v_stribeck": c.seal_stribeck_velocity,
         "b_viscous": c.seal_viscous,
-        "Q_pump": 0.0 if hand.pump_flow is None else hand.pump_flow,
-        "V_supply": SUPPLY_VOLUME,
-        "G_relief": v.rated_flow / (RELIEF_OVERRIDE * hyd.relief_pressure),
+        "Q_pump": 0.0 if sup.ideal else sup.max_flow,
+        "V_supply": sup.line_volume,
+        "G_relief": v.rated_flow / (RELIEF_OVERRIDE * sup.relief_pressure),
         "G_check": v.rated_flow / CHECK_DROP,
         "k_stop": END_STOP_STIFFNESS,
         "v_stop": END_STOP_VELOCITY,
+        "tau_pump": sup.time_constant,
+        "V_acc": 0.0 if acc is None else acc.volume,
+        "p_precharge": 0.0 if acc is None else acc.precharge_pressure,
+        "n_poly": 1.4 if acc is None else acc.polytropic_exponent,
+        "V_line": 0.0 if lines is None else lines.volume,
+        "beta_line": hyd.bulk_modulus if lines is None else lines.bulk_modulus(hyd.bulk_modulus),
+        "R_line": 0.0 if lines is None else lines.laminar_resistance(hyd.oil_viscosity),
+        "k_line": 0.0 if lines is None else lines.turbulent_resistance(hyd.oil_density),
     }
 
 

@@ -1,8 +1,8 @@
 """The drive plant of one hand: its generated functions, parameters, initial state and integrators.
 
-The state x (7, SI units) and the right-hand side are those of the generated ``<loop>_drive``
+The state x (10, SI units) and the right-hand side are those of the generated ``<loop>_drive``
 function (derived in ``derive/drive.py``; its manifest entry documents every element):
-``s, sdot, spool, spool_rate, p_supply, p_bore, p_annulus``. The integrators here add, as extra
+``s, sdot, spool, spool_rate, p_supply, p_bore, p_annulus, q_pump, p_line_bore, p_line_annulus``. The integrators here add, as extra
 states, the integrals of the bookkeeping outputs (energies, J; volumes, m^3), so that the energy
 and volume balances hold to the integrator's tolerance. Integration is CasADi's CVODES (BDF, a
 dense Newton matrix from the derivative of the generated right-hand side, which is the generated
@@ -22,7 +22,8 @@ from ..integration import OPTIONS as INTEGRATOR_OPTIONS
 from .parameters import drive_parameter_vector
 
 #: The state vector's names (the generated function's order).
-STATE = ("s", "sdot", "spool", "spool_rate", "p_supply", "p_bore", "p_annulus")
+STATE = ("s", "sdot", "spool", "spool_rate", "p_supply", "p_bore", "p_annulus", "q_pump", "p_line_bore",
+         "p_line_annulus")
 #: Bookkeeping outputs integrated as extra states, and the names of their integrals.
 INTEGRALS = {
     "power_supply": "supply_energy",
@@ -60,7 +61,9 @@ class Plant:
         self.values = v
         length = hand.stroke[1] - hand.stroke[0]
         v_ref = v["Q_rated"] / v["A_bore"]
-        self.state_scale = np.array([length, v_ref, 1.0, 2 * math.pi * v["bandwidth"], v["p_s"], v["p_s"], v["p_s"]])
+        q_ref = v["Q_pump"] if v["Q_pump"] > 0 else v["Q_rated"]
+        self.state_scale = np.array([length, v_ref, 1.0, 2 * math.pi * v["bandwidth"], v["p_s"], v["p_s"], v["p_s"],
+                                     q_ref, v["p_s"], v["p_s"]])
         energy = self.energy_scale = v["p_s"] * v["A_bore"] * length
         volume = v["A_bore"] * length
         self.integral_scale = np.array([energy if k.startswith("power") else volume for k in INTEGRALS])
@@ -73,7 +76,7 @@ class Plant:
         return {k: (np.asarray(val).ravel() if k == "xdot" else float(val)) for k, val in res.items()}
 
     def outputs(self, X: np.ndarray, U: np.ndarray, moment) -> dict[str, np.ndarray]:
-        """The bookkeeping outputs along a trajectory: X (n, 7), U (n,), moment (N*m per arm: a number, or n values)."""
+        """The bookkeeping outputs along a trajectory: X (n, 10), U (n,), moment (N*m per arm: a number, or n values)."""
         n = X.shape[0]
         f = self.functions.rhs.map(n)
         m = np.broadcast_to(np.asarray(moment, dtype=float), (n,)).reshape(1, n)
@@ -81,7 +84,7 @@ class Plant:
         return {k: np.asarray(val) if k == "xdot" else np.asarray(val).ravel() for k, val in res.items()}
 
     def jacobian(self, x, u: float, moment: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """(d xdot / d x (7x7), d xdot / d (u, moment) (7x2)) at one state."""
+        """(d xdot / d x (10x10), d xdot / d (u, moment) (10x2)) at one state."""
         res = self.functions.jacobian(x=ca.DM(x), u=u, moment=moment, params=self._p)
         return np.asarray(res["dxdot_dx"]), np.asarray(res["dxdot_din"])
 
@@ -108,7 +111,7 @@ class Plant:
         """
         v = self.values
         # the force that holds the rod: minus m_eq times its acceleration without pressure (as the C API)
-        r = self.rhs([s0, 0.0, 0.0, 0.0, v["p_s"], 0.0, 0.0], 0.0, moment)
+        r = self.rhs([s0, 0.0, 0.0, 0.0, v["p_s"], 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, moment)
         f = -r["m_eq"] * r["xdot"][1]
         s_min, s_max = self.hand.stroke
         if s0 <= s_min:
@@ -123,11 +126,12 @@ class Plant:
         return min(p_b, v["p_relief"]), min(p_a, v["p_relief"])
 
     def initial_state(self, s0: float | None = None, moment: float = 0.0) -> np.ndarray:
-        """At rest at ``s0`` (default the stroke start), spool centred, the supply at p_s, the chambers
-        at the pressures that hold the load (:meth:`hold_pressures`)."""
+        """At rest at ``s0`` (default the stroke start), spool centred, the supply at p_s and the pump
+        delivering nothing, the chambers (and their hoses) at the pressures that hold the load
+        (:meth:`hold_pressures`)."""
         s0 = self.hand.stroke[0] if s0 is None else float(s0)
         p_b, p_a = self.hold_pressures(s0, moment)
-        return np.array([s0, 0.0, 0.0, 0.0, self.values["p_s"], p_b, p_a])
+        return np.array([s0, 0.0, 0.0, 0.0, self.values["p_s"], p_b, p_a, 0.0, p_b, p_a])
 
     # ---- integration -------------------------------------------------------------------
     def _dae(self, command, contact=None):
@@ -175,7 +179,7 @@ class Plant:
         opening, the rod meeting an end stop) stay implicit. The integrals (:data:`INTEGRALS`) take
         the same stages.
 
-        Function (x[7], integrals[11], u, moment) -> (x_next, integrals_next), u held over the step.
+        Function (x[10], integrals[11], u, moment) -> (x_next, integrals_next), u held over the step.
         """
         key = ("sdirk2", h, substeps, newton)
         if key in self._integrators:
@@ -215,12 +219,12 @@ class Plant:
         return fn
 
     def pack(self, x, integrals=None) -> np.ndarray:
-        """The integrator's scaled state from x (7) and the integrals (default zero)."""
+        """The integrator's scaled state from x (10) and the integrals (default zero)."""
         i = np.zeros(len(INTEGRALS)) if integrals is None else np.asarray(integrals, dtype=float)
         return np.concatenate([np.asarray(x, dtype=float) / self.state_scale, i / self.integral_scale])
 
     def unpack(self, z) -> tuple[np.ndarray, np.ndarray]:
-        """(x (.., 7), integrals (.., 11)) from scaled integrator states (columns are time points)."""
+        """(x (.., 10), integrals (.., 11)) from scaled integrator states (columns are time points)."""
         z = np.asarray(z)
         nx = len(STATE)
         if z.ndim == 1:

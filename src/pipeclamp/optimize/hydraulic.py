@@ -167,8 +167,12 @@ def hydraulic_minimum_time(hand, s_from=None, s_to=None, moment=0.0, intervals: 
     def cap(given, e):
         return abs(given) if given is not None else min(e.speed_cap, math.sqrt(e.drive0 / e.drive2))
 
+    # what bounds the speed in this direction: a given limit, else the pump's flow or the valve's opening
+    this, given = (up, speed_max) if sigma > 0 else (down, speed_min)
+    by = "speed_limit" if given is not None else (
+        "pump_flow" if this.speed_cap <= math.sqrt(this.drive0 / this.drive2) else "valve_opening")
     limits = Limits(force_max=up.drive0, force_min=-down.drive0, speed_max=cap(speed_max, up),
-                    speed_min=-cap(speed_min, down), accel_max=accel_max)
+                    speed_min=-cap(speed_min, down), accel_max=accel_max, speed_limited_by=by)
     v_end = end_speed(hand, s_to, end_arm_speed)
     N = intervals
     D = abs(s_to - s_from)

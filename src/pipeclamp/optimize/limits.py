@@ -1,14 +1,16 @@
 """The limits of a move: cylinder force, piston speed, acceleration (SI units).
 
 The defaults come from the hydraulics: the force from the supply and return pressures on the
-cylinder's bore and annulus, the speed from the pump flow over them.
+cylinder's bore and annulus, the speed from the hand's supply as every model reads it
+(:func:`pipeclamp.supply.limits.default_speed_limits`: the pump's flow over them where the hand has
+a pump, else the valve's no-load speed at full opening).
 """
 
 from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 from ..errors import InputError
 
@@ -28,22 +30,25 @@ class Limits:
     speed_max: float
     speed_min: float
     accel_max: float | None = None
+    #: what bounds the speed limits: ``pump_flow``, ``valve_opening`` (the defaults) or ``speed_limit`` (given)
+    speed_limited_by: str = field(default="speed_limit", compare=False)
 
     def as_dict(self) -> dict:
-        return {k: {"value": v, "unit": UNITS[k]} for k, v in asdict(self).items()}
+        return {k: {"value": v, "unit": UNITS[k]} for k, v in asdict(self).items() if k in UNITS}
 
 
 def default_limits(hand, design_hydraulics) -> Limits:
-    """Force limits from the supply and return pressures and the cylinder's areas; speed limits from
-    the pump flow."""
-    ps, pr = design_hydraulics.supply_pressure, design_hydraulics.return_pressure
+    """Force limits from the supply's pressure, the return pressure and the cylinder's areas; speed
+    limits from the hand's supply (the pump's flow, or the valve's full opening)."""
+    from ..supply import hand_supply
+    from ..supply.limits import default_speed_limits
+
+    ps, pr = hand_supply(hand).pressure, design_hydraulics.return_pressure
     cyl = hand.cylinder
     fmax = ps * cyl.bore_area - pr * cyl.annulus_area
     fmin = -(ps * cyl.annulus_area - pr * cyl.bore_area)
-    q = hand.flow
-    if q is None:
-        raise InputError(f"hands.{hand.name}: no pump_flow and no table1 to infer it from; give pump_flow (m^3/s)")
-    return Limits(fmax, fmin, q / cyl.bore_area, -q / cyl.annulus_area)
+    vmax, vmin, by = default_speed_limits(hand)
+    return Limits(fmax, fmin, vmax, vmin, speed_limited_by=by)
 
 
 def limits_with(base: Limits, **overrides) -> Limits:
@@ -57,6 +62,8 @@ def limits_with(base: Limits, **overrides) -> Limits:
             if isinstance(v, bool) or not isinstance(v, numbers.Real):
                 raise InputError(f"{k}: must be a number, got {v!r}")
             vals[k] = float(v)
+            if k in ("speed_max", "speed_min"):
+                vals["speed_limited_by"] = "speed_limit"
     for k, sign in _SIGNS.items():
         v = vals[k]
         if v is None:

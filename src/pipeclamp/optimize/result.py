@@ -74,6 +74,14 @@ class OptimalMove:
     #: nodes, the pressure limit (Pa), their units
     drive: dict | None = None
 
+    @property
+    def speed_limited_by(self) -> str:
+        """The limit that bounded the move's speed (:mod:`pipeclamp.supply.limits`): ``pump_flow``,
+        ``valve_opening``, ``speed_limit``, ``force``, ... from its cruise phase."""
+        from ..supply.limits import move_speed_limit
+
+        return move_speed_limit(self)
+
     def sample(self, refine: int = 10):
         """(t, s, sdot, sddot) on a grid ``refine`` times finer, exact for the solution's
         interpolation (constant acceleration, or constant jerk, per interval)."""
@@ -161,6 +169,7 @@ class OptimalMove:
             "limits": self.limits.as_dict(),
             "violation": self.violation,
             "phases": list(self.phases),
+            "speed_limited_by": self.speed_limited_by,
             "notes": list(self.notes),
             "time_base": {k: v for k, v in TIME_BASE.items()
                           if (k != "jerk" or self.jerk is not None) and (k != "drive" or self.drive is not None)},

@@ -22,6 +22,8 @@ The first reason that applies is kept, in words (``reason``; empty for a valid r
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 from types import SimpleNamespace
 
@@ -274,5 +276,9 @@ def drive_hand(hand, get, varied):
     hyd = Hydraulics(*(get(f"hydraulics.{k}") for k in ("supply_pressure", "return_pressure", "bulk_modulus",
                                                          "relief_pressure", "oil_density")))
     pump = None if hand.pump_flow is None and "pump_flow" not in varied else get("pump_flow")
+    # the base hand's supply and hoses (pipeclamp.supply.hand_supply reads them as every model does)
+    base = hand.hydraulics
+    hyd = dataclasses.replace(hyd, oil_viscosity=base.oil_viscosity, supply=base.supply, supplies=base.supplies)
     return SimpleNamespace(name=hand.name, hydraulics=hyd, cylinder=cyl, valve=valve, pump_flow=pump,
-                           stroke=(get("stroke.0"), get("stroke.1")))
+                           stroke=(get("stroke.0"), get("stroke.1")), lines=hand.lines, supply=hand.supply,
+                           table1=hand.table1)
