@@ -132,7 +132,9 @@ def warn(message: str) -> None:
         if message in _warned:
             return
         _warned.add(message)
-    print(f"pipeclamp: warning: {message}", file=sys.stderr)
+    from .textsafe import terminal
+
+    print(terminal(f"pipeclamp: warning: {message}"), file=sys.stderr)
 
 
 # --- what the cache trusts -------------------------------------------------------------------------

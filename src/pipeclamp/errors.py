@@ -36,9 +36,11 @@ def shown_path(path) -> str:
 
 
 def printable(text) -> str:
-    """``text`` for the terminal: characters that are not printable (controls, escapes) written as Python escapes."""
-    s = str(text)
-    return s if s.isprintable() else repr(s)[1:-1]
+    """``text`` for the terminal: characters that are not printable (controls, ESC, DEL, bidirectional
+    overrides, other format characters) written as Python escapes (:func:`pipeclamp.textsafe.terminal`)."""
+    from .textsafe import terminal
+
+    return terminal(text)
 
 
 class InfeasibleError(PipeclampError):

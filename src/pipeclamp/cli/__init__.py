@@ -22,24 +22,69 @@ cannot do (a pipe out of reach, an infeasible move) with 3, a solver failure wit
 
 from __future__ import annotations
 
+import importlib
 import os
 import re
+import signal
 import sys
 import warnings
 
 from contextlib import contextmanager
 
-from .. import progress
-from ..errors import InfeasibleError, PipeclampError, internal_error_line
-from . import (clamp, codegen, derive, design, draw, equations, evaluate, fmu, hands, optimize, pareto, sea_state,
-               simulate, sweep, synthesize)
-from .common import EXIT_INFEASIBLE, EXIT_INPUT, Parser, option
-
-#: The commands, in the order ``pipeclamp --help`` lists them.
-COMMANDS = (hands, evaluate, simulate, optimize, clamp, sea_state, draw, sweep, pareto, synthesize, equations, codegen,
-            fmu, derive, design)
+#: The command modules, in the order ``pipeclamp --help`` lists them, and the command each names. They
+#: are imported when :func:`main` runs (inside its handling of Ctrl-C), not with this package.
+_MODULES = {"hands": "hands", "eval": "evaluate", "simulate": "simulate", "optimize": "optimize", "clamp": "clamp",
+            "sea-state": "sea_state", "draw": "draw", "sweep": "sweep", "pareto": "pareto", "synthesize": "synthesize",
+            "equations": "equations", "codegen": "codegen", "fmu": "fmu", "derive": "derive", "design": "design"}
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
+#: Exit status after Ctrl-C (128 + SIGINT) and after SIGTERM or SIGHUP (128 + the signal), as a shell reports them.
+EXIT_INTERRUPTED = 130
+
+
+def _commands() -> tuple:
+    """The command modules (each with ``NAME``, ``HELP``, ``add_parser``, ``run``), in the order of ``--help``."""
+    return tuple(importlib.import_module(f".{m}", __name__) for m in _MODULES.values())
+
+
+def __getattr__(name: str):
+    if name == "COMMANDS":  # the command modules, imported on first use (PEP 562)
+        return _commands()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: raised where the program is, so that files being written are removed
+    (as Ctrl-C's KeyboardInterrupt does), and the command ends with one line."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum, frame):
+    raise Terminated(signum)
+
+
+@contextmanager
+def _signals():
+    """SIGTERM and SIGHUP raise :class:`Terminated` while a command runs (the handlers before are put back
+    after it); Ctrl-C keeps Python's KeyboardInterrupt. Only in the main thread (where signals go)."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        num = getattr(signal, name, None)
+        if num is not None and signal.getsignal(num) in (signal.SIG_DFL, None):
+            old[num] = signal.signal(num, _terminate)
+    try:
+        yield
+    finally:
+        for num, handler in old.items():
+            signal.signal(num, handler)
 
 
 @contextmanager
@@ -61,14 +106,16 @@ def _version() -> str:
     return __version__
 
 
-def build_parser(command: str | None = "*") -> Parser:
+def build_parser(command: str | None = "*", commands: tuple | None = None):
     """The command line's parser: every command's (``"*"``, the default), or one command's in full and
     the others by name and line of help alone (``command``; None: none in full), which is what a run
     needs: building a command's options may load what its defaults come from."""
+    from .common import Parser
+
     ap = Parser(prog="pipeclamp", description="Kinematics and dynamics of the clamping manipulator of a drill-pipe racking robot.")
     ap.add_argument("--version", action="version", version=f"pipeclamp {_version()}")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for cmd in COMMANDS:
+    for cmd in commands or _commands():
         if command in ("*", cmd.NAME):
             cmd.add_parser(sub)
         else:
@@ -85,15 +132,16 @@ def build_parser(command: str | None = "*") -> Parser:
 
 def _command(argv) -> str | None:
     """The command a command line names: its first word that is not an option (None: none named)."""
-    names = {cmd.NAME for cmd in COMMANDS}
     for tok in argv:
         if tok == "--" or not tok.startswith("-"):
-            return tok if tok in names else None
+            return tok if tok in _MODULES else None
     return None
 
 
 def _message(exc: BaseException, args) -> str:
     """The one line for an error: a message that starts with a parameter's name names its option."""
+    from .common import option
+
     text = " ".join(str(exc).split()) or type(exc).__name__
     if text.endswith(", got None"):  # a value not given is not a value
         text = text[: -len(", got None")] + " (not given)"
@@ -105,39 +153,79 @@ def _message(exc: BaseException, args) -> str:
     return text
 
 
+def _say(line: str) -> None:
+    """One line on standard error, every character that is not printable escaped (:func:`pipeclamp.textsafe.terminal`)."""
+    from ..textsafe import terminal
+
+    try:
+        print(terminal(line), file=sys.stderr)
+    except (OSError, ValueError):  # standard error closed
+        pass
+
+
 def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); the exit status. Everything, the imports
+    of the command's modules and the building of its parser included, runs inside the handling of
+    errors and signals: Ctrl-C at any moment ends with one line and status 130, SIGTERM (SIGHUP) with
+    one line and 143 (129), and a file being written is removed."""
+    try:
+        with _signals():
+            argv = list(sys.argv[1:] if argv is None else argv)
+            return _main(argv)
+    except KeyboardInterrupt:
+        _say("pipeclamp: interrupted")
+        return EXIT_INTERRUPTED
+    except Terminated as exc:
+        _say(f"pipeclamp: terminated ({signal.Signals(exc.signum).name})")
+        return 128 + exc.signum
+    except SystemExit:
+        raise
+    except BaseException as exc:  # noqa: BLE001 - outside a command (its imports): one line
+        if os.environ.get("PIPECLAMP_DEBUG"):
+            raise
+        from ..errors import internal_error_line
+
+        _say(internal_error_line(exc))
+        return 1
+
+
+def _main(argv: list) -> int:
+    from .. import progress
+    from ..errors import InfeasibleError, PipeclampError, internal_error_line
+    from .common import EXIT_INFEASIBLE, EXIT_INPUT
+
     command = _command(argv)
     args = None
-    with warnings.catch_warnings(), _quiet_numpy(command):
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # numbers are checked; no numpy warning reaches the terminal
         try:
-            args = build_parser(command).parse_args(argv)
-            progress.set_quiet(args.quiet)
-            if args.quiet:
-                os.environ["PIPECLAMP_QUIET"] = "1"  # for the derivation's processes too
-            runners = {cmd.NAME: cmd.run for cmd in COMMANDS}
-            return runners[args.command](args)
+            with _quiet_numpy(command):
+                commands = _commands()
+                args = build_parser(command, commands).parse_args(argv)
+                progress.set_quiet(args.quiet)
+                if args.quiet:
+                    os.environ["PIPECLAMP_QUIET"] = "1"  # for the derivation's processes too
+                runners = {cmd.NAME: cmd.run for cmd in commands}
+                return runners[args.command](args)
         except InfeasibleError as exc:
-            print(f"pipeclamp: infeasible: {_message(exc, args)}", file=sys.stderr)
+            _say(f"pipeclamp: infeasible: {_message(exc, args)}")
             return EXIT_INFEASIBLE
         except PipeclampError as exc:
-            print(f"pipeclamp: error: {_message(exc, args)}", file=sys.stderr)
+            _say(f"pipeclamp: error: {_message(exc, args)}")
             return EXIT_INPUT
         except BrokenPipeError:
             return 0
-        except KeyboardInterrupt:
-            print("pipeclamp: interrupted", file=sys.stderr)
-            return 130
         except (OverflowError, MemoryError, RecursionError) as exc:
-            print(f"pipeclamp: error: {_message(exc, args)} (an input too large?)", file=sys.stderr)
+            _say(f"pipeclamp: error: {_message(exc, args)} (an input too large?)")
             return EXIT_INPUT
         except OSError as exc:
-            where = f" {exc.filename!r}" if exc.filename else ""
-            print(f"pipeclamp: error:{where} {exc.strerror or exc}", file=sys.stderr)
+            from ..errors import shown_path
+
+            where = f" {shown_path(exc.filename)}" if exc.filename else ""
+            _say(f"pipeclamp: error:{where} {exc.strerror or exc}")
             return EXIT_INPUT
         except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
             if os.environ.get("PIPECLAMP_DEBUG"):
                 raise
-            print(internal_error_line(exc), file=sys.stderr)
+            _say(internal_error_line(exc))
             return 1

@@ -61,7 +61,9 @@ class Parser(argparse.ArgumentParser):
             near = difflib.get_close_matches(m.group(1), re.findall(r"'([^']*)'", m.group(2)), n=1, cutoff=0.6)
             if near:
                 message += f" (did you mean '{near[0]}'?)"
-        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        from ..textsafe import terminal
+
+        self.exit(EXIT_INPUT, terminal(f"{self.prog}: error: {message} (see {self.prog} --help)") + "\n")
 
     def parse_args(self, args=None, namespace=None):
         """As argparse's, but an argument that no parser takes is refused by the command's own parser,

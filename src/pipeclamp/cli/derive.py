@@ -8,6 +8,7 @@ templates' work only, and a tree already up to date is said so in one line.
 
 from __future__ import annotations
 
+from ..errors import printable
 from .common import design_arg
 
 NAME = "derive"
@@ -33,7 +34,8 @@ def run(args) -> int:
     from pipeclamp_derive.tree import up_to_date
 
     if up_to_date(args.out, design):
-        print(f"pipeclamp: {args.out} is up to date (design {design.source}, digest {design.digest}): nothing to derive")
+        print(printable(f"pipeclamp: {args.out} is up to date (design {design.source}, digest {design.digest}): "
+                            "nothing to derive"))
         return 0
     from pipeclamp_derive.build import generate
 
