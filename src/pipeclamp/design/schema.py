@@ -716,15 +716,9 @@ def write_toml(data: Mapping) -> str:
         if isinstance(v, float):
             return repr(v) if math.isfinite(v) else ("nan" if math.isnan(v) else ("inf" if v > 0 else "-inf"))
         if isinstance(v, str):
-            out = []
-            for c in v:
-                if c in '"\\':
-                    out.append("\\" + c)
-                elif c.isprintable() and c != "\x7f":
-                    out.append(c)
-                else:
-                    out.append(f"\\u{ord(c):04X}" if ord(c) < 0x10000 else f"\\U{ord(c):08X}")
-            return '"' + "".join(out) + '"'
+            from ..textsafe import toml_string
+
+            return toml_string(v)
         if isinstance(v, (list, tuple)):
             return "[" + ", ".join(value(x) for x in v) + "]"
         if isinstance(v, Mapping):
