@@ -34,6 +34,7 @@ import numpy as np
 from .csvio import read_columns, time_series
 from .errors import InputError
 from .functions import loop_functions
+from .integration import OPTIONS as INTEGRATOR_OPTIONS, guarded
 from .params import parameter_vector
 
 #: Relative and absolute tolerances of the integrator.
@@ -160,10 +161,11 @@ def _step_function(hand, force, contact=None):
         outs += [Q, ct["moment"], ct["energy"], *ct["normal"], *ct["gap"]]
     ode = ca.vertcat(*rates) * h
     dae = {"x": x, "t": tau, "p": ca.vertcat(t0, h, moment), "ode": ode}
-    opts = {"reltol": RTOL, "abstol": ATOL, "disable_internal_warnings": True}
+    opts = {"reltol": RTOL, "abstol": ATOL, **INTEGRATOR_OPTIONS}
     if contact is not None:  # a stiff, lightly damped contact: BDF of order <= 2 (A-stable), more steps per call
         opts.update({"max_multistep_order": 2, "max_num_steps": 200000, "reltol": CONTACT_RTOL, "abstol": CONTACT_ATOL})
-    integ = ca.integrator("forward", "cvodes", dae, 0.0, 1.0, opts)
+    integ = guarded(ca.integrator("forward", "cvodes", dae, 0.0, 1.0, opts),
+                    f"hand '{hand.name}': the forward run's integrator (CVODES)")
     acc = ca.Function("acc", [x, tau, t0, h, moment], outs)
     return integ, acc
 
