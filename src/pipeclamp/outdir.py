@@ -108,23 +108,15 @@ def _signals_held():
 
 
 @contextmanager
-def replacing(path: Path, mode: int | None = None, sync: bool = False):
-    """The one way pipeclamp writes a file: yields a binary file object of a temporary file in the folder
-    of ``path`` (a short name, :data:`TMP_PREFIX`), which replaces ``path`` when the block ends without
-    an error and is removed otherwise (an exception, Ctrl-C, SIGTERM under the command line).
-
-    Only a regular file (or nothing, or a link, which is replaced itself, never its target) is
-    replaced: anything else at ``path`` (a FIFO, a device, a socket, a folder) raises OSError
-    (``EEXIST``-like, with a message saying what it is) before and again right before the rename.
-    ``mode``: the new file's permissions; None keeps those of the file it replaces (else
-    :data:`FILE_MODE`). ``sync``: on the disk before it is renamed into place."""
+def _replacing(path: Path, mode: int | None = None, sync: bool = False, suffix: str = TMP_SUFFIX):
+    """:func:`replacing`, yielding (the temporary file object, its path)."""
     path = Path(path)
     kind = not_regular(path)
     if kind:
         raise OSError(0, f"is {kind}, not a regular file: pipeclamp writes only over regular files")
     mode = _kept_mode(path) if mode is None else mode
     with _signals_held():
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=TMP_PREFIX, suffix=TMP_SUFFIX)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=TMP_PREFIX, suffix=suffix)
         f = None
         try:
             os.fchmod(fd, mode)
@@ -135,7 +127,7 @@ def replacing(path: Path, mode: int | None = None, sync: bool = False):
             raise
     try:
         with f:
-            yield f
+            yield f, tmp
             if sync:
                 f.flush()
                 os.fsync(f.fileno())
@@ -143,10 +135,39 @@ def replacing(path: Path, mode: int | None = None, sync: bool = False):
             kind = not_regular(path)
             if kind:
                 raise OSError(0, f"is {kind}, not a regular file: pipeclamp writes only over regular files")
+            os.chmod(tmp, mode)  # also where another program wrote the file anew
             os.replace(tmp, path)  # replaces a link at path itself, never its target
     except BaseException:
         _unlink(tmp)
         raise
+
+
+@contextmanager
+def replacing(path: Path, mode: int | None = None, sync: bool = False):
+    """The one way pipeclamp writes a file: yields a binary file object of a temporary file in the folder
+    of ``path`` (a short name, :data:`TMP_PREFIX`), which replaces ``path`` when the block ends without
+    an error and is removed otherwise (an exception, Ctrl-C, SIGTERM under the command line).
+
+    Only a regular file (or nothing, or a link, which is replaced itself, never its target) is
+    replaced: anything else at ``path`` (a FIFO, a device, a socket, a folder) raises OSError
+    (with a message saying what it is) before and again right before the rename.
+    ``mode``: the new file's permissions; None keeps those of the file it replaces (else
+    :data:`FILE_MODE`). ``sync``: on the disk before it is renamed into place."""
+    with _replacing(path, mode, sync) as (f, _):
+        yield f
+
+
+@contextmanager
+def atomic_path(path, option: str):
+    """For a library or program that writes a file by its name (an animation's writer): the path of a
+    temporary file (with ``path``'s extension) to write, checked and replacing ``path`` as
+    :func:`write_file` does when the block ends without an error, removed otherwise."""
+    p = check_file(path, option)
+    try:
+        with _replacing(p, suffix=TMP_SUFFIX + p.suffix) as (_, tmp):
+            yield Path(tmp)
+    except OSError as exc:
+        raise _cannot(option, p, exc) from None
 
 
 def _atomic_write(path: Path, data: bytes, mode: int | None = None, sync: bool = False) -> None:

@@ -12,7 +12,6 @@ and moved there when complete.
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -125,13 +124,10 @@ def animate_poses(path, hands, t, strokes, pipe=None, centers=None, texts=None, 
 
     anim = animation.FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False)
     writer = animation.PillowWriter(fps=fps) if p.suffix.lower() == ".gif" else animation.FFMpegWriter(fps=fps)
-    tmp = p.with_name(f".{p.name}.{os.getpid()}.part{p.suffix}")
-    try:
+    from ..outdir import atomic_path
+
+    with atomic_path(p, option) as tmp:  # the one writer of files (outdir): mode kept, removed on an error
         anim.save(str(tmp), writer=writer, dpi=dpi)
-        os.replace(tmp, p)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return {"frames": len(times), "width_px": int(round(fig.get_figwidth() * dpi)),
             "height_px": int(round(fig.get_figheight() * dpi))}
 
