@@ -22,7 +22,7 @@ EXIT_HELP = (
 )
 
 #: The options that name files a command writes (``--out`` a file or a folder): no two may name one file.
-OUTPUT_DESTS = ("plot", "csv", "out")
+OUTPUT_DESTS = ("plot", "csv", "out", "animate")
 
 #: Numbers as option values, negative ones and those in scientific notation included (``-1e5``, ``-inf``).
 _NEGATIVE_NUMBER = re.compile(r"^-(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$|^-(?:inf|infinity|nan)$", re.I)
