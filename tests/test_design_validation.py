@@ -30,20 +30,25 @@ def test_reference_design_loads_with_three_hands(design):
 
 def test_reference_design_is_the_shared_file_plus_the_claws():
     """The shipped reference design is the shared file with the pipe's fields added (claws, pipe
-    centres, [contact]): every other value is the same."""
+    centres, [contact]) and the hydraulic circuit's (the oil's bulk modulus, each hand's pump flow,
+    valve and hoses: issue 22): every other value is the same."""
     shipped = pipeclamp.load_design()
     from conftest import ROOT
 
     path = ROOT.parent / "shared" / "reference" / "design.toml"
     if path.exists():
         shared = pipeclamp.load_design(path)
-        assert shipped.hydraulics == shared.hydraulics and shipped.friction == shared.friction
+        hyd = ("supply_pressure", "return_pressure", "relief_pressure", "oil_density")
+        assert [getattr(shipped.hydraulics, k) for k in hyd] == [getattr(shared.hydraulics, k) for k in hyd]
+        assert shipped.friction == shared.friction
         for name, h in shared.hands.items():
             t = shipped.hand(name).to_table()
-            assert "claw" in t and "pipe_center" in t
-            del t["claw"], t["pipe_center"]
-            assert t == h.to_table()
-            assert shipped.hand(name).digest == h.digest
+            assert "claw" in t and "pipe_center" in t and "lines" in t and "pump_flow" in t
+            for k in ("claw", "pipe_center", "lines", "pump_flow", "valve"):
+                del t[k]
+            ref = h.to_table()
+            del ref["valve"]
+            assert t == ref
 
 
 def test_load_design_from_path(tmp_path):
@@ -75,9 +80,9 @@ def test_not_toml():
         ("m1 = 8.0\n", "m1 = 8.0\nmass = 3\n", r"hands\.master: unknown field 'mass'"),
         ("l1 = 0.120", "l1 = 0.0", r"hands\.master\.l1: must be >= 1e-06 m and <= 1000 m, got 0 m"),
         ("l3 = 0.060", "l3 = -0.06", r"hands\.master\.l3: must be >= 1e-06 m and <= 1000 m, got -0.06 m"),
-        ("m1 = 8.0", "m1 = -8.0", r"hands\.master\.m1: must be > 0 kg and <= 1e\+06 kg, got -8 kg"),
-        ("J2 = 0.0055", "J2 = 0.0", r"hands\.master\.J2: must be > 0 kg\*m\^2 and <= 1e\+06 kg\*m\^2, got 0"),
-        ("m_rod = 5.0", "m_rod = 0", r"hands\.master\.m_rod: must be > 0 kg and <= 1e\+06 kg, got 0 kg"),
+        ("m1 = 8.0", "m1 = -8.0", r"hands\.master\.m1: must be >= 0\.001 kg and <= 1e\+06 kg, got -8 kg"),
+        ("J2 = 0.0055", "J2 = 0.0", r"hands\.master\.J2: must be >= 1e-09 kg\*m\^2 and <= 1e\+06 kg\*m\^2, got 0"),
+        ("m_rod = 5.0", "m_rod = 0", r"hands\.master\.m_rod: must be >= 0\.001 kg and <= 1e\+06 kg, got 0 kg"),
         ("J1 = 0.120", "J1 = 0.05", r"hands\.master\.J1: .*at least m1\*c1\^2 = 0.08"),
         ("l1 = 0.120", 'l1 = "long"', r"hands\.master\.l1: expected a finite number in m"),
         ("l1 = 0.120", "l1 = nan", r"hands\.master\.l1: expected a finite number in m"),
@@ -191,10 +196,14 @@ def test_start_angles_property(design):
 
 def test_pump_flow(design):
     h = design.hand("master")
-    assert h.pump_flow is None and h.flow == pytest.approx(0.013 * math.pi / 4 * 0.1**2)
-    text = replace_in_reference("m_rod = 5.0", "m_rod = 5.0\npump_flow = 2.0e-4")
+    # the reference's pump gives the flow Table 1's extend speed implies (to its 4 digits)
+    assert h.flow == h.pump_flow == pytest.approx(0.013 * math.pi / 4 * 0.1**2, rel=1e-3)
+    line = next(x for x in REFERENCE_TEXT.splitlines() if x.startswith("pump_flow = 1.021e-4"))
+    text = replace_in_reference(line, "pump_flow = 2.0e-4")
     assert parse_design(text).hand("master").flow == 2.0e-4
-    assert re.search(r"hands\.master\.pump_flow: must be > 0 m\^3/s and <= 10 m\^3/s, got 0 m\^3/s", _error(replace_in_reference("m_rod = 5.0", "m_rod = 5.0\npump_flow = 0.0")))
+    assert re.search(r"hands\.master\.pump_flow: must be > 0 m\^3/s and <= 10 m\^3/s, got 0 m\^3/s", _error(replace_in_reference(line, "pump_flow = 0.0")))
+    # without pump_flow, the flow Table 1 implies
+    assert parse_design(replace_in_reference(line, "")).hand("master").flow == pytest.approx(0.013 * math.pi / 4 * 0.1**2)
 
 
 def test_hand_round_trips_through_json(design):

@@ -111,11 +111,13 @@ RANGES = {
     "angle": (-2 * math.pi, 2 * math.pi, True),  # rad: loop angle parameters
     "start_angle": (-360.0, 360.0, True),  # deg
     "position": (-1e3, 1e3, True),  # m: stroke ends, points (pipe_center, a claw's point), pipe_distance
-    "mass": (0.0, 1e6, False),  # kg
-    "inertia": (0.0, 1e6, False),  # kg*m^2
+    # the lower ends of masses, inertias and diameters: physical plausibility (below them the drive's and the
+    # contact's time scales, and areas, leave what double precision carries)
+    "mass": (1e-3, 1e6, True),  # kg
+    "inertia": (1e-9, 1e6, True),  # kg*m^2
     "centre": (0.0, 1e3, False),  # m: c1
     "pin": (0.0, 1.0, False),  # m: pin radii
-    "diameter": (0.0, 10.0, False),  # m: bore, rod
+    "diameter": (1e-3, 10.0, True),  # m: bore, rod
     "speed": (0.0, 100.0, False),  # m/s: Table 1 speeds
     "time": (0.0, 1e5, False),  # s: Table 1 times
     "flow": (0.0, 10.0, False),  # m^3/s
