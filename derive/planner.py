@@ -103,19 +103,24 @@ COEFFICIENTS = ("m_eq", "c", "k_M")
 HAND_J1, HAND_M_ROD = "PIPECLAMP_HAND_J1", "PIPECLAMP_HAND_M_ROD"
 
 
-def coefficient_bounds(hand, kernel: ca.Function, coefficients: ca.Function, points: int = 4001) -> tuple[float, float]:
-    """(max |k_M|, max |c|/m_eq) over the hand's stroke, sampled, with BOUND_MARGIN.
+def coefficient_bounds(hand, kernel: ca.Function, coefficients: ca.Function,
+                       points: int = 4001) -> tuple[float, float, float, float]:
+    """(max |k_M|, max |c|/m_eq, min m_eq, max m_eq) over the hand's stroke, sampled, with
+    BOUND_MARGIN (the least mass reduced by it, the others raised).
 
     The planner uses them only to decide that a move needs no separate feasibility pass (a moment
-    the force limits hold everywhere, intervals short against the change of the velocity ratio);
-    every node is still checked exactly. ``coefficients``: :func:`coefficient_function`.
+    the force limits hold everywhere, intervals short against the change of the velocity ratio),
+    and the jerk-limited planner that the force limits cannot bind on a move (the constant-limit
+    profile then needs no model evaluation); every node of the minimum-time planner is still
+    checked exactly. ``coefficients``: :func:`coefficient_function`.
     """
     import numpy as np
 
     s = np.linspace(hand.stroke[0], hand.stroke[1], points)
     g0, g1, _ = (np.asarray(v).ravel() for v in kernel.map(points)(s.reshape(points, 1).repeat(WIDTH, 1).T))
     m, c, k = (np.asarray(v).ravel() for v in coefficients.map(g0.size)(g0[None], g1[None], hand.J1, hand.m_rod))
-    return (float(np.max(np.abs(k))) * (1 + BOUND_MARGIN), float(np.max(np.abs(c) / m)) * (1 + BOUND_MARGIN))
+    return (float(np.max(np.abs(k))) * (1 + BOUND_MARGIN), float(np.max(np.abs(c) / m)) * (1 + BOUND_MARGIN),
+            float(np.min(m)) * (1 - BOUND_MARGIN), float(np.max(m)) * (1 + BOUND_MARGIN))
 
 
 def hand_planner(hand, full: ca.Function, outputs, planner: dict, coefficients: ca.Function,
@@ -126,8 +131,9 @@ def hand_planner(hand, full: ca.Function, outputs, planner: dict, coefficients: 
     kernel = hand_ratio_kernel(full, f"{prefix}{hand.name}_ratio", outputs)
     j1, m_rod = c_double(hand.J1), c_double(hand.m_rod)
     coef = {k: e.replace(HAND_J1, j1).replace(HAND_M_ROD, m_rod) for k, e in planner["hand_c"].items()}
-    k_max, q_max = coefficient_bounds(hand, kernel, coefficients)
-    return {"kernel": _kernel_sizes(kernel), "coef": coef, "width": WIDTH, "k_max": f"{k_max:.6e}", "q_max": f"{q_max:.6e}"}, kernel
+    k_max, q_max, m_min, m_max = coefficient_bounds(hand, kernel, coefficients)
+    return {"kernel": _kernel_sizes(kernel), "coef": coef, "width": WIDTH, "k_max": f"{k_max:.6e}", "q_max": f"{q_max:.6e}",
+            "m_min": f"{m_min:.6e}", "m_max": f"{m_max:.6e}"}, kernel
 
 
 def loop_planner(name: str, fn: ca.Function, n_params: int, planner: dict,

@@ -28,7 +28,7 @@ CASADI_SUFFIXES = (
 #: macros (``PIPECLAMP_SWEEP_N_OUT``, ``PIPECLAMP_SWEEP_OUT_SWING``, ``PIPECLAMP_SWEEP_OK``, ...).
 RESERVED_PREFIXES = ("pipeclamp_kernels_", "pipeclamp_drive_", "pipeclamp_planner_", "pipeclamp_sweep_")
 #: The planner's static functions per hand and per loop type: ``pipeclamp_<name>_planner_<role>``.
-PLANNER_ROLES = ("backward", "brake", "model", "model1")
+PLANNER_ROLES = ("backward", "brake", "model", "model1", "model4")
 #: Prefixes of the identifiers of an FMU's own C (``pipeclamp fmu``: ``fmu.h``, ``fmu_core.c``, ``fmu_fmi2.c``,
 #: ``fmu_fmi3.c``, ``fmu_model.c``, ``fmu_kernels.c``), fixed names that no design name can give (every
 #: identifier named after a hand or loop type starts with ``pipeclamp_``), and of the FMI API it defines.
@@ -44,7 +44,7 @@ FIXED = (
     "PIPECLAMP_H", "PIPECLAMP_KERNELS_H", "PIPECLAMP_OK", "PIPECLAMP_E_NOT_FINITE", "PIPECLAMP_E_STROKE",
     "PIPECLAMP_E_NO_CLOSURE", "PIPECLAMP_E_PARAM", "PIPECLAMP_E_RANGE", "PIPECLAMP_EVAL_N", "PIPECLAMP_FULL_N",
     "pipeclamp_finite4", "pipeclamp_all_finite", "PIPECLAMP_E_SOLVER", "PIPECLAMP_E_INFEASIBLE", "PIPECLAMP_E_LIMITS",
-    "pipeclamp_limits", "pipeclamp_plan", "PIPECLAMP_SWEEP_H",
+    "pipeclamp_limits", "pipeclamp_plan", "PIPECLAMP_SWEEP_H", "pipeclamp_move_at",
 )
 #: The outputs of the eval functions, each with a macro ``PIPECLAMP_OUT_<NAME>``.
 OUTPUT_MACROS = ("PHI1", "PHI2", "DPHI1", "DPHI2", "DDPHI1", "DDPHI2", "FORCE", "FORCE_PAPER", "DPHI1_DS", "D2PHI1_DS2")
@@ -62,7 +62,7 @@ def hand_identifiers(hand: str) -> list[str]:
         f"PIPECLAMP_{up}_S_MIN", f"PIPECLAMP_{up}_S_MAX",
         *_kernel(f"pipeclamp_kernel_{hand}_eval"), *_kernel(f"pipeclamp_kernel_{hand}_full"),
         *(f"pipeclamp_{hand}_drive_{r}" for r in (*DRIVE_ROLES, "params")), f"PIPECLAMP_{up}_DRIVE_N_PARAMS",
-        f"pipeclamp_{hand}_min_time", *_kernel(f"pipeclamp_kernel_{hand}_ratio"),
+        f"pipeclamp_{hand}_min_time", f"pipeclamp_{hand}_min_time_jerk", *_kernel(f"pipeclamp_kernel_{hand}_ratio"),
         *(f"pipeclamp_{hand}_planner_{r}" for r in PLANNER_ROLES),
     ]
 
@@ -77,7 +77,7 @@ def loop_identifiers(loop: str) -> list[str]:
         *(f"pipeclamp_{loop}_drive_{r}" for r in (*DRIVE_ROLES, "check", "stage", "eval", "jac")),
         f"PIPECLAMP_{up}_DRIVE_N_PARAMS",
         *(x for r in ("rhs", "jacobian", "feedforward", "omega_h") for x in _kernel(f"pipeclamp_kernel_{loop}_drive_{r}")),
-        f"pipeclamp_{loop}_min_time_parametric", *_kernel(f"pipeclamp_kernel_{loop}_ratio_parametric"),
+        f"pipeclamp_{loop}_min_time_parametric", f"pipeclamp_{loop}_min_time_jerk_parametric", *_kernel(f"pipeclamp_kernel_{loop}_ratio_parametric"),
         *(f"pipeclamp_{loop}_planner_{r}" for r in PLANNER_ROLES),
         *(f"pipeclamp_{loop}_sweep{r}" for r in SWEEP_ROLES),
         *(x for r in ("point", "link", "force") for x in _kernel(f"pipeclamp_kernel_{loop}_sweep_{r}")),

@@ -9,6 +9,10 @@
   convex problem); multibody model: over the stroke too (:mod:`.multibody`);
 * ``time``, hydraulic model: over the stroke by IPOPT under the drive's steady-flow bounds
   (:mod:`.hydraulic`);
+* ``time`` with a jerk limit, equivalent model, constant moment: the compiled jerk-limited planner
+  (``method="reachability"``, the default where the C library is available; it also takes a moving
+  start, ``start_speed`` in m/s and ``start_accel`` in m/s^2), or IPOPT over time (``method="ipopt"``,
+  the cross-check);
 * everything else (jerk, mix, a jerk limit, the multibody model's energy): over time
   (:mod:`.timedomain`).
 """
@@ -70,8 +74,17 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
             if options.pop("duration", None) is not None:
                 raise InputError("duration: not with the time objective (the duration is what it minimizes)")
             return multibody_minimum_time(hand, **options)
+    start = {k: options.pop(k) for k in ("start_speed", "start_accel") if k in options}
+    if objective == "time" and model == "equivalent" and options.get("jerk_max") is not None and method != "ipopt":
+        move = _jerk_reachability(hand, method, start, options)
+        if move is not None:
+            return move
+    elif any(v not in (None, 0, 0.0) for v in start.values()):
+        raise InputError(f"{sorted(start)[0]}: a moving start only with the jerk-limited minimum time by the compiled "
+                         "planner (objective time, jerk_max, method reachability or auto)")
     if method == "reachability":
-        raise InputError("method: reachability is the minimum-time move of the equivalent model without a jerk limit")
+        raise InputError("method: reachability is the minimum-time move of the equivalent model (with or without a "
+                         "jerk limit)")
     from .timedomain import prepare, time_domain
 
     if objective == "energy" and model == "multibody" and options.get("jerk_max") is None:
@@ -89,6 +102,56 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
         return least_energy(hand, a["s_from"], a["s_to"], a["sigma"], a["limits"], a["moment"], a["N"],
                             a["duration"], a["end_arm_speed"], a["base"])
     return time_domain(hand, objective, **options)
+
+
+def _start_value(name, value) -> float:
+    import math
+    import numbers
+
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        unit = "m/s" if name == "start_speed" else "m/s^2"
+        raise InputError(f"{name}: must be a finite number in {unit}, got {value!r}")
+    return float(value)
+
+
+def _jerk_reachability(hand, method, start, options) -> OptimalMove | None:
+    """The jerk-limited minimum time by the compiled planner (:func:`.planner.reachability_jerk_move`),
+    or None where it does not apply (a moment table, no compiled library: IPOPT then, with a note
+    for the latter, unless ``method="reachability"`` insists)."""
+    from .planner import jerk_planner, reachability_jerk_move
+    from .timedomain import _check_jerk_max
+
+    opts = dict(options)
+    opts.pop("model", None)
+    opts.pop("friction", None)
+    if opts.pop("duration", None) is not None:
+        raise InputError("duration: not with the time objective (the duration is what it minimizes)")
+    if opts.pop("weights", None) is not None:
+        raise InputError("weights: only with the mix objective, not 'time'")
+    jerk_max = _check_jerk_max(opts.pop("jerk_max"))
+    s_from, s_to, limits_in = opts.pop("s_from", None), opts.pop("s_to", None), opts.pop("limits", None)
+    moment = check_moment(opts.pop("moment", 0.0))
+    intervals = check_intervals(opts.pop("intervals", 100))
+    end_arm_speed = opts.pop("end_arm_speed", None)
+    limits = resolve_limits(hand, limits_in, opts)
+    v0 = _start_value("start_speed", start.get("start_speed", 0.0))
+    a0 = _start_value("start_accel", start.get("start_accel", 0.0))
+    if isinstance(moment, tuple):
+        if method == "reachability":
+            raise InputError("method: reachability takes a constant moment, not a table (use ipopt)")
+        if v0 or a0:
+            raise InputError("start_speed: a moving start only with a constant moment (the compiled planner)")
+        return None
+    if intervals < 7:
+        raise InputError(f"intervals: the jerk-limited planner needs at least 7 (one per phase), got {intervals}")
+    s_from, s_to, sigma = move_geometry(hand, s_from, s_to)
+    plan, reason = jerk_planner(hand)
+    if plan is None:
+        if method == "reachability" or v0 or a0:
+            raise InputError(f"method: reachability: {reason}")
+        return None
+    return reachability_jerk_move(plan, hand, s_from, s_to, sigma, limits, moment, intervals, end_arm_speed,
+                                  jerk_max, v0, a0)
 
 
 #: What the hydraulic model takes besides the move's ends, moment, intervals and end arm speed.
