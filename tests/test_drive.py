@@ -3,6 +3,7 @@ of stiff oil, the end stops, relief and pump limits; the controller; the multibo
 
 import math
 import os
+import re
 import shutil
 
 import casadi as ca
@@ -18,7 +19,26 @@ from pipeclamp.drive.parameters import RELIEF_OVERRIDE
 from pipeclamp.forward import CASADI_OPS
 from pipeclamp.profiles import table1_smooth
 
-from conftest import REFERENCE_TEXT, replace_in_reference
+from conftest import REFERENCE_TEXT
+
+
+def valve_only_text(text: str = REFERENCE_TEXT) -> str:
+    """The reference design without its supply, valve and hose data: each hand on an ideal source at the
+    supply pressure, the valve and dead volumes at their defaults, no hoses (the valve's own physics)."""
+    text = re.sub(r"pump_flow = [^\n]*\n(\[hands\.\w+\.valve\][^\[]*)?(\[hands\.\w+\.lines\][^\[]*)?", "", text)
+    text = re.sub(r"bulk_modulus = [^\n]*\n\[hydraulics\.supply\][^\[]*", "", text)
+    tables = [line for line in text.splitlines() if line.startswith("[")]
+    assert not [t for t in tables if ".supply]" in t or ".lines]" in t or ".valve]" in t], tables
+    return text.replace("return_pressure = 0.0        # Pa", "return_pressure = 0.0\n[hydraulics.supply]\nideal = true")
+
+
+VALVE_ONLY = valve_only_text()
+
+
+def replace_in_reference(old: str, new: str, text: str = VALVE_ONLY) -> str:
+    """The valve-only design text (:func:`valve_only_text`) with one exact fragment replaced."""
+    assert text.count(old) == 1, old
+    return text.replace(old, new)
 
 CYL = {"master": "cylinder = { bore = 0.100, rod = 0.045 }", "positioning": "cylinder = { bore = 0.063, rod = 0.040 }",
        "adjusting": "cylinder = { bore = 0.050, rod = 0.032 }"}
@@ -33,8 +53,23 @@ def hand_with(name, cylinder="", valve="", hydraulics=""):
         new += f"\nvalve = {{ {valve} }}"
     text = replace_in_reference(old, new)
     if hydraulics:
-        text = text.replace("return_pressure = 0.0        # Pa", "return_pressure = 0.0\n" + hydraulics)
+        text = text.replace("return_pressure = 0.0\n", "return_pressure = 0.0\n" + hydraulics + "\n")
     return parse_design(text).hand(name)
+
+
+@pytest.fixture(scope="module")
+def valve_design():
+    return parse_design(VALVE_ONLY)
+
+
+def capacitances(h, s):
+    """(C_bore, C_annulus) at s, m^3/Pa, computed here: each chamber's oil and its whole hose."""
+    A_b, A_a = h.cylinder.bore_area, h.cylinder.annulus_area
+    beta = h.hydraulics.bulk_modulus
+    line = 0.0 if h.lines is None else h.lines.volume / h.lines.bulk_modulus(beta)
+    V_b = h.cylinder.dead_volume_bore + A_b * (s - h.stroke[0])
+    V_a = h.cylinder.dead_volume_annulus + A_a * (h.stroke[1] - s)
+    return V_b / beta + line, V_a / beta + line
 
 
 def orifice_speed(hand, u, load):
@@ -50,7 +85,28 @@ def orifice_speed(hand, u, load):
     return math.copysign(K * abs(u) * math.sqrt(y2), u)
 
 
-def test_reference_design_runs_with_the_documented_defaults(design):
+def test_reference_valves_are_sized_for_table1(design):
+    """Each reference hand's valve passes Table 1's speeds at a command below 0.8 (the inverse model, and
+    here the orifice law through both edges at the supply pressure with the hoses' drop), and its pump
+    gives the flow Table 1 implies: so the valve's full opening would go faster, and the pump limits."""
+    for h in design:
+        plant = Plant(h)
+        for v in (h.table1.extend_speed, -h.table1.retract_speed):
+            u = float(plant.feedforward(0.5 * sum(h.stroke), v, 0.0)["u"])
+            A_b, A_a = h.cylinder.bore_area, h.cylinder.annulus_area
+            L = h.lines
+            drop = lambda q: L.laminar_resistance(h.hydraulics.oil_viscosity) * q + L.turbulent_resistance(870.0) * q**2
+            load = math.copysign(h.cylinder.seal_coulomb + h.cylinder.seal_viscous * abs(v), v)
+            hoses = A_b * drop(A_b * abs(v)) + A_a * drop(A_a * abs(v))
+            y2 = ((16e6 * A_b - load - hoses) if v > 0 else (load + 16e6 * A_a - hoses)) / (A_b**3 + A_a**3)
+            # (the equivalent model's velocity term J1 g0 g1 sdot^2, left out here, is below 1e-3 of the load)
+            assert abs(u) == pytest.approx(abs(v) / (h.valve.flow_coefficient * math.sqrt(y2)), rel=1e-3)
+            assert 0.1 < abs(u) < 0.8, (h.name, v, u)
+        assert h.pump_flow == pytest.approx(h.table1.extend_speed * h.cylinder.bore_area, rel=1e-3)
+
+
+def test_reference_design_runs_with_the_documented_defaults(valve_design):
+    design = valve_design
     h = design.hand("master")
     assert h.valve.bandwidth == 50.0 and h.valve.damping == 0.7 and h.valve.center_leakage == 0.0
     assert h.valve.rated_flow == pytest.approx(0.1 * h.cylinder.bore_area)
@@ -100,7 +156,7 @@ def test_small_signal_rings_at_omega_h():
     plant = Plant(h)
     s0 = 0.5 * sum(h.stroke)
     A_b, A_a = h.cylinder.bore_area, h.cylinder.annulus_area
-    x0 = np.array([s0, 0.0, 0.0, 0.0, 16e6, 4e6, 4e6 * A_b / A_a])  # at rest, both chambers pressurized
+    x0 = np.array([s0, 0.0, 0.0, 0.0, 16e6, 4e6, 4e6 * A_b / A_a, 0.0, 4e6, 4e6 * A_b / A_a])  # at rest, pressurized
     grid = np.linspace(0.0, 0.02, 20001)[1:]
     X, _ = plant.unpack(plant.integrator(grid)(x0=plant.pack(x0), p=[0.01, 0.0])["xf"])
     a = plant.outputs(X, np.full(len(grid), 0.01), 0.0)["sddot"]
@@ -131,7 +187,8 @@ def test_lowest_natural_frequency_over_the_stroke(hand):
 
 @pytest.mark.parametrize("name, u, moment", [("adjusting", 0.6, 0.0), ("master", -0.8, -30.0), ("positioning", 1.0, 15.0)])
 def test_volume_and_energy_balances(design, name, u, moment):
-    """Oil into each chamber = A ds + V/beta dp; supply energy = mechanical work + throttling loss +
+    """Oil into each chamber = A ds + C dp (C: the chamber's oil and its half of the hose); supply energy =
+    mechanical work + throttling loss +
     compression energy (1e-6); the mechanism's energy: piston work - seal loss + stops + moments = kinetic
     energy (integrator accuracy, kinetic energy from the equivalent model's mass at the end)."""
     h = design.hand(name)
@@ -148,15 +205,19 @@ def test_volume_and_energy_balances(design, name, u, moment):
     assert sm["supply_energy_J"] == pytest.approx(sm["mechanical_work_J"] + sm["throttling_loss_J"]
                                                  + sm["compression_energy_J"], rel=1e-6)
     assert sm["throttling_loss_J"] > 0 and sm["seal_friction_loss_J"] > 0
-    # the compression energy against an independent quadrature of p V/beta dp along the run
+    # the compression energy against an independent quadrature of p C dp along the run: each chamber's
+    # oil with its half of the hose, and the hose's other half at the valve's port
     beta = h.hydraulics.bulk_modulus
+    half = h.lines.volume / h.lines.bulk_modulus(beta) / 2
     comp = 0.0
     for side, V0, A, sign, ref in (("p_bore", h.cylinder.dead_volume_bore, A_b, 1, h.stroke[0]),
                                     ("p_annulus", h.cylinder.dead_volume_annulus, A_a, -1, h.stroke[1])):
         p = r.state(side)
         V = V0 + sign * A * (r.state("s") - ref)
-        f = p * V / beta
+        f = p * (V / beta + half)
         comp += float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(p)))
+        q = r.state(side.replace("p_", "p_line_"))
+        comp += float(np.sum(0.5 * (q[1:] + q[:-1]) * half * np.diff(q)))
     assert sm["compression_energy_J"] == pytest.approx(comp, rel=2e-3)
     # the mechanism: work in = kinetic energy out
     st = h.state(np.clip(r.state("s")[-1], *h.stroke))
@@ -187,8 +248,8 @@ def test_stiff_oil_and_fast_valve_give_the_equivalent_models_force():
     assert errors[2] < 2e-3, errors
 
 
-def test_end_stops_hold_the_rod_without_a_crash(design):
-    h = design.hand("positioning")
+def test_end_stops_hold_the_rod_without_a_crash(valve_design):
+    h = valve_design.hand("positioning")
     r = simulate_valve(h, 1.0, duration=0.8)
     s = r.state("s")
     assert r.summary()["reached_end"]
@@ -218,11 +279,17 @@ def test_relief_and_check_valves_keep_the_pressures_within_tank_and_relief(desig
 def test_pump_flow_limits_the_speed():
     """With a pump flow below what the open valve would pass, the rod extends at pump_flow / A_bore."""
     text = replace_in_reference("table1 = { extend_speed = 0.08000", "pump_flow = 1.0e-4\ntable1 = { extend_speed = 0.08000")
+    text = text.replace("[hydraulics.supply]\nideal = true", "[hydraulics.supply]\ntime_constant = 0.02")
     h = parse_design(text).hand("positioning")
     r = simulate_valve(h, 1.0, duration=0.35, dt=5e-4)
     sd = r.state("sdot")[(r.t > 0.25) & (r.t < 0.35)]
     assert np.all(np.abs(sd / (1.0e-4 / h.cylinder.bore_area) - 1) < 2e-3)
     assert r.state("p_supply").min() < 0.99 * 16e6  # the compensator has given way
+    assert r.state("q_pump")[-1] == pytest.approx(1.0e-4, rel=1e-3)  # the pump at its largest flow
+    assert r.summary()["speed_limited_by"] == "pump_flow"
+    # an ideal source: the valve's opening limits it
+    assert simulate_valve(parse_design(VALVE_ONLY).hand("positioning"), 1.0, duration=0.2).speed_limited_by == \
+        "valve_opening"
 
 
 def test_valve_command_table_and_function_agree(design):
@@ -243,10 +310,10 @@ def test_valve_command_table_and_function_agree(design):
 
 @pytest.mark.skipif(shutil.which(os.environ.get("CC", "cc")) is None, reason="no C compiler")
 @pytest.mark.slow
-def test_tracking_controller(design):
+def test_tracking_controller(valve_design):
     """The position controller follows Table 1 (smooth) within a fraction of a millimetre, and the fixed-step
     implicit integrator (C and CasADi) agrees with CVODES on the closed loop."""
-    h = design.hand("positioning")
+    h = valve_design.hand("positioning")
     prof = track_profile(h, "table1-smooth")
     runs = {k: track(h, prof, integrator=k, settle=0.1) for k in ("c", "casadi", "cvodes")}
     sm = runs["c"].summary()
@@ -277,17 +344,18 @@ def test_tracking_an_optimized_move(design, tmp_path):
 
 def test_multibody_drive_without_coupler_and_friction_is_the_equivalent_drive():
     """The multibody DAE (IDAS) with a massless coupler and no joint friction gives the equivalent drive's run."""
-    text = replace_in_reference("m2 = 0.8\nJ2 = 0.0020", "m2 = 1e-9\nJ2 = 1e-12")
+    text = replace_in_reference("m2 = 0.8\nJ2 = 0.0020", "m2 = 1e-3\nJ2 = 1e-9")  # the lightest a design may give
     h = parse_design(text).hand("adjusting")
     a = simulate_valve(h, 0.7, duration=0.3)
     b = simulate_valve(h, 0.7, duration=0.3, model="multibody", friction=False)
     assert np.max(np.abs(a.state("s") - b.state("s"))) < 1e-7
-    assert np.allclose(a.aux["sddot"][1:], b.aux["sddot"][1:], atol=1e-4 * np.abs(a.aux["sddot"]).max())
+    # (the coupler of 1 g, against an equivalent mass of kilograms, leaves a few 1e-4 in the acceleration's spikes)
+    assert np.allclose(a.aux["sddot"][1:], b.aux["sddot"][1:], atol=1e-3 * np.abs(a.aux["sddot"]).max())
     c = simulate_valve(h, 0.7, duration=0.3, model="multibody")  # joint friction slows it down
     assert c.state("s")[-1] < b.state("s")[-1]
 
 
-def test_drive_run_json_is_valid(design):
+def test_drive_run_json_is_valid(design):  # noqa: F811
     import json
 
     d = simulate_valve(design.hand("master"), 0.3, duration=0.2).as_dict()
