@@ -115,17 +115,16 @@ def _replacing(path: Path, mode: int | None = None, sync: bool = False, suffix: 
     if kind:
         raise OSError(0, f"is {kind}, not a regular file: pipeclamp writes only over regular files")
     mode = _kept_mode(path) if mode is None else mode
-    with _signals_held():
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=TMP_PREFIX, suffix=suffix)
-        f = None
-        try:
-            os.fchmod(fd, mode)
-            f = os.fdopen(fd, "wb")
-        except BaseException:
-            os.close(fd) if f is None else f.close()
-            _unlink(tmp)
-            raise
+    tmp = None
     try:
+        with _signals_held():  # a signal's handler runs after tmp is known, inside this try
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=TMP_PREFIX, suffix=suffix)
+            try:
+                os.fchmod(fd, mode)
+                f = os.fdopen(fd, "wb")
+            except BaseException:
+                os.close(fd)
+                raise
         with f:
             yield f, tmp
             if sync:
@@ -138,7 +137,8 @@ def _replacing(path: Path, mode: int | None = None, sync: bool = False, suffix: 
             os.chmod(tmp, mode)  # also where another program wrote the file anew
             os.replace(tmp, path)  # replaces a link at path itself, never its target
     except BaseException:
-        _unlink(tmp)
+        if tmp is not None:
+            _unlink(tmp)
         raise
 
 
