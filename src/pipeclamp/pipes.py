@@ -33,6 +33,8 @@ from .errors import InputError
 GRAVITY = 9.80665
 #: Default stand length, m: a triple stand (three Range 2 joints of about 9.3 m).
 STAND_LENGTH = 28.0
+#: Stand lengths accepted, m: from a short pup joint to a quadruple stand of the longest joints.
+STAND_LENGTH_RANGE = (0.5, 60.0)
 #: Largest outside diameter accepted as a number, m.
 MAX_OD = 1.0
 #: A number within this of a catalogue diameter is that catalogue size, m.
@@ -129,3 +131,12 @@ def get(size) -> Pipe:
         if abs(p.od - od) <= MATCH_TOLERANCE:
             return p
     return Pipe(f"{od:g} m", od)
+
+
+def check_stand_length(length, name: str = "stand_length") -> float:
+    """A stand length in :data:`STAND_LENGTH_RANGE`, m (InputError naming ``name`` and the range otherwise)."""
+    lo, hi = STAND_LENGTH_RANGE
+    if isinstance(length, bool) or not isinstance(length, numbers.Real) or not math.isfinite(length) \
+            or not lo <= length <= hi:
+        raise InputError(f"{name}: must be a stand length from {lo:g} to {hi:g} m, got {length!r}")
+    return float(length)

@@ -6,6 +6,7 @@ import math
 
 from ..errors import InputError
 from .common import check_figure, design_arg, figure_arg, load_design, print_json
+from .common import option as spelt
 
 NAME = "clamp"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -26,7 +27,7 @@ def add_parser(sub) -> None:
                    help="with joint friction (the multibody model's law at the design's static coefficient, resisting "
                         "the closing): reports how much of the clamping force it takes")
     c.add_argument("--stand-length", type=float, default=28.0, metavar="M",
-                   help="length of the stand whose weight the grip holds, m (default 28: a triple stand)")
+                   help="length of the stand whose weight the grip holds, m, 0.5 to 60 (default 28: a triple stand)")
     c.add_argument("--safety-factor", type=float, default=2.0, metavar="X",
                    help="holding safety factor for the pressure it needs (default 2)")
     figure_arg(c, "the clamping force and contact stroke against pipe size for the hands")
@@ -43,6 +44,13 @@ def run(args) -> int:
     option = "--plot" if hasattr(args, "plot") else "--chart"  # --chart: the old spelling of --plot
     check_figure(args, option)
     figure = args.plot if option == "--plot" else args.chart
+    if figure is not None and args.pipe is None:
+        # the chart alone: the options of one clamp on one pipe do nothing there
+        for dest in ("force", "friction", "stand_length", "safety_factor", "json"):
+            if dest in args.given:
+                name = spelt(dest)
+                raise InputError(f"{name}: has no effect with {option} FILE alone (it sets one clamp on one pipe: give "
+                                 f"--pipe SIZE too, or leave {name} out)")
     design = load_design(args.design)
     if figure is not None:
         from ..contact.plots import clamp_chart

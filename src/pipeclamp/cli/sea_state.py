@@ -31,12 +31,13 @@ def add_parser(sub) -> None:
                    help="height of the pipe's centre of mass above the vessel's roll and pitch axes, m "
                         f"(default {V.DEFAULT_HEIGHT:g})")
     s.add_argument("--stand-length", type=float, default=_pipes.STAND_LENGTH, metavar="M",
-                   help=f"stand length, m (default {_pipes.STAND_LENGTH:g}: a triple stand)")
+                   help=f"stand length, m, {_pipes.STAND_LENGTH_RANGE[0]:g} to {_pipes.STAND_LENGTH_RANGE[1]:g} "
+                        f"(default {_pipes.STAND_LENGTH:g}: a triple stand)")
     s.add_argument("--pressure", type=float, metavar="PA", help="supply pressure, Pa (default: the design's)")
     s.add_argument("--margin", type=float, default=V.DEFAULT_MARGIN, metavar="X",
                    help=f"required slip margin for the pressure reported (default {V.DEFAULT_MARGIN:g})")
     s.add_argument("--duration", type=float, metavar="S",
-                   help="time span of a harmonic motion, s (default: one period of the longest)")
+                   help="time span of a harmonic motion, s (default: one period of the longest; not with --motion-csv)")
     s.add_argument("--friction", action="store_true", help="with joint friction in the clamp")
     g = s.add_mutually_exclusive_group()
     g.add_argument("--pipe", metavar="SIZE", help="one catalogue size, e.g. 5in (default: every catalogue size)")
@@ -55,6 +56,8 @@ def run(args) -> int:
     if args.motion_csv:
         if any(x is not None for x in harmonic):
             raise InputError("--motion-csv: not with --roll-*, --pitch-*, --heave-* (give one or the other)")
+        if args.duration is not None:
+            raise InputError("--duration: has no effect with --motion-csv (the file's times set the time span)")
         motion = V.VesselMotion.from_csv(args.motion_csv)
     else:
         motion = V.VesselMotion.harmonic(*harmonic)

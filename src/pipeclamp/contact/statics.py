@@ -242,9 +242,10 @@ class Clamp:
         """The grip against the pipe's weight (a stand of ``stand_length`` m held by this hand alone):
         ``pipe_weight`` (N), ``holding_margin`` (hold_axial / weight) and the supply pressure (Pa)
         that gives ``safety_factor`` (None without a catalogue weight)."""
-        for name, x, unit in (("stand_length", stand_length, "m"), ("safety_factor", safety_factor, "")):
-            if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x) or x <= 0:
-                raise InputError(f"{name}: must be a finite number > 0{' ' + unit if unit else ''}, got {x!r}")
+        stand_length = _pipes.check_stand_length(stand_length)
+        x = safety_factor
+        if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x) or x <= 0:
+            raise InputError(f"safety_factor: must be a finite number > 0, got {x!r}")
         w = self.contact.pipe.weight(stand_length)
         out = {"stand_length": float(stand_length), "pipe_weight": w, "holding_margin": None,
                "safety_factor": float(safety_factor), "pressure_for_safety_factor": None}

@@ -44,8 +44,9 @@ DEFAULT_ROLL_PERIOD = 10.0
 DEFAULT_HEIGHT = 30.0
 #: Default required slip margin.
 DEFAULT_MARGIN = 2.0
-#: Samples per shortest period of a harmonic motion.
+#: Samples per shortest period of a harmonic motion, and most samples of a motion.
 SAMPLES_PER_PERIOD = 720
+MAX_SAMPLES = 1_000_000
 
 
 def _finite(name, x, unit, low=None, inclusive=False) -> float:
@@ -124,6 +125,8 @@ class VesselMotion:
     def sample(self, duration: float | None = None, dt: float | None = None) -> dict:
         """t and each motion with its first and second time derivatives, on a time grid."""
         if self.series is not None:
+            if duration is not None or dt is not None:
+                raise InputError("duration, dt: a motion time series sets its own time span and steps (give neither)")
             t, roll, pitch, heave = self.series
 
             def d(x):
@@ -139,6 +142,9 @@ class VesselMotion:
             periods = [1.0]
         duration = max(periods) if duration is None else _finite("duration", duration, "s", low=0.0)
         dt = min(periods) / SAMPLES_PER_PERIOD if dt is None else _finite("dt", dt, "s", low=0.0)
+        if duration / dt > MAX_SAMPLES:
+            raise InputError(f"duration: {duration:g} s in steps of {dt:.3g} s is more than the {MAX_SAMPLES} samples a "
+                             f"motion may have; use a duration <= {MAX_SAMPLES * dt:.4g} s")
         t = np.linspace(0.0, duration, max(2, int(math.ceil(duration / dt)) + 1))
         out = {"t": t}
         for k, h in (("roll", self.roll), ("pitch", self.pitch), ("heave", self.heave)):
@@ -218,7 +224,7 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
 
     motion = motion or VesselMotion.harmonic()
     height = _finite("height", height, "m")
-    stand_length = _finite("stand_length", stand_length, "m", low=0.0)
+    stand_length = _pipes.check_stand_length(stand_length)
     tilt = _finite("static_tilt_deg", static_tilt_deg, "deg")
     if abs(tilt) >= 90:
         raise InputError(f"static_tilt_deg: must be within (-90, 90) deg, got {tilt:g} deg")
