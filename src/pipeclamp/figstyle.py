@@ -39,7 +39,7 @@ from .errors import InputError, printable, shown_path
 SINGLE = 3.5
 DOUBLE = 7.0
 #: Height of one panel of a grid, inches, by the number of columns of the grid.
-PANEL_HEIGHT = {1: 2.6, 2: 2.25, 3: 2.0}
+PANEL_HEIGHT = {1: 2.6, 2: 2.3, 3: 2.2}
 #: Text sizes, points: axis labels and tick labels, legends (never smaller), titles, figure titles.
 FONT = 8.0
 LEGEND_FONT = 7.5
@@ -86,9 +86,13 @@ RC = {
 }
 
 
+#: The colours traces cycle through: the palette without its yellow (too faint for a line on white).
+CYCLE = PALETTE[:7]
+
+
 def color(k: int) -> str:
-    """The ``k``-th colour of :data:`PALETTE` (cycled)."""
-    return PALETTE[k % len(PALETTE)]
+    """The ``k``-th colour of :data:`CYCLE` (cycled)."""
+    return CYCLE[k % len(CYCLE)]
 
 
 def trace_style(k: int, markers: bool = False, n: int | None = None, of: int = 1) -> dict:
@@ -113,7 +117,8 @@ def limit_style(upper: bool = True) -> dict:
 
 #: Factors from SI to the unit a person reads, by unit: N -> kN is x1e-3.
 UNITS = {"N": 1.0, "kN": 1e-3, "MN": 1e-6, "Pa": 1.0, "kPa": 1e-3, "MPa": 1e-6, "bar": 1e-5, "m": 1.0, "mm": 1e3,
-         "m/s": 1.0, "mm/s": 1e3, "m^3/s": 1.0, "L/min": 6e4, "rad": 1.0, "deg": 180.0 / math.pi, "s": 1.0,
+         "m/s": 1.0, "mm/s": 1e3, "m/s^2": 1.0, "m/s^3": 1.0, "rad/s": 1.0,
+         "rad/s^2": 1.0, "deg/s": 180.0 / math.pi, "1/s": 1.0, "Hz": 1.0, "%": 100.0, "m^3/s": 1.0, "L/min": 6e4, "rad": 1.0, "deg": 180.0 / math.pi, "s": 1.0,
          "ms": 1e3, "N*m": 1.0, "kN*m": 1e-3, "J": 1.0, "kJ": 1e-3, "W": 1.0, "kW": 1e-3, "-": 1.0}
 #: The SI unit each reading unit converts from.
 SI_OF = {"kN": "N", "MN": "N", "kPa": "Pa", "MPa": "Pa", "bar": "Pa", "mm": "m", "mm/s": "m/s", "L/min": "m^3/s",
@@ -141,6 +146,9 @@ def scale_to(unit: str) -> float:
 
 
 def _peak(values) -> float:
+    """The largest finite magnitude of ``values`` (a number, an array, or a list of arrays)."""
+    if isinstance(values, (list, tuple)):
+        return max((_peak(v) for v in values), default=0.0)
     a = np.abs(np.asarray(values, dtype=float).ravel())
     a = a[np.isfinite(a)]
     return float(a.max()) if a.size else 0.0
@@ -248,7 +256,7 @@ def new_figure(rows: int | None = None, cols: int | None = None, width: float = 
 def _style_axes(ax) -> None:
     from cycler import cycler
 
-    ax.set_prop_cycle(cycler(color=list(PALETTE)) + cycler(linestyle=list(LINESTYLES) * 2))
+    ax.set_prop_cycle(cycler(color=list(CYCLE)) + cycler(linestyle=[LINESTYLES[k % len(LINESTYLES)] for k in range(len(CYCLE))]))
     ax.grid(True, alpha=GRID_ALPHA, linewidth=0.6)
     ax.tick_params(labelsize=FONT)
 
@@ -264,6 +272,24 @@ def legend(ax, loc: str = "best", force: bool = False, outside: bool = False, **
         kw.setdefault("bbox_to_anchor", (1.02, 1.0))
         loc = "upper left"
     return ax.legend(handles, labels, loc=loc, **kw)
+
+
+def legend_below(ax, **kw):
+    """The axis' legend under it (below its x label), at :data:`LEGEND_FONT` pt, in as many columns
+    (one or two) as the axis' width takes, long entries broken into lines: never wider than the axis."""
+    handles, labels = ax.get_legend_handles_labels()
+    if not handles:
+        return None
+    fig = ax.get_figure()
+    avail = ax.get_position().width * fig.get_size_inches()[0] * 72.0
+    handle = 30.0  # the line sample and the gaps, pt
+    chars = max(10, int((avail - handle) / (0.55 * LEGEND_FONT)))
+    labels = [_wrap(t, (avail - handle) / 72.0, 0.55 / 0.52 * LEGEND_FONT) if len(t) > chars else t for t in labels]
+    longest = max(len(line) for t in labels for line in t.split("\n"))
+    ncol = 2 if len(labels) > 1 and 2 * (longest * 0.55 * LEGEND_FONT + handle) <= avail else 1
+    kw.setdefault("fontsize", LEGEND_FONT)
+    return ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), borderaxespad=4.0, ncol=ncol,
+                     handlelength=2.0, columnspacing=1.0, **kw)
 
 
 def figure_legend(fig, handles, labels, ncol: int | None = None, **kw):
@@ -284,52 +310,65 @@ def note(ax, text: str, where: str = "upper left") -> None:
             bbox=dict(boxstyle="round,pad=0.15", facecolor="white", edgecolor="none", alpha=0.8))
 
 
-def clip_spikes(ax, traces, unit: str = "", low: float = 1.0, high: float = 99.0, ratio: float = 1.5,
-                include=()) -> bool:
-    """y limits that serve the bulk of spiky ``traces`` ([(x, y), ...] as drawn): when the data reach
-    beyond the ``low``..``high`` percentile range by more than ``ratio`` times that range, the axis
-    shows the range (and any of the values ``include``, limit lines say), the spikes stay drawn but
-    run off the axis, each off-scale stretch is marked by a triangle at the edge and a note gives the
-    peaks. Returns whether anything was clipped (otherwise the limits are left alone)."""
-    xs = [np.asarray(x, dtype=float).ravel() for x, _ in traces]
-    ys = [np.asarray(y, dtype=float).ravel() for _, y in traces]
-    allv = np.concatenate([y[np.isfinite(y)] for y in ys]) if ys else np.array([])
+def robust_range(values, low: float = 1.0, high: float = 99.0, ratio: float = 1.5, include=()):
+    """(lo, hi, clipped_low, clipped_high): the range an axis shows of ``values`` (arrays, as drawn),
+    the bulk of spiky data: where the data reach beyond the ``low``..``high`` percentile range (widened
+    to take the values ``include``: limit lines, say) by more than ``ratio`` times that range on a
+    side, that side ends at the percentile (the spikes run off it), otherwise at the data's end."""
+    arrays = [np.asarray(v, dtype=float).ravel() for v in values]
+    allv = np.concatenate([a[np.isfinite(a)] for a in arrays]) if arrays else np.array([])
+    if not allv.size:
+        return math.nan, math.nan, False, False
+    lo, hi = float(allv.min()), float(allv.max())
     if allv.size < 20:
-        return False
-    q_lo, q_hi = np.percentile(allv, [low, high])
+        return lo, hi, False, False
+    q_lo, q_hi = (float(q) for q in np.percentile(allv, [low, high]))
     for v in include:
         q_lo, q_hi = min(q_lo, v), max(q_hi, v)
     span = q_hi - q_lo
-    lo, hi = float(allv.min()), float(allv.max())
-    if span <= 0 or (hi - q_hi <= ratio * span and q_lo - lo <= ratio * span):
-        return False
-    pad = 0.15 * span
-    view_lo = q_lo - pad if q_lo - lo > ratio * span else lo - 0.05 * (hi - lo if hi > lo else 1.0)
-    view_hi = q_hi + pad if hi - q_hi > ratio * span else hi + 0.05 * (hi - lo if hi > lo else 1.0)
-    ax.set_ylim(view_lo, view_hi)
+    if span <= 0:
+        return lo, hi, False, False
+    cut_lo, cut_hi = q_lo - lo > ratio * span, hi - q_hi > ratio * span
+    return (q_lo if cut_lo else lo), (q_hi if cut_hi else hi), cut_lo, cut_hi
+
+
+def mark_clipped(ax, traces, unit: str = "") -> str:
+    """Mark where ``traces`` ([(x, y), ...] as drawn) leave the axis' y limits: a triangle at the edge
+    where each stretch off the axis begins. Returns a note of the peaks (``"off scale: 55, -113 N"``),
+    empty when no trace leaves the axis, for the caller to show (:func:`note`, or under the title)."""
     from matplotlib.transforms import blended_transform_factory
 
+    view_lo, view_hi = ax.get_ylim()
     tr = blended_transform_factory(ax.transData, ax.transAxes)
-    peaks = []
-    for x, y in zip(xs, ys):
-        for side, mask, edge, mark in (("top", y > view_hi, 0.985, "^"), ("bottom", y < view_lo, 0.015, "v")):
+    tops, bottoms = [], []
+    for x, y in traces:
+        x, y = np.asarray(x, dtype=float).ravel(), np.asarray(y, dtype=float).ravel()
+        for mask, edge, mark, peaks in ((y > view_hi, 0.985, "^", tops), (y < view_lo, 0.015, "v", bottoms)):
             if not np.any(mask):
                 continue
-            # one triangle per stretch off the axis
-            starts = np.flatnonzero(mask & ~np.concatenate(([False], mask[:-1])))
+            starts = np.flatnonzero(mask & ~np.concatenate(([False], mask[:-1])))  # one mark per stretch
             ax.plot(x[starts], np.full(starts.size, edge), linestyle="none", marker=mark, markersize=4, color=LIMIT,
                     transform=tr, clip_on=False, label="_off scale")
-            peaks.append(float(np.max(y[mask])) if side == "top" else float(np.min(y[mask])))
-    if peaks:
-        tops = [p for p in peaks if p > view_hi]
-        bottoms = [p for p in peaks if p < view_lo]
-        parts = []
-        if tops:
-            parts.append(f"to {max(tops):.3g}")
-        if bottoms:
-            parts.append(f"to {min(bottoms):.3g}")
-        note(ax, f"spikes off scale ({' and '.join(parts)} {unit})".replace(" )", ")"), "lower right")
-    return bool(peaks)
+            peaks.append(float(np.max(y[mask])) if mark == "^" else float(np.min(y[mask])))
+    parts = ([f"{max(tops):.3g}"] if tops else []) + ([f"{min(bottoms):.3g}"] if bottoms else [])
+    unit = "" if unit in (DIMENSIONLESS, None) else unit
+    return f"off scale: {', '.join(parts)}" + (f" {unit}" if unit else "") if parts else ""
+
+
+def clip_spikes(ax, traces, unit: str = "", low: float = 1.0, high: float = 99.0, ratio: float = 1.5,
+                include=()) -> bool:
+    """y limits that serve the bulk of spiky ``traces`` ([(x, y), ...] as drawn, :func:`robust_range`):
+    the spikes stay drawn but run off the axis, marked at its edge with their peaks noted
+    (:func:`mark_clipped`). Returns whether anything was clipped (otherwise the limits are left alone)."""
+    lo, hi, cut_lo, cut_hi = robust_range([y for _, y in traces], low, high, ratio, include)
+    if not (cut_lo or cut_hi):
+        return False
+    span = hi - lo
+    ax.set_ylim(lo - (0.15 if cut_lo else 0.05) * span, hi + (0.15 if cut_hi else 0.05) * span)
+    text = mark_clipped(ax, traces, unit)
+    if text:
+        note(ax, text, "lower right")
+    return bool(text)
 
 
 def _flat_fix(get, set_, autoscale_on) -> None:
@@ -344,12 +383,25 @@ def _flat_fix(get, set_, autoscale_on) -> None:
         set_(-1.0, 1.0)
 
 
+def _wrap(text: str, inches: float, size: float) -> str:
+    """``text`` broken into lines that fit ``inches`` at ``size`` pt (a character about half its size wide)."""
+    import textwrap
+
+    width = max(12, int(inches * 72 / (0.52 * size)))
+    lines = [textwrap.fill(part, width, break_on_hyphens=False) if len(part) > width else part
+             for part in text.split("\n")]
+    return "\n".join(lines)
+
+
 def finish(fig):
     """Make ``fig`` obey the style, whatever drew on it, and return it: no offset and no scientific
-    notation on any axis, a flat trace on an axis around its value, tick, label, title and legend
-    texts at least their sizes. :func:`save` calls it; call it before showing a figure."""
+    notation on any axis, a flat trace on an axis around its value, the sizes of the style's texts
+    (ticks and labels :data:`FONT`, titles :data:`TITLE_FONT`, legends at least :data:`LEGEND_FONT`,
+    notes at least :data:`MIN_FONT`), titles and y labels wrapped to their axis. :func:`save` calls
+    it; call it before showing a figure."""
     from matplotlib.ticker import ScalarFormatter
 
+    fw, fh = fig.get_size_inches()
     for ax in fig.get_axes():
         if not ax.axison:
             continue
@@ -360,9 +412,13 @@ def finish(fig):
             if isinstance(fmt, ScalarFormatter):
                 fmt.set_useOffset(False)
                 fmt.set_scientific(False)
-            axis.label.set_fontsize(max(axis.label.get_fontsize(), FONT))
+            axis.label.set_fontsize(FONT)
         ax.tick_params(labelsize=FONT)
-        ax.title.set_fontsize(max(ax.title.get_fontsize(), TITLE_FONT))
+        pos = ax.get_position()
+        ax.title.set_fontsize(TITLE_FONT)
+        ax.title.set_text(_wrap(ax.title.get_text(), 0.85 * pos.width * fw, TITLE_FONT))
+        ax.yaxis.label.set_text(_wrap(ax.yaxis.label.get_text(), 0.9 * pos.height * fh, FONT))
+        ax.xaxis.label.set_text(_wrap(ax.xaxis.label.get_text(), pos.width * fw, FONT))
         leg = ax.get_legend()
         if leg is not None:
             for t in leg.get_texts():
@@ -373,7 +429,7 @@ def finish(fig):
         for t in leg.get_texts():
             t.set_fontsize(max(t.get_fontsize(), LEGEND_FONT))
     if fig._suptitle is not None:
-        fig._suptitle.set_fontsize(max(fig._suptitle.get_fontsize(), SUPTITLE_FONT))
+        fig._suptitle.set_fontsize(SUPTITLE_FONT)
     return fig
 
 

@@ -6,86 +6,52 @@ Figs. 7, 9, 11 and 14), the angular velocity and acceleration of arm and coupler
 (Figs. 8a, 10a, 12a, 16) and against the piston displacement (Figs. 8b, 10b, 12b), the driving
 force (Fig. 15); with a pipe in the claws the clamping force, for the multibody model the joint
 reactions (Fig. 17), and the jerk where a run has it. Several runs share the panels (the paper's
-cycle figures draw the three hands on one time axis), each in a colour of its own and named in
-every legend; what all runs share (hand, profile, model, load, design) is the figure's title.
+cycle figures draw the three hands on one time axis), each in a colour of its own, named once in a
+legend under the grid; the quantities of one panel (arm and coupler, the four joints) differ in line
+style (and marker). What all runs share (hand, profile, model, load, design) is the figure's title.
+Runs of several hands draw the panels against ``s`` once per hand, each over that hand's stroke.
 
 Limits (a move's force, speed, acceleration and jerk limits) are drawn as lines, and the points
 where a limit binds as markers; a limit far outside the data is named in the legend (above or
-below, off scale) rather than squashing the traces. Axes carry their units. :func:`save_figure`
-writes any figure at ``dpi`` dots per inch (:data:`DPI`; 300 for a report).
+below, off scale) rather than squashing the traces, and a few spikes (the acceleration steps of
+Table 1's ramp) run off an axis whose scale serves the rest (:func:`pipeclamp.figstyle.clip_spikes`).
+Axes carry their units (forces in kN from 1 kN up). The style is :mod:`pipeclamp.figstyle`'s;
+:func:`save_figure` writes any figure at ``dpi`` dots per inch (:data:`DPI`; 300 for a report) or as
+a vector .pdf or .svg.
 """
 
 from __future__ import annotations
 
-import io
-import math
+import dataclasses
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, printable, shown_path
+from . import figstyle as fs
+from .errors import InputError
+from .figstyle import DPI, DPI_RANGE, FORMATS, check_dpi, check_plot_path, label_text  # noqa: F401 (the API)
 
-#: Figure formats by file extension.
-FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
-#: Resolution of a written figure, dots per inch (``--dpi``); the range it may take.
-DPI = 100
-DPI_RANGE = (50, 600)
-#: Panels per row of a grid, and the size of one panel, inches.
-COLUMNS = 3
-PANEL_SIZE = (4.3, 3.2)
-#: Line styles and markers that tell apart the traces of one panel (markers every tenth of a run).
-STYLES = ("-", "--", "-.", ":")
-MARKERS = ("o", "s", "^", "x", "D", "v")
 #: At most about this many markers show where one limit binds.
-BINDING_MARKS = 24
-#: A panel's legend is inside its axis up to this many entries, under it beyond.
-LEGEND_INSIDE = 3
-
-
-def check_plot_path(path, option: str = "--plot") -> Path:
-    """A figure's file name, checked before any work: a supported extension (.png, .pdf, .svg) in a
-    writable folder. The figure is written to exactly this path."""
-    from .outdir import check_file
-
-    p = check_file(path, option)
-    if p.suffix.lower() not in FORMATS:
-        raise InputError(f"{option} {shown_path(p)}: the extension must be one of {', '.join(FORMATS)}")
-    return p
-
-
-def check_dpi(dpi, option: str = "--dpi") -> int:
-    """A figure's resolution, dots per inch: a whole number in :data:`DPI_RANGE`."""
-    lo, hi = DPI_RANGE
-    if isinstance(dpi, bool) or not isinstance(dpi, (int, float)) or not (isinstance(dpi, int) or float(dpi).is_integer()) \
-            or not lo <= dpi <= hi:
-        raise InputError(f"{option}: must be a whole number from {lo} to {hi} dots per inch, got {dpi!r}")
-    return int(dpi)
+BINDING_MARKS = 12
+#: A limit within this fraction of the data's range beyond the data is drawn; farther, it is named only.
+LIMIT_REACH = 0.3
 
 
 def new_figure(**kw):
-    """A matplotlib Figure of its own (no pyplot, no global backend: a notebook shows it inline)."""
+    """A matplotlib Figure of its own (no pyplot, no global backend), in the figure style; use
+    :func:`pipeclamp.figstyle.new_figure` for a grid of axes."""
     try:
         from matplotlib.figure import Figure
     except ImportError:
         raise InputError("figures need matplotlib: pip install matplotlib") from None
-    return Figure(**kw)
+    with fs.style():
+        return Figure(**{"layout": "constrained", **kw})
 
 
-def save_figure(fig, path, option: str = "--plot", dpi: int = DPI) -> Path:
-    """Write ``fig`` to exactly ``path`` (format from its extension) at ``dpi``, atomically."""
-    from .outdir import write_file
-
-    p = check_plot_path(path, option)
-    buf = io.BytesIO()
-    fig.savefig(buf, format=FORMATS[p.suffix.lower()], dpi=check_dpi(dpi))
-    return write_file(p, buf.getvalue(), option)
-
-
-def label_text(text) -> str:
-    """``text`` (a name from a design file, ...) as matplotlib shows it literally: printable, and no
-    ``$`` starting mathematics."""
-    return printable(text).replace("$", r"\$")
+def save_figure(fig, path, option: str = "--plot", dpi: int = DPI):
+    """Write ``fig`` to exactly ``path`` (format from its extension) at ``dpi``, atomically
+    (:func:`pipeclamp.figstyle.save`)."""
+    return fs.save(fig, path, dpi=dpi, option=option)
 
 
 # ---- what a run is -----------------------------------------------------------------------------
@@ -113,9 +79,10 @@ def run_facts(run) -> dict[str, str]:
     return {"hand": f"hand {run.hand}", "profile": source, "model": model, "load": _load(run), "design": f"design {design}"}
 
 
-def describe(runs) -> tuple[str, list[str]]:
-    """(title, labels): the facts all ``runs`` share as a title, and for each run those that differ."""
-    facts = [run_facts(r) for r in runs]
+def describe(runs, facts: dict | None = None) -> tuple[str, list[str]]:
+    """(title, labels): the facts all ``runs`` share as a title, and for each run those that differ;
+    ``facts`` replaces some of every run's (:func:`run_facts`: ``{"model": "hydraulic model"}``)."""
+    facts = [{**run_facts(r), **(facts or {})} for r in runs]
     # two designs of one name (designs from text, say): tell them apart by the hand's digest
     def digest(run):
         return getattr(getattr(run.hand, "_hand", None), "digest", None)
@@ -135,26 +102,36 @@ def describe(runs) -> tuple[str, list[str]]:
     return label_text(title), [label_text(x) for x in labels]
 
 
+
+
 # ---- the panels --------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class Trace:
-    """One quantity of a panel: column (SI), its label, and the factor to the axis' unit."""
+    """One quantity of a panel: its column (SI) and its name in a legend."""
 
     column: str
     label: str
-    scale: float = 1.0
 
 
 @dataclass(frozen=True)
 class Panel:
-    """One axis: a title, the y label with its unit, the traces, and the x column (``t`` or ``s``)."""
+    """One axis: a title, the quantity and the unit of its y axis, the traces, the x column (``t`` or
+    ``s``). ``unit`` is one of :data:`pipeclamp.figstyle.UNITS`; ``"N"`` means N or kN, whichever
+    reads better for the data (:func:`pipeclamp.figstyle.force_scale`), ``"Pa"`` kPa or MPa.
+    ``window`` (t0, t1), s: a zoom on that time span, its y axis scaled to the data there."""
 
     key: str
     title: str
-    ylabel: str
+    quantity: str
+    unit: str
     traces: tuple[Trace, ...]
     x: str = "t"
+    window: tuple[float, float] | None = None
+
+    @property
+    def ylabel(self) -> str:
+        return fs.label(self.quantity, self.unit)
 
 
 _ARM = (Trace("dphi1", "arm dphi1/dt"), Trace("dphi2", "coupler dphi2/dt"))
@@ -163,62 +140,58 @@ _REACTIONS = tuple(Trace(f"reaction_{j}", j.replace("_", "-")) for j in ("pivot"
 
 #: Every panel :func:`plot_runs` can draw, in order; a panel is drawn when a run has its columns.
 PANELS = (
-    Panel("s", "piston displacement (Figs. 7, 9, 11)", "piston displacement s (mm)", (Trace("s", "s", 1e3),)),
-    Panel("sdot", "piston velocity (Fig. 14)", "piston velocity ds/dt (mm/s)", (Trace("sdot", "ds/dt", 1e3),)),
-    Panel("sddot", "piston acceleration", "piston acceleration d2s/dt2 (m/s^2)", (Trace("sddot", "d2s/dt2"),)),
-    Panel("jerk", "piston jerk", "piston jerk d3s/dt3 (m/s^3)", (Trace("jerk", "d3s/dt3"),)),
-    Panel("omega", "angular velocity (Figs. 8a, 10a, 12a, 16)", "angular velocity (rad/s)", _ARM),
-    Panel("alpha", "angular acceleration (Figs. 8a, 10a, 12a)", "angular acceleration (rad/s^2)", _ARM_ACC),
-    Panel("omega_s", "angular velocity against s (Figs. 8b, 10b, 12b)", "angular velocity (rad/s)",
-          _ARM, x="s"),
-    Panel("alpha_s", "angular acceleration against s (Figs. 8b, 10b, 12b)",
-          "angular acceleration (rad/s^2)", _ARM_ACC, x="s"),
-    Panel("force", "driving force (Fig. 15)", "cylinder force F (N)", (Trace("force", "cylinder force"),)),
-    Panel("clamp", "clamping force on the pipe", "clamping force, both claws (N)",
-          (Trace("clamp_force", "clamping force"),)),
-    Panel("reactions", "joint reactions (Fig. 17)", "joint reaction per claw (N)", _REACTIONS),
+    Panel("s", "piston displacement (Figs. 7, 9, 11)", "displacement s", "mm", (Trace("s", "s"),)),
+    Panel("sdot", "piston velocity (Fig. 14)", "velocity ds/dt", "mm/s", (Trace("sdot", "ds/dt"),)),
+    Panel("sddot", "piston acceleration", "acceleration d2s/dt2", "m/s^2", (Trace("sddot", "d2s/dt2"),)),
+    Panel("jerk", "piston jerk", "jerk d3s/dt3", "m/s^3", (Trace("jerk", "d3s/dt3"),)),
+    Panel("omega", "angular velocity (Figs. 8a, 10a, 12a, 16)", "angular velocity", "rad/s", _ARM),
+    Panel("alpha", "angular acceleration (Figs. 8a, 10a, 12a)", "angular acceleration", "rad/s^2", _ARM_ACC),
+    Panel("omega_s", "angular velocity against s (Figs. 8b, 10b, 12b)", "angular velocity", "rad/s", _ARM, x="s"),
+    Panel("alpha_s", "angular acceleration against s (Figs. 8b, 10b, 12b)", "angular acceleration", "rad/s^2", _ARM_ACC,
+          x="s"),
+    Panel("force", "driving force (Fig. 15)", "cylinder force F", "N", (Trace("force", "cylinder force"),)),
+    Panel("clamp", "clamping force on the pipe", "clamping force (both claws)", "N", (Trace("clamp_force", "clamping force"),)),
+    Panel("reactions", "joint reactions (Fig. 17)", "reaction per claw", "N", _REACTIONS),
 )
-#: The x axes.
-XLABELS = {"t": "time t (s)", "s": "piston displacement s (mm)"}
+#: The x axes: label and factor from SI.
+XLABELS = {"t": fs.label("time t", "s"), "s": fs.label("displacement s", "mm")}
 XSCALE = {"t": 1.0, "s": 1e3}
-#: The unit of each column a limit may bound, for the legend.
+#: The SI unit of each column a limit may bound.
 LIMIT_UNITS = {"force": "N", "sdot": "m/s", "sddot": "m/s^2", "jerk": "m/s^3", "clamp_force": "N"}
 
 
-def _legend_columns(entries: int, longest: int) -> int:
-    """Columns of a legend under a panel: as many as its longest entry (characters) leaves room for."""
-    return max(1, min(3, 70 // max(longest, 1), entries))
+def _unit_of(panel: Panel, arrays) -> tuple[float, str]:
+    """(factor from SI, unit) of a panel's y axis for the data ``arrays`` (SI)."""
+    if panel.unit == "N":
+        return fs.force_scale(arrays)
+    if panel.unit == "Pa":
+        return fs.pressure_scale(arrays)
+    return fs.scale_to(panel.unit), panel.unit
 
 
-def _legend_rows(entries: int, longest: int) -> int:
-    """Rows of a panel's legend under its axis (0: the legend is inside)."""
-    return 0 if entries <= LEGEND_INSIDE else math.ceil(entries / _legend_columns(entries, longest))
+def _value_text(value: float, unit: str) -> str:
+    return f"{value:.4g} {unit}".replace("e+0", "e").replace("e-0", "e-")
 
 
-def _markevery(n: int, k: int, of: int):
-    """Markers every tenth of a trace of ``n`` points, trace ``k`` of ``of`` offset from the others'."""
-    step = max(1, n // 10)
-    return (min(n - 1, (k * step) // max(of, 1)), step)
-
-
-def _draw_limits(ax, panel: Panel, limits: dict, binding: dict, lo: float, hi: float) -> None:
-    """The limit lines of the panel's columns (in view, or noted at the edge) and where each binds."""
+def _draw_limits(ax, panel: Panel, scale: float, unit: str, limits: dict, binding: dict, lo: float, hi: float):
+    """The limit lines of the panel's columns (in view, or noted as off scale) and where each binds;
+    returns the y range the axis must show (the data's ``lo``..``hi`` and the limits drawn)."""
     span = hi - lo if hi > lo else max(abs(hi), 1.0)
-    view_lo, view_hi = lo - 0.08 * span, hi + 0.08 * span
+    view_lo, view_hi = lo, hi
     xs = XSCALE[panel.x]
+    marks = 0
     for tr in panel.traces:
-        unit = LIMIT_UNITS.get(tr.column, "")
         for value, name in limits.get(tr.column, []):
-            y = value * tr.scale
-            text = label_text(f"{name} = {value:.4g} {unit}")
-            dashes = "--" if value > 0 else ":"  # an upper limit, a lower one
-            if lo - span <= y <= hi + span:
-                ax.axhline(y, color="0.25", linestyle=dashes, linewidth=1.0, label=text)
-                view_lo, view_hi = min(view_lo, y - 0.05 * span), max(view_hi, y + 0.05 * span)
+            y = value * scale
+            text = label_text(f"{name} = {_value_text(y, unit)}")
+            style = fs.limit_style(upper=not name.endswith("_min"))
+            if lo - LIMIT_REACH * span <= y <= hi + LIMIT_REACH * span:
+                ax.axhline(y, label=text, **style)
+                view_lo, view_hi = min(view_lo, y), max(view_hi, y)
             else:  # far off: in the legend only, with the side it lies on (the traces keep their scale)
-                side = "above" if y > hi else "below"
-                ax.plot([], [], color="0.25", linestyle=dashes, linewidth=1.0, label=f"{text} ({side}, off scale)")
-        named: list[str] = []  # each limit once in the legend (accel_max binds both ways)
+                side = "\u2191" if y > hi else "\u2193"  # an arrow: above, below
+                ax.plot([], [], label=f"{text}, off scale {side}", **style)
+        named: list[str] = []  # each limit once in the legend
         for name, x, y in binding.get(tr.column, []):
             x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
             if not len(x):
@@ -226,20 +199,49 @@ def _draw_limits(ax, panel: Panel, limits: dict, binding: dict, lo: float, hi: f
             label = None if name in named else label_text(f"{name} binds")
             if name not in named:
                 named.append(name)
+                marks += 1
             every = max(1, len(x) // BINDING_MARKS)  # a few markers, not a band
-            ax.plot(x[::every] * xs, y[::every] * tr.scale, linestyle="none", marker=MARKERS[named.index(name) % len(MARKERS)],
-                    markersize=5, markerfacecolor="none", color="C3", label=label)
-    ax.set_ylim(view_lo, view_hi)
+            ax.plot(x[::every] * xs, y[::every] * scale, linestyle="none", marker=fs.MARKERS[(marks - 1) % len(fs.MARKERS)],
+                    markersize=5, markerfacecolor="none", markeredgewidth=1.0, color="#000000", label=label)
+    return view_lo, view_hi
+
+
+def _legend(ax, entries: int) -> None:
+    """A panel's legend: inside with one or two entries, else under the axis (below its x label)."""
+    if entries <= 2:
+        fs.legend(ax, loc="best")
+    else:
+        fs.legend_below(ax)
+
+
+def _groups(panels, groups: list[str]):
+    """The panels to draw: a panel against ``s`` once per group (hand) when the series' groups differ,
+    as (panel, the indices of the series it draws)."""
+    names = list(dict.fromkeys(groups))
+    out = []
+    for p in panels:
+        if p.x == "s" and len(names) > 1:
+            for g in names:
+                short = p.title.split(" (Figs.")[0]
+                out.append((dataclasses.replace(p, title=f"{short}, hand {label_text(g)}"),
+                            [i for i, x in enumerate(groups) if x == g]))
+        else:
+            out.append((p, list(range(len(groups)))))
+    return out
 
 
 def plot_runs(runs, path=None, limits: dict | None = None, binding: dict | None = None, dpi: int = DPI,
-              title: str | None = None):
+              title: str | None = None, facts: dict | None = None, extra=None, clip: bool = True):
     """The figure of ``runs`` (Simulation objects): written to ``path`` (.png, .pdf, .svg) at ``dpi``
     and the path returned, or, without a path, the matplotlib Figure (a notebook shows it).
 
     ``limits``: lines to draw, {column: [(value, name), ...]} in SI units, for the columns ``force``
     (N), ``sdot`` (m/s), ``sddot`` (m/s^2) and ``jerk`` (m/s^3); ``binding``: where each binds,
-    {column: [(name, t, value), ...]} (s and SI); ``title``: said before the runs' common facts.
+    {column: [(name, t, value), ...]} (s and SI); ``title``: said before the runs' common facts;
+    ``facts``: some facts of every run replaced (:func:`describe`); ``extra``: (panels, columns) drawn
+    after the runs' panels from columns of their own (the first run's colour); ``clip``: a few spikes
+    (a profile's ramps) may run off an axis whose scale serves the rest
+    (:func:`pipeclamp.figstyle.robust_range`); never for a forward run (its spikes are impacts).
     """
     if path is not None:
         check_plot_path(path)
@@ -247,63 +249,85 @@ def plot_runs(runs, path=None, limits: dict | None = None, binding: dict | None 
     runs = list(runs)
     if not runs:
         raise InputError("plot: give at least one run")
-    common, labels = describe(runs)
+    common, labels = describe(runs, facts)
     heading = common if title is None else f"{label_text(title)}: {common}" if common else label_text(title)
-    fig = grid_figure(PANELS, [r.columns() for r in runs], labels, heading, limits, binding)
+    fig = grid_figure(PANELS, [r.columns() for r in runs], labels, heading, limits, binding,
+                      groups=[str(r.hand) for r in runs], extra=extra,
+                      clip=clip and all(r.source != "force" for r in runs))  # a forward run's impacts are the physics
     return fig if path is None else save_figure(fig, path, dpi=dpi)
 
 
 def grid_figure(panels, series: list[dict], labels: list[str], heading: str, limits: dict | None = None,
-                binding: dict | None = None):
-    """A grid of :data:`COLUMNS` panels a row: each of ``panels`` that some column set of ``series``
-    (one dict of SI arrays per run, labelled by ``labels``) can draw; ``heading`` is the title."""
+                binding: dict | None = None, groups: list[str] | None = None, extra=None, clip: bool = True):
+    """A grid of each of ``panels`` that some column set of ``series`` (one dict of SI arrays per run,
+    labelled by ``labels``) can draw, without an empty cell; ``heading`` is the title. ``groups``
+    (the hand of each series): panels against ``s`` once per group where they differ. ``extra``:
+    (panels, columns) drawn after, from one dict of SI arrays. Limits and ``clip`` as :func:`plot_runs`
+    takes them."""
     limits, binding = limits or {}, binding or {}
     have = set().union(*(set(c) for c in series))
-    panels = [p for p in panels if any(t.column in have for t in p.traces)]
-    ncol = min(COLUMNS, len(panels))
-    nrow = math.ceil(len(panels) / ncol)
-    longest = max((len(x) for x in labels), default=0) + 24
-    below = max((_legend_rows(sum(t.column in c for c in series for t in p.traces), longest) for p in panels), default=0)
-    height = PANEL_SIZE[1] + (0.2 * below + 0.4 if below else 0.0)
-    fig = new_figure(figsize=(PANEL_SIZE[0] * ncol, height * nrow + 0.5), layout="constrained")
-    axes = fig.subplots(nrow, ncol, squeeze=False).ravel()
-    for ax, panel in zip(axes, panels):
-        lo, hi = math.inf, -math.inf
-        drawn = [(i, tr) for i in range(len(series)) for tr in panel.traces if tr.column in series[i]]
-        per_run = len(panel.traces)
-        for i, tr in drawn:
-            c = series[i]
-            x = c[panel.x] * XSCALE[panel.x]
-            y = c[tr.column] * tr.scale
-            k = panel.traces.index(tr)
-            name = tr.label if per_run > 1 or not labels[i] else ""
-            label = ", ".join(part for part in (labels[i], name) if part) or tr.label
+    todo = _groups([p for p in panels if any(t.column in have for t in p.traces)], groups or [""] * len(series))
+    if extra is not None:
+        more, cols = extra
+        todo += [(p, [len(series)]) for p in more if any(t.column in cols for t in p.traces)]
+        series = [*series, cols]
+        labels = [*labels, labels[0] if labels else ""]
+    several = len(series) - (extra is not None) > 1
+    fig, axes = fs.new_figure(panels=len(todo), legend_space=0.3 if several else 0.0)
+    for ax, (panel, which) in zip(axes, todo):
+        _draw_panel(ax, panel, [(i, series[i]) for i in which], several, len(series), limits, binding, clip)
+    if several:  # the runs, once for the figure
+        from matplotlib.lines import Line2D
+
+        n = len(series) - (extra is not None)
+        handles = [Line2D([], [], color=fs.color(i), linewidth=fs.LINE_WIDTH) for i in range(n)]
+        fs.figure_legend(fig, handles, labels[:n])
+    fs.suptitle(fig, heading)
+    return fs.finish(fig)
+
+
+def _draw_panel(ax, panel: Panel, series, several: bool, total: int, limits: dict, binding: dict,
+                clip: bool = True) -> None:
+    drawn = [(i, c, tr) for i, c in series for tr in panel.traces if tr.column in c]
+    per_run = len(panel.traces)
+    scale, unit = _unit_of(panel, [c[tr.column] for _, c, tr in drawn])
+    xs = XSCALE[panel.x]
+    pieces, ys = [], []
+    for i, c, tr in drawn:
+        x, y = c[panel.x] * xs, c[tr.column] * scale
+        if panel.window is not None:
+            keep = (c["t"] >= panel.window[0]) & (c["t"] <= panel.window[1])
+            x, y = x[keep], y[keep]
+        pieces.append((i, tr, x, y))
+        ys.append(y)
+    lo, hi, cut_lo, cut_hi = fs.robust_range(ys, ratio=1.5 if clip else np.inf)
+    spiky = cut_lo or cut_hi
+    for i, tr, x, y in pieces:
+        k = panel.traces.index(tr)
+        style = fs.trace_style(k, markers=per_run > 2 and not spiky, n=len(x), of=per_run)
+        if several:  # a colour per run, a line style per quantity
+            style["color"] = fs.color(i)
             # runs drawn first are wider: a later run on top of an earlier one leaves it visible as a rim
-            wide = 1.0 * (len(series) - 1 - i) / max(1, len(series) - 1)
-            style = dict(color=f"C{i % 10}", linestyle=STYLES[k % len(STYLES)], linewidth=1.3 + wide)
-            if len(series) == 1 and per_run <= 2:  # one run: a colour per quantity
-                style["color"] = f"C{k}"
-            if per_run > 2:  # traces that may coincide (the joint reactions): markers, staggered
-                style.update(marker=MARKERS[k % len(MARKERS)], markevery=_markevery(len(x), k, per_run),
-                             markersize=4, markerfacecolor="none")
-            ax.plot(x, y, label=label, **style)
-            finite = y[np.isfinite(y)]
-            if finite.size:
-                lo, hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
-        if panel.x == "t" and any(limits.get(tr.column) or binding.get(tr.column) for tr in panel.traces) \
-                and math.isfinite(lo):
-            _draw_limits(ax, panel, limits, binding, lo, hi)
-        ax.set_title(panel.title, fontsize=9)
-        ax.set_xlabel(XLABELS[panel.x])
-        ax.set_ylabel(panel.ylabel)
-        ax.grid(True, alpha=0.3)
-        names = ax.get_legend_handles_labels()[1]
-        if len(names) <= LEGEND_INSIDE:
-            ax.legend(loc="best", fontsize=7)
-        else:  # many traces: the legend under the axis, not over the data
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=6.5, frameon=False,
-                      ncol=_legend_columns(len(names), max(len(x) for x in names)))
-    for ax in axes[len(panels):]:
-        fig.delaxes(ax)
-    fig.suptitle(heading, fontsize=10)
-    return fig
+            style["linewidth"] = fs.LINE_WIDTH + 0.9 * (total - 1 - i) / max(1, total - 1)
+        ax.plot(x, y, label=label_text(tr.label) if not several and per_run > 1 else "_" + tr.label, **style)
+    if several and per_run > 1:  # what each line style is, in the panel
+        from matplotlib.lines import Line2D
+
+        for k, tr in enumerate(panel.traces):
+            if any(t is tr for _, _, t in drawn):
+                st = fs.trace_style(k, markers=per_run > 2 and not spiky)
+                st.pop("markevery", None)
+                ax.add_line(Line2D([], [], **{**st, "color": fs.LIMIT}, label=label_text(tr.label)))
+    view = (lo, hi)
+    if any(t.column in limits or t.column in binding for t in panel.traces) and np.isfinite(lo) and panel.window is None:
+        view = _draw_limits(ax, panel, scale, unit, limits, binding, lo, hi)
+    if np.isfinite(view[0]) and (spiky or view != (lo, hi)):
+        span = view[1] - view[0] or max(abs(view[1]), 1.0)
+        ax.set_ylim(view[0] - (0.15 if cut_lo else 0.06) * span, view[1] + (0.15 if cut_hi else 0.06) * span)
+    clipped = fs.mark_clipped(ax, [(x, y) for _, _, x, y in pieces], unit) if spiky else ""
+    if panel.window is not None:
+        ax.set_xlim(*(w * xs for w in panel.window) if panel.x == "s" else panel.window)
+    ax.set_title(f"{panel.title}\n({clipped})" if clipped else panel.title)
+    ax.set_xlabel(XLABELS[panel.x])
+    ax.set_ylabel(fs.label(panel.quantity, unit))
+    _legend(ax, len(ax.get_legend_handles_labels()[1]))

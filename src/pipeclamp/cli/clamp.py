@@ -1,4 +1,5 @@
-"""``pipeclamp clamp``: contact stroke and static clamping force of a hand on a pipe; ``--chart``."""
+"""``pipeclamp clamp``: contact stroke and static clamping force of a hand on a pipe; ``--plot`` (``--chart``):
+the figure of one pipe (with HAND and --pipe) or the chart against pipe size."""
 
 from __future__ import annotations
 
@@ -30,7 +31,9 @@ def add_parser(sub) -> None:
                    help="length of the stand whose weight the grip holds, m, 0.5 to 60 (default 28: a triple stand)")
     c.add_argument("--safety-factor", type=float, default=2.0, metavar="X",
                    help="holding safety factor for the pressure it needs (default 2)")
-    figure_arg(c, "the clamping force and contact stroke against pipe size for the hands")
+    figure_arg(c, "a figure: with HAND and --pipe, that pipe's clamping force against the supply pressure and the "
+                  "mechanical advantage over the stroke; otherwise the clamping force and contact stroke against pipe "
+                  "size for the hands")
     c.add_argument("--chart", dest="plot", metavar="FILE", help="the same as --plot (the old spelling)")
     c.add_argument("--json", action="store_true",
                    help="print one JSON object (SI units, each number's key ending in its unit: clamp_force_N, "
@@ -52,7 +55,13 @@ def run(args) -> int:
                 raise InputError(f"{name}: has no effect with {option} FILE alone (it sets one clamp on one pipe: give "
                                  f"--pipe SIZE too, or leave {name} out)")
     design = load_design(args.design)
-    if figure is not None:
+    if figure is not None and args.hand and args.pipe is not None:  # one pipe: the single-pipe figure
+        from ..contact.plots import clamp_pipe_plot
+
+        clamp_pipe_plot(design.hand(args.hand), args.pipe, figure, pressure=args.pressure, stand_length=args.stand_length,
+                        safety_factor=args.safety_factor, friction=args.friction, dpi=args.dpi, option=option)
+        wrote(figure, args)
+    elif figure is not None:
         from ..contact.plots import clamp_chart
 
         hands = [design.hand(args.hand)] if args.hand else [h for h in design if h.claw is not None]

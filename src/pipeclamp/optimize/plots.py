@@ -16,24 +16,27 @@ import dataclasses
 import numpy as np
 
 from ..errors import InputError
-from ..plots import DPI, plot_runs
+from ..plots import DPI, Panel, Trace, plot_runs
 from .checks import ACTIVE_TOLERANCE
 
 #: The jerk limit's column.
 JERK = "jerk"
 #: Which simulated column each limit bounds.
 LIMIT_COLUMNS = {"force_max": "force", "force_min": "force", "speed_max": "sdot", "speed_min": "sdot",
-                 "accel_max": "sddot", "jerk_max": JERK}
+                 "accel_max": "sddot", "accel_min": "sddot", "jerk_max": JERK, "jerk_min": JERK}
 
 
 def _limits(move) -> list[tuple[str, str, float]]:
-    """(name, column, value) of every limit of ``move``, the two-sided ones both ways."""
+    """(name, column, value) of every limit of ``move`` that can bind, the two-sided ones both ways
+    (the lower side named ``accel_min``, ``jerk_min``). The hydraulic model's force is bounded by the
+    valve and the pressures (:func:`drive_panels`), not by force limits: none are drawn for it."""
     lim = move.limits
-    out = [(name, LIMIT_COLUMNS[name], getattr(lim, name)) for name in ("force_max", "force_min", "speed_max", "speed_min")]
+    names = ("speed_max", "speed_min") if move.model == "hydraulic" else ("force_max", "force_min", "speed_max", "speed_min")
+    out = [(name, LIMIT_COLUMNS[name], getattr(lim, name)) for name in names if getattr(lim, name) is not None]
     if lim.accel_max is not None:
-        out += [("accel_max", "sddot", lim.accel_max), ("accel_max", "sddot", -lim.accel_max)]
+        out += [("accel_max", "sddot", lim.accel_max), ("accel_min", "sddot", -lim.accel_max)]
     if move.jerk_max is not None:
-        out += [("jerk_max", JERK, move.jerk_max), ("jerk_max", JERK, -move.jerk_max)]
+        out += [("jerk_max", JERK, move.jerk_max), ("jerk_min", JERK, -move.jerk_max)]
     return out
 
 
@@ -58,6 +61,57 @@ def binding_points(move, columns: dict) -> dict:
         hit = y >= edge if value > 0 else y <= edge
         out.setdefault(col, []).append((name, t[hit], y[hit]))
     return out
+
+
+#: The panels of the drive's own bounds (the hydraulic model), at the move's nodes.
+DRIVE_PANELS = (
+    Panel("valve", "valve opening (steady flow)", "valve opening u", "-", (Trace("u", "valve opening u"),)),
+    Panel("spool_rate", "valve opening rate (the spool's speed)", "opening rate du/dt", "1/s",
+          (Trace("spool_rate", "du/dt"),)),
+    Panel("pressure", "chamber pressures (steady flow)", "chamber pressure", "MPa",
+          (Trace("p_bore", "bore"), Trace("p_annulus", "annulus"))),
+)
+
+
+def drive_panels(move):
+    """The hydraulic move's own bounds as panels: (panels, columns, limits, binding) for
+    :func:`~pipeclamp.plots.plot_runs`' ``extra``: the valve opening with its full opening, the
+    opening's rate (between the middles of neighbouring intervals, as the problem bounds it) with the
+    spool's rate limit, the chamber pressures with ``pressure_max`` and the supply pressure."""
+    from ..drive.plant import Plant
+    from .hydraulic import Envelope, opening
+
+    d = move.drive
+    t = np.asarray(move.t, dtype=float)
+    u = np.asarray(d["u"], dtype=float)
+    p_bore, p_annulus = np.asarray(d["p_bore"], dtype=float), np.asarray(d["p_annulus"], dtype=float)
+    sg = 1.0 if move.s[-1] >= move.s[0] else -1.0
+    plant = Plant(move._hand_obj)
+    env = Envelope(plant, sg, float(d["pressure_max"]))
+    # the opening in the middle of each interval (its mean there) and its steps, as hydraulic._checked takes them
+    h = np.diff(t)
+    s_mid = 0.5 * (move.s[1:] + move.s[:-1])
+    b_mid = np.sqrt(0.5 * (move.sdot[1:] ** 2 + move.sdot[:-1] ** 2))
+    g_mid = sg * np.asarray(plant.feedforward(s_mid, sg * b_mid, move.sddot[:-1], move._moment)["force"], dtype=float)
+    u_mid = opening(g_mid, b_mid, *env.valve)
+    steps = np.concatenate([[u_mid[0]], np.diff(u_mid), [-u_mid[-1] if move.sdot[-1] == 0 else 0.0]])
+    between = np.concatenate([[h[0] / 2], (h[1:] + h[:-1]) / 2, [h[-1] / 2]])
+    rate = sg * steps / between
+    tol = ACTIVE_TOLERANCE
+    cols = {"t": t, "u": u, "spool_rate": rate, "p_bore": p_bore, "p_annulus": p_annulus}
+    full = sg * 1.0
+    limits = {"u": [(full, "valve_max" if sg > 0 else "valve_min")],
+              "spool_rate": [(env.spool_rate, "spool_rate_max"), (-env.spool_rate, "spool_rate_min")],
+              "p_bore": [(env.p_max, "pressure_max"), (env.p_s, "supply")]}
+    open_ = np.abs(u) >= 1 - tol
+    fast = np.abs(rate) >= env.spool_rate * (1 - tol)
+    high = np.maximum(p_bore, p_annulus)
+    top = high >= env.p_max * (1 - tol)
+    binding = {"u": [("valve_max" if sg > 0 else "valve_min", t[open_], u[open_])],
+               "spool_rate": [("spool_rate_max", t[fast & (rate > 0)], rate[fast & (rate > 0)]),
+                              ("spool_rate_min", t[fast & (rate < 0)], rate[fast & (rate < 0)])],
+               "p_bore": [("pressure_max", t[top], high[top])]}
+    return DRIVE_PANELS, cols, limits, binding
 
 
 def _jerk_column(move, t: np.ndarray) -> np.ndarray:
@@ -93,8 +147,14 @@ def plot_move(move, path=None, dpi: int = DPI, refine: int = 10):
     """The figure of an optimal ``move``: every limit as a line, marked where it binds; written to
     ``path`` (.png, .pdf, .svg) and the path returned, or, without a path, the Figure."""
     run = move_run(move, refine)
-    return plot_runs([run], path, limits=limit_lines(move), binding=binding_points(move, run.columns()), dpi=dpi,
-                     title=_title(move))
+    limits, binding = limit_lines(move), binding_points(move, run.columns())
+    extra, facts = None, None
+    if move.model == "hydraulic" and move.drive is not None:
+        panels, cols, more, marks = drive_panels(move)
+        limits, binding, extra = {**limits, **more}, {**binding, **marks}, (panels, cols)
+        facts = {"model": "hydraulic model (valve and chambers in steady flow)"}
+    return plot_runs([run], path, limits=limits, binding=binding, dpi=dpi, title=_title(move), facts=facts,
+                     extra=extra, clip=False)
 
 
 def plot_sequence(seq, path=None, dpi: int = DPI, refine: int = 10):
@@ -104,4 +164,4 @@ def plot_sequence(seq, path=None, dpi: int = DPI, refine: int = 10):
     for move, start in zip(seq.moves, seq.starts):
         run = move_run(move, refine)
         runs.append(dataclasses.replace(run, t=run.t + start))
-    return plot_runs(runs, path, dpi=dpi, title=f"clamping sequence, cycle time {seq.cycle_time:.4g} s")
+    return plot_runs(runs, path, dpi=dpi, clip=False, title=f"clamping sequence, cycle time {seq.cycle_time:.4g} s")
