@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import pipes as _pipes
 from ..errors import InputError
-from .common import EXIT_INFEASIBLE, EXIT_OK, design_arg, hand_arg, load_design, print_json
+from .common import EXIT_INFEASIBLE, EXIT_OK, check_figure, design_arg, figure_arg, hand_arg, load_design, print_json
 
 NAME = "sea-state"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -44,12 +44,15 @@ def add_parser(sub) -> None:
     g.add_argument("--pipes", metavar="SIZES", help="several sizes, comma-separated, e.g. 5in,3-1/2in (as sweep takes them)")
     g.add_argument("--all-pipes", action="store_true", help="every catalogue size (the default)")
     s.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    figure_arg(s, "the slip margin of each pipe over the motion's time span (a roll cycle by default) and the vessel's "
+                  "roll and pitch")
     design_arg(s)
 
 
 def run(args) -> int:
     from ..contact import vessel as V
 
+    check_figure(args)
     design = load_design(args.design)
     hand = design.hand(args.hand)
     harmonic = (args.roll_deg, args.roll_period, args.pitch_deg, args.pitch_period, args.heave_m, args.heave_period)
@@ -72,6 +75,12 @@ def run(args) -> int:
     ok = [r for r in res if r.reachable]
     status = EXIT_OK if ok or not args.pipe else EXIT_INFEASIBLE
     sup = args.pressure if args.pressure is not None else design.hydraulics.supply_pressure
+    if args.plot is not None:
+        from ..contact.plots import sea_state_plot
+        from .output import wrote
+
+        sea_state_plot(hand, res, motion, args.height, args.margin, args.plot, duration=args.duration, dpi=args.dpi)
+        wrote(args.plot, args)
     if args.json:
         from .output import sea_state_json
 

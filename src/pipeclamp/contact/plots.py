@@ -253,7 +253,7 @@ def sea_state_plot(hand, results, motion, height: float, margin: float, path=Non
     ax1.axhline(margin, color=fs.LIMIT, linestyle="--", linewidth=fs.REFERENCE_WIDTH, label=f"required margin {margin:g}")
     ax1.axhline(1.0, color=fs.LIMIT, linestyle=":", linewidth=1.2, label="1: the pipe slips")
     ax1.set_ylabel(fs.label("slip margin, grip / load", "-"))
-    ax1.set_title("slip margin of each pipe")
+    ax1.set_title("slip margin of each pipe under the motion")
     ax1.set_ylim(bottom=0.0)
     fs.legend(ax1, outside=True)
     for k, (name, key) in enumerate((("roll", "roll"), ("pitch", "pitch"))):
