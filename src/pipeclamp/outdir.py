@@ -312,7 +312,7 @@ class OutputFolder:
         text = read_text(p, what, MAX_OWNED_BYTES, noun="such a record")
         try:
             data = json.loads(text)
-        except ValueError:
+        except (ValueError, RecursionError):
             data = None
         files = data.get("files") if isinstance(data, dict) else None
         if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):

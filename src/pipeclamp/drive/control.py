@@ -189,13 +189,12 @@ def track_profile(hand, name: str, dt: float = 1e-3, ramp: float = 0.05) -> Prof
     if p.suffix.lower() == ".csv":
         return from_csv(hand, p)
     if p.suffix.lower() == ".json":
-        try:
-            from ..infile import read_text
+        from ..infile import read_text
 
-            d = json.loads(read_text(p, "--track", 64 << 20, noun="a track file"))
+        text = read_text(p, "--track", 64 << 20, noun="a track file")  # a regular file only, never a FIFO or a device
+        try:
+            d = json.loads(text)
             arrays = [np.asarray(d[k], dtype=float) for k in ("t", "s", "sdot")]
-        except OSError as exc:
-            raise InputError(f"--track {name!r}: cannot be read ({exc.strerror or exc})") from None
         except (ValueError, KeyError, TypeError):
             raise InputError(f"--track {name!r}: needs a JSON object with arrays t (s), s (m), sdot (m/s), "
                              "as `pipeclamp optimize --json` writes") from None
