@@ -55,7 +55,7 @@ def test_eval_design_file(tmp_path):
         (["eval", "master", "--s", "0.21", "--sdot", "inf"], "sdot: must be a finite number"),
         (["eval", "master", "--s", "0.21", "--moment=-inf"], "moment: must be a finite number"),
         (["eval", "master", "--s", "abc"], "invalid float value"),
-        (["eval", "master"], "required: --s"),
+        (["eval", "master"], "eval: give --s S (m, the piston-rod coordinate), or --plot FILE"),
         (["eval", "thumb", "--s", "0.2"], "hand 'thumb' is not in the design"),
         (["eval", "master", "--s", "0.2", "--design", "/nonexistent.toml"], "cannot be read"),
         (["frobnicate"], "invalid choice"),

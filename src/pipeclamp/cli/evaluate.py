@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 
 from ..errors import printable
-from .common import MOMENT_HELP, check_rules, design_arg, load_design, print_json
+from ..errors import InputError
+from .common import MOMENT_HELP, check_figure, check_rules, design_arg, figure_arg, load_design, print_json
+from .common import option as spelt
 
 #: Options that only some combinations use: (option, when it applies, what it needs).
 RULES = (("no_friction", lambda a: a.model == "multibody", "--model multibody"),)
@@ -18,7 +20,9 @@ HELP = 'kinematics and cylinder force of one hand at one piston state'
 def add_parser(sub) -> None:
     e = sub.add_parser(NAME, help=HELP)
     e.add_argument("hand", help="hand name: master, positioning, adjusting, or another hand of the design")
-    e.add_argument("--s", type=float, required=True, metavar="S", help="piston-rod coordinate s, m (within the hand's stroke)")
+    e.add_argument("--s", type=float, metavar="S",
+                   help="piston-rod coordinate s, m (within the hand's stroke; required unless --plot: with it, marked "
+                        "on the figure)")
     e.add_argument("--sdot", type=float, default=0.0, metavar="V", help="piston-rod speed ds/dt, m/s (default 0)")
     e.add_argument("--sddot", type=float, default=0.0, metavar="A", help="piston-rod acceleration, m/s^2 (default 0)")
     e.add_argument("--moment", type=float, default=0.0, metavar="M", help=MOMENT_HELP)
@@ -28,6 +32,8 @@ def add_parser(sub) -> None:
     e.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     design_arg(e)
     e.add_argument("--json", action="store_true", help="print one JSON object (SI units, angles in rad)")
+    figure_arg(e, "the hand over its stroke against s: arm and coupler angles, velocity ratios dphi/ds, the transmission "
+                  "angle (acute, 0-90 deg) and the mechanical advantage")
 
 
 def run(args) -> int:
@@ -35,9 +41,27 @@ def run(args) -> int:
     from ..state import FIELDS, STATE_FIELDS
 
     check_rules(args, RULES)
+    check_figure(args)
+    if args.s is None:
+        if args.plot is None:
+            raise InputError("eval: give --s S (m, the piston-rod coordinate), or --plot FILE for the whole stroke")
+        for dest in ("sdot", "sddot", "moment", "model", "no_friction", "json"):
+            if dest in args.given:
+                name = spelt(dest)
+                raise InputError(f"{name}: has no effect with --plot FILE alone (it sets one state: give --s S too, "
+                                 f"or leave {name} out)")
     design = load_design(args.design)
     hand = design.hand(args.hand)
-    check_inputs(hand, args.s, args.sdot, args.sddot, args.moment)  # before any code is compiled or derived
+    if args.s is not None:
+        check_inputs(hand, args.s, args.sdot, args.sddot, args.moment)  # before any code is compiled or derived
+    if args.plot is not None:
+        from ..contact.plots import stroke_plot
+        from .output import wrote
+
+        stroke_plot(hand, args.plot, s_mark=args.s, dpi=args.dpi)
+        wrote(args.plot, args)
+        if args.s is None:
+            return 0
     st = hand.state(args.s, sdot=args.sdot, sddot=args.sddot, moment=args.moment, model=args.model,
                     friction=not args.no_friction)
     out = st.as_dict()
