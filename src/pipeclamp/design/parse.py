@@ -238,6 +238,7 @@ def parse_hand(name: str, t, loops: Mapping[str, LoopSpec], repairs: Repairs | N
                                 for k in _TABLE1_KEYS))
 
     pump_flow = _number(t, "pump_flow", w, "m^3/s", "flow") if "pump_flow" in t else None
+    height = _number(t, "height", w, "m", "height") if "height" in later and "height" in t else None
     from ..supply.parse import parse_lines
 
     lines = parse_lines(_table(t, "lines", w, optional=True), f"{w}.lines", (_number, _table, _no_unknown))
@@ -256,6 +257,7 @@ def parse_hand(name: str, t, loops: Mapping[str, LoopSpec], repairs: Repairs | N
         pipe_distance=distance,
         center_given=center is None or "pipe_center" in t,
         pump_flow=pump_flow,
+        height=height,
         lines=lines,
         supply=supply_name,
         name=name,

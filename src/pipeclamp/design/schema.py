@@ -89,7 +89,7 @@ _HAND_FIXED = {"loop", "stroke", "p1_start", "p2_start", *_MECHANICS, "pin_radiu
                "valve", "claw", "pipe_center", "lines", "supply"}
 #: Hand fields added after loop parameters of any other name were allowed: a loop parameter of
 #: one of these names stays a parameter (the hand then gives the start angles, or pipe_center).
-_HAND_LATER = {"branch", "pipe_distance"}
+_HAND_LATER = {"branch", "pipe_distance", "height"}
 _HAND_OPTIONAL = {"table1", "pump_flow", "valve", "claw", "pipe_center", "lines", "supply", *_HAND_LATER}
 #: The names of the two assembly branches in a design file (``branch``), besides +1 and -1; see
 #: :func:`pipeclamp.design.validate.branch_signs` for which is which.
@@ -116,6 +116,7 @@ RANGES = {
     "mass": (1e-3, 1e6, True),  # kg
     "inertia": (1e-9, 1e6, True),  # kg*m^2
     "centre": (0.0, 1e3, False),  # m: c1
+    "height": (0.0, 1e3, False),  # m: a hand's height below the elevator (capture)
     "pin": (0.0, 1.0, False),  # m: pin radii
     "diameter": (1e-3, 10.0, True),  # m: bore, rod
     "speed": (0.0, 100.0, False),  # m/s: Table 1 speeds
@@ -358,6 +359,8 @@ class Hand:
     lines: Lines | None = None
     #: the named supply the hand shares with others (None: its own, ``[hydraulics.supply]``)
     supply: str | None = None
+    #: the hand's height below the elevator that holds the stand, m (``capture``; None: its default there)
+    height: float | None = None
 
     def __post_init__(self):
         if self.valve is None:
@@ -453,7 +456,7 @@ class Hand:
             # the claw does not enter derived or compiled code; nor does the form in which the file
             # gives the start angles (the resolved angles and branch do)
             "table": {k: _hex_floats(v) for k, v in table.items()
-                      if k not in ("loop", "claw", "pipe_center", "pipe_distance", "branch")},
+                      if k not in ("loop", "claw", "pipe_center", "pipe_distance", "branch", "height")},
             "branch": self.branch,
             "claws": self.claws,
         }
@@ -486,6 +489,8 @@ class Hand:
             t["lines"] = self.lines.to_table()
         if self.supply is not None:
             t["supply"] = self.supply
+        if self.height is not None:
+            t["height"] = self.height
         if self.claw is not None:
             t["claw"] = self.claw.to_table()
             if derived or self.center_given:
