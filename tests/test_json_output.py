@@ -16,7 +16,7 @@ jsonschema = pytest.importorskip("jsonschema")
 SCHEMAS = resources.files("pipeclamp") / "schemas"
 #: Commands that print JSON (codegen, derive and design fix write files and name them).
 COMMANDS = ("hands", "eval", "simulate", "optimize", "clamp", "sea-state", "sweep", "pareto", "synthesize", "equations",
-            "fmu")
+            "fmu", "linearize")
 
 
 def schema(command):
@@ -102,6 +102,7 @@ CASES = [
     ("optimize", ["optimize", "master", "--objective", "jerk", "--duration", 4, "--intervals", 20]),
     ("optimize", ["optimize", "--sequence"]),
     ("equations", ["equations"]),
+    ("linearize", ["linearize", "positioning", "--s", 0.22, "--sdot", 0.04]),
 ]
 
 
@@ -181,7 +182,7 @@ UNITLESS = {
     "rod_guide", "mechanical_advantage", "grip_friction", "friction_reduction", "slip_margin", "required_margin",
     "min_slip_margin", "flow_ratio", "command_saturated_fraction", "gap_rate", "normal", "branch", "intervals", "rows",
     "assembled", "feasible", "candidates", "row", "row_min", "row_max", "best_sweep_row", "dps", "fmi", "min", "max",
-    "objective", "value", "start", "best_sweep_value", "start_value", "quality", "mechanical_advantage_range",
+    "objective", "value", "start", "damping_ratio", "best_sweep_value", "start_value", "quality", "mechanical_advantage_range",
 }
 UNITS = ("_s", "_m", "_m_per_s", "_m_per_s2", "_rad", "_rad_per_s", "_rad_per_m", "_deg", "_N", "_N_m", "_Pa", "_J",
          "_W", "_kg", "_Hz", "_m3_per_s", "_bytes", "_per_s", "_deg_range", "_m_range", "_at_m")

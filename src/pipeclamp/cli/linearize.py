@@ -1,0 +1,63 @@
+"""``pipeclamp linearize``: the drive's linear state-space model about a steady operating point."""
+
+from __future__ import annotations
+
+import math
+
+from .common import MOMENT_HELP, design_arg, load_design, print_json
+
+NAME = "linearize"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = "the drive's linear state-space model (A, B, C, D), poles, zeros and natural frequency at one operating point"
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(NAME, help=HELP)
+    p.add_argument("hand", help="hand name: master, positioning, adjusting, or another hand of the design")
+    p.add_argument("--s", type=float, required=True, metavar="S", help="piston-rod coordinate s, m (within the stroke)")
+    p.add_argument("--sdot", type=float, default=0.0, metavar="V",
+                   help="steady piston-rod speed, m/s (default 0: at rest); the valve command is found")
+    p.add_argument("--command", dest="valve_command", type=float, default=None, metavar="U",
+                   help="valve command, 1 in [-1, 1], instead of --sdot: its steady speed is found")
+    p.add_argument("--moment", type=float, default=0.0, metavar="M", help=MOMENT_HELP)
+    p.add_argument("--drive", choices=("valve", "force"), default="valve",
+                   help="valve: the hydraulic drive (default); force: the equivalent model with the cylinder force "
+                        "(N) as input")
+    p.add_argument("--bode", metavar="FILE.png", default=None,
+                   help="write the frequency response from the valve command to the rod position and the bore "
+                        "pressure (magnitude dB, phase deg, frequency Hz)")
+    design_arg(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+
+
+def run(args) -> int:
+    from ..drive.linearize import bode_figure
+    from ..errors import InputError
+    from .output import wrote
+
+    design = load_design(args.design)
+    hand = design.hand(args.hand)
+    if args.bode is not None and args.drive != "valve":
+        raise InputError("--bode: the frequency response from the valve command needs --drive valve")
+    m = hand.linearize(args.s, sdot=args.sdot, command=args.valve_command, moment=args.moment, drive=args.drive)
+    if args.bode is not None:
+        bode_figure(m, args.bode)
+        wrote(args.bode, args)
+    if args.json:
+        print_json(m.as_dict())
+        return 0
+    print(f"hand {hand.name}: the {m.drive} drive linearized at s = {m.x0[0]:.6g} m, sdot = {m.x0[1]:.6g} m/s"
+          + (f", valve command {m.u0[0]:.4g}" if m.drive == "valve" else f", force {m.u0[0] / 1e3:.4g} kN"))
+    print("  states: " + ", ".join(f"{n} ({u})" for n, u in m.states))
+    print("  inputs: " + ", ".join(f"{n} ({u})" for n, u in m.inputs) + "; outputs: "
+          + ", ".join(f"{n} ({u})" for n, u in m.outputs))
+    print("  poles, 1/s: " + ", ".join(f"{z.real:.5g}{z.imag:+.5g}j" for z in m.poles))
+    if m.omega_h is not None:
+        print(f"  hydraulic natural frequency {m.omega_h / (2 * math.pi):.5g} Hz ({m.omega_h:.5g} rad/s), damping "
+              f"ratio {m.zeta:.4g}; the formula omega_h(s) gives {m.omega_h_formula / (2 * math.pi):.5g} Hz")
+    elif m.omega_h_formula is not None:
+        print(f"  no oscillating hydraulic pole pair here (the formula omega_h(s) gives "
+              f"{m.omega_h_formula / (2 * math.pi):.5g} Hz)")
+    for n in m.notes:
+        print(f"  note: {n}")
+    return 0

@@ -1,0 +1,294 @@
+"""The drive's linear state-space model about a steady operating point (issue 22).
+
+``dx = A dx + B du``, ``dy = C dx + D du`` with
+
+* ``A = d xdot / d x`` and ``B = d xdot / d (u, moment)``: the generated Jacobians
+  (``<loop>_drive_jacobian``, CasADi's ``jacobian`` of the plant's right-hand side, derived in
+  ``derive/drive.py``) at the operating point;
+* outputs y: the rod position ``s`` (m), its speed ``sdot`` (m/s) and the bore pressure ``p_bore``
+  (Pa), each a state, so C selects them and D = 0.
+
+The operating point (:func:`operating_point`): the rod at ``s`` moving steadily at ``sdot`` (rest:
+0) under the moment M, every other state's rate zero (the rod's own position drifts with sdot, as it
+must). Either the speed is given and the valve command found (default), or the command is given and
+the speed found; Newton's method on the nine other rates with the generated Jacobian.
+
+From A: the poles (its eigenvalues); the hydraulic natural frequency and damping ratio are read
+off the complex pole pair whose (state-scaled) eigenvector lies mostly in the rod's speed and the
+oil's pressures, not in the spool or the pump (their own pairs). None where there is no such pair:
+at rest the smooth seal friction's slope at zero speed (the stiction) damps the rod past
+oscillation. ``zeros``: the transmission zeros of the command to each
+output (the generalized eigenvalues of the Rosenbrock matrix).
+
+``drive="force"``: the equivalent model alone (Eq. 9-11) with the cylinder force as the input,
+x = (s, sdot), from central differences of its inverse dynamics (no oil, no valve).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from .plant import STATE, Plant
+
+#: Units of the drive's states and inputs.
+STATE_UNITS = ("m", "m/s", "1", "1/s", "Pa", "Pa", "Pa", "m^3/s", "Pa", "Pa")
+INPUTS = (("u", "1"), ("moment", "N*m"))
+OUTPUTS = (("s", "m"), ("sdot", "m/s"), ("p_bore", "Pa"))
+NEWTON_STEPS = 200
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """A, B, C, D with named states, inputs and outputs (SI units); the operating point ``x0``, ``u0``;
+    ``poles`` (1/s, complex), ``zeros`` (output name -> complex zeros of the command to it), the
+    hydraulic natural frequency ``omega_h`` (rad/s) and damping ratio ``zeta`` read off the poles,
+    and ``omega_h_formula`` (rad/s: the hand's :meth:`natural_frequency` at s)."""
+
+    hand: str
+    drive: str
+    states: tuple
+    inputs: tuple
+    outputs: tuple
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    x0: np.ndarray
+    u0: np.ndarray
+    poles: np.ndarray
+    zeros: dict
+    omega_h: float | None
+    zeta: float | None
+    omega_h_formula: float | None
+    notes: tuple = field(default=())
+
+    def state_space(self):
+        """The model as a ``control.StateSpace`` (python-control, the ``control`` extra)."""
+        try:
+            import control
+        except ImportError:
+            raise InputError("control.StateSpace needs python-control: pip install 'pipeclamp[control]'") from None
+        return control.ss(self.A, self.B, self.C, self.D, states=[n for n, _ in self.states],
+                          inputs=[n for n, _ in self.inputs], outputs=[n for n, _ in self.outputs])
+
+    def frequency_response(self, w, output: str, input: str = "u") -> np.ndarray:
+        """G(j w) from ``input`` to ``output`` at the angular frequencies ``w`` (rad/s)."""
+        i = [n for n, _ in self.inputs].index(input)
+        o = [n for n, _ in self.outputs].index(output)
+        n = self.A.shape[0]
+        out = np.empty(len(w), dtype=complex)
+        for k, wk in enumerate(np.asarray(w, dtype=float)):
+            out[k] = self.C[o] @ np.linalg.solve(1j * wk * np.eye(n) - self.A, self.B[:, i]) + self.D[o, i]
+        return out
+
+    def as_dict(self) -> dict:
+        def cplx(z):
+            return [{"re_per_s": float(np.real(v)), "im_per_s": float(np.imag(v))} for v in z]
+
+        return {
+            "hand": self.hand,
+            "drive": self.drive,
+            "states": [{"name": n, "unit": u} for n, u in self.states],
+            "inputs": [{"name": n, "unit": u} for n, u in self.inputs],
+            "outputs": [{"name": n, "unit": u} for n, u in self.outputs],
+            "A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(), "D": self.D.tolist(),
+            "operating_point": {_key(n, u): float(v) for (n, u), v in
+                                zip((*self.states, *self.inputs), (*self.x0, *self.u0))},
+            "poles": cplx(self.poles),
+            "zeros": {k: cplx(v) for k, v in self.zeros.items()},
+            "natural_frequency_rad_per_s": self.omega_h,
+            "natural_frequency_Hz": None if self.omega_h is None else self.omega_h / (2 * math.pi),
+            "damping_ratio": self.zeta,
+            "natural_frequency_formula_rad_per_s": self.omega_h_formula,
+            "notes": list(self.notes),
+        }
+
+
+#: The JSON key suffix of each unit (a number of unit 1 goes by its name).
+_SUFFIX = {"m": "_m", "m/s": "_m_per_s", "1": "", "1/s": "_per_s", "Pa": "_Pa", "m^3/s": "_m3_per_s", "N*m": "_N_m",
+           "N": "_N"}
+
+
+def _key(name, unit):
+    return name + _SUFFIX[unit]
+
+
+def _finite(name, x, unit):
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        raise InputError(f"{name}: must be a finite number in {unit}, got {x!r}")
+    return float(x)
+
+
+def operating_point(plant: Plant, s: float, sdot: float = 0.0, command: float | None = None,
+                    moment: float = 0.0) -> tuple[np.ndarray, float]:
+    """(x0, u0): the steady state at ``s`` (see the module docstring). The spool rests at the command
+    (spool = u, spool_rate = 0); the unknowns are the speed or the command, the pressures, the pump's
+    flow; the equations, the rates of the speed, the pressures and the pump's flow. Damped Newton."""
+    x = plant.initial_state(s, moment)
+    scale = plant.state_scale
+    given_speed = command is None
+    if given_speed and sdot == 0.0:
+        u = 0.0
+    else:
+        u = float(plant.feedforward(s, sdot, 0.0, moment)["u"]) if given_speed else command
+        x[1] = sdot if given_speed else 0.0
+    eqs = [STATE.index(n) for n in ("sdot", "p_supply", "p_bore", "p_annulus", "q_pump", "p_line_bore",
+                                    "p_line_annulus")]
+    rest = eqs[1:]
+    sp, sr = STATE.index("spool"), STATE.index("spool_rate")
+    for _ in range(NEWTON_STEPS):
+        x[sp], x[sr] = u, 0.0
+        r = plant.rhs(x, u, moment)["xdot"]
+        res = r[eqs] / scale[eqs]
+        if np.max(np.abs(res)) < 1e-12 * 2 * math.pi * plant.values["bandwidth"]:
+            break
+        A, B = plant.jacobian(x, u, moment)
+        first = (A[eqs, sp] + B[eqs, 0]) if given_speed else A[eqs, 1] * scale[1]
+        J = np.column_stack([first / scale[eqs], A[np.ix_(eqs, rest)] * scale[rest][None, :] / scale[eqs][:, None]])
+        step = np.linalg.lstsq(J, -res, rcond=None)[0]
+        step *= min(1.0, 0.2 / max(np.max(np.abs(step)), 1e-300))  # at most 20 % of a state's scale per step
+        if given_speed:
+            u = float(np.clip(u + step[0], -1.0, 1.0))
+        else:
+            x[1] += step[0] * scale[1]
+        x[rest] += step[1:] * scale[rest]
+    x[sp], x[sr] = u, 0.0
+    r = plant.rhs(x, u, moment)["xdot"]
+    if np.max(np.abs(r[eqs] / scale[eqs])) > 1e-6 * 2 * math.pi * plant.values["bandwidth"]:
+        raise InputError(f"hand '{plant.hand.name}': no steady operating point at s = {s:g} m, sdot = {sdot:g} m/s"
+                         + (f", command {command:g}" if command is not None else "")
+                         + " (the valve cannot hold it there: a load beyond the stall force, or a speed beyond the "
+                           "valve's or the pump's)")
+    return x, u
+
+
+def _hydraulic_pair(A, poles, vectors, scale):
+    """(omega, zeta) of the complex pair whose state-scaled eigenvector lies most in the rod and the oil."""
+    best, share = None, 0.0
+    oil = [STATE.index(n) for n in ("sdot", "p_bore", "p_annulus", "p_line_bore", "p_line_annulus")]
+    own = [STATE.index(n) for n in ("spool", "spool_rate", "p_supply", "q_pump")]
+    for k, lam in enumerate(poles):
+        if lam.imag <= 0:
+            continue
+        v = np.abs(vectors[:, k]) / scale
+        f = np.linalg.norm(v[oil])
+        if f > 2 * np.linalg.norm(v[own]) and f > share:  # the rod on its oil, not the spool's or the pump's mode
+            best, share = lam, f
+    if best is None:
+        return None, None
+    w = abs(best)
+    return float(w), float(-best.real / w)
+
+
+def transmission_zeros(A, b, c) -> np.ndarray:
+    """The finite zeros of c (sI - A)^-1 b: generalized eigenvalues of [[A, b], [c, 0]] against diag(I, 0)."""
+    from scipy.linalg import eigvals
+
+    n = A.shape[0]
+    M = np.block([[A, b.reshape(n, 1)], [c.reshape(1, n), np.zeros((1, 1))]])
+    N = np.zeros((n + 1, n + 1))
+    N[:n, :n] = np.eye(n)
+    z = eigvals(M, N)
+    return np.sort_complex(z[np.isfinite(z) & (np.abs(z) < 1e12)])
+
+
+def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve") -> LinearModel:
+    """The linear model of ``hand``'s drive about the steady point at ``s`` (m) and ``sdot`` (m/s; or
+    the valve ``command`` in [-1, 1], whose steady speed is found), under the ``moment`` (N*m per arm);
+    ``drive``: ``valve`` (the hydraulic drive) or ``force`` (the equivalent model alone)."""
+    from ..model import check_stroke
+
+    s = float(check_stroke(hand, _finite("s", s, "m"), "s"))
+    sdot = _finite("sdot", sdot, "m/s")
+    moment = _finite("moment", moment, "N*m")
+    if command is not None:
+        command = _finite("command", command, "1")
+        if not -1.0 <= command <= 1.0:
+            raise InputError(f"command: the valve command must be in [-1, 1], got {command:g}")
+        if sdot != 0.0:
+            raise InputError("command: give the speed (--sdot) or the valve command (--command), not both")
+    if drive == "force":
+        return _linearize_force(hand, s, sdot, moment)
+    if drive != "valve":
+        raise InputError(f"drive: must be valve or force, got {drive!r}")
+    plant = Plant(hand)
+    x0, u0 = operating_point(plant, s, sdot, command, moment)
+    A, B = plant.jacobian(x0, u0, moment)
+    idx = [STATE.index(n) for n, _ in OUTPUTS]
+    C = np.zeros((len(OUTPUTS), len(STATE)))
+    C[range(len(idx)), idx] = 1.0
+    D = np.zeros((len(OUTPUTS), len(INPUTS)))
+    poles, vectors = np.linalg.eig(A)
+    w, zeta = _hydraulic_pair(A, poles, vectors, plant.state_scale)
+    zeros = {n: transmission_zeros(A, B[:, 0], C[i]) for i, (n, _) in enumerate(OUTPUTS)}
+    notes = []
+    if abs(u0) < 1e-12:
+        notes.append("the valve at centre: its flow gain is that of the edge toward positive commands")
+    return LinearModel(hand.name, "valve", tuple(zip(STATE, STATE_UNITS)), INPUTS, OUTPUTS, A, B, C, D, x0,
+                       np.array([u0, moment]), np.sort_complex(poles), zeros, w, zeta, float(hand.natural_frequency(s)),
+                       tuple(notes))
+
+
+def _linearize_force(hand, s, sdot, moment) -> LinearModel:
+    """x = (s, sdot), inputs (force N, moment N*m): sddot = a(s, sdot, F, M) of the equivalent model,
+    from its inverse dynamics F = m_eq(s) sddot + c(s) sdot^2 + d(s) M by central differences."""
+    def force(si, vi, ai, mi):
+        return float(hand.state(si, vi, ai, mi).force)
+
+    f0 = force(s, sdot, 0.0, moment)
+    m_eq = force(s, sdot, 1.0, moment) - f0
+    hs = 1e-6 * (hand.stroke[1] - hand.stroke[0])
+    lo, hi = max(s - hs, hand.stroke[0]), min(s + hs, hand.stroke[1])
+    hv = 1e-6 * max(abs(sdot), 1e-3)
+    # at the steady point F = f0, sddot = 0: d sddot = (dF - dF_inverse/dx dx) / m_eq
+    dfs = (force(hi, sdot, 0.0, moment) - force(lo, sdot, 0.0, moment)) / (hi - lo)
+    dfv = (force(s, sdot + hv, 0.0, moment) - force(s, sdot - hv, 0.0, moment)) / (2 * hv)
+    dfm = (force(s, sdot, 0.0, moment + 1.0) - force(s, sdot, 0.0, moment - 1.0)) / 2.0
+    A = np.array([[0.0, 1.0], [-dfs / m_eq, -dfv / m_eq]])
+    B = np.array([[0.0, 0.0], [1.0 / m_eq, -dfm / m_eq]])
+    C = np.eye(2)
+    poles = np.sort_complex(np.linalg.eigvals(A))
+    return LinearModel(hand.name, "force", (("s", "m"), ("sdot", "m/s")), (("force", "N"), ("moment", "N*m")),
+                       (("s", "m"), ("sdot", "m/s")), A, B, C, np.zeros((2, 2)), np.array([s, sdot]),
+                       np.array([f0, moment]), poles, {"s": np.array([]), "sdot": np.array([0.0])}, None, None, None,
+                       ("the equivalent model alone (no oil): its Jacobian by central differences of the inverse "
+                        "dynamics",))
+
+
+def bode_figure(model: LinearModel, path, dpi: int = 150) -> None:
+    """The frequency response from the valve command to the rod position and the bore pressure: magnitude
+    (dB) and phase (deg) against frequency (Hz), the hydraulic natural frequency marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    wh = model.omega_h or 2 * math.pi * 100.0
+    w = np.logspace(math.log10(wh) - 3, math.log10(wh) + 1.5, 600)
+    f = w / (2 * math.pi)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    for col, (name, unit) in enumerate((("s", "m"), ("p_bore", "Pa"))):
+        g = model.frequency_response(w, name)
+        axes[0, col].semilogx(f, 20 * np.log10(np.abs(g)))
+        axes[0, col].set_ylabel(f"|{name}/u|, dB ({unit} per unit command)")
+        axes[1, col].semilogx(f, np.degrees(np.unwrap(np.angle(g))))
+        axes[1, col].set_ylabel("phase, deg")
+        axes[1, col].set_xlabel("frequency, Hz")
+        axes[0, col].set_title(f"valve command u -> {name}")
+        if model.omega_h:
+            for ax in axes[:, col]:
+                ax.axvline(model.omega_h / (2 * math.pi), color="0.5", ls="--", lw=0.8,
+                           label=f"omega_h = {model.omega_h / (2 * math.pi):.4g} Hz")
+            axes[0, col].legend(loc="best")
+        for ax in axes[:, col]:
+            ax.grid(True, which="both", lw=0.3)
+    fig.suptitle(f"hand {model.hand}: the drive linearized at s = {model.x0[0]:.6g} m, sdot = {model.x0[1]:.4g} m/s")
+    fig.tight_layout()
+    from ..figstyle import save
+
+    save(fig, path, dpi=dpi, option="--bode")
+    plt.close(fig)

@@ -1,0 +1,96 @@
+"""The drive's linearization (issue 22): the generated Jacobians against central differences of the
+nonlinear right-hand side, the rod's pole pair against omega_h(s), the linear step response against the
+nonlinear drive."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeclamp.design import parse_design
+from pipeclamp.drive.plant import Plant
+
+from conftest import REFERENCE_TEXT
+
+# seals without friction and little leakage: the rod's pole pair is lightly damped (the reference's
+# supply, valves and hoses otherwise)
+LIGHT = REFERENCE_TEXT.replace("cylinder = { bore = 0.063, rod = 0.040 }",
+                               "cylinder = { bore = 0.063, rod = 0.040, seal_coulomb = 0.0, seal_breakaway = 0.0, "
+                               "seal_viscous = 1.0, leakage = 1e-15 }")
+
+
+@pytest.fixture(scope="module")
+def light():
+    return parse_design(LIGHT).hand("positioning")
+
+
+# (not at rest: there the hoses' flow law, dp = R Q + k Q|Q|, has its kink in the second derivative at
+# dp = 0, where a central difference of step h errs by k h / R^2 while the Jacobian is exact)
+@pytest.mark.parametrize("sdot", [0.04, -0.06])
+def test_jacobians_are_the_derivatives_of_the_right_hand_side(light, sdot):
+    m = light.linearize(0.22, sdot=sdot)
+    plant = Plant(light)
+    x0, (u0, M) = m.x0, m.u0
+    A_fd = np.empty_like(m.A)
+    for j in range(len(x0)):
+        h = 1e-6 * plant.state_scale[j]
+        xp, xm = x0.copy(), x0.copy()
+        xp[j] += h
+        xm[j] -= h
+        A_fd[:, j] = (plant.rhs(xp, u0, M)["xdot"] - plant.rhs(xm, u0, M)["xdot"]) / (2 * h)
+    b_fd = (plant.rhs(x0, u0 + 1e-7, M)["xdot"] - plant.rhs(x0, u0 - 1e-7, M)["xdot"]) / 2e-7
+    # each column against its largest entry (the central difference's error is relative to it)
+    for j in range(len(x0)):
+        col = np.max(np.abs(A_fd[:, j])) or 1.0
+        assert np.max(np.abs(m.A[:, j] - A_fd[:, j])) <= 1e-6 * col, j
+    if u0 != 0.0:  # (at centre the edge's opening has a kink)
+        assert np.max(np.abs(m.B[:, 0] - b_fd)) <= 1e-6 * np.max(np.abs(b_fd))
+
+
+@pytest.mark.parametrize("sdot", [0.0, 0.04])
+def test_the_rods_pole_pair_is_at_omega_h(light, sdot):
+    """At mid-stroke, at rest and moving, the rod's complex pole pair lies at omega_h(s) (hoses included) within 2 %."""
+    s = 0.5 * sum(light.stroke)
+    m = light.linearize(s, sdot=sdot)
+    A_b, A_a = light.cylinder.bore_area, light.cylinder.annulus_area
+    beta, L = light.hydraulics.bulk_modulus, light.lines
+    line = L.volume / L.bulk_modulus(beta)
+    C_b = (light.cylinder.dead_volume_bore + A_b * (s - light.stroke[0])) / beta + line
+    C_a = (light.cylinder.dead_volume_annulus + A_a * (light.stroke[1] - s)) / beta + line
+    g = light.state(s).dphi1_ds
+    w_h = math.sqrt((A_b**2 / C_b + A_a**2 / C_a) / (2 * light.J1 * g**2 + light.m_rod))
+    assert m.omega_h == pytest.approx(w_h, rel=0.02)
+    assert m.omega_h_formula == pytest.approx(w_h, rel=1e-12)
+    assert 0 < m.zeta < 0.3
+
+
+@pytest.mark.slow
+def test_linear_step_response_follows_the_nonlinear_drive(light):
+    """A small valve step about a steady motion: the linear model's rod position against the nonlinear drive's
+    (1 % of the peak deviation)."""
+    from scipy.linalg import expm
+
+    plant = Plant(light)
+    m = light.linearize(0.21, sdot=0.04)
+    du, T, n = 0.002, 0.03, 301
+    integ = plant.integrator(np.linspace(0, T, n)[1:])
+    X, _ = plant.unpack(integ(x0=plant.pack(m.x0), p=[m.u0[0] + du, 0.0])["xf"])
+    X0, _ = plant.unpack(integ(x0=plant.pack(m.x0), p=[m.u0[0], 0.0])["xf"])
+    ds = X[:, 0] - X0[:, 0]
+    t = np.linspace(0, T, n)[1:]
+    nx = len(m.x0)
+    M = np.zeros((nx + 1, nx + 1))
+    M[:nx, :nx], M[:nx, nx] = m.A, m.B[:, 0] * du
+    lin = np.array([(expm(M * tk)[:nx, nx])[0] for tk in t])
+    assert np.max(np.abs(lin - ds)) <= 0.01 * np.max(np.abs(ds))
+
+
+def test_bode_resonance_and_state_space(light, tmp_path):
+    m = light.linearize(0.22, sdot=0.04)
+    w = np.linspace(0.5, 1.5, 2001) * m.omega_h
+    g = np.abs(m.frequency_response(w, "p_bore"))
+    assert w[np.argmax(g)] == pytest.approx(m.omega_h, rel=0.02)
+    control = pytest.importorskip("control")
+    sys = m.state_space()
+    assert isinstance(sys, control.StateSpace)
+    assert np.allclose(np.sort_complex(control.poles(sys)), m.poles, rtol=1e-9)
