@@ -27,6 +27,7 @@ RULES = (
     ("force_max", lambda a: a.model != "hydraulic", "--model equivalent or multibody (hydraulic: --pressure-max)"),
     ("force_min", lambda a: a.model != "hydraulic", "--model equivalent or multibody (hydraulic: --pressure-max)"),
     ("jerk_max", lambda a: a.model != "hydraulic", "--model equivalent or multibody"),
+    ("sample_dt", lambda a: not a.sequence, _ONE),
 )
 
 NAME = "optimize"
@@ -77,6 +78,10 @@ def add_parser(sub) -> None:
     o.add_argument("--json", action="store_true", help="print the result as one JSON object")
     o.add_argument("--csv", metavar="FILE", help="write the move's nodes to FILE: t (s), s (m), sdot (m/s), sddot "
                                                "(m/s^2), the jerk of the interval from the node (m/s^3), force (N)")
+    o.add_argument("--sample-dt", type=float, metavar="DT",
+                   help="the move on a uniform time grid of step DT, s (a control loop's period): t, s, sdot, sddot, "
+                        "jerk and the model's force at each instant, exact on the move's pieces; in the JSON "
+                        "('samples'), and written by --csv instead of the nodes")
     figure_arg(o, "the move's figures (simulated on a 10x finer grid, every limit drawn and marked where it binds)")
     design_arg(o)
 
@@ -159,12 +164,24 @@ def run(args) -> int:
 
         plot_move(res, args.plot, dpi=args.dpi)
         wrote(args.plot, args)
+    samples = None
+    if args.sample_dt is not None:
+        if not (np.isfinite(args.sample_dt) and args.sample_dt > 0):
+            raise InputError(f"--sample-dt: must be a finite number > 0 s, got {args.sample_dt!r}")
+        if len(res.t) > 1:
+            samples = res.at_rate(args.sample_dt)
     if args.csv is not None and len(res.t):
-        res.write_csv(args.csv)
+        if samples is not None:
+            res.write_samples_csv(args.csv, samples)
+        else:
+            res.write_csv(args.csv)
         wrote(args.csv, args)
     _say_why(res)
     if args.json:
-        print_json(optimize_json(res.as_dict()))
+        out = res.as_dict()
+        if args.sample_dt is not None:
+            out["samples"] = None if samples is None else samples.as_dict(args.sample_dt)
+        print_json(optimize_json(out))
     elif res.status != "infeasible" and len(res.t):
         from ..optimize.checks import phase_summary
 

@@ -10,12 +10,15 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from .limits import Limits
 from .move import moment_values
 
+#: Most samples of :meth:`OptimalMove.at_rate`.
+MAX_SAMPLES = 2_000_000
 #: Which instant (or interval) each array of a result belongs to.
 TIME_BASE = {
     "t": "s, at node k (t[0] = 0, t[n] = duration)",
@@ -24,15 +27,35 @@ TIME_BASE = {
     "sddot": "m/s^2, at node k; where the acceleration is constant per interval (minimum time over the stroke) "
              "the value in the interval after node k (the last node: the interval before it)",
     "force": "N, at node k, with sddot[k]",
-    "jerk": "m/s^3, in the interval from node k to node k + 1 (time-domain solutions only)",
+    "jerk": "m/s^3, in the interval from node k to node k + 1 (time-domain and jerk-limited solutions only)",
     "drive": "u (1), p_bore, p_annulus (Pa), pressure_force (N): at node k, with sddot[k] (the hydraulic model only)",
 }
+
+
+class MoveSamples(NamedTuple):
+    """The move at given instants (:meth:`OptimalMove.at`): t (s), s (m), sdot (m/s), sddot (m/s^2),
+    jerk (m/s^3), force (N), arrays of one length."""
+
+    t: np.ndarray
+    s: np.ndarray
+    sdot: np.ndarray
+    sddot: np.ndarray
+    jerk: np.ndarray
+    force: np.ndarray
+
+    def as_dict(self, dt: float | None = None) -> dict:
+        out = {k: getattr(self, k).tolist() for k in self._fields}
+        return out if dt is None else {"dt_s": dt, **out}
 
 
 @dataclass(frozen=True)
 class OptimalMove:
     """The result of an optimal-motion problem (SI units; arrays on the solution's nodes, see
     :data:`TIME_BASE`).
+
+    To feed a controller, ask for the move at its instants: :meth:`at` gives s, sdot, sddot, jerk
+    and the model's force at any times, exactly on the move's own pieces (constant acceleration, or
+    constant jerk, per interval), and :meth:`at_rate` on a uniform grid of a control period.
 
     ``status``: ``optimal``, ``infeasible`` or ``failed`` (with the reason in ``message``);
     ``method``: ``reachability`` (the compiled phase-plane planner) or ``ipopt``; ``violation``:
@@ -81,6 +104,79 @@ class OptimalMove:
         from ..supply.limits import move_speed_limit
 
         return move_speed_limit(self)
+
+    def at(self, times) -> MoveSamples:
+        """The move at the instants ``times`` (s, any shape of array, any order): s, sdot, sddot and
+        jerk exactly from each interval's polynomial (its constant jerk, or its constant
+        acceleration where the move has no jerk: the minimum time over the stroke), and the force
+        (N) of the move's model at that state (:meth:`simulate_samples`). Before t = 0: the start;
+        after the end: coasting at the end speed (at rest where the move ends at rest), no
+        acceleration. ``pipeclamp_move_at`` in C is the same."""
+        tq = np.asarray(times, dtype=float)
+        if tq.size and not np.all(np.isfinite(tq)):
+            from ..errors import InputError
+
+            raise InputError("times: every instant must be a finite number in s")
+        if len(self.t) < 2:
+            from ..errors import InputError
+
+            raise InputError(f"the move is {self.status}: there is nothing to sample")
+        flat = tq.ravel()
+        n = len(self.t) - 1
+        k = np.clip(np.searchsorted(self.t, flat, side="right") - 1, 0, n - 1)
+        h = np.clip(flat - self.t[k], 0.0, None)
+        j = np.zeros(n) if self.jerk is None else np.asarray(self.jerk, dtype=float)
+        jk, a0 = j[k], self.sddot[k]
+        s = self.s[k] + h * (self.sdot[k] + h * (0.5 * a0 + h * jk / 6.0))
+        v = self.sdot[k] + h * (a0 + 0.5 * h * jk)
+        a = a0 + h * jk
+        before, after = flat <= self.t[0], flat >= self.t[-1]
+        s = np.where(before, self.s[0], s)
+        v = np.where(before, self.sdot[0], v)
+        a = np.where(before, self.sddot[0], a)
+        late = flat - self.t[-1]
+        s = np.where(after, self.s[-1] + self.sdot[-1] * late, s)
+        v = np.where(after, self.sdot[-1], v)
+        a = np.where(after, 0.0, a)
+        jk = np.where(after, 0.0, jk)
+        lo, hi = self._hand_obj.stroke
+        s = np.clip(s, lo, hi)
+        force = np.asarray(self.simulate_samples(flat, s, v, a).force, dtype=float) if flat.size else flat.copy()
+        shape = tq.shape
+        return MoveSamples(*(x.reshape(shape) for x in (flat, s, v, a, jk, force)))
+
+    def at_rate(self, dt: float) -> MoveSamples:
+        """The move on the uniform grid 0, dt, 2*dt, ... up to its end (the end itself the last
+        instant where the grid steps over it), :meth:`at`; ``dt`` in s."""
+        import numbers
+
+        from ..errors import InputError
+
+        if isinstance(dt, bool) or not isinstance(dt, numbers.Real) or not math.isfinite(dt) or dt <= 0:
+            raise InputError(f"sample_dt: must be a finite number > 0 s, got {dt!r}")
+        T = float(self.t[-1]) if len(self.t) else math.nan
+        if not math.isfinite(T):
+            raise InputError(f"the move is {self.status}: there is nothing to sample")
+        count = int(math.floor(T / dt * (1 + 1e-12))) + 1
+        if count > MAX_SAMPLES:
+            raise InputError(f"sample_dt: {dt:g} s gives {count} samples over the move's {T:g} s; at most "
+                             f"{MAX_SAMPLES} (a larger step)")
+        times = np.arange(count) * float(dt)
+        if times[-1] < T:
+            times = np.append(times, T)
+        return self.at(times)
+
+    def write_samples_csv(self, path, samples: MoveSamples, option: str = "--csv") -> None:
+        """Samples of the move (:meth:`at`, :meth:`at_rate`) as CSV, the columns of :data:`CSV_COLUMNS`."""
+        import csv
+
+        from ..outdir import atomic_output
+
+        with atomic_output(path, option, newline="") as f:
+            w = csv.writer(f)
+            w.writerow([f"{k} ({u})" for k, u in self.CSV_COLUMNS])
+            for row in zip(*(getattr(samples, k) for k, _ in self.CSV_COLUMNS)):
+                w.writerow([repr(float(x)) for x in row])
 
     def sample(self, refine: int = 10):
         """(t, s, sdot, sddot) on a grid ``refine`` times finer, exact for the solution's

@@ -1,0 +1,265 @@
+"""The compiled jerk-limited planner (pipeclamp_<hand>_min_time_jerk): its duration against Ruckig
+(an independent kinematic planner) where the force limits cannot bind, every limit on a finer grid
+and IPOPT's jerk-limited minimum time where they bind, its C contract through ctypes, and the move
+at any instant (pipeclamp_move_at, OptimalMove.at, optimize --sample-dt) against an independent
+open-loop simulation of the model."""
+
+import csv
+import ctypes
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from pipeclamp.cli import main
+from pipeclamp.optimize.limits import Limits
+from pipeclamp.optimize.planner import E_INFEASIBLE, c_limits, jerk_planner
+
+ruckig = pytest.importorskip("ruckig")
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+_pdbl = ctypes.POINTER(ctypes.c_double)
+#: force limits far beyond what any move here needs: the constant-limit profile
+FREE = dict(force_max=1e9, force_min=-1e9)
+
+
+def ruckig_duration(D, w0, a0, wf, J, A, V):
+    """Ruckig's time-optimal duration of one degree of freedom from (0, w0, a0) to (D, wf, 0)."""
+    inp = ruckig.InputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [w0], [a0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [D], [wf], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V], [A], [J]
+    traj = ruckig.Trajectory(1)
+    assert ruckig.Ruckig(1).calculate(inp, traj) == ruckig.Result.Working
+    # only moves that go one way (the planner's moves): Ruckig's lowest speed on the way
+    vmin = min(traj.at_time(t)[1][0] for t in np.linspace(0.0, traj.duration, 400))
+    return traj.duration, vmin
+
+
+def random_start(rng, V, A, J):
+    """A start speed and acceleration from which the rod need not turn back or exceed V."""
+    while True:
+        w0, a0 = rng.choice([0.0, rng.uniform(0, V)]), rng.choice([0.0, rng.uniform(-A, A)])
+        if 0 <= w0 + a0 * abs(a0) / (2 * J) <= V:
+            return w0, a0
+
+
+@needs_cc
+def test_constant_limits_match_ruckig(hand):
+    """Random limit sets and starting states, both directions: the same duration as Ruckig within
+    1e-9 relative wherever Ruckig's move goes one way; every node on the closed-form profile."""
+    plan, why = jerk_planner(hand)
+    assert plan is not None, why
+    rng = np.random.default_rng(23)
+    lo, hi = hand.stroke
+    compared = 0
+    for _ in range(60):
+        V, A, J = 10 ** rng.uniform(-2.5, -0.5), 10 ** rng.uniform(-2, 0.5), 10 ** rng.uniform(-1, 2)
+        s0, s1 = rng.uniform(lo, hi, 2)
+        sigma = 1.0 if s1 > s0 else -1.0
+        w0, a0 = random_start(rng, V, A, J)
+        wf = rng.choice([0.0, rng.uniform(0, V)])
+        lim = Limits(speed_max=V, speed_min=-V, accel_max=A, **FREE)
+        rc, T, t, s, sdot, sddot, jerk, force = plan(s0, s1, lim, 200, J, 0.0, sigma * w0, sigma * a0, wf,
+                                                     force=False)
+        Tr, vmin = ruckig_duration(abs(s1 - s0), w0, a0, wf, J, A, V)
+        if vmin < -1e-9:
+            # Ruckig turns back; the planner refuses or finds no shorter one-way move
+            assert rc == E_INFEASIBLE or T >= Tr * (1 - 1e-9)
+            continue
+        assert rc == 0, (s0, s1, w0, a0, wf, J, A, V)
+        assert T == pytest.approx(Tr, rel=1e-9, abs=0)
+        assert force is None and t[0] == 0 and t[-1] == T and s[0] == s0 and s[-1] == s1
+        assert np.all(np.abs(jerk) <= J * (1 + 1e-12)) and np.all(np.abs(sddot) <= A * (1 + 1e-9))
+        assert np.all(sigma * sdot >= -1e-12) and np.all(np.abs(sdot) <= V * (1 + 1e-9))
+        # consecutive nodes lie on one constant-jerk piece
+        h = np.diff(t)
+        s_next = s[:-1] + h * (sdot[:-1] + h * (sddot[:-1] / 2 + h * jerk[:-1] / 6))
+        assert np.max(np.abs(s_next - s[1:])) <= 1e-9 * (hi - lo)
+        compared += 1
+    assert compared >= 30
+
+
+@needs_cc
+def test_contract(design):
+    """Bad arguments give their codes and leave every output untouched; a start too fast to stop by
+    s1 is infeasible; no jerk limit is the minimum-time planner with jerk 0."""
+    h = design.hand("adjusting")
+    plan, _ = jerk_planner(h)
+    fn, n = plan._fn, 50
+    lo, hi = h.stroke
+    base = Limits(force_max=1e9, force_min=-1e9, speed_max=0.06, speed_min=-0.1, accel_max=1.0)
+
+    def call(s0, s1, lim, nn=n, null=()):
+        arrs = [np.full(n + 1, 7.0) for _ in range(6)]
+        dur = ctypes.c_double(7.0)
+        ptr = [None if i in null else a.ctypes.data_as(_pdbl) for i, a in enumerate(arrs)]
+        rc = fn(s0, s1, ctypes.byref(lim), nn, ctypes.byref(dur), *ptr)
+        return rc, dur.value, arrs
+
+    for args, code in [((lo, hi, c_limits(base, jerk_max=-1.0)), -8),
+                       ((lo, hi, c_limits(base, jerk_max=math.nan)), -8),
+                       ((lo, hi, c_limits(base, jerk_max=10.0, start_accel=math.inf)), -8),
+                       ((math.nan, hi, c_limits(base, jerk_max=10.0)), -1),
+                       ((lo, hi + 1.0, c_limits(base, jerk_max=10.0)), -2),
+                       ((lo, hi, c_limits(base, jerk_max=10.0), 3), -4),
+                       ((lo, hi, c_limits(base, jerk_max=10.0), 0), -4),
+                       ((lo, lo + 1e-4, c_limits(base, jerk_max=10.0, start_speed=0.06)), E_INFEASIBLE),
+                       ((lo, hi, c_limits(base, jerk_max=10.0, start_accel=2.0)), E_INFEASIBLE),
+                       ((hi, lo, c_limits(base, jerk_max=10.0, start_speed=0.01)), E_INFEASIBLE)]:
+        rc, dur, arrs = call(*args)
+        assert rc == code, args
+        assert dur == 7.0 and all(np.all(a == 7.0) for a in arrs)
+    rc, _, arrs = call(lo, hi, c_limits(base, jerk_max=10.0), null=(4,))
+    assert rc == -4 and all(np.all(a == 7.0) for a in arrs)
+    # no jerk limit: the minimum-time planner's move, jerk 0
+    rc, dur, arrs = call(lo, hi, c_limits(base))
+    r = h.optimize("time", intervals=n, **{k: getattr(base, k) for k in ("force_max", "force_min", "speed_max",
+                                                                           "speed_min", "accel_max")})
+    assert rc == 0 and dur == r.duration and np.all(arrs[4] == 0.0)
+
+
+@needs_cc
+def test_force_limits_met_and_near_ipopt_with_random_starts(design):
+    """Random force limits, moments and moving starts: every limit met on a 10x finer grid (0.5 % on
+    the force, 1e-9 on jerk, acceleration and speed); from rest, no faster than IPOPT's
+    jerk-limited minimum time (an optimum of the same problem) and near it."""
+    rng = np.random.default_rng(7)
+    for name in ("positioning", "adjusting"):
+        h = design.hand(name)
+        for _ in range(6):
+            f = 10 ** rng.uniform(1.0, 2.0)
+            kw = dict(force_max=f, force_min=-f * rng.uniform(0.5, 1.5), moment=rng.uniform(-0.2, 0.2),
+                      jerk_max=10 ** rng.uniform(1, 3), intervals=200)
+            r = h.optimize("time", **kw)
+            assert r.method == "reachability" and r.status == "optimal", r.message
+            assert r.violation["force_max"] <= 5e-3 and r.violation["force_min"] <= 5e-3, r.violation
+            assert all(v <= 1e-9 for k, v in r.violation.items() if not k.startswith("force")), r.violation
+            # re-planned from a state on that move
+            k = int(rng.integers(20, 120))
+            m = h.optimize("time", s_from=float(r.s[k]), start_speed=float(r.sdot[k]), start_accel=float(r.sddot[k]),
+                           **kw)
+            assert m.status == "optimal" and m.violation["force_max"] <= 5e-3 and m.violation["force_min"] <= 5e-3
+            # no slower than the rest of the move it started on (that one is a move from there), to the
+            # rounding of the fixed-point iteration
+            assert m.duration <= (r.duration - r.t[k]) * (1 + 1e-4)
+
+
+@needs_cc
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["positioning", "adjusting", "master"])
+def test_against_ipopt(design, name):
+    """IPOPT's jerk-limited minimum time (the cross-check) on random force limits: the planner's
+    move is never faster than IPOPT's optimum beyond its grid's rounding, and within 3 % of it (the
+    measured gap of the lowered constant acceleration limits is up to 2.8 % where the mass changes
+    most along an acceleration; docs/planning.md)."""
+    h = design.hand(name)
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        f = 10 ** rng.uniform(1.0, 2.0)
+        kw = dict(force_max=f, force_min=-f * rng.uniform(0.5, 1.5), moment=rng.uniform(-0.2, 0.2),
+                  jerk_max=10 ** rng.uniform(1, 3), intervals=200)
+        r = h.optimize("time", **kw)
+        ip = h.optimize("time", method="ipopt", **kw)
+        assert r.status == ip.status == "optimal"
+        assert ip.duration * (1 - 2e-4) <= r.duration <= ip.duration * 1.03
+
+
+def _move_at(lib, m, times):
+    fn = lib.pipeclamp_move_at
+    fn.argtypes = [_pdbl] * 5 + [ctypes.c_size_t, ctypes.c_double, _pdbl]
+    fn.restype = ctypes.c_int
+    arrs = [np.ascontiguousarray(x, dtype=float) for x in (m.t, m.s, m.sdot, m.sddot)]
+    jerk = None if m.jerk is None else np.ascontiguousarray(np.append(m.jerk, 0.0))
+    out = np.zeros(4)
+    rows = []
+    for tt in times:
+        rc = fn(*(a.ctypes.data_as(_pdbl) for a in arrs), None if jerk is None else jerk.ctypes.data_as(_pdbl),
+                len(m.t) - 1, tt, out.ctypes.data_as(_pdbl))
+        assert rc == 0
+        rows.append(out.copy())
+    return np.array(rows).T
+
+
+@needs_cc
+def test_move_at_c_and_python(design):
+    """pipeclamp_move_at and OptimalMove.at give the same state at any instant, for a jerk-limited
+    move and a constant-acceleration one; at the nodes, the nodes; beyond the ends, the end states."""
+    from pipeclamp.compiled import compiled_hand
+
+    h = design.hand("adjusting")
+    lib = compiled_hand(h).lib
+    rng = np.random.default_rng(3)
+    for kw in (dict(jerk_max=100.0, force_max=20.0, force_min=-20.0), dict(force_max=20.0, force_min=-20.0)):
+        m = h.optimize("time", intervals=80, **kw)
+        times = np.concatenate([rng.uniform(-0.1, m.duration + 0.1, 50), m.t[:-1]])
+        got = m.at(times)
+        c = _move_at(lib, m, times)
+        for i, k in enumerate(("s", "sdot", "sddot", "jerk")):
+            assert np.allclose(getattr(got, k), c[i], rtol=1e-12, atol=1e-15), k
+        nodes = m.at(m.t[:-1])
+        assert np.allclose(nodes.s, m.s[:-1], rtol=0, atol=1e-15) and np.allclose(nodes.sdot, m.sdot[:-1], atol=1e-15)
+        late = m.at([m.duration + 1.0])
+        assert late.s[0] == m.s[-1] and late.sdot[0] == m.sdot[-1] == 0.0
+        # the force at the nodes: the model's, as the planner's own
+        assert np.allclose(m.at(m.t[1:-1]).force[1:], m.force[2:-1], rtol=1e-6, atol=1e-9) or m.jerk is None
+
+
+def _coefficients(hand, moment, points=4001):
+    """m_eq, c, d of the equivalent model on a dense grid of s (interpolated by the simulation)."""
+    s = np.linspace(*hand.stroke, points)
+    st = hand.state(s)
+    g, g1 = st.dphi1_ds, st.d2phi1_ds2
+    return s, hand.claws * hand.J1 * g * g + hand.m_rod, hand.claws * hand.J1 * g * g1, hand.claws * moment * g
+
+
+@needs_cc
+@pytest.mark.slow
+def test_sampled_move_drives_an_independent_simulation(tmp_path, capsys):
+    """optimize --sample-dt 0.0005 --csv: its force, interpolated linearly between the samples and
+    fed open-loop to the equivalent model integrated by scipy (solve_ivp, the model's coefficients
+    on a grid of their own), follows the move's s within 2e-5 m; the JSON's samples are the CSV's."""
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
+    import pipeclamp
+
+    out = tmp_path / "move.csv"
+    argv = ["optimize", "adjusting", "--jerk-max", "100", "--force-max", "20", "--force-min", "-20",
+            "--intervals", "200", "--sample-dt", "0.0005"]
+    assert main([*argv, "--csv", str(out)]) == 0
+    capsys.readouterr()
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == ["t (s)", "s (m)", "sdot (m/s)", "sddot (m/s^2)", "jerk (m/s^3)", "force (N)"]
+    t, s, v, a, j, F = np.array(rows[1:], dtype=float).T
+    assert np.allclose(np.diff(t)[:-1], 0.0005, rtol=1e-9)
+    assert main([*argv, "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)["samples"]
+    assert js["dt_s"] == 0.0005 and js["s"] == s.tolist() and js["force"] == F.tolist()
+    h = pipeclamp.load_design().hand("adjusting")
+    sg, mg, cg, dg = _coefficients(h, 0.0)
+    m_, c_, d_ = (CubicSpline(sg, x) for x in (mg, cg, dg))
+
+    def rhs(tt, y):
+        x = min(max(y[0], sg[0]), sg[-1])
+        return [y[1], (np.interp(tt, t, F) - c_(x) * y[1] ** 2 - d_(x)) / m_(x)]
+
+    sol = solve_ivp(rhs, (0.0, t[-1]), [s[0], v[0]], t_eval=t, rtol=1e-10, atol=1e-13, max_step=5e-4)
+    assert sol.success
+    assert np.max(np.abs(sol.y[0] - s)) <= 2e-5
+
+
+def test_sampled_json_matches_the_schema(capsys):
+    """optimize --sample-dt --json (the jerk-limited planner's move) against optimize's schema."""
+    jsonschema = pytest.importorskip("jsonschema")
+    from importlib import resources
+
+    schema = json.loads((resources.files("pipeclamp") / "schemas" / "optimize.schema.json").read_text())
+    assert main(["optimize", "adjusting", "--jerk-max", "100", "--sample-dt", "0.01", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    jsonschema.validate(out, schema)
+    sm = out["samples"]
+    assert out["method"] == "reachability" and len(out["jerk"]) == len(out["t"]) - 1
+    assert sm["t"][-1] == out["duration_s"] and len(sm["t"]) == math.floor(out["duration_s"] / 0.01) + 2
