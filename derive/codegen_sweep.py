@@ -55,6 +55,79 @@ ANGLE_ITERATIONS = 40
 OMEGA_GRID = 401
 
 
+#: C text of CasADi's scalar operations ({0}, {1}: the operands), for :func:`inline_c`.
+_C_OPS = {
+    ca.OP_ASSIGN: "{0}", ca.OP_ADD: "{0} + {1}", ca.OP_SUB: "{0} - {1}", ca.OP_MUL: "{0} * {1}", ca.OP_DIV: "{0} / {1}",
+    ca.OP_NEG: "-{0}", ca.OP_SQ: "{0} * {0}", ca.OP_TWICE: "{0} + {0}", ca.OP_INV: "1.0 / {0}", ca.OP_SQRT: "sqrt({0})",
+    ca.OP_FABS: "fabs({0})", ca.OP_SIN: "sin({0})", ca.OP_COS: "cos({0})", ca.OP_TAN: "tan({0})",
+    ca.OP_ASIN: "asin({0})", ca.OP_ACOS: "acos({0})", ca.OP_ATAN: "atan({0})", ca.OP_ATAN2: "atan2({0}, {1})",
+    ca.OP_EXP: "exp({0})", ca.OP_LOG: "log({0})", ca.OP_POW: "pow({0}, {1})", ca.OP_CONSTPOW: "pow({0}, {1})",
+    ca.OP_FMIN: "fmin({0}, {1})", ca.OP_FMAX: "fmax({0}, {1})", ca.OP_LT: "(double)({0} < {1})",
+    ca.OP_LE: "(double)({0} <= {1})", ca.OP_EQ: "(double)({0} == {1})", ca.OP_NE: "(double)({0} != {1})",
+    ca.OP_NOT: "(double)(!{0})", ca.OP_AND: "(double)({0} && {1})", ca.OP_OR: "(double)({0} || {1})",
+    ca.OP_IF_ELSE_ZERO: "({0} ? {1} : 0.0)", ca.OP_HYPOT: "hypot({0}, {1})",
+}
+
+
+def _c_number(x: float) -> str:
+    if x != x:
+        return "NAN"
+    if x in (float("inf"), float("-inf")):
+        return "INFINITY" if x > 0 else "(-INFINITY)"
+    text = repr(float(x))
+    if not any(c in text for c in ".en"):
+        text += ".0"
+    return f"({text})" if text.startswith("-") else text
+
+
+def inline_c(fn: ca.Function, cname: str, inputs: list[str], doc: str) -> str | None:
+    """A C99 ``static`` function ``cname`` computing the SX function ``fn`` instruction by instruction
+    (the same operations in the same order as CasADi's own generated code, so the same numbers), for
+    the compiler to inline into the sweep's loops: its scalar inputs by value, a vector input as a
+    ``const double *`` (``inputs``: the C parameter declarations, in ``fn``'s input order), the outputs
+    stacked into ``double *out``. None if ``fn`` uses an operation without a C text here."""
+    if not fn.is_a("SXFunction"):
+        return None
+    n = fn.n_instructions()
+    names = []
+    for i in range(fn.n_in()):
+        decl = inputs[i]
+        names.append(decl.replace("const double *", "").replace("double ", "").strip())
+    offsets, k = [], 0
+    for i in range(fn.n_out()):
+        offsets.append(k)
+        k += fn.nnz_out(i)
+    body = []
+    for j in range(n):
+        op = fn.instruction_id(j)
+        ins, outs = fn.instruction_input(j), fn.instruction_output(j)
+        if op == ca.OP_INPUT:
+            src = names[ins[0]] if fn.nnz_in(ins[0]) == 1 and fn.size1_in(ins[0]) * fn.size2_in(ins[0]) == 1 \
+                else f"{names[ins[0]]}[{ins[1]}]"
+            body.append(f"  w{outs[0]} = {src};")
+        elif op == ca.OP_OUTPUT:
+            body.append(f"  out[{offsets[outs[0]] + outs[1]}] = w{ins[0]};")
+        elif op == ca.OP_CONST:
+            body.append(f"  w{outs[0]} = {_c_number(fn.instruction_constant(j))};")
+        elif op == ca.OP_PARAMETER:  # pragma: no cover - free parameters are refused by CasADi
+            return None
+        else:
+            text = _C_OPS.get(op)
+            if text is None:
+                return None
+            args = [f"w{a}" for a in ins]
+            if op == ca.OP_CONSTPOW and len(args) == 1:  # pragma: no cover
+                return None
+            body.append(f"  w{outs[0]} = {text.format(*args)};")
+    used = sorted({int(w) for line in body for w in __import__("re").findall(r"\bw(\d+)\b", line)})
+    decl = f"  double {', '.join(f'w{w}' for w in used)};" if used else ""
+    sig = ", ".join([*inputs, "double *out"])
+    unused = [f"  (void){v};" for v in names]
+    from .writers import Written
+
+    return Written("\n".join([f"/* {doc} */", f"static inline void {cname}({sig}) {{", decl, *unused, *body, "}"]) + "\n")
+
+
 def sweep_loop_context(name: str, fn: ca.Function, kernel_of) -> tuple[dict, list[ca.Function]]:
     """The template context of loop type ``name``'s sweep and its C kernels, from its sweep program's
     function ``fn`` (:func:`.sweep.sweep_program`, named outputs); ``kernel_of(f)`` sizes a kernel."""
@@ -70,7 +143,16 @@ def sweep_loop_context(name: str, fn: ca.Function, kernel_of) -> tuple[dict, lis
                        ["s", "params"], ["out"])
     force = ca.Function(f"{pre}_force", [*ins, p], [res[names.index(FORCE_OUT[0][0])]],
                         ["s", "sdot", "sddot", "moment", "params"], ["force"])
+    own = f"pipeclamp_{name}_sweep"
     ctx = {
+        # the kernels as C of the sweep's own, for the compiler to inline (None: through CasADi's calling convention)
+        "point_c": inline_c(point, f"{own}_point_c", ["double s", "const double *params"],
+                            "dphi1_ds, link_cross, link_dot, closure_sum, closure_diff at s (derive/sweep.py)"),
+        "link_c": inline_c(link, f"{own}_link_c", ["double s", "const double *params"],
+                           "link_cross, link_dot at s (derive/sweep.py)"),
+        "force_c": inline_c(force, f"{own}_force_c", ["double s", "double sdot", "double sddot", "double moment",
+                                                      "const double *params"],
+                            "the cylinder force of the whole hand at (s, sdot, sddot) with the moment (Eq. 1-11)"),
         "point": kernel_of(point),
         "link": kernel_of(link),
         "force": kernel_of(force),

@@ -11,6 +11,16 @@
 #include "pipeclamp_kernels.h"
 
 #define PIPECLAMP_SWEEP_GOLDEN_RATIO 0.6180339887498949
+/* designs that go through the stages of pipeclamp_<loop>_sweep together */
+#define PIPECLAMP_SWEEP_BLOCK 8
+
+/* the state of one design of a block between the stages of pipeclamp_<loop>_sweep */
+typedef struct {
+  const double *params;
+  double s0, s1, step, sing, ta_min[2], ta_s, r_min, r_max, r_small, r_big, prev_sign, lo, hi, a, b, fa[2], fb[2];
+  size_t n_grid;
+  int flips, k_min, have, rc; /* rc: -1 while the design is in the running, else its reason code */
+} pipeclamp_sweep_state;
 
 /* ---- loop type "eq1": design sweeps ---- */
 static int pipeclamp_eq1_sweep_check(const double *params) {
@@ -30,7 +40,7 @@ static int pipeclamp_eq1_sweep_check(const double *params) {
 /* The sweep's kernels written out here (derive/codegen_sweep.py inline_c: CasADi's operations in its
  * order, the same numbers as its generated kernels) so that the compiler inlines them into the loops. */
 /* dphi1_ds, link_cross, link_dot, closure_sum, closure_diff at s (derive/sweep.py) */
-static void pipeclamp_eq1_sweep_point_c(double s, const double *params, double *out) {
+static inline void pipeclamp_eq1_sweep_point_c(double s, const double *params, double *out) {
   double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10;
   (void)s;
   (void)params;
@@ -93,7 +103,7 @@ static void pipeclamp_eq1_sweep_point_c(double s, const double *params, double *
 }
 
 /* link_cross, link_dot at s (derive/sweep.py) */
-static void pipeclamp_eq1_sweep_link_c(double s, const double *params, double *out) {
+static inline void pipeclamp_eq1_sweep_link_c(double s, const double *params, double *out) {
   double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10;
   (void)s;
   (void)params;
@@ -143,7 +153,7 @@ static void pipeclamp_eq1_sweep_link_c(double s, const double *params, double *o
 }
 
 /* the cylinder force of the whole hand at (s, sdot, sddot) with the moment (Eq. 1-11) */
-static void pipeclamp_eq1_sweep_force_c(double s, double sdot, double sddot, double moment, const double *params, double *out) {
+static inline void pipeclamp_eq1_sweep_force_c(double s, double sdot, double sddot, double moment, const double *params, double *out) {
   double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10;
   (void)s;
   (void)sdot;
@@ -222,18 +232,18 @@ static void pipeclamp_eq1_sweep_force_c(double s, double sdot, double sddot, dou
 }
 
 /* dphi1_ds, link_cross, link_dot, closure_sum, closure_diff at s */
-static void pipeclamp_eq1_sweep_at(const double *params, double s, double out[5]) {
+static inline void pipeclamp_eq1_sweep_at(const double *params, double s, double out[5]) {
   pipeclamp_eq1_sweep_point_c(s, params, out);
 }
 
-static double pipeclamp_eq1_sweep_force(const double *params, double s, double sdot, double sddot, double moment) {
+static inline double pipeclamp_eq1_sweep_force(const double *params, double s, double sdot, double sddot, double moment) {
   double force;
   pipeclamp_eq1_sweep_force_c(s, sdot, sddot, moment, params, &force);
   return force;
 }
 
 /* |link_cross|, |link_dot| at s: the folded transmission angle is atan2 of them */
-static void pipeclamp_eq1_sweep_link(const double *params, double s, double e[2]) {
+static inline void pipeclamp_eq1_sweep_link(const double *params, double s, double e[2]) {
   pipeclamp_eq1_sweep_link_c(s, params, e);
   e[0] = fabs(e[0]);
   e[1] = fabs(e[1]);
@@ -242,7 +252,7 @@ static void pipeclamp_eq1_sweep_link(const double *params, double s, double e[2]
 /* whether the folded angle of (|sine|, |cosine|) a is less than that of b: atan2(a[0], a[1]) <
  * atan2(b[0], b[1]) without the atan2 (both in [0, pi/2], where the angle grows with sine / cosine);
  * false where either is NaN, as the comparison of the angles is */
-static int pipeclamp_eq1_sweep_less(const double a[2], const double b[2]) {
+static inline int pipeclamp_eq1_sweep_less(const double a[2], const double b[2]) {
   return a[0] * b[1] < b[0] * a[1];
 }
 
@@ -273,91 +283,130 @@ static double pipeclamp_eq1_sweep_factor_min(const double *params, double s0, do
   return least;
 }
 
-static int pipeclamp_eq1_sweep_one(const double *params, double s0, double s1, size_t n_grid, const double *ds,
-    const double *sdot, const double *sddot, size_t n_samples, double moment, double out[PIPECLAMP_SWEEP_N_OUT]) {
+/* The designs of a block go through each stage together (the stroke grid point by point, the
+ * golden-section search step by step), one design after the other inside each step: the steps of
+ * different designs are independent, so the processor overlaps their evaluations. Each design's
+ * own operations are the ones, in the order, of one design alone. */
+static void pipeclamp_eq1_sweep_begin(pipeclamp_sweep_state *q) {
   double e0[5], em[5], e1[5];
-  double e[5];
-  double step = (s1 - s0) / (double)(n_grid - 1);
-  double sing = INFINITY, ta_min[2] = {NAN, NAN}, ta_s = s0, r_min = INFINITY, r_max = -INFINITY, r_small = INFINITY;
-  double r_big = 0.0, prev_sign = 0.0, phi_start = 0.0, phi_end = 0.0, lo, hi, a, b, fa[2], fb[2];
-  double peak = n_samples ? -1.0 : 0.0, peak_at = -1.0;
-  int flips = 0, open = 0, k_min = 0, it, have = 0;
-  size_t k, j;
-  if (!(isfinite(s0) && isfinite(s1) && s1 > s0) || !pipeclamp_eq1_sweep_check(params)) {
-    return PIPECLAMP_SWEEP_PARAM;
+  size_t k;
+  int open = 0;
+  q->sing = INFINITY;
+  q->ta_min[0] = NAN;
+  q->ta_min[1] = NAN;
+  q->ta_s = q->s0;
+  q->r_min = INFINITY;
+  q->r_max = -INFINITY;
+  q->r_small = INFINITY;
+  q->r_big = 0.0;
+  q->prev_sign = 0.0;
+  q->flips = 0;
+  q->k_min = 0;
+  q->have = 0;
+  q->rc = -1;
+  if (!(isfinite(q->s0) && isfinite(q->s1) && q->s1 > q->s0) || !pipeclamp_eq1_sweep_check(q->params)) {
+    q->rc = PIPECLAMP_SWEEP_PARAM;
+    return;
   }
-  pipeclamp_eq1_sweep_at(params, s0, e0);
-  pipeclamp_eq1_sweep_at(params, s0 + 0.5 * (s1 - s0), em);
-  pipeclamp_eq1_sweep_at(params, s1, e1);
+  q->step = (q->s1 - q->s0) / (double)(q->n_grid - 1);
+  pipeclamp_eq1_sweep_at(q->params, q->s0, e0);
+  pipeclamp_eq1_sweep_at(q->params, q->s0 + 0.5 * (q->s1 - q->s0), em);
+  pipeclamp_eq1_sweep_at(q->params, q->s1, e1);
   for (k = 3; k < 5; ++k) {
-    double least = pipeclamp_eq1_sweep_factor_min(params, s0, s1, (int)k, e0[k], em[k], e1[k], &sing);
+    double least = pipeclamp_eq1_sweep_factor_min(q->params, q->s0, q->s1, (int)k, e0[k], em[k], e1[k], &q->sing);
     if (!(least >= 0.0)) open = 1;
   }
-  if (open) return PIPECLAMP_SWEEP_NO_CLOSURE;
-  for (k = 0; k < n_grid; ++k) {
-    double s = k + 1 == n_grid ? s1 : (double)k * step + s0;
-    double r, ta[2], sign;
-    pipeclamp_eq1_sweep_at(params, s, e);
-    if (!(e[3] >= 0.0 && e[4] >= 0.0)) return PIPECLAMP_SWEEP_NO_CLOSURE;
-    if (!(fabs(e[1]) >= sing)) sing = fabs(e[1]);
-    r = e[0];
-    if (r < r_min) r_min = r;
-    if (r > r_max) r_max = r;
-    if (!(fabs(r) >= r_small)) r_small = fabs(r);
-    if (fabs(r) > r_big) r_big = fabs(r);
-    sign = r > 0.0 ? 1.0 : (r < 0.0 ? -1.0 : 0.0);
-    if (k > 0 && sign != prev_sign) flips = 1;
-    prev_sign = sign;
-    ta[0] = fabs(e[1]);
-    ta[1] = fabs(e[2]);
-    if (ta[0] == ta[0] && ta[1] == ta[1] && (!have || pipeclamp_eq1_sweep_less(ta, ta_min))) {
-      ta_min[0] = ta[0];
-      ta_min[1] = ta[1];
-      ta_s = s;
-      k_min = (int)k;
-      have = 1;
-    }
+  if (open) q->rc = PIPECLAMP_SWEEP_NO_CLOSURE;
+}
+
+/* grid point k of a design still in the running */
+static inline void pipeclamp_eq1_sweep_grid(pipeclamp_sweep_state *q, size_t k) {
+  double e[5];
+  double s = k + 1 == q->n_grid ? q->s1 : (double)k * q->step + q->s0;
+  double r, ta[2], sign;
+  pipeclamp_eq1_sweep_at(q->params, s, e);
+  if (!(e[3] >= 0.0 && e[4] >= 0.0)) {
+    q->rc = PIPECLAMP_SWEEP_NO_CLOSURE;
+    return;
   }
-  if (!(sing >= PIPECLAMP_SWEEP_SINGULAR)) return sing == sing ? PIPECLAMP_SWEEP_DEAD_POINT : PIPECLAMP_SWEEP_RANGE;
-  if (flips || !(r_small > PIPECLAMP_SWEEP_RATIO_ZERO * (r_big > 1.0 ? r_big : 1.0))) return PIPECLAMP_SWEEP_RATIO;
+  if (!(fabs(e[1]) >= q->sing)) q->sing = fabs(e[1]);
+  r = e[0];
+  if (r < q->r_min) q->r_min = r;
+  if (r > q->r_max) q->r_max = r;
+  if (!(fabs(r) >= q->r_small)) q->r_small = fabs(r);
+  if (fabs(r) > q->r_big) q->r_big = fabs(r);
+  sign = r > 0.0 ? 1.0 : (r < 0.0 ? -1.0 : 0.0);
+  if (k > 0 && sign != q->prev_sign) q->flips = 1;
+  q->prev_sign = sign;
+  ta[0] = fabs(e[1]);
+  ta[1] = fabs(e[2]);
+  if (ta[0] == ta[0] && ta[1] == ta[1] && (!q->have || pipeclamp_eq1_sweep_less(ta, q->ta_min))) {
+    q->ta_min[0] = ta[0];
+    q->ta_min[1] = ta[1];
+    q->ta_s = s;
+    q->k_min = (int)k;
+    q->have = 1;
+  }
+}
+
+/* after the grid: the dead-point and velocity-ratio checks, the golden-section search's bracket */
+static void pipeclamp_eq1_sweep_bracket(pipeclamp_sweep_state *q) {
+  double s0 = q->s0, step = q->step;
+  if (!(q->sing >= PIPECLAMP_SWEEP_SINGULAR)) {
+    q->rc = q->sing == q->sing ? PIPECLAMP_SWEEP_DEAD_POINT : PIPECLAMP_SWEEP_RANGE;
+    return;
+  }
+  if (q->flips || !(q->r_small > PIPECLAMP_SWEEP_RATIO_ZERO * (q->r_big > 1.0 ? q->r_big : 1.0))) {
+    q->rc = PIPECLAMP_SWEEP_RATIO;
+    return;
+  }
   /* golden-section search for the least transmission angle between the grid points beside the least */
-  lo = k_min > 0 ? (double)(k_min - 1) * step + s0 : s0;
-  hi = (size_t)k_min + 2 < n_grid ? (double)(k_min + 1) * step + s0 : s1;
-  a = hi - PIPECLAMP_SWEEP_GOLDEN_RATIO * (hi - lo);
-  b = lo + PIPECLAMP_SWEEP_GOLDEN_RATIO * (hi - lo);
-  pipeclamp_eq1_sweep_link(params, a, fa);
-  pipeclamp_eq1_sweep_link(params, b, fb);
-  for (it = 0; it < PIPECLAMP_SWEEP_ANGLE_ITERATIONS; ++it) {
-    if (pipeclamp_eq1_sweep_less(fa, fb)) {
-      hi = b;
-      b = a;
-      fb[0] = fa[0];
-      fb[1] = fa[1];
-      a = hi - PIPECLAMP_SWEEP_GOLDEN_RATIO * (hi - lo);
-      pipeclamp_eq1_sweep_link(params, a, fa);
-    } else {
-      lo = a;
-      a = b;
-      fa[0] = fb[0];
-      fa[1] = fb[1];
-      b = lo + PIPECLAMP_SWEEP_GOLDEN_RATIO * (hi - lo);
-      pipeclamp_eq1_sweep_link(params, b, fb);
-    }
+  q->lo = q->k_min > 0 ? (double)(q->k_min - 1) * step + s0 : s0;
+  q->hi = (size_t)q->k_min + 2 < q->n_grid ? (double)(q->k_min + 1) * step + s0 : q->s1;
+  q->a = q->hi - PIPECLAMP_SWEEP_GOLDEN_RATIO * (q->hi - q->lo);
+  q->b = q->lo + PIPECLAMP_SWEEP_GOLDEN_RATIO * (q->hi - q->lo);
+  pipeclamp_eq1_sweep_link(q->params, q->a, q->fa);
+  pipeclamp_eq1_sweep_link(q->params, q->b, q->fb);
+}
+
+/* one step of the golden-section search */
+static inline void pipeclamp_eq1_sweep_golden(pipeclamp_sweep_state *q) {
+  if (pipeclamp_eq1_sweep_less(q->fa, q->fb)) {
+    q->hi = q->b;
+    q->b = q->a;
+    q->fb[0] = q->fa[0];
+    q->fb[1] = q->fa[1];
+    q->a = q->hi - PIPECLAMP_SWEEP_GOLDEN_RATIO * (q->hi - q->lo);
+    pipeclamp_eq1_sweep_link(q->params, q->a, q->fa);
+  } else {
+    q->lo = q->a;
+    q->a = q->b;
+    q->fa[0] = q->fb[0];
+    q->fa[1] = q->fb[1];
+    q->b = q->lo + PIPECLAMP_SWEEP_GOLDEN_RATIO * (q->hi - q->lo);
+    pipeclamp_eq1_sweep_link(q->params, q->b, q->fb);
   }
-  if (pipeclamp_eq1_sweep_less(fa, ta_min)) {
-    ta_min[0] = fa[0];
-    ta_min[1] = fa[1];
-    ta_s = a;
+}
+
+/* the design's outputs: the search's result, phi1 at the stroke ends, the peak force over its profile */
+static int pipeclamp_eq1_sweep_finish(pipeclamp_sweep_state *q, const double *ds, const double *sdot,
+    const double *sddot, size_t n_samples, double moment, double out[PIPECLAMP_SWEEP_N_OUT]) {
+  double phi_start, phi_end, peak = n_samples ? -1.0 : 0.0, peak_at = -1.0;
+  size_t j, k;
+  if (pipeclamp_eq1_sweep_less(q->fa, q->ta_min)) {
+    q->ta_min[0] = q->fa[0];
+    q->ta_min[1] = q->fa[1];
+    q->ta_s = q->a;
   }
-  if (pipeclamp_eq1_sweep_less(fb, ta_min)) {
-    ta_min[0] = fb[0];
-    ta_min[1] = fb[1];
-    ta_s = b;
+  if (pipeclamp_eq1_sweep_less(q->fb, q->ta_min)) {
+    q->ta_min[0] = q->fb[0];
+    q->ta_min[1] = q->fb[1];
+    q->ta_s = q->b;
   }
-  phi_start = pipeclamp_eq1_sweep_phi1(params, s0);
-  phi_end = pipeclamp_eq1_sweep_phi1(params, s1);
+  phi_start = pipeclamp_eq1_sweep_phi1(q->params, q->s0);
+  phi_end = pipeclamp_eq1_sweep_phi1(q->params, q->s1);
   for (j = 0; j < n_samples; ++j) {
-    double f = fabs(pipeclamp_eq1_sweep_force(params, s0 + ds[j], sdot[j], sddot[j], moment));
+    double f = fabs(pipeclamp_eq1_sweep_force(q->params, q->s0 + ds[j], sdot[j], sddot[j], moment));
     if (!(f <= peak)) {
       if (f != f) return PIPECLAMP_SWEEP_RANGE;
       peak = f;
@@ -367,11 +416,11 @@ static int pipeclamp_eq1_sweep_one(const double *params, double s0, double s1, s
   out[PIPECLAMP_SWEEP_OUT_SWING] = fabs(phi_end - phi_start);
   out[PIPECLAMP_SWEEP_OUT_PHI1_START] = phi_start;
   out[PIPECLAMP_SWEEP_OUT_PHI1_END] = phi_end;
-  out[PIPECLAMP_SWEEP_OUT_TRANSMISSION] = atan2(ta_min[0], ta_min[1]); /* the one atan2 of a design */
-  out[PIPECLAMP_SWEEP_OUT_TRANSMISSION_AT] = ta_s;
-  out[PIPECLAMP_SWEEP_OUT_SINGULARITY] = sing;
-  out[PIPECLAMP_SWEEP_OUT_RATIO_MIN] = r_min;
-  out[PIPECLAMP_SWEEP_OUT_RATIO_MAX] = r_max;
+  out[PIPECLAMP_SWEEP_OUT_TRANSMISSION] = atan2(q->ta_min[0], q->ta_min[1]); /* the one atan2 of a design */
+  out[PIPECLAMP_SWEEP_OUT_TRANSMISSION_AT] = q->ta_s;
+  out[PIPECLAMP_SWEEP_OUT_SINGULARITY] = q->sing;
+  out[PIPECLAMP_SWEEP_OUT_RATIO_MIN] = q->r_min;
+  out[PIPECLAMP_SWEEP_OUT_RATIO_MAX] = q->r_max;
   out[PIPECLAMP_SWEEP_OUT_PEAK_FORCE] = peak;
   out[PIPECLAMP_SWEEP_OUT_PEAK_FORCE_AT] = peak_at;
   for (k = 0; k < PIPECLAMP_SWEEP_N_OUT; ++k) {
@@ -383,7 +432,7 @@ static int pipeclamp_eq1_sweep_one(const double *params, double s0, double s1, s
 int pipeclamp_eq1_sweep(size_t n, const double *params, size_t params_ld, const double *stroke,
     size_t stroke_ld, size_t n_grid, const double *profile, const size_t *profile_start, size_t n_profiles,
     const size_t *profile_of, double moment, int *reason, double *out, size_t ld) {
-  size_t i, k, m = 0;
+  size_t i, i0, k, m = 0;
   if ((n && (!params || !stroke || !reason || !out)) || params_ld < PIPECLAMP_EQ1_N_PARAMS || stroke_ld < 2 ||
       n_grid < 2 || ld < n || !isfinite(moment)) {
     return PIPECLAMP_E_PARAM;
@@ -398,21 +447,47 @@ int pipeclamp_eq1_sweep(size_t n, const double *params, size_t params_ld, const 
       if (profile_of[i] >= n_profiles) return PIPECLAMP_E_PARAM;
     }
   }
-  for (i = 0; i < n; ++i) {
-    double o[PIPECLAMP_SWEEP_N_OUT];
-    const double *p = params + i * params_ld;
-    size_t start = 0, count = 0;
-    int rc;
-    if (n_profiles) {
-      size_t which = profile_of ? profile_of[i] : 0;
-      start = profile_start[which];
-      count = profile_start[which + 1] - start;
+  for (i0 = 0; i0 < n; i0 += PIPECLAMP_SWEEP_BLOCK) {
+    pipeclamp_sweep_state q[PIPECLAMP_SWEEP_BLOCK];
+    size_t nb = n - i0 < PIPECLAMP_SWEEP_BLOCK ? n - i0 : PIPECLAMP_SWEEP_BLOCK, d;
+    int it;
+    for (d = 0; d < nb; ++d) {
+      size_t i = i0 + d;
+      q[d].params = params + i * params_ld;
+      q[d].s0 = stroke[i * stroke_ld];
+      q[d].s1 = stroke[i * stroke_ld + 1];
+      q[d].n_grid = n_grid;
+      pipeclamp_eq1_sweep_begin(&q[d]);
     }
-    rc = pipeclamp_eq1_sweep_one(p, stroke[i * stroke_ld], stroke[i * stroke_ld + 1], n_grid,
-        n_profiles ? profile + start : NULL, n_profiles ? profile + m + start : NULL,
-        n_profiles ? profile + 2 * m + start : NULL, count, moment, o);
-    reason[i] = rc;
-    for (k = 0; k < PIPECLAMP_SWEEP_N_OUT; ++k) out[k * ld + i] = rc == PIPECLAMP_SWEEP_OK ? o[k] : NAN;
+    for (k = 0; k < n_grid; ++k) {
+      for (d = 0; d < nb; ++d) {
+        if (q[d].rc < 0) pipeclamp_eq1_sweep_grid(&q[d], k);
+      }
+    }
+    for (d = 0; d < nb; ++d) {
+      if (q[d].rc < 0) pipeclamp_eq1_sweep_bracket(&q[d]);
+    }
+    for (it = 0; it < PIPECLAMP_SWEEP_ANGLE_ITERATIONS; ++it) {
+      for (d = 0; d < nb; ++d) {
+        if (q[d].rc < 0) pipeclamp_eq1_sweep_golden(&q[d]);
+      }
+    }
+    for (d = 0; d < nb; ++d) {
+      size_t i = i0 + d, start = 0, count = 0;
+      double o[PIPECLAMP_SWEEP_N_OUT];
+      int rc = q[d].rc;
+      if (n_profiles) {
+        size_t which = profile_of ? profile_of[i] : 0;
+        start = profile_start[which];
+        count = profile_start[which + 1] - start;
+      }
+      if (rc < 0) {
+        rc = pipeclamp_eq1_sweep_finish(&q[d], n_profiles ? profile + start : NULL,
+            n_profiles ? profile + m + start : NULL, n_profiles ? profile + 2 * m + start : NULL, count, moment, o);
+      }
+      reason[i] = rc;
+      for (k = 0; k < PIPECLAMP_SWEEP_N_OUT; ++k) out[k * ld + i] = rc == PIPECLAMP_SWEEP_OK ? o[k] : NAN;
+    }
   }
   return PIPECLAMP_OK;
 }
@@ -552,7 +627,7 @@ static int pipeclamp_eq3_sweep_check(const double *params) {
 /* The sweep's kernels written out here (derive/codegen_sweep.py inline_c: CasADi's operations in its
  * order, the same numbers as its generated kernels) so that the compiler inlines them into the loops. */
 /* dphi1_ds, link_cross, link_dot, closure_sum, closure_diff at s (derive/sweep.py) */
-static void pipeclamp_eq3_sweep_point_c(double s, const double *params, double *out) {
+static inline void pipeclamp_eq3_sweep_point_c(double s, const double *params, double *out) {
   double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10;
   (void)s;
   (void)params;
@@ -615,7 +690,7 @@ static void pipeclamp_eq3_sweep_point_c(double s, const double *params, double *
 }
 
 /* link_cross, link_dot at s (derive/sweep.py) */
-static void pipeclamp_eq3_sweep_link_c(double s, const double *params, double *out) {
+static inline void pipeclamp_eq3_sweep_link_c(double s, const double *params, double *out) {
   double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10;
   (void)s;
   (void)params;
@@ -665,7 +740,7 @@ static void pipeclamp_eq3_sweep_link_c(double s, const double *params, double *o
 }
 
 /* the cylinder force of the whole hand at (s, sdot, sddot) with the moment (Eq. 1-11) */
-static void pipeclamp_eq3_sweep_force_c(double s, double sdot, double sddot, double moment, const double *params, double *out) {
+static inline void pipeclamp_eq3_sweep_force_c(double s, double sdot, double sddot, double moment, const double *params, double *out) {
   double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10;
   (void)s;
   (void)sdot;
@@ -744,18 +819,18 @@ static void pipeclamp_eq3_sweep_force_c(double s, double sdot, double sddot, dou
 }
 
 /* dphi1_ds, link_cross, link_dot, closure_sum, closure_diff at s */
-static void pipeclamp_eq3_sweep_at(const double *params, double s, double out[5]) {
+static inline void pipeclamp_eq3_sweep_at(const double *params, double s, double out[5]) {
   pipeclamp_eq3_sweep_point_c(s, params, out);
 }
 
-static double pipeclamp_eq3_sweep_force(const double *params, double s, double sdot, double sddot, double moment) {
+static inline double pipeclamp_eq3_sweep_force(const double *params, double s, double sdot, double sddot, double moment) {
   double force;
   pipeclamp_eq3_sweep_force_c(s, sdot, sddot, moment, params, &force);
   return force;
 }
 
 /* |link_cross|, |link_dot| at s: the folded transmission angle is atan2 of them */
-static void pipeclamp_eq3_sweep_link(const double *params, double s, double e[2]) {
+static inline void pipeclamp_eq3_sweep_link(const double *params, double s, double e[2]) {
   pipeclamp_eq3_sweep_link_c(s, params, e);
   e[0] = fabs(e[0]);
   e[1] = fabs(e[1]);
@@ -764,7 +839,7 @@ static void pipeclamp_eq3_sweep_link(const double *params, double s, double e[2]
 /* whether the folded angle of (|sine|, |cosine|) a is less than that of b: atan2(a[0], a[1]) <
  * atan2(b[0], b[1]) without the atan2 (both in [0, pi/2], where the angle grows with sine / cosine);
  * false where either is NaN, as the comparison of the angles is */
-static int pipeclamp_eq3_sweep_less(const double a[2], const double b[2]) {
+static inline int pipeclamp_eq3_sweep_less(const double a[2], const double b[2]) {
   return a[0] * b[1] < b[0] * a[1];
 }
 
@@ -795,91 +870,130 @@ static double pipeclamp_eq3_sweep_factor_min(const double *params, double s0, do
   return least;
 }
 
-static int pipeclamp_eq3_sweep_one(const double *params, double s0, double s1, size_t n_grid, const double *ds,
-    const double *sdot, const double *sddot, size_t n_samples, double moment, double out[PIPECLAMP_SWEEP_N_OUT]) {
+/* The designs of a block go through each stage together (the stroke grid point by point, the
+ * golden-section search step by step), one design after the other inside each step: the steps of
+ * different designs are independent, so the processor overlaps their evaluations. Each design's
+ * own operations are the ones, in the order, of one design alone. */
+static void pipeclamp_eq3_sweep_begin(pipeclamp_sweep_state *q) {
   double e0[5], em[5], e1[5];
-  double e[5];
-  double step = (s1 - s0) / (double)(n_grid - 1);
-  double sing = INFINITY, ta_min[2] = {NAN, NAN}, ta_s = s0, r_min = INFINITY, r_max = -INFINITY, r_small = INFINITY;
-  double r_big = 0.0, prev_sign = 0.0, phi_start = 0.0, phi_end = 0.0, lo, hi, a, b, fa[2], fb[2];
-  double peak = n_samples ? -1.0 : 0.0, peak_at = -1.0;
-  int flips = 0, open = 0, k_min = 0, it, have = 0;
-  size_t k, j;
-  if (!(isfinite(s0) && isfinite(s1) && s1 > s0) || !pipeclamp_eq3_sweep_check(params)) {
-    return PIPECLAMP_SWEEP_PARAM;
+  size_t k;
+  int open = 0;
+  q->sing = INFINITY;
+  q->ta_min[0] = NAN;
+  q->ta_min[1] = NAN;
+  q->ta_s = q->s0;
+  q->r_min = INFINITY;
+  q->r_max = -INFINITY;
+  q->r_small = INFINITY;
+  q->r_big = 0.0;
+  q->prev_sign = 0.0;
+  q->flips = 0;
+  q->k_min = 0;
+  q->have = 0;
+  q->rc = -1;
+  if (!(isfinite(q->s0) && isfinite(q->s1) && q->s1 > q->s0) || !pipeclamp_eq3_sweep_check(q->params)) {
+    q->rc = PIPECLAMP_SWEEP_PARAM;
+    return;
   }
-  pipeclamp_eq3_sweep_at(params, s0, e0);
-  pipeclamp_eq3_sweep_at(params, s0 + 0.5 * (s1 - s0), em);
-  pipeclamp_eq3_sweep_at(params, s1, e1);
+  q->step = (q->s1 - q->s0) / (double)(q->n_grid - 1);
+  pipeclamp_eq3_sweep_at(q->params, q->s0, e0);
+  pipeclamp_eq3_sweep_at(q->params, q->s0 + 0.5 * (q->s1 - q->s0), em);
+  pipeclamp_eq3_sweep_at(q->params, q->s1, e1);
   for (k = 3; k < 5; ++k) {
-    double least = pipeclamp_eq3_sweep_factor_min(params, s0, s1, (int)k, e0[k], em[k], e1[k], &sing);
+    double least = pipeclamp_eq3_sweep_factor_min(q->params, q->s0, q->s1, (int)k, e0[k], em[k], e1[k], &q->sing);
     if (!(least >= 0.0)) open = 1;
   }
-  if (open) return PIPECLAMP_SWEEP_NO_CLOSURE;
-  for (k = 0; k < n_grid; ++k) {
-    double s = k + 1 == n_grid ? s1 : (double)k * step + s0;
-    double r, ta[2], sign;
-    pipeclamp_eq3_sweep_at(params, s, e);
-    if (!(e[3] >= 0.0 && e[4] >= 0.0)) return PIPECLAMP_SWEEP_NO_CLOSURE;
-    if (!(fabs(e[1]) >= sing)) sing = fabs(e[1]);
-    r = e[0];
-    if (r < r_min) r_min = r;
-    if (r > r_max) r_max = r;
-    if (!(fabs(r) >= r_small)) r_small = fabs(r);
-    if (fabs(r) > r_big) r_big = fabs(r);
-    sign = r > 0.0 ? 1.0 : (r < 0.0 ? -1.0 : 0.0);
-    if (k > 0 && sign != prev_sign) flips = 1;
-    prev_sign = sign;
-    ta[0] = fabs(e[1]);
-    ta[1] = fabs(e[2]);
-    if (ta[0] == ta[0] && ta[1] == ta[1] && (!have || pipeclamp_eq3_sweep_less(ta, ta_min))) {
-      ta_min[0] = ta[0];
-      ta_min[1] = ta[1];
-      ta_s = s;
-      k_min = (int)k;
-      have = 1;
-    }
+  if (open) q->rc = PIPECLAMP_SWEEP_NO_CLOSURE;
+}
+
+/* grid point k of a design still in the running */
+static inline void pipeclamp_eq3_sweep_grid(pipeclamp_sweep_state *q, size_t k) {
+  double e[5];
+  double s = k + 1 == q->n_grid ? q->s1 : (double)k * q->step + q->s0;
+  double r, ta[2], sign;
+  pipeclamp_eq3_sweep_at(q->params, s, e);
+  if (!(e[3] >= 0.0 && e[4] >= 0.0)) {
+    q->rc = PIPECLAMP_SWEEP_NO_CLOSURE;
+    return;
   }
-  if (!(sing >= PIPECLAMP_SWEEP_SINGULAR)) return sing == sing ? PIPECLAMP_SWEEP_DEAD_POINT : PIPECLAMP_SWEEP_RANGE;
-  if (flips || !(r_small > PIPECLAMP_SWEEP_RATIO_ZERO * (r_big > 1.0 ? r_big : 1.0))) return PIPECLAMP_SWEEP_RATIO;
+  if (!(fabs(e[1]) >= q->sing)) q->sing = fabs(e[1]);
+  r = e[0];
+  if (r < q->r_min) q->r_min = r;
+  if (r > q->r_max) q->r_max = r;
+  if (!(fabs(r) >= q->r_small)) q->r_small = fabs(r);
+  if (fabs(r) > q->r_big) q->r_big = fabs(r);
+  sign = r > 0.0 ? 1.0 : (r < 0.0 ? -1.0 : 0.0);
+  if (k > 0 && sign != q->prev_sign) q->flips = 1;
+  q->prev_sign = sign;
+  ta[0] = fabs(e[1]);
+  ta[1] = fabs(e[2]);
+  if (ta[0] == ta[0] && ta[1] == ta[1] && (!q->have || pipeclamp_eq3_sweep_less(ta, q->ta_min))) {
+    q->ta_min[0] = ta[0];
+    q->ta_min[1] = ta[1];
+    q->ta_s = s;
+    q->k_min = (int)k;
+    q->have = 1;
+  }
+}
+
+/* after the grid: the dead-point and velocity-ratio checks, the golden-section search's bracket */
+static void pipeclamp_eq3_sweep_bracket(pipeclamp_sweep_state *q) {
+  double s0 = q->s0, step = q->step;
+  if (!(q->sing >= PIPECLAMP_SWEEP_SINGULAR)) {
+    q->rc = q->sing == q->sing ? PIPECLAMP_SWEEP_DEAD_POINT : PIPECLAMP_SWEEP_RANGE;
+    return;
+  }
+  if (q->flips || !(q->r_small > PIPECLAMP_SWEEP_RATIO_ZERO * (q->r_big > 1.0 ? q->r_big : 1.0))) {
+    q->rc = PIPECLAMP_SWEEP_RATIO;
+    return;
+  }
   /* golden-section search for the least transmission angle between the grid points beside the least */
-  lo = k_min > 0 ? (double)(k_min - 1) * step + s0 : s0;
-  hi = (size_t)k_min + 2 < n_grid ? (double)(k_min + 1) * step + s0 : s1;
-  a = hi - PIPECLAMP_SWEEP_GOLDEN_RATIO * (hi - lo);
-  b = lo + PIPECLAMP_SWEEP_GOLDEN_RATIO * (hi - lo);
-  pipeclamp_eq3_sweep_link(params, a, fa);
-  pipeclamp_eq3_sweep_link(params, b, fb);
-  for (it = 0; it < PIPECLAMP_SWEEP_ANGLE_ITERATIONS; ++it) {
-    if (pipeclamp_eq3_sweep_less(fa, fb)) {
-      hi = b;
-      b = a;
-      fb[0] = fa[0];
-      fb[1] = fa[1];
-      a = hi - PIPECLAMP_SWEEP_GOLDEN_RATIO * (hi - lo);
-      pipeclamp_eq3_sweep_link(params, a, fa);
-    } else {
-      lo = a;
-      a = b;
-      fa[0] = fb[0];
-      fa[1] = fb[1];
-      b = lo + PIPECLAMP_SWEEP_GOLDEN_RATIO * (hi - lo);
-      pipeclamp_eq3_sweep_link(params, b, fb);
-    }
+  q->lo = q->k_min > 0 ? (double)(q->k_min - 1) * step + s0 : s0;
+  q->hi = (size_t)q->k_min + 2 < q->n_grid ? (double)(q->k_min + 1) * step + s0 : q->s1;
+  q->a = q->hi - PIPECLAMP_SWEEP_GOLDEN_RATIO * (q->hi - q->lo);
+  q->b = q->lo + PIPECLAMP_SWEEP_GOLDEN_RATIO * (q->hi - q->lo);
+  pipeclamp_eq3_sweep_link(q->params, q->a, q->fa);
+  pipeclamp_eq3_sweep_link(q->params, q->b, q->fb);
+}
+
+/* one step of the golden-section search */
+static inline void pipeclamp_eq3_sweep_golden(pipeclamp_sweep_state *q) {
+  if (pipeclamp_eq3_sweep_less(q->fa, q->fb)) {
+    q->hi = q->b;
+    q->b = q->a;
+    q->fb[0] = q->fa[0];
+    q->fb[1] = q->fa[1];
+    q->a = q->hi - PIPECLAMP_SWEEP_GOLDEN_RATIO * (q->hi - q->lo);
+    pipeclamp_eq3_sweep_link(q->params, q->a, q->fa);
+  } else {
+    q->lo = q->a;
+    q->a = q->b;
+    q->fa[0] = q->fb[0];
+    q->fa[1] = q->fb[1];
+    q->b = q->lo + PIPECLAMP_SWEEP_GOLDEN_RATIO * (q->hi - q->lo);
+    pipeclamp_eq3_sweep_link(q->params, q->b, q->fb);
   }
-  if (pipeclamp_eq3_sweep_less(fa, ta_min)) {
-    ta_min[0] = fa[0];
-    ta_min[1] = fa[1];
-    ta_s = a;
+}
+
+/* the design's outputs: the search's result, phi1 at the stroke ends, the peak force over its profile */
+static int pipeclamp_eq3_sweep_finish(pipeclamp_sweep_state *q, const double *ds, const double *sdot,
+    const double *sddot, size_t n_samples, double moment, double out[PIPECLAMP_SWEEP_N_OUT]) {
+  double phi_start, phi_end, peak = n_samples ? -1.0 : 0.0, peak_at = -1.0;
+  size_t j, k;
+  if (pipeclamp_eq3_sweep_less(q->fa, q->ta_min)) {
+    q->ta_min[0] = q->fa[0];
+    q->ta_min[1] = q->fa[1];
+    q->ta_s = q->a;
   }
-  if (pipeclamp_eq3_sweep_less(fb, ta_min)) {
-    ta_min[0] = fb[0];
-    ta_min[1] = fb[1];
-    ta_s = b;
+  if (pipeclamp_eq3_sweep_less(q->fb, q->ta_min)) {
+    q->ta_min[0] = q->fb[0];
+    q->ta_min[1] = q->fb[1];
+    q->ta_s = q->b;
   }
-  phi_start = pipeclamp_eq3_sweep_phi1(params, s0);
-  phi_end = pipeclamp_eq3_sweep_phi1(params, s1);
+  phi_start = pipeclamp_eq3_sweep_phi1(q->params, q->s0);
+  phi_end = pipeclamp_eq3_sweep_phi1(q->params, q->s1);
   for (j = 0; j < n_samples; ++j) {
-    double f = fabs(pipeclamp_eq3_sweep_force(params, s0 + ds[j], sdot[j], sddot[j], moment));
+    double f = fabs(pipeclamp_eq3_sweep_force(q->params, q->s0 + ds[j], sdot[j], sddot[j], moment));
     if (!(f <= peak)) {
       if (f != f) return PIPECLAMP_SWEEP_RANGE;
       peak = f;
@@ -889,11 +1003,11 @@ static int pipeclamp_eq3_sweep_one(const double *params, double s0, double s1, s
   out[PIPECLAMP_SWEEP_OUT_SWING] = fabs(phi_end - phi_start);
   out[PIPECLAMP_SWEEP_OUT_PHI1_START] = phi_start;
   out[PIPECLAMP_SWEEP_OUT_PHI1_END] = phi_end;
-  out[PIPECLAMP_SWEEP_OUT_TRANSMISSION] = atan2(ta_min[0], ta_min[1]); /* the one atan2 of a design */
-  out[PIPECLAMP_SWEEP_OUT_TRANSMISSION_AT] = ta_s;
-  out[PIPECLAMP_SWEEP_OUT_SINGULARITY] = sing;
-  out[PIPECLAMP_SWEEP_OUT_RATIO_MIN] = r_min;
-  out[PIPECLAMP_SWEEP_OUT_RATIO_MAX] = r_max;
+  out[PIPECLAMP_SWEEP_OUT_TRANSMISSION] = atan2(q->ta_min[0], q->ta_min[1]); /* the one atan2 of a design */
+  out[PIPECLAMP_SWEEP_OUT_TRANSMISSION_AT] = q->ta_s;
+  out[PIPECLAMP_SWEEP_OUT_SINGULARITY] = q->sing;
+  out[PIPECLAMP_SWEEP_OUT_RATIO_MIN] = q->r_min;
+  out[PIPECLAMP_SWEEP_OUT_RATIO_MAX] = q->r_max;
   out[PIPECLAMP_SWEEP_OUT_PEAK_FORCE] = peak;
   out[PIPECLAMP_SWEEP_OUT_PEAK_FORCE_AT] = peak_at;
   for (k = 0; k < PIPECLAMP_SWEEP_N_OUT; ++k) {
@@ -905,7 +1019,7 @@ static int pipeclamp_eq3_sweep_one(const double *params, double s0, double s1, s
 int pipeclamp_eq3_sweep(size_t n, const double *params, size_t params_ld, const double *stroke,
     size_t stroke_ld, size_t n_grid, const double *profile, const size_t *profile_start, size_t n_profiles,
     const size_t *profile_of, double moment, int *reason, double *out, size_t ld) {
-  size_t i, k, m = 0;
+  size_t i, i0, k, m = 0;
   if ((n && (!params || !stroke || !reason || !out)) || params_ld < PIPECLAMP_EQ3_N_PARAMS || stroke_ld < 2 ||
       n_grid < 2 || ld < n || !isfinite(moment)) {
     return PIPECLAMP_E_PARAM;
@@ -920,21 +1034,47 @@ int pipeclamp_eq3_sweep(size_t n, const double *params, size_t params_ld, const 
       if (profile_of[i] >= n_profiles) return PIPECLAMP_E_PARAM;
     }
   }
-  for (i = 0; i < n; ++i) {
-    double o[PIPECLAMP_SWEEP_N_OUT];
-    const double *p = params + i * params_ld;
-    size_t start = 0, count = 0;
-    int rc;
-    if (n_profiles) {
-      size_t which = profile_of ? profile_of[i] : 0;
-      start = profile_start[which];
-      count = profile_start[which + 1] - start;
+  for (i0 = 0; i0 < n; i0 += PIPECLAMP_SWEEP_BLOCK) {
+    pipeclamp_sweep_state q[PIPECLAMP_SWEEP_BLOCK];
+    size_t nb = n - i0 < PIPECLAMP_SWEEP_BLOCK ? n - i0 : PIPECLAMP_SWEEP_BLOCK, d;
+    int it;
+    for (d = 0; d < nb; ++d) {
+      size_t i = i0 + d;
+      q[d].params = params + i * params_ld;
+      q[d].s0 = stroke[i * stroke_ld];
+      q[d].s1 = stroke[i * stroke_ld + 1];
+      q[d].n_grid = n_grid;
+      pipeclamp_eq3_sweep_begin(&q[d]);
     }
-    rc = pipeclamp_eq3_sweep_one(p, stroke[i * stroke_ld], stroke[i * stroke_ld + 1], n_grid,
-        n_profiles ? profile + start : NULL, n_profiles ? profile + m + start : NULL,
-        n_profiles ? profile + 2 * m + start : NULL, count, moment, o);
-    reason[i] = rc;
-    for (k = 0; k < PIPECLAMP_SWEEP_N_OUT; ++k) out[k * ld + i] = rc == PIPECLAMP_SWEEP_OK ? o[k] : NAN;
+    for (k = 0; k < n_grid; ++k) {
+      for (d = 0; d < nb; ++d) {
+        if (q[d].rc < 0) pipeclamp_eq3_sweep_grid(&q[d], k);
+      }
+    }
+    for (d = 0; d < nb; ++d) {
+      if (q[d].rc < 0) pipeclamp_eq3_sweep_bracket(&q[d]);
+    }
+    for (it = 0; it < PIPECLAMP_SWEEP_ANGLE_ITERATIONS; ++it) {
+      for (d = 0; d < nb; ++d) {
+        if (q[d].rc < 0) pipeclamp_eq3_sweep_golden(&q[d]);
+      }
+    }
+    for (d = 0; d < nb; ++d) {
+      size_t i = i0 + d, start = 0, count = 0;
+      double o[PIPECLAMP_SWEEP_N_OUT];
+      int rc = q[d].rc;
+      if (n_profiles) {
+        size_t which = profile_of ? profile_of[i] : 0;
+        start = profile_start[which];
+        count = profile_start[which + 1] - start;
+      }
+      if (rc < 0) {
+        rc = pipeclamp_eq3_sweep_finish(&q[d], n_profiles ? profile + start : NULL,
+            n_profiles ? profile + m + start : NULL, n_profiles ? profile + 2 * m + start : NULL, count, moment, o);
+      }
+      reason[i] = rc;
+      for (k = 0; k < PIPECLAMP_SWEEP_N_OUT; ++k) out[k * ld + i] = rc == PIPECLAMP_SWEEP_OK ? o[k] : NAN;
+    }
   }
   return PIPECLAMP_OK;
 }

@@ -65,6 +65,7 @@ class Rows:
         self.varied = set(values)
         self._v = {k: np.asarray(v, dtype=float) for k, v in values.items()}
         self.reason = np.full(n, "", dtype=object)
+        self._ok = np.ones(n, dtype=bool)  # reason == "", kept as booleans (comparing n strings costs)
         self.batch = B.loop_batch(self.hand)
         self._validate_fields()
         self._solve_start()
@@ -96,12 +97,14 @@ class Rows:
 
     @property
     def valid(self) -> np.ndarray:
-        return self.reason == ""
+        return self._ok.copy()
 
     def fail(self, mask, message: str) -> None:
         """Give the rows ``mask`` (that have none yet) the reason ``message``."""
-        mask = np.asarray(mask, dtype=bool) & (self.reason == "")
-        self.reason[mask] = message
+        mask = np.asarray(mask, dtype=bool) & self._ok
+        if mask.any():
+            self.reason[mask] = message
+            self._ok &= ~mask
 
     # ---- 1, 2: the design's sections and the hand's fields ------------------------------
     def _validate_fields(self):
@@ -234,9 +237,13 @@ class Rows:
         pv = (pivot[0][col], pivot[1][col])
         cc = (center[0][col], center[1][col])
         with np.errstate(all="ignore"):
-            gap = features.clearance(cl, pv, theta, cc)
+            # features.clearance and features.inside_v of the same faces, computed once
+            fs = features.faces(cl, pv, theta, cc, 0.0)
+            gap = fs[0]["gap"]
+            for f in fs[1:]:
+                gap = np.fmin(gap, f["gap"])
             if claw.kind == "v_block":
-                inside = features.inside_v(cl, pv, theta, cc)
+                inside = np.fmin(fs[0]["inside"], fs[1]["inside"])
                 self.fail(ok & ~(inside[:, 0] > 0.0), "pipe_center must lie inside the V's opening at the stroke start")
         self.fail(ok & ~(gap[:, 0] > 0.0), "at the stroke start the claw reaches past pipe_center")
         self.fail(ok & ~(gap[:, 1] < gap[:, 0]), "the claw must close on pipe_center as the rod extends")
