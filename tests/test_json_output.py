@@ -16,7 +16,7 @@ jsonschema = pytest.importorskip("jsonschema")
 SCHEMAS = resources.files("pipeclamp") / "schemas"
 #: Commands that print JSON (codegen, derive and design fix write files and name them).
 COMMANDS = ("hands", "eval", "simulate", "optimize", "clamp", "sea-state", "sweep", "pareto", "synthesize", "equations",
-            "fmu", "linearize")
+            "fmu", "linearize", "capture")
 
 
 def schema(command):
@@ -103,6 +103,7 @@ CASES = [
     ("optimize", ["optimize", "--sequence"]),
     ("equations", ["equations"]),
     ("linearize", ["linearize", "positioning", "--s", 0.22, "--sdot", 0.04]),
+    ("capture", ["capture", "--sequence", "master@0", "--drive", "force", "--duration", 0.02, "--dt", 0.005]),
 ]
 
 

@@ -1,0 +1,321 @@
+"""The capture run: the stand, the hands in their order, events, and what came of it.
+
+:func:`capture` integrates the system of :mod:`.model` with CVODES (BDF of order <= 2, A-stable,
+for the stiff contacts) over output steps of ``dt`` s. The sequence (``sequence``: a list of
+:class:`Step`) starts each hand at a time or at an event of the hand before it, detected at the
+end of an output step (so to within ``dt``):
+
+* ``contact``: a face of that hand touches the pipe;
+* ``centred``: the pipe's axis lies within ``centre_tolerance`` m of that hand's centre (its
+  ``pipe_center``) in its plane, with a face in contact;
+* ``stopped``: that hand's rod has come to rest (|s'| < ``STOP_SPEED``) after it started and
+  touched the pipe (or reached its stroke end).
+
+The pipe is captured when, at the end, it is centred within the tolerance in every hand's plane
+and the last hand's clamping force (the sum of its claws' normal forces) is within
+``CLAMP_TOLERANCE`` of its static clamp at the supply pressure
+(:func:`pipeclamp.contact.statics.clamp`, the pipe's centre fixed); the time to clamp is the first
+instant from which that holds to the end.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .. import pipes as _pipes
+from ..errors import InputError
+from . import stand as _stand
+from .claws import HandPlane
+from .model import DRIVES, NEVER, build
+
+#: The paper's order: the adjusting hand first, then the positioning hand, then the master hand.
+PAPER_SEQUENCE = ("adjusting", "positioning", "master")
+#: Events that start the next hand.
+EVENTS = ("contact", "centred", "stopped")
+#: A rod slower than this has stopped, m/s.
+STOP_SPEED = 1e-3
+#: Tolerance of the final clamping force against the static clamp.
+CLAMP_TOLERANCE = 0.02
+#: Default centring tolerance, m.
+CENTRE_TOLERANCE = 2e-3
+#: Default heights of the hands below the elevator: their distance above the stand's lower end, m.
+DEFAULT_CLEARANCE = {"adjusting": 3.0, "positioning": 3.6, "master": 4.2}
+#: A hand not named above: this far above the stand's lower end, m.
+OTHER_CLEARANCE = 4.0
+#: Output step, s; the time the run goes on after the last hand has stopped, s; the longest run, s.
+DT = 2e-3
+SETTLE = 0.1
+MAX_DURATION = 30.0
+#: Tolerances of the integrator.
+RTOL, ATOL = 1e-9, 1e-11
+
+
+@dataclass(frozen=True)
+class Step:
+    """One hand of the sequence: it starts at ``time`` s, or at ``event`` of the hand before it."""
+
+    hand: str
+    event: str | None = None
+    time: float | None = None
+
+    def describe(self) -> str:
+        return f"{self.hand} at t = {self.time:g} s" if self.time is not None else f"{self.hand} at the previous hand's {self.event}"
+
+
+def parse_sequence(text, hands) -> list[Step]:
+    """``adjusting,positioning,master`` (each after the previous one has stopped; the first at 0 s),
+    an item ``NAME@EVENT`` (contact, centred, stopped) or ``NAME@T`` (s); ``none``: no hand moves."""
+    if text is None:
+        text = ",".join(h for h in PAPER_SEQUENCE if h in hands)
+    text = str(text).strip()
+    if text == "none":
+        return []
+    out = []
+    for k, item in enumerate(x.strip() for x in text.split(",")):
+        m = re.fullmatch(r"([^@\s]+)(?:@(\S+))?", item)
+        if not m:
+            raise InputError(f"sequence: {item!r} is not NAME or NAME@EVENT or NAME@T (events: {', '.join(EVENTS)})")
+        name, when = m.group(1), m.group(2)
+        if name not in hands:
+            raise InputError(f"sequence: no hand {name!r} in the design (hands: {', '.join(hands)})")
+        if name in [s.hand for s in out]:
+            raise InputError(f"sequence: hand {name!r} named twice")
+        if when is None:
+            out.append(Step(name, None, 0.0) if k == 0 else Step(name, "stopped"))
+        elif when in EVENTS:
+            if k == 0:
+                raise InputError(f"sequence: the first hand ({name}) has no hand before it; give a time, {name}@0")
+            out.append(Step(name, when))
+        else:
+            try:
+                t = float(when)
+            except ValueError:
+                raise InputError(f"sequence: {when!r} is neither an event ({', '.join(EVENTS)}) nor a time in s") from None
+            if not (math.isfinite(t) and t >= 0):
+                raise InputError(f"sequence: the start time of {name} must be a number >= 0 s, got {when}")
+            out.append(Step(name, None, t))
+    return out
+
+
+def hand_height(hand, stand_length: float) -> float:
+    """The hand's height below the elevator, m: the design's ``height`` where it gives one, else
+    :data:`DEFAULT_CLEARANCE` above the stand's lower end."""
+    h = getattr(hand, "height", None)
+    if h is None:
+        h = stand_length - DEFAULT_CLEARANCE.get(hand.name, OTHER_CLEARANCE)
+    if not 0 < h <= stand_length:
+        raise InputError(f"hand '{hand.name}': its height {h:g} m below the elevator is not on the stand "
+                         f"(0 to {stand_length:g} m)")
+    return float(h)
+
+
+def _pair(v, name):
+    if v is None:
+        return (0.0, 0.0)
+    try:
+        a, b = (float(x) for x in v)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: give two numbers X,Y") from None
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise InputError(f"{name}: must be finite numbers, got {a!r}, {b!r}")
+    return (a, b)
+
+
+@dataclass
+class CaptureResult:
+    """A capture run's time series and summary (SI units; see :meth:`as_dict`)."""
+
+    pipe: str
+    hands: list
+    sequence: list
+    t: np.ndarray
+    series: dict
+    starts: dict
+    events: dict
+    stand: object
+    static_clamp: float | None
+    centre_tolerance: float
+    drive: str
+    fixed: bool
+    energy: dict = field(default_factory=dict)
+    heights: dict = field(default_factory=dict)
+    energy_series: dict = field(default_factory=dict)
+
+    def centring_error(self, name: str) -> np.ndarray:
+        X = self.series[f"{name}:X"]
+        return np.hypot(X[:, 0], X[:, 1])
+
+    def summary(self) -> dict:
+        t = self.t
+        last = self.sequence[-1].hand if self.sequence else None
+        centred = np.all([self.centring_error(h) <= self.centre_tolerance for h in self.hands], axis=0)
+        clamp = None
+        ok = np.zeros(len(t), dtype=bool)
+        if last is not None:
+            clamp = np.sum(self.series[f"{last}:claw_normal"], axis=1)
+            ok = centred & (np.abs(clamp - self.static_clamp) <= CLAMP_TOLERANCE * self.static_clamp)
+        captured = bool(ok[-1]) if len(ok) else False
+        t_clamp = None
+        if captured:
+            bad = np.nonzero(~ok)[0]
+            t_clamp = float(t[bad[-1] + 1]) if len(bad) else float(t[0])
+        per_hand = {}
+        for h in self.hands:
+            cn = self.series[f"{h}:claw_normal"]
+            claws = []
+            for j in range(cn.shape[1]):
+                i = int(np.argmax(cn[:, j]))
+                claws.append({"peak_contact_force_N": float(cn[i, j]), "peak_time_s": float(t[i])})
+            ev = self.events.get(h, {})
+            d = {"height_m": self.heights[h], "start_s": self.starts.get(h), "claws": claws,
+                 "final_centring_error_m": float(self.centring_error(h)[-1]),
+                 **{f"{k}_s": ev.get(k) for k in EVENTS}}
+            if f"{h}:p_bore" in self.series:
+                d["peak_pressure_bore_Pa"] = float(np.max(self.series[f"{h}:p_bore"]))
+                d["peak_pressure_annulus_Pa"] = float(np.max(self.series[f"{h}:p_annulus"]))
+            per_hand[h] = d
+        return {"captured": captured, "time_to_clamp_s": t_clamp,
+                "final_clamp_force_N": None if clamp is None else float(clamp[-1]),
+                "static_clamp_force_N": self.static_clamp, "clamping_hand": last, "hands": per_hand}
+
+    def as_dict(self) -> dict:
+        sm = self.summary()
+        return {
+            "pipe": self.pipe, "drive": self.drive, "pipe_fixed": self.fixed,
+            "stand_length_m": self.stand.length, "stand_mass_kg": self.stand.mass,
+            "sequence": [s.describe() for s in self.sequence],
+            "centre_tolerance_m": self.centre_tolerance, **sm,
+            "cylinder_work_J": self.energy["cylinder_work_J"], "gravity_work_J": self.energy["gravity_work_J"],
+            "energy_residual_J": self.energy["residual_J"], "energy": self.energy,
+            "t_s": self.t.tolist(),
+        } | {"hands": {h: {**sm["hands"][h], "pipe_position_m": self.series[f"{h}:X"].tolist(),
+                           "centring_error_m": self.centring_error(h).tolist()} for h in self.hands}}
+
+
+def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand_length: float = _pipes.STAND_LENGTH,
+            centre_tolerance: float = CENTRE_TOLERANCE, duration: float | None = None, drive: str = "valve",
+            fixed: bool = False, friction: bool = True, dt: float = DT, hands=None, mass_scale: float = 1.0,
+            progress=None) -> CaptureResult:
+    """Catch, centre and clamp a hanging stand (module docstring). ``offset``/``velocity``: the stand's
+    axis at the hands' mean height, (X, Y) m and m/s in the hands' frame; ``hands``: the hands in the
+    capture (default every hand of the sequence, or every hand with a claw for ``sequence="none"``)."""
+    if drive not in DRIVES:
+        raise InputError(f"drive: must be one of {', '.join(DRIVES)}, got {drive!r}")
+    names = [h.name for h in design if h.claw is not None]
+    steps = parse_sequence(sequence, names)
+    if hands is None:
+        hands = [s.hand for s in steps] if steps else names
+    for s in steps:
+        if s.hand not in hands:
+            raise InputError(f"sequence: hand {s.hand!r} is not in the capture")
+    if not hands:
+        raise InputError("capture: no hand with a claw in the design")
+    if not (isinstance(centre_tolerance, (int, float)) and math.isfinite(centre_tolerance) and centre_tolerance > 0):
+        raise InputError(f"centre_tolerance: must be a number > 0 m, got {centre_tolerance!r}")
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 1e-5 <= dt <= 0.1):
+        raise InputError(f"dt: must be a number from 1e-5 to 0.1 s, got {dt!r}")
+    if not steps and duration is None:
+        raise InputError("duration: give it with sequence none (the stand swings with every hand open), in s")
+    if duration is not None and not (isinstance(duration, (int, float)) and math.isfinite(duration)
+                                     and 0 < duration <= MAX_DURATION):
+        raise InputError(f"duration: must be a number in (0, {MAX_DURATION:g}] s, got {duration!r}")
+    st = _stand.make_stand(pipe, stand_length, mass_scale)
+    hs = [design.hand(n) for n in hands]
+    planes = [HandPlane(h, hand_height(h, st.length)) for h in hs]
+    for h in hs:  # the pipe must fit the open claws (else there is no capture to speak of)
+        h.contact(st.pipe)
+    off, vel = _pair(offset, "offset"), _pair(velocity, "velocity")
+    href = float(np.mean([p.height for p in planes]))
+    q0, qd0 = _stand.initial_angles(off, vel, href)
+    if fixed:
+        qd0 = [0.0, 0.0, 0.0]
+    ode, out_fn, models, sizes = build(st, planes, drive, fixed, friction)
+    z0 = np.concatenate([q0, qd0, *[m.x0 for m in models], np.zeros(sizes["n_int"])])
+    zs = ca.MX.sym("z", sizes["nz"])
+    tl = ca.MX.sym("tl")
+    par = ca.MX.sym("p", 1 + len(models))
+    dae = {"x": zs, "t": tl, "p": par, "ode": ode(zs, par[0] + tl, par[1:])}
+    opts = {"reltol": RTOL, "abstol": ATOL, "max_num_steps": 200000, "max_multistep_order": 2,
+            "disable_internal_warnings": True}
+    integ = ca.integrator("capture", "cvodes", dae, 0.0, dt, opts)
+    index = {m.plane.hand.name: i for i, m in enumerate(models)}
+    starts = {s.hand: s.time for s in steps if s.time is not None}
+    events: dict = {h: {} for h in hands}
+    tmax = MAX_DURATION if duration is None else duration
+    ts, Z = [0.0], [z0]
+    t = 0.0
+    stopped_since = None
+    n = int(math.ceil(tmax / dt - 1e-9))
+    for k in range(n):
+        tstart = np.full(len(models), NEVER)
+        for name, t0 in starts.items():
+            tstart[index[name]] = t0
+        zf = np.asarray(integ(x0=Z[-1], p=np.concatenate([[t], tstart]))["xf"]).ravel()
+        t = (k + 1) * dt
+        ts.append(t)
+        Z.append(zf)
+        o = out_fn(zf, t, tstart)
+        vals = dict(zip(out_fn.name_out(), (np.asarray(v).ravel() for v in o)))
+        for h in hands:
+            ev = events[h]
+            started = h in starts and t >= starts[h]
+            if "contact" not in ev and np.min(vals[f"{h}:contact"]) <= 0:
+                ev["contact"] = t
+            if "contact" in ev and "centred" not in ev and math.hypot(*vals[f"{h}:X"]) <= centre_tolerance:
+                ev["centred"] = t
+            at_end = vals[f"{h}:s"][0] >= design.hand(h).stroke[1] - 1e-6
+            if started and "stopped" not in ev and ("contact" in ev or at_end) \
+                    and abs(vals[f"{h}:sdot"][0]) < STOP_SPEED and t - starts[h] > 2 * dt:
+                ev["stopped"] = t
+        for j, s in enumerate(steps):
+            if s.hand not in starts and j > 0 and s.event in events[steps[j - 1].hand]:
+                starts[s.hand] = t
+        if progress is not None:
+            progress(t, tmax)
+        if duration is None and steps and "stopped" in events[steps[-1].hand]:
+            if stopped_since is None:
+                stopped_since = t
+            if t - stopped_since >= SETTLE:
+                break
+    T = np.array(ts)
+    Zs = np.array(Z)
+    tstart = np.full(len(models), NEVER)
+    for name, t0 in starts.items():
+        tstart[index[name]] = t0
+    fm = out_fn.map(len(T))
+    res = fm(Zs.T, T.reshape(1, -1), ca.repmat(ca.DM(tstart), 1, len(T)))
+    series = {k: np.asarray(v).T for k, v in zip(out_fn.name_out(), res)}
+    for k in list(series):
+        if series[k].ndim == 2 and series[k].shape[1] == 1 and not k.endswith(":X") and not k.endswith(":claw_normal") \
+                and not k.endswith(":contact"):
+            series[k] = series[k][:, 0]
+    ints = Zs[:, 6 + sizes["n_drive"]:]
+    nh = len(models)
+    cyl = sum(ints[:, 3 * i] for i in range(nh))
+    seal = sum(ints[:, 3 * i + 1] for i in range(nh))
+    stop = sum(ints[:, 3 * i + 2] for i in range(nh))
+    closs, floss = ints[:, 3 * nh], ints[:, 3 * nh + 1]
+    grav = series["potential"][0] - series["potential"]
+    lhs = cyl - seal + stop + grav
+    rhs = series["kinetic"] - series["kinetic"][0] + series["contact_energy"] + closs + floss
+    energy = {"cylinder_work_J": float(cyl[-1]), "seal_loss_J": float(seal[-1]), "stop_work_J": float(stop[-1]),
+              "gravity_work_J": float(grav[-1]), "kinetic_energy_J": float(series["kinetic"][-1]),
+              "initial_kinetic_energy_J": float(series["kinetic"][0]),
+              "contact_energy_J": float(series["contact_energy"][-1]), "contact_loss_J": float(closs[-1]),
+              "friction_loss_J": float(floss[-1]), "residual_J": float(lhs[-1] - rhs[-1]),
+              "largest_residual_J": float(np.max(np.abs(lhs - rhs)))}
+    static = None
+    if steps:
+        static = design.hand(steps[-1].hand).clamp(st.pipe).clamp_force
+    result = CaptureResult(st.pipe.name, list(hands), steps, T, series, starts, events, st, static, centre_tolerance,
+                           drive, fixed, energy)
+    result.heights = {p.hand.name: p.height for p in planes}
+    result.energy_series = {"cylinder work": cyl, "gravity work": grav, "kinetic energy": series["kinetic"],
+                            "contact energy": series["contact_energy"], "contact loss": closs,
+                            "friction loss": floss, "residual": lhs - rhs}
+    return result

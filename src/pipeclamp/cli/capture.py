@@ -1,0 +1,119 @@
+"""``pipeclamp capture``: a hanging stand caught, centred and clamped by the hands in their order."""
+
+from __future__ import annotations
+
+from ..errors import InputError
+from .common import check_figure, design_arg, figure_arg, load_design, print_json
+
+NAME = "capture"
+#: What the command does (its line in ``pipeclamp --help``).
+HELP = ("the clamping task end to end: a hanging stand, free to swing, caught, centred and clamped by the hands "
+        "in their order")
+
+
+def _pair(text, option):
+    try:
+        a, b = (float(x) for x in str(text).split(","))
+    except ValueError:
+        raise InputError(f"{option}: give two numbers X,Y (e.g. 0.01,-0.005), got {text!r}") from None
+    return (a, b)
+
+
+def add_parser(sub) -> None:
+    from .. import pipes as _pipes
+    from ..capture import run as R
+    from .draw import animation_args
+
+    c = sub.add_parser(NAME, help=HELP)
+    c.add_argument("--pipe", default="5in", metavar="SIZE", help="the stand's pipe: a catalogue size, e.g. 5in")
+    c.add_argument("--stand-length", type=float, default=_pipes.STAND_LENGTH, metavar="M",
+                   help="the stand's length, m (its mass from the catalogue's mass per length)")
+    c.add_argument("--offset", metavar="X,Y",
+                   help="the stand's axis at the hands' mean height at the start, m, in the hands' frame (X along the "
+                        "symmetry lines toward the pipe, Y across) (default 0,0: centred)")
+    c.add_argument("--velocity", metavar="VX,VY", help="its velocity there at the start, m/s (default 0,0)")
+    c.add_argument("--sequence", metavar="LIST",
+                   help="the hands in their order, comma-separated; each starts when the one before it has stopped, or "
+                        "NAME@contact, NAME@centred, NAME@stopped (that event of the hand before), NAME@T (at T s); "
+                        "'none': every hand stays open (give --duration) (default: adjusting,positioning,master, the "
+                        "paper's order)")
+    c.add_argument("--centre-tolerance", type=float, default=R.CENTRE_TOLERANCE, metavar="M",
+                   help="the pipe counts as centred within this distance of a hand's centre, m")
+    c.add_argument("--duration", type=float, metavar="S",
+                   help=f"how long to run, s (default: until the last hand has stopped and {R.SETTLE:g} s more; at "
+                        f"most {R.MAX_DURATION:g})")
+    c.add_argument("--drive", choices=("valve", "force"), default="valve",
+                   help="valve: each hand's valve drive under its position controller; force: the supply pressure's "
+                        "cylinder force, ramped")
+    c.add_argument("--pipe-fixed", action="store_true", help="the pipe's centre fixed (as clamp and simulate have it)")
+    c.add_argument("--no-friction", action="store_true", help="no friction between the claws and the pipe")
+    c.add_argument("--dt", type=float, default=R.DT, metavar="S", help="output step, s; events are found to within it")
+    figure_arg(c, "the centring error, contact forces, pressures and energy account against time")
+    animation_args(c, "the hands and the stand moving, the contact force beside the time stamp")
+    c.add_argument("--json", action="store_true",
+                   help="print one JSON object (SI units, each number's key ending in its unit; schema "
+                        "pipeclamp/schemas/capture.schema.json)")
+    design_arg(c)
+
+
+def capture_json(result) -> dict:
+    d = result.as_dict()
+    d.pop("energy")
+    return d
+
+
+def run(args) -> int:
+    from ..capture.run import capture
+    from ..progress import working
+    from .draw import animation_kw, check_animation_options
+    from .output import MPa, kN, wrote
+
+    check_figure(args)
+    check_animation_options(args)
+    offset = None if args.offset is None else _pair(args.offset, "--offset")
+    velocity = None if args.velocity is None else _pair(args.velocity, "--velocity")
+    design = load_design(args.design)
+    with working("capturing the stand"):
+        r = capture(design, pipe=args.pipe, offset=offset, velocity=velocity, sequence=args.sequence,
+                    stand_length=args.stand_length, centre_tolerance=args.centre_tolerance, duration=args.duration,
+                    drive=args.drive, fixed=args.pipe_fixed, friction=not args.no_friction, dt=args.dt)
+    if args.plot is not None:
+        from ..capture.plots import capture_figure
+
+        capture_figure(r, args.plot, dpi=args.dpi)
+        wrote(args.plot, args)
+    if args.animate is not None:
+        from ..capture.plots import animate_capture
+
+        animate_capture(r, design, args.animate, **animation_kw(args))
+        wrote(args.animate, args)
+    if args.json:
+        print_json(capture_json(r))
+        return 0
+    sm = r.summary()
+    st = r.stand
+    print(f"capture of a {r.pipe} stand, {st.length:g} m, {st.mass:.5g} kg ({r.drive} drive"
+          + (", pipe fixed" if r.fixed else "") + f"), {r.t[-1]:.4g} s")
+    print("  sequence: " + ("none (every hand open)" if not r.sequence else "; ".join(s.describe() for s in r.sequence)))
+    for h, d in sm["hands"].items():
+        ev = ", ".join(f"{k} {d[k + '_s']:.4g} s" for k in ("contact", "centred", "stopped")
+                       if d[k + "_s"] is not None) or "no event"
+        peaks = ", ".join(f"claw {j + 1} {kN(c['peak_contact_force_N'])} at {c['peak_time_s']:.4g} s"
+                          for j, c in enumerate(d["claws"]))
+        start = "never started" if d["start_s"] is None else f"started {d['start_s']:.4g} s"
+        print(f"  {h} ({d['height_m']:.4g} m below the elevator): {start}; {ev}")
+        print(f"    peak contact force: {peaks}; final centring error {d['final_centring_error_m'] * 1e3:.4g} mm")
+        if "peak_pressure_bore_Pa" in d:
+            print(f"    peak pressures: bore {MPa(d['peak_pressure_bore_Pa'])}, annulus {MPa(d['peak_pressure_annulus_Pa'])}")
+    if sm["clamping_hand"] is not None:
+        print(f"  {sm['clamping_hand']}: clamping force {kN(sm['final_clamp_force_N'])} at the end, the static clamp "
+              f"{kN(sm['static_clamp_force_N'])}")
+        print("  captured: " + (f"yes, clamped at t = {sm['time_to_clamp_s']:.4g} s" if sm["captured"] else
+                                f"no (centred within {r.centre_tolerance * 1e3:g} mm in every hand and clamped within 2 % "
+                                "of the static clamp: not both at the end)"))
+    e = r.energy
+    print(f"  energy: cylinder work {e['cylinder_work_J']:.6g} J, seal loss {e['seal_loss_J']:.6g} J, gravity work "
+          f"{e['gravity_work_J']:.6g} J = kinetic {e['kinetic_energy_J'] - e['initial_kinetic_energy_J']:.6g} J + "
+          f"contact {e['contact_energy_J']:.6g} J + contact loss {e['contact_loss_J']:.6g} J + friction loss "
+          f"{e['friction_loss_J']:.6g} J; residual {e['residual_J']:.3g} J")
+    return 0
