@@ -105,7 +105,7 @@ def test_synthesize_cli(tmp_path):
     (["--vary", "l1=0.1:0.2:3", "--export-design", "1"], "give the design file to write"),
     (["--vary", "l1=0.1:0.2:3", "--export-design", "1", "--out", "x.toml", "--metric", "swing"],
      "--metric: only with a sweep"),
-    (["--vary", "l1=0.1:0.2:3", "--scheduler", "nowhere"], "expected an address such as tcp://HOST:PORT"),
+    (["--vary", "l1=0.1:0.2:3", "--scheduler", "nowhere"], "is neither an address nor a scheduler file that exists; expected tcp://HOST:PORT"),
 ])
 def test_hostile_sweep_arguments_are_one_line_errors_before_work(args, message, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)

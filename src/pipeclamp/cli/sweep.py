@@ -105,12 +105,12 @@ def add_parser(sub) -> None:
                    help="write the results to FILE.parquet or FILE.csv (units in the column names, the design file and "
                         "the arguments in the metadata); with --export-design: the design file FILE.toml")
     p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on the dask.distributed scheduler at ADDRESS (tcp://HOST:PORT); default: Dask's local "
-                        "threads on this machine")
+                   help="run on the dask.distributed scheduler at ADDRESS (tcp://HOST:PORT, tls://HOST:PORT, HOST:PORT "
+                        "or a scheduler file; connecting waits at most 5 s); default: Dask's local threads on this machine")
     p.add_argument("--workers", type=int, metavar="N", help="threads of the local scheduler (default: the cores)")
     p.add_argument("--chunk", type=int, metavar="N",
                    help="designs per task (default: about four tasks per worker, 10,000 to 100,000; at most 10,000 "
-                        "with clamp_force or reach)")
+                        "with clamp_force or reach); at least the designs / 500 (a sweep has at most 500 tasks)")
     p.add_argument("--plot", metavar="FILE.png", help="draw the metrics of the designs (.png, .pdf or .svg)")
     p.add_argument("--export-design", type=int, metavar="ROW",
                    help="write row ROW of this sweep (the same --design, --hand, --vary, --sample, --count, --seed, "

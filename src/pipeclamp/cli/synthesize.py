@@ -7,6 +7,22 @@ import math
 from ..errors import InputError
 from .common import design_arg, print_json
 
+def _uses(a, *metrics) -> bool:
+    """Whether the objective or a constraint uses one of ``metrics``."""
+    return a.objective in metrics or any(m in c for c in a.constraint or [] for m in metrics)
+
+
+#: Options that only some objectives (or constraints) use: (option, when it applies, what it needs).
+RULES = (
+    ("count", lambda a: a.sample in ("sobol", "lhs"), "--sample sobol or lhs"),
+    ("seed", lambda a: a.sample in ("sobol", "lhs"), "--sample sobol or lhs (a grid has no random samples)"),
+    ("profile", lambda a: _uses(a, "peak_force"), "--objective peak_force or a peak_force constraint"),
+    ("dt", lambda a: _uses(a, "peak_force"), "--objective peak_force or a peak_force constraint (the profile's step)"),
+    ("ramp", lambda a: _uses(a, "peak_force"), "--objective peak_force or a peak_force constraint (the profile's ramps)"),
+    ("moment", lambda a: _uses(a, "peak_force", "min_time"), "--objective peak_force or min_time (or their constraints)"),
+    ("pipes", lambda a: _uses(a, "clamp_force", "reach"), "--objective clamp_force (or a clamp_force or reach constraint)"),
+)
+
 NAME = "synthesize"
 #: What the command does (its line in ``pipeclamp --help``).
 HELP = ("optimize a hand's geometry (IPOPT on the derived parametric functions, exact gradients), multi-"
@@ -40,7 +56,8 @@ def add_parser(sub) -> None:
     p.add_argument("--ramp", type=float, default=0.05, metavar="S", help="speed ramps of table1-smooth profiles, s")
     p.add_argument("--moment", type=float, default=0.0, metavar="N*M", help="moment M on each arm during the profile, N*m")
     p.add_argument("--points", type=int, default=101, metavar="N", help="points of the stroke grid (default 101)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run the starting sweep on a dask.distributed scheduler")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the starting sweep on the dask.distributed scheduler at ADDRESS "
+                   "(tcp://HOST:PORT, tls://HOST:PORT, HOST:PORT or a scheduler file; connecting waits at most 5 s)")
     p.add_argument("--out", metavar="FILE.toml", help="write the best design as a design file")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
 
@@ -58,6 +75,9 @@ def run(args) -> int:
         if not str(args.out).lower().endswith(".toml"):
             raise InputError(f"--out: the design file must end in .toml, got {args.out!r}")
         check_file(args.out, "--out")
+    from .common import check_rules
+
+    check_rules(args, RULES)
     if not 1 <= args.starts <= 100:
         raise InputError(f"--starts: must be 1 to 100, got {args.starts}")
     design = load_design(args.design)

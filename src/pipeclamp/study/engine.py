@@ -146,13 +146,23 @@ def _distributed(study, address, parts, unit_of, tick):
         from distributed import Client, as_completed
     except ImportError:  # pragma: no cover - a core dependency
         raise InputError("--scheduler: dask.distributed is not installed") from None
-    if not isinstance(address, str) or "://" not in address:
-        raise InputError(f"--scheduler: expected an address such as tcp://HOST:PORT, got {address!r}")
+    from .address import CONNECT_TIMEOUT, scheduler_address
+
+    where = scheduler_address(address)  # the form checked before connecting
+
+    class _Client(Client):
+        def __del__(self):  # a client that never connected has nothing to close (no traceback at exit)
+            if getattr(self, "status", None) in ("running", "connecting"):
+                try:
+                    super().__del__()
+                except Exception:  # noqa: BLE001
+                    pass
+
     try:
-        client = Client(address, timeout="10s", set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(f"--scheduler: cannot reach the dask.distributed scheduler at {address} "
-                         f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})") from None
+        client = _Client(**where, timeout=f"{CONNECT_TIMEOUT}s", set_as_default=False)
+    except Exception as exc:  # noqa: BLE001 - any failure to connect is the address's: one line
+        raise InputError(f"scheduler: cannot reach the dask.distributed scheduler at {address} within "
+                         f"{CONNECT_TIMEOUT} s ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})") from None
     try:
         shared = client.scatter(study, broadcast=True)
         futures = [client.submit(run_chunk, shared, a, b, unit_of(a, b), pure=False) for a, b in parts]

@@ -273,9 +273,38 @@ def _resolver(units, wanted, pipe_list, own=None):
     return resolve
 
 
+#: Most threads of the local scheduler, and most tasks of one sweep.
+MAX_WORKERS = 256
+MAX_TASKS = 500
+
+
+def check_run_options(p: Plan, scheduler=None, workers=None, chunk=None) -> None:
+    """InputError (one line, naming the option and its range) for a bad ``workers``, ``chunk`` or
+    ``scheduler`` of :func:`sweep`, before any work."""
+    from .address import scheduler_address
+
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or not 1 <= workers <= MAX_WORKERS):
+        raise InputError(f"workers: must be an integer from 1 to {MAX_WORKERS}, got {workers!r}")
+    if chunk is not None:
+        rows = p.study.rows
+        least = max(1, -(-rows // MAX_TASKS))
+        if isinstance(chunk, bool) or not isinstance(chunk, int) or not least <= chunk <= 1_000_000:
+            raise InputError(f"chunk: must be an integer from {least} to 1000000 designs for {rows} designs (at most "
+                             f"{MAX_TASKS} tasks), got {chunk!r}")
+    if scheduler is not None:
+        scheduler_address(scheduler)
+
+
 def sweep(p: Plan, scheduler: str | None = None, workers: int | None = None, chunk: int | None = None,
           progress=None) -> dict[str, np.ndarray]:
-    """Run a planned sweep; the columns, with ``feasible`` when it has constraints."""
+    """Run a planned sweep; the columns, with ``feasible`` when it has constraints.
+
+    ``workers``: threads of the local scheduler, 1 to :data:`MAX_WORKERS`; ``chunk``: designs per
+    task, at least 1 and at least rows / :data:`MAX_TASKS` (each task has a fixed cost, so that a
+    chunk of 1 on many designs would spend minutes on it); ``scheduler``: a dask.distributed address
+    (:func:`pipeclamp.study.address.scheduler_address`)."""
+    check_run_options(p, scheduler, workers, chunk)
     cols = run(p.study, scheduler, workers, chunk, progress)
     if p.constraints:
         feasible = np.asarray(cols["assembles"], dtype=bool).copy()

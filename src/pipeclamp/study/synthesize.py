@@ -397,10 +397,16 @@ class _Problem:
             status
 
 
+#: Most local optimizations of one synthesis.
+MAX_STARTS = 100
+
+
 def synthesize(plan, objective: str, starts: int = 5, scheduler=None, progress=None) -> Synthesis:
     """The best design of the planned space ``plan`` for ``objective`` (module docstring)."""
     from .sweep import sweep
 
+    if isinstance(starts, bool) or not isinstance(starts, int) or not 1 <= starts <= MAX_STARTS:
+        raise InputError(f"starts: must be an integer from 1 to {MAX_STARTS}, got {starts!r}")
     objective = _objective_metric(objective)
     study = plan.study
     for c in plan.constraints:
