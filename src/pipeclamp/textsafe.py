@@ -159,13 +159,14 @@ def markdown(text) -> str:
     (backquotes, brackets (links, images), braces, ``|``, ``~``, ``$``, backslashes (one at the end
     too); ``*`` and ``_`` unless they are inert where they stand, such as the ``_`` inside
     ``phi1_ref``; ``<``, ``>`` and an ``&`` that could start an entity as entities), a heading or list
-    marker or indentation at the start, what would make an autolink (``://``, ``www.``, ``a@b``)
+    marker or indentation at the start, spaces at the end, what would make an autolink (``://``, ``www.``, ``a@b``)
     escaped too, control and format characters written as ``<U+XXXX>`` (escaped). The rest stays as
     it is (``( ) . - : ! "``: inert once the brackets are escaped)."""
     s = str(text)
     lead, start = md_lead(s)
     links = md_autolinks(s)
-    return lead + "".join(md_char(s, i, links) for i in range(start, len(s)))
+    end = max(start, len(s.rstrip(" ")))  # trailing spaces as references too: two before a line end would break it
+    return lead + "".join(md_char(s, i, links) for i in range(start, end)) + "&#32;" * (len(s) - end)
 
 
 def markdown_code(text) -> str:
@@ -185,14 +186,16 @@ XML_ENTITY = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&apos
 
 
 def xml_text(text) -> str:
-    """Text for XML character data or a quoted attribute value: markup characters as entities,
-    characters XML 1.0 cannot hold (control characters) and format characters as ``<U+XXXX>``
-    (escaped)."""
+    """Text for XML character data or a quoted attribute value: markup characters as entities, a tab
+    as a character reference (kept in an attribute), characters XML 1.0 cannot hold (control
+    characters) and format characters as ``<U+XXXX>`` (escaped)."""
     out = []
     for ch in str(text):
         if ch in XML_ENTITY:
             out.append(XML_ENTITY[ch])
-        elif ch == "\t" or (ch >= " " and ch.isprintable()):
+        elif ch == "\t":
+            out.append("&#9;")  # as a reference: an attribute's value would turn a tab into a space
+        elif ch >= " " and ch.isprintable():
             out.append(ch)
         else:
             out.append(f"&lt;U+{ord(ch):04X}&gt;")
