@@ -214,8 +214,11 @@ def parse_weights(text):
     out = {}
     for part in text.split(","):
         key, _, val = part.partition("=")
+        key = key.strip()
+        if key in out:
+            raise InputError(f"--weights: the term {key!r} is given twice (give each term once)")
         try:
-            out[key.strip()] = float(val)
+            out[key] = float(val)
         except ValueError:
             raise InputError(f"--weights: expected TERM=NUMBER, got {part!r}") from None
     return out

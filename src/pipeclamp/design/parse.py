@@ -45,13 +45,41 @@ from .schema import (_CYLINDER_DRIVE, _CYLINDER_KEYS, _HAND_FIXED, _HAND_LATER, 
 from .validate import Repairs, check_assembly, check_claw
 
 def hand_from_json(text: str) -> Hand:
-    """Rebuild (and validate again) a hand written by :meth:`Hand.to_json`."""
-    d = json.loads(text)
-    name, loop_name = d["name"], d["hand"]["loop"]
+    """Rebuild (and validate again) a hand written by :meth:`Hand.to_json`; InputError (one line,
+    naming the field) for text that is not such a JSON object."""
+    from ..errors import InputError
+
+    if isinstance(text, (bytes, bytearray)):
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise InputError(f"hand JSON: not valid UTF-8 (at byte {exc.start})") from None
+    if not isinstance(text, str):
+        raise InputError(f"hand JSON: expected the text Hand.to_json writes, got {type(text).__name__}")
+    try:
+        d = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"hand JSON: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})") from None
+    except RecursionError:
+        raise InputError("hand JSON: nested too deeply") from None
+    if not isinstance(d, dict):
+        raise InputError(f"hand JSON: expected an object with the fields name, hand, loop, got {type(d).__name__}")
+    for key, kind in (("name", str), ("hand", dict), ("loop", dict)):
+        if key not in d:
+            raise InputError(f"hand JSON: missing field '{key}' (an object with the fields name, hand, loop)")
+        if not isinstance(d[key], kind):
+            raise InputError(f"hand JSON: field '{key}' must be {'text' if kind is str else 'an object'}, "
+                             f"got {type(d[key]).__name__}")
+    name, loop_name = d["name"], d["hand"].get("loop")
+    if not isinstance(loop_name, str):
+        raise InputError(f"hand JSON: field 'hand.loop' must be the loop type's name, got {shown(loop_name)}")
     loops = dict(BUILTIN_LOOPS)
-    if loop_name not in loops:
-        loops[loop_name] = parse_loop(loop_name, d["loop"])
-    return parse_hand(name, d["hand"], loops)
+    try:
+        if loop_name not in loops:
+            loops[loop_name] = parse_loop(loop_name, d["loop"])
+        return parse_hand(name, d["hand"], loops)
+    except DesignError as exc:  # a field of the hand or its loop type: the API's error for bad input
+        raise InputError(f"hand JSON: {exc}") from None
 
 
 

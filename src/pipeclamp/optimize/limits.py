@@ -75,7 +75,20 @@ def limits_with(base: Limits, **overrides) -> Limits:
 
 
 def resolve_limits(hand, limits: Limits | None, overrides: dict) -> Limits:
-    """The move's limits: ``limits`` (default: the hand's hydraulics) with ``overrides`` by name."""
+    """The move's limits: ``limits`` (a :class:`Limits`, a dict of limit names (force_max, force_min,
+    speed_max, speed_min, accel_max) to numbers over the defaults, or None: the hand's hydraulics)
+    with ``overrides`` by name."""
+    if isinstance(limits, dict):
+        unknown = sorted(str(k) for k in set(limits) - set(UNITS))
+        if unknown:
+            raise InputError(f"limits: unknown limit {unknown[0]!r} (limits: {', '.join(UNITS)})")
+        both = sorted(set(limits) & {k for k, v in overrides.items() if v is not None})
+        if both:
+            raise InputError(f"limits: {both[0]} is given twice (in limits and as an option)")
+        overrides = {**limits, **{k: v for k, v in overrides.items() if v is not None}}
+        limits = None
+    elif limits is not None and not isinstance(limits, Limits):
+        raise InputError(f"limits: expected a Limits or a dict of limit names to numbers, got {type(limits).__name__}")
     if limits is None:
         if hand.hydraulics is None:
             raise InputError(f"hand '{hand.name}': no hydraulics for the default limits; give limits")
