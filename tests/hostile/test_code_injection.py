@@ -142,7 +142,7 @@ def test_line_comment_writers_stay_on_one_line(text):
     assert "<" not in md and ">" not in md and "\n" not in md
     x = xml_text(text)
     assert "<" not in x and "&" not in x.replace("&amp;", "").replace("&lt;", "").replace("&gt;", "").replace(
-        "&quot;", "").replace("&apos;", "")
+        "&quot;", "").replace("&apos;", "").replace("&#9;", "")
 
 
 def test_a_template_cannot_render_design_text_without_a_writer(tmp_path):
