@@ -116,6 +116,8 @@ def run(args) -> int:
                                                                              "feasible") and k not in
                     {f.column for f in fields.values()}},
         "starts": res.starts,
+        "active_bounds": _active_bounds(p, values),
+        "active_constraints": _active_constraints(p, res.columns),
         "out": None if args.out is None else str(args.out),
     }
     if args.json:
@@ -125,11 +127,54 @@ def run(args) -> int:
           f"{p.study.rows:,} designs: {res.sweep_value:.8g} at row {res.sweep_row})")
     for k, v in out["design"].items():
         print(f"  {k} = {v!r}")
+    bounds = out["active_bounds"]
+    print("  active bounds: " + (", ".join(f"{b['field']} at its {b['bound']} bound {b['value']:.6g}" for b in bounds)
+                                 if bounds else "none (every varied field inside its range)"))
+    if p.constraints:
+        act = out["active_constraints"]
+        print("  active constraints: " + (", ".join(f"{a['metric']} {a['op']} {a['bound']:.6g}" for a in act) if act
+                                          else "none"))
+    shown = {k: v for k, v in out["metrics"].items() if v is not None and not k.endswith(("_at_m", "_time_s"))}
+    print("  metrics of the optimum: " + ", ".join(f"{k} = {v:.6g}" for k, v in shown.items()))
     for s in res.starts:
         val = s.get("value")
         print(f"  start at row {s['row']} ({s['start']:.6g}): {s['status']}"
               + (f", {val:.8g}" if val is not None else ", not a valid design"))
     return 0
+
+
+#: A field within this share of its range from a bound, a metric within this share of a constraint's number: active.
+ACTIVE = 1e-6
+
+
+def _active_bounds(p, values) -> list:
+    """The varied fields of the optimum at a bound of their --vary range (the bounds IPOPT holds)."""
+    out = []
+    for a in p.study.space.axes:
+        if not a.high > a.low or a.name not in values:
+            continue
+        v, tol = values[a.name], ACTIVE * (a.high - a.low)
+        for bound, edge in (("lower", a.low), ("upper", a.high)):
+            if abs(v - edge) <= tol:
+                out.append({"field": a.field.column, "bound": bound, "value": float(edge)})
+    return out
+
+
+def _active_constraints(p, columns) -> list:
+    """The comparisons of the constraints that hold with equality at the optimum (within ACTIVE)."""
+    from ..study.synthesize import _comparisons
+
+    out = []
+    for cons in p.constraints:
+        try:
+            parts = _comparisons(cons)
+        except (AttributeError, TypeError):
+            continue
+        for c in parts:
+            x = _num(columns.get(c.metric))
+            if x is not None and abs(x - c.value) <= ACTIVE * max(abs(c.value), 1e-12):
+                out.append({"metric": c.metric, "op": c.op, "bound": c.value, "value": x})
+    return out
 
 
 def _num(x):
