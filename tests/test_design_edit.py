@@ -446,9 +446,14 @@ def test_fix_refuses_what_it_cannot_edit_in_place():
     as_inline = REFERENCE_TEXT.replace("l2 = 0.200", "l2 = 0.205").replace("[hands.master]\n", "[hands]\nmaster = {")
     head, rest = as_inline.split("[hands]\nmaster = {", 1)
     body, sep, tail = rest.partition("\n[hands.positioning]")
-    keys = [ln.split("#")[0].strip() for ln in body.split("[hands.master.claw]")[0].splitlines() if ln.split("#")[0].strip()]
-    claw = [ln.split("#")[0].strip() for ln in body.split("[hands.master.claw]")[1].splitlines() if ln.split("#")[0].strip()]
-    inline_text = head + "[hands]\nmaster = { " + ", ".join(keys) + ", claw = { " + ", ".join(claw) + " } }\n" + sep + tail
+    # the hand's own keys, then each of its sub-tables ([hands.master.valve], .lines, .claw) as inline tables
+    parts = re.split(r"^\[hands\.master\.(\w+)\][^\n]*$", body, flags=re.M)
+
+    def entries(chunk):
+        return [ln.split("#")[0].strip() for ln in chunk.splitlines() if ln.split("#")[0].strip()]
+
+    keys = entries(parts[0]) + [f"{name} = {{ {', '.join(entries(chunk))} }}" for name, chunk in zip(parts[1::2], parts[2::2])]
+    inline_text = head + "[hands]\nmaster = { " + ", ".join(keys) + " }\n" + sep + tail
     msg = error(inline_text)
     assert "design fix" in msg
     with pytest.raises(DesignError, match=r"hands\.master\.p1_start: cannot be rewritten in place .* set it to 88\.110"):

@@ -9,7 +9,8 @@ import pytest
 from pipeclamp.design import parse_design
 from pipeclamp.errors import DesignError
 
-from conftest import replace_in_reference, slow_after
+from conftest import slow_after
+from drive_designs import replace_in_reference
 
 KEYS = ["t", "s", "sdot", "sddot", "phi1", "dphi1", "u", "spool", "p_bore", "p_annulus", "q_bore", "q_annulus", "force"]
 

@@ -38,10 +38,17 @@ def test_converges_with_the_grid(design, name, reverse, n):
     assert len(b.drive["u"]) == len(b.t) and max(np.abs(b.drive["u"])) <= 1 + 1e-6
 
 
-def test_cruise_is_the_drives_steady_speed(design):
-    """Where the move cruises with the valve fully open, its speed is the dynamic drive's under a constant
-    full command (CVODES, compressible oil, spool dynamics) at the same stroke, to 0.5 %."""
-    h = design.hand("master")
+@pytest.mark.parametrize("supply", ["ideal", "pump"])
+def test_cruise_is_the_drives_steady_speed(design, supply):
+    """Where the move cruises with the valve fully open (an ideal source) or at the pump's flow (the
+    reference's pumps), its speed is the dynamic drive's under a constant full command (CVODES,
+    compressible oil, spool dynamics, hoses, the pump's compensator) at the same stroke, to 0.5 %; both name
+    the same limit."""
+    from drive_designs import VALVE_ONLY
+
+    from pipeclamp.design import parse_design
+
+    h = (parse_design(VALVE_ONLY) if supply == "ideal" else design).hand("master")
     r = h.optimize("time", model="hydraulic", intervals=200)
     run = simulate_valve(h, 1.0)
     s_run, v_run = run.state("s"), run.state("sdot")
@@ -49,7 +56,12 @@ def test_cruise_is_the_drives_steady_speed(design):
     k = int(np.argmax(s_run >= mid))
     v_move = float(np.interp(mid, r.s, r.sdot))
     assert v_move == pytest.approx(float(v_run[k]), rel=5e-3)
-    assert any(p["phase"] == "cruise" and p["limit"] == "valve" for p in r.phases)
+    limit = "valve" if supply == "ideal" else "speed_max"
+    assert any(p["phase"] == "cruise" and p["limit"] == limit for p in r.phases)
+    named = "valve_opening" if supply == "ideal" else "pump_flow"
+    assert r.speed_limited_by == run.speed_limited_by == named
+    if supply == "pump":
+        assert v_move == pytest.approx(h.pump_flow / h.cylinder.bore_area, rel=5e-3)
 
 
 @pytest.mark.slow
