@@ -131,6 +131,7 @@ def test_c_string_writer_round_trips(tmp_path_factory, text):
 
 
 @given(texts)
+@settings(deadline=None)  # its first example imports the derivation's writers
 def test_line_comment_writers_stay_on_one_line(text):
     from pipeclamp_derive.writers import cmake_comment, make_comment, markdown, xml_text
 
