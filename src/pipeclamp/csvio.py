@@ -27,8 +27,21 @@ def read_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = ()
     text = read_text(p, what, MAX_CSV_BYTES, noun="a CSV input")  # a regular file only: never a FIFO or a device
     try:
         rows = []
-        for row in csv.DictReader(io.StringIO(text, newline="")):
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        header = reader.fieldnames or []
+        seen = set()
+        for name in header:
+            if name in seen:
+                raise InputError(f"{where}: the header names the column {name!r} twice (each column once)")
+            seen.add(name)
+        for row in reader:
             rows.append(row)
+            if None in row:  # more values than the header names
+                raise InputError(f"{where}: row {reader.line_num} has {len(header) + len(row[None])} values, more than "
+                                 f"the {len(header)} columns of the header")
+            if any(v is None for v in row.values()):
+                raise InputError(f"{where}: row {reader.line_num} has fewer values than the {len(header)} columns of "
+                                 "the header")
             if len(rows) > MAX_CSV_ROWS:
                 raise InputError(f"{where}: more than {MAX_CSV_ROWS} rows, the most a CSV input may have")
     except csv.Error as exc:
@@ -52,8 +65,10 @@ def read_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = ()
 def time_series(t, values, what: str, name: str) -> tuple[np.ndarray, np.ndarray]:
     """A time series checked: ``t`` (s) and ``values`` of one length (at least 2), finite, t from 0 s or
     later and increasing strictly. ``what`` names the series and ``name`` its values in errors."""
-    t = np.asarray(t, dtype=float)
-    v = np.asarray(values, dtype=float)
+    from .numeric import real_array
+
+    t = real_array(t, f"{what}: t", "s", finite=False)
+    v = real_array(values, f"{what}: {name}", "its unit", finite=False)
     if t.ndim != 1 or t.shape != v.shape or len(t) < 2:
         raise InputError(f"{what}: needs matching t and {name} columns with at least 2 samples")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):

@@ -43,10 +43,47 @@ def check_path(path, option: str = "--out") -> str:
     return suffix
 
 
+def check_columns(columns) -> dict[str, np.ndarray]:
+    """The results' columns as arrays: a dict of non-empty, printable text names (no line breaks) to
+    one-dimensional arrays of one length, of numbers, booleans or text (no
+    complex numbers, dates or objects of other kinds); InputError naming the column otherwise."""
+    if not isinstance(columns, dict) or not columns:
+        raise InputError(f"columns: expected a dict of column names to arrays, got {type(columns).__name__}"
+                         + (" (empty)" if isinstance(columns, dict) else ""))
+    out, n = {}, None
+    for k, v in columns.items():
+        if not isinstance(k, str) or not k or not k.isprintable():
+            raise InputError(f"columns: a column's name must be printable text, got {k!r}")
+        try:
+            a = np.asarray(v)
+        except (TypeError, ValueError):
+            raise InputError(f"columns: column {k!r} is not an array of one length") from None
+        if a.ndim != 1:
+            raise InputError(f"columns: column {k!r} must be one-dimensional, got shape {a.shape}")
+        if a.dtype.kind not in "biufUO":
+            raise InputError(f"columns: column {k!r} holds {a.dtype.name} values (numbers, booleans or text only)")
+        if a.dtype.kind == "O" and not all(isinstance(x, (str, bool, int, float, np.generic)) and
+                                           not isinstance(x, (complex, np.complexfloating)) for x in a):
+            raise InputError(f"columns: column {k!r} holds values that are not numbers, booleans or text")
+        if n is None:
+            n = len(a)
+        elif len(a) != n:
+            raise InputError(f"columns: column {k!r} has {len(a)} values, the first column {n}")
+        out[k] = a
+    return out
+
+
 def write(columns: dict[str, np.ndarray], path, metadata: dict, option: str = "--out") -> None:
-    """Write the results (``columns`` in order) to ``path`` (``.parquet`` or ``.csv``) atomically."""
+    """Write the results (``columns`` in order) to ``path`` (``.parquet`` or ``.csv``) atomically;
+    InputError (one line) for columns or metadata that cannot be written (:func:`check_columns`)."""
     suffix = check_path(path, option)
-    meta = json.dumps(metadata, allow_nan=False, sort_keys=True)
+    columns = check_columns(columns)
+    if not isinstance(metadata, dict):
+        raise InputError(f"metadata: expected a dict, got {type(metadata).__name__}")
+    try:
+        meta = json.dumps(metadata, allow_nan=False, sort_keys=True)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"metadata: cannot be written as JSON ({exc})") from None
     if suffix == ".parquet":
         import pyarrow as pa
         import pyarrow.parquet as pq
