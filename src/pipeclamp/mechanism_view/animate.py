@@ -128,8 +128,8 @@ def animate_poses(path, hands, t, strokes, pipe=None, centers=None, texts=None, 
 
     with atomic_path(p, option) as tmp:  # the one writer of files (outdir): mode kept, removed on an error
         anim.save(str(tmp), writer=writer, dpi=dpi)
-    return {"frames": len(times), "width_px": int(round(fig.get_figwidth() * dpi)),
-            "height_px": int(round(fig.get_figheight() * dpi))}
+    return {"frames": len(times), "width_px": int(fig.get_figwidth() * dpi),
+            "height_px": int(fig.get_figheight() * dpi)}
 
 
 def animate_stroke(hand, path, pipe=None, duration: float | None = None, **kw) -> dict:

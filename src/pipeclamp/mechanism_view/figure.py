@@ -28,7 +28,7 @@ UNITS = {"m": 1.0, "mm": 1e3}
 #: Colours and line widths of the drawing, from the shared figure style (:mod:`pipeclamp.figstyle`).
 STYLE = {"arm": _fs.PALETTE[0], "coupler": _fs.PALETTE[2], "rod": _fs.LIMIT, "barrel": _fs.FAINT,
          "feature": _fs.PALETTE[1], "pipe": _fs.PALETTE[4], "sweep": _fs.MUTED, "frame": "#000000", "width": 2.0,
-         "figsize": (_fs.DOUBLE, 0.85 * _fs.DOUBLE)}
+         "figsize": (_fs.DOUBLE, 6.0)}
 #: Points on each swept arc.
 SWEEP_POINTS = 61
 
