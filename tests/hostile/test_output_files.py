@@ -308,3 +308,58 @@ def test_a_signal_during_a_write_leaves_the_old_file_and_no_temporary_file(tmp_p
     assert err.strip().splitlines() == [f"pipeclamp: {word}" + (" (SIGTERM)" if sig == signal.SIGTERM else "")], err
     assert sorted(os.listdir(tmp_path)) == ["out.csv", "ready"]
     assert target.read_text() == "old" and stat.S_IMODE(os.stat(target).st_mode) == 0o600
+
+
+# --- Ctrl-C before the command runs (its imports, its parser) -------------------------------------
+
+_SLOW_IMPORT = r"""
+import os, sys, time
+
+
+class _SlowImport:
+    '''Sleeps on the first import of the module $PC_SLOW_IMPORT, after writing the file $PC_READY.'''
+
+    def find_spec(self, name, path=None, target=None):
+        if name == os.environ.get("PC_SLOW_IMPORT") and not os.path.exists(os.environ["PC_READY"]):
+            open(os.environ["PC_READY"], "w").close()
+            time.sleep(60)
+        return None
+
+
+sys.meta_path.insert(0, _SlowImport())
+"""
+
+
+@pytest.mark.parametrize("module, entry", [
+    ("numpy", "module"),                       # the numerical libraries a command loads
+    ("pipeclamp.cli.common", "module"),        # the parser
+    ("pipeclamp.cli.simulate", "module"),      # a command's module
+    pytest.param("argparse", "script", marks=pytest.mark.slow),  # the installed `pipeclamp` script
+    pytest.param("numpy", "script", marks=pytest.mark.slow),
+])
+def test_ctrl_c_before_the_command_runs_is_one_line(tmp_path, module, entry):
+    """SIGINT while the command line is still importing: status 130, one line, no traceback (a hook
+    in sitecustomize holds the import until the signal comes: deterministic)."""
+    (tmp_path / "hook").mkdir()
+    (tmp_path / "hook" / "sitecustomize.py").write_text(_SLOW_IMPORT)
+    ready = tmp_path / "ready"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path / "hook"), os.environ.get("PYTHONPATH", "")]),
+           "PC_SLOW_IMPORT": module, "PC_READY": str(ready)}
+    if entry == "script":
+        import shutil
+
+        script = shutil.which("pipeclamp")
+        if script is None:
+            pytest.skip("the pipeclamp script is not installed")
+        cmd = [script, "simulate", "master", "--csv", str(tmp_path / "out.csv")]
+    else:
+        cmd = [sys.executable, "-m", "pipeclamp.cli", "simulate", "master", "--csv", str(tmp_path / "out.csv")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path, env=env)
+    try:
+        _wait_for(ready, proc)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and err.strip().splitlines() == ["pipeclamp: interrupted"], (proc.returncode, err)
+    assert out == "" and sorted(os.listdir(tmp_path)) == ["hook", "ready"]
