@@ -402,6 +402,10 @@ class OutputFolder:
             raise InputError(f"{self.option} {shown_path(self.path)}: will not overwrite {shown(rel)}, which pipeclamp did not write")
         if target.is_symlink():
             target.unlink()  # a link in a file of ours: remove the link, never write through it
+        kind = not_regular(target)
+        if kind:  # a compiler would write into a FIFO or a device
+            raise InputError(f"{self.option} {shown_path(self.path)}: {shown(rel)} is {kind}, not a regular file; "
+                             "pipeclamp writes only over regular files")
         self.written.add(rel)
         return target
 

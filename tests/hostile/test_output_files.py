@@ -100,6 +100,8 @@ def test_an_output_folder_never_replaces_a_special_file(tmp_path):
     out = OutputFolder(tmp_path / "o")
     with pytest.raises(InputError, match="is a FIFO"):
         out.write("a.txt", b"two")
+    with pytest.raises(InputError, match="is a FIFO"):
+        out.claim("a.txt")  # what a compiler would write
     assert stat.S_ISFIFO(os.lstat(tmp_path / "o" / "a.txt").st_mode)
     assert sorted(os.listdir(tmp_path / "o")) == sorted([OWNED, "a.txt"])
 
