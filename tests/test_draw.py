@@ -125,3 +125,15 @@ def test_simulate_animates_the_run(tmp_path, capsys):
     frames = math.floor(float(run.t[-1]) * 4 / 2 * (1 + 1e-12)) + 1
     with Image.open(f) as im:
         assert im.n_frames == frames and im.size == (140, 120)
+
+
+@pytest.mark.slow
+def test_optimize_animates_the_move(tmp_path, capsys):
+    from PIL import Image
+
+    f = tmp_path / "o.gif"
+    assert main(["optimize", "positioning", "--animate", str(f), "--fps", "5", "--animate-dpi", "20"]) == 0
+    assert f"wrote {f}" in capsys.readouterr().out
+    res = DESIGN.hand("positioning").optimize("time")
+    with Image.open(f) as im:
+        assert im.n_frames == math.floor(float(res.t[-1]) * 5 * (1 + 1e-12)) + 1 and im.size == (140, 120)

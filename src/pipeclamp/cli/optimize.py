@@ -83,6 +83,9 @@ def add_parser(sub) -> None:
                         "jerk and the model's force at each instant, exact on the move's pieces; in the JSON "
                         "('samples'), and written by --csv instead of the nodes")
     figure_arg(o, "the move's figures (simulated on a 10x finer grid, every limit drawn and marked where it binds)")
+    from .draw import animation_args
+
+    animation_args(o, "the mechanism moving through the optimal move, the cylinder force beside the time stamp")
     design_arg(o)
 
 
@@ -105,6 +108,9 @@ def run(args) -> int:
 
     check_rules(args, RULES)
     check_figure(args)
+    from .draw import check_animation_options
+
+    check_animation_options(args)
     if args.csv is not None:
         from ..outdir import check_file
 
@@ -128,6 +134,8 @@ def run(args) -> int:
 
         if args.objective != "time":
             raise InputError("--sequence: minimizes the cycle time (--objective time)")
+        if args.animate is not None:
+            raise InputError("--animate: one HAND's move (not --sequence)")
         method = {} if args.method == "auto" else {"method": args.method}
         seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals,
                        end_arm_speed=args.end_arm_speed, **model, **method, **overrides,
@@ -164,6 +172,15 @@ def run(args) -> int:
 
         plot_move(res, args.plot, dpi=args.dpi)
         wrote(args.plot, args)
+    if args.animate is not None and res.status != "infeasible" and len(res.t) > 1:
+        from ..mechanism_view.animate import animate_runs
+        from .draw import animation_kw
+
+        text = [f"F {f / 1e3:8.3f} kN" for f in np.asarray(res.force, dtype=float)]
+        animate_runs(args.animate, [hand], [{"hand": hand.name, "t": np.asarray(res.t, dtype=float),
+                                             "s": np.asarray(res.s, dtype=float), "text": text}],
+                     pipe=args.pipe, title=f"optimal move of hand {hand.name}", **animation_kw(args))
+        wrote(args.animate, args)
     samples = None
     if args.sample_dt is not None:
         if not (np.isfinite(args.sample_dt) and args.sample_dt > 0):
