@@ -16,7 +16,7 @@ jsonschema = pytest.importorskip("jsonschema")
 SCHEMAS = resources.files("pipeclamp") / "schemas"
 #: Commands that print JSON (codegen, derive and design fix write files and name them).
 COMMANDS = ("hands", "eval", "simulate", "optimize", "clamp", "sea-state", "sweep", "pareto", "synthesize", "equations",
-            "fmu", "linearize", "capture")
+            "fmu", "linearize", "capture", "sensitivity", "tolerance")
 
 
 def schema(command):
@@ -163,6 +163,23 @@ def test_sweep_pareto_synthesize_json_match_their_schemas(capsys, results):
                       "l2=0.18:0.22:3", "--starts", 1)
     check("synthesize", out)
     assert out["unit"] == "deg" and out["column"] == "swing_deg"
+
+
+def test_sensitivity_and_tolerance_json_match_their_schemas(capsys):
+    """Their numbers carry the unit in a key of their own (as sweep's metrics: the fields' units differ)."""
+    pytest.importorskip("SALib")
+    vary = ["--vary", "l1=0.11:0.13", "--vary", "l3=0.05:0.07"]
+    for method in ("sobol", "morris"):
+        out, _ = run_json(capsys, "sensitivity", "master", *vary, "--metric", "swing", "--method", method, "--count", 8)
+        check("sensitivity", out)
+    out, _ = run_json(capsys, "sensitivity", "master", "--local", *vary, "--metric", "swing")
+    check("sensitivity", out)
+    out, _ = run_json(capsys, "tolerance", "master", "--tolerance", "l1=0.0002", "--metric", "swing", "--constraint",
+                      "swing > 19.2", "--count", 50)
+    check("tolerance", out)
+    out, _ = run_json(capsys, "tolerance", "master", "--tolerance", "l1=0.0002", "--metric", "swing", "--count", 5)
+    check("tolerance", out)
+    assert out["failure"] is None
 
 
 @pytest.mark.slow

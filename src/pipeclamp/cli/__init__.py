@@ -35,8 +35,8 @@ from contextlib import contextmanager
 #: are imported when :func:`main` runs (inside its handling of Ctrl-C), not with this package.
 _MODULES = {"hands": "hands", "eval": "evaluate", "simulate": "simulate", "optimize": "optimize", "clamp": "clamp",
             "sea-state": "sea_state", "capture": "capture", "draw": "draw", "sweep": "sweep", "pareto": "pareto",
-            "synthesize": "synthesize", "equations": "equations", "codegen": "codegen", "fmu": "fmu", "derive": "derive",
-            "design": "design", "linearize": "linearize"}
+            "synthesize": "synthesize", "sensitivity": "sensitivity", "tolerance": "tolerance", "equations": "equations",
+            "codegen": "codegen", "fmu": "fmu", "derive": "derive", "design": "design", "linearize": "linearize"}
 #: The first word of a library message that names a parameter, and the option it is given by.
 _ALIASES = {"from": "s_from", "to": "s_to"}
 #: Exit status after Ctrl-C (128 + SIGINT) and after SIGTERM or SIGHUP (128 + the signal), as a shell reports them.

@@ -199,3 +199,44 @@ def pareto_plot(cols, idx, names, signs, units, path, dpi: int = DPI):
     fs.legend_below(ax)
     fs.suptitle(fig, "the non-dominated designs of a sweep")
     return fs.save(fig, path, dpi=dpi)
+
+
+def sensitivity_plot(summary: dict, path, dpi: int = DPI):
+    """Bars of each metric's indices per field (Sobol: S1 and ST with their 95 % confidence intervals;
+    Morris: mu* with its interval, and sigma), one panel per metric; written to ``path``."""
+    metrics = summary["metrics"]
+    fig, axes = fs.new_figure(panels=len(metrics))
+    sobol = summary["method"] == "sobol"
+    for ax, m in zip(axes, metrics):
+        names = [label_text(i["field"]) for i in m["indices"]]
+        x = np.arange(len(names))
+        pairs = (("S1", "first order S1"), ("ST", "total ST")) if sobol else (("mu_star", "mu*"), ("sigma", "sigma"))
+        for k, (key, text) in enumerate(pairs):
+            vals = [i[key] for i in m["indices"]]
+            err = [i.get(f"{key}_conf", 0.0) for i in m["indices"]]
+            ax.bar(x + (k - 0.5) * 0.38, vals, 0.38, yerr=err, capsize=2, color=fs.color(k), label=text)
+        ax.set_xticks(x, names)
+        ax.set_ylabel("index" if sobol else fs.label("effect", m["unit"] or None))
+        ax.set_title(label_text(m["column"]))
+        fs.legend(ax)
+    fs.suptitle(fig, f"{summary['method']} sensitivity of hand {label_text(summary['hand'])}: "
+                     f"{summary['designs']:,} designs")
+    return fs.save(fig, path, dpi=dpi)
+
+
+def tolerance_plot(summary: dict, values: dict, path, dpi: int = DPI):
+    """A histogram of each metric over the Monte Carlo samples, its 1, 50 and 99 % quantiles marked;
+    ``values``: column -> the samples' values; written to ``path``."""
+    metrics = summary["metrics"]
+    fig, axes = fs.new_figure(panels=len(metrics))
+    for ax, m in zip(axes, metrics):
+        v = np.asarray(values[m["column"]], dtype=float)
+        v = v[np.isfinite(v)]
+        ax.hist(v, bins=min(60, max(10, int(np.sqrt(v.size)))), color=fs.color(0))
+        for q, style in ((m["q01"], ":"), (m["q50"], "-"), (m["q99"], ":")):
+            ax.axvline(q, color=fs.color(1), linestyle=style, linewidth=1.0)
+        ax.set_xlabel(fs.label(label_text(m["column"]), m["unit"] or None))
+        ax.set_ylabel("samples")
+    fs.suptitle(fig, f"tolerances of hand {label_text(summary['hand'])}: {summary['count']:,} samples "
+                     f"({summary['distribution']})")
+    return fs.save(fig, path, dpi=dpi)

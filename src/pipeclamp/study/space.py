@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import re
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
@@ -114,9 +114,14 @@ class Space:
     sample: str = "grid"
     count: int | None = None
     seed: int = 0
+    #: ``sample == "given"``: the rows' field values themselves (rows x fields, in the axes' order; the
+    #: samples of a sensitivity analysis or a tolerance study, drawn before the study runs)
+    given: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     @property
     def rows(self) -> int:
+        if self.sample == "given":
+            return int(self.given.shape[0])
         if self.sample == "grid":
             return math.prod(a.count for a in self.axes) if self.axes else 1
         return int(self.count)
@@ -139,6 +144,8 @@ class Space:
         n = stop - start
         if not self.axes:
             return {}
+        if self.sample == "given":
+            return {a.name: np.array(self.given[start:stop, k], dtype=float) for k, a in enumerate(self.axes)}
         if self.sample == "grid":
             idx = np.arange(start, stop, dtype=np.int64)
             out = {}
