@@ -41,6 +41,8 @@ from .params import parameter_vector
 RTOL, ATOL = 1e-12, 1e-14
 #: Most output steps of a forward run (each is one integrator call): its time budget.
 MAX_STEPS = 100_000
+#: Fewest output steps of a forward run.
+MIN_STEPS = 10
 #: The same with a contact (stiff and only piecewise smooth).
 CONTACT_RTOL, CONTACT_ATOL = 1e-10, 1e-13
 #: The integrator's states before the contact's: s, sdot, then the cylinder's work, its supply work and
@@ -193,6 +195,9 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
     elif isinstance(force, bool) or not isinstance(force, (int, float)) or not math.isfinite(force):
         raise InputError(f"force: must be a finite number in N, got {force!r}")
     steps = duration / dt
+    if steps < MIN_STEPS:
+        raise InputError(f"dt: {dt:g} s is coarser than the {duration:.6g} s run / {MIN_STEPS} (a forward run has at "
+                         f"least {MIN_STEPS} steps); use dt <= {duration / MIN_STEPS:.3g} s")
     if not steps <= MAX_STEPS:
         raise InputError(
             f"duration: {duration:g} s in steps of dt = {dt:g} s is {steps:.3g} steps, more than the {MAX_STEPS} a "

@@ -40,6 +40,8 @@ DEFAULT_RAMP = 0.05
 STROKE_TOLERANCE = 1e-12
 #: Most time steps a sampled profile (and so a simulation) may have: its memory and time budget.
 MAX_SAMPLES = 500_000
+#: Fewest time steps of a profile (a coarser dt gives numbers that mean little).
+MIN_STEPS = 10
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,9 @@ def _positive(name: str, x: float, unit: str) -> float:
 def _grid(duration: float, dt: float) -> np.ndarray:
     dt = _positive("dt", dt, "s")
     steps = duration / dt
+    if steps < MIN_STEPS:
+        raise InputError(f"dt: {dt:g} s is coarser than the {duration:.6g} s profile / {MIN_STEPS} (a profile has at "
+                         f"least {MIN_STEPS} time steps); use dt <= {duration / MIN_STEPS:.3g} s")
     if not steps <= MAX_SAMPLES - 1:
         raise InputError(
             f"dt: {dt:g} s over {duration:.6g} s is {steps:.3g} time steps, more than the {MAX_SAMPLES} a run may "
@@ -315,13 +320,43 @@ def from_csv(hand, path: str | Path) -> Profile:
     sdot (m/s) and sddot (m/s^2); missing rates are second-order finite differences of s."""
     p = Path(path)
     cols = read_columns(p, ("t", "s"), ("sdot", "sddot"), "profile file")
-    t, s = cols["t"], cols["s"]
+    return sampled_profile(hand, f"csv:{p.name}", cols["t"], cols["s"], cols.get("sdot"), cols.get("sddot"),
+                           f"profile file {str(p)!r}")
+
+
+#: Latest time of a sampled profile, s.
+MAX_PROFILE_TIME = 1e5
+
+
+def sampled_profile(hand, name: str, t, s, sdot=None, sddot=None, what: str = "profile") -> Profile:
+    """A profile from samples (a file's columns, a JSON's arrays): t (s) finite, from 0 to at most
+    :data:`MAX_PROFILE_TIME`, increasing strictly, at least 3 samples; s (m) finite and inside the
+    stroke; sdot, sddot (m/s, m/s^2) finite, or second-order differences of s. InputError, one line
+    naming ``what``, otherwise."""
+    from .numeric import real_array
+
+    t = real_array(t, f"{what}: t", "s")
+    s = real_array(s, f"{what}: s", "m")
+    if t.ndim != 1 or s.shape != t.shape:
+        raise InputError(f"{what}: t and s must be one-dimensional and of one length, got {t.shape} and {s.shape}")
     if len(t) < 3:
-        raise InputError(f"profile file {str(p)!r}: needs at least 3 samples, got {len(t)}")
+        raise InputError(f"{what}: needs at least 3 samples, got {len(t)}")
     if np.any(t < 0):
-        raise InputError(f"profile file {str(p)!r}: time must not be negative, got t = {t[t < 0][0]:g} s")
+        raise InputError(f"{what}: time must not be negative, got t = {t[t < 0][0]:g} s")
+    if np.any(t > MAX_PROFILE_TIME):
+        raise InputError(f"{what}: time must end by {MAX_PROFILE_TIME:g} s, got t = {t[t > MAX_PROFILE_TIME][0]:g} s")
     if np.any(np.diff(t) <= 0):
-        raise InputError(f"profile file {str(p)!r}: time must increase strictly from row to row")
-    v = cols.get("sdot", np.gradient(s, t, edge_order=2))
-    a = cols.get("sddot", np.gradient(v, t, edge_order=2))
-    return Profile(f"csv:{p.name}", t, s, v, a).check_stroke(hand)
+        raise InputError(f"{what}: time must increase strictly from sample to sample")
+    rates = []
+    for x, key, unit in ((sdot, "sdot", "m/s"), (sddot, "sddot", "m/s^2")):
+        if x is not None:
+            x = real_array(x, f"{what}: {key}", unit)
+            if x.shape != t.shape:
+                raise InputError(f"{what}: {key} must have as many samples as t ({len(t)}), got {x.shape}")
+        rates.append(x)
+    v = rates[0] if rates[0] is not None else np.gradient(s, t, edge_order=2)
+    a = rates[1] if rates[1] is not None else np.gradient(v, t, edge_order=2)
+    try:
+        return Profile(name, t, s, v, a).check_stroke(hand)
+    except InputError as exc:  # named by what holds the samples
+        raise InputError(f"{what}: {str(exc).split(': ', 1)[1]}") from None

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import GeneratedCodeError, InputError
-from ..profiles import Profile, from_csv
+from ..profiles import Profile, from_csv, sampled_profile
 from .plant import INTEGRALS, Plant
 from ..integration import guarded
 from .run import _positive, check_moment, check_run_grid, finish_run, no_load_speed
@@ -194,15 +194,14 @@ def track_profile(hand, name: str, dt: float = 1e-3, ramp: float = 0.05) -> Prof
         text = read_text(p, "--track", 64 << 20, noun="a track file")  # a regular file only, never a FIFO or a device
         try:
             d = json.loads(text)
-            arrays = [np.asarray(d[k], dtype=float) for k in ("t", "s", "sdot")]
-        except (ValueError, KeyError, TypeError):
+        except (ValueError, RecursionError):
+            raise InputError(f"--track {name!r}: not a JSON file") from None
+        if not isinstance(d, dict) or not all(k in d for k in ("t", "s", "sdot")):
             raise InputError(f"--track {name!r}: needs a JSON object with arrays t (s), s (m), sdot (m/s), "
-                             "as `pipeclamp optimize --json` writes") from None
-        t, s, v = arrays
-        if not (t.ndim == 1 and len(t) >= 2 and t.shape == s.shape == v.shape and np.all(np.isfinite(arrays))
-                and np.all(np.diff(t) > 0)):
-            raise InputError(f"--track {name!r}: t, s, sdot must be finite arrays of one length >= 2, t increasing")
-        return _move_profile(hand, f"json:{p.name}", t, s, v, np.gradient(v, t))
+                             "as `pipeclamp optimize --json` writes")
+        # validated as the same motion in a CSV file is (finite, t from 0 and increasing, s inside the stroke)
+        prof = sampled_profile(hand, f"json:{p.name}", d["t"], d["s"], d["sdot"], None, f"--track {name!r}")
+        return _move_profile(hand, prof.name, prof.t, prof.s, prof.sdot, np.gradient(prof.sdot, prof.t))
     raise InputError(f"--track: must be table1, table1-smooth, table1-smooth5, optimal, or a .csv or .json file, "
                      f"got {name!r}")
 
