@@ -114,3 +114,50 @@ def test_sequence_forms():
     s = parse_sequence("master@0.5,adjusting@contact", ["master", "adjusting"])
     assert s[0].time == 0.5 and s[1].event == "contact"
     assert parse_sequence("none", ["master"]) == []
+
+
+@pytest.mark.slow
+def test_the_envelope_on_dask_equals_a_plain_loop_and_its_parquet_file(tmp_path):
+    import pyarrow.parquet as pq
+
+    from pipeclamp.capture import envelope as E
+
+    kw = dict(sequence="master@0", drive="force", duration=0.04, dt=0.005)
+    offs, vels = E.parse_range("-0.01:0.01:2,0.005", "o"), E.parse_range("0,0", "v")
+    on_dask = E.envelope(DESIGN, offs, vels, workers=2, **kw)
+    plain = E.envelope(DESIGN, offs, vels, plain=True, **kw)
+    assert list(on_dask["offset_x_m"]) == [-0.01, 0.01] and list(on_dask["offset_y_m"]) == [0.005, 0.005]
+    for k in E.COLUMNS:
+        np.testing.assert_array_equal(on_dask[k], plain[k])
+    assert np.all(on_dask["peak_contact_force_N"] > 0)
+    f = E.write_parquet(on_dask, tmp_path / "env.parquet")
+    table = pq.read_table(f)
+    for k in E.COLUMNS:
+        np.testing.assert_array_equal(table.column(k).to_numpy(), on_dask[k])
+    assert table.schema.metadata[b"unit:peak_contact_force_N"] == b"N"
+    E.envelope_figure(on_dask, tmp_path / "env.png")
+    assert (tmp_path / "env.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("text", ["0:1", "1:0:3,0", "0:1:1,0", "a,b"])
+def test_bad_envelope_ranges(text):
+    from pipeclamp.capture.envelope import parse_range
+
+    with pytest.raises(InputError, match="--offset-range"):
+        parse_range(text, "--offset-range")
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["--out", "e.parquet"], "--out: only with --envelope"),
+    (["--envelope"], "--envelope: give --offset-range"),
+    (["--envelope", "--offset-range", "0:0.01:2,0", "--json"], "--json: not with --envelope"),
+    (["--offset", "1,2,3"], "--offset: give two numbers"),
+    (["--sequence", "none"], "duration: give it with sequence none"),
+    (["--sequence", "master@later"], "neither an event"),
+])
+def test_capture_bad_input_is_one_line(argv, text, capsys):
+    from pipeclamp.cli import main
+
+    assert main(["capture", *argv]) == 2
+    err = capsys.readouterr().err
+    assert text in err and len(err.strip().splitlines()) == 1

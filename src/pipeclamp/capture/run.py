@@ -8,8 +8,9 @@ end of an output step (so to within ``dt``):
 * ``contact``: a face of that hand touches the pipe;
 * ``centred``: the pipe's axis lies within ``centre_tolerance`` m of that hand's centre (its
   ``pipe_center``) in its plane, with a face in contact;
-* ``stopped``: that hand's rod has come to rest (|s'| < ``STOP_SPEED``) after it started and
-  touched the pipe (or reached its stroke end).
+* ``stopped``: that hand's rod has come to rest (|s'| < ``STOP_SPEED`` for ``STOP_HOLD`` s; a rod
+  stopped for a moment by an impact has not) after it started and touched the pipe (or reached
+  its stroke end).
 
 The pipe is captured when, at the end, it is centred within the tolerance in every hand's plane
 and the last hand's clamping force (the sum of its claws' normal forces) is within
@@ -37,8 +38,9 @@ from .model import DRIVES, NEVER, build
 PAPER_SEQUENCE = ("adjusting", "positioning", "master")
 #: Events that start the next hand.
 EVENTS = ("contact", "centred", "stopped")
-#: A rod slower than this has stopped, m/s.
+#: A rod slower than this for STOP_HOLD s has stopped, m/s and s.
 STOP_SPEED = 1e-3
+STOP_HOLD = 0.05
 #: Tolerance of the final clamping force against the static clamp.
 CLAMP_TOLERANCE = 0.02
 #: Default centring tolerance, m.
@@ -49,7 +51,7 @@ DEFAULT_CLEARANCE = {"adjusting": 3.0, "positioning": 3.6, "master": 4.2}
 OTHER_CLEARANCE = 4.0
 #: Output step, s; the time the run goes on after the last hand has stopped, s; the longest run, s.
 DT = 2e-3
-SETTLE = 0.1
+SETTLE = 0.3
 MAX_DURATION = 30.0
 #: Tolerances of the integrator.
 RTOL, ATOL = 1e-9, 1e-11
@@ -250,6 +252,7 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     ts, Z = [0.0], [z0]
     t = 0.0
     stopped_since = None
+    slow_since: dict = {}
     n = int(math.ceil(tmax / dt - 1e-9))
     for k in range(n):
         tstart = np.full(len(models), NEVER)
@@ -269,9 +272,13 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
             if "contact" in ev and "centred" not in ev and math.hypot(*vals[f"{h}:X"]) <= centre_tolerance:
                 ev["centred"] = t
             at_end = vals[f"{h}:s"][0] >= design.hand(h).stroke[1] - 1e-6
-            if started and "stopped" not in ev and ("contact" in ev or at_end) \
-                    and abs(vals[f"{h}:sdot"][0]) < STOP_SPEED and t - starts[h] > 2 * dt:
-                ev["stopped"] = t
+            slow = started and ("contact" in ev or at_end) and abs(vals[f"{h}:sdot"][0]) < STOP_SPEED
+            if not slow:
+                slow_since.pop(h, None)
+            elif "stopped" not in ev:
+                slow_since.setdefault(h, t)
+                if t - slow_since[h] >= STOP_HOLD - 1e-12:
+                    ev["stopped"] = t
         for j, s in enumerate(steps):
             if s.hand not in starts and j > 0 and s.event in events[steps[j - 1].hand]:
                 starts[s.hand] = t

@@ -48,7 +48,19 @@ def add_parser(sub) -> None:
     c.add_argument("--pipe-fixed", action="store_true", help="the pipe's centre fixed (as clamp and simulate have it)")
     c.add_argument("--no-friction", action="store_true", help="no friction between the claws and the pipe")
     c.add_argument("--dt", type=float, default=R.DT, metavar="S", help="output step, s; events are found to within it")
-    figure_arg(c, "the centring error, contact forces, pressures and energy account against time")
+    figure_arg(c, "the centring error, contact forces, pressures and energy account against time (with --envelope: "
+                  "the envelope's map)")
+    c.add_argument("--envelope", action="store_true",
+                   help="the capture envelope: a capture from every starting state of --offset-range and --velocity-range "
+                        "(on Dask, one process per core), which are captured and the peak impact force")
+    c.add_argument("--offset-range", metavar="XLO:XHI:NX,YLO:YHI:NY",
+                   help="with --envelope: the starting offsets, m (a single value for an axis: X or Y fixed; a range that "
+                        "starts with a minus sign is given as --offset-range=-0.01:0.01:3,0)")
+    c.add_argument("--velocity-range", default="0,0", metavar="VXLO:VXHI:NX,VYLO:VYHI:NY",
+                   help="with --envelope: the starting velocities, m/s")
+    c.add_argument("--out", metavar="FILE.parquet", help="with --envelope: write its rows to FILE (Parquet)")
+    c.add_argument("--scheduler", metavar="ADDRESS",
+                   help="with --envelope: a dask.distributed scheduler, tcp://HOST:PORT (default: local processes)")
     animation_args(c, "the hands and the stand moving, the contact force beside the time stamp")
     c.add_argument("--json", action="store_true",
                    help="print one JSON object (SI units, each number's key ending in its unit; schema "
@@ -70,6 +82,11 @@ def run(args) -> int:
 
     check_figure(args)
     check_animation_options(args)
+    if args.envelope:
+        return _envelope(args)
+    for dest in ("offset_range", "out", "scheduler", "velocity_range"):
+        if dest in args.given:
+            raise InputError(f"--{dest.replace('_', '-')}: only with --envelope")
     offset = None if args.offset is None else _pair(args.offset, "--offset")
     velocity = None if args.velocity is None else _pair(args.velocity, "--velocity")
     design = load_design(args.design)
@@ -116,4 +133,41 @@ def run(args) -> int:
           f"{e['gravity_work_J']:.6g} J = kinetic {e['kinetic_energy_J'] - e['initial_kinetic_energy_J']:.6g} J + "
           f"contact {e['contact_energy_J']:.6g} J + contact loss {e['contact_loss_J']:.6g} J + friction loss "
           f"{e['friction_loss_J']:.6g} J; residual {e['residual_J']:.3g} J")
+    return 0
+
+
+def _envelope(args) -> int:
+    from ..capture import envelope as E
+    from ..progress import working
+    from .output import kN, wrote
+
+    for dest in ("offset", "velocity", "animate", "json"):
+        if getattr(args, dest):
+            raise InputError(f"--{dest}: not with --envelope (it takes --offset-range, --velocity-range)")
+    if args.offset_range is None:
+        raise InputError("--envelope: give --offset-range XLO:XHI:NX,YLO:YHI:NY (m)")
+    if args.out is not None:
+        from ..outdir import check_file
+
+        check_file(args.out, "--out")
+        if not str(args.out).lower().endswith(".parquet"):
+            raise InputError(f"--out: the envelope is written as Parquet: name it FILE.parquet, got {args.out!r}")
+    offs = E.parse_range(args.offset_range, "--offset-range")
+    vels = E.parse_range(args.velocity_range, "--velocity-range")
+    design = load_design(args.design)
+    n = len(E.grid(offs, vels))
+    with working(f"capturing from {n} starting states"):
+        cols = E.envelope(design, offs, vels, scheduler=args.scheduler, pipe=args.pipe, sequence=args.sequence,
+                          stand_length=args.stand_length, centre_tolerance=args.centre_tolerance,
+                          duration=args.duration, drive=args.drive, fixed=args.pipe_fixed,
+                          friction=not args.no_friction, dt=args.dt)
+    if args.out is not None:
+        E.write_parquet(cols, args.out)
+        wrote(args.out, args)
+    if args.plot is not None:
+        E.envelope_figure(cols, args.plot, dpi=args.dpi, title=f"capture envelope, {args.pipe} stand")
+        wrote(args.plot, args)
+    cap = int(cols["captured"].sum())
+    print(f"capture envelope of a {args.pipe} stand: {cap} of {n} starting states captured; peak contact force "
+          f"{kN(float(cols['peak_contact_force_N'].min()))} to {kN(float(cols['peak_contact_force_N'].max()))}")
     return 0
