@@ -286,8 +286,10 @@ def _alike(cols, p, rows):
     elif math.isfinite(a) and abs(x[0] - 2 * math.sqrt(length / a)) <= 1e-3 * x[0]:
         what = f"the acceleration limit binds every row alike: 2 sqrt(stroke / accel_max) = {2 * math.sqrt(length / a):.6g} s"
     elif abs(x[0] - cruise) <= 0.02 * x[0]:
+        given = dict(p.study.options.limits).get("speed_max") is not None
         what = (f"the speed limit binds every row alike: stroke {length:.6g} m / speed_max {lim[2]:.6g} m/s = "
-                f"{cruise:.6g} s; give --speed-max or vary pump_flow, the stroke or the bore")
+                f"{cruise:.6g} s; " + ("the varied fields do not change it (--speed-max is given)" if given else
+                                      "give --speed-max or vary pump_flow, the stroke or the bore"))
     else:
         what = "one limit binds every row alike: the varied fields do not change it"
     return {"duration_s": float(x[0]), "line": f"min_time: {x[0]:.6g} s in every row: {what}"}

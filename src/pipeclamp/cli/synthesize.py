@@ -134,7 +134,7 @@ def run(args) -> int:
         act = out["active_constraints"]
         print("  active constraints: " + (", ".join(f"{a['metric']} {a['op']} {a['bound']:.6g}" for a in act) if act
                                           else "none"))
-    shown = {k: v for k, v in out["metrics"].items() if v is not None and not k.endswith(("_at_m", "_time_s"))}
+    shown = {k: v for k, v in out["metrics"].items() if v is not None and not k.endswith("_at_m") and k != "peak_force_time_s"}
     print("  metrics of the optimum: " + ", ".join(f"{k} = {v:.6g}" for k, v in shown.items()))
     for s in res.starts:
         val = s.get("value")
