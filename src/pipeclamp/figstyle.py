@@ -68,7 +68,9 @@ PALETTE = ("#0072B2",  # blue
 LIMIT = "#404040"
 MUTED = "#A0A0A0"
 FAINT = "#D9D9D9"
-NEUTRALS = (LIMIT, MUTED, FAINT, "#000000", "#FFFFFF")
+#: A shaded band (what lies below a required value).
+SHADE = "#F0F0F0"
+NEUTRALS = (LIMIT, MUTED, FAINT, SHADE, "#000000", "#FFFFFF")
 #: Line styles and (hollow) markers, cycled with the colours where traces may coincide.
 LINESTYLES = ("-", "--", "-.", ":")
 MARKERS = ("o", "s", "^", "D", "v", "x")

@@ -150,7 +150,7 @@ PANELS = (
     Panel("alpha_s", "angular acceleration against s (Figs. 8b, 10b, 12b)", "angular acceleration", "rad/s^2", _ARM_ACC,
           x="s"),
     Panel("force", "driving force (Fig. 15)", "cylinder force F", "N", (Trace("force", "cylinder force"),)),
-    Panel("clamp", "clamping force on the pipe", "clamping force (both claws)", "N", (Trace("clamp_force", "clamping force"),)),
+    Panel("clamp", "clamping force on the pipe", "clamping force, both claws", "N", (Trace("clamp_force", "clamping force"),)),
     Panel("reactions", "joint reactions (Fig. 17)", "reaction per claw", "N", _REACTIONS),
 )
 #: The x axes: label and factor from SI.
@@ -170,7 +170,8 @@ def _unit_of(panel: Panel, arrays) -> tuple[float, str]:
 
 
 def _value_text(value: float, unit: str) -> str:
-    return f"{value:.4g} {unit}".replace("e+0", "e").replace("e-0", "e-")
+    text = f"{value:.4g}" if unit == fs.DIMENSIONLESS else f"{value:.4g} {unit}"
+    return text.replace("e+0", "e").replace("e-0", "e-")
 
 
 def _draw_limits(ax, panel: Panel, scale: float, unit: str, limits: dict, binding: dict, lo: float, hi: float):
@@ -206,10 +207,11 @@ def _draw_limits(ax, panel: Panel, scale: float, unit: str, limits: dict, bindin
     return view_lo, view_hi
 
 
-def _legend(ax, entries: int) -> None:
-    """A panel's legend: inside with one or two entries, else under the axis (below its x label)."""
+def _legend(ax, entries: int, limits: bool = False) -> None:
+    """A panel's legend: inside with one or two entries, else under the axis (below its x label); one
+    entry only when it names a limit (a trace alone is named by the axis label)."""
     if entries <= 2:
-        fs.legend(ax, loc="best")
+        fs.legend(ax, loc="best", force=limits)
     else:
         fs.legend_below(ax)
 
@@ -319,7 +321,8 @@ def _draw_panel(ax, panel: Panel, series, several: bool, total: int, limits: dic
                 st.pop("markevery", None)
                 ax.add_line(Line2D([], [], **{**st, "color": fs.LIMIT}, label=label_text(tr.label)))
     view = (lo, hi)
-    if any(t.column in limits or t.column in binding for t in panel.traces) and np.isfinite(lo) and panel.window is None:
+    view_limits = any(t.column in limits or t.column in binding for t in panel.traces) and panel.window is None
+    if view_limits and np.isfinite(lo):
         view = _draw_limits(ax, panel, scale, unit, limits, binding, lo, hi)
     if np.isfinite(view[0]) and (spiky or view != (lo, hi)):
         span = view[1] - view[0] or max(abs(view[1]), 1.0)
@@ -330,4 +333,4 @@ def _draw_panel(ax, panel: Panel, series, several: bool, total: int, limits: dic
     ax.set_title(f"{panel.title}\n({clipped})" if clipped else panel.title)
     ax.set_xlabel(XLABELS[panel.x])
     ax.set_ylabel(fs.label(panel.quantity, unit))
-    _legend(ax, len(ax.get_legend_handles_labels()[1]))
+    _legend(ax, len(ax.get_legend_handles_labels()[1]), limits=view_limits)

@@ -112,7 +112,7 @@ def clamp_chart(hands, path=None, pressure: float | None = None, points: int = 4
         pad = 0.03 * (hi_all - lo_all)
         ax.set_xlim(lo_all - pad, hi_all + pad)
         _size_axis(ax, lo_all - pad, hi_all + pad)
-    ax1.set_ylabel(fs.label("clamping force (both claws)", "kN"))
+    ax1.set_ylabel(fs.label("clamping force, both claws", "kN"))
     ax1.set_title("clamping force")
     ax2.set_ylabel(fs.label("contact stroke from open", "mm"))
     ax2.set_title("where the claws touch the pipe")
@@ -155,7 +155,7 @@ def clamp_pipe_plot(hand, pipe, path=None, pressure: float | None = None, stand_
                     linewidth=fs.REFERENCE_WIDTH,
                     label=label_text(f"holds {stand_length:g} m of pipe x {safety_factor:g}"))
     ax1.set_xlabel(fs.label("supply pressure", "MPa"))
-    ax1.set_ylabel(fs.label("clamping force (both claws)", "kN"))
+    ax1.set_ylabel(fs.label("clamping force, both claws", "kN"))
     ax1.set_title("clamping force against the pressure")
     ax1.set_xlim(0.0, top / 1e6)
     ax1.set_ylim(bottom=0.0)
@@ -249,7 +249,7 @@ def sea_state_plot(hand, results, motion, height: float, margin: float, path=Non
         m = r.capacity / demand
         lows.append(float(np.min(m)))
         ax1.plot(t, m, label=label_text(r.pipe.name), **fs.trace_style(k, markers=len(ok) > 4, n=len(t), of=len(ok)))
-    ax1.axhspan(0.0, margin, facecolor="#F0F0F0", edgecolor="none", zorder=0, label=f"below the required {margin:g}")
+    ax1.axhspan(0.0, margin, facecolor=fs.SHADE, edgecolor="none", zorder=0, label=f"below the required {margin:g}")
     ax1.axhline(margin, color=fs.LIMIT, linestyle="--", linewidth=fs.REFERENCE_WIDTH, label=f"required margin {margin:g}")
     ax1.axhline(1.0, color=fs.LIMIT, linestyle=":", linewidth=1.2, label="1: the pipe slips")
     ax1.set_ylabel(fs.label("slip margin, grip / load", "-"))

@@ -25,7 +25,7 @@ PANELS = (
     Panel("flow", "oil flows", "oil flow", "L/min", (Trace("q_bore", "into the bore"), Trace("q_annulus", "into the annulus"))),
     Panel("force", "cylinder force", "cylinder force F", "N", (Trace("force", "cylinder force"),)),
     Panel("error", "tracking error", "tracking error s_ref - s", "mm", (Trace("tracking_error", "tracking error"),)),
-    Panel("clamp", "clamping force on the pipe", "clamping force (both claws)", "N",
+    Panel("clamp", "clamping force on the pipe", "clamping force, both claws", "N",
           (Trace("clamp_force", "clamping force"),)),
 )
 #: The zoom after a valve step spans this many periods of the lowest hydraulic natural frequency.
