@@ -151,9 +151,7 @@ def test_force_limits_met_and_near_ipopt_with_random_starts(design):
 @pytest.mark.parametrize("name", ["positioning", "adjusting", "master"])
 def test_against_ipopt(design, name):
     """IPOPT's jerk-limited minimum time (the cross-check) on random force limits: the planner's
-    move is never faster than IPOPT's optimum beyond its grid's rounding, and within 3 % of it (the
-    measured gap of the lowered constant acceleration limits is up to 2.8 % where the mass changes
-    most along an acceleration; docs/planning.md)."""
+    move is never faster than IPOPT's optimum beyond its grid's rounding, and within 0.5 % of it."""
     h = design.hand(name)
     rng = np.random.default_rng(11)
     for _ in range(3):
@@ -163,7 +161,7 @@ def test_against_ipopt(design, name):
         r = h.optimize("time", **kw)
         ip = h.optimize("time", method="ipopt", **kw)
         assert r.status == ip.status == "optimal"
-        assert ip.duration * (1 - 2e-4) <= r.duration <= ip.duration * 1.03
+        assert ip.duration * (1 - 2e-4) <= r.duration <= ip.duration * 1.005
 
 
 def _move_at(lib, m, times):

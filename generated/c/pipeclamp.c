@@ -5,6 +5,7 @@
  * with the template derive/templates/pipeclamp.c.j2. Do not edit.
  */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "pipeclamp.h"
@@ -23,6 +24,23 @@ static int pipeclamp_all_finite(const double *x, int n) {
   return 1;
 }
 
+/* The arguments of an _eval_n function: with n > 0 every array non-NULL, ld >= n, and every element
+ * addressed (x[(n - 1) * x_inc], out[(PIPECLAMP_FULL_N - 1) * ld + n - 1]) within what a size_t
+ * counts in doubles; n = 0 reads and writes nothing. */
+static int pipeclamp_check_n(size_t n, const double *s, size_t s_inc, const double *sdot, size_t sdot_inc,
+    const double *sddot, size_t sddot_inc, const double *moment, size_t moment_inc, const double *out, size_t ld) {
+  const size_t most = SIZE_MAX / sizeof(double);
+  const size_t inc[4] = {s_inc, sdot_inc, sddot_inc, moment_inc};
+  int k;
+  if (n == 0) return PIPECLAMP_OK;
+  if (!s || !sdot || !sddot || !moment || !out) return PIPECLAMP_E_PARAM;
+  if (ld < n || n > most || ld > (most - n) / PIPECLAMP_FULL_N) return PIPECLAMP_E_PARAM;
+  for (k = 0; k < 4; ++k) {
+    if (inc[k] != 0 && n - 1 > most / inc[k]) return PIPECLAMP_E_PARAM;
+  }
+  return PIPECLAMP_OK;
+}
+
 /* ---- hand "master" ---- */
 /* angle ranges over the stroke: phi1 1.3272892047111404 +- 0.18757 rad (arctangent of degree 7 in t^2); phi2 -0.2777879769001841 +- 0.0450926 rad (arctangent of degree 4 in t^2) */
 
@@ -33,6 +51,7 @@ int pipeclamp_master_eval(double s, double sdot, double sddot, double moment, do
   double *res[2] = {buf, &closure};
   int iw[1];
   double w[17];
+  if (!out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   if (!(s >= PIPECLAMP_MASTER_S_MIN && s <= PIPECLAMP_MASTER_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_master_eval(arg, res, iw, w, 0);
@@ -49,6 +68,7 @@ int pipeclamp_master_eval_full(double s, double sdot, double sddot, double momen
   double *res[2] = {buf, &closure};
   int iw[1];
   double w[17];
+  if (!out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   if (!(s >= PIPECLAMP_MASTER_S_MIN && s <= PIPECLAMP_MASTER_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_master_full(arg, res, iw, w, 0);
@@ -63,9 +83,11 @@ int pipeclamp_master_eval_n(size_t n, const double *s, size_t s_inc, const doubl
     size_t *failed) {
   size_t i;
   int k;
+  int rc = pipeclamp_check_n(n, s, s_inc, sdot, sdot_inc, sddot, sddot_inc, moment, moment_inc, out, ld);
+  if (rc != PIPECLAMP_OK) return rc;
   for (i = 0; i < n; ++i) {
     double buf[PIPECLAMP_FULL_N];
-    int rc = pipeclamp_master_eval_full(s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc], moment[i * moment_inc], buf);
+    rc = pipeclamp_master_eval_full(s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc], moment[i * moment_inc], buf);
     if (rc != PIPECLAMP_OK) {
       if (failed) *failed = i;
       return rc;
@@ -96,6 +118,7 @@ int pipeclamp_positioning_eval(double s, double sdot, double sddot, double momen
   double *res[2] = {buf, &closure};
   int iw[1];
   double w[17];
+  if (!out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   if (!(s >= PIPECLAMP_POSITIONING_S_MIN && s <= PIPECLAMP_POSITIONING_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_positioning_eval(arg, res, iw, w, 0);
@@ -112,6 +135,7 @@ int pipeclamp_positioning_eval_full(double s, double sdot, double sddot, double 
   double *res[2] = {buf, &closure};
   int iw[1];
   double w[17];
+  if (!out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   if (!(s >= PIPECLAMP_POSITIONING_S_MIN && s <= PIPECLAMP_POSITIONING_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_positioning_full(arg, res, iw, w, 0);
@@ -126,9 +150,11 @@ int pipeclamp_positioning_eval_n(size_t n, const double *s, size_t s_inc, const 
     size_t *failed) {
   size_t i;
   int k;
+  int rc = pipeclamp_check_n(n, s, s_inc, sdot, sdot_inc, sddot, sddot_inc, moment, moment_inc, out, ld);
+  if (rc != PIPECLAMP_OK) return rc;
   for (i = 0; i < n; ++i) {
     double buf[PIPECLAMP_FULL_N];
-    int rc = pipeclamp_positioning_eval_full(s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc], moment[i * moment_inc], buf);
+    rc = pipeclamp_positioning_eval_full(s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc], moment[i * moment_inc], buf);
     if (rc != PIPECLAMP_OK) {
       if (failed) *failed = i;
       return rc;
@@ -159,6 +185,7 @@ int pipeclamp_adjusting_eval(double s, double sdot, double sddot, double moment,
   double *res[2] = {buf, &closure};
   int iw[1];
   double w[18];
+  if (!out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   if (!(s >= PIPECLAMP_ADJUSTING_S_MIN && s <= PIPECLAMP_ADJUSTING_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_adjusting_eval(arg, res, iw, w, 0);
@@ -175,6 +202,7 @@ int pipeclamp_adjusting_eval_full(double s, double sdot, double sddot, double mo
   double *res[2] = {buf, &closure};
   int iw[1];
   double w[18];
+  if (!out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   if (!(s >= PIPECLAMP_ADJUSTING_S_MIN && s <= PIPECLAMP_ADJUSTING_S_MAX)) return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_adjusting_full(arg, res, iw, w, 0);
@@ -189,9 +217,11 @@ int pipeclamp_adjusting_eval_n(size_t n, const double *s, size_t s_inc, const do
     size_t *failed) {
   size_t i;
   int k;
+  int rc = pipeclamp_check_n(n, s, s_inc, sdot, sdot_inc, sddot, sddot_inc, moment, moment_inc, out, ld);
+  if (rc != PIPECLAMP_OK) return rc;
   for (i = 0; i < n; ++i) {
     double buf[PIPECLAMP_FULL_N];
-    int rc = pipeclamp_adjusting_eval_full(s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc], moment[i * moment_inc], buf);
+    rc = pipeclamp_adjusting_eval_full(s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc], moment[i * moment_inc], buf);
     if (rc != PIPECLAMP_OK) {
       if (failed) *failed = i;
       return rc;
@@ -236,6 +266,7 @@ int pipeclamp_eq1_eval_parametric(const double params[PIPECLAMP_EQ1_N_PARAMS], d
   int iw[1];
   double w[13];
   int rc;
+  if (!params || !out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_check(params);
   if (rc != PIPECLAMP_OK) return rc;
@@ -255,6 +286,7 @@ int pipeclamp_eq1_eval_parametric_full(const double params[PIPECLAMP_EQ1_N_PARAM
   int iw[1];
   double w[13];
   int rc;
+  if (!params || !out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_check(params);
   if (rc != PIPECLAMP_OK) return rc;
@@ -270,9 +302,12 @@ int pipeclamp_eq1_eval_parametric_n(const double params[PIPECLAMP_EQ1_N_PARAMS],
     size_t moment_inc, double *out, size_t ld, size_t *failed) {
   size_t i;
   int k;
+  int rc = pipeclamp_check_n(n, s, s_inc, sdot, sdot_inc, sddot, sddot_inc, moment, moment_inc, out, ld);
+  if (rc != PIPECLAMP_OK) return rc;
+  if (n > 0 && !params) return PIPECLAMP_E_PARAM;
   for (i = 0; i < n; ++i) {
     double buf[PIPECLAMP_FULL_N];
-    int rc = pipeclamp_eq1_eval_parametric_full(params, s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc],
+    rc = pipeclamp_eq1_eval_parametric_full(params, s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc],
         moment[i * moment_inc], buf);
     if (rc != PIPECLAMP_OK) {
       if (failed) *failed = i;
@@ -307,6 +342,7 @@ int pipeclamp_eq3_eval_parametric(const double params[PIPECLAMP_EQ3_N_PARAMS], d
   int iw[1];
   double w[13];
   int rc;
+  if (!params || !out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_check(params);
   if (rc != PIPECLAMP_OK) return rc;
@@ -326,6 +362,7 @@ int pipeclamp_eq3_eval_parametric_full(const double params[PIPECLAMP_EQ3_N_PARAM
   int iw[1];
   double w[13];
   int rc;
+  if (!params || !out) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_finite4(s, sdot, sddot, moment)) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_check(params);
   if (rc != PIPECLAMP_OK) return rc;
@@ -341,9 +378,12 @@ int pipeclamp_eq3_eval_parametric_n(const double params[PIPECLAMP_EQ3_N_PARAMS],
     size_t moment_inc, double *out, size_t ld, size_t *failed) {
   size_t i;
   int k;
+  int rc = pipeclamp_check_n(n, s, s_inc, sdot, sdot_inc, sddot, sddot_inc, moment, moment_inc, out, ld);
+  if (rc != PIPECLAMP_OK) return rc;
+  if (n > 0 && !params) return PIPECLAMP_E_PARAM;
   for (i = 0; i < n; ++i) {
     double buf[PIPECLAMP_FULL_N];
-    int rc = pipeclamp_eq3_eval_parametric_full(params, s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc],
+    rc = pipeclamp_eq3_eval_parametric_full(params, s[i * s_inc], sdot[i * sdot_inc], sddot[i * sddot_inc],
         moment[i * moment_inc], buf);
     if (rc != PIPECLAMP_OK) {
       if (failed) *failed = i;

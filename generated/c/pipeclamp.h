@@ -53,7 +53,7 @@ extern "C" {
 #define PIPECLAMP_E_STROKE (-2)
 /* the loop cannot close at this s (only possible with the parametric functions) */
 #define PIPECLAMP_E_NO_CLOSURE (-3)
-/* a parameter is invalid: branch not +1 or -1, or a length not positive */
+/* an argument is invalid: a NULL pointer, a count, leading dimension or increment out of range (ld < n), branch not +1 or -1, or a length not positive */
 #define PIPECLAMP_E_PARAM (-4)
 /* the inputs are finite but a result is not (an overflow: an input far too large) */
 #define PIPECLAMP_E_RANGE (-5)
@@ -82,7 +82,7 @@ extern "C" {
  *   params[6] J1        kg*m^2  arm inertia about its pivot, one claw (the paper's J1)
  *   params[7] m_rod     kg      piston and rod mass, whole cylinder (the paper's m3)
  * The stroke is not checked (there is none in params); the loop's closure is.
- * out[] as for pipeclamp_<hand>_eval.
+ * out[] as for pipeclamp_<hand>_eval; PIPECLAMP_E_PARAM also for params or out NULL.
  */
 #define PIPECLAMP_EQ1_N_PARAMS 8
 int pipeclamp_eq1_eval_parametric(const double params[PIPECLAMP_EQ1_N_PARAMS], double s, double sdot,
@@ -108,7 +108,7 @@ int pipeclamp_eq1_eval_parametric_n(const double params[PIPECLAMP_EQ1_N_PARAMS],
  *   params[6] J1        kg*m^2  arm inertia about its pivot, one claw (the paper's J1)
  *   params[7] m_rod     kg      piston and rod mass, whole cylinder (the paper's m3)
  * The stroke is not checked (there is none in params); the loop's closure is.
- * out[] as for pipeclamp_<hand>_eval.
+ * out[] as for pipeclamp_<hand>_eval; PIPECLAMP_E_PARAM also for params or out NULL.
  */
 #define PIPECLAMP_EQ3_N_PARAMS 8
 int pipeclamp_eq3_eval_parametric(const double params[PIPECLAMP_EQ3_N_PARAMS], double s, double sdot,
@@ -127,7 +127,10 @@ int pipeclamp_eq3_eval_parametric_n(const double params[PIPECLAMP_EQ3_N_PARAMS],
 #define PIPECLAMP_MASTER_S_MIN 0.2
 #define PIPECLAMP_MASTER_S_MAX 0.2416
 
-/* Kinematics and cylinder force at one piston state, the design's geometry built in. */
+/* Kinematics and cylinder force at one piston state, the design's geometry built in.
+ * Returns PIPECLAMP_E_PARAM (out NULL), PIPECLAMP_E_NOT_FINITE (an input NaN or infinite),
+ * PIPECLAMP_E_STROKE (s outside [PIPECLAMP_<HAND>_S_MIN, PIPECLAMP_<HAND>_S_MAX]) or
+ * PIPECLAMP_E_RANGE (finite inputs whose result overflows). */
 int pipeclamp_master_eval(double s, double sdot, double sddot, double moment, double out[PIPECLAMP_EVAL_N]);
 
 /* The same with all PIPECLAMP_FULL_N outputs. */
@@ -135,8 +138,12 @@ int pipeclamp_master_eval_full(double s, double sdot, double sddot, double momen
 
 /* n points at once. Input i of each array is x[i * x_inc] (an increment of 0 repeats one
  * value). Output k of point i is written to out[k * ld + i], k < PIPECLAMP_FULL_N, ld >= n.
- * Returns the first error code met (and, if failed is not NULL, its point index in
- * *failed); the points before it are written, those from it on are not. */
+ * Returns PIPECLAMP_E_PARAM, before anything is read or written, for a NULL array, ld < n (the
+ * points' outputs would overlap), or an element addressed beyond what a size_t counts in doubles;
+ * n = 0 reads and writes nothing and returns PIPECLAMP_OK. Otherwise the first error code of a
+ * point (as pipeclamp_<hand>_eval_full: PIPECLAMP_E_NOT_FINITE, PIPECLAMP_E_STROKE,
+ * PIPECLAMP_E_RANGE) and, if failed is not NULL, its point index in *failed; the points before
+ * it are written, those from it on are not. */
 int pipeclamp_master_eval_n(size_t n, const double *s, size_t s_inc, const double *sdot, size_t sdot_inc,
     const double *sddot, size_t sddot_inc, const double *moment, size_t moment_inc, double *out, size_t ld,
     size_t *failed);
@@ -157,7 +164,10 @@ void pipeclamp_master_params(double params[PIPECLAMP_EQ1_N_PARAMS]);
 #define PIPECLAMP_POSITIONING_S_MIN 0.2
 #define PIPECLAMP_POSITIONING_S_MAX 0.24
 
-/* Kinematics and cylinder force at one piston state, the design's geometry built in. */
+/* Kinematics and cylinder force at one piston state, the design's geometry built in.
+ * Returns PIPECLAMP_E_PARAM (out NULL), PIPECLAMP_E_NOT_FINITE (an input NaN or infinite),
+ * PIPECLAMP_E_STROKE (s outside [PIPECLAMP_<HAND>_S_MIN, PIPECLAMP_<HAND>_S_MAX]) or
+ * PIPECLAMP_E_RANGE (finite inputs whose result overflows). */
 int pipeclamp_positioning_eval(double s, double sdot, double sddot, double moment, double out[PIPECLAMP_EVAL_N]);
 
 /* The same with all PIPECLAMP_FULL_N outputs. */
@@ -165,8 +175,12 @@ int pipeclamp_positioning_eval_full(double s, double sdot, double sddot, double 
 
 /* n points at once. Input i of each array is x[i * x_inc] (an increment of 0 repeats one
  * value). Output k of point i is written to out[k * ld + i], k < PIPECLAMP_FULL_N, ld >= n.
- * Returns the first error code met (and, if failed is not NULL, its point index in
- * *failed); the points before it are written, those from it on are not. */
+ * Returns PIPECLAMP_E_PARAM, before anything is read or written, for a NULL array, ld < n (the
+ * points' outputs would overlap), or an element addressed beyond what a size_t counts in doubles;
+ * n = 0 reads and writes nothing and returns PIPECLAMP_OK. Otherwise the first error code of a
+ * point (as pipeclamp_<hand>_eval_full: PIPECLAMP_E_NOT_FINITE, PIPECLAMP_E_STROKE,
+ * PIPECLAMP_E_RANGE) and, if failed is not NULL, its point index in *failed; the points before
+ * it are written, those from it on are not. */
 int pipeclamp_positioning_eval_n(size_t n, const double *s, size_t s_inc, const double *sdot, size_t sdot_inc,
     const double *sddot, size_t sddot_inc, const double *moment, size_t moment_inc, double *out, size_t ld,
     size_t *failed);
@@ -187,7 +201,10 @@ void pipeclamp_positioning_params(double params[PIPECLAMP_EQ1_N_PARAMS]);
 #define PIPECLAMP_ADJUSTING_S_MIN 0.05
 #define PIPECLAMP_ADJUSTING_S_MAX 0.11
 
-/* Kinematics and cylinder force at one piston state, the design's geometry built in. */
+/* Kinematics and cylinder force at one piston state, the design's geometry built in.
+ * Returns PIPECLAMP_E_PARAM (out NULL), PIPECLAMP_E_NOT_FINITE (an input NaN or infinite),
+ * PIPECLAMP_E_STROKE (s outside [PIPECLAMP_<HAND>_S_MIN, PIPECLAMP_<HAND>_S_MAX]) or
+ * PIPECLAMP_E_RANGE (finite inputs whose result overflows). */
 int pipeclamp_adjusting_eval(double s, double sdot, double sddot, double moment, double out[PIPECLAMP_EVAL_N]);
 
 /* The same with all PIPECLAMP_FULL_N outputs. */
@@ -195,8 +212,12 @@ int pipeclamp_adjusting_eval_full(double s, double sdot, double sddot, double mo
 
 /* n points at once. Input i of each array is x[i * x_inc] (an increment of 0 repeats one
  * value). Output k of point i is written to out[k * ld + i], k < PIPECLAMP_FULL_N, ld >= n.
- * Returns the first error code met (and, if failed is not NULL, its point index in
- * *failed); the points before it are written, those from it on are not. */
+ * Returns PIPECLAMP_E_PARAM, before anything is read or written, for a NULL array, ld < n (the
+ * points' outputs would overlap), or an element addressed beyond what a size_t counts in doubles;
+ * n = 0 reads and writes nothing and returns PIPECLAMP_OK. Otherwise the first error code of a
+ * point (as pipeclamp_<hand>_eval_full: PIPECLAMP_E_NOT_FINITE, PIPECLAMP_E_STROKE,
+ * PIPECLAMP_E_RANGE) and, if failed is not NULL, its point index in *failed; the points before
+ * it are written, those from it on are not. */
 int pipeclamp_adjusting_eval_n(size_t n, const double *s, size_t s_inc, const double *sdot, size_t sdot_inc,
     const double *sddot, size_t sddot_inc, const double *moment, size_t moment_inc, double *out, size_t ld,
     size_t *failed);

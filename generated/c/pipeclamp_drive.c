@@ -139,12 +139,14 @@ int pipeclamp_eq1_drive_rhs(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], c
     const double in[PIPECLAMP_DRIVE_N_IN], double xdot[PIPECLAMP_DRIVE_N_X], double aux[PIPECLAMP_DRIVE_N_AUX]) {
   double f[PIPECLAMP_DRIVE_N_X], g[PIPECLAMP_DRIVE_N_AUX];
   int rc;
+  if (!params || !x || !in || !xdot) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_drive_finite(x, PIPECLAMP_DRIVE_N_X) || !pipeclamp_drive_finite(in, PIPECLAMP_DRIVE_N_IN))
     return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_eq1_drive_eval(params, x, in, f, g);
-  if (!pipeclamp_drive_finite(f, PIPECLAMP_DRIVE_N_X)) return PIPECLAMP_E_NOT_FINITE;
+  /* finite inputs, a result that is not: an overflow in the model's terms (e.g. the speed's square) */
+  if (!pipeclamp_drive_finite(f, PIPECLAMP_DRIVE_N_X)) return PIPECLAMP_E_RANGE;
   memcpy(xdot, f, sizeof f);
   if (aux) memcpy(aux, g, sizeof g);
   return PIPECLAMP_OK;
@@ -155,12 +157,14 @@ int pipeclamp_eq1_drive_jacobian(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAM
     double dxdot_din[PIPECLAMP_DRIVE_N_X * PIPECLAMP_DRIVE_N_IN]) {
   double a[PIPECLAMP_DRIVE_NN], b[PIPECLAMP_DRIVE_N_X * PIPECLAMP_DRIVE_N_IN];
   int rc;
+  if (!params || !x || !in || !dxdot_dx) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_drive_finite(x, PIPECLAMP_DRIVE_N_X) || !pipeclamp_drive_finite(in, PIPECLAMP_DRIVE_N_IN))
     return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_eq1_drive_jac(params, x, in, a, b);
-  if (!pipeclamp_drive_finite(a, PIPECLAMP_DRIVE_NN)) return PIPECLAMP_E_NOT_FINITE;
+  if (!pipeclamp_drive_finite(a, PIPECLAMP_DRIVE_NN) || !pipeclamp_drive_finite(b, PIPECLAMP_DRIVE_N_X * PIPECLAMP_DRIVE_N_IN))
+    return PIPECLAMP_E_RANGE;
   memcpy(dxdot_dx, a, sizeof a);
   if (dxdot_din) memcpy(dxdot_din, b, sizeof b);
   return PIPECLAMP_OK;
@@ -195,9 +199,10 @@ int pipeclamp_eq1_drive_step(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], 
       f2[PIPECLAMP_DRIVE_N_X], a1[PIPECLAMP_DRIVE_N_AUX], a2[PIPECLAMP_DRIVE_N_AUX], acc[PIPECLAMP_DRIVE_N_INTEGRALS];
   double hs;
   int i, k, rc;
+  if (!params || !x || !in || !x_next) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_drive_finite(x, PIPECLAMP_DRIVE_N_X) || !pipeclamp_drive_finite(in, PIPECLAMP_DRIVE_N_IN) || !isfinite(h))
     return PIPECLAMP_E_NOT_FINITE;
-  if (!(h > 0.0) || substeps < 1) return PIPECLAMP_E_PARAM;
+  if (!(h > 0.0) || substeps < 1 || substeps > PIPECLAMP_DRIVE_MAX_SUBSTEPS) return PIPECLAMP_E_PARAM;
   rc = pipeclamp_eq1_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
   hs = h / substeps;
@@ -233,11 +238,14 @@ int pipeclamp_eq1_drive_feedforward(const double params[PIPECLAMP_EQ1_DRIVE_N_PA
   int iw[1];
   double w[24];
   int rc;
+  if (!params || !out) return PIPECLAMP_E_PARAM;
   if (!(isfinite(s) && isfinite(sdot) && isfinite(sddot) && isfinite(moment))) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
+  if (!(s >= params[10] - PIPECLAMP_DRIVE_STROKE_TOLERANCE && s <= params[11] + PIPECLAMP_DRIVE_STROKE_TOLERANCE))
+    return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_eq1_drive_feedforward(arg, res, iw, w, 0);
-  if (!pipeclamp_drive_finite(buf, PIPECLAMP_DRIVE_FF_N)) return PIPECLAMP_E_NOT_FINITE;
+  if (!pipeclamp_drive_finite(buf, PIPECLAMP_DRIVE_FF_N)) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -249,25 +257,30 @@ int pipeclamp_eq1_drive_omega_h(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS
   int iw[1];
   double w[12];
   int rc;
+  if (!params || !out) return PIPECLAMP_E_PARAM;
   if (!isfinite(s)) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_kernel_eq1_drive_omega_h(arg, res, iw, w, 0);
-  if (!pipeclamp_drive_finite(buf, PIPECLAMP_DRIVE_OMEGA_N)) return PIPECLAMP_E_NOT_FINITE;
+  if (!pipeclamp_drive_finite(buf, PIPECLAMP_DRIVE_OMEGA_N)) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
 
 int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], double s0, double moment, double x[PIPECLAMP_DRIVE_N_X]) {
-  const double p_s = params[PIPECLAMP_EQ1_DRIVE_P_P_S], p_t = params[PIPECLAMP_EQ1_DRIVE_P_P_T];
-  const double p_relief = params[PIPECLAMP_EQ1_DRIVE_P_P_RELIEF];
-  const double a_b = params[PIPECLAMP_EQ1_DRIVE_P_A_BORE], a_a = params[PIPECLAMP_EQ1_DRIVE_P_A_ANNULUS];
+  double p_s, p_t, p_relief, a_b, a_a;
   double y[PIPECLAMP_DRIVE_N_X] = {0.0}, f[PIPECLAMP_DRIVE_N_X], aux[PIPECLAMP_DRIVE_N_AUX], in[PIPECLAMP_DRIVE_N_IN];
   double hold, p_b, p_a;
   int rc;
+  if (!params || !x) return PIPECLAMP_E_PARAM;
   if (!(isfinite(s0) && isfinite(moment))) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq1_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
+  p_s = params[PIPECLAMP_EQ1_DRIVE_P_P_S];
+  p_t = params[PIPECLAMP_EQ1_DRIVE_P_P_T];
+  p_relief = params[PIPECLAMP_EQ1_DRIVE_P_P_RELIEF];
+  a_b = params[PIPECLAMP_EQ1_DRIVE_P_A_BORE];
+  a_a = params[PIPECLAMP_EQ1_DRIVE_P_A_ANNULUS];
   if (!(s0 >= params[10] && s0 <= params[11])) return PIPECLAMP_E_STROKE;
   /* the force that holds the rod at rest: minus m_eq times its acceleration without pressure */
   y[PIPECLAMP_DRIVE_X_S] = s0;
@@ -285,7 +298,7 @@ int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], 
     p_b = p_t;
     p_a = (p_t * a_b - hold) / a_a;
   }
-  if (!(isfinite(p_b) && isfinite(p_a))) return PIPECLAMP_E_NOT_FINITE;
+  if (!(isfinite(p_b) && isfinite(p_a))) return PIPECLAMP_E_RANGE;
   y[PIPECLAMP_DRIVE_X_P_BORE] = fmin(p_b, p_relief);
   y[PIPECLAMP_DRIVE_X_P_ANNULUS] = fmin(p_a, p_relief);
   /* the hoses at the chambers' pressures, the pump delivering nothing */
@@ -364,12 +377,14 @@ int pipeclamp_eq3_drive_rhs(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], c
     const double in[PIPECLAMP_DRIVE_N_IN], double xdot[PIPECLAMP_DRIVE_N_X], double aux[PIPECLAMP_DRIVE_N_AUX]) {
   double f[PIPECLAMP_DRIVE_N_X], g[PIPECLAMP_DRIVE_N_AUX];
   int rc;
+  if (!params || !x || !in || !xdot) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_drive_finite(x, PIPECLAMP_DRIVE_N_X) || !pipeclamp_drive_finite(in, PIPECLAMP_DRIVE_N_IN))
     return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_eq3_drive_eval(params, x, in, f, g);
-  if (!pipeclamp_drive_finite(f, PIPECLAMP_DRIVE_N_X)) return PIPECLAMP_E_NOT_FINITE;
+  /* finite inputs, a result that is not: an overflow in the model's terms (e.g. the speed's square) */
+  if (!pipeclamp_drive_finite(f, PIPECLAMP_DRIVE_N_X)) return PIPECLAMP_E_RANGE;
   memcpy(xdot, f, sizeof f);
   if (aux) memcpy(aux, g, sizeof g);
   return PIPECLAMP_OK;
@@ -380,12 +395,14 @@ int pipeclamp_eq3_drive_jacobian(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAM
     double dxdot_din[PIPECLAMP_DRIVE_N_X * PIPECLAMP_DRIVE_N_IN]) {
   double a[PIPECLAMP_DRIVE_NN], b[PIPECLAMP_DRIVE_N_X * PIPECLAMP_DRIVE_N_IN];
   int rc;
+  if (!params || !x || !in || !dxdot_dx) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_drive_finite(x, PIPECLAMP_DRIVE_N_X) || !pipeclamp_drive_finite(in, PIPECLAMP_DRIVE_N_IN))
     return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_eq3_drive_jac(params, x, in, a, b);
-  if (!pipeclamp_drive_finite(a, PIPECLAMP_DRIVE_NN)) return PIPECLAMP_E_NOT_FINITE;
+  if (!pipeclamp_drive_finite(a, PIPECLAMP_DRIVE_NN) || !pipeclamp_drive_finite(b, PIPECLAMP_DRIVE_N_X * PIPECLAMP_DRIVE_N_IN))
+    return PIPECLAMP_E_RANGE;
   memcpy(dxdot_dx, a, sizeof a);
   if (dxdot_din) memcpy(dxdot_din, b, sizeof b);
   return PIPECLAMP_OK;
@@ -420,9 +437,10 @@ int pipeclamp_eq3_drive_step(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], 
       f2[PIPECLAMP_DRIVE_N_X], a1[PIPECLAMP_DRIVE_N_AUX], a2[PIPECLAMP_DRIVE_N_AUX], acc[PIPECLAMP_DRIVE_N_INTEGRALS];
   double hs;
   int i, k, rc;
+  if (!params || !x || !in || !x_next) return PIPECLAMP_E_PARAM;
   if (!pipeclamp_drive_finite(x, PIPECLAMP_DRIVE_N_X) || !pipeclamp_drive_finite(in, PIPECLAMP_DRIVE_N_IN) || !isfinite(h))
     return PIPECLAMP_E_NOT_FINITE;
-  if (!(h > 0.0) || substeps < 1) return PIPECLAMP_E_PARAM;
+  if (!(h > 0.0) || substeps < 1 || substeps > PIPECLAMP_DRIVE_MAX_SUBSTEPS) return PIPECLAMP_E_PARAM;
   rc = pipeclamp_eq3_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
   hs = h / substeps;
@@ -458,11 +476,14 @@ int pipeclamp_eq3_drive_feedforward(const double params[PIPECLAMP_EQ3_DRIVE_N_PA
   int iw[1];
   double w[24];
   int rc;
+  if (!params || !out) return PIPECLAMP_E_PARAM;
   if (!(isfinite(s) && isfinite(sdot) && isfinite(sddot) && isfinite(moment))) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
+  if (!(s >= params[10] - PIPECLAMP_DRIVE_STROKE_TOLERANCE && s <= params[11] + PIPECLAMP_DRIVE_STROKE_TOLERANCE))
+    return PIPECLAMP_E_STROKE;
   pipeclamp_kernel_eq3_drive_feedforward(arg, res, iw, w, 0);
-  if (!pipeclamp_drive_finite(buf, PIPECLAMP_DRIVE_FF_N)) return PIPECLAMP_E_NOT_FINITE;
+  if (!pipeclamp_drive_finite(buf, PIPECLAMP_DRIVE_FF_N)) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
@@ -474,25 +495,30 @@ int pipeclamp_eq3_drive_omega_h(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS
   int iw[1];
   double w[12];
   int rc;
+  if (!params || !out) return PIPECLAMP_E_PARAM;
   if (!isfinite(s)) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
   pipeclamp_kernel_eq3_drive_omega_h(arg, res, iw, w, 0);
-  if (!pipeclamp_drive_finite(buf, PIPECLAMP_DRIVE_OMEGA_N)) return PIPECLAMP_E_NOT_FINITE;
+  if (!pipeclamp_drive_finite(buf, PIPECLAMP_DRIVE_OMEGA_N)) return PIPECLAMP_E_RANGE;
   memcpy(out, buf, sizeof buf);
   return PIPECLAMP_OK;
 }
 
 int pipeclamp_eq3_drive_init(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], double s0, double moment, double x[PIPECLAMP_DRIVE_N_X]) {
-  const double p_s = params[PIPECLAMP_EQ3_DRIVE_P_P_S], p_t = params[PIPECLAMP_EQ3_DRIVE_P_P_T];
-  const double p_relief = params[PIPECLAMP_EQ3_DRIVE_P_P_RELIEF];
-  const double a_b = params[PIPECLAMP_EQ3_DRIVE_P_A_BORE], a_a = params[PIPECLAMP_EQ3_DRIVE_P_A_ANNULUS];
+  double p_s, p_t, p_relief, a_b, a_a;
   double y[PIPECLAMP_DRIVE_N_X] = {0.0}, f[PIPECLAMP_DRIVE_N_X], aux[PIPECLAMP_DRIVE_N_AUX], in[PIPECLAMP_DRIVE_N_IN];
   double hold, p_b, p_a;
   int rc;
+  if (!params || !x) return PIPECLAMP_E_PARAM;
   if (!(isfinite(s0) && isfinite(moment))) return PIPECLAMP_E_NOT_FINITE;
   rc = pipeclamp_eq3_drive_check(params);
   if (rc != PIPECLAMP_OK) return rc;
+  p_s = params[PIPECLAMP_EQ3_DRIVE_P_P_S];
+  p_t = params[PIPECLAMP_EQ3_DRIVE_P_P_T];
+  p_relief = params[PIPECLAMP_EQ3_DRIVE_P_P_RELIEF];
+  a_b = params[PIPECLAMP_EQ3_DRIVE_P_A_BORE];
+  a_a = params[PIPECLAMP_EQ3_DRIVE_P_A_ANNULUS];
   if (!(s0 >= params[10] && s0 <= params[11])) return PIPECLAMP_E_STROKE;
   /* the force that holds the rod at rest: minus m_eq times its acceleration without pressure */
   y[PIPECLAMP_DRIVE_X_S] = s0;
@@ -510,7 +536,7 @@ int pipeclamp_eq3_drive_init(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], 
     p_b = p_t;
     p_a = (p_t * a_b - hold) / a_a;
   }
-  if (!(isfinite(p_b) && isfinite(p_a))) return PIPECLAMP_E_NOT_FINITE;
+  if (!(isfinite(p_b) && isfinite(p_a))) return PIPECLAMP_E_RANGE;
   y[PIPECLAMP_DRIVE_X_P_BORE] = fmin(p_b, p_relief);
   y[PIPECLAMP_DRIVE_X_P_ANNULUS] = fmin(p_a, p_relief);
   /* the hoses at the chambers' pressures, the pump delivering nothing */

@@ -69,7 +69,21 @@
  *   integrals[10] compression_volume_annulus  m^3  integral of qc_annulus
  *
  * Return value of every function: PIPECLAMP_OK (0), or a negative PIPECLAMP_E_* code (pipeclamp.h,
- * and PIPECLAMP_E_SOLVER below); on an error the outputs are left untouched.
+ * and PIPECLAMP_E_SOLVER below); on an error the outputs are left untouched. Every function checks,
+ * in this order:
+ *   PIPECLAMP_E_PARAM       a NULL pointer where an array is needed (aux, dxdot_din and integrals
+ *                           may be NULL), substeps not in 1..PIPECLAMP_DRIVE_MAX_SUBSTEPS, h not > 0,
+ *                           or a parameter out of its range (a length, area or mass not > 0, ...)
+ *   PIPECLAMP_E_NOT_FINITE  an input or a parameter is NaN or infinite
+ *   PIPECLAMP_E_STROKE      s0 (init) or s (feedforward) outside [s_min, s_max]; the state x of the
+ *                           others may leave the stroke (the end stops act there; the kinematics is
+ *                           evaluated at s clipped onto it), as may s of omega_h (clipped)
+ *   PIPECLAMP_E_RANGE       every input finite but a result is not: an overflow in the model's terms
+ *                           (a speed, pressure or acceleration far beyond any physical one; the
+ *                           speed enters squared, so |sdot| above about 1e150 m/s overflows)
+ *   PIPECLAMP_E_SOLVER      pipeclamp_<loop>_drive_step: a singular Newton matrix, or a result that
+ *                           is not finite
+ * A finite input never gives PIPECLAMP_E_NOT_FINITE.
  */
 #ifndef PIPECLAMP_DRIVE_H
 #define PIPECLAMP_DRIVE_H
@@ -91,6 +105,11 @@ extern "C" {
 #define PIPECLAMP_DRIVE_OMEGA_N 3
 /* Newton iterations per stage of pipeclamp_<loop>_drive_step */
 #define PIPECLAMP_DRIVE_NEWTON 4
+/* Most substeps of one pipeclamp_<loop>_drive_step call. */
+#define PIPECLAMP_DRIVE_MAX_SUBSTEPS 1000000
+/* pipeclamp_<loop>_drive_feedforward takes s within this of the stroke ends, m (rounding in a
+ * caller's arithmetic); further out it returns PIPECLAMP_E_STROKE. */
+#define PIPECLAMP_DRIVE_STROKE_TOLERANCE 1e-12
 #define PIPECLAMP_DRIVE_X_S 0
 #define PIPECLAMP_DRIVE_X_SDOT 1
 #define PIPECLAMP_DRIVE_X_SPOOL 2
@@ -253,7 +272,8 @@ int pipeclamp_eq1_drive_step(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS],
 
 /* The inverse model for a reference motion (s in m, sdot in m/s, sddot in m/s^2, moment in N*m):
  * the valve command that passes the motion's flow against the force it needs, in steady flow
- * (out[PIPECLAMP_DRIVE_FF_U]), with that force, the load pressure and the bore flow. */
+ * (out[PIPECLAMP_DRIVE_FF_U]), with that force, the load pressure and the bore flow. s must be
+ * within the stroke [s_min, s_max] (to PIPECLAMP_DRIVE_STROKE_TOLERANCE): else PIPECLAMP_E_STROKE. */
 int pipeclamp_eq1_drive_feedforward(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS],
     double s, double sdot, double sddot, double moment, double out[PIPECLAMP_DRIVE_FF_N]);
 
@@ -376,7 +396,8 @@ int pipeclamp_eq3_drive_step(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS],
 
 /* The inverse model for a reference motion (s in m, sdot in m/s, sddot in m/s^2, moment in N*m):
  * the valve command that passes the motion's flow against the force it needs, in steady flow
- * (out[PIPECLAMP_DRIVE_FF_U]), with that force, the load pressure and the bore flow. */
+ * (out[PIPECLAMP_DRIVE_FF_U]), with that force, the load pressure and the bore flow. s must be
+ * within the stroke [s_min, s_max] (to PIPECLAMP_DRIVE_STROKE_TOLERANCE): else PIPECLAMP_E_STROKE. */
 int pipeclamp_eq3_drive_feedforward(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS],
     double s, double sdot, double sddot, double moment, double out[PIPECLAMP_DRIVE_FF_N]);
 

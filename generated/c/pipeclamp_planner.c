@@ -243,9 +243,13 @@ typedef struct {
   double J, Au, Ad, V;
 } pipeclamp_planner_jlim;
 
+/* Most phases of a profile: seven in closed form; a profile that follows the force limits
+ * (pipeclamp_planner_jerk_track) has two curves of at most PIPECLAMP_PLANNER_TRACK_STEPS steps. */
+#define PIPECLAMP_PLANNER_TRACK_STEPS 256
+#define PIPECLAMP_PLANNER_JERK_PIECES (2 * PIPECLAMP_PLANNER_TRACK_STEPS + 8)
 typedef struct {
   int np;
-  double dur[8], jk[8];
+  double dur[PIPECLAMP_PLANNER_JERK_PIECES], jk[PIPECLAMP_PLANNER_JERK_PIECES];
   double T;
 } pipeclamp_planner_jprof;
 
@@ -531,12 +535,255 @@ static int pipeclamp_planner_jerk_force(const pipeclamp_planner_jmove *J, pipecl
   return bestT < INFINITY ? PIPECLAMP_OK : PIPECLAMP_E_INFEASIBLE;
 }
 
+/* The force limits' bounds u in [r + q*w^2, p + q*w^2] on PIPECLAMP_PLANNER_TRACK_GRID points evenly
+ * spaced over the move (with twice PIPECLAMP_PLANNER_JERK_MARGIN: the tracked acceleration is within
+ * the scan's margin between the points and the steps' ends), linear in between, and the acceleration
+ * limit A. */
+#define PIPECLAMP_PLANNER_TRACK_GRID 129
+typedef struct {
+  double p[PIPECLAMP_PLANNER_TRACK_GRID], q[PIPECLAMP_PLANNER_TRACK_GRID], r[PIPECLAMP_PLANNER_TRACK_GRID];
+  double D, A;
+} pipeclamp_planner_jtable;
+
+static int pipeclamp_planner_jtable_fill(const pipeclamp_planner_jmove *J, pipeclamp_planner_model4 model4,
+                                         const void *ctx, pipeclamp_planner_jtable *T) {
+  const int G = PIPECLAMP_PLANNER_TRACK_GRID;
+  int i, j, rc;
+  T->D = J->D;
+  T->A = J->A;
+  for (i = 0; i < G; i += 4) {
+    double sv[4], m[4], c[4], k[4];
+    for (j = 0; j < 4; ++j) {
+      const int ii = i + j < G ? i + j : G - 1;
+      sv[j] = ii == G - 1 ? J->s1 : J->s0 + J->sigma * J->D * (double)ii / (double)(G - 1);
+    }
+    rc = model4(ctx, sv, m, c, k);
+    if (rc != PIPECLAMP_OK) return rc;
+    for (j = 0; j < 4 && i + j < G; ++j) {
+      double lb, ub, lb1, ub1;
+      rc = pipeclamp_planner_jerk_bounds(J, 2.0 * PIPECLAMP_PLANNER_JERK_MARGIN, m[j], c[j], k[j], 0.0, &lb, &ub);
+      if (rc == PIPECLAMP_OK)
+        rc = pipeclamp_planner_jerk_bounds(J, 2.0 * PIPECLAMP_PLANNER_JERK_MARGIN, m[j], c[j], k[j], 1.0, &lb1, &ub1);
+      if (rc != PIPECLAMP_OK) return rc;
+      T->p[i + j] = ub;
+      T->r[i + j] = lb;
+      T->q[i + j] = ub1 - ub;
+    }
+  }
+  return PIPECLAMP_OK;
+}
+
+static void pipeclamp_planner_jtable_at(const pipeclamp_planner_jtable *T, double x, double w, double *lb,
+                                        double *ub) {
+  const int G = PIPECLAMP_PLANNER_TRACK_GRID;
+  double f = T->D > 0.0 ? x / T->D * (double)(G - 1) : 0.0, p, q, r;
+  int i;
+  if (!(f > 0.0)) f = 0.0;
+  i = (int)f;
+  if (i > G - 2) i = G - 2;
+  f -= (double)i;
+  if (f > 1.0) f = 1.0;
+  p = T->p[i] + f * (T->p[i + 1] - T->p[i]);
+  q = T->q[i] + f * (T->q[i + 1] - T->q[i]);
+  r = T->r[i] + f * (T->r[i + 1] - T->r[i]);
+  *ub = p + q * w * w;
+  *lb = r + q * w * w;
+  if (*ub > T->A) *ub = T->A;
+  if (*lb < -T->A) *lb = -T->A;
+}
+
+/* A state (x, w, a) after time u of jerk j. */
+static void pipeclamp_planner_jstep(double x, double w, double a, double j, double u, double *xo, double *wo,
+                                    double *ao) {
+  *xo = x + u * (w + u * (0.5 * a + u * j / 6.0));
+  *wo = w + u * (a + 0.5 * u * j);
+  *ao = a + u * j;
+}
+
+/* The two curves of pipeclamp_planner_jerk_track: states at the ends of steps of length h. */
+typedef struct {
+  double x[PIPECLAMP_PLANNER_TRACK_STEPS + 1], w[PIPECLAMP_PLANNER_TRACK_STEPS + 1], a[PIPECLAMP_PLANNER_TRACK_STEPS + 1];
+  double vm[PIPECLAMP_PLANNER_TRACK_STEPS + 1];
+  int last;
+} pipeclamp_planner_jcurve;
+
+/* Where the deceleration ramp from zero acceleration at speed vm meets the backward curve B (its
+ * piece i, from B[i + 1] to B[i], at time u from its start): the junction's xi; INFINITY where B
+ * does not reach vm. */
+static double pipeclamp_planner_jerk_bjunction(const pipeclamp_planner_jcurve *B, double Jm, double h, double vm,
+                                               int *pi, double *pu) {
+  int i = 0, it;
+  double lo = 0.0, hi = h, x, w, a, jk;
+  if (!(vm <= B->vm[B->last])) return INFINITY;
+  if (vm <= B->vm[0]) {
+    *pi = -1;
+    *pu = 0.0;
+    return B->x[0];
+  }
+  while (i + 1 < B->last && B->vm[i + 1] < vm) ++i;
+  jk = (B->a[i] - B->a[i + 1]) / h;
+  for (it = 0; it < 60; ++it) {
+    /* vm along the piece falls from B[i + 1]'s to B[i]'s */
+    const double u = 0.5 * (lo + hi);
+    pipeclamp_planner_jstep(B->x[i + 1], B->w[i + 1], B->a[i + 1], jk, u, &x, &w, &a);
+    if (w + 0.5 * a * a / Jm > vm) lo = u;
+    else hi = u;
+  }
+  pipeclamp_planner_jstep(B->x[i + 1], B->w[i + 1], B->a[i + 1], jk, 0.5 * (lo + hi), &x, &w, &a);
+  *pi = i;
+  *pu = 0.5 * (lo + hi);
+  {
+    const double v = w + 0.5 * a * a / Jm, r = -a / Jm;
+    return x - v * r + Jm * r * r * r / 6.0;
+  }
+}
+
+/* The forward curve's junction at (x, w, a): the speed where a ramp to zero acceleration (jerk -+J)
+ * ends, and its xi. */
+static double pipeclamp_planner_jerk_fjunction(double Jm, double x, double w, double a, double *vm) {
+  *vm = w + 0.5 * a * fabs(a) / Jm;
+  return x + w * fabs(a) / Jm + a * a * a / (3.0 * Jm * Jm);
+}
+
+/* The move that follows the force limits: forward from the start, the jerk as high as the limit lets
+ * it, then as the acceleration bound (tracked, within +-J), and backward from the end the same for
+ * the deceleration, each in steps of h; the two joined by ramps through zero acceleration at the peak
+ * speed where they meet (bisection within the steps), or at the speed limit with a cruise between.
+ * 0, or -1 where they do not meet within the steps (the caller keeps its profile). */
+static int pipeclamp_planner_jerk_track(const pipeclamp_planner_jmove *J, const pipeclamp_planner_jtable *T, double h,
+                                        pipeclamp_planner_jcurve *F, pipeclamp_planner_jcurve *B,
+                                        pipeclamp_planner_jprof *P) {
+  const double Jm = J->L.J, V = J->L.V;
+  const int S = PIPECLAMP_PLANNER_TRACK_STEPS;
+  double lb, ub, xj = 0.0, vm = 0.0, lo, hi, jf, u, xf, wf, af, cruise, xb, ib_u;
+  int k, it, i, ib = -1, cruise_at_v = 0;
+  /* the backward curve */
+  B->x[0] = J->D;
+  B->w[0] = J->wf;
+  B->a[0] = 0.0;
+  B->last = S;
+  for (k = 0; k <= S; ++k) {
+    const double x = B->x[k], w = B->w[k], a = B->a[k], r = -a / Jm;
+    double xp, wp, j, as, ws;
+    B->vm[k] = w + 0.5 * a * a / Jm;
+    if (B->vm[k] >= V || x - B->vm[k] * r + Jm * r * r * r / 6.0 <= 0.0 || k == S) {
+      B->last = k;
+      break;
+    }
+    xp = x - w * h + 0.5 * a * h * h;
+    wp = w - a * h;
+    pipeclamp_planner_jtable_at(T, xp, wp, &lb, &ub);
+    j = (a - lb) / h;
+    if (j > Jm) j = Jm;
+    if (j < -Jm) j = -Jm;
+    as = a - j * h;
+    ws = w - (as * h + 0.5 * j * h * h);
+    B->x[k + 1] = x - (ws * h + 0.5 * as * h * h + j * h * h * h / 6.0);
+    B->w[k + 1] = ws;
+    B->a[k + 1] = as;
+  }
+  if (B->last < 1) return -1;
+  /* the forward curve, until its junction passes the backward curve's or reaches the speed limit */
+  F->x[0] = 0.0;
+  F->w[0] = J->w0;
+  F->a[0] = J->a0;
+  for (k = 0;; ++k) {
+    double gap;
+    if (F->w[k] < 0.0) return -1;
+    xj = pipeclamp_planner_jerk_fjunction(Jm, F->x[k], F->w[k], F->a[k], &vm);
+    gap = pipeclamp_planner_jerk_bjunction(B, Jm, h, vm < V ? vm : V, &i, &u) - xj;
+    if (!(gap < INFINITY)) return -1;
+    if (gap <= 0.0 || vm >= V) {
+      /* at the start: too short a move for this family, or the speed limit and a cruise */
+      if (k == 0 && gap < 0.0) return -1;
+      break;
+    }
+    if (k == S) return -1;
+    {
+      const double x = F->x[k], w = F->w[k], a = F->a[k];
+      double j;
+      pipeclamp_planner_jtable_at(T, x + w * h + 0.5 * a * h * h, w + a * h, &lb, &ub);
+      j = (ub - a) / h;
+      if (j > Jm) j = Jm;
+      if (j < -Jm) j = -Jm;
+      pipeclamp_planner_jstep(x, w, a, j, h, &F->x[k + 1], &F->w[k + 1], &F->a[k + 1]);
+    }
+  }
+  F->last = k;
+  /* the junction within the forward step k - 1 (from F[k - 1] to F[k]) */
+  if (k == 0) {
+    jf = 0.0;
+    u = 0.0;
+    cruise_at_v = 1;
+  } else {
+    jf = (F->a[k] - F->a[k - 1]) / h;
+    lo = 0.0;
+    hi = h;
+    if (vm >= V) {
+      /* where the ramp would end at the speed limit */
+      for (it = 0; it < 60; ++it) {
+        const double uu = 0.5 * (lo + hi);
+        double v;
+        pipeclamp_planner_jstep(F->x[k - 1], F->w[k - 1], F->a[k - 1], jf, uu, &xf, &wf, &af);
+        pipeclamp_planner_jerk_fjunction(Jm, xf, wf, af, &v);
+        if (v < V) lo = uu;
+        else hi = uu;
+      }
+      pipeclamp_planner_jstep(F->x[k - 1], F->w[k - 1], F->a[k - 1], jf, lo, &xf, &wf, &af);
+      xj = pipeclamp_planner_jerk_fjunction(Jm, xf, wf, af, &vm);
+      if (pipeclamp_planner_jerk_bjunction(B, Jm, h, vm, &i, &u) - xj >= 0.0) cruise_at_v = 1;
+      else lo = 0.0;
+    }
+    if (!cruise_at_v) {
+      for (it = 0; it < 60; ++it) {
+        const double uu = 0.5 * (lo + hi);
+        double v, g;
+        pipeclamp_planner_jstep(F->x[k - 1], F->w[k - 1], F->a[k - 1], jf, uu, &xf, &wf, &af);
+        g = -pipeclamp_planner_jerk_fjunction(Jm, xf, wf, af, &v);
+        g += pipeclamp_planner_jerk_bjunction(B, Jm, h, v, &i, &u);
+        if (g > 0.0) lo = uu;
+        else hi = uu;
+      }
+    }
+    u = lo;
+  }
+  if (k == 0) {
+    xf = F->x[0];
+    wf = F->w[0];
+    af = F->a[0];
+  } else {
+    pipeclamp_planner_jstep(F->x[k - 1], F->w[k - 1], F->a[k - 1], jf, u, &xf, &wf, &af);
+  }
+  xj = pipeclamp_planner_jerk_fjunction(Jm, xf, wf, af, &vm);
+  if (vm > V) vm = V;
+  xb = pipeclamp_planner_jerk_bjunction(B, Jm, h, vm, &ib, &ib_u);
+  if (!(xb < INFINITY)) return -1;
+  cruise = xb - xj;
+  if (cruise < 0.0) cruise = 0.0;
+  /* the pieces: the forward steps, the ramp to zero, the cruise, the ramp down, the backward steps */
+  P->np = 0;
+  P->T = 0.0;
+  for (i = 0; i + 1 < k; ++i) pipeclamp_planner_jprof_push(P, h, (F->a[i + 1] - F->a[i]) / h);
+  if (k > 0) pipeclamp_planner_jprof_push(P, u, jf);
+  pipeclamp_planner_jprof_push(P, fabs(af) / Jm, af >= 0.0 ? -Jm : Jm);
+  if (vm > 0.0) pipeclamp_planner_jprof_push(P, cruise / vm, 0.0);
+  if (ib >= 0) {
+    double x, w, a;
+    const double jb = (B->a[ib] - B->a[ib + 1]) / h;
+    pipeclamp_planner_jstep(B->x[ib + 1], B->w[ib + 1], B->a[ib + 1], jb, ib_u, &x, &w, &a);
+    pipeclamp_planner_jprof_push(P, -a / Jm, -Jm);
+    pipeclamp_planner_jprof_push(P, h - ib_u, jb);
+    for (i = ib - 1; i >= 0; --i) pipeclamp_planner_jprof_push(P, h, (B->a[i] - B->a[i + 1]) / h);
+  }
+  return 0;
+}
+
 /* The profile written to the node arrays: n intervals, every phase boundary a node, each phase
  * split into equal intervals in proportion to its duration (at least one each); PIPECLAMP_E_PARAM
  * (nothing written) if n is smaller than the number of phases. */
 static int pipeclamp_planner_jerk_output(const pipeclamp_planner_jmove *J, const pipeclamp_planner_jprof *P, size_t n, double *duration,
                                  double *t, double *s, double *sdot, double *sddot, double *jerk) {
-  size_t cnt[8], used = 0, node = 0, q;
+  size_t cnt[PIPECLAMP_PLANNER_JERK_PIECES], used = 0, node = 0, q;
   double X = 0.0, Wv = J->w0, A = J->a0, T0 = 0.0;
   int i;
   if (n < (size_t)P->np || (P->np == 0 && n > 0 && J->D > 0.0)) return PIPECLAMP_E_PARAM;
@@ -601,7 +848,7 @@ static int pipeclamp_planner_jerk_run(pipeclamp_planner_model4 model4, pipeclamp
                                       double s0, double s1, const pipeclamp_limits *L, size_t n, double *duration,
                                       double *t, double *s, double *sdot, double *sddot, double *jerk, double *force) {
   pipeclamp_planner_jmove J;
-  pipeclamp_planner_jprof P;
+  pipeclamp_planner_jprof P, Q;
   double v;
   int rc;
   size_t k;
@@ -640,6 +887,20 @@ static int pipeclamp_planner_jerk_run(pipeclamp_planner_model4 model4, pipeclamp
     } else {
       const size_t M = 2 * n + 2;
       rc = pipeclamp_planner_jerk_force(&J, model4, ctx, M, &P);
+      if (rc == PIPECLAMP_OK) {
+        /* the move that follows the force limits, where it is within them and faster */
+        pipeclamp_planner_jtable T;
+        pipeclamp_planner_jcurve F, B;
+        static const size_t most = 300;
+        const size_t steps = n - 8 < most ? n - 8 : most;
+        if (n > 16 && pipeclamp_planner_jtable_fill(&J, model4, ctx, &T) == PIPECLAMP_OK &&
+            pipeclamp_planner_jerk_track(&J, &T, P.T / (double)steps, &F, &B, &Q) == 0 && Q.T < P.T &&
+            (size_t)Q.np <= n) {
+          int ok;
+          double ru, rd;
+          if (pipeclamp_planner_jerk_scan(&J, model4, ctx, &Q, M, &ok, &ru, &rd) == PIPECLAMP_OK && ok) P = Q;
+        }
+      }
     }
     if (rc != PIPECLAMP_OK) return rc;
   }
