@@ -245,6 +245,12 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     opts = {"reltol": RTOL, "abstol": ATOL, "max_num_steps": 200000, "max_multistep_order": 2,
             "disable_internal_warnings": True}
     integ = ca.integrator("capture", "cvodes", dae, 0.0, dt, opts)
+    first = dict(zip(out_fn.name_out(), (np.asarray(v).ravel() for v in out_fn(z0, 0.0, np.full(len(models), NEVER)))))
+    for m in models:
+        gap = float(np.min(first[f"{m.plane.hand.name}:contact"]))
+        if gap < 0:
+            raise InputError(f"offset: the stand overlaps the open claws of hand '{m.plane.hand.name}' by "
+                             f"{-gap * 1e3:.4g} mm at the start; start it where it fits between them")
     index = {m.plane.hand.name: i for i, m in enumerate(models)}
     starts = {s.hand: s.time for s in steps if s.time is not None}
     events: dict = {h: {} for h in hands}
