@@ -202,3 +202,41 @@ def test_fuzzed_ownership_records_are_taken_or_refused_in_one_line(tmp_path, dat
         assert "\n" not in str(exc) and OWNED in str(exc)
         return
     assert all(isinstance(f, str) for f in out.owned)
+
+
+# --- option values: --opt=-- ------------------------------------------------------------------------
+
+def _choice_options():
+    from pipeclamp.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    for name, parser in sub.choices.items():
+        for action in parser._actions:
+            if action.option_strings and action.choices:
+                yield name, max(action.option_strings, key=len), list(action.choices)
+
+
+def test_every_option_of_fixed_choices_refuses_a_double_dash():
+    """``--opt=--`` is the value ``--`` (argparse would take it for no value at all, or an empty list):
+    each option with choices refuses it, and a misspelt value, in its one line with the choices."""
+    cases = list(_choice_options())
+    assert {("simulate", "--profile"), ("simulate", "--drive")} <= {(c, o) for c, o, _ in cases}
+    for command, opt, choices in cases:
+        first = choices[0]
+        misspelt = first[:-1] + ("x" if first[-1] != "x" else "y") if isinstance(first, str) and len(first) > 3 else None
+        for value, near in (("--", None), (misspelt, first)):
+            if value is None:
+                continue
+            code, out, err = cli_inline([command, f"{opt}={value}"])
+            assert code == 2 and out == "" and err.count("\n") == 1, (command, opt, err)
+            assert f"argument {opt}" in err and "invalid choice" in err and repr(first) in err, err
+            if near is not None:
+                assert f"did you mean {near!r}?" in err, err
+
+
+def test_a_double_dash_value_of_other_options_is_a_value():
+    code, out, err = cli_inline(["simulate", "master", "--dt=--"])
+    assert code == 2 and "argument --dt: invalid float value: '--'" in err and err.count("\n") == 1
+    for args in (["sweep", "master", "--metric=--"], ["synthesize", "master", "--objective=--"]):  # names or NAME=EXPR
+        code, out, err = cli_inline(args)
+        assert code == 2 and err.count("\n") == 1 and "'--'" in err and "internal" not in err, err
