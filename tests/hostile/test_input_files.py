@@ -229,7 +229,8 @@ def test_every_option_of_fixed_choices_refuses_a_double_dash():
                 continue
             code, out, err = cli_inline([command, f"{opt}={value}"])
             assert code == 2 and out == "" and err.count("\n") == 1, (command, opt, err)
-            assert f"argument {opt}" in err and "invalid choice" in err and repr(first) in err, err
+            assert f"argument {opt}" in err, err
+            assert ("invalid choice" in err and repr(first) in err) or f"value: {value!r}" in err, err  # e.g. an int
             if near is not None:
                 assert f"did you mean {near!r}?" in err, err
 
