@@ -497,7 +497,7 @@ def test_the_shared_library_has_a_soname_and_the_usual_links(made):
 
 
 def _project_readme_c_block() -> str:
-    section = (ROOT / "README.md").read_text().split("## C code for control code")[1].split("\n## ")[0]
+    section = (ROOT / "docs" / "tasks" / "c-library.md").read_text()  # the project's C page (once the README's section)
     return next(code for lang, code in _blocks(section) if lang == "sh")
 
 

@@ -1,4 +1,5 @@
-"""Every command the README shows runs as shown (the docs and the behaviour cannot drift apart)."""
+"""Every command the README and the documentation's pages (docs/**/*.md) show runs as shown (the docs and
+the behaviour cannot drift apart)."""
 
 import io
 import re
@@ -25,9 +26,14 @@ def _variants(line: str) -> list[str]:
     return out
 
 
+def documentation_pages() -> list:
+    """The README and the documentation's Markdown pages (the site's generated pages are made from the code)."""
+    return [ROOT / "README.md", *sorted(p for p in (ROOT / "docs").rglob("*.md") if "hooks" not in p.parts)]
+
+
 def readme_blocks() -> list[list[str]]:
-    text = (ROOT / "README.md").read_text()
     blocks = []
+    text = "\n".join(p.read_text() for p in documentation_pages())
     for block in re.findall(r"```(?:sh|bash)\n(.*?)```", text, re.S):
         cmds = []
         for line in block.splitlines():
@@ -47,8 +53,11 @@ def _before(block: list[str], command: str) -> list[str]:
 
 
 BLOCKS = readme_blocks()
-COMMANDS = [c for b in BLOCKS for c in b]
-PREREQUISITES = {c: _before(b, c) for b in BLOCKS for c in b}
+COMMANDS = list(dict.fromkeys(c for b in BLOCKS for c in b))  # each command once, wherever it is shown
+PREREQUISITES = {}
+for _block in BLOCKS:
+    for _c in _block:
+        PREREQUISITES.setdefault(_c, _before(_block, _c))
 #: What makes a command take a second or more (an FMU build, a sweep, a synthesis, a multibody model, a figure).
 SLOW = ("pipeclamp fmu ", "pipeclamp sweep ", "pipeclamp pareto ", "pipeclamp synthesize ", "--model multibody", "--plot ",
         "--chart ")
@@ -56,6 +65,17 @@ SLOW = ("pipeclamp fmu ", "pipeclamp sweep ", "pipeclamp pareto ", "pipeclamp sy
 
 def test_the_readme_shows_commands():
     assert len(COMMANDS) >= 15
+    readme = "\n".join(c for b in re.findall(r"```(?:sh|bash)\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+                       for c in b.splitlines())
+    assert sum(line.startswith("pipeclamp ") for line in readme.splitlines()) >= 10  # the README's tour is tested too
+
+
+def test_the_readme_stays_short_with_two_setup_commands():
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 200
+    setup = text.split("## Set-up")[1].split("\n## ")[0]
+    assert re.findall(r"```sh\n(.*?)\n```", setup, re.S) == ['pip install . && pipeclamp equations',
+                                                           'pip install -e ".[test]" && python -m pytest']
 
 
 @pytest.mark.parametrize("command", [pytest.param(c, marks=pytest.mark.slow) if any(w in c for w in SLOW) else c

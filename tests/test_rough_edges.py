@@ -293,7 +293,7 @@ def test_readme_reads_a_results_csv_with_pyarrow_and_csv(tmp_path):
     from pipeclamp.study import results
     from pipeclamp.study.sweep import plan, sweep
 
-    readme = (ROOT / "README.md").read_text()
+    readme = "\n".join(p.read_text() for p in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))])  # and the docs
     assert "pandas" not in readme
     exprs = re.findall(r"`((?:pyarrow\.csv\.read_csv|list\(csv\.DictReader)\(.*?\)\)?)`", readme.replace("\n", " "))
     assert len(exprs) == 2, exprs
@@ -324,7 +324,7 @@ def test_readme_commands_read_only_files_the_repository_ships():
     import csv
     import shlex
 
-    readme = (ROOT / "README.md").read_text()
+    readme = "\n".join(p.read_text() for p in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))])  # and the docs
     inputs = []
     for block in re.findall(r"```(?:sh|bash)\n(.*?)```", readme, re.S):
         for line in block.splitlines():
