@@ -46,6 +46,8 @@ def open_input(path, what: str, limit: int | None = None, error: type = InputErr
         raise error(f"{what}: give a file name, not an empty string")
     p = Path(path)
     where = f"{what} {shown_path(p)}"
+    if "\0" in str(path):
+        raise error(f"{where}: a file name cannot hold a NUL character")
     try:
         reason = _refusal(where, os.stat(p).st_mode)
         if reason:

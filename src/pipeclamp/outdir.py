@@ -76,7 +76,7 @@ def not_regular(path) -> str | None:
     pipe)"``, ``"a character device"``, ``"a folder"``, ...); None for a regular file or nothing."""
     try:
         mode = os.stat(path).st_mode
-    except OSError:
+    except (OSError, ValueError):  # nothing there (or a name no file can have)
         return None
     if stat.S_ISREG(mode):
         return None
@@ -190,6 +190,8 @@ def check_file(path, option: str) -> Path:
     if path is None or str(path) == "":
         raise InputError(f"{option}: give a file name, not an empty string")
     text = os.fspath(path) if not isinstance(path, str) else path
+    if "\0" in str(text):
+        raise InputError(f"{option} {shown_path(text)}: a file name cannot hold a NUL character")
     p = Path(path)
     if str(text).endswith(("/", os.sep)) or p.name in ("", ".", ".."):
         raise InputError(f"{option} {shown_path(text)}: names a folder, not a file: give a file name")

@@ -108,6 +108,8 @@ def test_the_reader_never_opens_a_device_and_holds_its_limit(tmp_path):
         read_text(tmp_path / "missing.toml", "design file", 100, DesignError)
     with pytest.raises(InputError, match="give a file name"):
         open_input("", "design file")
+    with pytest.raises(InputError, match="cannot hold a NUL character"):
+        open_input(str(tmp_path / "a\0b.csv"), "design file")
     (tmp_path / "bad.toml").write_bytes(b"ok\xff")
     with pytest.raises(InputError, match=r"not valid UTF-8 \(byte 0xff at offset 2\)"):
         read_text(tmp_path / "bad.toml", "design file", 100)

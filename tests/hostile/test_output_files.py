@@ -171,6 +171,12 @@ def test_an_error_while_writing_leaves_the_old_file_and_no_temporary_file(tmp_pa
     assert os.listdir(tmp_path) == ["a.csv"] and target.read_text() == "old"
 
 
+def test_a_name_with_a_nul_character_is_refused(tmp_path):
+    with pytest.raises(InputError, match="cannot hold a NUL character"):
+        write_file(str(tmp_path / "a\0b.csv"), b"x", "--csv")
+    assert os.listdir(tmp_path) == []
+
+
 def test_the_temporary_name_is_short():
     assert len(TMP_PREFIX) + 8 + len(".tmp.mp4") < 32
 
