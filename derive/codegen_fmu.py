@@ -52,9 +52,10 @@ UNITS = {
     "N*m": {"kg": 1, "m": 2, "s": -2}, "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa/s": {"kg": 1, "m": -1, "s": -3},
     "kg": {"kg": 1}, "kg*m^2": {"kg": 1, "m": 2}, "m^2": {"m": 2}, "m^3": {"m": 3}, "m^3/s": {"m": 3, "s": -1},
     "m^3/(s*Pa)": {"kg": -1, "m": 4, "s": 1}, "Hz": {"s": -1}, "N/m": {"kg": 1, "s": -2}, "N*s/m": {"kg": 1, "s": -1},
+    "m^3/s^2": {"m": 3, "s": -2}, "Pa*s/m^3": {"kg": 1, "m": -4, "s": -1}, "Pa*s^2/m^6": {"kg": 1, "m": -7},
 }
 #: The unit of a state's time derivative.
-PER_SECOND = {"m": "m/s", "m/s": "m/s^2", "1": "1/s", "1/s": "1/s^2", "Pa": "Pa/s"}
+PER_SECOND = {"m": "m/s", "m/s": "m/s^2", "1": "1/s", "1/s": "1/s^2", "Pa": "Pa/s", "m^3/s": "m^3/s^2"}
 #: States the FMU computes at the end of initialization unless they are set (initial="approx"), where
 #: ``pipeclamp simulate`` starts its runs (fmu_model_initial in fmu_model.c.j2), and what the
 #: description says of each.

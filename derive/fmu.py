@@ -65,7 +65,7 @@ OUTPUTS = {
     "force": KINEMATIC_OUTPUTS + (("sddot", "m/s^2", "piston-rod acceleration"),),
 }
 #: The states that are outputs of the FMU as well (the others are local).
-STATE_OUTPUTS = ("s", "sdot", "spool", "p_bore", "p_annulus")
+STATE_OUTPUTS = ("s", "sdot", "spool", "p_supply", "p_bore", "p_annulus")
 
 
 def _sym(name: str) -> sp.Symbol:

@@ -105,15 +105,16 @@ def test_fmpy_validation_finds_no_problem(fmu, case):
 def test_variables_units_and_start_values(fmu):
     from pipeclamp import load_design
     from pipeclamp.drive import Plant
+    from pipeclamp.drive.plant import STATE
 
     md = read_model_description(str(fmu("master", 3)))
     v = {x.name: x for x in md.modelVariables}
     units = {u.name: u for u in md.unitDefinitions}
     assert {"u", "moment"} == {x.name for x in md.modelVariables if x.causality == "input"}
     outputs = {x.name for x in md.modelVariables if x.causality == "output"}
-    assert outputs == {"s", "sdot", "phi1", "dphi1", "phi2", "dphi2", "force", "p_bore", "p_annulus", "spool", "sddot"}
-    assert [d.variable.name for d in md.derivatives] == [f"der({n})" for n in
-                                                          ("s", "sdot", "spool", "spool_rate", "p_supply", "p_bore", "p_annulus")]
+    assert outputs == {"s", "sdot", "phi1", "dphi1", "phi2", "dphi2", "force", "p_supply", "p_bore", "p_annulus", "spool",
+                       "sddot"}
+    assert [d.variable.name for d in md.derivatives] == [f"der({n})" for n in STATE]
     for x in md.modelVariables:
         assert x.description and x.unit in units, x.name
     assert v["p_bore"].unit == "Pa" and v["der(p_bore)"].unit == "Pa/s" and v["moment"].unit == "N*m"
@@ -126,9 +127,11 @@ def test_variables_units_and_start_values(fmu):
     for name, value in plant.values.items():
         assert float(v[name].start) == value, name
     assert float(v["geometry.l1"].start) == hand.geometry["l1"] and float(v["J1"].start) == hand.J1
-    assert [float(v[s].start) for s in ("s", "sdot", "spool", "spool_rate", "p_supply", "p_bore", "p_annulus")] == list(
-        plant.initial_state())
-    assert {x.name for x in md.modelVariables if x.initial == "approx"} == {"s", "p_bore", "p_annulus"}
+    assert [float(v[s].start) for s in STATE] == list(plant.initial_state())
+    assert {x.name for x in md.modelVariables if x.initial == "approx"} == {"s", "p_bore", "p_annulus", "p_line_bore",
+                                                                               "p_line_annulus"}
+    # the supply and the hoses are the design's (the pump of the flow Table 1 implies, 3 m of hose)
+    assert float(v["Q_pump"].start) == hand.pump_flow and float(v["V_line"].start) == hand.lines.volume
     assert v["cs_tolerance"].causality == "parameter"
     me_only = {x.name for x in read_model_description(str(fmu("master", 3, "me"))).modelVariables}
     assert "cs_tolerance" not in me_only
@@ -146,10 +149,11 @@ def test_the_token_is_a_digest_of_the_content(fmu, tmp_path):
 
 
 # ---- simulation against pipeclamp simulate -----------------------------------------------------
+# (the master's pump gives 13 mm/s extending, 16.3 mm/s retracting: runs of about a second move it > 10 mm)
 VALVE_RUNS = [
-    ("--valve", "0.5", "--duration", "0.45"),
-    ("--valve", "-0.7", "--moment", "-15", "--duration", "0.4"),
-    ("--valve", "0.8", "--moment", "10", "--duration", "0.3"),
+    ("--valve", "0.5", "--duration", "1.0"),
+    ("--valve", "-0.7", "--moment", "-15", "--duration", "0.8"),
+    ("--valve", "0.8", "--moment", "10", "--duration", "0.9"),
 ]
 
 
@@ -179,7 +183,9 @@ def test_model_exchange_and_co_simulation_agree_with_pipeclamp_simulate(fmu, fmi
     for res in (me, cs):
         assert np.allclose(res["time"], ref["t"], rtol=0, atol=1e-12)
     for k in ("s", "p_bore", "p_annulus", "sdot", "spool", "phi1", "dphi1"):
-        assert rel_error(me[k], ref[k]) < 1e-6, k
+        # (the speed's peak is the supply line's decompression when the valve opens, a millisecond's jet at
+        # ten times the pump's speed, where the two integrators' steps differ most: 2e-6 of it)
+        assert rel_error(me[k], ref[k]) < (2e-6 if k == "sdot" else 1e-6), k
         assert rel_error(cs[k], ref[k]) < 1e-4, k
     # the force is a small difference of the pressure forces: its error is theirs, on their scale p_s * A_bore
     start = {v.name: v.start for v in read_model_description(path).modelVariables}
