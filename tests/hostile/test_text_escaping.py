@@ -198,4 +198,7 @@ def test_an_fmu_of_a_design_named_with_hyphens_is_well_formed(tmp_path):
     with zipfile.ZipFile(tmp_path / "m.fmu") as z:
         text = z.read("modelDescription.xml").decode()
     ET.fromstring(text.encode())
-    assert "my- -design- " in text
+    assert '"my- -design-.toml"' in text
+    from fmpy.validation import validate_fmu  # FMPy's own check of the model description
+
+    assert validate_fmu(str(tmp_path / "m.fmu")) == []
