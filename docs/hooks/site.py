@@ -24,32 +24,60 @@ import cli_reference  # noqa: E402
 import design_reference  # noqa: E402
 import notebook_pages  # noqa: E402
 
-#: Pages written by other parts of the project: (file under docs/, nav section, title).
+#: Pages written by other parts of the project: (file under docs/, nav section, title). Any other page
+#: of docs/ that the navigation does not name joins the section "More", titled by its first heading.
 OPTIONAL_PAGES = (
     ("hydraulics.md", "Tasks", "The hydraulic drive in depth"),
     ("planning.md", "Tasks", "Planning moves in depth"),
     ("studies.md", "Tasks", "Design studies in depth"),
-    ("capture.md", "Tasks", "Capture"),
+    ("capture.md", "Tasks", "Capturing a stand"),
     ("figures.md", "Tasks", "Figures for a report"),
 )
 
 
+def _named(nav) -> set[str]:
+    """Every page file a navigation (a list of entries) names."""
+    out = set()
+    for entry in nav:
+        if isinstance(entry, str):
+            out.add(entry)
+        elif isinstance(entry, dict):
+            for value in entry.values():
+                out |= _named(value) if isinstance(value, list) else {value}
+    return out
+
+
+def _heading(path: Path) -> str:
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if line.startswith("# "):
+            return line[2:].strip().strip("`")
+    return path.stem.replace("-", " ").capitalize()
+
+
+def _section(nav, name: str) -> list:
+    for entry in nav:
+        if isinstance(entry, dict) and name in entry:
+            return entry[name]
+    nav.append({name: []})
+    return nav[-1][name]
+
+
 def on_config(config, **kwargs):
-    """The notebooks' pages into the navigation's Tutorials, and the optional pages that exist (each
-    at its section's end)."""
+    """The notebooks' pages into the navigation's Tutorials, the optional pages that exist (each at its
+    section's end), and any other page of docs/ into "More"."""
     docs = Path(config["docs_dir"])
     nav = config["nav"]
-    for entry in nav:
-        if isinstance(entry, dict) and "Tutorials" in entry:
-            for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
-                entry["Tutorials"].append({notebook_pages.title(path): f"notebooks/{path.stem}.md"})
+    tutorials = _section(nav, "Tutorials")
+    for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        tutorials.append({notebook_pages.title(path): f"notebooks/{path.stem}.md"})
     for name, section, title in OPTIONAL_PAGES:
-        if not (docs / name).is_file():
-            continue
-        for entry in nav:
-            if isinstance(entry, dict) and section in entry:
-                entry[section].append({title: name})
-                break
+        if (docs / name).is_file():
+            _section(nav, section).append({title: name})
+    named = _named(nav)
+    for path in sorted(docs.rglob("*.md")):
+        rel = path.relative_to(docs).as_posix()
+        if rel not in named and not rel.startswith("hooks/"):
+            _section(nav, "More").append({_heading(path): rel})
     return config
 
 
