@@ -71,7 +71,8 @@ STATUS_CODES = (
     ("PIPECLAMP_E_NOT_FINITE", -1, "an input (or a parameter) is NaN or infinite", "api"),
     ("PIPECLAMP_E_STROKE", -2, "s is outside the hand's stroke [PIPECLAMP_<HAND>_S_MIN, PIPECLAMP_<HAND>_S_MAX]", "api"),
     ("PIPECLAMP_E_NO_CLOSURE", -3, "the loop cannot close at this s (only possible with the parametric functions)", "api"),
-    ("PIPECLAMP_E_PARAM", -4, "a parameter is invalid: branch not +1 or -1, or a length not positive", "api"),
+    ("PIPECLAMP_E_PARAM", -4, "an argument is invalid: a NULL pointer, a count, leading dimension or increment out "
+     "of range (ld < n), branch not +1 or -1, or a length not positive", "api"),
     ("PIPECLAMP_E_RANGE", -5, "the inputs are finite but a result is not (an overflow: an input far too large)", "api"),
     ("PIPECLAMP_E_SOLVER", -6, "the implicit step's Newton matrix was singular, or the step's result is not finite",
      "drive"),
