@@ -214,13 +214,13 @@ def check_moment(moment) -> float:
 
 def command_table(t, u) -> tuple[np.ndarray, np.ndarray]:
     """Validate a valve command table: t (s) from 0 or later, increasing; u in [-1, 1]."""
-    t, u = time_series(t, u, "valve command table", "u")
+    t, u = time_series(t, u, "the valve command table", "u")
     if t[-1] > MAX_DURATION:
-        raise InputError(f"valve command table: t must end by {MAX_DURATION:g} s (the longest run of the drive), "
+        raise InputError(f"the valve command table: t must end by {MAX_DURATION:g} s (the longest run of the drive), "
                          f"got {t[-1]:g} s")
     if np.any(np.abs(u) > 1.0):
         bad = float(u[np.abs(u) > 1.0][0])
-        raise InputError(f"valve command table: u must be in [-1, 1], got {bad:g}")
+        raise InputError(f"the valve command table: u must be in [-1, 1], got {bad:g}")
     return t, u
 
 
