@@ -154,7 +154,8 @@ def test_bad_envelope_ranges(text):
     (["--offset", "1,2,3"], "--offset: give two numbers"),
     (["--sequence", "none"], "duration: give it with sequence none"),
     (["--sequence", "master@later"], "neither an event"),
-    (["--offset", "0.1,0.05", "--sequence", "none", "--duration", "0.01"], "overlaps the open claws"),
+    pytest.param(["--offset", "0.1,0.05", "--sequence", "none", "--duration", "0.01"], "overlaps the open claws",
+                 marks=pytest.mark.slow),
 ])
 def test_capture_bad_input_is_one_line(argv, text, capsys):
     from pipeclamp.cli import main

@@ -33,8 +33,8 @@ def _paper_solution(hand, s):
     return pivot, _circle_intersections(pivot, l1, pin, l2), pin
 
 
-@pytest.mark.parametrize("name", ["master", "positioning", "adjusting"])
-@pytest.mark.parametrize("units", ["m", "mm"])
+@pytest.mark.parametrize("name, units", [("master", "m"), *(pytest.param(n, u, marks=pytest.mark.slow) for n, u in (
+    ("positioning", "m"), ("adjusting", "m"), ("master", "mm"), ("positioning", "mm"), ("adjusting", "mm")))])
 def test_drawn_joints_equal_the_loop_solution(name, units):
     hand = DESIGN.hand(name)
     for frac in (0.0, 0.37, 1.0):
@@ -76,6 +76,7 @@ def test_the_pipe_and_the_contact_point_at_contact():
     assert math.dist(cp, active["point"]) <= 1e-9
 
 
+@pytest.mark.slow
 def test_draw_writes_a_figure(tmp_path, capsys):
     f = tmp_path / "m.svg"
     assert main(["draw", "master", "--s", "0.21", "--pipe", "5in", "--plot", str(f), "--dimensions", "--units", "mm"]) == 0
@@ -98,6 +99,7 @@ def test_draw_bad_input_is_one_line(argv, text, capsys, monkeypatch):
     assert text in err and len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_animation_frames_and_size(tmp_path):
     from PIL import Image
 
@@ -112,6 +114,7 @@ def test_animation_frames_and_size(tmp_path):
         assert im.size == (info["width_px"], info["height_px"]) == (210, 180)
 
 
+@pytest.mark.slow
 def test_simulate_animates_the_run(tmp_path, capsys):
     from PIL import Image
 
