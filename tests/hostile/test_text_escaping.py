@@ -202,3 +202,29 @@ def test_an_fmu_of_a_design_named_with_hyphens_is_well_formed(tmp_path):
     from fmpy.validation import validate_fmu  # FMPy's own check of the model description
 
     assert validate_fmu(str(tmp_path / "m.fmu")) == []
+
+
+@pytest.mark.slow
+def test_a_hostile_loop_description_is_literal_text_in_the_generated_readme(tmp_path):
+    """``codegen`` of a design whose loop type's description holds an image, a link, HTML, an autolink,
+    a comment's end and a trailing backslash: the C library's README shows it as text, its header's
+    comment stays a comment."""
+    from hostile import DESIGNS
+
+    text = "![img](http://e/i.png) [x](y) <b>h</b> www.e.com */ x ends in \\"
+    design = tmp_path / "d.toml"
+    source = (DESIGNS / "markdown_html.toml").read_text().replace("@MARKER@", str(tmp_path / "marker"))
+    lines = [f"description = {textsafe.toml_string(text)}" if line.startswith("description = ") else line
+             for line in source.splitlines()]
+    design.write_text("\n".join(lines) + "\n")
+    code, out, err = cli_inline(["codegen", "--design", design, "--out", tmp_path / "c"])
+    assert code == 0, err
+    readme = (tmp_path / "c" / "README.md").read_text()
+    rendered = _RENDER(readme)
+    assert not re.search(r"<(a|img|b)\b", rendered), rendered
+    paragraphs = [html.unescape(p) for p in re.findall(r"<p>(.*?)</p>", rendered, re.S)]
+    assert text in paragraphs
+    header = (tmp_path / "c" / "pipeclamp.h").read_text()
+    line = next(x for x in header.splitlines() if "ends in" in x)
+    assert line.startswith("/*") and "*/" not in line[2:] and "\\" not in line
+    assert not (tmp_path / "marker").exists()
