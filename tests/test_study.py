@@ -411,19 +411,20 @@ def test_a_design_with_a_loop_type_of_its_own(design):
 
 @pytest.mark.slow
 def test_synthesis_of_the_minimum_time(design):
-    """Geometry and move together: a low supply pressure and a large pump flow make the move
-    force-limited, so the arm's geometry sets its inertia and the time."""
+    """Geometry and move together: a controller's force limit of 40 N (a soft move, physical numbers;
+    at the design's own limits the move is speed-limited and the geometry cannot change its time) makes
+    the move force-limited, so the arm's geometry sets its inertia and the time."""
     from pipeclamp.study.synthesize import synthesize
 
-    fixed = ["pump_flow=0.1:0.1:1", "hydraulics.supply_pressure=2e5:2e5:1"]
-    p = plan(design, "master", ["l1=0.10:0.14:3", "l2=0.18:0.22:3", *fixed], metrics=["min_time"],
-             constraints=["swing >= 20"])
+    limits = {"force_max": 40.0, "force_min": -40.0, "speed_max": 0.2}
+    p = plan(design, "master", ["l1=0.10:0.14:3", "l2=0.18:0.22:3"], metrics=["min_time"],
+             constraints=["swing >= 20"], limits=limits)
     res = synthesize(p, "min_time", starts=2)
     assert res.value < res.sweep_value
-    fine = sweep(plan(design, "master", ["l1=0.10:0.14:41", "l2=0.18:0.22:41", *fixed], metrics=["min_time"],
-                      constraints=["swing >= 20"]))
+    fine = sweep(plan(design, "master", ["l1=0.10:0.14:41", "l2=0.18:0.22:41"], metrics=["min_time"],
+                      constraints=["swing >= 20"], limits=limits))
     assert res.value <= np.nanmin(np.where(fine["feasible"], fine["min_time_s"], np.nan))
     fields = hand_fields(design, "master")
     values = {name: float(res.columns[f.column]) for name, f in fields.items() if f.column in res.columns}
     h = row_design(design, "master", fields, values).hand("master")
-    assert _rel(h.optimize("time").duration, res.value) < 1e-6
+    assert _rel(h.optimize("time", limits=limits).duration, res.value) < 1e-6

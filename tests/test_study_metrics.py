@@ -103,3 +103,24 @@ def test_at_outside_the_stroke_has_no_value_and_says_why(design):
 def test_a_constraint_reads_a_metric_of_your_own(design):
     p, c = _sweep(design, ["ta=min(transmission_angle)"], constraints=["ta >= 65"])
     np.testing.assert_array_equal(c["feasible"], c["ta_deg"] >= 65)
+
+
+@pytest.mark.slow
+def test_synthesize_builds_a_metric_of_your_own_as_a_casadi_expression(design):
+    """The least transmission angle written as one's own metric, and swing as at(...) differences: the
+    same optimum as the study's own metrics (their expressions are derived independently)."""
+    from pipeclamp.study.synthesize import synthesize
+
+    h = design.hand("master")
+    s0, s1 = h.stroke
+    vary = ["l1=0.10:0.14:5", "l2=0.18:0.22:5"]
+    own = plan(design, "master", vary, metrics=["ta=min(transmission_angle)",
+                                                 f"sw=abs(at(phi1, s={s1!r}) - at(phi1, s={s0!r}))"],
+               constraints=["sw >= 20"])
+    own.sense = -1
+    mine = synthesize(own, "ta", starts=2)
+    ref = synthesize(plan(design, "master", vary, metrics=["min_transmission_angle"], constraints=["swing >= 20"]),
+                     "min_transmission_angle", starts=2)
+    assert mine.improved and ref.improved
+    assert mine.value == pytest.approx(ref.value, rel=1e-7)
+    assert mine.columns["sw_deg"] >= 20 - 1e-9

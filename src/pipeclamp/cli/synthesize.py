@@ -21,6 +21,8 @@ RULES = (
     ("ramp", lambda a: _uses(a, "peak_force"), "--objective peak_force or a peak_force constraint (the profile's ramps)"),
     ("moment", lambda a: _uses(a, "peak_force", "min_time"), "--objective peak_force or min_time (or their constraints)"),
     ("pipes", lambda a: _uses(a, "clamp_force", "reach"), "--objective clamp_force (or a clamp_force or reach constraint)"),
+    *((k, lambda a: _uses(a, "min_time"), "--objective min_time (or a min_time constraint)") for k in (
+        "force_max", "force_min", "speed_max", "speed_min", "accel_max")),
 )
 
 NAME = "synthesize"
@@ -36,9 +38,14 @@ def add_parser(sub) -> None:
     p = sub.add_parser(NAME, help=HELP)
     p.add_argument("hand", help="the hand to design")
     design_arg(p)
-    p.add_argument("--objective", required=True, choices=list(OBJECTIVES), metavar="METRIC",
-                   help="what to optimize: min_transmission_angle, swing, clamp_force, natural_frequency (maximized), "
-                        "peak_force, min_time (minimized)")
+    p.add_argument("--objective", required=True, metavar="METRIC",
+                   help=f"what to optimize: min_transmission_angle, swing, clamp_force, natural_frequency (maximized), "
+                        f"peak_force, min_time (minimized), or the NAME of a --metric of your own ({', '.join(OBJECTIVES)})")
+    p.add_argument("--metric", action="append", metavar="NAME=EXPR",
+                   help="a metric of your own (as sweep --metric NAME=EXPR; not mechanical_advantage), built as a CasADi "
+                        "expression of the unknowns (exact derivatives): for --constraint and --objective; repeat")
+    p.add_argument("--sense", choices=("maximize", "minimize"),
+                   help="with --objective a metric of your own: maximize it (default) or minimize it")
     p.add_argument("--vary", action="append", metavar="NAME=LOW:HIGH:COUNT",
                    help="an unknown field and its bounds in its SI unit (as pipeclamp sweep --vary); COUNT values for the "
                         "starting sweep's grid (none with --sample sobol or lhs)")
@@ -56,6 +63,14 @@ def add_parser(sub) -> None:
     p.add_argument("--ramp", type=float, default=0.05, metavar="S", help="speed ramps of table1-smooth profiles, s")
     p.add_argument("--moment", type=float, default=0.0, metavar="N*M", help="moment M on each arm during the profile, N*m")
     p.add_argument("--points", type=int, default=101, metavar="N", help="points of the stroke grid (default 101)")
+    for opt, metavar, text in (("--force-max", "N", "extending force limit of min_time, N"),
+                               ("--force-min", "N", "retracting force limit of min_time, N, negative"),
+                               ("--speed-max", "M_S", "extending speed limit of min_time, m/s"),
+                               ("--speed-min", "M_S", "retracting speed limit of min_time, m/s, negative"),
+                               ("--accel-max", "M_S2", "acceleration limit of min_time, m/s^2")):
+        p.add_argument(opt, type=float, metavar=metavar,
+                       help=text + " (default: the design's, as pipeclamp optimize: the supply's pressure on the areas; "
+                                   "the pump's flow or the valve's full opening; no acceleration limit)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run the starting sweep on the dask.distributed scheduler at ADDRESS "
                    "(tcp://HOST:PORT, tls://HOST:PORT, HOST:PORT or a scheduler file; connecting waits at most 5 s)")
     p.add_argument("--out", metavar="FILE.toml", help="write the best design as a design file")
@@ -82,9 +97,23 @@ def run(args) -> int:
         raise InputError(f"--starts: must be 1 to 100, got {args.starts}")
     design = load_design(args.design)
     text, source = design_text(design, args.design)
-    metrics = [args.objective]
+    from ..study.synthesize import OBJECTIVES
+
+    own = [m.split("=", 1)[0].strip() for m in args.metric or [] if "=" in m]
+    for m in args.metric or []:
+        if "=" not in m:
+            raise InputError(f"--metric: expected NAME=EXPR (a metric of your own), got {m!r}")
+    if args.sense is not None and args.objective not in own:
+        raise InputError("--sense: only with --objective the NAME of a --metric of your own (the others have theirs)")
+    metrics = ([] if args.objective in own else [args.objective]) + list(args.metric or [])
     p = plan(design, args.hand, args.vary, args.sample, args.count, args.seed, metrics, args.constraint,
-             args.pipes or (), args.profile, args.dt, args.ramp, args.moment, args.points, text=text, source=source)
+             args.pipes or (), args.profile, args.dt, args.ramp, args.moment, args.points, text=text, source=source,
+             limits={k: getattr(args, k) for k in ("force_max", "force_min", "speed_max", "speed_min", "accel_max")})
+    if args.objective in own:
+        p.sense = 1 if args.sense == "minimize" else -1
+    elif args.objective not in OBJECTIVES:
+        raise InputError(f"--objective: must be one of {', '.join(OBJECTIVES)} or the NAME of a --metric NAME=EXPR, "
+                         f"got {args.objective!r}")
     bar = ProgressBar(p.study.rows, label="the starting sweep")
     try:
         res = synthesize(p, args.objective, args.starts, args.scheduler, bar)

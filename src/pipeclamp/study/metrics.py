@@ -192,21 +192,42 @@ def check_min_time(design, hand: str, intervals: int) -> None:
         raise InputError(f"--metric min_time: hand '{hand}' has no hydraulics for the force limits")
 
 
-def limits_of(rows, given=()) -> np.ndarray:
+#: Fields the default limits of pipeclamp optimize depend on (the supply, the valve, the cylinder, Table 1).
+LIMIT_FIELDS = ("pump_flow", "hydraulics.", "cylinder.", "valve.", "table1.", "supply.")
+
+
+def limits_of(rows, given=(), valid=None) -> np.ndarray:
     """The default limits of ``pipeclamp optimize`` for each row (n x 6: force_max, force_min in N,
-    speed_max, speed_min in m/s, accel_max (none: inf), moment 0): the supply and return pressures on
-    the bore and annulus; the pump flow (the design's ``pump_flow``, else Table 1's extend speed times
-    the bore area) over them; ``given``: (name, value) pairs of :data:`LIMITS` that replace them."""
-    cyl = rows.drive_hand().cylinder
-    ps, pr = rows["hydraulics.supply_pressure"], rows["hydraulics.return_pressure"]
-    a_b, a_a = cyl.bore_area, cyl.annulus_area
-    if rows.hand.pump_flow is not None or "pump_flow" in rows.varied:
-        q = rows["pump_flow"]
-    else:
-        q = rows["table1.extend_speed"] * a_b
+    speed_max, speed_min in m/s, accel_max (none: inf), moment 0), as
+    :func:`pipeclamp.optimize.limits.default_limits` gives them for the row's design file (the
+    supply's pressure on the bore and annulus; the pump's flow or the valve's full opening, the
+    tighter): computed once per distinct combination of the fields they depend on (one for all rows
+    where none of them varies); ``given``: (name, value) pairs of :data:`LIMITS` that replace them.
+    Rows whose design file cannot be made (``valid`` false) get NaN."""
+    from ..errors import DesignError
+    from ..optimize.limits import default_limits
+    from .fields import row_design
+
     n = rows.n
-    out = np.column_stack([ps * a_b - pr * a_a, -(ps * a_a - pr * a_b), q / a_b, -q / a_a, np.full(n, np.inf),
-                           np.zeros(n)])
+    out = np.full((n, 6), np.nan)
+    keys = sorted(k for k in rows.varied if k.startswith(LIMIT_FIELDS))
+    ok = np.ones(n, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
+    table = np.column_stack([rows[k] for k in keys]) if keys else np.zeros((n, 0))
+    idx = np.nonzero(ok)[0]
+    uniq, inverse = (np.unique(table[idx], axis=0, return_inverse=True) if keys else (np.zeros((1, 0)),
+                                                                                      np.zeros(idx.size, dtype=int)))
+    inverse = np.asarray(inverse).ravel()
+    design, fields = rows.design, rows.fields
+    for u, vals in enumerate(uniq):
+        members = idx[inverse == u]
+        if not members.size:
+            continue
+        try:
+            d = row_design(design, rows.hand.name, fields, dict(zip(keys, map(float, vals))))
+            lim = default_limits(d.hand(rows.hand.name), d.hydraulics)
+        except (DesignError, InputError):
+            continue
+        out[members] = [lim.force_max, lim.force_min, lim.speed_max, lim.speed_min, math.inf, 0.0]
     for name, value in given:
         out[:, LIMITS[name][1]] = value
     return out
@@ -219,7 +240,7 @@ def _planner_times(rows, opts, valid, note):
     if not idx.size:
         return out
     stroke = np.column_stack([rows["stroke.0"], rows["stroke.1"]])[idx]
-    d, code = rows.batch.min_time(rows.params[idx], stroke, limits_of(rows, opts.limits)[idx], opts.intervals)
+    d, code = rows.batch.min_time(rows.params[idx], stroke, limits_of(rows, opts.limits, valid)[idx], opts.intervals)
     out[idx] = d
     bad = np.zeros(n, dtype=bool)
     bad[idx] = code == E_INFEASIBLE

@@ -44,6 +44,8 @@ class Plan:
     work: int = 0
     #: the columns of fields (varied or computed per row), the others are metrics'
     field_columns: tuple = ()
+    #: synthesize's sense of an objective of your own: +1 minimized, -1 maximized
+    sense: int | None = None
 
 
 def design_text(design: Design | None, path=None) -> tuple[str, str]:
@@ -128,6 +130,8 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
 
         check_min_time(design, hand, intervals)
     limit_pairs = _limits(limits, wanted)
+    if "min_time" in wanted and moment and "moment" not in dict(limit_pairs):  # the move's moment: the profile's
+        limit_pairs += (("moment", float(moment)),)
     opts = Options(tuple(wanted), points, profile, float(dt), float(ramp), float(moment), tuple(pipe_list), intervals,
                    tuple((e.name, e.text) for e in custom), limit_pairs)
     if text is None:

@@ -106,10 +106,29 @@ def _drive_params(sym: _Sym, keys, branch):
     return ca.vertcat(*out), cyl
 
 
-def _objective_metric(objective: str) -> str:
-    if objective not in OBJECTIVES:
-        raise InputError(f"--objective: must be one of {', '.join(OBJECTIVES)}, got {shown(objective)}")
+def _objective_metric(objective: str, plan=None) -> str:
+    if objective not in OBJECTIVES and (plan is None or objective not in {e.name for e in own_metrics(plan).values()}):
+        raise InputError(f"--objective: must be one of {', '.join(OBJECTIVES)} or a --metric NAME=EXPR of your own, got "
+                         f"{shown(objective)}")
     return objective
+
+
+def own_metrics(plan) -> dict:
+    """The metrics of your own of ``plan`` (--metric NAME=EXPR) by their columns, parsed."""
+    from .metrics import parse_custom
+
+    out = {}
+    for name, text in plan.study.options.custom:
+        e = parse_custom(name, text)
+        out[e.column] = e
+    return out
+
+
+def objective_sense(plan, objective: str) -> int:
+    """+1 (minimized) or -1 (maximized): a metric's own sense; a metric of your own's from ``plan.sense``."""
+    if objective in OBJECTIVES:
+        return OBJECTIVES[objective]
+    return plan.sense if plan.sense in (1, -1) else -1
 
 
 class _Problem:
@@ -170,6 +189,7 @@ class _Problem:
             add(sym["J1"] - sym["m1"] * sym["c1"] ** 2, 0.0)
         extra_x, extra_lo, extra_hi, extra_0 = [], [], [], []
         self.metric = {}
+        self._own = own_metrics(plan)
         def metric_expr(col):
             if col in self.metric:
                 return self.metric[col]
@@ -189,6 +209,11 @@ class _Problem:
                 e = self._min_time(sym, fns, p, add, extra_x, extra_lo, extra_hi, extra_0)
             elif name == "clamp_force":
                 e = ("min", self._clamp(sym, fns, p, branch, col, add, extra_x, extra_lo, extra_hi, extra_0))
+            elif col in self._own:
+                e = self._custom(self._own[col], sym, fns, p, st, s_grid, branch, metric_expr)
+                if isinstance(e, tuple):  # min or max over the grid: a bound on every point, as the study's own
+                    self.metric[col] = e
+                    return e
             else:
                 raise InputError(f"synthesize: {col} cannot be a constraint of synthesize (its metrics: "
                                  f"{', '.join(_COLUMN_METRICS)}, clamp_force_N[SIZE])")
@@ -215,9 +240,16 @@ class _Problem:
                     elif kind == "min":
                         if hi_b == ca.inf:
                             add(arr, lo_b)
+                        elif c.metric in self._own:  # an upper bound on a least value: not smooth, but exact
+                            add(ca.mmin(arr), lo_b, hi_b)
                         else:
                             raise InputError(f"synthesize: {c.metric} {c.op} {c.value:g}: only a lower bound on it is "
                                              "supported")
+                    elif kind == "max":
+                        if lo_b == -ca.inf:
+                            add(arr, -ca.inf, hi_b)
+                        else:
+                            add(ca.mmax(arr), lo_b, hi_b)
                     elif kind == "max_abs":
                         if lo_b == -ca.inf:
                             add(ca.fabs(arr), -ca.inf, hi_b)
@@ -228,8 +260,18 @@ class _Problem:
                     add(e, lo_b, hi_b)
         # objective
         e = metric_expr(_column(plan, objective))
-        sense = OBJECTIVES[objective]
-        if isinstance(e, tuple):
+        sense = objective_sense(plan, objective)
+        if isinstance(e, tuple) and e[0] in ("min", "max") and (e[0] == "min") != (sense < 0):
+            e = ca.mmin(e[1]) if e[0] == "min" else ca.mmax(e[1])  # the least minimized, the largest maximized
+        if isinstance(e, tuple) and e[0] == "max":
+            kind, arr = e
+            tau = ca.MX.sym("tau")
+            t0 = float(start_values.get("_objective", 1.0))
+            scale = max(abs(t0), 1e-9)
+            add((tau - arr) / scale, 0.0)
+            obj = tau / scale
+            extra_x.append(tau), extra_lo.append(-ca.inf), extra_hi.append(ca.inf), extra_0.append(t0 + 1e-3 * scale)
+        elif isinstance(e, tuple):
             kind, arr = e
             tau = ca.MX.sym("tau")
             t0 = float(start_values.get("_objective", 1.0))
@@ -259,6 +301,106 @@ class _Problem:
         self.nlp = {"x": self.w, "f": obj, "g": ca.vertcat(*g)}
         self.lbg, self.ubg = lbg, ubg
 
+    def _custom(self, expr, sym, fns, p, st, s_grid, branch, metric_expr):
+        """A metric of your own (:mod:`.expression`) as a CasADi expression of the unknowns: its
+        per-point quantities from the derived functions on the stroke grid (or at at(s=X)), its
+        reductions mmin, mmax, the trapezoidal mean; exact derivatives (of a piecewise-smooth
+        function where it takes a min or max)."""
+        from ..functions import _deserialize
+
+        hand = self.rows.hand
+        lf = loop_functions(hand.loop)
+        sweep_fn = _deserialize(lf.folder / lf.entry["derive"]["sweep"]["file"], hand.loop.name)
+        n = self.plan.study.options.points
+
+        def quantity(name, where):
+            s, m = (s_grid, n) if where is None else (ca.MX(where), 1)
+            if name == "s":
+                return s
+            if name == "force":
+                return self._profile_forces(sym, fns, p)
+            if name == "mechanical_advantage":
+                raise InputError(f"synthesize: --metric {expr.name}: mechanical_advantage is not available to the "
+                                 "optimizer (it needs the contact at every point); use it in pipeclamp sweep")
+            if name == "omega_h":
+                dfn = drive_functions(hand.loop)
+                dp, _ = _drive_params(sym, dfn.params, branch)
+                return dfn.omega_h.map(m)(s=s, params=ca.repmat(dp, 1, m))["omega_h"]
+            r = sweep_fn.map(m)(s=s, sdot=0, sddot=0, moment=0, params=ca.repmat(p, 1, m))
+            if name == "transmission_angle":
+                return ca.atan2(ca.fabs(r["link_cross"]), ca.fabs(r["link_dot"]))
+            return r[name]
+
+        def scalar(col):
+            e = metric_expr(col)
+            if not isinstance(e, tuple):
+                return e * math.pi / 180 if col.endswith("_deg") else e
+            kind, arr = e
+            if kind == "min_sin2":
+                return ca.asin(ca.sqrt(ca.mmin(arr)))
+            return ca.mmin(arr) if kind == "min" else ca.mmax(ca.fabs(arr))
+
+        def reduce(fn, v):
+            if fn == "min":
+                return ca.mmin(v)
+            if fn == "max":
+                return ca.mmax(v)
+            if fn == "range":
+                return ca.mmax(v) - ca.mmin(v)
+            m = v.numel()
+            if m == 1:
+                return v
+            w = np.ones(m)
+            w[0] = w[-1] = 0.5
+            return ca.dot(ca.vec(v), ca.DM(w)) / (m - 1)
+
+        cmp = {"<": lambda a, b: a < b, "<=": lambda a, b: a <= b, ">": lambda a, b: a > b, ">=": lambda a, b: a >= b,
+               "==": lambda a, b: a == b, "!=": lambda a, b: a != b}
+
+        def ev(node, where=None):
+            k = node.kind
+            if k == "num":
+                return ca.MX(node.value)
+            if k == "quantity":
+                return quantity(node.value, where)
+            if k == "scalar":
+                from .metrics import metric_columns
+
+                return scalar(metric_columns(node.value)[0][0])
+            if k == "pipe":
+                return scalar(f"clamp_force_N[{node.value}]")
+            if k == "at":
+                return ev(node.items[0], node.value)
+            if k == "reduce":
+                return reduce(node.value, ev(node.items[0], where))
+            a = [ev(i, where) for i in node.items]
+            if k == "neg":
+                return -a[0]
+            if k == "pow":
+                return a[0] ** node.value
+            if k == "pointwise":
+                return ca.fabs(a[0]) if node.value == "abs" else ca.sqrt(a[0])
+            if k == "pair":
+                return (ca.fmin if node.value == "min" else ca.fmax)(a[0], a[1])
+            if k == "op":
+                return {"+": lambda x, y: x + y, "-": lambda x, y: x - y, "*": lambda x, y: x * y,
+                        "/": lambda x, y: x / y}[node.value](a[0], a[1])
+            if k == "cmp":
+                return cmp[node.value](a[0], a[1])
+            if k == "and":
+                return ca.logic_and(a[0], a[1])
+            if k == "or":
+                return ca.logic_or(a[0], a[1])
+            if k == "not":
+                return ca.logic_not(a[0])
+            raise KeyError(k)  # pragma: no cover - the parser admits only these
+
+        factor = 180 / math.pi if expr.unit == "deg" else 1.0
+        tree = expr.tree
+        if tree.kind == "reduce" and tree.value in ("min", "max") and tree.items[0].grid == "stroke":
+            return tree.value, ev(tree.items[0]) * factor
+        return ev(tree) * factor
+
     def _min_time(self, sym, fns, p, add, extra_x, extra_lo, extra_hi, extra_0):
         """The minimum-time move over the stroke as part of the problem: the speed squared x_k at the
         planner's nodes (cosine-clustered, rest at both ends) unknowns, constant acceleration per
@@ -286,15 +428,23 @@ class _Problem:
         ps, pr = sym["hydraulics.supply_pressure"], sym["hydraulics.return_pressure"]
         fmax = ps * cyl.bore_area - pr * cyl.annulus_area
         fmin = -(ps * cyl.annulus_area - pr * cyl.bore_area)
-        if hand.pump_flow is not None or "pump_flow" in sym.varied:
-            q = sym["pump_flow"]
+        if move.get("speed_limited_by") == "valve_opening" or (hand.pump_flow is None and "pump_flow" not in sym.varied
+                                                               and "table1.extend_speed" not in sym.varied):
+            vmax = move["speed_max"]  # the start design's default (optimize.limits): geometry does not change it
+        elif hand.pump_flow is not None or "pump_flow" in sym.varied:
+            vmax = sym["pump_flow"] / cyl.bore_area
         else:
-            q = sym["table1.extend_speed"] * cyl.bore_area
-        vmax = q / cyl.bore_area
+            vmax = sym["table1.extend_speed"]
+        given = dict(self.plan.study.options.limits)  # the limits given replace the defaults, as in the sweep
+        fmax, fmin = given.get("force_max", fmax), given.get("force_min", fmin)
+        vmax = given.get("speed_max", vmax)
+        if "accel_max" in given and math.isfinite(given["accel_max"]):
+            add((given["accel_max"] - ca.fabs(acc)) / given["accel_max"], 0.0)
         f_scale = float(max(abs(move["force_max"]), 1.0))
+        moment = given.get("moment", 0.0)  # as the sweep's min_time has it
         state = fns.state.map(n)
         for at in (slice(0, n), slice(1, n + 1)):
-            f = state(s=nodes[at], sdot=v[at], sddot=acc, moment=0, params=ca.repmat(p, 1, n))["force"]
+            f = state(s=nodes[at], sdot=v[at], sddot=acc, moment=moment, params=ca.repmat(p, 1, n))["force"]
             add((f - fmin) / f_scale, 0.0)
             add((fmax - f) / f_scale, 0.0)
         add((vmax * vmax - x) / scale, 0.0)
@@ -407,7 +557,7 @@ def synthesize(plan, objective: str, starts: int = 5, scheduler=None, progress=N
 
     if isinstance(starts, bool) or not isinstance(starts, int) or not 1 <= starts <= MAX_STARTS:
         raise InputError(f"starts: must be an integer from 1 to {MAX_STARTS}, got {starts!r}")
-    objective = _objective_metric(objective)
+    objective = _objective_metric(objective, plan)
     study = plan.study
     for c in plan.constraints:
         _check_conjunction(c)
@@ -416,7 +566,7 @@ def synthesize(plan, objective: str, starts: int = 5, scheduler=None, progress=N
     _check_unknowns(plan, objective)
     cols = sweep(plan, scheduler, progress=progress)
     col = _column(plan, objective)
-    sense = OBJECTIVES[objective]
+    sense = objective_sense(plan, objective)
     ok = np.asarray(cols.get("feasible", cols["assembles"]), dtype=bool) & np.isfinite(cols[col])
     if not ok.any():
         raise InfeasibleError("synthesize: no design of the starting sweep assembles and meets the constraints; widen "
@@ -461,8 +611,9 @@ def _check_unknowns(plan, objective: str) -> None:
         raise InputError("synthesize: peak_force needs a fixed profile; table1.* and stroke.1 cannot vary with it")
     if any(c.startswith("clamp_force") for c in cols) and {"claw.bisector", "claw.half_angle"} & set(names):
         raise InputError("synthesize: claw.bisector and claw.half_angle cannot vary for clamp_force")
+    own = own_metrics(plan)
     for c in cols:
-        if c not in _COLUMN_METRICS and not c.startswith("clamp_force_N["):
+        if c not in _COLUMN_METRICS and not c.startswith("clamp_force_N[") and c not in own:
             raise InputError(f"synthesize: {c} cannot be a constraint of synthesize (its metrics: "
                              f"{', '.join(_COLUMN_METRICS)}, clamp_force_N[SIZE])")
 
@@ -479,6 +630,8 @@ def _check_conjunction(c: Constraint) -> None:
 def _column(plan, objective):
     from .metrics import metric_columns
 
+    if objective not in OBJECTIVES:
+        return next(c for c, e in own_metrics(plan).items() if e.name == objective)
     return metric_columns(objective, plan.study.options.pipes)[0][0]
 
 
@@ -513,10 +666,14 @@ def _local(plan, design, fields, start: dict, objective: str, start_value: float
         from .fields import row_design
 
         h = row_design(design, study.hand, fields, {k: float(v[0]) for k, v in rows.values().items()}).hand(study.hand)
-        m = h.optimize("time", intervals=study.options.intervals)
+        given = dict(study.options.limits)
+        lim = {k: v for k, v in given.items() if k != "moment"}
+        m = h.optimize("time", intervals=study.options.intervals, moment=given.get("moment", 0.0),
+                       **({"limits": lim} if lim else {}))
         if m.status != "optimal":
             raise ValueError(f"the start design's minimum-time move: {m.status}")
-        move = {"sdot": m.sdot, "force_max": m.limits.force_max}
+        move = {"sdot": m.sdot, "force_max": m.limits.force_max, "speed_max": m.limits.speed_max,
+                "speed_limited_by": m.limits.speed_limited_by}
     prob = _Problem(plan, rows, sv, objective, cons, _start_contacts(plan, rows), move)
     return prob.solve()
 
