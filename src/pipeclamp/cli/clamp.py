@@ -75,6 +75,11 @@ def run(args) -> int:
         raise InputError(f"clamp: give HAND and --pipe SIZE (or {option} FILE.png)")
     hand = design.hand(args.hand)
     cl = hand.clamp(args.pipe, pressure=args.pressure, force=args.force, friction=args.friction)
+    if cl.contact.pipe.mass_per_length is None:  # a diameter, not a catalogue size: no weight to hold
+        for dest in ("stand_length", "safety_factor"):
+            if dest in args.given:
+                raise InputError(f"{spelt(dest)}: has no effect with a pipe outside the catalogue (its weight is "
+                                 "unknown); give a catalogue size such as 5in")
     hold = cl.holding(args.stand_length, args.safety_factor)
     out = clamp_json({**cl.as_dict(), **hold})
     if args.json:
