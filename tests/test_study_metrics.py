@@ -124,3 +124,18 @@ def test_synthesize_builds_a_metric_of_your_own_as_a_casadi_expression(design):
     assert mine.improved and ref.improved
     assert mine.value == pytest.approx(ref.value, rel=1e-7)
     assert mine.columns["sw_deg"] >= 20 - 1e-9
+
+
+def test_pareto_takes_a_metric_of_your_own_by_name(design, tmp_path):
+    from pipeclamp.study.pareto import pareto, front
+    from pipeclamp.study.results import read, write
+    from pipeclamp.study.sweep import metadata
+
+    p, c = _sweep(design, ["ta=min(transmission_angle)", "swing"], vary=("l1=0.10:0.14:4", "l2=0.18:0.22:4"))
+    write(c, tmp_path / "r.parquet", metadata(p))
+    cols, meta = read(tmp_path / "r.parquet")
+    idx, names, signs = pareto(cols, maximize=["ta", "swing"], meta=meta)
+    assert names == ["ta_deg", "swing_deg"]
+    ok = np.asarray(cols["assembles"], dtype=bool)
+    vals = -np.column_stack([cols["ta_deg"], cols["swing_deg"]])[ok]
+    assert list(idx) == list(np.nonzero(ok)[0][front(vals)])

@@ -43,7 +43,7 @@ def run(args) -> int:
     from ..errors import shown_path
 
     check_results(cols, meta, option=f"the results file {shown_path(args.results)}")
-    idx, names, signs = pareto(cols, args.minimize, args.maximize)
+    idx, names, signs = pareto(cols, args.minimize, args.maximize, meta)
     skipped = left_out(cols, names)
     n_cand = int(np.count_nonzero(candidates(cols)))
     n_with = len(cols["row"]) - skipped["not_assembled"] - skipped.get("infeasible", 0) - sum(

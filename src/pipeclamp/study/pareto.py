@@ -16,10 +16,15 @@ from ..errors import InputError, shown
 from .metrics import METRICS, metric_columns
 
 
-def resolve(columns, name: str, option: str) -> str:
-    """The column of a metric (``min_time`` -> ``min_time_s``) or the column itself; InputError otherwise."""
+def resolve(columns, name: str, option: str, meta=None) -> str:
+    """The column of a metric (``min_time`` -> ``min_time_s``, a metric of your own by its NAME, from the
+    metadata) or the column itself; InputError otherwise."""
     if name in columns and name not in ("row", "reason", "notes"):
         return name
+    own = (meta or {}).get("own_metrics") if isinstance(meta, dict) else None
+    for m in own if isinstance(own, list) else ():
+        if isinstance(m, dict) and m.get("name") == name and m.get("column") in columns:
+            return m["column"]
     if name in METRICS and name not in ("assembles", "reach"):
         col = metric_columns(name)[0][0]
         if col in columns:
@@ -130,11 +135,11 @@ def front(values: np.ndarray) -> np.ndarray:
     return np.sort(order[np.array(keep, dtype=np.int64)])
 
 
-def pareto(columns, minimize=(), maximize=()) -> tuple[np.ndarray, list[str], list[int]]:
+def pareto(columns, minimize=(), maximize=(), meta=None) -> tuple[np.ndarray, list[str], list[int]]:
     """(the front's row positions in ``columns``, the objective columns, their signs: +1 minimized, -1
-    maximized) of a study's results."""
-    objectives = [(resolve(columns, m, "--minimize"), 1) for m in minimize or ()]
-    objectives += [(resolve(columns, m, "--maximize"), -1) for m in maximize or ()]
+    maximized) of a study's results (``meta``: its metadata, for the metrics of your own by name)."""
+    objectives = [(resolve(columns, m, "--minimize", meta), 1) for m in minimize or ()]
+    objectives += [(resolve(columns, m, "--maximize", meta), -1) for m in maximize or ()]
     if not objectives:
         raise InputError("pareto: give the objectives, --minimize METRIC and/or --maximize METRIC")
     names = [c for c, _ in objectives]

@@ -216,6 +216,12 @@ def _limits(limits, wanted) -> tuple:
     return tuple(pairs)
 
 
+def _parsed(name, text):
+    from .metrics import parse_custom
+
+    return parse_custom(name, text)
+
+
 def _metric_of_name(word: str) -> str | None:
     if word in METRICS:
         return word
@@ -343,6 +349,8 @@ def metadata(p: Plan, arguments: list[str] | None = None) -> dict:
         "rows": s.rows,
         "vary": [a.text() for a in s.axes],
         "metrics": list(o.metrics),
+        "own_metrics": [{"name": e.name, "expression": e.text, "column": e.column, "unit": e.unit}
+                        for e in (_parsed(n, x) for n, x in o.custom)],
         "constraints": [c.text for c in p.constraints],
         "pipes": [q.name for q in o.pipes],
         "profile": o.profile,
