@@ -163,3 +163,20 @@ def test_capture_bad_input_is_one_line(argv, text, capsys):
     assert main(["capture", *argv]) == 2
     err = capsys.readouterr().err
     assert text in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_the_capture_animates(tmp_path):
+    from PIL import Image
+
+    from pipeclamp.capture.plots import animate_capture, capture_figure
+
+    r = capture(DESIGN, sequence="master@0", hands=["master"], drive="force", duration=0.04, dt=0.005,
+                offset=(0.003, 0.002))
+    f = tmp_path / "c.gif"
+    info = animate_capture(r, DESIGN, f, speed=0.02, fps=10, dpi=20)
+    assert info["frames"] == 21  # 0.04 s at 1/50 of real time is 2 s of video at 10 frames per second
+    with Image.open(f) as im:
+        assert im.n_frames == 21 and im.size == (info["width_px"], info["height_px"])
+    capture_figure(r, tmp_path / "c.png")
+    assert (tmp_path / "c.png").stat().st_size > 1000

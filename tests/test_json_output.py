@@ -103,7 +103,7 @@ CASES = [
     ("optimize", ["optimize", "--sequence"]),
     ("equations", ["equations"]),
     ("linearize", ["linearize", "positioning", "--s", 0.22, "--sdot", 0.04]),
-    ("capture", ["capture", "--sequence", "master@0", "--drive", "force", "--duration", 0.02, "--dt", 0.005]),
+    ("capture", ["capture", "--sequence", "master@0", "--drive", "force", "--duration", 0.04, "--dt", 0.005]),
 ]
 
 
