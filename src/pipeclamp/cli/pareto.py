@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from ..errors import InfeasibleError
-from .common import print_json
+from .common import check_figure, figure_arg, print_json
 
 NAME = "pareto"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -21,7 +21,7 @@ def add_parser(sub) -> None:
                    help="an objective to minimize: a metric (min_time, peak_force, ...) or a column (peak_force_N); repeat")
     p.add_argument("--maximize", action="append", metavar="METRIC",
                    help="an objective to maximize (clamp_force, min_transmission_angle, swing, ...); repeat")
-    p.add_argument("--plot", metavar="FILE.png", help="draw the candidates and the front (first two objectives)")
+    figure_arg(p, "the candidates and the front (the first two objectives)")
     p.add_argument("--out", metavar="FILE", help="write the front's rows (every column) to FILE.parquet or FILE.csv")
     p.add_argument("--json", action="store_true", help="print the front as one JSON object")
 
@@ -33,10 +33,7 @@ def run(args) -> int:
     from ..study.results import check_path, read, write
     from .output import wrote
 
-    if args.plot is not None:
-        from ..plots import check_plot_path
-
-        check_plot_path(args.plot)
+    check_figure(args)
     if args.out is not None:
         check_path(args.out)
     cols, meta = read(args.results)
@@ -56,7 +53,7 @@ def run(args) -> int:
     if args.plot is not None:
         from ..study.plots import pareto_plot
 
-        pareto_plot(cols, idx, names, signs, units, args.plot)
+        pareto_plot(cols, idx, names, signs, units, args.plot, dpi=args.dpi)
         wrote(args.plot, args)
     if args.out is not None:
         write({k: np.asarray(v)[order] for k, v in cols.items()}, args.out,

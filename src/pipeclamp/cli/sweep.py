@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+import re
 import time
 
 from ..errors import InputError
-from .common import design_arg, hand_arg, load_design, print_json
+from .common import check_figure, design_arg, figure_arg, hand_arg, load_design, print_json
 
 NAME = "sweep"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -15,8 +16,12 @@ HELP = ('a design study: sweep numeric design fields of a hand, evaluate metrics
 
 
 def _peak_force(a) -> bool:
-    return a.profile is not None or any("peak_force" in m or "force" in m.partition("=")[2] for m in a.metric or []) \
+    return a.profile is not None or any("peak_force" in m or _FORCE.search(m.partition("=")[2]) for m in a.metric or []) \
         or any("peak_force" in c for c in a.constraint or [])
+
+
+#: the per-point quantity force in an expression (not clamp_force)
+_FORCE = re.compile(r"(?<![A-Za-z0-9_.])force(?![A-Za-z0-9_\[])")
 
 
 def _min_time(a) -> bool:
@@ -111,7 +116,7 @@ def add_parser(sub) -> None:
     p.add_argument("--chunk", type=int, metavar="N",
                    help="designs per task (default: about four tasks per worker, 10,000 to 100,000; at most 10,000 "
                         "with clamp_force or reach); at least the designs / 500 (a sweep has at most 500 tasks)")
-    p.add_argument("--plot", metavar="FILE.png", help="draw the metrics of the designs (.png, .pdf or .svg)")
+    figure_arg(p, "the metrics of the designs against the first varied field (the second as colour)")
     p.add_argument("--export-design", type=int, metavar="ROW",
                    help="write row ROW of this sweep (the same --design, --hand, --vary, --sample, --count, --seed, "
                         "--points) as a design file to --out FILE.toml instead of sweeping")
@@ -151,10 +156,7 @@ def run(args) -> int:
 
         check_path(args.out)
         check_file(args.out, "--out")
-    if args.plot is not None:
-        from ..plots import check_plot_path
-
-        check_plot_path(args.plot)
+    check_figure(args)
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise InputError(f"--workers: must be 1 to 256, got {args.workers}")
     if args.chunk is not None and not 1 <= args.chunk <= 1_000_000:
@@ -176,7 +178,7 @@ def run(args) -> int:
     if args.plot is not None:
         from ..study.plots import sweep_plot
 
-        sweep_plot(cols, p, args.plot)
+        sweep_plot(cols, p, args.plot, dpi=args.dpi)
         wrote(args.plot, args)
     summary = _summary(cols, p, elapsed, args.out)
     if args.json:
