@@ -91,7 +91,7 @@ def test_only_regular_files_are_read(tmp_path, monkeypatch, kind, target):
     assert not rescuer.stop(), f"{args} blocked on the FIFO"
     assert time.monotonic() - t0 < 15
     assert code == 2 and err.count("\n") == 1 and out == "", (args, err)
-    assert what in err and path.name in err, err
+    assert err.startswith(f"pipeclamp: error: {what} ") and path.name in err, err  # the kind of file, not an option
     expect = {"fifo": "is a FIFO", "folder": "is a folder, not a file"}.get(target, "is a character device")
     assert expect in err, err
     assert _listing(tmp_path) == before
