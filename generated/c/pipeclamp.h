@@ -321,19 +321,25 @@ int pipeclamp_eq3_min_time_parametric(const double params[PIPECLAMP_EQ3_N_PARAMS
  * under the jerk limit jerk_max, the acceleration, speed and force limits of pipeclamp_limits, with
  * the equivalent model and the moment as pipeclamp_<hand>_min_time. The move goes one way (sdot
  * keeps its sign: a start that cannot stop, or reach end_speed, by s1 without turning back is
- * PIPECLAMP_E_INFEASIBLE). Its jerk is +-jerk_max or 0 in at most seven phases.
+ * PIPECLAMP_E_INFEASIBLE).
  *   - Where the force limits cannot bind (the bounds of the model over the stroke fixed at derive
  *     time show it, without evaluating the model), the move is the time-optimal jerk-limited
- *     profile under constant limits, in closed form (the peak speed, or the easing of a braking
+ *     profile under constant limits (jerk +-jerk_max or 0 in at most seven phases), in closed form (the peak speed, or the easing of a braking
  *     start, found by a bracketed root search to rounding): the same duration as a kinematic
  *     planner such as Ruckig gives for one degree of freedom.
- *   - Where they can, the profile's acceleration limits along the move and against it are lowered
- *     to what the force limits allow (a fixed-point iteration over at most 40 profiles, each checked
- *     against the force limits at 2n + 2 instants evenly spaced in time with a margin of 0.1 %):
- *     every limit holds, the duration is not the exact optimum where the model's mass changes much
- *     along an acceleration phase (see docs/planning.md for the measured gap).
- * Bounded work for a given n, no allocation, reentrant. start_accel and jerk_max are read by this
- * planner only (pipeclamp_<hand>_min_time ignores them; jerk_max = INFINITY here calls it and
+ *   - Where they can, two candidates, the faster one within every limit: the constant-limit
+ *     profile with its acceleration limits along the move and against it lowered to what the
+ *     force limits allow (a fixed-point iteration over at most 6 profiles, each checked against
+ *     the force limits at about n + 2 instants), and the move that follows the force limits
+ *     (forward from the start and backward from the end, the jerk at its limit until the
+ *     acceleration meets the force limits' bound, then tracking it, in steps of about 1/n of the
+ *     move, on a table of the model at 129 points; the two joined through zero acceleration at the
+ *     peak speed where they meet, or at the speed limit with a cruise), checked at about 2n + 2
+ *     instants. The force limits hold with a margin of 0.1 % at the instants checked; the duration
+ *     is within 0.5 % of the converged jerk-limited minimum time on the cases measured
+ *     (docs/planning.md).
+ * Bounded work for a given n, no allocation (about 60 kB of stack), reentrant. start_accel and
+ * jerk_max are read by this planner only (pipeclamp_<hand>_min_time ignores them; jerk_max = INFINITY here calls it and
  * returns jerk 0).
  *
  * Arguments as pipeclamp_<hand>_min_time, and:

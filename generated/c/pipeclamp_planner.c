@@ -341,7 +341,7 @@ static void pipeclamp_planner_jprof_solve(const pipeclamp_planner_jlim *L, int f
     double v = (it % 8 == 7) ? 0.5 * (lo + hi) : (lo * fhi - hi * flo) / (fhi - flo), f;
     if (!(v > lo && v < hi)) v = 0.5 * (lo + hi);
     f = (family ? pipeclamp_planner_jprof_ease(L, w0, a0, wf, v, P) : pipeclamp_planner_jprof_peak(L, w0, a0, wf, v, 0.0, P)) - D;
-    if (f == 0.0) return;
+    if (fabs(f) <= 1e-15 * D) return; /* at the end to rounding */
     if (f < 0.0) {
       lo = v;
       flo = f;
@@ -412,14 +412,14 @@ static int pipeclamp_planner_jerk_bounds(const pipeclamp_planner_jmove *J, doubl
 }
 
 /* The profile against the force limits at about M instants: each phase's ends and points evenly
- * spaced in it, at least 4 intervals a phase, the rest in proportion to its duration (the model at 4
+ * spaced in it, at least `least` intervals a phase, the rest in proportion to its duration (the model at 4
  * points a call): *ok whether every instant is within them (with PIPECLAMP_PLANNER_JERK_MARGIN),
  * *ru (*rd) the least ratio of the bound to the acceleration where the profile accelerates
  * (decelerates), INFINITY where it does not. */
 #define PIPECLAMP_PLANNER_JERK_MARGIN 1e-3
 static int pipeclamp_planner_jerk_scan(const pipeclamp_planner_jmove *J, pipeclamp_planner_model4 model4,
-                                       const void *ctx, const pipeclamp_planner_jprof *P, size_t M, int *ok,
-                                       double *ru, double *rd) {
+                                       const void *ctx, const pipeclamp_planner_jprof *P, size_t M, size_t least,
+                                       int *ok, double *ru, double *rd) {
   double X = 0.0, Wv = J->w0, A = J->a0;
   double sv[4], wv[4], av[4];
   int i = 0, nb = 0, done = 0;
@@ -427,7 +427,7 @@ static int pipeclamp_planner_jerk_scan(const pipeclamp_planner_jmove *J, pipecla
   *ok = 1;
   *ru = INFINITY;
   *rd = INFINITY;
-  if (P->np > 0) cnt = 4 + (size_t)((double)M * P->dur[0] / P->T);
+  if (P->np > 0) cnt = least + (size_t)((double)M * P->dur[0] / P->T);
   while (!done) {
     /* the next sample: phase i at q / cnt of it (the last phase's end last) */
     if (P->np == 0) {
@@ -449,7 +449,7 @@ static int pipeclamp_planner_jerk_scan(const pipeclamp_planner_jmove *J, pipecla
         Wv += d * (A + 0.5 * d * jk);
         A += d * jk;
         if (++i == P->np) done = 1;
-        else cnt = 4 + (size_t)((double)M * P->dur[i] / P->T);
+        else cnt = least + (size_t)((double)M * P->dur[i] / P->T);
         q = 0;
       }
     }
@@ -489,8 +489,9 @@ static void pipeclamp_planner_jprof_accel_range(const pipeclamp_planner_jprof *P
 /* The fastest profile that the force limits allow: the constant-limit profile with its acceleration
  * limits Au, Ad lowered (or raised, up to A) to what the force limits allow where it accelerates and
  * where it decelerates, a fixed-point iteration on the ratios of pipeclamp_planner_jerk_scan; the fastest
- * profile within every limit is kept. At most PIPECLAMP_PLANNER_JERK_ROUNDS profiles and scans. */
-#define PIPECLAMP_PLANNER_JERK_ROUNDS 40
+ * profile within every limit is kept (the fallback of pipeclamp_planner_jerk_track, and its time
+ * scale). At most PIPECLAMP_PLANNER_JERK_ROUNDS profiles and scans. */
+#define PIPECLAMP_PLANNER_JERK_ROUNDS 6
 static int pipeclamp_planner_jerk_force(const pipeclamp_planner_jmove *J, pipeclamp_planner_model4 model4, const void *ctx, size_t M,
                                 pipeclamp_planner_jprof *best) {
   pipeclamp_planner_jlim L = J->L;
@@ -518,7 +519,7 @@ static int pipeclamp_planner_jerk_force(const pipeclamp_planner_jmove *J, pipecl
     L.Ad = Ad;
     rc = pipeclamp_planner_jprof_plan(&L, J->D, J->w0, J->a0, J->wf, &P);
     if (rc != PIPECLAMP_OK) break;
-    rc = pipeclamp_planner_jerk_scan(J, model4, ctx, &P, M, &ok, &ru, &rd);
+    rc = pipeclamp_planner_jerk_scan(J, model4, ctx, &P, M / 2, 4, &ok, &ru, &rd);
     if (rc != PIPECLAMP_OK) return rc;
     if (ok && P.T < bestT) {
       bestT = P.T;
@@ -528,7 +529,7 @@ static int pipeclamp_planner_jerk_force(const pipeclamp_planner_jmove *J, pipecl
     nu = ru < INFINITY ? (Au < amax ? Au : amax) * ru * (ok ? 1.0 : 1.0 - 1e-4) : Au;
     nd = rd < INFINITY ? (Ad < -amin ? Ad : -amin) * rd * (ok ? 1.0 : 1.0 - 1e-4) : Ad;
     if (!(nu > 0.0) || !(nd > 0.0)) break;
-    if (ok && fabs(nu - Au) <= 1e-6 * Au && fabs(nd - Ad) <= 1e-6 * Ad) break;
+    if (ok && fabs(nu - Au) <= 1e-4 * Au && fabs(nd - Ad) <= 1e-4 * Ad) break;
     Au = nu;
     Ad = nd;
   }
@@ -898,7 +899,7 @@ static int pipeclamp_planner_jerk_run(pipeclamp_planner_model4 model4, pipeclamp
             (size_t)Q.np <= n) {
           int ok;
           double ru, rd;
-          if (pipeclamp_planner_jerk_scan(&J, model4, ctx, &Q, M, &ok, &ru, &rd) == PIPECLAMP_OK && ok) P = Q;
+          if (pipeclamp_planner_jerk_scan(&J, model4, ctx, &Q, M, 1, &ok, &ru, &rd) == PIPECLAMP_OK && ok) P = Q;
         }
       }
     }
