@@ -26,7 +26,9 @@ def add_parser(sub) -> None:
     s.add_argument("--motion-csv", metavar="FILE",
                    help="the motion as a time series: CSV columns t (s) and any of roll_deg, pitch_deg, heave_m")
     s.add_argument("--static-tilt-deg", type=float, default=V.STATIC_TILT_DEG, metavar="DEG",
-                   help=f"static heel of the static condition, deg (default {V.STATIC_TILT_DEG:g})")
+                   help="static heel of the static condition, deg: splits the stand's weight into the axial and the "
+                        "in-plane load the output reports; the grip carries both by friction, so the slip margin "
+                        f"does not depend on it (default {V.STATIC_TILT_DEG:g})")
     s.add_argument("--height", type=float, default=V.DEFAULT_HEIGHT, metavar="M",
                    help="height of the pipe's centre of mass above the vessel's roll and pitch axes, m "
                         f"(default {V.DEFAULT_HEIGHT:g})")

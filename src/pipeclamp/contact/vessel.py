@@ -217,7 +217,9 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
     """Slip margins of ``hand``'s grip on each of ``pipes`` (names, diameters or Pipe objects).
 
     ``pressure``: supply pressure, Pa (default the design's); ``height``, ``stand_length`` in m;
-    ``static_tilt_deg``: the static heel, deg; ``margin``: the required slip margin; ``friction``:
+    ``static_tilt_deg``: the static heel, deg (it splits the weight into the axial and the in-plane
+    load; the grip's friction carries their resultant, the whole weight, so the static margin does not
+    depend on it); ``margin``: the required slip margin; ``friction``:
     joint friction in the clamp; ``duration``/``dt``: the time grid of a harmonic motion, s.
     """
     from .statics import clamp, pressure_for_force
