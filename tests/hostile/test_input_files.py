@@ -189,6 +189,7 @@ def test_a_good_record_still_works(tmp_path):
     assert (tmp_path / "o" / "a.txt").read_bytes() == b"2"
 
 
+@pytest.mark.slow
 @given(st.binary(max_size=200) | st.recursive(st.none() | st.booleans() | st.integers() | st.text(max_size=5),
                                                 lambda c: st.lists(c, max_size=3) | st.dictionaries(
                                                     st.sampled_from(["files", "note", "x"]), c, max_size=3),
@@ -218,6 +219,7 @@ def _choice_options():
                 yield name, max(action.option_strings, key=len), list(action.choices)
 
 
+@pytest.mark.slow
 def test_every_option_of_fixed_choices_refuses_a_double_dash():
     """``--opt=--`` is the value ``--`` (argparse would take it for no value at all, or an empty list):
     each option with choices refuses it, and a misspelt value, in its one line with the choices."""

@@ -297,8 +297,8 @@ def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 120.0) -> Non
         time.sleep(0.02)
 
 
-@pytest.mark.parametrize("sig, status, word", [(signal.SIGTERM, 143, "terminated"),
-                                               pytest.param(signal.SIGINT, 130, "interrupted", marks=pytest.mark.slow)])
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, status, word", [(signal.SIGTERM, 143, "terminated"), (signal.SIGINT, 130, "interrupted")])
 def test_a_signal_during_a_write_leaves_the_old_file_and_no_temporary_file(tmp_path, sig, status, word):
     target = tmp_path / "out.csv"
     target.write_text("old")

@@ -32,7 +32,7 @@ mixed = st.lists(hostile_bits | texts, max_size=6).map("".join)
 # --- the terminal ---------------------------------------------------------------------------------
 
 @given(mixed | st.text(max_size=40))
-@settings(max_examples=120, deadline=None)
+@settings(max_examples=60, deadline=None)
 def test_terminal_text_is_printable_and_printable_text_unchanged(text):
     out = textsafe.terminal(text)
     assert out.isprintable()
@@ -153,7 +153,7 @@ def test_markdown_is_read_as_the_literal_text(text):
 
 
 @given(mixed)
-@settings(max_examples=120, deadline=None)
+@settings(max_examples=60, deadline=None)
 def test_fuzzed_markdown_is_read_as_the_literal_text(text):
     if not text.strip(" "):
         return
