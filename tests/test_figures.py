@@ -152,9 +152,9 @@ def test_spikes_run_off_a_scale_that_serves_the_rest():
     assert not fs.clip_spikes(ax, [(t, np.sin(2 * np.pi * t))])  # no spikes: the limits are left alone
 
 
-@pytest.mark.slow
 # ---- runs, moves, the drive --------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_one_run(design, tmp_path):
     run = simulate(design.hand("master"), "table1-smooth", moment=1.5)
     fig = plot_runs([run])
@@ -174,6 +174,7 @@ def test_one_run(design, tmp_path):
     assert (w, h) == (round(fw * DPI), round(fh * DPI))
 
 
+@pytest.mark.slow
 def test_vector_figures_are_the_same_bytes_each_time(design, tmp_path):
     run = simulate(design.hand("positioning"), "table1")
     w3, _ = png_size(plot_runs([run], tmp_path / "one300.png", dpi=300))
@@ -235,6 +236,7 @@ def test_two_designs_are_labelled_by_design(design):
     assert a.get_linewidth() > b.get_linewidth()  # the first drawn wider: the second leaves it visible
 
 
+@pytest.mark.slow
 def test_a_design_name_is_shown_literally(design):
     odd = design.renamed("cost $5 \\alpha_{x} ^ 2")
     fig = plot_runs([simulate(odd.hand("master"), "table1")])
@@ -258,6 +260,7 @@ def test_a_forward_run_under_600_N_on_a_pipe(design):
     assert "off scale" not in ax.get_title()  # a forward run's impacts are the physics: never clipped
 
 
+@pytest.mark.slow
 def test_a_minimum_time_move_names_each_limit(design):
     move = design.hand("positioning").optimize("time", force_max=20.0, force_min=-20.0, accel_max=0.5)
     fig = plot_move(move)
@@ -289,6 +292,7 @@ def test_a_jerk_limited_move_names_its_lower_limit(design):
     assert any("force_max" in n and "off scale" in n for n in legend_names(ax))
 
 
+@pytest.mark.slow
 def test_a_hydraulic_move_draws_the_limits_that_bind(design):
     move = design.hand("master").optimize("time", model="hydraulic", intervals=40, speed_min=-0.15)
     fig = plot_move(move)
@@ -320,6 +324,7 @@ def test_the_sequence_on_one_time_axis(design):
     assert ends[-1] == pytest.approx(seq.cycle_time, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_a_valve_step_zooms_on_the_ringing(design):
     run = simulate_valve(design.hand("master"), 0.5, duration=0.3)
     fig = plot_drive(run)
@@ -349,9 +354,9 @@ def test_tracking_and_a_pipe_on_the_drive(design):
     assert "pipe 5in" in title(fig)
 
 
-@pytest.mark.slow
 # ---- the contact, the stroke, the sea state ----------------------------------------------------
 
+@pytest.mark.slow
 def test_the_clamp_chart(design):
     hands = [h for h in design if h.claw is not None]
     fig = clamp_chart(hands, points=9)
@@ -409,6 +414,7 @@ def test_the_sea_state(design):
         assert np.min(lines[r.pipe.name]) == pytest.approx(r.dynamic["min_margin"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_mechanism_quality(design):
     fig = quality_plot(list(design))
     audit(fig)
