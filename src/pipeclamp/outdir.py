@@ -430,3 +430,9 @@ class OutputFolder:
     def __exit__(self, kind, value, tb) -> None:
         if kind is None:
             self.close()
+        elif self.written - self.owned:  # interrupted (an error, Ctrl-C, SIGTERM): what was written is ours
+            try:
+                with _signals_held():
+                    self.close()
+            except Exception:  # noqa: BLE001 - the first error is the one to report
+                pass

@@ -177,6 +177,17 @@ def test_a_name_with_a_nul_character_is_refused(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+def test_an_interrupted_folder_records_what_it_wrote(tmp_path):
+    with pytest.raises(KeyboardInterrupt):
+        with OutputFolder(tmp_path / "o") as out:
+            out.write("a.c", b"1")
+            raise KeyboardInterrupt
+    with OutputFolder(tmp_path / "o") as out:  # not refused: a.c is pipeclamp's
+        assert out.foreign() == []
+        out.write("a.c", b"2")
+    assert sorted(os.listdir(tmp_path / "o")) == sorted([OWNED, "a.c"])
+
+
 def test_the_temporary_name_is_short():
     assert len(TMP_PREFIX) + 8 + len(".tmp.mp4") < 32
 
