@@ -267,6 +267,12 @@ def _unlink(path) -> None:
         pass
 
 
+def _inside(rel: str) -> bool:
+    """Whether ``rel`` names a file inside a folder: a relative POSIX path without ``.``, ``..`` or empty parts."""
+    parts = rel.split("/")
+    return bool(rel) and "\0" not in rel and not rel.startswith("/") and all(x not in ("", ".", "..") for x in parts)
+
+
 class OutputFolder:
     """A folder pipeclamp writes generated files into; see the module docstring.
 
@@ -317,7 +323,7 @@ class OutputFolder:
         except (ValueError, RecursionError):
             data = None
         files = data.get("files") if isinstance(data, dict) else None
-        if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):
+        if not isinstance(files, list) or not all(isinstance(f, str) and _inside(f) for f in files):
             raise InputError(f"{bad} damaged (not JSON of the form {{\"files\": [names]}}); remove it, or give an "
                              "empty or new folder")
         return set(files)
