@@ -13,7 +13,7 @@ import pytest
 from pipeclamp.compiled import STRICT_FLAGS, build_folder
 from pipeclamp.drive import track
 from pipeclamp.drive.control import Gains
-from pipeclamp.drive.plant import INTEGRALS, Plant
+from pipeclamp.drive.plant import STATE, INTEGRALS, Plant
 from pipeclamp.profiles import Profile
 
 from conftest import ROOT
@@ -58,7 +58,8 @@ def _states(plant, n, seed):
     s0, s1 = plant.hand.stroke
     X = np.column_stack([
         rng.uniform(s0 - 1e-4, s1 + 1e-4, n), rng.uniform(-0.2, 0.2, n), rng.uniform(-1.05, 1.05, n),
-        rng.uniform(-300, 300, n), rng.uniform(15e6, 16e6, n), rng.uniform(-1e5, 18e6, n), rng.uniform(-1e5, 18e6, n)])
+        rng.uniform(-300, 300, n), rng.uniform(15e6, 16e6, n), rng.uniform(-1e5, 18e6, n), rng.uniform(-1e5, 18e6, n),
+        rng.uniform(0, 1.2e-4, n), rng.uniform(-1e5, 18e6, n), rng.uniform(-1e5, 18e6, n)])
     U = rng.uniform(-1.2, 1.2, n)
     M = rng.uniform(-20, 20, n)
     return X, U, M
@@ -96,8 +97,9 @@ def test_c_rhs_jacobian_and_the_rest_equal_casadi(lib, design, name):
     rhs = _fn(lib, f"pipeclamp_{name}_drive_rhs", [P, P, P, P, P])
     jac = _fn(lib, f"pipeclamp_{name}_drive_jacobian", [P, P, P, P, P])
     X, U, M = _states(plant, 40, sum(map(ord, name)))
-    xdot, aux = _arr(np.zeros(7)), _arr(np.zeros(len(plant.aux_names)))
-    A, B = _arr(np.zeros(49)), _arr(np.zeros(14))
+    nx = len(STATE)
+    xdot, aux = _arr(np.zeros(nx)), _arr(np.zeros(len(plant.aux_names)))
+    A, B = _arr(np.zeros(nx * nx)), _arr(np.zeros(2 * nx))
     for x, u, m in zip(X, U, M):
         x, inp = _arr(x), _arr([u, m])
         assert rhs(_ptr(params), _ptr(x), _ptr(inp), _ptr(xdot), _ptr(aux)) == 0
@@ -106,28 +108,28 @@ def test_c_rhs_jacobian_and_the_rest_equal_casadi(lib, design, name):
         np.testing.assert_allclose(aux, [ref[k] for k in plant.aux_names], rtol=1e-12, atol=1e-9)
         assert jac(_ptr(params), _ptr(x), _ptr(inp), _ptr(A), _ptr(B)) == 0
         ra, rb = plant.jacobian(x, u, m)
-        np.testing.assert_allclose(A.reshape(7, 7), ra, rtol=1e-12, atol=1e-12 * np.abs(ra).max())
-        np.testing.assert_allclose(B.reshape(7, 2), rb, rtol=1e-12, atol=1e-12 * np.abs(rb).max())
+        np.testing.assert_allclose(A.reshape(nx, nx), ra, rtol=1e-12, atol=1e-12 * np.abs(ra).max())
+        np.testing.assert_allclose(B.reshape(nx, 2), rb, rtol=1e-12, atol=1e-12 * np.abs(rb).max())
     # finite differences, away from the model's switching points (a smooth state)
-    x = _arr([0.5 * sum(h.stroke), 0.05, 0.4, 10.0, 16e6, 6e6, 5e6])
+    x = _arr([0.5 * sum(h.stroke), 0.05, 0.4, 10.0, 15.9e6, 6e6, 5e6, 5e-5, 6.1e6, 4.9e6])
     inp = _arr([0.4, 5.0])
     jac(_ptr(params), _ptr(x), _ptr(inp), _ptr(A), _ptr(B))
-    fd = np.zeros((7, 7))
-    for j in range(7):
-        e = max(abs(x[j]), 1.0) * 1e-6
-        xp, xm, fp, fm = x.copy(), x.copy(), _arr(np.zeros(7)), _arr(np.zeros(7))
+    fd = np.zeros((nx, nx))
+    for j in range(nx):
+        e = max(abs(x[j]), 1e-6 if STATE[j] == "q_pump" else 1.0) * 1e-6
+        xp, xm, fp, fm = x.copy(), x.copy(), _arr(np.zeros(nx)), _arr(np.zeros(nx))
         xp[j] += e
         xm[j] -= e
         rhs(_ptr(params), _ptr(xp), _ptr(inp), _ptr(fp), None)
         rhs(_ptr(params), _ptr(xm), _ptr(inp), _ptr(fm), None)
         fd[:, j] = (fp - fm) / (2 * e)
     scale = np.abs(fd).max(axis=1, keepdims=True) + 1e-300
-    assert np.max(np.abs(A.reshape(7, 7) - fd) / scale) < 1e-5
+    assert np.max(np.abs(A.reshape(nx, nx) - fd) / scale) < 1e-5
     # feedforward, omega_h, init
     ff = _fn(lib, f"pipeclamp_{name}_drive_feedforward", [P] + [ctypes.c_double] * 4 + [P])
     om = _fn(lib, f"pipeclamp_{name}_drive_omega_h", [P, ctypes.c_double, P])
     init = _fn(lib, f"pipeclamp_{name}_drive_init", [P, ctypes.c_double, ctypes.c_double, P])
-    out4, out3, x0 = _arr(np.zeros(4)), _arr(np.zeros(3)), _arr(np.zeros(7))
+    out4, out3, x0 = _arr(np.zeros(4)), _arr(np.zeros(3)), _arr(np.zeros(nx))
     s = 0.3 * h.stroke[0] + 0.7 * h.stroke[1]
     assert ff(_ptr(params), s, 0.05, 0.3, 4.0, _ptr(out4)) == 0
     ref = plant.feedforward(s, 0.05, 0.3, 4.0)
@@ -193,7 +195,7 @@ def test_closed_loop_example_prints_the_numbers_python_computes(built, design):
     err = re.search(r"max \|tracking error\| (\S+) m at t = \S+ s, rms (\S+) m over (\d+) ticks", p.stdout)
     assert gains and err, p.stdout
     h = design.hand("master")
-    s0, s1, T = h.stroke[0], h.stroke[1], 1.0
+    s0, s1, T = h.stroke[0], h.stroke[1], 6.0  # (the example's: its peak speed below the pump's)
 
     def motion(t, ops=None):
         w, tau = np.pi / T, np.minimum(t, T)
@@ -207,9 +209,9 @@ def test_closed_loop_example_prints_the_numbers_python_computes(built, design):
         sm = track(h, prof, gains=g, settle=0.2, integrator=integrator).summary()
         assert sm["tracking_error_max_m"] == pytest.approx(float(err.group(1)), rel=1e-8)
         assert sm["tracking_error_rms_m"] == pytest.approx(float(err.group(2)), rel=1e-8)
-    # the default gains are the example's
-    from pipeclamp.drive.control import default_gains
+    # the example's gains are the fixed crossover rule's
+    from pipeclamp.drive.control import crossover_gains
 
-    d = default_gains(Plant(h), 1e-3)
+    d = crossover_gains(Plant(h), 1e-3)
     assert d.position == pytest.approx(g.position, rel=1e-14) and d.speed == pytest.approx(g.speed, rel=1e-14)
     assert float(err.group(1)) < 1e-4

@@ -32,7 +32,8 @@ static double shown(double x, int decimals) {
 int main(void) {
   const double pi = 3.14159265358979323846;
   const double s0 = PIPECLAMP_MASTER_S_MIN, s1 = PIPECLAMP_MASTER_S_MAX;
-  const double duration = 1.0; /* s: one extension, cosine profile, at rest at both ends */
+  const double duration = 6.0; /* s: one extension, cosine profile, at rest at both ends (its peak speed
+                                  below the master pump's 13 mm/s) */
   const double settle = 0.2;   /* s: holding at the end */
   const double dt = 1e-3;      /* s: the control period */
   const int substeps = 10;     /* of the plant's implicit step per control period */

@@ -84,9 +84,11 @@ def check_drive_folder(design, folder, points: int = 50) -> dict[str, float]:
         params = np.ascontiguousarray(plant.params)
         err = 0.0
         for _ in range(points):
+            p_b, p_a = rng.uniform(0, plant.values["p_relief"], 2)
             x = np.array([rng.uniform(*hand.stroke), rng.uniform(-0.2, 0.2), rng.uniform(-1, 1), rng.uniform(-100, 100),
-                          plant.values["p_s"], rng.uniform(0, plant.values["p_relief"]),
-                          rng.uniform(0, plant.values["p_relief"])])
+                          rng.uniform(0.5, 1.0) * plant.values["p_s"], p_b, p_a,
+                          rng.uniform(0, 1) * plant.values["Q_pump"], p_b * rng.uniform(0.99, 1.01),
+                          p_a * rng.uniform(0.99, 1.01)])
             inp = np.array([rng.uniform(-1, 1), rng.uniform(-10, 10)])
             xdot = np.zeros(len(STATE))
             rc = fn(*(a.ctypes.data_as(_pdbl) for a in (params, x, inp, xdot)), None)

@@ -7,10 +7,25 @@ At every control tick (period ``dt``, the command held in between, as a digital 
 ``u_ff`` is the generated inverse model (``<loop>_drive_feedforward``): the force the reference
 motion needs (equivalent model and seal friction) is the load, and the valve opening that passes
 the reference flow ``A * sdot_ref`` through both active edges against it follows from the orifice
-law. The default gains put the position loop's crossover ``k_s * v_max`` (v_max: the no-load
-speed at full opening) at the smallest of 0.3 times the valve's bandwidth, 0.2 times the lowest
-hydraulic natural frequency (on 401 points of the stroke) and 0.25 / dt; ``k_v = 0.5 / v_max``. The same controller is written
-in C against the generated header in ``example_drive.c``.
+law.
+
+The default gains (:func:`designed_gains`, issue 22) come from the plant linearized at mid-stroke
+(:func:`pipeclamp.drive.linearize.linearize`), moving at half the speed the supply allows (at rest the
+seal's stiction makes the linear plant overdamped, not representative), by this rule:
+
+1. the speed feedback ``k_v``: the largest of 0.5, 0.25, 0.1, 0.05 times ``1 / v_max`` (v_max: the
+   steady speed at full opening, the pump's flow over the bore where that is less), else 0, with
+   which the inner loop is stable and its least damped pole pair no less damped than the plant's
+   (:func:`speed_gain`); it closes the inner loop, ``G_i = G_s / (1 + k_v G_v)`` (G_s, G_v: the
+   command's transfer functions to the rod's position and speed);
+2. the position gain ``k_s`` puts the outer loop ``L = k_s G_i exp(-j w dt / 2)`` (the hold of a
+   digital controller of period dt as half a period's delay) at a phase margin of 60 deg, and lower
+   where that leaves less than 10 dB of gain margin (the lightly damped oil column's resonance).
+
+:func:`loop_margins` reports the closed loop's margins and bandwidth (python-control where it is
+installed, else the same numbers from the frequency response). :func:`crossover_gains` is the
+earlier fixed rule (crossover ``k_s v_max`` at the least of 0.3 times the valve's bandwidth, 0.2
+times the lowest omega_h and 0.25 / dt), which the C library's ``example_drive.c`` computes.
 """
 
 from __future__ import annotations
@@ -37,8 +52,114 @@ class Gains:
     speed: float
 
 
+#: The design targets of :func:`designed_gains`.
+PHASE_MARGIN_DEG = 60.0
+GAIN_MARGIN_DB = 10.0
+
+
+def _design_plant(plant: Plant):
+    """The linear plant the gains are designed on, and the largest steady speed (m/s)."""
+    from .linearize import linearize
+
+    v_max = no_load_speed(plant, 1.0)
+    if v_max <= 0:
+        raise InputError(f"hand '{plant.hand.name}': the valve cannot move the rod against its seal friction")
+    if plant.values["Q_pump"] > 0:
+        v_max = min(v_max, plant.values["Q_pump"] / plant.values["A_bore"])
+    s_mid = 0.5 * sum(plant.hand.stroke)
+    return linearize(plant.hand, s_mid, sdot=0.5 * v_max), v_max
+
+
+def _inner(model, k_v, w):
+    gs, gv = model.frequency_response(w, "s"), model.frequency_response(w, "sdot")
+    return gs / (1 + k_v * gv)
+
+
+def speed_gain(model, v_max: float) -> float:
+    """The largest of 0.5, 0.25, 0.1, 0.05 times 1 / v_max (else 0) with which the inner speed loop is stable
+    and its least damped pole pair no less damped than the open plant's."""
+    from numpy.linalg import eigvals
+
+    def least_damping(A):
+        lam = eigvals(A)
+        osc = lam[np.abs(lam.imag) > 1e-9]
+        return -np.max(lam.real), (np.min(-osc.real / np.abs(osc)) if osc.size else 1.0)
+
+    _, zeta0 = least_damping(model.A)
+    v = [n for n, _ in model.outputs].index("sdot")
+    for f in (0.5, 0.25, 0.1, 0.05):
+        k = f / v_max
+        margin, zeta = least_damping(model.A - k * np.outer(model.B[:, 0], model.C[v]))
+        if margin > 0 and zeta >= min(zeta0, 1.0) * (1 - 1e-9):
+            return k
+    return 0.0
+
+
+def designed_gains(plant: Plant, dt: float) -> Gains:
+    """The gains of the module docstring's rule, from the plant linearized at mid-stroke."""
+    model, v_max = _design_plant(plant)
+    k_v = speed_gain(model, v_max)
+    w_top = min(math.pi / dt, 20 * (model.omega_h or 2 * math.pi * plant.values["bandwidth"]))
+    w = np.logspace(math.log10(w_top) - 5, math.log10(w_top), 4000)
+    g = _inner(model, k_v, w) * np.exp(-0.5j * w * dt)
+    phase = np.unwrap(np.angle(g))
+    # the phase at low frequency is -90 deg (the rod integrates the flow); the first crossings
+    k_pm = k_gm = math.inf
+    target = math.radians(-180.0 + PHASE_MARGIN_DEG)
+    i = np.nonzero(phase <= target)[0]
+    if i.size:
+        k_pm = 1.0 / abs(g[i[0]])
+    j = np.nonzero(phase <= -math.pi)[0]
+    if j.size:
+        k_gm = 10 ** (-GAIN_MARGIN_DB / 20) / abs(g[j[0]])
+    k_s = min(k_pm, k_gm)
+    if not math.isfinite(k_s):
+        return crossover_gains(plant, dt)
+    return Gains(float(k_s), k_v)
+
+
+def loop_margins(plant: Plant, gains: Gains, dt: float) -> dict:
+    """The position loop's gain margin (dB) and where (Hz: the phase at -180 deg), phase margin (deg) and
+    the crossover (Hz: |L| = 1), and the closed loop's -3 dB bandwidth (Hz) with ``gains``, on the plant linearized as :func:`designed_gains` does:
+    by python-control (``control.margin``, ``control.bandwidth``) where it is installed."""
+    model, _ = _design_plant(plant)
+    w = np.logspace(-1, math.log10(math.pi / dt), 6000)
+    L = gains.position * _inner(model, gains.speed, w) * np.exp(-0.5j * w * dt)
+    try:
+        import control
+
+        resp = control.frd(L, w)
+        gm, pm, wg, wp = control.margin(resp)
+        T = resp / (1 + resp)
+        mag = np.abs(T.eval(w) if hasattr(T, "eval") else T(1j * w)).ravel()
+        how = "python-control"
+    except ImportError:
+        mag = np.abs(L / (1 + L))
+        ph = np.unwrap(np.angle(L))
+        c = np.nonzero(np.abs(L) <= 1.0)[0]
+        k = c[0] if c.size else len(w) - 1
+        pm, wp = 180.0 + math.degrees(ph[k]), w[k]
+        c = np.nonzero(ph <= -math.pi)[0]
+        gm, wg = (1 / abs(L[c[0]]), w[c[0]]) if c.size else (math.inf, math.nan)
+        how = "the frequency response"
+    low = mag[0]
+    below = np.nonzero(mag < low / math.sqrt(2))[0]
+    bw = w[below[0]] if below.size else math.nan
+    to_hz = 1 / (2 * math.pi)
+    return {"gain_margin_dB": float(20 * math.log10(gm)) if gm and math.isfinite(gm) else None,
+            "gain_margin_frequency_Hz": float(wg * to_hz) if math.isfinite(wg) else None,
+            "phase_margin_deg": float(pm) if math.isfinite(pm) else None,
+            "crossover_Hz": float(wp * to_hz) if math.isfinite(wp) else None,
+            "bandwidth_Hz": float(bw * to_hz) if math.isfinite(bw) else None, "computed_by": how}
+
+
 def default_gains(plant: Plant, dt: float) -> Gains:
-    """The default gains (see the module docstring)."""
+    """The default gains: :func:`designed_gains`."""
+    return designed_gains(plant, dt)
+
+
+def crossover_gains(plant: Plant, dt: float) -> Gains:
+    """The earlier fixed rule (see the module docstring), which ``example_drive.c`` computes in C."""
     v_max = no_load_speed(plant, 1.0)
     if v_max <= 0:
         raise InputError(f"hand '{plant.hand.name}': the valve cannot move the rod against its seal friction")
@@ -168,7 +289,21 @@ def track(hand, profile: Profile, moment: float = 0.0, dt: float = 1e-3, gains: 
             raise InputError(f"hand '{hand.name}': the drive's integrator failed at t = {t[k]:.6g} s (not finite)")
     reference = {"s": s_ref, "sdot": v_ref, "sddot": a_ref, "u_ff": u_ff}
     notes = (f"gains: {ctl.gains.position:.6g} 1/m on position, {ctl.gains.speed:.6g} s/m on speed; "
-             f"control period {dt:g} s",)
+             f"control period {dt:g} s" + ("" if gains is not None else
+                                           f" (designed for {PHASE_MARGIN_DEG:g} deg of phase margin, at least "
+                                           f"{GAIN_MARGIN_DB:g} dB of gain margin)"),)
+    try:
+        lm = loop_margins(plant, ctl.gains, dt)
+    except InputError:
+        lm = None
+    if lm is not None:
+        def num(x, fmt, unit):
+            return "none" if x is None else f"{x:{fmt}} {unit}"
+
+        notes += (f"position loop (linearized at mid-stroke, {lm['computed_by']}): gain margin "
+                  f"{num(lm['gain_margin_dB'], '.3g', 'dB')} at {num(lm['gain_margin_frequency_Hz'], '.4g', 'Hz')}, "
+                  f"phase margin {num(lm['phase_margin_deg'], '.3g', 'deg')} at the crossover "
+                  f"{num(lm['crossover_Hz'], '.4g', 'Hz')}; closed-loop bandwidth {num(lm['bandwidth_Hz'], '.4g', 'Hz')}",)
     return finish_run(plant, f"track:{profile.name}", t, X, U, I, moment, reference, notes)
 
 
