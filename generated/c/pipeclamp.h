@@ -382,6 +382,37 @@ int pipeclamp_eq3_min_time_jerk_parametric(const double params[PIPECLAMP_EQ3_N_P
 int pipeclamp_move_at(const double *t, const double *s, const double *sdot, const double *sddot, const double *jerk,
                       size_t n, double time, double out[4]);
 
+/* ---- hands in step ----
+ *
+ * pipeclamp_plan_synchronized makes planned moves (of any hands, by any of the planners above) end
+ * at one instant, or at given offsets from it: the common end E (s, written to *end) is the least
+ * that every move can meet, E = max(duration_i - offset_i), and each move i is time-scaled to last
+ * E + offset_i, t -> lambda*t, sdot -> sdot/lambda, sddot -> sddot/lambda^2, jerk -> jerk/lambda^3
+ * (lambda >= 1, in scale), the arrays rewritten in place. A time-scaled move keeps every limit it
+ * met: the speed, acceleration and jerk shrink, and the force moves toward the force that holds the
+ * rod at rest (hold[k], N, at node k: pipeclamp_<hand>_eval's force at (s[k], 0, 0, moment); NULL
+ * for none), F -> (F - hold)/lambda^2 + hold. A move that starts moving (sdot[0] != 0, or with a
+ * jerk array sddot[0] != 0) cannot be slowed so: it must be one that sets E. Every move starts at t = 0 (add a constant to a move's t to start it later).
+ *
+ * Return value: PIPECLAMP_OK, PIPECLAMP_E_PARAM (moves, end, or a move's t, sdot or sddot NULL, n 0,
+ * count 0), PIPECLAMP_E_NOT_FINITE (an offset or a duration not finite), PIPECLAMP_E_INFEASIBLE (a
+ * move from a moving start, or one of no length, that would have to last longer; an offset that ends
+ * a move before t = 0); nothing is changed on an error.
+ */
+typedef struct {
+    size_t n;             /* intervals: the arrays have n + 1 nodes */
+    double *t;            /* in/out: times, s (t[n]: the move's duration) */
+    double *sdot;         /* in/out: speed, m/s */
+    double *sddot;        /* in/out: acceleration, m/s^2 */
+    double *jerk;         /* in/out, or NULL: jerk, m/s^3 */
+    double *force;        /* in/out, or NULL: cylinder force, N */
+    const double *hold;   /* in, or NULL (0): the force at rest at each node, N */
+    double offset;        /* in: where the move ends, s after the common end (0: at it) */
+    double scale;         /* out: lambda, the move's time scale (1: unchanged) */
+} pipeclamp_sync_move;
+
+int pipeclamp_plan_synchronized(pipeclamp_sync_move *moves, size_t count, double *end);
+
 /* ==== end of the minimum-time planner ==== */
 
 #ifdef __cplusplus

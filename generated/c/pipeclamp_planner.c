@@ -958,6 +958,49 @@ int pipeclamp_move_at(const double *t, const double *s, const double *sdot, cons
   return PIPECLAMP_OK;
 }
 
+/* ==== hands in step ==== */
+
+int pipeclamp_plan_synchronized(pipeclamp_sync_move *moves, size_t count, double *end) {
+  double E = -INFINITY;
+  size_t i, k;
+  if (!moves || !end || count == 0) return PIPECLAMP_E_PARAM;
+  for (i = 0; i < count; ++i) {
+    const pipeclamp_sync_move *m = &moves[i];
+    if (!m->t || !m->sdot || !m->sddot || m->n == 0) return PIPECLAMP_E_PARAM;
+    if (!isfinite(m->offset) || !isfinite(m->t[m->n]) || !(m->t[m->n] >= 0.0)) return PIPECLAMP_E_NOT_FINITE;
+    if (m->t[m->n] - m->offset > E) E = m->t[m->n] - m->offset;
+  }
+  for (i = 0; i < count; ++i) {
+    /* every move must be able to last until its end: from rest (a moving start cannot be slowed by
+     * time scaling), or already the one that sets the end */
+    const pipeclamp_sync_move *m = &moves[i];
+    const double T = m->t[m->n], want = E + m->offset;
+    if (want < 0.0) return PIPECLAMP_E_INFEASIBLE;
+    if (want > T * (1.0 + 1e-12) && (m->sdot[0] != 0.0 || (m->jerk && m->sddot[0] != 0.0) || T == 0.0))
+      return PIPECLAMP_E_INFEASIBLE;
+  }
+  for (i = 0; i < count; ++i) {
+    pipeclamp_sync_move *m = &moves[i];
+    const double T = m->t[m->n], want = E + m->offset;
+    const double lam = T > 0.0 && want > T ? want / T : 1.0, l2 = lam * lam;
+    m->scale = lam;
+    if (lam == 1.0) continue;
+    for (k = 0; k <= m->n; ++k) {
+      m->t[k] *= lam;
+      m->sdot[k] /= lam;
+      m->sddot[k] /= l2;
+      if (m->jerk) m->jerk[k] /= l2 * lam;
+      if (m->force) {
+        const double hold = m->hold ? m->hold[k] : 0.0;
+        m->force[k] = (m->force[k] - hold) / l2 + hold;
+      }
+    }
+    m->t[m->n] = want;
+  }
+  *end = E;
+  return PIPECLAMP_OK;
+}
+
 /* ---- hand "master" ---- */
 /* over the stroke: |k| <= 1.715900e+01 1/m, |c|/m <= 1.721133e+00 1/m (sampled, with a margin) */
 

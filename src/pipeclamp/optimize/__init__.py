@@ -14,6 +14,7 @@ One concept per module:
 * :mod:`.reference`: an independent reference (the phase-plane minimum time);
 * :mod:`.checks`: every limit on a finer grid, the phases and their binding limits;
 * :mod:`.sequence`: the clamping sequence;
+* :mod:`.synchronized`: several hands' moves made to end together (time scaling);
 * :mod:`.dispatch`: :func:`optimize`, which picks the problem and the method.
 """
 
@@ -24,10 +25,11 @@ from .move import check_moment, moment_values
 from .reference import phase_plane_minimum_time
 from .result import TIME_BASE, OptimalMove
 from .sequence import SequenceResult, sequence
+from .synchronized import SynchronizedMoves, synchronized, time_scaled
 from .timedomain import time_domain
 
 __all__ = [
     "Limits", "default_limits", "limits_with", "OptimalMove", "TIME_BASE", "optimize", "minimum_time", "time_domain",
-    "sequence", "SequenceResult", "phase_plane_minimum_time", "check_moment",
-    "moment_values", "VIOLATION_TOLERANCE", "OBJECTIVES", "METHODS",
+    "sequence", "SequenceResult", "synchronized", "SynchronizedMoves", "time_scaled", "phase_plane_minimum_time",
+    "check_moment", "moment_values", "VIOLATION_TOLERANCE", "OBJECTIVES", "METHODS",
 ]
