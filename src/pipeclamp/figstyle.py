@@ -270,10 +270,23 @@ def legend(ax, loc: str = "best", force: bool = False, outside: bool = False, **
     if not handles or (len(handles) < 2 and not force):
         return None
     kw.setdefault("fontsize", LEGEND_FONT)
+    if not outside and _entry_width(labels) > 0.95 * _axes_width(ax):  # it would overflow the axis: under it
+        return legend_below(ax, **kw)
     if outside:
         kw.setdefault("bbox_to_anchor", (1.02, 1.0))
         loc = "upper left"
     return ax.legend(handles, labels, loc=loc, **kw)
+
+
+def _axes_width(ax) -> float:
+    """The axis' width, pt (as laid out before drawing)."""
+    return ax.get_position().width * ax.get_figure().get_size_inches()[0] * 72.0
+
+
+def _entry_width(labels) -> float:
+    """The width of a legend's widest entry, pt (line sample and gaps included), about."""
+    longest = max((len(line) for t in labels for line in str(t).split("\n")), default=0)
+    return longest * 0.55 * LEGEND_FONT + 30.0
 
 
 def legend_below(ax, **kw):
@@ -290,8 +303,11 @@ def legend_below(ax, **kw):
     longest = max(len(line) for t in labels for line in t.split("\n"))
     ncol = 2 if len(labels) > 1 and 2 * (longest * 0.55 * LEGEND_FONT + handle) <= avail else 1
     kw.setdefault("fontsize", LEGEND_FONT)
-    return ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), borderaxespad=4.0, ncol=ncol,
-                     handlelength=2.0, columnspacing=1.0, **kw)
+    leg = ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), borderaxespad=4.0, ncol=ncol,
+                    handlelength=2.0, columnspacing=1.0, **kw)
+    rows = math.ceil(len(labels) / ncol)
+    leg._pipeclamp_lines = rows + sum(t.count("\n") for t in labels)  # its height in lines, for finish()
+    return leg
 
 
 def figure_legend(fig, handles, labels, ncol: int | None = None, **kw):
@@ -395,6 +411,26 @@ def _wrap(text: str, inches: float, size: float) -> str:
     return "\n".join(lines)
 
 
+def _grow_for_legends(fig) -> None:
+    """Make the figure taller by what the legends under its axes (:func:`legend_below`) take, row by
+    row of its grid (the tallest of each row), so that the panels keep their height; once."""
+    if getattr(fig, "_pipeclamp_grown", False):
+        return
+    fig._pipeclamp_grown = True
+    rows: dict = {}
+    for ax in fig.get_axes():
+        leg = ax.get_legend()
+        lines = getattr(leg, "_pipeclamp_lines", 0) if leg is not None else 0
+        spec = ax.get_subplotspec() if hasattr(ax, "get_subplotspec") else None
+        if lines and spec is not None:
+            row = spec.rowspan.start
+            rows[row] = max(rows.get(row, 0), lines)
+    extra = sum(0.16 + 0.135 * n for n in rows.values())
+    if extra:
+        w, h = fig.get_size_inches()
+        fig.set_size_inches(w, min(h + extra, max(h, 10.5)))
+
+
 def finish(fig):
     """Make ``fig`` obey the style, whatever drew on it, and return it: no offset and no scientific
     notation on any axis, a flat trace on an axis around its value, the sizes of the style's texts
@@ -403,6 +439,7 @@ def finish(fig):
     it; call it before showing a figure."""
     from matplotlib.ticker import ScalarFormatter
 
+    _grow_for_legends(fig)
     fw, fh = fig.get_size_inches()
     for ax in fig.get_axes():
         if not ax.axison:

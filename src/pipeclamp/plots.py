@@ -186,11 +186,17 @@ def _draw_limits(ax, panel: Panel, scale: float, unit: str, limits: dict, bindin
             y = value * scale
             text = label_text(f"{name} = {_value_text(y, unit)}")
             style = fs.limit_style(upper=not name.endswith("_min"))
+            if not name.endswith(("_max", "_min")):  # a reference (the supply pressure), not a bound
+                style["linestyle"] = "-."
             if lo - LIMIT_REACH * span <= y <= hi + LIMIT_REACH * span:
                 ax.axhline(y, label=text, **style)
                 view_lo, view_hi = min(view_lo, y), max(view_hi, y)
             else:  # far off: in the legend only, with the side it lies on (the traces keep their scale)
                 side = "\u2191" if y > hi else "\u2193"  # an arrow: above, below
+                si = LIMIT_UNITS.get(tr.column)
+                if si in ("N", "Pa"):  # in the unit that reads best for the limit itself (125.7 kN, not 1.257e5 N)
+                    f, u = fs.si_scale([value], si)
+                    text = label_text(f"{name} = {_value_text(value * f, u)}")
                 ax.plot([], [], label=f"{text}, off scale {side}", **style)
         named: list[str] = []  # each limit once in the legend
         for name, x, y in binding.get(tr.column, []):
