@@ -112,7 +112,9 @@ def run(args) -> int:
     if out["pipe_weight_N"] is not None:
         print(f"  against the weight of a {out['stand_length_m']:g} m stand ({kN(out['pipe_weight_N'])}): slip margin "
               f"{out['slip_margin']:.4g}; a margin of {out['required_margin']:g} needs "
-              f"{MPa(out['required_pressure_Pa'])}")
+              f"{MPa(out['required_pressure_Pa'])}"
+              + ("" if out["within_supply"] in (None, True) else
+                 "  (above the supply)" if out["within_relief"] else "  (above the relief pressure: out of reach)"))
     print(f"  resultant on the pipe along the symmetry line: {kN(cl.line_force)} (taken by what holds its centre)")
     print("  joint reactions per claw: " + ", ".join(f"{k} {kN(v)}" for k, v in cl.reactions.items()))
     print(f"  the pipe's reaction on each arm: moment M = {cl.arm_moment:.4g} N*m (as in Eq. 9, a generalized force -M on "

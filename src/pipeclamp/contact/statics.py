@@ -241,18 +241,26 @@ class Clamp:
     def holding(self, stand_length: float = _pipes.STAND_LENGTH, safety_factor: float = 2.0) -> dict:
         """The grip against the pipe's weight (a stand of ``stand_length`` m held by this hand alone):
         ``pipe_weight`` (N), ``holding_margin`` (hold_axial / weight) and the supply pressure (Pa)
-        that gives ``safety_factor`` (None without a catalogue weight)."""
+        that gives ``safety_factor`` (None without a catalogue weight), and whether that pressure is
+        within the hand's supply pressure and its relief pressure (``within_supply``, ``within_relief``)."""
         stand_length = _pipes.check_stand_length(stand_length)
         x = safety_factor
         if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x) or x <= 0:
             raise InputError(f"safety_factor: must be a finite number > 0, got {x!r}")
         w = self.contact.pipe.weight(stand_length)
         out = {"stand_length": float(stand_length), "pipe_weight": w, "holding_margin": None,
-               "safety_factor": float(safety_factor), "pressure_for_safety_factor": None}
+               "safety_factor": float(safety_factor), "pressure_for_safety_factor": None,
+               "within_supply": None, "within_relief": None}
         if w is not None:
             out["holding_margin"] = self.hold_axial / w
             force = safety_factor * w / (self.grip_friction * self.mechanical_advantage)
-            out["pressure_for_safety_factor"] = pressure_for_force(self._hand, force)
+            p = out["pressure_for_safety_factor"] = pressure_for_force(self._hand, force)
+            if self._hand.hydraulics is not None:  # the hand's supply and relief pressures (as sea-state flags them)
+                from ..supply import hand_supply
+
+                sup = hand_supply(self._hand)
+                out["within_supply"] = bool(p <= sup.pressure)
+                out["within_relief"] = bool(p <= sup.relief_pressure)
         return out
 
     def as_dict(self) -> dict:

@@ -1,0 +1,153 @@
+"""The supply and the hoses (issue 22): the design file's tables and their one-line errors, the supply every
+model reads, the accumulator and the hoses against their laws, the pump's limit named alike everywhere, and
+clamp's pressure checked against the supply."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeclamp.design import parse_design
+from pipeclamp.errors import DesignError
+from pipeclamp.supply import Accumulator, Lines, hand_supply
+from pipeclamp.supply.limits import default_speed_limits, valve_no_load_speeds
+
+from conftest import REFERENCE_TEXT
+
+SUPPLY = "[hydraulics.supply]          # each hand's own pressure-compensated pump (max_flow: each hand's pump_flow)"
+
+
+def with_supply(table: str, text: str = REFERENCE_TEXT) -> str:
+    """The reference with its [hydraulics.supply] table's fields replaced by ``table`` (TOML lines)."""
+    head, rest = text.split(SUPPLY + "\n", 1)
+    rest = rest.split("\n", 2)[2]  # its two fields
+    return head + "[hydraulics.supply]\n" + table + "\n" + rest
+
+
+def test_reference_supply_is_each_hands_own_pump(design):
+    for h in design:
+        sup = hand_supply(h, list(design))
+        assert sup.kind == "pump" and sup.flow_source == "pump_flow" and sup.max_flow == h.pump_flow
+        assert sup.pressure == 16e6 and sup.relief_pressure == pytest.approx(1.1 * 16e6) and sup.shared_with == ()
+        assert sup.time_constant == 0.05 and sup.line_volume == 5e-4
+
+
+def test_an_old_design_file_gets_the_flow_table1_implies():
+    text = REFERENCE_TEXT
+    for line in [x for x in text.splitlines() if x.startswith("pump_flow = ")]:
+        text = text.replace(line + "\n", "")
+    h = parse_design(text).hand("positioning")
+    sup = hand_supply(h)
+    assert sup.flow_source == "table1" and sup.max_flow == pytest.approx(0.08 * math.pi / 4 * 0.063**2)
+
+
+def test_ideal_and_named_supplies():
+    d = parse_design(with_supply("ideal = true").replace("pump_flow = 1.021e-4", "").replace(
+        "pump_flow = 2.494e-4", "").replace("pump_flow = 1.237e-4", ""))
+    assert all(hand_supply(h).ideal for h in d)
+    text = REFERENCE_TEXT.replace("pump_flow = 2.494e-4", 'supply = "shared"').replace(
+        "pump_flow = 1.237e-4", 'supply = "shared"')
+    text = text.replace("[friction]", "[hydraulics.supplies.shared]\nmax_flow = 3.0e-4\n"
+                        "accumulator = { volume = 1.0e-3, precharge_pressure = 1.0e7 }\n\n[friction]", 1)
+    d = parse_design(text)
+    sup = hand_supply(d.hand("positioning"), list(d))
+    assert sup.name == "shared" and sup.max_flow == 3e-4 and sup.shared_with == ("adjusting",)
+    assert sup.accumulator == Accumulator(1e-3, 1e7, 1.4)
+    assert parse_design(d.to_toml()).hydraulics == d.hydraulics  # the file round-trips
+
+
+@pytest.mark.parametrize("table, message", [
+    ("max_flow = 0.0", r"hydraulics\.supply\.max_flow: must be > 0 m\^3/s"),
+    ("time_constant = -1", r"hydraulics\.supply\.time_constant: must be > 0 s"),
+    ("ideal = 1", r"hydraulics\.supply\.ideal: expected true or false"),
+    ("ideal = true\nmax_flow = 1e-4", r"hydraulics\.supply: an ideal source has no max_flow"),
+    ("compensator_pressure = 2e7", r"hydraulics\.supply\.compensator_pressure: must be < the relief pressure"),
+    ("accumulator = { volume = 1e-3, precharge_pressure = 2e7 }", r"accumulator\.precharge_pressure: must be below"),
+    ("accumulator = { volume = 1e-3, precharge_pressure = 1e7, polytropic_exponent = 3 }",
+     r"accumulator\.polytropic_exponent: must be >= 1 and <= 2"),
+    ("pump = 1", r"hydraulics\.supply: unknown field 'pump'"),
+])
+def test_supply_fields_are_checked_in_one_line(table, message):
+    with pytest.raises(DesignError, match=message):
+        parse_design(with_supply(table))
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("length = 3.0 ", "length = -3.0 ", r"hands\.master\.lines\.length: must be > 0 m"),
+    ("bulk_modulus_effective = 5.0e8 # Pa, hose and oil at 10-20 MPa\n[hands.master.claw]",
+     "bulk_modulus_effective = 5.0e8\nwall_stiffness = 1e9\n[hands.master.claw]",
+     r"hands\.master\.lines: give bulk_modulus_effective or wall_stiffness"),
+    ("pump_flow = 1.021e-4", 'supply = "nowhere"', r"hands\.master\.supply: unknown supply 'nowhere'"),
+])
+def test_hose_and_hand_supply_fields_are_checked(old, new, message):
+    assert REFERENCE_TEXT.count(old) == 1, old
+    with pytest.raises(DesignError, match=message):
+        parse_design(REFERENCE_TEXT.replace(old, new))
+
+
+def test_hose_and_accumulator_laws():
+    L = Lines(3.0, 0.008, wall_stiffness=1.0e9)
+    assert L.volume == pytest.approx(math.pi / 4 * 0.008**2 * 3.0)
+    assert L.bulk_modulus(1.5e9) == pytest.approx(1 / (1 / 1.5e9 + 1 / 1.0e9))
+    # Hagen-Poiseuille against the mean velocity form dp = 32 mu L v / d^2
+    q = 1e-4
+    v = q / L.area
+    assert L.laminar_resistance(0.04) * q == pytest.approx(32 * 0.04 * 3.0 * v / 0.008**2, rel=1e-12)
+    # the accumulator: dV_oil/dp against a central difference of V_oil(p) = V0 (1 - (p0/p)^(1/n))
+    a = Accumulator(1e-3, 1e7, 1.3)
+    oil = lambda p: a.volume * (1 - (a.precharge_pressure / p) ** (1 / a.polytropic_exponent))
+    for p in (1.2e7, 1.6e7):
+        assert a.capacitance(p) == pytest.approx((oil(p * (1 + 1e-6)) - oil(p * (1 - 1e-6))) / (2e-6 * p), rel=1e-8)
+    assert a.capacitance(0.9e7) == 0.0
+
+
+def test_the_drives_line_flow_is_the_series_law():
+    """The derivation's hose flow solves dp = R Q + k Q |Q| (both signs, and k = 0)."""
+    import sympy as sp
+
+    from pipeclamp_derive.drive import line_flow
+
+    dp = sp.Symbol("dp", real=True)
+    R, k = 2.4e8, 3.0e13
+    for x in (-4e5, -10.0, 0.0, 10.0, 4e5):
+        q = float(line_flow(dp, R, k).subs(dp, x))
+        assert R * q + k * q * abs(q) == pytest.approx(x, rel=1e-12, abs=1e-9)
+        assert float(line_flow(dp, R, 0).subs(dp, x)) == pytest.approx(x / R, rel=1e-12)
+
+
+def test_hoses_lower_the_natural_frequency(design):
+    """omega_h with the hoses, against the formula computed here from the design's numbers."""
+    for h in design:
+        s = np.linspace(*h.stroke, 5)
+        beta, L = h.hydraulics.bulk_modulus, h.lines
+        A_b, A_a = h.cylinder.bore_area, h.cylinder.annulus_area
+        line = L.volume / L.bulk_modulus(beta)
+        C_b = (h.cylinder.dead_volume_bore + A_b * (s - h.stroke[0])) / beta + line
+        C_a = (h.cylinder.dead_volume_annulus + A_a * (h.stroke[1] - s)) / beta + line
+        g = h.state(s).dphi1_ds
+        w = np.sqrt((A_b**2 / C_b + A_a**2 / C_a) / (2 * h.J1 * g**2 + h.m_rod))
+        assert np.allclose(h.natural_frequency(s), w, rtol=1e-12)
+        assert np.all(w < np.sqrt((A_b**2 / (C_b - line) + A_a**2 / (C_a - line)) / (2 * h.J1 * g**2 + h.m_rod)))  # none
+
+
+def test_every_model_reads_the_same_speed_limit(design):
+    """The rigid optimizer's default speed limits are the pump's flow over the areas and name it; the valve's
+    full opening would go faster (the reference's valves are sized with room)."""
+    for h in design:
+        vmax, vmin, by = default_speed_limits(h)
+        assert by == "pump_flow"
+        assert vmax == pytest.approx(h.pump_flow / h.cylinder.bore_area) and vmin == pytest.approx(
+            -h.pump_flow / h.cylinder.annulus_area)
+        ext, ret = valve_no_load_speeds(h)
+        assert ext > vmax and ret > -vmin
+        assert h.optimize("time").limits.speed_limited_by == "pump_flow"
+
+
+def test_clamp_flags_a_pressure_beyond_the_supply(design):
+    h = design.hand("master")
+    cl = h.clamp("5in")
+    low = cl.holding(safety_factor=1e-3)
+    high = cl.holding(safety_factor=1e3)
+    assert low["within_supply"] is True and low["within_relief"] is True
+    assert high["within_supply"] is False and high["within_relief"] is False
+    assert high["pressure_for_safety_factor"] > hand_supply(h).relief_pressure
