@@ -58,6 +58,10 @@ def run(args) -> int:
     if figure is not None and args.hand and args.pipe is not None:  # one pipe: the single-pipe figure
         from ..contact.plots import clamp_pipe_plot
 
+        if "force" in args.given:
+            raise InputError(f"--force: not with {option} FILE (the figure of one pipe is drawn against the supply "
+                             "pressure: give --pressure PA, or leave --force out)")
+
         clamp_pipe_plot(design.hand(args.hand), args.pipe, figure, pressure=args.pressure, stand_length=args.stand_length,
                         safety_factor=args.safety_factor, friction=args.friction, dpi=args.dpi, option=option)
         wrote(figure, args)
