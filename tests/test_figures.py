@@ -498,6 +498,8 @@ def test_bad_figure_arguments(design, tmp_path):
     ["hands", "--plot", "x.png", "--dpi", "99.5"],
     ["eval", "master", "--plot", "x.png", "--sdot", "1"],
     ["sea-state", "master", "--plot", "x.jpg"],
+    ["clamp", "master", "--pipe", "5in", "--force", "1e5", "--plot", "x.png"],
+    ["pareto", "r.csv", "--dpi", "200"],
 ])
 def test_cli_figure_errors(args, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
