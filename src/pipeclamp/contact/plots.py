@@ -140,7 +140,7 @@ def clamp_pipe_plot(hand, pipe, path=None, pressure: float | None = None, stand_
     top = max(p for p in (supply, relief, need, 1e6) if p is not None) * 1.08
     ps = np.linspace(0.0, top, 41)[1:]
     forces = np.array([clamp(hand, pipe, pressure=float(p), friction=friction).clamp_force for p in ps])
-    fig, (ax1, ax2) = fs.new_figure(1, 2, height=3.9)
+    fig, (ax1, ax2) = fs.new_figure(1, 2, height=3.0)
     ax1.plot(ps / 1e6, forces / 1e3, label="clamping force", **fs.trace_style(0))
     marks = [("supply", supply, "-"), ("relief", relief, "--"),
              (f"safety factor {safety_factor:g} needs", need, ":")]
