@@ -151,3 +151,29 @@ def test_clamp_flags_a_pressure_beyond_the_supply(design):
     assert low["within_supply"] is True and low["within_relief"] is True
     assert high["within_supply"] is False and high["within_relief"] is False
     assert high["pressure_for_safety_factor"] > hand_supply(h).relief_pressure
+
+
+def _shared_design(max_flow):
+    text = REFERENCE_TEXT.replace("pump_flow = 2.494e-4", 'supply = "shared"').replace(
+        "pump_flow = 1.237e-4", 'supply = "shared"')
+    return parse_design(text.replace("[friction]", f"[hydraulics.supplies.shared]\nmax_flow = {max_flow}\n\n[friction]", 1))
+
+
+@pytest.mark.slow
+def test_a_shared_supply_sees_the_overlap():
+    """Two hands on one pump: in sequence they draw its flow one after the other; overlapping, the flows add up
+    beyond the pump's, and the result says so (the flows computed here from the moves and the areas)."""
+    from pipeclamp.optimize.sequence import sequence
+
+    d = _shared_design(2.494e-4)
+    apart = sequence(d, overlap=0.0)
+    (entry,) = apart.supplies
+    assert entry["within"] and entry["hands"] == ["positioning", "adjusting"] and apart.message == "solved"
+    both = sequence(d, overlap=0.2)
+    (entry,) = both.supplies
+    p, a = both.moves[0], both.moves[1]
+    t = entry["peak_time_s"]
+    q = (d.hand("positioning").cylinder.bore_area * np.interp(t - both.starts[0], p.t, p.sdot)
+         + d.hand("adjusting").cylinder.bore_area * np.interp(t - both.starts[1], a.t, a.sdot))
+    assert entry["peak_demand_m3_s"] == pytest.approx(q, rel=1e-9)
+    assert not entry["within"] and q > 2.494e-4 and "pressure falls" in both.message

@@ -17,7 +17,8 @@ RULES = (
     ("no_friction", lambda a: a.model == "multibody", "--model multibody"),
     ("weights", lambda a: a.objective == "mix", "--objective mix"),
     ("duration", lambda a: a.objective in ("energy", "jerk", "mix"), "--objective energy, jerk or mix"),
-    ("overlap", lambda a: a.sequence, "--sequence"),
+    ("overlap", lambda a: a.sequence and not a.in_step, "--sequence (not with --in-step)"),
+    ("in_step", lambda a: a.sequence, "--sequence"),
     ("s_from", lambda a: not a.sequence, _ONE),
     ("csv", lambda a: not a.sequence, _ONE),
     ("s_to", lambda a: not a.sequence, _ONE),
@@ -42,6 +43,9 @@ def add_parser(sub) -> None:
                    help="the clamping sequence: positioning, adjusting, master, each closing in its minimum time")
     o.add_argument("--overlap", type=float, default=0.0, metavar="S",
                    help="with --sequence: how long each hand may start before the one before finishes, s (default 0)")
+    o.add_argument("--in-step", action="store_true",
+                   help="with --sequence: the hands move together from t = 0 s and end at the same instant, each "
+                        "time-scaled to the slowest within its own limits (pipeclamp.optimize.synchronized)")
     o.add_argument("--model", choices=("equivalent", "multibody", "hydraulic"), default="equivalent",
                    help="dynamic model of the force limits (multibody: with joint friction; hydraulic: minimum time "
                         "with the valve's full opening, its spool's rate and the chamber pressures as the limits)")
@@ -137,9 +141,12 @@ def run(args) -> int:
         if args.animate is not None:
             raise InputError("--animate: one HAND's move (not --sequence)")
         method = {} if args.method == "auto" else {"method": args.method}
-        seq = sequence(design, args.overlap, moment=args.moment, intervals=args.intervals,
-                       end_arm_speed=args.end_arm_speed, **model, **method, **overrides,
-                       **({"pipe": args.pipe} if args.pipe is not None else {}))
+        opts = dict(moment=args.moment, intervals=args.intervals, end_arm_speed=args.end_arm_speed, **model, **method,
+                    **overrides, **({"pipe": args.pipe} if args.pipe is not None else {}))
+        if args.in_step:
+            seq = _in_step(design, opts)
+        else:
+            seq = sequence(design, args.overlap, **opts)
         if args.plot is not None and seq.status == "optimal":
             from ..optimize.plots import plot_sequence
 
@@ -152,7 +159,15 @@ def run(args) -> int:
             for m, st in zip(seq.moves, seq.starts):
                 at = "" if m.contact is None else f", touches {m.contact['pipe']} at {m.contact['arm_speed_at_contact_rad_s']:.4g} rad/s"
                 print(f"{m.hand:<12} starts {st:9.4f} s, closes in {m.duration:.6g} s ({m.status}){at}")
-            print(f"cycle time {seq.cycle_time:.6g} s (overlap {seq.overlap:g} s)")
+            print(f"cycle time {seq.cycle_time:.6g} s (overlap {seq.overlap:g} s)" if not args.in_step else
+                  f"cycle time {seq.cycle_time:.6g} s (in step: every hand ends then)")
+            print("  moving together: " + ", ".join(f"{a.hand} and {b.hand} {ov:.6g} s"
+                                                   for a, b, ov in _overlaps(seq)))
+            for d in seq.supplies:
+                print(f"shared supply {d['supply']} ({', '.join(d['hands'])}): the moves draw up to "
+                      f"{d['peak_demand_m3_s'] * 6e4:.4g} L/min of its {d['max_flow_m3_s'] * 6e4:.4g} L/min"
+                      + ("" if d["within"] else f" at t = {d['peak_time_s']:.4g} s: its pressure falls there and "
+                         "the later hand is slowed (a smaller overlap fits)"))
         return _status_code(seq.status)
     hand = design.hand(args.hand)
     extra = dict(model)
@@ -222,6 +237,35 @@ def run(args) -> int:
         for note in res.notes:
             print(f"  {note}")
     return _status_code(res.status)
+
+
+def _in_step(design, opts):
+    """The clamping sequence's hands in step (:func:`pipeclamp.optimize.synchronized`), as a
+    sequence whose moves all start at 0 s."""
+    import math
+
+    from ..optimize.sequence import SequenceResult
+    from ..optimize.synchronized import synchronized
+
+    order = ("positioning", "adjusting", "master")
+    missing = [n for n in order if n not in design.hands]
+    if missing:
+        raise InputError(f"the sequence needs the hands {', '.join(order)}; the design lacks {', '.join(missing)}")
+    sync = synchronized([design.hand(n) for n in order], [None] * len(order), **opts)
+    moves = sync.moves
+    cycle = sync.end if sync.status == "optimal" else math.nan
+    return SequenceResult(tuple(moves), tuple(0.0 for _ in moves), 0.0, cycle, sync.status, sync.message)
+
+
+def _overlaps(seq):
+    """(move, move, s) for every pair of the sequence's moves: how long both move at once."""
+    spans = [(m, st, st + m.duration) for m, st in zip(seq.moves, seq.starts)]
+    out = []
+    for i in range(len(spans)):
+        for j in range(i + 1, len(spans)):
+            (a, a0, a1), (b, b0, b1) = spans[i], spans[j]
+            out.append((a, b, max(0.0, min(a1, b1) - max(a0, b0))))
+    return out
 
 
 def parse_weights(text):
