@@ -1,8 +1,8 @@
 """Design studies: master-hand geometries through ``pipeclamp sweep``'s engine beside a plain numpy
 implementation of the same metrics, in the same run; the other metrics per design.
 
-The issue's sweep: 1,000,000 geometries of the master hand (l1, l2, l3 and the rod mass m_rod:
-10 x 10 x 100 x 100) x 101 stroke points, with assembly (closure, dead points, dphi1/ds keeping
+The issue's sweep: 1,000,000 geometries of the master hand (l1, l2, l3: 100 x 100 x 100, every row
+a geometry of its own) x 101 stroke points, with assembly (closure, dead points, dphi1/ds keeping
 its sign), ``swing`` and ``min_transmission_angle`` (the least of the grid refined by 40 steps of
 golden-section search between the grid points beside it), on Dask's local threads, the default
 engine. Beside it :func:`numpy_metrics`: the same metrics of loop eq1 (Eq. 1-2, l1 (cos p1, sin p1)
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import os
+import resource
 import sys
 import time
 
@@ -32,8 +33,9 @@ from pipeclamp.study.engine import chunk_size, run
 from pipeclamp.study.sweep import plan
 
 REPS = 3
-BIG = ["l1=0.10:0.14:10", "l2=0.18:0.22:10", "l3=0.04:0.08:100", "m_rod=3:7:100"]
-SMALL = ["l1=0.10:0.14:10", "l2=0.18:0.22:10", "l3=0.04:0.08:100", "m_rod=3:7:10"]
+#: 1e6 and 1e5 distinct geometries (no two rows share l1, l2 and l3: nothing computed for one serves another)
+BIG = ["l1=0.10:0.14:100", "l2=0.18:0.22:100", "l3=0.04:0.08:100"]
+SMALL = ["l1=0.10:0.14:50", "l2=0.18:0.22:40", "l3=0.04:0.08:50"]
 POINTS = 101
 GOLDEN = (math.sqrt(5) - 1) / 2
 ITERATIONS = 40
@@ -172,9 +174,14 @@ def main() -> int:
         t_np, ref = best(lambda: numpy_sweep(study), reps=2)
         diff = compare(cols, ref)
         results[label] = (t_sweep, t_np)
+        r0 = resource.getrusage(resource.RUSAGE_SELF)
+        run(study, chunk=size)
+        r1 = resource.getrusage(resource.RUSAGE_SELF)
+        cpu = r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
         print(f"{study.rows:>9,} designs x {POINTS} points, swing + min_transmission_angle: sweep (Dask, {cores} threads) "
               f"{t_sweep:6.2f} s ({study.rows / t_sweep:,.0f} designs/s); plain numpy, 1 thread {t_np:6.2f} s; "
-              f"sweep {t_np / t_sweep:4.1f}x faster; largest relative difference {diff:.1e}")
+              f"sweep {t_np / t_sweep:4.1f}x faster; largest relative difference {diff:.1e}; the sweep's CPU time "
+              f"{cpu:.2f} s (all threads)")
     p = plan(design, "master", BIG, metrics=["swing", "min_transmission_angle"], points=POINTS)
     size = chunk_size(p.study, cores)
     t_dask1, _ = best(lambda: run(p.study, workers=1, chunk=size), reps=1)

@@ -64,6 +64,7 @@ class Rows:
         self.n = n
         self.varied = set(values)
         self._v = {k: np.asarray(v, dtype=float) for k, v in values.items()}
+        self._const: dict[str, np.ndarray] = {}
         self.reason = np.full(n, "", dtype=object)
         self._ok = np.ones(n, dtype=bool)  # reason == "", kept as booleans (comparing n strings costs)
         self.batch = B.loop_batch(self.hand)
@@ -88,7 +89,10 @@ class Rows:
     def __getitem__(self, name: str) -> np.ndarray:
         v = self._v.get(name)
         if v is None:
-            return np.full(self.n, self.fields[name].value)
+            v = self._const.get(name)
+            if v is None:  # a field that does not vary: one read-only array of its value, made once
+                v = self._const[name] = np.full(self.n, self.fields[name].value)
+                v.flags.writeable = False
         return v
 
     def values(self) -> dict[str, np.ndarray]:
