@@ -80,3 +80,22 @@ def test_a_moving_start_is_not_slowed(design):
         time_scaled(m, 1.5)
     with pytest.raises(InputError, match="targets: one per hand"):
         synchronized([h], [None, None])
+
+
+def test_sequence_in_step_and_overlaps(capsys):
+    """optimize --sequence --in-step: the three hands start at 0 s and end together (the JSON against
+    the schema); the text of a sequence names how long each pair of hands moves at once."""
+    import json
+    from importlib import resources
+
+    from pipeclamp.cli import main
+
+    assert main(["optimize", "--sequence", "--in-step", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    jsonschema = pytest.importorskip("jsonschema")
+    jsonschema.validate(out, json.loads((resources.files("pipeclamp") / "schemas" / "optimize.schema.json").read_text()))
+    assert [h["start_s"] for h in out["hands"]] == [0.0, 0.0, 0.0]
+    assert all(h["duration_s"] == pytest.approx(out["cycle_time_s"], rel=1e-12) for h in out["hands"])
+    assert main(["optimize", "--sequence", "--overlap", "0.1"]) == 0
+    text = capsys.readouterr().out
+    assert "moving together: positioning and adjusting 0.1 s, positioning and master 0 s, adjusting and master 0.1 s" in text
