@@ -26,6 +26,8 @@ HERE = Path(__file__).resolve().parent
 #: Seconds a cell may take.
 CELL_TIMEOUT = 600
 _ADDRESS = re.compile(r"\b0x[0-9a-fA-F]{6,}\b")
+#: The temporary file a kernel names a cell by in a warning (``/tmp/ipykernel_123/456.py``).
+_CELL_FILE = re.compile(r"/\S*/ipykernel_\d+/\d+\.py")
 
 
 def execute(path: Path, cwd: Path | None = None) -> nbformat.NotebookNode:
@@ -54,11 +56,15 @@ def normalize(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
             if "execution_count" in out:
                 out["execution_count"] = count
             if "text" in out:
-                out["text"] = _ADDRESS.sub("0x...", out["text"])
+                out["text"] = _stable(out["text"])
             for mime, value in out.get("data", {}).items():
                 if mime.startswith("text/") and isinstance(value, str):
-                    out["data"][mime] = _ADDRESS.sub("0x...", value)
+                    out["data"][mime] = _stable(value)
     return nb
+
+
+def _stable(text: str) -> str:
+    return _CELL_FILE.sub("<cell>", _ADDRESS.sub("0x...", text))
 
 
 def main(argv: list[str]) -> int:
