@@ -30,6 +30,7 @@ import numpy as np
 
 from .. import pipes as _pipes
 from ..errors import InputError
+from ..integration import OPTIONS, guarded
 from . import stand as _stand
 from .claws import HandPlane
 from .model import DRIVES, NEVER, build
@@ -53,6 +54,8 @@ OTHER_CLEARANCE = 4.0
 DT = 2e-3
 SETTLE = 0.3
 MAX_DURATION = 30.0
+#: The fastest starting speed of the stand, m/s (a stand swinging from the elevator moves far slower).
+MAX_SPEED = 10.0
 #: Tolerances of the integrator.
 RTOL, ATOL = 1e-9, 1e-11
 
@@ -98,8 +101,9 @@ def parse_sequence(text, hands) -> list[Step]:
                 t = float(when)
             except ValueError:
                 raise InputError(f"sequence: {when!r} is neither an event ({', '.join(EVENTS)}) nor a time in s") from None
-            if not (math.isfinite(t) and t >= 0):
-                raise InputError(f"sequence: the start time of {name} must be a number >= 0 s, got {when}")
+            if not (math.isfinite(t) and 0 <= t <= MAX_DURATION):
+                raise InputError(f"sequence: the start time of {name} must be a number from 0 to {MAX_DURATION:g} s "
+                                 f"(the longest run), got {when}")
             out.append(Step(name, None, t))
     return out
 
@@ -232,6 +236,9 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     for h in hs:  # the pipe must fit the open claws (else there is no capture to speak of)
         h.contact(st.pipe)
     off, vel = _pair(offset, "offset"), _pair(velocity, "velocity")
+    if math.hypot(*vel) > MAX_SPEED:
+        raise InputError(f"velocity: the stand's starting speed must be at most {MAX_SPEED:g} m/s, got "
+                         f"{math.hypot(*vel):.6g} m/s")
     href = float(np.mean([p.height for p in planes]))
     q0, qd0 = _stand.initial_angles(off, vel, href)
     if fixed:
@@ -242,9 +249,10 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     tl = ca.MX.sym("tl")
     par = ca.MX.sym("p", 1 + len(models))
     dae = {"x": zs, "t": tl, "p": par, "ode": ode(zs, par[0] + tl, par[1:])}
-    opts = {"reltol": RTOL, "abstol": ATOL, "max_num_steps": 200000, "max_multistep_order": 2,
-            "disable_internal_warnings": True}
-    integ = ca.integrator("capture", "cvodes", dae, 0.0, dt, opts)
+    opts = {**OPTIONS, "reltol": RTOL, "abstol": ATOL, "max_num_steps": 200000, "max_multistep_order": 2}
+    integ = guarded(ca.integrator("capture", "cvodes", dae, 0.0, dt, opts), "the capture's integrator (CVODES)",
+                    "check the design's masses, the contact's stiffness and the stand's starting state for physically "
+                    "sensible values")
     first = dict(zip(out_fn.name_out(), (np.asarray(v).ravel() for v in out_fn(z0, 0.0, np.full(len(models), NEVER)))))
     for m in models:
         gap = float(np.min(first[f"{m.plane.hand.name}:contact"]))

@@ -54,7 +54,11 @@ def check_speed(speed, option: str = "--speed") -> float:
 def frame_times(t0: float, t1: float, speed: float, fps: int) -> np.ndarray:
     """The simulated instants of the frames (module docstring)."""
     step = speed / fps
-    n = int(math.floor((t1 - t0) / step * (1 + 1e-12))) + 1
+    count = (t1 - t0) * fps / speed  # not (t1 - t0) / step: a tiny speed makes the step 0
+    if not count <= MAX_FRAMES:  # NaN or infinite (a speed of 1e-320) included
+        raise InputError(f"--speed: {speed:g} gives {count:.4g} frames at {fps} frames per second, more than "
+                         f"{MAX_FRAMES}; give --speed {(t1 - t0) * fps / MAX_FRAMES:.3g} or more")
+    n = int(math.floor(count * (1 + 1e-12))) + 1
     if n > MAX_FRAMES:
         raise InputError(f"--speed: {speed:g} gives {n} frames at {fps} frames per second, more than {MAX_FRAMES}; "
                          f"give --speed {step * fps * n / MAX_FRAMES:.3g} or more")
