@@ -43,6 +43,15 @@ ITERATIONS = 40
 SINGULAR, RATIO_ZERO = 1e-6, 1e-9
 
 
+def _cpu(fn) -> float:
+    """The CPU time (user + system, every thread of this process) of one run of ``fn``, s: what a loaded
+    machine's wall times hide."""
+    r0 = resource.getrusage(resource.RUSAGE_SELF)
+    fn()
+    r1 = resource.getrusage(resource.RUSAGE_SELF)
+    return r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+
+
 def best(fn, reps: int = REPS) -> tuple[float, object]:
     out, value = [], None
     for _ in range(reps):
@@ -174,14 +183,12 @@ def main() -> int:
         t_np, ref = best(lambda: numpy_sweep(study), reps=2)
         diff = compare(cols, ref)
         results[label] = (t_sweep, t_np)
-        r0 = resource.getrusage(resource.RUSAGE_SELF)
-        run(study, chunk=size)
-        r1 = resource.getrusage(resource.RUSAGE_SELF)
-        cpu = r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+        cpu = _cpu(lambda: run(study, chunk=size))
+        cpu_np = _cpu(lambda: numpy_sweep(study))
         print(f"{study.rows:>9,} designs x {POINTS} points, swing + min_transmission_angle: sweep (Dask, {cores} threads) "
               f"{t_sweep:6.2f} s ({study.rows / t_sweep:,.0f} designs/s); plain numpy, 1 thread {t_np:6.2f} s; "
-              f"sweep {t_np / t_sweep:4.1f}x faster; largest relative difference {diff:.1e}; the sweep's CPU time "
-              f"{cpu:.2f} s (all threads)")
+              f"sweep {t_np / t_sweep:4.1f}x faster; largest relative difference {diff:.1e}; CPU time: the sweep "
+              f"{cpu:.2f} s (both threads), numpy {cpu_np:.2f} s")
     p = plan(design, "master", BIG, metrics=["swing", "min_transmission_angle"], points=POINTS)
     size = chunk_size(p.study, cores)
     t_dask1, _ = best(lambda: run(p.study, workers=1, chunk=size), reps=1)
