@@ -335,7 +335,7 @@ def _loop_rows(seen: set) -> list[dict]:
 
 
 def markdown() -> str:
-    """The page."""
+    """The page: a section per table of the file, a row per field."""
     lines = [
         "# Design-file reference",
         "",
@@ -346,16 +346,40 @@ def markdown() -> str:
         "a hand's or a loop type's name. How the fields fit together (the assembly branch, the claw, loops of your "
         "own, `pipeclamp design fix`) is in [Design files](../design-files.md).",
         "",
-        "| field | required | unit | valid range | default | meaning |",
-        "|---|---|---|---|---|---|",
     ]
-    for r in fields():
-        name = f"`[{r['field']}]`" if r["table"] else f"`{r['field']}`"
-        if r["field"] == "hands.NAME.l1":
-            name = "`l1`, `l2`, ... (the loop's parameters)"
-        required = r["required"] if isinstance(r["required"], str) else ("yes" if r["required"] else "no")
-        lines.append(f"| {name} | {required} | {r['unit']} | {r['range']} | {r['default']} "
-                     f"| {r['meaning']} |")
+    rows = fields()
+    groups: dict[str, list] = {}
+    about: dict[str, dict] = {}
+    for r in rows:
+        if r["table"]:
+            key = {"hands": "hands.NAME", "loops": "loops.NAME"}.get(r["field"], r["field"])
+            about[key] = r
+            groups.setdefault(key, [])
+            continue
+        parent, _, name = r["field"].rpartition(".")
+        if parent == "loops.NAME" and name == "vectors":
+            about["loops.NAME.vectors[]"] = r
+        groups.setdefault(parent, []).append(r)
+    for group, members in groups.items():
+        head = about.get(group)
+        required = ""
+        if head is not None:
+            req = head["required"]
+            required = req if isinstance(req, str) else ("required" if req else "optional")
+        meaning = head["meaning"] if head else ""
+        if required and "(optional" not in meaning:
+            meaning += f" ({required})"
+        lines += [f"## `[{group}]`", "", meaning, ""]
+        if not members:
+            continue
+        lines += ["| field | required | unit | valid range | default | meaning |", "|---|---|---|---|---|---|"]
+        for r in members:
+            key = r["field"].rpartition(".")[2]
+            name = "`l1`, `l2`, ... (the loop's parameters)" if r["field"] == "hands.NAME.l1" else f"`{key}`"
+            req = r["required"] if isinstance(r["required"], str) else ("yes" if r["required"] else "no")
+            rng = r["range"].replace(f" {r['unit']}", "") if r["unit"] else r["range"]
+            lines.append(f"| {name} | {req} | {r['unit']} | {rng} | {r['default']} | {r['meaning']} |")
+        lines.append("")
     return "\n".join(lines) + "\n"
 
 
