@@ -124,3 +124,13 @@ def test_tolerance_on_a_distributed_cluster_gives_the_same_numbers(design):
                                   silence_logs=50) as c:
         remote = tolerance_study(*args, constraints=["min_transmission_angle > 76.99"], scheduler=c.scheduler_address)
     assert remote["metrics"] == local_run["metrics"] and remote["failure"] == local_run["failure"]
+
+
+def test_hand_sensitivities_are_the_study_s_local_derivatives(design):
+    h = design.hand("adjusting")
+    got = h.sensitivities("swing", ["l1", "l2"])
+    ref = local(design, "adjusting", "swing", ["l1", "l2"])["derivatives"]
+    assert got == pytest.approx(ref, rel=1e-12)
+    for name in ("l1", "l2"):
+        fd = _central(design, "adjusting", "swing_deg", "swing", name)
+        assert abs(got[name] - fd) <= 1e-6 * max(abs(fd), 1e-3)

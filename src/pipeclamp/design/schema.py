@@ -426,6 +426,17 @@ class Hand:
 
         return reach(self)
 
+    def sensitivities(self, metric: str, names, **options) -> dict:
+        """The exact derivatives (CasADi) of ``metric`` (``swing``, ``min_transmission_angle``: deg;
+        ``peak_force``: N) with respect to the fields ``names`` (``l1``, ``stroke.1``, ``m_rod``, ...) at
+        this hand, by field, in the metric's unit per the field's unit
+        (:func:`pipeclamp.study.sensitivity.local`; ``options``: ``points``, ``profile``, ...)."""
+        from ..study.sensitivity import local
+
+        design = Design({self.name: self}, self.hydraulics, self.friction, {self.loop.name: self.loop},
+                        f"<hand {self.name}>")
+        return local(design, self.name, metric, names, **options)["derivatives"]
+
     def optimize(self, objective: str = "time", **options):
         """An optimal move of this hand; see :func:`pipeclamp.optimize.optimize` for the objectives and
         :func:`pipeclamp.optimize.minimum_time` for the options (``s_from``, ``s_to`` in m; ``limits``;
