@@ -37,3 +37,20 @@ def test_an_animation_of_too_many_frames_is_one_line_with_a_readable_count(speed
 def test_frame_times_at_the_limit():
     t = frame_times(0.0, 3.0, 3.0 * 20 / (MAX_FRAMES - 1), 20)
     assert len(t) == MAX_FRAMES and math.isclose(t[-1], 3.0)
+
+
+@pytest.mark.parametrize("argv", [
+    ["linearize", "master", "--s", "0.22", "--sdot", "1e308"],
+    ["linearize", "master", "--s", "0.22", "--moment", "1e308"],
+    ["linearize", "master", "--s", "0.22", "--moment", "-1e308", "--command", "0.5"],
+])
+def test_linearize_beyond_the_numbers_is_no_steady_point_not_a_lapack_error(argv, capfd):
+    code, out, err = cli_inline(argv)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "no steady operating point" in err, err
+    assert "DLASCL" not in capfd.readouterr().out  # LAPACK's own text is never reached
+
+
+def test_linearize_refuses_a_valve_command_with_the_force_drive():
+    code, out, err = cli_inline(["linearize", "master", "--s", "0.22", "--drive", "force", "--command", "0.3"])
+    assert code == 2 and out == "" and err.count("\n") == 1 and "command" in err and "valve" in err

@@ -149,6 +149,8 @@ def operating_point(plant: Plant, s: float, sdot: float = 0.0, command: float | 
         A, B = plant.jacobian(x, u, moment)
         first = (A[eqs, sp] + B[eqs, 0]) if given_speed else A[eqs, 1] * scale[1]
         J = np.column_stack([first / scale[eqs], A[np.ix_(eqs, rest)] * scale[rest][None, :] / scale[eqs][:, None]])
+        if not (np.all(np.isfinite(J)) and np.all(np.isfinite(res))):  # numbers beyond the model (sdot 1e308)
+            break
         step = np.linalg.lstsq(J, -res, rcond=None)[0]
         step *= min(1.0, 0.2 / max(np.max(np.abs(step)), 1e-300))  # at most 20 % of a state's scale per step
         if given_speed:
@@ -158,7 +160,7 @@ def operating_point(plant: Plant, s: float, sdot: float = 0.0, command: float | 
         x[rest] += step[1:] * scale[rest]
     x[sp], x[sr] = u, 0.0
     r = plant.rhs(x, u, moment)["xdot"]
-    if np.max(np.abs(r[eqs] / scale[eqs])) > 1e-6 * 2 * math.pi * plant.values["bandwidth"]:
+    if not np.max(np.abs(r[eqs] / scale[eqs])) <= 1e-6 * 2 * math.pi * plant.values["bandwidth"]:  # NaN: none
         raise InputError(f"hand '{plant.hand.name}': no steady operating point at s = {s:g} m, sdot = {sdot:g} m/s"
                          + (f", command {command:g}" if command is not None else "")
                          + " (the valve cannot hold it there: a load beyond the stall force, or a speed beyond the "
@@ -212,6 +214,9 @@ def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve") -> Lin
         if sdot != 0.0:
             raise InputError("command: give the speed (--sdot) or the valve command (--command), not both")
     if drive == "force":
+        if command is not None:
+            raise InputError("command: the valve command only with the valve drive (drive valve); the force drive "
+                             "takes the speed (--sdot)")
         return _linearize_force(hand, s, sdot, moment)
     if drive != "valve":
         raise InputError(f"drive: must be valve or force, got {drive!r}")
