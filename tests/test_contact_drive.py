@@ -11,18 +11,29 @@ from pipeclamp.drive.plant import Plant
 from pipeclamp.drive.run import contact_along
 
 
+def reach_time(h, pipe="5in"):
+    """The time the master's pump (its flow over the bore) takes the rod to the pipe, s."""
+    return (h.contact(pipe).s_contact - h.stroke[0]) / (h.pump_flow / h.cylinder.bore_area)
+
+
 @pytest.fixture(scope="module")
 def master_run(design):
-    return simulate_valve(design.hand("master"), 1.0, duration=0.6, dt=1e-3, pipe="5in")
+    h = design.hand("master")
+    return simulate_valve(h, 1.0, duration=reach_time(h) + 0.4, dt=1e-3, pipe="5in")
 
 
 def test_the_valve_closes_the_claws_and_the_pressure_clamps(design, master_run):
     h = design.hand("master")
     c = master_run.summary()["contact"]
-    assert c["t_contact_s"] is not None and 0.0 < c["t_contact_s"] < 0.6
+    # the pump limits the speed: the rod reaches the pipe about when its flow has filled the bore that far
+    assert c["t_contact_s"] is not None and 0.0 < c["t_contact_s"] < reach_time(h) + 0.1
     assert c["s_contact_m"] == pytest.approx(h.contact("5in").s_contact, rel=1e-12)
-    # at rest against the pipe the bore is at the supply pressure (no flow through the valve)
-    assert master_run.state("p_bore")[-1] == pytest.approx(h.hydraulics.supply_pressure, rel=1e-4)
+    # at rest against the pipe the bore is at the supply port's pressure (no flow through the open valve);
+    # the pump, its compensator lagging, dead-heads the supply up to the relief setting, where it stays
+    # (nothing bleeds it: no leakage from the supply line), between the compensator's and the relief's
+    p_b = master_run.state("p_bore")[-1]
+    assert p_b == pytest.approx(master_run.state("p_supply")[-1], rel=1e-4)
+    assert h.hydraulics.supply_pressure <= p_b <= 1.05 * h.hydraulics.relief_pressure
     # the static clamp of that cylinder force (rigid contact, virtual work): the compliant contact is
     # within its overlap's share of the geometry
     static = h.clamp("5in", force=c["cylinder_force_final_N"]).clamp_force
@@ -36,7 +47,8 @@ def test_a_stiffer_contact_comes_closer_to_the_rigid_static_clamp(design, master
     soft = master_run.summary()["contact"]
     plant = Plant(h)
     stiff = dataclasses.replace(contact_model(h, "5in"), stiffness=1e10)
-    grid = np.linspace(0.0, 0.6, 601)
+    T = reach_time(h) + 0.4
+    grid = np.linspace(0.0, T, int(round(T * 1000)) + 1)
     integ = plant.integrator(grid[1:], contact=stiff)
     z = np.asarray(integ(x0=np.append(plant.pack(plant.initial_state()), 0.0), p=[1.0, 0.0])["xf"])
     from pipeclamp.drive.plant import INTEGRALS, STATE
