@@ -125,6 +125,20 @@ def ruckig_durations(rows):
     return out
 
 
+def ruckig_lowest_speed(row, points: int = 2000) -> float:
+    """The lowest speed along Ruckig's move of a harness row (m/s, along the move)."""
+    from ruckig import InputParameter, Ruckig, Trajectory
+
+    s0, s1, _, _, v, _, acc, jm, _, v0, a0, wf = row
+    sigma = 1.0 if s1 > s0 else -1.0
+    inp, traj = InputParameter(1), Trajectory(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [sigma * v0], [sigma * a0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [abs(s1 - s0)], [wf], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v], [acc], [jm]
+    Ruckig(1).calculate(inp, traj)
+    return min(traj.at_time(t)[1][0] for t in np.linspace(0.0, traj.duration, points))
+
+
 def example_worst() -> str:
     """The example program's own line on its longest planning time (built with the generated C)."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -164,11 +178,13 @@ def main() -> int:
             print("Ruckig: not installed (pip install ruckig)")
         else:
             rel = [abs(T / r[0] - 1) for T, good, r in zip(res[:, 1], ok, rk) if good and r[2]]
-            missed = sum(1 for good, r in zip(ok, rk) if r[2] and not good)
+            refused = [row for row, good, r in zip(rows, ok, rk) if r[2] and not good]
+            one_way = sum(1 for row in refused if ruckig_lowest_speed(row) >= -1e-12)
             rt = np.array([r[1] for r in rk]) * 1e6
-            print(f"  Ruckig on the same states: {len(rel)} one-way moves compared, largest relative difference of the "
-                  f"duration {max(rel):.1e}; {missed} one-way Ruckig moves the planner refused; Ruckig per call from "
-                  f"Python median {np.median(rt):.2f} us, worst {rt.max():.2f} us")
+            print(f"  Ruckig on the same states: {len(rel)} moves within the ends compared, largest relative difference "
+                  f"of the duration {max(rel):.1e}; {len(refused)} more Ruckig moves within the ends the planner refused, "
+                  f"{one_way} of them one-way (the others turn back); Ruckig per call from Python median "
+                  f"{np.median(rt):.2f} us, worst {rt.max():.2f} us")
         # binding force limits
         for label, force in (("20 N each way", 20.0), ("random 10-100 N", (1.0, 2.0))):
             rows = random_starts(rng, hand, args.starts, V, np.inf, (1.0, 3.0), force)

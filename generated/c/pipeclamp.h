@@ -334,8 +334,8 @@ int pipeclamp_eq3_min_time_parametric(const double params[PIPECLAMP_EQ3_N_PARAMS
  *     (forward from the start and backward from the end, the jerk at its limit until the
  *     acceleration meets the force limits' bound, then tracking it, in steps of about 1/n of the
  *     move, on a table of the model at 129 points; the two joined through zero acceleration at the
- *     peak speed where they meet, or at the speed limit with a cruise), checked at about 2n + 2
- *     instants. The force limits hold with a margin of 0.1 % at the instants checked; the duration
+ *     peak speed where they meet, or at the speed limit with a cruise), checked at about n + 2
+ *     instants and its step ends. The force limits hold with a margin of 0.1 % at the instants checked; the duration
  *     is within 0.5 % of the converged jerk-limited minimum time on the cases measured
  *     (docs/planning.md).
  * Bounded work for a given n, no allocation (about 60 kB of stack), reentrant. start_accel and

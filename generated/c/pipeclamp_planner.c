@@ -612,8 +612,8 @@ typedef struct {
  * piece i, from B[i + 1] to B[i], at time u from its start): the junction's xi; INFINITY where B
  * does not reach vm. */
 static double pipeclamp_planner_jerk_bjunction(const pipeclamp_planner_jcurve *B, double Jm, double h, double vm,
-                                               int *pi, double *pu) {
-  int i = 0, it;
+                                               int iters, int *pi, double *pu) {
+  int i = 0, top = B->last, it;
   double lo = 0.0, hi = h, x, w, a, jk;
   if (!(vm <= B->vm[B->last])) return INFINITY;
   if (vm <= B->vm[0]) {
@@ -621,9 +621,14 @@ static double pipeclamp_planner_jerk_bjunction(const pipeclamp_planner_jcurve *B
     *pu = 0.0;
     return B->x[0];
   }
-  while (i + 1 < B->last && B->vm[i + 1] < vm) ++i;
+  while (top - i > 1) {
+    /* B->vm[i] < vm <= B->vm[top] */
+    const int mid = i + (top - i) / 2;
+    if (B->vm[mid] < vm) i = mid;
+    else top = mid;
+  }
   jk = (B->a[i] - B->a[i + 1]) / h;
-  for (it = 0; it < 60; ++it) {
+  for (it = 0; it < iters; ++it) {
     /* vm along the piece falls from B[i + 1]'s to B[i]'s */
     const double u = 0.5 * (lo + hi);
     pipeclamp_planner_jstep(B->x[i + 1], B->w[i + 1], B->a[i + 1], jk, u, &x, &w, &a);
@@ -692,7 +697,7 @@ static int pipeclamp_planner_jerk_track(const pipeclamp_planner_jmove *J, const 
     double gap;
     if (F->w[k] < 0.0) return -1;
     xj = pipeclamp_planner_jerk_fjunction(Jm, F->x[k], F->w[k], F->a[k], &vm);
-    gap = pipeclamp_planner_jerk_bjunction(B, Jm, h, vm < V ? vm : V, &i, &u) - xj;
+    gap = pipeclamp_planner_jerk_bjunction(B, Jm, h, vm < V ? vm : V, 30, &i, &u) - xj;
     if (!(gap < INFINITY)) return -1;
     if (gap <= 0.0 || vm >= V) {
       /* at the start: too short a move for this family, or the speed limit and a cruise */
@@ -732,16 +737,16 @@ static int pipeclamp_planner_jerk_track(const pipeclamp_planner_jmove *J, const 
       }
       pipeclamp_planner_jstep(F->x[k - 1], F->w[k - 1], F->a[k - 1], jf, lo, &xf, &wf, &af);
       xj = pipeclamp_planner_jerk_fjunction(Jm, xf, wf, af, &vm);
-      if (pipeclamp_planner_jerk_bjunction(B, Jm, h, vm, &i, &u) - xj >= 0.0) cruise_at_v = 1;
+      if (pipeclamp_planner_jerk_bjunction(B, Jm, h, vm, 50, &i, &u) - xj >= 0.0) cruise_at_v = 1;
       else lo = 0.0;
     }
     if (!cruise_at_v) {
-      for (it = 0; it < 60; ++it) {
+      for (it = 0; it < 50; ++it) {
         const double uu = 0.5 * (lo + hi);
         double v, g;
         pipeclamp_planner_jstep(F->x[k - 1], F->w[k - 1], F->a[k - 1], jf, uu, &xf, &wf, &af);
         g = -pipeclamp_planner_jerk_fjunction(Jm, xf, wf, af, &v);
-        g += pipeclamp_planner_jerk_bjunction(B, Jm, h, v, &i, &u);
+        g += pipeclamp_planner_jerk_bjunction(B, Jm, h, v, 50, &i, &u);
         if (g > 0.0) lo = uu;
         else hi = uu;
       }
@@ -757,7 +762,7 @@ static int pipeclamp_planner_jerk_track(const pipeclamp_planner_jmove *J, const 
   }
   xj = pipeclamp_planner_jerk_fjunction(Jm, xf, wf, af, &vm);
   if (vm > V) vm = V;
-  xb = pipeclamp_planner_jerk_bjunction(B, Jm, h, vm, &ib, &ib_u);
+  xb = pipeclamp_planner_jerk_bjunction(B, Jm, h, vm, 60, &ib, &ib_u);
   if (!(xb < INFINITY)) return -1;
   cruise = xb - xj;
   if (cruise < 0.0) cruise = 0.0;
@@ -899,7 +904,7 @@ static int pipeclamp_planner_jerk_run(pipeclamp_planner_model4 model4, pipeclamp
             (size_t)Q.np <= n) {
           int ok;
           double ru, rd;
-          if (pipeclamp_planner_jerk_scan(&J, model4, ctx, &Q, M, 1, &ok, &ru, &rd) == PIPECLAMP_OK && ok) P = Q;
+          if (pipeclamp_planner_jerk_scan(&J, model4, ctx, &Q, M / 2, 1, &ok, &ru, &rd) == PIPECLAMP_OK && ok) P = Q;
         }
       }
     }
