@@ -261,3 +261,25 @@ def test_sampled_json_matches_the_schema(capsys):
     sm = out["samples"]
     assert out["method"] == "reachability" and len(out["jerk"]) == len(out["t"]) - 1
     assert sm["t"][-1] == out["duration_s"] and len(sm["t"]) == math.floor(out["duration_s"] / 0.01) + 2
+
+
+@needs_cc
+@pytest.mark.slow
+def test_parametric_jerk_planner_for_another_geometry():
+    """A changed design runs its loop type's parametric jerk-limited planner (the model evaluated
+    always: no bounds fixed at derive time): the same move as the hand's own planner would give for
+    constant limits (Ruckig's duration), within the force limits and near IPOPT where they bind."""
+    from conftest import replace_in_reference
+    from pipeclamp.compiled import compiled_hand
+    from pipeclamp.design import parse_design
+
+    h = parse_design(replace_in_reference("m_rod = 5.0", "m_rod = 7.5")).hand("master")
+    assert compiled_hand(h).parametric
+    lo, hi = h.stroke
+    r = h.optimize("time", jerk_max=2.0, accel_max=0.05, intervals=100)
+    Tr, _ = ruckig_duration(hi - lo, 0.0, 0.0, 0.0, 2.0, 0.05, r.limits.speed_max)
+    assert r.method == "reachability" and r.duration == pytest.approx(Tr, rel=1e-9)
+    kw = dict(jerk_max=100.0, force_max=25.0, force_min=-25.0, intervals=100)
+    m = h.optimize("time", **kw)
+    assert m.status == "optimal" and m.violation["force_max"] <= 5e-3 and m.violation["force_min"] <= 5e-3
+    assert m.duration >= h.optimize("time", method="ipopt", **kw).duration * (1 - 2e-4)
