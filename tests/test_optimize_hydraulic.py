@@ -25,8 +25,13 @@ def _peak(r, key):
 @pytest.mark.slow
 def test_converges_with_the_grid(design, name, reverse, n):
     """The spool's rate bounds the acceleration: the duration, the peak force and the peak pressures
-    agree between N and 2N intervals (the issue: force and pressure within 1 %)."""
-    h = design.hand(name)
+    agree between N and 2N intervals (the issue: force and pressure within 1 %). On an ideal source, where
+    the valve's opening (not the pump's flow) bounds the cruise."""
+    from drive_designs import VALVE_ONLY
+
+    from pipeclamp.design import parse_design
+
+    h = parse_design(VALVE_ONLY).hand(name)
     ends = dict(s_from=h.stroke[1], s_to=h.stroke[0]) if reverse else {}
     a, b = (h.optimize("time", model="hydraulic", intervals=k, **ends) for k in (n, 2 * n))
     assert a.status == b.status == "optimal", (a.message, b.message)
@@ -67,8 +72,14 @@ def test_cruise_is_the_drives_steady_speed(design, supply):
 @pytest.mark.slow
 def test_the_dynamic_drive_follows_the_move(design):
     """The drive's position controller (feedforward from the inverse model, feedback) on the dynamic
-    plant follows the move closely and keeps the chamber pressures within tank and relief."""
-    h = design.hand("positioning")
+    plant follows the move closely and keeps the chamber pressures within tank and relief. (On an ideal
+    source: on the reference's pump the move cruises at exactly the pump's flow, and no controller can
+    make up a lag at the largest speed the supply gives.)"""
+    from drive_designs import VALVE_ONLY
+
+    from pipeclamp.design import parse_design
+
+    h = parse_design(VALVE_ONLY).hand("positioning")
     r = h.optimize("time", model="hydraulic", intervals=150)
     assert r.status == "optimal", r.message
     run = track(h, _move_profile(h, "hydraulic", r.t, r.s, r.sdot, r.sddot), dt=2e-4, settle=0.05)
