@@ -54,3 +54,45 @@ def test_linearize_beyond_the_numbers_is_no_steady_point_not_a_lapack_error(argv
 def test_linearize_refuses_a_valve_command_with_the_force_drive():
     code, out, err = cli_inline(["linearize", "master", "--s", "0.22", "--drive", "force", "--command", "0.3"])
     assert code == 2 and out == "" and err.count("\n") == 1 and "command" in err and "valve" in err
+
+
+V2 = ["--vary", "l1=0.11:0.13", "--vary", "l3=0.05:0.07"]
+
+
+@pytest.mark.parametrize("extra,option", [
+    (["--count", "8"], "--count"), (["--seed", "3"], "--seed"), (["--method", "morris"], "--method"),
+    (["--out", "x.csv"], "--out"), (["--plot", "x.png"], "--plot"), (["--workers", "2"], "--workers"),
+])
+def test_sensitivity_local_refuses_the_options_it_does_not_use(extra, option, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = cli_inline(["sensitivity", "master", "--local", *V2, "--metric", "swing", *extra])
+    assert code == 2 and out == "" and err.count("\n") == 1 and err.startswith(f"pipeclamp: error: {option}:"), err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [
+    ["sweep", "master", "--vary", "l1=0.1:0.12:2", "--metric", "swing", "--profile", "table1"],
+    ["tolerance", "master", "--tolerance", "l1=0.0002", "--metric", "swing", "--count", "8", "--profile", "table1"],
+    ["sensitivity", "master", *V2, "--metric", "swing", "--profile", "table1"],
+])
+def test_a_profile_no_metric_uses_is_refused(argv):
+    code, out, err = cli_inline(argv)
+    assert code == 2 and out == "" and err.count("\n") == 1 and "--profile: only with a metric" in err, err
+
+
+def test_a_profile_that_a_metric_or_constraint_uses_is_taken():
+    code, out, err = cli_inline(["sweep", "master", "--vary", "l1=0.1:0.12:2", "--metric", "swing", "--constraint",
+                                 "peak_force < 100", "--profile", "table1"])
+    assert code == 0, err
+    code, out, err = cli_inline(["tolerance", "master", "--tolerance", "l1=0.0002", "--constraint", "peak_force > 1",
+                                 "--count", "4", "--profile", "table1"])
+    assert code == 0 and "fails peak_force > 1" in out, err
+
+
+def test_tolerance_reports_the_tolerance_as_given():
+    import json
+
+    code, out, err = cli_inline(["tolerance", "master", "--tolerance", "l1=0.0002", "--metric", "swing", "--count", "4",
+                                 "--json"])
+    assert code == 0, err
+    assert json.loads(out)["tolerances"][0]["tolerance"] == 0.0002  # not 0.00020000000000000573 (high - nominal)

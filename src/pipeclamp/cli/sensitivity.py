@@ -57,8 +57,16 @@ def run(args) -> int:
         check_file(args.out, "--out")
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise InputError(f"--workers: must be 1 to 256, got {args.workers}")
+    from .sweep import uses_force
+
+    if "profile" in args.given and not uses_force(args.metric):
+        raise InputError("--profile: only with a metric of the force (peak_force, or force in --metric NAME=EXPR)")
     sweep_args = {"points": args.points, "pipes": args.pipes or (), "profile": args.profile}
     if args.local:
+        unused = [d for d in ("method", "count", "seed", "scheduler", "workers", "out", "plot") if d in args.given]
+        if unused:  # the exact derivatives at the design: no sample, no cluster, no indices to write or draw
+            raise InputError(f"--{unused[0]}: not with --local (the exact derivatives at the design take --vary NAME, "
+                             "--metric, --points and --profile)")
         return _local(args, design, sweep_args)
     from ..study.sensitivity import global_indices
 

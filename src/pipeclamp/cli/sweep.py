@@ -24,6 +24,14 @@ def _peak_force(a) -> bool:
 _FORCE = re.compile(r"(?<![A-Za-z0-9_.])force(?![A-Za-z0-9_\[])")
 
 
+def uses_force(metrics, constraints=(), defaults: bool = True) -> bool:
+    """Whether metrics (``--metric``; none and ``defaults``: the sweep's defaults, which take peak_force
+    with ``--profile``) or constraints use the cylinder force along the motion profile, so that
+    ``--profile`` does something."""
+    return (defaults and not metrics) or any("peak_force" in m or _FORCE.search(m.partition("=")[2]) for m in metrics or ()) \
+        or any("peak_force" in c or _FORCE.search(c) for c in constraints or ())
+
+
 def _min_time(a) -> bool:
     return any("min_time" in m for m in a.metric or []) or any("min_time" in c for c in a.constraint or [])
 
@@ -38,6 +46,8 @@ RULES = (
     ("constraint", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("pipes", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("profile", lambda a: a.export_design is None, "a sweep, not with --export-design"),
+    ("profile", lambda a: uses_force(a.metric, a.constraint), "a metric of the force (peak_force, or force in "
+                                                              "--metric NAME=EXPR)"),
     ("scheduler", lambda a: a.export_design is None, "a sweep, not with --export-design"),
     ("workers", lambda a: a.export_design is None and a.scheduler is None, "the local scheduler (no --scheduler)"),
     ("chunk", lambda a: a.export_design is None, "a sweep, not with --export-design"),

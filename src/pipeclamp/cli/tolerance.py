@@ -74,15 +74,20 @@ def run(args) -> int:
     if args.workers is not None and not 1 <= args.workers <= 256:
         raise InputError(f"--workers: must be 1 to 256, got {args.workers}")
     from ..study.sensitivity import tolerance_study
+    from .sweep import uses_force
 
-    res = tolerance_study(design, args.hand, _tolerances(args.tolerance), args.metric or [], args.distribution,
+    if "profile" in args.given and not uses_force(args.metric, args.constraint, defaults=False):
+        raise InputError("--profile: only with a metric or constraint of the force (peak_force, or force in --metric "
+                         "NAME=EXPR)")
+    tolerances = _tolerances(args.tolerance)
+    res = tolerance_study(design, args.hand, tolerances, args.metric or [], args.distribution,
                           args.count, args.seed, args.constraint or [], args.scheduler, args.workers, points=args.points,
                           pipes=args.pipes or (), profile=args.profile)
     cols = res["columns"]
     summary = {
         "hand": args.hand, "distribution": args.distribution, "count": args.count, "seed": args.seed,
-        "tolerances": [{"field": a.field.column, "nominal": a.field.value, "tolerance": a.high - a.field.value,
-                        "unit": a.field.unit} for a in res["plan"].study.space.axes],
+        "tolerances": [{"field": a.field.column, "nominal": a.field.value, "tolerance": t,  # as given (not high - nominal)
+                        "unit": a.field.unit} for a, t in zip(res["plan"].study.space.axes, tolerances.values())],
         "assembled": int(cols["assembles"].sum()),
         "metrics": [{"column": c, "unit": m["unit"], "q01": _num(m["q01"]), "q50": _num(m["q50"]), "q99": _num(m["q99"]),
                      "missing": m["missing"]} for c, m in res["metrics"].items()],
