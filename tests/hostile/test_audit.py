@@ -96,3 +96,35 @@ def test_tolerance_reports_the_tolerance_as_given():
                                  "--json"])
     assert code == 0, err
     assert json.loads(out)["tolerances"][0]["tolerance"] == 0.0002  # not 0.00020000000000000573 (high - nominal)
+
+
+BAD_ARRAYS = {
+    "complex": lambda np: np.array([0.22 + 1j, 0.21]), "datetime64": lambda np: np.array(["2020-01-01"], "datetime64[D]"),
+    "timedelta64": lambda np: np.array([1, 2], "timedelta64[s]"), "bool": lambda np: np.array([True, False]),
+    "text": lambda np: np.array(["0.2", "0.21"]), "object": lambda np: np.array([0.22, None], dtype=object),
+    "python complex": lambda np: 0.22 + 0j,
+}
+
+
+@pytest.mark.parametrize("kind", BAD_ARRAYS)
+def test_solve_loop_and_a_moves_instants_refuse_what_is_not_real_numbers(kind):
+    import numpy as np
+
+    import pipeclamp
+
+    hand = pipeclamp.load_design().hand("master")
+    with pytest.raises(InputError, match="^s: "):
+        hand.solve_loop(BAD_ARRAYS[kind](np))
+    with pytest.raises(InputError, match="^times: "):
+        hand.optimize().at(BAD_ARRAYS[kind](np))
+
+
+def test_solve_loop_refuses_values_that_are_not_finite_and_takes_numbers():
+    import numpy as np
+
+    import pipeclamp
+
+    hand = pipeclamp.load_design().hand("master")
+    with pytest.raises(InputError, match="finite"):
+        hand.solve_loop(np.array([0.22, np.nan]))
+    assert np.isfinite(hand.solve_loop([0.21, 0.22]).p1).all()

@@ -525,8 +525,11 @@ class Hand:
         return math.radians(self.p1_start_deg), math.radians(self.p2_start_deg)
 
     def solve_loop(self, s):
-        """Plain numpy loop solution on this hand's branch (see :meth:`LoopSpec.solve`)."""
-        return self.loop.solve(s, self.geometry, self.branch, self.start_angles)
+        """Plain numpy loop solution on this hand's branch (see :meth:`LoopSpec.solve`) at the piston
+        coordinate(s) ``s``, m: real, finite numbers (else InputError)."""
+        from ..numeric import real_array
+
+        return self.loop.solve(real_array(s, "s", "m"), self.geometry, self.branch, self.start_angles)
 
     def state(self, s, sdot=0.0, sddot=0.0, moment=0.0, model: str = "equivalent", friction: bool = True):
         """Kinematics and cylinder force at piston coordinate(s) ``s``.

@@ -112,7 +112,9 @@ class OptimalMove:
         (N) of the move's model at that state (:meth:`simulate_samples`). Before t = 0: the start;
         after the end: coasting at the end speed (at rest where the move ends at rest), no
         acceleration. ``pipeclamp_move_at`` in C is the same."""
-        tq = np.asarray(times, dtype=float)
+        from ..numeric import real_array
+
+        tq = real_array(times, "times", "s", finite=False)  # no complex, dates, booleans or text
         if tq.size and not np.all(np.isfinite(tq)):
             from ..errors import InputError
 
