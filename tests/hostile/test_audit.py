@@ -128,3 +128,10 @@ def test_solve_loop_refuses_values_that_are_not_finite_and_takes_numbers():
     with pytest.raises(InputError, match="finite"):
         hand.solve_loop(np.array([0.22, np.nan]))
     assert np.isfinite(hand.solve_loop([0.21, 0.22]).p1).all()
+
+
+@pytest.mark.parametrize("address", ["tcp://", "inproc://x", "http://h:1", "ucx://h:1", "tcp://h:99999", "tcp://h:1/x"])
+def test_capture_envelope_checks_the_scheduler_address_as_the_studies_do(address):
+    code, out, err = cli_inline(["capture", "--envelope", "--scheduler", address, "--offset-range", "0:0.01:2,0"])
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert err.startswith("pipeclamp: error: --scheduler:") and "internal error" not in err
