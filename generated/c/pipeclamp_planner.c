@@ -338,7 +338,7 @@ static void pipeclamp_planner_jprof_solve(const pipeclamp_planner_jlim *L, int f
   flo -= D;
   fhi -= D;
   for (it = 0; it < 200 && hi - lo > 4e-16 * (fabs(lo) + fabs(hi)); ++it) {
-    double v = (it % 8 == 7) ? 0.5 * (lo + hi) : (lo * fhi - hi * flo) / (fhi - flo), f;
+    double v = (it % 16 == 15) ? 0.5 * (lo + hi) : (lo * fhi - hi * flo) / (fhi - flo), f;
     if (!(v > lo && v < hi)) v = 0.5 * (lo + hi);
     f = (family ? pipeclamp_planner_jprof_ease(L, w0, a0, wf, v, P) : pipeclamp_planner_jprof_peak(L, w0, a0, wf, v, 0.0, P)) - D;
     if (fabs(f) <= 1e-15 * D) return; /* at the end to rounding */
