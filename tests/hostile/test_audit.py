@@ -135,3 +135,8 @@ def test_capture_envelope_checks_the_scheduler_address_as_the_studies_do(address
     code, out, err = cli_inline(["capture", "--envelope", "--scheduler", address, "--offset-range", "0:0.01:2,0"])
     assert code == 2 and out == "" and err.count("\n") == 1, err
     assert err.startswith("pipeclamp: error: --scheduler:") and "internal error" not in err
+
+
+def test_capture_envelope_counts_its_states_before_building_them():
+    code, out, err = cli_inline(["capture", "--envelope", "--offset-range", "0:0.01:1000000000000,0"])
+    assert code == 2 and err.count("\n") == 1 and "1000000000000 starting states, more than 2000" in err, err

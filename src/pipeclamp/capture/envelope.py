@@ -56,11 +56,11 @@ def parse_range(text, option: str) -> list[tuple[float, float, int]]:
 
 def grid(offset_range, velocity_range) -> np.ndarray:
     """The starting states (rows X, Y, VX, VY) of the ranges, in order (X slowest)."""
+    count = math.prod(n for _, _, n in (*offset_range, *velocity_range))
+    if count > MAX_ROWS:  # before the grid is built (1e12 states would not fit in memory)
+        raise InputError(f"--offset-range, --velocity-range: {count} starting states, more than {MAX_ROWS}")
     axes = [np.linspace(lo, hi, n) for lo, hi, n in (*offset_range, *velocity_range)]
-    g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 4)
-    if len(g) > MAX_ROWS:
-        raise InputError(f"--offset-range, --velocity-range: {len(g)} starting states, more than {MAX_ROWS}")
-    return g
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 4)
 
 
 def _one(text: str, source: str, row, kw: dict) -> dict:
