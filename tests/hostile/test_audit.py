@@ -140,3 +140,19 @@ def test_capture_envelope_checks_the_scheduler_address_as_the_studies_do(address
 def test_capture_envelope_counts_its_states_before_building_them():
     code, out, err = cli_inline(["capture", "--envelope", "--offset-range", "0:0.01:1000000000000,0"])
     assert code == 2 and err.count("\n") == 1 and "1000000000000 starting states, more than 2000" in err, err
+
+
+def test_every_moment_option_states_its_sign_convention():
+    """Issue 19: the moment described the same way everywhere (Eq. 9's sign, what M > 0 does)."""
+    import argparse
+
+    from pipeclamp.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    seen = 0
+    for name, parser in sub.choices.items():
+        for action in parser._actions:
+            if "--moment" in action.option_strings:
+                seen += 1
+                assert "Eq. 9" in action.help and ("assists" in action.help or "simulate --help" in action.help), name
+    assert seen >= 6
