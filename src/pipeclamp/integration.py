@@ -21,6 +21,7 @@ import re
 import sys
 import threading
 
+import casadi as ca
 import numpy as np
 
 from .errors import InputError
@@ -50,6 +51,29 @@ _REASONS = {
 #: The advice of a drive's or a forward run's failure (what to change).
 DESIGN_ADVICE = ("check the design's masses and inertias (m1, m2, m_rod, J1, J2), the bore and the contact's "
                  "stiffness and damping for physically sensible values, or shorten the run")
+
+
+class EvaluationBudget(ca.Callback):
+    """A CasADi function of t that returns 0.0 and counts its evaluations; past ``limit`` it fails,
+    which stops the integrator whose right-hand side adds it (``spent`` then True, ``t`` where)."""
+
+    def __init__(self, limit: int):
+        ca.Callback.__init__(self)
+        self.limit, self.count, self.spent, self.t = int(limit), 0, False, float("nan")
+        self.construct("evaluation_budget", {"enable_fd": False})
+
+    def get_n_in(self):
+        return 1
+
+    def get_n_out(self):
+        return 1
+
+    def eval(self, arg):
+        self.count += 1
+        if self.count > self.limit:
+            self.spent, self.t = True, float(arg[0])
+            raise RuntimeError("pipeclamp: the evaluation budget is spent")
+        return [0.0]
 
 
 class _ThreadFilter:

@@ -156,17 +156,21 @@ class Plant:
         rates = ca.vertcat(*[res[k] for k in INTEGRALS]) / ca.DM(self.integral_scale)
         return {"x": z, "t": t, "p": p, "ode": ca.vertcat(res["xdot"] / xs, rates, *extra)}
 
-    def integrator(self, tf, command=None, key=None, contact=None):
+    def integrator(self, tf, command=None, key=None, contact=None, budget=None):
         """CVODES from t = 0 to the times ``tf`` (a float, or an increasing array: the output grid);
-        with a ``contact`` the claws press on a pipe (see :meth:`_dae`)."""
+        with a ``contact`` the claws press on a pipe (see :meth:`_dae`); a ``budget``
+        (:class:`pipeclamp.integration.EvaluationBudget`) stops it after that many evaluations."""
         opts = {"reltol": RTOL, "abstol": ATOL, "max_num_steps": MAX_STEPS_BETWEEN_OUTPUTS, **INTEGRATOR_OPTIONS}
         if contact is not None:  # a stiff, lightly damped contact: BDF of order <= 2 (A-stable)
             opts["max_multistep_order"] = 2
         grid = np.atleast_1d(np.asarray(tf, dtype=float))
-        ck = None if key is None or contact is not None else (key, tuple(grid.tolist()))
+        ck = None if key is None or contact is not None or budget is not None else (key, tuple(grid.tolist()))
         if ck is not None and ck in self._integrators:
             return self._integrators[ck]
-        integ = ca.integrator(f"drive_{self.hand.name}", "cvodes", self._dae(command, contact), 0.0, grid.tolist(), opts)
+        dae = self._dae(command, contact)
+        if budget is not None:  # counts each evaluation (adds 0.0 to ds/dt)
+            dae["ode"] = ca.vertcat(dae["ode"][0] + budget(dae["t"]), dae["ode"][1:])
+        integ = ca.integrator(f"drive_{self.hand.name}", "cvodes", dae, 0.0, grid.tolist(), opts)
         if ck is not None:
             self._integrators[ck] = integ
         return integ

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..csvio import read_columns, time_series
 from ..errors import InputError
-from ..integration import guarded
+from ..integration import DESIGN_ADVICE, EvaluationBudget, guarded
 from .plant import INTEGRALS, STATE, Plant, check_command
 
 #: The JSON arrays of a run, in order, with their units.
@@ -43,6 +43,9 @@ MAX_STEPS = 100_000
 #: most this many of the longest hydraulic period 2 pi / omega_h (over the stroke).
 MIN_STEPS = 10
 MAX_DT_PERIODS = 20.0
+#: Most evaluations of the model's right-hand side over a whole run (the longest run of a reference
+#: hand takes about 2.5e4).
+MAX_RHS_EVALUATIONS = 200_000
 
 
 @dataclass(frozen=True)
@@ -276,12 +279,9 @@ def simulate_valve(hand, command, duration: float | None = None, moment: float =
         from ..contact.dynamics import contact_model
 
         contact = contact_model(hand, pipe)
-    integ = guarded(plant.integrator(grid[1:], command=fn, contact=contact),
-                    f"hand '{hand.name}': the drive's integrator (CVODES)")
     u_const = float(command) if fn is None else 0.0
     z0 = plant.pack(x0) if contact is None else np.append(plant.pack(x0), 0.0)
-    res = integ(x0=z0, p=[u_const, moment])
-    zf = np.asarray(res["xf"])
+    zf = integrate_bounded(plant, grid, fn, contact, z0, [u_const, moment])
     X, I = plant.unpack(zf[: len(STATE) + len(INTEGRALS)])
     X = np.vstack([x0, X])
     I = np.vstack([np.zeros(len(INTEGRALS)), I])
@@ -291,6 +291,25 @@ def simulate_valve(hand, command, duration: float | None = None, moment: float =
     loss = np.concatenate([[0.0], zf[-1] * plant.energy_scale])
     info = contact_along(hand, contact, grid, X, loss)
     return finish_run(plant, label, grid, X, U, I, moment, contact=info)
+
+
+def integrate_bounded(plant: Plant, grid, command, contact, z0, p) -> np.ndarray:
+    """CVODES over ``grid`` (from grid[0] = 0), the scaled states at grid[1:] (columns); InputError
+    (one line) once the model has been evaluated :data:`MAX_RHS_EVALUATIONS` times (a stiff contact
+    or a tiny mass: the work would be unbounded), or when the integrator fails
+    (:func:`pipeclamp.integration.guarded`)."""
+    what = f"hand '{plant.hand.name}': the drive's integrator (CVODES)"
+    budget = EvaluationBudget(MAX_RHS_EVALUATIONS)
+    raw = plant.integrator(grid[1:], command=command, contact=contact, budget=budget)
+    try:
+        res = guarded(raw, what)(x0=z0, p=p)
+    except InputError:
+        if budget.spent:
+            raise InputError(f"{what} failed: it needed more than {MAX_RHS_EVALUATIONS} evaluations of the model by "
+                             f"t = {budget.t:.6g} s of the {grid[-1]:.6g} s run (dynamics far faster than the drive's: "
+                             f"a stiff contact or a tiny mass); {DESIGN_ADVICE}") from None
+        raise
+    return np.asarray(res["xf"]).reshape(len(z0), -1)
 
 
 def contact_along(hand, contact, t, X, loss) -> dict:
