@@ -104,7 +104,7 @@ def test_failure_reasons_name_the_cause():
     assert "stopped being finite" in failure_reason("drive:daeF failed: NaN detected for output ode")
     assert "more steps" in failure_reason('CVode returned "CV_TOO_MUCH_WORK". Consult CVODES documentation.')
     assert "did not converge" in failure_reason('CVode returned "CV_CONV_FAILURE"')
-    assert "IDA_SOMETHING" in failure_reason('IDASolve returned "IDA_SOMETHING"')
+    assert "(SOMETHING)" in failure_reason('IDASolve returned "IDA_SOMETHING"')
     assert failure_reason("something else") == "the integrator stopped"
 
 
