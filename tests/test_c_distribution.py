@@ -204,7 +204,9 @@ def test_examples_print_no_negative_zero(made, example):
 
 @pytest.mark.slow
 def test_library_has_no_state_no_allocation_no_io(made):
-    """The README's thread-safety claim: no writable data at all, and nothing used beyond libm."""
+    """The README's thread-safety claim: no writable data at all, and nothing used beyond libm and the
+    memory functions a C compiler calls for its own copies and clears (GCC emits memcpy, memset,
+    memmove and memcmp even for freestanding code): no allocation, no input or output."""
     nm = _run(["nm", str(made / "libpipeclamp.a")])
     kinds = {line.split()[-2] for line in nm.splitlines() if len(line.split()) >= 2 and ":" not in line}
     assert kinds <= {"T", "t", "U", "r", "R"}, kinds  # code, read-only data, undefined: no D/B/C (data, bss)
@@ -214,7 +216,8 @@ def test_library_has_no_state_no_allocation_no_io(made):
     if not os.path.isabs(libm):
         pytest.skip("no libm.so.6 to compare with")
     exported = {line.split()[-1].split("@")[0] for line in _run(["nm", "-D", "--defined-only", libm]).splitlines()}
-    assert undefined - defined <= exported, undefined - defined - exported
+    compiler_calls = {"memcpy", "memset", "memmove", "memcmp"}
+    assert undefined - defined - compiler_calls <= exported, undefined - defined - compiler_calls - exported
 
 
 # ---- the README ----------------------------------------------------------------------------
