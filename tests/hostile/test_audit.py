@@ -156,3 +156,20 @@ def test_every_moment_option_states_its_sign_convention():
                 seen += 1
                 assert "Eq. 9" in action.help and ("assists" in action.help or "simulate --help" in action.help), name
     assert seen >= 6
+
+
+@pytest.mark.parametrize("option", ["--plot", "--bode"])
+def test_linearize_draws_with_plot_as_every_command_does(option, tmp_path):
+    path = tmp_path / "b.png"
+    code, out, err = cli_inline(["linearize", "master", "--s", "0.22", option, path, "--dpi", "60"])
+    assert code == 0, err
+    assert f"wrote {path}" in out and path.stat().st_size > 0
+    code, out, err = cli_inline(["linearize", "master", "--s", "0.22", option, tmp_path / "c.png", "--quiet"])
+    assert code == 0 and "wrote" not in out + err and (tmp_path / "c.png").stat().st_size > 0
+
+
+def test_linearize_checks_the_figure_before_the_work(tmp_path):
+    code, out, err = cli_inline(["linearize", "master", "--s", "0.22", "--dpi", "60"])
+    assert code == 2 and "--dpi: only with --plot" in err
+    code, out, err = cli_inline(["linearize", "master", "--s", "0.22", "--plot", tmp_path / "b.txt"])
+    assert code == 2 and "--plot" in err and "extension" in err

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
-from .common import MOMENT_HELP, design_arg, load_design, print_json
+from .common import MOMENT_HELP, check_figure, design_arg, figure_arg, load_design, print_json
 
 NAME = "linearize"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -23,9 +24,9 @@ def add_parser(sub) -> None:
     p.add_argument("--drive", choices=("valve", "force"), default="valve",
                    help="valve: the hydraulic drive (default); force: the equivalent model with the cylinder force "
                         "(N) as input")
-    p.add_argument("--bode", metavar="FILE.png", default=None,
-                   help="write the frequency response from the valve command to the rod position and the bore "
-                        "pressure (magnitude dB, phase deg, frequency Hz)")
+    figure_arg(p, "the frequency response from the valve command to the rod position and the bore pressure "
+                  "(magnitude dB, phase deg, frequency Hz; --bode FILE: the same)")
+    p.add_argument("--bode", dest="plot", metavar="FILE", help=argparse.SUPPRESS)  # the first spelling
     design_arg(p)
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
 
@@ -37,12 +38,13 @@ def run(args) -> int:
 
     design = load_design(args.design)
     hand = design.hand(args.hand)
-    if args.bode is not None and args.drive != "valve":
-        raise InputError("--bode: the frequency response from the valve command needs --drive valve")
+    check_figure(args)
+    if args.plot is not None and args.drive != "valve":
+        raise InputError("--plot: the frequency response from the valve command needs --drive valve")
     m = hand.linearize(args.s, sdot=args.sdot, command=args.valve_command, moment=args.moment, drive=args.drive)
-    if args.bode is not None:
-        bode_figure(m, args.bode)
-        wrote(args.bode, args)
+    if args.plot is not None:
+        bode_figure(m, args.plot, dpi=args.dpi)
+        wrote(args.plot, args)
     if args.json:
         print_json(m.as_dict())
         return 0

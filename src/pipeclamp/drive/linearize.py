@@ -295,5 +295,5 @@ def bode_figure(model: LinearModel, path, dpi: int = 150) -> None:
     fig.tight_layout()
     from ..figstyle import save
 
-    save(fig, path, dpi=dpi, option="--bode")
+    save(fig, path, dpi=dpi, option="--plot")
     plt.close(fig)
