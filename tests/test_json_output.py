@@ -191,7 +191,7 @@ def test_fmu_json_matches_its_schema(capsys, tmp_path):
     assert err.splitlines() == [line for line in err.splitlines() if line.startswith(f"wrote {path}: FMI 2.0")]
 
 
-#: Numbers whose keys carry no unit: the model's variables (README: Conventions, their units fixed
+#: Numbers whose keys carry no unit: the model's variables (docs/conventions.md, their units fixed
 #: there), ratios and coefficients (unit 1), counts and indices.
 UNITLESS = {
     "t", "s", "sdot", "sddot", "phi1", "phi2", "dphi1", "dphi2", "ddphi1", "ddphi2", "force", "force_paper", "moment",

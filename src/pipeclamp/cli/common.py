@@ -10,7 +10,7 @@ import sys
 
 from ..errors import InputError
 
-#: Exit statuses of every command (documented in the README and in ``pipeclamp --help``).
+#: Exit statuses of every command (documented in docs/conventions.md and in ``pipeclamp --help``).
 EXIT_OK = 0
 EXIT_INPUT = 2
 EXIT_INFEASIBLE = 3

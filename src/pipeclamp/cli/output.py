@@ -1,6 +1,6 @@
 """What every command prints, in one place: the JSON keys (a number's key ends in its unit), the
 deprecated names kept as aliases, the numbers a person reads (forces in kN, pressures in MPa) and
-the line naming each file written (README: *Output conventions*).
+the line naming each file written (docs/conventions.md).
 
 The JSON of each command is described by ``pipeclamp/schemas/<command>.schema.json``. The
 library's own dictionaries (``Clamp.as_dict()``, ``OptimalMove.as_dict()``, ...) keep their names;
@@ -58,7 +58,7 @@ TABLE1 = {
     "retract_flow": "retract_flow_m3_per_s",
 }
 
-#: Every deprecated name of a command's JSON and the name that replaced it (the README's table,
+#: Every deprecated name of a command's JSON and the name that replaced it (docs/conventions.md's table,
 #: the schemas' ``deprecated`` properties).
 DEPRECATED = {
     "clamp": {**CLAMP, **{f"faces[].{k}": v for k, v in CLAMP_FACE.items()}},

@@ -1,4 +1,5 @@
-"""What a move is: its end points, the resisting moment, the end speed, and the equivalent model's
+"""What a move is: its end points, the moment on the arms (Eq. 9's M, a generalized force -M on
+phi1: M > 0 assists the extension where phi1 falls as s grows), the end speed, and the equivalent model's
 coefficients along it.
 
 The equivalent model (paper Eq. 9-11, whole hand) is linear in the acceleration and in the
