@@ -191,24 +191,32 @@ def _kernels_code(mf) -> tuple[dict[str, str], dict]:
 _NO_DESIGN_FILE = ("<reference design>", "<hand>")
 
 
-def fmu_command(hand: str, fmi: int, kind: str, drive: str, design_source: str) -> DesignText:
+def fmu_command(hand: str, fmi: int, kind: str, drive: str, design_source: str, pipe=None) -> DesignText:
     """The command that writes this FMU, every option given (the output file aside, which is not part of
     what the FMU holds), as a shell would take it: ``pipeclamp fmu master --fmi 2 --kind both --drive
     valve [--design FILE]``. Design text (the design file's name): rendered through a writer."""
     args = ["pipeclamp", "fmu", hand, "--fmi", str(fmi), "--kind", kind, "--drive", drive]
+    if pipe is not None:
+        args += ["--pipe", str(pipe)]
     if design_source not in _NO_DESIGN_FILE:
         args += ["--design", design_source]
     return DesignText(shlex.join(args))
 
 
 def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_source: str,
-                design_digest: str) -> tuple[dict, dict[str, str]]:
-    """The template context of one FMU and the files that need no template (kernels, library)."""
+                design_digest: str, pipe=None) -> tuple[dict, dict[str, str]]:
+    """The template context of one FMU and the files that need no template (kernels, library); with a
+    ``pipe`` (a catalogue name or an outside diameter, m) the claws press on it (its contact in the kernels)."""
     if fmi not in FMI_VERSIONS:
         raise ValueError(f"fmi: must be 2 or 3, got {fmi!r}")
     if kind not in KINDS:
         raise ValueError(f"kind: must be one of {', '.join(KINDS)}, got {kind!r}")
-    mf = model_functions(hand.loop, drive, hand.claws)
+    contact = None
+    if pipe is not None:
+        from pipeclamp.contact.dynamics import contact_model
+
+        contact = contact_model(hand, pipe)
+    mf = model_functions(hand.loop, drive, hand.claws, contact)
     variables = _variables(hand, mf, drive, kind, start_state, fmi)
     files, kernels = _kernels_code(mf)
     if drive == "valve":
@@ -233,7 +241,7 @@ def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_sourc
         "hand_digest": hand.digest,
         "loop": hand.loop.name,
         "loop_description": DesignText(hand.loop.description),
-        "command": fmu_command(hand.name, fmi, kind, drive, design_source),
+        "command": fmu_command(hand.name, fmi, kind, drive, design_source, pipe),
         "drive": drive,
         "fmi": fmi,
         "me": kind in ("me", "both"),
@@ -285,9 +293,9 @@ def render_fmu(ctx: dict, files: dict[str, str]) -> dict[str, str]:
 
 
 def write_fmu_sources(hand, out: OutputFolder, fmi: int, kind: str, drive: str, start_state,
-                      design_source: str, design_digest: str) -> list[str]:
+                      design_source: str, design_digest: str, pipe=None) -> list[str]:
     """Write the FMU's files but its binary into ``out`` (see the module docstring); return them."""
-    ctx, files = fmu_context(hand, fmi, kind, drive, start_state, design_source, design_digest)
+    ctx, files = fmu_context(hand, fmi, kind, drive, start_state, design_source, design_digest, pipe)
     text = render_fmu(ctx, files)
     for rel, t in text.items():
         out.write(rel, t.encode())
@@ -308,4 +316,5 @@ def write_fmu_request(request: dict, out: OutputFolder, fmi: int, kind: str, dri
     if hand.digest != request["hand_digest"]:
         raise GeneratedCodeError(f"hand '{hand.name}': its design file does not give the same hand back")
     start = [float(x) for x in request["start"]]
-    return write_fmu_sources(hand, out, fmi, kind, drive, start, str(request["source"]), str(request["digest"]))
+    return write_fmu_sources(hand, out, fmi, kind, drive, start, str(request["source"]), str(request["digest"]),
+                             request.get("pipe"))

@@ -135,25 +135,42 @@ class ModelFunctions:
 _CACHE: dict = {}
 
 
-def model_functions(spec: LoopSpec, drive: str, claws: int = 2) -> ModelFunctions:
-    """The model and Jacobian kernels of the FMU of loop type ``spec`` with drive ``drive``."""
+#: The outputs a pipe's contact adds (``pipeclamp fmu --pipe``).
+CONTACT_OUTPUTS = (
+    ("clamp_force", "N", "clamping force on the pipe: the normal forces of every face of both claws"),
+    ("contact", "1", "1 where a claw touches the pipe (a face's overlap > 0), else 0"),
+)
+
+
+def model_functions(spec: LoopSpec, drive: str, claws: int = 2, contact=None) -> ModelFunctions:
+    """The model and Jacobian kernels of the FMU of loop type ``spec`` with drive ``drive``; with a
+    ``contact`` (:class:`pipeclamp.contact.dynamics.ContactModel` of a hand and a pipe), the claws press
+    on that pipe (its geometry fixed in the kernels): its moment on each arm joins the moment input, and
+    the outputs gain :data:`CONTACT_OUTPUTS`."""
+    if contact is not None:
+        return _model_functions(spec, drive, claws, contact)
     key = (spec.name, spec.digest, drive, claws)
     if key not in _CACHE:
         _CACHE[key] = _model_functions(spec, drive, claws)
     return _CACHE[key]
 
 
-def _model_functions(spec: LoopSpec, drive: str, claws: int) -> ModelFunctions:
+def _model_functions(spec: LoopSpec, drive: str, claws: int, contact=None) -> ModelFunctions:
     if drive not in DRIVES:
         raise ValueError(f"drive: must be one of {', '.join(DRIVES)}, got {drive!r}")
     kinematics = program_to_function(SymbolicLoop(spec).kinematics_program(f"{spec.name}_fmu_kinematics"))
     n_loop = kinematics.size1_in(kinematics.n_in() - 1)  # the loop's parameters: the first of the model's
+    ct, moment_in = None, None
     if drive == "valve":
         fns = drive_functions(spec, claws)
         states, inputs, entries = STATES, INPUTS, fns["params"]
         x, inp = ca.SX.sym("x", len(states)), ca.SX.sym("in", len(inputs))
         p = ca.SX.sym("params", len(entries))
-        res = fns["rhs"](x, inp[0], inp[1], p)
+        moment_in = inp[1]
+        if contact is not None:
+            ct = contact.terms(x[0], x[1])
+            moment_in = inp[1] + ct["moment"]
+        res = fns["rhs"](x, inp[0], moment_in, p)
         aux = {a[0]: res[1 + i] for i, a in enumerate(AUX)}
         xdot, extra = res[0], [aux["force"], aux["sddot"]]
     else:
@@ -161,13 +178,24 @@ def _model_functions(spec: LoopSpec, drive: str, claws: int) -> ModelFunctions:
         states, inputs, entries = FORCE_STATES, FORCE_INPUTS, _entries(prog)
         x, inp = ca.SX.sym("x", len(states)), ca.SX.sym("in", len(inputs))
         p = ca.SX.sym("params", len(entries))
-        res = program_to_function(prog)(x[0], x[1], inp[0], inp[1], p)
+        moment_in = inp[1]
+        if contact is not None:
+            ct = contact.terms(x[0], x[1])
+            moment_in = inp[1] + ct["moment"]
+        res = program_to_function(prog)(x[0], x[1], inp[0], moment_in, p)
         xdot, extra = ca.vertcat(res[0], res[1]), [res[2]]
     index = {(e["source"], e["name"]): i for i, e in enumerate(entries)}
     s_k = ca.fmin(ca.fmax(x[0], p[index[("drive", "s_min")]]), p[index[("drive", "s_max")]])
     sddot = extra[-1]
-    kin = kinematics(s_k, x[1], sddot, inp[1], p[:n_loop])
+    kin = kinematics(s_k, x[1], sddot, moment_in, p[:n_loop])
     names = [kinematics.name_out(i) for i in range(kinematics.n_out())]
+    outputs = OUTPUTS[drive]
+    if ct is not None:
+        touching = 0
+        for g in ct["gap"]:
+            touching = ca.fmax(touching, ca.if_else(g < 0, 1, 0))
+        extra = [*extra, claws * sum(ct["normal"]), touching]
+        outputs = outputs + CONTACT_OUTPUTS
     y = ca.vertcat(*[kin[names.index(n)] for n, _, _ in KINEMATIC_OUTPUTS], *extra)
     model = ca.Function("fmu_kernel_model", [x, inp, p], [xdot, y], ["x", "in", "params"], ["xdot", "y"])
     rows = ca.vertcat(xdot, y)
@@ -177,4 +205,4 @@ def _model_functions(spec: LoopSpec, drive: str, claws: int) -> ModelFunctions:
                      for i in range(rows.numel()))
     jacobian = ca.Function("fmu_kernel_jacobian", [x, inp, p], [ca.vec(ca.densify(jac).T)], ["x", "in", "params"],
                            ["jac"])
-    return ModelFunctions(drive, model, jacobian, tuple(states), tuple(inputs), OUTPUTS[drive], list(entries), sparsity)
+    return ModelFunctions(drive, model, jacobian, tuple(states), tuple(inputs), outputs, list(entries), sparsity)

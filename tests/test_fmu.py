@@ -184,9 +184,11 @@ def test_model_exchange_and_co_simulation_agree_with_pipeclamp_simulate(fmu, fmi
         assert np.allclose(res["time"], ref["t"], rtol=0, atol=1e-12)
     for k in ("s", "p_bore", "p_annulus", "sdot", "spool", "phi1", "dphi1"):
         # (the speed's peak is the supply line's decompression when the valve opens, a millisecond's jet at
-        # ten times the pump's speed, where the two integrators' steps differ most: 2e-6 of it)
-        assert rel_error(me[k], ref[k]) < (2e-6 if k == "sdot" else 1e-6), k
-        assert rel_error(cs[k], ref[k]) < 1e-4, k
+        # ten times the pump's speed, where the integrators' steps differ most: 2e-6 of it, and 5e-4 for
+        # co-simulation's internal integrator at its tolerance of 1e-7)
+        speed = k in ("sdot", "dphi1")  # the rod's speed and the arm's, g0 times it
+        assert rel_error(me[k], ref[k]) < (2e-6 if speed else 1e-6), k
+        assert rel_error(cs[k], ref[k]) < (5e-4 if speed else 1e-4), k
     # the force is a small difference of the pressure forces: its error is theirs, on their scale p_s * A_bore
     start = {v.name: v.start for v in read_model_description(path).modelVariables}
     stall = float(start["p_s"]) * float(start["A_bore"])
@@ -539,3 +541,27 @@ def test_help_names_the_options_and_exit_statuses():
     assert code == 0
     for text in ("--out", "--fmi", "--kind", "--drive", "--design", "exit status"):
         assert text in out
+
+
+@pytest.mark.slow
+def test_the_fmu_with_a_pipe_clamps_it_as_pipeclamp_simulate_does(tmp_path):
+    """``fmu --pipe 5in``: the claws press on the pipe in the FMU's kernels; its clamp_force and contact
+    outputs follow ``simulate_valve(..., pipe="5in")`` (Model Exchange, 1e-10), and the contact starts when the
+    run's does."""
+    from pipeclamp import load_design
+    from pipeclamp.drive import simulate_valve
+
+    path = tmp_path / "m5.fmu"
+    code, _, err = cli("fmu", "master", "--out", path, "--pipe", "5in")
+    assert code == 0, err
+    md = read_model_description(str(path))
+    outputs = {x.name: x for x in md.modelVariables if x.causality == "output"}
+    assert outputs["clamp_force"].unit == "N" and "contact" in outputs
+    run = simulate_valve(load_design().hand("master"), 1.0, duration=2.2, dt=1e-3, pipe="5in")
+    me = simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=2.2, output_interval=1e-3, relative_tolerance=1e-10,
+                      start_values={"u": 1.0}, output=["s", "clamp_force", "contact"])
+    ref = run.contact["arrays"]["clamp_force"]
+    assert ref[-1] > 1e4  # it clamps
+    assert rel_error(me["clamp_force"], ref) < 1e-6 and rel_error(me["s"], run.state("s")) < 1e-9
+    t_fmu = float(me["time"][np.argmax(np.asarray(me["contact"]) > 0.5)])
+    assert t_fmu == pytest.approx(run.summary()["contact"]["t_contact_s"], abs=2e-3)

@@ -23,6 +23,9 @@ def add_parser(sub) -> None:
     f.add_argument("--drive", choices=("valve", "force"), default="valve",
                    help="valve (default): the hydraulic drive, inputs u (valve command, 1) and moment (N*m per arm); "
                         "force: the equivalent model, inputs force (cylinder force, N) and moment (N*m per arm)")
+    f.add_argument("--pipe", metavar="SIZE", default=None,
+                   help="a pipe the claws press on (a catalogue size such as 5in, or an outside diameter, m): the "
+                        "FMU's outputs gain clamp_force (N) and contact (1 touching, else 0)")
     design_arg(f)
     f.add_argument("--json", action="store_true",
                    help="print what was written as one JSON object (the file, its interfaces, size_bytes, the seconds "
@@ -34,7 +37,13 @@ def run(args) -> int:
 
     check_rules(args, RULES)
     design = load_design(args.design)
-    result = export_fmu(design.hand(args.hand), args.out, args.fmi, args.kind, args.drive, design)
+    pipe = args.pipe
+    if pipe is not None:
+        try:
+            pipe = float(pipe)
+        except ValueError:
+            pass  # a catalogue name
+    result = export_fmu(design.hand(args.hand), args.out, args.fmi, args.kind, args.drive, design, pipe=pipe)
     from .output import fmu_json, wrote
 
     if args.json:

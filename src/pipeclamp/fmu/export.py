@@ -74,6 +74,12 @@ def _hand_design(hand) -> str:
     return d.to_toml()
 
 
+def _catalogue_names() -> set:
+    from ..pipes import names
+
+    return set(names())
+
+
 def start_state(hand, drive: str) -> list[float]:
     """The FMU's start state: that of ``pipeclamp simulate`` (module docstring)."""
     if drive == "force":
@@ -84,10 +90,12 @@ def start_state(hand, drive: str) -> list[float]:
 
 
 def export_fmu(hand, path, fmi: int = 2, kind: str = "both", drive: str = "valve", design: Design | None = None,
-               option: str = "--out") -> FmuExport:
+               option: str = "--out", pipe=None) -> FmuExport:
     """Write the FMU of ``hand`` to ``path`` (a ``.fmu`` file name): FMI ``fmi`` (2 or 3), interfaces
     ``kind`` (``me``, ``cs`` or ``both``), ``drive`` ``valve`` (inputs u, moment) or ``force``
-    (inputs force, moment); ``design`` names the design in the FMU's text (default: none)."""
+    (inputs force, moment); ``design`` names the design in the FMU's text (default: none); ``pipe`` (a
+    catalogue name or an outside diameter, m): the claws press on that pipe, and the FMU's outputs gain
+    ``clamp_force`` (N) and ``contact`` (1 touching, else 0)."""
     t0 = time.perf_counter()
     fmi = _option("fmi", fmi, FMI_VERSIONS)
     kind = _option("kind", kind, KINDS)
@@ -105,6 +113,12 @@ def export_fmu(hand, path, fmi: int = 2, kind: str = "both", drive: str = "valve
         "digest": design.digest if design is not None else "",
         "start": start_state(hand, drive),
     }
+    if pipe is not None:
+        from ..contact.dynamics import contact_model
+
+        hand.contact(pipe)  # a pipe the claws reach within the stroke (else one line: InfeasibleError)
+        p = contact_model(hand, pipe).pipe
+        request["pipe"] = p.name if p.name in _catalogue_names() else p.od
     with tempfile.TemporaryDirectory(prefix="pipeclamp-fmu-") as tmp:
         folder = Path(tmp) / "fmu"
         cmd = [sys.executable, "-m", "pipeclamp_derive", "fmu", "--fmi", str(fmi), "--kind", kind, "--drive", drive,
