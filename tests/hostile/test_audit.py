@@ -173,3 +173,25 @@ def test_linearize_checks_the_figure_before_the_work(tmp_path):
     assert code == 2 and "--dpi: only with --plot" in err
     code, out, err = cli_inline(["linearize", "master", "--s", "0.22", "--plot", tmp_path / "b.txt"])
     assert code == 2 and "--plot" in err and "extension" in err
+
+
+def test_capture_writes_its_series_with_csv(tmp_path):
+    """Issue 19: --csv wherever arrays come out; capture's time series, read back against its JSON."""
+    import csv
+    import json
+
+    path = tmp_path / "c.csv"
+    argv = ["capture", "--sequence", "master@0", "--drive", "force", "--duration", "0.04", "--dt", "0.005"]
+    code, out, err = cli_inline([*argv, "--csv", path, "--json"])
+    assert code == 0, err
+    assert err == f"wrote {path}\n"
+    summary = json.loads(out)
+    rows = list(csv.DictReader(path.open()))
+    assert len(rows) == 9 and float(rows[-1]["t (s)"]) == pytest.approx(0.04)
+    assert all(k.endswith(")") for k in rows[0])  # every column names its unit
+    assert max(abs(float(r["master.claw1_normal (N)"])) for r in rows) <= \
+        summary["hands"]["master"]["claws"][0]["peak_contact_force_N"] + 1e-9
+    code, out, err = cli_inline([*argv, "--csv", tmp_path / "d.csv", "--quiet"])
+    assert code == 0 and "wrote" not in out + err
+    code, out, err = cli_inline(["capture", "--envelope", "--offset-range", "0:0.01:2,0", "--csv", tmp_path / "e.csv"])
+    assert code == 2 and "--csv: not with --envelope" in err

@@ -61,11 +61,53 @@ def add_parser(sub) -> None:
     c.add_argument("--out", metavar="FILE.parquet", help="with --envelope: write its rows to FILE (Parquet)")
     c.add_argument("--scheduler", metavar="ADDRESS",
                    help="with --envelope: a dask.distributed scheduler, tcp://HOST:PORT (default: local processes)")
+    c.add_argument("--csv", metavar="FILE",
+                   help="write every output step to a CSV file (units in the header): t, per hand s, sdot, the "
+                        "cylinder force, the valve command and pressures (valve drive), the stand's offset from the "
+                        "hand's centre, each claw's normal force and gap; the energies")
     animation_args(c, "the hands and the stand moving, the contact force beside the time stamp")
     c.add_argument("--json", action="store_true",
                    help="print one JSON object (SI units, each number's key ending in its unit; schema "
                         "pipeclamp/schemas/capture.schema.json)")
     design_arg(c)
+
+
+#: The units of the capture's series written by --csv (hand:name, or the name alone).
+CSV_UNITS = {"s": "m", "sdot": "m/s", "force": "N", "u": "1", "p_bore": "Pa", "p_annulus": "Pa", "X": "m",
+             "claw_normal": "N", "contact": "m", "kinetic": "J", "potential": "J", "contact_energy": "J",
+             "stand_kinetic": "J"}
+#: The columns of the series with two components: the stand's offset (X, Y), each claw's normal force and gap.
+_PARTS = {"X": ("offset_x", "offset_y"), "claw_normal": ("claw1_normal", "claw2_normal"),
+          "contact": ("claw1_gap", "claw2_gap")}
+
+
+def write_csv(result, path, option: str = "--csv") -> None:
+    """The capture's series at every output step into one CSV file (units in the header), whole or untouched."""
+    import csv
+
+    import numpy as np
+
+    from ..outdir import atomic_output
+
+    cols = {"t (s)": np.asarray(result.t, dtype=float)}
+    for key, v in result.series.items():
+        name = key.rsplit(":", 1)[-1]
+        if name not in CSV_UNITS:
+            continue
+        v = np.asarray(v, dtype=float)
+        hand = key.rsplit(":", 1)[0] + "." if ":" in key else ""
+        if v.ndim == 1:
+            cols[f"{hand}{name} ({CSV_UNITS[name]})"] = v
+        else:
+            parts = _PARTS.get(name, ())
+            for j in range(v.shape[1]):
+                label = parts[j] if j < len(parts) else f"{name}{j + 1}"
+                cols[f"{hand}{label} ({CSV_UNITS[name]})"] = v[:, j]
+    with atomic_output(path, option, newline="") as f:
+        w = csv.writer(f)
+        w.writerow(list(cols))
+        for i in range(len(cols["t (s)"])):
+            w.writerow([repr(float(c[i])) for c in cols.values()])
 
 
 def capture_json(result) -> dict:
@@ -89,6 +131,10 @@ def run(args) -> int:
             raise InputError(f"--{dest.replace('_', '-')}: only with --envelope")
     offset = None if args.offset is None else _pair(args.offset, "--offset")
     velocity = None if args.velocity is None else _pair(args.velocity, "--velocity")
+    if args.csv is not None:
+        from ..outdir import check_file
+
+        check_file(args.csv, "--csv")
     design = load_design(args.design)
     with working("capturing the stand"):
         r = capture(design, pipe=args.pipe, offset=offset, velocity=velocity, sequence=args.sequence,
@@ -99,6 +145,9 @@ def run(args) -> int:
 
         capture_figure(r, args.plot, dpi=args.dpi)
         wrote(args.plot, args)
+    if args.csv is not None:
+        write_csv(r, args.csv)
+        wrote(args.csv, args)
     if args.animate is not None:
         from ..capture.plots import animate_capture
 
@@ -141,7 +190,7 @@ def _envelope(args) -> int:
     from ..progress import working
     from .output import kN, wrote
 
-    for dest in ("offset", "velocity", "animate", "json"):
+    for dest in ("offset", "velocity", "animate", "json", "csv"):
         if getattr(args, dest):
             raise InputError(f"--{dest}: not with --envelope (it takes --offset-range, --velocity-range)")
     if args.offset_range is None:
