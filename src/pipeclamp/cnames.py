@@ -38,14 +38,15 @@ FMU_PREFIXES = ("fmu", "FMU", "fmi2", "fmi3")
 DRIVE_ROLES = ("rhs", "jacobian", "step", "init", "feedforward", "omega_h")
 #: The functions of the design sweep's batch entries per loop type, ``pipeclamp_<loop>_sweep<role>``
 #: (the public ones first, then the file's static helpers).
-SWEEP_ROLES = ("", "_points", "_omega_h", "_min_time", "_check", "_at", "_force", "_angle", "_phi1", "_factor_min", "_one", "_omega")
+SWEEP_ROLES = ("", "_points", "_omega_h", "_min_time", "_check", "_at", "_force", "_angle", "_phi1", "_factor_min", "_one", "_omega",
+               "_begin", "_bracket", "_finish")
 #: Identifiers of the library that depend on no name of the design.
 FIXED = (
     "PIPECLAMP_H", "PIPECLAMP_KERNELS_H", "PIPECLAMP_OK", "PIPECLAMP_E_NOT_FINITE", "PIPECLAMP_E_STROKE",
     "PIPECLAMP_E_NO_CLOSURE", "PIPECLAMP_E_PARAM", "PIPECLAMP_E_RANGE", "PIPECLAMP_EVAL_N", "PIPECLAMP_FULL_N",
     "pipeclamp_finite4", "pipeclamp_all_finite", "PIPECLAMP_E_SOLVER", "PIPECLAMP_E_INFEASIBLE", "PIPECLAMP_E_LIMITS",
     "pipeclamp_limits", "pipeclamp_plan", "PIPECLAMP_SWEEP_H", "pipeclamp_move_at", "pipeclamp_plan_synchronized",
-    "pipeclamp_sync_move",
+    "pipeclamp_sync_move", "pipeclamp_check_n",
 )
 #: The outputs of the eval functions, each with a macro ``PIPECLAMP_OUT_<NAME>``.
 OUTPUT_MACROS = ("PHI1", "PHI2", "DPHI1", "DPHI2", "DDPHI1", "DDPHI2", "FORCE", "FORCE_PAPER", "DPHI1_DS", "D2PHI1_DS2")
