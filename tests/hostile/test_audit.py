@@ -195,3 +195,10 @@ def test_capture_writes_its_series_with_csv(tmp_path):
     assert code == 0 and "wrote" not in out + err
     code, out, err = cli_inline(["capture", "--envelope", "--offset-range", "0:0.01:2,0", "--csv", tmp_path / "e.csv"])
     assert code == 2 and "--csv: not with --envelope" in err
+
+
+@pytest.mark.parametrize("option,value", [("--height", "1e308"), ("--height", "-1e4"), ("--margin", "1e308")])
+def test_sea_state_bounds_height_and_margin_before_the_work(option, value):
+    code, out, err = cli_inline(["sea-state", "master", "--pipe", "5in", option, value, "--json"])
+    assert code == 2 and out == "" and err.count("\n") == 1 and err.startswith(f"pipeclamp: error: {option}:"), err
+    assert "not finite" not in err

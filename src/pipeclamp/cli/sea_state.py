@@ -30,14 +30,15 @@ def add_parser(sub) -> None:
                         "in-plane load the output reports; the grip carries both by friction, so the slip margin "
                         f"does not depend on it (default {V.STATIC_TILT_DEG:g})")
     s.add_argument("--height", type=float, default=V.DEFAULT_HEIGHT, metavar="M",
-                   help="height of the pipe's centre of mass above the vessel's roll and pitch axes, m "
-                        f"(default {V.DEFAULT_HEIGHT:g})")
+                   help="height of the pipe's centre of mass above the vessel's roll and pitch axes, m, within "
+                        f"+-{V.MAX_HEIGHT:g} (default {V.DEFAULT_HEIGHT:g})")
     s.add_argument("--stand-length", type=float, default=_pipes.STAND_LENGTH, metavar="M",
                    help=f"stand length, m, {_pipes.STAND_LENGTH_RANGE[0]:g} to {_pipes.STAND_LENGTH_RANGE[1]:g} "
                         f"(default {_pipes.STAND_LENGTH:g}: a triple stand)")
     s.add_argument("--pressure", type=float, metavar="PA", help="supply pressure, Pa (default: the design's)")
     s.add_argument("--margin", type=float, default=V.DEFAULT_MARGIN, metavar="X",
-                   help=f"required slip margin for the pressure reported (default {V.DEFAULT_MARGIN:g})")
+                   help=f"required slip margin for the pressure reported, > 0 and at most {V.MAX_MARGIN:g} "
+                        f"(default {V.DEFAULT_MARGIN:g})")
     s.add_argument("--duration", type=float, metavar="S",
                    help="time span of a harmonic motion, s (default: one period of the longest; not with --motion-csv)")
     s.add_argument("--friction", action="store_true", help="with joint friction in the clamp")

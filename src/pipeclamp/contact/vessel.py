@@ -49,6 +49,12 @@ SAMPLES_PER_PERIOD = 720
 MAX_SAMPLES = 1_000_000
 
 
+#: The largest height of the pipe's centre of mass above (or below) the roll and pitch axes, m, and the
+#: largest required slip margin: beyond them the loads and the pressure a margin needs leave double precision.
+MAX_HEIGHT = 1000.0
+MAX_MARGIN = 1000.0
+
+
 def _finite(name, x, unit, low=None, inclusive=False) -> float:
     if isinstance(x, bool) or not isinstance(x, numbers.Real) or not math.isfinite(x):
         raise InputError(f"{name}: must be a finite number{' in ' + unit if unit else ''}, got {x!r}")
@@ -226,11 +232,15 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
 
     motion = motion or VesselMotion.harmonic()
     height = _finite("height", height, "m")
+    if abs(height) > MAX_HEIGHT:  # 1e308 m made every load infinite
+        raise InputError(f"height: must be within +-{MAX_HEIGHT:g} m of the roll and pitch axes, got {height:g} m")
     stand_length = _pipes.check_stand_length(stand_length)
     tilt = _finite("static_tilt_deg", static_tilt_deg, "deg")
     if abs(tilt) >= 90:
         raise InputError(f"static_tilt_deg: must be within (-90, 90) deg, got {tilt:g} deg")
     margin = _finite("margin", margin, "", low=0.0)
+    if margin > MAX_MARGIN:
+        raise InputError(f"margin: must be at most {MAX_MARGIN:g} (a required slip margin), got {margin:g}")
     samples = motion.sample(duration, dt)
     supply = pressure if pressure is not None else (hand.hydraulics.supply_pressure if hand.hydraulics else None)
     out = []
