@@ -85,6 +85,7 @@ def test_linear_step_response_follows_the_nonlinear_drive(light):
     assert np.max(np.abs(lin - ds)) <= 0.01 * np.max(np.abs(ds))
 
 
+@pytest.mark.slow
 def test_bode_resonance_and_state_space(light, tmp_path):
     m = light.linearize(0.22, sdot=0.04)
     w = np.linspace(0.5, 1.5, 2001) * m.omega_h
