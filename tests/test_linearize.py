@@ -95,3 +95,24 @@ def test_bode_resonance_and_state_space(light, tmp_path):
     sys = m.state_space()
     assert isinstance(sys, control.StateSpace)
     assert np.allclose(np.sort_complex(control.poles(sys)), m.poles, rtol=1e-9)
+
+
+@pytest.mark.slow
+def test_linearize_command_line(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "bode.png"
+    p = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "linearize", "positioning", "--s", "0.22", "--sdot", "0.04",
+                        "--bode", str(out), "--json"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert [s["name"] for s in d["states"]][:2] == ["s", "sdot"] and len(d["A"]) == len(d["states"])
+    assert out.stat().st_size > 0 and p.stderr.strip() == f"wrote {out}"
+    p = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "linearize", "positioning", "--s", "0.5"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "stroke" in p.stderr
+    p = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "linearize", "positioning", "--s", "0.22", "--sdot", "0.04",
+                        "--command", "0.3"], capture_output=True, text=True)
+    assert p.returncode == 2 and "not both" in p.stderr
