@@ -41,8 +41,8 @@ from .params import parameter_vector
 RTOL, ATOL = 1e-12, 1e-14
 #: Most output steps of a forward run (each is one integrator call): its time budget.
 MAX_STEPS = 100_000
-#: Fewest output steps of a forward run.
-MIN_STEPS = 10
+#: Fewest output steps of a forward run (a dt longer than the run's half means nothing).
+MIN_STEPS = 2
 #: The same with a contact (stiff and only piecewise smooth).
 CONTACT_RTOL, CONTACT_ATOL = 1e-10, 1e-13
 #: The integrator's states before the contact's: s, sdot, then the cylinder's work, its supply work and
