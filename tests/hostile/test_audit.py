@@ -202,3 +202,27 @@ def test_sea_state_bounds_height_and_margin_before_the_work(option, value):
     code, out, err = cli_inline(["sea-state", "master", "--pipe", "5in", option, value, "--json"])
     assert code == 2 and out == "" and err.count("\n") == 1 and err.startswith(f"pipeclamp: error: {option}:"), err
     assert "not finite" not in err
+
+
+def test_sea_state_flags_the_relief_pressure_as_clamp_does():
+    """Issue 19: clamp and sea-state flag a required pressure alike (above the supply; above the relief: out of reach)."""
+    import json
+
+    import pipeclamp
+    from pipeclamp.supply import hand_supply
+
+    sup = hand_supply(pipeclamp.load_design().hand("master"))
+    code, out, err = cli_inline(["sea-state", "master", "--all-pipes", "--json"])
+    assert code == 0, err
+    rows = json.loads(out)["pipes"]
+    flags = {(r["within_supply"], r["within_relief"]) for r in rows}
+    assert (True, True) in flags and (False, False) in flags  # the reference design has both
+    for r in rows:
+        assert r["within_supply"] == (r["required_pressure_Pa"] <= sup.pressure)
+        assert r["within_relief"] == (r["required_pressure_Pa"] <= sup.relief_pressure)
+    code, text, err = cli_inline(["sea-state", "master", "--all-pipes"])
+    for r in rows:
+        line = next(x for x in text.splitlines() if x.startswith(r["pipe"] + " "))
+        assert ("out of reach" in line) == (not r["within_relief"]), line
+    cl = json.loads(cli_inline(["clamp", "master", "--pipe", "5in", "--json"])[1])
+    assert cl["within_relief"] == (cl["required_pressure_Pa"] <= sup.relief_pressure)

@@ -103,7 +103,8 @@ def run(args) -> int:
             print(f"{r.pipe.name:<9} out of reach: {r.message}")
             continue
         d = r.dynamic
-        flag = "" if r.within_supply else "  (above the supply)"
+        flag = "" if r.within_supply in (None, True) else \
+            "  (above the supply)" if r.within_relief in (None, True) else "  (above the relief pressure: out of reach)"
         print(f"{r.pipe.name:<9} {kN(r.static['demand']):>10} {kN(r.capacity):>10} {r.static['margin']:7.3f} "
               f"{d['min_margin']:8.3f} {d['time']:9.4g} {kN(d['demand']):>10} {MPa(r.required_pressure):>16}{flag}")
         if r.message:

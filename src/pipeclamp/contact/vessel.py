@@ -208,12 +208,13 @@ class SlipResult:
     min_margin: float | None = None
     required_pressure: float | None = None
     within_supply: bool | None = None
+    within_relief: bool | None = None
 
     def as_dict(self) -> dict:
         return {"pipe": self.pipe.name, "pipe_od": self.pipe.od, "reachable": self.reachable, "message": self.message,
                 "mass": self.mass, "clamp_force": self.clamp_force, "capacity": self.capacity, "static": self.static,
                 "dynamic": self.dynamic, "min_margin": self.min_margin, "required_pressure": self.required_pressure,
-                "within_supply": self.within_supply}
+                "within_supply": self.within_supply, "within_relief": self.within_relief}
 
 
 def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: float | None = None,
@@ -243,6 +244,11 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
         raise InputError(f"margin: must be at most {MAX_MARGIN:g} (a required slip margin), got {margin:g}")
     samples = motion.sample(duration, dt)
     supply = pressure if pressure is not None else (hand.hydraulics.supply_pressure if hand.hydraulics else None)
+    relief = None
+    if hand.hydraulics is not None:  # the hand's relief pressure (as clamp flags it): above it, out of reach
+        from ..supply import hand_supply
+
+        relief = hand_supply(hand).relief_pressure
     out = []
     for p in pipes:
         pipe = _pipes.get(p)
@@ -270,5 +276,6 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
         req = pressure_for_force(hand, force)
         out.append(SlipResult(pipe, True, "; ".join(cl.contact.warnings), mass, cl.clamp_force, cap, static, dyn,
                               min(static["margin"], dyn["min_margin"]), req,
-                              None if supply is None else bool(req <= supply)))
+                              None if supply is None else bool(req <= supply),
+                              None if relief is None else bool(req <= relief)))
     return out
