@@ -226,3 +226,10 @@ def test_sea_state_flags_the_relief_pressure_as_clamp_does():
         assert ("out of reach" in line) == (not r["within_relief"]), line
     cl = json.loads(cli_inline(["clamp", "master", "--pipe", "5in", "--json"])[1])
     assert cl["within_relief"] == (cl["required_pressure_Pa"] <= sup.relief_pressure)
+
+
+@pytest.mark.parametrize("argv", [["clamp", "master", "--pipe", "5in"], ["sea-state", "master", "--pipe", "5in"]])
+def test_a_given_pressure_stays_within_a_design_files_range(argv):
+    code, out, err = cli_inline([*argv, "--pressure", "1e308"])
+    assert code == 2 and out == "" and err.count("\n") == 1 and "--pressure: must be at most 1e+10 Pa" in err, err
+    assert cli_inline([*argv, "--pressure", "1e10"])[0] == 0

@@ -180,6 +180,12 @@ def cylinder_force(hand, pressure: float | None = None, force: float | None = No
         pressure = hand.hydraulics.supply_pressure
     if isinstance(pressure, bool) or not isinstance(pressure, numbers.Real) or not math.isfinite(pressure):
         raise InputError(f"pressure: must be a finite number in Pa, got {pressure!r}")
+    from ..design.schema import RANGES
+
+    top = RANGES["pressure"][1]
+    if pressure > top:  # the design file's range of a supply pressure (1e308 Pa gave 1e302 MPa and 1e305 kN)
+        raise InputError(f"pressure: must be at most {top:g} Pa (a supply pressure's range in a design file), got "
+                         f"{float(pressure):g} Pa")
     cyl = hand.cylinder
     f = float(pressure) * cyl.bore_area - ret * cyl.annulus_area
     if f <= 0:
