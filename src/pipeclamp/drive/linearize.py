@@ -266,34 +266,31 @@ def _linearize_force(hand, s, sdot, moment) -> LinearModel:
 
 def bode_figure(model: LinearModel, path, dpi: int = 150) -> None:
     """The frequency response from the valve command to the rod position and the bore pressure: magnitude
-    (dB) and phase (deg) against frequency (Hz), the hydraulic natural frequency marked."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    (dB) and phase (deg) against frequency (Hz), the hydraulic natural frequency marked (the shared
+    figure style, :mod:`pipeclamp.figstyle`)."""
+    from .. import figstyle as fs
 
     wh = model.omega_h or 2 * math.pi * 100.0
     w = np.logspace(math.log10(wh) - 3, math.log10(wh) + 1.5, 600)
     f = w / (2 * math.pi)
-    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    fig, axes = fs.new_figure(2, 2)
     for col, (name, unit) in enumerate((("s", "m"), ("p_bore", "Pa"))):
         g = model.frequency_response(w, name)
-        axes[0, col].semilogx(f, 20 * np.log10(np.abs(g)))
-        axes[0, col].set_ylabel(f"|{name}/u|, dB ({unit} per unit command)")
-        axes[1, col].semilogx(f, np.degrees(np.unwrap(np.angle(g))))
-        axes[1, col].set_ylabel("phase, deg")
-        axes[1, col].set_xlabel("frequency, Hz")
-        axes[0, col].set_title(f"valve command u -> {name}")
+        mag, ph = axes[col], axes[2 + col]
+        mag.semilogx(f, 20 * np.log10(np.abs(g)), **fs.trace_style(0))
+        mag.set_ylabel(fs.label(f"|{name} / u| re 1 {unit} per unit command", "dB"))
+        ph.semilogx(f, np.degrees(np.unwrap(np.angle(g))), **fs.trace_style(0))
+        ph.set_ylabel(fs.label("phase", "deg"))
+        ph.set_xlabel(fs.label("frequency", "Hz"))
+        mag.set_title(f"valve command u to {name}")
+        ph.sharex(mag)
         if model.omega_h:
-            for ax in axes[:, col]:
-                ax.axvline(model.omega_h / (2 * math.pi), color="0.5", ls="--", lw=0.8,
-                           label=f"omega_h = {model.omega_h / (2 * math.pi):.4g} Hz")
-            axes[0, col].legend(loc="best")
-        for ax in axes[:, col]:
+            fh = model.omega_h / (2 * math.pi)
+            for ax in (mag, ph):
+                ax.axvline(fh, **fs.limit_style())
+            fs.note(mag, f"dashed: the natural frequency, {fh:.4g} Hz", where="lower left")
+        for ax in (mag, ph):
             ax.grid(True, which="both", lw=0.3)
-    fig.suptitle(f"hand {model.hand}: the drive linearized at s = {model.x0[0]:.6g} m, sdot = {model.x0[1]:.4g} m/s")
-    fig.tight_layout()
-    from ..figstyle import save
-
-    save(fig, path, dpi=dpi, option="--plot")
-    plt.close(fig)
+    fs.suptitle(fig, f"hand {model.hand}: the drive linearized at s = {model.x0[0]:.6g} m, "
+                     f"sdot = {model.x0[1]:.4g} m/s")
+    fs.save(fig, path, dpi=dpi, option="--bode")
