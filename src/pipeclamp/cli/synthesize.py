@@ -18,7 +18,9 @@ RULES = (
     ("seed", lambda a: a.sample in ("sobol", "lhs"), "--sample sobol or lhs (a grid has no random samples)"),
     ("profile", lambda a: _uses(a, "peak_force"), "--objective peak_force or a peak_force constraint"),
     ("dt", lambda a: _uses(a, "peak_force"), "--objective peak_force or a peak_force constraint (the profile's step)"),
-    ("ramp", lambda a: _uses(a, "peak_force"), "--objective peak_force or a peak_force constraint (the profile's ramps)"),
+    ("ramp", lambda a: _uses(a, "peak_force") and (a.profile or "table1-smooth").startswith("table1-smooth"),
+     "--objective peak_force or a peak_force constraint with a table1-smooth or table1-smooth5 --profile (the "
+     "profile's ramps; table1 has none)"),
     ("moment", lambda a: _uses(a, "peak_force", "min_time"), "--objective peak_force or min_time (or their constraints)"),
     ("pipes", lambda a: _uses(a, "clamp_force", "reach"), "--objective clamp_force (or a clamp_force or reach constraint)"),
     *((k, lambda a: _uses(a, "min_time"), "--objective min_time (or a min_time constraint)") for k in (
