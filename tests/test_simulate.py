@@ -189,3 +189,12 @@ def test_cli_errors(args, pattern):
     p = _cli(*args)
     assert p.returncode == 2 and pattern in p.stderr and "Traceback" not in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_every_run_names_what_bounded_its_speed(design):
+    """As the drive and the optimizer do: a profile's speed is its own (the reference it prescribes),
+    a forward run's the force's, and a run that does not move has none."""
+    h = design.hand("positioning")
+    assert simulate(h, "table1-smooth").summary()["speed_limited_by"] == "reference"
+    assert simulate_forward(h, 25.0, 0.5).summary()["speed_limited_by"] == "force"
+    assert simulate_forward(design.hand("adjusting"), -50.0, 0.1).summary()["speed_limited_by"] == "none"

@@ -122,6 +122,10 @@ class Simulation:
             "end_offset_m": float(c["s"][-1] - c["s"][0]),
             "peak_force_N": float(abs(c["force"][i])),
             "peak_force_time_s": float(self.t[i]),
+            # what bounded the speed, as every model names it (pipeclamp.supply.limits): a profile's own
+            # motion (the reference it prescribes), or the force of a forward run (an ideal force source)
+            "speed_limited_by": ("none" if float(np.max(np.abs(c["s"] - c["s"][0]))) <= 1e-12
+                                 else "force" if self.source == "force" else "reference"),
             "energy_used_J": energy["supply_work_J"],
             "net_work_J": energy["cylinder_work_J"],
             "energy": energy,

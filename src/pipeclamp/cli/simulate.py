@@ -188,7 +188,8 @@ def run(args) -> int:
         print(f"{r.hand}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
         back = "" if sm["returns_to_start"] is None else "; returns to start: " + (
             "yes" if sm["returns_to_start"] else "no (%+.3f mm)" % (sm["end_offset_m"] * 1e3))
-        print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm{back}")
+        print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm{back} "
+              f"(speed limited by {sm['speed_limited_by']})")
         print(f"  peak |force| {kN(sm['peak_force_N'])} at t = {sm['peak_force_time_s']:.4g} s")
         if "peak_reactions_N" in sm:
             print("  peak reactions per claw: " + ", ".join(f"{k} {kN(v)}" for k, v in sm["peak_reactions_N"].items()))
