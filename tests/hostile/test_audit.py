@@ -233,3 +233,20 @@ def test_a_given_pressure_stays_within_a_design_files_range(argv):
     code, out, err = cli_inline([*argv, "--pressure", "1e308"])
     assert code == 2 and out == "" and err.count("\n") == 1 and "--pressure: must be at most 1e+10 Pa" in err, err
     assert cli_inline([*argv, "--pressure", "1e10"])[0] == 0
+
+
+@pytest.mark.parametrize("extra,option", [
+    (["--sample-dt", "1e-308"], "--sample-dt"), (["--accel-max", "1e-308"], "--accel-max"),
+    (["--speed-max", "1e-308"], "--speed-max"), (["--speed-min", "-1e-308"], "--speed-min"),
+])
+def test_optimize_names_the_option_that_makes_a_move_too_fine_or_too_slow(extra, option):
+    code, out, err = cli_inline(["optimize", "master", *extra])
+    assert code == 2 and out == "" and err.count("\n") == 1 and err.startswith(f"pipeclamp: error: {option}:"), err
+
+
+def test_optimize_takes_slow_limits_down_to_their_least_magnitude():
+    code, out, err = cli_inline(["optimize", "master", "--speed-max", "1e-6", "--json"])
+    assert code == 0, err
+    import json
+
+    assert json.loads(out)["duration_s"] == pytest.approx(0.0416 / 1e-6, rel=1e-3)  # stroke / speed

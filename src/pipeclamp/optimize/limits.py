@@ -18,6 +18,9 @@ from ..errors import InputError
 UNITS = {"force_max": "N", "force_min": "N", "speed_max": "m/s", "speed_min": "m/s", "accel_max": "m/s^2"}
 #: The sign each limit must have (accel_max: > 0 or None).
 _SIGNS = {"force_max": 1, "force_min": -1, "speed_max": 1, "speed_min": -1, "accel_max": 1}
+#: The least magnitude of the kinematic limits: slower moves than these last beyond what a move's time
+#: grid carries (a speed limit of 1e-308 m/s made every instant NaN).
+_LEAST = {"speed_max": 1e-6, "speed_min": 1e-6, "accel_max": 1e-6}
 
 
 @dataclass(frozen=True)
@@ -71,6 +74,8 @@ def limits_with(base: Limits, **overrides) -> Limits:
         if not math.isfinite(v) or v * sign <= 0:
             rel = "> 0" if sign > 0 else "< 0"
             raise InputError(f"{k}: must be a finite number {rel} {UNITS[k]}, got {v:g}")
+        if k in _LEAST and abs(v) < _LEAST[k]:
+            raise InputError(f"{k}: its magnitude must be at least {_LEAST[k]:g} {UNITS[k]}, got {v:g}")
     return Limits(**vals)
 
 

@@ -159,7 +159,11 @@ class OptimalMove:
         T = float(self.t[-1]) if len(self.t) else math.nan
         if not math.isfinite(T):
             raise InputError(f"the move is {self.status}: there is nothing to sample")
-        count = int(math.floor(T / dt * (1 + 1e-12))) + 1
+        ratio = T / dt  # infinite for a step of 1e-308 s: refused as too many samples, not converted
+        if not ratio < MAX_SAMPLES:
+            raise InputError(f"sample_dt: {dt:g} s gives {ratio + 1:.4g} samples over the move's {T:g} s; at most "
+                             f"{MAX_SAMPLES} (a larger step)")
+        count = int(math.floor(ratio * (1 + 1e-12))) + 1
         if count > MAX_SAMPLES:
             raise InputError(f"sample_dt: {dt:g} s gives {count} samples over the move's {T:g} s; at most "
                              f"{MAX_SAMPLES} (a larger step)")
