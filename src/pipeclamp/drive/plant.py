@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import InputError
 from ..functions import drive_functions
 from ..integration import OPTIONS as INTEGRATOR_OPTIONS
+from ..numeric import real_array
 from .parameters import drive_parameter_vector
 
 #: The state vector's names (the generated function's order).
@@ -90,13 +91,18 @@ class Plant:
 
     def omega_h(self, s) -> np.ndarray:
         """omega_h(s), rad/s (arrays of any shape)."""
-        s = np.asarray(s, dtype=float)
+        s = real_array(s, "s", "m")
         out = self.functions.omega_h(s=s.reshape(1, -1), params=self._p)
         return np.asarray(out["omega_h"]).reshape(s.shape)
 
     def feedforward(self, s, sdot, sddot, moment=0.0) -> dict[str, np.ndarray]:
         """The inverse model (valve command u, force N, load pressure Pa, bore flow m^3/s) for a motion."""
-        arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (s, sdot, sddot, moment)))
+        arrays = [real_array(a, k, unit) for a, k, unit in ((s, "s", "m"), (sdot, "sdot", "m/s"),
+                                                            (sddot, "sddot", "m/s^2"), (moment, "moment", "N*m"))]
+        try:
+            arrays = np.broadcast_arrays(*arrays)
+        except ValueError:
+            raise InputError(f"s, sdot, sddot, moment: shapes {[a.shape for a in arrays]} do not broadcast") from None
         shape = arrays[0].shape
         rows = {k: a.reshape(1, -1) for k, a in zip(("s", "sdot", "sddot", "moment"), arrays)}
         n = rows["s"].shape[1]
