@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .errors import InputError, shown
+from .errors import InputError
 from .compiled import E_NO_CLOSURE, E_RANGE, FULL_OUTPUTS, compiled_hand
 from .functions import loop_functions
 from .numeric import real_array

@@ -10,7 +10,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from pipeclamp.design import load_design, parse_design, reference_design_text
+from pipeclamp.design import parse_design, reference_design_text
 from pipeclamp.errors import DesignError, InputError
 from pipeclamp.integration import OPTIONS, failure_reason, guarded
 
