@@ -172,6 +172,10 @@ def _step_function(hand, force, contact=None):
     return integ, acc
 
 
+#: The largest cylinder force of a forward run, N (1e308 N overflowed the rates to a run that never moved).
+MAX_FORCE = 1e9
+
+
 def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3, pipe=None) -> ForwardResult:
     """Integrate the equivalent model from rest at the stroke start.
 
@@ -190,10 +194,15 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
         raise InputError(f"moment: must be a finite number in N*m, got {moment!r}")
     if isinstance(force, tuple):
         force = force_table(*force)
+        if np.max(np.abs(force[1])) > MAX_FORCE:
+            raise InputError(f"the force table: every force must be within +-{MAX_FORCE:g} N, got "
+                             f"{float(force[1][np.argmax(np.abs(force[1]))]):g} N")
     elif isinstance(force, ca.Function):
         pass
     elif isinstance(force, bool) or not isinstance(force, (int, float)) or not math.isfinite(force):
         raise InputError(f"force: must be a finite number in N, got {force!r}")
+    elif abs(force) > MAX_FORCE:
+        raise InputError(f"force: must be within +-{MAX_FORCE:g} N, got {force:g} N")
     steps = duration / dt
     if steps < MIN_STEPS:
         raise InputError(f"dt: {dt:g} s is coarser than the {duration:.6g} s run / {MIN_STEPS} (a forward run has at "

@@ -250,3 +250,13 @@ def test_optimize_takes_slow_limits_down_to_their_least_magnitude():
     import json
 
     assert json.loads(out)["duration_s"] == pytest.approx(0.0416 / 1e-6, rel=1e-3)  # stroke / speed
+
+
+def test_a_forward_run_refuses_forces_that_overflow_its_rates(tmp_path):
+    """1e308 N ran to a 'result' in which the piston never moved (status 0)."""
+    code, out, err = cli_inline(["simulate", "master", "--drive", "force", "--force", "1e308", "--duration", "0.1"])
+    assert code == 2 and out == "" and err.count("\n") == 1 and "--force: must be within" in err, err
+    table = tmp_path / "f.csv"
+    table.write_text("t,force\n0,1e308\n0.1,1e308\n")
+    code, out, err = cli_inline(["simulate", "master", "--drive", "force", "--force-csv", table, "--duration", "0.1"])
+    assert code == 2 and out == "" and err.count("\n") == 1 and "the force table: every force" in err, err
