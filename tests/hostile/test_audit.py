@@ -260,3 +260,11 @@ def test_a_forward_run_refuses_forces_that_overflow_its_rates(tmp_path):
     table.write_text("t,force\n0,1e308\n0.1,1e308\n")
     code, out, err = cli_inline(["simulate", "master", "--drive", "force", "--force-csv", table, "--duration", "0.1"])
     assert code == 2 and out == "" and err.count("\n") == 1 and "the force table: every force" in err, err
+
+
+@pytest.mark.parametrize("command", [["capture", "--sequence", "master@0", "--duration", "0.01"],
+                                     ["clamp", "master", "--pipe", "5in"], ["sea-state", "master", "--pipe", "5in"]])
+@pytest.mark.parametrize("length", ["0.4", "70"])
+def test_every_command_takes_one_range_of_stand_lengths(command, length):
+    code, out, err = cli_inline([*command, "--stand-length", length])
+    assert code == 2 and "--stand-length: must be a stand length from 0.5 to 60 m" in err, err

@@ -68,8 +68,7 @@ def make_stand(pipe, length: float = _pipes.STAND_LENGTH, mass_scale: float = 1.
     p = _pipes.get(pipe)
     if p.mass_per_length is None:
         raise InputError(f"pipe: {p.name} has no catalogue mass; give a catalogue size (e.g. 5in)")
-    if isinstance(length, bool) or not isinstance(length, (int, float)) or not math.isfinite(length) or not 1 <= length <= 100:
-        raise InputError(f"stand_length: must be a number from 1 to 100 m, got {length!r}")
+    length = _pipes.check_stand_length(length)  # the range clamp and sea-state take
     if not (isinstance(mass_scale, (int, float)) and math.isfinite(mass_scale) and mass_scale > 0):
         raise InputError(f"mass_scale: must be a number > 0, got {mass_scale!r}")
     ro = p.radius

@@ -27,7 +27,8 @@ def add_parser(sub) -> None:
     c = sub.add_parser(NAME, help=HELP)
     c.add_argument("--pipe", default="5in", metavar="SIZE", help="the stand's pipe: a catalogue size, e.g. 5in")
     c.add_argument("--stand-length", type=float, default=_pipes.STAND_LENGTH, metavar="M",
-                   help="the stand's length, m (its mass from the catalogue's mass per length)")
+                   help=f"the stand's length, m, {_pipes.STAND_LENGTH_RANGE[0]:g} to {_pipes.STAND_LENGTH_RANGE[1]:g} "
+                        "as clamp and sea-state take it (its mass from the catalogue's mass per length)")
     c.add_argument("--offset", metavar="X,Y",
                    help="the stand's axis at the hands' mean height at the start, m, in the hands' frame (X along the "
                         "symmetry lines toward the pipe, Y across) (default 0,0: centred)")
