@@ -50,7 +50,9 @@ def test_zero_defaults_are_shown_in_the_help():
     p = run("synthesize", "--help")
     assert p.returncode == 0
     text = " ".join(p.stdout.split())
-    assert "moment M on each arm during the profile, N*m (default: 0.0)" in text
+    assert "moment M on each arm, N*m (default 0)" in text  # synthesize --moment, as simulate's
+    for line in ("--speed-min", "--force-min"):  # every option shows its default, zero or none
+        assert line in text
 
 
 def test_optimize_writes_its_nodes_as_csv_the_numbers_of_its_json(tmp_path):

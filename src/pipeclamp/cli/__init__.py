@@ -146,7 +146,8 @@ def _message(exc: BaseException, args) -> str:
     text = " ".join(str(exc).split()) or type(exc).__name__
     if text.endswith(", got None"):  # a value not given is not a value
         text = text[: -len(", got None")] + " (not given)"
-    m = re.match(r"([a-z][a-z0-9_]*)(?=[: ])(?! (?:command )?file\b)", text)  # "force file 'x.csv'" names a file
+    # "duration: must be ..." names the option --duration; "profile file 'x.csv' ..." does not (a colon only)
+    m = re.match(r"([a-z][a-z0-9_]*)(?=:)", text)
     if m and args is not None:
         dest = _ALIASES.get(m.group(1), m.group(1))
         if dest in vars(args) and dest not in ("hand", "command", "given", "design", "quiet"):
