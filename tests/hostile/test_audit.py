@@ -268,3 +268,14 @@ def test_a_forward_run_refuses_forces_that_overflow_its_rates(tmp_path):
 def test_every_command_takes_one_range_of_stand_lengths(command, length):
     code, out, err = cli_inline([*command, "--stand-length", length])
     assert code == 2 and "--stand-length: must be a stand length from 0.5 to 60 m" in err, err
+
+
+def test_a_list_or_range_beginning_with_a_negative_number_is_a_value():
+    """``capture --offset -0.01,0`` was 'expected one argument'."""
+    code, out, err = cli_inline(["capture", "--offset", "-0.005,0", "--velocity", "-0.01,-0.01", "--sequence", "none",
+                                 "--duration", "0.004", "--json"])
+    assert code == 0, err
+    code, out, err = cli_inline(["capture", "--envelope", "--offset-range", "-0.01:0.01:100000,0"])
+    assert code == 2 and "100000 starting states" in err, err
+    code, out, err = cli_inline(["capture", "--offset", "-x,0"])
+    assert code == 2 and "expected one argument" in err

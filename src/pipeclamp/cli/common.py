@@ -24,8 +24,10 @@ EXIT_HELP = (
 #: The options that name files a command writes (``--out`` a file or a folder): no two may name one file.
 OUTPUT_DESTS = ("plot", "csv", "out", "animate")
 
-#: Numbers as option values, negative ones and those in scientific notation included (``-1e5``, ``-inf``).
-_NEGATIVE_NUMBER = re.compile(r"^-(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$|^-(?:inf|infinity|nan)$", re.I)
+#: Numbers as option values, negative ones and those in scientific notation included (``-1e5``, ``-inf``),
+#: and lists and ranges of numbers that begin with a negative one (``--offset -0.01,0``, ``-0.01:0.01:3,0``).
+_NUMBER = r"(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|inf|infinity|nan)"
+_NEGATIVE_NUMBER = re.compile(rf"^-{_NUMBER}(?:[,:]-?{_NUMBER})*$", re.I)
 
 
 class HelpFormatter(argparse.HelpFormatter):
