@@ -279,3 +279,9 @@ def test_a_list_or_range_beginning_with_a_negative_number_is_a_value():
     assert code == 2 and "100000 starting states" in err, err
     code, out, err = cli_inline(["capture", "--offset", "-x,0"])
     assert code == 2 and "expected one argument" in err
+
+
+@pytest.mark.parametrize("token,near", [("--verison", "--version"), ("--hepl", "--help")])
+def test_a_misspelt_option_without_a_command_gets_did_you_mean(token, near):
+    code, out, err = cli_inline([token])
+    assert code == 2 and err.count("\n") == 1 and f"did you mean {near}?" in err and "pipeclamp --help" in err, err

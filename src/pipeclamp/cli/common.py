@@ -123,6 +123,12 @@ class Parser(argparse.ArgumentParser):
 
     def parse_known_args(self, args=None, namespace=None):
         args = list(sys.argv[1:] if args is None else args)
+        if any(isinstance(a, argparse._SubParsersAction) for a in self._actions) and args \
+                and all(str(t).startswith("-") for t in args):  # no command: a misspelt option is the news
+            known = {o for a in self._actions for o in a.option_strings}
+            odd = [str(t) for t in args if str(t).split("=", 1)[0] not in known]
+            if odd:
+                self.error(self._unrecognized(odd))
         ns, extras = super().parse_known_args(args, namespace)
         given = set(getattr(ns, "given", ()))
         for action in self._actions:
