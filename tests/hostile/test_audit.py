@@ -285,3 +285,9 @@ def test_a_list_or_range_beginning_with_a_negative_number_is_a_value():
 def test_a_misspelt_option_without_a_command_gets_did_you_mean(token, near):
     code, out, err = cli_inline([token])
     assert code == 2 and err.count("\n") == 1 and f"did you mean {near}?" in err and "pipeclamp --help" in err, err
+
+
+@pytest.mark.parametrize("objective", ["energy", "jerk"])
+def test_optimize_bounds_a_given_duration_as_a_profile_is_bounded(objective):
+    code, out, err = cli_inline(["optimize", "master", "--objective", objective, "--duration", "1e308"])
+    assert code == 2 and out == "" and err.count("\n") == 1 and "--duration: must be at most 100000 s" in err, err

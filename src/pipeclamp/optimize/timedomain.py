@@ -116,6 +116,10 @@ def _check_duration(duration, objective):
     if isinstance(duration, bool) or not isinstance(duration, numbers.Real) or not math.isfinite(duration) \
             or duration <= 0:
         raise InputError(f"duration: the {objective} objective needs a duration > 0 s, got {duration!r}")
+    from ..profiles import MAX_PROFILE_TIME
+
+    if duration > MAX_PROFILE_TIME:  # as a profile's: 1e308 s was taken (and a move of 4e6 s reported)
+        raise InputError(f"duration: must be at most {MAX_PROFILE_TIME:g} s (as a motion profile's), got {duration:g} s")
     return float(duration)
 
 
