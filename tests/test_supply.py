@@ -175,5 +175,5 @@ def test_a_shared_supply_sees_the_overlap():
     t = entry["peak_time_s"]
     q = (d.hand("positioning").cylinder.bore_area * np.interp(t - both.starts[0], p.t, p.sdot)
          + d.hand("adjusting").cylinder.bore_area * np.interp(t - both.starts[1], a.t, a.sdot))
-    assert entry["peak_demand_m3_s"] == pytest.approx(q, rel=1e-9)
+    assert entry["peak_demand_m3_per_s"] == pytest.approx(q, rel=1e-9)
     assert not entry["within"] and q > 2.494e-4 and "pressure falls" in both.message

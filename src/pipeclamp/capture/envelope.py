@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import InputError
 
 #: The columns of an envelope, in order, and their units.
-COLUMNS = {"offset_x_m": "m", "offset_y_m": "m", "velocity_x_m_s": "m/s", "velocity_y_m_s": "m/s", "captured": "1",
+COLUMNS = {"offset_x_m": "m", "offset_y_m": "m", "velocity_x_m_per_s": "m/s", "velocity_y_m_per_s": "m/s", "captured": "1",
            "time_to_clamp_s": "s", "peak_contact_force_N": "N", "final_clamp_force_N": "N", "energy_residual_J": "J"}
 #: Most starting states of one envelope.
 MAX_ROWS = 2000
@@ -71,8 +71,8 @@ def _one(text: str, source: str, row, kw: dict) -> dict:
     r = capture(design, offset=(row[0], row[1]), velocity=(row[2], row[3]), **kw)
     sm = r.summary()
     peak = max((c["peak_contact_force_N"] for h in sm["hands"].values() for c in h["claws"]), default=0.0)
-    return {"offset_x_m": float(row[0]), "offset_y_m": float(row[1]), "velocity_x_m_s": float(row[2]),
-            "velocity_y_m_s": float(row[3]), "captured": bool(sm["captured"]),
+    return {"offset_x_m": float(row[0]), "offset_y_m": float(row[1]), "velocity_x_m_per_s": float(row[2]),
+            "velocity_y_m_per_s": float(row[3]), "captured": bool(sm["captured"]),
             "time_to_clamp_s": float("nan") if sm["time_to_clamp_s"] is None else sm["time_to_clamp_s"],
             "peak_contact_force_N": float(peak),
             "final_clamp_force_N": float("nan") if sm["final_clamp_force_N"] is None else sm["final_clamp_force_N"],
@@ -146,7 +146,7 @@ def envelope_figure(cols: dict, path=None, dpi: int | None = None, title: str = 
     from .. import figstyle as fs
     from ..plots import DPI, new_figure, save_figure
 
-    v = np.column_stack([cols["velocity_x_m_s"], cols["velocity_y_m_s"]])
+    v = np.column_stack([cols["velocity_x_m_per_s"], cols["velocity_y_m_per_s"]])
     speeds = np.unique(v, axis=0)
     n = len(speeds)
     ncol = min(n, 3)

@@ -165,7 +165,7 @@ def run(args) -> int:
                                                    for a, b, ov in _overlaps(seq)))
             for d in seq.supplies:
                 print(f"shared supply {d['supply']} ({', '.join(d['hands'])}): the moves draw up to "
-                      f"{d['peak_demand_m3_s'] * 6e4:.4g} L/min of its {d['max_flow_m3_s'] * 6e4:.4g} L/min"
+                      f"{d['peak_demand_m3_per_s'] * 6e4:.4g} L/min of its {d['max_flow_m3_per_s'] * 6e4:.4g} L/min"
                       + ("" if d["within"] else f" at t = {d['peak_time_s']:.4g} s: its pressure falls there and "
                          "the later hand is slowed (a smaller overlap fits)"))
         return _status_code(seq.status)

@@ -66,8 +66,8 @@ def shared_supply_demand(design, moves, starts, points: int = 4001) -> tuple[dic
         t = np.linspace(t0, t1, points)
         total = sum(_flow(m, t - starts[moves.index(m)]) for m in ms)
         k = int(np.argmax(total))
-        out.append({"supply": name, "hands": [m.hand for m in ms], "max_flow_m3_s": q_max,
-                    "peak_demand_m3_s": float(total[k]), "peak_time_s": float(t[k]),
+        out.append({"supply": name, "hands": [m.hand for m in ms], "max_flow_m3_per_s": q_max,
+                    "peak_demand_m3_per_s": float(total[k]), "peak_time_s": float(t[k]),
                     "within": bool(q_max is None or total[k] <= q_max * (1 + 1e-6))})
     return tuple(out)
 
@@ -111,8 +111,8 @@ def sequence(design, overlap: float = 0.0, order=("positioning", "adjusting", "m
     short = [d for d in supplies if not d["within"]]
     if short:
         d = short[0]
-        message = (f"solved; the shared supply '{d['supply']}' gives {d['max_flow_m3_s']:.6g} m^3/s, the overlapping "
-                   f"moves of {' and '.join(d['hands'])} ask {d['peak_demand_m3_s']:.6g} m^3/s at t = "
+        message = (f"solved; the shared supply '{d['supply']}' gives {d['max_flow_m3_per_s']:.6g} m^3/s, the overlapping "
+                   f"moves of {' and '.join(d['hands'])} ask {d['peak_demand_m3_per_s']:.6g} m^3/s at t = "
                    f"{d['peak_time_s']:.4g} s: its pressure falls there and the later hand is slowed (a smaller overlap "
                    "fits)")
     return SequenceResult(tuple(moves), tuple(starts), float(overlap), cycle, "optimal", message, supplies)

@@ -163,7 +163,7 @@ class HandSupply:
 
     def as_dict(self) -> dict:
         """JSON-ready, unit-suffixed."""
-        d = {"kind": self.kind, "name": self.name or None, "max_flow_m3_s": self.max_flow,
+        d = {"kind": self.kind, "name": self.name or None, "max_flow_m3_per_s": self.max_flow,
              "flow_source": self.flow_source, "pressure_Pa": self.pressure, "relief_pressure_Pa": self.relief_pressure,
              "shared_with": list(self.shared_with)}
         if not self.ideal:
