@@ -182,6 +182,24 @@ def MPa(pressure: float) -> str:
     return f"{pressure / 1e6:.4g} MPa"
 
 
+#: SI units a person reads in larger units (the first factor of a compound unit: ``N/m`` -> ``kN/m``).
+READABLE = {"N": ("kN", 1e3), "Pa": ("MPa", 1e6)}
+
+
+def readable(value, unit: str):
+    """``(value, unit)`` as text shows them: a force in kN, a pressure in MPa, and a compound unit
+    that starts with one (``N/m``, ``N*m``, ``Pa/m``) scaled the same way; any other unit as given.
+    ``value`` may be None (passed through)."""
+    unit = unit or ""
+    head = unit
+    for sep in "/*_ ":
+        head = head.split(sep, 1)[0]
+    if head not in READABLE:
+        return value, unit
+    name, factor = READABLE[head]
+    return (None if value is None else float(value) / factor), name + unit[len(head):]
+
+
 def wrote(path, args) -> None:
     """The line naming a file written (``wrote master.png``), unless ``--quiet``; on standard error
     with ``--json`` (standard output holds the JSON alone)."""

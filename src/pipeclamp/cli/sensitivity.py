@@ -95,8 +95,11 @@ def run(args) -> int:
             if args.method == "sobol":
                 print(f"    {i['field']:<24} S1 {i['S1']:8.4f} +- {i['S1_conf']:.4f}   ST {i['ST']:8.4f} +- {i['ST_conf']:.4f}")
             else:
-                print(f"    {i['field']:<24} mu* {i['mu_star']:10.4g} +- {i['mu_star_conf']:.3g} {m['unit']}   sigma "
-                      f"{i['sigma']:.4g} {m['unit']}")
+                from .output import readable
+
+                unit = readable(None, m["unit"])[1]
+                mu, conf, sigma = (readable(i[k], m["unit"])[0] for k in ("mu_star", "mu_star_conf", "sigma"))
+                print(f"    {i['field']:<24} mu* {mu:10.4g} +- {conf:.3g} {unit}   sigma {sigma:.4g} {unit}")
     return 0
 
 
@@ -137,11 +140,15 @@ def _local(args, design, sweep_args) -> int:
     if args.json:
         print_json(summary, indent=2)
         return 0
+    from .output import readable
+
     print(f"hand {args.hand}: exact derivatives at the design")
     for m in out:
-        print(f"  {m['column']} = {m['value']:.8g} {m['unit']}")
-        for d in m["derivatives"]:
-            unit = f"{m['unit']}/{d['field_unit']}" if d["field_unit"] else m["unit"]
-            print(f"    d/d{d['field']:<20} {d['value']: .8g} {unit}")
+        value, unit = readable(m["value"], m["unit"])
+        print(f"  {m['column']} = {value:.8g} {unit}")
+        for d in m["derivatives"]:  # d(metric)/d(field): the metric's unit scaled, per the field's SI unit
+            dv = readable(d["value"], m["unit"])[0]
+            print(f"    d/d{d['field']:<20} {dv: .8g} {unit}/{d['field_unit']}" if d["field_unit"] else
+                  f"    d/d{d['field']:<20} {dv: .8g} {unit}")
     return 0
 

@@ -323,7 +323,12 @@ def _print(summary, cols, show_rows: bool) -> None:
         if m is None:
             print(f"  {k}: no {scope} design has it")
         else:
-            print(f"  {k}: {m['min']:.6g} (row {m['row_min']}) .. {m['max']:.6g} (row {m['row_max']}) over the {scope} designs")
+            from .output import readable
+
+            lo, unit = readable(m["min"], m["unit"])
+            hi, _ = readable(m["max"], m["unit"])
+            unit = f" {unit}" if unit and unit != "1" else ""
+            print(f"  {k}: {lo:.6g}{unit} (row {m['row_min']}) .. {hi:.6g}{unit} (row {m['row_max']}) over the {scope} designs")
     if not s["out"] and show_rows:  # (the results file: its "wrote" line)
         keys = [k for k in cols if k not in ("notes",)]
         n = len(cols["row"])

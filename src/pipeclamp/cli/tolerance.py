@@ -114,9 +114,12 @@ def run(args) -> int:
     print(f"hand {args.hand}: {args.count:,} samples ({args.distribution}, seed {args.seed}), "
           f"{summary['assembled']:,} assemble")
     for m in summary["metrics"]:
-        q = [("" if x is None else f"{x:.6g}") for x in (m["q01"], m["q50"], m["q99"])]
+        from .output import readable
+
+        unit = readable(None, m["unit"])[1]
+        q = [("" if x is None else f"{readable(x, m['unit'])[0]:.6g}") for x in (m["q01"], m["q50"], m["q99"])]
         miss = f" ({m['missing']:,} samples have none)" if m["missing"] else ""
-        print(f"  {m['column']}: 1 % {q[0]}, 50 % {q[1]}, 99 % {q[2]} {m['unit']}{miss}")
+        print(f"  {m['column']}: 1 % {q[0]}, 50 % {q[1]}, 99 % {q[2]} {unit}{miss}")
     f = summary["failure"]
     if f:
         print(f"  fails {' and '.join(f['constraints'])}: {f['failed']:,} of {args.count:,}, probability "
