@@ -30,10 +30,17 @@ def add_parser(sub) -> None:
                    help="dynamic model: the paper's equivalent model (default) or the multibody model with joint "
                         "reactions (N, per claw) and friction power (W)")
     e.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
+    e.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
+                   help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane, gravity along the "
+                        "loop frame's -x (docs/gravity.md), changes the force (default 0: level; with --model "
+                        "multibody only with --no-friction)")
     design_arg(e)
     e.add_argument("--json", action="store_true", help="print one JSON object (SI units, angles in rad)")
     figure_arg(e, "the hand over its stroke against s: arm and coupler angles, velocity ratios dphi/ds, the transmission "
                   "angle (acute, 0-90 deg) and the mechanical advantage")
+    e.add_argument("--csv", metavar="FILE",
+                   help="write the arrays over the stroke to a CSV file (units in the header): s, the arm and coupler "
+                        "angles, the velocity ratios, the transmission angle, the mechanical advantage")
 
 
 def run(args) -> int:
@@ -42,13 +49,18 @@ def run(args) -> int:
 
     check_rules(args, RULES)
     check_figure(args)
+    if args.csv is not None:
+        from ..outdir import check_file
+
+        check_file(args.csv, "--csv")
     if args.s is None:
-        if args.plot is None:
-            raise InputError("eval: give --s S (m, the piston-rod coordinate), or --plot FILE for the whole stroke")
-        for dest in ("sdot", "sddot", "moment", "model", "no_friction", "json"):
+        if args.plot is None and args.csv is None:
+            raise InputError("eval: give --s S (m, the piston-rod coordinate), or --plot FILE or --csv FILE for the "
+                             "whole stroke")
+        for dest in ("sdot", "sddot", "moment", "model", "no_friction", "tilt_deg", "json"):
             if dest in args.given:
                 name = spelt(dest)
-                raise InputError(f"{name}: has no effect with --plot FILE alone (it sets one state: give --s S too, "
+                raise InputError(f"{name}: has no effect with --plot/--csv FILE alone (it sets one state: give --s S too, "
                                  f"or leave {name} out)")
     design = load_design(args.design)
     hand = design.hand(args.hand)
@@ -60,10 +72,17 @@ def run(args) -> int:
 
         stroke_plot(hand, args.plot, s_mark=args.s, dpi=args.dpi)
         wrote(args.plot, args)
-        if args.s is None:
-            return 0
+    if args.csv is not None:
+        from ..contact.tables import stroke_table
+        from ..csvio import write_table
+        from .output import wrote
+
+        write_table(args.csv, stroke_table(hand), "--csv")
+        wrote(args.csv, args)
+    if args.s is None:
+        return 0
     st = hand.state(args.s, sdot=args.sdot, sddot=args.sddot, moment=args.moment, model=args.model,
-                    friction=not args.no_friction)
+                    friction=not args.no_friction, tilt_deg=args.tilt_deg)
     out = st.as_dict()
     if args.json:
         print_json(out)

@@ -531,7 +531,8 @@ class Hand:
 
         return self.loop.solve(real_array(s, "s", "m"), self.geometry, self.branch, self.start_angles)
 
-    def state(self, s, sdot=0.0, sddot=0.0, moment=0.0, model: str = "equivalent", friction: bool = True):
+    def state(self, s, sdot=0.0, sddot=0.0, moment=0.0, model: str = "equivalent", friction: bool = True,
+              tilt_deg: float = 0.0):
         """Kinematics and cylinder force at piston coordinate(s) ``s``.
 
         Parameters (SI): ``s`` piston coordinate (m), ``sdot`` piston speed (m/s),
@@ -542,15 +543,34 @@ class Hand:
         paper's equivalent model) returns a :class:`~pipeclamp.state.HandState`;
         ``model="multibody"`` (every link's mass and inertia, joint reactions,
         joint friction unless ``friction=False``) a
-        :class:`~pipeclamp.state.MultibodyState`.
+        :class:`~pipeclamp.state.MultibodyState`. ``tilt_deg``: the deck's heel, deg within (-45, 45):
+        the links' weight in the hands' plane (:mod:`pipeclamp.gravity`, docs/gravity.md) lowers the
+        cylinder force by Q_g(s); 0 gives the level-deck numbers exactly. The multibody model takes a
+        heel only with ``friction=False`` (its reactions do not carry the links' weights).
         """
+        if model not in ("equivalent", "multibody"):
+            raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
+        from ..gravity import check_tilt
+
+        tilt_deg = check_tilt(tilt_deg)
+        if tilt_deg != 0.0 and model == "multibody" and friction:
+            raise InputError("tilt_deg: the multibody model takes a heel only without joint friction "
+                             "(friction=False; its reactions do not carry the links' weights yet)")
         if model == "equivalent":
-            return _evaluate_state(self, s, sdot, sddot, moment)
-        if model == "multibody":
+            st = _evaluate_state(self, s, sdot, sddot, moment)
+        else:
             from ..model import evaluate_multibody
 
-            return evaluate_multibody(self, s, sdot, sddot, moment, friction)
-        raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
+            st = evaluate_multibody(self, s, sdot, sddot, moment, friction)
+        if tilt_deg == 0.0:
+            return st
+        from ..gravity import generalized_force
+
+        q = generalized_force(self, st.s, tilt_deg)
+        fields = {"force": st.force - q}
+        if model == "multibody":
+            fields["force_equivalent"] = st.force_equivalent - q
+        return st._replace(**fields)
 
 
 class HandName(str):

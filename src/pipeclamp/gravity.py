@@ -1,0 +1,154 @@
+"""The links' weight in the hands' plane when the deck is heeled (docs/gravity.md).
+
+Convention (SI, angles in deg where the name says so):
+
+* Level deck: the hands' plane (the loop frame x, y) is horizontal and gravity has no component in it.
+* A heel ``tilt_deg`` tilts the plane about an in-plane axis; gravity's in-plane component is then
+  ``g * sin(tilt)`` along the loop-frame unit vector ``d = (cos beta, sin beta)``, ``beta =
+  direction_deg``. The default ``direction_deg = -90`` is the vessel's roll axis along the rod axis
+  (the pipe-rack): gravity pulls along the loop frame's -y, across the hand's symmetry line, so the
+  two claws' weights act differently. A negative tilt pulls along +y.
+* Links per claw: the arm (m1 at c1 from the pivot on the line pivot->tip), the coupler (m2 at its
+  middle), and once for the whole hand the rod (m_rod, translating with the rod pin). The second
+  claw is the first's mirror image about the symmetry line (the rod pin's line, fixed in the frame),
+  so its points are ``P0 + R (r - P0)`` with ``R = 2 e e^T - I`` (e the rod's unit direction), and
+  its weight's virtual work is the first claw's with gravity mirrored, ``R g``.
+
+The potential ``V(s) = -sum m_i g . r_i(s)`` and the generalized force on s,
+``Q_g(s) = -dV/ds = sum m_i g . dr_i/ds``, with dr_i/ds exact from the loop's closed-form velocity
+ratios (:meth:`pipeclamp.loop.LoopSpec.solve`). In the force balance of the equivalent model
+(Eq. 9-11 written on s) it adds to the cylinder force's side: the cylinder must supply
+``force - Q_g``.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+from .errors import InputError
+from .pipes import GRAVITY
+
+#: Heels accepted, deg (open interval).
+TILT_RANGE_DEG = (-45.0, 45.0)
+#: The default direction of gravity's in-plane component, deg from the loop frame's x axis.
+DEFAULT_DIRECTION_DEG = 180.0
+
+
+def check_tilt(tilt_deg, name: str = "tilt_deg") -> float:
+    """The heel as a float, deg; InputError outside (-45, 45) deg or not a finite number."""
+    if isinstance(tilt_deg, bool) or not isinstance(tilt_deg, numbers.Real) or not math.isfinite(tilt_deg):
+        raise InputError(f"{name}: must be a finite number of deg within (-45, 45), got {tilt_deg!r}")
+    lo, hi = TILT_RANGE_DEG
+    if not lo < tilt_deg < hi:
+        raise InputError(f"{name}: must be within ({lo:g}, {hi:g}) deg, got {float(tilt_deg):g} deg")
+    return float(tilt_deg)
+
+
+def gravity_vector(tilt_deg: float, direction_deg: float = DEFAULT_DIRECTION_DEG) -> np.ndarray:
+    """Gravity's in-plane component in the loop frame, m/s^2."""
+    t = math.radians(check_tilt(tilt_deg))
+    b = math.radians(direction_deg)
+    return GRAVITY * math.sin(t) * np.array([math.cos(b), math.sin(b)])
+
+
+def _topology(loop):
+    """Indices of the arm, coupler and rod vectors and whether the loop walks arm -> coupler -> rod."""
+    names = [v.name for v in loop.vectors]
+    for r in ("arm", "coupler", "rod"):
+        if names.count(r) != 1:
+            raise InputError(f"loop {loop.name}: gravity on the links needs exactly one vector named '{r}'")
+    n = len(names)
+    ia, ic, ir = (names.index(r) for r in ("arm", "coupler", "rod"))
+    if (ic - ia) % n == 1 and (ir - ic) % n == 1:
+        return ia, ic, ir, True
+    if (ia - ic) % n == 1 and (ic - ir) % n == 1:
+        return ia, ic, ir, False
+    raise InputError(f"loop {loop.name}: the vectors arm, coupler, rod must follow each other in the loop")
+
+
+def link_points(hand, s) -> dict:
+    """Positions (relative to the arm's pivot, m, loop frame) of the links' centres of mass of the
+    first claw and the rod pin, with their s-derivatives (m/m), and the rod's unit direction ``e``:
+    keys ``arm``, ``coupler``, ``pin``, each ``(r, dr_ds)`` with arrays of shape (2, ...)."""
+    loop = hand.loop
+    ia, ic, ir, forward = _topology(loop)
+    s = np.asarray(s, dtype=float)
+    sol = loop.solve(s, hand.geometry, hand.branch)
+    vals = {**hand.geometry, "s": s, "p1": sol.p1, "p2": sol.p2}
+    orient = 1.0 if forward else -1.0
+    out = {}
+    for role, i in (("arm", ia), ("coupler", ic)):
+        v = loop.vectors[i]
+        L = v.sign * orient * v.length.evaluate(vals)
+        ang = v.angle.evaluate(vals)
+        rate = v.angle.coef.get("p1", 0.0) * sol.dp1_ds + v.angle.coef.get("p2", 0.0) * sol.dp2_ds
+        u = np.array([np.cos(ang), np.sin(ang)])
+        du = np.array([-np.sin(ang), np.cos(ang)]) * rate
+        out[role] = (L * u, L * du)
+    (a, da), (c, dc) = out["arm"], out["coupler"]
+    tip = (a, da)
+    pin = (a + c, da + dc)
+    r1 = float(hand.c1) / np.linalg.norm(a, axis=0)  # c1 along the arm (its length is fixed)
+    arm_cm = (a * r1, da * r1)
+    cpl_cm = (tip[0] + c / 2, tip[1] + dc / 2)
+    rod = loop.vectors[ir]
+    ang = rod.angle.evaluate(vals)
+    ang = ang + np.zeros_like(s)
+    e = np.array([np.cos(ang), np.sin(ang)])
+    return {"arm": arm_cm, "coupler": cpl_cm, "pin": pin, "e": e}
+
+
+def _mirror(e):
+    """Reflection matrix about a line along unit e: 2 e e^T - I (arrays of shape (2, 2, ...))."""
+    ex, ey = e
+    return np.array([[2 * ex * ex - 1, 2 * ex * ey], [2 * ex * ey, 2 * ey * ey - 1]])
+
+
+def _claw_gravities(hand, g, e):
+    """Gravity as each claw sees it: the first claw's g, the mirror claw's R g."""
+    R = _mirror(e)
+    gm = np.einsum("ij...,j->i...", R, g)
+    gs = [np.broadcast_to(g.reshape((2,) + (1,) * (e.ndim - 1)), e.shape), gm]
+    if hand.claws not in (1, 2):
+        raise InputError(f"hand '{hand.name}': gravity on the links knows one claw or two mirrored claws, "
+                         f"not {hand.claws}")
+    return gs[:hand.claws]
+
+
+def potential_energy(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_DIRECTION_DEG):
+    """V(s) = -sum m_i g . r_i, J, of every link of the hand (both claws and the rod), zero at the
+    arm's pivot (the mirror claw's points about the symmetry line through the pin)."""
+    g = gravity_vector(tilt_deg, direction_deg)
+    pts = link_points(hand, s)
+    e = pts["e"]
+    pin = pts["pin"][0]
+    R = _mirror(e)
+    V = 0.0
+    for k, gk in enumerate([g] * hand.claws):
+        for role, m in (("arm", hand.m1), ("coupler", hand.m2)):
+            r = pts[role][0]
+            if k == 1:  # mirror about the line through the pin along e
+                r = pin + np.einsum("ij...,j...->i...", R, r - pin)
+            V = V - m * np.einsum("i,i...->...", gk, r)
+    V = V - hand.m_rod * np.einsum("i,i...->...", g, pin)
+    return V
+
+
+def generalized_force(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_DIRECTION_DEG):
+    """Q_g(s) = -dV/ds, N: the generalized force of the links' weight on s (both claws, the rod once);
+    the cylinder force needed is the level-deck force minus Q_g."""
+    tilt_deg = check_tilt(tilt_deg)
+    s_arr = np.asarray(s, dtype=float)
+    if tilt_deg == 0.0:
+        return np.zeros(s_arr.shape) if s_arr.ndim else 0.0
+    g = gravity_vector(tilt_deg, direction_deg)
+    pts = link_points(hand, s_arr)
+    Q = 0.0
+    for gk in _claw_gravities(hand, g, pts["e"]):
+        for role, m in (("arm", hand.m1), ("coupler", hand.m2)):
+            Q = Q + m * np.sum(gk * pts[role][1], axis=0)
+    Q = Q + hand.m_rod * np.einsum("i,i...->...", g, pts["pin"][1])
+    return float(Q) if s_arr.ndim == 0 else Q

@@ -1,0 +1,81 @@
+"""Gravity on the links with a heeled deck (pipeclamp.gravity): energy, level deck, the force balance."""
+
+import numpy as np
+import pytest
+
+import pipeclamp
+from pipeclamp import gravity as G
+from pipeclamp.errors import InputError
+
+HANDS = ("master", "positioning", "adjusting")
+
+
+@pytest.fixture(scope="module")
+def design():
+    return pipeclamp.load_design()
+
+
+@pytest.mark.parametrize("name", HANDS)
+@pytest.mark.parametrize("direction", [180.0, 30.0, -90.0])
+def test_work_of_q_g_over_the_stroke_is_minus_the_potential_change(design, name, direction):
+    # the work from the exact velocity ratios (claw 2 by mirrored gravity) against V from the link
+    # positions directly (claw 2 by mirrored points)
+    h = design.hand(name)
+    s0, s1 = h.stroke
+    x, w = np.polynomial.legendre.leggauss(40)
+    s = (s0 + s1) / 2 + (s1 - s0) / 2 * x
+    work = np.sum(w * G.generalized_force(h, s, 12.0, direction)) * (s1 - s0) / 2
+    dV = G.potential_energy(h, s1, 12.0, direction) - G.potential_energy(h, s0, 12.0, direction)
+    scale = abs(G.potential_energy(h, s1, 12.0, direction)) + 1e-3
+    assert abs(work + dV) <= 1e-9 * scale
+    if direction != -90.0:
+        assert abs(dV) > 1e-3  # the check has something to check
+    else:  # across the symmetry line the mirrored claws cancel on s
+        assert abs(work) < 1e-12
+
+
+def test_q_g_is_minus_the_slope_of_v(design):
+    h = design.hand("master")
+    s, ds = np.mean(h.stroke), 1e-6
+    fd = -(G.potential_energy(h, s + ds, 8.0) - G.potential_energy(h, s - ds, 8.0)) / (2 * ds)
+    assert G.generalized_force(h, s, 8.0) == pytest.approx(fd, rel=1e-7)
+
+
+def test_level_deck_gives_todays_numbers_exactly(design):
+    h = design.hand("positioning")
+    s = np.linspace(*h.stroke, 5)
+    a = h.state(s, 0.1, 0.3, 1.5)
+    b = h.state(s, 0.1, 0.3, 1.5, tilt_deg=0.0)
+    for f in a._fields[1:]:
+        assert np.array_equal(getattr(a, f), getattr(b, f))
+
+
+def test_heel_lowers_the_force_by_q_g_in_both_models(design):
+    h = design.hand("master")
+    s = np.linspace(*h.stroke, 4)
+    q = G.generalized_force(h, s, -15.0)
+    eq0, eq = h.state(s, 0.05, 0.2, tilt_deg=0.0), h.state(s, 0.05, 0.2, tilt_deg=-15.0)
+    np.testing.assert_allclose(eq.force, eq0.force - q, rtol=0, atol=1e-12)
+    mb0 = h.state(s, 0.05, 0.2, model="multibody", friction=False)
+    mb = h.state(s, 0.05, 0.2, model="multibody", friction=False, tilt_deg=-15.0)
+    np.testing.assert_allclose(mb.force, mb0.force - q, rtol=0, atol=1e-12)
+    assert np.all(np.abs(q) > 1.0)
+
+
+def test_the_rod_pin_moves_along_the_rod(design):
+    # dB/ds from the chain arm + coupler equals the rod's direction (the guide): the rod term is exact
+    for name in HANDS:
+        h = design.hand(name)
+        pts = G.link_points(h, np.linspace(*h.stroke, 5))
+        np.testing.assert_allclose(np.abs(np.sum(pts["pin"][1] * pts["e"], axis=0)), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("bad", [45.0, -60.0, float("nan")])
+def test_bad_heel_is_refused(design, bad):
+    with pytest.raises(InputError, match="tilt_deg"):
+        design.hand("master").state(0.22, tilt_deg=bad)
+
+
+def test_multibody_with_friction_refuses_a_heel(design):
+    with pytest.raises(InputError, match="friction"):
+        design.hand("master").state(0.22, model="multibody", tilt_deg=5.0)
