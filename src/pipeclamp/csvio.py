@@ -76,3 +76,27 @@ def time_series(t, values, what: str, name: str) -> tuple[np.ndarray, np.ndarray
     if t[0] < 0 or np.any(np.diff(t) <= 0):
         raise InputError(f"{what}: t must start at 0 s or later and increase strictly")
     return t, v
+
+
+def write_table(path, columns: dict, option: str = "--csv") -> None:
+    """Named columns into one CSV file (through :func:`pipeclamp.outdir.atomic_output`: ``path`` is
+    whole or untouched): ``columns`` maps a name to ``(unit, values)``, the header reads
+    ``name (unit)`` as ``simulate --csv`` writes it; numbers round-trip (``repr``), a NaN is an
+    empty cell, text values are written as they are."""
+    from .outdir import atomic_output
+
+    names = list(columns)
+    values = [list(columns[k][1]) for k in names]
+    rows = max((len(v) for v in values), default=0)
+    with atomic_output(path, option, newline="") as f:
+        w = csv.writer(f)
+        w.writerow([f"{k} ({columns[k][0]})" if columns[k][0] else k for k in names])
+        for i in range(rows):
+            w.writerow([_cell(v[i]) if i < len(v) else "" for v in values])
+
+
+def _cell(x) -> str:
+    if isinstance(x, str):
+        return x
+    x = float(x)
+    return "" if x != x else repr(x)

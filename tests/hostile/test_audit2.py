@@ -4,6 +4,7 @@ come out, one JSON object for an infeasible result, bounds checked before the wo
 from __future__ import annotations
 
 import json
+import math
 import re
 
 import pytest
@@ -40,3 +41,57 @@ def test_tolerance_and_local_sensitivity_text_in_kN():
                                "--json"])
     m = json.loads(js)["metrics"][0]
     assert code == 0 and f"{m['value'] / 1e3:.8g} kN" in out and "kN/m" in out, out
+
+
+def _read_csv(path):
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def test_eval_csv_over_the_stroke_matches_the_states_at_those_points(tmp_path):
+    import numpy as np
+
+    from pipeclamp.design import load_design as load
+
+    path = tmp_path / "stroke.csv"
+    code, out, _ = cli_inline(["eval", "master", "--csv", path])
+    assert code == 0 and out == f"wrote {path}\n"
+    head, rows = _read_csv(path)
+    assert head[:3] == ["s (m)", "phi1 (deg)", "phi2 (deg)"] and "transmission_angle (deg)" in head
+    s = np.array([float(r[0]) for r in rows])
+    hand = load(None).hand("master")
+    assert s[0] == hand.stroke[0] and s[-1] == hand.stroke[1]
+    st = hand.state(s[7], sdot=1.0)  # an independent evaluation of one point
+    assert float(rows[7][1]) == pytest.approx(math.degrees(float(st.phi1)), rel=1e-12)
+    assert float(rows[7][3]) == pytest.approx(float(st.dphi1), rel=1e-12)
+
+
+def test_hands_and_sea_state_csv(tmp_path):
+    h, s = tmp_path / "q.csv", tmp_path / "m.csv"
+    code, out, _ = cli_inline(["hands", "--csv", h, "--json"])
+    assert code == 0
+    head, rows = _read_csv(h)
+    assert head[0] == "hand" and "toggle_distance (m)" in head
+    assert {r[0] for r in rows} == {x["hand"] for x in json.loads(out)["hands"]}
+    code, out, _ = cli_inline(["sea-state", "master", "--roll-deg", "10", "--roll-period", "8", "--pipe", "5in",
+                               "--csv", s, "--json"])
+    head, rows = _read_csv(s)
+    assert head == ["t (s)", "roll (deg)", "pitch (deg)", "slip_margin[5in] (1)"]
+    low = min(float(r[3]) for r in rows)
+    assert low == pytest.approx(json.loads(out)["pipes"][0]["min_slip_margin"], rel=1e-9)
+    assert max(abs(float(r[1])) for r in rows) == pytest.approx(10.0, rel=1e-3)
+
+
+def test_the_capture_envelope_is_written_as_csv_or_parquet_and_nothing_else(tmp_path):
+    from pipeclamp.capture.envelope import COLUMNS, write_rows
+
+    cols = {k: [0.5, 1.0] for k in COLUMNS}
+    cols["time_to_clamp_s"] = [float("nan"), 2.0]
+    write_rows(cols, tmp_path / "e.csv")
+    head, rows = _read_csv(tmp_path / "e.csv")
+    assert head[0] == "offset_x_m (m)" and rows[0][list(COLUMNS).index("time_to_clamp_s")] == ""
+    code, out, err = cli_inline(["capture", "--envelope", "--offset-range", "0,0", "--out", tmp_path / "e.txt"])
+    assert code == 2 and "FILE.csv" in err and err.count("\n") == 1

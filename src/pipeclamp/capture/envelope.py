@@ -141,6 +141,22 @@ def write_parquet(cols: dict, path, option: str = "--out"):
     return write_file(p, buf.getvalue(), option)
 
 
+def write_csv(cols: dict, path, option: str = "--out"):
+    """Write the envelope to a CSV file, the columns of :data:`COLUMNS` with their units in the header
+    (``name (unit)``, as ``simulate --csv``); ``captured`` as 1 or 0."""
+    from ..csvio import write_table
+
+    write_table(path, {k: (u, np.asarray(cols[k], dtype=float)) for k, u in COLUMNS.items()}, option)
+    return path
+
+
+def write_rows(cols: dict, path, option: str = "--out"):
+    """The envelope to ``path``, Parquet or CSV by its extension (``.parquet``, ``.csv``)."""
+    if str(path).lower().endswith(".csv"):
+        return write_csv(cols, path, option)
+    return write_parquet(cols, path, option)
+
+
 def envelope_figure(cols: dict, path=None, dpi: int | None = None, title: str = "capture envelope"):
     """The envelope's map (module docstring); written to ``path`` where given, else the Figure."""
     from .. import figstyle as fs

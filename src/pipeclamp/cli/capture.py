@@ -59,7 +59,8 @@ def add_parser(sub) -> None:
                         "starts with a minus sign is given as --offset-range=-0.01:0.01:3,0)")
     c.add_argument("--velocity-range", default="0,0", metavar="VXLO:VXHI:NX,VYLO:VYHI:NY",
                    help="with --envelope: the starting velocities, m/s")
-    c.add_argument("--out", metavar="FILE.parquet", help="with --envelope: write its rows to FILE (Parquet)")
+    c.add_argument("--out", metavar="FILE", help="with --envelope: write its rows to FILE (.parquet or .csv, by its "
+                                                 "extension; units in the metadata or the header)")
     c.add_argument("--scheduler", metavar="ADDRESS",
                    help="with --envelope: a dask.distributed scheduler, tcp://HOST:PORT (default: local processes)")
     c.add_argument("--csv", metavar="FILE",
@@ -200,8 +201,11 @@ def _envelope(args) -> int:
         from ..outdir import check_file
 
         check_file(args.out, "--out")
-        if not str(args.out).lower().endswith(".parquet"):
-            raise InputError(f"--out: the envelope is written as Parquet: name it FILE.parquet, got {args.out!r}")
+        if not str(args.out).lower().endswith((".parquet", ".csv")):
+            from ..errors import shown_path
+
+            raise InputError(f"--out: the envelope is written as Parquet or CSV: name it FILE.parquet or FILE.csv, "
+                             f"got {shown_path(args.out)}")
     offs = E.parse_range(args.offset_range, "--offset-range")
     vels = E.parse_range(args.velocity_range, "--velocity-range")
     design = load_design(args.design)
@@ -212,7 +216,7 @@ def _envelope(args) -> int:
                           duration=args.duration, drive=args.drive, fixed=args.pipe_fixed,
                           friction=not args.no_friction, dt=args.dt)
     if args.out is not None:
-        E.write_parquet(cols, args.out)
+        E.write_rows(cols, args.out)
         wrote(args.out, args)
     if args.plot is not None:
         E.envelope_figure(cols, args.plot, dpi=args.dpi, title=f"capture envelope, {args.pipe} stand")

@@ -20,6 +20,8 @@ def add_parser(sub) -> None:
     design_arg(h)
     h.add_argument("--json", action="store_true", help="print one JSON object")
     figure_arg(h, "the transmission angle, mechanical advantage and toggle distance over the stroke")
+    h.add_argument("--csv", metavar="FILE",
+                   help="write the same arrays to a CSV file (units in the header; one block of rows per hand)")
 
 
 def run(args) -> int:
@@ -28,6 +30,10 @@ def run(args) -> int:
     from .output import hands_json, wrote
 
     check_figure(args)
+    if args.csv is not None:
+        from ..outdir import check_file
+
+        check_file(args.csv, "--csv")
     design = load_design(args.design)
     rows = []
     for h in design:
@@ -54,6 +60,12 @@ def run(args) -> int:
 
         quality_plot(list(design), args.plot, dpi=args.dpi)
         wrote(args.plot, args)
+    if args.csv is not None:
+        from ..contact.tables import quality_table
+        from ..csvio import write_table
+
+        write_table(args.csv, quality_table(list(design)), "--csv")
+        wrote(args.csv, args)
     if args.json:
         print_json({"design": design.source, "hands": rows}, indent=2)
         return 0

@@ -27,8 +27,10 @@ def add_parser(sub) -> None:
                    help="the motion as a time series: CSV columns t (s) and any of roll_deg, pitch_deg, heave_m")
     s.add_argument("--static-tilt-deg", type=float, default=V.STATIC_TILT_DEG, metavar="DEG",
                    help="static heel of the static condition, deg: splits the stand's weight into the axial and the "
-                        "in-plane load the output reports; the grip carries both by friction, so the slip margin "
-                        f"does not depend on it (default {V.STATIC_TILT_DEG:g})")
+                        "in-plane load (along the loop frame's -x, docs/gravity.md); the claws' faces carry the "
+                        "in-plane load by their normal forces as the geometry allows (a face lifts off rather than "
+                        "pull), friction the axial load, so the static margin depends on it "
+                        f"(default {V.STATIC_TILT_DEG:g})")
     s.add_argument("--height", type=float, default=V.DEFAULT_HEIGHT, metavar="M",
                    help="height of the pipe's centre of mass above the vessel's roll and pitch axes, m, within "
                         f"+-{V.MAX_HEIGHT:g} (default {V.DEFAULT_HEIGHT:g})")
@@ -49,6 +51,9 @@ def add_parser(sub) -> None:
     s.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     figure_arg(s, "the slip margin of each pipe over the motion's time span (a roll cycle by default) and the vessel's "
                   "roll and pitch")
+    s.add_argument("--csv", metavar="FILE",
+                   help="write the same time series to a CSV file (units in the header): t, roll, pitch, the slip "
+                        "margin of each reachable pipe")
     design_arg(s)
 
 
@@ -56,6 +61,10 @@ def run(args) -> int:
     from ..contact import vessel as V
 
     check_figure(args)
+    if args.csv is not None:
+        from ..outdir import check_file
+
+        check_file(args.csv, "--csv")
     design = load_design(args.design)
     hand = design.hand(args.hand)
     harmonic = (args.roll_deg, args.roll_period, args.pitch_deg, args.pitch_period, args.heave_m, args.heave_period)
@@ -84,6 +93,13 @@ def run(args) -> int:
 
         sea_state_plot(hand, res, motion, args.height, args.margin, args.plot, duration=args.duration, dpi=args.dpi)
         wrote(args.plot, args)
+    if args.csv is not None:
+        from ..contact.tables import sea_state_table
+        from ..csvio import write_table
+        from .output import wrote
+
+        write_table(args.csv, sea_state_table(res, motion, args.height, args.duration), "--csv")
+        wrote(args.csv, args)
     if args.json:
         from .output import sea_state_json
 
@@ -94,8 +110,8 @@ def run(args) -> int:
     from .output import MPa, kN
 
     print(f"hand {hand.name} at {MPa(sup)}; motion: {motion.describe()}; static heel {args.static_tilt_deg:g} deg")
-    print(f"stand {args.stand_length:g} m, centre of mass {args.height:g} m above the roll/pitch axes; friction carries "
-          "the pipe's whole load (axial and in the claws' plane)")
+    print(f"stand {args.stand_length:g} m, centre of mass {args.height:g} m above the roll/pitch axes; in the heel the "
+          "faces' normal forces carry the in-plane weight, friction the rest; in motion friction carries it all")
     print(f"{'pipe':<9} {'weight':>10} {'grip':>10} {'static':>7} {'dynamic':>8} {'at t (s)':>9} "
           f"{'peak load':>10} {'p for margin %g' % args.margin:>16}")
     for r in res:
