@@ -15,9 +15,12 @@ Assumptions (SI units, angles in rad unless the name says deg):
   (a moment, which a single grip cannot take by friction) is left to the racker's other arm.
 * The claws supply F = m (a - g) to the pipe, a its centre of mass's acceleration and g gravity;
   in the vessel's frame F splits into an axial load (along the pipe) and a load in the claws'
-  plane (the tilt's gravity component and the inertia). Friction carries both: the grip holds
-  while |F| <= mu * clamp_force (the friction cone; conservative, as the claws' shape could carry
-  part of the in-plane load by their normal forces). The slip margin is mu * clamp_force / |F|.
+  plane (the tilt's gravity component and the inertia). Under the motion friction carries both: the
+  grip holds while |F| <= mu * clamp_force (the friction cone; conservative, as the claws' shape could
+  carry part of the in-plane load by their normal forces). The slip margin is mu * clamp_force / |F|.
+  In the static heel the claws' faces carry the in-plane weight by their normal forces as the
+  geometry allows (:func:`carry_in_plane`, the load along the loop frame's -x), friction
+  mu * sum(N) the axial load and whatever the faces cannot take.
 * Two conditions, after the inclination criteria commonly used for machinery on floating units:
   a static heel (default 15 deg, constant, no inertia) and the dynamic motion (default a roll of
   22.5 deg amplitude athwartships with a period of 10 s, a typical natural roll period; shorter
@@ -193,6 +196,64 @@ def pipe_loads(samples: dict, mass: float, height: float) -> dict:
     return {"axial": Fv[2], "in_plane": np.hypot(Fv[0], Fv[1]), "demand": np.sqrt(np.sum(F * F, axis=0))}
 
 
+def carry_in_plane(normals, preloads, load):
+    """The claws' faces carrying an in-plane load on the pipe by their normal forces.
+
+    ``normals``: unit vectors (loop frame) along which each face pushes the pipe; ``preloads``: the
+    clamp's normal forces, N (>= 0); ``load``: the external in-plane force on the pipe, N (2-vector).
+    The faces are equally stiff along their normals and the pipe rigid: a small displacement u of the
+    pipe changes face i's force by ``-k n_i . u``, so the increments are ``dN_i = -n_i . K^-1 load``
+    with ``K = sum n_i n_i^T`` over the faces in contact (for two faces, the determinate split by the
+    geometry). A face whose force would go negative lifts off (its force and its preload drop out, the
+    preload's share joining the load) and the rest is solved again. What the faces cannot take (the
+    remaining faces span one direction or none) is left to friction.
+
+    Returns ``(forces, remainder)``: the faces' normal forces, N, and the in-plane load left to
+    friction, N (2-vector).
+    """
+    n = np.asarray(normals, dtype=float).reshape(-1, 2)
+    N0 = np.asarray(preloads, dtype=float).reshape(-1)
+    active = N0 > 0.0
+    load = np.asarray(load, dtype=float)
+    forces = np.zeros_like(N0)
+    for _ in range(len(N0) + 1):
+        ext = load + np.sum((N0[:, None] * n)[~active & (N0 > 0)], axis=0)
+        na = n[active]
+        K = na.T @ na
+        if na.shape[0] and np.linalg.matrix_rank(K) == 2:
+            u = np.linalg.solve(K, ext)
+            rem = np.zeros(2)
+        elif na.shape[0]:  # one direction: the faces take the load's component along it
+            w, V = np.linalg.eigh(K)
+            d = V[:, 1]
+            u = d * (d @ ext) / w[1]
+            rem = ext - d * (d @ ext)
+        else:
+            return forces, ext
+        forces = np.where(active, N0 - n @ u, 0.0)
+        if np.all(forces[active] >= 0.0):
+            return forces, rem
+        k = int(np.argmin(np.where(active, forces, np.inf)))
+        active[k] = False
+    raise InfeasibleError("carry_in_plane: the faces' lift-off did not settle")  # pragma: no cover
+
+
+def _claw_normals(hand, cl) -> tuple[list, list]:
+    """Every face's normal (both claws; the second the first's mirror about the symmetry line, the
+    rod's direction) and its clamp force."""
+    from ..gravity import link_points
+
+    e = np.asarray(link_points(hand, cl.contact.s_contact)["e"], dtype=float).reshape(2)
+    R = 2 * np.outer(e, e) - np.eye(2)
+    normals, pre = [], []
+    for k, forces in enumerate(cl.normal_forces):
+        for face, N in zip(cl.contact.faces, forces):
+            nv = np.asarray(face["normal"], dtype=float)
+            normals.append(nv if k == 0 else R @ nv)
+            pre.append(float(N))
+    return normals, pre
+
+
 @dataclass(frozen=True)
 class SlipResult:
     """One pipe in one hand under the vessel's motion (SI; see :func:`slip_margins`)."""
@@ -225,8 +286,9 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
 
     ``pressure``: supply pressure, Pa (default the design's); ``height``, ``stand_length`` in m;
     ``static_tilt_deg``: the static heel, deg (it splits the weight into the axial and the in-plane
-    load; the grip's friction carries their resultant, the whole weight, so the static margin does not
-    depend on it); ``margin``: the required slip margin; ``friction``:
+    load; the in-plane load, along the loop frame's -x as in :mod:`pipeclamp.gravity`, is carried by the
+    faces' normal forces as :func:`carry_in_plane` finds them, friction mu * sum(N) the axial load and
+    what the faces cannot take, so the static margin depends on it); ``margin``: the required slip margin; ``friction``:
     joint friction in the clamp; ``duration``/``dt``: the time grid of a harmonic motion, s.
     """
     from .statics import clamp, pressure_for_force
@@ -263,8 +325,18 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
         cap = cl.grip_friction * cl.clamp_force
         g = _pipes.GRAVITY
         ts = math.radians(tilt)
-        static = {"tilt_deg": tilt, "axial": mass * g * math.cos(ts), "in_plane": mass * g * abs(math.sin(ts)),
-                  "demand": mass * g, "margin": cap / (mass * g)}
+        axial, in_plane = mass * g * math.cos(ts), mass * g * math.sin(ts)
+        if tilt == 0.0:
+            static = {"tilt_deg": tilt, "axial": axial, "in_plane": 0.0, "demand": mass * g, "margin": cap / (mass * g)}
+        else:  # the in-plane weight on the faces' normal forces, friction on the axial load and the rest
+            from ..gravity import DEFAULT_DIRECTION_DEG
+
+            b = math.radians(DEFAULT_DIRECTION_DEG)
+            normals, pre = _claw_normals(hand, cl)
+            forces, rem = carry_in_plane(normals, pre, (in_plane * math.cos(b), in_plane * math.sin(b)))
+            demand = math.hypot(axial, float(np.hypot(*rem)))
+            static = {"tilt_deg": tilt, "axial": axial, "in_plane": abs(in_plane), "demand": demand,
+                      "margin": cl.grip_friction * float(np.sum(forces)) / demand}
         loads = pipe_loads(samples, mass, height)
         k = int(np.argmax(loads["demand"]))
         dyn = {"min_margin": cap / float(loads["demand"][k]), "time": float(samples["t"][k]),
