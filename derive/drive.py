@@ -43,7 +43,11 @@ phi1 as in Eq. 9: M > 0 assists the extension where phi1 falls as s grows, :data
   delivered flow follows it in first order, ``q_pump' = (Q_demand - q_pump) / tau_pump``, into the
   supply node of capacitance ``V_supply / beta`` plus a gas accumulator's ``V_gas / (n p)`` (above
   its precharge, :func:`accumulator_capacitance`): the supply pressure drops below p_s only when
-  the valve asks for more than the pump gives, and for about tau_pump after the valve opens.
+  the valve asks for more than the pump gives, and for about tau_pump after the valve opens. The
+  compensator bleeds ``G_bleed ramp(p_supply - (1 - 0.01) p_s)`` to the pump's case (``G_bleed =
+  COMPENSATOR_BLEED Q_pump / (0.01 p_s)``, zero below the droop band): with no consumer flow (the
+  rod stopped, the valve open) the pump de-strokes to the bleed's flow and holds the supply at
+  ``p_s (1 - 0.01 b / (1 + b))``, b = COMPENSATOR_BLEED, not at relief after its lag's overshoot.
 * Seal friction: ``F_seal = (F_c + (F_brk - F_c) exp(-(v / v_st)^2)) tanh(v / (0.1 v_st)) + b v``:
   Coulomb with a Stribeck rise to the breakaway force at low speed, made smooth through v = 0,
   plus viscous.
@@ -80,6 +84,11 @@ SPOOL_STOP = 400
 VALVE_ONSET = 1e-3
 #: Droop of the pump's pressure compensator, as a fraction of the supply pressure.
 COMPENSATOR_DROOP = 0.01
+#: The pump compensator's bleed to its case at the compensator pressure, as a fraction of the largest
+#: flow (the control flow of a small pump's compensator spool, 0.3-1 L/min of 6-15 L/min): it flows
+#: only where the compensator acts (above (1 - COMPENSATOR_DROOP) p_s), so a flow-limited move gets
+#: the whole largest flow, and a dead-headed pump holds the supply at p_s (1 - droop * b / (1 + b)).
+COMPENSATOR_BLEED = 0.05
 #: Regularization of the seal friction's sign, as a fraction of the Stribeck velocity.
 SEAL_SMOOTHING = 0.1
 #: Smallest chamber volume, as a fraction of its dead volume (guards an end stop driven far in).
@@ -280,9 +289,12 @@ def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
     q_demand = let("Q_demand", p["Q_pump"] * _clip((p["p_s"] - p_P) / (COMPENSATOR_DROOP * p["p_s"]), 0, 1))
     d_q_pump = sp.Piecewise(((q_demand - x["q_pump"]) / p["tau_pump"], pumped), (0, True))
     q_rs = p["G_relief"] * ramp(p_P - p_rel, band)
+    # the compensator's bleed: from where it begins to de-stroke, COMPENSATOR_BLEED * Q_pump at p_s
+    g_bleed = COMPENSATOR_BLEED * p["Q_pump"] / (COMPENSATOR_DROOP * p["p_s"])
+    q_bleed = let("Q_compensator_bleed", g_bleed * ramp(p_P - (1 - COMPENSATOR_DROOP) * p["p_s"], band))
     c_supply = let("C_supply", p["V_supply"] / beta + accumulator_capacitance(p_P, p["V_acc"], p["p_precharge"],
                                                                                  p["n_poly"]))
-    d_p_supply = sp.Piecewise(((x["q_pump"] - q_P - q_rs) / c_supply, pumped), (0, True))
+    d_p_supply = sp.Piecewise(((x["q_pump"] - q_P - q_rs - q_bleed) / c_supply, pumped), (0, True))
 
     # forces on the rod and the equivalent model
     f_seal = b.seal(v)

@@ -177,3 +177,18 @@ def test_a_shared_supply_sees_the_overlap():
          + d.hand("adjusting").cylinder.bore_area * np.interp(t - both.starts[1], a.t, a.sdot))
     assert entry["peak_demand_m3_per_s"] == pytest.approx(q, rel=1e-9)
     assert not entry["within"] and q > 2.494e-4 and "pressure falls" in both.message
+
+
+def test_a_dead_headed_pump_holds_its_compensator_pressure(design):
+    """The valve held open against the stroke's end: the pump's lag overshoots, then the compensator
+    de-strokes to its bleed's flow and the supply settles in its droop band below the compensator's
+    setting (p_s (1 - 0.01 b / (1 + b)), b the bleed's fraction), not at relief."""
+    from pipeclamp.drive.run import simulate_valve
+
+    h = design.hand("master")
+    p_s = hand_supply(h).pressure
+    r = simulate_valve(h, 0.5, duration=0.4, s0=h.stroke[1], dt=1e-2)
+    p = r.state("p_supply")
+    assert p.max() > 1.02 * p_s  # the lag's overshoot (the bleed is what brings it back)
+    assert 0.99 * p_s < p[-1] < p_s
+    assert abs(r.state("sdot")[-1]) < 1e-3 * h.table1.extend_speed  # the rod stands at its end stop

@@ -131,7 +131,7 @@ static void pipeclamp_eq1_drive_jac(const double *params, const double *x, const
   const double *arg[4] = {x, &in[0], &in[1], params};
   double *res[2] = {a, b};
   int iw[1];
-  double w[88];
+  double w[93];
   pipeclamp_kernel_eq1_drive_jacobian(arg, res, iw, w, 0);
 }
 
@@ -369,7 +369,7 @@ static void pipeclamp_eq3_drive_jac(const double *params, const double *x, const
   const double *arg[4] = {x, &in[0], &in[1], params};
   double *res[2] = {a, b};
   int iw[1];
-  double w[88];
+  double w[93];
   pipeclamp_kernel_eq3_drive_jacobian(arg, res, iw, w, 0);
 }
 
