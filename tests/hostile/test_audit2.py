@@ -95,3 +95,19 @@ def test_the_capture_envelope_is_written_as_csv_or_parquet_and_nothing_else(tmp_
     assert head[0] == "offset_x_m (m)" and rows[0][list(COLUMNS).index("time_to_clamp_s")] == ""
     code, out, err = cli_inline(["capture", "--envelope", "--offset-range", "0,0", "--out", tmp_path / "e.txt"])
     assert code == 2 and "FILE.csv" in err and err.count("\n") == 1
+
+
+def test_an_infeasible_clamp_prints_one_json_object_as_an_infeasible_optimize_does():
+    from importlib import resources
+
+    jsonschema = pytest.importorskip("jsonschema")
+    code, out, err = cli_inline(["clamp", "master", "--pipe", "0.3", "--json"])
+    assert code == 3 and err.count("\n") == 1 and err.startswith("pipeclamp: infeasible:")
+    d = json.loads(out)
+    assert d["status"] == "infeasible" and d["hand"] == "master" and d["message"] in err
+    schema = json.loads((resources.files("pipeclamp") / "schemas" / "clamp.schema.json").read_text())
+    jsonschema.validate(d, schema)
+    with pytest.raises(jsonschema.ValidationError):  # nothing else passes as the infeasible object
+        jsonschema.validate({**d, "status": "ok"}, schema)
+    code, out, _ = cli_inline(["clamp", "master", "--pipe", "0.3"])
+    assert code == 3 and out == ""  # without --json: the line alone

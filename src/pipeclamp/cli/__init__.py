@@ -155,6 +155,20 @@ def _message(exc: BaseException, args) -> str:
     return text
 
 
+def _infeasible_json(args, message: str) -> None:
+    """With --json, a command that ends infeasible (status 3) prints one JSON object, as an
+    infeasible ``optimize --json`` does: the command, the hand, ``status: "infeasible"`` and the
+    reason (the same line as on standard error); every schema takes it (``$defs/infeasible``)."""
+    import json
+
+    hand = getattr(args, "hand", None)
+    try:
+        print(json.dumps({"command": args.command, "hand": hand if isinstance(hand, str) else None,
+                          "status": "infeasible", "message": message}))
+    except (OSError, ValueError):  # standard output closed
+        pass
+
+
 def _say(line: str) -> None:
     """One line on standard error, every character that is not printable escaped (:func:`pipeclamp.textsafe.terminal`)."""
     from ..textsafe import terminal
@@ -211,6 +225,8 @@ def _main(argv: list) -> int:
                 return runners[args.command](args)
         except InfeasibleError as exc:
             _say(f"pipeclamp: infeasible: {_message(exc, args)}")
+            if getattr(args, "json", False):
+                _infeasible_json(args, _message(exc, args))
             return EXIT_INFEASIBLE
         except PipeclampError as exc:
             _say(f"pipeclamp: error: {_message(exc, args)}")
