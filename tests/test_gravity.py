@@ -79,3 +79,21 @@ def test_bad_heel_is_refused(design, bad):
 def test_multibody_with_friction_refuses_a_heel(design):
     with pytest.raises(InputError, match="friction"):
         design.hand("master").state(0.22, model="multibody", tilt_deg=5.0)
+
+
+def test_simulate_with_a_heel_closes_its_energy_balance(design):
+    from pipeclamp.simulate import make_profile, simulate
+
+    h = design.hand("master")
+    prof = make_profile(h, "table1-smooth", 2e-3, 0.05)
+    level, heeled = simulate(h, prof), simulate(h, prof, tilt_deg=20.0)
+    np.testing.assert_allclose(heeled.force, level.force - G.generalized_force(h, prof.s, 20.0), rtol=0, atol=1e-9)
+    e0, e1 = level.energy_account(), heeled.energy_account()
+    # the cylinder's extra work is the links' potential change; the quadrature error is the level run's
+    # over the extension: the cylinder's extra work (trapezoid on the run's grid) lifts the links
+    i = int(np.argmax(prof.s)) + 1
+    extra = np.trapezoid((heeled.force - level.force)[:i] * prof.sdot[:i], prof.t[:i])
+    lift = G.potential_energy(h, prof.s[i - 1], 20.0) - G.potential_energy(h, prof.s[0], 20.0)
+    assert abs(lift) > 1e-2 and extra == pytest.approx(lift, rel=1e-5)
+    assert abs(e1["balance_error_J"] - e0["balance_error_J"]) <= 1e-6 * np.max(np.abs(heeled.force)) * np.ptp(prof.s)
+    assert any("heel" in n for n in heeled.summary()["notes"])

@@ -70,6 +70,8 @@ class Simulation:
     contact: dict | None = None
     #: a forward run's energy terms from its integrator (J, at the end; see :func:`energy_account`)
     energy_terms: dict | None = None
+    #: the deck's heel, deg (:mod:`pipeclamp.gravity`): the links' weight in the force and the energy
+    tilt_deg: float = 0.0
 
     def __getattr__(self, name):
         if name.startswith("_") or name in ("state", "extra", "t"):
@@ -144,9 +146,22 @@ class Simulation:
             out["end_time_s"] = float(self.t[-1])
         if self.contact is not None:
             out["contact"] = dict(self.contact)
-        if self.contact is None and not np.any(np.asarray(self.state.moment)):
+        if self.contact is None and not np.any(np.asarray(self.state.moment)) and not self.tilt_deg:
             out["notes"].append(NO_LOAD)
+        if self.tilt_deg:
+            out["notes"].append(f"deck heel {self.tilt_deg:g} deg: the links' weight does {self.gravity_work():.6g} J of "
+                                "work, in the force and in the energy balance (balance_error_J accounts for it)")
         return out
+
+    def gravity_work(self) -> float:
+        """The work of the links' weight over the run, J: V(start) - V(end) from the link positions
+        (:func:`pipeclamp.gravity.potential_energy`); 0 on a level deck."""
+        if not self.tilt_deg:
+            return 0.0
+        from .gravity import potential_energy
+
+        s = np.asarray(self.state.s, dtype=float).reshape(-1)
+        return float(potential_energy(self.hand, s[0], self.tilt_deg) - potential_energy(self.hand, s[-1], self.tilt_deg))
 
     def energy_account(self) -> dict:
         """The run's one energy account (J), its terms summing to the total:
@@ -170,6 +185,7 @@ class Simulation:
         else None, and then so is the balance."""
         c = self.columns()
         claws = self.hand.claws
+        gravity = self.gravity_work()
         zero = {"contact_energy_J": 0.0, "contact_loss_J": 0.0, "friction_loss_J": 0.0}
         if self.energy_terms is not None:
             e = {**zero, **self.energy_terms, "method": "integrator"}
@@ -192,7 +208,7 @@ class Simulation:
         if e["kinetic_energy_change_J"] is None:
             e["balance_error_J"] = None
         else:
-            e["balance_error_J"] = float(e["cylinder_work_J"] + e["moment_work_J"] - e["kinetic_energy_change_J"]
+            e["balance_error_J"] = float(e["cylinder_work_J"] + e["moment_work_J"] + gravity - e["kinetic_energy_change_J"]
                                          - e["contact_energy_J"] - e["contact_loss_J"] - e["friction_loss_J"])
         order = ("supply_work_J", "returned_work_J", "cylinder_work_J", "moment_work_J", "kinetic_energy_change_J",
                  "contact_energy_J", "contact_loss_J", "friction_loss_J", "balance_error_J", "method")
@@ -251,8 +267,11 @@ def make_profile(hand, name: str, dt: float = P.DEFAULT_DT, ramp: float = P.DEFA
 
 def simulate(hand, profile, model: str = "equivalent", friction: bool = True, moment: float = 0.0,
              t_offset: float = 0.0, pipe=None, end_arm_speed: float | None = None, dt: float = P.DEFAULT_DT,
-             ramp: float = P.DEFAULT_RAMP) -> Simulation:
+             ramp: float = P.DEFAULT_RAMP, tilt_deg: float = 0.0) -> Simulation:
     """Inverse dynamics along ``profile``: the force (and reactions) needed at every time step.
+
+    ``tilt_deg``: the deck's heel, deg within (-45, 45): the links' weight in the hands' plane
+    (:mod:`pipeclamp.gravity`; the multibody model only without joint friction).
 
     ``profile``: a :class:`~pipeclamp.profiles.Profile`, or a name (``table1``, ``table1-smooth``,
     ``table1-smooth5``: :func:`make_profile` with ``dt`` and ``ramp``, s).
@@ -274,9 +293,10 @@ def simulate(hand, profile, model: str = "equivalent", friction: bool = True, mo
         ct = solve_contact(hand, pipe)
         profile, contact = _until_contact(hand, profile, ct, end_arm_speed)
         notes += ct.warnings
-    st = hand.state(profile.s, profile.sdot, profile.sddot, moment, model=model, friction=friction)
+    st = hand.state(profile.s, profile.sdot, profile.sddot, moment, model=model, friction=friction,
+                    tilt_deg=tilt_deg)
     return Simulation(HandName(hand), model, friction, profile.name, profile.t + t_offset, st, hand.stroke,
-                      tuple(e + t_offset for e in profile.events), notes, contact=contact)
+                      tuple(e + t_offset for e in profile.events), notes, contact=contact, tilt_deg=float(tilt_deg))
 
 
 def _until_contact(hand, profile: P.Profile, ct, end_arm_speed):
@@ -327,8 +347,9 @@ def _until_contact(hand, profile: P.Profile, ct, end_arm_speed):
 
 def simulate_cycle(design, profile: str = "table1", model: str = "equivalent", friction: bool = True,
                    dt: float = P.DEFAULT_DT, ramp: float = P.DEFAULT_RAMP, moment: float = 0.0, pipe=None,
-                   end_arm_speed: float | None = None) -> list[Simulation]:
-    """The three hands in the paper's order on one time axis, each starting when the one before ends."""
+                   end_arm_speed: float | None = None, tilt_deg: float = 0.0) -> list[Simulation]:
+    """The three hands in the paper's order on one time axis, each starting when the one before ends
+    (``tilt_deg``: the deck's heel, deg, as :func:`simulate` takes it)."""
     missing = [n for n in PAPER_ORDER if n not in design.hands]
     if missing:
         raise InputError(f"--all needs the hands {', '.join(PAPER_ORDER)}; the design lacks {', '.join(missing)}")
@@ -336,7 +357,7 @@ def simulate_cycle(design, profile: str = "table1", model: str = "equivalent", f
     for name in PAPER_ORDER:
         h = design.hand(name)
         run = simulate(h, make_profile(h, profile, dt, ramp), model, friction, moment, t_offset=t0, pipe=pipe,
-                       end_arm_speed=end_arm_speed)
+                       end_arm_speed=end_arm_speed, tilt_deg=tilt_deg)
         runs.append(run)
         t0 = float(run.t[-1])
     return runs

@@ -56,6 +56,10 @@ def add_parser(sub) -> None:
                    help="duration of each speed ramp of a table1-smooth profile, s (default 0.05)")
     m.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent", help="dynamic model")
     m.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
+    m.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
+                   help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane (gravity along the loop "
+                        "frame's -x, docs/gravity.md) in the force and the energy balance; motion profiles only, with "
+                        "--model multibody only with --no-friction (default 0: level)")
     m.add_argument("--dt", type=float, default=1e-3, metavar="S",
                    help="time step, s (default 0.001); with --drive valve the output grid and the control period")
     m.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
@@ -121,6 +125,9 @@ def run(args) -> int:
     if args.all == bool(args.hand):
         raise InputError("simulate: give one HAND or --all")
     _check_combination(args)
+    if args.tilt_deg and args.drive in ("valve", "force"):
+        raise InputError(f"--tilt-deg: takes a motion profile only, not --drive {args.drive} (the forward models do "
+                         "not carry the links' weight yet)")
     profile = args.profile or "table1"
     ramp = 0.05 if args.ramp is None else args.ramp
     if args.drive == "valve":
@@ -148,12 +155,12 @@ def run(args) -> int:
     elif args.all:
         with working("simulating the cycle"):
             runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment, args.pipe,
-                                  args.end_arm_speed)
+                                  args.end_arm_speed, tilt_deg=args.tilt_deg)
     else:
         h = design.hand(args.hand)
         with working(f"simulating hand '{h.name}'"):
             runs = [simulate(h, make_profile(h, profile, args.dt, ramp), args.model, friction, args.moment,
-                             pipe=args.pipe, end_arm_speed=args.end_arm_speed)]
+                             pipe=args.pipe, end_arm_speed=args.end_arm_speed, tilt_deg=args.tilt_deg)]
     too_fast = [r for r in runs if r.contact and r.contact.get("within_end_arm_speed") is False]
     if args.csv is not None:
         write_csv(runs, args.csv)
