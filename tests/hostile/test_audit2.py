@@ -111,3 +111,27 @@ def test_an_infeasible_clamp_prints_one_json_object_as_an_infeasible_optimize_do
         jsonschema.validate({**d, "status": "ok"}, schema)
     code, out, _ = cli_inline(["clamp", "master", "--pipe", "0.3"])
     assert code == 3 and out == ""  # without --json: the line alone
+
+
+@pytest.mark.parametrize("pipe,why", [("0.5", "does not fit the open claws"), ("1e-300", "too small for the claws"),
+                                      ("9in", "does not fit")])
+def test_draw_refuses_a_pipe_out_of_reach_as_clamp_does(pipe, why, tmp_path):
+    code, out, err = cli_inline(["draw", "master", "--pipe", pipe, "--plot", tmp_path / "d.png"])
+    c2, _, err2 = cli_inline(["clamp", "master", "--pipe", pipe])
+    if pipe == "9in":  # not a catalogue size: refused as an input by both
+        assert code == c2 == 2 and err.count("\n") == 1
+        return
+    assert code == c2 == 3 and out == "" and why in err and err == err2
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("duration,speed,fps", [(1e-308, 1, 20), (0.1, 1, 20), (0.5, 10, 20), (0.3, 1, 5)])
+def test_an_animated_stroke_has_a_few_frames_at_least(duration, speed, fps, tmp_path):
+    from pipeclamp.mechanism_view.animate import MIN_FRAMES, check_stroke_duration, frame_times
+
+    argv = ["draw", "master", "--animate", tmp_path / "x.gif", "--duration", duration, "--speed", speed, "--fps", fps]
+    code, out, err = cli_inline(argv)
+    assert code == 2 and err.count("\n") == 1 and "--duration" in err and list(tmp_path.iterdir()) == []
+    shortest = float(re.search(r"give --duration ([\d.e+-]+) s or more", err).group(1))
+    assert len(frame_times(0.0, shortest, speed, fps)) >= MIN_FRAMES  # the advice is enough
+    assert check_stroke_duration(shortest, speed, fps) == shortest

@@ -82,10 +82,16 @@ def run(args) -> int:
     check_animation_options(args)
     if args.duration is not None and args.animate is None:
         raise InputError("--duration: only with --animate FILE")
-    if args.duration is not None and not (args.duration > 0 and args.duration <= 600):
-        raise InputError(f"--duration: must be a number in (0, 600] s, got {args.duration:g}")
+    if args.duration is not None:
+        from ..mechanism_view.animate import check_stroke_duration
+
+        check_stroke_duration(args.duration, args.speed, args.fps)
     hand = load_design(args.design).hand(args.hand)
     ps = pose(hand, args.s, args.pipe)
+    if args.pipe is not None:  # a pipe the open claws do not fit, or too small to reach: clamp's one line
+        from ..contact.solve import contact
+
+        contact(hand, args.pipe)
     if args.plot is not None:
         draw_hand(hand, args.s, args.pipe, path=args.plot, dimensions=args.dimensions, units=args.units, dpi=args.dpi)
         wrote(args.plot, args)

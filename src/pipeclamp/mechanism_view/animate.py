@@ -26,6 +26,23 @@ FORMATS = (".gif", ".mp4")
 FPS = 20
 DPI = 60
 MAX_FRAMES = 3000
+#: The fewest frames of an animation of a stroke (fewer is a still picture: ``draw --plot``).
+MIN_FRAMES = 5
+#: Longest stroke animated, s.
+MAX_STROKE_DURATION = 600.0
+
+
+def check_stroke_duration(duration: float, speed: float = 1.0, fps: int = FPS) -> float:
+    """The time of an animated stroke, s: in (0, :data:`MAX_STROKE_DURATION`] and long enough for
+    :data:`MIN_FRAMES` frames at ``fps`` frames per second and playback ``speed`` (a stroke of 1e-308 s
+    would be a single frame); InputError naming ``--duration`` otherwise."""
+    if not (duration > 0 and duration <= MAX_STROKE_DURATION):
+        raise InputError(f"--duration: must be a number in (0, {MAX_STROKE_DURATION:g}] s, got {duration:g}")
+    shortest = (MIN_FRAMES - 1) * speed / fps
+    if duration < shortest * (1 - 1e-12):
+        raise InputError(f"--duration: {duration:g} s gives fewer than {MIN_FRAMES} frames at {fps} frames per second "
+                         f"and --speed {speed:g}; give --duration {shortest:.3g} s or more")
+    return float(duration)
 
 
 def check_animation_path(path, option: str = "--animate") -> Path:
@@ -141,6 +158,7 @@ def animate_stroke(hand, path, pipe=None, duration: float | None = None, **kw) -
     else 1 s), the stroke position and the rod speed beside the time stamp."""
     if duration is None:
         duration = hand.table1.extend_time if hand.table1 is not None else 1.0
+    duration = check_stroke_duration(duration, kw.get("speed", 1.0), kw.get("fps", FPS))
     lo, hi = hand.stroke
     t = np.linspace(0.0, duration, 201)
     s = lo + (hi - lo) * t / duration
