@@ -116,3 +116,39 @@ def test_linearize_command_line(tmp_path):
     p = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "linearize", "positioning", "--s", "0.22", "--sdot", "0.04",
                         "--command", "0.3"], capture_output=True, text=True)
     assert p.returncode == 2 and "not both" in p.stderr
+
+
+def test_the_stribeck_branch_is_named_and_the_nonlinear_drive_grows_at_its_rate(design):
+    """Master at 10 mm/s, on the seal friction's falling branch: the linearization names the unstable rod
+    pair, and the nonlinear drive started a little off its steady point grows at the pair's real part."""
+    h = design.hand("master")
+    m = h.linearize(0.22, sdot=0.01)
+    note = next(n for n in m.notes if n.startswith("unstable:"))
+    assert "the pole pair" in note and "Stribeck" in note
+    lam = max(m.poles, key=lambda z: z.real)
+    plant = Plant(h)
+    t = np.linspace(0.0, 0.04, 161)[1:]
+    x = m.x0.copy()
+    x[1] *= 1 + 1e-5
+    X, _ = plant.unpack(np.asarray(plant.integrator(t)(x0=plant.pack(x), p=list(m.u0))["xf"]))
+    dv = np.abs(X[:, 1] - m.x0[1])
+    first, last = dv[(t > 0.005) & (t <= 0.015)].max(), dv[t > 0.03].max()
+    assert last / first == pytest.approx(math.exp(lam.real * 0.025), rel=0.15)
+
+
+def test_the_reference_hands_are_stable_on_their_stroke_at_table1_speeds(design):
+    """Every pole but the rod's position (of least modulus) in the left half plane, over the stroke at
+    Table 1's extend and retract speeds (the retract speed at most what the hand's pump gives)."""
+    from pipeclamp.supply import hand_supply
+
+    for name in ("master", "positioning", "adjusting"):
+        h = design.hand(name)
+        q = hand_supply(h).max_flow
+        retract = min(h.table1.retract_speed, 0.999 * q / h.cylinder.annulus_area)
+        for s in np.linspace(*h.stroke, 7)[1:-1]:
+            for v in (h.table1.extend_speed, -retract):
+                m = h.linearize(float(s), sdot=v)
+                p = m.poles[np.argsort(np.abs(m.poles))]
+                assert abs(p[0]) < 1e-3 * abs(p[1]), (name, s, v)  # the position's near-zero pole
+                assert np.all(p[1:].real < 0), (name, s, v, p)
+                assert not any(n.startswith("unstable:") for n in m.notes)

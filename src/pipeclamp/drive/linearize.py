@@ -186,6 +186,56 @@ def _hydraulic_pair(A, poles, vectors, scale):
     return float(w), float(-best.real / w)
 
 
+#: The states of each mode a pole can belong to (by the share of its state-scaled eigenvector).
+MODES = {
+    "rod": ("sdot", "p_bore", "p_annulus", "p_line_bore", "p_line_annulus"),
+    "pump": ("p_supply", "q_pump"),
+    "spool": ("spool", "spool_rate"),
+}
+
+
+def instability(plant: Plant, x0, u0: float, moment: float, poles, vectors) -> str | None:
+    """One line naming the unstable poles (real part > 0) and the mechanism, or None when every pole
+    but the rod's position (the pole of least modulus: the drive has no stiffness on s) is stable.
+
+    The mode is the one of :data:`MODES` in which the pole's state-scaled eigenvector lies most. For the
+    rod's mode, where the seal friction falls with the speed (its slope dF_seal/dsdot, a central
+    difference of the generated ``seal_force``, is negative: the Stribeck branch between breakaway
+    and Coulomb friction) that negative damping is what outweighs the valve's, the leakage's and the
+    viscous damping (friction-induced oscillation, the stick-slip of cylinders at low speed)."""
+    order = np.argsort(np.abs(poles))
+    bad = [k for k in order[1:] if poles[k].real > 0 and poles[k].imag >= 0]
+    if not bad:
+        return None
+    k = max(bad, key=lambda j: poles[j].real)
+    lam = poles[k]
+    v = np.abs(vectors[:, k]) / plant.state_scale
+    share = {m: np.linalg.norm(v[[STATE.index(n) for n in names]]) for m, names in MODES.items()}
+    mode = max(share, key=share.get)
+    w = abs(lam)
+    if lam.imag > 0:
+        what = (f"the pole pair {lam.real:.5g}+-{lam.imag:.5g}j 1/s ({lam.imag / (2 * math.pi):.4g} Hz, damping "
+                f"ratio {-lam.real / w:.3g})")
+    else:
+        what = f"the real pole {lam.real:.5g} 1/s"
+    if mode == "rod":
+        h = 1e-6 * max(abs(x0[1]), plant.values["v_stribeck"])
+        xp, xm = np.array(x0, dtype=float), np.array(x0, dtype=float)
+        xp[1] += h
+        xm[1] -= h
+        slope = (plant.rhs(xp, u0, moment)["seal_force"] - plant.rhs(xm, u0, moment)["seal_force"]) / (2 * h)
+        if slope < 0:
+            why = (f"the rod on its oil: the seal friction's falling Stribeck branch, dF_seal/dsdot = {slope:.4g} "
+                   f"N*s/m at {x0[1]:g} m/s, against the valve's and the viscous damping")
+        else:
+            why = "the rod on its oil, against the valve's and the seal's damping"
+    elif mode == "pump":
+        why = "the pump's compensator against the valve's flow"
+    else:
+        why = "the spool's own dynamics"
+    return f"unstable: {what} ({why})"
+
+
 def transmission_zeros(A, b, c) -> np.ndarray:
     """The finite zeros of c (sI - A)^-1 b: generalized eigenvalues of [[A, b], [c, 0]] against diag(I, 0)."""
     from scipy.linalg import eigvals
@@ -231,6 +281,9 @@ def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve") -> Lin
     w, zeta = _hydraulic_pair(A, poles, vectors, plant.state_scale)
     zeros = {n: transmission_zeros(A, B[:, 0], C[i]) for i, (n, _) in enumerate(OUTPUTS)}
     notes = []
+    unstable = instability(plant, x0, u0, moment, poles, vectors)
+    if unstable:
+        notes.append(unstable)
     if abs(u0) < 1e-12:
         notes.append("the valve at centre: its flow gain is that of the edge toward positive commands")
     return LinearModel(hand.name, "valve", tuple(zip(STATE, STATE_UNITS)), INPUTS, OUTPUTS, A, B, C, D, x0,
