@@ -135,3 +135,27 @@ def test_an_animated_stroke_has_a_few_frames_at_least(duration, speed, fps, tmp_
     shortest = float(re.search(r"give --duration ([\d.e+-]+) s or more", err).group(1))
     assert len(frame_times(0.0, shortest, speed, fps)) >= MIN_FRAMES  # the advice is enough
     assert check_stroke_duration(shortest, speed, fps) == shortest
+
+
+def test_capture_checks_the_animations_frames_before_the_capture(monkeypatch, tmp_path):
+    import pipeclamp.capture.run as R
+
+    def no_capture(*a, **k):  # the refusal comes before any work
+        raise AssertionError("the capture ran")
+
+    monkeypatch.setattr(R, "capture", no_capture)
+    code, out, err = cli_inline(["capture", "--animate", tmp_path / "c.gif", "--speed", "1e-3", "--duration", "2"])
+    assert code == 2 and err.count("\n") == 1 and "--speed" in err and "3000" in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_frames_guard_of_a_run_of_unknown_length():
+    from pipeclamp.errors import InputError
+    from pipeclamp.mechanism_view.animate import MAX_FRAMES, frame_times, frames_guard
+
+    guard = frames_guard(1e-3, 20, None, 30.0)
+    guard(0.1, 30.0)  # within the 0.15 s that 3000 frames show
+    with pytest.raises(InputError) as e:
+        guard(0.151, 30.0)
+    speed = float(re.search(r"give --speed ([\d.e+-]+) or more", str(e.value)).group(1))
+    assert len(frame_times(0.0, 30.0, speed, 20)) <= MAX_FRAMES and frames_guard(speed, 20, None, 30.0) is None

@@ -137,11 +137,17 @@ def run(args) -> int:
         from ..outdir import check_file
 
         check_file(args.csv, "--csv")
+    guard = None
+    if args.animate is not None:  # the frame count from the known duration, before the work
+        from ..capture.run import MAX_DURATION
+        from ..mechanism_view.animate import frames_guard
+
+        guard = frames_guard(args.speed, args.fps, args.duration, MAX_DURATION)
     design = load_design(args.design)
     with working("capturing the stand"):
         r = capture(design, pipe=args.pipe, offset=offset, velocity=velocity, sequence=args.sequence,
                     stand_length=args.stand_length, centre_tolerance=args.centre_tolerance, duration=args.duration,
-                    drive=args.drive, fixed=args.pipe_fixed, friction=not args.no_friction, dt=args.dt)
+                    drive=args.drive, fixed=args.pipe_fixed, friction=not args.no_friction, dt=args.dt, progress=guard)
     if args.plot is not None:
         from ..capture.plots import capture_figure
 

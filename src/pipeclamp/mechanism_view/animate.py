@@ -32,6 +32,28 @@ MIN_FRAMES = 5
 MAX_STROKE_DURATION = 600.0
 
 
+def frames_guard(speed: float, fps: int, duration: float | None, longest: float, option: str = "--duration"):
+    """Before a run whose animation is asked for: ``duration`` (s, when known) is checked by
+    :func:`frame_times` now; when the run's end is not known (at most ``longest`` s), the callable
+    returned (``progress(t, tmax)``) refuses as soon as the simulated time ``t`` exceeds what
+    :data:`MAX_FRAMES` frames can show, naming the speed that shows ``longest`` s (or a shorter
+    ``option``). None where nothing is left to check."""
+    if duration is not None:
+        frame_times(0.0, float(duration), speed, fps)
+        return None
+    room = (MAX_FRAMES - 1) * speed / fps  # the simulated time MAX_FRAMES frames show (frames at both ends)
+    need = longest * fps / (MAX_FRAMES - 1)
+    e = 10.0 ** (math.floor(math.log10(need)) - 2)
+    need = math.ceil(need / e - 1e-9) * e  # rounded up to three digits: the advice is enough
+
+    def guard(t, tmax=None):
+        if t > room:
+            raise InputError(f"--speed: {speed:g} shows {room:.3g} s of the run in {MAX_FRAMES} frames at {fps} frames "
+                             f"per second and the run is longer (up to {longest:g} s); give --speed "
+                             f"{need:.3g} or more, or a shorter {option}")
+    return None if room >= longest else guard
+
+
 def check_stroke_duration(duration: float, speed: float = 1.0, fps: int = FPS) -> float:
     """The time of an animated stroke, s: in (0, :data:`MAX_STROKE_DURATION`] and long enough for
     :data:`MIN_FRAMES` frames at ``fps`` frames per second and playback ``speed`` (a stroke of 1e-308 s
@@ -167,7 +189,8 @@ def animate_stroke(hand, path, pipe=None, duration: float | None = None, **kw) -
                          title=f"hand {hand.name} over its stroke", **kw)
 
 
-__all__ = ["animate_poses", "animate_stroke", "check_animation_path", "check_speed", "frame_times", "UNITS", "FPS"]
+__all__ = ["animate_poses", "animate_stroke", "check_animation_path", "check_speed", "frame_times", "frames_guard",
+           "UNITS", "FPS"]
 
 
 def animate_runs(path, hands, series, pipe=None, title: str = "", **kw) -> dict:
