@@ -97,3 +97,25 @@ def test_simulate_with_a_heel_closes_its_energy_balance(design):
     assert abs(lift) > 1e-2 and extra == pytest.approx(lift, rel=1e-5)
     assert abs(e1["balance_error_J"] - e0["balance_error_J"]) <= 1e-6 * np.max(np.abs(heeled.force)) * np.ptp(prof.s)
     assert any("heel" in n for n in heeled.summary()["notes"])
+
+
+def test_optimize_carries_the_heel_as_a_moment_table(design):
+    h = design.hand("master")
+    mv = h.optimize("energy", duration=4.0, tilt_deg=20.0)
+    assert mv.status == "optimal"
+    s, v, a = (np.asarray(x, dtype=float) for x in (mv.s, mv.sdot, mv.sddot))
+    heeled, level = h.state(s, v, a, tilt_deg=20.0).force, h.state(s, v, a).force
+    # the move's force is the heeled model's (the table's linear interpolation apart), not the level one's
+    assert np.max(np.abs(np.asarray(mv.force) - heeled)) <= 1e-6 * np.max(np.abs(heeled))
+    assert np.max(np.abs(heeled - level)) > 10.0
+    # the least positive work cannot be below the links' lift over the move
+    lift = G.potential_energy(h, s[-1], 20.0) - G.potential_energy(h, s[0], 20.0)
+    assert lift > 1.0 and mv.objective_value >= lift * (1 - 1e-9)
+
+
+def test_optimize_refuses_a_heel_where_it_cannot_take_one(design):
+    h = design.hand("master")
+    with pytest.raises(InputError, match="tilt_deg"):
+        h.optimize("time", tilt_deg=10.0, method="reachability")
+    with pytest.raises(InputError, match="tilt_deg"):
+        h.optimize("time", tilt_deg=10.0, model="multibody")

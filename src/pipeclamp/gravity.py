@@ -152,3 +152,31 @@ def generalized_force(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_D
             Q = Q + m * np.sum(gk * pts[role][1], axis=0)
     Q = Q + hand.m_rod * np.einsum("i,i...->...", g, pts["pin"][1])
     return float(Q) if s_arr.ndim == 0 else Q
+
+
+#: Rows of the moment table by which optimize takes a heel (:func:`heel_moment_table`).
+TABLE_POINTS = 4001
+
+
+def heel_moment_table(hand, tilt_deg: float, moment=0.0, points: int = TABLE_POINTS):
+    """The links' weight as a moment table (phi1 in rad, increasing; M in N*m per arm), added to
+    ``moment`` (a constant or a table): the arm moment ``M_g = -Q_g / (claws * dphi1/ds)`` whose
+    generalized force ``-claws * M_g * dphi1/ds`` on s is Q_g, on ``points`` stroke positions. The
+    optimizers interpolate a table linearly in phi1, so the force they see differs from
+    ``force - Q_g`` by the interpolation error (about 1e-9 of the weight's moment at 4001 rows on the
+    reference hands). InputError at a dead point (dphi1/ds = 0 within the stroke)."""
+    tilt_deg = check_tilt(tilt_deg)
+    s = np.linspace(*hand.stroke, points)
+    st = hand.state(s)
+    g0 = np.asarray(st.dphi1_ds, dtype=float)
+    if np.any(np.abs(g0) < 1e-9):
+        raise InputError(f"tilt_deg: hand '{hand.name}' passes a dead point within its stroke (dphi1/ds = 0), where the "
+                         "links' weight is no moment on the arm")
+    phi = np.asarray(st.phi1, dtype=float)
+    mg = -np.asarray(generalized_force(hand, s, tilt_deg), dtype=float) / (hand.claws * g0)
+    if isinstance(moment, tuple):
+        user = np.interp(phi, *(np.asarray(x, dtype=float) for x in moment))
+    else:
+        user = float(moment)
+    order = np.argsort(phi)
+    return phi[order], (user + mg)[order]

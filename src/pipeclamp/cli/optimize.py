@@ -72,6 +72,10 @@ def add_parser(sub) -> None:
                    help="retracting speed limit, m/s, negative (default: -pump flow / annulus area)")
     o.add_argument("--accel-max", type=float, metavar="M_S2", help="acceleration limit, m/s^2 (default: none)")
     o.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
+    o.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
+                   help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane (gravity along the loop "
+                        "frame's -x, docs/gravity.md) as a moment table on phi1, equivalent model, by IPOPT "
+                        "(default 0: level)")
     pipe_arg(o, "the move ends where the claws touch it (from the stroke start unless --from; not with --to)")
     o.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
                    help="end the move with the arm turning at most this fast, rad/s (a gentle contact), instead of at rest")
@@ -141,7 +145,7 @@ def run(args) -> int:
         if args.animate is not None:
             raise InputError("--animate: one HAND's move (not --sequence)")
         method = {} if args.method == "auto" else {"method": args.method}
-        opts = dict(moment=args.moment, intervals=args.intervals, end_arm_speed=args.end_arm_speed, **model, **method,
+        opts = dict(moment=args.moment, tilt_deg=args.tilt_deg, intervals=args.intervals, end_arm_speed=args.end_arm_speed, **model, **method,
                     **overrides, **({"pipe": args.pipe} if args.pipe is not None else {}))
         if args.in_step:
             seq = _in_step(design, opts)
@@ -181,7 +185,7 @@ def run(args) -> int:
         extra["method"] = args.method
     with working(f"optimizing the move of hand '{hand.name}'"):
         res = hand.optimize(args.objective, s_from=args.s_from, s_to=args.s_to, moment=args.moment,
-                            intervals=args.intervals, end_arm_speed=args.end_arm_speed, **extra, **overrides)
+                            tilt_deg=args.tilt_deg, intervals=args.intervals, end_arm_speed=args.end_arm_speed, **extra, **overrides)
     if args.plot is not None and res.status != "infeasible" and len(res.t) > 1:
         from ..optimize.plots import plot_move
 

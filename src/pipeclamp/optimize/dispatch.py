@@ -49,6 +49,7 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
     Pa, see :func:`.hydraulic.hydraulic_minimum_time`)."""
     if objective not in OBJECTIVES:
         raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    _heel(hand, options)
     pipe = options.pop("pipe", None)
     if pipe is not None:
         return _to_contact(hand, objective, pipe, options)
@@ -102,6 +103,22 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
         return least_energy(hand, a["s_from"], a["s_to"], a["sigma"], a["limits"], a["moment"], a["N"],
                             a["duration"], a["end_arm_speed"], a["base"])
     return time_domain(hand, objective, **options)
+
+
+def _heel(hand, options) -> None:
+    """``tilt_deg`` (the deck's heel, deg): the links' weight as a moment table on phi1 added to the
+    moment (:func:`pipeclamp.gravity.heel_moment_table`); the equivalent model only."""
+    from ..gravity import check_tilt, heel_moment_table
+
+    tilt = check_tilt(options.pop("tilt_deg", 0.0))
+    if tilt == 0.0:
+        return
+    if options.get("model", "equivalent") != "equivalent":
+        raise InputError("tilt_deg: optimize takes a heel with the equivalent model only")
+    if options.get("method", "auto") == "reachability":
+        raise InputError("tilt_deg: the compiled planner takes a constant moment; a heel is a moment table (method "
+                         "ipopt or auto)")
+    options["moment"] = heel_moment_table(hand, tilt, check_moment(options.get("moment", 0.0)))
 
 
 def _start_value(name, value) -> float:
