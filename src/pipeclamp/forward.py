@@ -126,6 +126,34 @@ def read_force_csv(path) -> tuple[np.ndarray, np.ndarray]:
     return force_table(cols["t"], cols["force"])
 
 
+#: A force more than this many times the supply pressure's force on the bore is out of proportion to the hand.
+FORCE_PROPORTION = 10.0
+
+
+def _advice(hand, force) -> str:
+    """What to change when the forward run's integrator fails: the force, where it is out of
+    proportion to the hand (more than :data:`FORCE_PROPORTION` times the supply pressure's force on
+    the bore, p_s A), else the design's masses (:data:`pipeclamp.integration.DESIGN_ADVICE`)."""
+    from .integration import DESIGN_ADVICE
+
+    if isinstance(force, tuple):
+        peak, what, option = float(np.max(np.abs(force[1]))), "the force table's largest force", "--force-csv"
+    elif isinstance(force, (int, float)):
+        peak, what, option = abs(float(force)), "the force", "--force"
+    else:
+        return DESIGN_ADVICE
+    hyd = hand.hydraulics
+    area = hand.cylinder.bore_area
+    if hyd is None or not area > 0:
+        return DESIGN_ADVICE
+    supply = hyd.supply_pressure * area
+    if not peak > FORCE_PROPORTION * supply:
+        return DESIGN_ADVICE
+    return (f"{what}, {peak:.4g} N, is {peak / supply:.3g} times what the supply pressure exerts on the bore "
+            f"({supply:.4g} N = {hyd.supply_pressure / 1e6:.4g} MPa x {area:.4g} m^2): give a force ({option}) in "
+            f"proportion to the hand")
+
+
 def _step_function(hand, force, contact=None):
     """The integrator over one step, (x0, p = (t0, h, moment)) -> x(t0 + h) for x = (s, sdot, cylinder
     work, supply work, moment work) (J; with a contact model also the contact's loss, J, and impulse,
@@ -167,7 +195,7 @@ def _step_function(hand, force, contact=None):
     if contact is not None:  # a stiff, lightly damped contact: BDF of order <= 2 (A-stable), more steps per call
         opts.update({"max_multistep_order": 2, "max_num_steps": 200000, "reltol": CONTACT_RTOL, "abstol": CONTACT_ATOL})
     integ = guarded(ca.integrator("forward", "cvodes", dae, 0.0, 1.0, opts),
-                    f"hand '{hand.name}': the forward run's integrator (CVODES)")
+                    f"hand '{hand.name}': the forward run's integrator (CVODES)", _advice(hand, force))
     acc = ca.Function("acc", [x, tau, t0, h, moment], outs)
     return integ, acc
 

@@ -7,6 +7,7 @@ import json
 import math
 import re
 
+import numpy as np
 import pytest
 
 from hostile import cli_inline
@@ -159,3 +160,26 @@ def test_the_frames_guard_of_a_run_of_unknown_length():
         guard(0.151, 30.0)
     speed = float(re.search(r"give --speed ([\d.e+-]+) or more", str(e.value)).group(1))
     assert len(frame_times(0.0, 30.0, speed, 20)) <= MAX_FRAMES and frames_guard(speed, 20, None, 30.0) is None
+
+
+@pytest.mark.parametrize("force", ["5e7", "-9e8"])
+def test_a_force_out_of_proportion_is_named_as_the_cause(force):
+    from pipeclamp.design import load_design
+
+    code, out, err = cli_inline(["simulate", "master", "--drive", "force", "--force", force, "--duration", "0.5"])
+    assert code == 2 and err.count("\n") == 1 and "(--force)" in err and "masses" not in err, err
+    hand = load_design(None).hand("master")
+    supply = hand.hydraulics.supply_pressure * math.pi / 4 * hand.cylinder.bore ** 2  # p_s A, by hand
+    ratio = float(re.search(r"is ([\d.e+]+) times", err).group(1))
+    assert ratio == pytest.approx(abs(float(force)) / supply, rel=2e-3)
+
+
+def test_a_force_in_proportion_keeps_the_design_advice():
+    from pipeclamp.design import load_design
+    from pipeclamp.forward import FORCE_PROPORTION, _advice
+    from pipeclamp.integration import DESIGN_ADVICE
+
+    hand = load_design(None).hand("master")
+    supply = hand.hydraulics.supply_pressure * hand.cylinder.bore_area
+    assert _advice(hand, 0.9 * FORCE_PROPORTION * supply) == DESIGN_ADVICE
+    assert "--force-csv" in _advice(hand, (np.array([0.0, 1.0]), np.array([0.0, 2 * FORCE_PROPORTION * supply])))
