@@ -21,8 +21,11 @@ beyond. Friction torques depend on the reactions and the reactions on them: the 
 equations are solved together by Newton's method from the frictionless solution, a fixed number of
 steps unrolled into the function (its ``residual`` output says how well they converged).
 
-Gravity is not modelled (the manipulator's attitude is not part of the design), as in the paper's
-equivalent model.
+Gravity: the parameters ``gravity_x``, ``gravity_y`` (m/s^2) are gravity's component in the hands'
+plane as this claw sees it (0 on a level deck, as in the paper; with a heeled deck the runtime
+evaluates the mirror claw with gravity mirrored about the symmetry line, :mod:`pipeclamp.gravity`):
+each link's weight enters its Newton-Euler equations, the arm's about its pivot at its centre of mass,
+and the half rod's along and across its guide.
 """
 
 from __future__ import annotations
@@ -113,6 +116,7 @@ def multibody_program(spec: LoopSpec, claws: int = 2, friction: bool = True) -> 
     m1, c1, m2, J2 = sp.symbols("m1 c1 m2 J2", positive=True)
     rP, rA, rB = sp.symbols("r_pivot r_arm_coupler r_coupler_rod", positive=True)
     mu_s, mu_d, vs = sp.symbols("mu_static mu_dynamic v_stiction", positive=True)
+    gx, gy = sp.symbols("gravity_x gravity_y", real=True)
     J1 = next(p for p, _, _ in prog.params if str(p) == "J1")
     m_rod = next(p for p, _, _ in prog.params if str(p) == "m_rod")
     prog.params += [
@@ -126,6 +130,8 @@ def multibody_program(spec: LoopSpec, claws: int = 2, friction: bool = True) -> 
         (mu_s, "1", "static friction coefficient"),
         (mu_d, "1", "dynamic friction coefficient"),
         (vs, "rad/s or m/s", "stiction transition speed"),
+        (gx, "m/s^2", "gravity's in-plane component along the loop frame's x, as this claw sees it (0: level)"),
+        (gy, "m/s^2", "gravity's in-plane component along the loop frame's y, as this claw sees it (0: level)"),
     ]
 
     # unit vectors along the arm (pivot -> tip) and the coupler (arm tip -> rod pin)
@@ -172,9 +178,10 @@ def multibody_program(spec: LoopSpec, claws: int = 2, friction: bool = True) -> 
 
     def equations(Rb, fric):
         """Moment residuals (arm about pivot, coupler about its centre) and the derived forces."""
-        Ra = (m2 * aG2[0] + Rb[0], m2 * aG2[1] + Rb[1])
-        Rp = (m1 * aG1[0] + Ra[0], m1 * aG1[1] + Ra[1])
-        N = -(Rb[0] * n[0] + Rb[1] * n[1])
+        # each link's weight: m (a - g) = the joint forces on it
+        Ra = (m2 * (aG2[0] - gx) + Rb[0], m2 * (aG2[1] - gy) + Rb[1])
+        Rp = (m1 * (aG1[0] - gx) + Ra[0], m1 * (aG1[1] - gy) + Ra[1])
+        N = -(Rb[0] * n[0] + Rb[1] * n[1]) - m_half * (gx * n[0] + gy * n[1])
         if fric:
             # |R| regularized by 1e-9 N so that Newton's Jacobian stays finite where a reaction vanishes
             mag = lambda R: sp.sqrt(R[0] ** 2 + R[1] ** 2 + EPS_FORCE**2)  # noqa: E731
@@ -184,8 +191,8 @@ def multibody_program(spec: LoopSpec, claws: int = 2, friction: bool = True) -> 
             fg = -friction_coefficient(sdot, mu_s, mu_d, vs) * sp.Abs(N)
         else:
             TP = TA = TB = fg = sp.Integer(0)
-        # arm about the pivot: J1 al1 = tauM + TP - TA + A x (-Ra)
-        e1 = J1c * al1 - tauM - TP + TA + _cross(A, Ra)
+        # arm about the pivot: J1 al1 = tauM + TP - TA + A x (-Ra) + G1 x (m1 g), G1 = c1 u1
+        e1 = J1c * al1 - tauM - TP + TA + _cross(A, Ra) - m1 * c1 * _cross(u1, (gx, gy))
         # coupler about its centre: J2 al2 = TA + TB + (A - G2) x Ra + (B - G2) x (-Rb)
         rA_ = (A[0] - G2[0], A[1] - G2[1])
         rB_ = (B[0] - G2[0], B[1] - G2[1])
@@ -216,8 +223,8 @@ def multibody_program(spec: LoopSpec, claws: int = 2, friction: bool = True) -> 
     (r1, r2), parts = equations(Rb, friction)
     N = prog.let("N_guide", parts["N"])
     fg = prog.let("f_guide", parts["fg"])
-    # rod, axial: m_half sddot = F_half + Rb.e + fg  (Rb: coupler on rod)
-    F_half = prog.let("F_half", m_half * sddot - (Rb[0] * e[0] + Rb[1] * e[1]) - fg)
+    # rod, axial: m_half sddot = F_half + Rb.e + fg + m_half g.e  (Rb: coupler on rod)
+    F_half = prog.let("F_half", m_half * sddot - (Rb[0] * e[0] + Rb[1] * e[1]) - fg - m_half * (gx * e[0] + gy * e[1]))
     prog.output("force_multibody", claws * F_half, "N",
                 "cylinder force of the whole hand, multibody model, positive pushing toward increasing s")
     mag = lambda R: sp.sqrt(R[0] ** 2 + R[1] ** 2)  # noqa: E731

@@ -76,9 +76,19 @@ def test_bad_heel_is_refused(design, bad):
         design.hand("master").state(0.22, tilt_deg=bad)
 
 
-def test_multibody_with_friction_refuses_a_heel(design):
-    with pytest.raises(InputError, match="friction"):
-        design.hand("master").state(0.22, model="multibody", tilt_deg=5.0)
+def test_multibody_newton_euler_with_weights_matches_virtual_work(design):
+    # the generated Newton-Euler equations with each link's weight (both claws, gravity mirrored for
+    # the second) against the level-deck force minus Q_g from the link positions
+    for name in HANDS:
+        h = design.hand(name)
+        s = np.linspace(*h.stroke, 5)
+        q = G.generalized_force(h, s, 15.0)
+        lvl = h.state(s, 0.05, 0.3, 1.0, model="multibody", friction=False)
+        mb = h.state(s, 0.05, 0.3, 1.0, model="multibody", friction=False, tilt_deg=15.0)
+        assert np.max(np.abs(mb.force - (lvl.force - q))) <= 1e-9 * np.max(np.abs(q))
+        fr = h.state(s, 0.05, 0.3, 1.0, model="multibody", tilt_deg=15.0)
+        assert np.all(fr.residual < 1e-9) and np.all(np.isfinite(fr.force))
+        assert np.all(np.asarray(fr.reactions.pivot) != np.asarray(lvl.reactions.pivot))
 
 
 def test_simulate_with_a_heel_closes_its_energy_balance(design):

@@ -118,6 +118,14 @@ def _claw_gravities(hand, g, e):
     return gs[:hand.claws]
 
 
+def claw_gravities(hand, tilt_deg: float, direction_deg: float = DEFAULT_DIRECTION_DEG) -> list:
+    """Gravity's in-plane component (m/s^2, loop frame) as each claw sees it in the first claw's
+    geometry: g for the first, g mirrored about the symmetry line for the second."""
+    g = gravity_vector(tilt_deg, direction_deg)
+    e = link_points(hand, hand.stroke[0])["e"].reshape(2, 1)
+    return [tuple(float(x) for x in gk.reshape(2)) for gk in _claw_gravities(hand, g, e)]
+
+
 def potential_energy(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_DIRECTION_DEG):
     """V(s) = -sum m_i g . r_i, J, of every link of the hand (both claws and the rod), zero at the
     arm's pivot (the mirror claw's points about the symmetry line through the pin)."""

@@ -155,8 +155,14 @@ def _as_array(x, name: str, unit: str) -> np.ndarray:
     return real_array(x, name, unit, finite=False)
 
 
-def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool = True) -> MultibodyState:
-    """The multibody model (see :meth:`pipeclamp.design.Hand.state`), through CasADi's virtual machine."""
+def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool = True,
+                       tilt_deg: float = 0.0) -> MultibodyState:
+    """The multibody model (see :meth:`pipeclamp.design.Hand.state`), through CasADi's virtual machine.
+
+    With a heel (``tilt_deg``, :mod:`pipeclamp.gravity`) the two mirrored claws feel gravity
+    differently: the model is evaluated for the first claw with gravity g and for the second with g
+    mirrored about the symmetry line; the cylinder force and the friction power are the two claws'
+    sum, the reactions per claw the larger of the two, the residual the larger."""
     from .functions import multibody_function
 
     fn, names = multibody_function(hand.loop)
@@ -168,10 +174,29 @@ def evaluate_multibody(hand, s, sdot=0.0, sddot=0.0, moment=0.0, friction: bool 
         for k in ("mu_static", "mu_dynamic"):
             p[names.index(("hand", k))] = 0.0
     rows = {k: np.broadcast_to(v, shape).reshape(1, n) for k, v in zip(("s", "sdot", "sddot", "moment"), arrays)}
-    with np.errstate(all="ignore"):
-        res = {k: np.asarray(v) for k, v in fn(params=p, **rows).items()} if n else None
-    if res is not None:
-        check_results(hand, res, rows)
+    gravities = [None]
+    if tilt_deg:
+        from .gravity import claw_gravities
+
+        gravities = claw_gravities(hand, tilt_deg)
+    runs = []
+    for g in gravities:
+        if g is not None:
+            p = p.copy()
+            p[names.index(("hand", "gravity_x"))], p[names.index(("hand", "gravity_y"))] = g
+        with np.errstate(all="ignore"):
+            r = {k: np.asarray(v) for k, v in fn(params=p, **rows).items()} if n else None
+        if r is not None:
+            check_results(hand, r, rows)
+        runs.append(r)
+    res = runs[0]
+    if len(runs) > 1 and res is not None:  # each run is claws x its claw: the hand is their mean
+        res = dict(res)
+        for k in ("force_multibody", "friction_power"):
+            res[k] = sum(r[k] for r in runs) / len(runs)
+        for k in list(res):
+            if k.startswith("reaction_") or k == "residual":
+                res[k] = np.maximum.reduce([r[k] for r in runs])
 
     def get(k):
         if res is None:

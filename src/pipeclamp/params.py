@@ -57,6 +57,8 @@ def parameter_value(hand, key: tuple[str, str]) -> float:
         return hand.start_angles[1]
     if name in _MASSES:
         return float(getattr(hand, name))
+    if name in ("gravity_x", "gravity_y"):
+        return 0.0  # a level deck; a heel sets them per claw (pipeclamp.model.evaluate_multibody)
     raise GeneratedCodeError(f"generated parameter '{name}' is not a field of a hand: regenerate (`pipeclamp derive`)")
 
 

@@ -271,7 +271,7 @@ def simulate(hand, profile, model: str = "equivalent", friction: bool = True, mo
     """Inverse dynamics along ``profile``: the force (and reactions) needed at every time step.
 
     ``tilt_deg``: the deck's heel, deg within (-45, 45): the links' weight in the hands' plane
-    (:mod:`pipeclamp.gravity`; the multibody model only without joint friction).
+    (:mod:`pipeclamp.gravity`), in both models.
 
     ``profile``: a :class:`~pipeclamp.profiles.Profile`, or a name (``table1``, ``table1-smooth``,
     ``table1-smooth5``: :func:`make_profile` with ``dt`` and ``ramp``, s).

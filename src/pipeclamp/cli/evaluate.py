@@ -32,8 +32,7 @@ def add_parser(sub) -> None:
     e.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     e.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
                    help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane, gravity along the "
-                        "loop frame's -x (docs/gravity.md), changes the force (default 0: level; with --model "
-                        "multibody only with --no-friction)")
+                        "loop frame's -x (docs/gravity.md), changes the force (default 0: level)")
     design_arg(e)
     e.add_argument("--json", action="store_true", help="print one JSON object (SI units, angles in rad)")
     figure_arg(e, "the hand over its stroke against s: arm and coupler angles, velocity ratios dphi/ds, the transmission "

@@ -58,8 +58,7 @@ def add_parser(sub) -> None:
     m.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     m.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
                    help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane (gravity along the loop "
-                        "frame's -x, docs/gravity.md) in the force and the energy balance; motion profiles only, with "
-                        "--model multibody only with --no-friction (default 0: level)")
+                        "frame's -x, docs/gravity.md) in the force and the energy balance; motion profiles only (default 0: level)")
     m.add_argument("--dt", type=float, default=1e-3, metavar="S",
                    help="time step, s (default 0.001); with --drive valve the output grid and the control period")
     m.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)

@@ -545,32 +545,29 @@ class Hand:
         joint friction unless ``friction=False``) a
         :class:`~pipeclamp.state.MultibodyState`. ``tilt_deg``: the deck's heel, deg within (-45, 45):
         the links' weight in the hands' plane (:mod:`pipeclamp.gravity`, docs/gravity.md) lowers the
-        cylinder force by Q_g(s); 0 gives the level-deck numbers exactly. The multibody model takes a
-        heel only with ``friction=False`` (its reactions do not carry the links' weights).
+        cylinder force by Q_g(s); 0 gives the level-deck numbers exactly. In the multibody model each
+        link's weight enters its Newton-Euler equations (reactions and friction too), the mirrored
+        claws evaluated each with its own view of gravity.
         """
         if model not in ("equivalent", "multibody"):
             raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
         from ..gravity import check_tilt
 
         tilt_deg = check_tilt(tilt_deg)
-        if tilt_deg != 0.0 and model == "multibody" and friction:
-            raise InputError("tilt_deg: the multibody model takes a heel only without joint friction "
-                             "(friction=False; its reactions do not carry the links' weights yet)")
         if model == "equivalent":
             st = _evaluate_state(self, s, sdot, sddot, moment)
         else:
             from ..model import evaluate_multibody
 
-            st = evaluate_multibody(self, s, sdot, sddot, moment, friction)
+            st = evaluate_multibody(self, s, sdot, sddot, moment, friction, tilt_deg)
         if tilt_deg == 0.0:
             return st
         from ..gravity import generalized_force
 
         q = generalized_force(self, st.s, tilt_deg)
-        fields = {"force": st.force - q}
-        if model == "multibody":
-            fields["force_equivalent"] = st.force_equivalent - q
-        return st._replace(**fields)
+        if model == "multibody":  # the multibody force carries the weight itself
+            return st._replace(force_equivalent=st.force_equivalent - q)
+        return st._replace(force=st.force - q)
 
 
 class HandName(str):
