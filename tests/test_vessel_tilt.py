@@ -49,3 +49,21 @@ def test_level_heel_gives_todays_margin_and_a_heel_changes_it():
     r1, r2 = (slip_margins(h, ["5in"], static_tilt_deg=t)[0] for t in (15.0, -15.0))
     assert r1.static["margin"] != pytest.approx(r0.static["margin"], rel=1e-3)
     assert r1.static["margin"] != pytest.approx(r2.static["margin"], rel=1e-3)
+
+
+def test_the_static_force_for_the_margin_gives_the_margin_at_that_clamp():
+    # the bisection scales the clamp's normal forces; the clamp recomputed at the force found (the
+    # statics, not the scaling) gives the required static margin
+    from pipeclamp.contact import vessel as V
+    from pipeclamp.contact.statics import clamp
+
+    h = pipeclamp.load_design().hand("master")
+    cl = clamp(h, "5in")
+    w = cl.contact.pipe.mass(28.0) * 9.80665
+    for tilt in (30.0, -30.0):
+        axial, lateral = w * math.cos(math.radians(tilt)), (-w * math.sin(math.radians(tilt)), 0.0)
+        normals, pre = V._claw_normals(h, cl)
+        F = V._static_force(cl, normals, pre, lateral, axial, 3.0)
+        cl2 = clamp(h, "5in", force=F)
+        forces, rem = V.carry_in_plane(*V._claw_normals(h, cl2), lateral)
+        assert cl2.grip_friction * np.sum(forces) / math.hypot(axial, np.hypot(*rem)) == pytest.approx(3.0, rel=1e-9)

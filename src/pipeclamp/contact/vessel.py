@@ -254,6 +254,34 @@ def _claw_normals(hand, cl) -> tuple[list, list]:
     return normals, pre
 
 
+def _static_margin(cl, normals, pre, scale, load, axial) -> float:
+    """The static slip margin with the clamp's normal forces scaled by ``scale`` (the clamp is linear in
+    the cylinder force)."""
+    forces, rem = carry_in_plane(normals, [scale * x for x in pre], load)
+    return cl.grip_friction * float(np.sum(forces)) / math.hypot(axial, float(np.hypot(*rem)))
+
+
+def _static_force(cl, normals, pre, load, axial, margin) -> float:
+    """The cylinder force, N, at which the static heel's slip margin is ``margin`` (bisection on the
+    clamp's scale: the margin grows with it)."""
+    lo, hi = 0.0, 1.0
+    for _ in range(200):
+        if _static_margin(cl, normals, pre, hi, load, axial) >= margin:
+            break
+        lo, hi = hi, 2 * hi
+    else:  # pragma: no cover - the margin grows about linearly with the scale
+        raise InfeasibleError("sea-state: no clamp force reaches the required static margin")
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if _static_margin(cl, normals, pre, mid, load, axial) >= margin:
+            hi = mid
+        else:
+            lo = mid
+        if hi - lo <= 1e-13 * hi:
+            break
+    return hi * cl.force
+
+
 @dataclass(frozen=True)
 class SlipResult:
     """One pipe in one hand under the vessel's motion (SI; see :func:`slip_margins`)."""
@@ -343,8 +371,12 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
                "axial": float(loads["axial"][k]), "in_plane": float(loads["in_plane"][k]),
                "demand": float(loads["demand"][k]), "roll_deg": math.degrees(float(samples["roll"][k])),
                "pitch_deg": math.degrees(float(samples["pitch"][k])), "heave_accel": float(samples["heave_accel"][k])}
-        worst = max(static["demand"], dyn["demand"])
-        force = margin * worst / (cl.grip_friction * cl.mechanical_advantage)
+        force = margin * dyn["demand"] / (cl.grip_friction * cl.mechanical_advantage)
+        if tilt == 0.0:
+            force = max(force, margin * static["demand"] / (cl.grip_friction * cl.mechanical_advantage))
+        else:  # the faces' share does not scale with the clamp: the cylinder force for the margin by bisection
+            force = max(force, _static_force(cl, normals, pre, (in_plane * math.cos(b), in_plane * math.sin(b)),
+                                             axial, margin))
         req = pressure_for_force(hand, force)
         out.append(SlipResult(pipe, True, "; ".join(cl.contact.warnings), mass, cl.clamp_force, cap, static, dyn,
                               min(static["margin"], dyn["min_margin"]), req,
