@@ -183,3 +183,17 @@ def test_a_force_in_proportion_keeps_the_design_advice():
     supply = hand.hydraulics.supply_pressure * hand.cylinder.bore_area
     assert _advice(hand, 0.9 * FORCE_PROPORTION * supply) == DESIGN_ADVICE
     assert "--force-csv" in _advice(hand, (np.array([0.0, 1.0]), np.array([0.0, 2 * FORCE_PROPORTION * supply])))
+
+
+def test_sea_state_with_its_one_pipe_out_of_reach_prints_the_json_and_the_line(monkeypatch):
+    import pipeclamp.contact.statics as S
+    from pipeclamp.errors import InfeasibleError
+
+    def out_of_reach(hand, pipe, **kw):
+        raise InfeasibleError(f"hand '{hand.name}': pipe {pipe.name} does not fit the open claws")
+
+    monkeypatch.setattr(S, "clamp", out_of_reach)  # (sea-state imports it when it runs)
+    code, out, err = cli_inline(["sea-state", "master", "--pipe", "5in", "--json"])
+    d = json.loads(out)
+    assert code == 3 and err.count("\n") == 1 and err.startswith("pipeclamp: infeasible:")
+    assert d["pipes"][0]["reachable"] is False and d["pipes"][0]["message"] in err

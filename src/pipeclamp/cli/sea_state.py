@@ -106,6 +106,8 @@ def run(args) -> int:
         print_json(sea_state_json({"hand": hand.name, "motion": motion.describe(), "static_tilt_deg": args.static_tilt_deg,
                                    "height": args.height, "stand_length": args.stand_length, "margin": args.margin,
                                    "pressure": sup}, res))
+        if status != EXIT_OK:  # the JSON on standard output, the one line on standard error, as optimize --json
+            print(f"pipeclamp: infeasible: {res[0].message}", file=__import__("sys").stderr)
         return status
     from .output import MPa, kN
 
