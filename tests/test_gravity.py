@@ -129,3 +129,38 @@ def test_optimize_refuses_a_heel_where_it_cannot_take_one(design):
         h.optimize("time", tilt_deg=10.0, method="reachability")
     with pytest.raises(InputError, match="tilt_deg"):
         h.optimize("time", tilt_deg=10.0, model="multibody")
+
+
+def test_simulate_json_carries_the_gravity_work(capsys):
+    import json
+
+    from pipeclamp.cli import main
+
+    assert main(["simulate", "master", "--profile", "table1-smooth", "--tilt-deg", "10", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    from importlib import resources
+
+    import jsonschema
+
+    schema = json.loads(resources.files("pipeclamp.schemas").joinpath("simulate.schema.json").read_text())
+    e = doc["summary"]["energy"]
+
+    def accounts(node):  # the schema's energy accounts: the objects that list gravity_work_J
+        if isinstance(node, dict):
+            if "gravity_work_J" in node.get("properties", {}):
+                yield node
+            for v in node.values():
+                yield from accounts(v)
+        elif isinstance(node, list):
+            for v in node:
+                yield from accounts(v)
+
+    found = list(accounts(schema))
+    assert found
+    for sub in found:  # the account alone (the whole document takes seconds)
+        jsonschema.validate(e, sub)
+    assert e["gravity_work_J"] != 0.0
+    lhs = e["cylinder_work_J"] + e["moment_work_J"] + e["gravity_work_J"]
+    rhs = e["kinetic_energy_change_J"] + e["contact_energy_J"] + e["contact_loss_J"] + e["friction_loss_J"]
+    assert abs(lhs - rhs - e["balance_error_J"]) <= 1e-12
+    assert abs(e["balance_error_J"]) <= 1e-6 * abs(e["gravity_work_J"])

@@ -150,7 +150,7 @@ class Simulation:
             out["notes"].append(NO_LOAD)
         if self.tilt_deg:
             out["notes"].append(f"deck heel {self.tilt_deg:g} deg: the links' weight does {self.gravity_work():.6g} J of "
-                                "work, in the force and in the energy balance (balance_error_J accounts for it)")
+                                "work, in the force and in the energy balance (gravity_work_J)")
         return out
 
     def gravity_work(self) -> float:
@@ -177,6 +177,9 @@ class Simulation:
           stored in a pipe contact, the contact's damping loss and the joint friction's loss
           (multibody); ``balance_error_J`` is what the numbers leave over (the integrator's tolerance
           for a forward run, the output grid's quadrature error for a profile).
+
+        With a deck heel (``tilt_deg``) ``gravity_work_J``, the work of the links' weight
+        (:meth:`gravity_work`), joins the left-hand side.
 
         ``method``: ``integrator`` (a forward run: every term a quadrature of its integrator) or
         ``trapezoid`` (a profile: the power on the output grid, split where it changes sign). The
@@ -212,6 +215,9 @@ class Simulation:
                                          - e["contact_energy_J"] - e["contact_loss_J"] - e["friction_loss_J"])
         order = ("supply_work_J", "returned_work_J", "cylinder_work_J", "moment_work_J", "kinetic_energy_change_J",
                  "contact_energy_J", "contact_loss_J", "friction_loss_J", "balance_error_J", "method")
+        if self.tilt_deg:
+            e["gravity_work_J"] = gravity
+            order = order[:4] + ("gravity_work_J",) + order[4:]
         return {k: (e[k] if k == "method" or e[k] is None else float(e[k])) for k in order}
 
     @property

@@ -226,7 +226,8 @@ def _print_energy(e) -> None:
     """The run's one energy account (Simulation.energy_account), in two lines whose terms add up."""
     print(f"  energy: the cylinder delivers {e['supply_work_J']:.6g} J and takes back {e['returned_work_J']:.6g} J "
           f"from the load: net work {e['cylinder_work_J']:.6g} J")
-    lhs = "net work" + (f" + moment work {e['moment_work_J']:.6g} J" if e["moment_work_J"] else "")
+    lhs = "net work" + (f" + moment work {e['moment_work_J']:.6g} J" if e["moment_work_J"] else "") \
+        + (f" + gravity work {e['gravity_work_J']:.6g} J" if "gravity_work_J" in e else "")
     if e["kinetic_energy_change_J"] is None:
         terms = [("joint friction", e["friction_loss_J"])]
         print(f"  {lhs} = kinetic energy change (not computed: the run does not start and end at rest) + "
