@@ -123,7 +123,7 @@ def run(args) -> int:
         d = r.dynamic
         flag = "" if r.within_supply in (None, True) else \
             "  (above the supply)" if r.within_relief in (None, True) else "  (above the relief pressure: out of reach)"
-        print(f"{r.pipe.name:<9} {kN(r.static['demand']):>10} {kN(r.capacity):>10} {r.static['margin']:7.3f} "
+        print(f"{r.pipe.name:<9} {kN(r.mass * _pipes.GRAVITY):>10} {kN(r.capacity):>10} {r.static['margin']:7.3f} "
               f"{d['min_margin']:8.3f} {d['time']:9.4g} {kN(d['demand']):>10} {MPa(r.required_pressure):>16}{flag}")
         if r.message:
             print(f"  warning: {r.message}")
