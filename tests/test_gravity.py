@@ -140,8 +140,7 @@ def test_simulate_json_carries_the_gravity_work(capsys):
     doc = json.loads(capsys.readouterr().out)
     from importlib import resources
 
-    import jsonschema
-
+    jsonschema = pytest.importorskip("jsonschema")  # imported at collection by test_json_output too
     schema = json.loads(resources.files("pipeclamp.schemas").joinpath("simulate.schema.json").read_text())
     e = doc["summary"]["energy"]
 
@@ -164,3 +163,28 @@ def test_simulate_json_carries_the_gravity_work(capsys):
     rhs = e["kinetic_energy_change_J"] + e["contact_energy_J"] + e["contact_loss_J"] + e["friction_loss_J"]
     assert abs(lhs - rhs - e["balance_error_J"]) <= 1e-12
     assert abs(e["balance_error_J"]) <= 1e-6 * abs(e["gravity_work_J"])
+
+
+def test_casadi_q_g_is_the_numeric_one(design):
+    import casadi as ca
+
+    for name in HANDS:
+        h = design.hand(name)
+        s = ca.MX.sym("s")
+        f = ca.Function("q", [s], [G.casadi_generalized_force(h, s, 12.0, 30.0)])
+        x = np.linspace(*h.stroke, 4)
+        q = G.generalized_force(h, x, 12.0, 30.0)
+        np.testing.assert_allclose(np.array(f.map(4)(x)).ravel(), q, rtol=0, atol=1e-12 * np.max(np.abs(q)))
+
+
+def test_forward_run_with_a_heel_closes_its_energy_balance(design):
+    # the integrator carries Q_g (CasADi); the balance takes the links' work from their positions
+    from pipeclamp.simulate import simulate_forward
+
+    h = design.hand("master")
+    run = simulate_forward(h, 120.0, 1.0, tilt_deg=-20.0)
+    e = run.energy_account()
+    assert run.end == "stroke end" and abs(e["gravity_work_J"]) > 1.0
+    assert abs(e["balance_error_J"]) <= 1e-7 * abs(e["gravity_work_J"])
+    level = simulate_forward(h, 120.0, 1.0)
+    assert run.t[-1] < level.t[-1]  # the weight helps the extension with gravity along +x

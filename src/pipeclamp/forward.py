@@ -154,11 +154,12 @@ def _advice(hand, force) -> str:
             f"proportion to the hand")
 
 
-def _step_function(hand, force, contact=None):
+def _step_function(hand, force, contact=None, tilt_deg: float = 0.0):
     """The integrator over one step, (x0, p = (t0, h, moment)) -> x(t0 + h) for x = (s, sdot, cylinder
     work, supply work, moment work) (J; with a contact model also the contact's loss, J, and impulse,
     N*s), and the model's acceleration, force and equivalent mass (and the contact's outputs) as a
-    Function of (x, tau, t0, h, moment)."""
+    Function of (x, tau, t0, h, moment). ``tilt_deg``: the links' weight, Q_g(s) of
+    :func:`pipeclamp.gravity.casadi_generalized_force`, joins the generalized forces."""
     claws = hand.claws
     fns = loop_functions(hand.loop)
     ratio = fns.role("ratio")
@@ -182,7 +183,12 @@ def _step_function(hand, force, contact=None):
     if contact is not None:
         ct = contact.terms(x[0], x[1])
         Q = ct["Q"]
-    sddot = (F + Q - claws * hand.J1 * g * g1 * x[1] ** 2 - claws * moment * g) / (claws * hand.J1 * g * g + hand.m_rod)
+    Qg = 0.0
+    if tilt_deg:
+        from .gravity import casadi_generalized_force
+
+        Qg = casadi_generalized_force(hand, x[0], tilt_deg)
+    sddot = (F + Q + Qg - claws * hand.J1 * g * g1 * x[1] ** 2 - claws * moment * g) / (claws * hand.J1 * g * g + hand.m_rod)
     power = F * x[1]
     rates = [x[1], sddot, power, ca.fmax(power, 0), -claws * moment * g * x[1]]
     outs = [sddot, F, claws * hand.J1 * g * g + hand.m_rod]
@@ -204,7 +210,8 @@ def _step_function(hand, force, contact=None):
 MAX_FORCE = 1e9
 
 
-def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3, pipe=None) -> ForwardResult:
+def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3, pipe=None,
+            tilt_deg: float = 0.0) -> ForwardResult:
     """Integrate the equivalent model from rest at the stroke start.
 
     ``force``: a constant cylinder force (N, positive extending), a CasADi Function of time (for
@@ -213,8 +220,15 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
     held at its end values beyond them;
     ``duration`` (s); ``moment`` (N*m per arm, Eq. 9's M: a generalized force -M on phi1); ``dt`` (s)
     the output grid; ``pipe`` (a catalogue name, an outside diameter in m, or a Pipe): the claws
-    press on it after contact (module docstring).
+    press on it after contact (module docstring); ``tilt_deg``: the deck's heel, deg (the links'
+    weight, :mod:`pipeclamp.gravity`; not with a pipe yet).
     """
+    from .gravity import check_tilt
+
+    tilt_deg = check_tilt(tilt_deg)
+    if tilt_deg and pipe is not None:
+        raise InputError("tilt_deg: a forward run with a pipe takes no heel yet (its contact energy balance does "
+                         "not carry the links' weight)")
     for name, x, unit in (("duration", duration, "s"), ("dt", dt, "s")):
         if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0:
             raise InputError(f"{name}: must be a finite number > 0 {unit}, got {x!r}")
@@ -249,7 +263,7 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
         model = contact_model(hand, pipe)
         first = solve_contact(hand, model.pipe)
         s_contact = first.s_contact
-    integ, acc = _step_function(hand, force, model)
+    integ, acc = _step_function(hand, force, model, tilt_deg)
     s0, s1 = hand.stroke
     n = max(1, int(math.ceil(steps - 1e-9)))
     h = duration / n

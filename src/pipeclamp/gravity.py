@@ -188,3 +188,37 @@ def heel_moment_table(hand, tilt_deg: float, moment=0.0, points: int = TABLE_POI
         user = float(moment)
     order = np.argsort(phi)
     return phi[order], (user + mg)[order]
+
+
+def casadi_generalized_force(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_DIRECTION_DEG):
+    """Q_g(s) as a CasADi expression of the symbol ``s`` (N), from the loop's generated ``position``
+    and ``ratio`` functions: the same sum as :func:`generalized_force`, for integrators."""
+    import casadi as ca
+
+    from .functions import loop_functions
+    from .params import parameter_vector
+
+    fns = loop_functions(hand.loop)
+    p = ca.DM(parameter_vector(hand, fns.params))
+    pos, rat = fns.role("position")(s=s, params=p), fns.role("ratio")(s=s, params=p)
+    loop = hand.loop
+    ia, ic, ir, forward = _topology(loop)
+    vals = {**hand.geometry, "s": s, "p1": pos["phi1"], "p2": pos["phi2"]}
+    orient = 1.0 if forward else -1.0
+    d = {}
+    for role, i in (("arm", ia), ("coupler", ic)):
+        v = loop.vectors[i]
+        L = v.sign * orient * float(v.length.evaluate(hand.geometry))
+        ang = v.angle.evaluate(vals)
+        rate = v.angle.coef.get("p1", 0.0) * rat["dphi1_ds"] + v.angle.coef.get("p2", 0.0) * rat["dphi2_ds"]
+        d[role] = (L * -ca.sin(ang) * rate, L * ca.cos(ang) * rate, abs(L))
+    ax, ay, la = d["arm"]
+    cx, cy, _ = d["coupler"]
+    arm = (ax * hand.c1 / la, ay * hand.c1 / la)
+    cpl = (ax + cx / 2, ay + cy / 2)
+    pin = (ax + cx, ay + cy)
+    Q = 0.0
+    for gx, gy in claw_gravities(hand, tilt_deg, direction_deg):
+        Q = Q + hand.m1 * (gx * arm[0] + gy * arm[1]) + hand.m2 * (gx * cpl[0] + gy * cpl[1])
+    g = gravity_vector(tilt_deg, direction_deg)
+    return Q + hand.m_rod * (g[0] * pin[0] + g[1] * pin[1])

@@ -370,11 +370,11 @@ def simulate_cycle(design, profile: str = "table1", model: str = "equivalent", f
 
 
 def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: float = P.DEFAULT_DT,
-                     pipe=None) -> Simulation:
+                     pipe=None, tilt_deg: float = 0.0) -> Simulation:
     """Forward dynamics (equivalent model) from rest at the stroke start under ``force``; with a
     ``pipe`` the claws press on it after contact (the moment column is then the user's moment plus
-    the pipe's reaction on each arm)."""
-    r = forward(hand, force, duration, moment, dt, pipe=pipe)
+    the pipe's reaction on each arm); ``tilt_deg``: the deck's heel, deg (without a pipe)."""
+    r = forward(hand, force, duration, moment, dt, pipe=pipe, tilt_deg=tilt_deg)
     e = r.energy
     terms = {"supply_work_J": float(e["supply_work"][-1]), "cylinder_work_J": float(e["cylinder_work"][-1]),
              "moment_work_J": float(e["moment_work"][-1]),
@@ -383,9 +383,9 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
     # to the integrator's tolerance)
     terms["returned_work_J"] = max(terms["supply_work_J"] - terms["cylinder_work_J"], 0.0)
     if r.contact is None:
-        st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, moment)
+        st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, moment, tilt_deg=tilt_deg)
         return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end,
-                          energy_terms=terms)
+                          energy_terms=terms, tilt_deg=float(tilt_deg))
     c = r.contact
     terms.update(contact_energy_J=float(c["contact_energy"][-1]), contact_loss_J=float(c["contact_loss"][-1]))
     total = moment + c["contact_moment"]

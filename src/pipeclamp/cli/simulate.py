@@ -58,7 +58,8 @@ def add_parser(sub) -> None:
     m.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     m.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
                    help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane (gravity along the loop "
-                        "frame's -x, docs/gravity.md) in the force and the energy balance; motion profiles only (default 0: level)")
+                        "frame's -x, docs/gravity.md) in the force and the energy balance; motion profiles and --drive force "
+                        "without --pipe, not --drive valve (default 0: level)")
     m.add_argument("--dt", type=float, default=1e-3, metavar="S",
                    help="time step, s (default 0.001); with --drive valve the output grid and the control period")
     m.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
@@ -124,9 +125,9 @@ def run(args) -> int:
     if args.all == bool(args.hand):
         raise InputError("simulate: give one HAND or --all")
     _check_combination(args)
-    if args.tilt_deg and args.drive in ("valve", "force"):
-        raise InputError(f"--tilt-deg: takes a motion profile only, not --drive {args.drive} (the forward models do "
-                         "not carry the links' weight yet)")
+    if args.tilt_deg and args.drive == "valve":
+        raise InputError("--tilt-deg: not with --drive valve (the generated hydraulic drive does not carry the links' "
+                         "weight yet)")
     profile = args.profile or "table1"
     ramp = 0.05 if args.ramp is None else args.ramp
     if args.drive == "valve":
@@ -150,7 +151,7 @@ def run(args) -> int:
             force = args.force
         with working(f"forward run of hand '{args.hand}'"):
             runs = [simulate_forward(design.hand(args.hand), force, args.duration, args.moment, args.dt,
-                                     pipe=args.pipe)]
+                                     pipe=args.pipe, tilt_deg=args.tilt_deg)]
     elif args.all:
         with working("simulating the cycle"):
             runs = simulate_cycle(design, profile, args.model, friction, args.dt, ramp, args.moment, args.pipe,
