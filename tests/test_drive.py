@@ -67,7 +67,8 @@ def orifice_speed(hand, u, load):
 def test_reference_valves_are_sized_for_table1(design):
     """Each reference hand's valve passes Table 1's speeds at a command below 0.8 (the inverse model, and
     here the orifice law through both edges at the supply pressure with the hoses' drop), and its pump
-    gives the flow Table 1 implies: so the valve's full opening would go faster, and the pump limits."""
+    gives the flow Table 1 implies (the larger of its extension's and its retraction's): so the valve's
+    full opening would go faster, and the pump limits."""
     for h in design:
         plant = Plant(h)
         for v in (h.table1.extend_speed, -h.table1.retract_speed):
@@ -81,7 +82,8 @@ def test_reference_valves_are_sized_for_table1(design):
             # (the equivalent model's velocity term J1 g0 g1 sdot^2, left out here, is below 1e-3 of the load)
             assert abs(u) == pytest.approx(abs(v) / (h.valve.flow_coefficient * math.sqrt(y2)), rel=1e-3)
             assert 0.1 < abs(u) < 0.8, (h.name, v, u)
-        assert h.pump_flow == pytest.approx(h.table1.extend_speed * h.cylinder.bore_area, rel=1e-3)
+        need = max(h.table1.extend_speed * h.cylinder.bore_area, h.table1.retract_speed * h.cylinder.annulus_area)
+        assert h.pump_flow == pytest.approx(need, rel=1e-3)
 
 
 def test_reference_design_runs_with_the_documented_defaults(valve_design):

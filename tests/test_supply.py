@@ -43,10 +43,10 @@ def test_an_old_design_file_gets_the_flow_table1_implies():
 
 def test_ideal_and_named_supplies():
     d = parse_design(with_supply("ideal = true").replace("pump_flow = 1.021e-4", "").replace(
-        "pump_flow = 2.494e-4", "").replace("pump_flow = 1.237e-4", ""))
+        "pump_flow = 2.494e-4", "").replace("pump_flow = 1.310e-4", ""))
     assert all(hand_supply(h).ideal for h in d)
     text = REFERENCE_TEXT.replace("pump_flow = 2.494e-4", 'supply = "shared"').replace(
-        "pump_flow = 1.237e-4", 'supply = "shared"')
+        "pump_flow = 1.310e-4", 'supply = "shared"')
     text = text.replace("[friction]", "[hydraulics.supplies.shared]\nmax_flow = 3.0e-4\n"
                         "accumulator = { volume = 1.0e-3, precharge_pressure = 1.0e7 }\n\n[friction]", 1)
     d = parse_design(text)
@@ -155,7 +155,7 @@ def test_clamp_flags_a_pressure_beyond_the_supply(design):
 
 def _shared_design(max_flow):
     text = REFERENCE_TEXT.replace("pump_flow = 2.494e-4", 'supply = "shared"').replace(
-        "pump_flow = 1.237e-4", 'supply = "shared"')
+        "pump_flow = 1.310e-4", 'supply = "shared"')
     return parse_design(text.replace("[friction]", f"[hydraulics.supplies.shared]\nmax_flow = {max_flow}\n\n[friction]", 1))
 
 
