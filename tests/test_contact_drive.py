@@ -29,11 +29,15 @@ def test_the_valve_closes_the_claws_and_the_pressure_clamps(design, master_run):
     assert c["t_contact_s"] is not None and 0.0 < c["t_contact_s"] < reach_time(h) + 0.1
     assert c["s_contact_m"] == pytest.approx(h.contact("5in").s_contact, rel=1e-12)
     # at rest against the pipe the bore is at the supply port's pressure (no flow through the open valve);
-    # the pump, its compensator lagging, dead-heads the supply up to the relief setting, where it stays
-    # (nothing bleeds it: no leakage from the supply line), between the compensator's and the relief's
+    # the dead-headed pump de-strokes and its compensator's bleed brings the supply back to the
+    # compensator's setting, within its droop (pipeclamp_derive.drive.COMPENSATOR_BLEED), never to the relief
+    from pipeclamp_derive.drive import COMPENSATOR_BLEED
+
     p_b = master_run.state("p_bore")[-1]
     assert p_b == pytest.approx(master_run.state("p_supply")[-1], rel=1e-4)
-    assert h.hydraulics.supply_pressure <= p_b <= 1.05 * h.hydraulics.relief_pressure
+    b = COMPENSATOR_BLEED
+    settled = h.hydraulics.supply_pressure * (1 - 0.01 * b / (1 + b))
+    assert p_b == pytest.approx(settled, rel=2e-3) and p_b < h.hydraulics.relief_pressure
     # the static clamp of that cylinder force (rigid contact, virtual work): the compliant contact is
     # within its overlap's share of the geometry
     static = h.clamp("5in", force=c["cylinder_force_final_N"]).clamp_force
