@@ -43,7 +43,8 @@ def execute(path: Path, cwd: Path | None = None) -> nbformat.NotebookNode:
 
 def normalize(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     """Outputs that do not change from run to run: no timing or widget metadata, execution counts
-    1, 2, ... in order, memory addresses hidden."""
+    1, 2, ... in order, memory addresses hidden, consecutive pieces of one stream joined (how the
+    kernel splits a cell's printing into messages depends on timing)."""
     nb.metadata.pop("widgets", None)
     count = 0
     for cell in nb.cells:
@@ -52,6 +53,7 @@ def normalize(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
         count += 1
         cell.execution_count = count
         cell.metadata.pop("execution", None)
+        cell.outputs = join_streams(cell.outputs)
         for out in cell.outputs:
             if "execution_count" in out:
                 out["execution_count"] = count
@@ -61,6 +63,19 @@ def normalize(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
                 if mime.startswith("text/") and isinstance(value, str):
                     out["data"][mime] = _stable(value)
     return nb
+
+
+def join_streams(outputs: list) -> list:
+    """The outputs with each run of consecutive stream outputs of one name (stdout, stderr) as one."""
+    joined: list = []
+    for out in outputs:
+        prev = joined[-1] if joined else None
+        if (out.get("output_type") == "stream" and prev is not None and prev.get("output_type") == "stream"
+                and prev.get("name") == out.get("name")):
+            prev["text"] = prev["text"] + out["text"]
+        else:
+            joined.append(out)
+    return joined
 
 
 def _stable(text: str) -> str:

@@ -1,6 +1,7 @@
 """The notebooks (the tutorials) run under a real Jupyter kernel, and are committed with their outputs:
 executed again, they give the outputs they are committed with."""
 
+import copy
 import importlib.util
 
 import nbformat
@@ -25,11 +26,12 @@ def test_there_is_a_notebook_for_every_topic():
 
 
 def _text_outputs(nb) -> list:
-    """Every code cell's outputs other than figures (those change with matplotlib's version)."""
+    """Every code cell's outputs other than figures (those change with matplotlib's version), the
+    pieces of one stream joined (the kernel splits printing into messages as timing has it)."""
     out = []
     for cell in nb.cells:
         if cell.cell_type == "code":
-            for o in cell.outputs:
+            for o in execute_notebooks.join_streams(copy.deepcopy(cell.outputs)):
                 data = {k: v for k, v in o.get("data", {}).items() if not k.startswith("image/")}
                 out.append((o.output_type, o.get("name"), o.get("text"), data))
     return out

@@ -96,28 +96,9 @@ def envelope(design, offset_range, velocity_range, scheduler: str | None = None,
         out = list(dask.compute(*tasks, scheduler="processes" if n > 1 and len(rows) > 1 else "sync",
                                 num_workers=n))
     else:
-        try:
-            from dask.distributed import Client
-        except ImportError:
-            raise InputError("--scheduler: needs dask.distributed (pip install distributed)") from None
-        from ..study.address import CONNECT_TIMEOUT, scheduler_address
+        from ..study.address import connect
 
-        where = scheduler_address(scheduler)  # the form checked before connecting (as the studies do)
-
-        class _Client(Client):
-            def __del__(self):  # a client that never connected has nothing to close (no traceback at exit)
-                if getattr(self, "status", None) in ("running", "connecting"):
-                    try:
-                        super().__del__()
-                    except Exception:  # noqa: BLE001
-                        pass
-
-        try:
-            client = _Client(**where, timeout=f"{CONNECT_TIMEOUT}s", set_as_default=False)
-        except Exception as exc:  # noqa: BLE001 - any failure to connect is the address's: one line
-            raise InputError(f"scheduler: cannot reach the dask.distributed scheduler at {scheduler} within "
-                             f"{CONNECT_TIMEOUT} s ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
-                             ) from None
+        client = connect(scheduler)  # the form checked before connecting (as the studies do)
         with client:
             futures = [client.submit(_one, text, source, tuple(r), kw, pure=False) for r in rows]
             out = client.gather(futures)

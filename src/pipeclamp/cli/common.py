@@ -212,3 +212,14 @@ def check_figure(args, option: str = "--plot") -> None:
         return
     check_plot_path(path, option)
     check_dpi(args.dpi)
+
+
+def study_engine_options(p) -> None:
+    """The options of a study run on the sweep's engine that ``sensitivity`` and ``tolerance`` share:
+    --pipes, --profile, --points, --scheduler, --workers (as ``sweep`` takes them)."""
+    p.add_argument("--pipes", metavar="SIZES", help="pipe sizes for clamp_force (as sweep --pipes)")
+    p.add_argument("--profile", choices=("table1", "table1-smooth", "table1-smooth5"),
+                   help="the motion profile of peak_force and force (default table1-smooth)")
+    p.add_argument("--points", type=int, default=101, metavar="N", help="points of the stroke grid per design (default 101)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on the dask.distributed scheduler at ADDRESS (tcp://HOST:PORT)")
+    p.add_argument("--workers", type=int, metavar="N", help="threads of the local scheduler (default: the cores)")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import InputError
-from .common import design_arg, hand_arg, load_design, print_json
+from .common import design_arg, hand_arg, load_design, print_json, study_engine_options
 
 NAME = "sensitivity"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -30,12 +30,7 @@ def add_parser(sub) -> None:
     p.add_argument("--local", action="store_true",
                    help="the exact derivatives (CasADi) of each metric with respect to the --vary fields at the design, "
                         "in the metric's unit per the field's unit: swing, min_transmission_angle, peak_force")
-    p.add_argument("--pipes", metavar="SIZES", help="pipe sizes for clamp_force (as sweep --pipes)")
-    p.add_argument("--profile", choices=("table1", "table1-smooth", "table1-smooth5"),
-                   help="the motion profile of peak_force and force (default table1-smooth)")
-    p.add_argument("--points", type=int, default=101, metavar="N", help="points of the stroke grid per design (default 101)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run on the dask.distributed scheduler at ADDRESS (tcp://HOST:PORT)")
-    p.add_argument("--workers", type=int, metavar="N", help="threads of the local scheduler (default: the cores)")
+    study_engine_options(p)
     p.add_argument("--out", metavar="FILE", help="write the indices to FILE.parquet or FILE.csv (one row per metric and field)")
     p.add_argument("--plot", metavar="FILE.png", help="a bar chart of the indices per metric (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")

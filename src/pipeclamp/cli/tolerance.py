@@ -6,7 +6,7 @@ import math
 import re
 
 from ..errors import InputError, shown
-from .common import design_arg, hand_arg, load_design, print_json
+from .common import design_arg, hand_arg, load_design, print_json, study_engine_options
 
 NAME = "tolerance"
 #: What the command does (its line in ``pipeclamp --help``).
@@ -30,12 +30,7 @@ def add_parser(sub) -> None:
                         "fails (a design that does not assemble fails it); repeat (all must hold)")
     p.add_argument("--count", type=int, default=10_000, metavar="N", help="Monte Carlo samples (default 10000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0): the same numbers on any engine")
-    p.add_argument("--pipes", metavar="SIZES", help="pipe sizes for clamp_force (as sweep --pipes)")
-    p.add_argument("--profile", choices=("table1", "table1-smooth", "table1-smooth5"),
-                   help="the motion profile of peak_force and force (default table1-smooth)")
-    p.add_argument("--points", type=int, default=101, metavar="N", help="points of the stroke grid per design (default 101)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run on the dask.distributed scheduler at ADDRESS (tcp://HOST:PORT)")
-    p.add_argument("--workers", type=int, metavar="N", help="threads of the local scheduler (default: the cores)")
+    study_engine_options(p)
     p.add_argument("--out", metavar="FILE", help="write every sample's row to FILE.parquet or FILE.csv (as sweep --out)")
     p.add_argument("--plot", metavar="FILE.png", help="a histogram of each metric (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")

@@ -87,3 +87,29 @@ def scheduler_address(address) -> dict:
         return {"scheduler_file": address}
     raise InputError(f"scheduler: {shown(address)} is neither an address nor a scheduler file that exists; "
                      f"expected {FORMS}")
+
+
+def connect(address):
+    """A ``dask.distributed.Client`` connected to the scheduler at ``address`` (its form checked
+    first, :func:`scheduler_address`), within :data:`CONNECT_TIMEOUT` s; one InputError line where it
+    cannot be reached. A client that never connected closes without a traceback at exit."""
+    try:
+        from distributed import Client
+    except ImportError:  # pragma: no cover - a core dependency
+        raise InputError("--scheduler: dask.distributed is not installed (pip install distributed)") from None
+    where = scheduler_address(address)
+
+    class _Client(Client):
+        def __del__(self):  # a client that never connected has nothing to close (no traceback at exit)
+            if getattr(self, "status", None) in ("running", "connecting"):
+                try:
+                    super().__del__()
+                except Exception:  # noqa: BLE001
+                    pass
+
+    try:
+        return _Client(**where, timeout=f"{CONNECT_TIMEOUT}s", set_as_default=False)
+    except Exception as exc:  # noqa: BLE001 - any failure to connect is the address's: one line
+        raise InputError(f"scheduler: cannot reach the dask.distributed scheduler at {address} within "
+                         f"{CONNECT_TIMEOUT} s ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
+                         ) from None

@@ -24,7 +24,6 @@ from functools import lru_cache
 import numpy as np
 
 from ..design import parse_design
-from ..errors import InputError
 from .fields import hand_fields
 from .metrics import Options, evaluate
 from .space import Space
@@ -142,27 +141,11 @@ def run(study: Study, scheduler: str | None = None, workers: int | None = None, 
 
 
 def _distributed(study, address, parts, unit_of, tick):
-    try:
-        from distributed import Client, as_completed
-    except ImportError:  # pragma: no cover - a core dependency
-        raise InputError("--scheduler: dask.distributed is not installed") from None
-    from .address import CONNECT_TIMEOUT, scheduler_address
+    from distributed import as_completed
 
-    where = scheduler_address(address)  # the form checked before connecting
+    from .address import connect
 
-    class _Client(Client):
-        def __del__(self):  # a client that never connected has nothing to close (no traceback at exit)
-            if getattr(self, "status", None) in ("running", "connecting"):
-                try:
-                    super().__del__()
-                except Exception:  # noqa: BLE001
-                    pass
-
-    try:
-        client = _Client(**where, timeout=f"{CONNECT_TIMEOUT}s", set_as_default=False)
-    except Exception as exc:  # noqa: BLE001 - any failure to connect is the address's: one line
-        raise InputError(f"scheduler: cannot reach the dask.distributed scheduler at {address} within "
-                         f"{CONNECT_TIMEOUT} s ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})") from None
+    client = connect(address)  # the form checked before connecting
     try:
         shared = client.scatter(study, broadcast=True)
         futures = [client.submit(run_chunk, shared, a, b, unit_of(a, b), pure=False) for a, b in parts]
