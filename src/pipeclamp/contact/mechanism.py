@@ -120,6 +120,21 @@ class Quality:
         }
 
 
+def mechanical_advantage(gaps, rates) -> np.ndarray:
+    """The frictionless mechanical advantage (clamping force per cylinder force) on the pipe that the
+    claws touch at each s, from each face's gap to a pipe of radius 0 (``gaps``, m, one row per face)
+    and closing rate (``rates = -d gap/ds``, m/m): the faces nearest the pipe are the ones in contact,
+    and by virtual work the advantage is sum(r) / sum(r^2) over them (1/r for one face); NaN where no
+    pipe fits or a face in contact does not close as the rod extends."""
+    c = np.min(gaps, axis=0)
+    active = gaps <= c + 1e-9
+    r = np.where(active, rates, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ma = np.sum(r, axis=0) / np.sum(r * r, axis=0)
+    ok = (c > 0) & np.all(np.where(active, rates > 0, True), axis=0)
+    return np.where(ok, ma, np.nan)
+
+
 def quality(hand, points: int = 201) -> Quality:
     """The mechanism quality of ``hand`` at ``points`` piston coordinates over its stroke."""
     s = np.linspace(hand.stroke[0], hand.stroke[1], points)
@@ -138,14 +153,8 @@ def quality(hand, points: int = 201) -> Quality:
         fs = cfg.faces(hand.claw, hand.pipe_center, 0.0)
         gaps = np.stack([np.asarray(f["gap"], dtype=float) for f in fs])
         rates = -np.stack([np.asarray(f["rate"], dtype=float) for f in fs])
-        c = np.min(gaps, axis=0)
-        active = gaps <= c + 1e-9
-        r = np.where(active, rates, 0.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ma = np.sum(r, axis=0) / np.sum(r * r, axis=0)
-        ok = (c > 0) & np.all(np.where(active, rates > 0, True), axis=0)
-        ma = np.where(ok, ma, np.nan)
-        od = np.where(c > 0, 2 * c, np.nan)
+        ma = mechanical_advantage(gaps, rates)
+        od = np.where(np.min(gaps, axis=0) > 0, 2 * np.min(gaps, axis=0), np.nan)
     tp = toggle_point(hand)
     dist = np.full(points, np.nan) if tp is None else tp[0] - s
     return Quality(hand.name, s, ta, ma, od, dist, tp)

@@ -119,13 +119,9 @@ class PointValues:
         fs = cr.faces(self.s, 0.0)
         gaps = np.stack([np.broadcast_to(np.asarray(f["gap"], dtype=float), (k, m)) for f in fs])
         rates = -np.stack([np.broadcast_to(np.asarray(f["rate"], dtype=float), (k, m)) for f in fs])
-        c = np.min(gaps, axis=0)
-        active = gaps <= c + 1e-9
-        r = np.where(active, rates, 0.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ma = np.sum(r, axis=0) / np.sum(r * r, axis=0)
-        ok = (c > 0) & np.all(np.where(active, rates > 0, True), axis=0)
-        return np.where(ok, ma, np.nan)
+        from ..contact.mechanism import mechanical_advantage
+
+        return mechanical_advantage(gaps, rates)
 
     def _force(self):
         _, force = _fns(self.rows.hand)
