@@ -104,7 +104,9 @@ def test_main_pages_show_in_a_browser_without_errors(served):
         page.on("response", lambda r: r.status >= 400 and problems.append(f"{where['url']}: {r.status} {r.url}"))
         for path in MAIN_PAGES:
             where["url"] = served + path
-            page.goto(served + path, wait_until="load")
+            # every request of the page done before the next navigation (which would abort one in flight,
+            # such as the search index worker)
+            page.goto(served + path, wait_until="networkidle")
             assert page.title(), path
             images = page.eval_on_selector_all("img", "els => els.map(e => [e.src, e.complete, e.naturalWidth])")
             for src, complete, width in images:
