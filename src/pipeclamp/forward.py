@@ -35,6 +35,7 @@ from .csvio import read_columns, time_series
 from .errors import InputError
 from .functions import loop_functions
 from .integration import OPTIONS as INTEGRATOR_OPTIONS, guarded
+from .numeric import MAX_FORCE
 from .params import parameter_vector
 
 #: Relative and absolute tolerances of the integrator.
@@ -204,10 +205,6 @@ def _step_function(hand, force, contact=None, tilt_deg: float = 0.0):
                     f"hand '{hand.name}': the forward run's integrator (CVODES)", _advice(hand, force))
     acc = ca.Function("acc", [x, tau, t0, h, moment], outs)
     return integ, acc
-
-
-#: The largest cylinder force of a forward run, N (1e308 N overflowed the rates to a run that never moved).
-MAX_FORCE = 1e9
 
 
 def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3, pipe=None,

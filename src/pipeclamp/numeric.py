@@ -17,6 +17,10 @@ import numpy as np
 
 from .errors import InputError, shown
 
+#: The largest cylinder force, N, any entry point takes (forward runs, statics): 1e308 N overflowed a
+#: forward run's rates to a run that never moved, and no hand's cylinder comes within a thousandth of it.
+MAX_FORCE = 1e9
+
 #: numpy kinds taken as numbers: signed and unsigned integers, real floating point.
 _REAL_KINDS = "iuf"
 #: What the other kinds are, for the message.

@@ -41,6 +41,7 @@ import numpy as np
 
 from .. import pipes as _pipes
 from ..errors import InfeasibleError, InputError
+from ..numeric import MAX_FORCE
 from .kinematics import claw_kinematics
 from .solve import Contact, contact as solve_contact
 
@@ -172,6 +173,8 @@ def cylinder_force(hand, pressure: float | None = None, force: float | None = No
     if force is not None:
         if isinstance(force, bool) or not isinstance(force, numbers.Real) or not math.isfinite(force) or force <= 0:
             raise InputError(f"force: must be a finite number > 0 N (the claws close as the rod extends), got {force!r}")
+        if force > MAX_FORCE:
+            raise InputError(f"force: must be at most {MAX_FORCE:g} N, got {float(force):g} N")
         return float(force), None
     ret = hand.hydraulics.return_pressure if hand.hydraulics is not None else 0.0
     if pressure is None:
