@@ -82,3 +82,24 @@ def test_a_design_has_a_short_name(design, tmp_path):
         d.renamed("  ")
     with pytest.raises(InputError, match="name: expected a string"):
         d.renamed(3)
+
+
+def test_a_hand_pickles_to_an_equal_hand_that_evaluates_alike(design):
+    import pickle
+
+    for h in design:
+        back = pickle.loads(pickle.dumps(h))
+        assert back == h and back.digest == h.digest and back.design == h.design and back.friction == h.friction
+        assert type(back.geometry) is type(h.geometry)
+        with pytest.raises(TypeError):
+            back.geometry["l1"] = 1.0  # read-only again
+        s = np.linspace(*h.stroke, 7)
+        assert np.array_equal(back.state(s, 0.013).force, h.state(s, 0.013).force)
+
+
+def test_results_carry_the_hand_itself(design):
+    from pipeclamp.simulate import simulate
+
+    hand = design.hand("positioning")
+    run = simulate(hand, "table1-smooth")
+    assert run.hand is hand and run.summary()["hand"] == "positioning"

@@ -498,9 +498,10 @@ def test_cli_exit_status_and_one_line_errors(tmp_path):
 # The package
 # --------------------------------------------------------------------------------------
 #: The names pipeclamp/design.py had before the split into a package (its own and those it
-#: imported from pipeclamp), each still importable from pipeclamp.design.
+#: imported from pipeclamp), each still importable from pipeclamp.design (but HandName, the str that
+#: proxied a hand on results: results carry the Hand itself now).
 OLD_NAMES = """BRANCH_TOLERANCE_DEG BUILTIN_LOOPS CLAWS CLAW_KINDS Claw ContactSettings Cylinder DRIVE_DEFAULTS Design
-DesignError Friction Hand HandName Hydraulics InputError LINE_TOLERANCE LoopSpec MAX_DESIGN_BYTES MAX_HANDS MAX_LOOPS
+DesignError Friction Hand Hydraulics InputError LINE_TOLERANCE LoopSpec MAX_DESIGN_BYTES MAX_HANDS MAX_LOOPS
 MIN_STROKE PinRadii RANGES SINGULAR_TOLERANCE STROKE_CHECK_POINTS Table1Motion Valve _CYLINDER_DRIVE _CYLINDER_KEYS
 _HAND_FIXED _HAND_OPTIONAL _MECHANICS _PIN_KEYS _TABLE1_KEYS _TOP_KEYS _VALVE_KEYS _evaluate_state _hex_floats
 _is_number _load_builtin_loops _named _no_unknown _number _optional_numbers _pair _parse_claw _parse_contact

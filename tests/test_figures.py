@@ -210,7 +210,7 @@ def test_the_cycle_names_each_hand_once_and_draws_against_s_per_hand(design):
     assert [t.get_text() for t in legend.get_texts()] == ["positioning", "adjusting", "master"]
     assert [to_hex(ln.get_color()) for ln in drawn(panel(fig, "driving force"))] == [fs.color(k).lower() for k in range(3)]
     for run in runs:  # each hand's "against s" panel spans that hand's stroke
-        ax = panel(fig, f"angular velocity against s, hand {run.hand}")
+        ax = panel(fig, f"angular velocity against s, hand {run.hand.name}")
         lo, hi = ax.get_xlim()
         s0, s1 = run.s.min() * 1e3, run.s.max() * 1e3
         assert lo <= s0 and hi >= s1 and (hi - lo) <= 1.2 * (s1 - s0)

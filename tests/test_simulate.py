@@ -29,7 +29,7 @@ def test_columns_and_summary(design):
 
 def test_cycle_in_the_papers_order(design):
     runs = simulate_cycle(design, "table1-smooth")
-    assert [r.hand for r in runs] == list(PAPER_ORDER)
+    assert [r.hand.name for r in runs] == list(PAPER_ORDER)
     for a, b in zip(runs, runs[1:]):
         assert b.t[0] == pytest.approx(a.t[-1])
     assert runs[1].summary()["returns_to_start"] and runs[2].summary()["returns_to_start"] is False

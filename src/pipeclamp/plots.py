@@ -74,9 +74,8 @@ def run_facts(run) -> dict[str, str]:
     if run.model == "multibody":
         model += ", joint friction" if run.friction else ", no friction"
     source = "forward under a force" if run.source == "force" else f"profile {run.source}"
-    hand = getattr(run.hand, "_hand", None)
-    design = hand.design if hand is not None and hand.design else "design"
-    return {"hand": f"hand {run.hand}", "profile": source, "model": model, "load": _load(run), "design": f"design {design}"}
+    design = run.hand.design or "design"
+    return {"hand": f"hand {run.hand.name}", "profile": source, "model": model, "load": _load(run), "design": f"design {design}"}
 
 
 def describe(runs, facts: dict | None = None) -> tuple[str, list[str]]:
@@ -85,9 +84,9 @@ def describe(runs, facts: dict | None = None) -> tuple[str, list[str]]:
     facts = [{**run_facts(r), **(facts or {})} for r in runs]
     # two designs of one name (designs from text, say): tell them apart by the hand's digest
     def digest(run):
-        return getattr(getattr(run.hand, "_hand", None), "digest", None)
+        return run.hand.digest
 
-    clash = [any(facts[j]["design"] == facts[k]["design"] and str(o.hand) == str(r.hand) and digest(o) != digest(r)
+    clash = [any(facts[j]["design"] == facts[k]["design"] and o.hand.name == r.hand.name and digest(o) != digest(r)
                  for j, o in enumerate(runs)) for k, r in enumerate(runs)]
     for k, r in enumerate(runs):
         if clash[k] and digest(r):
@@ -260,7 +259,7 @@ def plot_runs(runs, path=None, limits: dict | None = None, binding: dict | None 
     common, labels = describe(runs, facts)
     heading = common if title is None else f"{label_text(title)}: {common}" if common else label_text(title)
     fig = grid_figure(PANELS, [r.columns() for r in runs], labels, heading, limits, binding,
-                      groups=[str(r.hand) for r in runs], extra=extra,
+                      groups=[r.hand.name for r in runs], extra=extra,
                       clip=clip and all(r.source != "force" for r in runs))  # a forward run's impacts are the physics
     return fig if path is None else save_figure(fig, path, dpi=dpi)
 

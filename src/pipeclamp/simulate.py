@@ -20,13 +20,16 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import profiles as P
-from .design import HandName
 from .errors import InputError
 from .forward import forward
+
+if TYPE_CHECKING:
+    from .design import Hand
 
 #: The paper's order of the clamping sequence.
 PAPER_ORDER = ("positioning", "adjusting", "master")
@@ -51,10 +54,11 @@ class Simulation:
     """One hand's run: time grid, piston motion, kinematics, force (and reactions for multibody).
 
     Every column of :meth:`columns` is also an attribute: ``run.force``, ``run.s``, ``run.dphi1``
-    (SI units); ``run.hand`` is the hand's name and gives its description too (``run.hand.stroke``).
+    (SI units); ``run.hand`` is the hand's description (:class:`~pipeclamp.design.Hand`: ``run.hand.name``,
+    ``run.hand.stroke``).
     """
 
-    hand: str
+    hand: "Hand"
     model: str
     friction: bool
     source: str  # profile name, or "force"
@@ -82,7 +86,7 @@ class Simulation:
         raise AttributeError(f"'Simulation' has no attribute {name!r} (columns: {', '.join(cols)})")
 
     def __repr__(self) -> str:
-        return (f"Simulation({str(self.hand)!r}, {self.source}, {self.model} model, t = {self.t[0]:.4g} .. "
+        return (f"Simulation({self.hand.name!r}, {self.source}, {self.model} model, t = {self.t[0]:.4g} .. "
                 f"{self.t[-1]:.4g} s, {len(self.t)} steps)")
 
     def columns(self) -> dict[str, np.ndarray]:
@@ -113,7 +117,7 @@ class Simulation:
         energy = self.energy_account()
         i = int(np.argmax(np.abs(c["force"])))
         out = {
-            "hand": self.hand,
+            "hand": self.hand.name,
             "model": self.model,
             "friction": self.friction if self.model == "multibody" else None,
             "source": self.source,
@@ -301,7 +305,7 @@ def simulate(hand, profile, model: str = "equivalent", friction: bool = True, mo
         notes += ct.warnings
     st = hand.state(profile.s, profile.sdot, profile.sddot, moment, model=model, friction=friction,
                     tilt_deg=tilt_deg)
-    return Simulation(HandName(hand), model, friction, profile.name, profile.t + t_offset, st, hand.stroke,
+    return Simulation(hand, model, friction, profile.name, profile.t + t_offset, st, hand.stroke,
                       tuple(e + t_offset for e in profile.events), notes, contact=contact, tilt_deg=float(tilt_deg))
 
 
@@ -384,7 +388,7 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
     terms["returned_work_J"] = max(terms["supply_work_J"] - terms["cylinder_work_J"], 0.0)
     if r.contact is None:
         st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, moment, tilt_deg=tilt_deg)
-        return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end,
+        return Simulation(hand, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end,
                           energy_terms=terms, tilt_deg=float(tilt_deg))
     c = r.contact
     terms.update(contact_energy_J=float(c["contact_energy"][-1]), contact_loss_J=float(c["contact_loss"][-1]))
@@ -406,7 +410,7 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
         from .contact.statics import clamp
 
         info["static_clamp_force_N"] = clamp(hand, c["pipe"], force=float(r.force[-1])).clamp_force
-    return Simulation(HandName(hand), "equivalent", False, "force", r.t, st, hand.stroke, end=r.end, extra=extra,
+    return Simulation(hand, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end, extra=extra,
                       contact=info, energy_terms=terms, notes=tuple(c["warnings"]))
 
 
@@ -425,7 +429,7 @@ def write_csv(runs, path, option: str = "--csv") -> None:
         for r in runs:
             c = r.columns()
             for i in range(len(r.t)):
-                w.writerow([r.hand] + [repr(float(c[k][i])) if k in c else "" for k in cols])
+                w.writerow([r.hand.name] + [repr(float(c[k][i])) if k in c else "" for k in cols])
 
 
 def peak_force_convergence(hand, profile: str, model: str = "equivalent", dt: float = P.DEFAULT_DT) -> float:

@@ -180,7 +180,7 @@ def run(args) -> int:
         else:
             cols: dict = {"hand": []}
             for r in runs:
-                cols["hand"] += [r.hand] * len(r.t)
+                cols["hand"] += [r.hand.name] * len(r.t)
                 for k, v in r.as_dict(summary=False).items():
                     if isinstance(v, dict):
                         for joint, arr in v.items():
@@ -192,7 +192,7 @@ def run(args) -> int:
         return _too_fast(too_fast)
     for r in runs:
         sm = simulate_summary(r.summary())
-        print(f"{r.hand}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
+        print(f"{r.hand.name}: {sm['source']}, {r.model} model, {sm['duration_s']:.4g} s from t = {r.t[0]:.4g} s")
         back = "" if sm["returns_to_start"] is None else "; returns to start: " + (
             "yes" if sm["returns_to_start"] else "no (%+.3f mm)" % (sm["end_offset_m"] * 1e3))
         print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm{back} "
@@ -243,7 +243,7 @@ def _print_energy(e) -> None:
 def _too_fast(runs) -> int:
     for r in runs:
         c = r.contact
-        print(f"pipeclamp: infeasible: hand '{r.hand}' reaches the pipe with the arm at {c['arm_speed_at_contact_rad_s']:.6g} "
+        print(f"pipeclamp: infeasible: hand '{r.hand.name}' reaches the pipe with the arm at {c['arm_speed_at_contact_rad_s']:.6g} "
               f"rad/s, above --end-arm-speed {c['end_arm_speed_rad_s']:g} rad/s", file=sys.stderr)
     return EXIT_INFEASIBLE if runs else EXIT_OK
 
@@ -282,7 +282,7 @@ def _run_valve(args, hand, ramp: float) -> int:
         print_json(simulate_json(run.as_dict()))
         return 0
     sm = simulate_summary(run.summary())
-    print(f"{run.hand}: {sm['source']}, hydraulic drive, {sm['model']} model, {sm['duration_s']:.4g} s")
+    print(f"{run.hand.name}: {sm['source']}, hydraulic drive, {sm['model']} model, {sm['duration_s']:.4g} s")
     print(f"  stroke reached {sm['stroke_reached_m'] * 1e3:.3f} of {sm['stroke_length_m'] * 1e3:.3f} mm"
           + (f", the stroke end at t = {sm['time_to_reach_s']:.6g} s" if sm["reached_end"]
              else f" at t = {sm['time_to_reach_s']:.6g} s"))

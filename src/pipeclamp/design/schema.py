@@ -14,7 +14,7 @@ import hashlib
 import json
 import math
 import tomllib
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
@@ -510,6 +510,13 @@ class Hand:
                 t["pipe_distance"] = self.pipe_distance
         return t
 
+    def __reduce__(self):
+        """Pickled field by field (results carry their hand to Dask workers and back); the geometry's
+        read-only mapping travels as a dict."""
+        state = {f.name: getattr(self, f.name) for f in fields(self)}
+        state["geometry"] = dict(self.geometry)
+        return (_rebuild_hand, (type(self), state))
+
     def __repr__(self) -> str:
         unit = {k: " m" if any(k in v.length.coef for v in self.loop.vectors) else " rad" for k in self.geometry}
         geo = ", ".join(f"{k}={v:g}{unit[k]}" for k, v in self.geometry.items())
@@ -570,22 +577,12 @@ class Hand:
         return st._replace(force=st.force - q)
 
 
-class HandName(str):
-    """A hand's name (a ``str``: printed, compared and written to JSON as the name) that also gives the
-    hand's description: ``run.hand.stroke``, ``run.hand.cylinder.bore`` on a result."""
-
-    def __new__(cls, hand: "Hand"):
-        obj = str.__new__(cls, hand.name)
-        obj._hand = hand
-        return obj
-
-    def __getattr__(self, key):
-        if key.startswith("__"):
-            raise AttributeError(key)
-        return getattr(self._hand, key)
-
-    def __reduce__(self):
-        return (str, (str(self),))
+def _rebuild_hand(cls, state: dict) -> "Hand":
+    """The hand :meth:`Hand.__reduce__` pickled: its fields as they were (no validation again)."""
+    obj = cls.__new__(cls)
+    for key, value in state.items():
+        object.__setattr__(obj, key, MappingProxyType(value) if key == "geometry" else value)
+    return obj
 
 
 @dataclass(frozen=True)

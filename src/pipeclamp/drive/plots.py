@@ -34,14 +34,13 @@ ZOOM_PERIODS = 8
 
 def drive_title(run) -> str:
     """Hand, command, model, load and design of a drive run."""
-    hand = getattr(run.hand, "_hand", None)
-    design = hand.design if hand is not None and hand.design else "design"
+    design = run.hand.design or "design"
     load = []
     if run.contact is not None:
         load.append(f"pipe {run.contact['pipe']}")
     if run.moment:
         load.append(f"moment {run.moment:.4g} N*m")
-    return label_text(" | ".join((f"hand {run.hand}", run.source, f"hydraulic drive, {run.model} model",
+    return label_text(" | ".join((f"hand {run.hand.name}", run.source, f"hydraulic drive, {run.model} model",
                                   ", ".join(load) or "no load", f"design {design}")))
 
 

@@ -12,6 +12,7 @@ import csv
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -20,6 +21,9 @@ from ..csvio import read_columns, time_series
 from ..errors import InputError
 from ..integration import DESIGN_ADVICE, EvaluationBudget, guarded
 from .plant import INTEGRALS, STATE, Plant, check_command
+
+if TYPE_CHECKING:
+    from ..design import Hand
 
 #: The JSON arrays of a run, in order, with their units.
 COLUMNS = {
@@ -53,9 +57,9 @@ class DriveRun:
     """One run of a hand's drive (SI units): time grid ``t`` (n), states ``x`` (n, 7: s, sdot, spool,
     spool_rate, p_supply, p_bore, p_annulus), command ``u`` (n), ``integrals`` (n, 11: the energies
     in J and volumes in m^3 of :data:`~pipeclamp.drive.plant.INTEGRALS` from t = 0) and the
-    bookkeeping outputs ``aux`` (name -> n values)."""
+    bookkeeping outputs ``aux`` (name -> n values); ``hand`` the hand's description (``run.hand.name``)."""
 
-    hand: str
+    hand: "Hand"
     source: str
     t: np.ndarray
     x: np.ndarray
@@ -75,9 +79,23 @@ class DriveRun:
     contact: dict | None = None
     #: the limit that bounded the speed (:mod:`pipeclamp.supply.limits`: pump_flow, valve_opening, ...)
     speed_limited_by: str = "none"
+    #: the deck's heel, deg (:mod:`pipeclamp.gravity`): the links' weight in the motion; the integral
+    #: ``moment_work`` then holds its work too, and the summary gives it alone (``gravity_work_J``)
+    tilt_deg: float = 0.0
 
     def state(self, name: str) -> np.ndarray:
         return self.x[:, STATE.index(name)]
+
+    def gravity_work(self) -> float:
+        """The work of the links' weight over the run, J: V(start) - V(end) from the link positions
+        (:func:`pipeclamp.gravity.potential_energy`, s clipped onto the stroke as the model's
+        kinematics); 0 on a level deck."""
+        if not self.tilt_deg:
+            return 0.0
+        from ..gravity import potential_energy
+
+        s = np.clip(self.state("s")[[0, -1]], *self.stroke)  # the hand's name gives its description
+        return float(potential_energy(self.hand, s[0], self.tilt_deg) - potential_energy(self.hand, s[1], self.tilt_deg))
 
     def integral(self, name: str) -> np.ndarray:
         """The integral ``name`` (a value of INTEGRALS, e.g. ``supply_energy``) against time."""
@@ -118,7 +136,7 @@ class DriveRun:
         force = self.aux["force"]
         i = int(np.argmax(np.abs(force)))
         out = {
-            "hand": self.hand,
+            "hand": self.hand.name,
             "model": self.model,
             "drive": "valve",
             "source": self.source,
@@ -146,6 +164,10 @@ class DriveRun:
             "lowest_natural_frequency_Hz": self.omega_h_min / (2 * math.pi),
             "notes": list(self.notes),
         }
+        if self.tilt_deg:
+            out["gravity_work_J"] = self.gravity_work()
+            out["notes"].append(f"deck heel {self.tilt_deg:g} deg: the links' weight does {out['gravity_work_J']:.6g} J "
+                                "of work, in the motion (gravity_work_J)")
         if self.reference is not None:
             err = self.reference["s"] - s
             j = int(np.argmax(np.abs(err)))
@@ -247,7 +269,7 @@ def no_load_speed(plant: Plant, u: float) -> float:
 
 def simulate_valve(hand, command, duration: float | None = None, moment: float = 0.0, dt: float = 1e-3,
                    s0: float | None = None, model: str = "equivalent", source: str | None = None,
-                   friction: bool = True, pipe=None) -> DriveRun:
+                   friction: bool = True, pipe=None, tilt_deg: float = 0.0) -> DriveRun:
     """Integrate the drive of ``hand`` under a valve command, from rest.
 
     ``command``: a constant in [-1, 1]; a table ``(t, u)`` (s, 1), interpolated linearly and held
@@ -260,17 +282,20 @@ def simulate_valve(hand, command, duration: float | None = None, moment: float =
     :mod:`pipeclamp.drive.multibody`). ``pipe`` (a catalogue name, an outside diameter in m, or a
     :class:`~pipeclamp.pipes.Pipe`; equivalent model): the claws close on it and press on it through
     the stiff, damped contact of :mod:`pipeclamp.contact.dynamics`, so that the clamping force rises
-    with the chamber pressure; the run reports the contact (:attr:`DriveRun.contact`).
+    with the chamber pressure; the run reports the contact (:attr:`DriveRun.contact`). ``tilt_deg``: the
+    deck's heel, deg within (-45, 45): the links' weight in the hands' plane (:mod:`pipeclamp.gravity`;
+    in the multibody model in every link's Newton-Euler equations), the run starting at rest held
+    against it; the summary gives its work (``gravity_work_J``).
     """
     if pipe is not None and model != "equivalent":
         raise InputError("pipe: the valve-driven contact runs on the equivalent model (omit model)")
     if model == "multibody":
         from .multibody import simulate_valve_multibody
 
-        return simulate_valve_multibody(hand, command, duration, moment, dt, s0, source, friction)
+        return simulate_valve_multibody(hand, command, duration, moment, dt, s0, source, friction, tilt_deg)
     if model != "equivalent":
         raise InputError(f"model: must be 'equivalent' or 'multibody', got {model!r}")
-    plant, moment, dt, fn, label, duration, s0 = run_setup(hand, command, duration, moment, dt, s0, source)
+    plant, moment, dt, fn, label, duration, s0 = run_setup(hand, command, duration, moment, dt, s0, source, tilt_deg)
     n = max(1, int(math.ceil(duration / dt - 1e-9)))
     grid = np.linspace(0.0, duration, n + 1)
     x0 = plant.initial_state(s0, moment)
@@ -339,12 +364,13 @@ def contact_along(hand, contact, t, X, loss) -> dict:
     }
 
 
-def run_setup(hand, command, duration, moment, dt, s0, source):
+def run_setup(hand, command, duration, moment, dt, s0, source, tilt_deg: float = 0.0):
     """The checked arguments of a run under a valve command: (plant, moment, dt, command function or
-    None, label, duration, s0); see :func:`simulate_valve` for their defaults."""
+    None, label, duration, s0); see :func:`simulate_valve` for their defaults (``tilt_deg``: the
+    plant's heel, :class:`~pipeclamp.drive.plant.Plant`)."""
     from ..model import check_stroke
 
-    plant = Plant(hand)
+    plant = Plant(hand, tilt_deg)
     moment = check_moment(moment)
     dt = _positive("dt", dt, "s")
     fn, label, first = _command(command, source)
@@ -384,14 +410,12 @@ def finish_run(plant: Plant, label: str, t, X, U, I, moment, reference=None, not
     s_k = np.clip(X[:, 0], *hand.stroke)
     st = hand.state(s_k, X[:, 1], 0.0, total)
     om = lowest_natural_frequency(hand, plant)[0]
-    from ..design import HandName
-
     from ..supply.limits import drive_run_speed_limit
 
-    run = DriveRun(HandName(hand), label, np.asarray(t, dtype=float), X, np.asarray(U, dtype=float), I, aux,
+    run = DriveRun(hand, label, np.asarray(t, dtype=float), X, np.asarray(U, dtype=float), I, aux,
                    np.asarray(st.phi1), np.asarray(st.dphi1), hand.stroke, moment, om, reference, tuple(notes), model,
                    contact)
-    return dataclasses.replace(run, speed_limited_by=drive_run_speed_limit(run, plant.values))
+    return dataclasses.replace(run, speed_limited_by=drive_run_speed_limit(run, plant.values), tilt_deg=plant.tilt_deg)
 
 
 def _command(command, source):

@@ -226,4 +226,4 @@ def run_series(run) -> dict:
     if "clamp_force" in cols:
         c = np.asarray(cols["clamp_force"], dtype=float)
         text = [f"{a}, clamp {b / 1e3:7.3f} kN" for a, b in zip(text, c)]
-    return {"hand": str(run.hand), "t": t, "s": s, "text": text}
+    return {"hand": run.hand.name, "t": t, "s": s, "text": text}
