@@ -144,9 +144,9 @@ def test_simulate_json_carries_the_gravity_work(capsys):
     schema = json.loads(resources.files("pipeclamp.schemas").joinpath("simulate.schema.json").read_text())
     e = doc["summary"]["energy"]
 
-    def accounts(node):  # the schema's energy accounts: the objects that list gravity_work_J
+    def accounts(node):  # the schema's energy accounts: the objects that list gravity_work_J and balance_error_J
         if isinstance(node, dict):
-            if "gravity_work_J" in node.get("properties", {}):
+            if {"gravity_work_J", "balance_error_J"} <= set(node.get("properties", {})):
                 yield node
             for v in node.values():
                 yield from accounts(v)

@@ -218,14 +218,12 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
     ``duration`` (s); ``moment`` (N*m per arm, Eq. 9's M: a generalized force -M on phi1); ``dt`` (s)
     the output grid; ``pipe`` (a catalogue name, an outside diameter in m, or a Pipe): the claws
     press on it after contact (module docstring); ``tilt_deg``: the deck's heel, deg (the links'
-    weight, :mod:`pipeclamp.gravity`; not with a pipe yet).
+    weight, Q_g(s) of :mod:`pipeclamp.gravity`, in the equation of motion; with a pipe too, its
+    energy balance then takes the links' work from their positions, ``contact["gravity_work"]``).
     """
     from .gravity import check_tilt
 
     tilt_deg = check_tilt(tilt_deg)
-    if tilt_deg and pipe is not None:
-        raise InputError("tilt_deg: a forward run with a pipe takes no heel yet (its contact energy balance does "
-                         "not carry the links' weight)")
     for name, x, unit in (("duration", duration, "s"), ("dt", dt, "s")):
         if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0:
             raise InputError(f"{name}: must be a finite number > 0 {unit}, got {x!r}")
@@ -301,8 +299,21 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
             "normal_forces": normal, "gaps": gaps, "cylinder_work": X[:, 2], "contact_loss": X[:, N_ENERGY],
             "moment_work": X[:, 4], "impulse": X[:, N_ENERGY + 1], "kinetic_energy": energy["kinetic_energy"],
             "contact_energy": Ec,
+            "gravity_work": _gravity_work(hand, X[:, 0], tilt_deg),
         }
     return ForwardResult(hand.name, t, X[:, 0], X[:, 1], a, F, end, info, energy)
+
+
+def _gravity_work(hand, s, tilt_deg: float) -> np.ndarray:
+    """The links' work from the start along the grid, J: V(s[0]) - V(s) from their positions
+    (:func:`pipeclamp.gravity.potential_energy`); zeros on a level deck."""
+    if not tilt_deg:
+        return np.zeros(len(s))
+    from .gravity import potential_energy
+
+    s = np.clip(np.asarray(s, dtype=float), *hand.stroke)
+    V = np.asarray(potential_energy(hand, s, tilt_deg), dtype=float)
+    return V[0] - V
 
 
 def _first_contact(integ, x0, t0, h, moment, s_contact, parts: int = 64) -> tuple[float, float]:

@@ -5,9 +5,10 @@ Convention (SI, angles in deg where the name says so):
 * Level deck: the hands' plane (the loop frame x, y) is horizontal and gravity has no component in it.
 * A heel ``tilt_deg`` tilts the plane about an in-plane axis; gravity's in-plane component is then
   ``g * sin(tilt)`` along the loop-frame unit vector ``d = (cos beta, sin beta)``, ``beta =
-  direction_deg``. The default ``direction_deg = -90`` is the vessel's roll axis along the rod axis
-  (the pipe-rack): gravity pulls along the loop frame's -y, across the hand's symmetry line, so the
-  two claws' weights act differently. A negative tilt pulls along +y.
+  direction_deg``. The default ``direction_deg = 180`` (:data:`DEFAULT_DIRECTION_DEG`) is the
+  vessel's roll axis across the rod axis: gravity pulls along the loop frame's -x, toward the rod's
+  retraction in the reference hands. A negative tilt pulls along +x. ``direction_deg = +-90`` pulls
+  across the hand's symmetry line, where the two mirrored claws' generalized forces on s cancel.
 * Links per claw: the arm (m1 at c1 from the pivot on the line pivot->tip), the coupler (m2 at its
   middle), and once for the whole hand the rod (m_rod, translating with the rod pin). The second
   claw is the first's mirror image about the symmetry line (the rod pin's line, fixed in the frame),
@@ -162,6 +163,18 @@ def generalized_force(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_D
     return float(Q) if s_arr.ndim == 0 else Q
 
 
+def _no_dead_point(hand, dphi1_ds) -> None:
+    if np.any(np.abs(np.asarray(dphi1_ds, dtype=float)) < 1e-9):
+        raise InputError(f"tilt_deg: hand '{hand.name}' passes a dead point within its stroke (dphi1/ds = 0), where the "
+                         "links' weight is no moment on the arm")
+
+
+def check_no_dead_point(hand, points: int = 4001) -> None:
+    """InputError where dphi1/ds vanishes within the stroke (on ``points`` positions): the links'
+    weight cannot be carried as an arm moment there (:func:`casadi_gravity_moment`)."""
+    _no_dead_point(hand, hand.state(np.linspace(*hand.stroke, points)).dphi1_ds)
+
+
 #: Rows of the moment table by which optimize takes a heel (:func:`heel_moment_table`).
 TABLE_POINTS = 4001
 
@@ -177,9 +190,7 @@ def heel_moment_table(hand, tilt_deg: float, moment=0.0, points: int = TABLE_POI
     s = np.linspace(*hand.stroke, points)
     st = hand.state(s)
     g0 = np.asarray(st.dphi1_ds, dtype=float)
-    if np.any(np.abs(g0) < 1e-9):
-        raise InputError(f"tilt_deg: hand '{hand.name}' passes a dead point within its stroke (dphi1/ds = 0), where the "
-                         "links' weight is no moment on the arm")
+    _no_dead_point(hand, g0)
     phi = np.asarray(st.phi1, dtype=float)
     mg = -np.asarray(generalized_force(hand, s, tilt_deg), dtype=float) / (hand.claws * g0)
     if isinstance(moment, tuple):
@@ -222,3 +233,36 @@ def casadi_generalized_force(hand, s, tilt_deg: float, direction_deg: float = DE
         Q = Q + hand.m1 * (gx * arm[0] + gy * arm[1]) + hand.m2 * (gx * cpl[0] + gy * cpl[1])
     g = gravity_vector(tilt_deg, direction_deg)
     return Q + hand.m_rod * (g[0] * pin[0] + g[1] * pin[1])
+
+
+def casadi_gravity_moment(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_DIRECTION_DEG):
+    """The links' weight as an arm moment (N*m per arm, Eq. 9's M), a CasADi expression of ``s``:
+    ``M_g = -Q_g / (claws * dphi1/ds)``, whose generalized force ``-claws * M_g * dphi1/ds`` on s is
+    exactly Q_g (:func:`casadi_generalized_force`). For models that take the load as a moment (the
+    hydraulic drive's generated right-hand side); check the stroke for a dead point first
+    (:func:`check_no_dead_point`)."""
+    import casadi as ca
+
+    from .functions import loop_functions
+    from .params import parameter_vector
+
+    fns = loop_functions(hand.loop)
+    g0 = fns.role("ratio")(s=s, params=ca.DM(parameter_vector(hand, fns.params)))["dphi1_ds"]
+    return -casadi_generalized_force(hand, s, tilt_deg, direction_deg) / (hand.claws * g0)
+
+
+def multibody_parameter_sets(hand, params, names, tilt_deg: float) -> list:
+    """The multibody function's parameter vectors that make up the hand under a heel: one per claw
+    (``gravity_x``, ``gravity_y`` as that claw sees gravity, :func:`claw_gravities`), whose forces
+    and friction powers the hand takes as their mean (each run is claws times its claw, as
+    :func:`pipeclamp.model.evaluate_multibody`); on a level deck ``[params]`` itself."""
+    tilt_deg = check_tilt(tilt_deg)
+    if tilt_deg == 0.0:
+        return [params]
+    ix, iy = names.index(("hand", "gravity_x")), names.index(("hand", "gravity_y"))
+    out = []
+    for gx, gy in claw_gravities(hand, tilt_deg):
+        p = np.array(params, dtype=float, copy=True)
+        p[ix], p[iy] = gx, gy
+        out.append(p)
+    return out

@@ -377,7 +377,10 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
                      pipe=None, tilt_deg: float = 0.0) -> Simulation:
     """Forward dynamics (equivalent model) from rest at the stroke start under ``force``; with a
     ``pipe`` the claws press on it after contact (the moment column is then the user's moment plus
-    the pipe's reaction on each arm); ``tilt_deg``: the deck's heel, deg (without a pipe)."""
+    the pipe's reaction on each arm); ``tilt_deg``: the deck's heel, deg (the links' weight, in the
+    motion and in the energy balance, with or without a pipe)."""
+    from .gravity import generalized_force
+
     r = forward(hand, force, duration, moment, dt, pipe=pipe, tilt_deg=tilt_deg)
     e = r.energy
     terms = {"supply_work_J": float(e["supply_work"][-1]), "cylinder_work_J": float(e["cylinder_work"][-1]),
@@ -393,10 +396,10 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
     c = r.contact
     terms.update(contact_energy_J=float(c["contact_energy"][-1]), contact_loss_J=float(c["contact_loss"][-1]))
     total = moment + c["contact_moment"]
-    st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, total)
+    st = hand.state(np.clip(r.s, *hand.stroke), r.sdot, r.sddot, total, tilt_deg=tilt_deg)
     extra = {"moment": total, "clamp_force": c["clamp_force"], "contact_moment": c["contact_moment"]}
-    balance = c["cylinder_work"][-1] + c["moment_work"][-1] - c["kinetic_energy"][-1] - c["contact_energy"][-1] \
-        - c["contact_loss"][-1]
+    balance = c["cylinder_work"][-1] + c["moment_work"][-1] + c["gravity_work"][-1] - c["kinetic_energy"][-1] \
+        - c["contact_energy"][-1] - c["contact_loss"][-1]
     info = {"pipe": c["pipe"].name, "pipe_od_m": c["pipe"].od, "s_contact_m": c["s_contact"],
             "t_contact_s": c["t_contact"], "piston_speed_at_contact_m_s": c["sdot_contact"],
             "arm_speed_at_contact_rad_s": None if c["sdot_contact"] is None
@@ -406,12 +409,17 @@ def simulate_forward(hand, force, duration: float, moment: float = 0.0, dt: floa
             "cylinder_work_J": float(c["cylinder_work"][-1]), "moment_work_J": float(c["moment_work"][-1]),
             "kinetic_energy_J": float(c["kinetic_energy"][-1]), "contact_energy_J": float(c["contact_energy"][-1]),
             "contact_loss_J": float(c["contact_loss"][-1]), "energy_balance_error_J": float(balance)}
-    if moment == 0.0 and r.force[-1] > 0:
+    if tilt_deg:
+        info["gravity_work_J"] = float(c["gravity_work"][-1])
+    # the static clamp at the final force; under a heel the links' weight adds Q_g (at the contact) to
+    # the cylinder's force on s
+    f = float(r.force[-1]) + (float(generalized_force(hand, c["s_contact"], tilt_deg)) if tilt_deg else 0.0)
+    if moment == 0.0 and f > 0:
         from .contact.statics import clamp
 
-        info["static_clamp_force_N"] = clamp(hand, c["pipe"], force=float(r.force[-1])).clamp_force
+        info["static_clamp_force_N"] = clamp(hand, c["pipe"], force=f).clamp_force
     return Simulation(hand, "equivalent", False, "force", r.t, st, hand.stroke, end=r.end, extra=extra,
-                      contact=info, energy_terms=terms, notes=tuple(c["warnings"]))
+                      contact=info, energy_terms=terms, notes=tuple(c["warnings"]), tilt_deg=float(tilt_deg))
 
 
 def write_csv(runs, path, option: str = "--csv") -> None:

@@ -58,8 +58,8 @@ def add_parser(sub) -> None:
     m.add_argument("--no-friction", action="store_true", help="multibody model without joint friction")
     m.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
                    help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane (gravity along the loop "
-                        "frame's -x, docs/gravity.md) in the force and the energy balance; motion profiles and --drive force "
-                        "without --pipe, not --drive valve (default 0: level)")
+                        "frame's -x, docs/gravity.md) in the force or the motion and in the energy balance, in every drive "
+                        "and model, with or without --pipe (default 0: level)")
     m.add_argument("--dt", type=float, default=1e-3, metavar="S",
                    help="time step, s (default 0.001); with --drive valve the output grid and the control period")
     m.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
@@ -125,9 +125,6 @@ def run(args) -> int:
     if args.all == bool(args.hand):
         raise InputError("simulate: give one HAND or --all")
     _check_combination(args)
-    if args.tilt_deg and args.drive == "valve":
-        raise InputError("--tilt-deg: not with --drive valve (the generated hydraulic drive does not carry the links' "
-                         "weight yet)")
     profile = args.profile or "table1"
     ramp = 0.05 if args.ramp is None else args.ramp
     if args.drive == "valve":
@@ -256,14 +253,14 @@ def _run_valve(args, hand, ramp: float) -> int:
 
     if args.track is not None:
         with working(f"tracking {args.track} with hand '{hand.name}'"):
-            run = track(hand, track_profile(hand, args.track, args.dt, ramp), args.moment, args.dt)
+            run = track(hand, track_profile(hand, args.track, args.dt, ramp), args.moment, args.dt, tilt_deg=args.tilt_deg)
     else:
         csv_file = args.valve_csv
         command = read_command_csv(csv_file) if csv_file is not None else check_command(args.valve, "--valve")
         source = f"csv:{Path(csv_file).name}" if csv_file is not None else None
         with working(f"running the drive of hand '{hand.name}'"):
             run = simulate_valve(hand, command, args.duration, args.moment, args.dt, model=args.model,
-                                 source=source, friction=not args.no_friction, pipe=args.pipe)
+                                 source=source, friction=not args.no_friction, pipe=args.pipe, tilt_deg=args.tilt_deg)
     from .output import MPa, kN, simulate_json, simulate_summary, wrote
 
     if args.csv is not None:

@@ -46,7 +46,10 @@ class CompiledStep:
 
 
 def compiled_step(plant, h: float, substeps: int) -> CompiledStep | None:
-    """The compiled step of ``plant``'s loop type, or None where the backend is CasADi or no C builds."""
+    """The compiled step of ``plant``'s loop type, or None where the backend is CasADi or no C builds,
+    or under a heel (the C step holds the moment over a step; the links' weight changes with s)."""
+    if getattr(plant, "tilt_deg", 0.0):
+        return None
     if os.environ.get("PIPECLAMP_BACKEND", "c").lower() == "casadi":
         return None
     hand = plant.hand

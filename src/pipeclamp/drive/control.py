@@ -225,7 +225,7 @@ SUBSTEP = 1e-4
 
 
 def track(hand, profile: Profile, moment: float = 0.0, dt: float = 1e-3, gains: Gains | None = None,
-          settle: float = 0.0, integrator: str = "auto"):
+          settle: float = 0.0, integrator: str = "auto", tilt_deg: float = 0.0):
     """Follow ``profile`` with the position controller; a :class:`~pipeclamp.drive.run.DriveRun` with
     the reference (``s_ref``, ``sdot_ref``) and the tracking error ``s_ref - s``.
 
@@ -234,7 +234,9 @@ def track(hand, profile: Profile, moment: float = 0.0, dt: float = 1e-3, gains: 
     ticks the plant is integrated by ``integrator``: ``"c"``, the compiled C library's implicit
     step (SDIRK2, substeps of at most 0.1 ms: the method of ``pipeclamp_<hand>_drive_step``),
     ``"casadi"`` the same method in CasADi, ``"cvodes"`` CVODES (slower, to its tolerance), or
-    ``"auto"`` (C where a compiler works, else CasADi).
+    ``"auto"`` (C where a compiler works, else CasADi). ``tilt_deg``: the deck's heel, deg (the links'
+    weight, :class:`~pipeclamp.drive.plant.Plant`: in the plant and in the feedforward); the C step
+    takes a moment held over each step, so a heel runs on CasADi's step (``"c"`` refuses it).
     """
     from .compiled import compiled_step
 
@@ -245,7 +247,10 @@ def track(hand, profile: Profile, moment: float = 0.0, dt: float = 1e-3, gains: 
     if integrator not in ("auto", "c", "casadi", "cvodes"):
         raise InputError(f"integrator: must be auto, c, casadi or cvodes, got {integrator!r}")
     profile.check_stroke(hand)
-    plant = Plant(hand)
+    plant = Plant(hand, tilt_deg)
+    if plant.tilt_deg and integrator == "c":
+        raise InputError("integrator c: the compiled drive step holds the moment over each step and cannot carry the "
+                         "links' weight under a heel (tilt_deg); use casadi or cvodes")
     ref = Reference(profile)
     check_run_grid(plant, ref.duration - float(ref.t[0]) + settle, dt, "the control period")
     ctl = PositionController(plant, dt, gains, moment)
@@ -255,7 +260,7 @@ def track(hand, profile: Profile, moment: float = 0.0, dt: float = 1e-3, gains: 
     u_ff = ctl.feedforward(s_ref, v_ref, a_ref)
     substeps = max(1, int(math.ceil(dt / SUBSTEP - 1e-9)))
     step = None
-    if integrator in ("auto", "c"):
+    if integrator in ("auto", "c") and not plant.tilt_deg:
         step = compiled_step(plant, dt, substeps)
         if step is None and integrator == "c":
             raise InputError("integrator c: no compiled C library of the drive (no C compiler, or PIPECLAMP_BACKEND=casadi)")

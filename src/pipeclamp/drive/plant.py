@@ -49,10 +49,28 @@ MAX_STEPS_BETWEEN_OUTPUTS = 200_000
 
 
 class Plant:
-    """One hand's drive: ``rhs``, ``jacobian``, ``omega_h`` and ``feedforward`` with the hand's parameters."""
+    """One hand's drive: ``rhs``, ``jacobian``, ``omega_h`` and ``feedforward`` with the hand's parameters.
 
-    def __init__(self, hand):
+    ``tilt_deg``: the deck's heel, deg (:mod:`pipeclamp.gravity`): the links' weight joins the
+    moment on the arms as ``M_g(s) = -Q_g(s) / (claws * dphi1/ds)`` (kinematics at s clipped onto
+    the stroke), so that its generalized force on s is exactly Q_g; every method here (and the
+    integrators) adds it to the moment given, and the integral ``moment_work`` then holds the links'
+    work too. 0 (level) leaves every function as it is."""
+
+    def __init__(self, hand, tilt_deg: float = 0.0):
+        from ..gravity import check_no_dead_point, check_tilt
+
         self.hand = hand
+        self.tilt_deg = check_tilt(tilt_deg)
+        self._gravity = None
+        if self.tilt_deg:
+            from ..gravity import casadi_gravity_moment
+
+            check_no_dead_point(hand)
+            sym = ca.MX.sym("s")
+            m = casadi_gravity_moment(hand, ca.fmin(ca.fmax(sym, hand.stroke[0]), hand.stroke[1]), self.tilt_deg)
+            self._gravity = ca.Function("gravity_moment", [sym], [m, ca.jacobian(m, sym)], ["s"],
+                                        ["moment", "dmoment_ds"])
         self.functions = drive_functions(hand.loop)
         self.keys = self.functions.params
         self.params = drive_parameter_vector(hand, self.keys)
@@ -70,9 +88,25 @@ class Plant:
         self.integral_scale = np.array([energy if k.startswith("power") else volume for k in INTEGRALS])
         self._integrators: dict = {}
 
+    # ---- the links' weight under a heel -------------------------------------------------
+    def gravity_moment(self, s):
+        """The links' weight as a moment on each arm, N*m (numpy, any shape of s; CasADi for a
+        symbolic s); 0 on a level deck."""
+        if self._gravity is None:
+            return 0.0 * s if isinstance(s, (ca.MX, ca.SX)) else np.zeros(np.shape(s))
+        if isinstance(s, (ca.MX, ca.SX)):
+            return self._gravity(s)[0]
+        a = np.asarray(s, dtype=float)
+        return np.asarray(self._gravity.map(max(a.size, 1))(a.reshape(1, -1))[0]).reshape(a.shape)
+
+    def total_moment(self, s, moment):
+        """The moment given (N*m per arm) plus the links' weight's at s (exactly ``moment`` when level)."""
+        return moment if self._gravity is None else moment + self.gravity_moment(s)
+
     # ---- the generated functions with this hand's parameters -----------------------------
     def rhs(self, x, u: float, moment: float = 0.0) -> dict:
         """dx/dt (``xdot``) and the bookkeeping outputs at one state, as numpy values."""
+        moment = self.total_moment(float(np.asarray(x, dtype=float)[0]), moment)
         res = self.functions.rhs(x=ca.DM(x), u=u, moment=moment, params=self._p)
         return {k: (np.asarray(val).ravel() if k == "xdot" else float(val)) for k, val in res.items()}
 
@@ -80,14 +114,20 @@ class Plant:
         """The bookkeeping outputs along a trajectory: X (n, 10), U (n,), moment (N*m per arm: a number, or n values)."""
         n = X.shape[0]
         f = self.functions.rhs.map(n)
-        m = np.broadcast_to(np.asarray(moment, dtype=float), (n,)).reshape(1, n)
+        m = np.broadcast_to(np.asarray(moment, dtype=float), (n,))
+        m = np.asarray(self.total_moment(X[:, 0], m), dtype=float).reshape(1, n)
         res = f(x=X.T, u=np.asarray(U).reshape(1, n), moment=m, params=ca.repmat(self._p, 1, n))
         return {k: np.asarray(val) if k == "xdot" else np.asarray(val).ravel() for k, val in res.items()}
 
     def jacobian(self, x, u: float, moment: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(d xdot / d x (10x10), d xdot / d (u, moment) (10x2)) at one state."""
-        res = self.functions.jacobian(x=ca.DM(x), u=u, moment=moment, params=self._p)
-        return np.asarray(res["dxdot_dx"]), np.asarray(res["dxdot_din"])
+        s = float(np.asarray(x, dtype=float)[0])
+        res = self.functions.jacobian(x=ca.DM(x), u=u, moment=self.total_moment(s, moment), params=self._p)
+        dx, din = np.asarray(res["dxdot_dx"]), np.asarray(res["dxdot_din"])
+        if self._gravity is not None:  # the weight's moment changes with s
+            dx = dx.copy()
+            dx[:, 0] += din[:, 1] * float(self._gravity(s)[1])
+        return dx, din
 
     def omega_h(self, s) -> np.ndarray:
         """omega_h(s), rad/s (arrays of any shape)."""
@@ -104,6 +144,8 @@ class Plant:
         except ValueError:
             raise InputError(f"s, sdot, sddot, moment: shapes {[a.shape for a in arrays]} do not broadcast") from None
         shape = arrays[0].shape
+        if self._gravity is not None:
+            arrays = (*arrays[:3], np.asarray(self.total_moment(arrays[0], arrays[3]), dtype=float))
         rows = {k: a.reshape(1, -1) for k, a in zip(("s", "sdot", "sddot", "moment"), arrays)}
         n = rows["s"].shape[1]
         res = self.functions.feedforward.map(max(n, 1))(params=ca.repmat(self._p, 1, max(n, 1)), **rows)
@@ -153,7 +195,7 @@ class Plant:
         xs = ca.DM(self.state_scale)
         u = p[0] if command is None else command(t)
         x = z[:nx] * xs
-        moment, extra = p[1], []
+        moment, extra = self.total_moment(x[0], p[1]), []
         if contact is not None:
             ct = contact.terms(x[0], x[1])
             moment = moment + ct["moment"]
@@ -203,14 +245,20 @@ class Plant:
         gamma = 1.0 - 1.0 / math.sqrt(2.0)
         hs = h / substeps
 
+        grav = self._gravity
+
         def stage(c, guess):
             """Y = c + hs*gamma*f(Y) by Newton's method from ``guess``; (Y, f(Y), integrands at Y)."""
             y = guess
             for _ in range(newton):
-                r = f(x=y, u=u, moment=m, params=p)
-                a = jac(x=y, u=u, moment=m, params=p)["dxdot_dx"]
+                mg = m if grav is None else m + grav(y[0])[0]
+                r = f(x=y, u=u, moment=mg, params=p)
+                ja = jac(x=y, u=u, moment=mg, params=p)
+                a = ja["dxdot_dx"]
+                if grav is not None:  # the weight's moment changes with s
+                    a = a + ca.mtimes(ja["dxdot_din"][:, 1] * grav(y[0])[1], ca.DM.eye(nx)[0, :])
                 y = y - solve_pivoted(ca.DM.eye(nx) - hs * gamma * a, y - c - hs * gamma * r["xdot"])
-            r = f(x=y, u=u, moment=m, params=p)
+            r = f(x=y, u=u, moment=m if grav is None else m + grav(y[0])[0], params=p)
             return r["xdot"], ca.vertcat(*[r[k] for k in INTEGRALS])
 
         # one substep as a function, called substeps times (keeps the expression graph small)
