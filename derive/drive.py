@@ -155,6 +155,34 @@ def accumulator_capacitance(p, v_gas0, p_pre, n):
     return sp.Piecewise((v_gas0 * ratio ** (1 / n) / (n * p_safe), p > p_pre), (0, True))
 
 
+def accumulator_oil_volume(p, v_gas0, p_pre, n):
+    """The oil a gas accumulator holds at the pressure p, m^3: v_gas0 (1 - (p_pre/p)^(1/n)) above its
+    precharge, else 0 (the closed form whose slope :func:`accumulator_capacitance` is)."""
+    p_safe = sp.Max(p, p_pre, 1)
+    ratio = sp.Max(p_pre, 1) / p_safe
+    return sp.Piecewise((v_gas0 * (1 - ratio ** (1 / n)), p > p_pre), (0, True))
+
+
+def supply_node(p_P, q_pump, q_out, p, let, band):
+    """The supply of a pump (``Q_pump`` > 0; the module docstring's *Supply*) at the pressure ``p_P``
+    with the pump delivering ``q_pump`` and the valves drawing ``q_out`` (m^3/s) from it: the
+    compensator's demand, the pump's first-order response, the relief at the supply port
+    (``G_relief ramp(p_P - p_relief)``), the compensator's bleed, the node's capacitance (the supply
+    line's oil and the accumulator's gas) and the node's pressure rate. ``p``: the drive's
+    parameter symbols by name; ``let``: a program's step; ``band``: the relief's onset band, Pa.
+    One hand's drive takes it with its own valve's flow (:func:`drive_program`), a supply that
+    several hands share with the sum of their valves' (:func:`supply_program`)."""
+    q_demand = let("Q_demand", p["Q_pump"] * _clip((p["p_s"] - p_P) / (COMPENSATOR_DROOP * p["p_s"]), 0, 1))
+    q_relief = p["G_relief"] * ramp(p_P - p["p_relief"], band)  # (inline: the drive's sums as they were)
+    # the compensator's bleed: from where it begins to de-stroke, COMPENSATOR_BLEED * Q_pump at p_s
+    g_bleed = COMPENSATOR_BLEED * p["Q_pump"] / (COMPENSATOR_DROOP * p["p_s"])
+    q_bleed = let("Q_compensator_bleed", g_bleed * ramp(p_P - (1 - COMPENSATOR_DROOP) * p["p_s"], band))
+    c_supply = let("C_supply", p["V_supply"] / p["beta"] + accumulator_capacitance(p_P, p["V_acc"], p["p_precharge"],
+                                                                                      p["n_poly"]))
+    return {"Q_demand": q_demand, "d_q_pump": (q_demand - q_pump) / p["tau_pump"], "q_relief": q_relief,
+            "q_bleed": q_bleed, "C_supply": c_supply, "d_p_supply": (q_pump - q_out - q_relief - q_bleed) / c_supply}
+
+
 def _clip(x, lo, hi):
     return sp.Min(sp.Max(x, lo), hi)
 
@@ -286,15 +314,9 @@ def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
     d_line_b = sp.Piecewise(((q_vb - q_lb) / c_half_safe, lined), (0, True))
     d_line_a = sp.Piecewise(((q_va - q_la) / c_half_safe, lined), (0, True))
     # the supply: a pressure-compensated pump into the supply line and the accumulator, or an ideal source
-    q_demand = let("Q_demand", p["Q_pump"] * _clip((p["p_s"] - p_P) / (COMPENSATOR_DROOP * p["p_s"]), 0, 1))
-    d_q_pump = sp.Piecewise(((q_demand - x["q_pump"]) / p["tau_pump"], pumped), (0, True))
-    q_rs = p["G_relief"] * ramp(p_P - p_rel, band)
-    # the compensator's bleed: from where it begins to de-stroke, COMPENSATOR_BLEED * Q_pump at p_s
-    g_bleed = COMPENSATOR_BLEED * p["Q_pump"] / (COMPENSATOR_DROOP * p["p_s"])
-    q_bleed = let("Q_compensator_bleed", g_bleed * ramp(p_P - (1 - COMPENSATOR_DROOP) * p["p_s"], band))
-    c_supply = let("C_supply", p["V_supply"] / beta + accumulator_capacitance(p_P, p["V_acc"], p["p_precharge"],
-                                                                                 p["n_poly"]))
-    d_p_supply = sp.Piecewise(((x["q_pump"] - q_P - q_rs - q_bleed) / c_supply, pumped), (0, True))
+    node = supply_node(p_P, x["q_pump"], q_P, p, let, band)
+    d_q_pump = sp.Piecewise((node["d_q_pump"], pumped), (0, True))
+    d_p_supply = sp.Piecewise((node["d_p_supply"], pumped), (0, True))
 
     # forces on the rod and the equivalent model
     f_seal = b.seal(v)
@@ -354,6 +376,47 @@ def drive_program(spec: LoopSpec, claws: int = 2) -> Program:
     for name, unit, meaning in AUX:
         prog.output(name, aux[name], unit, meaning)
     return prune(prog)
+
+
+#: The parameters of the supply's own function (:func:`supply_program`), a subset of :data:`PARAMS`.
+SUPPLY_PARAMS = ("Q_pump", "p_s", "p_relief", "G_relief", "tau_pump", "V_supply", "beta", "V_acc", "p_precharge",
+                 "n_poly")
+#: The inputs of the supply's own function: (name, unit, meaning).
+SUPPLY_INPUTS = (
+    ("p_supply", "Pa", "pressure of the supply node (the valves' P ports)"),
+    ("q_pump", "m^3/s", "flow the pressure-compensated pump delivers"),
+    ("q_valves", "m^3/s", "flow the valves draw from the supply through their P ports, summed"),
+)
+
+
+def supply_program(spec: LoopSpec) -> Program:
+    """One pump's supply on its own (:func:`supply_node`), for a supply that several hands share: the
+    runtime integrates its state (p_supply, q_pump) once and gives each hand's drive its pressure.
+    Outputs the state's rates, the relief's and the bleed's flows, the node's capacitance and the oil
+    it stores (the supply line's compression and the accumulator's oil, closed forms)."""
+    prog = Program(f"{spec.name}_supply")
+    units = {n: (u, m) for n, u, m in PARAMS}
+    p = {n: _sym(n) for n in SUPPLY_PARAMS}
+    prog.params = [(p[n], *units[n]) for n in SUPPLY_PARAMS]
+    x = {n: sp.Symbol(n, real=True) for n, _, _ in SUPPLY_INPUTS}  # no loop here: plain names
+    prog.inputs = [(x[n], u, m) for n, u, m in SUPPLY_INPUTS]
+
+    def let(name, expr):
+        return prog.let(f"drive.{name}", expr)
+
+    band = let("onset_band", VALVE_ONSET * p["p_relief"])
+    node = supply_node(x["p_supply"], x["q_pump"], x["q_valves"], p, let, band)
+    stored = p["V_supply"] * x["p_supply"] / p["beta"] + accumulator_oil_volume(x["p_supply"], p["V_acc"],
+                                                                                p["p_precharge"], p["n_poly"])
+    prog.output("d_p_supply", node["d_p_supply"], "Pa/s", "time derivative of p_supply")
+    prog.output("d_q_pump", node["d_q_pump"], "(m^3/s)/s", "time derivative of q_pump")
+    prog.output("q_relief", node["q_relief"], "m^3/s", "flow through the relief valve at the supply port to tank")
+    prog.output("q_bleed", node["q_bleed"], "m^3/s", "flow of the pump compensator's bleed to the pump's case")
+    prog.output("C_supply", node["C_supply"], "m^3/Pa", "capacitance of the supply node: the line's oil and the "
+                "accumulator's gas")
+    prog.output("stored_volume", stored, "m^3", "oil the supply node stores above zero pressure: the supply line's "
+                "compression V_supply p / beta and the accumulator's oil")
+    return prog
 
 
 def omega_h_program(spec: LoopSpec, claws: int = 2) -> Program:
@@ -431,7 +494,10 @@ def drive_functions(spec: LoopSpec, claws: int = 2) -> dict:
     * ``<loop>_drive(x[7], u, moment, params) -> xdot[7], <each of AUX>``: the right-hand side;
     * ``<loop>_drive_jacobian(x, u, moment, params) -> dxdot_dx[7x7], dxdot_din[7x2]`` (in = u, moment);
     * ``<loop>_omega_h(s, params) -> omega_h, m_eq, dphi1_ds``;
-    * ``<loop>_drive_feedforward(s, sdot, sddot, moment, params) -> u, force, p_load, q_bore``.
+    * ``<loop>_drive_feedforward(s, sdot, sddot, moment, params) -> u, force, p_load, q_bore``;
+    * ``<loop>_supply(p_supply, q_pump, q_valves, params) -> d_p_supply, d_q_pump, q_relief, q_bleed,
+      C_supply, stored_volume``: a pump's supply on its own (:func:`supply_program`), its parameters
+      :data:`SUPPLY_PARAMS` (under ``supply_params``), for hands that share one.
 
     ``params``: the loop's parameters and J1, m_rod (as the loop's state function), then
     :data:`PARAMS`; the order is returned under ``params``.
@@ -465,16 +531,21 @@ def _drive_functions(spec: LoopSpec, claws: int) -> dict:
     ff = program_to_function(feedforward_program(spec, claws), f"{spec.name}_drive_feedforward")
     params = [{**e, "name": e["name"].removeprefix("drive."), "source": "drive"} if e["name"].startswith("drive.") else e
               for e in prog.parameter_entries()]
-    return {"rhs": rhs, "jacobian": jac, "omega_h": om, "feedforward": ff, "params": params}
+    sp_prog = supply_program(spec)
+    sup = program_to_function(sp_prog, f"{spec.name}_supply")
+    sup_params = [{**e, "name": e["name"].removeprefix("drive."), "source": "drive"} for e in sp_prog.parameter_entries()]
+    return {"rhs": rhs, "jacobian": jac, "omega_h": om, "feedforward": ff, "params": params, "supply": sup,
+            "supply_params": sup_params}
 
 
 def drive_entry(spec: LoopSpec, write) -> dict:
     """Write the drive's functions with ``write(function) -> relative path``; their manifest entry."""
     fns = drive_functions(spec)
     entry = {"params": fns["params"], "state": _io(STATES), "inputs": _io(INPUTS), "aux": _io(AUX)}
-    for role in ("rhs", "jacobian", "omega_h", "feedforward"):
+    for role in ("rhs", "jacobian", "omega_h", "feedforward", "supply"):
         f = fns[role]
         entry[role] = {"function": f.name(), "file": write(f),
                        "inputs": [f.name_in(i) for i in range(f.n_in())],
                        "outputs": [f.name_out(i) for i in range(f.n_out())]}
+    entry["supply"]["params"] = fns["supply_params"]
     return entry

@@ -157,6 +157,10 @@ class DriveFunctions:
     #: (source, name) of each parameter (sources: geometry, hand, drive)
     params: tuple[tuple[str, str], ...]
     entry: dict
+    #: a pump's supply on its own, for hands that share one (p_supply, q_pump, q_valves, params) and the
+    #: (source, name) of its parameters (:func:`pipeclamp_derive.drive.supply_program`)
+    supply: ca.Function | None = None
+    supply_params: tuple[tuple[str, str], ...] = ()
 
 
 @lru_cache(maxsize=None)
@@ -171,7 +175,12 @@ def _drive(name: str, digest: str, source: str) -> DriveFunctions:
         raise GeneratedCodeError(f"loop '{name}' has no generated drive functions: run `pipeclamp derive`")
     loaded = {role: _deserialize(fns.folder / entry[role]["file"], name)
               for role in ("rhs", "jacobian", "omega_h", "feedforward")}
-    return DriveFunctions(**loaded, params=parameter_keys(entry["params"], ("geometry", "hand", "drive")), entry=entry)
+    supply, supply_params = None, ()
+    if "supply" in entry:
+        supply = _deserialize(fns.folder / entry["supply"]["file"], name)
+        supply_params = parameter_keys(entry["supply"]["params"], ("drive",))
+    return DriveFunctions(**loaded, params=parameter_keys(entry["params"], ("geometry", "hand", "drive")), entry=entry,
+                          supply=supply, supply_params=supply_params)
 
 
 def drive_functions(spec: LoopSpec) -> DriveFunctions:

@@ -20,6 +20,12 @@ The claws' contact (:mod:`.claws`) gives the generalized forces on the stand (Q_
 Q_s enters the drive as the moment M = -Q_s / (claws dphi1/ds) on each arm (Eq. 9's convention;
 the drive's ``moment`` input), so that the drive's moment power -claws M g s' is Q_s s'.
 
+A shared supply (:mod:`pipeclamp.supply.shared`): hands of the valve drive that name one pump supply
+share one supply state (its pressure and its pump's flow, two states after the hands' drive states),
+every one of their valves at its pressure, its flow the sum of their valves' P-port flows; four more
+integrals per shared supply after the energy integrals, its flows (pump delivery, valves' inflow,
+bleed, relief; m^3) for its volume balance. Hands on supplies of their own are as they were.
+
 Energy integrals: per hand the cylinder's work (the piston's, (p_bore A_bore - p_annulus A_annulus)
 s' for the valve drive; F s' for the force drive), the seal's loss and the end stop's work; the
 contacts' loss and the friction's loss. The balance, with KE = T_stand + sum m_eq s'^2/2,
@@ -80,13 +86,19 @@ class HandModel:
     plant: object = None
     close_force: float = 0.0
     state_names: tuple = ()
+    #: the index of its shared supply in the build's ``supplies`` (None: its own supply)
+    supply: int | None = None
 
 
 def build(stand, planes, drive: str = "valve", fixed: bool = False, friction: bool = True, dt_control: float = 1e-3):
     """The system's right-hand side and outputs as CasADi Functions, and the initial drive states.
 
     Returns (ode Function (z, t, tstart) -> zdot, outputs Function (z, t, tstart) -> dict, hands list,
-    sizes). ``fixed``: the stand's centre nailed (q'' = 0)."""
+    sizes; sizes["supplies"]: the shared supplies). ``fixed``: the stand's centre nailed (q'' = 0)."""
+    from ..supply.shared import P_SUPPLY, Q_PUMP, shared_supplies
+
+    supplies = shared_supplies([pl.hand for pl in planes]) if drive == "valve" else []
+    on_supply = {h: k for k, sup in enumerate(supplies) for h in sup.hands}
     hands = []
     for pl in planes:
         h = pl.hand
@@ -96,15 +108,16 @@ def build(stand, planes, drive: str = "valve", fixed: bool = False, friction: bo
 
             plant = Plant(h)
             x0 = np.asarray(plant.initial_state(), dtype=float)
-            hands.append(HandModel(pl, drive, len(x0), x0, plant, state_names=tuple(STATE)))
+            hands.append(HandModel(pl, drive, len(x0), x0, plant, state_names=tuple(STATE),
+                                   supply=on_supply.get(h.name)))
         else:
             from ..contact.statics import cylinder_force
 
             F, _ = cylinder_force(h)
             hands.append(HandModel(pl, drive, 2, np.array([h.stroke[0], 0.0]), None, F, ("s", "sdot")))
     nh = len(hands)
-    n_drive = sum(hm.nx for hm in hands)
-    n_int = 3 * nh + 2
+    n_drive = sum(hm.nx for hm in hands) + 2 * len(supplies)
+    n_int = 3 * nh + 2 + 4 * len(supplies)
     nz = 6 + n_drive + n_int
     z = ca.SX.sym("z", nz)
     t = ca.SX.sym("t")
@@ -116,10 +129,16 @@ def build(stand, planes, drive: str = "valve", fixed: bool = False, friction: bo
     energy = closs = floss = 0
     ke = 0
     off = 6
+    sup_x = [z[6 + n_drive - 2 * (len(supplies) - k):6 + n_drive - 2 * (len(supplies) - k) + 2]
+             for k in range(len(supplies))]
+    sup_flow = [0] * len(supplies)
     for i, hm in enumerate(hands):
         h = hm.plane.hand
         x = z[off:off + hm.nx]
         off += hm.nx
+        if hm.supply is not None:  # the valve at the shared supply's pressure, the pump's flow the shared one
+            x = ca.vertcat(x[:P_SUPPLY], sup_x[hm.supply][0], x[P_SUPPLY + 1:Q_PUMP], sup_x[hm.supply][1],
+                           x[Q_PUMP + 1:])
         s, sdot = x[0], x[1]
         ct = contact_terms(hm.plane, q, qd, s, sdot, stand.ro, friction)
         Qq = Qq + ct["Qq"]
@@ -140,7 +159,12 @@ def build(stand, planes, drive: str = "valve", fixed: bool = False, friction: bo
             gains = default_gains(plant, dt_control)
             u = ca.fmin(ca.fmax(ff["u"] + gains.position * (sr - s) + gains.speed * (sdr - sdot), -1), 1)
             res = plant.functions.rhs(x=x, u=u, moment=moment, params=p)
-            rates.append(res["xdot"])
+            xdot = res["xdot"]
+            if hm.supply is not None:  # its own supply's states stay put; the shared one follows its valves
+                sup_flow[hm.supply] = sup_flow[hm.supply] + res["q_supply"]
+                xdot = ca.vertcat(xdot[:P_SUPPLY], 0, xdot[P_SUPPLY + 1:Q_PUMP], 0, xdot[Q_PUMP + 1:])
+            rates.append(xdot)
+            outs[f"{h.name}:p_supply"] = x[P_SUPPLY]
             ints += [res["power_piston"], res["power_seal"], res["power_stop"]]
             ke = ke + 0.5 * res["m_eq"] * sdot ** 2
             names = hm.state_names
@@ -176,12 +200,19 @@ def build(stand, planes, drive: str = "valve", fixed: bool = False, friction: bo
         qdd = _stand.equations_of_motion(stand, q, qd, Qq)
     T, V = _stand.energies(stand, q, qd)
     ints += [closs, floss]
+    for k, sup in enumerate(supplies):
+        st = sup.terms(sup_x[k], sup_flow[k])
+        rates += [st["d_p_supply"], st["d_q_pump"]]
+        ints += [sup_x[k][1], sup_flow[k], st["q_bleed"], st["q_relief"]]
+        outs[f"supply.{sup.name}:p_supply"] = sup_x[k][0]
+        outs[f"supply.{sup.name}:q_pump"] = sup_x[k][1]
+        outs[f"supply.{sup.name}:q_valves"] = sup_flow[k]
     zdot = ca.vertcat(qd, qdd, *rates, *ints)
     outs.update({"kinetic": ke + T, "potential": V, "contact_energy": energy, "stand_kinetic": T})
     ode = ca.Function("capture_ode", [z, t, tstart], [zdot])
     keys = list(outs)
     out_fn = ca.Function("capture_out", [z, t, tstart], [outs[k] for k in keys], ["z", "t", "tstart"], keys)
-    return ode, out_fn, hands, {"nz": nz, "n_drive": n_drive, "n_int": n_int}
+    return ode, out_fn, hands, {"nz": nz, "n_drive": n_drive, "n_int": n_int, "supplies": supplies}
 
 
 def _horizontal(q, h):

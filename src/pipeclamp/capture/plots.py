@@ -1,4 +1,5 @@
-"""The capture's figure: centring error, claw contact forces, chamber pressures and the energy account against time."""
+"""The capture's figure: centring error, claw contact forces, chamber and supply pressures (a shared supply's
+overlaps shaded) and the energy account against time."""
 
 from __future__ import annotations
 
@@ -26,10 +27,18 @@ def capture_figure(result, path=None, dpi: int = DPI):
         if f"{h}:p_bore" in result.series:
             axes[2].plot(t, result.series[f"{h}:p_bore"] / 1e6, color=fs.color(k), label=f"{h} bore")
             axes[2].plot(t, result.series[f"{h}:p_annulus"] / 1e6, color=fs.color(k), ls="--", label=f"{h} annulus")
+    for k, sup in enumerate(getattr(result, "supplies", [])):  # each pump supply's pressure, its overlaps shaded
+        if sup["kind"] != "pump":
+            continue
+        label = f"supply {sup['name']}" if sup["name"] else f"{sup['hands'][0]} supply"
+        axes[2].plot(t, np.asarray(sup["pressure_Pa"]) / 1e6, color=fs.LIMIT if sup["shared"] else fs.color(
+            result.hands.index(sup["hands"][0])), ls=":", lw=1.5 if sup["shared"] else 1.0, label=label)
+        for o in sup["overlaps"]:
+            axes[2].axvspan(o["start_s"], o["end_s"], color=fs.LIMIT, alpha=0.08, lw=0)
     axes[0].axhline(result.centre_tolerance * 1e3, color=fs.LIMIT, ls=":", label="tolerance")
     axes[0].set_ylabel("centring error (mm)")
     axes[1].set_ylabel("contact force per claw (kN)")
-    axes[2].set_ylabel("chamber pressure (MPa)")
+    axes[2].set_ylabel("chamber and supply pressure (MPa)")
     e = result.energy_series
     for k, (name, vals) in enumerate(e.items()):
         axes[3].plot(t, vals, color=fs.color(k), label=name)

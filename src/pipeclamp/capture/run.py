@@ -151,6 +151,8 @@ class CaptureResult:
     energy: dict = field(default_factory=dict)
     heights: dict = field(default_factory=dict)
     energy_series: dict = field(default_factory=dict)
+    #: each supply's account (:func:`supply_reports`; the valve drive only)
+    supplies: list = field(default_factory=list)
 
     def centring_error(self, name: str) -> np.ndarray:
         X = self.series[f"{name}:X"]
@@ -198,7 +200,7 @@ class CaptureResult:
             "centre_tolerance_m": self.centre_tolerance, **sm,
             "cylinder_work_J": self.energy["cylinder_work_J"], "gravity_work_J": self.energy["gravity_work_J"],
             "energy_residual_J": self.energy["residual_J"], "energy": self.energy,
-            "t_s": self.t.tolist(),
+            "supplies": self.supplies, "t_s": self.t.tolist(),
         } | {"hands": {h: {**sm["hands"][h], "pipe_position_m": self.series[f"{h}:X"].tolist(),
                            "centring_error_m": self.centring_error(h).tolist()} for h in self.hands}}
 
@@ -244,7 +246,8 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     if fixed:
         qd0 = [0.0, 0.0, 0.0]
     ode, out_fn, models, sizes = build(st, planes, drive, fixed, friction)
-    z0 = np.concatenate([q0, qd0, *[m.x0 for m in models], np.zeros(sizes["n_int"])])
+    z0 = np.concatenate([q0, qd0, *[m.x0 for m in models], *[s.initial_state() for s in sizes["supplies"]],
+                         np.zeros(sizes["n_int"])])
     zs = ca.MX.sym("z", sizes["nz"])
     tl = ca.MX.sym("tl")
     par = ca.MX.sym("p", 1 + len(models))
@@ -335,8 +338,59 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
         static = design.hand(steps[-1].hand).clamp(st.pipe).clamp_force
     result = CaptureResult(st.pipe.name, list(hands), steps, T, series, starts, events, st, static, centre_tolerance,
                            drive, fixed, energy)
+    result.supplies = supply_reports(sizes["supplies"], hs, T, series, ints[:, 3 * nh + 2:]) if drive == "valve" else []
     result.heights = {p.hand.name: p.height for p in planes}
     result.energy_series = {"cylinder work": cyl, "gravity work": grav, "kinetic energy": series["kinetic"],
                             "contact energy": series["contact_energy"], "contact loss": closs,
                             "friction loss": floss, "residual": lhs - rhs}
     return result
+
+
+def moving_overlaps(t, moving: dict) -> list[dict]:
+    """The intervals (s) in which two or more of the hands move at once: ``moving`` maps each hand
+    to a boolean array over the times ``t``; each interval with the hands that move in it."""
+    names = list(moving)
+    count = np.sum([moving[h] for h in names], axis=0) if names else np.zeros(len(t))
+    both = count >= 2
+    out = []
+    k = 0
+    while k < len(t):
+        if not both[k]:
+            k += 1
+            continue
+        j = k
+        while j + 1 < len(t) and both[j + 1]:
+            j += 1
+        out.append({"start_s": float(t[k]), "end_s": float(t[j]),
+                    "hands": [h for h in names if np.any(moving[h][k:j + 1])]})
+        k = j + 1
+    return out
+
+
+def supply_reports(shared, hands, t, series, integrals) -> list[dict]:
+    """Each supply of the run's hands (valve drive): a shared one (``shared``: the build's
+    :class:`pipeclamp.supply.shared.SharedSupply` list, ``integrals`` their flows' integrals), or a
+    hand's own: its lowest pressure (Pa) and when (s), its setting, the intervals in which two of its
+    hands move at once (|s'| >= ``STOP_SPEED``), its pressure over time and, shared, its volume balance."""
+    from ..supply import hand_supply
+    from ..supply.shared import INTEGRALS, volume_balance
+
+    out = []
+    in_shared = {h for s in shared for h in s.hands}
+    groups = [(s.name, list(s.hands), series[f"supply.{s.name}:p_supply"], k) for k, s in enumerate(shared)]
+    groups += [(getattr(h, "supply", None), [h.name], series[f"{h.name}:p_supply"], None) for h in hands
+               if h.name not in in_shared]
+    by_name = {h.name: h for h in hands}
+    for name, members, p, k in groups:
+        sup = hand_supply(by_name[members[0]])
+        i = int(np.argmin(p))
+        moving = {h: np.abs(series[f"{h}:sdot"]) >= STOP_SPEED for h in members}
+        d = {"name": name, "hands": members, "shared": k is not None, "kind": sup.kind,
+             "max_flow_m3_per_s": sup.max_flow, "pressure_setting_Pa": sup.pressure,
+             "lowest_pressure_Pa": float(p[i]), "lowest_pressure_time_s": float(t[i]),
+             "pressure_drop_Pa": float(sup.pressure - p[i]), "overlaps": moving_overlaps(t, moving),
+             "pressure_Pa": np.asarray(p, dtype=float).tolist()}
+        if k is not None:
+            d["volume_balance"] = volume_balance(shared[k], np.asarray(p), integrals[:, 4 * k:4 * k + len(INTEGRALS)])
+        out.append(d)
+    return out

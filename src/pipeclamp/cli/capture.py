@@ -75,7 +75,8 @@ def add_parser(sub) -> None:
 
 
 #: The units of the capture's series written by --csv (hand:name, or the name alone).
-CSV_UNITS = {"s": "m", "sdot": "m/s", "force": "N", "u": "1", "p_bore": "Pa", "p_annulus": "Pa", "X": "m",
+CSV_UNITS = {"s": "m", "sdot": "m/s", "force": "N", "u": "1", "p_bore": "Pa", "p_annulus": "Pa", "p_supply": "Pa",
+             "q_pump": "m^3/s", "q_valves": "m^3/s", "X": "m",
              "claw_normal": "N", "contact": "m", "kinetic": "J", "potential": "J", "contact_energy": "J",
              "stand_kinetic": "J"}
 #: The columns of the series with two components: the stand's offset (X, Y), each claw's normal force and gap.
@@ -179,6 +180,8 @@ def run(args) -> int:
         print(f"    peak contact force: {peaks}; final centring error {d['final_centring_error_m'] * 1e3:.4g} mm")
         if "peak_pressure_bore_Pa" in d:
             print(f"    peak pressures: bore {MPa(d['peak_pressure_bore_Pa'])}, annulus {MPa(d['peak_pressure_annulus_Pa'])}")
+    for s in r.supplies:
+        print("  " + supply_line(s))
     if sm["clamping_hand"] is not None:
         print(f"  {sm['clamping_hand']}: clamping force {kN(sm['final_clamp_force_N'])} at the end, the static clamp "
               f"{kN(sm['static_clamp_force_N'])}")
@@ -191,6 +194,26 @@ def run(args) -> int:
           f"contact {e['contact_energy_J']:.6g} J + contact loss {e['contact_loss_J']:.6g} J + friction loss "
           f"{e['friction_loss_J']:.6g} J; residual {e['residual_J']:.3g} J")
     return 0
+
+
+def supply_line(s) -> str:
+    """One supply of the capture in a line (MPa): its lowest pressure and when, its overlaps, its volume balance."""
+    from .output import MPa
+
+    who = (f"supply '{s['name']}' shared by {', '.join(s['hands'])}" if s["shared"] else
+           f"supply '{s['name']}' of {s['hands'][0]}" if s["name"] else f"{s['hands'][0]}'s own supply")
+    if s["kind"] == "ideal":
+        return f"{who}: an ideal source at {MPa(s['pressure_setting_Pa'])}"
+    text = (f"{who}: lowest {MPa(s['lowest_pressure_Pa'])} at {s['lowest_pressure_time_s']:.4g} s "
+            f"(setting {MPa(s['pressure_setting_Pa'])})")
+    if s["shared"]:
+        ov = "; ".join(f"{o['start_s']:.4g}-{o['end_s']:.4g} s" for o in s["overlaps"]) or "none"
+        vb = s["volume_balance"]
+        text += (f"; hands moving at once: {ov}; volume: pump {vb['pump_delivery_m3'] * 1e3:.6g} L + discharge "
+                 f"{vb['node_discharge_m3'] * 1e3:.6g} L = valves {vb['valve_inflow_m3'] * 1e3:.6g} L + bleed "
+                 f"{vb['bleed_m3'] * 1e3:.6g} L + relief {vb['relief_m3'] * 1e3:.6g} L, residual "
+                 f"{vb['residual_m3']:.3g} m^3")
+    return text
 
 
 def _envelope(args) -> int:

@@ -1,0 +1,155 @@
+"""A supply that two hands share (issue 22): one supply state in the capture, the pressure drop when both
+move at once, its volume balance, and hands on supplies of their own exactly as before."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pipeclamp.capture.run import capture
+from pipeclamp.design import parse_design
+from pipeclamp.drive import Plant
+from pipeclamp.functions import drive_functions
+from pipeclamp.supply.shared import shared_supplies
+
+from conftest import REFERENCE_TEXT
+
+#: The shared supply of the test variant: a pump between either hand's flow and the two together
+#: (adjusting 1.24e-4, positioning 2.49e-4 m^3/s at Table 1's extend speeds), with a small accumulator.
+DECK = ("[hydraulics.supplies.deck]\nmax_flow = 3.0e-4\ntime_constant = 0.05\nline_volume = 5.0e-4\n"
+        "accumulator = { volume = 5.0e-4, precharge_pressure = 9.0e6 }\n")
+
+
+def reference_variant(supplies: str, adjusting: str, positioning: str) -> str:
+    """The reference design with the adjusting and positioning hands on the named supplies ``supplies``
+    (TOML tables) instead of their own pumps: ``supply = "NAME"`` each."""
+    text = REFERENCE_TEXT.replace("pump_flow = 1.310e-4", f'supply = "{adjusting}"')
+    text = text.replace("pump_flow = 2.494e-4", f'supply = "{positioning}"')
+    assert text.count("\nsupply = \"") == 2
+    return text.replace("[friction]", supplies + "\n[friction]", 1)
+
+
+SHARED = parse_design(reference_variant(DECK, "deck", "deck"), "shared supply")
+HANDS = ["adjusting", "positioning"]
+RUN = dict(hands=HANDS, duration=0.35, dt=5e-3)
+
+
+def test_the_supply_function_is_each_drives_own_supply():
+    # the shared supply's generated function with one hand's valve flow is that hand's own supply, at
+    # states all over: pressures below and above the compensator's band, the accumulator's precharge, relief
+    rng = np.random.default_rng(7)
+    for h in SHARED:
+        plant = Plant(h)
+        fns = drive_functions(h.loop)
+        own = dict(zip((k for _, k in fns.supply_params), plant.params[[plant.keys.index(k)
+                                                                          for k in fns.supply_params]]))
+        par = np.array([own[k] for _, k in fns.supply_params])
+        for _ in range(40):
+            x = plant.initial_state(0.5 * sum(h.stroke))
+            x[4] = rng.uniform(0.3, 1.12) * plant.values["p_s"]
+            x[7] = rng.uniform(0, 1) * plant.values["Q_pump"]
+            x[5], x[6], x[8], x[9] = rng.uniform(0, 1.6e7, 4)
+            x[2] = rng.uniform(-1, 1)
+            r = plant.rhs(x, 0.0)
+            s = fns.supply(p_supply=x[4], q_pump=x[7], q_valves=r["q_supply"], params=par)
+            assert float(s["d_p_supply"]) == pytest.approx(r["xdot"][4], rel=1e-12, abs=1e-9 * plant.values["p_s"])
+            assert float(s["d_q_pump"]) == pytest.approx(r["xdot"][7], rel=1e-12, abs=1e-15)
+
+
+def test_the_stored_volume_is_the_integral_of_the_capacitance():
+    # the node's stored oil (closed form) against its capacitance integrated by the midpoint rule on a
+    # grid with the accumulator's precharge (where the capacitance jumps) on it
+    sup = shared_supplies(list(SHARED))[0]
+    p = np.concatenate([np.linspace(1e6, 9e6, 100001), np.linspace(9e6, 1.7e7, 100001)[1:]])
+
+    def node(x, key):
+        out = sup.function(p_supply=x.reshape(1, -1), q_pump=0, q_valves=0, params=sup.params)
+        return np.asarray(out[key]).ravel()
+
+    v = node(p, "stored_volume")
+    integral = np.concatenate([[0], np.cumsum(node(0.5 * (p[1:] + p[:-1]), "C_supply") * np.diff(p))])
+    assert np.max(np.abs(v - v[0] - integral)) <= 1e-8 * v[-1]
+    assert set(sup.hands) == {"adjusting", "positioning"}
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {seq: capture(SHARED, sequence=seq, **RUN)
+            for seq in ("adjusting@0,positioning@0", "adjusting@0,positioning@1", "positioning@0,adjusting@1")}
+
+
+@pytest.mark.slow
+def test_two_hands_moving_at_once_drop_the_shared_supply_below_either_alone(runs):
+    both, adjusting, positioning = (r.supplies[0] for r in runs.values())
+    for s in (both, adjusting, positioning):
+        assert s["shared"] and s["name"] == "deck" and s["hands"] == HANDS
+    lowest = [s["lowest_pressure_Pa"] for s in (both, adjusting, positioning)]
+    assert lowest[0] < min(lowest[1:]) - 1e6  # more than 1 MPa below either hand alone
+    assert both["overlaps"] and both["overlaps"][0]["hands"] == HANDS and both["overlaps"][0]["start_s"] < 0.05
+    assert adjusting["overlaps"] == positioning["overlaps"] == []
+    # the accumulator's gas state: the pressure at the end against the oil it gave up (p V^n = const)
+    vb = both["volume_balance"]
+    acc = SHARED.hydraulics.named_supply("deck").accumulator
+    line = 5e-4 / SHARED.hydraulics.bulk_modulus
+    p0, p1 = 1.6e7, both["pressure_Pa"][-1]
+
+    def oil(p):
+        return acc.volume * (1 - (acc.precharge_pressure / p) ** (1 / acc.polytropic_exponent)) + line * p
+
+    assert oil(p0) - oil(p1) == pytest.approx(vb["node_discharge_m3"], rel=1e-12)
+
+
+@pytest.mark.slow
+def test_the_shared_supplys_volume_balance_and_the_energy_balance_close(runs):
+    for r in runs.values():
+        vb = r.supplies[0]["volume_balance"]
+        assert vb["valve_inflow_m3"] > 1e-5 and vb["pump_delivery_m3"] > 1e-5
+        assert vb["largest_residual_m3"] <= 1e-7 * vb["valve_inflow_m3"]
+        # the valves' inflow is the hands' own P-port flows (their drives' q_supply) summed
+        q = r.series["supply.deck:q_valves"]
+        assert q.shape == r.t.shape and np.all(np.isfinite(q))
+        e = r.energy
+        assert abs(e["largest_residual_J"]) <= 1e-6 * e["cylinder_work_J"]
+
+
+@pytest.mark.slow
+def test_hands_on_supplies_of_their_own_are_as_before():
+    # named supplies of one hand each, equal to the hands' own pumps: the capture is the reference's exactly
+    own = ("[hydraulics.supplies.a]\nmax_flow = 1.310e-4\ntime_constant = 0.05\nline_volume = 5.0e-4\n"
+           "[hydraulics.supplies.p]\nmax_flow = 2.494e-4\ntime_constant = 0.05\nline_volume = 5.0e-4\n")
+    separate = parse_design(reference_variant(own, "a", "p"), "separate supplies")
+    assert shared_supplies(list(separate)) == []
+    kw = dict(sequence="adjusting@0,positioning@0", hands=HANDS, duration=0.1, dt=5e-3)
+    ref = capture(parse_design(REFERENCE_TEXT, "reference"), **kw)
+    sep = capture(separate, **kw)
+    assert ref.series.keys() == sep.series.keys()
+    for k in ref.series:
+        np.testing.assert_array_equal(ref.series[k], sep.series[k], err_msg=k)
+    assert ref.energy == sep.energy
+    for a, b in zip(ref.supplies, sep.supplies):
+        assert a["name"] is None and b["name"] in ("a", "p") and not a["shared"] and not b["shared"]
+        assert a["pressure_Pa"] == b["pressure_Pa"]
+
+
+@pytest.mark.slow
+def test_the_capture_reports_the_shared_supply_in_json_text_and_figure(tmp_path, capsys):
+    from test_json_output import assert_units_in_keys, check
+
+    from pipeclamp.cli import main
+
+    f = tmp_path / "shared.toml"
+    f.write_text(SHARED.to_toml())
+    argv = ["capture", "--design", str(f), "--sequence", "adjusting@0,positioning@0,master@5", "--duration", "0.04"]
+    assert main([*argv, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    check("capture", out)
+    assert_units_in_keys(out)
+    sup = out["supplies"]
+    assert [s["shared"] for s in sup] == [True, False] and sup[0]["hands"] == HANDS and sup[1]["hands"] == ["master"]
+    assert len(sup[0]["pressure_Pa"]) == len(out["t_s"]) and "volume_balance" in sup[0]
+    png = tmp_path / "c.png"
+    assert main([*argv, "--plot", str(png)]) == 0
+    text = capsys.readouterr().out
+    assert "supply 'deck' shared by adjusting, positioning: lowest " in text and " MPa at " in text
+    assert "master's own supply: lowest " in text
+    assert f"wrote {png}" in text and png.stat().st_size > 1000
