@@ -127,8 +127,10 @@ def test_optimize_refuses_a_heel_where_it_cannot_take_one(design):
     h = design.hand("master")
     with pytest.raises(InputError, match="tilt_deg"):
         h.optimize("time", tilt_deg=10.0, method="reachability")
-    with pytest.raises(InputError, match="tilt_deg"):
-        h.optimize("time", tilt_deg=10.0, model="multibody")
+    from pipeclamp.optimize.timedomain import time_domain
+
+    with pytest.raises(InputError, match="tilt_deg"):  # the equivalent model's heel is a moment table
+        time_domain(h, "jerk", duration=5.0, tilt_deg=10.0)
 
 
 def test_simulate_json_carries_the_gravity_work(capsys):

@@ -74,8 +74,8 @@ def add_parser(sub) -> None:
     o.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
     o.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
                    help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane (gravity along the loop "
-                        "frame's -x, docs/gravity.md) as a moment table on phi1, equivalent model, by IPOPT "
-                        "(default 0: level)")
+                        "frame's -x, docs/gravity.md): equivalent and hydraulic models as a moment table on phi1 (by IPOPT, "
+                        "not --method reachability), multibody in every link's equations (default 0: level)")
     pipe_arg(o, "the move ends where the claws touch it (from the stroke start unless --from; not with --to)")
     o.add_argument("--end-arm-speed", type=float, metavar="RAD_S",
                    help="end the move with the arm turning at most this fast, rad/s (a gentle contact), instead of at rest")

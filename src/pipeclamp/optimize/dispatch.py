@@ -106,15 +106,17 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
 
 
 def _heel(hand, options) -> None:
-    """``tilt_deg`` (the deck's heel, deg): the links' weight as a moment table on phi1 added to the
-    moment (:func:`pipeclamp.gravity.heel_moment_table`); the equivalent model only."""
+    """``tilt_deg`` (the deck's heel, deg): the equivalent and the hydraulic model take the links'
+    weight as a moment table on phi1 added to the moment (:func:`pipeclamp.gravity.heel_moment_table`);
+    the multibody model in every link's Newton-Euler equations (``tilt_deg`` passed on)."""
     from ..gravity import check_tilt, heel_moment_table
 
     tilt = check_tilt(options.pop("tilt_deg", 0.0))
     if tilt == 0.0:
         return
-    if options.get("model", "equivalent") != "equivalent":
-        raise InputError("tilt_deg: optimize takes a heel with the equivalent model only")
+    if options.get("model", "equivalent") == "multibody":
+        options["tilt_deg"] = tilt
+        return
     if options.get("method", "auto") == "reachability":
         raise InputError("tilt_deg: the compiled planner takes a constant moment; a heel is a moment table (method "
                          "ipopt or auto)")
@@ -192,6 +194,7 @@ def _hydraulic(hand, objective, method, options) -> OptimalMove:
         if options.pop(name, None) is not None:
             raise InputError(f"{name}: not with the hydraulic model: {why}")
     unknown = set(options) - {"s_from", "s_to", "moment", "intervals", "end_arm_speed", *_HYDRAULIC_LIMITS}
+    # (a heel is in the moment: a table on phi1, _heel)
     if unknown:
         raise InputError(f"{sorted(unknown)[0]}: not an option of the hydraulic model's minimum time")
     return hydraulic_minimum_time(hand, **options)

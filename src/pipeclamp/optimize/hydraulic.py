@@ -38,7 +38,9 @@ that fails from the solution on a grid half as fine.
 The model is quasi-static (the oil incompressible); the valve command and the chamber pressures of
 the move are those of steady flow (``drive`` in the result). How the dynamic drive (spool dynamics,
 compressible oil) follows the move is a separate run: ``pipeclamp simulate HAND --drive valve
---track FILE.json``. The valve and pressure bounds are checked ten times per interval
+--track FILE.json``. A moment table against phi1 (the links' weight under a heel,
+:func:`pipeclamp.gravity.heel_moment_table`, added to the moment given) enters the inverse model at
+every point where the bounds are taken. The valve and pressure bounds are checked ten times per interval
 (``violation``); the spool's rate between the middles of neighbouring intervals. Known limit:
 while the rod starts from rest a tiny opening passes any force, so the force zig-zags from node to
 node in the first few intervals, within the bounds.
@@ -56,7 +58,7 @@ import numpy as np
 from ..errors import InputError
 from .checks import ACTIVE_TOLERANCE, VIOLATION_TOLERANCE, phases
 from .limits import Limits
-from .move import check_intervals, cosine_nodes, end_speed, move_geometry
+from .move import check_intervals, check_moment, cosine_nodes, end_speed, move_geometry, moment_values
 from .result import OptimalMove, failed, solver_failure
 from .stroke import stroke_move
 
@@ -133,7 +135,8 @@ def hydraulic_minimum_time(hand, s_from=None, s_to=None, moment=0.0, intervals: 
                            speed_max: float | None = None, speed_min: float | None = None,
                            accel_max: float | None = None) -> OptimalMove:
     """The minimum-time rest-to-rest move of ``hand`` under its drive's steady-flow bounds (see the
-    module's text). ``s_from``, ``s_to`` (m), ``moment`` (N*m per arm, a constant), ``intervals``,
+    module's text). ``s_from``, ``s_to`` (m), ``moment`` (N*m per arm, a constant or a table against
+    phi1: see :func:`.minimum_time`), ``intervals``,
     ``end_arm_speed`` (rad/s) as for :func:`.minimum_time`; ``pressure_max`` (Pa): the highest chamber
     pressure (default the relief pressure; from the supply pressure up to it); ``speed_max`` (m/s,
     > 0), ``speed_min`` (m/s, < 0), ``accel_max`` (m/s^2): optional further limits."""
@@ -141,9 +144,7 @@ def hydraulic_minimum_time(hand, s_from=None, s_to=None, moment=0.0, intervals: 
 
     t0 = _time.perf_counter()
     intervals = check_intervals(intervals, "hydraulic")
-    if isinstance(moment, bool) or not isinstance(moment, numbers.Real) or not math.isfinite(moment):
-        raise InputError(f"moment: the hydraulic model takes a constant moment, a finite number in N*m, got {moment!r}")
-    moment = float(moment)
+    moment = check_moment(moment)
     s_from, s_to, sigma = move_geometry(hand, s_from, s_to)
     plant = Plant(hand)
     v = plant.values
@@ -179,7 +180,8 @@ def hydraulic_minimum_time(hand, s_from=None, s_to=None, moment=0.0, intervals: 
     xi = D * cosine_nodes(N)
     s_nodes = s_from + sigma * xi
     # at rest, at each end: the valve must hold and start the load, the pressures stop it
-    ff = plant.feedforward(np.array([s_from, s_to]), 0.0, 0.0, moment)["force"]
+    ends = np.array([s_from, s_to])
+    ff = plant.feedforward(ends, 0.0, 0.0, moment_values(hand, moment, ends))["force"]
     g_rest = sigma * np.asarray(ff, dtype=float)
     if g_rest[0] >= env.drive0:
         return failed(hand, "infeasible", f"the valve fully open at {v['p_s']:.6g} Pa cannot start the move against "
@@ -218,8 +220,11 @@ def _solve(pb: dict, N: int, b0) -> tuple[np.ndarray, bool, str]:
     xi = pb["D"] * cosine_nodes(N)
     solver = _solver(N, pb["plant"].functions.feedforward)
     amax = pb["accel_max"]
-    res = solver(b0=b0, dxi=np.diff(xi), s_nodes=pb["s_from"] + sigma * xi,
-                 s_mid=pb["s_from"] + sigma * 0.5 * (xi[1:] + xi[:-1]), sigma=sigma, moment=pb["moment"],
+    s_nodes, s_mid = pb["s_from"] + sigma * xi, pb["s_from"] + sigma * 0.5 * (xi[1:] + xi[:-1])
+    hand, moment = pb["hand"], pb["moment"]
+    res = solver(b0=b0, dxi=np.diff(xi), s_nodes=s_nodes, s_mid=s_mid, sigma=sigma,
+                 moment_nodes=moment_values(hand, moment, np.clip(s_nodes, *hand.stroke)),
+                 moment_mid=moment_values(hand, moment, np.clip(s_mid, *hand.stroke)),
                  params=ca.DM(pb["plant"].params), drive0=env.drive0, drive2=env.drive2, brake=env.brake,
                  vcap=min(pb["vcap"], 1e300), vend=pb["v_end"], amax=1e300 if amax is None else amax,
                  gscale=env.drive0, valve=list(env.valve[:5]),
@@ -273,7 +278,8 @@ _SOLVERS: dict = {}
 
 def _solver(N: int, ff: ca.Function) -> ca.Function:
     """The problem over N intervals for the inverse model ``ff`` of a loop type (built once per pair):
-    inputs b0 (the start), dxi (m), s_nodes, s_mid (m), sigma, moment (N*m), params (the drive's
+    inputs b0 (the start), dxi (m), s_nodes, s_mid (m), sigma, moment_nodes, moment_mid (N*m, at the
+    nodes and the middles), params (the drive's
     parameter vector), drive0 (N), drive2 (N*s^2/m^2), brake (N), vcap, vend (m/s), amax (m/s^2),
     gscale (N, the constraints' scale), valve (K, A_in, A_out, p_t, A_in^3 + A_out^3), rate (1/s, the
     spool's), at_rest (1: the valve back at centre at the end); output b, the speed at the nodes (m/s)."""
@@ -283,7 +289,8 @@ def _solver(N: int, ff: ca.Function) -> ca.Function:
     opti = ca.Opti()
     b = opti.variable(N + 1)
     P = {k: opti.parameter(n) for k, n in (
-        ("dxi", N), ("s_nodes", N + 1), ("s_mid", N), ("sigma", 1), ("moment", 1), ("params", ff.size1_in("params")),
+        ("dxi", N), ("s_nodes", N + 1), ("s_mid", N), ("sigma", 1), ("moment_nodes", N + 1), ("moment_mid", N),
+        ("params", ff.size1_in("params")),
         ("drive0", 1), ("drive2", 1), ("brake", 1), ("vcap", 1), ("vend", 1), ("amax", 1), ("gscale", 1),
         ("valve", 5), ("rate", 1), ("at_rest", 1))}
     sg = P["sigma"]
@@ -292,10 +299,12 @@ def _solver(N: int, ff: ca.Function) -> ca.Function:
     xm = 0.5 * (x[1:] + x[:-1])
     fmap = ff.map(N)
     bm = ca.sqrt(xm)
-    points = ((P["s_nodes"][:N], x[:N], b[:N]), (P["s_mid"], xm, bm), (P["s_nodes"][1:], x[1:], b[1:]))
+    mn = P["moment_nodes"]
+    points = ((P["s_nodes"][:N], x[:N], b[:N], mn[:N]), (P["s_mid"], xm, bm, P["moment_mid"]),
+              (P["s_nodes"][1:], x[1:], b[1:], mn[1:]))
     gs = []
-    for s_p, x_p, b_p in points:
-        force = fmap(s=s_p.T, sdot=sg * b_p.T, sddot=sg * acc.T, moment=ca.repmat(P["moment"], 1, N),
+    for s_p, x_p, b_p, m_p in points:
+        force = fmap(s=s_p.T, sdot=sg * b_p.T, sddot=sg * acc.T, moment=m_p.T,
                      params=ca.repmat(P["params"], 1, N))["force"]
         g = sg * force.T  # the pressure force along the motion
         opti.subject_to((g - P["drive0"] + P["drive2"] * x_p) / P["gscale"] <= 0)
@@ -347,7 +356,8 @@ def _checked(move: OptimalMove, plant, env: Envelope, vcap: float, t0: float, re
     relative violation of each bound ``refine`` times per interval (``violation``) and its phases."""
     t, s, sd, sdd = move.sample(refine)
     sg = env.sigma
-    g = sg * np.asarray(plant.feedforward(s, sd, sdd, move._moment)["force"], dtype=float)
+    hand = move._hand_obj
+    g = sg * np.asarray(plant.feedforward(s, sd, sdd, moment_values(hand, move._moment, s))["force"], dtype=float)
     b = np.abs(sd)
     viol = {VALVE: float(max(0.0, np.max(g - env.top(b**2)) / env.drive0)),
             PRESSURE: float(max(0.0, np.max(-env.brake - g) / env.brake))}
@@ -356,7 +366,8 @@ def _checked(move: OptimalMove, plant, env: Envelope, vcap: float, t0: float, re
     if move.limits.accel_max is not None:
         viol["accel_max"] = float(max(0.0, np.max(np.abs(sdd)) / move.limits.accel_max - 1))
     # at the nodes: the acceleration of the interval after the node (the last: before it)
-    gn = sg * np.asarray(plant.feedforward(move.s, move.sdot, move.sddot, move._moment)["force"], dtype=float)
+    gn = sg * np.asarray(plant.feedforward(move.s, move.sdot, move.sddot, moment_values(hand, move._moment, move.s))
+                         ["force"], dtype=float)
     bn = np.abs(move.sdot)
     x, p_in, p_out = env.steady(gn, bn)
     p_bore, p_annulus = (p_in, p_out) if sg > 0 else (p_out, p_in)
@@ -383,7 +394,8 @@ def _checked(move: OptimalMove, plant, env: Envelope, vcap: float, t0: float, re
     h = np.diff(move.t)
     s_mid = 0.5 * (move.s[1:] + move.s[:-1])  # the middle of each interval's distance, where x is the mean
     b_mid = np.sqrt(0.5 * (move.sdot[1:] ** 2 + move.sdot[:-1] ** 2))
-    g_mid = sg * np.asarray(plant.feedforward(s_mid, sg * b_mid, move.sddot[:-1], move._moment)["force"], dtype=float)
+    g_mid = sg * np.asarray(plant.feedforward(s_mid, sg * b_mid, move.sddot[:-1], moment_values(hand, move._moment, s_mid))
+                            ["force"], dtype=float)
     u_mid = opening(g_mid, b_mid, *env.valve)
     steps = np.concatenate([[u_mid[0]], np.diff(u_mid), [u_mid[-1] if move.sdot[-1] == 0 else 0.0]])
     reach = env.spool_rate * np.concatenate([[h[0] / 2], (h[1:] + h[:-1]) / 2, [h[-1] / 2]])

@@ -31,6 +31,12 @@ places and the problem is solved again, warm-started (at most :data:`REFINE_ROUN
 violation remains, the violated limit is tightened by it and the problem solved once more. A move
 that still fails says why; a least-energy move whose duration is shorter than the multibody
 model's minimum time is infeasible, and says so.
+
+With a heel (``tilt_deg``, :mod:`pipeclamp.gravity`) every link's weight enters the multibody
+force through its Newton-Euler equations: the hand's force is the mean of the mirrored claws' runs,
+each with gravity as its claw sees it (:func:`pipeclamp.gravity.multibody_parameter_sets`), in the
+solver, the linearization and the checks alike (the move's ``tilt_deg``); the equivalent model's warm
+starts take it as a moment table (:func:`pipeclamp.gravity.heel_moment_table`).
 """
 
 from __future__ import annotations
@@ -82,36 +88,42 @@ SETTLED_NOTE = ("joint friction is not smooth around the stiction velocity: the 
 
 def multibody_minimum_time(hand, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
                            intervals: int = 100, end_arm_speed: float | None = None, friction: bool = True,
-                           **limit_overrides) -> OptimalMove:
+                           tilt_deg: float = 0.0, **limit_overrides) -> OptimalMove:
     """The minimum-time rest-to-rest move of the multibody model (see the module docstring); the
-    options as for :func:`pipeclamp.optimize.minimum_time`, and ``friction`` (default True)."""
+    options as for :func:`pipeclamp.optimize.minimum_time`, ``friction`` (default True) and
+    ``tilt_deg`` (the deck's heel, deg)."""
     return multibody_move(hand, "time", s_from, s_to, limits, moment, intervals, end_arm_speed, friction, None,
-                          **limit_overrides)
+                          tilt_deg=tilt_deg, **limit_overrides)
 
 
 def multibody_move(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
                    intervals: int = 100, end_arm_speed: float | None = None, friction: bool = True,
-                   duration: float | None = None, **limit_overrides) -> OptimalMove:
+                   duration: float | None = None, tilt_deg: float = 0.0, **limit_overrides) -> OptimalMove:
     """The multibody model's minimum-time (``objective="time"``) or least-energy (``"energy"``, at
-    ``duration`` s) move over the stroke, warm-started from the equivalent model's."""
+    ``duration`` s) move over the stroke, warm-started from the equivalent model's; ``tilt_deg``: the
+    deck's heel, deg (the module docstring)."""
+    from ..gravity import check_tilt, heel_moment_table
     from .dispatch import minimum_time
 
+    tilt = check_tilt(tilt_deg)
+    moment = check_moment(moment)
+    # the equivalent model's warm starts carry the heel as a moment table; the multibody force carries it itself
+    warm_moment = heel_moment_table(hand, tilt, moment) if tilt else moment
     if objective == "energy":
-        a = prepare(hand, "energy", s_from, s_to, limits, moment, intervals, duration, None, "multibody", friction,
+        a = prepare(hand, "energy", s_from, s_to, limits, warm_moment, intervals, duration, None, "multibody", friction,
                     end_arm_speed, None, **limit_overrides)
         if isinstance(a, OptimalMove):
-            return a
-        limits, N, moment, s_from, s_to, sigma, base = (a[k] for k in ("limits", "N", "moment", "s_from", "s_to",
-                                                                     "sigma", "base"))
+            return OptimalMove(**{**a.__dict__, "_moment": moment, "tilt_deg": tilt}) if tilt else a
+        limits, N, s_from, s_to, sigma, base = (a[k] for k in ("limits", "N", "s_from", "s_to", "sigma", "base"))
         duration = a["duration"]
     else:
         limits = resolve_limits(hand, limits, limit_overrides)
         N = check_intervals(intervals, "multibody")
-        moment = check_moment(moment)
         s_from, s_to, sigma = move_geometry(hand, s_from, s_to)
-        base = minimum_time(hand, s_from, s_to, limits, moment, N, end_arm_speed)
+        base = minimum_time(hand, s_from, s_to, limits, warm_moment, N, end_arm_speed)
         if base.status == "infeasible":
-            return OptimalMove(**{**base.__dict__, "model": "multibody", "friction": bool(friction), "method": "ipopt"})
+            return OptimalMove(**{**base.__dict__, "model": "multibody", "friction": bool(friction), "method": "ipopt",
+                                  "_moment": moment, "tilt_deg": tilt})
     t0 = _time.perf_counter()
     D = abs(s_to - s_from)
     v_end = end_speed(hand, s_to, end_arm_speed)
@@ -120,9 +132,9 @@ def multibody_move(hand, objective: str, s_from=None, s_to=None, limits: Limits 
         # with a margin on the force limits, so that the multibody model's extra load (the coupler,
         # friction) leaves the warm start feasible
         margin = limits_with(limits, force_max=WARM_MARGIN * limits.force_max, force_min=WARM_MARGIN * limits.force_min)
-        warm = least_energy(hand, s_from, s_to, sigma, margin, moment, N, duration, end_arm_speed, base)
+        warm = least_energy(hand, s_from, s_to, sigma, margin, warm_moment, N, duration, end_arm_speed, base)
         if warm.status != "optimal":
-            warm = least_energy(hand, s_from, s_to, sigma, limits, moment, N, duration, end_arm_speed, base)
+            warm = least_energy(hand, s_from, s_to, sigma, limits, warm_moment, N, duration, end_arm_speed, base)
         if warm.status != "optimal":
             warm = OptimalMove(**{**base.__dict__, "sdot": base.sdot * (base.duration / duration)})
     extra = EXTRA_NODES if friction and hand.friction is not None else 0
@@ -140,7 +152,7 @@ def multibody_move(hand, objective: str, s_from=None, s_to=None, limits: Limits 
     for round_ in range(REFINE_ROUNDS + 2):
         if objective == "energy":
             b, ok, status, settled, used = _least_energy(hand, friction, moment, xi, s_from, sigma, work, v_end, b,
-                                                         duration, budget)
+                                                         duration, budget, tilt)
             budget -= used
             if settled and SETTLED_NOTE not in notes:
                 notes = notes + [SETTLED_NOTE]
@@ -148,12 +160,12 @@ def multibody_move(hand, objective: str, s_from=None, s_to=None, limits: Limits 
                 f"the sequential linearization did not converge in {LINEARIZATIONS} linearizations (joint friction "
                 "is not smooth); try other --intervals or --no-friction")
         else:
-            b, ok, status = _solve(hand, friction, moment, xi, s_from, sigma, work, v_end, b)
+            b, ok, status = _solve(hand, friction, moment, xi, s_from, sigma, work, v_end, b, tilt)
             message = None
             if status == "Solved_To_Acceptable_Level" and ACCEPTABLE_NOTE not in notes:
                 notes = notes + [ACCEPTABLE_NOTE]
         move = _move(hand, objective, friction, moment, xi, b, s_from, sigma, limits, ok, status, t0, notes, duration,
-                     message)
+                     message, tilt)
         if not ok:
             break
         v = all_violations(move)
@@ -177,11 +189,11 @@ def multibody_move(hand, objective: str, s_from=None, s_to=None, limits: Limits 
             break
     if move.status != "optimal" and objective == "energy":
         # the likeliest reason: the duration is shorter than the multibody model's minimum time
-        fastest = multibody_move(hand, "time", s_from, s_to, limits, moment, N, end_arm_speed, friction)
+        fastest = multibody_move(hand, "time", s_from, s_to, limits, moment, N, end_arm_speed, friction, tilt_deg=tilt)
         if fastest.status == "optimal" and duration < fastest.duration:
             move = failed(hand, "infeasible", f"duration {duration:g} s is shorter than the multibody model's minimum "
                           f"time {fastest.duration:.6g} s under these limits", limits, t0, moment, "energy",
-                          model="multibody", friction=bool(friction))
+                          model="multibody", friction=bool(friction), tilt_deg=tilt)
             return move
     if objective == "energy":
         # the returned move's energy on the 40x finer grid (also for a move that failed: what it costs)
@@ -277,7 +289,7 @@ def _worst_positions(move: OptimalMove, s_from, sigma, count, keep=()):
 
 
 def _move(hand, objective, friction, moment, xi, b, s_from, sigma, limits, ok, status, t0, notes,
-          duration=None, message=None) -> OptimalMove:
+          duration=None, message=None, tilt: float = 0.0) -> OptimalMove:
     """The move of the speeds b at the nodes xi (the distance travelled) with the multibody force; a
     least-energy move's speeds scaled so that it takes ``duration`` exactly. ``message``: the reason
     for a failure (default IPOPT's ``status`` in the user's words)."""
@@ -295,19 +307,22 @@ def _move(hand, objective, friction, moment, xi, b, s_from, sigma, limits, ok, s
     acc_n = np.concatenate([acc, [acc[-1]]])
     s = s_from + sigma * xi
     s = np.clip(s, *hand.stroke)
-    st = hand.state(s, sigma * b, sigma * acc_n, moment_values(hand, moment, s), model="multibody", friction=friction)
+    st = hand.state(s, sigma * b, sigma * acc_n, moment_values(hand, moment, s), model="multibody", friction=friction,
+                    tilt_deg=tilt)
     msg = "solved" if ok else (message or solver_failure(status))
     if objective == "energy" and ok and t[-1] < duration:
         notes = list(notes) + [EARLY_NOTE.format(early=float(t[-1]), duration=duration)]
     return OptimalMove(hand.name, objective, "optimal" if ok else "failed", msg, float(t[-1]), float(t[-1]), t, s,
                        sigma * b, sigma * acc_n, np.asarray(st.force, dtype=float), _time.perf_counter() - t0, limits,
-                       {}, hand, moment, "multibody", bool(friction), method="ipopt", notes=tuple(notes))
+                       {}, hand, moment, "multibody", bool(friction), method="ipopt", notes=tuple(notes), tilt_deg=tilt)
 
 
-def _parameters(hand, friction) -> np.ndarray:
-    """The hand's parameter vector for its loop type's multibody function (the friction
-    coefficients 0 without friction)."""
+def _parameters(hand, friction, tilt: float = 0.0) -> np.ndarray:
+    """The hand's parameter vectors for its loop type's multibody function (the friction
+    coefficients 0 without friction), as columns: one on a level deck, one per claw under a heel
+    (:func:`pipeclamp.gravity.multibody_parameter_sets`: the hand's force is their runs' mean)."""
     from ..functions import multibody_function
+    from ..gravity import multibody_parameter_sets
     from ..params import parameter_vector
 
     _, names = multibody_function(hand.loop)
@@ -315,16 +330,16 @@ def _parameters(hand, friction) -> np.ndarray:
     if not friction:
         for k in ("mu_static", "mu_dynamic"):
             pm[names.index(("hand", k))] = 0.0
-    return pm
+    return np.column_stack(multibody_parameter_sets(hand, pm, names, tilt))
 
 
-def _solve(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0):
+def _solve(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0, tilt: float = 0.0):
     """The minimum time with the exact multibody force by IPOPT, from the speeds b0 at the nodes xi:
     (speeds at the nodes, converged, IPOPT's return status)."""
-    pm = _parameters(hand, friction)
+    pm = _parameters(hand, friction, tilt)
     N = len(xi) - 1
     table = isinstance(moment, tuple)
-    solver = _solver(hand, N, table)
+    solver = _solver(hand, N, table, pm.shape[1])
     mvals = moment_values(hand, moment, np.linspace(*hand.stroke, MOMENT_GRID)) if table else np.array([moment])
     vcap = limits.speed_max if sigma > 0 else -limits.speed_min
     amax = limits.accel_max if limits.accel_max is not None else 1e30
@@ -348,12 +363,12 @@ class _Linearized:
     """The multibody force at the start, the middle and the end of every interval of the nodes xi
     (the points of :mod:`.energy`), exact, and linearized in x = sdot**2 and the acceleration."""
 
-    def __init__(self, hand, friction, moment, xi, s_from, sigma):
+    def __init__(self, hand, friction, moment, xi, s_from, sigma, tilt: float = 0.0):
         self.xi, self.dxi, self.sigma, self.N = xi, np.diff(xi), sigma, len(xi) - 1
         s = np.concatenate([s_from + sigma * xi[:-1], s_from + sigma * 0.5 * (xi[1:] + xi[:-1]), s_from + sigma * xi[1:]])
         self.s = np.clip(s, *hand.stroke)
         self.moment = moment_values(hand, moment, self.s)
-        self.params = _parameters(hand, friction)
+        self.params = _parameters(hand, friction, tilt)
         self.f = _force_slopes(hand).map(3 * self.N)
 
     def evaluate(self, x):
@@ -361,8 +376,10 @@ class _Linearized:
         u = (x[1:] - x[:-1]) / (2 * self.dxi)
         xp = np.concatenate([x[:-1], 0.5 * (x[1:] + x[:-1]), x[1:]])
         up = np.tile(u, 3)
-        out = self.f(self.s, self.sigma * np.sqrt(np.maximum(xp, 0.0)), self.sigma * up, self.moment, self.params)
-        F, Fv, Fa = (np.asarray(o).ravel() for o in out)
+        runs = [[np.asarray(o).ravel() for o in self.f(self.s, self.sigma * np.sqrt(np.maximum(xp, 0.0)),
+                                                         self.sigma * up, self.moment, p)] for p in self.params.T]
+        # one run on a level deck; under a heel the claws' mean (each run is claws times its claw)
+        F, Fv, Fa = runs[0] if len(runs) == 1 else (sum(r[i] for r in runs) / len(runs) for i in range(3))
         return xp, up, F, Fv, Fa
 
     def coefficients(self, x):
@@ -397,12 +414,13 @@ def _violation(F, limits) -> np.ndarray:
 SLP_LIMIT = "Linearizations_Exceeded"
 
 
-def _least_energy(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0, duration, budget=LINEARIZATIONS):
+def _least_energy(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0, duration, budget=LINEARIZATIONS,
+                  tilt: float = 0.0):
     """The least energy with the multibody force by sequential linearization (see the module
     docstring), from the speeds b0 at the nodes xi, in at most ``budget`` linearizations: (speeds
     at the nodes, converged, IPOPT's last return status or :data:`SLP_LIMIT`, whether it stopped
     where the energy settled rather than at the fixed point, the linearizations used)."""
-    lin = _Linearized(hand, friction, moment, xi, s_from, sigma)
+    lin = _Linearized(hand, friction, moment, xi, s_from, sigma, tilt)
     N = lin.N
     vcap = limits.speed_max if sigma > 0 else -limits.speed_min
     x = np.clip(np.asarray(b0, dtype=float), 0.0, vcap) ** 2
@@ -479,9 +497,11 @@ def _force_slopes(hand) -> ca.Function:
 _SOLVERS: dict = {}
 
 
-def _solver(hand, N: int, table: bool) -> ca.Function:
-    """The multibody model's minimum-time problem over N intervals (built once per loop type and N)."""
-    key = (hand.loop.name, hand.loop.digest, N, table)
+def _solver(hand, N: int, table: bool, runs: int = 1) -> ca.Function:
+    """The multibody model's minimum-time problem over N intervals (built once per loop type and N):
+    the hand's force from ``runs`` parameter vectors (the columns of ``params``: one, or the claws'
+    under a heel, whose forces' mean it takes)."""
+    key = (hand.loop.name, hand.loop.digest, N, table, runs)
     if key in _SOLVERS:
         return _SOLVERS[key]
     from ..functions import multibody_function
@@ -489,9 +509,9 @@ def _solver(hand, N: int, table: bool) -> ca.Function:
     mb, names = multibody_function(hand.loop)
     opti = ca.Opti()
     b = opti.variable(N + 1)
-    dims = [("dxi", N), ("xi", N + 1), ("params", len(names)), ("moment", MOMENT_GRID if table else 1),
+    dims = [("dxi", N), ("xi", N + 1), ("params", (len(names), runs)), ("moment", MOMENT_GRID if table else 1),
             ("stroke", 2), ("ends", 4), ("limits", 3)]
-    P = {k: opti.parameter(n) for k, n in dims}
+    P = {k: opti.parameter(*(n if isinstance(n, tuple) else (n,))) for k, n in dims}
     s_from, sigma, vcap, vend = (P["ends"][i] for i in range(4))
     fmin, fmax, amax = (P["limits"][i] for i in range(3))
     x = b**2
@@ -509,8 +529,9 @@ def _solver(hand, N: int, table: bool) -> ca.Function:
         return ca.vertcat(*[interp(u[i], P["moment"]) for i in range(sv.numel())])
 
     def force(sv, bv, av):
-        return mb(s=sv.T, sdot=sigma * bv.T, sddot=sigma * av.T, moment=moment_at(sv).T if table else moment_at(sv),
-                  params=P["params"])["force_multibody"].T
+        f = [mb(s=sv.T, sdot=sigma * bv.T, sddot=sigma * av.T, moment=moment_at(sv).T if table else moment_at(sv),
+                params=P["params"][:, k])["force_multibody"].T for k in range(runs)]
+        return f[0] if runs == 1 else sum(f) / runs
 
     forces = [force(sv, bv, acc) for sv, bv in ((s_nodes[:-1], b[:-1]), (s_mid, b_mid), (s_nodes[1:], b[1:]))]
     for f in forces:

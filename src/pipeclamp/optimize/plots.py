@@ -92,7 +92,10 @@ def drive_panels(move):
     h = np.diff(t)
     s_mid = 0.5 * (move.s[1:] + move.s[:-1])
     b_mid = np.sqrt(0.5 * (move.sdot[1:] ** 2 + move.sdot[:-1] ** 2))
-    g_mid = sg * np.asarray(plant.feedforward(s_mid, sg * b_mid, move.sddot[:-1], move._moment)["force"], dtype=float)
+    from .move import moment_values
+
+    m_mid = moment_values(move._hand_obj, move._moment, s_mid)
+    g_mid = sg * np.asarray(plant.feedforward(s_mid, sg * b_mid, move.sddot[:-1], m_mid)["force"], dtype=float)
     u_mid = opening(g_mid, b_mid, *env.valve)
     steps = np.concatenate([[u_mid[0]], np.diff(u_mid), [-u_mid[-1] if move.sdot[-1] == 0 else 0.0]])
     between = np.concatenate([[h[0] / 2], (h[1:] + h[:-1]) / 2, [h[-1] / 2]])

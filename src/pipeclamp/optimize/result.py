@@ -96,6 +96,9 @@ class OptimalMove:
     #: pressures ``p_bore``, ``p_annulus`` (Pa) of steady flow and the pressure force (N) at the
     #: nodes, the pressure limit (Pa), their units
     drive: dict | None = None
+    #: the deck's heel, deg, where the move's model carries the links' weight itself (the multibody
+    #: model: in every link's Newton-Euler equations); 0 where it is in ``_moment`` (a moment table)
+    tilt_deg: float = 0.0
 
     @property
     def speed_limited_by(self) -> str:
@@ -226,7 +229,7 @@ class OptimalMove:
         # the hydraulic model moves the mechanism of the equivalent model
         model = "equivalent" if self.model == "hydraulic" else self.model
         return simulate(h, Profile(f"optimal-{self.objective}", t, s, v, a), model=model,
-                        friction=self.friction, moment=moment_values(h, self._moment, s))
+                        friction=self.friction, moment=moment_values(h, self._moment, s), tilt_deg=self.tilt_deg)
 
     #: The columns of :meth:`write_csv`, with their units.
     CSV_COLUMNS = (("t", "s"), ("s", "m"), ("sdot", "m/s"), ("sddot", "m/s^2"), ("jerk", "m/s^3"), ("force", "N"))

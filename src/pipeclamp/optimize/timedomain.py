@@ -169,24 +169,36 @@ def prepare(hand, objective: str, s_from=None, s_to=None, limits: Limits | None 
 def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
                 intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
                 model: str = "equivalent", friction: bool = True, end_arm_speed: float | None = None,
-                weights: dict | None = None, **limit_overrides) -> OptimalMove:
+                weights: dict | None = None, tilt_deg: float = 0.0, **limit_overrides) -> OptimalMove:
     """A move posed over time, constant jerk per interval (see the module docstring).
 
     ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required),
     ``mix`` (``weights``); ``model``: ``equivalent`` or ``multibody`` (with joint friction unless
-    ``friction=False``); ``jerk_max`` (m/s^3) limits the jerk.
+    ``friction=False``); ``jerk_max`` (m/s^3) limits the jerk. ``tilt_deg`` (the deck's heel, deg;
+    the multibody model: every link's weight in its Newton-Euler equations, the claws' runs averaged,
+    :func:`pipeclamp.gravity.multibody_parameter_sets`; the equivalent model takes a heel as a moment
+    table, :func:`pipeclamp.gravity.heel_moment_table`, which :func:`pipeclamp.optimize.optimize` makes).
     """
-    a = prepare(hand, objective, s_from, s_to, limits, moment, intervals, duration, jerk_max, model, friction,
-                end_arm_speed, weights, **limit_overrides)
+    from ..gravity import check_tilt, heel_moment_table
+
+    tilt = check_tilt(tilt_deg)
+    if tilt and model != "multibody":
+        raise InputError("tilt_deg: the equivalent model takes a heel as a moment table on phi1 (pipeclamp.gravity."
+                         "heel_moment_table, as optimize() passes it)")
+    user = check_moment(moment)
+    # the equivalent model's warm starts take the heel as a moment table
+    a = prepare(hand, objective, s_from, s_to, limits, heel_moment_table(hand, tilt, user) if tilt else user, intervals,
+                duration, jerk_max, model, friction, end_arm_speed, weights, **limit_overrides)
     if isinstance(a, OptimalMove):
-        return a
-    args = (hand, model, a["friction"], a["moment"], a["N"], a["s_from"], a["s_to"], a["sigma"], a["limits"],
-            a["jerk_max"], end_speed(hand, a["s_to"], end_arm_speed), a["base"], a["duration"])
-    problem = Problem(*args)
+        return OptimalMove(**{**a.__dict__, "_moment": user, "tilt_deg": tilt}) if tilt else a
+    args = (hand, model, a["friction"], user if tilt else a["moment"], a["N"], a["s_from"], a["s_to"], a["sigma"],
+            a["limits"], a["jerk_max"], end_speed(hand, a["s_to"], end_arm_speed), a["base"], a["duration"])
+    problem = Problem(*args, tilt=tilt)
     guess = None
     if model == "multibody":
         # warm start from the equivalent model's move of the same objective
-        guess, _ = Problem(hand, "equivalent", *args[2:]).solve_objective(objective, a["weights"])
+        guess, _ = Problem(hand, "equivalent", a["friction"], a["moment"], *args[4:]).solve_objective(objective,
+                                                                                                     a["weights"])
     sol, stats = problem.solve_objective(objective, a["weights"], guess)
     return with_violations(problem.move(objective, sol, stats, a["weights"], a["t0"]))
 
@@ -195,8 +207,9 @@ class Problem:
     """One time-domain problem: the data of the move, and its solves."""
 
     def __init__(self, hand, model, friction, moment, N, s_from, s_to, sigma, limits, jerk_max, v_end, base,
-                 duration):
+                 duration, tilt: float = 0.0):
         self.hand, self.model, self.friction, self.moment = hand, model, bool(friction), moment
+        self.tilt = tilt  # the multibody model's heel, deg (its gravity parameters)
         self.N, self.s_from, self.s_to, self.sigma = N, s_from, s_to, sigma
         self.limits, self.jerk_max, self.v_end = limits, jerk_max, v_end
         self.base, self.duration = base, duration
@@ -222,6 +235,7 @@ class Problem:
 
     def _multibody_params(self) -> dict:
         from ..functions import multibody_function
+        from ..gravity import multibody_parameter_sets
         from ..params import parameter_vector
 
         mb, names = multibody_function(self.hand.loop)
@@ -234,7 +248,8 @@ class Problem:
             mvals = moment_values(self.hand, self.moment, grid)
         else:
             mvals = np.array([self.moment])
-        return {"model": pm, "moment": mvals}
+        # the claws' parameter vectors as columns under a heel (the hand's force is their runs' mean)
+        return {"model": np.column_stack(multibody_parameter_sets(self.hand, pm, names, self.tilt)), "moment": mvals}
 
     def points(self, sol) -> np.ndarray:
         """s at the nodes, then at the first and the second Gauss-Lobatto point of every interval."""
@@ -320,8 +335,10 @@ class Problem:
         jl = self.jerk_max is not None
         p = self._common(w, scales)
         if self.model == "multibody":
-            solver = _solver(self.hand, "multibody", self.N, free_time, with_energy, table, jerk_limited=jl)
-            return _call(solver, x0, {**p, **self._multibody_params()})
+            mp = self._multibody_params()
+            solver = _solver(self.hand, "multibody", self.N, free_time, with_energy, table, jerk_limited=jl,
+                             runs=mp["model"].shape[1])
+            return _call(solver, x0, {**p, **mp})
         cold = _solver(None, "equivalent", self.N, free_time, with_energy, False, jerk_limited=jl)
         warm = _solver(None, "equivalent", self.N, free_time, with_energy, False, warm=True, jerk_limited=jl)
         s_ref = self.points(x0)
@@ -391,10 +408,10 @@ class Problem:
         t[-1] = T
         s = np.clip(X[0], *self.hand.stroke)
         st = self.hand.state(s, X[1], X[2], moment_values(self.hand, self.moment, s), model=self.model,
-                             friction=self.friction)
+                             friction=self.friction, tilt_deg=self.tilt)
         move = OptimalMove(self.hand.name, objective, status, message, T, math.nan, t, X[0], X[1], X[2],
                            np.asarray(st.force, dtype=float), _time.perf_counter() - t0, self.limits, {}, self.hand,
-                           self.moment, self.model, self.friction, J, jerk_max=self.jerk_max)
+                           self.moment, self.model, self.friction, J, jerk_max=self.jerk_max, tilt_deg=self.tilt)
         terms = {"time": T, "jerk": float(np.sum(J**2 * np.diff(t)))}
         if objective in ("energy", "mix"):
             terms["energy"] = move_energy(move, ENERGY_REFINE)
@@ -439,7 +456,7 @@ _SOLVERS: dict = {}
 
 
 def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment_table: bool,
-            warm: bool = False, jerk_limited: bool = True) -> ca.Function:
+            warm: bool = False, jerk_limited: bool = True, runs: int = 1) -> ca.Function:
     """The time-domain NLP of this structure as a reusable CasADi Function (built once): the
     equivalent model's (coefficients linearized, as parameters; any hand) or the multibody model's
     of the hand's loop type; ``warm``: the variant that starts from a solution and its multipliers
@@ -447,9 +464,11 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
 
     The unknowns are s, sdot, sddot at the nodes (the jerk of an interval is the change of sddot
     over it divided by its length, so it is no unknown of its own), the duration if free, and the
-    epigraph of the positive power; bounds on single unknowns are IPOPT's variable bounds."""
+    epigraph of the positive power; bounds on single unknowns are IPOPT's variable bounds. ``runs``: the
+    multibody model's parameter vectors (columns of ``model``: the claws' under a heel), whose forces'
+    mean is the hand's."""
     key = (model, N, free_time, with_energy, warm, jerk_limited) + (
-        (hand.loop.name, hand.loop.digest, moment_table) if model == "multibody" else ())
+        (hand.loop.name, hand.loop.digest, moment_table, runs) if model == "multibody" else ())
     if key in _SOLVERS:
         return _SOLVERS[key]
     opti = ca.Opti()
@@ -460,7 +479,7 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
         from ..functions import multibody_function
 
         mb, names = multibody_function(hand.loop)
-        dims += [("model", len(names)), ("moment", MOMENT_GRID if moment_table else 1)]
+        dims += [("model", (len(names), runs)), ("moment", MOMENT_GRID if moment_table else 1)]
     else:
         dims += [("coef", (7, 3 * N + 1))]
     P = {k: opti.parameter(*(n if isinstance(n, tuple) else (n,))) for k, n in dims}
@@ -502,7 +521,8 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
                 Mv = ca.horzcat(*[table(u[j], P["moment"]) for j in range(sv.numel())])
             else:
                 Mv = P["moment"][0]
-            return mb(s=sv, sdot=vv, sddot=av, moment=Mv, params=P["model"])["force_multibody"]
+            f = [mb(s=sv, sdot=vv, sddot=av, moment=Mv, params=P["model"][:, k])["force_multibody"] for k in range(runs)]
+            return f[0] if runs == 1 else sum(f) / runs
         lo, hi = (0, N + 1) if i == 0 else (N + 1 + (i - 1) * N, N + 1 + i * N)
         C = P["coef"][:, lo:hi]
         ds = sv - C[6, :]
