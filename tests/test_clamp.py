@@ -50,7 +50,7 @@ def _seated(design_text):
 
 
 def test_a_seated_v_block_shares_the_load_by_compliance():
-    h, od = _seated(replace_in_reference("bisector = 209.0", "bisector = 208.0"))
+    h, od = _seated(replace_in_reference("bisector = 188.925953414", "bisector = 187.9"))
     c = h.clamp(od)
     assert all(f["active"] for f in c.contact.faces)
     n = np.array(c.normal_forces[0])

@@ -10,7 +10,7 @@ import pytest
 import pipeclamp
 from conftest import REFERENCE_TEXT, replace_in_reference, single_hand_design
 from pipeclamp import pipes
-from pipeclamp.design import parse_design
+from pipeclamp.design import load_design, parse_design
 from pipeclamp.errors import DesignError, InfeasibleError, InputError
 from independent_geometry import _arm_angles, _clearance, independent_contact
 
@@ -71,7 +71,9 @@ def test_out_of_reach_is_infeasible_with_the_range(design):
         with pytest.raises(InfeasibleError) as e:
             h.contact(od)
         msg = str(e.value)
-        assert why in msg and "reaches outside diameters 0.0344" in msg and "\n" not in msg
+        r = h.reach()
+        assert why in msg and f"reaches outside diameters {r.od_min:.6g} to {r.od_max:.6g} m" in msg and "\n" not in msg
+        assert (od > r.od_max) if why.startswith("does not fit") else (od < r.od_min)
 
 
 @pytest.mark.slow
@@ -97,7 +99,7 @@ vectors = [
 
 
 def test_hand_without_claw_says_so(design):
-    text = replace_in_reference("pipe_center = [0.163, 0.0]", "")
+    text = replace_in_reference("pipe_center = [0.200, 0.0]", "")
     text = text[: text.index("[hands.adjusting.claw]")]
     h = parse_design(text).hand("adjusting")
     assert h.claw is None
@@ -115,13 +117,13 @@ def test_hand_without_claw_says_so(design):
         ("half_angle = 60.0 ", "half_angle = 0.0 ", "hands.master.claw.half_angle: must be > 0 deg"),
         ("radius = 0.025 ", "radius = 0.0 ", "hands.positioning.claw.radius: a roller needs a radius > 0 m"),
         ("radius = 0.025 ", "radius = -0.01 ", "hands.positioning.claw.radius: must be >= 0 m"),
-        ("point = [0.209, -0.169]", "point = [0.209]", r"hands.positioning.claw.point: expected \[x, y\]"),
-        ("point = [0.053, 0.179]", 'point = [0.053, 0.179]\nbisector = 3.0', "hands.adjusting.claw: unknown field 'bisector'"),
+        ("point = [0.260430, -0.213558]", "point = [0.260430]", r"hands.positioning.claw.point: expected \[x, y\]"),
+        ("point = [0.062769, 0.285731]", 'point = [0.062769, 0.285731]\nbisector = 3.0', "hands.adjusting.claw: unknown field 'bisector'"),
         ("pipe_center = [0.305, 0.060]", "pipe_center = [0.305, 0.07]",
          r"hands.master.pipe_center: must lie on the hand's symmetry line, the rod pin's line \(the line y = 0.06 m\)"),
-        ("pipe_center = [0.163, 0.0]", "", "hands.adjusting: a claw needs pipe_center"),
-        ("point = [0.053, 0.179]", "point = [-0.2, 0.0]", "hands.adjusting.claw: the claw must close on pipe_center"),
-        ("bisector = 209.0", "bisector = 29.0", "hands.master.claw: pipe_center must lie inside the V's opening"),
+        ("pipe_center = [0.200, 0.0]", "", "hands.adjusting: a claw needs pipe_center"),
+        ("point = [0.062769, 0.285731]", "point = [-0.2, 0.0]", "hands.adjusting.claw: the claw must close on pipe_center"),
+        ("bisector = 188.925953414", "bisector = 8.925953414", "hands.master.claw: pipe_center must lie inside the V's opening"),
         ("[contact]\nfriction = 0.2", "[contact]\nfriction = 0.0", "contact.friction: must be > 0"),
         ("damping = 5.0e3", "dampng = 5.0e3", "contact: unknown field 'dampng'"),
     ],
@@ -161,4 +163,6 @@ def test_cli_unreachable_exits_3_with_the_range():
     p = run("clamp", "positioning", "--pipe", "0.3")
     assert p.returncode == 3 and p.stdout == ""
     lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and "reaches outside diameters 0.0408655 to 0.229643 m" in lines[0]
+    r = load_design().hand("positioning").reach()
+    assert len(lines) == 1 and f"reaches outside diameters {r.od_min:.6g} to {r.od_max:.6g} m" in lines[0]
+    assert r.od_max < 0.3

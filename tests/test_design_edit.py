@@ -30,9 +30,9 @@ START_LINES = {
 CENTER_LINES = {
     "master": "pipe_center = [0.305, 0.060]   # m, on the symmetry line y = l3\n",
     "positioning": "pipe_center = [0.307, 0.050]   # m, on the symmetry line y = l3\n",
-    "adjusting": "pipe_center = [0.163, 0.0]     # m, on the symmetry line y = 0 (the cylinder's axis)\n",
+    "adjusting": "pipe_center = [0.200, 0.0]     # m, on the symmetry line y = 0 (the cylinder's axis)\n",
 }
-DISTANCES = {"master": 0.305, "positioning": 0.307, "adjusting": 0.163}
+DISTANCES = {"master": 0.305, "positioning": 0.307, "adjusting": 0.200}
 
 
 def edited(text=REFERENCE_TEXT, **hands):
@@ -243,7 +243,7 @@ def test_pipe_center_and_distance_must_agree():
     ("nan", r"hands\.master\.pipe_distance: expected a finite number in m"),
     ('"far"', r"hands\.master\.pipe_distance: expected a finite number in m"),
     ("1e9", r"hands\.master\.pipe_distance: must be >= -1000 m and <= 1000 m"),
-    ("0.1", r"hands\.master\.claw: "),  # inside the claws' reach of the open hand
+    ("0.05", r"hands\.master\.claw: "),  # behind a face of the open V
 ])
 def test_bad_pipe_distances(value, pattern):
     assert re.match(pattern, error(edited(master={"center": f"pipe_distance = {value}\n"})))

@@ -51,7 +51,10 @@ def test_harmonic_roll_by_hand(design):
     (again,) = V.slip_margins(h, ["6-5/8in"], V.VesselMotion.harmonic(roll_deg=A, roll_period=T), height=height,
                               pressure=res.required_pressure)
     assert again.min_margin == pytest.approx(V.DEFAULT_MARGIN, rel=1e-9)
-    assert res.within_supply is False and again.within_supply is True
+    # above the design's supply; at that pressure it asks for itself again (within_supply there compares two
+    # pressures equal to rounding, so it is not asserted)
+    assert res.within_supply is False and res.required_pressure > h.hydraulics.supply_pressure
+    assert again.required_pressure == pytest.approx(res.required_pressure, rel=1e-12)
 
 
 def test_heave_and_pitch_by_hand(design):
