@@ -24,7 +24,7 @@ import tomllib
 #: ranges and defaults come from the parser; a rule for a default that depends on other fields
 #: follows ``default:``.
 MEANING = {
-    "hydraulics": "the hydraulic supply, shared by every hand",
+    "hydraulics": "the hydraulic circuit: the oil, the pressures and the supplies (each hand's own by default)",
     "friction": "the joint friction of the multibody model and of the static clamp with friction",
     "contact": "the claws' grip on the pipe and the simulated contact (optional)",
     "hands": "one table per hand, `[hands.NAME]`",
@@ -47,7 +47,8 @@ MEANING = {
     "hydraulics.supply.ideal": "`true`: an ideal source at supply_pressure instead (no flow limit)",
     "hydraulics.supply.relief_pressure": "the supply line's relief pressure",
     "hydraulics.supplies": "supplies that several hands share, `[hydraulics.supplies.NAME]` (each needs its max_flow)",
-    "hands.NAME.supply": "the name of a shared supply of `[hydraulics.supplies]` that feeds this hand",
+    "hands.NAME.supply": "the name of a shared supply of `[hydraulics.supplies]` that feeds this hand (in `capture` "
+                         "its hands share one supply pressure, which drops when they move at once)",
     "hands.NAME.lines": "the hose from the valve block to each chamber (optional; without it the dead volumes"
                         " include the hoses)",
     "hands.NAME.lines.length": "hose length",
