@@ -80,12 +80,16 @@ def _c_number(x: float) -> str:
     return f"({text})" if text.startswith("-") else text
 
 
-def inline_c(fn: ca.Function, cname: str, inputs: list[str], doc: str) -> str | None:
+def inline_c(fn: ca.Function, cname: str, inputs: list[str], doc: str, stride: str | None = None) -> str | None:
     """A C99 ``static`` function ``cname`` computing the SX function ``fn`` instruction by instruction
     (the same operations in the same order as CasADi's own generated code, so the same numbers), for
     the compiler to inline into the sweep's loops: its scalar inputs by value, a vector input as a
     ``const double *`` (``inputs``: the C parameter declarations, in ``fn``'s input order), the outputs
-    stacked into ``double *out``. None if ``fn`` uses an operation without a C text here."""
+    stacked into ``double *out``. ``stride``: the name of a ``size_t`` argument (after the inputs) by
+    which the vector inputs' elements lie apart (element j at ``[j * stride]``): the parameters of a
+    block of designs laid out one parameter after the other, so that one call per design in a loop
+    over the block reads consecutive memory and the compiler can vectorize the loop across designs.
+    None if ``fn`` uses an operation without a C text here."""
     if not fn.is_a("SXFunction"):
         return None
     n = fn.n_instructions()
@@ -102,8 +106,10 @@ def inline_c(fn: ca.Function, cname: str, inputs: list[str], doc: str) -> str | 
         op = fn.instruction_id(j)
         ins, outs = fn.instruction_input(j), fn.instruction_output(j)
         if op == ca.OP_INPUT:
-            src = names[ins[0]] if fn.nnz_in(ins[0]) == 1 and fn.size1_in(ins[0]) * fn.size2_in(ins[0]) == 1 \
-                else f"{names[ins[0]]}[{ins[1]}]"
+            if fn.nnz_in(ins[0]) == 1 and fn.size1_in(ins[0]) * fn.size2_in(ins[0]) == 1:
+                src = names[ins[0]]
+            else:
+                src = f"{names[ins[0]]}[{ins[1]}]" if stride is None else f"{names[ins[0]]}[{ins[1]} * {stride}]"
             body.append(f"  w{outs[0]} = {src};")
         elif op == ca.OP_OUTPUT:
             body.append(f"  out[{offsets[outs[0]] + outs[1]}] = w{ins[0]};")
@@ -121,8 +127,8 @@ def inline_c(fn: ca.Function, cname: str, inputs: list[str], doc: str) -> str | 
             body.append(f"  w{outs[0]} = {text.format(*args)};")
     used = sorted({int(w) for line in body for w in __import__("re").findall(r"\bw(\d+)\b", line)})
     decl = f"  double {', '.join(f'w{w}' for w in used)};" if used else ""
-    sig = ", ".join([*inputs, "double *out"])
-    unused = [f"  (void){v};" for v in names]
+    sig = ", ".join([*inputs, *([] if stride is None else [f"size_t {stride}"]), "double *out"])
+    unused = [f"  (void){v};" for v in [*names, *([] if stride is None else [stride])]]
     from .writers import Written
 
     return Written("\n".join([f"/* {doc} */", f"static inline void {cname}({sig}) {{", decl, *unused, *body, "}"]) + "\n")
@@ -146,10 +152,12 @@ def sweep_loop_context(name: str, fn: ca.Function, kernel_of) -> tuple[dict, lis
     own = f"pipeclamp_{name}_sweep"
     ctx = {
         # the kernels as C of the sweep's own, for the compiler to inline (None: through CasADi's calling convention)
+        # point and link with the parameters' stride: a block's parameters one after the other (pipeclamp_sweep.c.j2)
         "point_c": inline_c(point, f"{own}_point_c", ["double s", "const double *params"],
-                            "dphi1_ds, link_cross, link_dot, closure_sum, closure_diff at s (derive/sweep.py)"),
+                            "dphi1_ds, link_cross, link_dot, closure_sum, closure_diff at s (derive/sweep.py); "
+                            "parameter j at params[j * ps]", stride="ps"),
         "link_c": inline_c(link, f"{own}_link_c", ["double s", "const double *params"],
-                           "link_cross, link_dot at s (derive/sweep.py)"),
+                           "link_cross, link_dot at s (derive/sweep.py); parameter j at params[j * ps]", stride="ps"),
         "force_c": inline_c(force, f"{own}_force_c", ["double s", "double sdot", "double sddot", "double moment",
                                                       "const double *params"],
                             "the cylinder force of the whole hand at (s, sdot, sddot) with the moment (Eq. 1-11)"),

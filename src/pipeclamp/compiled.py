@@ -190,8 +190,9 @@ def _sources(hand) -> tuple[Path, list[dict] | None]:
     return folder, _loop_params(_manifest(folder), name, folder)
 
 
-#: Flags of the library the runtime compiles for itself: each source's, and the link's.
-OBJECT_FLAGS = ("-std=c99", "-O2", "-fPIC")
+#: Flags of the library the runtime compiles for itself: each source's, and the link's. No C here reads
+#: errno, and without it sqrt is the processor's instruction, which lets the sweep's loops vectorize.
+OBJECT_FLAGS = ("-std=c99", "-O2", "-fno-math-errno", "-fPIC")
 LINK_FLAGS = ("-shared",)
 LIBRARY_FLAGS = (*OBJECT_FLAGS, *LINK_FLAGS)
 
