@@ -28,7 +28,7 @@ def _phi1(l1, l2, l3, s, sign):
 @pytest.fixture(scope="module")
 def swept():
     design = pipeclamp.load_design()
-    # 7 x 6 x 5 designs, some (short l2) that do not close: the block of 8 mixes valid and invalid designs
+    # 7 x 6 x 5 designs, some (short l2) that do not close: a block of 16 mixes valid and invalid designs
     p = plan(design, "master", ["l1=0.10:0.14:7", "l2=0.14:0.22:6", "l3=0.04:0.08:5"],
              metrics=["swing", "min_transmission_angle"], points=101)
     return design, p, run(p.study, chunk=37)  # chunks that are not multiples of the block
@@ -100,3 +100,33 @@ def test_least_angle_against_50_digit_arithmetic(swept):
         true = min(angle(lo), angle(mpmath.mpf(repr(s0))), angle(mpmath.mpf(repr(s1))))
         got = math.radians(float(c["min_transmission_angle_deg"][i]))
         assert abs(got - float(true)) <= 1e-12 * float(true), (i, got, float(true))
+
+
+@pytest.mark.parametrize("hand, vary", [("master", ["l1=0.10:0.14:7", "l2=0.14:0.22:6"]),
+                                        ("adjusting", ["l1=0.9:1.3:6", "l2=0.5:1.2:7"])])
+def test_a_design_in_a_block_is_computed_as_alone(hand, vary):
+    """The C sweep runs 16 designs side by side (one vector of several designs per operation, the
+    designs beyond the last of a block filled in): each design's reason and outputs are bit for bit
+    those of the same design swept alone, whatever its neighbours (valid, invalid, a parameter out of
+    range) and its place in a block."""
+    from pipeclamp.study.engine import study_design
+    from pipeclamp.study.fields import hand_fields
+    from pipeclamp.study.rows import Rows
+
+    design = pipeclamp.load_design()
+    p = plan(design, hand, vary, metrics=["swing", "min_transmission_angle"], points=101)
+    d = study_design(p.study)
+    n = p.study.rows
+    r = Rows(d, hand, hand_fields(d, hand), p.study.space.values(0, n, None), n, 101)
+    params = r.params.copy()
+    params[5, 0] = np.nan  # a parameter out of range amid the block
+    stroke = np.column_stack([r["stroke.0"], r["stroke.1"]])
+    codes, out = r.batch.sweep(params, stroke, 101)
+    assert len(set(codes.tolist())) >= 2, codes  # the blocks mix reasons
+    for i in range(n):
+        c1, o1 = r.batch.sweep(params[i:i + 1], stroke[i:i + 1], 101)
+        assert c1[0] == codes[i]
+        assert np.array_equal(o1[:, 0], out[:, i], equal_nan=True), i
+    # the same designs shifted by 5 places within their blocks
+    codes2, out2 = r.batch.sweep(np.vstack([params[:5], params]), np.vstack([stroke[:5], stroke]), 101)
+    assert np.array_equal(codes2[5:], codes) and np.array_equal(out2[:, 5:], out, equal_nan=True)
