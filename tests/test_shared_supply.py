@@ -113,6 +113,21 @@ def test_the_shared_supplys_volume_balance_and_the_energy_balance_close(runs):
 
 
 @pytest.mark.slow
+def test_one_hand_moving_on_the_shared_supply_is_that_hand_on_the_pump_alone(runs):
+    # the other formulation: the positioning hand on the same pump of its own (its generated drive's own supply
+    # state); the idle adjusting hand's valve draws only its centre leakage from the shared one
+    text = REFERENCE_TEXT.replace("pump_flow = 2.494e-4", 'supply = "deck"').replace("[friction]", DECK + "\n[friction]", 1)
+    alone = capture(parse_design(text, "the positioning hand alone on the pump"), sequence="positioning@0,adjusting@1",
+                    **RUN)
+    shared = runs["positioning@0,adjusting@1"]
+    p_alone = alone.series["positioning:p_supply"]
+    assert np.max(p_alone) - np.min(p_alone) > 5e5  # the pump's lag drops it
+    np.testing.assert_allclose(shared.series["supply.deck:p_supply"], p_alone, rtol=0, atol=1e-6 * 1.6e7)
+    np.testing.assert_allclose(shared.series["positioning:p_supply"], p_alone, rtol=0, atol=1e-6 * 1.6e7)
+    np.testing.assert_allclose(shared.series["positioning:s"], alone.series["positioning:s"], rtol=0, atol=1e-9)
+
+
+@pytest.mark.slow
 def test_hands_on_supplies_of_their_own_are_as_before():
     # named supplies of one hand each, equal to the hands' own pumps: the capture is the reference's exactly
     own = ("[hydraulics.supplies.a]\nmax_flow = 1.310e-4\ntime_constant = 0.05\nline_volume = 5.0e-4\n"
@@ -136,20 +151,23 @@ def test_the_capture_reports_the_shared_supply_in_json_text_and_figure(tmp_path,
     from test_json_output import assert_units_in_keys, check
 
     from pipeclamp.cli import main
+    from pipeclamp.cli.capture import supply_line
 
     f = tmp_path / "shared.toml"
     f.write_text(SHARED.to_toml())
-    argv = ["capture", "--design", str(f), "--sequence", "adjusting@0,positioning@0,master@5", "--duration", "0.04"]
-    assert main([*argv, "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
+    png = tmp_path / "c.png"
+    argv = ["capture", "--design", str(f), "--sequence", "adjusting@0,positioning@0,master@5", "--duration", "0.04",
+            "--plot", str(png), "--json"]
+    assert main(argv) == 0
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
     check("capture", out)
     assert_units_in_keys(out)
     sup = out["supplies"]
     assert [s["shared"] for s in sup] == [True, False] and sup[0]["hands"] == HANDS and sup[1]["hands"] == ["master"]
     assert len(sup[0]["pressure_Pa"]) == len(out["t_s"]) and "volume_balance" in sup[0]
-    png = tmp_path / "c.png"
-    assert main([*argv, "--plot", str(png)]) == 0
-    text = capsys.readouterr().out
-    assert "supply 'deck' shared by adjusting, positioning: lowest " in text and " MPa at " in text
-    assert "master's own supply: lowest " in text
-    assert f"wrote {png}" in text and png.stat().st_size > 1000
+    assert f"wrote {png}" in cap.err and png.stat().st_size > 1000
+    # the text's lines (what the command prints without --json)
+    assert supply_line(sup[0]).startswith("supply 'deck' shared by adjusting, positioning: lowest ")
+    assert " MPa at " in supply_line(sup[0]) and "residual" in supply_line(sup[0])
+    assert supply_line(sup[1]).startswith("master's own supply: lowest ")
