@@ -24,67 +24,83 @@ _pdbl = ctypes.POINTER(ctypes.c_double)
 FREE = dict(force_max=1e9, force_min=-1e9)
 
 
-def ruckig_duration(D, w0, a0, wf, J, A, V):
-    """Ruckig's time-optimal duration of one degree of freedom from (0, w0, a0) to (D, wf, 0)."""
+def ruckig_move(s0, s1, v0, a0, vf, J, A, V, Vb):
+    """Ruckig's time-optimal move of one degree of freedom from (s0, v0, a0) to (s1, vf, 0), speeds
+    within [-Vb, V]: (duration, lowest s, highest s, its miss of s1); the extremes sampled."""
     inp = ruckig.InputParameter(1)
-    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [w0], [a0]
-    inp.target_position, inp.target_velocity, inp.target_acceleration = [D], [wf], [0.0]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V], [A], [J]
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [s0], [v0], [a0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [s1], [vf], [0.0]
+    inp.max_velocity, inp.min_velocity, inp.max_acceleration, inp.max_jerk = [V], [-Vb], [A], [J]
     traj = ruckig.Trajectory(1)
     assert ruckig.Ruckig(1).calculate(inp, traj) == ruckig.Result.Working
-    # only moves that go one way (the planner's moves): Ruckig's lowest speed on the way
-    vmin = min(traj.at_time(t)[1][0] for t in np.linspace(0.0, traj.duration, 400))
-    return traj.duration, vmin
+    pos = [traj.at_time(t)[0][0] for t in np.linspace(0.0, traj.duration, 400)]
+    return traj.duration, min(pos), max(pos), abs(traj.at_time(traj.duration)[0][0] - s1)
 
 
-def random_start(rng, V, A, J):
-    """A start speed and acceleration from which the rod need not turn back or exceed V."""
+def ruckig_duration(D, w0, a0, wf, J, A, V):
+    """Ruckig's time-optimal duration of one degree of freedom from (0, w0, a0) to (D, wf, 0)."""
+    return ruckig_move(0.0, D, w0, a0, wf, J, A, V, V)[0]
+
+
+def random_start(rng, Vb, V, A, J):
+    """A start speed and acceleration (along +s) from which the speed can keep within [-Vb, V]."""
     while True:
-        w0, a0 = rng.choice([0.0, rng.uniform(0, V)]), rng.choice([0.0, rng.uniform(-A, A)])
-        if 0 <= w0 + a0 * abs(a0) / (2 * J) <= V:
+        w0, a0 = rng.choice([0.0, rng.uniform(-Vb, V)]), rng.choice([0.0, rng.uniform(-A, A)])
+        if -Vb <= w0 + a0 * abs(a0) / (2 * J) <= V:
             return w0, a0
 
 
 @needs_cc
-def test_constant_limits_match_ruckig(hand):
-    """Random limit sets and starting states, both directions: the same duration as Ruckig within
-    1e-9 relative wherever Ruckig's move goes one way; every node on the closed-form profile."""
+@pytest.mark.parametrize("seed", [23, 24])
+def test_constant_limits_match_ruckig(hand, seed):
+    """Random limit sets (the speed limits each way apart) and starting states, both directions,
+    moving toward or away from the end, turning back where the move must: the same duration as
+    Ruckig within 1e-9 relative wherever Ruckig's move stays within the stroke (refused,
+    PIPECLAMP_E_INFEASIBLE, where it leaves it); every node on the closed-form profile."""
     plan, why = jerk_planner(hand)
     assert plan is not None, why
-    rng = np.random.default_rng(23)
+    rng = np.random.default_rng(seed)
     lo, hi = hand.stroke
-    compared = 0
-    for _ in range(60):
+    compared = turned = 0
+    for _ in range(120):
         V, A, J = 10 ** rng.uniform(-2.5, -0.5), 10 ** rng.uniform(-2, 0.5), 10 ** rng.uniform(-1, 2)
+        Vb = V * rng.uniform(0.5, 2.0)  # speed_min = -Vb
         s0, s1 = rng.uniform(lo, hi, 2)
         sigma = 1.0 if s1 > s0 else -1.0
-        w0, a0 = random_start(rng, V, A, J)
-        wf = rng.choice([0.0, rng.uniform(0, V)])
-        lim = Limits(speed_max=V, speed_min=-V, accel_max=A, **FREE)
-        rc, T, t, s, sdot, sddot, jerk, force = plan(s0, s1, lim, 200, J, 0.0, sigma * w0, sigma * a0, wf,
-                                                     force=False)
-        Tr, vmin = ruckig_duration(abs(s1 - s0), w0, a0, wf, J, A, V)
-        if vmin < -1e-9:
-            # Ruckig turns back; the planner refuses or finds no shorter one-way move
-            assert rc == E_INFEASIBLE or T >= Tr * (1 - 1e-9)
+        v0, a0 = random_start(rng, Vb, V, A, J)
+        wf = rng.choice([0.0, rng.uniform(0, V if sigma > 0 else Vb)])
+        lim = Limits(speed_max=V, speed_min=-Vb, accel_max=A, **FREE)
+        rc, T, t, s, sdot, sddot, jerk, force = plan(s0, s1, lim, 200, J, 0.0, v0, a0, wf, force=False)
+        Tr, smin, smax, miss = ruckig_move(s0, s1, v0, a0, sigma * wf, J, A, V, Vb)
+        if miss > 1e-12 * (smax - smin):
+            continue  # Ruckig's own move misses the end (its rounding on moves of a few nm)
+        if smin < lo - 1e-9 or smax > hi + 1e-9:
+            assert rc == E_INFEASIBLE
             continue
-        assert rc == 0, (s0, s1, w0, a0, wf, J, A, V)
+        if smin < lo + 1e-9 or smax > hi - 1e-9:
+            continue  # at a stroke end to the sampling of Ruckig's move
+        assert rc == 0, (s0, s1, v0, a0, wf, J, A, V, Vb)
         assert T == pytest.approx(Tr, rel=1e-9, abs=0)
         assert force is None and t[0] == 0 and t[-1] == T and s[0] == s0 and s[-1] == s1
         assert np.all(np.abs(jerk) <= J * (1 + 1e-12)) and np.all(np.abs(sddot) <= A * (1 + 1e-9))
-        assert np.all(sigma * sdot >= -1e-12) and np.all(np.abs(sdot) <= V * (1 + 1e-9))
+        assert np.all(sdot <= V * (1 + 1e-9)) and np.all(sdot >= -Vb * (1 + 1e-9))
+        assert np.all(s >= lo) and np.all(s <= hi)
         # consecutive nodes lie on one constant-jerk piece
         h = np.diff(t)
         s_next = s[:-1] + h * (sdot[:-1] + h * (sddot[:-1] / 2 + h * jerk[:-1] / 6))
+        v_next = sdot[:-1] + h * (sddot[:-1] + h * jerk[:-1] / 2)
         assert np.max(np.abs(s_next - s[1:])) <= 1e-9 * (hi - lo)
+        assert np.max(np.abs(v_next - sdot[1:])) <= 1e-9 * max(V, Vb)
         compared += 1
-    assert compared >= 30
+        turned += bool(np.any(sigma * sdot < -1e-9 * V))
+    assert compared >= 60 and turned >= 10
 
 
 @needs_cc
 def test_contract(design):
-    """Bad arguments give their codes and leave every output untouched; a start too fast to stop by
-    s1 is infeasible; no jerk limit is the minimum-time planner with jerk 0."""
+    """Bad arguments give their codes and leave every output untouched; a start too fast to stop
+    within the stroke (toward or away from s1), or beyond a speed limit, is infeasible; no jerk limit
+    is the minimum-time planner with jerk 0."""
     h = design.hand("adjusting")
     plan, _ = jerk_planner(h)
     fn, n = plan._fn, 50
@@ -105,7 +121,9 @@ def test_contract(design):
                        ((lo, hi + 1.0, c_limits(base, jerk_max=10.0)), -2),
                        ((lo, hi, c_limits(base, jerk_max=10.0), 3), -4),
                        ((lo, hi, c_limits(base, jerk_max=10.0), 0), -4),
-                       ((lo, lo + 1e-4, c_limits(base, jerk_max=10.0, start_speed=0.06)), E_INFEASIBLE),
+                       ((hi - 1e-4, hi, c_limits(base, jerk_max=10.0, start_speed=0.06)), E_INFEASIBLE),
+                       ((lo + 1e-4, hi, c_limits(base, jerk_max=10.0, start_speed=-0.1)), E_INFEASIBLE),
+                       ((lo, hi, c_limits(base, jerk_max=10.0, start_speed=-0.11)), E_INFEASIBLE),
                        ((lo, hi, c_limits(base, jerk_max=10.0, start_accel=2.0)), E_INFEASIBLE),
                        ((hi, lo, c_limits(base, jerk_max=10.0, start_speed=0.01)), E_INFEASIBLE)]:
         rc, dur, arrs = call(*args)
@@ -277,7 +295,7 @@ def test_parametric_jerk_planner_for_another_geometry():
     assert compiled_hand(h).parametric
     lo, hi = h.stroke
     r = h.optimize("time", jerk_max=2.0, accel_max=0.05, intervals=100)
-    Tr, _ = ruckig_duration(hi - lo, 0.0, 0.0, 0.0, 2.0, 0.05, r.limits.speed_max)
+    Tr = ruckig_duration(hi - lo, 0.0, 0.0, 0.0, 2.0, 0.05, r.limits.speed_max)
     assert r.method == "reachability" and r.duration == pytest.approx(Tr, rel=1e-9)
     kw = dict(jerk_max=100.0, force_max=25.0, force_min=-25.0, intervals=100)
     m = h.optimize("time", **kw)

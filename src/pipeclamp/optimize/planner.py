@@ -171,7 +171,8 @@ def reachability_jerk_move(plan: JerkPlanner, hand, s_from: float, s_to: float, 
                            start_speed: float = 0.0, start_accel: float = 0.0) -> OptimalMove:
     """The jerk-limited minimum-time move by the compiled planner (arguments checked by the caller):
     from (s_from, start_speed, start_accel) to s_to, arriving at the end speed of
-    ``end_arm_speed`` (at rest if None) with no acceleration."""
+    ``end_arm_speed`` (at rest if None) with no acceleration. Either direction, the start moving
+    toward s_to or away from it: the move turns back where it must, within the stroke."""
     t0 = _time.perf_counter()
     v_end = end_speed(hand, s_to, end_arm_speed)
     rc, duration, t, s, sdot, sddot, jerk, force = plan(s_from, s_to, limits, intervals, jerk_max, moment,
@@ -180,8 +181,8 @@ def reachability_jerk_move(plan: JerkPlanner, hand, s_from: float, s_to: float, 
     extra = dict(method="reachability", jerk_max=jerk_max)
     if rc == E_INFEASIBLE:
         return failed(hand, "infeasible", "the limits cannot make the move: the force limits cannot hold the rod "
-                      "somewhere on it, or the start cannot stop (reach the end speed) by the end without turning "
-                      "back", limits, t0, moment, **extra)
+                      "somewhere on it, the start is beyond a limit or cannot keep within the speed limits, or the "
+                      "move (turning back where it must) would leave the stroke", limits, t0, moment, **extra)
     if rc != 0:
         return failed(hand, "failed", f"the planner returned {CODES.get(rc, rc)}", limits, t0, moment, **extra)
     move = OptimalMove(hand.name, "time", "optimal", "solved", duration, duration, t, s, sdot, sddot, force,
