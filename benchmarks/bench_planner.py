@@ -2,9 +2,10 @@
 random starts, each beside its baseline in one run.
 
 * constant limits (force limits that cannot bind): 10,000 random limit sets and starting states
-  (s, sdot, sddot) at n = 200, the force output NULL; median and worst time per call, and the
-  duration against Ruckig's (``pip install ruckig``, the test extra) on the same states, with
-  Ruckig's own time per call from Python;
+  (s, sdot, sddot; moves either way, the start toward the end or away from it) at n = 200, the
+  force output NULL; median and worst time per call, and the duration against Ruckig's (``pip
+  install ruckig``, the test extra) on the same states, with Ruckig's own time per call from Python
+  beside the planner's through ctypes;
 * binding force limits (20 N each way and random ones, the hydraulic speed limits, random jerk
   limits): 10,000 random moving starts at n = 200; median and worst time per call; IPOPT's
   jerk-limited minimum time (``method="ipopt"``) on a few rest-to-rest cases, its solve time and
@@ -13,12 +14,18 @@ random starts, each beside its baseline in one run.
   ``bench_optimize.toppra_time``; ``pip install toppra``, benchmark-only);
 * the example control program's longest planning time over its 10,000 re-planning cycles.
 
+Times per call, two statistics (the machine may be shared): *raw*, the first call of each start
+(what a control loop sees, OS interruptions and other processes included), and *robust*, each
+start's least of REPS = 5 calls in a row (interruptions only add time, so the least is the
+algorithm's own time for that start; its worst over the starts is the algorithm's worst case).
+
 Usage: ``python benchmarks/bench_planner.py [--starts N] [--hand NAME]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import ctypes
 import os
 import platform
 import shutil
@@ -46,7 +53,8 @@ HARNESS = r"""
 
 static double now(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
 
-/* stdin: lines "s0 s1 fmax fmin vmax vmin amax jmax moment v0 a0 vend"; stdout: "rc duration us" */
+/* stdin: lines "s0 s1 fmax fmin vmax vmin amax jmax moment v0 a0 vend"; stdout: "rc duration first_us best_us":
+ * the first call's time and the least of `reps` calls of the same start */
 int main(int argc, char **argv) {
   static double t[N + 1], s[N + 1], v[N + 1], a[N + 1], j[N + 1], f[N + 1];
   double s0, s1, T;
@@ -55,15 +63,16 @@ int main(int argc, char **argv) {
   while (scanf("%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &s0, &s1, &L.force_max, &L.force_min, &L.speed_max,
                &L.speed_min, &L.accel_max, &L.jerk_max, &L.moment, &L.start_speed, &L.start_accel,
                &L.end_speed) == 12) {
-    double best = 1e9;
+    double best = 1e9, first = 0.0;
     int r, rc = 0;
     for (r = 0; r < reps; ++r) {
       double t0 = now(), dt;
       rc = pipeclamp_HAND_min_time_jerk(s0, s1, &L, N, &T, t, s, v, a, j, NULL);
       dt = now() - t0;
+      if (r == 0) first = dt;
       if (dt < best) best = dt;
     }
-    printf("%d %.17g %.4f\n", rc, rc ? 0.0 : T, best * 1e6);
+    printf("%d %.17g %.4f %.4f\n", rc, rc ? 0.0 : T, first * 1e6, best * 1e6);
   }
   (void)f;
   return 0;
@@ -80,14 +89,20 @@ def build(hand_name: str, n: int, tmp: Path) -> Path:
     return tmp / "bench"
 
 
-def run(exe: Path, rows: np.ndarray, reps: int = 3) -> np.ndarray:
+#: Calls of each start: the least of them is the algorithm's time for that start (the OS's interruptions
+#: and the other processes on the cores only add to a call), the first is the raw one.
+REPS = 5
+
+
+def run(exe: Path, rows: np.ndarray, reps: int = REPS) -> np.ndarray:
     text = "\n".join(" ".join(repr(float(x)) for x in r) for r in rows) + "\n"
     out = subprocess.run([str(exe), str(reps)], input=text, capture_output=True, text=True, check=True).stdout
     return np.array([line.split() for line in out.splitlines()], dtype=float)
 
 
 def random_starts(rng, hand, count, V, A, J, force, fmin=None):
-    """Rows of the harness: random ends, a moving start from which the rod need not turn back."""
+    """Rows of the harness: random ends either way, a moving start (toward the end or away from it)
+    from which the speed can keep within the limits."""
     lo, hi = hand.stroke
     rows = []
     while len(rows) < count:
@@ -95,9 +110,9 @@ def random_starts(rng, hand, count, V, A, J, force, fmin=None):
         v, acc, jm = (x if np.isscalar(x) else rng.uniform(*x) for x in (V, A, J))
         jm = 10 ** jm if not np.isscalar(J) else jm
         sigma = 1.0 if s1 > s0 else -1.0
-        w0 = rng.choice([0.0, rng.uniform(0, v)])
+        w0 = rng.choice([0.0, rng.uniform(-v, v)])
         a0 = rng.choice([0.0, rng.uniform(-acc, acc)]) if acc < np.inf else 0.0
-        if not 0 <= w0 + a0 * abs(a0) / (2 * jm) <= v:
+        if not -v <= w0 + a0 * abs(a0) / (2 * jm) <= v:
             continue
         wf = rng.choice([0.0, 0.0, rng.uniform(0, v)])
         f = force if np.isscalar(force) else 10 ** rng.uniform(*force)
@@ -105,38 +120,54 @@ def random_starts(rng, hand, count, V, A, J, force, fmin=None):
     return np.array(rows)
 
 
-def ruckig_durations(rows):
-    """Ruckig's duration and its time per call (s, from Python) for each row, and whether its move goes one way."""
+def ruckig_durations(rows, stroke):
+    """For each row: Ruckig's duration, its time per call (s, from Python), and whether its move is
+    one to compare (within the stroke, sampled, and at its own end to rounding)."""
     from ruckig import InputParameter, Result, Ruckig, Trajectory
 
     otg, traj, inp = Ruckig(1), Trajectory(1), InputParameter(1)
+    lo, hi = stroke
     out = []
-    for s0, s1, _, _, v, _, acc, jm, _, v0, a0, wf in rows:
+    for s0, s1, _, _, v, vmin, acc, jm, _, v0, a0, wf in rows:
         sigma = 1.0 if s1 > s0 else -1.0
-        inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [sigma * v0], [sigma * a0]
-        inp.target_position, inp.target_velocity, inp.target_acceleration = [abs(s1 - s0)], [wf], [0.0]
-        inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v], [acc], [jm]
+        inp.current_position, inp.current_velocity, inp.current_acceleration = [s0], [v0], [a0]
+        inp.target_position, inp.target_velocity, inp.target_acceleration = [s1], [sigma * wf], [0.0]
+        inp.max_velocity, inp.min_velocity, inp.max_acceleration, inp.max_jerk = [v], [vmin], [acc], [jm]
         t0 = time.perf_counter()
         res = otg.calculate(inp, traj)
         dt = time.perf_counter() - t0
-        ext = traj.position_extrema[0]
-        one_way = res == Result.Working and ext.min >= -1e-12 and ext.max <= abs(s1 - s0) * (1 + 1e-12)
-        out.append((traj.duration, dt, one_way))
+        pos = [traj.at_time(t)[0][0] for t in np.linspace(0.0, traj.duration, 200)]
+        good = (res == Result.Working and lo + 1e-9 < min(pos) and max(pos) < hi - 1e-9
+                and abs(traj.at_time(traj.duration)[0][0] - s1) <= 1e-12 * max(max(pos) - min(pos), 1e-300))
+        out.append((traj.duration, dt, good))
     return out
 
 
-def ruckig_lowest_speed(row, points: int = 2000) -> float:
-    """The lowest speed along Ruckig's move of a harness row (m/s, along the move)."""
-    from ruckig import InputParameter, Ruckig, Trajectory
+def ctypes_times(hand, rows, n: int = 200) -> np.ndarray:
+    """The planner's time per call (s) through ctypes from Python, as Ruckig's is measured."""
+    from pipeclamp.optimize.planner import CLimits, jerk_planner
 
-    s0, s1, _, _, v, _, acc, jm, _, v0, a0, wf = row
-    sigma = 1.0 if s1 > s0 else -1.0
-    inp, traj = InputParameter(1), Trajectory(1)
-    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [sigma * v0], [sigma * a0]
-    inp.target_position, inp.target_velocity, inp.target_acceleration = [abs(s1 - s0)], [wf], [0.0]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v], [acc], [jm]
-    Ruckig(1).calculate(inp, traj)
-    return min(traj.at_time(t)[1][0] for t in np.linspace(0.0, traj.duration, points))
+    plan, _ = jerk_planner(hand)
+    fn = plan._fn
+    arrs = [np.zeros(n + 1) for _ in range(5)]
+    ptr = [a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for a in arrs]
+    dur = ctypes.c_double()
+    out = []
+    for s0, s1, fmax, fmin, v, vmin, acc, jm, mom, v0, a0, wf in rows:
+        lim = CLimits(fmax, fmin, v, vmin, acc, mom, v0, wf, jm, a0)
+        t0 = time.perf_counter()
+        fn(*plan._lead, s0, s1, ctypes.byref(lim), n, ctypes.byref(dur), *ptr, None)
+        out.append(time.perf_counter() - t0)
+    return np.array(out)
+
+
+def stats(res: np.ndarray, ok: np.ndarray, digits: int = 2) -> str:
+    """Median and worst of the first calls (raw) and of each start's least of REPS calls (robust)."""
+    raw, best = res[ok, 2], res[ok, 3]
+    f = f"{{:.{digits}f}}"
+    return (f"raw (one call a start): median {f.format(np.median(raw))} us, worst {f.format(raw.max())} us; "
+            f"robust (each start's least of {REPS} calls): median {f.format(np.median(best))} us, "
+            f"99.9 % {f.format(np.quantile(best, 0.999))} us, worst {f.format(best.max())} us")
 
 
 def example_worst() -> str:
@@ -169,30 +200,28 @@ def main() -> int:
         rows = random_starts(rng, hand, args.starts, (0.2 * V, V), (0.05, 2.0), (0.0, 2.0), 1e9)
         res = run(exe, rows)
         ok = res[:, 0] == 0
-        us = res[ok, 2]
-        print(f"constant limits: {ok.sum()} planned ({(~ok).sum()} refused: no one-way move), per call median "
-              f"{np.median(us):.2f} us, worst {us.max():.2f} us (99.9 % {np.quantile(us, 0.999):.2f} us)")
+        print(f"constant limits: {ok.sum()} planned ({(~ok).sum()} refused: the move would leave the stroke), "
+              f"per call {stats(res, ok)}")
         try:
-            rk = ruckig_durations(rows)
+            rk = ruckig_durations(rows, hand.stroke)
         except ImportError:
             print("Ruckig: not installed (pip install ruckig)")
         else:
             rel = [abs(T / r[0] - 1) for T, good, r in zip(res[:, 1], ok, rk) if good and r[2]]
-            refused = [row for row, good, r in zip(rows, ok, rk) if r[2] and not good]
-            one_way = sum(1 for row in refused if ruckig_lowest_speed(row) >= -1e-12)
+            refused = sum(1 for good, r in zip(ok, rk) if r[2] and not good)
             rt = np.array([r[1] for r in rk]) * 1e6
-            print(f"  Ruckig on the same states: {len(rel)} moves within the ends compared, largest relative difference "
-                  f"of the duration {max(rel):.1e}; {len(refused)} more Ruckig moves within the ends the planner refused, "
-                  f"{one_way} of them one-way (the others turn back); Ruckig per call from Python median "
-                  f"{np.median(rt):.2f} us, worst {rt.max():.2f} us")
+            ct = ctypes_times(hand, rows) * 1e6
+            print(f"  Ruckig on the same states: {len(rel)} moves within the stroke compared, largest relative "
+                  f"difference of the duration {max(rel):.1e}; {refused} Ruckig moves within the stroke the planner "
+                  f"refused; per call from Python: Ruckig median {np.median(rt):.2f} us, worst {rt.max():.2f} us, "
+                  f"the planner through ctypes median {np.median(ct):.2f} us, worst {ct.max():.2f} us")
         # binding force limits
         for label, force in (("20 N each way", 20.0), ("random 10-100 N", (1.0, 2.0))):
             rows = random_starts(rng, hand, args.starts, V, np.inf, (1.0, 3.0), force)
             res = run(exe, rows)
             ok = res[:, 0] == 0
-            us = res[ok, 2]
             print(f"force limits {label}, jerk 10-1000 m/s^3: {ok.sum()} planned ({(~ok).sum()} infeasible), per call "
-                  f"median {np.median(us):.1f} us, worst {us.max():.1f} us (99.9 % {np.quantile(us, 0.999):.1f} us)")
+                  f"{stats(res, ok, 1)}")
     # IPOPT on a few force-limited rest-to-rest moves
     gaps, solve = [], []
     for _ in range(6):
