@@ -31,6 +31,8 @@ SWEEP_OUT = (
     ("ratio_max", "rad/m", "largest dphi1/ds on the grid"),
     ("peak_force", "N", "largest |force| over the design's profile samples (0 without a profile)"),
     ("peak_force_at", "1", "index of that sample in the design's profile"),
+    ("phi2_start", "rad", "phi2 at s_min"),
+    ("phi2_end", "rad", "phi2 at s_max"),
 )
 #: Reason codes of ``pipeclamp_<loop>_sweep`` (reason[i]), in order of precedence: (macro, meaning).
 REASONS = (

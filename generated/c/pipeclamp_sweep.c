@@ -269,10 +269,11 @@ static inline double pipeclamp_eq1_sweep_force(const double *params, double s, d
   return force;
 }
 
-/* phi1 at s, rad (NaN where the loop does not close) */
-static double pipeclamp_eq1_sweep_phi1(const double *params, double s) {
+/* phi1 at s, rad, and phi2 (*phi2) (NaN where the loop does not close) */
+static double pipeclamp_eq1_sweep_phi1(const double *params, double s, double *phi2) {
   double e[PIPECLAMP_EVAL_N];
   int rc = pipeclamp_eq1_eval_parametric(params, s, 0.0, 0.0, 0.0, e);
+  *phi2 = rc == PIPECLAMP_OK ? e[PIPECLAMP_OUT_PHI2] : NAN;
   return rc == PIPECLAMP_OK ? e[PIPECLAMP_OUT_PHI1] : NAN;
 }
 
@@ -455,7 +456,7 @@ PIPECLAMP_SWEEP_VECTOR static void pipeclamp_eq1_sweep_golden(pipeclamp_sweep_st
 /* design d's outputs: the search's result, phi1 at the stroke ends, the peak force over its profile */
 static int pipeclamp_eq1_sweep_finish(pipeclamp_sweep_state *q, int d, size_t n_grid, const double *row, const double *ds,
     const double *sdot, const double *sddot, size_t n_samples, double moment, double out[PIPECLAMP_SWEEP_N_OUT]) {
-  double phi_start, phi_end, peak = n_samples ? -1.0 : 0.0, peak_at = -1.0;
+  double phi_start, phi_end, phi2_start, phi2_end, peak = n_samples ? -1.0 : 0.0, peak_at = -1.0;
   double t0 = q->ta0[d], t1 = q->ta1[d], ts;
   size_t j, k, k_min = (size_t)q->k_min[d];
   ts = k_min + 1 == n_grid ? q->s1[d] : (double)k_min * q->step[d] + q->s0[d]; /* the grid's s there */
@@ -469,8 +470,8 @@ static int pipeclamp_eq1_sweep_finish(pipeclamp_sweep_state *q, int d, size_t n_
     t1 = q->fb1[d];
     ts = q->b[d];
   }
-  phi_start = pipeclamp_eq1_sweep_phi1(row, q->s0[d]);
-  phi_end = pipeclamp_eq1_sweep_phi1(row, q->s1[d]);
+  phi_start = pipeclamp_eq1_sweep_phi1(row, q->s0[d], &phi2_start);
+  phi_end = pipeclamp_eq1_sweep_phi1(row, q->s1[d], &phi2_end);
   for (j = 0; j < n_samples; ++j) {
     double f = fabs(pipeclamp_eq1_sweep_force(row, q->s0[d] + ds[j], sdot[j], sddot[j], moment));
     if (!(f <= peak)) {
@@ -489,6 +490,8 @@ static int pipeclamp_eq1_sweep_finish(pipeclamp_sweep_state *q, int d, size_t n_
   out[PIPECLAMP_SWEEP_OUT_RATIO_MAX] = q->r_max[d];
   out[PIPECLAMP_SWEEP_OUT_PEAK_FORCE] = peak;
   out[PIPECLAMP_SWEEP_OUT_PEAK_FORCE_AT] = peak_at;
+  out[PIPECLAMP_SWEEP_OUT_PHI2_START] = phi2_start;
+  out[PIPECLAMP_SWEEP_OUT_PHI2_END] = phi2_end;
   for (k = 0; k < PIPECLAMP_SWEEP_N_OUT; ++k) {
     if (!isfinite(out[k])) return PIPECLAMP_SWEEP_RANGE;
   }
@@ -887,10 +890,11 @@ static inline double pipeclamp_eq3_sweep_force(const double *params, double s, d
   return force;
 }
 
-/* phi1 at s, rad (NaN where the loop does not close) */
-static double pipeclamp_eq3_sweep_phi1(const double *params, double s) {
+/* phi1 at s, rad, and phi2 (*phi2) (NaN where the loop does not close) */
+static double pipeclamp_eq3_sweep_phi1(const double *params, double s, double *phi2) {
   double e[PIPECLAMP_EVAL_N];
   int rc = pipeclamp_eq3_eval_parametric(params, s, 0.0, 0.0, 0.0, e);
+  *phi2 = rc == PIPECLAMP_OK ? e[PIPECLAMP_OUT_PHI2] : NAN;
   return rc == PIPECLAMP_OK ? e[PIPECLAMP_OUT_PHI1] : NAN;
 }
 
@@ -1073,7 +1077,7 @@ PIPECLAMP_SWEEP_VECTOR static void pipeclamp_eq3_sweep_golden(pipeclamp_sweep_st
 /* design d's outputs: the search's result, phi1 at the stroke ends, the peak force over its profile */
 static int pipeclamp_eq3_sweep_finish(pipeclamp_sweep_state *q, int d, size_t n_grid, const double *row, const double *ds,
     const double *sdot, const double *sddot, size_t n_samples, double moment, double out[PIPECLAMP_SWEEP_N_OUT]) {
-  double phi_start, phi_end, peak = n_samples ? -1.0 : 0.0, peak_at = -1.0;
+  double phi_start, phi_end, phi2_start, phi2_end, peak = n_samples ? -1.0 : 0.0, peak_at = -1.0;
   double t0 = q->ta0[d], t1 = q->ta1[d], ts;
   size_t j, k, k_min = (size_t)q->k_min[d];
   ts = k_min + 1 == n_grid ? q->s1[d] : (double)k_min * q->step[d] + q->s0[d]; /* the grid's s there */
@@ -1087,8 +1091,8 @@ static int pipeclamp_eq3_sweep_finish(pipeclamp_sweep_state *q, int d, size_t n_
     t1 = q->fb1[d];
     ts = q->b[d];
   }
-  phi_start = pipeclamp_eq3_sweep_phi1(row, q->s0[d]);
-  phi_end = pipeclamp_eq3_sweep_phi1(row, q->s1[d]);
+  phi_start = pipeclamp_eq3_sweep_phi1(row, q->s0[d], &phi2_start);
+  phi_end = pipeclamp_eq3_sweep_phi1(row, q->s1[d], &phi2_end);
   for (j = 0; j < n_samples; ++j) {
     double f = fabs(pipeclamp_eq3_sweep_force(row, q->s0[d] + ds[j], sdot[j], sddot[j], moment));
     if (!(f <= peak)) {
@@ -1107,6 +1111,8 @@ static int pipeclamp_eq3_sweep_finish(pipeclamp_sweep_state *q, int d, size_t n_
   out[PIPECLAMP_SWEEP_OUT_RATIO_MAX] = q->r_max[d];
   out[PIPECLAMP_SWEEP_OUT_PEAK_FORCE] = peak;
   out[PIPECLAMP_SWEEP_OUT_PEAK_FORCE_AT] = peak_at;
+  out[PIPECLAMP_SWEEP_OUT_PHI2_START] = phi2_start;
+  out[PIPECLAMP_SWEEP_OUT_PHI2_END] = phi2_end;
   for (k = 0; k < PIPECLAMP_SWEEP_N_OUT; ++k) {
     if (!isfinite(out[k])) return PIPECLAMP_SWEEP_RANGE;
   }

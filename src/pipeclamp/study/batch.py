@@ -16,7 +16,7 @@ from ..params import parameter_keys
 
 #: The outputs of ``pipeclamp_<loop>_sweep`` per design, in order (``pipeclamp_sweep.h``).
 OUTPUTS = ("swing", "phi1_start", "phi1_end", "transmission", "transmission_at", "singularity", "ratio_min", "ratio_max",
-           "peak_force", "peak_force_at")
+           "peak_force", "peak_force_at", "phi2_start", "phi2_end")
 #: Its reason codes: PIPECLAMP_SWEEP_<NAME> = index, and what each one means for a design.
 REASONS = (
     "",

@@ -221,8 +221,11 @@ class Rows:
         s = np.column_stack([self["stroke.0"], self["stroke.1"]])
         ok = self.valid
         cx, cy = self["pipe_center.0"], self["pipe_center.1"]
+        kin = self.kinematics  # phi1 and phi2 at the stroke ends from the C sweep (NaN where invalid)
+        phi1 = np.column_stack([kin["phi1_start"], kin["phi1_end"]])
+        phi2 = np.column_stack([kin["phi2_start"], kin["phi2_end"]])
         with np.errstate(all="ignore"):  # rows already invalid may divide by zero here: their reason stands
-            pivot, theta, pins = self.linkage_at(s)
+            pivot, theta, pins = self.linkage_at(s, phi1, phi2)
             e = (pins[:, :, 1] - pins[:, :, 0]) / (s[:, 1] - s[:, 0])
             h = np.hypot(e[0], e[1])
             nx, ny = -e[1] / h, e[0] / h
