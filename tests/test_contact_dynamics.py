@@ -119,7 +119,10 @@ def test_cli_simulate_with_a_pipe():
     out = json.loads(p.stdout)
     assert len(out["clamp_force"]) == len(out["t"]) and out["summary"]["contact"]["pipe"] == "5in"
     p = run("simulate", "master", "--pipe", "5in", "--end-arm-speed", "0.05")
-    assert p.returncode == 3 and "above --end-arm-speed 0.05 rad/s" in p.stderr and "contact at s = 0.220403 m" in p.stdout
+    from pipeclamp.design import load_design
+
+    sc = load_design().hand("master").contact("5in").s_contact
+    assert p.returncode == 3 and "above --end-arm-speed 0.05 rad/s" in p.stderr and f"contact at s = {sc:.6g} m" in p.stdout
     p = run("optimize", "master", "--pipe", "5in", "--to", "0.21")
     assert p.returncode == 2 and "not with a pipe" in p.stderr
     h = " ".join((run("simulate", "--help").stdout + run("eval", "--help").stdout).split())

@@ -187,9 +187,25 @@ class CaptureResult:
                 d["peak_pressure_bore_Pa"] = float(np.max(self.series[f"{h}:p_bore"]))
                 d["peak_pressure_annulus_Pa"] = float(np.max(self.series[f"{h}:p_annulus"]))
             per_hand[h] = d
-        return {"captured": captured, "time_to_clamp_s": t_clamp,
+        return {"captured": captured, "time_to_clamp_s": t_clamp, "reason": self._reason(captured, last, clamp),
                 "final_clamp_force_N": None if clamp is None else float(clamp[-1]),
                 "static_clamp_force_N": self.static_clamp, "clamping_hand": last, "hands": per_hand}
+
+    def _reason(self, captured: bool, last, clamp) -> str | None:
+        """Why the pipe is not captured, in one line (None where it is): the first hand it is not centred in,
+        else the clamping force's distance from the static clamp."""
+        if captured:
+            return None
+        if last is None:
+            return "no hand clamps (sequence none)"
+        for h in self.hands:
+            e = float(self.centring_error(h)[-1])
+            if e > self.centre_tolerance:
+                return (f"not centred in hand '{h}': {e * 1e3:.4g} mm from its centre at the end (tolerance "
+                        f"{self.centre_tolerance * 1e3:.4g} mm)")
+        dev = abs(float(clamp[-1]) / self.static_clamp - 1)
+        return (f"hand '{last}' clamps with {float(clamp[-1]) / 1e3:.4g} kN at the end, {100 * dev:.3g} % from its static "
+                f"clamp of {self.static_clamp / 1e3:.4g} kN (tolerance {100 * CLAMP_TOLERANCE:g} %)")
 
     def as_dict(self) -> dict:
         sm = self.summary()

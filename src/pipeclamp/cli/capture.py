@@ -186,8 +186,7 @@ def run(args) -> int:
         print(f"  {sm['clamping_hand']}: clamping force {kN(sm['final_clamp_force_N'])} at the end, the static clamp "
               f"{kN(sm['static_clamp_force_N'])}")
         print("  captured: " + (f"yes, clamped at t = {sm['time_to_clamp_s']:.4g} s" if sm["captured"] else
-                                f"no (centred within {r.centre_tolerance * 1e3:g} mm in every hand and clamped within 2 % "
-                                "of the static clamp: not both at the end)"))
+                                f"no: {sm['reason']}"))
     e = r.energy
     print(f"  energy: cylinder work {e['cylinder_work_J']:.6g} J, seal loss {e['seal_loss_J']:.6g} J, gravity work "
           f"{e['gravity_work_J']:.6g} J = kinetic {e['kinetic_energy_J'] - e['initial_kinetic_energy_J']:.6g} J + "
