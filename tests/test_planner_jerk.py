@@ -182,6 +182,78 @@ def test_against_ipopt(design, name):
         assert ip.duration * (1 - 2e-4) <= r.duration <= ip.duration * 1.005
 
 
+def random_state(rng, hand, kw, V, Vb):
+    """A random start (s, sdot, sddot) within the limits: the speed either way within [-Vb, V] (toward
+    the end or away from it), the acceleration within the force limits (90 % of them) at that state."""
+    from pipeclamp.optimize.move import coefficients
+
+    lo, hi = hand.stroke
+    while True:
+        s = float(rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)))
+        v = float(rng.choice([0.0, rng.uniform(-0.5 * Vb, 0.5 * V)]))
+        m, c, d = (float(np.ravel(x)[0]) for x in coefficients(hand, np.array([s]), kw["moment"]))
+        a_hi, a_lo = (0.9 * kw["force_max"] - c * v * v - d) / m, (0.9 * kw["force_min"] - c * v * v - d) / m
+        if a_lo < 0 < a_hi:
+            a = float(rng.choice([0.0, rng.uniform(a_lo, a_hi)]))
+            if -Vb < v + a * abs(a) / (2 * kw["jerk_max"]) < V:
+                return s, v, a
+
+
+@needs_cc
+def test_force_limits_met_from_random_states_both_ways(design):
+    """Force limits that bind, random starting states moving toward the end or away from it, both
+    directions: every limit met on a 10x finer grid (0.5 % on the force, 1e-9 on jerk, acceleration
+    and speed), the move within the stroke, at s1 at rest at its end."""
+    rng = np.random.default_rng(31)
+    h = design.hand("adjusting")
+    lo, hi = h.stroke
+    turned = 0
+    for _ in range(8):
+        f = 10 ** rng.uniform(1.2, 2.0)
+        kw = dict(force_max=f, force_min=-f * rng.uniform(0.5, 1.5), moment=rng.uniform(-0.2, 0.2),
+                  jerk_max=10 ** rng.uniform(1, 3), intervals=200)
+        base = h.optimize("time", **kw)
+        V, Vb = base.limits.speed_max, -base.limits.speed_min
+        s, v, a = random_state(rng, h, kw, V, Vb)
+        s_to = float(rng.uniform(lo, hi))
+        r = h.optimize("time", s_from=s, s_to=s_to, start_speed=v, start_accel=a, **kw)
+        assert r.method == "reachability" and r.status == "optimal", (r.message, s, s_to, v, a, kw)
+        assert r.violation["force_max"] <= 5e-3 and r.violation["force_min"] <= 5e-3, r.violation
+        assert all(x <= 1e-9 for k, x in r.violation.items() if not k.startswith("force")), r.violation
+        assert r.s[0] == s and r.sdot[0] == v and r.sddot[0] == a and r.s[-1] == s_to and r.sdot[-1] == 0.0
+        assert np.all(r.s >= lo) and np.all(r.s <= hi)
+        turned += bool(np.any(np.sign(s_to - s) * r.sdot < 0))
+    assert turned >= 2
+
+
+@needs_cc
+@pytest.mark.slow
+@pytest.mark.parametrize("name, seed", [("positioning", 41), ("adjusting", 42), ("master", 43)])
+def test_random_states_against_ipopt(design, name, seed):
+    """IPOPT's jerk-limited minimum time (n = 200) from the same random starting state (s, sdot,
+    sddot within the limits; toward the end or away from it, both directions) under random force
+    limits: the planner's duration within 0.5 % of IPOPT's converged minimum (and not below it beyond
+    the grid's rounding), every limit met on a 10x finer grid."""
+    h = design.hand(name)
+    rng = np.random.default_rng(seed)
+    lo, hi = h.stroke
+    for _ in range(3):
+        f = 10 ** rng.uniform(1.2, 2.0)
+        kw = dict(force_max=f, force_min=-f * rng.uniform(0.5, 1.5), moment=rng.uniform(-0.2, 0.2),
+                  jerk_max=10 ** rng.uniform(1, 3), intervals=200)
+        base = h.optimize("time", **kw)
+        s, v, a = random_state(rng, h, kw, base.limits.speed_max, -base.limits.speed_min)
+        s_to = float(rng.uniform(lo, hi))
+        start = dict(s_from=s, s_to=s_to, start_speed=v, start_accel=a)
+        r = h.optimize("time", **start, **kw)
+        ip = h.optimize("time", method="ipopt", **start, **kw)
+        assert r.status == ip.status == "optimal", (r.message, ip.message)
+        assert ip.sdot[0] == pytest.approx(v, abs=1e-12) and ip.sddot[0] == pytest.approx(a, abs=1e-12)
+        assert ip.duration * (1 - 2e-4) <= r.duration <= ip.duration * 1.005, (r.duration, ip.duration, start, kw)
+        assert r.violation["force_max"] <= 5e-3 and r.violation["force_min"] <= 5e-3, r.violation
+        assert all(x <= 1e-9 for k, x in r.violation.items() if not k.startswith("force")), r.violation
+
+
 def _move_at(lib, m, times):
     fn = lib.pipeclamp_move_at
     fn.argtypes = [_pdbl] * 5 + [ctypes.c_size_t, ctypes.c_double, _pdbl]

@@ -11,8 +11,8 @@
   (:mod:`.hydraulic`);
 * ``time`` with a jerk limit, equivalent model, constant moment: the compiled jerk-limited planner
   (``method="reachability"``, the default where the C library is available; it also takes a moving
-  start, ``start_speed`` in m/s and ``start_accel`` in m/s^2), or IPOPT over time (``method="ipopt"``,
-  the cross-check);
+  start, ``start_speed`` in m/s and ``start_accel`` in m/s^2, toward the end or away from it), or
+  IPOPT over time (``method="ipopt"``, the cross-check, from the same moving start);
 * everything else (jerk, mix, a jerk limit, the multibody model's energy): over time
   (:mod:`.timedomain`).
 """
@@ -80,9 +80,12 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
         move = _jerk_reachability(hand, method, start, options)
         if move is not None:
             return move
+    elif objective == "time" and model == "equivalent" and options.get("jerk_max") is not None and method == "ipopt":
+        # IPOPT's jerk-limited minimum time from the same moving start (the planner's cross-check)
+        options.update({k: _start_value(k, v) for k, v in start.items()})
     elif any(v not in (None, 0, 0.0) for v in start.values()):
-        raise InputError(f"{sorted(start)[0]}: a moving start only with the jerk-limited minimum time by the compiled "
-                         "planner (objective time, jerk_max, method reachability or auto)")
+        raise InputError(f"{sorted(start)[0]}: a moving start only with the jerk-limited minimum time of the "
+                         "equivalent model (objective time, jerk_max)")
     if method == "reachability":
         raise InputError("method: reachability is the minimum-time move of the equivalent model (with or without a "
                          "jerk limit)")

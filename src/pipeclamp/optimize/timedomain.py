@@ -169,8 +169,12 @@ def prepare(hand, objective: str, s_from=None, s_to=None, limits: Limits | None 
 def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | None = None, moment=0.0,
                 intervals: int = 100, duration: float | None = None, jerk_max: float | None = None,
                 model: str = "equivalent", friction: bool = True, end_arm_speed: float | None = None,
-                weights: dict | None = None, tilt_deg: float = 0.0, **limit_overrides) -> OptimalMove:
+                weights: dict | None = None, tilt_deg: float = 0.0, start_speed: float = 0.0,
+                start_accel: float = 0.0, **limit_overrides) -> OptimalMove:
     """A move posed over time, constant jerk per interval (see the module docstring).
+
+    ``start_speed`` (m/s) and ``start_accel`` (m/s^2): a moving start (sdot and sddot at s_from;
+    the cross-check of the compiled jerk-limited planner's re-planning).
 
     ``objective``: ``time`` (free duration), ``energy`` or ``jerk`` (``duration`` in s required),
     ``mix`` (``weights``); ``model``: ``equivalent`` or ``multibody`` (with joint friction unless
@@ -193,7 +197,7 @@ def time_domain(hand, objective: str, s_from=None, s_to=None, limits: Limits | N
         return OptimalMove(**{**a.__dict__, "_moment": user, "tilt_deg": tilt}) if tilt else a
     args = (hand, model, a["friction"], user if tilt else a["moment"], a["N"], a["s_from"], a["s_to"], a["sigma"],
             a["limits"], a["jerk_max"], end_speed(hand, a["s_to"], end_arm_speed), a["base"], a["duration"])
-    problem = Problem(*args, tilt=tilt)
+    problem = Problem(*args, tilt=tilt, start=(float(start_speed), float(start_accel)))
     guess = None
     if model == "multibody":
         # warm start from the equivalent model's move of the same objective
@@ -207,9 +211,10 @@ class Problem:
     """One time-domain problem: the data of the move, and its solves."""
 
     def __init__(self, hand, model, friction, moment, N, s_from, s_to, sigma, limits, jerk_max, v_end, base,
-                 duration, tilt: float = 0.0):
+                 duration, tilt: float = 0.0, start: tuple = (0.0, 0.0)):
         self.hand, self.model, self.friction, self.moment = hand, model, bool(friction), moment
         self.tilt = tilt  # the multibody model's heel, deg (its gravity parameters)
+        self.start = start  # sdot and sddot at s_from (m/s, m/s^2)
         self.N, self.s_from, self.s_to, self.sigma = N, s_from, s_to, sigma
         self.limits, self.jerk_max, self.v_end = limits, jerk_max, v_end
         self.base, self.duration = base, duration
@@ -225,7 +230,7 @@ class Problem:
         jmax = self.jerk_max if self.jerk_max is not None else _INF
         return {
             "stroke": np.array(self.hand.stroke, dtype=float),
-            "ends": np.array([self.s_from, self.s_to, self.v_end]),
+            "ends": np.array([self.s_from, self.s_to, self.v_end, *self.start]),
             "limits": np.array([lim.force_min, lim.force_max, lim.speed_min, lim.speed_max, amax, jmax]),
             "frac": self.frac, "duration": np.array([self.duration if self.duration is not None else 0.0]),
             "tbounds": np.array([0.2 * self.base.duration, 50.0 * self.base.duration]),
@@ -473,7 +478,7 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
         return _SOLVERS[key]
     opti = ca.Opti()
     X = opti.variable(3, N + 1)  # s, sdot, sddot at the nodes
-    dims = [("stroke", 2), ("ends", 3), ("limits", 6), ("frac", N), ("duration", 1), ("tbounds", 2), ("weights", 3),
+    dims = [("stroke", 2), ("ends", 5), ("limits", 6), ("frac", N), ("duration", 1), ("tbounds", 2), ("weights", 3),
             ("scales", 3)]
     if model == "multibody":
         from ..functions import multibody_function
@@ -495,8 +500,8 @@ def _solver(hand, model: str, N: int, free_time: bool, with_energy: bool, moment
     opti.subject_to(V[1:] == V[:-1] + hT * (A[:-1] + A[1:]) / 2)
     s_from, s_to, v_end = P["ends"][0], P["ends"][1], P["ends"][2]
     opti.subject_to(X[0, 0] == s_from)
-    opti.subject_to(X[1, 0] == 0)
-    opti.subject_to(X[2, 0] == 0)
+    opti.subject_to(X[1, 0] == P["ends"][3])  # the start's speed and acceleration
+    opti.subject_to(X[2, 0] == P["ends"][4])
     opti.subject_to(X[0, N] == s_to)
     opti.subject_to(opti.bounded(-v_end, X[1, N], v_end))
     opti.subject_to(X[2, N] == 0)
