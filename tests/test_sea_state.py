@@ -15,58 +15,131 @@ from pipeclamp.errors import InputError
 G = pipes.GRAVITY
 
 
+def _v_hand(design):
+    """A hand of the design whose claws are V blocks (the reference's master), and its clamp on 5in."""
+    names = [n for n in design.hands if design.hand(n).claw.kind == "v_block"]
+    if not names:
+        pytest.skip("no V-block hand in the design")
+    return design.hand(names[0])
+
+
 def test_constant_tilt_by_hand(design, tmp_path):
-    """A vessel heeled by a constant 12 deg (a time series): the claws carry m*g, of which m*g*cos
-    along the pipe and m*g*sin in their plane; the margin is mu * clamp force / (m*g)."""
+    """A vessel heeled by a constant 12 deg (a time series): the claws carry m*g, of which m*g*cos along
+    the pipe and m*g*sin in their plane; the motion's path (the loads from the vessel's attitude, the
+    faces' normal forces at each instant) gives the static heel's margin and load exactly."""
     f = tmp_path / "heel.csv"
     f.write_text("t,roll_deg\n" + "".join(f"{t},12.0\n" for t in np.linspace(0, 5, 11)))
     h = design.hand("master")
     (res,) = V.slip_margins(h, ["5in"], V.VesselMotion.from_csv(f), height=25.0, static_tilt_deg=12.0)
-    m = 29.02 * 28.0
-    clamp = h.clamp("5in").clamp_force
+    m = pipes.get("5in").mass(28.0)
     d = res.dynamic
-    assert d["demand"] == pytest.approx(m * G, rel=1e-12)
     assert d["axial"] == pytest.approx(m * G * math.cos(math.radians(12)), rel=1e-12)
     assert d["in_plane"] == pytest.approx(m * G * math.sin(math.radians(12)), rel=1e-12)
-    assert res.min_margin == pytest.approx(0.2 * clamp / (m * G), rel=1e-12)
     assert res.static["in_plane"] == pytest.approx(d["in_plane"], rel=1e-12)
+    assert d["min_margin"] == pytest.approx(res.static["margin"], rel=1e-12)
+    assert d["demand"] == pytest.approx(res.static["demand"], rel=1e-12)
+    # the faces carry the in-plane weight: the margin is not the friction cone's mu * clamp / (m g)
+    assert abs(d["min_margin"] / (res.capacity / (m * G)) - 1) > 1e-3
+
+
+def test_a_constant_lateral_acceleration_of_g_sin_heel_is_the_static_heel(design):
+    # a level vessel whose pipe accelerates athwartships at g sin(heel): the claws push it with
+    # m g sin(heel) in their plane, as in the heel, and hold m g along it (not m g cos(heel))
+    h = _v_hand(design)
+    heel = 20.0
+    (res,) = V.slip_margins(h, ["5in"], static_tilt_deg=heel)
+    mu, normals, pre = res.grip
+    m, a = res.mass, G * math.sin(math.radians(heel))
+    lateral = V.loop_frame_loads(np.array([[0.0], [m * a], [m * G]]))
+    margin, forces, rem, demand = V.grip_margins(mu, normals, pre, lateral, [m * G])
+    # the heel's in-plane load through the static path, its normal forces and remainder
+    static_lateral = V.loop_frame_loads(np.array([[0.0], [m * G * math.sin(math.radians(heel))],
+                                                 [m * G * math.cos(math.radians(heel))]]))
+    f_static, r_static = V.carry_in_plane(normals, pre, static_lateral[0])
+    np.testing.assert_allclose(forces[0], f_static, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(rem[0], r_static, rtol=0, atol=1e-9)
+    assert float(margin[0]) * float(demand[0]) == pytest.approx(res.static["margin"] * res.static["demand"], rel=1e-12)
+    # the heel's in-plane pull runs along the loop frame's -x (pipeclamp.gravity's direction)
+    assert lateral[0][0] == pytest.approx(-m * a) and lateral[0][1] == 0.0
+
+
+def test_a_lateral_load_along_a_v_face_normal_needs_no_friction(design):
+    # one V: a load pushing the pipe into a face along its normal raises that face's force by the load,
+    # leaves the other face as it was, and leaves nothing to friction
+    h = _v_hand(design)
+    (res,) = V.slip_margins(h, ["5in"])
+    mu, normals, pre = res.grip
+    n1 = np.asarray(normals[0])
+    c = 0.5 * pre[0]
+    forces, rem = V.carry_in_plane(normals[:2], pre[:2], -c * n1)
+    assert forces[0] == pytest.approx(pre[0] + c, rel=1e-12)
+    assert forces[1] == pytest.approx(pre[1], rel=1e-12)
+    assert np.all(np.abs(rem) <= 1e-12 * c)
+    # both claws: the faces take it all (nothing to friction), in equilibrium with the load
+    axial = 1000.0
+    margin, forces, rem, demand = V.grip_margins(mu, normals, pre, (-c * n1).reshape(1, 2), [axial])
+    assert np.all(np.abs(rem) <= 1e-9 * c) and demand[0] == pytest.approx(axial, rel=1e-12)
+    push = np.sum(forces[0][:, None] * np.asarray(normals), axis=0) - np.sum(np.asarray(pre)[:, None]
+                                                                               * np.asarray(normals), axis=0)
+    np.testing.assert_allclose(push, c * n1, rtol=0, atol=1e-9 * c)
+    assert margin[0] == pytest.approx(mu * np.sum(forces[0]) / axial, rel=1e-12)
 
 
 def test_harmonic_roll_by_hand(design):
     """At the end of a roll of amplitude A and period T the vessel is heeled by A and turns back
     with angular acceleration w^2*A: a pipe h above the axis needs m*g*cos(A) along it and
-    m*(g*sin(A) + w^2*A*h) across it; that is the worst instant of the cycle."""
+    m*(g*sin(A) + w^2*A*h) across it, pushing it along -x (at T/4) or +x (at 3T/4) of the loop frame;
+    the faces' normal forces take that (their lift-off included), friction the rest. The least margin is
+    at one of the two ends."""
     h = design.hand("master")
     A, T, height = 22.5, 10.0, 30.0
     (res,) = V.slip_margins(h, ["6-5/8in"], V.VesselMotion.harmonic(roll_deg=A, roll_period=T), height=height)
-    m, a, w = 37.5 * 28.0, math.radians(A), 2 * math.pi / T
+    m, a, w = pipes.get("6-5/8in").mass(28.0), math.radians(A), 2 * math.pi / T
     axial, across = m * G * math.cos(a), m * (G * math.sin(a) + w * w * a * height)
+    mu, normals, pre = res.grip
+    ends = {}
+    for t_end, sign in ((T / 4, -1.0), (3 * T / 4, 1.0)):
+        forces, rem = V.carry_in_plane(normals, pre, (sign * across, 0.0))
+        # the faces and friction hold the pipe: the faces' push and friction's share balance the load
+        np.testing.assert_allclose(np.sum(forces[:, None] * np.asarray(normals), axis=0)
+                                   - np.sum(np.asarray(pre)[:, None] * np.asarray(normals), axis=0) - rem,
+                                   (-sign * across, 0.0), rtol=0, atol=1e-9 * across)
+        ends[t_end] = (mu * np.sum(forces) / math.hypot(axial, np.hypot(*rem)), math.hypot(axial, np.hypot(*rem)))
     d = res.dynamic
+    t_worst = min(ends, key=lambda k: ends[k][0])
+    assert d["time"] == pytest.approx(t_worst) and abs(d["roll_deg"]) == pytest.approx(A)
     assert d["axial"] == pytest.approx(axial, rel=1e-9) and d["in_plane"] == pytest.approx(across, rel=1e-9)
-    assert d["demand"] == pytest.approx(math.hypot(axial, across), rel=1e-9)
-    assert d["time"] == pytest.approx(T / 4) and d["roll_deg"] == pytest.approx(A)
-    cap = 0.2 * h.clamp("6-5/8in").clamp_force
-    assert res.min_margin == pytest.approx(cap / math.hypot(axial, across), rel=1e-9)
-    # the pressure reported gives the required margin at that worst instant
+    assert d["min_margin"] == pytest.approx(ends[t_worst][0], rel=1e-9)
+    assert d["demand"] == pytest.approx(ends[t_worst][1], rel=1e-9)
+    assert res.min_margin == min(res.static["margin"], d["min_margin"])
+    # the pressure reported gives the required margin (the clamp recomputed at it, not scaled)
     (again,) = V.slip_margins(h, ["6-5/8in"], V.VesselMotion.harmonic(roll_deg=A, roll_period=T), height=height,
                               pressure=res.required_pressure)
     assert again.min_margin == pytest.approx(V.DEFAULT_MARGIN, rel=1e-9)
-    # above the design's supply; at that pressure it asks for itself again (within_supply there compares two
-    # pressures equal to rounding, so it is not asserted)
-    assert res.within_supply is False and res.required_pressure > h.hydraulics.supply_pressure
-    assert again.required_pressure == pytest.approx(res.required_pressure, rel=1e-12)
+    assert again.required_pressure == pytest.approx(res.required_pressure, rel=1e-9)
+    # the margin over time (the figure's and the table's) holds the reported least at its instant
+    s = V.VesselMotion.harmonic(roll_deg=A, roll_period=T).sample()
+    series = res.margins(s, height)
+    assert float(np.min(series)) == pytest.approx(d["min_margin"], rel=1e-12)
 
 
 def test_heave_and_pitch_by_hand(design):
     h = design.hand("master")
     mo = V.VesselMotion.harmonic(heave_m=2.0, heave_period=8.0)
     (res,) = V.slip_margins(h, ["4in"], mo, height=30.0)
-    m = 20.83 * 28.0
+    m = pipes.get("4in").mass(28.0)
+    # no in-plane load: friction carries the whole axial load with the clamp's normal forces
     assert res.dynamic["demand"] == pytest.approx(m * (G + 2.0 * (2 * math.pi / 8.0) ** 2), rel=1e-9)
-    # pitch alone about the transverse axis is roll turned by 90 deg: the same loads
-    r1 = V.slip_margins(h, ["4in"], V.VesselMotion.harmonic(pitch_deg=5.0, pitch_period=7.0))[0].dynamic
-    r2 = V.slip_margins(h, ["4in"], V.VesselMotion.harmonic(roll_deg=5.0, roll_period=7.0))[0].dynamic
-    assert r1["demand"] == pytest.approx(r2["demand"], rel=1e-12) and r1["axial"] == pytest.approx(r2["axial"], rel=1e-12)
+    assert res.dynamic["min_margin"] == pytest.approx(res.capacity / res.dynamic["demand"], rel=1e-9)
+    # pitch alone about the transverse axis is roll turned by 90 deg: the same loads, across the hands'
+    # symmetry line (loop y) instead of along it (loop x)
+    s1 = V.VesselMotion.harmonic(pitch_deg=5.0, pitch_period=7.0).sample()
+    s2 = V.VesselMotion.harmonic(roll_deg=5.0, roll_period=7.0).sample()
+    l1, l2 = V.pipe_loads(s1, m, 30.0), V.pipe_loads(s2, m, 30.0)
+    np.testing.assert_allclose(l1["in_plane"], l2["in_plane"], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(l1["axial"], l2["axial"], rtol=1e-12)
+    p1, p2 = V.loop_frame_loads(l1["vessel"]), V.loop_frame_loads(l2["vessel"])
+    assert np.max(np.abs(p1[:, 0])) <= 1e-9 * np.max(np.abs(p1)) and np.max(np.abs(p2[:, 1])) <= 1e-9 * np.max(np.abs(p2))
 
 
 def test_defaults_and_input_errors(design):

@@ -112,10 +112,10 @@ def run(args) -> int:
     from .output import MPa, kN
 
     print(f"hand {hand.name} at {MPa(sup)}; motion: {motion.describe()}; static heel {args.static_tilt_deg:g} deg")
-    print(f"stand {args.stand_length:g} m, centre of mass {args.height:g} m above the roll/pitch axes; in the heel the "
-          "faces' normal forces carry the in-plane weight, friction the rest; in motion friction carries it all")
+    print(f"stand {args.stand_length:g} m, centre of mass {args.height:g} m above the roll/pitch axes; in the heel "
+          "and in motion the faces' normal forces carry the in-plane load, friction the axial load and the rest")
     print(f"{'pipe':<9} {'weight':>10} {'grip':>10} {'static':>7} {'dynamic':>8} {'at t (s)':>9} "
-          f"{'peak load':>10} {'p for margin %g' % args.margin:>16}")
+          f"{'to friction':>11} {'p for margin %g' % args.margin:>16}")
     for r in res:
         if not r.reachable:
             print(f"{r.pipe.name:<9} out of reach: {r.message}")
@@ -124,7 +124,7 @@ def run(args) -> int:
         flag = "" if r.within_supply in (None, True) else \
             "  (above the supply)" if r.within_relief in (None, True) else "  (above the relief pressure: out of reach)"
         print(f"{r.pipe.name:<9} {kN(r.mass * _pipes.GRAVITY):>10} {kN(r.capacity):>10} {r.static['margin']:7.3f} "
-              f"{d['min_margin']:8.3f} {d['time']:9.4g} {kN(d['demand']):>10} {MPa(r.required_pressure):>16}{flag}")
+              f"{d['min_margin']:8.3f} {d['time']:9.4g} {kN(d['demand']):>11} {MPa(r.required_pressure):>16}{flag}")
         if r.message:
             print(f"  warning: {r.message}")
     if status != EXIT_OK:

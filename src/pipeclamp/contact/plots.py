@@ -236,8 +236,6 @@ def sea_state_plot(hand, results, motion, height: float, margin: float, path=Non
     over the motion's time grid (one period of the longest motion by default), the required
     ``margin`` and 1 (slip) drawn; the vessel's roll (and pitch) in a panel under it. Written to
     ``path`` or the Figure returned."""
-    from .vessel import pipe_loads
-
     dpi = _start(path, option, dpi)
     samples = motion.sample(duration, dt)
     t = samples["t"]
@@ -245,8 +243,7 @@ def sea_state_plot(hand, results, motion, height: float, margin: float, path=Non
     fig, (ax1, ax2) = fs.new_figure(2, 1, height=4.6)
     lows = []
     for k, r in enumerate(ok):
-        demand = pipe_loads(samples, r.mass, height)["demand"]
-        m = r.capacity / demand
+        m = r.margins(samples, height)  # the faces' normal forces carry the in-plane load, friction the rest
         lows.append(float(np.min(m)))
         ax1.plot(t, m, label=label_text(r.pipe.name), **fs.trace_style(k, markers=len(ok) > 4, n=len(t), of=len(ok)))
     ax1.axhspan(0.0, margin, facecolor=fs.SHADE, edgecolor="none", zorder=0, label=f"below the required {margin:g}")

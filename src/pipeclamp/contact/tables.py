@@ -46,13 +46,12 @@ def quality_table(hands, points: int = POINTS) -> dict:
 
 def sea_state_table(results, motion, height: float, duration: float | None = None, dt: float | None = None) -> dict:
     """``sea-state --csv``: over the motion's time grid (as ``sea-state --plot`` draws it) the
-    vessel's roll and pitch (deg) and the slip margin of each reachable pipe (grip / load, 1)."""
-    from .vessel import pipe_loads
-
+    vessel's roll and pitch (deg) and the slip margin of each reachable pipe (grip / load friction
+    carries, 1: :meth:`pipeclamp.contact.vessel.SlipResult.margins`)."""
     samples = motion.sample(duration, dt)
     cols = {"t": ("s", samples["t"]), "roll": ("deg", np.degrees(samples["roll"])),
             "pitch": ("deg", np.degrees(samples["pitch"]))}
     for r in results:
         if r.reachable:
-            cols[f"slip_margin[{r.pipe.name}]"] = ("1", r.capacity / pipe_loads(samples, r.mass, height)["demand"])
+            cols[f"slip_margin[{r.pipe.name}]"] = ("1", r.margins(samples, height))
     return cols

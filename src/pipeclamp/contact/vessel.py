@@ -15,12 +15,15 @@ Assumptions (SI units, angles in rad unless the name says deg):
   (a moment, which a single grip cannot take by friction) is left to the racker's other arm.
 * The claws supply F = m (a - g) to the pipe, a its centre of mass's acceleration and g gravity;
   in the vessel's frame F splits into an axial load (along the pipe) and a load in the claws'
-  plane (the tilt's gravity component and the inertia). Under the motion friction carries both: the
-  grip holds while |F| <= mu * clamp_force (the friction cone; conservative, as the claws' shape could
-  carry part of the in-plane load by their normal forces). The slip margin is mu * clamp_force / |F|.
-  In the static heel the claws' faces carry the in-plane weight by their normal forces as the
-  geometry allows (:func:`carry_in_plane`, the load along the loop frame's -x), friction
-  mu * sum(N) the axial load and whatever the faces cannot take.
+  plane (the tilt's gravity component and the inertia). The claws' faces carry the in-plane load by
+  their normal forces as the geometry allows (:func:`carry_in_plane`: a V by its faces; a face that
+  would pull lifts off), friction mu * sum(N) the axial load and whatever the faces cannot take: the
+  grip holds while the load left to friction, hypot(axial, remainder), is at most mu * sum(N), and the
+  slip margin is their ratio. The same resolution serves the static heel and every instant of the
+  motion (:func:`grip_margins`). The hands' plane lies in the vessel's: the loop frame's x along the
+  vessel's transverse y (athwartships, so that a roll's in-plane load runs along the loop frame's x,
+  as the heel's in :mod:`pipeclamp.gravity`: a positive heel pulls the pipe along -x) and its y along
+  the vessel's -x (a pitch's load runs across the hands' symmetry line).
 * Two conditions, after the inclination criteria commonly used for machinery on floating units:
   a static heel (default 15 deg, constant, no inertia) and the dynamic motion (default a roll of
   22.5 deg amplitude athwartships with a period of 10 s, a typical natural roll period; shorter
@@ -193,7 +196,16 @@ def pipe_loads(samples: dict, mass: float, height: float) -> dict:
     acc[2] += samples["heave_accel"]
     F = mass * (acc + np.array([0.0, 0.0, g])[:, None])
     Fv = np.einsum("jit,jt->it", R, F)  # R^T F: in the vessel's frame
-    return {"axial": Fv[2], "in_plane": np.hypot(Fv[0], Fv[1]), "demand": np.sqrt(np.sum(F * F, axis=0))}
+    return {"axial": Fv[2], "in_plane": np.hypot(Fv[0], Fv[1]), "demand": np.sqrt(np.sum(F * F, axis=0)),
+            "vessel": Fv}
+
+
+def loop_frame_loads(Fv) -> np.ndarray:
+    """The external in-plane load on the pipe in the hands' loop frame (N, shape (n, 2)) from the
+    claws' force on it in the vessel's frame ``Fv`` (N, shape (3, n)): minus its in-plane part, with
+    the loop frame's x along the vessel's y and its y along the vessel's -x (module docstring)."""
+    Fv = np.asarray(Fv, dtype=float).reshape(3, -1)
+    return np.stack([-Fv[1], Fv[0]], axis=-1)
 
 
 def carry_in_plane(normals, preloads, load):
@@ -209,33 +221,65 @@ def carry_in_plane(normals, preloads, load):
     remaining faces span one direction or none) is left to friction.
 
     Returns ``(forces, remainder)``: the faces' normal forces, N, and the in-plane load left to
-    friction, N (2-vector).
+    friction, N (2-vector). One load of :func:`carry_in_plane_many`.
     """
+    forces, rem = carry_in_plane_many(normals, preloads, np.asarray(load, dtype=float).reshape(1, 2))
+    return forces[0], rem[0]
+
+
+def carry_in_plane_many(normals, preloads, loads):
+    """:func:`carry_in_plane` for many loads at once (``loads`` of shape (n, 2), N): each load with its
+    own faces in contact. Returns ``(forces, remainder)`` of shapes (n, faces) and (n, 2), N."""
     n = np.asarray(normals, dtype=float).reshape(-1, 2)
     N0 = np.asarray(preloads, dtype=float).reshape(-1)
-    active = N0 > 0.0
-    load = np.asarray(load, dtype=float)
-    forces = np.zeros_like(N0)
-    for _ in range(len(N0) + 1):
-        ext = load + np.sum((N0[:, None] * n)[~active & (N0 > 0)], axis=0)
-        na = n[active]
-        K = na.T @ na
-        if na.shape[0] and np.linalg.matrix_rank(K) == 2:
-            u = np.linalg.solve(K, ext)
-            rem = np.zeros(2)
-        elif na.shape[0]:  # one direction: the faces take the load's component along it
-            w, V = np.linalg.eigh(K)
-            d = V[:, 1]
-            u = d * (d @ ext) / w[1]
-            rem = ext - d * (d @ ext)
-        else:
-            return forces, ext
-        forces = np.where(active, N0 - n @ u, 0.0)
-        if np.all(forces[active] >= 0.0):
+    L = np.asarray(loads, dtype=float).reshape(-1, 2)
+    m, f = L.shape[0], len(N0)
+    pushes = N0[:, None] * n
+    active = np.tile(N0 > 0.0, (m, 1))
+    forces, rem = np.zeros((m, f)), np.zeros((m, 2))
+    todo = np.ones(m, dtype=bool)
+    for _ in range(f + 1):
+        idx = np.nonzero(todo)[0]
+        if not idx.size:
             return forces, rem
-        k = int(np.argmin(np.where(active, forces, np.inf)))
-        active[k] = False
-    raise InfeasibleError("carry_in_plane: the faces' lift-off did not settle")  # pragma: no cover
+        act = active[idx]
+        # a face that lifted off: its preload's push joins the load
+        ext = L[idx] + (~act & (N0 > 0.0)).astype(float) @ pushes
+        K = np.einsum("kf,fi,fj->kij", act.astype(float), n, n)
+        rank = np.linalg.matrix_rank(K)
+        u, r = np.zeros_like(ext), np.zeros_like(ext)
+        two, one, none = rank == 2, rank == 1, rank == 0
+        if np.any(two):
+            u[two] = np.linalg.solve(K[two], ext[two][..., None])[..., 0]
+        if np.any(one):  # one direction: the faces take the load's component along it
+            w, V = np.linalg.eigh(K[one])
+            d = V[:, :, 1]
+            p = np.sum(d * ext[one], axis=1)
+            u[one] = d * (p / w[:, 1])[:, None]
+            r[one] = ext[one] - d * p[:, None]
+        r[none] = ext[none]  # no face left: friction takes it all
+        fr = np.where(act, N0[None, :] - u @ n.T, 0.0)
+        ok = np.all(np.where(act, fr >= 0.0, True), axis=1) | none
+        forces[idx[ok]], rem[idx[ok]] = fr[ok], r[ok]
+        todo[idx[ok]] = False
+        bad = idx[~ok]
+        if bad.size:
+            active[bad, np.argmin(np.where(act[~ok], fr[~ok], np.inf), axis=1)] = False
+    if np.any(todo):  # pragma: no cover - every round lifts one face off
+        raise InfeasibleError("carry_in_plane: the faces' lift-off did not settle")
+    return forces, rem
+
+
+def grip_margins(grip_friction: float, normals, preloads, loads, axial):
+    """The slip margins under in-plane ``loads`` (N, (n, 2), loop frame: the external load on the pipe)
+    and ``axial`` loads (N, n): the faces' normal forces carry the in-plane load as
+    :func:`carry_in_plane_many` finds them, friction ``grip_friction * sum(N)`` the axial load and
+    what the faces cannot take. Returns ``(margin, forces, remainder, demand)``: the margins (1),
+    the faces' forces (N, (n, faces)), the in-plane load left to friction (N, (n, 2)) and the load
+    friction carries, hypot(axial, |remainder|) (N)."""
+    forces, rem = carry_in_plane_many(normals, preloads, loads)
+    demand = np.hypot(np.asarray(axial, dtype=float).reshape(-1), np.hypot(rem[:, 0], rem[:, 1]))
+    return grip_friction * np.sum(forces, axis=1) / demand, forces, rem, demand
 
 
 def _claw_normals(hand, cl) -> tuple[list, list]:
@@ -254,26 +298,31 @@ def _claw_normals(hand, cl) -> tuple[list, list]:
     return normals, pre
 
 
-def _static_margin(cl, normals, pre, scale, load, axial) -> float:
-    """The static slip margin with the clamp's normal forces scaled by ``scale`` (the clamp is linear in
-    the cylinder force)."""
-    forces, rem = carry_in_plane(normals, [scale * x for x in pre], load)
-    return cl.grip_friction * float(np.sum(forces)) / math.hypot(axial, float(np.hypot(*rem)))
+def _least_margin(cl, normals, pre, scale, loads, axial) -> float:
+    """The least slip margin over the loads with the clamp's normal forces scaled by ``scale`` (the
+    clamp is linear in the cylinder force)."""
+    return float(np.min(grip_margins(cl.grip_friction, normals, scale * np.asarray(pre, dtype=float), loads, axial)[0]))
 
 
 def _static_force(cl, normals, pre, load, axial, margin) -> float:
-    """The cylinder force, N, at which the static heel's slip margin is ``margin`` (bisection on the
-    clamp's scale: the margin grows with it)."""
+    """The cylinder force, N, at which the static heel's slip margin is ``margin`` (:func:`_force_for_margin`
+    of one load)."""
+    return _force_for_margin(cl, normals, pre, np.reshape(load, (1, 2)), [axial], margin)
+
+
+def _force_for_margin(cl, normals, pre, loads, axial, margin) -> float:
+    """The cylinder force, N, at which the least slip margin over the loads is ``margin`` (bisection on
+    the clamp's scale: every margin grows with it, the faces' share of a load not)."""
     lo, hi = 0.0, 1.0
     for _ in range(200):
-        if _static_margin(cl, normals, pre, hi, load, axial) >= margin:
+        if _least_margin(cl, normals, pre, hi, loads, axial) >= margin:
             break
         lo, hi = hi, 2 * hi
     else:  # pragma: no cover - the margin grows about linearly with the scale
-        raise InfeasibleError("sea-state: no clamp force reaches the required static margin")
+        raise InfeasibleError("sea-state: no clamp force reaches the required margin")
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        if _static_margin(cl, normals, pre, mid, load, axial) >= margin:
+        if _least_margin(cl, normals, pre, mid, loads, axial) >= margin:
             hi = mid
         else:
             lo = mid
@@ -298,6 +347,16 @@ class SlipResult:
     required_pressure: float | None = None
     within_supply: bool | None = None
     within_relief: bool | None = None
+    #: the grip's friction coefficient, every face's normal (loop frame) and its clamp force (N), for
+    #: :meth:`margins`
+    grip: tuple | None = None
+
+    def margins(self, samples: dict, height: float) -> np.ndarray:
+        """The slip margin (1) at every instant of ``samples`` (:meth:`VesselMotion.sample`), the pipe's
+        centre of mass ``height`` m above the roll and pitch axes (:func:`grip_margins`)."""
+        mu, normals, pre = self.grip
+        loads = pipe_loads(samples, self.mass, height)
+        return grip_margins(mu, normals, pre, loop_frame_loads(loads["vessel"]), loads["axial"])[0]
 
     def as_dict(self) -> dict:
         return {"pipe": self.pipe.name, "pipe_od": self.pipe.od, "reachable": self.reachable, "message": self.message,
@@ -316,7 +375,9 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
     ``static_tilt_deg``: the static heel, deg (it splits the weight into the axial and the in-plane
     load; the in-plane load, along the loop frame's -x as in :mod:`pipeclamp.gravity`, is carried by the
     faces' normal forces as :func:`carry_in_plane` finds them, friction mu * sum(N) the axial load and
-    what the faces cannot take, so the static margin depends on it); ``margin``: the required slip margin; ``friction``:
+    what the faces cannot take, so the static margin depends on it); under the ``motion`` the same at
+    every instant (:func:`grip_margins`), the dynamic margin the least over the motion; ``margin``: the
+    required slip margin; ``friction``:
     joint friction in the clamp; ``duration``/``dt``: the time grid of a harmonic motion, s.
     """
     from .statics import clamp, pressure_for_force
@@ -354,32 +415,34 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
         g = _pipes.GRAVITY
         ts = math.radians(tilt)
         axial, in_plane = mass * g * math.cos(ts), mass * g * math.sin(ts)
+        normals, pre = _claw_normals(hand, cl)
+        mu = cl.grip_friction
+        # the static heel is a constant roll: the claws hold the weight, (0, m g sin, m g cos) in the vessel's frame
+        static_load = loop_frame_loads(np.array([[0.0], [in_plane], [axial]]))
         if tilt == 0.0:
             static = {"tilt_deg": tilt, "axial": axial, "in_plane": 0.0, "demand": mass * g, "margin": cap / (mass * g)}
         else:  # the in-plane weight on the faces' normal forces, friction on the axial load and the rest
-            from ..gravity import DEFAULT_DIRECTION_DEG
-
-            b = math.radians(DEFAULT_DIRECTION_DEG)
-            normals, pre = _claw_normals(hand, cl)
-            forces, rem = carry_in_plane(normals, pre, (in_plane * math.cos(b), in_plane * math.sin(b)))
-            demand = math.hypot(axial, float(np.hypot(*rem)))
-            static = {"tilt_deg": tilt, "axial": axial, "in_plane": abs(in_plane), "demand": demand,
-                      "margin": cl.grip_friction * float(np.sum(forces)) / demand}
+            sm, _, _, sd = grip_margins(mu, normals, pre, static_load, [axial])
+            static = {"tilt_deg": tilt, "axial": axial, "in_plane": abs(in_plane), "demand": float(sd[0]),
+                      "margin": float(sm[0])}
+        # the motion: at every instant the in-plane load on the faces, friction the axial load and the rest
         loads = pipe_loads(samples, mass, height)
-        k = int(np.argmax(loads["demand"]))
-        dyn = {"min_margin": cap / float(loads["demand"][k]), "time": float(samples["t"][k]),
+        moving = loop_frame_loads(loads["vessel"])
+        dm, _, _, dd = grip_margins(mu, normals, pre, moving, loads["axial"])
+        k = int(np.argmin(dm))
+        dyn = {"min_margin": float(dm[k]), "time": float(samples["t"][k]),
                "axial": float(loads["axial"][k]), "in_plane": float(loads["in_plane"][k]),
-               "demand": float(loads["demand"][k]), "roll_deg": math.degrees(float(samples["roll"][k])),
+               "demand": float(dd[k]), "roll_deg": math.degrees(float(samples["roll"][k])),
                "pitch_deg": math.degrees(float(samples["pitch"][k])), "heave_accel": float(samples["heave_accel"][k])}
-        force = margin * dyn["demand"] / (cl.grip_friction * cl.mechanical_advantage)
+        # the faces' share does not scale with the clamp: the cylinder force for the margin by bisection
+        force = _force_for_margin(cl, normals, pre, moving, loads["axial"], margin)
         if tilt == 0.0:
-            force = max(force, margin * static["demand"] / (cl.grip_friction * cl.mechanical_advantage))
-        else:  # the faces' share does not scale with the clamp: the cylinder force for the margin by bisection
-            force = max(force, _static_force(cl, normals, pre, (in_plane * math.cos(b), in_plane * math.sin(b)),
-                                             axial, margin))
+            force = max(force, margin * static["demand"] / (mu * cl.mechanical_advantage))
+        else:
+            force = max(force, _force_for_margin(cl, normals, pre, static_load, [axial], margin))
         req = pressure_for_force(hand, force)
         out.append(SlipResult(pipe, True, "; ".join(cl.contact.warnings), mass, cl.clamp_force, cap, static, dyn,
                               min(static["margin"], dyn["min_margin"]), req,
                               None if supply is None else bool(req <= supply),
-                              None if relief is None else bool(req <= relief)))
+                              None if relief is None else bool(req <= relief), (mu, normals, pre)))
     return out
