@@ -58,6 +58,10 @@ def time_scaled(move: OptimalMove, scale: float) -> OptimalMove:
         d = hand.claws * moment_values(hand, move._moment, move.s) * g
     else:
         _, _, d = coefficients(hand, np.clip(move.s, *hand.stroke), move._moment)
+    if move.tilt_deg:  # a model that carries the links' weight itself (multibody): its rest force holds it too
+        from ..gravity import generalized_force
+
+        d = d - generalized_force(hand, np.clip(move.s, *hand.stroke), move.tilt_deg)
     l2 = scale * scale
     jerk = None if move.jerk is None else move.jerk / (l2 * scale)
     force = d + (move.force - d) / l2
