@@ -16,8 +16,9 @@ random starts, each beside its baseline in one run.
 
 Times per call, two statistics (the machine may be shared): *raw*, the first call of each start
 (what a control loop sees, OS interruptions and other processes included), and *robust*, each
-start's least of REPS = 5 calls in a row (interruptions only add time, so the least is the
-algorithm's own time for that start; its worst over the starts is the algorithm's worst case).
+start's least over REPS = 5 passes over all the starts (interruptions and other processes only add
+time, and a burst of them falls on one pass, so the least is the algorithm's own time for that
+start; its worst over the starts is the algorithm's worst case).
 
 Usage: ``python benchmarks/bench_planner.py [--starts N] [--hand NAME]``.
 """
@@ -53,27 +54,41 @@ HARNESS = r"""
 
 static double now(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
 
-/* stdin: lines "s0 s1 fmax fmin vmax vmin amax jmax moment v0 a0 vend"; stdout: "rc duration first_us best_us":
- * the first call's time and the least of `reps` calls of the same start */
+/* stdin: lines "s0 s1 fmax fmin vmax vmin amax jmax moment v0 a0 vend"; stdout per line: "rc duration first_us best_us":
+ * the first pass's time and the least over `reps` passes over all the lines (a burst of other work on the
+ * machine falls on one pass, not on every call of a start) */
+#define MAXROWS 100000
+static double R[MAXROWS][12];
+
 int main(int argc, char **argv) {
   static double t[N + 1], s[N + 1], v[N + 1], a[N + 1], j[N + 1], f[N + 1];
-  double s0, s1, T;
-  int reps = argc > 1 ? atoi(argv[1]) : 3;
-  pipeclamp_limits L;
-  while (scanf("%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &s0, &s1, &L.force_max, &L.force_min, &L.speed_max,
-               &L.speed_min, &L.accel_max, &L.jerk_max, &L.moment, &L.start_speed, &L.start_accel,
-               &L.end_speed) == 12) {
-    double best = 1e9, first = 0.0;
-    int r, rc = 0;
-    for (r = 0; r < reps; ++r) {
-      double t0 = now(), dt;
-      rc = pipeclamp_HAND_min_time_jerk(s0, s1, &L, N, &T, t, s, v, a, j, NULL);
+  static double first[MAXROWS], best[MAXROWS], dur[MAXROWS];
+  static int code[MAXROWS];
+  int reps = argc > 1 ? atoi(argv[1]) : 3, rows = 0, r, i, k;
+  while (rows < MAXROWS && scanf("%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &R[rows][0], &R[rows][1], &R[rows][2],
+               &R[rows][3], &R[rows][4], &R[rows][5], &R[rows][6], &R[rows][7], &R[rows][8], &R[rows][9], &R[rows][10],
+               &R[rows][11]) == 12)
+    rows++;
+  for (r = 0; r < reps; ++r)
+    for (i = 0; i < rows; ++i) {
+      pipeclamp_limits L;
+      double T = 0.0, t0, dt;
+      int rc;
+      L.force_max = R[i][2]; L.force_min = R[i][3]; L.speed_max = R[i][4]; L.speed_min = R[i][5];
+      L.accel_max = R[i][6]; L.jerk_max = R[i][7]; L.moment = R[i][8]; L.start_speed = R[i][9];
+      L.start_accel = R[i][10]; L.end_speed = R[i][11];
+      t0 = now();
+      rc = pipeclamp_HAND_min_time_jerk(R[i][0], R[i][1], &L, N, &T, t, s, v, a, j, NULL);
       dt = now() - t0;
-      if (r == 0) first = dt;
-      if (dt < best) best = dt;
+      if (r == 0) {
+        first[i] = best[i] = dt;
+        code[i] = rc;
+        dur[i] = rc ? 0.0 : T;
+      } else if (dt < best[i]) {
+        best[i] = dt;
+      }
     }
-    printf("%d %.17g %.4f %.4f\n", rc, rc ? 0.0 : T, first * 1e6, best * 1e6);
-  }
+  for (k = 0; k < rows; ++k) printf("%d %.17g %.4f %.4f\n", code[k], dur[k], first[k] * 1e6, best[k] * 1e6);
   (void)f;
   return 0;
 }
@@ -89,8 +104,9 @@ def build(hand_name: str, n: int, tmp: Path) -> Path:
     return tmp / "bench"
 
 
-#: Calls of each start: the least of them is the algorithm's time for that start (the OS's interruptions
-#: and the other processes on the cores only add to a call), the first is the raw one.
+#: Passes over all the starts: each start's least time over them is the algorithm's time for it (the OS's
+#: interruptions and the other processes on the cores only add to a call; a burst of them falls on one
+#: pass), its time in the first pass the raw one.
 REPS = 5
 
 
@@ -166,7 +182,7 @@ def stats(res: np.ndarray, ok: np.ndarray, digits: int = 2) -> str:
     raw, best = res[ok, 2], res[ok, 3]
     f = f"{{:.{digits}f}}"
     return (f"raw (one call a start): median {f.format(np.median(raw))} us, worst {f.format(raw.max())} us; "
-            f"robust (each start's least of {REPS} calls): median {f.format(np.median(best))} us, "
+            f"robust (each start's least of {REPS} passes): median {f.format(np.median(best))} us, "
             f"99.9 % {f.format(np.quantile(best, 0.999))} us, worst {f.format(best.max())} us")
 
 

@@ -25,6 +25,9 @@
  */
 #include <math.h>
 #include <stddef.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "pipeclamp.h"
 #include "pipeclamp_kernels.h"
@@ -947,9 +950,29 @@ static void pipeclamp_planner_jerk_nodes(size_t cnt, double dt, double t0, doubl
                                          double slo, double shi, double *restrict t, double *restrict s,
                                          double *restrict sdot, double *restrict sddot, double *restrict jerk) {
   const double c2 = 0.5 * a0, c3 = j / 6.0, v2 = 0.5 * j;
-  size_t q;
+  size_t q = 0;
   double qd = 0.0;
-  for (q = 0; q + 1 < cnt; q += 2, qd += 2.0) {
+#if defined(__SSE2__)
+  /* the same arithmetic, two nodes in one register (no fused multiply-add: the same roundings) */
+  {
+    const __m128d Dt = _mm_set1_pd(dt), T0 = _mm_set1_pd(t0), Sb = _mm_set1_pd(sb), V0 = _mm_set1_pd(v0);
+    const __m128d A0 = _mm_set1_pd(a0), Jk = _mm_set1_pd(j), C2 = _mm_set1_pd(c2), C3 = _mm_set1_pd(c3);
+    const __m128d V2 = _mm_set1_pd(v2), Lo = _mm_set1_pd(slo), Hi = _mm_set1_pd(shi), Two = _mm_set1_pd(2.0);
+    __m128d Q = _mm_set_pd(1.0, 0.0);
+    for (; q + 1 < cnt; q += 2, qd += 2.0) {
+      const __m128d U = _mm_mul_pd(Dt, Q);
+      __m128d X = _mm_add_pd(Sb, _mm_mul_pd(U, _mm_add_pd(V0, _mm_mul_pd(U, _mm_add_pd(C2, _mm_mul_pd(U, C3))))));
+      X = _mm_min_pd(_mm_max_pd(X, Lo), Hi);
+      _mm_storeu_pd(t + q, _mm_add_pd(T0, U));
+      _mm_storeu_pd(s + q, X);
+      _mm_storeu_pd(sdot + q, _mm_add_pd(V0, _mm_mul_pd(U, _mm_add_pd(A0, _mm_mul_pd(U, V2)))));
+      _mm_storeu_pd(sddot + q, _mm_add_pd(A0, _mm_mul_pd(U, Jk)));
+      _mm_storeu_pd(jerk + q, Jk);
+      Q = _mm_add_pd(Q, Two);
+    }
+  }
+#endif
+  for (; q + 1 < cnt; q += 2, qd += 2.0) {
     const double u0 = dt * qd, u1 = dt * (qd + 1.0);
     double x0 = sb + u0 * (v0 + u0 * (c2 + u0 * c3)), x1 = sb + u1 * (v0 + u1 * (c2 + u1 * c3));
     x0 = x0 < slo ? slo : x0;
