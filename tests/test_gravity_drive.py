@@ -176,3 +176,21 @@ def test_multibody_moves_with_a_heel_are_newton_euler_with_the_weights(design):
     assert mj.status == "optimal"
     fj = h.state(mj.s, mj.sdot, mj.sddot, model="multibody", friction=False).force - G.generalized_force(h, mj.s, tilt)
     assert np.max(np.abs(mj.force - fj)) <= 1e-9 * np.max(np.abs(fj))
+
+
+def test_linearize_with_a_heel_holds_the_weight_and_feels_its_slope(design):
+    h = design.hand("master")
+    tilt, s0 = 30.0, float(np.mean(h.stroke))  # (at rest the operating point holds a load toward retraction)
+    # the valve drive at rest: the chambers hold dV/ds (a central difference of V)
+    m = h.linearize(s0, tilt_deg=tilt)
+    force = m.x0[5] * h.cylinder.bore_area - m.x0[6] * h.cylinder.annulus_area
+    assert abs(_dV_ds(h, s0, tilt)) > 1.0 and force == pytest.approx(_dV_ds(h, s0, tilt), rel=1e-6)
+    assert any("heel" in n for n in m.notes)
+    # the force drive: the weight's stiffness -d2V/ds2 (a second difference of V) in the s column of A
+    f0, f1 = h.linearize(s0, drive="force"), h.linearize(s0, drive="force", tilt_deg=tilt)
+    ds = 1e-4
+    d2V = (G.potential_energy(h, s0 + ds, tilt) - 2 * G.potential_energy(h, s0, tilt)
+           + G.potential_energy(h, s0 - ds, tilt)) / ds**2
+    m_eq = h.claws * h.J1 * float(h.state(s0).dphi1_ds) ** 2 + h.m_rod
+    assert (f1.A[1, 0] - f0.A[1, 0]) == pytest.approx(-d2V / m_eq, rel=1e-4)
+    assert f1.u0[0] == pytest.approx(_dV_ds(h, s0, tilt), rel=1e-7)  # the force that holds it at rest

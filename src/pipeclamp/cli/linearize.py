@@ -21,6 +21,9 @@ def add_parser(sub) -> None:
     p.add_argument("--command", dest="valve_command", type=float, default=None, metavar="U",
                    help="valve command, 1 in [-1, 1], instead of --sdot: its steady speed is found")
     p.add_argument("--moment", type=float, default=0.0, metavar="M", help=MOMENT_HELP)
+    p.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
+                   help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane (gravity along the loop "
+                        "frame's -x, docs/gravity.md) in the operating point and in A (default 0: level)")
     p.add_argument("--drive", choices=("valve", "force"), default="valve",
                    help="valve: the hydraulic drive (default); force: the equivalent model with the cylinder force "
                         "(N) as input")
@@ -41,7 +44,8 @@ def run(args) -> int:
     check_figure(args)
     if args.plot is not None and args.drive != "valve":
         raise InputError("--plot: the frequency response from the valve command needs --drive valve")
-    m = hand.linearize(args.s, sdot=args.sdot, command=args.valve_command, moment=args.moment, drive=args.drive)
+    m = hand.linearize(args.s, sdot=args.sdot, command=args.valve_command, moment=args.moment, drive=args.drive,
+                       tilt_deg=args.tilt_deg)
     if args.plot is not None:
         bode_figure(m, args.plot, dpi=args.dpi)
         wrote(args.plot, args)

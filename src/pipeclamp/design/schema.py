@@ -375,12 +375,12 @@ class Hand:
 
         return natural_frequency(self, s)
 
-    def linearize(self, s, sdot=0.0, command=None, moment=0.0, drive="valve"):
-        """The drive's linear state-space model about the steady operating point at ``s`` (m):
-        see :func:`pipeclamp.drive.linearize.linearize`."""
+    def linearize(self, s, sdot=0.0, command=None, moment=0.0, drive="valve", tilt_deg: float = 0.0):
+        """The drive's linear state-space model about the steady operating point at ``s`` (m), on a deck
+        heeled by ``tilt_deg`` (deg): see :func:`pipeclamp.drive.linearize.linearize`."""
         from ..drive.linearize import linearize
 
-        return linearize(self, s, sdot=sdot, command=command, moment=moment, drive=drive)
+        return linearize(self, s, sdot=sdot, command=command, moment=moment, drive=drive, tilt_deg=tilt_deg)
 
     def lowest_natural_frequency(self) -> tuple[float, float]:
         """(omega_h, s): the lowest hydraulic natural frequency over the stroke (rad/s) and where (m)."""

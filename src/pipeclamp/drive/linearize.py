@@ -22,12 +22,17 @@ output (the generalized eigenvalues of the Rosenbrock matrix).
 
 ``drive="force"``: the equivalent model alone (Eq. 9-11) with the cylinder force as the input,
 x = (s, sdot), from central differences of its inverse dynamics (no oil, no valve).
+
+On a heeled deck (``tilt_deg``, :mod:`pipeclamp.gravity`) the links' weight joins the load: in the
+operating point (the pressures that hold or move it) and in A, whose column of s takes the
+weight's change along the stroke (:class:`~pipeclamp.drive.plant.Plant` with the heel; the force
+drive's inverse dynamics with it).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -248,11 +253,17 @@ def transmission_zeros(A, b, c) -> np.ndarray:
     return np.sort_complex(z[np.isfinite(z) & (np.abs(z) < 1e12)])
 
 
-def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve") -> LinearModel:
+def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve", tilt_deg: float = 0.0) -> LinearModel:
     """The linear model of ``hand``'s drive about the steady point at ``s`` (m) and ``sdot`` (m/s; or
     the valve ``command`` in [-1, 1], whose steady speed is found), under the ``moment`` (N*m per arm);
-    ``drive``: ``valve`` (the hydraulic drive) or ``force`` (the equivalent model alone)."""
+    ``drive``: ``valve`` (the hydraulic drive) or ``force`` (the equivalent model alone);
+    ``tilt_deg``: the deck's heel, deg within (-45, 45) (the module docstring)."""
+    from ..gravity import check_tilt
     from ..model import check_stroke
+
+    tilt_deg = check_tilt(tilt_deg)
+    heel = (f"deck heel {tilt_deg:g} deg: the links' weight in the operating point and in A (its change along "
+            "the stroke)",) if tilt_deg else ()
 
     s = float(check_stroke(hand, _finite("s", s, "m"), "s"))
     sdot = _finite("sdot", sdot, "m/s")
@@ -267,10 +278,11 @@ def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve") -> Lin
         if command is not None:
             raise InputError("command: the valve command only with the valve drive (drive valve); the force drive "
                              "takes the speed (--sdot)")
-        return _linearize_force(hand, s, sdot, moment)
+        m = _linearize_force(hand, s, sdot, moment, tilt_deg)
+        return m if not heel else replace(m, notes=m.notes + heel)
     if drive != "valve":
         raise InputError(f"drive: must be valve or force, got {drive!r}")
-    plant = Plant(hand)
+    plant = Plant(hand, tilt_deg)
     x0, u0 = operating_point(plant, s, sdot, command, moment)
     A, B = plant.jacobian(x0, u0, moment)
     idx = [STATE.index(n) for n, _ in OUTPUTS]
@@ -280,7 +292,7 @@ def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve") -> Lin
     poles, vectors = np.linalg.eig(A)
     w, zeta = _hydraulic_pair(A, poles, vectors, plant.state_scale)
     zeros = {n: transmission_zeros(A, B[:, 0], C[i]) for i, (n, _) in enumerate(OUTPUTS)}
-    notes = []
+    notes = list(heel)
     unstable = instability(plant, x0, u0, moment, poles, vectors)
     if unstable:
         notes.append(unstable)
@@ -291,11 +303,12 @@ def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve") -> Lin
                        tuple(notes))
 
 
-def _linearize_force(hand, s, sdot, moment) -> LinearModel:
+def _linearize_force(hand, s, sdot, moment, tilt_deg: float = 0.0) -> LinearModel:
     """x = (s, sdot), inputs (force N, moment N*m): sddot = a(s, sdot, F, M) of the equivalent model,
-    from its inverse dynamics F = m_eq(s) sddot + c(s) sdot^2 + d(s) M by central differences."""
+    from its inverse dynamics F = m_eq(s) sddot + c(s) sdot^2 + d(s) M (- Q_g(s) under a heel) by
+    central differences."""
     def force(si, vi, ai, mi):
-        return float(hand.state(si, vi, ai, mi).force)
+        return float(hand.state(si, vi, ai, mi, tilt_deg=tilt_deg).force)
 
     f0 = force(s, sdot, 0.0, moment)
     m_eq = force(s, sdot, 1.0, moment) - f0
