@@ -59,14 +59,16 @@ def test_sobol_needs_a_power_of_two_and_two_fields(design):
         global_indices(design, "master", ["l1=0.11:0.13"], ["swing"], "sobol", 16)
 
 
-def _central(design, hand, metric_col, metric, name, h_rel=1e-6):
+def _central(design, hand, metric_col, metric, name, h_rel=1e-6, **sweep_args):
+    """The central difference of the sweep's own evaluation of the metric (an independent path: the
+    C sweep, the numpy claw and contact code, the expression evaluator), one field moved."""
     from pipeclamp.study.metrics import evaluate
     from pipeclamp.study.sweep import plan
 
     fields = hand_fields(design, hand)
     x0 = fields[name].value
     step = h_rel * max(abs(x0), 1e-3)
-    p = plan(design, hand, [], metrics=[metric])
+    p = plan(design, hand, [], metrics=[metric], **sweep_args)
     vals = []
     for x in (x0 - step, x0 + step):
         cols = evaluate(design, hand, fields, {name: np.array([x])}, 1, p.study.options)
@@ -74,19 +76,45 @@ def _central(design, hand, metric_col, metric, name, h_rel=1e-6):
     return (vals[1] - vals[0]) / (2 * step)
 
 
-@pytest.mark.parametrize("hand, metric, names", [
-    ("master", "swing", ["l1", "l2", "l3", "stroke.1"]),
-    ("master", "min_transmission_angle", ["l1", "l2", "l3"]),
-    ("master", "peak_force", ["l1", "l3", "m_rod", "J1"]),
-    ("adjusting", "swing", ["l1", "l2", "stroke.0"]),
+@pytest.mark.parametrize("hand, metric, names, sweep_args", [
+    ("master", "swing", ["l1", "l2", "l3", "stroke.1"], {}),
+    ("master", "min_transmission_angle", ["l1", "l2", "l3", "stroke.0"], {}),
+    ("master", "peak_force", ["l1", "l3", "m_rod", "J1"], {}),
+    ("adjusting", "swing", ["l1", "l2", "stroke.0"], {}),
+    ("adjusting", "min_transmission_angle", ["l1", "l2", "stroke.1"], {}),
+    ("master", "natural_frequency", ["l1", "cylinder.bore", "hydraulics.bulk_modulus", "stroke.0"], {}),
+    ("adjusting", "natural_frequency", ["l1", "l2", "cylinder.rod"], {}),
+    # the master's V cradles the pipe on both faces at once: the force of both, the contact moving with the fields
+    ("master", "clamp_force", ["l1", "l2", "cylinder.bore", "hydraulics.supply_pressure"], {"pipes": "5in"}),
+    ("master", "clamp_force", ["l1", "l3"], {"pipes": "5in,4in"}),
+    ("adjusting", "clamp_force", ["l1", "l2", "cylinder.bore"], {"pipes": "5in"}),
+    # the positioning hand's roller: one face, its contact stroke moving with the claw's fields too
+    ("positioning", "clamp_force", ["l1", "claw.point.0", "claw.point.1", "claw.radius"], {"pipes": "5in"}),
+    ("master", "ratio=max(abs(dphi1_ds))", ["l1", "l3", "stroke.1"], {}),
+    ("adjusting", "mix=mean(transmission_angle) + 0.5 * swing", ["l1", "l2", "stroke.1"], {}),
+    ("adjusting", "grip=clamp_force[5in] * at(phi1, s=0.08) + range(phi2) * 1 kN", ["l1", "l2"], {"pipes": "5in"}),
 ])
-def test_local_derivatives_equal_central_differences(design, hand, metric, names):
-    r = local(design, hand, metric, names)
+def test_local_derivatives_equal_central_differences(design, hand, metric, names, sweep_args):
+    r = local(design, hand, metric, names, **sweep_args)
     assert r["value"] == pytest.approx(r["expected"], rel=1e-12)
     for name in names:
         d = r["derivatives"][name]
-        fd = _central(design, hand, r["metric"], metric, name)
+        fd = _central(design, hand, r["metric"], metric, name, **sweep_args)
         assert abs(d - fd) <= 1e-6 * max(abs(d), abs(fd), 1e-3 * abs(r["value"])), (name, d, fd)
+
+
+@pytest.mark.parametrize("metric, names, sweep_args, message", [
+    ("min_time", ["l1"], {}, "min_time has no derivative: the value of an optimization"),
+    ("reach", ["l1"], {"pipes": "5in"}, "reach has no derivative"),
+    ("above=swing > 19 deg", ["l1"], {}, "a comparison"),
+    ("t=min_time * 2", ["l1"], {}, "reads min_time, which has no derivative"),
+    ("clamp_force", ["claw.point.0"], {"pipes": "5in"}, "touches two faces of the claw at once; a change of claw.point.0"),
+    ("volume", ["l1"], {}, "is not a metric with a derivative"),
+])
+def test_local_refuses_metrics_without_a_derivative_in_one_line(design, metric, names, sweep_args, message):
+    with pytest.raises(InputError, match=message) as e:
+        local(design, "master", metric, names, **sweep_args)
+    assert "\n" not in str(e.value)
 
 
 def test_tolerance_samples_follow_their_distribution_and_seed(design):
@@ -134,3 +162,19 @@ def test_hand_sensitivities_are_the_study_s_local_derivatives(design):
     for name in ("l1", "l2"):
         fd = _central(design, "adjusting", "swing_deg", "swing", name)
         assert abs(got[name] - fd) <= 1e-6 * max(abs(fd), 1e-3)
+
+
+def test_cli_local_takes_several_metrics_each_with_its_own_options(design, capsys):
+    """--pipes goes to the metrics that read a clamping force only; the derivatives are local()'s."""
+    import json
+
+    from pipeclamp.cli import main
+
+    code = main(["sensitivity", "master", "--local", "--vary", "l1", "--vary", "l2", "--metric", "clamp_force",
+                 "--metric", "natural_frequency", "--metric", "r=max(abs(dphi1_ds))", "--pipes", "5in", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    got = {m["column"]: {d["field"]: d["value"] for d in m["derivatives"]} for m in out["metrics"]}
+    assert list(got) == ["clamp_force_N", "natural_frequency_Hz", "r_rad_m"]
+    assert got["natural_frequency_Hz"] == local(design, "master", "natural_frequency", ["l1", "l2"])["derivatives"]
+    assert got["clamp_force_N"] == local(design, "master", "clamp_force", ["l1", "l2"], pipes="5in")["derivatives"]

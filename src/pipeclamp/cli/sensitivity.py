@@ -29,7 +29,8 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of SALib's samples and bootstrap (default 0)")
     p.add_argument("--local", action="store_true",
                    help="the exact derivatives (CasADi) of each metric with respect to the --vary fields at the design, "
-                        "in the metric's unit per the field's unit: swing, min_transmission_angle, peak_force")
+                        "in the metric's unit per the field's unit: swing, min_transmission_angle, peak_force, "
+                        "natural_frequency, clamp_force (with --pipes) and NAME=EXPR of your own")
     study_engine_options(p)
     p.add_argument("--out", metavar="FILE", help="write the indices to FILE.parquet or FILE.csv (one row per metric and field)")
     p.add_argument("--plot", metavar="FILE.png", help="a bar chart of the indices per metric (.png, .pdf or .svg)")
@@ -61,7 +62,7 @@ def run(args) -> int:
         unused = [d for d in ("method", "count", "seed", "scheduler", "workers", "out", "plot") if d in args.given]
         if unused:  # the exact derivatives at the design: no sample, no cluster, no indices to write or draw
             raise InputError(f"--{unused[0]}: not with --local (the exact derivatives at the design take --vary NAME, "
-                             "--metric, --points and --profile)")
+                             "--metric, --points, --pipes and --profile)")
         return _local(args, design, sweep_args)
     from ..study.sensitivity import global_indices
 
@@ -127,7 +128,7 @@ def _local(args, design, sweep_args) -> int:
     names = [v.split("=", 1)[0] for v in args.vary or ()]
     out = []
     for m in args.metric:
-        r = local(design, args.hand, m, names, points=sweep_args["points"], profile=sweep_args["profile"])
+        r = local(design, args.hand, m, names, **sweep_args)
         out.append({"column": r["metric"], "unit": r["unit"], "value": r["value"],
                     "derivatives": [{"field": k, "field_unit": r["units"][k], "value": v}
                                     for k, v in r["derivatives"].items()]})

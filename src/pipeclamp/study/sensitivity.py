@@ -157,22 +157,59 @@ def _why(cols, bad) -> str:
 
 
 # ---- local sensitivities -----------------------------------------------------------------------
-LOCAL_METRICS = ("swing", "min_transmission_angle", "peak_force")
+#: The metrics with exact local derivatives (and a metric of your own, NAME=EXPR).
+LOCAL_METRICS = ("swing", "min_transmission_angle", "peak_force", "natural_frequency", "clamp_force")
+#: The metrics without one, and why (the one line :func:`local` gives).
+NOT_SMOOTH = {
+    "min_time": "the value of an optimization (its limits switch where they bind); compare designs with a sweep",
+    "reach": "the ends of the range of diameters the claws reach, found on a grid of the stroke",
+    "assembles": "a yes or no",
+}
+#: Newton steps at most for a pipe's contact stroke (where the active face's gap is zero).
+NEWTON_STEPS = 30
 
 
 def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
-    """The exact derivatives of ``metric`` (swing, min_transmission_angle: deg per the field's unit;
-    peak_force: N per unit) with respect to the fields ``names`` at the base design of ``hand``:
-    {"value": the metric, "unit", "derivatives": {field: d metric / d field}}."""
+    """The exact derivatives of ``metric`` with respect to the fields ``names`` at the base design of
+    ``hand``: {"metric": its column, "unit", "value", "expected" (the sweep's value), "derivatives":
+    {field: d metric / d field}, "units", "at"}, in the metric's unit (deg for angles) per the field's.
+
+    The metric is written as a CasADi expression of the fields through the derived functions, as
+    :mod:`.synthesize` writes it (its ``_Problem``, with the fields themselves the unknowns), and
+    differentiated by CasADi:
+
+    * ``swing``: |phi1(s_max) - phi1(s_min)|;
+    * ``min_transmission_angle`` and ``natural_frequency``: the least of a smooth function over the
+      stroke, refined between grid points: its derivative at the point where it is least, that point
+      held (the envelope theorem: it moves with the fields without changing the value to first
+      order), or at the stroke end it is at, that end moving with stroke.0 or stroke.1;
+    * ``peak_force``: |force| at the profile sample where it is largest;
+    * ``clamp_force``: F / r at each pipe's contact stroke s_c, which its own equation (the active
+      face's gap equal to the pipe's radius) fixes: by the implicit function theorem,
+      dV/dx = V_x - V_s E_s^-1 E_x; the least over the pipes at the pipe where it is least;
+    * ``NAME=EXPR``: the expression as synthesize builds it (min, max and range over the stroke grid
+      at the grid point where they are taken, the metrics it reads as above).
+
+    A least or largest value is differentiable where one point attains it; where two do (a tie) the
+    derivative is of the one taken. ``min_time``, ``reach``, ``assembles`` and comparisons have none:
+    InputError (one line)."""
     import casadi as ca
 
-    from ..functions import _deserialize, loop_functions
+    from ..contact.solve import ACTIVE_TOLERANCE
+    from ..functions import _deserialize, drive_functions, loop_functions
     from .fields import field_named, hand_fields
-    from .rows import Rows, parameter_values
+    from .expression import split_metric
+    from .metrics import evaluate, metric_columns
+    from .rows import Rows
     from .sweep import plan
+    from .synthesize import _drive_params, _Problem, _start_contacts, own_metrics
 
-    if metric not in LOCAL_METRICS:
-        raise InputError(f"--local: {shown(metric)} has no local derivative here; metrics: {', '.join(LOCAL_METRICS)}")
+    own = split_metric(metric) if isinstance(metric, str) else None
+    if own is None and metric in NOT_SMOOTH:
+        raise InputError(f"--local: {metric} has no derivative: {NOT_SMOOTH[metric]}")
+    if own is None and metric not in LOCAL_METRICS:
+        raise InputError(f"--local: {shown(metric)} is not a metric with a derivative; metrics: "
+                         f"{', '.join(LOCAL_METRICS)}, or NAME=EXPR of your own")
     fields = hand_fields(design, hand)
     names = list(dict.fromkeys(names or ()))
     if not names:
@@ -180,54 +217,134 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
     chosen = [field_named(fields, n.split("=", 1)[0]) for n in names]
     if any(f.name in ("p1_start", "p2_start", "pipe_center.0", "pipe_center.1") for f in chosen):
         raise InputError("--local: the start angles and the pipe centre follow from the geometry; vary l1, l2, ... instead")
-    p = plan(design, hand, [], metrics=[metric], **sweep_args)
-    from .metrics import evaluate
-
-    cols = evaluate(design, hand, fields, {}, 1, p.study.options)
+    if len({f.name for f in chosen}) != len(chosen):
+        raise InputError("--vary: a field is given twice")
+    x0 = [float(f.value) for f in chosen]
+    # a range around each field makes it an unknown of the problem; the unknowns are the fields themselves
+    vary = [f"{f.name}={v!r}:{float(np.nextafter(v, math.inf))!r}:2" for f, v in zip(chosen, x0)]
+    # the options that one metric of several (pipeclamp sensitivity --local) does not read
+    if "clamp_force" not in metric:
+        sweep_args.pop("pipes", None)
+    if own is None and metric != "peak_force":
+        sweep_args.pop("profile", None)
+    p = plan(design, hand, vary, metrics=[metric], **sweep_args)
+    opts = p.study.options
+    cols = evaluate(design, hand, fields, {}, 1, opts)
     if not bool(cols["assembles"][0]):
         raise InputError(f"--local: the base design of hand '{hand}' does not assemble: {cols['reason'][0]}")
-    h = design.hand(hand)
-    rows = Rows(design, hand, fields, {}, 1, p.study.options.points)
-    lf = loop_functions(h.loop)
-    fn = _deserialize(lf.folder / lf.entry["derive"]["sweep"]["file"], h.loop.name)
-    x = ca.SX.sym("x", len(chosen))
-    sym = {f.name: x[i] for i, f in enumerate(chosen)}
-
-    def get(name):
-        return sym[name] if name in sym else float(rows[name][0])
-
-    params = ca.vertcat(*parameter_values(rows.batch.keys, get, float(rows.branch[0]),
-                                          lambda f: math.radians(float(rows[f][0]))))
-    s0, s1 = get("stroke.0"), get("stroke.1")
-    zero = ca.SX(0)
-
-    def at(s, sdot=zero, sddot=zero, moment=zero):
-        return fn(s=s, sdot=sdot, sddot=sddot, moment=moment, params=params)
-
-    if metric == "swing":
-        expr = ca.fabs(at(s1)["phi1"] - at(s0)["phi1"]) * 180 / math.pi
-        col = "swing_deg"
-    elif metric == "min_transmission_angle":
-        where = float(cols["min_transmission_angle_at_m"][0])
-        s = s0 if where == float(rows["stroke.0"][0]) else s1 if where == float(rows["stroke.1"][0]) else where
-        r = at(s)
-        expr = ca.atan2(ca.fabs(r["link_cross"]), ca.fabs(r["link_dot"])) * 180 / math.pi
-        col = "min_transmission_angle_deg"
+    if own is None:
+        col = metric_columns(metric, opts.pipes)[0][0]
     else:
-        from ..simulate import make_profile
+        e = next(iter(own_metrics(p).values()))
+        if e.tree.kind in ("cmp", "and", "or", "not"):
+            raise InputError(f"--local: --metric {e.name} is a comparison (yes or no): it has no derivative")
+        col = e.column
+    if not math.isfinite(float(cols[col][0])):
+        raise InputError(f"--local: the base design has no {col} ({cols['notes'][0] or 'no value'})")
+    rows = Rows(design, hand, fields, {}, 1, opts.points)
+    start = {**{k: float(v[0]) for k, v in rows.values().items()}, **dict(zip([f.name for f in chosen], x0))}
+    try:
+        contacts = _start_contacts(p, rows)
+        prob = _Problem(p, rows, {**start, "_objective": 1.0}, "swing", [], contacts, direct=True)
+    except InputError as exc:
+        raise InputError("--local: " + str(exc).removeprefix("synthesize: ")) from None
+    sym, h = prob.sym, rows.hand
+    u = prob.u
+    lf = loop_functions(h.loop)
+    sweep_fn = _deserialize(lf.folder / lf.entry["derive"]["sweep"]["file"], h.loop.name)
+    # unknowns besides the fields (contact strokes), their values at the design, the equations fixing
+    # them, and gaps that must stay closed for the derivative to exist (faces touching at once)
+    extra, extra0, equations, closed = [], [], [], []
 
-        o = p.study.options
-        prof = make_profile(h, o.profile, o.dt, o.ramp)
-        j = int(np.argmin(np.abs(prof.t - float(cols["peak_force_time_s"][0]))))
-        r = at(s0 + float(prof.s[j] - h.stroke[0]), float(prof.sdot[j]), float(prof.sddot[j]), o.moment)
-        expr = ca.fabs(r["force"])
-        col = "peak_force_N"
-    f = ca.Function("metric", [x], [expr, ca.jacobian(expr, x)])
-    x0 = [float(rows[fl.name][0]) for fl in chosen]
-    value, jac = f(x0)
-    return {"metric": col, "unit": p.units.get(col, ""), "value": float(value), "expected": float(cols[col][0]),
-            "derivatives": {fl.name: float(jac[0, i]) for i, fl in enumerate(chosen)},
+    def end_or(where: float):
+        """s where a least value is: the stroke end as an expression of the fields, else the point (held)."""
+        if where == float(rows["stroke.0"][0]):
+            return sym["stroke.0"]
+        return sym["stroke.1"] if where == float(rows["stroke.1"][0]) else ca.MX(where)
+
+    def clamp(pipe):
+        """F * sum(r) / sum(r^2) over the faces in contact at the pipe's contact stroke (contact.clamp_force)."""
+        faces_at, force = prob.claw_faces(sym, lf, prob.params, prob.branch)
+        sc0, face = contacts[pipe.name]
+        sc = ca.MX.sym(f"s_contact_{len(extra)}")
+        fs = faces_at(sc, pipe.radius)
+        gap = fs[face]["gap"]
+        f = ca.Function("contact", [u, sc], [gap, ca.jacobian(gap, sc), ca.vertcat(*[g["gap"] for g in fs])])
+        s_k = float(sc0)
+        for _ in range(NEWTON_STEPS):  # the contact stroke where the active face's gap is exactly zero
+            g, g_s = (float(np.asarray(a).ravel()[0]) for a in f(x0, s_k)[:2])
+            step = g / g_s
+            s_k -= step
+            if abs(step) <= 1e-15 * max(abs(s_k), 1e-3):
+                break
+        gaps = np.asarray(f(x0, s_k)[2]).ravel()
+        active = [j for j in range(len(fs)) if j == face or gaps[j] <= ACTIVE_TOLERANCE]
+        rates = [-fs[j]["rate"] for j in active]
+        extra.append(sc), extra0.append(s_k), equations.append(gap)
+        closed.extend((fs[j]["gap"], pipe.name) for j in active if j != face)
+        return force * sum(rates[1:], rates[0]) / sum((r * r for r in rates[1:]), rates[0] * rates[0])
+
+    def expression(c):
+        """Column ``c``'s metric as an expression of the fields, in the column's unit."""
+        if c == "min_transmission_angle_deg":
+            r = sweep_fn(s=end_or(float(cols["min_transmission_angle_at_m"][0])), sdot=0, sddot=0, moment=0,
+                         params=prob.params)
+            return ca.atan2(ca.fabs(r["link_cross"]), ca.fabs(r["link_dot"])) * 180 / math.pi
+        if c == "natural_frequency_Hz":
+            dfn = drive_functions(h.loop)
+            dp, _ = _drive_params(sym, dfn.params, prob.branch)
+            return dfn.omega_h(s=end_or(float(cols["natural_frequency_at_m"][0])), params=dp)["omega_h"] / (2 * math.pi)
+        if c.startswith("clamp_force_N"):
+            pipes = [q for q in opts.pipes if c in ("clamp_force_N", f"clamp_force_N[{q.name}]")]
+            values = [float(cols[f"clamp_force_N[{q.name}]"][0]) for q in pipes]
+            if not pipes or not all(math.isfinite(v) for v in values):
+                raise InputError(f"--local: the base design has no {c} ({cols['notes'][0] or 'no pipe given'})")
+            try:
+                return clamp(pipes[int(np.argmin(values))])  # the least over the pipes: at the pipe where it is least
+            except InputError as exc:
+                raise InputError("--local: " + str(exc).removeprefix("synthesize: ")) from None
+        if c in NOT_SMOOTH_COLUMNS:
+            raise InputError(f"--local: --metric {col} reads {NOT_SMOOTH_COLUMNS[c]}, which has no derivative: "
+                             f"{NOT_SMOOTH[NOT_SMOOTH_COLUMNS[c]]}")
+        try:
+            v = prob.metric_of(c)
+        except InputError as exc:
+            raise InputError("--local: " + str(exc).removeprefix("synthesize: ")) from None
+        if isinstance(v, tuple):
+            kind, arr = v
+            v = ca.mmin(arr) if kind == "min" else ca.mmax(ca.fabs(arr) if kind == "max_abs" else arr)
+        return v
+
+    def scalar(c):  # a metric an expression reads, in SI (rad for an angle)
+        v = expression(c)
+        return v * math.pi / 180 if c.endswith("_deg") else v
+
+    prob.scalar_of = scalar
+    value = expression(col)
+    z = ca.vertcat(*extra) if extra else ca.MX(0, 1)
+    E = ca.vertcat(*equations) if extra else ca.MX(0, 1)
+    G = ca.vertcat(*[g for g, _ in closed]) if closed else ca.MX(0, 1)
+    f = ca.Function("metric", [u, z], [value, ca.jacobian(value, u), ca.jacobian(value, z), ca.jacobian(E, u),
+                                       ca.jacobian(E, z), ca.jacobian(G, u), ca.jacobian(G, z)])
+    v, v_u, v_z, e_u, e_z, g_u, g_z = (np.atleast_2d(np.asarray(a)) for a in f(x0, np.array(extra0)))
+    jac = v_u.ravel()
+    if extra:  # the implicit function theorem: dz/dx = -E_z^-1 E_x
+        dz = -np.linalg.solve(e_z, e_u)
+        jac = jac + (v_z @ dz).ravel()
+        if closed:  # a second face touching: its gap must stay closed along the change, or the force jumps
+            moved = g_u + g_z @ dz
+            for i, fl in enumerate(chosen):
+                for k, (_, pipe) in enumerate(closed):
+                    if abs(moved[k, i]) > 1e-9 * max(abs(e_u[:, i]).max(), 1e-12):
+                        raise InputError(f"--local: {col}: the pipe {pipe} touches two faces of the claw at once; a "
+                                         f"change of {fl.name} lifts it off one (the force jumps): no derivative")
+    return {"metric": col, "unit": p.units.get(col, ""), "value": float(v.ravel()[0]), "expected": float(cols[col][0]),
+            "derivatives": {fl.name: float(jac[i]) for i, fl in enumerate(chosen)},
             "units": {fl.name: fl.unit for fl in chosen}, "at": x0}
+
+
+#: The columns of the metrics without a derivative, by metric.
+NOT_SMOOTH_COLUMNS = {"min_time_s": "min_time", "reach_od_min_m": "reach", "reach_od_max_m": "reach"}
 
 
 # ---- tolerances --------------------------------------------------------------------------------

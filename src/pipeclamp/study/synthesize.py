@@ -134,7 +134,10 @@ def objective_sense(plan, objective: str) -> int:
 class _Problem:
     """The NLP of one start (module docstring)."""
 
-    def __init__(self, plan, rows, start_values: dict, objective: str, constraints, contacts: dict, move=None):
+    def __init__(self, plan, rows, start_values: dict, objective: str, constraints, contacts: dict, move=None,
+                 direct: bool = False):
+        """``direct``: the unknowns are the varied fields themselves (not scaled to [0, 1] over their
+        ranges), as the local derivatives of :func:`.sensitivity.local` take them."""
         study = plan.study
         self._start_contacts = contacts
         self._start_move = move
@@ -149,12 +152,16 @@ class _Problem:
         hi = np.array([a.high for a in self.axes])
         self.lo, self.hi = lo, hi
         u = ca.MX.sym("u", len(self.names))
-        x = lo + u * (hi - lo)
+        x = u if direct else lo + u * (hi - lo)
         sym = _Sym(rows, self.names, x, fixed, self.constant)
         self.u = u
         fns = loop_functions(hand.loop)
         branch = float(rows.branch[0])
         p = _params(sym, fns.params, branch)
+        #: the fields as expressions, the loop's parameters, the branch (for :func:`.sensitivity.local`)
+        self.sym, self.params, self.branch = sym, p, branch
+        #: a column's metric of your own reads through this where set (col -> its SI expression), else its own form
+        self.scalar_of = None
         opts = study.options
         n = opts.points
         s0, s1 = sym["stroke.0"], sym["stroke.1"]
@@ -188,6 +195,8 @@ class _Problem:
         if "J1" in self.names or "m1" in self.names or "c1" in self.names:
             add(sym["J1"] - sym["m1"] * sym["c1"] ** 2, 0.0)
         extra_x, extra_lo, extra_hi, extra_0 = [], [], [], []
+        # the problem's lists, which a metric built later (metric_of) extends: its constraints and extra unknowns
+        self.g_list, self.extra_x, self.extra_0 = g, extra_x, extra_0
         self.metric = {}
         self._own = own_metrics(plan)
         def metric_expr(col):
@@ -220,6 +229,8 @@ class _Problem:
             self.metric[col] = e
             return e
 
+        #: a column's metric: an expression, or (kind, array) for a least or largest value over points
+        self.metric_of = metric_expr
         # constraints
         for cons in constraints:
             for c in cons:
@@ -296,7 +307,8 @@ class _Problem:
         self.w = ca.vertcat(u, *extra_x)
         self.lbw = [0.0] * len(self.names) + extra_lo
         self.ubw = [1.0] * len(self.names) + extra_hi
-        u0 = [(float(start_values[nm]) - a.low) / (a.high - a.low) for nm, a in zip(self.names, self.axes)]
+        u0 = [float(start_values[nm]) if direct else (float(start_values[nm]) - a.low) / (a.high - a.low)
+              for nm, a in zip(self.names, self.axes)]
         self.w0 = u0 + extra_0
         self.nlp = {"x": self.w, "f": obj, "g": ca.vertcat(*g)}
         self.lbg, self.ubg = lbg, ubg
@@ -332,6 +344,8 @@ class _Problem:
             return r[name]
 
         def scalar(col):
+            if self.scalar_of is not None:
+                return self.scalar_of(col)
             e = metric_expr(col)
             if not isinstance(e, tuple):
                 return e * math.pi / 180 if col.endswith("_deg") else e
@@ -466,15 +480,15 @@ class _Problem:
                               moment=o.moment, params=ca.repmat(p, 1, m))
         return f["force"]
 
-    def _clamp(self, sym, fns, p, branch, name, add, extra_x, extra_lo, extra_hi, extra_0):
+    def claw_faces(self, sym, fns, p, branch):
+        """(faces_at(s, r): the claw's faces (features.faces, with each one's closing ``rate``) at
+        stroke s on a pipe of radius r, the cylinder's force at the supply pressure) as expressions
+        of the fields."""
         hand = self.rows.hand
         if hand.claw is None:
             raise InputError(f"synthesize: hand '{hand.name}' has no claw: no clamping force")
         if any(n in self.names for n in ("claw.bisector", "claw.half_angle")):
             raise InputError("synthesize: claw.bisector and claw.half_angle cannot vary for clamp_force")
-        pipes = self.plan.study.options.pipes
-        if "[" in name:
-            pipes = [q for q in pipes if f"clamp_force_N[{q.name}]" == name]
         loop = hand.loop
         mount = linkage.mounting(loop)
         claw = hand.claw
@@ -499,9 +513,6 @@ class _Problem:
             center = (cx - off * nx, cy - off * ny)
         _, cyl = _drive_params(sym, drive_functions(loop).params, branch)
         force = sym["hydraulics.supply_pressure"] * cyl.bore_area - sym["hydraulics.return_pressure"] * cyl.annulus_area
-        s0, s1 = sym["stroke.0"], sym["stroke.1"]
-        values = []
-        start = self._start_contacts
 
         def faces_at(s, r):
             st = fns.state(s=s, sdot=0, sddot=0, moment=0, params=p)
@@ -511,6 +522,17 @@ class _Problem:
             for f_ in fs:
                 f_["rate"] = features.gap_rate(f_, pts["pivot"], mount.arm_p1 * st["dphi1_ds"])
             return fs
+
+        return faces_at, force
+
+    def _clamp(self, sym, fns, p, branch, name, add, extra_x, extra_lo, extra_hi, extra_0):
+        pipes = self.plan.study.options.pipes
+        if "[" in name:
+            pipes = [q for q in pipes if f"clamp_force_N[{q.name}]" == name]
+        faces_at, force = self.claw_faces(sym, fns, p, branch)
+        s0, s1 = sym["stroke.0"], sym["stroke.1"]
+        values = []
+        start = self._start_contacts
 
         for q in pipes:
             sc0, face = start.get(q.name, (None, None))
