@@ -8,10 +8,10 @@
   (``NAME=EXPR``) included, can be analyzed.
 * :func:`local` (``pipeclamp sensitivity --local``): the exact derivatives of a metric with respect
   to design fields at the base design, from the derived CasADi functions (CasADi's algorithmic
-  differentiation): ``swing`` (d|phi1(s_max) - phi1(s_min)|), ``min_transmission_angle`` and
-  ``peak_force`` (their derivative where the least angle, the largest force, is: the envelope
-  theorem, as the point of a smooth minimum moves with the fields to first order without changing
-  the value).
+  differentiation): ``swing``, ``min_transmission_angle``, ``peak_force``, ``natural_frequency``,
+  ``clamp_force`` and metrics of your own (``NAME=EXPR``); least and largest values where they are
+  (the envelope theorem: the point of a smooth minimum moves with the fields to first order without
+  changing the value), a pipe's contact stroke by the implicit function theorem.
 * :func:`tolerance_study` (``pipeclamp tolerance``): Monte Carlo over manufacturing tolerances: each
   field ``nominal + e``, e normal with the tolerance as 3 sigma or uniform on +-tolerance, drawn from
   ``seed`` before the study runs (so that the same seed gives the same numbers on any engine); the
