@@ -1,31 +1,49 @@
 """pipeclamp capture: the stand as a body caught by the hands (issue 21's checks)."""
 
 import math
+import re
 
 import numpy as np
 import pytest
 
 from pipeclamp.capture.run import capture, parse_sequence
 from pipeclamp.capture.stand import make_stand
-from pipeclamp.design import load_design
+from pipeclamp.design import load_design, parse_design, reference_design_text
 from pipeclamp.errors import InputError
 
 DESIGN = load_design()
+TEXT = reference_design_text()
 
 
-def _far_side_pads():
+def _with_claw(text, name, claw, center):
+    """The design ``text`` with hand ``name``'s claw table replaced by the lines ``claw`` and its pipe_center by
+    ``center`` (a TOML array): a claw of another kind than the reference's, which Design.with_hand would merge."""
+    text = re.sub(rf"^\[hands\.{name}\.claw\].*\n(?:(?!\[).*(?:\n|$))*", f"[hands.{name}.claw]\n{claw}\n\n", text,
+                  flags=re.M)
+    head, rest = text.split(f"[hands.{name}]\n", 1)
+    rest = re.sub(r"^pipe_center = \[[^\]]*\]", f"pipe_center = {center}", rest, count=1, flags=re.M)
+    return head + f"[hands.{name}]\n" + rest
+
+
+#: The adjusting hand's pad of the reference design before issue 21's claws: it touches every pipe between the
+#: frame and the pipe's centre (its normal 45 deg from the symmetry line), so it pushes a free stand out of the hand.
+NEAR_SIDE_PAD = ('kind = "pad"\npoint = [0.053, 0.179]\nradius = 0.0', "[0.163, 0.0]")
+
+
+def _far_side_pads(text=TEXT):
     """The positioning hand with pads that touch the pipe's far side (their normals toward the hand),
     placed where a 5 in pipe touches them at s = 0.22 m: the claws pull the pipe in and trap it."""
     from pipeclamp.contact.kinematics import claw_kinematics
 
-    h = DESIGN.hand("positioning")
+    design = parse_design(text)
+    h = design.hand("positioning")
     c = claw_kinematics(h).at(np.array([0.22]))
     th, pv = float(c.theta[0]), c.pivot
     r, C = 0.0635, h.pipe_center
     P = (C[0] + r * math.cos(math.radians(60)), C[1] + r * math.sin(math.radians(60)))
     dx, dy = P[0] - pv[0], P[1] - pv[1]
     point = [math.cos(th) * dx + math.sin(th) * dy, -math.sin(th) * dx + math.cos(th) * dy]
-    return DESIGN.with_hand("positioning", claw={"kind": "pad", "point": point, "radius": 0.0})
+    return design.with_hand("positioning", claw={"kind": "pad", "point": point, "radius": 0.0})
 
 
 @pytest.mark.slow
@@ -76,12 +94,13 @@ def test_small_swing_without_contact_is_the_physical_pendulum():
 
 @pytest.mark.slow
 def test_offset_pipe_pushed_by_the_pads_ends_on_the_centre_line():
-    # the adjusting hand's pads push the stand away from the hands (+X), the positioning hand's far-side
-    # pads pull it back: held between the two, each hand's pads push it onto the centre line (Y = 0).
-    # A plastic contact (damping near critical for the stand's mass at the hands) keeps the pads on the pipe.
-    from pipeclamp.design.parse import parse_design
-
-    design = parse_design(_far_side_pads().to_toml() + "\n[contact]\ndamping = 3.0e5\n", "far-side pads")
+    # pads on both hands: the adjusting hand's near-side pads push the stand away from the hands (+X), the
+    # positioning hand's far-side pads pull it back: held between the two, each hand's pads push it onto the centre
+    # line (Y = 0). A plastic contact (damping near critical for the stand's mass at the hands) keeps the pads on
+    # the pipe.
+    text = _with_claw(TEXT, "adjusting", *NEAR_SIDE_PAD)
+    design = parse_design(_far_side_pads(text).to_toml() + "\n[contact]\ndamping = 3.0e5\n", "pads")
+    assert design.hand("adjusting").claw.kind == design.hand("positioning").claw.kind == "pad"
     tol = 2e-3
     r = capture(design, sequence="adjusting@0,positioning@0.3", hands=["adjusting", "positioning"],
                 offset=(0.0, 0.015), duration=0.8, dt=5e-3, centre_tolerance=tol)
@@ -94,6 +113,75 @@ def test_offset_pipe_pushed_by_the_pads_ends_on_the_centre_line():
     e = r.energy
     assert abs(e["residual_J"]) <= 1e-6 * e["cylinder_work_J"]
     assert e["friction_loss_J"] > 0 and e["contact_loss_J"] > 0
+
+
+def test_a_centred_5in_pipe_feels_no_resultant_along_the_line():
+    """The reference claws are laid out to catch a free 5 in stand: with its centre on the hand's centre, the
+    claws' normal forces (shared between a V's faces in proportion to their closing rates) have no resultant along
+    the symmetry line. Checked from the gaps alone, by finite differences: a face's closing rate r = -dg/ds and
+    its normal's part along the line a = dg/dX (the gap's growth as the pipe moves along the line), the resultant
+    of forces N = lambda r being lambda * sum(r a)."""
+    from pipeclamp.contact.kinematics import claw_kinematics
+
+    for name in ("adjusting", "positioning", "master"):
+        h = DESIGN.hand(name)
+        cl = h.clamp("5in")
+        assert abs(cl.line_force) <= 1e-4 * cl.clamp_force
+        kin = claw_kinematics(h)
+        u = np.array(kin.frame.rod_direction) / math.hypot(*kin.frame.rod_direction)
+        C, rad, s = np.array(h.pipe_center), 0.127 / 2, cl.contact.s_contact
+        ds = dx = 1e-7
+
+        def gaps(s, x):
+            return np.array([float(f["gap"][0]) for f in kin.at(np.array([s])).faces(h.claw, tuple(C + x * u), rad)])
+
+        g = gaps(s, 0.0)
+        touching = np.abs(g) <= 1e-8
+        assert np.all(touching)  # the roller, and both faces of each V, touch at once
+        r = -(gaps(s + ds, 0.0) - gaps(s - ds, 0.0)) / (2 * ds)
+        a = (gaps(s, dx) - gaps(s, -dx)) / (2 * dx)
+        assert np.all(r > 0)
+        # zero to the design file's rounding (the roller's centre to 1e-6 m: 1e-5 of the clamp along the line)
+        assert abs(np.dot(r, a)) <= 1e-4 * np.dot(r, r)
+        if h.claw.kind == "v_block":  # a V's seat: its faces push along the line in opposite directions
+            assert a[0] * a[1] < 0
+
+
+@pytest.mark.slow
+def test_the_reference_design_captures_a_swinging_stand_in_the_papers_order():
+    tol = 2e-3
+    r = capture(DESIGN, pipe="5in", offset=(0.0, 0.02), velocity=(0.0, -0.05), dt=1e-2, centre_tolerance=tol)
+    sm = r.summary()
+    assert [s.hand for s in r.sequence] == ["adjusting", "positioning", "master"]
+    ev, st = r.events, r.starts
+    assert st["adjusting"] == 0.0 and st["positioning"] == ev["adjusting"]["stopped"]
+    assert st["master"] == ev["positioning"]["stopped"]
+    assert sm["captured"] and sm["reason"] is None and sm["time_to_clamp_s"] > st["master"]
+    for h in r.hands:  # centred in every hand, from the series itself
+        assert r.centring_error(h)[-1] <= tol
+        assert abs(r.series[f"{h}:X"][0, 1]) > 5 * tol  # it started off the line
+    static = DESIGN.hand("master").clamp("5in").clamp_force  # the fixed-pipe clamp, recomputed
+    assert abs(np.sum(r.series["master:claw_normal"][-1]) / static - 1) <= 0.02
+    e = r.energy
+    assert abs(e["residual_J"]) <= 1e-6 * e["cylinder_work_J"]
+
+
+@pytest.mark.slow
+def test_claws_that_push_the_stand_away_do_not_catch_it():
+    # the adjusting hand alone: its V catches the stand; the pad of the earlier reference design, touching the
+    # pipe between the frame and its centre, pushes it out of the hand, which then closes on nothing
+    kw = dict(pipe="5in", sequence="adjusting", offset=(0.0, 0.02), velocity=(0.0, -0.05), dt=1e-2)
+    good = capture(DESIGN, **kw).summary()
+    assert good["captured"] and good["reason"] is None
+    near = parse_design(_with_claw(TEXT, "adjusting", *NEAR_SIDE_PAD), "near-side pad")
+    assert near.hand("adjusting").clamp("5in").line_force > 0.5 * near.hand("adjusting").clamp("5in").clamp_force
+    r = capture(near, **kw)
+    bad = r.summary()
+    assert not bad["captured"] and bad["time_to_clamp_s"] is None
+    assert bad["reason"].startswith("not centred in hand 'adjusting': ") and "\n" not in bad["reason"]
+    X = r.series["adjusting:X"]
+    assert X[-1, 0] > 0.05  # pushed out along +X, away from the hands
+    assert np.max(r.series["adjusting:claw_normal"][-1]) == 0.0  # and let go
 
 
 @pytest.mark.parametrize("text, msg", [
