@@ -218,18 +218,25 @@ class Rows:
         return np.array([pv[0][:, 0], pv[1][:, 0]]), theta, np.array(np.broadcast_arrays(*pts["pin"], s)[:2])
 
     def _check_claw(self):
-        s = np.column_stack([self["stroke.0"], self["stroke.1"]])
+        # the two stroke ends along the first axis, the rows along the last: numpy's loops run over the rows
+        s = np.array([self["stroke.0"], self["stroke.1"]])
+        kin = self.kinematics  # phi1 and phi2 at the stroke ends from the C sweep (NaN where invalid)
+        phi1 = np.array([kin["phi1_start"], kin["phi1_end"]])
+        phi2 = np.array([kin["phi2_start"], kin["phi2_end"]])
         ok = self.valid
         cx, cy = self["pipe_center.0"], self["pipe_center.1"]
-        kin = self.kinematics  # phi1 and phi2 at the stroke ends from the C sweep (NaN where invalid)
-        phi1 = np.column_stack([kin["phi1_start"], kin["phi1_end"]])
-        phi2 = np.column_stack([kin["phi2_start"], kin["phi2_end"]])
+        loop = self.hand.loop
+        mount = linkage.mounting(loop)
+        geo = self.geometry()
         with np.errstate(all="ignore"):  # rows already invalid may divide by zero here: their reason stands
-            pivot, theta, pins = self.linkage_at(s, phi1, phi2)
-            e = (pins[:, :, 1] - pins[:, :, 0]) / (s[:, 1] - s[:, 0])
+            pts = linkage.points(loop, mount, geo, s, phi1, phi2)
+            theta = linkage.arm_angle(loop, mount, geo, phi1)
+            pivot = [np.broadcast_to(c, s.shape)[0] for c in pts["pivot"]]
+            pins = np.array(np.broadcast_arrays(*pts["pin"], s)[:2])  # (x, y), end, row
+            e = (pins[:, 1] - pins[:, 0]) / (s[1] - s[0])
             h = np.hypot(e[0], e[1])
             nx, ny = -e[1] / h, e[0] / h
-            off = (cx - pins[0, :, 0]) * nx + (cy - pins[1, :, 0]) * ny
+            off = (cx - pins[0, 0]) * nx + (cy - pins[1, 0]) * ny
         away = ok & (np.abs(off) > LINE_TOLERANCE)
         if {"pipe_center.0", "pipe_center.1"} & self.varied:
             self.fail(away, "pipe_center must lie on the hand's symmetry line, the rod pin's line")
@@ -237,23 +244,17 @@ class Rows:
             self._v["pipe_center.0"] = np.where(away, cx - off * nx, cx)
             self._v["pipe_center.1"] = np.where(away, cy - off * ny, cy)
         claw, center = self.claw()
-        col = (slice(None), None)
-        cl = SimpleNamespace(kind=claw.kind, point=(claw.point[0][col], claw.point[1][col]), radius=claw.radius[col],
-                             bisector_deg=None if claw.bisector_deg is None else claw.bisector_deg[col],
-                             half_angle_deg=None if claw.half_angle_deg is None else claw.half_angle_deg[col])
-        pv = (pivot[0][col], pivot[1][col])
-        cc = (center[0][col], center[1][col])
         with np.errstate(all="ignore"):
             # features.clearance and features.inside_v of the same faces, computed once
-            fs = features.faces(cl, pv, theta, cc, 0.0)
+            fs = features.faces(claw, pivot, theta, (center[0], center[1]), 0.0)
             gap = fs[0]["gap"]
             for f in fs[1:]:
                 gap = np.fmin(gap, f["gap"])
             if claw.kind == "v_block":
                 inside = np.fmin(fs[0]["inside"], fs[1]["inside"])
-                self.fail(ok & ~(inside[:, 0] > 0.0), "pipe_center must lie inside the V's opening at the stroke start")
-        self.fail(ok & ~(gap[:, 0] > 0.0), "at the stroke start the claw reaches past pipe_center")
-        self.fail(ok & ~(gap[:, 1] < gap[:, 0]), "the claw must close on pipe_center as the rod extends")
+                self.fail(ok & ~(inside[0] > 0.0), "pipe_center must lie inside the V's opening at the stroke start")
+        self.fail(ok & ~(gap[0] > 0.0), "at the stroke start the claw reaches past pipe_center")
+        self.fail(ok & ~(gap[1] < gap[0]), "the claw must close on pipe_center as the rod extends")
 
 
 def parameter_values(keys, get, branch, start_angle) -> list:
