@@ -11,7 +11,7 @@
   (this runtime never imports SymPy) into a cache entry (:mod:`pipeclamp.cache`)
   whose key covers the loop's whole description and the derivation's sources;
 * they are compiled once with the system compiler (``$CC``, default ``cc``,
-  ``-std=c99 -O2``) into a shared library kept in a cache entry keyed by every
+  ``-std=c99 -O2 -fno-math-errno``) into a shared library kept in a cache entry keyed by every
   source byte, the compiler and the flags, and verified before it is loaded;
 * ctypes releases the GIL during a call, so long arrays are split over the
   machine's cores.
