@@ -9,6 +9,7 @@
  */
 #if defined(__unix__) || defined(__APPLE__)
 #define _POSIX_C_SOURCE 199309L
+#include <unistd.h> /* _POSIX_TIMERS: clock_gettime */
 #endif
 #include <math.h>
 #include <stdio.h>
@@ -56,16 +57,21 @@ static void follow(const double *t, const double *s, const double *v, const doub
 
 /* Every 1 ms for CYCLES cycles: the jerk-limited move toward a target that moves (a sine over the
  * stroke), planned from the measured state (here the last plan at the tick, pipeclamp_move_at); where
- * the rod cannot stop by the target without turning back, toward a point farther on (the stop first).
- * Prints the longest planning time: what a real-time loop must budget for. */
+ * the rod moves away from the target, or cannot stop by it, the move turns back on its own.
+ * Prints the longest planning time: what a real-time loop must budget for; with the machine's
+ * interruptions in it, so the SLOWEST cycles are planned again (the least of 5 times each): the
+ * planner's own longest time. */
 #define CYCLES 10000
+#define SLOWEST 16
 static int replan_loop(double s0, double s1) {
   const double pi = 3.14159265358979323846, dt = 1e-3;
   static double t[PLAN_N + 1], s[PLAN_N + 1], v[PLAN_N + 1], a[PLAN_N + 1], j[PLAN_N + 1];
   double state[4] = {0.0, 0.0, 0.0, 0.0}, duration = 0.0, worst = 0.0, total = 0.0, target = s0;
+  static double slow[SLOWEST][5]; /* the slowest cycles: time, s, sdot, sddot, target */
+  double own = 0.0;
   pipeclamp_limits L;
   long k;
-  int planned = 0, rc;
+  int planned = 0, rc, i, r;
   state[0] = s0 + 0.5 * (s1 - s0);
   L.force_max = 5000.0; /* N: limits the force cannot reach here (the constant-limit profile) */
   L.force_min = -5000.0;
@@ -76,8 +82,7 @@ static int replan_loop(double s0, double s1) {
   L.moment = 0.0;
   L.end_speed = 0.0;
   for (k = 0; k < CYCLES; ++k) {
-    double t0, spent, goal, reach = 0.0;
-    int tries;
+    double t0, spent;
     if (planned) {
       rc = pipeclamp_move_at(t, s, v, a, j, PLAN_N, dt, state);
       if (rc != PIPECLAMP_OK) return 1;
@@ -86,20 +91,7 @@ static int replan_loop(double s0, double s1) {
     L.start_speed = state[1];
     L.start_accel = state[2];
     t0 = seconds();
-    goal = target;
-    rc = PIPECLAMP_E_INFEASIBLE;
-    for (tries = 0; tries < 12 && rc == PIPECLAMP_E_INFEASIBLE; ++tries) {
-      if (tries > 0) {
-        /* moving away from the target, or too fast to stop by it: a target farther along the motion */
-        const double dir = state[1] > 0.0 || (state[1] == 0.0 && state[2] > 0.0) ? 1.0 : -1.0;
-        reach = reach > 0.0 ? 2.0 * reach : 1e-4 * (s1 - s0) + state[1] * state[1] / L.accel_max;
-        goal = state[0] + dir * reach;
-        if (goal > s1) goal = s1;
-        if (goal < s0) goal = s0;
-      }
-      if (goal == state[0] && (state[1] != 0.0 || state[2] != 0.0)) continue;
-      rc = pipeclamp_master_min_time_jerk(state[0], goal, &L, PLAN_N, &duration, t, s, v, a, j, NULL);
-    }
+    rc = pipeclamp_master_min_time_jerk(state[0], target, &L, PLAN_N, &duration, t, s, v, a, j, NULL);
     spent = seconds() - t0;
     total += spent;
     if (spent > worst) worst = spent;
@@ -107,11 +99,34 @@ static int replan_loop(double s0, double s1) {
       fprintf(stderr, "re-planning failed with %d at cycle %ld\n", rc, k);
       return 1;
     }
+    for (i = 1, r = 0; i < SLOWEST; ++i)
+      if (slow[i][0] < slow[r][0]) r = i;
+    if (spent > slow[r][0]) {
+      slow[r][0] = spent;
+      slow[r][1] = state[0];
+      slow[r][2] = state[1];
+      slow[r][3] = state[2];
+      slow[r][4] = target;
+    }
     planned = 1;
   }
+  for (i = 0; i < SLOWEST; ++i) {
+    double least = 1e9;
+    for (r = 0; r < 5; ++r) {
+      double t0, spent;
+      L.start_speed = slow[i][2];
+      L.start_accel = slow[i][3];
+      t0 = seconds();
+      pipeclamp_master_min_time_jerk(slow[i][1], slow[i][4], &L, PLAN_N, &duration, t, s, v, a, j, NULL);
+      spent = seconds() - t0;
+      if (spent < least) least = spent;
+    }
+    if (least > own) own = least;
+  }
   printf("re-planned every 1 ms for %d cycles toward a moving target (jerk-limited, from the measured s, sdot, "
-         "sddot): longest planning time %.2f us, mean %.2f us; at the end %.6f m from the target\n",
-         CYCLES, worst * 1e6, total / CYCLES * 1e6, shown(fabs(state[0] - target), 6));
+         "sddot): longest planning time %.2f us (the machine's interruptions included; the %d slowest cycles "
+         "planned again: at most %.2f us), mean %.2f us; at the end %.6f m from the target\n",
+         CYCLES, worst * 1e6, SLOWEST, own * 1e6, total / CYCLES * 1e6, shown(fabs(state[0] - target), 6));
   return 0;
 }
 
