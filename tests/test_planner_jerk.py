@@ -373,3 +373,12 @@ def test_parametric_jerk_planner_for_another_geometry():
     m = h.optimize("time", **kw)
     assert m.status == "optimal" and m.violation["force_max"] <= 5e-3 and m.violation["force_min"] <= 5e-3
     assert m.duration >= h.optimize("time", method="ipopt", **kw).duration * (1 - 2e-4)
+    # a start moving away from the end turns back (Ruckig's duration); one that cannot stop within the
+    # stroke is infeasible (the loop type's planner has no stroke of its own: pipeclamp checks it)
+    mid = 0.5 * (lo + hi)
+    r = h.optimize("time", s_from=mid, s_to=hi, start_speed=-0.01, jerk_max=2.0, accel_max=0.05, intervals=100)
+    Tr, smin, _, _ = ruckig_move(mid, hi, -0.01, 0.0, 0.0, 2.0, 0.05, r.limits.speed_max, -r.limits.speed_min)
+    assert r.status == "optimal" and r.duration == pytest.approx(Tr, rel=1e-9) and r.s.min() == pytest.approx(smin, abs=1e-6)
+    far = h.optimize("time", s_from=lo + 1e-5, s_to=hi, start_speed=-0.5 * r.limits.speed_max, jerk_max=2.0,
+                     accel_max=0.05, intervals=100)
+    assert far.status == "infeasible" and "stroke" in far.message

@@ -31,6 +31,7 @@ CODES = {0: "ok", -1: "PIPECLAMP_E_NOT_FINITE", -2: "PIPECLAMP_E_STROKE", -3: "P
          -4: "PIPECLAMP_E_PARAM", -5: "PIPECLAMP_E_RANGE", -6: "PIPECLAMP_E_SOLVER", -7: "PIPECLAMP_E_INFEASIBLE",
          -8: "PIPECLAMP_E_LIMITS"}
 E_INFEASIBLE = -7
+E_NO_CLOSURE = -3
 
 
 class CLimits(ctypes.Structure):
@@ -183,6 +184,12 @@ def reachability_jerk_move(plan: JerkPlanner, hand, s_from: float, s_to: float, 
         return failed(hand, "infeasible", "the limits cannot make the move: the force limits cannot hold the rod "
                       "somewhere on it, the start is beyond a limit or cannot keep within the speed limits, or the "
                       "move (turning back where it must) would leave the stroke", limits, t0, moment, **extra)
+    lo, hi = hand.stroke
+    span = 1e-12 * (hi - lo)
+    if (rc == E_NO_CLOSURE and plan.parametric) or (rc == 0 and (s.min() < lo - span or s.max() > hi + span)):
+        # the loop type's planner knows no stroke (its params hold none): a move that turns back beyond it
+        return failed(hand, "infeasible", "the limits cannot make the move within the stroke: turning back where it "
+                      f"must, it would leave [{lo:g}, {hi:g}] m", limits, t0, moment, **extra)
     if rc != 0:
         return failed(hand, "failed", f"the planner returned {CODES.get(rc, rc)}", limits, t0, moment, **extra)
     move = OptimalMove(hand.name, "time", "optimal", "solved", duration, duration, t, s, sdot, sddot, force,
