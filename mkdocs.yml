@@ -70,6 +70,12 @@ nav:
       - Design studies: tasks/studies.md
       - FMU export: tasks/fmu.md
       - The C library: tasks/c-library.md
+      - The clamping task, drawing and animation: capture.md
+      - Supply, hoses and the linearized plant: hydraulics.md
+      - Jerk-limited planning in C: planning.md
+      - Metrics of your own, sensitivity, tolerances: studies.md
+      - A heeled deck (gravity on the links): gravity.md
+      - Figures for a report: figures.md
   - Models:
       - The derivation: models/derivation.md
       - Equivalent and multibody models: models/dynamics.md
@@ -82,6 +88,8 @@ nav:
   - Reference:
       - Conventions: conventions.md
       - Design files: design-files.md
+      - Files written and read, text in every language: files-and-text.md
+      - Numeric limits: numeric-limits.md
       - Design-file reference: reference/design-file.md
       - Command line: reference/cli.md
       - Python API: reference/api.md
