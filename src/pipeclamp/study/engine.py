@@ -28,8 +28,9 @@ from .fields import hand_fields
 from .metrics import Options, evaluate
 from .space import Space
 
-#: Rows per task: between these, about four tasks per worker.
-CHUNK_MIN, CHUNK_MAX = 10_000, 100_000
+#: Rows per task: between these, about four tasks per worker. At most 25,000: a chunk's arrays then stay
+#: in the processor's caches (on the benchmark's machine 20 % less time per row than chunks of 100,000).
+CHUNK_MIN, CHUNK_MAX = 10_000, 25_000
 #: Rows per task at most for the claw metrics (each row evaluates a grid of 401 points per array).
 CHUNK_CLAWS = 10_000
 
