@@ -137,6 +137,10 @@ def test_cli_export_design_then_eval_clamp_and_hands(tmp_path, design):
     p = plan(design, "master", ["l1=0.10:0.14:3", "l2=0.18:0.22:3"], metrics=["swing", "clamp_force", "min_time"],
              pipes="5in")
     cols = sweep(p)
+    # a row whose claws reach the pipe, nearest the middle of the grid
+    reach = np.nonzero(np.isfinite(np.asarray(cols["clamp_force_N[5in]"], dtype=float)))[0]
+    assert reach.size
+    i = int(reach[np.argmin(np.abs(reach - 4))])
     out = tmp_path / "row.toml"
 
     def cli(*a):
@@ -144,17 +148,17 @@ def test_cli_export_design_then_eval_clamp_and_hands(tmp_path, design):
         assert r.returncode == 0, r.stderr
         return r.stdout
 
-    cli(*args, "--export-design", "5", "--out", str(out))
+    cli(*args, "--export-design", str(i), "--out", str(out))
     hands = json.loads(cli("hands", "--design", str(out), "--json"))
     m = next(h for h in hands["hands"] if h["hand"] == "master")
-    assert _rel(cols["swing_deg"][5], m["swing_deg"]) < 1e-13
+    assert _rel(cols["swing_deg"][i], m["swing_deg"]) < 1e-13
     clamp = json.loads(cli("clamp", "master", "--pipe", "5in", "--design", str(out), "--json"))
-    assert _rel(cols["clamp_force_N[5in]"][5], clamp["clamp_force_N"]) < REL
+    assert _rel(cols["clamp_force_N[5in]"][i], clamp["clamp_force_N"]) < REL
     opt = json.loads(cli("optimize", "master", "--design", str(out), "--json"))
-    assert _rel(cols["min_time_s"][5], opt["duration_s"]) < 1e-6
+    assert _rel(cols["min_time_s"][i], opt["duration_s"]) < 1e-6
     h = pipeclamp.load_design(out).hand("master")
     ends = [json.loads(cli("eval", "master", "--s", repr(s), "--design", str(out), "--json"))["phi1"] for s in h.stroke]
-    assert _rel(cols["swing_deg"][5], abs(math.degrees(ends[1] - ends[0]))) < REL
+    assert _rel(cols["swing_deg"][i], abs(math.degrees(ends[1] - ends[0]))) < REL
 
 
 def test_start_angles_varied_select_their_branch_or_none(design):
