@@ -29,17 +29,23 @@ def light():
 @pytest.mark.parametrize("sdot", [0.04, -0.06])
 def test_jacobians_are_the_derivatives_of_the_right_hand_side(light, sdot):
     m = light.linearize(0.22, sdot=sdot)
-    plant = Plant(light)
+    _assert_jacobians_are_central_differences(m, Plant(light))
+
+
+def _assert_jacobians_are_central_differences(m, plant, step=1e-6):
+    """m.A and m.B's command column against central differences of the plant's right-hand side (steps
+    ``step`` of each state's scale), each column against its largest entry (the difference's error is
+    relative to it)."""
     x0, (u0, M) = m.x0, m.u0
     A_fd = np.empty_like(m.A)
     for j in range(len(x0)):
-        h = 1e-6 * plant.state_scale[j]
+        h = step * plant.state_scale[j]
         xp, xm = x0.copy(), x0.copy()
         xp[j] += h
         xm[j] -= h
         A_fd[:, j] = (plant.rhs(xp, u0, M)["xdot"] - plant.rhs(xm, u0, M)["xdot"]) / (2 * h)
-    b_fd = (plant.rhs(x0, u0 + 1e-7, M)["xdot"] - plant.rhs(x0, u0 - 1e-7, M)["xdot"]) / 2e-7
-    # each column against its largest entry (the central difference's error is relative to it)
+    hu = min(1e-7, 0.5 * abs(u0)) or 1e-7
+    b_fd = (plant.rhs(x0, u0 + hu, M)["xdot"] - plant.rhs(x0, u0 - hu, M)["xdot"]) / (2 * hu)
     for j in range(len(x0)):
         col = np.max(np.abs(A_fd[:, j])) or 1.0
         assert np.max(np.abs(m.A[:, j] - A_fd[:, j])) <= 1e-6 * col, j
@@ -152,3 +158,40 @@ def test_the_reference_hands_are_stable_on_their_stroke_at_table1_speeds(design)
                 assert abs(p[0]) < 1e-3 * abs(p[1]), (name, s, v)  # the position's near-zero pole
                 assert np.all(p[1:].real < 0), (name, s, v, p)
                 assert not any(n.startswith("unstable:") for n in m.notes)
+
+
+@pytest.mark.parametrize("name", ["master", "positioning", "adjusting"])
+def test_the_rest_point_holds_a_load_either_way(design, name):
+    """At rest under a load toward extension (a moment > 0, a heel < 0) or toward retraction, from a
+    little to nearly what the supply holds: the nonlinear right-hand side vanishes at the point found,
+    its pressures give the force the force drive's inverse dynamics needs (the seal friction is nil at
+    rest), the command is small and opens the supply to the higher chamber; A and B against central
+    differences. Beyond what the supply holds: one line naming the load and the range."""
+    from pipeclamp.errors import InputError
+    from pipeclamp.supply import hand_supply
+
+    h = design.hand(name)
+    s = float(np.mean(h.stroke))
+    A_b, A_a = h.cylinder.bore_area, h.cylinder.annulus_area
+    p_s = hand_supply(h).pressure
+    per_moment = h.claws * float(h.state(s).dphi1_ds)  # the force that holds 1 N*m on each arm (Eq. 9 at rest)
+    for force, tilt in ((-0.95 * p_s * A_a, 0.0), (-30.0, 0.0), (0.0, -30.0), (0.0, 30.0), (30.0, 0.0),
+                        (0.95 * p_s * A_b, 0.0)):
+        moment = force / per_moment
+        m = h.linearize(s, moment=moment, tilt_deg=tilt)
+        plant = Plant(h, tilt)
+        x0, u0 = m.x0, m.u0[0]
+        rates = plant.rhs(x0, u0, moment)["xdot"] / plant.state_scale
+        assert x0[1] == 0.0 and np.max(np.abs(rates)) <= 1e-9 * 2 * math.pi * h.valve.bandwidth, (force, tilt)
+        held = x0[5] * A_b - x0[6] * A_a
+        needed = h.linearize(s, moment=moment, drive="force", tilt_deg=tilt).u0[0]
+        assert held == pytest.approx(needed, rel=1e-6, abs=1e-9 * p_s * A_b), (force, tilt)
+        assert 0 < abs(u0) < 0.05 and np.sign(u0) == np.sign(x0[5] - x0[6]), (force, tilt, u0)
+        _assert_jacobians_are_central_differences(m, plant)
+    for force, limit in ((-1.02 * p_s * A_a, -p_s * A_a), (1.02 * p_s * A_b, p_s * A_b)):
+        with pytest.raises(InputError) as e:
+            h.linearize(s, moment=force / per_moment)
+        line = str(e.value)
+        assert "\n" not in line and f"{force / 1e3:.4g} kN" in line and f"{limit / 1e3:.4g}" in line, line
+        f = h.linearize(s, moment=force / per_moment, drive="force")
+        assert any("beyond what the supply" in n for n in f.notes)

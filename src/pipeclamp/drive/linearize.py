@@ -11,7 +11,11 @@
 The operating point (:func:`operating_point`): the rod at ``s`` moving steadily at ``sdot`` (rest:
 0) under the moment M, every other state's rate zero (the rod's own position drifts with sdot, as it
 must). Either the speed is given and the valve command found (default), or the command is given and
-the speed found; Newton's method on the nine other rates with the generated Jacobian.
+the speed found; Newton's method on the nine other rates with the generated Jacobian. At rest it
+starts from the valve's null point under the load (:func:`rest_guess`: the pressures hold the whole
+load, the seal friction being nil at sdot = 0, their sum the supply's plus the tank's, the command
+the small opening of either sign whose flow matches the piston's leakage); a load beyond what the
+supply holds (:func:`stall_forces`) is refused with one line naming it and the range.
 
 From A: the poles (its eigenvalues); the hydraulic natural frequency and damping ratio are read
 off the complex pole pair whose (state-scaled) eigenvector lies mostly in the rod's speed and the
@@ -133,12 +137,13 @@ def operating_point(plant: Plant, s: float, sdot: float = 0.0, command: float | 
     """(x0, u0): the steady state at ``s`` (see the module docstring). The spool rests at the command
     (spool = u, spool_rate = 0); the unknowns are the speed or the command, the pressures, the pump's
     flow; the equations, the rates of the speed, the pressures and the pump's flow. Damped Newton."""
-    x = plant.initial_state(s, moment)
     scale = plant.state_scale
     given_speed = command is None
+    load = holding_force(plant, s, moment)
     if given_speed and sdot == 0.0:
-        u = 0.0
+        x, u = rest_guess(plant, s, moment)
     else:
+        x = plant.initial_state(s, moment)
         u = float(plant.feedforward(s, sdot, 0.0, moment)["u"]) if given_speed else command
         x[1] = sdot if given_speed else 0.0
     eqs = [STATE.index(n) for n in ("sdot", "p_supply", "p_bore", "p_annulus", "q_pump", "p_line_bore",
@@ -166,10 +171,68 @@ def operating_point(plant: Plant, s: float, sdot: float = 0.0, command: float | 
     x[sp], x[sr] = u, 0.0
     r = plant.rhs(x, u, moment)["xdot"]
     if not np.max(np.abs(r[eqs] / scale[eqs])) <= 1e-6 * 2 * math.pi * plant.values["bandwidth"]:  # NaN: none
+        lo, hi = stall_forces(plant.values)
         raise InputError(f"hand '{plant.hand.name}': no steady operating point at s = {s:g} m, sdot = {sdot:g} m/s"
                          + (f", command {command:g}" if command is not None else "")
-                         + " (the valve cannot hold it there: a load beyond the stall force, or a speed beyond the "
-                           "valve's or the pump's)")
+                         + f" (the valve cannot hold it there: the load needs {load / 1e3:.4g} kN of the cylinder, "
+                           f"the supply gives {lo / 1e3:.4g} to {hi / 1e3:.4g} kN at rest less what the leakage takes; "
+                           "or a speed beyond the valve's or the pump's)")
+    return x, u
+
+
+def holding_force(plant: Plant, s: float, moment: float = 0.0) -> float:
+    """The cylinder force ``p_bore A_bore - p_annulus A_annulus`` (N) that holds the rod at rest at ``s``
+    under ``moment`` (the links' weight under a heel included): minus ``m_eq`` times the acceleration
+    without pressure. Negative: the load pushes toward extension and the annulus holds it."""
+    v = plant.values
+    r = plant.rhs([s, 0.0, 0.0, 0.0, v["p_s"], 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, moment)
+    return float(-r["m_eq"] * r["xdot"][1])
+
+
+def stall_forces(v: dict) -> tuple[float, float]:
+    """(least, greatest) cylinder force at rest (N), the valve fully open either way: ``p_t A_bore - p_s
+    A_annulus`` and ``p_s A_bore - p_t A_annulus`` (the leakages take a little of it); ``v``: the
+    drive's values by name (:attr:`Plant.values`, :func:`~pipeclamp.drive.parameters.drive_values`)."""
+    return (v["p_t"] * v["A_bore"] - v["p_s"] * v["A_annulus"], v["p_s"] * v["A_bore"] - v["p_t"] * v["A_annulus"])
+
+
+def rest_guess(plant: Plant, s: float, moment: float = 0.0) -> tuple[np.ndarray, float]:
+    """(x, u): the start of the search for the rest point at ``s`` (the rod still, ``sdot = 0``).
+
+    The seal friction is nil at rest (smooth through sdot = 0, no stiction band), so the pressures hold
+    the whole load F (:func:`holding_force`): ``p_bore A_bore - p_annulus A_annulus = F``. Steady, the
+    internal leakage ``G_leak (p_bore - p_annulus)`` is what the valve passes, through the edge from
+    the supply into the higher chamber and through the edge from the lower chamber to tank, equal
+    flows through one orifice law and one opening: ``p_P - p_high = p_low - p_t``, so ``p_bore +
+    p_annulus = p_P + p_t`` (the null point of a critically centred valve; the hoses' drop at the
+    leakage's flow is left to Newton's method). The command is the leakage over the edge's flow at
+    full opening (the model's own ``q_supply`` at spool +-1): small, of the sign of ``p_bore -
+    p_annulus`` (positive where the load needs more than half the supply on the area difference).
+    (A valve closed exactly, u = 0, with no centre leakage, also holds a load toward retraction on
+    trapped oil at any p_bore = p_annulus: a family with no pressure level of its own, which this
+    point is the limit of as the command goes to zero.) A load outside :func:`stall_forces` raises
+    :class:`~pipeclamp.errors.InputError` naming the load and the range."""
+    v = plant.values
+    f = holding_force(plant, s, moment)
+    lo, hi = stall_forces(v)
+    if not lo < f < hi:
+        way = "extension" if f < 0 else "retraction"
+        raise InputError(f"hand '{plant.hand.name}': no steady operating point at s = {s:g} m at rest: the load "
+                         f"toward {way} needs {f / 1e3:.4g} kN of the cylinder, beyond what the supply holds at rest "
+                         f"({lo / 1e3:.4g} to {hi / 1e3:.4g} kN: p_s {v['p_s'] / 1e6:.4g} MPa on the annulus or the "
+                         "bore)")
+    p_P, p_t, A_b, A_a = v["p_s"], v["p_t"], v["A_bore"], v["A_annulus"]
+    p_b = (f + (p_P + p_t) * A_a) / (A_b + A_a)
+    p_a = p_P + p_t - p_b
+    x = np.array([s, 0.0, 0.0, 0.0, p_P, p_b, p_a, 0.0, p_b, p_a])
+    leak = v["G_leak"] * (p_b - p_a)
+    if leak == 0.0:
+        return x, 0.0
+    side = math.copysign(1.0, leak)
+    xs = x.copy()
+    xs[2] = side
+    edge = plant.rhs(xs, side, moment)["q_supply"]  # the supply's edge at full opening toward that side
+    u = side * min(abs(leak) / edge, 1.0) if edge > 0 else side
     return x, u
 
 
@@ -279,7 +342,7 @@ def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve", tilt_d
             raise InputError("command: the valve command only with the valve drive (drive valve); the force drive "
                              "takes the speed (--sdot)")
         m = _linearize_force(hand, s, sdot, moment, tilt_deg)
-        return m if not heel else replace(m, notes=m.notes + heel)
+        return replace(m, notes=m.notes + heel + _beyond_the_supply(hand, m.u0[0]))
     if drive != "valve":
         raise InputError(f"drive: must be valve or force, got {drive!r}")
     plant = Plant(hand, tilt_deg)
@@ -301,6 +364,20 @@ def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve", tilt_d
     return LinearModel(hand.name, "valve", tuple(zip(STATE, STATE_UNITS)), INPUTS, OUTPUTS, A, B, C, D, x0,
                        np.array([u0, moment]), np.sort_complex(poles), zeros, w, zeta, float(hand.natural_frequency(s)),
                        tuple(notes))
+
+
+def _beyond_the_supply(hand, force: float) -> tuple:
+    """The force drive's note where its force lies beyond what the hand's supply gives the cylinder
+    (:func:`stall_forces`; none without a hydraulic supply): the force drive has no oil and takes it."""
+    if hand.hydraulics is None:
+        return ()
+    from .parameters import drive_values
+
+    lo, hi = stall_forces(drive_values(hand))
+    if lo < force < hi:
+        return ()
+    return (f"the force {force / 1e3:.4g} kN is beyond what the supply gives the cylinder ({lo / 1e3:.4g} to "
+            f"{hi / 1e3:.4g} kN): the valve drive has no steady point here",)
 
 
 def _linearize_force(hand, s, sdot, moment, tilt_deg: float = 0.0) -> LinearModel:
