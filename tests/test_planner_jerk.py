@@ -97,6 +97,23 @@ def test_constant_limits_match_ruckig(hand, seed):
 
 
 @needs_cc
+def test_easing_family_that_dips_below_the_distance(design):
+    """A start moving away from the end while accelerating toward it, with little room: the distance
+    of the profiles that ease its acceleration dips below the move's and comes back, so the move is
+    the first of them that covers it (jerk -J, +J, -J: Ruckig's duration), not a later, slower one."""
+    plan, _ = jerk_planner(design.hand("adjusting"))
+    s0, s1, wf = 0.07788522285574849, 0.10788358002763423, 0.07240684117668512
+    v0, a0 = -0.06699006379525625, 0.14803735642323324
+    J, A, V, Vb = 0.1443022687319204, 0.28147688612888744, 0.09296990977433449, 0.11308343550871651
+    lim = Limits(speed_max=V, speed_min=-Vb, accel_max=A, **FREE)
+    rc, T, t, s, sdot, sddot, jerk, _ = plan(s0, s1, lim, 200, J, 0.0, v0, a0, wf, force=False)
+    Tr, smin, smax, _ = ruckig_move(s0, s1, v0, a0, wf, J, A, V, Vb)
+    assert rc == 0 and T == pytest.approx(Tr, rel=1e-9) and s.min() == pytest.approx(smin, abs=1e-6)
+    signs = np.sign(jerk[:-1][np.abs(jerk[:-1]) > 0])
+    assert list(signs[np.r_[True, np.diff(signs) != 0]]) == [-1.0, 1.0, -1.0]
+
+
+@needs_cc
 def test_contract(design):
     """Bad arguments give their codes and leave every output untouched; a start too fast to stop
     within the stroke (toward or away from s1), or beyond a speed limit, is infeasible; no jerk limit
@@ -378,7 +395,8 @@ def test_parametric_jerk_planner_for_another_geometry():
     mid = 0.5 * (lo + hi)
     r = h.optimize("time", s_from=mid, s_to=hi, start_speed=-0.01, jerk_max=2.0, accel_max=0.05, intervals=100)
     Tr, smin, _, _ = ruckig_move(mid, hi, -0.01, 0.0, 0.0, 2.0, 0.05, r.limits.speed_max, -r.limits.speed_min)
-    assert r.status == "optimal" and r.duration == pytest.approx(Tr, rel=1e-9) and r.s.min() == pytest.approx(smin, abs=1e-6)
+    assert r.status == "optimal" and r.duration == pytest.approx(Tr, rel=1e-9)
+    assert r.s.min() == pytest.approx(smin, abs=1e-6)
     far = h.optimize("time", s_from=lo + 1e-5, s_to=hi, start_speed=-0.5 * r.limits.speed_max, jerk_max=2.0,
                      accel_max=0.05, intervals=100)
     assert far.status == "infeasible" and "stroke" in far.message

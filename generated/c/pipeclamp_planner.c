@@ -413,6 +413,104 @@ static void pipeclamp_planner_jprof_solve(const pipeclamp_planner_jlim *L, int f
   else pipeclamp_planner_jprof_peak(L, w0, a0, wf, v, 0.0, P);
 }
 
+/* The easing family's distance (pipeclamp_planner_jprof_dist, family 1, at a1, its first jerk of the
+ * sign sj: a1 on that side of a0) and its derivative in a1 (*slope), the phases' durations
+ * differentiated through the states they pass on (forward mode). */
+static double pipeclamp_planner_jprof_ease_slope(const pipeclamp_planner_jlim *L, double w0, double a0, double wf,
+                                                 double a1, double sj, double *slope) {
+  const double J = L->J, iJ = 1.0 / J, j1 = sj * J, h = (a1 - a0) / j1, dh = 1.0 / j1;
+  double x = h * (w0 + h * (0.5 * a0 + h * j1 / 6.0)), w = w0 + h * (a0 + 0.5 * h * j1), a = a1;
+  double dx = w * dh, dw = a * dh, da = 1.0; /* d/da1 of the state after the first phase */
+  double hs[3], dhs[3], js[3], ap, dap;
+  const double wr = w + 0.5 * a * fabs(a) * iJ;
+  int i;
+  if (wf >= wr) {
+    ap = sqrt(fmax(J * (wf - w) + 0.5 * a * a, 0.0));
+    dap = ap > 0.0 ? (-J * dw + a * da) / (2.0 * ap) : 0.0;
+    hs[1] = 0.0;
+    dhs[1] = 0.0;
+    if (ap > L->Au) {
+      ap = L->Au;
+      dap = 0.0;
+      hs[1] = (wf - w - (2.0 * ap * ap - a * a) * 0.5 * iJ) / ap;
+      dhs[1] = (-dw + a * da * iJ) / ap;
+    }
+    hs[0] = (ap - a) * iJ;
+    dhs[0] = (dap - da) * iJ;
+    js[0] = J;
+    js[2] = -J;
+  } else {
+    ap = sqrt(fmax(J * (w - wf) + 0.5 * a * a, 0.0));
+    dap = ap > 0.0 ? (J * dw + a * da) / (2.0 * ap) : 0.0;
+    hs[1] = 0.0;
+    dhs[1] = 0.0;
+    if (ap > L->Ad) {
+      ap = L->Ad;
+      dap = 0.0;
+      hs[1] = (w - wf - (2.0 * ap * ap - a * a) * 0.5 * iJ) / ap;
+      dhs[1] = (dw + a * da * iJ) / ap;
+    }
+    hs[0] = (ap + a) * iJ;
+    dhs[0] = (dap + da) * iJ;
+    js[0] = -J;
+    js[2] = J;
+  }
+  js[1] = 0.0;
+  hs[2] = ap * iJ;
+  dhs[2] = dap * iJ;
+  for (i = 0; i < 3; ++i) {
+    const double hh = hs[i] > 0.0 ? hs[i] : 0.0, d = hs[i] > 0.0 ? dhs[i] : 0.0, jj = js[i];
+    const double we = w + hh * (a + 0.5 * hh * jj), ae = a + hh * jj;
+    dx += hh * dw + 0.5 * hh * hh * da + d * we;
+    dw += hh * da + d * ae;
+    da += d * jj;
+    x += hh * (w + hh * (0.5 * a + hh * jj / 6.0));
+    w = we;
+    a = ae;
+  }
+  *slope = dx;
+  return x;
+}
+
+/* Whether the easing family's distance, from the end at P* (a1 = c + d*y, y in [0, Y]), on the side
+ * sg of D at both ends (sg*(f - D) > 0), dips across D within: where its slope along y turns from
+ * toward D to away from it, the bottom found as the slope's root (Anderson-Bjorck), stopped at the
+ * first point across D (*y, *fy = f there); 0 where it stays on its side. */
+static int pipeclamp_planner_jprof_dip(const pipeclamp_planner_jlim *L, double w0, double a0, double wf, double D,
+                                       double c, double d, double Y, double sg, double *y, double *fy) {
+  double pa = 0.0, pb = Y, ga, gb, f, p;
+  int it;
+  pipeclamp_planner_jprof_ease_slope(L, w0, a0, wf, c, d, &ga);
+  pipeclamp_planner_jprof_ease_slope(L, w0, a0, wf, c + d * Y, d, &gb);
+  ga *= sg * d;
+  gb *= sg * d;
+  /* sg*(f - D) rises from P* (beyond its rounding) or falls to the far end: no dip */
+  if (!(ga < -1e-9 * gb && gb > 0.0)) return 0;
+  for (it = 0; it < 64; ++it) {
+    double g;
+    p = (it % 8 == 7) ? 0.5 * (pa + pb) : (pa * gb - pb * ga) / (gb - ga);
+    if (!(p > (pa < pb ? pa : pb) && p < (pa < pb ? pb : pa))) p = 0.5 * (pa + pb);
+    f = pipeclamp_planner_jprof_ease_slope(L, w0, a0, wf, c + d * p, d, &g);
+    if (sg * (f - D) < 0.0) {
+      *y = p;
+      *fy = f;
+      return 1;
+    }
+    g *= sg * d;
+    if (fabs(pb - pa) <= 1e-12 * Y || g == 0.0) return 0;
+    if ((g < 0.0) != (gb < 0.0)) {
+      pa = pb;
+      ga = gb;
+    } else {
+      const double m = 1.0 - g / gb;
+      ga *= m > 0.0 ? m : 0.5;
+    }
+    pb = p;
+    gb = g;
+  }
+  return 0;
+}
+
 /* The time-optimal profile from (xi, w, a) = (0, w0, a0) to (D, wf, 0), D >= 0, 0 <= wf <= V, under
  * constant limits, turning back where it must: 0, or PIPECLAMP_E_INFEASIBLE (the start cannot keep
  * within the speed limits: w0 + a0*|a0|/(2J), the speed where the acceleration can first be zero,
@@ -424,8 +522,11 @@ static void pipeclamp_planner_jprof_solve(const pipeclamp_planner_jlim *L, int f
  * differ in the right way, the peak family (vm from the higher of wr and wf up to V), a cruise at V.
  * The duration falls toward the fastest change from the start to wf (P*, covering f*) and rises
  * away from it, so the move is the first profile from P* outward that covers D: beyond it (D >= f*)
- * toward the peak family, where the distance rises with the parameter; short of it toward the
- * valley family, bracketed between P*'s side and the backward cruise. */
+ * toward the peak family, short of it toward the valley family. The distance need not be monotone
+ * along the chain (an easing family may bulge beyond D and come back, pipeclamp_planner_jprof_dip, its bottom where
+ * its slope in a1 is zero;
+ * the valley family may first rise): each root is bracketed between P*'s side and the first point
+ * found across D. */
 static int pipeclamp_planner_jprof_plan(const pipeclamp_planner_jlim *L, double D, double w0, double a0, double wf,
                                 pipeclamp_planner_jprof *P) {
   const double J = L->J, wr = w0 + 0.5 * a0 * fabs(a0) / J;
@@ -441,9 +542,15 @@ static int pipeclamp_planner_jprof_plan(const pipeclamp_planner_jlim *L, double 
     if (a0 < 0.0 && wr > wf) {
       /* braking toward wf: easing the braking (a1 from a0 to 0) covers up to the peak family's start */
       const double f0 = pipeclamp_planner_jprof_dist(L, 1, w0, a0, wf, 0.0);
+      double y, fy;
       if (D <= f0) {
         if (D < f0) pipeclamp_planner_jprof_solve(L, 1, w0, a0, wf, D, tol, a0, 1.0, -a0, fs, f0, P);
         else pipeclamp_planner_jprof_ease(L, w0, a0, wf, 0.0, P);
+        return PIPECLAMP_OK;
+      }
+      /* its distance need not rise throughout: the first crossing of D where it bulges above it */
+      if (pipeclamp_planner_jprof_dip(L, w0, a0, wf, D, a0, 1.0, -a0, -1.0, &y, &fy)) {
+        pipeclamp_planner_jprof_solve(L, 1, w0, a0, wf, D, tol, a0, 1.0, y, fs, fy, P);
         return PIPECLAMP_OK;
       }
     }
@@ -465,9 +572,15 @@ static int pipeclamp_planner_jprof_plan(const pipeclamp_planner_jlim *L, double 
   if (a0 > 0.0 && wr < wf) {
     /* accelerating toward wf: easing the acceleration (a1 from a0 to 0) covers down to the valley family's start */
     const double f0 = pipeclamp_planner_jprof_dist(L, 1, w0, a0, wf, 0.0);
+    double y, fy;
     if (D >= f0) {
       if (D > f0) pipeclamp_planner_jprof_solve(L, 1, w0, a0, wf, D, tol, a0, -1.0, a0, fs, f0, P);
       else pipeclamp_planner_jprof_ease(L, w0, a0, wf, 0.0, P);
+      return PIPECLAMP_OK;
+    }
+    /* its distance need not fall throughout: the first crossing of D where it dips below it */
+    if (pipeclamp_planner_jprof_dip(L, w0, a0, wf, D, a0, -1.0, a0, 1.0, &y, &fy)) {
+      pipeclamp_planner_jprof_solve(L, 1, w0, a0, wf, D, tol, a0, -1.0, y, fs, fy, P);
       return PIPECLAMP_OK;
     }
   }
@@ -499,10 +612,18 @@ static void pipeclamp_planner_jprof_range(const pipeclamp_planner_jprof *P, doub
   for (i = 0; i < P->np; ++i) {
     const double h = P->dur[i], j = P->jk[i];
     const double We = W + h * (A + 0.5 * h * j), Xe = X + h * (W + h * (0.5 * A + h * j / 6.0));
-    double u[2];
+    double u[2], vlo = W < We ? W : We, vhi = W < We ? We : W;
     int nu = 0;
-    /* the speed's zeros inside the phase: W + A*u + j*u^2/2 = 0 */
-    if (j == 0.0) {
+    if (j != 0.0 && -A * j > 0.0 && (j > 0.0 ? -A < j * h : -A > j * h)) {
+      /* the speed's extreme inside the phase (at u = -A/j) */
+      const double ve = W - 0.5 * A * A / j;
+      if (ve < vlo) vlo = ve;
+      if (ve > vhi) vhi = ve;
+    }
+    /* the speed's zeros inside the phase, where it changes sign: W + A*u + j*u^2/2 = 0 */
+    if (!(vlo < 0.0 && vhi > 0.0)) {
+      /* none */
+    } else if (j == 0.0) {
       if (A != 0.0 && W * We < 0.0) u[nu++] = -W / A;
     } else {
       const double disc = A * A - 2.0 * j * W;
