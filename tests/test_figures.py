@@ -255,8 +255,9 @@ def test_a_forward_run_under_600_N_on_a_pipe(design):
     assert lo < 600 < hi and hi - lo < 200  # the constant force at its value
     assert ax.get_ylabel() == "cylinder force F (N)"
     ax = panel(fig, "clamping force")
-    assert "kN" in ax.get_ylabel()
-    np.testing.assert_allclose(drawn(ax)[0].get_ydata(), run.clamp_force / 1e3)
+    kN = np.max(run.clamp_force) >= 1e3  # forces in kN from 1 kN up (docs/figures.md), else in N
+    assert ("(kN)" if kN else "(N)") in ax.get_ylabel()
+    np.testing.assert_allclose(drawn(ax)[0].get_ydata(), run.clamp_force / (1e3 if kN else 1.0))
     assert "off scale" not in ax.get_title()  # a forward run's impacts are the physics: never clipped
 
 

@@ -1,7 +1,8 @@
 """The capture run: the stand, the hands in their order, events, and what came of it.
 
 :func:`capture` integrates the system of :mod:`.model` with CVODES (BDF of order <= 2, A-stable,
-for the stiff contacts) over output steps of ``dt`` s. The sequence (``sequence``: a list of
+for the stiff contacts) over output steps of ``dt`` s, :data:`CHUNK` of them in one call (the
+integration goes on from the chunk's last state where no hand starts within it). The sequence (``sequence``: a list of
 :class:`Step`) starts each hand at a time or at an event of the hand before it, detected at the
 end of an output step (so to within ``dt``):
 
@@ -58,6 +59,9 @@ MAX_DURATION = 30.0
 MAX_SPEED = 10.0
 #: Tolerances of the integrator.
 RTOL, ATOL = 1e-9, 1e-11
+#: Output steps integrated in one call of CVODES, without restarting it between them (a restart at every step
+#: took 1.7 times as long); a chunk is cut short where an event starts a hand.
+CHUNK = 50
 
 
 @dataclass(frozen=True)
@@ -264,14 +268,19 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     ode, out_fn, models, sizes = build(st, planes, drive, fixed, friction)
     z0 = np.concatenate([q0, qd0, *[m.x0 for m in models], *[s.initial_state() for s in sizes["supplies"]],
                          np.zeros(sizes["n_int"])])
-    zs = ca.MX.sym("z", sizes["nz"])
-    tl = ca.MX.sym("tl")
-    par = ca.MX.sym("p", 1 + len(models))
+    # the right-hand side as one SX expression (CVODES' Jacobians then SX too: twice as fast as an MX call of it)
+    zs = ca.SX.sym("z", sizes["nz"])
+    tl = ca.SX.sym("tl")
+    par = ca.SX.sym("p", 1 + len(models))
     dae = {"x": zs, "t": tl, "p": par, "ode": ode(zs, par[0] + tl, par[1:])}
     opts = {**OPTIONS, "reltol": RTOL, "abstol": ATOL, "max_num_steps": 200000, "max_multistep_order": 2}
-    integ = guarded(ca.integrator("capture", "cvodes", dae, 0.0, dt, opts), "the capture's integrator (CVODES)",
+    n = int(math.ceil((MAX_DURATION if duration is None else duration) / dt - 1e-9))
+    size = min(CHUNK, n)  # a short run in one chunk of its own length
+    grid = [dt * (j + 1) for j in range(size)]
+    integ = guarded(ca.integrator("capture", "cvodes", dae, 0.0, grid, opts), "the capture's integrator (CVODES)",
                     "check the design's masses, the contact's stiffness and the stand's starting state for physically "
                     "sensible values")
+    out_chunk = out_fn.map(size)
     first = dict(zip(out_fn.name_out(), (np.asarray(v).ravel() for v in out_fn(z0, 0.0, np.full(len(models), NEVER)))))
     for m in models:
         gap = float(np.min(first[f"{m.plane.hand.name}:contact"]))
@@ -286,17 +295,24 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     t = 0.0
     stopped_since = None
     slow_since: dict = {}
-    n = int(math.ceil(tmax / dt - 1e-9))
-    for k in range(n):
-        tstart = np.full(len(models), NEVER)
-        for name, t0 in starts.items():
-            tstart[index[name]] = t0
-        zf = np.asarray(integ(x0=Z[-1], p=np.concatenate([[t], tstart]))["xf"]).ravel()
+    k, done, chunk = 0, False, None
+    while k < n and not done:
+        if chunk is None:  # CHUNK output steps from step k in one call, cut short where a hand starts
+            tstart = np.full(len(models), NEVER)
+            for name, t0 in starts.items():
+                tstart[index[name]] = t0
+            Zc = np.asarray(integ(x0=Z[-1], p=np.concatenate([[t], tstart]))["xf"]).reshape(sizes["nz"], size)
+            tc = t + np.array(grid)
+            oc = [np.asarray(v) for v in out_chunk(Zc, tc.reshape(1, -1), ca.repmat(ca.DM(tstart), 1, size))]
+            chunk = 0
+        j = chunk
+        zf = Zc[:, j]
         t = (k + 1) * dt
+        k += 1
+        chunk = j + 1 if j + 1 < size else None
         ts.append(t)
         Z.append(zf)
-        o = out_fn(zf, t, tstart)
-        vals = dict(zip(out_fn.name_out(), (np.asarray(v).ravel() for v in o)))
+        vals = dict(zip(out_fn.name_out(), (v[:, j] for v in oc)))
         for h in hands:
             ev = events[h]
             started = h in starts and t >= starts[h]
@@ -312,16 +328,17 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
                 slow_since.setdefault(h, t)
                 if t - slow_since[h] >= STOP_HOLD - 1e-12:
                     ev["stopped"] = t
-        for j, s in enumerate(steps):
-            if s.hand not in starts and j > 0 and s.event in events[steps[j - 1].hand]:
+        for i, s in enumerate(steps):
+            if s.hand not in starts and i > 0 and s.event in events[steps[i - 1].hand]:
                 starts[s.hand] = t
+                chunk = None  # the rest of the chunk ran without this start: integrate on from here with it
         if progress is not None:
             progress(t, tmax)
         if duration is None and steps and "stopped" in events[steps[-1].hand]:
             if stopped_since is None:
                 stopped_since = t
             if t - stopped_since >= SETTLE:
-                break
+                done = True
     T = np.array(ts)
     Zs = np.array(Z)
     tstart = np.full(len(models), NEVER)
