@@ -20,9 +20,13 @@
  * become selections). Other compilers build the same loops as they are. */
 #pragma GCC optimize("tree-vectorize", "no-trapping-math")
 #endif
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8 && defined(__x86_64__) && defined(__GLIBC__)
-/* GCC on x86-64 Linux with glibc: the block loops also in an AVX2 version, chosen when the library is
- * loaded where the processor has AVX2 (four designs per vector; no FMA, so the same roundings). */
+#if defined(PIPECLAMP_SWEEP_DISPATCH) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8 && \
+    defined(__x86_64__) && defined(__GLIBC__)
+/* Where PIPECLAMP_SWEEP_DISPATCH is defined (pipeclamp's runtime builds its library so), GCC on x86-64
+ * Linux with glibc: the block loops also in an AVX2 version, chosen when the library is loaded where
+ * the processor has AVX2 (four designs per vector; no FMA, so the same roundings). Opt-in: the choice
+ * is an indirect function resolved by the loader from libgcc's processor model, which a library of
+ * no state that needs only libm does not carry. */
 #define PIPECLAMP_SWEEP_VECTOR __attribute__((target_clones("avx2", "default")))
 #else
 #define PIPECLAMP_SWEEP_VECTOR

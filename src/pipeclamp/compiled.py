@@ -11,7 +11,7 @@
   (this runtime never imports SymPy) into a cache entry (:mod:`pipeclamp.cache`)
   whose key covers the loop's whole description and the derivation's sources;
 * they are compiled once with the system compiler (``$CC``, default ``cc``,
-  ``-std=c99 -O2 -fno-math-errno``) into a shared library kept in a cache entry keyed by every
+  ``-std=c99 -O2 -fno-math-errno``, the sweep's AVX2 dispatch) into a shared library kept in a cache entry keyed by every
   source byte, the compiler and the flags, and verified before it is loaded;
 * ctypes releases the GIL during a call, so long arrays are split over the
   machine's cores.
@@ -191,8 +191,9 @@ def _sources(hand) -> tuple[Path, list[dict] | None]:
 
 
 #: Flags of the library the runtime compiles for itself: each source's, and the link's. No C here reads
-#: errno, and without it sqrt is the processor's instruction, which lets the sweep's loops vectorize.
-OBJECT_FLAGS = ("-std=c99", "-O2", "-fno-math-errno", "-fPIC")
+#: errno, and without it sqrt is the processor's instruction, which lets the sweep's loops vectorize;
+#: PIPECLAMP_SWEEP_DISPATCH: the sweep's loops also for AVX2, chosen at load time (pipeclamp_sweep.c).
+OBJECT_FLAGS = ("-std=c99", "-O2", "-fno-math-errno", "-DPIPECLAMP_SWEEP_DISPATCH", "-fPIC")
 LINK_FLAGS = ("-shared",)
 LIBRARY_FLAGS = (*OBJECT_FLAGS, *LINK_FLAGS)
 
