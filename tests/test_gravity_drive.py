@@ -154,12 +154,9 @@ def test_multibody_moves_with_a_heel_are_newton_euler_with_the_weights(design):
     q = G.generalized_force(h, s, tilt)
     assert np.max(np.abs(mv.force - (level - q))) <= 1e-9 * np.max(np.abs(q))
     # slowed to end in step: the rest force the time scaling keeps holds the weight too
-    from pipeclamp.optimize.result import OptimalMove
     from pipeclamp.optimize.synchronized import time_scaled
 
-    v0 = mv.sdot.copy()
-    v0[0] = 0.0  # (IPOPT's start at rest to 1e-30 m/s)
-    slow = time_scaled(OptimalMove(**{**mv.__dict__, "sdot": v0}), 1.7)
+    slow = time_scaled(mv, 1.7)
     f = h.state(slow.s, slow.sdot, slow.sddot, model="multibody", friction=False, tilt_deg=tilt).force
     assert np.max(np.abs(slow.force - f)) <= 1e-9 * np.max(np.abs(f))
     # least energy with friction: never below the links' lift over the move; within the force limits on a

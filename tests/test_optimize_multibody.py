@@ -154,3 +154,33 @@ def test_least_energy_shorter_than_the_multibody_minimum_time_is_infeasible(desi
     assert "shorter than the multibody model's minimum time" in r.message and "\n" not in r.message
     fastest = h.optimize("time", model="multibody", **kw)
     assert fastest.status == "optimal" and fastest.duration > 0.235
+
+
+def test_a_heeled_minimum_time_move_starts_at_rest_and_is_slowed_in_step(design):
+    """The heeled multibody minimum time (IPOPT meets its start at rest, b[0] = 0, to its tolerance)
+    starts at exactly 0 and ends at its bound; slowed to end in step (``time_scaled``, as
+    ``optimize --sequence --in-step`` does), its force is the heeled multibody model's at the scaled
+    motion (evaluated here). A start within the rest tolerance of the move's speed counts as rest and
+    becomes 0; a start beyond it is a moving start, refused."""
+    from pipeclamp.errors import InputError
+    from pipeclamp.optimize.result import OptimalMove
+    from pipeclamp.optimize.synchronized import REST_TOLERANCE, time_scaled
+
+    h = design.hand("master")
+    tilt = 30.0
+    mv = h.optimize("time", model="multibody", friction=False, tilt_deg=tilt, intervals=20)
+    assert mv.status == "optimal" and mv.sdot[0] == 0.0 and mv.sdot[-1] == 0.0
+    slow = time_scaled(mv, 1.7)
+    assert slow.status == "optimal" and slow.duration == pytest.approx(1.7 * mv.duration, rel=1e-12)
+    f = h.state(slow.s, slow.sdot, slow.sddot, model="multibody", friction=False, tilt_deg=tilt).force
+    assert np.max(np.abs(slow.force - f)) <= 1e-9 * np.max(np.abs(f))
+    v_max = float(np.max(np.abs(mv.sdot)))
+    for start, rest in ((2e-36, True), (0.5 * REST_TOLERANCE * v_max, True), (1e3 * REST_TOLERANCE * v_max, False)):
+        v = mv.sdot.copy()
+        v[0] = start
+        moved = OptimalMove(**{**mv.__dict__, "sdot": v})
+        if rest:
+            assert time_scaled(moved, 1.7).sdot[0] == 0.0
+        else:
+            with pytest.raises(InputError, match="moving start"):
+                time_scaled(moved, 1.7)

@@ -351,7 +351,11 @@ def _solve(hand, friction, moment, xi, s_from, sigma, limits, v_end, b0, tilt: f
                  ends=np.array([s_from, sigma, vcap, v_end]), limits=np.array([limits.force_min, limits.force_max, amax]))
     stats = solver.stats()
     ok = bool(stats.get("success", False))
-    b = np.maximum(np.asarray(res["b"]).ravel(), 0.0)
+    # IPOPT meets its bounds to its tolerance (b[0] = 0 to about 1e-30 m/s, b within a relaxation of
+    # 1e-8): the speeds on them exactly, so that the move starts at rest bit for bit
+    b = np.clip(np.asarray(res["b"]).ravel(), 0.0, vcap)
+    b[0] = 0.0
+    b[-1] = min(b[-1], v_end)
     return b, ok, stats.get("return_status", "?")
 
 

@@ -20,6 +20,12 @@ from ..errors import InputError
 from .move import coefficients
 from .result import OptimalMove
 
+#: A move starts at rest (and may be time-scaled) where its start speed is at most this fraction of
+#: its largest speed (a jerk-limited move's start acceleration, of its largest acceleration, too):
+#: the optimizers meet the start at rest to their tolerance (IPOPT's ``b[0] = 0`` to about 1e-30
+#: m/s), not always bit for bit. The scaled move starts at exactly 0.
+REST_TOLERANCE = 1e-9
+
 
 @dataclass(frozen=True)
 class SynchronizedMoves:
@@ -43,13 +49,22 @@ class SynchronizedMoves:
 def time_scaled(move: OptimalMove, scale: float) -> OptimalMove:
     """``move`` slowed by ``scale`` (lambda >= 1): the same path in lambda times the time, the
     force from the model's rest force d (see the module docstring). A moving start cannot be
-    slowed so (its speed would change): InputError."""
+    slowed so (its speed would change): InputError. A start within :data:`REST_TOLERANCE` of rest
+    is rest: the scaled move's first speed (and a jerk-limited move's first acceleration) is 0."""
     if scale == 1.0:
         return move
     if not scale > 1.0:
         raise InputError(f"scale: a move can only be slowed (lambda >= 1), got {scale!r}")
-    if move.sdot[0] != 0.0 or (move.jerk is not None and move.sddot[0] != 0.0):
-        raise InputError(f"hand '{move.hand}': a move from a moving start cannot be slowed by time scaling")
+    sdot, sddot = np.array(move.sdot, dtype=float), np.array(move.sddot, dtype=float)
+    if abs(sdot[0]) > REST_TOLERANCE * np.max(np.abs(sdot)) or (
+            move.jerk is not None and abs(sddot[0]) > REST_TOLERANCE * np.max(np.abs(sddot))):
+        raise InputError(f"hand '{move.hand}': a move from a moving start cannot be slowed by time scaling (its "
+                         f"start speed {sdot[0]:.3g} m/s" + (f", acceleration {sddot[0]:.3g} m/s^2" if move.jerk
+                                                             is not None else "")
+                         + f"; rest is within {REST_TOLERANCE:g} of the move's largest)")
+    sdot[0] = 0.0
+    if move.jerk is not None:
+        sddot[0] = 0.0
     hand = move._hand_obj
     if isinstance(move._moment, tuple):
         from .move import moment_values
@@ -67,8 +82,8 @@ def time_scaled(move: OptimalMove, scale: float) -> OptimalMove:
     force = d + (move.force - d) / l2
     from .checks import with_violations
 
-    return with_violations(OptimalMove(**{**move.__dict__, "t": move.t * scale, "sdot": move.sdot / scale,
-                                          "sddot": move.sddot / l2, "jerk": jerk, "force": force,
+    return with_violations(OptimalMove(**{**move.__dict__, "t": move.t * scale, "sdot": sdot / scale,
+                                          "sddot": sddot / l2, "jerk": jerk, "force": force,
                                           "duration": move.duration * scale,
                                           "objective_value": move.duration * scale,
                                           "notes": move.notes + (f"time-scaled by {scale:.6g} to end in step",)}))
