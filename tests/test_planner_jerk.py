@@ -254,13 +254,15 @@ def test_random_states_against_ipopt(design, name, seed):
     h = design.hand(name)
     rng = np.random.default_rng(seed)
     lo, hi = h.stroke
-    for _ in range(3):
+    for i in range(4):
         f = 10 ** rng.uniform(1.2, 2.0)
         kw = dict(force_max=f, force_min=-f * rng.uniform(0.5, 1.5), moment=rng.uniform(-0.2, 0.2),
                   jerk_max=10 ** rng.uniform(1, 3), intervals=200)
         base = h.optimize("time", **kw)
         s, v, a = random_state(rng, h, kw, base.limits.speed_max, -base.limits.speed_min)
         s_to = float(rng.uniform(lo, hi))
+        if i == 3 and v != 0.0:
+            s_to = float(rng.uniform(lo, s) if v > 0 else rng.uniform(s, hi))  # moving away from the end
         start = dict(s_from=s, s_to=s_to, start_speed=v, start_accel=a)
         r = h.optimize("time", **start, **kw)
         ip = h.optimize("time", method="ipopt", **start, **kw)

@@ -823,20 +823,21 @@ static int pipeclamp_planner_jerk_force(const pipeclamp_planner_jmove *J, pipecl
 #define PIPECLAMP_PLANNER_TRACK_GRID 129
 typedef struct {
   double p[PIPECLAMP_PLANNER_TRACK_GRID], q[PIPECLAMP_PLANNER_TRACK_GRID], r[PIPECLAMP_PLANNER_TRACK_GRID];
-  double D, A;
+  double x0, D, A; /* the table's first point in xi, its length */
 } pipeclamp_planner_jtable;
 
 static int pipeclamp_planner_jtable_fill(const pipeclamp_planner_jmove *J, pipeclamp_planner_model4 model4,
-                                         const void *ctx, pipeclamp_planner_jtable *T) {
+                                         const void *ctx, double xlo, double xhi, pipeclamp_planner_jtable *T) {
   const int G = PIPECLAMP_PLANNER_TRACK_GRID;
   int i, j, rc;
-  T->D = J->D;
+  T->x0 = xlo;
+  T->D = xhi - xlo;
   T->A = J->A;
   for (i = 0; i < G; i += 4) {
     double sv[4], m[4], c[4], k[4];
     for (j = 0; j < 4; ++j) {
       const int ii = i + j < G ? i + j : G - 1;
-      sv[j] = ii == G - 1 ? J->s1 : J->s0 + J->sigma * J->D * (double)ii / (double)(G - 1);
+      sv[j] = J->s0 + J->sigma * (ii == G - 1 ? xhi : xlo + T->D * (double)ii / (double)(G - 1));
     }
     rc = model4(ctx, sv, m, c, k);
     if (rc != PIPECLAMP_OK) return rc;
@@ -857,7 +858,7 @@ static int pipeclamp_planner_jtable_fill(const pipeclamp_planner_jmove *J, pipec
 static void pipeclamp_planner_jtable_at(const pipeclamp_planner_jtable *T, double x, double w, double *lb,
                                         double *ub) {
   const int G = PIPECLAMP_PLANNER_TRACK_GRID;
-  double f = T->D > 0.0 ? x / T->D * (double)(G - 1) : 0.0, p, q, r;
+  double f = T->D > 0.0 ? (x - T->x0) / T->D * (double)(G - 1) : 0.0, p, q, r;
   int i;
   if (!(f > 0.0)) f = 0.0;
   i = (int)f;
@@ -975,7 +976,6 @@ static int pipeclamp_planner_jerk_track(const pipeclamp_planner_jmove *J, const 
   F->a[0] = J->a0;
   for (k = 0;; ++k) {
     double gap;
-    if (F->w[k] < 0.0) return -1;
     xj = pipeclamp_planner_jerk_fjunction(Jm, F->x[k], F->w[k], F->a[k], &vm);
     gap = pipeclamp_planner_jerk_bjunction(B, Jm, h, vm < V ? vm : V, 30, &i, &u) - xj;
     if (!(gap < INFINITY)) return -1;
@@ -1198,13 +1198,25 @@ static int pipeclamp_planner_jerk_bound(const pipeclamp_planner_jmove *J, pipecl
   int rc = pipeclamp_planner_jerk_force(J, model4, ctx, M, P);
   double xlo, xhi;
   if (rc != PIPECLAMP_OK || n <= 16) return rc;
-  /* the move that follows the force limits, where it is within them and faster */
-  if (pipeclamp_planner_jtable_fill(J, model4, ctx, &T) == PIPECLAMP_OK &&
+  /* the move that follows the force limits, where it is within them, faster, and at the end (a start
+   * moving away from it is followed the same way; one that must overshoot it is not: its curves do
+   * not meet at the end state) */
+  /* the table over the lowered profile's range, a tenth more each way where it turns back, within the stroke */
+  pipeclamp_planner_jprof_within(J, P, &xlo, &xhi);
+  if (xlo < 0.0) xlo -= 0.1 * (xhi - xlo);
+  if (xhi > J->D) xhi += 0.1 * (xhi - xlo);
+  if (xlo < J->xmin) xlo = J->xmin;
+  if (xhi > J->xmax) xhi = J->xmax;
+  if (pipeclamp_planner_jtable_fill(J, model4, ctx, xlo, xhi, &T) == PIPECLAMP_OK &&
       pipeclamp_planner_jerk_track(J, &T, P->T / (double)(n - 8 < most ? n - 8 : most), &F, &B, &Q) == 0 &&
       Q.T < P->T && (size_t)Q.np <= n && pipeclamp_planner_jprof_within(J, &Q, &xlo, &xhi)) {
+    double xe, we, ae, ru, rd;
     int ok;
-    double ru, rd;
-    if (pipeclamp_planner_jerk_scan(J, model4, ctx, &Q, M / 2, 1, &ok, &ru, &rd) == PIPECLAMP_OK && ok) *P = Q;
+    pipeclamp_planner_jprof_end(&Q, J->w0, J->a0, &xe, &we, &ae);
+    if (fabs(xe - J->D) <= 1e-9 * (xhi - xlo) && fabs(we - J->wf) <= 1e-9 * (J->L.V + J->L.Vb) &&
+        fabs(ae) <= 1e-9 * J->L.J * Q.T &&
+        pipeclamp_planner_jerk_scan(J, model4, ctx, &Q, M / 2, 1, &ok, &ru, &rd) == PIPECLAMP_OK && ok)
+      *P = Q;
   }
   return PIPECLAMP_OK;
 }
