@@ -154,9 +154,7 @@ def build(stand, planes, drive: str = "valve", fixed: bool = False, friction: bo
             moment = -ct["Qs"] / (h.claws * g)
             sr, sdr, sddr = reference(h, tau)
             ff = plant.functions.feedforward(s=sr, sdot=sdr, sddot=sddr, moment=0, params=p)
-            from ..drive.control import default_gains
-
-            gains = default_gains(plant, dt_control)
+            gains = _gains(plant, dt_control)
             u = ca.fmin(ca.fmax(ff["u"] + gains.position * (sr - s) + gains.speed * (sdr - sdot), -1), 1)
             res = plant.functions.rhs(x=x, u=u, moment=moment, params=p)
             xdot = res["xdot"]
@@ -213,6 +211,20 @@ def build(stand, planes, drive: str = "valve", fixed: bool = False, friction: bo
     keys = list(outs)
     out_fn = ca.Function("capture_out", [z, t, tstart], [outs[k] for k in keys], ["z", "t", "tstart"], keys)
     return ode, out_fn, hands, {"nz": nz, "n_drive": n_drive, "n_int": n_int, "supplies": supplies}
+
+
+_GAINS: dict = {}
+
+
+def _gains(plant, dt_control: float):
+    """The drive's default position-controller gains (:func:`pipeclamp.drive.control.default_gains`, from a
+    frequency response: a tenth of a second a hand), once per plant and control step in a process."""
+    from ..drive.control import default_gains
+
+    key = (plant.hand.digest, tuple(float(x) for x in np.asarray(plant.params, dtype=float).ravel()), float(dt_control))
+    if key not in _GAINS:
+        _GAINS[key] = default_gains(plant, dt_control)
+    return _GAINS[key]
 
 
 def _horizontal(q, h):
