@@ -241,6 +241,10 @@ def test_force_limits_met_from_random_states_both_ways(design):
         assert np.all(r.s >= lo) and np.all(r.s <= hi)
         turned += bool(np.any(np.sign(s_to - s) * r.sdot < 0))
     assert turned >= 2
+    # a start whose acceleration, at the jerk limit, first reaches zero beyond a speed limit: refused, saying so
+    V = h.optimize("time", jerk_max=40.0).limits.speed_max
+    bad = h.optimize("time", s_from=0.08, s_to=0.09, start_speed=0.9 * V, start_accel=2.0, jerk_max=40.0)
+    assert bad.status == "infeasible" and "speed limits" in bad.message
 
 
 @needs_cc

@@ -181,9 +181,15 @@ def reachability_jerk_move(plan: JerkPlanner, hand, s_from: float, s_to: float, 
     solve_time = _time.perf_counter() - t0
     extra = dict(method="reachability", jerk_max=jerk_max)
     if rc == E_INFEASIBLE:
-        return failed(hand, "infeasible", "the limits cannot make the move: the force limits cannot hold the rod "
-                      "somewhere on it, the start is beyond a limit or cannot keep within the speed limits, or the "
-                      "move (turning back where it must) would leave the stroke", limits, t0, moment, **extra)
+        # the speed where the start's acceleration can first be zero (the jerk at its limit against it)
+        w_rest = start_speed + start_accel * abs(start_accel) / (2.0 * jerk_max)
+        if not limits.speed_min <= w_rest <= limits.speed_max:
+            reason = (f"the start cannot keep within the speed limits: at the jerk limit its acceleration first "
+                      f"reaches zero at {w_rest:.6g} m/s, beyond [{limits.speed_min:g}, {limits.speed_max:g}] m/s")
+        else:
+            reason = ("the limits cannot make the move: the force limits cannot hold the rod somewhere on it, the "
+                      "start is beyond a limit, or the move (turning back where it must) would leave the stroke")
+        return failed(hand, "infeasible", reason, limits, t0, moment, **extra)
     lo, hi = hand.stroke
     span = 1e-12 * (hi - lo)
     if (rc == E_NO_CLOSURE and plan.parametric) or (rc == 0 and (s.min() < lo - span or s.max() > hi + span)):
