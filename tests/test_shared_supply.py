@@ -105,7 +105,7 @@ def test_the_shared_supplys_volume_balance_and_the_energy_balance_close(runs):
         vb = r.supplies[0]["volume_balance"]
         assert vb["valve_inflow_m3"] > 1e-5 and vb["pump_delivery_m3"] > 1e-5
         assert vb["largest_residual_m3"] <= 1e-7 * vb["valve_inflow_m3"]
-        # the valves' inflow is the hands' own P-port flows (their drives' q_supply) summed
+        # the valves' inflow over time (that it is the hands' own P-port flows summed: the twin-hands test below)
         q = r.series["supply.deck:q_valves"]
         assert q.shape == r.t.shape and np.all(np.isfinite(q))
         e = r.energy
@@ -171,3 +171,59 @@ def test_the_capture_reports_the_shared_supply_in_json_text_and_figure(tmp_path,
     assert supply_line(sup[0]).startswith("supply 'deck' shared by adjusting, positioning: lowest ")
     assert " MPa at " in supply_line(sup[0]) and "residual" in supply_line(sup[0])
     assert supply_line(sup[1]).startswith("master's own supply: lowest ")
+
+
+def test_two_like_hands_on_a_double_supply_are_one_hand_on_its_half():
+    # the other formulation, at the equations: two copies of the positioning hand on one supply of twice the
+    # pump, line and accumulator are each that hand alone on the supply's half (its drive's own supply state),
+    # below the relief (a shared supply has one relief valve). A hand's flow counted twice, or one missed,
+    # breaks the equal pressure rates; the valves' inflow is twice the hand's P-port flow of its own drive.
+    from pipeclamp.capture import stand as capture_stand
+    from pipeclamp.capture.claws import HandPlane
+    from pipeclamp.capture.model import build
+    from pipeclamp.capture.run import hand_height
+
+    start, end = REFERENCE_TEXT.find("[hands.positioning]"), REFERENCE_TEXT.find("[hands.adjusting]")
+    block = REFERENCE_TEXT[start:end]
+
+    def supply(name, k):
+        return (f"[hydraulics.supplies.{name}]\nmax_flow = {k * 2.494e-4!r}\ntime_constant = 0.05\n"
+                f"line_volume = {k * 5.0e-4!r}\naccumulator = {{ volume = {k * 5.0e-4!r}, precharge_pressure = 9.0e6 }}\n")
+
+    twins = REFERENCE_TEXT.replace(block, block + block.replace("[hands.positioning", "[hands.twin"))
+    twins = twins.replace("pump_flow = 2.494e-4", 'supply = "deck"').replace("[friction]", supply("deck", 2) + "\n[friction]", 1)
+    alone = REFERENCE_TEXT.replace("pump_flow = 2.494e-4", 'supply = "half"')
+    alone = alone.replace("[friction]", supply("half", 1) + "\n[friction]", 1)
+    stand = capture_stand.make_stand("5in", 28.0, 1.0)
+
+    def model(design, names):
+        planes = [HandPlane(design.hand(n), hand_height(design.hand(n), stand.length)) for n in names]
+        ode, _, hands, sizes = build(stand, planes, "valve", True, True)
+        return ode, hands, sizes
+
+    ode2, hands2, sizes2 = model(parse_design(twins, "twins"), ["positioning", "twin"])
+    ode1, hands1, sizes1 = model(parse_design(alone, "alone"), ["positioning"])
+    assert len(sizes2["supplies"]) == 1 and sizes1["supplies"] == []
+    plant = hands1[0].plant
+    nx, p_s = hands1[0].nx, plant.values["p_s"]
+    inflow = 6 + sizes2["n_drive"] + 3 * 2 + 2 + 1  # the shared supply's valve inflow among the integrals
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        x = plant.initial_state(float(rng.uniform(*plant.hand.stroke)))
+        x[1], x[2] = rng.uniform(-0.1, 0.1), rng.uniform(-1, 1)
+        x[4], x[7] = rng.uniform(0.4, 1.05) * p_s, rng.uniform(0, 1) * plant.values["Q_pump"]
+        x[5], x[6], x[8], x[9] = rng.uniform(0.1, 1.05, 4) * p_s
+        z1 = np.concatenate([np.zeros(6), x, np.zeros(sizes1["n_int"])])
+        z2 = np.concatenate([np.zeros(6), x, x, [x[4], 2 * x[7]], np.zeros(sizes2["n_int"])])
+        d1 = np.asarray(ode1(z1, 0.01, [0.0])).ravel()
+        d2 = np.asarray(ode2(z2, 0.01, [0.0, 0.0])).ravel()
+        own, sup = d1[6:6 + nx], d2[6 + 2 * nx:6 + 2 * nx + 2]
+        assert sup[0] == pytest.approx(own[4], rel=1e-9, abs=1e-9 * p_s)  # the supply's pressure rate
+        assert sup[1] == pytest.approx(2 * own[7], rel=1e-9, abs=1e-15)  # its pump's flow rate, twice
+        q_hand = plant.rhs(x, 0.0)["q_supply"]
+        assert d2[inflow] == pytest.approx(2 * q_hand, rel=1e-12, abs=1e-18)
+        # each hand's own rates as alone (the spool's rate aside: the position controller's gains are
+        # designed on each hand's plant with the whole supply it names)
+        keep = [k for k in range(nx) if k not in (3, 4, 7)]
+        for h in (0, 1):
+            np.testing.assert_allclose(d2[6 + h * nx:6 + (h + 1) * nx][keep], own[keep], rtol=1e-12, atol=1e-12)
