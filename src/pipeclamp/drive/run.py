@@ -94,7 +94,7 @@ class DriveRun:
             return 0.0
         from ..gravity import potential_energy
 
-        s = np.clip(self.state("s")[[0, -1]], *self.stroke)  # the hand's name gives its description
+        s = np.clip(self.state("s")[[0, -1]], *self.stroke)
         return float(potential_energy(self.hand, s[0], self.tilt_deg) - potential_energy(self.hand, s[1], self.tilt_deg))
 
     def integral(self, name: str) -> np.ndarray:
