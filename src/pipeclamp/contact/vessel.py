@@ -304,6 +304,12 @@ def _least_margin(cl, normals, pre, scale, loads, axial) -> float:
     return float(np.min(grip_margins(cl.grip_friction, normals, scale * np.asarray(pre, dtype=float), loads, axial)[0]))
 
 
+def _static_force(cl, normals, pre, load, axial, margin) -> float:
+    """The cylinder force, N, at which the static heel's slip margin is ``margin`` (:func:`_force_for_margin`
+    of one load)."""
+    return _force_for_margin(cl, normals, pre, np.reshape(load, (1, 2)), [axial], margin)
+
+
 def _force_for_margin(cl, normals, pre, loads, axial, margin) -> float:
     """The cylinder force, N, at which the least slip margin over the loads is ``margin`` (bisection on
     the clamp's scale: every margin grows with it, the faces' share of a load not)."""
