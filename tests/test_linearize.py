@@ -193,5 +193,12 @@ def test_the_rest_point_holds_a_load_either_way(design, name):
             h.linearize(s, moment=force / per_moment)
         line = str(e.value)
         assert "\n" not in line and f"{force / 1e3:.4g} kN" in line and f"{limit / 1e3:.4g}" in line, line
+        # the moment's range there (the cylinder's range at rest over the force that holds 1 N*m), and its
+        # ends just inside held
+        ends = sorted(f / per_moment for f in (A_b * h.hydraulics.return_pressure - p_s * A_a,
+                                               p_s * A_b - A_a * h.hydraulics.return_pressure))
+        assert f"moment: within ({ends[0]:.6g}, {ends[1]:.6g}) N*m" in line, line
+        for m in ends:
+            h.linearize(s, moment=m * (1 - 1e-3))
         f = h.linearize(s, moment=force / per_moment, drive="force")
         assert any("beyond what the supply" in n for n in f.notes)

@@ -217,10 +217,14 @@ def rest_guess(plant: Plant, s: float, moment: float = 0.0) -> tuple[np.ndarray,
     lo, hi = stall_forces(v)
     if not lo < f < hi:
         way = "extension" if f < 0 else "retraction"
+        # the holding force is linear in the moment: the moments the supply holds here
+        f0 = holding_force(plant, s, 0.0)
+        k = holding_force(plant, s, 1.0) - f0
+        m_lo, m_hi = sorted(((lo - f0) / k, (hi - f0) / k))
         raise InputError(f"hand '{plant.hand.name}': no steady operating point at s = {s:g} m at rest: the load "
                          f"toward {way} needs {f / 1e3:.4g} kN of the cylinder, beyond what the supply holds at rest "
                          f"({lo / 1e3:.4g} to {hi / 1e3:.4g} kN: p_s {v['p_s'] / 1e6:.4g} MPa on the annulus or the "
-                         "bore)")
+                         f"bore); moment: within ({m_lo:.6g}, {m_hi:.6g}) N*m here")
     p_P, p_t, A_b, A_a = v["p_s"], v["p_t"], v["A_bore"], v["A_annulus"]
     p_b = (f + (p_P + p_t) * A_a) / (A_b + A_a)
     p_a = p_P + p_t - p_b
