@@ -191,3 +191,18 @@ def test_linearize_with_a_heel_holds_the_weight_and_feels_its_slope(design):
     m_eq = h.claws * h.J1 * float(h.state(s0).dphi1_ds) ** 2 + h.m_rod
     assert (f1.A[1, 0] - f0.A[1, 0]) == pytest.approx(-d2V / m_eq, rel=1e-4)
     assert f1.u0[0] == pytest.approx(_dV_ds(h, s0, tilt), rel=1e-7)  # the force that holds it at rest
+
+
+def test_a_heeled_move_says_so_and_a_level_one_does_not(design):
+    # the equivalent and the hydraulic model carry the heel in a moment table (OptimalMove.tilt_deg 0): only
+    # the note tells the move's JSON and text apart from a level one's
+    from pipeclamp.optimize.dispatch import HEEL_NOTE
+
+    h = design.hand("master")
+    for model in ("equivalent", "hydraulic"):
+        heeled = h.optimize("time", model=model, tilt_deg=-20.0, intervals=30, method="ipopt")
+        level = h.optimize("time", model=model, intervals=30, method="ipopt")
+        assert heeled.status == level.status == "optimal"
+        assert HEEL_NOTE.format(tilt=-20.0) in heeled.notes and "-20 deg" in HEEL_NOTE.format(tilt=-20.0)
+        assert not any("heel" in n for n in level.notes)
+        assert np.max(np.abs(heeled.force - level.force)) > 1.0  # the heel is in the move, not only in the note

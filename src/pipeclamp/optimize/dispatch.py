@@ -49,7 +49,19 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
     Pa, see :func:`.hydraulic.hydraulic_minimum_time`)."""
     if objective not in OBJECTIVES:
         raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
-    _heel(hand, options)
+    tilt = _heel(hand, options)
+    move = _optimize(hand, objective, options)
+    if not tilt:
+        return move
+    return OptimalMove(**{**move.__dict__, "notes": tuple(move.notes) + (HEEL_NOTE.format(tilt=tilt),)})
+
+
+#: The note of a move planned on a heeled deck (its JSON and text carry no other trace of the heel).
+HEEL_NOTE = "deck heel {tilt:g} deg: the links' weight in the model (docs/gravity.md)"
+
+
+def _optimize(hand, objective: str, options: dict) -> OptimalMove:
+    """:func:`optimize` once the heel is in ``options`` (:func:`_heel`)."""
     pipe = options.pop("pipe", None)
     if pipe is not None:
         return _to_contact(hand, objective, pipe, options)
@@ -108,7 +120,7 @@ def optimize(hand, objective: str = "time", **options) -> OptimalMove:
     return time_domain(hand, objective, **options)
 
 
-def _heel(hand, options) -> None:
+def _heel(hand, options) -> float:
     """``tilt_deg`` (the deck's heel, deg): the equivalent and the hydraulic model take the links'
     weight as a moment table on phi1 added to the moment (:func:`pipeclamp.gravity.heel_moment_table`);
     the multibody model in every link's Newton-Euler equations (``tilt_deg`` passed on)."""
@@ -116,14 +128,15 @@ def _heel(hand, options) -> None:
 
     tilt = check_tilt(options.pop("tilt_deg", 0.0))
     if tilt == 0.0:
-        return
+        return tilt
     if options.get("model", "equivalent") == "multibody":
         options["tilt_deg"] = tilt
-        return
+        return tilt
     if options.get("method", "auto") == "reachability":
         raise InputError("tilt_deg: the compiled planner takes a constant moment; a heel is a moment table (method "
                          "ipopt or auto)")
     options["moment"] = heel_moment_table(hand, tilt, check_moment(options.get("moment", 0.0)))
+    return tilt
 
 
 def _start_value(name, value) -> float:
