@@ -103,3 +103,13 @@ def test_results_carry_the_hand_itself(design):
     hand = design.hand("positioning")
     run = simulate(hand, "table1-smooth")
     assert run.hand is hand and run.summary()["hand"] == "positioning"
+
+
+def test_with_hand_a_claw_of_another_kind_replaces_the_whole_claw(design):
+    pad = design.with_hand("adjusting", claw={"kind": "pad", "point": [0.03, 0.26], "radius": 0.05}).hand("adjusting")
+    assert pad.claw.kind == "pad" and pad.claw.bisector_deg is None and pad.claw.radius == 0.05
+    master = design.hand("master")
+    v = design.with_hand("master", claw={"kind": "v_block", "half_angle": 55.0}).hand("master")
+    assert v.claw.half_angle_deg == 55.0 and v.claw.bisector_deg == master.claw.bisector_deg  # same kind: merged
+    with pytest.raises(DesignError, match="claw"):
+        design.with_hand("master", claw={"kind": "roller", "point": [0.2, -0.2]})  # a roller needs its radius

@@ -657,7 +657,8 @@ class Design:
 
         Any field of the hand's table may be given (``l1=0.125``, ``stroke=(0.2, 0.25)``, ``m_rod=6.0``,
         ``branch="open"``, ``pipe_distance=0.31``); a table field (``cylinder``, ``pin_radius``,
-        ``table1``, ...) as a dict of the entries to change. The derived fields follow the change
+        ``table1``, ...) as a dict of the entries to change (``claw`` with another ``kind``: the whole
+        claw, since each kind has fields of its own). The derived fields follow the change
         unless ``changes`` gives them:
 
         * the start angles are solved again at the new stroke start, on the hand's declared
@@ -676,7 +677,10 @@ class Design:
         hand = self.hand(name)
         table = hand.to_table(derived=False)
         for key, value in changes.items():
-            if isinstance(value, Mapping) and isinstance(table.get(key), dict):
+            if (key == "claw" and isinstance(value, Mapping) and "kind" in value
+                    and value["kind"] != (table.get(key) or {}).get("kind")):
+                table[key] = dict(value)  # another kind of claw: its own fields only (a pad has no bisector)
+            elif isinstance(value, Mapping) and isinstance(table.get(key), dict):
                 table[key] = {**table[key], **value}
             else:
                 table[key] = list(value) if isinstance(value, tuple) else value
