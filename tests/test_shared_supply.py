@@ -72,6 +72,18 @@ def test_the_stored_volume_is_the_integral_of_the_capacitance():
     assert set(sup.hands) == {"adjusting", "positioning"}
 
 
+def test_the_shared_supply_starts_at_rest_as_a_hands_own_supply_of_its_pump():
+    # the shared state's rest (the supply function) against the rest of a hand's own drive on that pump
+    # (the drive's right-hand side): the pump delivering the bleed, the pressure below the setting
+    (sup,) = shared_supplies(list(SHARED))
+    x = sup.initial_state()
+    r = sup.terms(x, 0.0)
+    assert abs(float(r["d_p_supply"])) < 1e-9 * sup.pressure and abs(float(r["d_q_pump"])) < 1e-12 * sup.max_flow
+    assert float(r["q_bleed"]) == pytest.approx(x[1], rel=1e-12) and x[0] < sup.pressure
+    own = Plant(SHARED.hand("adjusting")).initial_state()
+    assert (own[4], own[7]) == pytest.approx(tuple(x), rel=1e-12)
+
+
 @pytest.fixture(scope="module")
 def runs():
     return {seq: capture(SHARED, sequence=seq, **RUN)
@@ -91,7 +103,7 @@ def test_two_hands_moving_at_once_drop_the_shared_supply_below_either_alone(runs
     vb = both["volume_balance"]
     acc = SHARED.hydraulics.named_supply("deck").accumulator
     line = 5e-4 / SHARED.hydraulics.bulk_modulus
-    p0, p1 = 1.6e7, both["pressure_Pa"][-1]
+    p0, p1 = both["pressure_Pa"][0], both["pressure_Pa"][-1]
 
     def oil(p):
         return acc.volume * (1 - (acc.precharge_pressure / p) ** (1 / acc.polytropic_exponent)) + line * p

@@ -192,3 +192,29 @@ def test_a_dead_headed_pump_holds_its_compensator_pressure(design):
     assert p.max() > 1.02 * p_s  # the lag's overshoot (the bleed is what brings it back)
     assert 0.99 * p_s < p[-1] < p_s
     assert abs(r.state("sdot")[-1]) < 1e-3 * h.table1.extend_speed  # the rod stands at its end stop
+
+
+def test_a_run_starts_with_the_pump_supply_at_rest(design):
+    """At rest the pump delivers its compensator's bleed and the valve's leakage: its demand
+    Q (p_s - p) / (droop p_s) equals the bleed b Q (p - (1 - droop) p_s - band / 2) / (droop p_s) (past the
+    bleed's onset band) plus the valve's P-port flow, a linear equation in p solved here; with the valve
+    centred the supply then stays there (a pump that starts delivering nothing loses tens of kPa first)."""
+    from pipeclamp_derive.drive import COMPENSATOR_BLEED, COMPENSATOR_DROOP, VALVE_ONSET
+
+    from pipeclamp.drive import Plant
+    from pipeclamp.drive.run import simulate_valve
+
+    b, droop = COMPENSATOR_BLEED, COMPENSATOR_DROOP
+    for h in design:
+        plant = Plant(h)
+        v = plant.values
+        x0 = plant.initial_state(0.5 * sum(h.stroke), 5.0)
+        leak = plant.rhs(x0, 0.0, 5.0)["q_supply"]
+        p_s, g = v["p_s"], v["Q_pump"] / (droop * v["p_s"])
+        # g (p_s - p) = b g (p - (1 - droop) p_s - band / 2) + leak
+        p = (g * p_s + b * g * ((1 - droop) * p_s + VALVE_ONSET * v["p_relief"] / 2) - leak) / (g * (1 + b))
+        assert x0[4] == pytest.approx(p, rel=1e-12) and x0[7] == pytest.approx(g * (p_s - p), rel=1e-9)
+    h = design.hand("master")
+    r = simulate_valve(h, 0.0, duration=0.05, moment=5.0, dt=1e-3)
+    p = r.state("p_supply")
+    assert np.max(np.abs(p - p[0])) < 1e-9 * hand_supply(h).pressure

@@ -267,8 +267,24 @@ int pipeclamp_eq1_drive_omega_h(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS
   return PIPECLAMP_OK;
 }
 
+/* The pump supply at rest with the rest of the state y (u = 0): the compensator's demand at the supply
+ * pressure p (*demand, m^3/s; the pump's rate from q_pump = 0 times tau) and the node's pressure rate with
+ * the pump delivering it (Pa/s; its sign is that of the node's net inflow). */
+static double pipeclamp_eq1_drive_rest(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], double y[PIPECLAMP_DRIVE_N_X],
+    const double in[PIPECLAMP_DRIVE_N_IN], double p, double *demand) {
+  double f[PIPECLAMP_DRIVE_N_X], aux[PIPECLAMP_DRIVE_N_AUX];
+  y[PIPECLAMP_DRIVE_X_P_SUPPLY] = p;
+  y[PIPECLAMP_DRIVE_X_Q_PUMP] = 0.0;
+  pipeclamp_eq1_drive_eval(params, y, in, f, aux);
+  *demand = params[PIPECLAMP_EQ1_DRIVE_P_TAU_PUMP] * f[PIPECLAMP_DRIVE_X_Q_PUMP];
+  y[PIPECLAMP_DRIVE_X_Q_PUMP] = *demand;
+  pipeclamp_eq1_drive_eval(params, y, in, f, aux);
+  return f[PIPECLAMP_DRIVE_X_P_SUPPLY];
+}
+
 int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], double s0, double moment, double x[PIPECLAMP_DRIVE_N_X]) {
   double p_s, p_t, p_relief, a_b, a_a;
+  double lo, hi, mid, q_lo, q_hi, q_mid, n_lo, n_hi;
   double y[PIPECLAMP_DRIVE_N_X] = {0.0}, f[PIPECLAMP_DRIVE_N_X], aux[PIPECLAMP_DRIVE_N_AUX], in[PIPECLAMP_DRIVE_N_IN];
   double hold, p_b, p_a;
   int rc;
@@ -301,10 +317,41 @@ int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], 
   if (!(isfinite(p_b) && isfinite(p_a))) return PIPECLAMP_E_RANGE;
   y[PIPECLAMP_DRIVE_X_P_BORE] = fmin(p_b, p_relief);
   y[PIPECLAMP_DRIVE_X_P_ANNULUS] = fmin(p_a, p_relief);
-  /* the hoses at the chambers' pressures, the pump delivering nothing */
+  /* the hoses at the chambers' pressures */
   y[PIPECLAMP_DRIVE_X_P_LINE_BORE] = y[PIPECLAMP_DRIVE_X_P_BORE];
   y[PIPECLAMP_DRIVE_X_P_LINE_ANNULUS] = y[PIPECLAMP_DRIVE_X_P_ANNULUS];
+  y[PIPECLAMP_DRIVE_X_P_SUPPLY] = p_s;
   y[PIPECLAMP_DRIVE_X_Q_PUMP] = 0.0;
+  /* a pump supply at its rest (as pipeclamp.drive.Plant.rest_supply): the pump delivering the
+   * compensator's bleed and the valve's leakage, the supply pressure the root of the node's net
+   * inflow, bisected to the adjacent doubles; an ideal source stays at p_s */
+  if (params[PIPECLAMP_EQ1_DRIVE_P_Q_PUMP] > 0.0) {
+    lo = 0.5 * p_s;
+    hi = p_s;
+    n_hi = pipeclamp_eq1_drive_rest(params, y, in, hi, &q_hi);
+    if (n_hi > 0.0) {
+      lo = hi;
+      hi = 2.0 * fmax(p_relief, p_s);
+    } else if (pipeclamp_eq1_drive_rest(params, y, in, lo, &q_lo) < 0.0) {
+      lo = 0.0;
+    }
+    n_lo = pipeclamp_eq1_drive_rest(params, y, in, lo, &q_lo);
+    n_hi = pipeclamp_eq1_drive_rest(params, y, in, hi, &q_hi);
+    if (!(n_lo >= 0.0 && n_hi <= 0.0)) return PIPECLAMP_E_RANGE;
+    for (;;) {
+      mid = 0.5 * (lo + hi);
+      if (!(mid > lo && mid < hi)) break;
+      if (pipeclamp_eq1_drive_rest(params, y, in, mid, &q_mid) > 0.0) lo = mid;
+      else hi = mid;
+    }
+    n_lo = pipeclamp_eq1_drive_rest(params, y, in, lo, &q_lo);
+    n_hi = pipeclamp_eq1_drive_rest(params, y, in, hi, &q_hi);
+    mid = fabs(n_lo) <= fabs(n_hi) ? lo : hi;
+    pipeclamp_eq1_drive_rest(params, y, in, mid, &q_mid);
+    y[PIPECLAMP_DRIVE_X_P_SUPPLY] = mid;
+    y[PIPECLAMP_DRIVE_X_Q_PUMP] = q_mid;
+    if (!(isfinite(mid) && isfinite(q_mid))) return PIPECLAMP_E_RANGE;
+  }
   memcpy(x, y, sizeof y);
   return PIPECLAMP_OK;
 }
@@ -505,8 +552,24 @@ int pipeclamp_eq3_drive_omega_h(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS
   return PIPECLAMP_OK;
 }
 
+/* The pump supply at rest with the rest of the state y (u = 0): the compensator's demand at the supply
+ * pressure p (*demand, m^3/s; the pump's rate from q_pump = 0 times tau) and the node's pressure rate with
+ * the pump delivering it (Pa/s; its sign is that of the node's net inflow). */
+static double pipeclamp_eq3_drive_rest(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], double y[PIPECLAMP_DRIVE_N_X],
+    const double in[PIPECLAMP_DRIVE_N_IN], double p, double *demand) {
+  double f[PIPECLAMP_DRIVE_N_X], aux[PIPECLAMP_DRIVE_N_AUX];
+  y[PIPECLAMP_DRIVE_X_P_SUPPLY] = p;
+  y[PIPECLAMP_DRIVE_X_Q_PUMP] = 0.0;
+  pipeclamp_eq3_drive_eval(params, y, in, f, aux);
+  *demand = params[PIPECLAMP_EQ3_DRIVE_P_TAU_PUMP] * f[PIPECLAMP_DRIVE_X_Q_PUMP];
+  y[PIPECLAMP_DRIVE_X_Q_PUMP] = *demand;
+  pipeclamp_eq3_drive_eval(params, y, in, f, aux);
+  return f[PIPECLAMP_DRIVE_X_P_SUPPLY];
+}
+
 int pipeclamp_eq3_drive_init(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], double s0, double moment, double x[PIPECLAMP_DRIVE_N_X]) {
   double p_s, p_t, p_relief, a_b, a_a;
+  double lo, hi, mid, q_lo, q_hi, q_mid, n_lo, n_hi;
   double y[PIPECLAMP_DRIVE_N_X] = {0.0}, f[PIPECLAMP_DRIVE_N_X], aux[PIPECLAMP_DRIVE_N_AUX], in[PIPECLAMP_DRIVE_N_IN];
   double hold, p_b, p_a;
   int rc;
@@ -539,10 +602,41 @@ int pipeclamp_eq3_drive_init(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], 
   if (!(isfinite(p_b) && isfinite(p_a))) return PIPECLAMP_E_RANGE;
   y[PIPECLAMP_DRIVE_X_P_BORE] = fmin(p_b, p_relief);
   y[PIPECLAMP_DRIVE_X_P_ANNULUS] = fmin(p_a, p_relief);
-  /* the hoses at the chambers' pressures, the pump delivering nothing */
+  /* the hoses at the chambers' pressures */
   y[PIPECLAMP_DRIVE_X_P_LINE_BORE] = y[PIPECLAMP_DRIVE_X_P_BORE];
   y[PIPECLAMP_DRIVE_X_P_LINE_ANNULUS] = y[PIPECLAMP_DRIVE_X_P_ANNULUS];
+  y[PIPECLAMP_DRIVE_X_P_SUPPLY] = p_s;
   y[PIPECLAMP_DRIVE_X_Q_PUMP] = 0.0;
+  /* a pump supply at its rest (as pipeclamp.drive.Plant.rest_supply): the pump delivering the
+   * compensator's bleed and the valve's leakage, the supply pressure the root of the node's net
+   * inflow, bisected to the adjacent doubles; an ideal source stays at p_s */
+  if (params[PIPECLAMP_EQ3_DRIVE_P_Q_PUMP] > 0.0) {
+    lo = 0.5 * p_s;
+    hi = p_s;
+    n_hi = pipeclamp_eq3_drive_rest(params, y, in, hi, &q_hi);
+    if (n_hi > 0.0) {
+      lo = hi;
+      hi = 2.0 * fmax(p_relief, p_s);
+    } else if (pipeclamp_eq3_drive_rest(params, y, in, lo, &q_lo) < 0.0) {
+      lo = 0.0;
+    }
+    n_lo = pipeclamp_eq3_drive_rest(params, y, in, lo, &q_lo);
+    n_hi = pipeclamp_eq3_drive_rest(params, y, in, hi, &q_hi);
+    if (!(n_lo >= 0.0 && n_hi <= 0.0)) return PIPECLAMP_E_RANGE;
+    for (;;) {
+      mid = 0.5 * (lo + hi);
+      if (!(mid > lo && mid < hi)) break;
+      if (pipeclamp_eq3_drive_rest(params, y, in, mid, &q_mid) > 0.0) lo = mid;
+      else hi = mid;
+    }
+    n_lo = pipeclamp_eq3_drive_rest(params, y, in, lo, &q_lo);
+    n_hi = pipeclamp_eq3_drive_rest(params, y, in, hi, &q_hi);
+    mid = fabs(n_lo) <= fabs(n_hi) ? lo : hi;
+    pipeclamp_eq3_drive_rest(params, y, in, mid, &q_mid);
+    y[PIPECLAMP_DRIVE_X_P_SUPPLY] = mid;
+    y[PIPECLAMP_DRIVE_X_Q_PUMP] = q_mid;
+    if (!(isfinite(mid) && isfinite(q_mid))) return PIPECLAMP_E_RANGE;
+  }
   memcpy(x, y, sizeof y);
   return PIPECLAMP_OK;
 }

@@ -282,9 +282,11 @@ int pipeclamp_eq1_drive_feedforward(const double params[PIPECLAMP_EQ1_DRIVE_N_PA
 int pipeclamp_eq1_drive_omega_h(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], double s,
     double out[PIPECLAMP_DRIVE_OMEGA_N]);
 
-/* A state at rest at s0 (m, within [s_min, s_max]) under moment (N*m): spool centred, the supply
- * at p_s, the chambers at the pressures that hold the load, the lower one at tank pressure (at a
- * stroke end the stop takes a load that pushes the rod onto it). */
+/* A state at rest at s0 (m, within [s_min, s_max]) under moment (N*m): spool centred, the chambers at
+ * the pressures that hold the load, the lower one at tank pressure (at a stroke end the stop takes a
+ * load that pushes the rod onto it), and a pump supply at rest: the pump delivering its compensator's
+ * bleed and the valve's leakage, the supply pressure where they balance (its rate zero; a little below
+ * p_s), or an ideal source at p_s. */
 int pipeclamp_eq1_drive_init(const double params[PIPECLAMP_EQ1_DRIVE_N_PARAMS], double s0,
     double moment, double x[PIPECLAMP_DRIVE_N_X]);
 
@@ -406,9 +408,11 @@ int pipeclamp_eq3_drive_feedforward(const double params[PIPECLAMP_EQ3_DRIVE_N_PA
 int pipeclamp_eq3_drive_omega_h(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], double s,
     double out[PIPECLAMP_DRIVE_OMEGA_N]);
 
-/* A state at rest at s0 (m, within [s_min, s_max]) under moment (N*m): spool centred, the supply
- * at p_s, the chambers at the pressures that hold the load, the lower one at tank pressure (at a
- * stroke end the stop takes a load that pushes the rod onto it). */
+/* A state at rest at s0 (m, within [s_min, s_max]) under moment (N*m): spool centred, the chambers at
+ * the pressures that hold the load, the lower one at tank pressure (at a stroke end the stop takes a
+ * load that pushes the rod onto it), and a pump supply at rest: the pump delivering its compensator's
+ * bleed and the valve's leakage, the supply pressure where they balance (its rate zero; a little below
+ * p_s), or an ideal source at p_s. */
 int pipeclamp_eq3_drive_init(const double params[PIPECLAMP_EQ3_DRIVE_N_PARAMS], double s0,
     double moment, double x[PIPECLAMP_DRIVE_N_X]);
 

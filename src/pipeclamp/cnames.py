@@ -76,7 +76,7 @@ def loop_identifiers(loop: str) -> list[str]:
         f"pipeclamp_{loop}_eval_parametric", f"pipeclamp_{loop}_eval_parametric_full",
         f"pipeclamp_{loop}_eval_parametric_n", f"pipeclamp_{loop}_check", f"PIPECLAMP_{up}_N_PARAMS",
         *_kernel(f"pipeclamp_kernel_{loop}_parametric"), *_kernel(f"pipeclamp_kernel_{loop}_parametric_full"),
-        *(f"pipeclamp_{loop}_drive_{r}" for r in (*DRIVE_ROLES, "check", "stage", "eval", "jac")),
+        *(f"pipeclamp_{loop}_drive_{r}" for r in (*DRIVE_ROLES, "check", "stage", "eval", "jac", "rest")),
         f"PIPECLAMP_{up}_DRIVE_N_PARAMS",
         *(x for r in ("rhs", "jacobian", "feedforward", "omega_h") for x in _kernel(f"pipeclamp_kernel_{loop}_drive_{r}")),
         f"pipeclamp_{loop}_min_time_parametric", f"pipeclamp_{loop}_min_time_jerk_parametric", *_kernel(f"pipeclamp_kernel_{loop}_ratio_parametric"),

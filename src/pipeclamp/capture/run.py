@@ -266,7 +266,7 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     if fixed:
         qd0 = [0.0, 0.0, 0.0]
     ode, out_fn, models, sizes = build(st, planes, drive, fixed, friction)
-    z0 = np.concatenate([q0, qd0, *[m.x0 for m in models], *[s.initial_state() for s in sizes["supplies"]],
+    z0 = np.concatenate([q0, qd0, *[m.x0 for m in models], *[s.initial_state(_drawn_at_rest(models, k)) for k, s in enumerate(sizes["supplies"])],
                          np.zeros(sizes["n_int"])])
     # the right-hand side as one SX expression (CVODES' Jacobians then SX too: twice as fast as an MX call of it)
     zs = ca.SX.sym("z", sizes["nz"])
@@ -398,6 +398,24 @@ def moving_overlaps(t, moving: dict) -> list[dict]:
                     "hands": [h for h in names if np.any(moving[h][k:j + 1])]})
         k = j + 1
     return out
+
+
+def _drawn_at_rest(models, k):
+    """The flow (m^3/s) the valves of the hands on the shared supply ``k`` draw at their initial states
+    with the supply at the pressure p (their leakage), as a function of p."""
+    from ..supply.shared import P_SUPPLY
+
+    members = [m for m in models if m.supply == k]
+
+    def draw(p):
+        total = 0.0
+        for m in members:
+            x = np.array(m.x0, dtype=float)
+            x[P_SUPPLY] = p
+            total += m.plant.rhs(x, 0.0)["q_supply"]
+        return total
+
+    return draw
 
 
 def supply_reports(shared, hands, t, series, integrals) -> list[dict]:

@@ -174,12 +174,34 @@ class Plant:
         return min(p_b, v["p_relief"]), min(p_a, v["p_relief"])
 
     def initial_state(self, s0: float | None = None, moment: float = 0.0) -> np.ndarray:
-        """At rest at ``s0`` (default the stroke start), spool centred, the supply at p_s and the pump
-        delivering nothing, the chambers (and their hoses) at the pressures that hold the load
-        (:meth:`hold_pressures`)."""
+        """At rest at ``s0`` (default the stroke start), spool centred, the chambers (and their hoses)
+        at the pressures that hold the load (:meth:`hold_pressures`) and the supply at its own rest
+        there (:meth:`rest_supply`): a pump's pressure and flow then stay as they are (an ideal source:
+        p_s, no flow)."""
         s0 = self.hand.stroke[0] if s0 is None else float(s0)
         p_b, p_a = self.hold_pressures(s0, moment)
-        return np.array([s0, 0.0, 0.0, 0.0, self.values["p_s"], p_b, p_a, 0.0, p_b, p_a])
+        x = np.array([s0, 0.0, 0.0, 0.0, self.values["p_s"], p_b, p_a, 0.0, p_b, p_a])
+        x[4], x[7] = self.rest_supply(x, moment)
+        return x
+
+    def rest_supply(self, x, moment: float = 0.0) -> tuple[float, float]:
+        """(p_supply Pa, q_pump m^3/s) at which the hand's own pump supply stays at rest with the rest
+        of the state ``x`` as it is and the valve as ``x`` has it (u = 0): the pump delivers the
+        compensator's bleed and the valve's leakage (:func:`pipeclamp.supply.rest.rest_supply`).
+        An ideal source (``Q_pump`` 0): (p_s, 0)."""
+        v = self.values
+        if v["Q_pump"] <= 0:
+            return v["p_s"], 0.0
+        from ..supply.rest import rest_supply
+
+        y = np.array(x, dtype=float)
+
+        def rates(p, q):
+            y[4], y[7] = p, q
+            xdot = self.rhs(y, 0.0, moment)["xdot"]
+            return xdot[4], xdot[7]
+
+        return rest_supply(rates, v["p_s"], v["tau_pump"], v["p_relief"])
 
     # ---- integration -------------------------------------------------------------------
     def _dae(self, command, contact=None):

@@ -39,7 +39,8 @@ INTEGRALS = ("pump_delivery", "valve_inflow", "bleed", "relief")
 @dataclass
 class SharedSupply:
     """One pump supply several hands share: ``name``, the ``hands`` (names, in the run's order),
-    its generated function ``function`` and its parameter vector ``params``."""
+    its generated function ``function``, its parameter vector ``params``, the compensator's setting
+    ``pressure`` (Pa), the pump's ``max_flow`` (m^3/s) and ``time_constant`` (s), the ``relief`` (Pa)."""
 
     name: str
     hands: tuple[str, ...]
@@ -47,10 +48,20 @@ class SharedSupply:
     params: np.ndarray
     pressure: float
     max_flow: float
+    time_constant: float
+    relief: float
 
-    def initial_state(self) -> np.ndarray:
-        """At the compensator's setting, the pump delivering nothing (as each hand's own supply starts)."""
-        return np.array([self.pressure, 0.0])
+    def initial_state(self, q_valves=None) -> np.ndarray:
+        """(p_supply Pa, q_pump m^3/s) at rest, as each hand's own supply starts
+        (:func:`pipeclamp.supply.rest.rest_supply`): the pump delivering the bleed and what the valves
+        draw at rest, ``q_valves(p)`` (m^3/s at the supply pressure p: the hands' leakage; None: nothing)."""
+        from .rest import rest_supply
+
+        def rates(p, q):
+            r = self.terms([p, q], 0.0 if q_valves is None else float(q_valves(p)))
+            return float(r["d_p_supply"]), float(r["d_q_pump"])
+
+        return np.array(rest_supply(rates, self.pressure, self.time_constant, self.relief))
 
     def terms(self, x, q_valves) -> dict:
         """The supply's rates and flows at the state ``x`` = (p_supply, q_pump) with the valves drawing
@@ -86,7 +97,8 @@ def shared_supplies(hands) -> list[SharedSupply]:
             if key != "G_relief" and any(v[key] != own[key] for v in vals[1:]):  # the design's one supply: never
                 raise InputError(f"supply '{name}': its hands read different values of {key}")
         params = np.array([own[key] for _, key in fns.supply_params], dtype=float)
-        out.append(SharedSupply(name, tuple(h.name for h in hs), fns.supply, params, own["p_s"], own["Q_pump"]))
+        out.append(SharedSupply(name, tuple(h.name for h in hs), fns.supply, params, own["p_s"], own["Q_pump"],
+                                own["tau_pump"], own["p_relief"]))
     return out
 
 
