@@ -29,14 +29,18 @@ def _mechanical_balance(h, r):
 @pytest.mark.slow
 @pytest.mark.parametrize("tilt", [20.0, -20.0])
 def test_valve_drive_with_a_heel_closes_its_energy_balance(design, tilt):
-    # the weight's moment integrated by CVODES (moment_work, no other moment) against V(start) - V(end) from
-    # the link positions; the mechanism's balance closes with it
+    # the weight's work as the summary gives it (V(start) - V(end) from the link positions) and as CVODES
+    # integrates its moment (moment_work, no other moment), against the integral of Q_g(s) ds (the links'
+    # velocities, not their positions) by quadrature along the run's s; the mechanism's balance closes with it
+    from scipy.integrate import quad
+
     h = design.hand("master")
     r = simulate_valve(h, 0.6, duration=1.0, tilt_deg=tilt)
     sm = r.summary()
-    lift = G.potential_energy(h, r.state("s")[-1], tilt) - G.potential_energy(h, r.state("s")[0], tilt)
-    assert abs(lift) > 0.1 and sm["gravity_work_J"] == pytest.approx(-lift, rel=1e-12)
-    assert r.integral("moment_work")[-1] == pytest.approx(-lift, rel=1e-8)
+    s0, s1 = np.clip(r.state("s")[[0, -1]], *h.stroke)
+    work = quad(lambda s: G.generalized_force(h, s, tilt), s0, s1, epsabs=0.0, epsrel=1e-12, limit=200)[0]
+    assert abs(work) > 0.1 and sm["gravity_work_J"] == pytest.approx(work, rel=1e-10)
+    assert r.integral("moment_work")[-1] == pytest.approx(work, rel=1e-8)
     assert abs(_mechanical_balance(h, r)) <= 1e-5 * r.integral("piston_work").max()
     assert any("heel" in n for n in sm["notes"])
 

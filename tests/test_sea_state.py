@@ -42,25 +42,28 @@ def test_constant_tilt_by_hand(design, tmp_path):
     assert abs(d["min_margin"] / (res.capacity / (m * G)) - 1) > 1e-3
 
 
-def test_a_constant_lateral_acceleration_of_g_sin_heel_is_the_static_heel(design):
-    # a level vessel whose pipe accelerates athwartships at g sin(heel): the claws push it with
-    # m g sin(heel) in their plane, as in the heel, and hold m g along it (not m g cos(heel))
+def test_the_static_heels_margin_by_hand_from_the_face_normals(design):
+    # the heel's in-plane weight m g sin(heel) pulls the pipe along the loop frame's -x (pipeclamp.gravity's
+    # direction), m g cos(heel) along it: the faces' increments are the least-norm forces that balance the
+    # pull (equally stiff faces, a rigid pipe: the minimum of sum dN^2 with sum dN_i n_i = -load, solved here
+    # by least squares on the 2 x faces equilibrium), friction carries the axial part
     h = _v_hand(design)
     heel = 20.0
     (res,) = V.slip_margins(h, ["5in"], static_tilt_deg=heel)
     mu, normals, pre = res.grip
-    m, a = res.mass, G * math.sin(math.radians(heel))
-    lateral = V.loop_frame_loads(np.array([[0.0], [m * a], [m * G]]))
-    margin, forces, rem, demand = V.grip_margins(mu, normals, pre, lateral, [m * G])
-    # the heel's in-plane load through the static path, its normal forces and remainder
-    static_lateral = V.loop_frame_loads(np.array([[0.0], [m * G * math.sin(math.radians(heel))],
-                                                 [m * G * math.cos(math.radians(heel))]]))
-    f_static, r_static = V.carry_in_plane(normals, pre, static_lateral[0])
-    np.testing.assert_allclose(forces[0], f_static, rtol=1e-12, atol=1e-9)
-    np.testing.assert_allclose(rem[0], r_static, rtol=0, atol=1e-9)
-    assert float(margin[0]) * float(demand[0]) == pytest.approx(res.static["margin"] * res.static["demand"], rel=1e-12)
-    # the heel's in-plane pull runs along the loop frame's -x (pipeclamp.gravity's direction)
-    assert lateral[0][0] == pytest.approx(-m * a) and lateral[0][1] == 0.0
+    m, c, s = res.mass, math.cos(math.radians(heel)), math.sin(math.radians(heel))
+    A = np.column_stack(normals)
+    load = np.array([-m * G * s, 0.0])
+    dN = np.linalg.lstsq(A, -load, rcond=None)[0]
+    forces = np.asarray(pre) + dN
+    assert np.all(forces > 0)  # no face lifts off at 20 deg
+    np.testing.assert_allclose(A @ forces + load, A @ np.asarray(pre), rtol=0, atol=1e-9 * m * G)  # balanced
+    assert res.static["in_plane"] == pytest.approx(m * G * s, rel=1e-12)
+    assert res.static["demand"] == pytest.approx(m * G * c, rel=1e-12)
+    assert res.static["margin"] == pytest.approx(mu * forces.sum() / (m * G * c), rel=1e-12)
+    # the pull's direction matters: pulled along +x the faces would carry another sum
+    other = np.asarray(pre) + np.linalg.lstsq(A, load, rcond=None)[0]
+    assert abs(other.sum() / forces.sum() - 1) > 1e-3
 
 
 def test_a_lateral_load_along_a_v_face_normal_needs_no_friction(design):
