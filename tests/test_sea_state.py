@@ -154,6 +154,14 @@ def test_defaults_and_input_errors(design):
         V.VesselMotion.harmonic(heave_m=1.0, heave_period=0.0)
     with pytest.raises(InputError, match="not in the catalogue"):
         V.slip_margins(design.hand("master"), [0.1])
+    # the static heel within the heels every command takes (pipeclamp.gravity.TILT_RANGE_DEG), refused in one line
+    from pipeclamp.gravity import TILT_RANGE_DEG
+
+    assert TILT_RANGE_DEG == (-45.0, 45.0)
+    for bad in (45.0, -60.0, float("nan")):
+        with pytest.raises(InputError, match=r"^static_tilt_deg: must be .*within \(-45, 45\)"):
+            V.slip_margins(design.hand("master"), ["5in"], static_tilt_deg=bad)
+    V.slip_margins(design.hand("master"), ["5in"], static_tilt_deg=44.9)
     res = V.slip_margins(design.hand("master"), ["5in"])[0]
     assert res.static["tilt_deg"] == 15.0 and res.min_margin == min(res.static["margin"], res.dynamic["min_margin"])
 
@@ -174,3 +182,6 @@ def test_cli_sea_state():
     assert p.returncode == 0 and "5in" in p.stdout and "heave 1 m, period 9 s" in p.stdout
     p = run("sea-state", "--roll-deg", "10")
     assert p.returncode == 2 and p.stderr.count("\n") == 1
+    p = run("sea-state", "--pipe", "5in", "--static-tilt-deg", "60")
+    assert p.returncode == 2 and p.stderr == "pipeclamp: error: --static-tilt-deg: must be within (-45, 45) deg, got 60 deg\n"
+    assert "deg, within (-45, 45)" in " ".join(run("sea-state", "--help").stdout.split())

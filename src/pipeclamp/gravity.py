@@ -32,17 +32,17 @@ import numpy as np
 from .errors import InputError
 from .pipes import GRAVITY
 
-#: Heels accepted, deg (open interval).
+#: Heels accepted, deg (open interval): by every command's --tilt-deg and sea-state's --static-tilt-deg.
 TILT_RANGE_DEG = (-45.0, 45.0)
 #: The default direction of gravity's in-plane component, deg from the loop frame's x axis.
 DEFAULT_DIRECTION_DEG = 180.0
 
 
 def check_tilt(tilt_deg, name: str = "tilt_deg") -> float:
-    """The heel as a float, deg; InputError outside (-45, 45) deg or not a finite number."""
-    if isinstance(tilt_deg, bool) or not isinstance(tilt_deg, numbers.Real) or not math.isfinite(tilt_deg):
-        raise InputError(f"{name}: must be a finite number of deg within (-45, 45), got {tilt_deg!r}")
+    """The heel as a float, deg; InputError outside :data:`TILT_RANGE_DEG` or not a finite number."""
     lo, hi = TILT_RANGE_DEG
+    if isinstance(tilt_deg, bool) or not isinstance(tilt_deg, numbers.Real) or not math.isfinite(tilt_deg):
+        raise InputError(f"{name}: must be a finite number of deg within ({lo:g}, {hi:g}), got {tilt_deg!r}")
     if not lo < tilt_deg < hi:
         raise InputError(f"{name}: must be within ({lo:g}, {hi:g}) deg, got {float(tilt_deg):g} deg")
     return float(tilt_deg)

@@ -26,7 +26,7 @@ def add_parser(sub) -> None:
     s.add_argument("--motion-csv", metavar="FILE",
                    help="the motion as a time series: CSV columns t (s) and any of roll_deg, pitch_deg, heave_m")
     s.add_argument("--static-tilt-deg", type=float, default=V.STATIC_TILT_DEG, metavar="DEG",
-                   help="static heel of the static condition, deg: splits the stand's weight into the axial and the "
+                   help="static heel of the static condition, deg, within (-45, 45): splits the stand's weight into the axial and the "
                         "in-plane load (along the loop frame's -x, docs/gravity.md); the claws' faces carry the "
                         "in-plane load by their normal forces as the geometry allows (a face lifts off rather than "
                         "pull), friction the axial load, so the static margin depends on it "

@@ -42,6 +42,7 @@ import numpy as np
 from .. import pipes as _pipes
 from ..csvio import read_columns
 from ..errors import InfeasibleError, InputError
+from ..gravity import check_tilt
 
 STATIC_TILT_DEG = 15.0
 DYNAMIC_ROLL_DEG = 22.5
@@ -387,9 +388,7 @@ def slip_margins(hand, pipes, motion: VesselMotion | None = None, pressure: floa
     if abs(height) > MAX_HEIGHT:  # 1e308 m made every load infinite
         raise InputError(f"height: must be within +-{MAX_HEIGHT:g} m of the roll and pitch axes, got {height:g} m")
     stand_length = _pipes.check_stand_length(stand_length)
-    tilt = _finite("static_tilt_deg", static_tilt_deg, "deg")
-    if abs(tilt) >= 90:
-        raise InputError(f"static_tilt_deg: must be within (-90, 90) deg, got {tilt:g} deg")
+    tilt = check_tilt(static_tilt_deg, "static_tilt_deg")  # the heels every command accepts
     margin = _finite("margin", margin, "", low=0.0)
     if margin > MAX_MARGIN:
         raise InputError(f"margin: must be at most {MAX_MARGIN:g} (a required slip margin), got {margin:g}")
