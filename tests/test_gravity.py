@@ -190,3 +190,22 @@ def test_forward_run_with_a_heel_closes_its_energy_balance(design):
     assert abs(e["balance_error_J"]) <= 1e-7 * abs(e["gravity_work_J"])
     level = simulate_forward(h, 120.0, 1.0)
     assert run.t[-1] < level.t[-1]  # the weight helps the extension with gravity along +x
+
+
+def test_eval_text_says_the_papers_force_is_the_level_decks(design, capsys):
+    # eval --tilt-deg: the force carries the heel (the level force minus Q_g), force_paper stays the
+    # paper's Eq. 9-11 on a level deck, and the text line says so (a level eval's does not)
+    from pipeclamp.cli import main
+
+    h = design.hand("master")
+    argv = ["eval", "master", "--s", "0.22", "--sdot", "0.01", "--sddot", "0.1"]
+    assert main([*argv, "--tilt-deg", "20"]) == 0
+    lines = {ln.split()[0]: ln for ln in capsys.readouterr().out.splitlines()[1:]}
+    level = h.state(0.22, sdot=0.01, sddot=0.1)
+    assert float(lines["force_paper"].split()[1]) == pytest.approx(float(level.force_paper), rel=1e-8)
+    assert float(lines["force"].split()[1]) == pytest.approx(float(level.force) - G.generalized_force(h, 0.22, 20.0),
+                                                             rel=1e-8)
+    assert lines["force_paper"].endswith("on a level deck (the heel is in force only)")
+    assert lines["force"].endswith("deck heel 20 deg included")
+    assert main(argv) == 0
+    assert "level deck" not in capsys.readouterr().out

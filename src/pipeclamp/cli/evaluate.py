@@ -87,10 +87,14 @@ def run(args) -> int:
         print_json(out)
         return 0
     print(f"hand {hand.name} (loop {hand.loop.name}), design {printable(design.source)}")
+    meaning = {name: FIELDS[name][1] for name in STATE_FIELDS}
+    if args.tilt_deg:  # the heel is in the force only: the paper's F stays the level deck's
+        meaning["force"] += f", deck heel {args.tilt_deg:g} deg included"
+        meaning["force_paper"] += ", on a level deck (the heel is in force only)"
     for name, unit in STATE_FIELDS.items():
         v = out[name]
         extra = f"  ({math.degrees(v):.4f} deg)" if unit == "rad" else ""
-        print(f"  {name:<12} {v:>16.9g} {unit:<8} {FIELDS[name][1]}{extra}")
+        print(f"  {name:<12} {v:>16.9g} {unit:<8} {meaning[name]}{extra}")
     if "reactions" in out:
         print(f"  reactions per claw, N ({'with' if not args.no_friction else 'without'} joint friction):")
         for k, v in out["reactions"].items():
