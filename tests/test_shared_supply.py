@@ -84,6 +84,18 @@ def test_the_shared_supply_starts_at_rest_as_a_hands_own_supply_of_its_pump():
     assert (own[4], own[7]) == pytest.approx(tuple(x), rel=1e-12)
 
 
+def test_an_ideal_supply_of_two_hands_is_one_entry():
+    # an ideal named supply has no state to share: each hand's valve sees p_s, and the capture reports it once
+    from pipeclamp.cli.capture import supply_line
+
+    d = parse_design(reference_variant("[hydraulics.supplies.deck]\nideal = true\n", "deck", "deck"), "ideal deck")
+    assert shared_supplies(list(d)) == []
+    r = capture(d, sequence="adjusting@0,positioning@0", hands=HANDS, duration=0.01, dt=5e-3)
+    (entry,) = r.supplies
+    assert entry["name"] == "deck" and entry["hands"] == HANDS and entry["kind"] == "ideal" and not entry["shared"]
+    assert supply_line(entry) == "supply 'deck' of adjusting, positioning: an ideal source at 16 MPa"
+
+
 @pytest.fixture(scope="module")
 def runs():
     return {seq: capture(SHARED, sequence=seq, **RUN)

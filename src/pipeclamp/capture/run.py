@@ -420,8 +420,8 @@ def _drawn_at_rest(models, k):
 
 def supply_reports(shared, hands, t, series, integrals) -> list[dict]:
     """Each supply of the run's hands (valve drive): a shared one (``shared``: the build's
-    :class:`pipeclamp.supply.shared.SharedSupply` list, ``integrals`` their flows' integrals), or a
-    hand's own: its lowest pressure (Pa) and when (s), its setting, the intervals in which two of its
+    :class:`pipeclamp.supply.shared.SharedSupply` list, ``integrals`` their flows' integrals), a
+    hand's own, or an ideal named one (once, with every hand on it): its lowest pressure (Pa) and when (s), its setting, the intervals in which two of its
     hands move at once (|s'| >= ``STOP_SPEED``), its pressure over time and, shared, its volume balance."""
     from ..supply import hand_supply
     from ..supply.shared import INTEGRALS, volume_balance
@@ -429,8 +429,17 @@ def supply_reports(shared, hands, t, series, integrals) -> list[dict]:
     out = []
     in_shared = {h for s in shared for h in s.hands}
     groups = [(s.name, list(s.hands), series[f"supply.{s.name}:p_supply"], k) for k, s in enumerate(shared)]
-    groups += [(getattr(h, "supply", None), [h.name], series[f"{h.name}:p_supply"], None) for h in hands
-               if h.name not in in_shared]
+    named: dict = {}  # an ideal named supply of several hands: one entry (no state of its own: each hand's at p_s)
+    for h in hands:
+        if h.name in in_shared:
+            continue
+        name = getattr(h, "supply", None)
+        if name and name in named:
+            named[name][1].append(h.name)
+            continue
+        groups.append((name, [h.name], series[f"{h.name}:p_supply"], None))
+        if name:
+            named[name] = groups[-1]
     by_name = {h.name: h for h in hands}
     for name, members, p, k in groups:
         sup = hand_supply(by_name[members[0]])

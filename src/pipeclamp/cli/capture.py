@@ -200,7 +200,7 @@ def supply_line(s) -> str:
     from .output import MPa
 
     who = (f"supply '{s['name']}' shared by {', '.join(s['hands'])}" if s["shared"] else
-           f"supply '{s['name']}' of {s['hands'][0]}" if s["name"] else f"{s['hands'][0]}'s own supply")
+           f"supply '{s['name']}' of {', '.join(s['hands'])}" if s["name"] else f"{s['hands'][0]}'s own supply")
     if s["kind"] == "ideal":
         return f"{who}: an ideal source at {MPa(s['pressure_setting_Pa'])}"
     text = (f"{who}: lowest {MPa(s['lowest_pressure_Pa'])} at {s['lowest_pressure_time_s']:.4g} s "
