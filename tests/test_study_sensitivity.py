@@ -59,6 +59,20 @@ def test_sobol_needs_a_power_of_two_and_two_fields(design):
         global_indices(design, "master", ["l1=0.11:0.13"], ["swing"], "sobol", 16)
 
 
+@pytest.mark.parametrize("method, what", [("sobol", "confidence interval"), ("morris", "sigma")])
+def test_one_base_sample_is_refused(design, method, what):
+    """N = 1 (a power of 2) gave Sobol confidence intervals of 0 and a Morris sigma of NaN."""
+    with pytest.raises(InputError, match=f"--count: {method} needs at least 2 .*{what}") as e:
+        global_indices(design, "master", ["l1=0.11:0.13", "l2=0.19:0.21"], ["swing"], method, 1)
+    assert "\n" not in str(e.value)
+
+
+def test_tolerance_of_an_unknown_field_names_the_tolerance_option(design):
+    fields = hand_fields(design, "master")
+    with pytest.raises(InputError, match=r"^--tolerance: 'nope' is not a numeric field"):
+        tolerance_samples(fields, {"nope": 1e-4}, "normal", 10, 0)
+
+
 def _central(design, hand, metric_col, metric, name, h_rel=1e-6, **sweep_args):
     """The central difference of the sweep's own evaluation of the metric (an independent path: the
     C sweep, the numpy claw and contact code, the expression evaluator), one field moved."""

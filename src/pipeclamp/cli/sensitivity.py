@@ -25,7 +25,7 @@ def add_parser(sub) -> None:
                    help="sobol: first-order and total indices with 95 %% confidence intervals (N (k + 2) designs); "
                         "morris: mu* and sigma of the elementary effects (N (k + 1) designs); default sobol")
     p.add_argument("--count", type=int, default=256, metavar="N",
-                   help="base samples N (a power of 2 for sobol; trajectories for morris); default 256")
+                   help="base samples N, 2 or more (a power of 2 for sobol; trajectories for morris); default 256")
     p.add_argument("--seed", type=int, default=0, help="seed of SALib's samples and bootstrap (default 0)")
     p.add_argument("--local", action="store_true",
                    help="the exact derivatives (CasADi) of each metric with respect to the --vary fields at the design, "

@@ -105,6 +105,9 @@ def global_indices(design, hand: str, vary, metrics, method: str = "sobol", coun
     if rows > MAX_ROWS:
         raise InputError(f"--count: {rows:,} designs ({count:,} x {k + 2 if method == 'sobol' else k + 1}), more than the "
                          f"{MAX_ROWS:,} a sensitivity study may evaluate")
+    if count < 2:
+        raise InputError(f"--count: {method} needs at least 2 base samples (one gives no "
+                         f"{'confidence interval' if method == 'sobol' else 'sigma'}), got {count}")
     if method == "sobol":
         from SALib.sample import sobol as sampler
 
@@ -360,7 +363,7 @@ def tolerance_samples(fields, tolerances: dict, distribution: str, count: int, s
 
     axes, nominal, tol = [], [], []
     for name, t in tolerances.items():
-        f = field_named(fields, name)
+        f = field_named(fields, name, "--tolerance")
         if f.name in ("p1_start", "p2_start", "pipe_center.0", "pipe_center.1"):
             raise InputError(f"--tolerance {name}: follows from the geometry; give tolerances of the lengths instead")
         if isinstance(t, bool) or not isinstance(t, (int, float)) or not (math.isfinite(t) and t > 0):
