@@ -43,6 +43,7 @@ def test_units_are_checked_and_errors_name_both(design):
     ("max(force) + s", "different units"),
     ("max(force - s * 1 N / 1 m)", "one over the profile"),
     ("at(force, s=0.21)", "quantities over the stroke"),
+    ("at(s=0.21)", "at takes one expression and s=X"),
     ("min(transmission_angle", "expected ')'"),
     ("__import__('os')", "unexpected"),
     ("__import__", "is not a quantity"),

@@ -308,6 +308,9 @@ class Expression:
                         f"functions: {', '.join(REDUCTIONS + POINTWISE)}, at(EXPR, s=X)")
 
     def _call(self, fn):
+        if fn == "at" and [k[:2] for k in self._tokens[self._pos:self._pos + 2]] == [("name", "s"), ("op", "=")]:
+            # at(s=X) without the expression to evaluate there
+            raise self._err(f"at takes one expression and s=X: at(phi1, s=0.25), in {shown(self.text)}")
         args = [self._disjunction()]
         where = None
         while self._is("op", ","):
