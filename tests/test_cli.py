@@ -133,6 +133,19 @@ def test_every_command_help_says_what_it_does_and_shows_defaults():
     assert "(default: 0.001)" in sub.choices["simulate"].format_help() or "default 0.001" in sub.choices["simulate"].format_help()
 
 
+def test_every_commands_moment_reads_as_newton_metres():
+    # one metavar for --moment everywhere: NM (N*m per arm, cli.common.MOMENT_HELP), not M (metres)
+    from pipeclamp.cli import COMMANDS, build_parser
+    from pipeclamp.cli.common import MOMENT_HELP
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    found = {cmd.NAME: a for cmd in COMMANDS for a in sub.choices[cmd.NAME]._actions if "--moment" in a.option_strings}
+    assert {"eval", "linearize", "optimize", "simulate"} <= set(found)
+    for name, action in found.items():
+        assert action.metavar == "NM" and "N*m" in action.help, name
+    assert "N*m" in MOMENT_HELP
+
+
 def test_hands_table_aligns_long_names(capsys, tmp_path):
     from conftest import REFERENCE_TEXT
 

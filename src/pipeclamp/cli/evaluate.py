@@ -25,7 +25,7 @@ def add_parser(sub) -> None:
                         "on the figure)")
     e.add_argument("--sdot", type=float, default=0.0, metavar="V", help="piston-rod speed ds/dt, m/s (default 0)")
     e.add_argument("--sddot", type=float, default=0.0, metavar="A", help="piston-rod acceleration, m/s^2 (default 0)")
-    e.add_argument("--moment", type=float, default=0.0, metavar="M", help=MOMENT_HELP)
+    e.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
     e.add_argument("--model", choices=("equivalent", "multibody"), default="equivalent",
                    help="dynamic model: the paper's equivalent model (default) or the multibody model with joint "
                         "reactions (N, per claw) and friction power (W)")

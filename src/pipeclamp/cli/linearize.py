@@ -20,7 +20,7 @@ def add_parser(sub) -> None:
                    help="steady piston-rod speed, m/s (default 0: at rest); the valve command is found")
     p.add_argument("--command", dest="valve_command", type=float, default=None, metavar="U",
                    help="valve command, 1 in [-1, 1], instead of --sdot: its steady speed is found")
-    p.add_argument("--moment", type=float, default=0.0, metavar="M", help=MOMENT_HELP)
+    p.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP)
     p.add_argument("--tilt-deg", type=float, default=0.0, metavar="DEG",
                    help="deck heel, deg, within (-45, 45): the links' weight in the hands' plane (gravity along the loop "
                         "frame's -x, docs/gravity.md) in the operating point and in A (default 0: level)")

@@ -99,7 +99,7 @@ def add_parser(sub) -> None:
     p.add_argument("--dt", type=float, default=1e-3, metavar="S", help="time step of the profile's samples, s (default 0.001)")
     p.add_argument("--ramp", type=float, default=0.05, metavar="S",
                    help="duration of each speed ramp of the table1-smooth profiles, s (default 0.05)")
-    p.add_argument("--moment", type=float, default=0.0, metavar="N*M",
+    p.add_argument("--moment", type=float, default=0.0, metavar="NM",
                    help="moment M on each arm during the profile, N*m (default 0; Eq. 9's sign, see simulate --help)")
     p.add_argument("--points", type=int, default=101, metavar="N",
                    help="points of the stroke grid per design (default 101): dead points, dphi1/ds and the transmission "

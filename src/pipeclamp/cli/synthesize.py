@@ -63,7 +63,7 @@ def add_parser(sub) -> None:
     p.add_argument("--profile", choices=PROFILES, help="the motion profile of peak_force (default table1-smooth)")
     p.add_argument("--dt", type=float, default=1e-3, metavar="S", help="time step of the profile's samples, s")
     p.add_argument("--ramp", type=float, default=0.05, metavar="S", help="speed ramps of table1-smooth profiles, s")
-    p.add_argument("--moment", type=float, default=0.0, metavar="N*M", help=MOMENT_HELP + "; during the profile and min_time's move")
+    p.add_argument("--moment", type=float, default=0.0, metavar="NM", help=MOMENT_HELP + "; during the profile and min_time's move")
     p.add_argument("--points", type=int, default=101, metavar="N", help="points of the stroke grid (default 101)")
     for opt, metavar, text in (("--force-max", "N", "extending force limit of min_time, N"),
                                ("--force-min", "N", "retracting force limit of min_time, N, negative"),
