@@ -96,6 +96,18 @@ def test_an_ideal_supply_of_two_hands_is_one_entry():
     assert supply_line(entry) == "supply 'deck' of adjusting, positioning: an ideal source at 16 MPa"
 
 
+def test_the_supply_line_gives_every_volume_in_litres():
+    from pipeclamp.cli.capture import supply_line
+
+    vb = {"pump_delivery_m3": 1.5e-4, "node_discharge_m3": 2.5e-5, "valve_inflow_m3": 1.6e-4, "bleed_m3": 1.5e-5,
+          "relief_m3": 0.0, "residual_m3": 8e-15}
+    s = {"name": "deck", "hands": HANDS, "shared": True, "kind": "pump", "lowest_pressure_Pa": 1.4e7,
+         "lowest_pressure_time_s": 0.1, "pressure_setting_Pa": 1.6e7, "overlaps": [], "volume_balance": vb}
+    line = supply_line(s)
+    assert line.endswith("volume: pump 0.15 L + discharge 0.025 L = valves 0.16 L + bleed 0.015 L + relief 0 L, "
+                         "residual 8e-12 L") and "m^3" not in line
+
+
 @pytest.fixture(scope="module")
 def runs():
     return {seq: capture(SHARED, sequence=seq, **RUN)

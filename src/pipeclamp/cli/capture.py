@@ -211,7 +211,7 @@ def supply_line(s) -> str:
         text += (f"; hands moving at once: {ov}; volume: pump {vb['pump_delivery_m3'] * 1e3:.6g} L + discharge "
                  f"{vb['node_discharge_m3'] * 1e3:.6g} L = valves {vb['valve_inflow_m3'] * 1e3:.6g} L + bleed "
                  f"{vb['bleed_m3'] * 1e3:.6g} L + relief {vb['relief_m3'] * 1e3:.6g} L, residual "
-                 f"{vb['residual_m3']:.3g} m^3")
+                 f"{vb['residual_m3'] * 1e3:.3g} L")
     return text
 
 
