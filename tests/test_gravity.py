@@ -209,3 +209,20 @@ def test_eval_text_says_the_papers_force_is_the_level_decks(design, capsys):
     assert lines["force"].endswith("deck heel 20 deg included")
     assert main(argv) == 0
     assert "level deck" not in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["master", "adjusting"])
+def test_gravity_work_is_the_integral_of_q_g(design, name):
+    # the one gravity work of the runs (simulate, drive, forward): V(s0) - V(s) from the link positions,
+    # against the quadrature of Q_g (the links' velocities) from s0; beyond the stroke it stays the end's
+    from scipy.integrate import quad
+
+    h = design.hand(name)
+    s = np.linspace(*h.stroke, 7)
+    w = G.gravity_work(h, s, 20.0)
+    ref = [quad(lambda x: G.generalized_force(h, x, 20.0), s[0], b, epsabs=0.0, epsrel=1e-12)[0] for b in s]
+    np.testing.assert_allclose(w, ref, rtol=1e-10, atol=1e-12 * np.max(np.abs(ref)))
+    assert abs(w[-1]) > 0.01
+    beyond = G.gravity_work(h, [s[0], h.stroke[1] + 0.01], 20.0)
+    assert beyond[-1] == pytest.approx(w[-1], rel=1e-12)
+    assert np.array_equal(G.gravity_work(h, s, 0.0), np.zeros(7))

@@ -221,7 +221,7 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
     weight, Q_g(s) of :mod:`pipeclamp.gravity`, in the equation of motion; with a pipe too, its
     energy balance then takes the links' work from their positions, ``contact["gravity_work"]``).
     """
-    from .gravity import check_tilt
+    from .gravity import check_tilt, gravity_work
 
     tilt_deg = check_tilt(tilt_deg)
     for name, x, unit in (("duration", duration, "s"), ("dt", dt, "s")):
@@ -299,21 +299,9 @@ def forward(hand, force, duration: float, moment: float = 0.0, dt: float = 1e-3,
             "normal_forces": normal, "gaps": gaps, "cylinder_work": X[:, 2], "contact_loss": X[:, N_ENERGY],
             "moment_work": X[:, 4], "impulse": X[:, N_ENERGY + 1], "kinetic_energy": energy["kinetic_energy"],
             "contact_energy": Ec,
-            "gravity_work": _gravity_work(hand, X[:, 0], tilt_deg),
+            "gravity_work": gravity_work(hand, X[:, 0], tilt_deg),
         }
     return ForwardResult(hand.name, t, X[:, 0], X[:, 1], a, F, end, info, energy)
-
-
-def _gravity_work(hand, s, tilt_deg: float) -> np.ndarray:
-    """The links' work from the start along the grid, J: V(s[0]) - V(s) from their positions
-    (:func:`pipeclamp.gravity.potential_energy`); zeros on a level deck."""
-    if not tilt_deg:
-        return np.zeros(len(s))
-    from .gravity import potential_energy
-
-    s = np.clip(np.asarray(s, dtype=float), *hand.stroke)
-    V = np.asarray(potential_energy(hand, s, tilt_deg), dtype=float)
-    return V[0] - V
 
 
 def _first_contact(integ, x0, t0, h, moment, s_contact, parts: int = 64) -> tuple[float, float]:

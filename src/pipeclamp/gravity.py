@@ -146,6 +146,17 @@ def potential_energy(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_DI
     return V
 
 
+def gravity_work(hand, s, tilt_deg: float) -> np.ndarray:
+    """The links' work from the first position along ``s`` (m, 1-D), J: ``V(s[0]) - V(s)`` from their
+    positions (:func:`potential_energy`), s clipped onto the stroke as the models' kinematics; zeros on a
+    level deck. A run's work is the last value (give s[[0, -1]] for that alone)."""
+    s = np.asarray(s, dtype=float).reshape(-1)
+    if not tilt_deg:
+        return np.zeros(len(s))
+    V = np.asarray(potential_energy(hand, np.clip(s, *hand.stroke), tilt_deg), dtype=float).reshape(-1)
+    return V[0] - V
+
+
 def generalized_force(hand, s, tilt_deg: float, direction_deg: float = DEFAULT_DIRECTION_DEG):
     """Q_g(s) = -dV/ds, N: the generalized force of the links' weight on s (both claws, the rod once);
     the cylinder force needed is the level-deck force minus Q_g."""

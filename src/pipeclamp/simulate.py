@@ -160,12 +160,10 @@ class Simulation:
     def gravity_work(self) -> float:
         """The work of the links' weight over the run, J: V(start) - V(end) from the link positions
         (:func:`pipeclamp.gravity.potential_energy`); 0 on a level deck."""
-        if not self.tilt_deg:
-            return 0.0
-        from .gravity import potential_energy
+        from .gravity import gravity_work
 
         s = np.asarray(self.state.s, dtype=float).reshape(-1)
-        return float(potential_energy(self.hand, s[0], self.tilt_deg) - potential_energy(self.hand, s[-1], self.tilt_deg))
+        return float(gravity_work(self.hand, s[[0, -1]], self.tilt_deg)[-1])
 
     def energy_account(self) -> dict:
         """The run's one energy account (J), its terms summing to the total:
