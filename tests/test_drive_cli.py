@@ -56,6 +56,29 @@ def test_valve_csv_and_track(tmp_path):
 
 
 @pytest.mark.slow
+def test_track_json_carries_the_position_loop_s_margins():
+    """simulate --track: the closed loop's margins and bandwidth as numbers (position_loop), the ones the
+    note prints; the gains' rule (60 deg of phase margin, at least 10 dB of gain margin) met as
+    python-control's margin measures it on the loop's frequency response."""
+    import re
+
+    pytest.importorskip("control")
+    p = _cli("simulate", "master", "--drive", "valve", "--track", "table1-smooth", "--json")
+    assert p.returncode == 0, p.stderr
+    sm = json.loads(p.stdout)["summary"]
+    lp = sm["position_loop"]
+    assert lp["computed_by"] == "python-control"
+    assert lp["phase_margin_deg"] == pytest.approx(60.0, abs=0.5)
+    assert lp["gain_margin_dB"] >= 10.0 - 1e-6
+    assert lp["crossover_Hz"] < lp["gain_margin_frequency_Hz"] and lp["bandwidth_Hz"] > lp["crossover_Hz"]
+    note = next(n for n in sm["notes"] if n.startswith("position loop"))
+    got = [float(x) for x in re.findall(r"([-0-9.e+]+) (?:dB|Hz|deg)", note)]
+    want = [lp[k] for k in ("gain_margin_dB", "gain_margin_frequency_Hz", "phase_margin_deg", "crossover_Hz",
+                            "bandwidth_Hz")]
+    assert got == pytest.approx(want, rel=5e-3)
+
+
+@pytest.mark.slow
 def test_hands_reports_the_lowest_natural_frequency(design):
     p = _cli("hands", "--json")
     rows = json.loads(p.stdout)["hands"]

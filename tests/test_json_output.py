@@ -203,7 +203,7 @@ UNITLESS = {
     "objective", "value", "start", "damping_ratio", "best_sweep_value", "start_value", "quality", "mechanical_advantage_range",
 }
 UNITS = ("_s", "_m", "_m_per_s", "_m_per_s2", "_rad", "_rad_per_s", "_rad_per_m", "_deg", "_N", "_N_m", "_Pa", "_J",
-         "_W", "_kg", "_Hz", "_m3", "_m3_per_s", "_bytes", "_per_s", "_deg_range", "_m_range", "_at_m")
+         "_W", "_kg", "_Hz", "_dB", "_m3", "_m3_per_s", "_bytes", "_per_s", "_deg_range", "_m_range", "_at_m")
 
 
 def assert_units_in_keys(out, path="", deprecated=frozenset().union(*(

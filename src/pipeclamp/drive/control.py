@@ -30,6 +30,7 @@ times the lowest omega_h and 0.25 / dt), which the C library's ``example_drive.c
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass
@@ -309,7 +310,8 @@ def track(hand, profile: Profile, moment: float = 0.0, dt: float = 1e-3, gains: 
                   f"{num(lm['gain_margin_dB'], '.3g', 'dB')} at {num(lm['gain_margin_frequency_Hz'], '.4g', 'Hz')}, "
                   f"phase margin {num(lm['phase_margin_deg'], '.3g', 'deg')} at the crossover "
                   f"{num(lm['crossover_Hz'], '.4g', 'Hz')}; closed-loop bandwidth {num(lm['bandwidth_Hz'], '.4g', 'Hz')}",)
-    return finish_run(plant, f"track:{profile.name}", t, X, U, I, moment, reference, notes)
+    run = finish_run(plant, f"track:{profile.name}", t, X, U, I, moment, reference, notes)
+    return run if lm is None else dataclasses.replace(run, position_loop=lm)
 
 
 def track_profile(hand, name: str, dt: float = 1e-3, ramp: float = 0.05) -> Profile:

@@ -82,6 +82,9 @@ class DriveRun:
     #: the deck's heel, deg (:mod:`pipeclamp.gravity`): the links' weight in the motion; the integral
     #: ``moment_work`` then holds its work too, and the summary gives it alone (``gravity_work_J``)
     tilt_deg: float = 0.0
+    #: a tracking run's position loop (:func:`pipeclamp.drive.control.loop_margins`): gain margin (dB)
+    #: and its frequency (Hz), phase margin (deg), crossover (Hz), closed-loop bandwidth (Hz); None else
+    position_loop: dict | None = None
 
     def state(self, name: str) -> np.ndarray:
         return self.x[:, STATE.index(name)]
@@ -178,6 +181,8 @@ class DriveRun:
                 "tracking_error_end_m": float(err[-1]),
                 "command_saturated_fraction": float(np.mean(np.abs(self.u) >= 1.0 - 1e-12)),
             })
+            if self.position_loop is not None:
+                out["position_loop"] = dict(self.position_loop)
         if self.contact is not None:
             c = {k: v for k, v in self.contact.items() if k != "arrays"}
             # the pipe's work on the mechanism (part of the moment's) went into the contact's energy and loss
