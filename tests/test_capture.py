@@ -65,6 +65,20 @@ def test_centred_pipe_at_rest_between_open_claws_does_not_move():
     assert r.energy["kinetic_energy_J"] <= 1e-30  # at rest to rounding (a 1e-17 m/s drift of a 400 kg stand)
 
 
+def test_the_pipe_s_position_in_each_loop_frame():
+    """pipe_position_loop_m: the stand's axis in each hand's loop frame, pipe_center + X u + Y n; the
+    reference hands' rods move along the loop frame's x (B = (s, l3), P = (s, 0)), so there it is
+    pipe_center + (X, Y), its distance from pipe_center the centring error."""
+    r = capture(DESIGN, sequence="none", duration=0.2, dt=0.02, offset=(0.004, -0.003), velocity=(0.01, 0.02))
+    d = r.as_dict()["hands"]
+    for h in r.hands:
+        loop, X = np.array(d[h]["pipe_position_loop_m"]), r.series[f"{h}:X"]
+        c = np.array(DESIGN.hand(h).pipe_center)
+        assert np.max(np.abs(X[-1])) > 1e-3  # off centre
+        assert np.max(np.abs(loop - (c + X))) <= 1e-15
+        assert np.max(np.abs(np.hypot(*(loop - c).T) - np.array(d[h]["centring_error_m"]))) <= 1e-15
+
+
 @pytest.mark.slow
 def test_symmetric_start_gives_symmetric_claw_forces():
     r = capture(DESIGN, sequence="master", drive="force", duration=0.06, offset=(0.002, 0.0), velocity=(-0.05, 0.0))

@@ -157,6 +157,8 @@ class CaptureResult:
     energy_series: dict = field(default_factory=dict)
     #: each supply's account (:func:`supply_reports`; the valve drive only)
     supplies: list = field(default_factory=list)
+    #: per hand, the pipe's centre in its loop frame at each output time, (n, 2) m (HandPlane.to_loop)
+    loop_positions: dict = field(default_factory=dict)
 
     def centring_error(self, name: str) -> np.ndarray:
         X = self.series[f"{name}:X"]
@@ -222,7 +224,9 @@ class CaptureResult:
             "energy_residual_J": self.energy["residual_J"], "energy": self.energy,
             "supplies": self.supplies, "t_s": self.t.tolist(),
         } | {"hands": {h: {**sm["hands"][h], "pipe_position_m": self.series[f"{h}:X"].tolist(),
-                           "centring_error_m": self.centring_error(h).tolist()} for h in self.hands}}
+                           "centring_error_m": self.centring_error(h).tolist(),
+                           **({"pipe_position_loop_m": self.loop_positions[h].tolist()} if h in self.loop_positions
+                              else {})} for h in self.hands}}
 
 
 def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand_length: float = _pipes.STAND_LENGTH,
@@ -373,6 +377,9 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
                            drive, fixed, energy)
     result.supplies = supply_reports(sizes["supplies"], hs, T, series, ints[:, 3 * nh + 2:]) if drive == "valve" else []
     result.heights = {p.hand.name: p.height for p in planes}
+    result.loop_positions = {p.hand.name: np.column_stack(p.to_loop(series[f"{p.hand.name}:X"][:, 0],
+                                                                     series[f"{p.hand.name}:X"][:, 1]))
+                             for p in planes if f"{p.hand.name}:X" in series}
     result.energy_series = {"cylinder work": cyl, "gravity work": grav, "kinetic energy": series["kinetic"],
                             "contact energy": series["contact_energy"], "contact loss": closs,
                             "friction loss": floss, "residual": lhs - rhs}
