@@ -91,14 +91,11 @@ class DriveRun:
 
     def gravity_work(self) -> float:
         """The work of the links' weight over the run, J: V(start) - V(end) from the link positions
-        (:func:`pipeclamp.gravity.potential_energy`, s clipped onto the stroke as the model's
+        (:func:`pipeclamp.gravity.gravity_work`, s clipped onto the stroke as the model's
         kinematics); 0 on a level deck."""
-        if not self.tilt_deg:
-            return 0.0
-        from ..gravity import potential_energy
+        from ..gravity import gravity_work
 
-        s = np.clip(self.state("s")[[0, -1]], *self.stroke)
-        return float(potential_energy(self.hand, s[0], self.tilt_deg) - potential_energy(self.hand, s[1], self.tilt_deg))
+        return float(gravity_work(self.hand, self.state("s")[[0, -1]], self.tilt_deg)[-1])
 
     def integral(self, name: str) -> np.ndarray:
         """The integral ``name`` (a value of INTEGRALS, e.g. ``supply_energy``) against time."""
