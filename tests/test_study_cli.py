@@ -43,6 +43,25 @@ def test_sweep_table_and_plot(tmp_path, capsys):
     assert (tmp_path / "s.png").stat().st_size > 1000
 
 
+def test_sweep_moment_is_min_time_s_moment_as_its_help_says(capsys):
+    """--moment reaches min_time's move (the help said: during the profile): the sweep's min_time with a
+    resisting moment is pipeclamp optimize's under the same limits and moment, and longer than without."""
+    import pipeclamp
+
+    args = ["sweep", "master", "--vary", "l1=0.12:0.12:1", "--metric", "min_time", "--force-max", "500",
+            "--force-min", "-500", "--speed-max", "1", "--speed-min", "-1", "--json", "--quiet"]
+    got = {}
+    for m in (0.0, -20.0):
+        assert main([*args, "--moment", str(m)]) == 0
+        got[m] = json.loads(capsys.readouterr().out)["metrics"]["min_time_s"]["min"]
+    ref = pipeclamp.load_design().hand("master").optimize("time", force_max=500.0, force_min=-500.0, speed_max=1.0,
+                                                           speed_min=-1.0, moment=-20.0)
+    assert got[-20.0] == pytest.approx(ref.duration, rel=1e-12) and got[-20.0] > 1.1 * got[0.0]
+    main_help = subprocess.run([sys.executable, "-m", "pipeclamp.cli", "sweep", "--help"], capture_output=True,
+                               text=True).stdout
+    assert "during the profile and min_time's move" in " ".join(main_help.split())
+
+
 @pytest.mark.slow
 def test_export_design_is_a_valid_design_file(tmp_path):
     out = tmp_path / "best.toml"

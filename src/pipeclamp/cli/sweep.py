@@ -100,7 +100,8 @@ def add_parser(sub) -> None:
     p.add_argument("--ramp", type=float, default=0.05, metavar="S",
                    help="duration of each speed ramp of the table1-smooth profiles, s (default 0.05)")
     p.add_argument("--moment", type=float, default=0.0, metavar="NM",
-                   help="moment M on each arm during the profile, N*m (default 0; Eq. 9's sign, see simulate --help)")
+                   help="moment M on each arm during the profile and min_time's move, N*m (default 0; Eq. 9's sign, "
+                        "see simulate --help)")
     p.add_argument("--points", type=int, default=101, metavar="N",
                    help="points of the stroke grid per design (default 101): dead points, dphi1/ds and the transmission "
                         "angle are checked on it (the closure exactly)")
