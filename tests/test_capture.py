@@ -8,7 +8,7 @@ import pytest
 
 from pipeclamp.capture.run import capture, parse_sequence
 from pipeclamp.capture.stand import make_stand
-from pipeclamp.design import load_design, parse_design, reference_design_text
+from pipeclamp.design import PAPER_ORDER, load_design, parse_design, reference_design_text
 from pipeclamp.errors import InputError
 
 DESIGN = load_design()
@@ -211,7 +211,7 @@ def test_bad_sequences(text, msg):
 
 def test_sequence_forms():
     s = parse_sequence(None, ["master", "positioning", "adjusting"])
-    assert [x.hand for x in s] == ["adjusting", "positioning", "master"]
+    assert [x.hand for x in s] == ["adjusting", "positioning", "master"] == list(PAPER_ORDER)
     assert s[0].time == 0.0 and s[1].event == "stopped"
     s = parse_sequence("master@0.5,adjusting@contact", ["master", "adjusting"])
     assert s[0].time == 0.5 and s[1].event == "contact"

@@ -207,7 +207,7 @@ def test_the_cycle_names_each_hand_once_and_draws_against_s_per_hand(design):
     audit(fig)
     assert "hand" not in title(fig).split("|")[0] and "profile table1-smooth" in title(fig)
     (legend,) = fig.legends
-    assert [t.get_text() for t in legend.get_texts()] == ["positioning", "adjusting", "master"]
+    assert [t.get_text() for t in legend.get_texts()] == ["adjusting", "positioning", "master"]
     assert [to_hex(ln.get_color()) for ln in drawn(panel(fig, "driving force"))] == [fs.color(k).lower() for k in range(3)]
     for run in runs:  # each hand's "against s" panel spans that hand's stroke
         ax = panel(fig, f"angular velocity against s, hand {run.hand.name}")

@@ -69,7 +69,7 @@ def test_cli_sequence():
     p = _cli("--sequence", "--overlap", "0.05", "--json")
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
-    assert [h["hand"] for h in out["hands"]] == ["positioning", "adjusting", "master"]
+    assert [h["hand"] for h in out["hands"]] == ["adjusting", "positioning", "master"]
     assert out["hands"][1]["start_s"] == pytest.approx(out["hands"][0]["duration_s"] - 0.05)
 
 

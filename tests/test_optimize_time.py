@@ -4,6 +4,7 @@ limit binding, shorter moves, infeasibility, the end speed, a moment table, the 
 import numpy as np
 import pytest
 
+from pipeclamp.design import PAPER_ORDER
 from pipeclamp.errors import InputError
 from pipeclamp.optimize import default_limits, limits_with, minimum_time, phase_plane_minimum_time, sequence
 
@@ -110,11 +111,11 @@ def test_moment_table_against_phase_plane(design):
 
 def test_sequence(design):
     seq = sequence(design)
-    alone = sum(design.hand(n).optimize("time").duration for n in ("positioning", "adjusting", "master"))
+    alone = sum(design.hand(n).optimize("time").duration for n in PAPER_ORDER)
     assert seq.status == "optimal" and seq.cycle_time <= alone * (1 + 1e-9)
     faster = sequence(design, overlap=0.1)
     assert faster.cycle_time == pytest.approx(seq.cycle_time - 0.2, rel=1e-9)
-    assert [m.hand for m in seq.moves] == ["positioning", "adjusting", "master"]
+    assert [m.hand for m in seq.moves] == ["adjusting", "positioning", "master"]  # the paper's text order
     assert sequence(design, method="ipopt").cycle_time == pytest.approx(seq.cycle_time, rel=1e-5)
     with pytest.raises(InputError, match="overlap: must be a finite number >= 0 s"):
         sequence(design, overlap=-1.0)

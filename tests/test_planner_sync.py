@@ -8,6 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
+from pipeclamp.design import PAPER_ORDER
 from pipeclamp.errors import InputError
 from pipeclamp.optimize import synchronized, time_scaled
 
@@ -26,7 +27,7 @@ class SyncMove(ctypes.Structure):
 @pytest.mark.parametrize("kw", [dict(jerk_max=50.0, force_max=20.0, force_min=-20.0, moment=0.1), dict()],
                          ids=["jerk-limited", "minimum time"])
 def test_three_hands_end_together(design, kw):
-    hands = [design.hand(n) for n in ("positioning", "adjusting", "master")]
+    hands = [design.hand(n) for n in PAPER_ORDER]
     sync = synchronized(hands, [None, None, None], intervals=120, **kw)
     assert sync.status == "optimal"
     ends = [m.t[-1] for m in sync.moves]
@@ -35,7 +36,7 @@ def test_three_hands_end_together(design, kw):
     for m in sync.moves:
         # every limit still met on a 10x finer grid, the path unchanged
         assert max(m.violation.values()) <= 5e-3, m.violation
-    # with offsets: the adjusting hand 0.2 s after the common end, the master 0.1 s before it
+    # with offsets: the positioning hand 0.2 s after the common end, the master 0.1 s before it
     off = synchronized(hands, [None, None, None], offsets=[0.0, 0.2, -0.1], intervals=120, **kw)
     assert np.allclose([m.t[-1] - off.end for m in off.moves], [0.0, 0.2, -0.1], atol=1e-12)
 
@@ -98,4 +99,4 @@ def test_sequence_in_step_and_overlaps(capsys):
     assert all(h["duration_s"] == pytest.approx(out["cycle_time_s"], rel=1e-12) for h in out["hands"])
     assert main(["optimize", "--sequence", "--overlap", "0.1"]) == 0
     text = capsys.readouterr().out
-    assert "moving together: positioning and adjusting 0.1 s, positioning and master 0 s, adjusting and master 0.1 s" in text
+    assert "moving together: adjusting and positioning 0.1 s, adjusting and master 0 s, positioning and master 0.1 s" in text

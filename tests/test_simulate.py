@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from pipeclamp import profiles as P
-from pipeclamp.simulate import PAPER_ORDER, peak_force_convergence, simulate, simulate_cycle, simulate_forward
+from pipeclamp.design import PAPER_ORDER
+from pipeclamp.simulate import peak_force_convergence, simulate, simulate_cycle, simulate_forward
 
 from conftest import slow_after
 
@@ -29,10 +30,13 @@ def test_columns_and_summary(design):
 
 def test_cycle_in_the_papers_order(design):
     runs = simulate_cycle(design, "table1-smooth")
-    assert [r.hand.name for r in runs] == list(PAPER_ORDER)
+    # the paper: "adjusting hand contacting with pipeline at first ... After that, positioning hand ...", the
+    # master hand at last
+    assert [r.hand.name for r in runs] == list(PAPER_ORDER) == ["adjusting", "positioning", "master"]
     for a, b in zip(runs, runs[1:]):
         assert b.t[0] == pytest.approx(a.t[-1])
-    assert runs[1].summary()["returns_to_start"] and runs[2].summary()["returns_to_start"] is False
+    by_name = {r.hand.name: r.summary() for r in runs}
+    assert by_name["adjusting"]["returns_to_start"] and by_name["master"]["returns_to_start"] is False
 
 
 @pytest.mark.parametrize("friction", [False, True])
@@ -153,7 +157,7 @@ def test_cli_all_and_plot(tmp_path):
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
     assert len(out["reactions"]["pivot"]) == len(out["t"]) == len(out["hand"])
-    assert out["hand"][0] == "positioning" and out["hand"][-1] == "master"
+    assert out["hand"][0] == "adjusting" and out["hand"][-1] == "master"
     assert [h["hand"] for h in out["summary"]["hands"]] == list(PAPER_ORDER)
     assert (tmp_path / "f.png").stat().st_size > 10_000
 

@@ -168,13 +168,13 @@ def test_a_shared_supply_sees_the_overlap():
     d = _shared_design(2.494e-4)
     apart = sequence(d, overlap=0.0)
     (entry,) = apart.supplies
-    assert entry["within"] and entry["hands"] == ["positioning", "adjusting"] and apart.message == "solved"
+    assert entry["within"] and entry["hands"] == ["adjusting", "positioning"] and apart.message == "solved"
     both = sequence(d, overlap=0.2)
     (entry,) = both.supplies
-    p, a = both.moves[0], both.moves[1]
+    a, p = both.moves[0], both.moves[1]
     t = entry["peak_time_s"]
-    q = (d.hand("positioning").cylinder.bore_area * np.interp(t - both.starts[0], p.t, p.sdot)
-         + d.hand("adjusting").cylinder.bore_area * np.interp(t - both.starts[1], a.t, a.sdot))
+    q = (d.hand("adjusting").cylinder.bore_area * np.interp(t - both.starts[0], a.t, a.sdot)
+         + d.hand("positioning").cylinder.bore_area * np.interp(t - both.starts[1], p.t, p.sdot))
     assert entry["peak_demand_m3_per_s"] == pytest.approx(q, rel=1e-9)
     assert not entry["within"] and q > 2.494e-4 and "pressure falls" in both.message
 

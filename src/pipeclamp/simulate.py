@@ -2,7 +2,7 @@
 
 :func:`simulate` evaluates a profile (:mod:`pipeclamp.profiles`) through the equivalent or the
 multibody model at every time step; :func:`simulate_cycle` runs the three hands one after the
-other on one time axis, in the paper's order (positioning, adjusting, master);
+other on one time axis, in the paper's order (adjusting, positioning, master);
 :func:`simulate_forward` integrates the equivalent model under a given force
 (:mod:`pipeclamp.forward`). Each result has equal-length arrays (:meth:`Simulation.columns`) and
 a :meth:`Simulation.summary`: stroke reached, whether the rod returns to its start, the peak force,
@@ -25,14 +25,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import profiles as P
+from .design.schema import PAPER_ORDER
 from .errors import InputError
 from .forward import forward
 
 if TYPE_CHECKING:
     from .design import Hand
 
-#: The paper's order of the clamping sequence.
-PAPER_ORDER = ("positioning", "adjusting", "master")
 #: Column units.
 UNITS = {
     "t": "s", "s": "m", "sdot": "m/s", "sddot": "m/s^2", "phi1": "rad", "phi2": "rad", "dphi1": "rad/s",

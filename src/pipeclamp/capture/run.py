@@ -30,14 +30,13 @@ import casadi as ca
 import numpy as np
 
 from .. import pipes as _pipes
+from ..design.schema import PAPER_ORDER
 from ..errors import InputError
 from ..integration import OPTIONS, guarded
 from . import stand as _stand
 from .claws import HandPlane
 from .model import DRIVES, NEVER, build
 
-#: The paper's order: the adjusting hand first, then the positioning hand, then the master hand.
-PAPER_SEQUENCE = ("adjusting", "positioning", "master")
 #: Events that start the next hand.
 EVENTS = ("contact", "centred", "stopped")
 #: A rod slower than this for STOP_HOLD s has stopped, m/s and s.
@@ -80,7 +79,7 @@ def parse_sequence(text, hands) -> list[Step]:
     """``adjusting,positioning,master`` (each after the previous one has stopped; the first at 0 s),
     an item ``NAME@EVENT`` (contact, centred, stopped) or ``NAME@T`` (s); ``none``: no hand moves."""
     if text is None:
-        text = ",".join(h for h in PAPER_SEQUENCE if h in hands)
+        text = ",".join(h for h in PAPER_ORDER if h in hands)
     text = str(text).strip()
     if text == "none":
         return []

@@ -40,7 +40,7 @@ def add_parser(sub) -> None:
     o = sub.add_parser(NAME, help=HELP)
     o.add_argument("hand", nargs="?", help="hand name (or --sequence)")
     o.add_argument("--sequence", action="store_true",
-                   help="the clamping sequence: positioning, adjusting, master, each closing in its minimum time")
+                   help="the clamping sequence in the paper's order: adjusting, positioning, master, each closing in its minimum time")
     o.add_argument("--overlap", type=float, default=0.0, metavar="S",
                    help="with --sequence: how long each hand may start before the one before finishes, s (default 0)")
     o.add_argument("--in-step", action="store_true",
@@ -248,10 +248,10 @@ def _in_step(design, opts):
     sequence whose moves all start at 0 s."""
     import math
 
+    from ..design.schema import PAPER_ORDER as order
     from ..optimize.sequence import SequenceResult
     from ..optimize.synchronized import synchronized
 
-    order = ("positioning", "adjusting", "master")
     missing = [n for n in order if n not in design.hands]
     if missing:
         raise InputError(f"the sequence needs the hands {', '.join(order)}; the design lacks {', '.join(missing)}")

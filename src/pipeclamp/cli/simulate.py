@@ -49,7 +49,7 @@ HELP = ('a work cycle: a motion profile through a dynamic model, forward dynamic
 def add_parser(sub) -> None:
     m = sub.add_parser(NAME, help=HELP)
     m.add_argument("hand", nargs="?", help="hand name (or --all)")
-    m.add_argument("--all", action="store_true", help="the three hands on one time axis: positioning, adjusting, master")
+    m.add_argument("--all", action="store_true", help="the three hands on one time axis in the paper's order: adjusting, positioning, master")
     m.add_argument("--profile", choices=("table1", "table1-smooth", "table1-smooth5"),
                    help="the paper's Table 1 motion as published (default), or with STEP (cubic) / STEP5 ramps")
     m.add_argument("--ramp", type=float, metavar="S",

@@ -19,7 +19,7 @@ from ..errors import DesignError, InputError, printable, shown, shown_path
 from ..loop import LoopSpec, check_name, parse_loop
 from .schema import (_CYLINDER_DRIVE, _CYLINDER_KEYS, _HAND_FIXED, _HAND_LATER, _HAND_OPTIONAL, _MECHANICS, _PIN_KEYS,
                      _TABLE1_KEYS, _TOP_KEYS, _VALVE_KEYS, BRANCH_NAMES, BRANCH_TOLERANCE_DEG, BUILTIN_LOOPS, CLAWS,
-                     DRIVE_DEFAULTS, LINE_TOLERANCE, MAX_DESIGN_BYTES, MAX_HANDS, MAX_LOOPS, MIN_STROKE, RANGES,
+                     DRIVE_DEFAULTS, LINE_TOLERANCE, MAX_DESIGN_BYTES, MAX_HANDS, MAX_LOOPS, MIN_STROKE, PAPER_ORDER, RANGES,
                      SINGULAR_TOLERANCE, STROKE_CHECK_POINTS, Cylinder, Design, Friction, Hand, Hydraulics,
                      PinRadii, Table1Motion, Valve, _evaluate_state, _hex_floats, _load_builtin_loops, _named,
                      default_valve, design_name, write_toml)
@@ -34,7 +34,7 @@ _parse_hand = parse_hand
 __all__ = [
     "BRANCH_NAMES", "BRANCH_TOLERANCE_DEG", "BUILTIN_LOOPS", "CLAWS", "CLAW_KINDS", "Claw", "ContactSettings", "Cylinder",
     "DRIVE_DEFAULTS", "Design", "DesignError", "Friction", "Hand", "Hydraulics", "InputError",
-    "LINE_TOLERANCE", "LoopSpec", "MAX_DESIGN_BYTES", "MAX_HANDS", "MAX_LOOPS", "MIN_STROKE", "PinRadii", "RANGES",
+    "LINE_TOLERANCE", "LoopSpec", "MAX_DESIGN_BYTES", "MAX_HANDS", "MAX_LOOPS", "MIN_STROKE", "PAPER_ORDER", "PinRadii", "RANGES",
     "SINGULAR_TOLERANCE", "STROKE_CHECK_POINTS", "Table1Motion", "Valve", "check_name", "default_valve", "design_name",
     "hand_from_json", "load_design", "parse_design", "parse_loop", "printable", "read_design_file",
     "reference_design_text", "shown", "shown_path", "write_toml",

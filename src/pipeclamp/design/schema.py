@@ -35,6 +35,10 @@ STROKE_CHECK_POINTS = 4001
 SINGULAR_TOLERANCE = 1e-6
 #: Number of claws per hand (each hand is a symmetric two-claw linkage).
 CLAWS = 2
+#: The paper's order of the clamping sequence (its section on the manipulator's structure): the
+#: adjusting hand first, then the positioning hand, at last the master hand. Every sequence of
+#: the three hands (``simulate --all``, ``optimize --sequence``, ``capture``) is in this order.
+PAPER_ORDER = ("adjusting", "positioning", "master")
 
 _MECHANICS = {
     "m1": ("kg", "arm mass"),

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..design.schema import PAPER_ORDER
 from ..errors import InputError
 from .result import OptimalMove
 
@@ -72,7 +73,7 @@ def shared_supply_demand(design, moves, starts, points: int = 4001) -> tuple[dic
     return tuple(out)
 
 
-def sequence(design, overlap: float = 0.0, order=("positioning", "adjusting", "master"), **options) -> SequenceResult:
+def sequence(design, overlap: float = 0.0, order=PAPER_ORDER, **options) -> SequenceResult:
     """The clamping sequence in the paper's order: each hand closes (extends over its stroke) in its
     minimum time, starting when the one before has finished, or ``overlap`` s (>= 0) before.
 
