@@ -282,3 +282,22 @@ def test_the_capture_animates(tmp_path):
         assert im.n_frames == 21 and im.size == (info["width_px"], info["height_px"])
     capture_figure(r, tmp_path / "c.png")
     assert (tmp_path / "c.png").stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_a_low_compensator_clamps_at_its_dead_headed_pressure():
+    """The master hand on a pump whose compensator is set to 15 MPa (the design's supply_pressure 16 MPa):
+    the valve held open, its bore settles at the dead-headed supply, and the clamp it reaches is the static
+    clamp at that pressure (it was judged against 16 MPa's, 6.25 % away, and reported not captured)."""
+    text = TEXT.replace("pump_flow = 1.021e-4", 'supply = "low"', 1).replace(
+        "[friction]", "[hydraulics.supplies.low]\nmax_flow = 1.021e-4\ncompensator_pressure = 15e6\n\n[friction]", 1)
+    d = parse_design(text)
+    r = capture(d, sequence="master", dt=1e-2)
+    sm = r.summary()
+    assert sm["captured"] and sm["reason"] is None
+    p_end = float(r.series["master:p_bore"][-1])  # the bore's pressure at the end of the run, from the run itself
+    assert 0.99 * 15e6 < sm["static_clamp_pressure_Pa"] < 15e6  # the compensator's setting less its droop
+    assert sm["static_clamp_pressure_Pa"] == pytest.approx(p_end, rel=1e-4)
+    assert sm["static_clamp_force_N"] == pytest.approx(d.hand("master").clamp("5in", pressure=p_end).clamp_force,
+                                                       rel=1e-4)
+    assert sm["final_clamp_force_N"] == pytest.approx(sm["static_clamp_force_N"], rel=0.02)

@@ -228,3 +228,36 @@ def test_a_contact_near_the_stroke_end_is_warned_about(design):
     assert "before the stroke end" in w and f"{reserve * 1e3:.3g} mm" in w
     cl = h.clamp(h.reach().od_min * 1.0005)
     assert cl.as_dict()["warnings"] == [w] and cl.as_dict()["stroke_left_m"] == near.stroke_left
+
+
+def _low_supply_master_text():
+    """The reference design with the master hand on a named pump supply whose compensator is set to 15 MPa,
+    below the design's 16 MPa supply_pressure."""
+    text = replace_in_reference("pump_flow = 1.021e-4", 'supply = "low"')
+    return text.replace("[friction]", "[hydraulics.supplies.low]\nmax_flow = 1.021e-4\ncompensator_pressure = 15e6\n\n"
+                        "[friction]", 1)
+
+
+def test_clamp_defaults_to_the_hands_supply_pressure(tmp_path, capsys):
+    """A hand whose supply's compensator is below the design's supply_pressure clamps at the compensator's
+    setting, and clamp says so (text and JSON); the other hands keep supply_pressure."""
+    from pipeclamp.cli import main
+
+    text = _low_supply_master_text()
+    d = parse_design(text)
+    assert d.hydraulics.supply_pressure == 16e6
+    low, ref = d.hand("master").clamp("5in"), d.hand("master").clamp("5in", pressure=15e6)
+    assert low.pressure == 15e6 and low.clamp_force == pytest.approx(ref.clamp_force, rel=1e-15)
+    path = tmp_path / "low.toml"
+    path.write_text(text)
+    assert main(["clamp", "master", "--pipe", "5in", "--json", "--design", str(path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["pressure_Pa"] == 15e6 and out["pressure_source"] == "compensator_pressure"
+    assert out["clamp_force_N"] == pytest.approx(ref.clamp_force, rel=1e-15)
+    assert main(["clamp", "adjusting", "--pipe", "5in", "--json", "--design", str(path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["pressure_Pa"] == 16e6 and out["pressure_source"] == "supply_pressure"
+    assert main(["clamp", "master", "--pipe", "5in", "--design", str(path)]) == 0
+    assert "15 MPa on the bore, its supply's compensator_pressure" in capsys.readouterr().out
+    assert main(["clamp", "master", "--pipe", "5in", "--pressure", "1.2e7", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["pressure_source"] == "--pressure"

@@ -15,8 +15,9 @@ end of an output step (so to within ``dt``):
 
 The pipe is captured when, at the end, it is centred within the tolerance in every hand's plane
 and the last hand's clamping force (the sum of its claws' normal forces) is within
-``CLAMP_TOLERANCE`` of its static clamp at the supply pressure
-(:func:`pipeclamp.contact.statics.clamp`, the pipe's centre fixed); the time to clamp is the first
+``CLAMP_TOLERANCE`` of its static clamp (:func:`pipeclamp.contact.statics.clamp`, the pipe's centre
+fixed) at the pressure that holds its bore at the end (:func:`clamping_pressure`: the valve drive's
+supply dead-headed, its compensator's setting less the droop; the force drive's supply pressure); the time to clamp is the first
 instant from which that holds to the end.
 """
 
@@ -73,6 +74,20 @@ class Step:
 
     def describe(self) -> str:
         return f"{self.hand} at t = {self.time:g} s" if self.time is not None else f"{self.hand} at the previous hand's {self.event}"
+
+
+def clamping_pressure(hand, drive: str) -> float:
+    """The pressure (Pa) on the bore of ``hand`` once it has clamped and its rod stopped: the valve
+    drive's supply dead-headed (:meth:`pipeclamp.drive.Plant.dead_head_pressure`: the compensator's
+    setting, or the design's supply pressure, less the compensator's droop), the force drive's the
+    hand's supply pressure (:func:`pipeclamp.contact.statics.cylinder_force`)."""
+    if drive == "valve":
+        from ..drive import Plant
+
+        return Plant(hand).dead_head_pressure()
+    from ..contact.statics import cylinder_force
+
+    return cylinder_force(hand)[1]
 
 
 def parse_sequence(text, hands) -> list[Step]:
@@ -158,6 +173,8 @@ class CaptureResult:
     supplies: list = field(default_factory=list)
     #: per hand, the pipe's centre in its loop frame at each output time, (n, 2) m (HandPlane.to_loop)
     loop_positions: dict = field(default_factory=dict)
+    #: the pressure of :attr:`static_clamp` on the bore, Pa (:func:`clamping_pressure`)
+    static_clamp_pressure: float | None = None
 
     def centring_error(self, name: str) -> np.ndarray:
         X = self.series[f"{name}:X"]
@@ -194,7 +211,8 @@ class CaptureResult:
             per_hand[h] = d
         return {"captured": captured, "time_to_clamp_s": t_clamp, "reason": self._reason(captured, last, clamp),
                 "final_clamp_force_N": None if clamp is None else float(clamp[-1]),
-                "static_clamp_force_N": self.static_clamp, "clamping_hand": last, "hands": per_hand}
+                "static_clamp_force_N": self.static_clamp, "static_clamp_pressure_Pa": self.static_clamp_pressure,
+                "clamping_hand": last, "hands": per_hand}
 
     def _reason(self, captured: bool, last, clamp) -> str | None:
         """Why the pipe is not captured, in one line (None where it is): the first hand it is not centred in,
@@ -210,7 +228,7 @@ class CaptureResult:
                         f"{self.centre_tolerance * 1e3:.4g} mm)")
         dev = abs(float(clamp[-1]) / self.static_clamp - 1)
         return (f"hand '{last}' clamps with {float(clamp[-1]) / 1e3:.4g} kN at the end, {100 * dev:.3g} % from its static "
-                f"clamp of {self.static_clamp / 1e3:.4g} kN (tolerance {100 * CLAMP_TOLERANCE:g} %)")
+                f"clamp of {self.static_clamp / 1e3:.4g} kN at {self.static_clamp_pressure / 1e6:.6g} MPa (tolerance {100 * CLAMP_TOLERANCE:g} %)")
 
     def as_dict(self) -> dict:
         sm = self.summary()
@@ -369,11 +387,13 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
               "contact_energy_J": float(series["contact_energy"][-1]), "contact_loss_J": float(closs[-1]),
               "friction_loss_J": float(floss[-1]), "residual_J": float(lhs[-1] - rhs[-1]),
               "largest_residual_J": float(np.max(np.abs(lhs - rhs)))}
-    static = None
+    static = p_static = None
     if steps:
-        static = design.hand(steps[-1].hand).clamp(st.pipe).clamp_force
+        last = design.hand(steps[-1].hand)
+        p_static = clamping_pressure(last, drive)
+        static = last.clamp(st.pipe, pressure=p_static).clamp_force
     result = CaptureResult(st.pipe.name, list(hands), steps, T, series, starts, events, st, static, centre_tolerance,
-                           drive, fixed, energy)
+                           drive, fixed, energy, static_clamp_pressure=p_static)
     result.supplies = supply_reports(sizes["supplies"], hs, T, series, ints[:, 3 * nh + 2:]) if drive == "valve" else []
     result.heights = {p.hand.name: p.height for p in planes}
     result.loop_positions = {p.hand.name: np.column_stack(p.to_loop(series[f"{p.hand.name}:X"][:, 0],

@@ -184,7 +184,7 @@ def run(args) -> int:
         print("  " + supply_line(s))
     if sm["clamping_hand"] is not None:
         print(f"  {sm['clamping_hand']}: clamping force {kN(sm['final_clamp_force_N'])} at the end, the static clamp "
-              f"{kN(sm['static_clamp_force_N'])}")
+              f"{kN(sm['static_clamp_force_N'])} (at {MPa(sm['static_clamp_pressure_Pa'])} on the bore)")
         print("  captured: " + (f"yes, clamped at t = {sm['time_to_clamp_s']:.4g} s" if sm["captured"] else
                                 f"no: {sm['reason']}"))
     e = r.energy

@@ -21,8 +21,8 @@ def add_parser(sub) -> None:
                    help="pipe: a catalogue name (2-3/8in ... 6-5/8in, e.g. 5in, 3-1/2in) or an outside diameter in m")
     g = c.add_mutually_exclusive_group()
     g.add_argument("--pressure", type=float, metavar="PA",
-                   help="supply pressure on the bore, Pa (default: the design's supply pressure; the return pressure "
-                        "acts on the annulus)")
+                   help="supply pressure on the bore, Pa (default: the hand's supply's, its compensator_pressure if "
+                        "it sets one, else the design's supply_pressure; the return pressure acts on the annulus)")
     g.add_argument("--force", type=float, metavar="N", help="cylinder force, N, > 0 (the claws close as the rod extends)")
     c.add_argument("--friction", action="store_true",
                    help="with joint friction (the multibody model's law at the design's static coefficient, resisting "
@@ -86,6 +86,7 @@ def run(args) -> int:
                                  "unknown); give a catalogue size such as 5in")
     hold = cl.holding(args.stand_length, args.safety_factor)
     out = clamp_json({**cl.as_dict(), **hold})
+    out["pressure_source"] = _pressure_source(hand, args)
     if args.json:
         print_json(out)
         return 0
@@ -100,7 +101,10 @@ def run(args) -> int:
         print(f"  warning: {w}")
     if cl.pressure is not None:
         ret = hand.hydraulics.return_pressure if hand.hydraulics else 0.0
-        print(f"  cylinder force {kN(cl.force)} ({MPa(cl.pressure)} on the bore, return {MPa(ret)} on the annulus)")
+        src = {"--pressure": "--pressure", "supply_pressure": "the design's supply_pressure",
+               "compensator_pressure": "its supply's compensator_pressure"}[out["pressure_source"]]
+        print(f"  cylinder force {kN(cl.force)} ({MPa(cl.pressure)} on the bore, {src}; return {MPa(ret)} on the "
+              "annulus)")
     else:
         print(f"  cylinder force {kN(cl.force)}")
     faces = []
@@ -124,3 +128,15 @@ def run(args) -> int:
     print(f"  the pipe's reaction on each arm: moment M = {cl.arm_moment:.4g} N*m (as in Eq. 9, a generalized force -M on "
           "phi1)")
     return 0
+
+
+def _pressure_source(hand, args) -> str | None:
+    """Which pressure is on the bore: "--pressure", the hand's supply's "compensator_pressure" or the
+    design's "supply_pressure"; None with --force."""
+    if args.force is not None:
+        return None
+    if args.pressure is not None:
+        return "--pressure"
+    from ..supply.model import pressure_source
+
+    return pressure_source(hand)

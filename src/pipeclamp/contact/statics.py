@@ -166,7 +166,7 @@ def virtual_work(rates, force_half: float, friction_power: float = 0.0) -> tuple
 
 def cylinder_force(hand, pressure: float | None = None, force: float | None = None) -> tuple[float, float | None]:
     """(cylinder force N, supply pressure Pa or None): ``force`` as given, or ``pressure`` (default the
-    design's supply) on the bore less the return pressure on the annulus. InputError unless it closes
+    hand's supply's: its compensator's setting, else the design's ``supply_pressure``) on the bore less the return pressure on the annulus. InputError unless it closes
     the claws (> 0: they close as the rod extends)."""
     if pressure is not None and force is not None:
         raise InputError("give a pressure (Pa) or a force (N), not both")
@@ -180,7 +180,9 @@ def cylinder_force(hand, pressure: float | None = None, force: float | None = No
     if pressure is None:
         if hand.hydraulics is None:
             raise InputError(f"hand '{hand.name}': no hydraulics in the design; give a pressure (Pa) or a force (N)")
-        pressure = hand.hydraulics.supply_pressure
+        from ..supply.model import hand_supply
+
+        pressure = hand_supply(hand).pressure
     if isinstance(pressure, bool) or not isinstance(pressure, numbers.Real) or not math.isfinite(pressure):
         raise InputError(f"pressure: must be a finite number in Pa, got {pressure!r}")
     from ..design.schema import RANGES
@@ -305,7 +307,7 @@ class Clamp:
 
 def clamp(hand, pipe, pressure: float | None = None, force: float | None = None, friction: bool = False) -> Clamp:
     """The static clamp of ``hand`` on ``pipe`` (module docstring): from ``force`` (N) or ``pressure``
-    (Pa, default the design's supply pressure); ``friction``: with the joint friction."""
+    (Pa, default the hand's supply's pressure, :func:`cylinder_force`); ``friction``: with the joint friction."""
     F, p = cylinder_force(hand, pressure, force)
     ct = solve_contact(hand, _pipes.get(pipe))
     kin = claw_kinematics(hand)

@@ -203,6 +203,30 @@ class Plant:
 
         return rest_supply(rates, v["p_s"], v["tau_pump"], v["p_relief"])
 
+    def dead_head_pressure(self, s: float | None = None) -> float:
+        """The supply pressure (Pa) at which the hand's pump holds it dead-headed: the valve fully open
+        to extend (spool at +1), the rod stopped at ``s`` (default the stroke's end), the bore and its
+        hose at the supply's pressure and the annulus and its hose at the tank's, so that no oil flows
+        to the cylinder; the pump then delivers the compensator's bleed and the valve's leakage, its
+        supply at rest (:func:`pipeclamp.supply.rest.rest_supply`): the compensator's setting p_s less
+        its droop, p_s (1 - droop b / (1 + b)) without leakage. An ideal source: p_s."""
+        v = self.values
+        if v["Q_pump"] <= 0:
+            return float(v["p_s"])
+        from ..supply.rest import rest_supply
+
+        s = self.hand.stroke[1] if s is None else float(s)
+        p_t = v["p_t"]
+        y = np.array([s, 0.0, 1.0, 0.0, v["p_s"], v["p_s"], p_t, 0.0, v["p_s"], p_t], dtype=float)
+
+        def rates(p, q):
+            y[4] = y[5] = y[8] = p
+            y[7] = q
+            xdot = self.rhs(y, 1.0)["xdot"]
+            return xdot[4], xdot[7]
+
+        return rest_supply(rates, v["p_s"], v["tau_pump"], v["p_relief"])[0]
+
     # ---- integration -------------------------------------------------------------------
     def _dae(self, command, contact=None):
         """The scaled, augmented DAE; ``command`` is None (u a parameter) or a CasADi Function of t.

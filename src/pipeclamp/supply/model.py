@@ -173,6 +173,15 @@ class HandSupply:
         return d
 
 
+def pressure_source(hand) -> str:
+    """Where :attr:`HandSupply.pressure` of ``hand`` comes from: ``"compensator_pressure"`` (its
+    supply's own setting) or ``"supply_pressure"`` (the design's ``hydraulics.supply_pressure``)."""
+    hyd = hand.hydraulics
+    named = getattr(hand, "supply", None)
+    sup = hyd.named_supply(named) if named else hyd.default_supply
+    return "compensator_pressure" if sup.compensator_pressure is not None else "supply_pressure"
+
+
 def hand_supply(hand, design_hands=None) -> HandSupply:
     """The supply of ``hand`` (see the module docstring). ``design_hands``: the design's hands, to
     name those that share a named supply (optional)."""
