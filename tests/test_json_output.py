@@ -174,6 +174,8 @@ def test_sensitivity_and_tolerance_json_match_their_schemas(capsys):
         check("sensitivity", out)
     out, _ = run_json(capsys, "sensitivity", "master", "--local", *vary, "--metric", "swing")
     check("sensitivity", out)
+    (m,) = out["metrics"]  # each number with its unit beside it: the swing in deg, d swing / d l1 in deg/m
+    assert m["unit"] == "deg" and [(d["field"], d["unit"]) for d in m["derivatives"]] == [("l1", "deg/m"), ("l3", "deg/m")]
     out, _ = run_json(capsys, "tolerance", "master", "--tolerance", "l1=0.0002", "--metric", "swing", "--constraint",
                       "swing > 19.2", "--count", 50)
     check("tolerance", out)

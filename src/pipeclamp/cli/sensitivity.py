@@ -122,6 +122,14 @@ def _write(res, args) -> None:
     wrote(args.out, args)
 
 
+def _per(unit: str, field_unit: str) -> str:
+    """The unit of d metric / d field: the metric's ``unit`` per the field's (``field_unit`` "" or "1":
+    the metric's)."""
+    if field_unit in ("", "1"):
+        return unit
+    return f"{unit}/{field_unit}" if unit not in ("", "1") else f"1/{field_unit}"
+
+
 def _local(args, design, sweep_args) -> int:
     from ..study.sensitivity import local
 
@@ -130,7 +138,8 @@ def _local(args, design, sweep_args) -> int:
     for m in args.metric:
         r = local(design, args.hand, m, names, **sweep_args)
         out.append({"column": r["metric"], "unit": r["unit"], "value": r["value"],
-                    "derivatives": [{"field": k, "field_unit": r["units"][k], "value": v}
+                    "derivatives": [{"field": k, "field_unit": r["units"][k], "value": v,
+                                     "unit": _per(r["unit"], r["units"][k])}
                                     for k, v in r["derivatives"].items()]})
     summary = {"hand": args.hand, "local": True, "metrics": out}
     if args.json:
