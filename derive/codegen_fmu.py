@@ -243,6 +243,7 @@ def fmu_context(hand, fmi: int, kind: str, drive: str, start_state, design_sourc
         "loop_description": DesignText(hand.loop.description),
         "command": fmu_command(hand.name, fmi, kind, drive, design_source, pipe),
         "drive": drive,
+        "contact": contact is not None,
         "fmi": fmi,
         "me": kind in ("me", "both"),
         "cs": kind in ("cs", "both"),

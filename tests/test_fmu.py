@@ -544,16 +544,14 @@ def test_help_names_the_options_and_exit_statuses():
 
 
 @pytest.mark.slow
-def test_the_fmu_with_a_pipe_clamps_it_as_pipeclamp_simulate_does(tmp_path):
+def test_the_fmu_with_a_pipe_clamps_it_as_pipeclamp_simulate_does(fmu):
     """``fmu --pipe 5in``: the claws press on the pipe in the FMU's kernels; its clamp_force and contact
     outputs follow ``simulate_valve(..., pipe="5in")`` (Model Exchange, 1e-10), and the contact starts when the
     run's does."""
     from pipeclamp import load_design
     from pipeclamp.drive import simulate_valve
 
-    path = tmp_path / "m5.fmu"
-    code, _, err = cli("fmu", "master", "--out", path, "--pipe", "5in")
-    assert code == 0, err
+    path = fmu("master", 2, "both", "valve", "--pipe", "5in")
     md = read_model_description(str(path))
     outputs = {x.name: x for x in md.modelVariables if x.causality == "output"}
     assert outputs["clamp_force"].unit == "N" and "contact" in outputs
@@ -565,3 +563,49 @@ def test_the_fmu_with_a_pipe_clamps_it_as_pipeclamp_simulate_does(tmp_path):
     assert rel_error(me["clamp_force"], ref) < 1e-6 and rel_error(me["s"], run.state("s")) < 1e-9
     t_fmu = float(me["time"][np.argmax(np.asarray(me["contact"]) > 0.5)])
     assert t_fmu == pytest.approx(run.summary()["contact"]["t_contact_s"], abs=2e-3)
+
+
+@pytest.mark.slow
+def test_co_simulation_with_a_pipe_clamps_it_as_model_exchange_and_the_statics_do(fmu):
+    """``fmu --pipe 5in``, valve fully open for 3 s (the rod touches the pipe at 1.73 s): Co-Simulation (1 ms
+    communication steps, the FMU's own integrator at its default tolerance) carries the contact as Model Exchange
+    does, and the clamp is the static one. Independent checks: the static clamp (``pipeclamp.contact.clamp``,
+    rigid-body statics) at the chamber pressure the run ends with, within 1e-3, and at the design's supply pressure
+    within 1 % (the run's supply settles in its compensator's droop); Model Exchange (CVode, rtol 1e-10) on s within
+    1e-8 of its peak (measured 1.5e-9) and on clamp_force within 1e-5 (measured 7e-7); the compliant law's overlap:
+    at rest each face overlaps the pipe by its static normal force over the contact stiffness (the rod's travel
+    past the touching point times the face's gap rate), and nowhere in the run more than the law gives at the
+    relief pressure (the drive's implicit step without the contact drove the rod 16 mm into the pipe); the
+    contact flag is 1 exactly where s is past the touching point."""
+    from pipeclamp import load_design
+    from pipeclamp.contact import clamp
+
+    hand = load_design().hand("master")
+    path = str(fmu("master", 2, "both", "valve", "--pipe", "5in"))
+    start = {v.name: float(v.start) for v in read_model_description(path).modelVariables if v.causality == "parameter"}
+    out = ["s", "clamp_force", "contact", "p_bore", "p_annulus"]
+    me = simulate_fmu(path, fmi_type="ModelExchange", stop_time=3.0, output_interval=1e-3, relative_tolerance=1e-10,
+                      start_values={"u": 1.0}, output=out)
+    cs = simulate_fmu(path, fmi_type="CoSimulation", stop_time=3.0, output_interval=1e-3, start_values={"u": 1.0},
+                      output=out)
+    assert rel_error(cs["s"], me["s"]) < 1e-8
+    assert rel_error(cs["clamp_force"], me["clamp_force"]) < 1e-5
+    assert np.array_equal(cs["contact"], me["contact"])
+    # the static clamp: at the run's own end pressures, and at the design's supply pressure
+    end_pressure = float(cs["p_bore"][-1]) - float(cs["p_annulus"][-1]) * start["A_annulus"] / start["A_bore"]
+    at_end = clamp(hand, "5in", pressure=end_pressure)
+    assert float(cs["clamp_force"][-1]) == pytest.approx(at_end.clamp_force, rel=1e-3)
+    assert float(cs["clamp_force"][-1]) == pytest.approx(clamp(hand, "5in").clamp_force, rel=1e-2)
+    # the compliant law's overlap, per face of a claw: delta_j = N_j / k at rest, |d gap_j/ds| (s - s_contact)
+    k = hand.contact_settings.stiffness
+    s_contact = at_end.contact.s_contact
+    rates = np.array([abs(f["rate"]) for f in at_end.contact.faces])
+    overlap = rates * (float(cs["s"][-1]) - s_contact)
+    assert overlap == pytest.approx(np.array(at_end.normal_forces[0]) / k, rel=5e-3)
+    relief = clamp(hand, "5in", pressure=start["p_relief"])
+    assert np.all(rates * (float(np.max(cs["s"])) - s_contact) < np.array(relief.normal_forces[0]) / k)
+    # the contact flag: 1 where the rod is past the touching point (away from it by more than 0.1 um), else 0
+    s = np.asarray(cs["s"])
+    away = np.abs(s - s_contact) > 1e-7
+    assert np.array_equal(np.asarray(cs["contact"])[away] > 0.5, s[away] > s_contact)
+    assert cs["contact"][0] == 0 and cs["contact"][-1] == 1
