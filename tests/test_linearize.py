@@ -202,3 +202,25 @@ def test_the_rest_point_holds_a_load_either_way(design, name):
             h.linearize(s, moment=m * (1 - 1e-3))
         f = h.linearize(s, moment=force / per_moment, drive="force")
         assert any("beyond what the supply" in n for n in f.notes)
+
+
+@pytest.mark.parametrize("argv, line", [
+    (["--command", "2"], "pipeclamp: error: --command: the valve command must be in [-1, 1], got 2"),
+    (["--command", "nan"], "pipeclamp: error: --command: must be a finite number, got nan"),
+    (["--command", "0.3", "--sdot", "0.04"], "pipeclamp: error: --command: give the speed (--sdot) or the valve command"),
+    (["--command", "0.3", "--drive", "force"], "pipeclamp: error: --command: the valve command only with the valve drive "
+                                               "(--drive valve)"),
+    (["--bode", "x.bmp"], "pipeclamp: error: --bode 'x.bmp': the extension must be one of"),
+    (["--plot", "x.bmp"], "pipeclamp: error: --plot 'x.bmp': the extension must be one of"),
+    (["--bode", "x.png", "--drive", "force"], "pipeclamp: error: --bode: the frequency response from the valve command "
+                                              "needs --drive valve"),
+    (["--bode", "x.png", "--plot", "y.png"], "pipeclamp: error: --bode: the first spelling of --plot; give one of them"),
+])
+def test_linearize_errors_name_the_option_typed(argv, line, capsys):
+    """Each refusal is one line naming the option as the user typed it (not the API's ``command:``, not
+    ``--plot`` for ``--bode``), before any work."""
+    from pipeclamp.cli import main
+
+    assert main(["linearize", "master", "--s", "0.22", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith(line), err

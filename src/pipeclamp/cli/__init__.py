@@ -38,7 +38,7 @@ _MODULES = {"hands": "hands", "eval": "evaluate", "simulate": "simulate", "optim
             "synthesize": "synthesize", "sensitivity": "sensitivity", "tolerance": "tolerance", "equations": "equations",
             "codegen": "codegen", "fmu": "fmu", "derive": "derive", "design": "design", "linearize": "linearize"}
 #: The first word of a library message that names a parameter, and the option it is given by.
-_ALIASES = {"from": "s_from", "to": "s_to"}
+_ALIASES = {"from": "s_from", "to": "s_to", "command": "valve_command"}  # linearize --command (args.command: the command)
 #: Exit status after Ctrl-C (128 + SIGINT) and after SIGTERM or SIGHUP (128 + the signal), as a shell reports them.
 EXIT_INTERRUPTED = 130
 

@@ -161,7 +161,7 @@ def design_arg(p) -> None:
 
 def option(dest: str) -> str:
     """The command-line spelling of an option's ``dest`` (``force_min`` -> ``--force-min``)."""
-    return {"s_from": "--from", "s_to": "--to"}.get(dest, "--" + dest.replace("_", "-"))
+    return {"s_from": "--from", "s_to": "--to", "valve_command": "--command"}.get(dest, "--" + dest.replace("_", "-"))
 
 
 def check_rules(args, rules) -> None:

@@ -29,7 +29,7 @@ def add_parser(sub) -> None:
                         "(N) as input")
     figure_arg(p, "the frequency response from the valve command to the rod position and the bore pressure "
                   "(magnitude dB, phase deg, frequency Hz; --bode FILE: the same)")
-    p.add_argument("--bode", dest="plot", metavar="FILE", help=argparse.SUPPRESS)  # the first spelling
+    p.add_argument("--bode", metavar="FILE", help=argparse.SUPPRESS)  # the first spelling of --plot
     design_arg(p)
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
 
@@ -41,9 +41,14 @@ def run(args) -> int:
 
     design = load_design(args.design)
     hand = design.hand(args.hand)
-    check_figure(args)
+    figure = "--plot"  # the option as the user typed it
+    if args.bode is not None:
+        if args.plot is not None:
+            raise InputError("--bode: the first spelling of --plot; give one of them")
+        figure, args.plot = "--bode", args.bode
+    check_figure(args, figure)
     if args.plot is not None and args.drive != "valve":
-        raise InputError("--plot: the frequency response from the valve command needs --drive valve")
+        raise InputError(f"{figure}: the frequency response from the valve command needs --drive valve")
     m = hand.linearize(args.s, sdot=args.sdot, command=args.valve_command, moment=args.moment, drive=args.drive,
                        tilt_deg=args.tilt_deg)
     if args.plot is not None:

@@ -128,7 +128,7 @@ def _key(name, unit):
 
 def _finite(name, x, unit):
     if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-        raise InputError(f"{name}: must be a finite number in {unit}, got {x!r}")
+        raise InputError(f"{name}: must be a finite number" + ("" if unit == "1" else f" in {unit}") + f", got {x!r}")
     return float(x)
 
 
@@ -343,8 +343,8 @@ def linearize(hand, s, sdot=0.0, command=None, moment=0.0, drive="valve", tilt_d
             raise InputError("command: give the speed (--sdot) or the valve command (--command), not both")
     if drive == "force":
         if command is not None:
-            raise InputError("command: the valve command only with the valve drive (drive valve); the force drive "
-                             "takes the speed (--sdot)")
+            raise InputError("command: the valve command only with the valve drive (--drive valve); the force "
+                             "drive takes the speed (--sdot)")
         m = _linearize_force(hand, s, sdot, moment, tilt_deg)
         return replace(m, notes=m.notes + heel + _beyond_the_supply(hand, m.u0[0]))
     if drive != "valve":
