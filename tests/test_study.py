@@ -317,6 +317,52 @@ def test_constraint_errors_are_one_line(text, message):
     assert message in str(e.value) and "\n" not in str(e.value)
 
 
+_UNITS = {"a": "deg", "b": "N*m", "c": "", "clamp_force[5in]": "N"}
+
+
+def test_constraint_numbers_may_carry_units_of_the_metric_s_dimension():
+    """A number with a unit is the metric's number in its column's unit: 0.3 rad is degrees(0.3) deg,
+    2 kN is 2000 N, as a bare number in that unit would be."""
+    cols = {"a": np.array([10.0, 17.0, 17.5, 19.0]), "b": np.array([0.5, 1.0, 1.5, 2.0]), "c": np.zeros(4),
+            "clamp_force[5in]": np.array([1500.0, 2000.0, 2500.0, 3000.0])}
+
+    def same(with_unit, bare):
+        got = Constraint(with_unit, _resolve, _UNITS).holds(cols)
+        assert list(got) == list(Constraint(bare, _resolve, _UNITS).holds(cols)), with_unit
+        return list(got)
+
+    assert same("a >= 19 deg", "a >= 19") == [False, False, False, True]
+    assert same("a > 0.3 rad", f"a > {math.degrees(0.3)!r}") == [False, False, True, True]
+    assert same("17.2deg < a", "a > 17.2") == [False, False, True, True]
+    assert same("clamp_force[5in] >= 2 kN and a < 0.33 rad", "clamp_force[5in] >= 2000 and a < 18.9076") == [
+        False, True, True, False]
+    assert same("c == 0 and a < 1e3 deg", "c == 0") == [True] * 4
+
+
+@pytest.mark.parametrize("text, message", [
+    ("a > 2 N", "2 N is N, a is in deg (different units)"),
+    ("c > 1 deg", "c is in unit 1 (different units)"),
+    ("clamp_force[5in] > 2 m", "2 m is m, clamp_force[5in] is in N"),
+    ("a > 1 degrees", "expected 'and', 'or' or the end"),
+    ("b > 1 kN", "b is in N*m"),
+])
+def test_constraint_units_are_checked(text, message):
+    with pytest.raises(InputError) as e:
+        Constraint(text, _resolve, _UNITS)
+    assert message in str(e.value) and "\n" not in str(e.value)
+    with pytest.raises(InputError, match="has no unit known here"):
+        Constraint("a > 1 deg", _resolve)
+
+
+def test_a_sweep_constraint_in_other_units_is_the_same_constraint(design):
+    vary = ["l1=0.10:0.14:3", "l2=0.18:0.22:3"]
+    bare = sweep(plan(design, "master", vary, metrics=["swing"], constraints=["swing >= 19.5"]))
+    rad = sweep(plan(design, "master", vary, metrics=["swing"], constraints=[f"swing >= {math.radians(19.5)!r} rad"]))
+    assert 0 < bare["feasible"].sum() < len(bare["feasible"]) and list(rad["feasible"]) == list(bare["feasible"])
+    with pytest.raises(InputError, match="different units"):
+        plan(design, "master", vary, metrics=["swing"], constraints=["swing >= 19 kN"])
+
+
 # ---- results files ------------------------------------------------------------------------
 @pytest.mark.parametrize("suffix", [".parquet", ".csv"])
 def test_results_round_trip_with_metadata(tmp_path, design, suffix):

@@ -88,7 +88,8 @@ def add_parser(sub) -> None:
                         "clamp_force, reach for --pipes")
     p.add_argument("--constraint", action="append", metavar="EXPR",
                    help="a constraint on metrics in their units, e.g. 'min_transmission_angle >= 40 and swing > 20' "
-                        "(comparisons <, <=, >, >=, ==, != joined by and, or, not, parentheses); adds the column "
+                        "(comparisons <, <=, >, >=, ==, != joined by and, or, not, parentheses; a number may carry a "
+                        "unit of the metric's dimension, 'swing >= 0.33 rad', 'clamp_force[5in] > 45 kN'); adds the column "
                         "feasible; repeat for more (all must hold)")
     p.add_argument("--pipes", metavar="SIZES",
                    help="pipe sizes for clamp_force (the least over them) and reach: catalogue names or outside "

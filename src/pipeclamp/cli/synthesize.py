@@ -53,7 +53,8 @@ def add_parser(sub) -> None:
                         "starting sweep's grid (none with --sample sobol or lhs)")
     p.add_argument("--constraint", action="append", metavar="EXPR",
                    help="a constraint: comparisons of metrics with numbers joined by 'and' "
-                        "(e.g. 'swing >= 20 and min_transmission_angle >= 45'); repeat for more")
+                        "(e.g. 'swing >= 20 and min_transmission_angle >= 45', in the metrics' units, or a number with a unit "
+                        "of the metric's dimension: 'swing >= 0.35 rad'); repeat for more")
     p.add_argument("--sample", choices=("grid", "sobol", "lhs"), default="grid", help="the starting sweep's samples")
     p.add_argument("--count", type=int, metavar="N", help="designs of the starting sweep with --sample sobol or lhs")
     p.add_argument("--seed", type=int, default=0, help="seed of sobol or lhs samples (default 0)")

@@ -6,11 +6,13 @@ A small grammar of its own, parsed and evaluated here (never ``eval`` of user te
     term       := factor ("and" factor)*
     factor     := "not" factor | "(" expression ")" | comparison
     comparison := operand OP operand         OP: <  <=  >  >=  ==  !=
-    operand    := NUMBER | METRIC            (a metric's name or its column's, e.g. swing or swing_deg,
+    operand    := NUMBER [UNIT] | METRIC     (a metric's name or its column's, e.g. swing or swing_deg,
                                               clamp_force[5in] for one pipe)
 
-Each comparison needs a metric on one side and a number on the other, in the metric's unit (its
-column says which). A row where a metric the constraint reads has no value (a design that does not
+Each comparison needs a metric on one side and a number on the other: a bare number is in the
+metric's unit (its column says which); a number may carry a unit of the same dimension as the
+metric's, as in ``--metric`` (:data:`pipeclamp.study.expression.UNITS`: ``19 deg``, ``0.3 rad``,
+``45 kN``), converted to the metric's unit; another dimension is refused, naming both. A row where a metric the constraint reads has no value (a design that does not
 assemble, a pipe out of reach) does not satisfy it.
 """
 
@@ -23,8 +25,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError, shown
+from .expression import UNITS, parse_unit, unit_text
 
-_TOKEN = re.compile(r"\s*(?:(?P<num>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)(?![A-Za-z_\[])|(?P<op><=|>=|==|!=|<|>)"
+_UNIT_WORDS = "|".join(sorted(UNITS, key=len, reverse=True))
+_TOKEN = re.compile(r"\s*(?:(?P<num>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?:\s*(?:" + _UNIT_WORDS
+                    + r")(?![A-Za-z0-9_]))?)(?![A-Za-z_\[])|(?P<op><=|>=|==|!=|<|>)"
                     r"|(?P<name>[A-Za-z_][A-Za-z0-9_.]*(?:\[[^\]\s]*\])?)|(?P<paren>[()])|(?P<bad>\S))")
 _OPS = {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal, "==": np.equal,
         "!=": np.not_equal}
@@ -51,14 +56,16 @@ class Node:
 class Constraint:
     """A parsed constraint: :attr:`metrics` it reads, :meth:`holds` on columns."""
 
-    def __init__(self, text: str, resolve):
-        """Parse ``text``; ``resolve(name)`` maps a metric name to its column (InputError if unknown)."""
+    def __init__(self, text: str, resolve, units=None):
+        """Parse ``text``; ``resolve(name)`` maps a metric name to its column (InputError if unknown);
+        ``units``: each column's unit ("" or "1": none; a column not in it takes no number with a unit)."""
         if not isinstance(text, str) or not text.strip():
             raise InputError("--constraint: empty; expected e.g. 'min_transmission_angle >= 40'")
         if len(text) > MAX_TEXT:
             raise InputError(f"--constraint: longer than {MAX_TEXT} characters")
         self.text = text
         self._resolve = resolve
+        self._units = dict(units or {})
         self._tokens = self._lex(text)
         self._pos = 0
         self._count = 0
@@ -122,11 +129,12 @@ class Constraint:
     def _operand(self):
         kind, tok, _ = self._peek()
         if kind == "num":
-            self._pos += 1
-            value = float(tok)
+            m = re.fullmatch(r"(\S+?)\s*(" + _UNIT_WORDS + r")?", tok)
+            value = float(m.group(1))
             if not math.isfinite(value):
                 self._fail("expected a finite number")
-            return ("num", value)
+            self._pos += 1
+            return ("num", value, m.group(2))
         if kind == "name" and tok not in ("and", "or", "not"):
             self._pos += 1
             return ("metric", self._resolve(tok))
@@ -147,7 +155,26 @@ class Constraint:
                        "a comparison takes one metric and one number")
         if left[0] == "num":
             left, right, op = right, left, _FLIP[op]
-        return Node("cmp", cmp=Comparison(left[1], op, right[1]))
+        return Node("cmp", cmp=Comparison(left[1], op, self._in_unit_of(left[1], right)))
+
+    def _in_unit_of(self, col: str, number) -> float:
+        """The number ``("num", value, unit word or None)`` in column ``col``'s unit."""
+        _, value, word = number
+        if word is None:
+            return value
+        unit = self._units.get(col)
+        if unit is None:
+            raise InputError(f"--constraint: {col} has no unit known here; give {value:g} without {word} (in {col}'s "
+                             f"own unit) in {shown(self.text)}")
+        have, f_have = UNITS[word]
+        want, f_want = parse_unit(unit)
+        if tuple(float(x) for x in have) != tuple(float(x) for x in want):
+            raise InputError(f"--constraint: {value:g} {word} is {unit_text(have)}, {col} is in "
+                             f"{unit_text(want) if unit not in ('', '1') else 'unit 1'} (different units) in {shown(self.text)}")
+        out = value * f_have / f_want
+        if not math.isfinite(out):
+            raise InputError(f"--constraint: {value:g} {word} is not a finite number in {unit} in {shown(self.text)}")
+        return out
 
     def _comparisons(self, node):
         if node.kind == "cmp":

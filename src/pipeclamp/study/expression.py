@@ -103,6 +103,33 @@ def unit_text(dim) -> str:
     return text
 
 
+def parse_unit(text: str) -> tuple[tuple, float]:
+    """(dimension, factor to SI) of a unit as :func:`unit_text` writes it or a column carries it: a word
+    of :data:`UNITS` (``deg``, ``kN``), a product and a quotient of them with powers (``N*m``,
+    ``m/s^2``, ``kg/(m*s)``); "" or "1": a plain number. InputError for another text."""
+    text = str(text).strip()
+    if text in ("", "1"):
+        return NONE, 1.0
+    num, _, den = text.partition("/")
+    den = den[1:-1] if den.startswith("(") and den.endswith(")") else den
+    dim, factor = [0.0] * len(BASES), 1.0
+    for part, sign in ((num, 1.0), (den, -1.0)):
+        if not part:
+            continue
+        for word in part.split("*"):
+            base, _, power = word.partition("^")
+            if base == "1" and not power:
+                continue
+            try:
+                d, f = UNITS[base]
+                k = float(power) if power else 1.0
+            except (KeyError, ValueError):
+                raise InputError(f"unit: {shown(text)} is not a unit (words: {', '.join(UNITS)})") from None
+            dim = [a + sign * k * b for a, b in zip(dim, d)]
+            factor *= f ** (sign * k)
+    return tuple(dim), factor
+
+
 def display_factor(dim) -> float:
     """SI value per displayed unit: pi/180 for an angle (shown in deg), else 1."""
     return math.pi / 180 if tuple(float(x) for x in dim) == ANGLE else 1.0

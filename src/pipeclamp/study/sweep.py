@@ -150,7 +150,7 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
                              "another name")
         units[e.column] = "" if e.unit == "1" else e.unit
     resolve = _resolver(units, wanted, pipe_list, {e.name: e.column for e in custom})
-    cons = [Constraint(t, resolve) for t in cons_texts]
+    cons = [Constraint(t, resolve, units) for t in cons_texts]
     per_row = points + 45
     if "peak_force" in wanted or any("force" in e.quantities for e in custom):
         per_row += len(base_profile.t)
