@@ -87,6 +87,7 @@ CASES = [
     ("eval", ["eval", "adjusting", "--s", 0.08, "--sdot", 0.063, "--sddot", 0.5, "--moment", 2, "--model", "multibody"]),
     ("clamp", ["clamp", "master", "--pipe", "5in"]),
     ("clamp", ["clamp", "positioning", "--pipe", 0.1, "--force", 20000, "--friction"]),
+    ("clamp", ["clamp", "master", "--pipe", "4-1/2in", "--seated", "--friction"]),
     ("sea-state", ["sea-state", "--pipe", "5in"]),
     ("sea-state", ["sea-state", "--hand", "master"]),
     ("simulate", ["simulate", "master"]),

@@ -27,6 +27,11 @@ def add_parser(sub) -> None:
     c.add_argument("--friction", action="store_true",
                    help="with joint friction (the multibody model's law at the design's static coefficient, resisting "
                         "the closing): reports how much of the clamping force it takes")
+    c.add_argument("--seated", action="store_true",
+                   help="the pipe's centre free along the hand's symmetry line (a V-block claw): it settles onto both "
+                        "faces of each V, at the stroke s (m) where they both touch; reports its shift from "
+                        "pipe_center along the line (mm in text, pipe_shift_m in JSON); default: the centre held at "
+                        "pipe_center")
     c.add_argument("--stand-length", type=float, default=28.0, metavar="M",
                    help="length of the stand whose weight the grip holds, m, 0.5 to 60 (default 28: a triple stand)")
     c.add_argument("--safety-factor", type=float, default=2.0, metavar="X",
@@ -49,7 +54,7 @@ def run(args) -> int:
     figure = args.plot if option == "--plot" else args.chart
     if figure is not None and args.pipe is None:
         # the chart alone: the options of one clamp on one pipe do nothing there
-        for dest in ("force", "friction", "stand_length", "safety_factor", "json"):
+        for dest in ("force", "friction", "seated", "stand_length", "safety_factor", "json"):
             if dest in args.given:
                 name = spelt(dest)
                 raise InputError(f"{name}: has no effect with {option} FILE alone (it sets one clamp on one pipe: give "
@@ -58,6 +63,9 @@ def run(args) -> int:
     if figure is not None and args.hand and args.pipe is not None:  # one pipe: the single-pipe figure
         from ..contact.plots import clamp_pipe_plot
 
+        if args.seated:
+            raise InputError(f"--seated: not with {option} FILE (the figure holds the pipe's centre at pipe_center; "
+                             "leave --seated out, or the figure)")
         if "force" in args.given:
             raise InputError(f"--force: not with {option} FILE (the figure of one pipe is drawn against the supply "
                              "pressure: give --pressure PA, or leave --force out)")
@@ -78,7 +86,8 @@ def run(args) -> int:
     if not args.hand or args.pipe is None:
         raise InputError(f"clamp: give HAND and --pipe SIZE (or {option} FILE.png)")
     hand = design.hand(args.hand)
-    cl = hand.clamp(args.pipe, pressure=args.pressure, force=args.force, friction=args.friction)
+    cl = hand.clamp(args.pipe, pressure=args.pressure, force=args.force, friction=args.friction,
+                    seated=args.seated)
     if cl.contact.pipe.mass_per_length is None:  # a diameter, not a catalogue size: no weight to hold
         for dest in ("stand_length", "safety_factor"):
             if dest in args.given:
@@ -97,6 +106,9 @@ def run(args) -> int:
     print(f"  contact at s = {c.s_contact:.6f} m (phi1 = {math.degrees(c.phi1_contact):.4f} deg, "
           f"{c.stroke_left * 1e3:.4g} mm before the stroke end), transmission angle "
           f"{math.degrees(c.transmission_angle):.2f} deg{tog}")
+    if cl.seated:
+        print(f"  pipe seated on both faces of each V-block, its centre free along the symmetry line: shifted "
+              f"{cl.pipe_shift * 1e3:.4g} mm from pipe_center (positive in the rod pin's direction of motion)")
     for w in c.warnings:
         print(f"  warning: {w}")
     if cl.pressure is not None:
@@ -123,7 +135,8 @@ def run(args) -> int:
               f"{MPa(out['required_pressure_Pa'])}"
               + ("" if out["within_supply"] in (None, True) else
                  "  (above the supply)" if out["within_relief"] else "  (above the relief pressure: out of reach)"))
-    print(f"  resultant on the pipe along the symmetry line: {kN(cl.line_force)} (taken by what holds its centre)")
+    held = "zero by construction: the seated pipe is free along the line" if cl.seated else "taken by what holds its centre"
+    print(f"  resultant on the pipe along the symmetry line: {kN(cl.line_force)} ({held})")
     print("  joint reactions per claw: " + ", ".join(f"{k} {kN(v)}" for k, v in cl.reactions.items()))
     print(f"  the pipe's reaction on each arm: moment M = {cl.arm_moment:.4g} N*m (as in Eq. 9, a generalized force -M on "
           "phi1)")

@@ -37,11 +37,12 @@ def reach(hand):
     return _reach(hand)
 
 
-def clamp(hand, pipe, pressure=None, force=None, friction=False):
-    """The static clamp of ``hand`` on ``pipe``: a :class:`~pipeclamp.contact.statics.Clamp`."""
+def clamp(hand, pipe, pressure=None, force=None, friction=False, seated=False):
+    """The static clamp of ``hand`` on ``pipe``: a :class:`~pipeclamp.contact.statics.Clamp`
+    (``seated``: the pipe's centre free along the symmetry line)."""
     from .statics import clamp as _clamp
 
-    return _clamp(hand, pipe, pressure=pressure, force=force, friction=friction)
+    return _clamp(hand, pipe, pressure=pressure, force=force, friction=friction, seated=seated)
 
 
 def quality(hand, points: int = 201):

@@ -194,3 +194,99 @@ def contact(hand, pipe) -> Contact:
     } for f in fs)
     return Contact(hand.name, pipe, sc, float(cfg.phi1[0]), faces, float(cfg.dtheta_ds[0]),
                    float(cfg.transmission_angle()[0]), reach(hand), float(hand.stroke[1] - sc), stroke_reserve(hand))
+
+
+def _seat_offset(hand, kin, s, radius):
+    """(cross-line offset (m), its rate d/ds (m/m), along-line position (m)) of a V-block's seat
+    point at strokes ``s`` (array): the point R / sin(half_angle) from the apex along the bisector,
+    where a pipe of ``radius`` touches both faces, measured from ``pipe_center`` across and along the
+    symmetry line (unit u along the rod's direction; across: u turned by +90 deg)."""
+    cfg = kin.at(np.asarray(s, dtype=float))
+    claw = hand.claw
+    ox, oy = cfg.pivot
+    th = np.asarray(cfg.theta, dtype=float)
+    c, si = np.cos(th), np.sin(th)
+    qx = ox + c * claw.point[0] - si * claw.point[1]
+    qy = oy + si * claw.point[0] + c * claw.point[1]
+    reach_v = radius / math.sin(math.radians(claw.half_angle_deg))
+    phi = th + math.radians(claw.bisector_deg)
+    px, py = qx + reach_v * np.cos(phi), qy + reach_v * np.sin(phi)
+    e = kin.frame.rod_direction
+    he = math.hypot(*e)
+    ux, uy = e[0] / he, e[1] / he
+    wx, wy = hand.pipe_center[0], hand.pipe_center[1]
+    across = (px - wx) * -uy + (py - wy) * ux
+    # the seat point is fixed in the arm: dP/ds = theta' perp(P - O), perp(v) = (-v_y, v_x)
+    w = np.asarray(cfg.dtheta_ds, dtype=float)
+    rate = w * (-(py - oy) * -uy + (px - ox) * ux)
+    along = (px - wx) * ux + (py - wy) * uy
+    return across, rate, along
+
+
+def seated_contact(hand, pipe) -> tuple[Contact, float]:
+    """Where ``hand``'s claws first hold ``pipe`` with its centre free along the symmetry line:
+    (the :class:`Contact` at the shifted centre, the shift d (m) of the centre from ``pipe_center``
+    along the line, positive in the rod pin's direction of motion as s grows).
+
+    A V-block holds a pipe free along the line only where it touches both faces (frictionless, the
+    two normal forces' components along the line cancel): its centre at R / sin(half_angle) from
+    the apex along the bisector, on the line. That seat point's offset across the line is solved for
+    the stroke s (bracketed on the contact grid, the root nearest the fixed-centre contact stroke,
+    safeguarded Newton to :data:`S_TOLERANCE`); d is the seat point's position along the line.
+    A pad or roller has no such seat: InfeasibleError naming the direction the pipe is pushed.
+    InfeasibleError also where the fixed-centre contact is out of reach (:func:`contact`) or the
+    seat point does not cross the line within the stroke.
+    """
+    pipe = _pipes.get(pipe)
+    fixed = contact(hand, pipe)
+    if hand.claw.kind != "v_block":
+        f = fixed.faces[0]
+        kin = claw_kinematics(hand)
+        e = kin.frame.rod_direction
+        nu = (f["normal"][0] * e[0] + f["normal"][1] * e[1]) / math.hypot(*e)
+        way = "in the rod pin's direction of motion" if nu > 0 else "against the rod pin's direction of motion"
+        raise InfeasibleError(f"hand '{hand.name}': a {hand.claw.kind} claw has no seat for pipe {pipe.name} with its "
+                              f"centre free along the symmetry line: the claws push it out along the line, {way} "
+                              f"(a share {abs(nu):.3g} of each normal force); the seated clamp needs a v_block claw")
+    kin = claw_kinematics(hand)
+    r = pipe.radius
+    s = np.linspace(hand.stroke[0], hand.stroke[1], GRID)
+    h, _, _ = _seat_offset(hand, kin, s, r)
+    change = np.nonzero(np.sign(h[:-1]) * np.sign(h[1:]) <= 0)[0]
+    if not len(change):
+        raise InfeasibleError(f"hand '{hand.name}': pipe {pipe.name} finds no seat in the V-blocks within the stroke "
+                              "(the point where it would touch both faces does not reach the symmetry line)")
+    j = int(change[np.argmin(np.abs(s[change] - fixed.s_contact))])
+
+    def at(x):
+        v, d, _ = _seat_offset(hand, kin, np.array([x]), r)
+        return float(v[0]), float(d[0])
+
+    a, b = float(s[j]), float(s[j + 1])
+    fa, fb = float(h[j]), float(h[j + 1])
+    if fa == 0:
+        sc = a
+    elif fb == 0:
+        sc = b
+    else:
+        sign = 1.0 if fa > 0 else -1.0  # _solve wants f(a) > 0 >= f(b)
+        sc = _solve(lambda x: tuple(sign * v for v in at(x)), a, b, sign * fa, sign * fb)
+    shift = float(_seat_offset(hand, kin, np.array([sc]), r)[2][0])
+    e = kin.frame.rod_direction
+    he = math.hypot(*e)
+    centre = (hand.pipe_center[0] + shift * e[0] / he, hand.pipe_center[1] + shift * e[1] / he)
+    cfg = kin.at(np.array([sc]))
+    fs = cfg.faces(hand.claw, centre, r)
+    faces = tuple({
+        "gap": float(f["gap"][0]),
+        "active": bool(float(f["gap"][0]) <= ACTIVE_TOLERANCE),
+        "point": (float(f["point"][0][0]), float(f["point"][1][0])),
+        "normal": (float(f["normal"][0][0]), float(f["normal"][1][0])),
+        "rate": float(f["rate"][0]),
+    } for f in fs)
+    if not all(f["active"] for f in faces):
+        raise InfeasibleError(f"hand '{hand.name}': pipe {pipe.name}'s seat in the V-blocks lies beyond a face's end "
+                              "(it does not touch both faces there)")
+    ct = Contact(hand.name, pipe, sc, float(cfg.phi1[0]), faces, float(cfg.dtheta_ds[0]),
+                 float(cfg.transmission_angle()[0]), fixed.reach, float(hand.stroke[1] - sc), stroke_reserve(hand))
+    return ct, shift

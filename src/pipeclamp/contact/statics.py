@@ -23,6 +23,18 @@ of F along the rod's line, R_B, the guide's normal force N_g): eight linear equa
 R_P, R_A, R_B, N_g and the normal forces as extra unknowns (with one compatibility row
 N_i r_j = N_j r_i per extra face).
 
+**Seated** (``seated=True``): the pipe's centre is free along the symmetry line (unit u; across it
+the mirror claws hold it on the line). A V-block then holds the pipe only where it touches both
+faces (:func:`.solve.seated_contact`: the centre at R / sin(half_angle) from the apex along the
+bisector, shifted d from ``pipe_center``), and with frictionless faces the pipe's balance along the
+line fixes the split instead of the compliance: with the virtual rod displacement ds and the pipe's
+virtual displacement dd along u each face's gap changes by -r_j ds + (n_j . u) dd, so per claw
+
+    F/claws + P_friction = sum_j N_j r_j,        0 = sum_j N_j (n_j . u)
+
+(two equations for the two faces' N_j; the line force is zero by construction). Newton-Euler takes
+the second equation in place of the compatibility row.
+
 Joint friction (``friction=True``) follows the multibody model (:mod:`pipeclamp_derive.multibody`):
 a revolute joint resists its relative rotation with mu * pin_radius * |R|, the guide the rod's
 sliding with mu * |N_g|; here mu is the design's static coefficient (the friction law's largest
@@ -43,7 +55,7 @@ from .. import pipes as _pipes
 from ..errors import InfeasibleError, InputError
 from ..numeric import MAX_FORCE
 from .kinematics import claw_kinematics
-from .solve import Contact, contact as solve_contact
+from .solve import Contact, contact as solve_contact, seated_contact
 
 #: Fixed-point iterations of the friction solution, and its relative tolerance.
 FRICTION_ITERATIONS = 200
@@ -74,13 +86,15 @@ class Balance:
 
 
 def newton_euler(hand, cfg, frame, contacts=(), force_half: float | None = None, moment: float = 0.0,
-                 mu: float = 0.0) -> Balance:
+                 mu: float = 0.0, line=None) -> Balance:
     """Solve the static balance of one claw at configuration ``cfg`` (a one-point Configuration).
 
     ``contacts``: (point, normal, rate) of each face in contact; with contacts, ``force_half``
     (N, the claw's share of the cylinder force) is given and the normal forces are unknowns;
     without, the arm carries ``moment`` (N*m, a generalized force -moment on phi1, as in Eq. 9) and
-    the force share is the unknown. ``mu``: joint friction coefficient (0: none).
+    the force share is the unknown. ``mu``: joint friction coefficient (0: none). ``line``: a unit
+    vector u along the symmetry line: two faces split by the pipe's balance along it (a pipe free along
+    the line, sum_j N_j (n_j . u) = 0) instead of by their compliance.
     """
     O = frame.pivot
     A = (float(cfg.tip[0][0]), float(cfg.tip[1][0]))
@@ -114,9 +128,13 @@ def newton_euler(hand, cfg, frame, contacts=(), force_half: float | None = None,
     M[7, RB], M[7, RB + 1], M[7, NG] = ng[0], ng[1], 1.0
     if m:
         rhs[6] = -force_half
-        for j in range(1, m):  # compatibility: N_j r_0 - N_0 r_j = 0
-            M[7 + j, X + j] = contacts[0][2]
-            M[7 + j, X] = -contacts[j][2]
+        if line is not None and m == 2:  # the pipe free along the line: sum_j N_j (n_j . u) = 0
+            for j, (_, n, _) in enumerate(contacts):
+                M[8, X + j] = n[0] * line[0] + n[1] * line[1]
+        else:
+            for j in range(1, m):  # compatibility: N_j r_0 - N_0 r_j = 0
+                M[7 + j, X + j] = contacts[0][2]
+                M[7 + j, X] = -contacts[j][2]
     else:
         M[6, X] = 1.0
     w1 = float(cfg.dtheta_ds[0])
@@ -162,6 +180,18 @@ def virtual_work(rates, force_half: float, friction_power: float = 0.0) -> tuple
     r = np.asarray(rates, dtype=float)
     lam = (force_half + friction_power) / float(np.sum(r * r))
     return tuple(float(x) for x in lam * r)
+
+
+def seated_forces(rates, lines, force_half: float, friction_power: float = 0.0) -> tuple[float, float]:
+    """Normal forces (N) of a V-block's two faces holding a pipe free along the symmetry line (module
+    docstring, seated): sum_j N_j r_j = force_half + friction_power, sum_j N_j (n_j . u) = 0;
+    ``lines`` the n_j . u."""
+    (r1, r2), (c1, c2) = rates, lines
+    det = r1 * c2 - r2 * c1
+    if det == 0:
+        raise InfeasibleError("the V-block's faces are both normal to the symmetry line: the seated split is undefined")
+    q = force_half + friction_power
+    return q * c2 / det, -q * c1 / det
 
 
 def cylinder_force(hand, pressure: float | None = None, force: float | None = None) -> tuple[float, float | None]:
@@ -221,7 +251,9 @@ class Clamp:
     reaction on each arm as the moment M of Eq. 9 (generalized force -M on phi1), N*m;
     ``line_force``: the claws' resultant on the pipe, N, along the symmetry line (positive in the
     rod pin's direction of motion as s grows; across the line the mirror claws cancel), which
-    whatever holds the pipe's centre takes.
+    whatever holds the pipe's centre takes; ``seated``: the pipe's centre free along the line
+    (module docstring), ``pipe_shift`` (m) its shift from ``pipe_center`` along the line (positive
+    in the line force's direction), 0 with the centre held.
     """
 
     contact: Contact
@@ -239,6 +271,8 @@ class Clamp:
     arm_moment: float
     toggle_distance: float | None
     line_force: float = 0.0
+    pipe_shift: float = 0.0
+    seated: bool = False
     _hand: object = field(default=None, repr=False, compare=False)
 
     @property
@@ -298,6 +332,8 @@ class Clamp:
             "reactions": self.reactions,
             "toggle_distance": self.toggle_distance,
             "line_force": self.line_force,
+            "seated": self.seated,
+            "pipe_shift_m": self.pipe_shift,
             "stroke_left_m": c.stroke_left,
             "stroke_reserve_m": c.stroke_reserve,
             "warnings": list(c.warnings),
@@ -305,11 +341,17 @@ class Clamp:
         }
 
 
-def clamp(hand, pipe, pressure: float | None = None, force: float | None = None, friction: bool = False) -> Clamp:
+def clamp(hand, pipe, pressure: float | None = None, force: float | None = None, friction: bool = False,
+          seated: bool = False) -> Clamp:
     """The static clamp of ``hand`` on ``pipe`` (module docstring): from ``force`` (N) or ``pressure``
-    (Pa, default the hand's supply's pressure, :func:`cylinder_force`); ``friction``: with the joint friction."""
+    (Pa, default the hand's supply's pressure, :func:`cylinder_force`); ``friction``: with the joint friction;
+    ``seated``: the pipe's centre free along the symmetry line (module docstring, a V-block claw only)."""
     F, p = cylinder_force(hand, pressure, force)
-    ct = solve_contact(hand, _pipes.get(pipe))
+    shift = 0.0
+    if seated:
+        ct, shift = seated_contact(hand, _pipes.get(pipe))
+    else:
+        ct = solve_contact(hand, _pipes.get(pipe))
     kin = claw_kinematics(hand)
     cfg = kin.at(np.array([ct.s_contact]))
     frame = kin.frame
@@ -325,9 +367,20 @@ def clamp(hand, pipe, pressure: float | None = None, force: float | None = None,
         if hand.friction is None:
             raise InputError(f"hand '{hand.name}' has no friction data (it comes from the design's [friction])")
         mu = hand.friction.static
-    free = newton_euler(hand, cfg, frame, contacts, half)
-    bal = newton_euler(hand, cfg, frame, contacts, half, mu=mu) if mu > 0 else free
-    vw = virtual_work(rates, half, bal.friction_power)
+    e = frame.rod_direction
+    u = (e[0] / math.hypot(*e), e[1] / math.hypot(*e))
+    line = u if seated else None
+    lines = [n[0] * u[0] + n[1] * u[1] for _, n, _ in contacts]
+
+    def split(power=0.0):
+        return seated_forces(rates, lines, half, power) if seated else virtual_work(rates, half, power)
+
+    free = newton_euler(hand, cfg, frame, contacts, half, line=line)
+    bal = newton_euler(hand, cfg, frame, contacts, half, mu=mu, line=line) if mu > 0 else free
+    vw = split(bal.friction_power)
+    if seated and min(vw) <= 0:
+        raise InfeasibleError(f"hand '{hand.name}': pipe {ct.pipe.name} seated in the V-blocks is not held (a face's "
+                              "normal force would pull: the pipe rolls off along the symmetry line)")
     if min(vw) <= 0:
         raise InfeasibleError(f"hand '{hand.name}': the joint friction takes the whole cylinder force at the contact "
                               f"with {ct.pipe.name}: no clamping force")
@@ -345,8 +398,8 @@ def clamp(hand, pipe, pressure: float | None = None, force: float | None = None,
                  for (t, n, _), N in zip(contacts, vw))
     from .mechanism import toggle_ahead
 
-    e = frame.rod_direction
     along = sum(N * (n[0] * e[0] + n[1] * e[1]) for (_, n, _), N in zip(contacts, vw)) / math.hypot(*e)
-    return Clamp(ct, F, p, bool(friction), normal, ne, total, float(hand.claws * sum(virtual_work(rates, half))),
+    return Clamp(ct, F, p, bool(friction), normal, ne, total, float(hand.claws * sum(split())),
                  bal.reaction_magnitudes(), settings.friction, settings.friction * total, settings.friction * torsion,
-                 -torque * kin.mount.arm_p1, toggle_ahead(hand, ct.s_contact), float(hand.claws * along), hand)
+                 -torque * kin.mount.arm_p1, toggle_ahead(hand, ct.s_contact), float(hand.claws * along),
+                 float(shift), bool(seated), _hand=hand)

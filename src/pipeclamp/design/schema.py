@@ -417,12 +417,14 @@ class Hand:
 
         return contact(self, pipe)
 
-    def clamp(self, pipe, pressure: float | None = None, force: float | None = None, friction: bool = False):
+    def clamp(self, pipe, pressure: float | None = None, force: float | None = None, friction: bool = False,
+              seated: bool = False):
         """The static clamping force on ``pipe`` from a supply ``pressure`` (Pa, default the design's)
-        or a cylinder ``force`` (N): see :func:`pipeclamp.contact.clamp`."""
+        or a cylinder ``force`` (N); ``seated``: the pipe's centre free along the symmetry line (it
+        settles onto both faces of each V-block): see :func:`pipeclamp.contact.clamp`."""
         from ..contact import clamp
 
-        return clamp(self, pipe, pressure=pressure, force=force, friction=friction)
+        return clamp(self, pipe, pressure=pressure, force=force, friction=friction, seated=seated)
 
     def reach(self):
         """The outside diameters (m) the claws can clamp within the stroke: see :func:`pipeclamp.contact.reach`."""
