@@ -86,7 +86,7 @@ def chunk_size(study: Study, workers: int, chunk: int | None = None) -> int:
     if chunk is not None:
         return chunk
     size = min(max(math.ceil(study.rows / (4 * max(workers, 1))), CHUNK_MIN), CHUNK_MAX)
-    if {"clamp_force", "reach"} & set(study.options.metrics):
+    if {"clamp_force", "clamp_force_seated", "reach"} & set(study.options.metrics):
         size = min(size, CHUNK_CLAWS)
     return size
 

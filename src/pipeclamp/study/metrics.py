@@ -15,6 +15,9 @@ Every metric is a column (or a few) of the results, its SI unit in the column's 
 * ``clamp_force`` (``_N``): the least static clamping force over ``--pipes`` at the supply
   pressure (frictionless, as ``pipeclamp clamp HAND --pipe SIZE``), and per pipe
   ``clamp_force_N[SIZE]``;
+* ``clamp_force_seated`` (``_N``, and ``clamp_force_seated_N[SIZE]``): the same with the pipe's
+  centre free along the symmetry line, seated on both faces of each V-block (as ``pipeclamp clamp
+  HAND --pipe SIZE --seated``; missing for a pad or roller, which has no seat);
 * ``reach`` (``reach_od_min_m``, ``reach_od_max_m``): the outside diameters the claws clamp;
 * ``natural_frequency`` (``_Hz``, and ``_at_m``): the lowest hydraulic natural frequency over the
   stroke, as ``hand.lowest_natural_frequency()`` finds it;
@@ -50,12 +53,16 @@ METRICS = {
     "peak_force": ("N", "largest |cylinder force| over the --profile samples"),
     "min_time": ("s", "minimum-time move over the whole stroke, rest to rest (the C planner)"),
     "clamp_force": ("N", "least static clamping force over --pipes at the supply pressure"),
+    "clamp_force_seated": ("N", "least static clamping force over --pipes at the supply pressure, the pipe's centre "
+                                "free along the symmetry line (seated on both faces of each V-block)"),
     "reach": ("m", "the outside diameters the claws clamp (od_min, od_max)"),
     "natural_frequency": ("Hz", "lowest hydraulic natural frequency over the stroke"),
 }
 PROFILES = ("table1", "table1-smooth", "table1-smooth5")
 #: Intervals of the minimum-time move over the stroke (pipeclamp optimize's default).
 INTERVALS = 100
+#: The metrics of the clamp on --pipes (a column per pipe each).
+CLAMP_METRICS = ("clamp_force", "clamp_force_seated")
 #: The metrics computed when none are asked for (peak_force with --profile, clamp_force and reach with --pipes).
 DEFAULT = ("swing", "min_transmission_angle")
 
@@ -74,8 +81,8 @@ def metric_columns(metric: str, pipes=()) -> list[tuple[str, str]]:
         cols.append(("peak_force_time_s", "s"))
     if metric == "natural_frequency":
         cols.append(("natural_frequency_at_m", "m"))
-    if metric == "clamp_force":
-        cols += [(f"clamp_force_N[{p.name}]", "N") for p in pipes]
+    if metric in CLAMP_METRICS:
+        cols += [(f"{metric}_N[{p.name}]", "N") for p in pipes]
     return cols
 
 
@@ -290,7 +297,7 @@ def evaluate(design, hand_name: str, fields, values: dict, n: int, opts: Options
         w, at = rows.batch.omega(rows.drive_matrix())
         out["natural_frequency_Hz"] = np.where(valid, w / (2 * math.pi), nan)
         out["natural_frequency_at_m"] = np.where(valid, at, nan)
-    if "clamp_force" in opts.metrics or "reach" in opts.metrics:
+    if {*CLAMP_METRICS, "reach"} & set(opts.metrics):
         _claws(rows, opts, valid, out, note)
     if "min_time" in opts.metrics:
         out["min_time_s"] = _planner_times(rows, opts, valid, note)
@@ -318,23 +325,41 @@ def _claws(rows, opts, valid, out, note):
         if idx.size:
             lo[idx], hi[idx] = C.reach(cr, s, c)
         out["reach_od_min_m"], out["reach_od_max_m"] = lo, hi
-    if "clamp_force" not in opts.metrics:
+    if not set(CLAMP_METRICS) & set(opts.metrics):
         return
     dh = rows.drive_hand()
     force = rows["hydraulics.supply_pressure"] * dh.cylinder.bore_area - rows["hydraulics.return_pressure"] * \
         dh.cylinder.annulus_area
-    least = np.full(n, np.inf)
+    fixed, seated = "clamp_force" in opts.metrics, "clamp_force_seated" in opts.metrics
+    least = {m: np.full(n, np.inf) for m in CLAMP_METRICS}
     for pipe in opts.pipes:
-        f = np.full(n, np.nan)
+        f = {m: np.full(n, np.nan) for m in CLAMP_METRICS}
         if idx.size:
             sc, reaches = C.contact_stroke(cr, s, c, pipe.radius)
-            f[idx] = C.clamp_force(cr, sc, pipe.radius, force[idx], rows.hand.claws)
             miss = np.zeros(n, dtype=bool)
             miss[idx] = ~reaches
-            note(miss, f"clamp_force: pipe {pipe.name} out of reach")
-            other = np.zeros(n, dtype=bool)
-            other[idx] = reaches & np.isnan(f[idx])
-            note(other, f"clamp_force: the cylinder cannot press the claws on pipe {pipe.name}")
-        out[f"clamp_force_N[{pipe.name}]"] = f
-        least = np.where(np.isnan(f) | np.isnan(least), np.nan, np.minimum(least, f))
-    out["clamp_force_N"] = np.where(valid & np.isfinite(least), least, np.nan)
+            if fixed:
+                f["clamp_force"][idx] = C.clamp_force(cr, sc, pipe.radius, force[idx], rows.hand.claws)
+            if seated:
+                ss, shift = C.seated_stroke(cr, s, sc, pipe.radius)
+                f["clamp_force_seated"][idx] = C.seated_clamp_force(cr, ss, shift, pipe.radius, force[idx],
+                                                                    rows.hand.claws)
+            for m in CLAMP_METRICS if seated and fixed else ("clamp_force_seated",) if seated else ("clamp_force",):
+                note(miss, f"{m}: pipe {pipe.name} out of reach")
+                other = np.zeros(n, dtype=bool)
+                other[idx] = reaches & np.isnan(f[m][idx])
+                if m == "clamp_force":
+                    note(other, f"clamp_force: the cylinder cannot press the claws on pipe {pipe.name}")
+                elif rows.hand.claw.kind != "v_block":
+                    note(other, f"clamp_force_seated: a {rows.hand.claw.kind} claw has no seat for pipe {pipe.name} "
+                                "(the pipe is pushed out along the symmetry line)")
+                else:
+                    note(other, f"clamp_force_seated: pipe {pipe.name} finds no seat on both faces of the V-blocks "
+                                "that presses it within the stroke")
+        for m, on in (("clamp_force", fixed), ("clamp_force_seated", seated)):
+            if on:
+                out[f"{m}_N[{pipe.name}]"] = f[m]
+                least[m] = np.where(np.isnan(f[m]) | np.isnan(least[m]), np.nan, np.minimum(least[m], f[m]))
+    for m, on in (("clamp_force", fixed), ("clamp_force_seated", seated)):
+        if on:
+            out[f"{m}_N"] = np.where(valid & np.isfinite(least[m]), least[m], np.nan)

@@ -21,7 +21,7 @@ from .constraints import Constraint
 from .expression import split_metric
 from .engine import Study, run
 from .fields import hand_fields
-from .metrics import DEFAULT, INTERVALS, METRICS, PROFILES, Options, metric_columns
+from .metrics import CLAMP_METRICS, DEFAULT, INTERVALS, METRICS, PROFILES, Options, metric_columns
 from .space import make_space
 
 #: The most point evaluations (stroke grid, profile samples, contact grids, natural frequency, planner
@@ -31,7 +31,7 @@ MAX_WORK = 10_000_000_000
 MAX_POINTS = 10_000
 #: Most pipe sizes.
 MAX_PIPES = 16
-_PIPE_METRIC = re.compile(r"\A(clamp_force)(?:_N)?\[([^\]]+)\]\Z")
+_PIPE_METRIC = re.compile(r"\A(clamp_force(?:_seated)?)(?:_N)?\[([^\]]+)\]\Z")
 
 
 @dataclass
@@ -119,12 +119,16 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
         base_profile = make_profile(h, profile, dt, ramp)  # InputError for dt, ramp out of range
     if not (isinstance(moment, (int, float)) and math.isfinite(moment)):
         raise InputError(f"--moment: must be a finite number in N*m, got {moment!r}")
-    if {"clamp_force", "reach"} & set(wanted) and h.claw is None:
-        raise InputError(f"--metric clamp_force/reach: hand '{hand}' has no claw: no contact features")
-    if pipe_list and not {"clamp_force", "reach"} & set(wanted):
-        raise InputError("--pipes: only with --metric clamp_force (or reach)")
-    if "clamp_force" in wanted and not pipe_list:
-        raise InputError("--metric clamp_force: give the pipe sizes, --pipes 5in,3-1/2in")
+    if {*CLAMP_METRICS, "reach"} & set(wanted) and h.claw is None:
+        raise InputError(f"--metric clamp_force/clamp_force_seated/reach: hand '{hand}' has no claw: no contact features")
+    if pipe_list and not {*CLAMP_METRICS, "reach"} & set(wanted):
+        raise InputError("--pipes: only with --metric clamp_force or clamp_force_seated (or reach)")
+    for m in CLAMP_METRICS:
+        if m in wanted and not pipe_list:
+            raise InputError(f"--metric {m}: give the pipe sizes, --pipes 5in,3-1/2in")
+    if "clamp_force_seated" in wanted and h.claw.kind != "v_block":
+        raise InputError(f"--metric clamp_force_seated: hand '{hand}' has a {h.claw.kind} claw, which has no seat for a "
+                         "pipe free along the symmetry line (it needs a v_block claw)")
     if "min_time" in wanted:
         from .metrics import check_min_time
 
@@ -156,8 +160,10 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
         per_row += len(base_profile.t)
     for e in custom:  # each quantity over the grid (and at each at(...) point), in CasADi's evaluator
         per_row += 10 * len(e.quantities) * (points + len(base_profile.t) if "force" in e.quantities else points)
-    if {"clamp_force", "reach"} & set(wanted):
+    if {*CLAMP_METRICS, "reach"} & set(wanted):
         per_row += 401 + 160 + 40 * len(pipe_list)
+    if "clamp_force_seated" in wanted:
+        per_row += (401 + 40) * len(pipe_list)
     if "natural_frequency" in wanted:
         per_row += 521
     if "min_time" in wanted:
@@ -229,8 +235,9 @@ def _metric_of_name(word: str) -> str | None:
         cols = [c for c, _ in metric_columns(m)]
         if word in cols:
             return m
-    if _PIPE_METRIC.match(word):
-        return "clamp_force"
+    m = _PIPE_METRIC.match(word)
+    if m:
+        return m.group(1)
     return None
 
 
@@ -268,7 +275,7 @@ def _resolver(units, wanted, pipe_list, own=None):
                 pipe = _pipes.get(m.group(2))
             except InputError:
                 raise InputError(f"--constraint: {shown(m.group(2))} is not a pipe size") from None
-            col = f"clamp_force_N[{pipe.name}]"
+            col = f"{m.group(1)}_N[{pipe.name}]"
             if col not in units:
                 raise InputError(f"--constraint: {name} needs the pipe {pipe.name} in --pipes")
             return col
