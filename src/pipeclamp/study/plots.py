@@ -27,6 +27,7 @@ WORDS = {
     "peak_force": "peak cylinder force",
     "min_time": "minimum move time over the stroke",
     "clamp_force": "clamping force, least over the pipes",
+    "clamp_force_seated": "clamping force seated, least over the pipes",
     "reach_od_min": "smallest pipe reached (outside diameter)",
     "reach_od_max": "largest pipe reached (outside diameter)",
     "natural_frequency": "lowest hydraulic natural frequency",
@@ -63,8 +64,8 @@ def column_label(col: str, unit: str | None = None, values=None, pipes=()) -> tu
     a dimensionless one; the clamping force says which ``pipes`` it is the least over."""
     name, si, pipe = split_column(col, unit)
     words = WORDS.get(name, name)
-    if name == "clamp_force" and pipes and not pipe:
-        words = f"clamping force, least over {', '.join(pipes)}"
+    if name in ("clamp_force", "clamp_force_seated") and pipes and not pipe:
+        words = f"{WORDS[name].split(',')[0]}, least over {', '.join(pipes)}"
     if pipe:
         words = f"{WORDS.get(name, name).split(',')[0]}, pipe {pipe}"
     v = np.asarray(values, dtype=float) if values is not None else np.array([])
@@ -77,7 +78,8 @@ def column_label(col: str, unit: str | None = None, values=None, pipes=()) -> tu
 
 
 def _pipes_of(cols) -> list[str]:
-    return [m.group(1) for c in cols for m in [re.fullmatch(r"clamp_force_N\[(.+)\]", c)] if m]
+    names = [m.group(1) for c in cols for m in [re.fullmatch(r"clamp_force(?:_seated)?_N\[(.+)\]", c)] if m]
+    return list(dict.fromkeys(names))
 
 
 def _metric_columns(cols, units: dict, field_columns=()) -> list[str]:

@@ -210,6 +210,9 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
     own = split_metric(metric) if isinstance(metric, str) else None
     if own is None and metric in NOT_SMOOTH:
         raise InputError(f"--local: {metric} has no derivative: {NOT_SMOOTH[metric]}")
+    if own is None and metric == "clamp_force_seated":
+        raise InputError("--local: clamp_force_seated has no exact derivative here yet (the seat's stroke is not written "
+                         "as an expression of the fields); use --method sobol or morris, or a sweep")
     if own is None and metric not in LOCAL_METRICS:
         raise InputError(f"--local: {shown(metric)} is not a metric with a derivative; metrics: "
                          f"{', '.join(LOCAL_METRICS)}, or NAME=EXPR of your own")
