@@ -89,3 +89,16 @@ def test_cli_seated_json_and_text(capsys):
     assert main(["clamp", "positioning", "--pipe", "5in", "--seated"]) != 0
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "v_block" in err
+
+
+@pytest.mark.slow
+def test_seated_against_capture_free_pipe(design, capsys):
+    """capture's hanging stand (free to move, the compliant contact, frictionless faces) settles
+    where the seated clamp puts it: 4-1/2 in in the master hand, the force drive at the supply pressure."""
+    assert main(["capture", "--pipe", "4-1/2in", "--sequence", "master", "--drive", "force", "--no-friction",
+                 "--json"]) == 0
+    run = json.loads(capsys.readouterr().out)
+    cl = design.hand("master").clamp("4-1/2in", seated=True)
+    assert run["final_clamp_force_N"] == pytest.approx(cl.clamp_force, rel=0.01)
+    assert run["final_clamp_force_N"] > 1.1 * design.hand("master").clamp("4-1/2in").clamp_force
+    assert run["hands"]["master"]["final_centring_error_m"] == pytest.approx(abs(cl.pipe_shift), abs=1e-4)
