@@ -60,3 +60,9 @@ def test_tolerance_seated_unimodal_around_nominal(capsys):
     assert seated["missing"] == 0
     assert abs(seated["q01"] / nominal - 1) < 0.03 and abs(seated["q99"] / nominal - 1) < 0.03
     assert fixed["q01"] < 0.9 * nominal and fixed["q99"] > 1.1 * nominal  # the knife edge it replaces
+
+
+def test_synthesize_refuses_seated(capsys):
+    assert main(["synthesize", "master", "--objective", "clamp_force_seated", "--pipes", "5in", "--vary",
+                 "l1=0.11:0.13:3"]) == 2
+    assert "clamp_force_seated" in capsys.readouterr().err

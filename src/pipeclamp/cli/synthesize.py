@@ -95,6 +95,9 @@ def run(args) -> int:
         check_file(args.out, "--out")
     from .common import check_rules
 
+    if args.objective == "clamp_force_seated" or any("clamp_force_seated" in c for c in args.constraint or []):
+        raise InputError("--objective/--constraint: synthesize has no clamp_force_seated (its seat's stroke is not written "
+                         "as an expression of the fields); use clamp_force, or sweep with --metric clamp_force_seated")
     check_rules(args, RULES)
     if not 1 <= args.starts <= 100:
         raise InputError(f"--starts: must be 1 to 100, got {args.starts}")
