@@ -175,6 +175,8 @@ class _Evaluator:
             return self._scalar(node.value, at)
         if k == "pipe":
             return self._scalar(f"clamp_force_N[{node.value}]", at)
+        if k == "pipe_seated":
+            return self._scalar(f"clamp_force_seated_N[{node.value}]", at)
         if k == "at":
             key = ("at", node.value)
             if key not in self.points:

@@ -11,7 +11,8 @@ A grammar of its own, parsed here into a tree (never ``eval`` of user text)::
     product    := unary (("*" | "/") unary)*
     unary      := "-" unary | power
     power      := atom ("^" NUMBER)?
-    atom       := NUMBER [UNIT] | QUANTITY | METRIC | clamp_force[SIZE] | "(" expression ")"
+    atom       := NUMBER [UNIT] | QUANTITY | METRIC | clamp_force[SIZE] | clamp_force_seated[SIZE]
+                | "(" expression ")"
                 | FUNCTION "(" expression ("," expression)* ")" | at "(" expression "," "s" "=" NUMBER [UNIT] ")"
 
 The per-point quantities (:data:`POINT_QUANTITIES`) are arrays over a grid of each design: ``s``,
@@ -21,7 +22,8 @@ reduction makes one number per design of them: ``min``, ``max``, ``mean`` (the t
 over the grid), ``range`` (max - min), ``at(EXPR, s=X)`` (the quantities evaluated at the piston
 coordinate X, m). ``min(a, b)`` and ``max(a, b)`` of two arguments, ``abs`` and ``sqrt`` are
 pointwise. The study's own metrics (``swing``, ``peak_force``, ``min_time``, ...) and per pipe
-``clamp_force[SIZE]`` are one number per design already. Comparisons give 1 (true) or 0 (false).
+``clamp_force[SIZE]`` and ``clamp_force_seated[SIZE]`` (the pipe's centre free along the symmetry
+line, seated on both faces of each V-block; N) are one number per design already. Comparisons give 1 (true) or 0 (false).
 
 Units are checked: each value carries the dimension of its SI unit (m, kg, s and the angle, rad);
 ``+``, ``-``, ``min``/``max`` of two and comparisons need the same dimension on both sides (adding
@@ -138,7 +140,7 @@ def display_factor(dim) -> float:
 @dataclass(frozen=True)
 class Node:
     """A node of an expression's tree: ``kind`` (num, quantity, scalar, pipe, op, cmp, and, or, not, neg,
-    reduce, pointwise, pair, at, pow), its ``items``, ``value`` (a number, a name, an operator),
+    pipe_seated, reduce, pointwise, pair, at, pow), its ``items``, ``value`` (a number, a name, an operator),
     ``dim`` (None: a bare number, its unit taken from its neighbour), ``grid`` (None: one value per
     design; stroke, profile)."""
 
@@ -151,7 +153,8 @@ class Node:
 
 class Expression:
     """A parsed metric: ``name``, ``text``, ``tree``, its ``unit`` and ``column``; what it reads:
-    ``quantities`` (per point), ``metrics`` (the study's own), ``pipes`` (clamp_force[SIZE])."""
+    ``quantities`` (per point), ``metrics`` (the study's own), ``pipes`` (clamp_force[SIZE]) and
+    ``seated_pipes`` (clamp_force_seated[SIZE]), pipe names."""
 
     def __init__(self, name: str, text: str, scalars: dict, pipe_of):
         """Parse ``text``; ``scalars``: the study's metric names -> their dimension; ``pipe_of(size)``: a
@@ -161,6 +164,7 @@ class Expression:
         self.quantities: set[str] = set()
         self.metrics: set[str] = set()
         self.pipes: list[str] = []
+        self.seated_pipes: list[str] = []
         self._count = 0
         self._tokens = self._lex(text)
         self._pos = 0
@@ -321,17 +325,19 @@ class Expression:
             dim, grid, _ = POINT_QUANTITIES[tok]
             self.quantities.add(tok)
             return self._node("quantity", (), tok, tuple(float(x) for x in dim), grid)
-        m = re.match(r"\A(clamp_force)(?:_N)?\[([^\]]+)\]\Z", tok)
+        m = re.match(r"\A(clamp_force(?:_seated)?)(?:_N)?\[([^\]]+)\]\Z", tok)
         if m:
             pipe = self._pipe_of(m.group(2))
-            if pipe not in self.pipes:
-                self.pipes.append(pipe)
-            return self._node("pipe", (), pipe, _N)
+            seated = m.group(1) == "clamp_force_seated"
+            read = self.seated_pipes if seated else self.pipes
+            if pipe not in read:
+                read.append(pipe)
+            return self._node("pipe_seated" if seated else "pipe", (), pipe, _N)
         if tok in self._scalars:
             self.metrics.add(tok)
             return self._node("scalar", (), tok, tuple(float(x) for x in self._scalars[tok]))
         raise self._err(f"{shown(tok)} at character {at} is not a quantity, metric or function; quantities: "
-                        f"{', '.join(POINT_QUANTITIES)}, clamp_force[SIZE]; metrics: {', '.join(self._scalars)}; "
+                        f"{', '.join(POINT_QUANTITIES)}, clamp_force[SIZE], clamp_force_seated[SIZE]; metrics: {', '.join(self._scalars)}; "
                         f"functions: {', '.join(REDUCTIONS + POINTWISE)}, at(EXPR, s=X)")
 
     def _call(self, fn):

@@ -235,6 +235,10 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
         sweep_args.pop("profile", None)
     p = plan(design, hand, vary, metrics=[metric], **sweep_args)
     opts = p.study.options
+    if own is not None and any(e.seated_pipes for e in own_metrics(p).values()):
+        raise InputError(f"--local: --metric {own[0]} reads clamp_force_seated[SIZE], which has no exact derivative "
+                         "here yet (the seat's stroke is not written as an expression of the fields); use --method "
+                         "sobol or morris, or a sweep")
     cols = evaluate(design, hand, fields, {}, 1, opts)
     if not bool(cols["assembles"][0]):
         raise InputError(f"--local: the base design of hand '{hand}' does not assemble: {cols['reason'][0]}")

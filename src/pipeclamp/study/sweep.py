@@ -89,11 +89,13 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
         wanted = list(DEFAULT) + (["peak_force"] if profile else []) + (["clamp_force", "reach"] if pipe_list else [])
     for e in custom:  # what the expressions read is computed too
         wanted += [m for m in sorted(e.metrics) if m not in wanted]
-        for name in e.pipes:
+        for name in e.pipes + e.seated_pipes:
             if name not in [q.name for q in pipe_list]:
                 pipe_list.append(_pipes.get(name))
         if e.pipes and "clamp_force" not in wanted:
             wanted.append("clamp_force")
+        if e.seated_pipes and "clamp_force_seated" not in wanted:
+            wanted.append("clamp_force_seated")
         if "force" in e.quantities and profile is None:
             profile = "table1-smooth"
     if len(pipe_list) > MAX_PIPES:

@@ -635,6 +635,10 @@ def _check_unknowns(plan, objective: str) -> None:
         raise InputError("synthesize: claw.bisector and claw.half_angle cannot vary for clamp_force")
     own = own_metrics(plan)
     for c in cols:
+        if c in own and own[c].seated_pipes:
+            raise InputError(f"synthesize: --metric {own[c].name} reads clamp_force_seated[SIZE], which synthesize "
+                             "cannot optimize (its seat's stroke is not written as an expression of the fields); use "
+                             "clamp_force[SIZE], or a sweep")
         if c not in _COLUMN_METRICS and not c.startswith("clamp_force_N[") and c not in own:
             raise InputError(f"synthesize: {c} cannot be a constraint of synthesize (its metrics: "
                              f"{', '.join(_COLUMN_METRICS)}, clamp_force_N[SIZE])")
