@@ -301,3 +301,20 @@ def test_a_low_compensator_clamps_at_its_dead_headed_pressure():
     assert sm["static_clamp_force_N"] == pytest.approx(d.hand("master").clamp("5in", pressure=p_end).clamp_force,
                                                        rel=1e-4)
     assert sm["final_clamp_force_N"] == pytest.approx(sm["static_clamp_force_N"], rel=0.02)
+
+
+@pytest.mark.slow
+def test_a_free_pipe_is_judged_against_the_seated_clamp():
+    """4-1/2 in in the master hand's V (one face touches it at pipe_center): the free stand settles
+    on both faces, 12 % above the fixed-centre clamp; capture judges it against the seated clamp
+    (hand.clamp(pipe, seated=True)), and a fixed pipe against the fixed-centre one."""
+    design = load_design()
+    h = design.hand("master")
+    seated, held = h.clamp("4-1/2in", seated=True).clamp_force, h.clamp("4-1/2in").clamp_force
+    free = capture(design, "4-1/2in", sequence="master", drive="force", friction=False, centre_tolerance=3e-3)
+    sm = free.summary()
+    assert sm["static_clamp_force_N"] == pytest.approx(seated, rel=1e-12)
+    assert abs(sm["final_clamp_force_N"] / seated - 1) < 0.02 < abs(sm["final_clamp_force_N"] / held - 1)
+    assert sm["captured"], sm["reason"]
+    pinned = capture(design, "4-1/2in", sequence="master", drive="force", friction=False, fixed=True).summary()
+    assert pinned["static_clamp_force_N"] == pytest.approx(held, rel=1e-12) and pinned["captured"]

@@ -15,8 +15,9 @@ end of an output step (so to within ``dt``):
 
 The pipe is captured when, at the end, it is centred within the tolerance in every hand's plane
 and the last hand's clamping force (the sum of its claws' normal forces) is within
-``CLAMP_TOLERANCE`` of its static clamp (:func:`pipeclamp.contact.statics.clamp`, the pipe's centre
-fixed) at the pressure that holds its bore at the end (:func:`clamping_pressure`: the valve drive's
+``CLAMP_TOLERANCE`` of its static clamp (:func:`pipeclamp.contact.statics.clamp`; :func:`reference_clamp`:
+the pipe seated on both faces of a V-block, its centre free along the line as the hanging stand's is,
+else with ``pipe_fixed`` or a claw that has no seat the pipe's centre fixed) at the pressure that holds its bore at the end (:func:`clamping_pressure`: the valve drive's
 supply dead-headed, its compensator's setting less the droop; the force drive's supply pressure); the time to clamp is the first
 instant from which that holds to the end.
 """
@@ -88,6 +89,22 @@ def clamping_pressure(hand, drive: str) -> float:
     from ..contact.statics import cylinder_force
 
     return cylinder_force(hand)[1]
+
+
+def reference_clamp(hand, pipe, pressure: float, fixed: bool):
+    """The static clamp (:class:`pipeclamp.contact.statics.Clamp`) the run's final clamping force is
+    judged against: a pipe free to move (``fixed`` False) seated on both faces of ``hand``'s V-blocks
+    (``seated=True``, where the free stand settles: the fixed-centre clamp of a V that touches it by
+    one face at ``pipe_center`` is 10-20 % off it); the pipe's centre fixed with ``fixed``, a pad or a
+    roller, or where the V has no seat for it within the stroke."""
+    from ..errors import InfeasibleError
+
+    if not fixed and hand.claw is not None and hand.claw.kind == "v_block":
+        try:
+            return hand.clamp(pipe, pressure=pressure, seated=True)
+        except InfeasibleError:
+            pass
+    return hand.clamp(pipe, pressure=pressure)
 
 
 def parse_sequence(text, hands) -> list[Step]:
@@ -391,7 +408,7 @@ def capture(design, pipe="5in", offset=None, velocity=None, sequence=None, stand
     if steps:
         last = design.hand(steps[-1].hand)
         p_static = clamping_pressure(last, drive)
-        static = last.clamp(st.pipe, pressure=p_static).clamp_force
+        static = reference_clamp(last, st.pipe, p_static, fixed).clamp_force
     result = CaptureResult(st.pipe.name, list(hands), steps, T, series, starts, events, st, static, centre_tolerance,
                            drive, fixed, energy, static_clamp_pressure=p_static)
     result.supplies = supply_reports(sizes["supplies"], hs, T, series, ints[:, 3 * nh + 2:]) if drive == "valve" else []
