@@ -1,6 +1,6 @@
 """clamp_force_seated[SIZE] in a metric of your own (--metric NAME=EXPR): per row the seated clamp of
-hand.clamp(pipe, seated=True) on the row's design file; the words it parses to; synthesize and
-sensitivity --local refuse it in one line."""
+hand.clamp(pipe, seated=True) on the row's design file; the words it parses to; synthesize refuses it
+in one line (its derivative in sensitivity --local: tests/test_sensitivity_seated.py)."""
 
 import numpy as np
 import pytest
@@ -30,7 +30,6 @@ def test_parses_seated_pipes_in_newtons():
         parse_custom("bad", "clamp_force_seated[9ft]")
 
 
-@pytest.mark.slow
 def test_rows_equal_the_seated_clamp(design):
     p = plan(design, "master", ["l1=0.118:0.122:3"],
              metrics=["gain=clamp_force_seated[4-1/2in] - clamp_force[4-1/2in]", "kn=clamp_force_seated[5in] / 1 kN"])
@@ -56,7 +55,6 @@ def test_roller_refused(design):
     ["synthesize", "master", "--metric", "x=clamp_force_seated[5in]", "--objective", "x", "--vary", "l1=0.11:0.13:3"],
     ["synthesize", "master", "--metric", "x=clamp_force_seated[5in]", "--objective", "swing", "--constraint", "x > 40 kN",
      "--vary", "l1=0.11:0.13:3"],
-    ["sensitivity", "master", "--local", "--metric", "x=clamp_force_seated[5in]", "--vary", "l1"],
 ])
 def test_refused_in_one_line(argv, capsys):
     assert main(argv) == 2

@@ -30,7 +30,7 @@ def add_parser(sub) -> None:
     p.add_argument("--local", action="store_true",
                    help="the exact derivatives (CasADi) of each metric with respect to the --vary fields at the design, "
                         "in the metric's unit per the field's unit: swing, min_transmission_angle, peak_force, "
-                        "natural_frequency, clamp_force (with --pipes) and NAME=EXPR of your own")
+                        "natural_frequency, clamp_force and clamp_force_seated (with --pipes) and NAME=EXPR of your own")
     study_engine_options(p)
     p.add_argument("--out", metavar="FILE", help="write the indices to FILE.parquet or FILE.csv (one row per metric and field)")
     p.add_argument("--plot", metavar="FILE.png", help="a bar chart of the indices per metric (.png, .pdf or .svg)")

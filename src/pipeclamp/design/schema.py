@@ -436,9 +436,9 @@ class Hand:
         """The exact derivatives (CasADi) of ``metric`` with respect to the fields ``names`` (``l1``,
         ``stroke.1``, ``m_rod``, ...) at this hand, by field, in the metric's unit per the field's unit:
         every sweep metric with a derivative (``swing``, ``min_transmission_angle``: deg; ``peak_force``,
-        ``clamp_force``: N; ``natural_frequency``) and a metric of your own, ``"NAME=EXPR"``
-        (:func:`pipeclamp.study.sensitivity.local`, which lists the refused ones; ``options``:
-        ``points``, ``profile``, ``pipes``, ...)."""
+        ``clamp_force``, ``clamp_force_seated``: N; ``natural_frequency``) and a metric of your own,
+        ``"NAME=EXPR"`` (:func:`pipeclamp.study.sensitivity.local`, which lists the refused ones;
+        ``options``: ``points``, ``profile``, ``pipes``, ...)."""
         from ..study.sensitivity import local
 
         design = Design({self.name: self}, self.hydraulics, self.friction, {self.loop.name: self.loop},

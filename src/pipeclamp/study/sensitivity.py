@@ -9,9 +9,10 @@
 * :func:`local` (``pipeclamp sensitivity --local``): the exact derivatives of a metric with respect
   to design fields at the base design, from the derived CasADi functions (CasADi's algorithmic
   differentiation): ``swing``, ``min_transmission_angle``, ``peak_force``, ``natural_frequency``,
-  ``clamp_force`` and metrics of your own (``NAME=EXPR``); least and largest values where they are
-  (the envelope theorem: the point of a smooth minimum moves with the fields to first order without
-  changing the value), a pipe's contact stroke by the implicit function theorem.
+  ``clamp_force``, ``clamp_force_seated`` and metrics of your own (``NAME=EXPR``); least and
+  largest values where they are (the envelope theorem: the point of a smooth minimum moves with the
+  fields to first order without changing the value), a pipe's contact stroke (and a seated pipe's
+  stroke and shift) by the implicit function theorem.
 * :func:`tolerance_study` (``pipeclamp tolerance``): Monte Carlo over manufacturing tolerances: each
   field ``nominal + e``, e normal with the tolerance as 3 sigma or uniform on +-tolerance, drawn from
   ``seed`` before the study runs (so that the same seed gives the same numbers on any engine); the
@@ -161,7 +162,8 @@ def _why(cols, bad) -> str:
 
 # ---- local sensitivities -----------------------------------------------------------------------
 #: The metrics with exact local derivatives (and a metric of your own, NAME=EXPR).
-LOCAL_METRICS = ("swing", "min_transmission_angle", "peak_force", "natural_frequency", "clamp_force")
+LOCAL_METRICS = ("swing", "min_transmission_angle", "peak_force", "natural_frequency", "clamp_force",
+                 "clamp_force_seated")
 #: The metrics without one, and why (the one line :func:`local` gives).
 NOT_SMOOTH = {
     "min_time": "the value of an optimization (its limits switch where they bind); compare designs with a sweep",
@@ -190,6 +192,11 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
     * ``clamp_force``: F / r at each pipe's contact stroke s_c, which its own equation (the active
       face's gap equal to the pipe's radius) fixes: by the implicit function theorem,
       dV/dx = V_x - V_s E_s^-1 E_x; the least over the pipes at the pipe where it is least;
+    * ``clamp_force_seated``: F (c2 - c1) / (r1 c2 - r2 c1) (the faces' split of
+      :func:`pipeclamp.contact.statics.seated_forces`: r_j a face's closing rate, c_j its normal's
+      component along the symmetry line u) at the seat: the stroke s and the shift d of the pipe's
+      centre along u are fixed by two equations, the V's seat point P on the line ((P - W) . n = 0)
+      and d = (P - W) . u, W the pipe centre; the implicit function theorem on both;
     * ``NAME=EXPR``: the expression as synthesize builds it (min, max and range over the stroke grid
       at the grid point where they are taken, the metrics it reads as above).
 
@@ -210,9 +217,6 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
     own = split_metric(metric) if isinstance(metric, str) else None
     if own is None and metric in NOT_SMOOTH:
         raise InputError(f"--local: {metric} has no derivative: {NOT_SMOOTH[metric]}")
-    if own is None and metric == "clamp_force_seated":
-        raise InputError("--local: clamp_force_seated has no exact derivative here yet (the seat's stroke is not written "
-                         "as an expression of the fields); use --method sobol or morris, or a sweep")
     if own is None and metric not in LOCAL_METRICS:
         raise InputError(f"--local: {shown(metric)} is not a metric with a derivative; metrics: "
                          f"{', '.join(LOCAL_METRICS)}, or NAME=EXPR of your own")
@@ -235,10 +239,6 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
         sweep_args.pop("profile", None)
     p = plan(design, hand, vary, metrics=[metric], **sweep_args)
     opts = p.study.options
-    if own is not None and any(e.seated_pipes for e in own_metrics(p).values()):
-        raise InputError(f"--local: --metric {own[0]} reads clamp_force_seated[SIZE], which has no exact derivative "
-                         "here yet (the seat's stroke is not written as an expression of the fields); use --method "
-                         "sobol or morris, or a sweep")
     cols = evaluate(design, hand, fields, {}, 1, opts)
     if not bool(cols["assembles"][0]):
         raise InputError(f"--local: the base design of hand '{hand}' does not assemble: {cols['reason'][0]}")
@@ -294,6 +294,47 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
         closed.extend((fs[j]["gap"], pipe.name) for j in active if j != face)
         return force * sum(rates[1:], rates[0]) / sum((r * r for r in rates[1:]), rates[0] * rates[0])
 
+    def seated(pipe):
+        """The seated clamp (contact.seated_clamp_force): unknowns the stroke s and the shift d along the
+        line u fixed by the seat point P on the line ((P - W) . n = 0) and d = (P - W) . u; the faces'
+        split N1 r1 + N2 r2 = F / claws, N1 c1 + N2 c2 = 0 (c_j = n_j . u), so the force
+        F (c2 - c1) / (r1 c2 - r2 c1) over both claws."""
+        from . import contact as C
+
+        faces_at, force = prob.claw_faces(sym, lf, prob.params, prob.branch)
+        (ux, uy), (wx, wy) = prob.claw_line, prob.claw_center
+        s_seat, d_seat = ca.MX.sym(f"s_seat_{len(extra)}"), ca.MX.sym(f"shift_{len(extra)}")
+        fs0 = faces_at(s_seat, pipe.radius)
+        theta, (ox, oy) = fs0[0]["theta"], fs0[0]["pivot"]
+        c_, sn = ca.cos(theta), ca.sin(theta)
+        p0, p1 = sym["claw.point.0"], sym["claw.point.1"]
+        reach_v = pipe.radius / math.sin(math.radians(h.claw.half_angle_deg))
+        phi = theta + math.radians(h.claw.bisector_deg)
+        px, py = ox + c_ * p0 - sn * p1 + reach_v * ca.cos(phi), oy + sn * p0 + c_ * p1 + reach_v * ca.sin(phi)
+        across = (px - wx) * -uy + (py - wy) * ux
+        along = (px - wx) * ux + (py - wy) * uy
+        eqs = ca.vertcat(across, d_seat - along)
+        zz = ca.vertcat(s_seat, d_seat)
+        # the base design's seat, as the study finds it, refined by Newton on the two equations
+        cr = C.ClawRows(rows, np.array([0]))
+        grid = C.stroke_grid(rows, C.GRID)
+        sc, _ = C.contact_stroke(cr, grid, cr.clearance(grid)[0], pipe.radius)
+        z_k = np.array([a[0] for a in C.seated_stroke(cr, grid, sc, pipe.radius)])
+        if not np.all(np.isfinite(z_k)):
+            raise InputError(f"--local: the base design has no seat for pipe {pipe.name}")
+        fn = ca.Function("seat", [u, zz], [eqs, ca.jacobian(eqs, zz)])
+        for _ in range(NEWTON_STEPS):
+            e_k, j_k = (np.asarray(a) for a in fn(x0, z_k))
+            step = np.linalg.solve(j_k, e_k.ravel())
+            z_k = z_k - step
+            if abs(step[0]) <= 1e-15 * max(abs(z_k[0]), 1e-3) and abs(step[1]) <= 1e-15:
+                break
+        extra.extend((s_seat, d_seat)), extra0.extend(float(v) for v in z_k), equations.extend((across, d_seat - along))
+        fs = faces_at(s_seat, pipe.radius, (wx + d_seat * ux, wy + d_seat * uy))
+        (r1, r2) = (-f_["rate"] for f_ in fs)
+        (c1, c2) = (f_["normal"][0] * ux + f_["normal"][1] * uy for f_ in fs)
+        return force * (c2 - c1) / (r1 * c2 - r2 * c1)
+
     def expression(c):
         """Column ``c``'s metric as an expression of the fields, in the column's unit."""
         if c == "min_transmission_angle_deg":
@@ -311,6 +352,15 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
                 raise InputError(f"--local: the base design has no {c} ({cols['notes'][0] or 'no pipe given'})")
             try:
                 return clamp(pipes[int(np.argmin(values))])  # the least over the pipes: at the pipe where it is least
+            except InputError as exc:
+                raise InputError("--local: " + str(exc).removeprefix("synthesize: ")) from None
+        if c.startswith("clamp_force_seated_N"):
+            pipes = [q for q in opts.pipes if c in ("clamp_force_seated_N", f"clamp_force_seated_N[{q.name}]")]
+            values = [float(cols[f"clamp_force_seated_N[{q.name}]"][0]) for q in pipes]
+            if not pipes or not all(math.isfinite(v) for v in values):
+                raise InputError(f"--local: the base design has no {c} ({cols['notes'][0] or 'no pipe given'})")
+            try:
+                return seated(pipes[int(np.argmin(values))])  # the least over the pipes: at the pipe where it is least
             except InputError as exc:
                 raise InputError("--local: " + str(exc).removeprefix("synthesize: ")) from None
         if c in NOT_SMOOTH_COLUMNS:

@@ -383,6 +383,8 @@ class _Problem:
                 return scalar(metric_columns(node.value)[0][0])
             if k == "pipe":
                 return scalar(f"clamp_force_N[{node.value}]")
+            if k == "pipe_seated":
+                return scalar(f"clamp_force_seated_N[{node.value}]")
             if k == "at":
                 return ev(node.items[0], node.value)
             if k == "reduce":
@@ -498,31 +500,37 @@ class _Problem:
                              bisector_deg=claw.bisector_deg, half_angle_deg=claw.half_angle_deg)
         ops = linkage.casadi_ops()
         geo = {q: sym[q] for q in loop.parameters}
+        # the symmetry line: the rod pin's displacement over the stroke (contact.linkage.frame)
+        ends = []
+        for s in (sym["stroke.0"], sym["stroke.1"]):
+            st = fns.state(s=s, sdot=0, sddot=0, moment=0, params=p)
+            ends.append(linkage.points(loop, mount, geo, s, st["phi1"], st["phi2"], ops)["pin"])
+        ex, ey = ((ends[1][i] - ends[0][i]) / (sym["stroke.1"] - sym["stroke.0"]) for i in (0, 1))
+        h = ca.sqrt(ex * ex + ey * ey)
+        nx, ny = -ey / h, ex / h
         if {"pipe_center.0", "pipe_center.1"} & sym.varied:
             center = (sym["pipe_center.0"], sym["pipe_center.1"])
         else:  # the base design's pipe centre moved onto the symmetry line, as a sweep row has it
-            ends = []
-            for s in (sym["stroke.0"], sym["stroke.1"]):
-                st = fns.state(s=s, sdot=0, sddot=0, moment=0, params=p)
-                ends.append(linkage.points(loop, mount, geo, s, st["phi1"], st["phi2"], ops)["pin"])
-            ex, ey = ((ends[1][i] - ends[0][i]) / (sym["stroke.1"] - sym["stroke.0"]) for i in (0, 1))
-            h = ca.sqrt(ex * ex + ey * ey)
-            nx, ny = -ey / h, ex / h
             cx, cy = self.rows.fields["pipe_center.0"].value, self.rows.fields["pipe_center.1"].value
             off = (cx - ends[0][0]) * nx + (cy - ends[0][1]) * ny
             center = (cx - off * nx, cy - off * ny)
         _, cyl = _drive_params(sym, drive_functions(loop).params, branch)
         force = sym["hydraulics.supply_pressure"] * cyl.bore_area - sym["hydraulics.return_pressure"] * cyl.annulus_area
 
-        def faces_at(s, r):
+        def faces_at(s, r, at=None):
+            """The faces at stroke s, the pipe (radius r) centred at ``at`` (default the pipe centre);
+            with the arm's angle theta and pivot."""
             st = fns.state(s=s, sdot=0, sddot=0, moment=0, params=p)
             pts = linkage.points(loop, mount, geo, s, st["phi1"], st["phi2"], ops)
             theta = linkage.arm_angle(loop, mount, geo, st["phi1"], ops)
-            fs = features.faces(cl, pts["pivot"], theta, center, r, ops)
+            fs = features.faces(cl, pts["pivot"], theta, center if at is None else at, r, ops)
             for f_ in fs:
                 f_["rate"] = features.gap_rate(f_, pts["pivot"], mount.arm_p1 * st["dphi1_ds"])
+                f_["theta"], f_["pivot"] = theta, pts["pivot"]
             return fs
 
+        #: the unit vector along the symmetry line and the pipe centre, expressions of the fields
+        self.claw_line, self.claw_center = (ex / h, ey / h), center
         return faces_at, force
 
     def _clamp(self, sym, fns, p, branch, name, add, extra_x, extra_lo, extra_hi, extra_0):
