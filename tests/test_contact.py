@@ -152,9 +152,23 @@ def test_pipe_catalogue():
     other = pipes.get(0.12)
     assert other.name == "0.12 m" and other.weight() is None
     assert pipes.get("5in").weight() == pytest.approx(29.02 * 28 * 9.80665)
-    for bad in ("2in", "nan", "-0.1", 5.0, True):
+    for bad in ("2in", "nan", "-0.1", 5.0, True, "40mm", "m"):
         with pytest.raises(InputError, match="pipe: "):
             pipes.get(bad)
+
+
+def test_a_diameter_s_name_finds_its_pipe_again(capsys):
+    """A diameter's pipe is named "0.04 m": that name (as a study's clamp_force[0.04] column carries
+    it) gets the same pipe back; it said 'unknown size' with its own advice to give a diameter in m."""
+    for od in (0.04, 0.12, 0.1143):
+        p = pipes.get(od)
+        assert pipes.get(p.name) == p and pipes.get(p.name.upper()) == p
+    from pipeclamp.cli import main
+
+    assert main(["sweep", "master", "--vary", "l1=0.12:0.124:2", "--metric", "x=clamp_force[0.04]", "--json"]) == 0
+    m = __import__("json").loads(capsys.readouterr().out)["metrics"]
+    nominal = pipeclamp.load_design().hand("master").clamp(0.04).clamp_force  # row 0 is the reference design
+    assert nominal == pytest.approx(m["x_N"]["min" if m["x_N"]["row_min"] == 0 else "max"], rel=1e-9)
 
 
 def run(*args):

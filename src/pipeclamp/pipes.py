@@ -14,7 +14,8 @@ mass per length (kg/m), tool-joint outside diameter (m).
 ['2-3/8in', '2-7/8in']
 
 :func:`get` takes a catalogue name (``5in``, ``3-1/2in``; case, spaces and ``"`` for inches are
-forgiven), or an outside diameter in m (a number, or a string such as ``"0.127"``). A diameter
+forgiven), or an outside diameter in m (a number, or a string such as ``"0.127"`` or ``"0.127 m"``,
+the name :func:`get` gives such a pipe, so that a name always finds its pipe again). A diameter
 that is not in the catalogue gives a :class:`Pipe` without a weight.
 """
 
@@ -117,6 +118,8 @@ def get(size) -> Pipe:
                 if inches is not None and abs(p.od_in - inches) < 1e-9:
                     return p
         else:
+            if key.endswith("m") and not key.endswith("mm"):  # "0.04 m": a diameter's own name
+                key = key[:-1]
             try:
                 od = float(key)
             except ValueError:
