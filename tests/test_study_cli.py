@@ -113,6 +113,8 @@ def test_synthesize_cli(tmp_path):
     (["--vary", "l1=0.1:0.2:3", "--constraint", "exec('x') > 1"], "unexpected"),
     (["--vary", "l1=0.1:0.2:3", "--constraint", "bogus > 1"], "not a metric of this sweep"),
     (["--vary", "l1=0.1:0.2:3", "--metric", "clamp_force"], "give the pipe sizes"),
+    (["--vary", "l1=0.1:0.2:3", "--constraint", "clamp_force_seated[5in] > 40 kN"],
+     "--constraint 'clamp_force_seated[5in] > 40 kN' reads clamp_force_seated: give the pipe sizes"),
     (["--vary", "l1=0.1:0.2:3", "--pipes", "9in"], "--pipes:"),
     (["--vary", "l1=0.1:0.2:3", "--metric", "min_time", "--intervals", "1"], "--intervals: must be a whole number"),
     (["--vary", "l1=0.1:0.2:3", "--intervals", "50"], "--intervals: only with --metric min_time"),

@@ -101,12 +101,14 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
     if len(pipe_list) > MAX_PIPES:
         raise InputError(f"--pipes: {len(pipe_list)} sizes, more than the {MAX_PIPES} a sweep may take")
     cons_texts = list(constraints or ())
+    asked_by = {}  # a metric only a constraint reads: its errors name the constraint
     # constraints may name metrics not asked for: they are computed too
     for text_ in cons_texts:
         for word in re.findall(r"[A-Za-z_][A-Za-z0-9_.]*", text_):
             base = _metric_of_name(word)
             if base and base not in wanted:
                 wanted.append(base)
+                asked_by.setdefault(base, f"--constraint {shown(text_)} reads {base}:")
     if "assembles" in wanted:
         wanted.remove("assembles")
     if "peak_force" in wanted and profile is None:
@@ -127,9 +129,9 @@ def plan(design: Design, hand: str, vary=(), sample: str = "grid", count: int | 
         raise InputError("--pipes: only with --metric clamp_force or clamp_force_seated (or reach)")
     for m in CLAMP_METRICS:
         if m in wanted and not pipe_list:
-            raise InputError(f"--metric {m}: give the pipe sizes, --pipes 5in,3-1/2in")
+            raise InputError(f"{asked_by.get(m, f'--metric {m}:')} give the pipe sizes, --pipes 5in,3-1/2in")
     if "clamp_force_seated" in wanted and h.claw.kind != "v_block":
-        raise InputError(f"--metric clamp_force_seated: hand '{hand}' has a {h.claw.kind} claw, which has no seat for a "
+        raise InputError(f"{asked_by.get('clamp_force_seated', '--metric clamp_force_seated:')} hand '{hand}' has a {h.claw.kind} claw, which has no seat for a "
                          "pipe free along the symmetry line (it needs a v_block claw)")
     if "min_time" in wanted:
         from .metrics import check_min_time
