@@ -86,6 +86,8 @@ def test_cli_seated_json_and_text(capsys):
     assert out["seated"] is True and out["pipe_shift_m"] > 1e-3
     assert main(args) == 0
     assert f"shifted {out['pipe_shift_m'] * 1e3:.4g} mm" in capsys.readouterr().out
+    assert main(["clamp", "master", "--pipe", "5in", "--seated"]) == 0  # seated at pipe_center: no rounding noise
+    assert "shifted 0 mm" in capsys.readouterr().out
     assert main(["clamp", "positioning", "--pipe", "5in", "--seated"]) != 0
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "v_block" in err

@@ -108,7 +108,8 @@ def run(args) -> int:
           f"{math.degrees(c.transmission_angle):.2f} deg{tog}")
     if cl.seated:
         print(f"  pipe seated on both faces of each V-block, its centre free along the symmetry line: shifted "
-              f"{cl.pipe_shift * 1e3:.4g} mm from pipe_center (positive in the rod pin's direction of motion)")
+              f"{round(cl.pipe_shift, 9) * 1e3 + 0.0:.4g} mm from pipe_center (positive in the rod pin's direction of "
+              "motion)")  # to the nanometre: a V designed to seat at pipe_center is off by its apex's rounding (1e-10 m)
     for w in c.warnings:
         print(f"  warning: {w}")
     if cl.pressure is not None:
