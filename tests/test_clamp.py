@@ -261,3 +261,14 @@ def test_clamp_defaults_to_the_hands_supply_pressure(tmp_path, capsys):
     assert "15 MPa on the bore, its supply's compensator_pressure" in capsys.readouterr().out
     assert main(["clamp", "master", "--pipe", "5in", "--pressure", "1.2e7", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["pressure_source"] == "--pressure"
+
+
+@pytest.mark.slow
+def test_cli_clamp_chart_errors_name_the_spelling_typed(tmp_path):
+    for option in ("--chart", "--plot"):
+        p = run("clamp", "master", option, str(tmp_path / "x.bmp"))
+        assert p.returncode == 2 and f"{option} '" in p.stderr and "Traceback" not in p.stderr
+        p = run("clamp", option, str(tmp_path / "c.png"), "--json")
+        assert p.returncode == 2 and f"with {option} FILE alone" in p.stderr
+    p = run("clamp", "--chart", str(tmp_path / "c.png"), "--plot", str(tmp_path / "d.png"))
+    assert p.returncode == 2 and "--chart: the old spelling of --plot; give one of them" in p.stderr

@@ -39,7 +39,7 @@ def add_parser(sub) -> None:
     figure_arg(c, "a figure: with HAND and --pipe, that pipe's clamping force against the supply pressure and the "
                   "mechanical advantage over the stroke; otherwise the clamping force and contact stroke against pipe "
                   "size for the hands")
-    c.add_argument("--chart", dest="plot", metavar="FILE", help="the same as --plot (the old spelling)")
+    c.add_argument("--chart", metavar="FILE", help="the same as --plot (the old spelling)")
     c.add_argument("--json", action="store_true",
                    help="print one JSON object (SI units, each number's key ending in its unit: clamp_force_N, "
                         "pressure_Pa, transmission_angle_deg, ...; schema pipeclamp/schemas/clamp.schema.json)")
@@ -49,7 +49,9 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from .output import MPa, clamp_json, kN, wrote
 
-    option = "--plot" if hasattr(args, "plot") else "--chart"  # --chart: the old spelling of --plot
+    if args.plot is not None and args.chart is not None:
+        raise InputError("--chart: the old spelling of --plot; give one of them")
+    option = "--chart" if args.chart is not None else "--plot"  # the spelling the user typed, in every message
     check_figure(args, option)
     figure = args.plot if option == "--plot" else args.chart
     if figure is not None and args.pipe is None:
