@@ -62,9 +62,11 @@ def test_sobol_needs_a_power_of_two_and_two_fields(design):
 @pytest.mark.parametrize("method, what", [("sobol", "confidence interval"), ("morris", "sigma")])
 def test_one_base_sample_is_refused(design, method, what):
     """N = 1 (a power of 2) gave Sobol confidence intervals of 0 and a Morris sigma of NaN."""
-    with pytest.raises(InputError, match=f"--count: {method} needs at least 2 .*{what}") as e:
-        global_indices(design, "master", ["l1=0.11:0.13", "l2=0.19:0.21"], ["swing"], method, 1)
-    assert "\n" not in str(e.value)
+    for count in (0, 1):
+        with pytest.raises(InputError, match=f"--count: must be a whole number from 2 to .*{method} needs at least 2 "
+                                             f".*{what}") as e:
+            global_indices(design, "master", ["l1=0.11:0.13", "l2=0.19:0.21"], ["swing"], method, count)
+        assert "\n" not in str(e.value)
 
 
 def test_tolerance_of_an_unknown_field_names_the_tolerance_option(design):

@@ -58,9 +58,9 @@ def _given(p, axes, values: np.ndarray):
     return dataclasses.replace(p, study=dataclasses.replace(p.study, space=space))
 
 
-def _check_count(count, what="--count"):
-    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_COUNT:
-        raise InputError(f"{what}: must be a whole number from 1 to {MAX_COUNT:,}, got {count!r}")
+def _check_count(count, what="--count", low: int = 1, why: str = ""):
+    if isinstance(count, bool) or not isinstance(count, int) or not low <= count <= MAX_COUNT:
+        raise InputError(f"{what}: must be a whole number from {low} to {MAX_COUNT:,}{why}, got {count!r}")
 
 
 def _metric_columns(p, metrics) -> list[str]:
@@ -89,7 +89,8 @@ def global_indices(design, hand: str, vary, metrics, method: str = "sobol", coun
     _salib()
     if method not in METHODS:
         raise InputError(f"--method: must be one of {', '.join(METHODS)}, got {shown(method)}")
-    _check_count(count)
+    _check_count(count, low=2, why=f" ({method} needs at least 2 base samples: one gives no "
+                                   f"{'confidence interval' if method == 'sobol' else 'sigma'})")
     if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**32:
         raise InputError(f"--seed: must be 0 to 2^32 - 1, got {seed!r}")
     fields = hand_fields(design, hand)
@@ -106,9 +107,6 @@ def global_indices(design, hand: str, vary, metrics, method: str = "sobol", coun
     if rows > MAX_ROWS:
         raise InputError(f"--count: {rows:,} designs ({count:,} x {k + 2 if method == 'sobol' else k + 1}), more than the "
                          f"{MAX_ROWS:,} a sensitivity study may evaluate")
-    if count < 2:
-        raise InputError(f"--count: {method} needs at least 2 base samples (one gives no "
-                         f"{'confidence interval' if method == 'sobol' else 'sigma'}), got {count}")
     if method == "sobol":
         from SALib.sample import sobol as sampler
 
