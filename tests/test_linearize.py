@@ -224,3 +224,11 @@ def test_linearize_errors_name_the_option_typed(argv, line, capsys):
     assert main(["linearize", "master", "--s", "0.22", *argv]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith(line), err
+
+
+def test_cli_poles_print_without_a_negative_zero():
+    from pipeclamp.cli.linearize import _complex
+
+    assert _complex(complex(-0.0, 0.0)) == "0" and _complex(complex(-0.0, -0.0)) == "0"
+    assert _complex(complex(-12.5, 0.0)) == "-12.5" and _complex(complex(-51.5, -3332.5)) == "-51.5-3332.5j"
+    assert _complex(complex(0.0, -0.0)) == "0" and _complex(complex(-1.0, 2.0)) == "-1+2j"

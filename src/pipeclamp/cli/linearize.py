@@ -62,7 +62,7 @@ def run(args) -> int:
     print("  states: " + ", ".join(f"{n} ({u})" for n, u in m.states))
     print("  inputs: " + ", ".join(f"{n} ({u})" for n, u in m.inputs) + "; outputs: "
           + ", ".join(f"{n} ({u})" for n, u in m.outputs))
-    print("  poles, 1/s: " + ", ".join(f"{z.real:.5g}{z.imag:+.5g}j" for z in m.poles))
+    print("  poles, 1/s: " + ", ".join(_complex(z) for z in m.poles))
     if m.omega_h is not None:
         print(f"  hydraulic natural frequency {m.omega_h / (2 * math.pi):.5g} Hz ({m.omega_h:.5g} rad/s), damping "
               f"ratio {m.zeta:.4g}; the formula omega_h(s) gives {m.omega_h_formula / (2 * math.pi):.5g} Hz")
@@ -72,3 +72,9 @@ def run(args) -> int:
     for n in m.notes:
         print(f"  note: {n}")
     return 0
+
+
+def _complex(z) -> str:
+    """A pole as text: ``-12.3+45.6j``, a real one without its zero imaginary part, and no ``-0``."""
+    re_, im = float(z.real) + 0.0, float(z.imag) + 0.0  # + 0.0 turns -0.0 into 0.0
+    return f"{re_:.5g}" if im == 0 else f"{re_:.5g}{im:+.5g}j"
