@@ -162,6 +162,18 @@ def reach(hand) -> Reach:
     return Reach(hand.name, od_min, od_max, names)
 
 
+def _faces_at(cfg, claw, centre, radius: float) -> tuple[dict, ...]:
+    """The faces of ``claw`` on a pipe of ``radius`` centred at ``centre`` in the one-point
+    configuration ``cfg``, as a :class:`Contact` holds them (gap m, active, point m, normal, rate)."""
+    return tuple({
+        "gap": float(f["gap"][0]),
+        "active": bool(float(f["gap"][0]) <= ACTIVE_TOLERANCE),
+        "point": (float(f["point"][0][0]), float(f["point"][1][0])),
+        "normal": (float(f["normal"][0][0]), float(f["normal"][1][0])),
+        "rate": float(f["rate"][0]),
+    } for f in cfg.faces(claw, centre, radius))
+
+
 def contact(hand, pipe) -> Contact:
     """Where ``hand``'s claws first touch ``pipe`` as the hand closes (see the module docstring).
 
@@ -184,14 +196,7 @@ def contact(hand, pipe) -> Contact:
         sc = _solve(lambda x: (lambda v: (v[0] - r, v[1]))(_clearance_at(kin, hand, x)),
                     float(s[j - 1]), float(s[j]), float(c[j - 1] - r), float(c[j] - r))
     cfg = kin.at(np.array([sc]))
-    fs = cfg.faces(hand.claw, hand.pipe_center, r)
-    faces = tuple({
-        "gap": float(f["gap"][0]),
-        "active": bool(float(f["gap"][0]) <= ACTIVE_TOLERANCE),
-        "point": (float(f["point"][0][0]), float(f["point"][1][0])),
-        "normal": (float(f["normal"][0][0]), float(f["normal"][1][0])),
-        "rate": float(f["rate"][0]),
-    } for f in fs)
+    faces = _faces_at(cfg, hand.claw, hand.pipe_center, r)
     return Contact(hand.name, pipe, sc, float(cfg.phi1[0]), faces, float(cfg.dtheta_ds[0]),
                    float(cfg.transmission_angle()[0]), reach(hand), float(hand.stroke[1] - sc), stroke_reserve(hand))
 
@@ -276,14 +281,7 @@ def seated_contact(hand, pipe) -> tuple[Contact, float]:
     he = math.hypot(*e)
     centre = (hand.pipe_center[0] + shift * e[0] / he, hand.pipe_center[1] + shift * e[1] / he)
     cfg = kin.at(np.array([sc]))
-    fs = cfg.faces(hand.claw, centre, r)
-    faces = tuple({
-        "gap": float(f["gap"][0]),
-        "active": bool(float(f["gap"][0]) <= ACTIVE_TOLERANCE),
-        "point": (float(f["point"][0][0]), float(f["point"][1][0])),
-        "normal": (float(f["normal"][0][0]), float(f["normal"][1][0])),
-        "rate": float(f["rate"][0]),
-    } for f in fs)
+    faces = _faces_at(cfg, hand.claw, centre, r)
     if not all(f["active"] for f in faces):
         raise InfeasibleError(f"hand '{hand.name}': pipe {pipe.name}'s seat in the V-blocks lies beyond a face's end "
                               "(it does not touch both faces there)")

@@ -165,30 +165,12 @@ def contact_stroke(cr: ClawRows, s: np.ndarray, c: np.ndarray, radius: float) ->
         jj = j[todo]
         a, b = s[todo, jj - 1].copy(), s[todo, jj].copy()
         fa, fb = c[todo, jj - 1] - radius, c[todo, jj] - radius
-        with np.errstate(all="ignore"):
-            x = np.where(fb != fa, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
-        active = np.ones(todo.size, dtype=bool)
-        result = np.full(todo.size, np.nan)
-        for _ in range(200):
-            idx = np.nonzero(active)[0]
-            if not idx.size:
-                break
-            xa, aa, ba = x[idx], a[idx], b[idx]
-            xa = np.where((aa < xa) & (xa < ba), xa, 0.5 * (aa + ba))
-            v, d = cr.clearance(xa[:, None], todo[idx])
-            v, d = v[:, 0] - radius, d[:, 0]
-            up = v > 0
-            aa = np.where(up, xa, aa)
-            ba = np.where(up, ba, xa)
-            done = (v == 0) | (ba - aa <= S_TOLERANCE)
-            result[idx[done]] = np.where(v[done] == 0, xa[done], ba[done])
-            active[idx[done]] = False
-            with np.errstate(all="ignore"):
-                xn = np.where((d != 0) & np.isfinite(d), xa - v / d, 0.5 * (aa + ba))
-            x[idx], a[idx], b[idx] = xn, aa, ba
-        left = np.nonzero(active)[0]
-        result[left] = b[left]
-        out[todo] = result
+
+        def clearance(x, idx):  # the claws' clearance less the radius, and its slope, at x (m)
+            v, d = cr.clearance(x[:, None], todo[idx])
+            return v[:, 0] - radius, d[:, 0]
+
+        out[todo] = _root(clearance, a, b, fa, fb)
     return out, reaches
 
 
