@@ -58,16 +58,22 @@ class ClawRows:
         self.center = (center[0][index, None], center[1][index, None])
         self.geometry = {k: v[index, None] for k, v in rows.geometry().items()}
 
-    def faces(self, s: np.ndarray, radius, sub=None, center=None) -> list[dict]:
-        """The faces (gap, normal, point, rate) at points ``s`` (k x m) of the rows ``sub`` (default all),
-        the pipe centred at ``center`` ((x, y), each k x 1; default the rows' pipe_center)."""
-        sub = slice(None) if sub is None else sub
+    def _arm(self, s: np.ndarray, sub):
+        """((x, y) of the arm's pivot (each k x 1), the arm's angle theta (k x m), rad, and the sweep's
+        ratio dphi1/ds (k x m)) at points ``s`` (k x m) of the rows ``sub``."""
         phi1, phi2, ratio = self.rows.batch.points(self.params[sub], s)
         loop = self.rows.hand.loop
         geo = {k: v[sub] for k, v in self.geometry.items()}
         pts = linkage.points(loop, self.mount, geo, s, phi1, phi2)
         theta = linkage.arm_angle(loop, self.mount, geo, phi1)
-        px, py = (np.broadcast_to(c, s.shape)[:, :1] for c in pts["pivot"])
+        pivot = tuple(np.broadcast_to(c, s.shape)[:, :1] for c in pts["pivot"])
+        return pivot, theta, ratio
+
+    def faces(self, s: np.ndarray, radius, sub=None, center=None) -> list[dict]:
+        """The faces (gap, normal, point, rate) at points ``s`` (k x m) of the rows ``sub`` (default all),
+        the pipe centred at ``center`` ((x, y), each k x 1; default the rows' pipe_center)."""
+        sub = slice(None) if sub is None else sub
+        (px, py), theta, ratio = self._arm(s, sub)
         c = self.claw
         claw = SimpleNamespace(kind=c.kind, point=(c.point[0][sub], c.point[1][sub]), radius=c.radius[sub],
                                bisector_deg=None if c.bisector_deg is None else c.bisector_deg[sub],
@@ -97,12 +103,7 @@ class ClawRows:
         seat point at ``s`` (k x m) of the rows ``sub``, from pipe_center
         (:func:`pipeclamp.contact.solve._seat_offset`)."""
         sub = slice(None) if sub is None else sub
-        phi1, phi2, ratio = self.rows.batch.points(self.params[sub], s)
-        loop = self.rows.hand.loop
-        geo = {k: v[sub] for k, v in self.geometry.items()}
-        pts = linkage.points(loop, self.mount, geo, s, phi1, phi2)
-        theta = linkage.arm_angle(loop, self.mount, geo, phi1)
-        ox, oy = (np.broadcast_to(c, s.shape)[:, :1] for c in pts["pivot"])
+        (ox, oy), theta, ratio = self._arm(s, sub)
         c = self.claw
         px0, py0 = c.point[0][sub], c.point[1][sub]
         cs, sn = np.cos(theta), np.sin(theta)
