@@ -343,22 +343,15 @@ def local(design, hand: str, metric: str, names, **sweep_args) -> dict:
             dfn = drive_functions(h.loop)
             dp, _ = _drive_params(sym, dfn.params, prob.branch)
             return dfn.omega_h(s=end_or(float(cols["natural_frequency_at_m"][0])), params=dp)["omega_h"] / (2 * math.pi)
-        if c.startswith("clamp_force_N"):
-            pipes = [q for q in opts.pipes if c in ("clamp_force_N", f"clamp_force_N[{q.name}]")]
-            values = [float(cols[f"clamp_force_N[{q.name}]"][0]) for q in pipes]
+        for base, force in (("clamp_force_N", clamp), ("clamp_force_seated_N", seated)):
+            if not c.startswith(base):
+                continue
+            pipes = [q for q in opts.pipes if c in (base, f"{base}[{q.name}]")]
+            values = [float(cols[f"{base}[{q.name}]"][0]) for q in pipes]
             if not pipes or not all(math.isfinite(v) for v in values):
                 raise InputError(f"--local: the base design has no {c} ({cols['notes'][0] or 'no pipe given'})")
             try:
-                return clamp(pipes[int(np.argmin(values))])  # the least over the pipes: at the pipe where it is least
-            except InputError as exc:
-                raise InputError("--local: " + str(exc).removeprefix("synthesize: ")) from None
-        if c.startswith("clamp_force_seated_N"):
-            pipes = [q for q in opts.pipes if c in ("clamp_force_seated_N", f"clamp_force_seated_N[{q.name}]")]
-            values = [float(cols[f"clamp_force_seated_N[{q.name}]"][0]) for q in pipes]
-            if not pipes or not all(math.isfinite(v) for v in values):
-                raise InputError(f"--local: the base design has no {c} ({cols['notes'][0] or 'no pipe given'})")
-            try:
-                return seated(pipes[int(np.argmin(values))])  # the least over the pipes: at the pipe where it is least
+                return force(pipes[int(np.argmin(values))])  # the least over the pipes: at the pipe where it is least
             except InputError as exc:
                 raise InputError("--local: " + str(exc).removeprefix("synthesize: ")) from None
         if c in NOT_SMOOTH_COLUMNS:
